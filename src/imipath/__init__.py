@@ -1,0 +1,28 @@
+"""imipath: path planning under partial observability with learned decision priors.
+
+The package follows the ImiPath paper (Liu et al., "Learning Spatiotemporal Decision Priors for
+Efficient Path Planning under Partial Observability"). Subpackages import in one direction:
+``grid`` -> ``observe`` -> ``planners`` -> ``model`` -> ``data`` -> ``training`` -> ``evaluation``
+-> ``viz`` / ``cli``.
+"""
+
+from imipath.errors import (
+    ConfigError,
+    ImipathError,
+    MapError,
+    MapFormatError,
+    PathError,
+    QueryError,
+)
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "ConfigError",
+    "ImipathError",
+    "MapError",
+    "MapFormatError",
+    "PathError",
+    "QueryError",
+    "__version__",
+]

@@ -1,0 +1,70 @@
+"""Planner registry: names -> planner classes, imported lazily.
+
+Entries name a module and a class, so ``import imipath.planners`` stays light (no torch) and a
+learned planner only pulls in its dependencies when asked for. Every planner class is a frozen
+keyword-only dataclass whose fields are its options, with a ``plan`` method (see
+:class:`imipath.planners.base.Planner`).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import importlib
+from typing import Any
+
+from imipath.errors import ConfigError
+from imipath.planners.base import Planner
+
+_REGISTRY: dict[str, tuple[str, str, dict[str, Any]]] = {
+    "astar_global": ("imipath.planners.astar", "AStarGlobal", {}),
+}
+"""name -> (module, class, fixed options)."""
+
+
+def register(name: str, module: str, cls: str, **fixed: Any) -> None:
+    """Add a planner under ``name``; ``fixed`` options are passed on every construction."""
+    _REGISTRY[name] = (module, cls, dict(fixed))
+
+
+def available_planners() -> list[str]:
+    """The registered planner names, sorted."""
+    return sorted(_REGISTRY)
+
+
+def planner_class(name: str) -> type:
+    """The class behind a registered name.
+
+    Raises:
+        ConfigError: for an unknown name (the message lists the known ones).
+    """
+    try:
+        module, cls, _ = _REGISTRY[name]
+    except KeyError:
+        raise ConfigError(
+            f"unknown planner {name!r}; choose one of: {', '.join(available_planners())}"
+        ) from None
+    return getattr(importlib.import_module(module), cls)  # type: ignore[no-any-return]
+
+
+def make_planner(name: str, **options: Any) -> Planner:
+    """Build the planner registered as ``name`` with the given options.
+
+    Options a planner does not have are dropped only when they are ``None`` (so callers such as
+    the CLI may pass optional flags through); any other unknown option is an error.
+
+    Raises:
+        ConfigError: unknown name, unknown option, or an option out of range.
+    """
+    cls = planner_class(name)
+    fixed = _REGISTRY[name][2]
+    known = {f.name for f in dataclasses.fields(cls) if f.init}
+    unknown = sorted(k for k, v in options.items() if k not in known and v is not None)
+    if unknown:
+        raise ConfigError(
+            f"planner {name!r} has no option {', '.join(unknown)}; "
+            f"its options are: {', '.join(sorted(known - set(fixed))) or '(none)'}"
+        )
+    kwargs = {k: v for k, v in options.items() if k in known and v is not None}
+    kwargs.update(fixed)
+    planner: Planner = cls(**kwargs)
+    return planner

@@ -1,0 +1,68 @@
+"""The one result type every planner returns (global searches and online episodes alike)."""
+
+from __future__ import annotations
+
+import enum
+from dataclasses import dataclass, field
+from typing import Any
+
+from imipath.grid.core import Cell
+
+
+class Status(str, enum.Enum):
+    """How a planning query ended."""
+
+    SOLVED = "solved"
+    """The goal was reached."""
+    NO_PATH = "no_path"
+    """The search proved no path exists, or the agent had no move left."""
+    MAX_STEPS = "max_steps"
+    """The step budget ran out before the goal (a truncation, not a proof)."""
+    COLLISION = "collision"
+    """The agent moved into an obstacle (possible only in dynamic scenes or with bad policies)."""
+
+
+@dataclass(frozen=True, kw_only=True)
+class PlanResult:
+    """The outcome of one query.
+
+    Attributes:
+        status: how it ended.
+        path: cells ``(row, col)`` from the start; for online planners the executed trajectory.
+        length: sum of step costs along ``path`` (1 straight, sqrt(2) diagonal).
+        expansions: node expansions (pops that are expanded), summed over every replan.
+        steps: moves executed (``len(path) - 1``).
+        replans: local searches run (0 for a global search).
+        time_s: wall time of the query in seconds (network inference included).
+        planner: the planner's registry name.
+        info: planner-specific extras (JSON-serialisable).
+    """
+
+    status: Status
+    path: tuple[Cell, ...]
+    length: float
+    expansions: int
+    steps: int
+    time_s: float
+    planner: str
+    replans: int = 0
+    info: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def solved(self) -> bool:
+        """True when the goal was reached."""
+        return self.status is Status.SOLVED
+
+    def to_dict(self) -> dict[str, Any]:
+        """A JSON-ready dict (the CLI's ``--json`` output)."""
+        return {
+            "status": self.status.value,
+            "path": [[r, c] for r, c in self.path],
+            "length": self.length,
+            "expansions": self.expansions,
+            "steps": self.steps,
+            "replans": self.replans,
+            "time_s": self.time_s,
+            "planner": self.planner,
+            "info": self.info,
+        }
