@@ -1,0 +1,1 @@
+"""The ``imipath`` command-line tool."""

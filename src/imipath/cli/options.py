@@ -1,0 +1,106 @@
+"""Arguments shared by several subcommands: cells, maps and planner options."""
+
+from __future__ import annotations
+
+import argparse
+from typing import Any
+
+import numpy as np
+
+from imipath.errors import QueryError
+from imipath.grid.core import Cell
+
+
+def parse_cell(text: str) -> Cell:
+    """Parse ``"R,C"`` into a ``(row, col)`` cell (argparse ``type=``)."""
+    parts = text.replace(" ", "").split(",")
+    try:
+        if len(parts) != 2:
+            raise ValueError
+        return int(parts[0]), int(parts[1])
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"expected ROW,COL (two integers, e.g. 3,7), got {text!r}"
+        ) from None
+
+
+def add_map_options(parser: argparse.ArgumentParser, *, required: bool = True) -> None:
+    """``--map`` and the reader options of :func:`imipath.grid.formats.load_map`."""
+    parser.add_argument(
+        "--map",
+        required=required,
+        metavar="PATH",
+        help="map file: ASCII (.txt with ./#), MovingAI .map, the ImiPath authors' 0/1 .txt, "
+        "MP dataset .npz, PNG, or .npy",
+    )
+    parser.add_argument(
+        "--split",
+        default="test",
+        choices=("train", "validation", "test"),
+        help="split of an MP dataset .npz (default: test)",
+    )
+    parser.add_argument("--index", type=int, default=0, help="map index inside an .npz split")
+    parser.add_argument(
+        "--threshold",
+        type=int,
+        default=128,
+        help="PNG grey level from which a pixel is free",
+    )
+
+
+def load_map_arg(args: argparse.Namespace, path: str | None = None) -> np.ndarray:
+    """Load the map named by ``--map`` (or ``path``) with the reader options."""
+    from imipath.grid.formats import load_map
+
+    return load_map(
+        path if path is not None else args.map,
+        split=args.split,
+        index=args.index,
+        threshold=args.threshold,
+    )
+
+
+def add_planner_options(parser: argparse.ArgumentParser, *, default: str | None = None) -> None:
+    """``--planner`` and the options every planner may take."""
+    parser.add_argument(
+        "--planner",
+        required=default is None,
+        default=default,
+        metavar="NAME",
+        help="planner name (see `imipath plan --list-planners`)"
+        + (f"; default {default}" if default else ""),
+    )
+    parser.add_argument(
+        "--fov", type=int, default=None, help="view width W of online planners (odd; default 11)"
+    )
+    parser.add_argument(
+        "--memory",
+        choices=("none", "seen"),
+        default=None,
+        help="what an online agent remembers: none (paper) or seen (belief map)",
+    )
+    parser.add_argument(
+        "--max-steps", type=int, default=None, help="step budget of online planners (default H*W)"
+    )
+    parser.add_argument(
+        "--corner-cutting",
+        action="store_true",
+        help="allow diagonal moves past one blocked corner (default: never cut corners)",
+    )
+    parser.add_argument("--seed", type=int, default=0, help="seed of stochastic planners")
+
+
+def planner_options(args: argparse.Namespace) -> dict[str, Any]:
+    """The planner options given on the command line (``None`` where not given)."""
+    return {
+        "fov": args.fov,
+        "memory": args.memory,
+        "max_steps": args.max_steps,
+        "corner_cutting": True if args.corner_cutting else None,
+    }
+
+
+def check_query_cells(start: object, goal: object) -> None:
+    """Reject a missing start or goal with a clear message."""
+    if start is None or goal is None:
+        raise QueryError("both --start and --goal are required")

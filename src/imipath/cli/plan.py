@@ -1,0 +1,65 @@
+"""``imipath plan``: answer one start/goal query on a map file."""
+
+from __future__ import annotations
+
+import argparse
+import json
+
+import numpy as np
+
+from imipath.cli.options import (
+    add_map_options,
+    add_planner_options,
+    load_map_arg,
+    parse_cell,
+    planner_options,
+)
+from imipath.grid.core import validate_query
+from imipath.planners import available_planners, make_planner
+
+
+def add_parser(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
+    p = sub.add_parser(
+        "plan",
+        help="plan one query on a map",
+        description="Plan from --start to --goal on --map. Exit 0 when solved, 3 when not, "
+        "2 on bad input.",
+    )
+    add_map_options(p, required=False)
+    p.add_argument("--start", type=parse_cell, metavar="R,C", help="start cell (row,col)")
+    p.add_argument("--goal", type=parse_cell, metavar="R,C", help="goal cell (row,col)")
+    add_planner_options(p, default="astar_global")
+    p.add_argument("--json", action="store_true", help="print the result as one JSON object")
+    p.add_argument("--plot", metavar="OUT.png", help="draw the map and the path to a PNG")
+    p.add_argument("--list-planners", action="store_true", help="list planner names and exit")
+    p.set_defaults(run=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from imipath.cli.main import EXIT_NOT_SOLVED, EXIT_OK
+    from imipath.errors import QueryError
+
+    if args.list_planners:
+        print("\n".join(available_planners()))
+        return EXIT_OK
+    if args.map is None or args.start is None or args.goal is None:
+        raise QueryError("plan needs --map PATH, --start R,C and --goal R,C")
+    grid = load_map_arg(args)
+    start, goal = validate_query(grid, args.start, args.goal)
+    planner = make_planner(args.planner, **planner_options(args))
+    result = planner.plan(grid, start, goal, rng=np.random.default_rng(args.seed))
+    if args.json:
+        print(json.dumps(result.to_dict()))
+    else:
+        print(
+            f"{result.planner}: {result.status.value}  length {result.length:.4f}  "
+            f"steps {result.steps}  expansions {result.expansions}  "
+            f"replans {result.replans}  time {result.time_s * 1e3:.3f} ms"
+        )
+    if args.plot:
+        from imipath.viz.plot import plot_results
+
+        plot_results(grid, start, goal, [result], args.plot, fov=getattr(planner, "fov", None))
+        if not args.json:
+            print(f"wrote {args.plot}")
+    return EXIT_OK if result.solved else EXIT_NOT_SOLVED

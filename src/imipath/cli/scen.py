@@ -1,0 +1,102 @@
+"""``imipath scen``: run every row of a MovingAI scenario file and compare with its optimum."""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import math
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from imipath.atomic import atomic_write
+from imipath.cli.options import add_planner_options, planner_options
+from imipath.errors import MapFormatError
+from imipath.planners import Status, make_planner
+
+COLUMNS = (
+    "index",
+    "start_row",
+    "start_col",
+    "goal_row",
+    "goal_col",
+    "optimal",
+    "length",
+    "status",
+    "expansions",
+    "time_s",
+)
+
+
+def add_parser(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
+    p = sub.add_parser(
+        "scen",
+        help="run a MovingAI .scen file and count rows matching the optimal length",
+        description="Run every scenario row, write one CSV row each, and print `matched X/Y`. "
+        "A row matches when |length - optimal| <= max(1e-4, 1e-5 * optimal); rows of optimal "
+        "length 0 with start != goal are unreachable pairs and match when the planner reports "
+        "no_path.",
+    )
+    p.add_argument("scen", metavar="PATH.scen", help="MovingAI scenario file")
+    p.add_argument("--map", metavar="PATH", help="map file (default: the map named in the rows)")
+    add_planner_options(p, default="astar_global")
+    p.add_argument("--limit", type=int, default=None, help="run only the first N rows")
+    p.add_argument("--out", metavar="FILE.csv", help="write per-row results here (atomically)")
+    p.add_argument("--no-progress", action="store_true", help="hide the progress bar")
+    p.set_defaults(run=run)
+
+
+def row_matches(optimal: float, length: float, status: Status, unreachable: bool) -> bool:
+    """The match rule of ``imipath scen`` (see the subcommand's help)."""
+    if unreachable:
+        return status is Status.NO_PATH
+    return status is Status.SOLVED and abs(length - optimal) <= max(1e-4, 1e-5 * optimal)
+
+
+def run(args: argparse.Namespace) -> int:
+    from tqdm import tqdm
+
+    from imipath.cli.main import EXIT_NOT_SOLVED, EXIT_OK
+    from imipath.grid.formats import load_map
+    from imipath.grid.scenarios import read_scen, resolve_scen_map
+
+    rows = read_scen(args.scen)
+    if args.limit is not None:
+        if args.limit < 1:
+            raise MapFormatError(f"--limit must be at least 1, got {args.limit}")
+        rows = rows[: args.limit]
+    if not rows:
+        raise MapFormatError(f"{args.scen} holds no scenario rows")
+    planner = make_planner(args.planner, **planner_options(args))
+    rng = np.random.default_rng(args.seed)
+    grids: dict[Path, np.ndarray] = {}
+    records = []
+    matched = 0
+    for sc in tqdm(rows, desc="scenarios", unit="row", disable=args.no_progress, file=sys.stderr):
+        map_path = Path(args.map) if args.map else resolve_scen_map(args.scen, sc)
+        if map_path not in grids:
+            grids[map_path] = load_map(map_path)
+        grid = grids[map_path]
+        result = planner.plan(grid, sc.start, sc.goal, rng=rng)
+        ok = row_matches(sc.optimal, result.length, result.status, sc.is_unreachable)
+        matched += ok
+        records.append(
+            (
+                sc.index,
+                *sc.start,
+                *sc.goal,
+                sc.optimal,
+                result.length if result.solved else math.nan,
+                result.status.value,
+                result.expansions,
+                result.time_s,
+            )
+        )
+    if args.out:
+        with atomic_write(args.out, newline="") as fh:
+            writer = csv.writer(fh)
+            writer.writerow(COLUMNS)
+            writer.writerows(records)
+    print(f"matched {matched}/{len(rows)}")
+    return EXIT_OK if matched == len(rows) else EXIT_NOT_SOLVED
