@@ -59,6 +59,6 @@ def check_path(
         try:
             k = move_index(b[0] - a[0], b[1] - a[1])
         except ValueError:
-            raise PathError(f"path[{i}] = {a} -> path[{i + 1}] = {b} is not a single move") from None
+            raise PathError(f"path[{i}] = {a} -> {b} is not a single move") from None
         if not move_allowed(grid, a, k, corner_cutting=corner_cutting):
             raise PathError(f"path[{i}] = {a} -> {b} cuts a corner")

@@ -9,7 +9,7 @@ from typing import Any
 from imipath.grid.core import Cell
 
 
-class Status(str, enum.Enum):
+class Status(enum.StrEnum):
     """How a planning query ended."""
 
     SOLVED = "solved"
