@@ -1,0 +1,1 @@
+"""Pictures: maps, executed paths, view windows (matplotlib, imported only here)."""
