@@ -30,13 +30,13 @@ from __future__ import annotations
 
 import logging
 import os
-import tempfile
 import zipfile
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
 import numpy as np
 
+from imipath.atomic import atomic_write
 from imipath.errors import MapError, MapFormatError
 from imipath.grid.core import validate_grid
 
@@ -518,21 +518,12 @@ def _grey_levels(path: Path) -> np.ndarray:
 # --------------------------------------------------------------------------------------------
 
 
-def _atomic_write_text(path: PathLike, text: str) -> Path:
-    """Write ``text`` to ``path`` through a temporary file in the same folder and ``os.replace``."""
-    target = Path(path)
-    fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w", encoding="ascii", newline="\n") as handle:
-            handle.write(text)
-            handle.flush()
-            os.fsync(handle.fileno())
-        os.replace(tmp, target)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-    logger.debug("wrote %s", target)
-    return target
+def _write_text(path: PathLike, text: str) -> Path:
+    """Write ``text`` to ``path`` atomically (LF line ends, ASCII)."""
+    with atomic_write(path, "w", encoding="ascii", newline="\n") as handle:
+        handle.write(text)
+    logger.debug("wrote %s", path)
+    return Path(path)
 
 
 def write_ascii(path: PathLike, grid: np.ndarray) -> Path:
@@ -541,7 +532,7 @@ def write_ascii(path: PathLike, grid: np.ndarray) -> Path:
     Returns:
         The path written.
     """
-    return _atomic_write_text(path, to_ascii(grid) + "\n")
+    return _write_text(path, to_ascii(grid) + "\n")
 
 
 def write_movingai_map(path: PathLike, grid: np.ndarray) -> Path:
@@ -553,7 +544,7 @@ def write_movingai_map(path: PathLike, grid: np.ndarray) -> Path:
     grid = validate_grid(grid)
     h, w = grid.shape
     rows = "\n".join("".join(row) for row in np.where(grid, "@", "."))
-    return _atomic_write_text(path, f"type octile\nheight {h}\nwidth {w}\nmap\n{rows}\n")
+    return _write_text(path, f"type octile\nheight {h}\nwidth {w}\nmap\n{rows}\n")
 
 
 # --------------------------------------------------------------------------------------------
