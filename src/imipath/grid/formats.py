@@ -485,12 +485,15 @@ def read_png(path: PathLike, *, threshold: int = 128) -> np.ndarray:
     if not 1 <= threshold <= 255:
         raise MapFormatError(f"threshold must be in 1..255, got {threshold}")
     path = _existing(path)
-    grey = _grey_levels(path)
-    return np.ascontiguousarray(grey < threshold)
+    level, scale = _grey_levels(path)
+    return np.ascontiguousarray(level < int(threshold) * scale)
 
 
-def _grey_levels(path: Path) -> np.ndarray:
-    """The image's grey levels ``(H, W)`` float64 in 0..255."""
+def _grey_levels(path: Path) -> tuple[np.ndarray, int]:
+    """Grey levels as exact integers: ``(level (H, W) int64, scale)``, grey = ``level / scale``.
+
+    Integer arithmetic keeps the threshold exact (a grey 128 pixel is free at threshold 128).
+    """
     from PIL import Image, UnidentifiedImageError
 
     try:
@@ -498,19 +501,20 @@ def _grey_levels(path: Path) -> np.ndarray:
             image.load()
             mode = image.mode
             if mode in ("I;16", "I;16L", "I;16B"):
-                return np.asarray(image, dtype=np.float64) / 257.0
+                return np.asarray(image, dtype=np.int64), 257
             if mode not in ("1", "L", "LA", "RGB", "RGBA", "P", "PA"):
                 raise MapFormatError(
                     f"{path}: image mode {mode!r} is not supported; save it as 8-bit grey or RGB(A)"
                 )
             has_alpha = mode in ("LA", "RGBA", "PA") or "transparency" in image.info
-            rgba = np.asarray(image.convert("RGBA"), dtype=np.float64)
+            rgba = np.asarray(image.convert("RGBA"), dtype=np.int64)
     except (OSError, UnidentifiedImageError) as err:
         raise MapFormatError(f"{path}: cannot read as an image ({err})") from None
-    grey = rgba[..., 0] * 0.299 + rgba[..., 1] * 0.587 + rgba[..., 2] * 0.114
+    # ITU-R 601 luminance in thousandths: 0.299 R + 0.587 G + 0.114 B
+    level = rgba[..., 0] * 299 + rgba[..., 1] * 587 + rgba[..., 2] * 114
     if has_alpha:
-        grey = grey * (rgba[..., 3] / 255.0)
-    return grey
+        return level * rgba[..., 3], 1000 * 255
+    return level, 1000
 
 
 # --------------------------------------------------------------------------------------------
