@@ -1,0 +1,32 @@
+"""Partial observability: the ``W x W`` view, the agent's knowledge, the observation encoder.
+
+See DESIGN 3 (view and knowledge) and DESIGN 4 (the 4-channel observation).
+"""
+
+from imipath.observe.window import (
+    MEMORY_MODES,
+    Knowledge,
+    WindowView,
+    check_fov,
+    check_memory,
+    crop_window,
+    in_window,
+    to_map,
+    to_window,
+    view_radius,
+    window_origin,
+)
+
+__all__ = [
+    "MEMORY_MODES",
+    "Knowledge",
+    "WindowView",
+    "check_fov",
+    "check_memory",
+    "crop_window",
+    "in_window",
+    "to_map",
+    "to_window",
+    "view_radius",
+    "window_origin",
+]

@@ -1,0 +1,237 @@
+"""The ``W x W`` view and what the agent knows (DESIGN 3).
+
+The agent at ``p`` observes the true map inside the ``fov x fov`` window centred at ``p``
+(``fov`` odd, at least 3; ``r_max = (fov - 1) / 2``). Window cell ``(i, j)`` is map cell
+``(p_row - r_max + i, p_col - r_max + j)``; cells outside the map read as blocked.
+
+Two pieces:
+
+- :class:`WindowView` wraps the true map for one episode. It pads the map by ``r_max`` once, so
+  every crop is one slice; the padding never leaves the class. It is the only thing the online
+  loop reads the true map through.
+- :class:`Knowledge` is what the agent knows. It is fed the cropped windows only, never the map,
+  so a planner that reads the world through it cannot peek. Memory ``"none"`` (the paper) knows
+  the current window and the agent's own trajectory; memory ``"seen"`` keeps every cell ever
+  seen. Unknown cells are free (the freespace assumption) wherever a value is needed.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from imipath.errors import ConfigError
+from imipath.grid.core import Cell
+
+MEMORY_MODES: tuple[str, ...] = ("none", "seen")
+"""The knowledge modes: ``"none"`` (current window + own trajectory, the paper) or ``"seen"``."""
+
+
+def check_fov(fov: object) -> int:
+    """Validate a window size.
+
+    Returns:
+        ``fov`` as an ``int``.
+
+    Raises:
+        ConfigError: when ``fov`` is not an odd integer of at least 3.
+    """
+    if isinstance(fov, bool) or not isinstance(fov, int | np.integer):
+        raise ConfigError(f"fov must be an odd integer >= 3 (e.g. 11), got {fov!r}")
+    if fov < 3 or fov % 2 == 0:
+        raise ConfigError(f"fov must be an odd integer >= 3 (e.g. 11), got {fov}")
+    return int(fov)
+
+
+def check_memory(memory: object) -> str:
+    """Validate a knowledge mode.
+
+    Raises:
+        ConfigError: when ``memory`` is not one of :data:`MEMORY_MODES`.
+    """
+    if memory not in MEMORY_MODES:
+        raise ConfigError(f"memory must be one of {', '.join(MEMORY_MODES)}; got {memory!r}")
+    return str(memory)
+
+
+def view_radius(fov: int) -> int:
+    """``r_max = (fov - 1) // 2``, the window's half width in cells."""
+    return (check_fov(fov) - 1) // 2
+
+
+def window_origin(center: Cell, fov: int) -> Cell:
+    """Map cell of window cell ``(0, 0)`` for a window centred at ``center``."""
+    r = view_radius(fov)
+    return center[0] - r, center[1] - r
+
+
+def in_window(center: Cell, cell: Cell, fov: int) -> bool:
+    """True when ``cell`` lies in the window centred at ``center`` (Chebyshev distance <= r_max)."""
+    r = view_radius(fov)
+    return abs(cell[0] - center[0]) <= r and abs(cell[1] - center[1]) <= r
+
+
+def to_window(cell: Cell, origin: Cell) -> Cell:
+    """Map cell -> window cell, for a window whose ``(0, 0)`` is map cell ``origin``."""
+    return cell[0] - origin[0], cell[1] - origin[1]
+
+
+def to_map(cell: Cell, origin: Cell) -> Cell:
+    """Window cell -> map cell, for a window whose ``(0, 0)`` is map cell ``origin``."""
+    return cell[0] + origin[0], cell[1] + origin[1]
+
+
+def crop_window(grid: np.ndarray, center: Cell, fov: int) -> np.ndarray:
+    """The ``fov x fov`` window of ``grid`` centred at ``center``; outside the map is blocked.
+
+    A one-off crop (no padding kept). For repeated crops of one map, use :class:`WindowView`.
+
+    Args:
+        grid: map ``(H, W)`` bool, True = blocked.
+        center: ``(row, col)``; may lie anywhere, even off the map.
+        fov: odd window size >= 3.
+
+    Returns:
+        A new array ``(fov, fov)`` bool, True = blocked.
+    """
+    r0, c0 = window_origin(center, fov)
+    h, w = grid.shape
+    out = np.ones((fov, fov), dtype=np.bool_)
+    rs, re = max(r0, 0), min(r0 + fov, h)
+    cs, ce = max(c0, 0), min(c0 + fov, w)
+    if rs < re and cs < ce:
+        out[rs - r0 : re - r0, cs - c0 : ce - c0] = grid[rs:re, cs:ce]
+    return out
+
+
+class WindowView:
+    """The true map seen through the ``fov x fov`` window, for one episode.
+
+    The map is padded by ``r_max`` blocked cells once, here; crops are plain slices.
+
+    Args:
+        grid: the true map ``(H, W)`` bool, True = blocked.
+        fov: odd window size >= 3.
+    """
+
+    def __init__(self, grid: np.ndarray, fov: int) -> None:
+        self.fov = check_fov(fov)
+        self.radius = (self.fov - 1) // 2
+        self.shape: tuple[int, int] = (int(grid.shape[0]), int(grid.shape[1]))
+        self._padded = np.pad(
+            np.asarray(grid, dtype=np.bool_), self.radius, mode="constant", constant_values=True
+        )
+
+    def crop(self, center: Cell) -> np.ndarray:
+        """The window centred at the in-map cell ``center``: a new ``(fov, fov)`` bool array."""
+        r, c = center
+        if not (0 <= r < self.shape[0] and 0 <= c < self.shape[1]):
+            raise ConfigError(f"window centre {center} is outside the {self.shape} map")
+        return self._padded[r : r + self.fov, c : c + self.fov].copy()
+
+
+class Knowledge:
+    """What the agent knows about the map (DESIGN 3).
+
+    Feed it the windows the agent observes with :meth:`observe`; it never sees the map itself.
+
+    Attributes:
+        shape: map shape ``(H, W)``.
+        fov: window size.
+        memory: ``"none"`` or ``"seen"``.
+        belief: ``(H, W)`` bool, True = known blocked; unknown cells are free. A read-only view.
+        known: ``(H, W)`` bool, True = cell known (memory ``"none"``: the current window and the
+            cells of the trajectory; ``"seen"``: every cell ever observed). A read-only view.
+        changed: map cells whose ``belief`` changed at the last :meth:`observe`, row-major
+            order (what an incremental planner such as D* Lite must update).
+
+    Args:
+        shape: map shape ``(H, W)``.
+        fov: odd window size >= 3.
+        memory: one of :data:`MEMORY_MODES`.
+    """
+
+    def __init__(self, shape: tuple[int, int], fov: int, memory: str = "none") -> None:
+        self.shape: tuple[int, int] = (int(shape[0]), int(shape[1]))
+        self.fov = check_fov(fov)
+        self.memory = check_memory(memory)
+        self.radius = (self.fov - 1) // 2
+        r, (h, w) = self.radius, self.shape
+        # Padded by r_max so that window crops are slices; the border is blocked (outside the map).
+        self._border = np.ones((h + 2 * r, w + 2 * r), dtype=np.bool_)
+        self._border[r : r + h, r : r + w] = False
+        self._border.flags.writeable = False
+        self._belief_p = self._border.copy()
+        self._known = np.zeros((h, w), dtype=np.bool_)
+        self._visited = np.zeros((h, w), dtype=np.bool_)
+        self._last: Cell | None = None
+        self.changed: list[Cell] = []
+
+    @property
+    def belief(self) -> np.ndarray:
+        """``(H, W)`` bool, True = known blocked, unknown = free (read-only view)."""
+        r, (h, w) = self.radius, self.shape
+        view = self._belief_p[r : r + h, r : r + w]
+        view.flags.writeable = False
+        return view
+
+    @property
+    def known(self) -> np.ndarray:
+        """``(H, W)`` bool, True = known cell (read-only view)."""
+        view = self._known.view()
+        view.flags.writeable = False
+        return view
+
+    @property
+    def position(self) -> Cell | None:
+        """Where the last window was observed (``None`` before the first observation)."""
+        return self._last
+
+    def observe(self, window: np.ndarray, position: Cell) -> None:
+        """Take in the window the agent sees at ``position``.
+
+        Args:
+            window: ``(fov, fov)`` bool, True = blocked, centred at ``position`` (as returned by
+                :meth:`WindowView.crop`; out-of-map cells blocked).
+            position: the agent's map cell ``(row, col)``.
+
+        Raises:
+            ConfigError: when the window has the wrong shape or ``position`` is off the map.
+        """
+        if window.shape != (self.fov, self.fov):
+            raise ConfigError(
+                f"window must have shape ({self.fov}, {self.fov}), got {window.shape}"
+            )
+        pr, pc = int(position[0]), int(position[1])
+        if not (0 <= pr < self.shape[0] and 0 <= pc < self.shape[1]):
+            raise ConfigError(f"position {position} is outside the {self.shape} map")
+        fov, r, (h, w) = self.fov, self.radius, self.shape
+        # Padded coordinates: the window centred at map cell (pr, pc) is [pr:pr+fov, pc:pc+fov].
+        last = self._last if self._last is not None else (pr, pc)
+        r0, r1 = min(last[0], pr), max(last[0], pr) + fov
+        c0, c1 = min(last[1], pc), max(last[1], pc) + fov
+        before = self._belief_p[r0:r1, c0:c1].copy()
+        if self.memory == "none":
+            lr, lc = last
+            self._belief_p[lr : lr + fov, lc : lc + fov] = self._border[
+                lr : lr + fov, lc : lc + fov
+            ]
+            self._known[:] = self._visited
+        self._belief_p[pr : pr + fov, pc : pc + fov] = (
+            window | self._border[pr : pr + fov, pc : pc + fov]
+        )
+        self._visited[pr, pc] = True
+        self._known[max(pr - r, 0) : min(pr + r + 1, h), max(pc - r, 0) : min(pc + r + 1, w)] = True
+        self._last = (pr, pc)
+        diff = np.argwhere(before != self._belief_p[r0:r1, c0:c1])
+        self.changed = [(int(i) + r0 - r, int(j) + c0 - r) for i, j in diff]
+
+    def window_at(self, center: Cell) -> np.ndarray:
+        """The belief inside the window centred at ``center``: a new ``(fov, fov)`` bool array.
+
+        Out-of-map cells are blocked, unknown cells free. At the agent's position this equals the
+        observed window; at other cells it is what the agent would expect to see there.
+        """
+        r, c = center
+        if not (0 <= r < self.shape[0] and 0 <= c < self.shape[1]):
+            raise ConfigError(f"window centre {center} is outside the {self.shape} map")
+        return self._belief_p[r : r + self.fov, c : c + self.fov].copy()
