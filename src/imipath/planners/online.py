@@ -186,12 +186,27 @@ def local_goal(
     if reachable[target]:
         return position[0] - r + target[0], position[1] - r + target[1]
     goal_w = (goal[0] - position[0] + r, goal[1] - position[1] + r)  # may lie off the window
-    cand = np.flatnonzero(reachable)
+    i, j = nearest_reachable(reachable, target, goal_w)
+    return position[0] - r + i, position[1] - r + j
+
+
+def nearest_reachable(allowed: np.ndarray, target: Cell, goal: Cell) -> Cell:
+    """The allowed window cell closest (octile) to ``target``, in window coords.
+
+    Ties go to the cell closer (octile) to ``goal``, then to the first in row-major order.
+
+    Args:
+        allowed: ``(fov, fov)`` bool mask of candidate cells; at least one True.
+        target: window coords of the cell to approach (e.g. P'_g).
+        goal: window coords of the true goal (may lie outside the window).
+    """
+    fov = int(allowed.shape[0])
+    cand = np.flatnonzero(allowed)
     d_target = _octile_field(fov, target).ravel()[cand]
-    d_goal = _octile_field(fov, goal_w).ravel()[cand]
+    d_goal = _octile_field(fov, goal).ravel()[cand]
     best = int(cand[np.lexsort((cand, d_goal, d_target))[0]])
     i, j = divmod(best, fov)
-    return position[0] - r + i, position[1] - r + j
+    return i, j
 
 
 def run_episode(
