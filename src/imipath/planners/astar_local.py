@@ -1,0 +1,118 @@
+"""A*_Local: A* inside the ``fov x fov`` window, one move per replan (DESIGN 7, the paper).
+
+At each step the agent runs A* on the current window only (cells outside it cannot be searched)
+from its own cell to ``g_local`` with ``f(n) = g(n) + h_local(n)``, ``h_local`` = Manhattan
+distance to ``g_local`` (as in the paper; Manhattan is not admissible on an 8-connected grid, so
+the local path need not be the shortest), then executes the first move of that path.
+
+With memory ``"none"`` the paper's rule can stall: when the agent itself is the reachable window
+cell closest to P'_g (a wall across the goal direction, a bug trap) ``g_local`` is the agent's own
+cell and no move exists; it can also cycle between a few cells. The option ``escape="unvisited"``
+(beyond the paper, default off) retargets, whenever ``g_local`` is a cell of the executed
+trajectory, to the reachable unvisited window cell closest (octile) to P'_g (ties: closer to the
+goal, then row-major). It uses only the window and the trajectory, which the agent knows.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import ClassVar
+
+import numpy as np
+
+from imipath.errors import ConfigError
+from imipath.grid.core import Cell
+from imipath.grid.moves import move_index
+from imipath.observe.encode import cue_cell
+from imipath.planners.astar import astar
+from imipath.planners.online import (
+    LocalContext,
+    LocalDecision,
+    LocalPlanner,
+    OnlinePlanner,
+    nearest_reachable,
+)
+
+ESCAPES: tuple[str, ...] = ("none", "unvisited")
+"""What A*_Local does when ``g_local`` was already visited: nothing (the paper) or retarget."""
+
+
+class AStarLocalPlanner:
+    """The per-step decision of A*_Local (a :class:`~imipath.planners.online.LocalPlanner`).
+
+    Args:
+        escape: one of :data:`ESCAPES` (see the module docstring).
+    """
+
+    def __init__(self, escape: str = "none") -> None:
+        self.escape = escape
+
+    def reset(
+        self, shape: tuple[int, int], start: Cell, goal: Cell, *, rng: np.random.Generator
+    ) -> None:
+        """A*_Local keeps no state between steps."""
+        del shape, start, goal, rng
+
+    def decide(self, ctx: LocalContext) -> LocalDecision:
+        """Search the window from the agent to ``g_local``; take the first move."""
+        src = ctx.center
+        dst = ctx.to_window(ctx.g_local)
+        if self.escape == "unvisited" and ctx.g_local in set(ctx.trajectory):
+            dst = self._unvisited_target(ctx, dst)
+        if dst == src:
+            return LocalDecision(move=None, expansions=0)
+        found = astar(
+            ctx.window, src, dst, heuristic="manhattan", corner_cutting=ctx.corner_cutting
+        )
+        if not found.found or len(found.path) < 2:
+            return LocalDecision(move=None, expansions=found.expansions)
+        first = found.path[1]
+        move = move_index(first[0] - src[0], first[1] - src[1])
+        return LocalDecision(
+            move=move,
+            expansions=found.expansions,
+            plan=tuple(ctx.to_map(c) for c in found.path),
+        )
+
+    @staticmethod
+    def _unvisited_target(ctx: LocalContext, default: Cell) -> Cell:
+        """The reachable unvisited window cell closest to P'_g; ``default`` when there is none."""
+        free = ctx.reachable.copy()
+        fov = ctx.fov
+        for cell in ctx.trajectory:
+            i, j = ctx.to_window(cell)
+            if 0 <= i < fov and 0 <= j < fov:
+                free[i, j] = False
+        if not free.any():
+            return default
+        target = cue_cell(ctx.position, ctx.goal, fov)
+        return nearest_reachable(free, target, ctx.to_window(ctx.goal))
+
+
+@dataclass(frozen=True, kw_only=True)
+class AStarLocal(OnlinePlanner):
+    """A*_Local under the ``fov x fov`` view (registry name ``astar_local``).
+
+    Attributes:
+        fov: window size, odd, >= 3 (the paper: 11).
+        memory: knowledge mode; A*_Local searches the current window only, so the mode does not
+            change its moves (it is recorded, and the loop keeps the knowledge either way).
+        max_steps: move budget per episode; ``None`` = ``H * W``.
+        corner_cutting: allow diagonal moves past one blocked corner (default off).
+        escape: ``"none"`` (the paper) or ``"unvisited"``: when ``g_local`` is a cell already
+            visited, head for the reachable unvisited window cell closest to P'_g instead
+            (beyond the paper; see the module docstring).
+    """
+
+    escape: str = "none"
+
+    registry_name: ClassVar[str] = "astar_local"
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        if self.escape not in ESCAPES:
+            raise ConfigError(f"escape must be one of {', '.join(ESCAPES)}; got {self.escape!r}")
+
+    def make_local(self) -> LocalPlanner:
+        """A fresh per-step decision maker."""
+        return AStarLocalPlanner(escape=self.escape)

@@ -1,0 +1,73 @@
+"""No peeking (DESIGN 3): an online planner's result depends only on the cells it observed.
+
+Run an episode, take the union of the windows along the executed path (every cell the agent
+could have seen), flip cells outside it at random (start and goal stay free), run again with the
+same seed: the result must be identical. Add every planner that runs under partial observability
+to :data:`ONLINE_PLANNERS`.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from scipy import ndimage
+
+from imipath.planners import make_planner
+
+ONLINE_PLANNERS: list[str] = ["astar_local"]
+"""Registry names of the planners under partial observability."""
+
+EXTRA_OPTIONS: dict[str, list[dict[str, object]]] = {"astar_local": [{}, {"escape": "unvisited"}]}
+"""Option sets to check per planner (default: the planner's defaults only)."""
+
+FOV = 7
+
+
+def _instance(seed: int) -> tuple[np.ndarray, tuple[int, int], tuple[int, int]]:
+    """A 24x24 map with 25% obstacles and a start/goal pair in one 4-connected component."""
+    rng = np.random.default_rng(seed)
+    while True:
+        grid = rng.random((24, 24)) < 0.25
+        labels, _ = ndimage.label(~grid)
+        sizes = np.bincount(labels.ravel())
+        sizes[0] = 0
+        cells = np.argwhere(labels == sizes.argmax())
+        if len(cells) < 20:
+            continue
+        a, b = rng.choice(len(cells), size=2, replace=False)
+        start, goal = (int(v) for v in cells[a]), (int(v) for v in cells[b])
+        return grid, tuple(start), tuple(goal)  # type: ignore[return-value]
+
+
+def _observed(shape: tuple[int, int], path: tuple[tuple[int, int], ...], fov: int) -> np.ndarray:
+    r = (fov - 1) // 2
+    seen = np.zeros(shape, dtype=bool)
+    for row, col in path:
+        seen[max(row - r, 0) : row + r + 1, max(col - r, 0) : col + r + 1] = True
+    return seen
+
+
+CASES = [(name, options) for name in ONLINE_PLANNERS for options in EXTRA_OPTIONS.get(name, [{}])]
+
+
+@pytest.mark.parametrize("memory", ["none", "seen"])
+@pytest.mark.parametrize(("name", "options"), CASES)
+@pytest.mark.parametrize("seed", range(3))
+def test_unobserved_cells_do_not_matter(
+    name: str, options: dict[str, object], memory: str, seed: int
+) -> None:
+    grid, start, goal = _instance(seed)
+    planner = make_planner(name, fov=FOV, memory=memory, **options)
+    first = planner.plan(grid, start, goal, rng=np.random.default_rng(seed))
+    seen = _observed(grid.shape, first.path, FOV)
+    assert not seen.all(), "the test needs unobserved cells to flip"
+    flip = ~seen & (np.random.default_rng(100 + seed).random(grid.shape) < 0.5)
+    other = grid ^ flip
+    other[start] = other[goal] = False
+    assert (other != grid).any()
+    second = planner.plan(other, start, goal, rng=np.random.default_rng(seed))
+    assert second.status == first.status
+    assert second.path == first.path
+    assert second.expansions == first.expansions
+    assert second.replans == first.replans
+    assert second.length == first.length
