@@ -141,3 +141,21 @@ def test_out_buffer_is_reused_and_cleared() -> None:
         a, enc.encode(a[1].astype(bool), (4, 4), (0, 0), (8, 8), [(4, 4)])
     )
     assert a.sum() == 3.0  # start cue, goal cue, history 1 (no obstacles)
+
+
+def test_history_matches_a_plain_sum_on_random_walks() -> None:
+    rng = np.random.default_rng(4)
+    enc = ObservationEncoder(fov=7, gamma=0.85)
+    for _ in range(20):
+        steps = rng.integers(-1, 2, size=(int(rng.integers(1, 120)), 2))
+        traj = [(20, 20)]
+        for dr, dc in steps:
+            traj.append((traj[-1][0] + int(dr), traj[-1][1] + int(dc)))
+        pos = traj[-1]
+        expected = np.zeros((7, 7))
+        t_last = len(traj) - 1
+        for k, (row, col) in enumerate(traj):
+            i, j = row - pos[0] + 3, col - pos[1] + 3
+            if 0 <= i < 7 and 0 <= j < 7:
+                expected[i, j] += 0.85 ** (t_last - k)
+        np.testing.assert_allclose(enc.history(pos, traj), expected, rtol=1e-5, atol=1e-6)

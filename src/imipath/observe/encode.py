@@ -27,6 +27,7 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+from numba import njit
 
 from imipath.errors import ConfigError, QueryError
 from imipath.grid.core import Cell
@@ -44,6 +45,24 @@ PROJECTIONS: tuple[str, ...] = ("polar", "clamp")
 
 CH_START, CH_OBSTACLE, CH_GOAL, CH_HISTORY = 0, 1, 2, 3
 """Indices of the channels in :data:`CHANNELS`."""
+
+
+@njit(cache=True)
+def _history_core(
+    traj: np.ndarray, r0: int, c0: int, fov: int, gamma: float, out: np.ndarray
+) -> None:
+    """Add ``gamma**(T - k)`` at each trajectory cell ``p_k`` inside the window to ``out``.
+
+    ``traj`` is ``(T + 1, 2)`` int64 map cells, ``(r0, c0)`` the map cell of window ``(0, 0)``,
+    ``out`` a ``(fov, fov)`` float32 array (weights computed in float64).
+    """
+    weight = 1.0
+    for k in range(traj.shape[0] - 1, -1, -1):
+        i = traj[k, 0] - r0
+        j = traj[k, 1] - c0
+        if 0 <= i < fov and 0 <= j < fov:
+            out[i, j] += weight
+        weight *= gamma
 
 
 def project_offset(drow: int, dcol: int, fov: int, projection: str = "polar") -> Cell:
@@ -185,7 +204,9 @@ class ObservationEncoder:
         obs[CH_START, sr, sc] = 1.0
         gr, gc = cue_cell((pr, pc), goal, fov, self.projection)
         obs[CH_GOAL, gr, gc] = 1.0
-        obs[CH_HISTORY] = self.history((pr, pc), trajectory)
+        traj = self._checked_trajectory((pr, pc), trajectory)
+        r = (fov - 1) // 2
+        _history_core(traj, pr - r, pc - r, fov, self.gamma, obs[CH_HISTORY])
         return obs
 
     def history(self, position: Cell, trajectory: Sequence[Cell] | np.ndarray) -> np.ndarray:
@@ -194,23 +215,24 @@ class ObservationEncoder:
         Raises:
             QueryError: when ``trajectory`` is empty or does not end at ``position``.
         """
-        traj = np.asarray(trajectory, dtype=np.int64)
-        n = traj.shape[0] if traj.ndim == 2 else 0
-        if n == 0 or traj.shape[1] != 2:
+        traj = self._checked_trajectory(position, trajectory)
+        fov = self.fov
+        r = (fov - 1) // 2
+        out = np.zeros((fov, fov), dtype=np.float32)
+        _history_core(traj, position[0] - r, position[1] - r, fov, self.gamma, out)
+        return out
+
+    @staticmethod
+    def _checked_trajectory(position: Cell, trajectory: Sequence[Cell] | np.ndarray) -> np.ndarray:
+        """``trajectory`` as a C-contiguous int64 ``(T + 1, 2)`` array ending at ``position``."""
+        traj = np.ascontiguousarray(trajectory, dtype=np.int64)
+        if traj.ndim != 2 or traj.shape[0] == 0 or traj.shape[1] != 2:
             raise QueryError("trajectory must hold at least the current position as (row, col)")
         if traj[-1, 0] != position[0] or traj[-1, 1] != position[1]:
             raise QueryError(
                 f"trajectory ends at {tuple(traj[-1].tolist())}, not at the position {position}"
             )
-        fov = self.fov
-        r = (fov - 1) // 2
-        rows = traj[:, 0] - (position[0] - r)
-        cols = traj[:, 1] - (position[1] - r)
-        inside = (rows >= 0) & (rows < fov) & (cols >= 0) & (cols < fov)
-        weights = np.power(self.gamma, np.arange(n - 1, -1, -1, dtype=np.float64))
-        flat = rows[inside] * fov + cols[inside]
-        counts = np.bincount(flat, weights=weights[inside], minlength=fov * fov)
-        return counts.reshape(fov, fov).astype(np.float32)
+        return traj
 
 
 def encode_observation(
