@@ -1,0 +1,255 @@
+"""How suite instances are made: generated maps, MovingAI rows, MP test maps, the authors' maps.
+
+Every builder is deterministic: the same spec (and, for data suites, the same data files) gives
+the same instances, seeded from the evaluation seed of :mod:`imipath.evaluation.suites`.
+"""
+
+from __future__ import annotations
+
+import logging
+from collections import defaultdict
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from imipath.errors import ConfigError, MapFormatError, QueryError
+from imipath.evaluation.suites import (
+    GENERATED_FAMILIES,
+    SUITE_SIZE,
+    Suite,
+    SuiteInstance,
+    SuiteSpec,
+    suite_checksum,
+)
+
+if TYPE_CHECKING:
+    from imipath.grid.scenarios import Scenario
+
+logger = logging.getLogger(__name__)
+
+MP_FAMILIES: tuple[str, ...] = (
+    "alternating_gaps",
+    "bugtrap_forest",
+    "forest",
+    "gaps_and_forest",
+    "mazes",
+    "multiple_bugtraps",
+    "shifting_gaps",
+    "single_bugtrap",
+)
+"""The MP dataset's families, named as its files ``FAMILY_032_moore_c8.npz``."""
+
+
+def _frozen(grid: np.ndarray) -> np.ndarray:
+    out = np.array(grid, dtype=bool, copy=True, order="C")
+    out.setflags(write=False)
+    return out
+
+
+def _make_suite(spec: SuiteSpec, instances: list[SuiteInstance], params: dict[str, Any]) -> Suite:
+    done = tuple(instances)
+    return Suite(
+        name=spec.name,
+        version=spec.version,
+        checksum=suite_checksum(done),
+        instances=done,
+        description=spec.description,
+        params={"seed": spec.seed_sequence().entropy, "min_distance": spec.min_distance, **params},
+    )
+
+
+# --- generated suites --------------------------------------------------------------------------
+
+
+def build_generated_instance(spec: SuiteSpec, i: int) -> SuiteInstance:
+    """Instance ``i`` of a generated suite, built alone (the same as inside the whole suite)."""
+    from imipath.grid.sampling import generate_instance
+
+    draw, seed = spec.instance_seeds(i)
+    family = GENERATED_FAMILIES[i % len(GENERATED_FAMILIES)]
+    inst = generate_instance(
+        family, spec.size, rng=np.random.default_rng(draw), min_distance=spec.min_distance
+    )
+    return SuiteInstance(
+        index=i,
+        grid=_frozen(inst.grid),
+        start=(int(inst.start[0]), int(inst.start[1])),
+        goal=(int(inst.goal[0]), int(inst.goal[1])),
+        seed=seed,
+        family=family,
+    )
+
+
+def build_generated_suite(spec: SuiteSpec, n: int = SUITE_SIZE) -> Suite:
+    """Build a generated suite from scratch (what ``scripts/build_suites.py`` stores)."""
+    if spec.kind != "generated":
+        raise ConfigError(f"suite {spec.name!r} is built from external data, not generated")
+    instances = [build_generated_instance(spec, i) for i in range(n)]
+    return _make_suite(
+        spec,
+        instances,
+        {
+            "size": spec.size,
+            "families": list(GENERATED_FAMILIES),
+            "family_rule": "instance i has family families[i % 10]",
+            "generator": "imipath.grid.sampling.generate_instance (default family parameters)",
+            "corner_cutting": False,
+        },
+    )
+
+
+# --- data suites -------------------------------------------------------------------------------
+
+
+def build_data_suite(spec: SuiteSpec, data_dir: Path) -> Suite:
+    """Build a suite from the external data folder.
+
+    Raises:
+        ConfigError: when the folder lacks the files the suite needs.
+    """
+    builders = {"movingai": _movingai, "mp_test": _mp_test, "authors10": _authors10}
+    return builders[spec.kind](spec, data_dir)
+
+
+def _need(folder: Path, spec: SuiteSpec) -> Path:
+    if not folder.is_dir():
+        raise ConfigError(f"suite {spec.name!r} needs the data folder {folder}, which is missing")
+    return folder
+
+
+def _spread(n_items: int, k: int) -> list[int]:
+    """``k`` distinct indices spread evenly over ``0 .. n_items - 1`` (all of them if fewer)."""
+    if k >= n_items:
+        return list(range(n_items))
+    return sorted({int(round(x)) for x in np.linspace(0, n_items - 1, k)})
+
+
+def _quotas(n_groups: int, total: int) -> list[int]:
+    base, extra = divmod(total, n_groups)
+    return [base + (1 if g < extra else 0) for g in range(n_groups)]
+
+
+def _movingai(spec: SuiteSpec, data_dir: Path) -> Suite:
+    """Scenario rows of the maps of side ``spec.size``, spread over maps and buckets.
+
+    Each map gets an equal share of the 100 rows; inside a map the rows, sorted by (bucket, row),
+    are taken at evenly spaced positions, so every difficulty bucket is represented. Rows of
+    unreachable pairs and with ``start == goal`` are left out. Instances interleave the maps.
+    """
+    from imipath.grid.formats import load_map
+    from imipath.grid.scenarios import read_scen, resolve_scen_map
+
+    folder = _need(data_dir / "movingai", spec)
+    rows: dict[Path, list[tuple[int, int, Scenario]]] = defaultdict(list)
+    for scen_path in sorted(folder.glob("*.scen")):
+        for sc in read_scen(scen_path):
+            if max(sc.width, sc.height) != spec.size or sc.is_unreachable or sc.start == sc.goal:
+                continue
+            rows[resolve_scen_map(scen_path, sc)].append((sc.bucket, sc.index, sc))
+    if not rows:
+        raise ConfigError(f"no MovingAI scenario rows for {spec.size}x{spec.size} maps in {folder}")
+    maps = sorted(rows, key=lambda p: p.name)
+    picked: list[list[Scenario]] = []
+    for map_path, quota in zip(maps, _quotas(len(maps), SUITE_SIZE), strict=True):
+        ordered = sorted(rows[map_path], key=lambda t: (t[0], t[1]))
+        picked.append([ordered[j][2] for j in _spread(len(ordered), quota)])
+    grids = {p: _frozen(load_map(p)) for p in maps}
+    instances: list[SuiteInstance] = []
+    for rank in range(max(len(p) for p in picked)):
+        for map_path, chosen in zip(maps, picked, strict=True):
+            if rank >= len(chosen):
+                continue
+            sc = chosen[rank]
+            _, seed = spec.instance_seeds(len(instances))
+            instances.append(
+                SuiteInstance(
+                    index=len(instances),
+                    grid=grids[map_path],
+                    start=sc.start,
+                    goal=sc.goal,
+                    seed=seed,
+                    family=map_path.stem,
+                    optimal=float(sc.optimal),
+                )
+            )
+    return _make_suite(
+        spec,
+        instances,
+        {"source": "movingai", "maps": [p.name for p in maps], "rule": _movingai.__doc__},
+    )
+
+
+def _sampled(spec: SuiteSpec, i: int, grid: np.ndarray, family: str) -> SuiteInstance | None:
+    """Instance ``i`` with a query sampled on ``grid``, or None when the map admits none."""
+    from imipath.grid.sampling import sample_query
+
+    draw, seed = spec.instance_seeds(i)
+    try:
+        start, goal = sample_query(
+            grid, rng=np.random.default_rng(draw), min_distance=spec.min_distance
+        )
+    except QueryError:
+        return None
+    return SuiteInstance(
+        index=i,
+        grid=_frozen(grid),
+        start=(int(start[0]), int(start[1])),
+        goal=(int(goal[0]), int(goal[1])),
+        seed=seed,
+        family=family,
+    )
+
+
+def _mp_test(spec: SuiteSpec, data_dir: Path) -> Suite:
+    """Instance ``i``: family ``MP_FAMILIES[i % 8]``, the next unused test map of that family."""
+    from imipath.grid.formats import read_mpd_split
+
+    folder = _need(data_dir / "mpd32", spec)
+    splits = {}
+    for fam in MP_FAMILIES:
+        path = folder / f"{fam}_032_moore_c8.npz"
+        if not path.is_file():
+            raise ConfigError(f"suite {spec.name!r} needs {path}, which is missing")
+        splits[fam] = read_mpd_split(path, "test")
+    cursor = dict.fromkeys(MP_FAMILIES, 0)
+    instances: list[SuiteInstance] = []
+    while len(instances) < SUITE_SIZE:
+        fam = MP_FAMILIES[len(instances) % len(MP_FAMILIES)]
+        maps = splits[fam]
+        inst = None
+        while inst is None:
+            if cursor[fam] >= len(maps):
+                raise MapFormatError(f"too few test maps with a valid query in family {fam}")
+            inst = _sampled(spec, len(instances), maps[cursor[fam]], f"{fam}/{cursor[fam]}")
+            cursor[fam] += 1
+        instances.append(inst)
+    return _make_suite(spec, instances, {"source": "mpd32 test split", "rule": _mp_test.__doc__})
+
+
+def _authors10(spec: SuiteSpec, data_dir: Path) -> Suite:
+    """100 of the authors' maps at evenly spaced positions of their sorted file list.
+
+    A map that admits no query at the minimum distance is replaced by the next file in the list.
+    """
+    from imipath.grid.formats import load_map
+
+    folder = _need(data_dir / "imipath_official_maps", spec)
+    files = sorted(folder.glob("*.txt"))
+    if len(files) < SUITE_SIZE:
+        raise ConfigError(f"suite {spec.name!r} needs {SUITE_SIZE} maps in {folder}")
+    instances: list[SuiteInstance] = []
+    used: set[int] = set()
+    for pos in _spread(len(files), SUITE_SIZE):
+        inst = None
+        while inst is None:
+            if len(used) == len(files):
+                raise MapFormatError(f"too few maps with a valid query in {folder}")
+            while pos in used:
+                pos = (pos + 1) % len(files)
+            used.add(pos)
+            inst = _sampled(spec, len(instances), load_map(files[pos]), files[pos].stem)
+        instances.append(inst)
+    return _make_suite(
+        spec, instances, {"source": "imipath_official_maps", "rule": _authors10.__doc__}
+    )

@@ -1,0 +1,423 @@
+"""Benchmark suites: named, versioned sets of fixed instances (DESIGN 10).
+
+A suite is a tuple of :class:`SuiteInstance` (map, start, goal, per-instance seed), the same for
+every method. Two kinds exist:
+
+- **Stored suites** (``fov``, ``small``, ``medium``, ``medium_large``, ``large``, ``x64``,
+  ``x128``): 100 instances each on procedurally generated maps, shipped as package data in
+  ``imipath/evaluation/suite_data/`` (``NAME.npz`` with the packed maps and queries, ``NAME.json``
+  with the manifest: name, version, seed, generator parameters, families and checksum).
+  ``scripts/build_suites.py`` regenerates them; a golden test checks that the stored files equal a
+  fresh build.
+- **Data suites** (``movingai32``, ``movingai64``, ``movingai256``, ``mp_test``, ``authors10``):
+  built at load time from the external data folder (``../shared/data`` next to the repository, or
+  ``data_dir``); never stored in the repository.
+
+Held-out seeds (the rule every data generator of the project follows):
+    Evaluation seeds are ``numpy.random.SeedSequence([EVAL_SEED_TAG, suite_index])`` with
+    ``EVAL_SEED_TAG = 0xE7A1``. Instance ``i`` of a suite uses the child
+    ``SeedSequence([EVAL_SEED_TAG, suite_index], spawn_key=(i,))`` (what ``spawn`` hands out), which
+    spawns two grandchildren: the first draws the map and the query, the second gives the
+    instance's planner seed. Training and validation data must never build a ``SeedSequence``
+    whose entropy starts with ``EVAL_SEED_TAG`` (nor use ``0xE7A1`` as an integer seed); they are
+    free to use any other seed. Instance ``i`` is therefore the same whatever the suite size.
+
+Every suite mixes its map families evenly: instance ``i`` of a generated suite has family
+``GENERATED_FAMILIES[i % 10]`` (the 8 motion-planning families, random obstacles, rooms). Start
+and goal lie in the same connected component at octile distance at least ``min_distance``
+(``3`` for the 11x11 suite, ``size / 3`` otherwise).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import logging
+from dataclasses import dataclass, field, replace
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from imipath.errors import ConfigError, MapFormatError
+from imipath.grid.core import Cell
+
+logger = logging.getLogger(__name__)
+
+EVAL_SEED_TAG = 0xE7A1
+"""First entropy word of every evaluation seed; reserved (see the module docstring)."""
+
+SUITE_FORMAT = 1
+"""Version of the stored ``.npz`` + ``.json`` layout."""
+
+SUITE_SIZE = 100
+"""Instances per suite."""
+
+DATA_FOLDER = "suite_data"
+"""Folder of :mod:`imipath.evaluation` that holds the stored suites."""
+
+GENERATED_FAMILIES: tuple[str, ...] = (
+    "alternating_gaps",
+    "shifting_gaps",
+    "single_bugtrap",
+    "multiple_bugtraps",
+    "forest",
+    "bugtrap_forest",
+    "gaps_and_forest",
+    "mazes",
+    "random_obstacles",
+    "rooms",
+)
+"""Map families of the generated suites, in the order instances cycle through them."""
+
+
+@dataclass(frozen=True, kw_only=True)
+class SuiteInstance:
+    """One benchmark query.
+
+    Attributes:
+        index: position in the suite, ``0 .. len(suite) - 1``.
+        grid: the map ``(H, W)`` bool, True = blocked (read-only).
+        start: start cell ``(row, col)``.
+        goal: goal cell ``(row, col)``.
+        seed: the instance's planner seed (seeds stochastic planners; ``0 .. 2**63 - 1``).
+        family: the map family (generated suites) or the map's name (data suites).
+        optimal: the known optimal length, where the source gives one (MovingAI rows), else None.
+    """
+
+    index: int
+    grid: np.ndarray
+    start: Cell
+    goal: Cell
+    seed: int
+    family: str
+    optimal: float | None = None
+
+    def rng(self) -> np.random.Generator:
+        """A fresh generator from the instance seed (the same in every process)."""
+        return np.random.default_rng(self.seed)
+
+
+@dataclass(frozen=True, kw_only=True)
+class Suite:
+    """A named, versioned tuple of instances.
+
+    Attributes:
+        name: the suite's name (a key of :func:`list_suites`).
+        version: bumped whenever the instances change.
+        checksum: SHA-256 (hex) of the instances' arrays (see :func:`suite_checksum`); it
+            identifies the full suite, also after :meth:`head`.
+        instances: the queries.
+        description: one line for ``imipath bench --list``.
+        params: how the suite was built (seed, generator parameters, sources).
+        limit: the number of leading instances kept by :meth:`head`, or None for all.
+    """
+
+    name: str
+    version: int
+    checksum: str
+    instances: tuple[SuiteInstance, ...]
+    description: str = ""
+    params: dict[str, Any] = field(default_factory=dict)
+    limit: int | None = None
+
+    def __len__(self) -> int:
+        return len(self.instances)
+
+    def head(self, n: int) -> Suite:
+        """The suite's first ``n`` instances (same name, version and checksum).
+
+        Raises:
+            ConfigError: when ``n < 1``.
+        """
+        if n < 1:
+            raise ConfigError(f"a suite limit must be at least 1, got {n}")
+        if n >= len(self.instances):
+            return self
+        return replace(self, instances=self.instances[:n], limit=n)
+
+
+@dataclass(frozen=True, kw_only=True)
+class SuiteSpec:
+    """How a suite is made.
+
+    Attributes:
+        name: suite name.
+        index: the suite's index in its evaluation seed ``[EVAL_SEED_TAG, index]``.
+        kind: ``"generated"`` (stored package data) or a data source key (``"movingai"``,
+            ``"mp_test"``, ``"authors10"``), built from the external data folder.
+        size: map side in cells (generated, ``movingai``, ``mp_test``, ``authors10``).
+        min_distance: smallest octile start-goal distance of sampled queries (cells).
+        version: suite version.
+        description: one line for listings.
+    """
+
+    name: str
+    index: int
+    kind: str
+    size: int
+    min_distance: float
+    version: int = 1
+    description: str = ""
+
+    @property
+    def needs_data(self) -> bool:
+        """True when the suite is built from the external data folder."""
+        return self.kind != "generated"
+
+    def seed_sequence(self) -> np.random.SeedSequence:
+        """The suite's root seed ``SeedSequence([EVAL_SEED_TAG, index])``."""
+        return np.random.SeedSequence([EVAL_SEED_TAG, self.index])
+
+    def instance_seeds(self, i: int) -> tuple[np.random.SeedSequence, int]:
+        """The map/query seed and the planner seed of instance ``i``."""
+        child = np.random.SeedSequence([EVAL_SEED_TAG, self.index], spawn_key=(i,))
+        draw, run = child.spawn(2)
+        return draw, int(run.generate_state(1, np.uint64)[0] >> np.uint64(1))
+
+
+def _generated(name: str, index: int, size: int, label: str) -> SuiteSpec:
+    min_distance = 3.0 if size <= 11 else size / 3.0
+    return SuiteSpec(
+        name=name,
+        index=index,
+        kind="generated",
+        size=size,
+        min_distance=min_distance,
+        description=f"{label}: {SUITE_SIZE} generated {size}x{size} maps, 10 families",
+    )
+
+
+SUITES: dict[str, SuiteSpec] = {
+    "fov": _generated("fov", 0, 11, "FoV scale"),
+    "small": _generated("small", 1, 15, "Small"),
+    "medium": _generated("medium", 2, 20, "Medium"),
+    "medium_large": _generated("medium_large", 3, 25, "Medium-Large"),
+    "large": _generated("large", 4, 30, "Large"),
+    "x64": _generated("x64", 5, 64, "64x64"),
+    "x128": _generated("x128", 6, 128, "128x128"),
+    "movingai32": SuiteSpec(
+        name="movingai32",
+        index=16,
+        kind="movingai",
+        size=32,
+        min_distance=0.0,
+        description="MovingAI 32x32 maps: scenario rows spread over maps and buckets",
+    ),
+    "movingai64": SuiteSpec(
+        name="movingai64",
+        index=17,
+        kind="movingai",
+        size=64,
+        min_distance=0.0,
+        description="MovingAI 64x64 maps: scenario rows spread over maps and buckets",
+    ),
+    "movingai256": SuiteSpec(
+        name="movingai256",
+        index=18,
+        kind="movingai",
+        size=256,
+        min_distance=0.0,
+        description="MovingAI 256x256 city maps: scenario rows spread over maps and buckets",
+    ),
+    "mp_test": SuiteSpec(
+        name="mp_test",
+        index=19,
+        kind="mp_test",
+        size=32,
+        min_distance=32 / 3.0,
+        description="MP dataset 32x32 test split: 100 maps over 8 families, sampled queries",
+    ),
+    "authors10": SuiteSpec(
+        name="authors10",
+        index=20,
+        kind="authors10",
+        size=10,
+        min_distance=3.0,
+        description="100 of the ImiPath authors' 10x10 maps, sampled queries",
+    ),
+}
+"""Every suite by name."""
+
+
+def list_suites() -> list[str]:
+    """Names of all suites (stored ones first, then those built from the external data)."""
+    return list(SUITES)
+
+
+def suite_spec(name: str) -> SuiteSpec:
+    """The spec of a suite.
+
+    Raises:
+        ConfigError: for an unknown name (the message lists the suites and which need data).
+    """
+    try:
+        return SUITES[name]
+    except KeyError:
+        stored = [n for n, s in SUITES.items() if not s.needs_data]
+        data = [n for n, s in SUITES.items() if s.needs_data]
+        raise ConfigError(
+            f"unknown suite {name!r}; stored suites: {', '.join(stored)}; "
+            f"suites built from ../shared/data (or --data-dir): {', '.join(data)}"
+        ) from None
+
+
+def default_data_dir() -> Path:
+    """The external data folder ``../shared/data`` next to the repository root.
+
+    Resolved from the source tree (``src/imipath/evaluation`` -> repository root); for an installed
+    package pass ``data_dir`` explicitly.
+    """
+    return Path(__file__).resolve().parents[3].parent / "shared" / "data"
+
+
+def load_suite(name: str, data_dir: str | Path | None = None) -> Suite:
+    """Load a suite by name.
+
+    Args:
+        name: one of :func:`list_suites`.
+        data_dir: the external data folder for data suites (default :func:`default_data_dir`);
+            ignored by stored suites.
+
+    Raises:
+        ConfigError: unknown name, or a data suite whose data folder is missing.
+        MapFormatError: a stored suite file that is missing or fails its checksum.
+    """
+    spec = suite_spec(name)
+    if not spec.needs_data:
+        return read_stored_suite(name)
+    from imipath.evaluation.builders import build_data_suite
+
+    folder = Path(data_dir) if data_dir is not None else default_data_dir()
+    if not folder.is_dir():
+        raise ConfigError(
+            f"suite {name!r} is built from the external data folder, which was not found at "
+            f"{folder}; pass data_dir (CLI: --data-dir) pointing at the shared data"
+        )
+    return build_data_suite(spec, folder)
+
+
+# --- storage -----------------------------------------------------------------------------------
+
+
+def _instance_arrays(instances: tuple[SuiteInstance, ...]) -> dict[str, np.ndarray]:
+    """The canonical arrays of a tuple of same-shape instances (what is stored and hashed)."""
+    shapes = {inst.grid.shape for inst in instances}
+    if len(shapes) != 1:
+        raise ConfigError(f"stored suites need maps of one shape, got {sorted(shapes)}")
+    (shape,) = shapes
+    return {
+        "shape": np.array(shape, dtype=np.int32),
+        "grids": np.stack(
+            [np.packbits(np.asarray(inst.grid, dtype=bool).ravel()) for inst in instances]
+        ),
+        "starts": np.array([inst.start for inst in instances], dtype=np.int32),
+        "goals": np.array([inst.goal for inst in instances], dtype=np.int32),
+        "seeds": np.array([inst.seed for inst in instances], dtype=np.int64),
+    }
+
+
+def suite_checksum(instances: tuple[SuiteInstance, ...]) -> str:
+    """SHA-256 (hex) over the maps, queries, seeds and families of ``instances``, in order.
+
+    Maps of different shapes are hashed with their shapes, so any suite has a checksum.
+    """
+    digest = hashlib.sha256()
+    for inst in instances:
+        grid = np.ascontiguousarray(inst.grid, dtype=bool)
+        digest.update(np.array(grid.shape, dtype=np.int64).tobytes())
+        digest.update(np.packbits(grid.ravel()).tobytes())
+        digest.update(np.array([*inst.start, *inst.goal, inst.seed], dtype=np.int64).tobytes())
+        digest.update(inst.family.encode() + b"\0")
+    return digest.hexdigest()
+
+
+def _suite_paths(name: str, folder: Path | None = None) -> tuple[Path, Path]:
+    base = folder if folder is not None else Path(str(resources.files(__package__) / DATA_FOLDER))
+    return base / f"{name}.npz", base / f"{name}.json"
+
+
+def write_stored_suite(suite: Suite, folder: str | Path) -> tuple[Path, Path]:
+    """Write ``suite`` as ``NAME.npz`` + ``NAME.json`` into ``folder`` (both atomically).
+
+    Returns:
+        The two paths written.
+    """
+    from imipath.atomic import atomic_write
+
+    npz_path, json_path = _suite_paths(suite.name, Path(folder))
+    families = sorted({inst.family for inst in suite.instances})
+    arrays = _instance_arrays(suite.instances)
+    arrays["family"] = np.array(
+        [families.index(inst.family) for inst in suite.instances], dtype=np.int16
+    )
+    with atomic_write(npz_path, "wb") as fh:
+        np.savez_compressed(fh, **arrays)  # type: ignore[arg-type]
+    manifest = {
+        "format": SUITE_FORMAT,
+        "name": suite.name,
+        "version": suite.version,
+        "description": suite.description,
+        "n": len(suite.instances),
+        "families": families,
+        "params": suite.params,
+        "checksum": suite.checksum,
+    }
+    with atomic_write(json_path) as fh:
+        json.dump(manifest, fh, indent=2, sort_keys=True)
+        fh.write("\n")
+    return npz_path, json_path
+
+
+def read_stored_suite(name: str, folder: str | Path | None = None) -> Suite:
+    """Read a stored suite and verify its checksum.
+
+    Args:
+        name: suite name.
+        folder: where the files lie (default: the package's ``suite_data``).
+
+    Raises:
+        MapFormatError: missing files, an unknown format version, or a checksum mismatch.
+    """
+    npz_path, json_path = _suite_paths(name, Path(folder) if folder is not None else None)
+    hint = "regenerate it with `python scripts/build_suites.py`"
+    if not npz_path.is_file() or not json_path.is_file():
+        raise MapFormatError(f"stored suite {name!r} not found at {npz_path}; {hint}")
+    manifest = json.loads(json_path.read_text())
+    if manifest.get("format") != SUITE_FORMAT:
+        raise MapFormatError(
+            f"{json_path}: suite format {manifest.get('format')!r}, expected {SUITE_FORMAT}; {hint}"
+        )
+    with np.load(npz_path) as data:
+        h, w = (int(v) for v in data["shape"])
+        grids = np.unpackbits(data["grids"], axis=1, count=h * w).astype(bool)
+        grids = grids.reshape(-1, h, w)
+        grids.setflags(write=False)
+        starts, goals, seeds, fam = data["starts"], data["goals"], data["seeds"], data["family"]
+    families = manifest["families"]
+    instances = tuple(
+        SuiteInstance(
+            index=i,
+            grid=grids[i],
+            start=(int(starts[i, 0]), int(starts[i, 1])),
+            goal=(int(goals[i, 0]), int(goals[i, 1])),
+            seed=int(seeds[i]),
+            family=families[int(fam[i])],
+        )
+        for i in range(len(grids))
+    )
+    checksum = suite_checksum(instances)
+    if checksum != manifest["checksum"]:
+        raise MapFormatError(
+            f"stored suite {name!r} fails its checksum ({checksum[:12]} != "
+            f"{manifest['checksum'][:12]}); the file is damaged or stale; {hint}"
+        )
+    return Suite(
+        name=manifest["name"],
+        version=int(manifest["version"]),
+        checksum=checksum,
+        instances=instances,
+        description=manifest.get("description", ""),
+        params=manifest.get("params", {}),
+    )

@@ -1,0 +1,136 @@
+"""Benchmark suites: stored files vs a fresh build (golden), solvability, data suites."""
+
+from __future__ import annotations
+
+import shutil
+from collections import Counter
+from pathlib import Path
+
+import numpy as np
+import pytest
+from scipy import ndimage
+
+from imipath.errors import ConfigError, MapFormatError
+from imipath.evaluation.builders import build_generated_instance, build_generated_suite
+from imipath.evaluation.suites import (
+    EVAL_SEED_TAG,
+    GENERATED_FAMILIES,
+    SUITES,
+    Suite,
+    list_suites,
+    load_suite,
+    read_stored_suite,
+    suite_checksum,
+    write_stored_suite,
+)
+from imipath.grid.moves import octile
+
+STORED = [n for n, s in SUITES.items() if not s.needs_data]
+DATA = [n for n, s in SUITES.items() if s.needs_data]
+
+
+def _check_solvable(suite: Suite, min_distance: float) -> None:
+    for inst in suite.instances:
+        assert not inst.grid[inst.start] and not inst.grid[inst.goal], inst.index
+        # Without corner cutting a diagonal move needs both orthogonal cells free, so the
+        # components are the 4-connected ones (ndimage's default structure).
+        labels, _ = ndimage.label(~inst.grid)
+        assert labels[inst.start] == labels[inst.goal] > 0, inst.index
+        assert inst.start != inst.goal
+        assert octile(inst.start, inst.goal) >= min_distance - 1e-9, inst.index
+
+
+def test_catalogue_names_every_scale() -> None:
+    names = list_suites()
+    for n in ("fov", "small", "medium", "medium_large", "large", "x64", "x128"):
+        assert n in names and not SUITES[n].needs_data
+    for n in ("movingai32", "movingai64", "movingai256", "mp_test", "authors10"):
+        assert n in names and SUITES[n].needs_data
+    assert len({s.index for s in SUITES.values()}) == len(SUITES)  # distinct seeds
+
+
+def test_unknown_suite_says_which_need_data() -> None:
+    with pytest.raises(ConfigError, match=r"shared/data.*movingai32"):
+        load_suite("nope")
+
+
+def test_data_suite_without_folder_is_a_config_error(tmp_path: Path) -> None:
+    with pytest.raises(ConfigError, match="data folder"):
+        load_suite("mp_test", data_dir=tmp_path / "absent")
+
+
+@pytest.mark.parametrize("name", STORED)
+def test_stored_suite_matches_fresh_build(name: str) -> None:
+    stored = load_suite(name)
+    fresh = build_generated_suite(SUITES[name])
+    assert stored.checksum == fresh.checksum == suite_checksum(stored.instances)
+    assert stored.version == SUITES[name].version
+    assert len(stored) == 100
+    for a, b in zip(stored.instances, fresh.instances, strict=True):
+        assert np.array_equal(a.grid, b.grid)
+        assert (a.start, a.goal, a.seed, a.family) == (b.start, b.goal, b.seed, b.family)
+    assert stored.params["seed"] == [EVAL_SEED_TAG, SUITES[name].index]
+
+
+@pytest.mark.parametrize("name", STORED)
+def test_stored_suite_instances_are_solvable_and_mixed(name: str) -> None:
+    suite = load_suite(name)
+    spec = SUITES[name]
+    assert {inst.grid.shape for inst in suite.instances} == {(spec.size, spec.size)}
+    _check_solvable(suite, spec.min_distance)
+    assert Counter(inst.family for inst in suite.instances) == dict.fromkeys(GENERATED_FAMILIES, 10)
+    assert len({inst.seed for inst in suite.instances}) == 100
+    assert [inst.index for inst in suite.instances] == list(range(100))
+
+
+def test_instance_does_not_depend_on_suite_size() -> None:
+    spec = SUITES["medium"]
+    alone = build_generated_instance(spec, 37)
+    whole = load_suite("medium").instances[37]
+    assert np.array_equal(alone.grid, whole.grid)
+    assert (alone.start, alone.goal, alone.seed) == (whole.start, whole.goal, whole.seed)
+
+
+def test_head_keeps_identity() -> None:
+    suite = load_suite("small")
+    head = suite.head(5)
+    assert len(head) == 5 and head.limit == 5
+    assert head.checksum == suite.checksum and head.name == suite.name
+    assert head.instances == suite.instances[:5]
+    with pytest.raises(ConfigError):
+        suite.head(0)
+
+
+def test_damaged_file_fails_checksum(tmp_path: Path) -> None:
+    suite = load_suite("fov")
+    write_stored_suite(suite, tmp_path)
+    assert read_stored_suite("fov", tmp_path).checksum == suite.checksum
+    data = dict(np.load(tmp_path / "fov.npz"))
+    data["grids"] = data["grids"].copy()
+    data["grids"][3, 0] ^= 0xFF
+    np.savez_compressed(tmp_path / "fov.npz", **data)
+    with pytest.raises(MapFormatError, match="checksum"):
+        read_stored_suite("fov", tmp_path)
+    shutil.rmtree(tmp_path)
+    with pytest.raises(MapFormatError, match="build_suites"):
+        read_stored_suite("fov", tmp_path)
+
+
+@pytest.mark.parametrize("name", DATA)
+def test_data_suites_build_deterministically(name: str, shared_data: Path) -> None:
+    suite = load_suite(name, data_dir=shared_data)
+    again = load_suite(name, data_dir=shared_data)
+    assert len(suite) == 100 and suite.checksum == again.checksum
+    _check_solvable(suite, SUITES[name].min_distance)
+    families = Counter(inst.family for inst in suite.instances)
+    if name.startswith("movingai"):
+        size = SUITES[name].size
+        assert len(families) >= 2  # spread over maps
+        assert max(families.values()) - min(families.values()) <= 1
+        assert all(max(inst.grid.shape) == size for inst in suite.instances)
+        assert all(inst.optimal is not None and inst.optimal > 0 for inst in suite.instances)
+    else:
+        assert len(families) == 100  # 100 distinct maps
+    if name == "mp_test":
+        fams = Counter(f.split("/")[0] for f in families)
+        assert len(fams) == 8 and max(fams.values()) - min(fams.values()) <= 1
