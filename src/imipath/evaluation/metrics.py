@@ -1,0 +1,212 @@
+"""Per-instance records and per-planner metrics of a benchmark (DESIGN 10).
+
+Aggregation rules:
+
+- APL (average path length, cells; 1 straight, sqrt(2) diagonal) mean and SD (``ddof = 1``) over
+  the solved instances only; SD is NaN with fewer than two successes.
+- Time (seconds per instance, from :attr:`PlanResult.time_s`) and explored nodes (node expansions
+  summed over every replan) over all instances, solved or not: effort spent on a failure counts.
+- SR: solved instances / instances, in percent.
+- Steps and turns (direction changes along the path) over the solved instances.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, fields
+from typing import Any
+
+import numpy as np
+
+from imipath.errors import ConfigError
+from imipath.grid.core import Cell
+from imipath.grid.moves import move_index
+from imipath.planners.result import PlanResult, Status
+
+INSTANCE_COLUMNS: tuple[str, ...] = (
+    "suite",
+    "instance",
+    "planner",
+    "status",
+    "length",
+    "time_s",
+    "expansions",
+    "steps",
+    "turns",
+    "replans",
+)
+"""Columns of ``instances.csv``, in order."""
+
+
+def count_turns(path: Sequence[Cell]) -> int:
+    """Direction changes along a path: consecutive moves with different move indices.
+
+    A straight path has 0 turns; a path of fewer than three cells has 0 turns.
+    """
+    moves = [move_index(b[0] - a[0], b[1] - a[1]) for a, b in zip(path[:-1], path[1:], strict=True)]
+    return sum(1 for m0, m1 in zip(moves[:-1], moves[1:], strict=True) if m0 != m1)
+
+
+@dataclass(frozen=True, kw_only=True)
+class InstanceRecord:
+    """One row of ``instances.csv``: a planner's outcome on one suite instance.
+
+    Attributes:
+        suite: suite name.
+        instance: instance index in the suite.
+        planner: planner name.
+        status: a :class:`~imipath.planners.result.Status` value (``"solved"``, ...).
+        length: length of the returned path or executed trajectory (cells).
+        time_s: wall time of the query (s).
+        expansions: node expansions, summed over replans.
+        steps: moves executed.
+        turns: direction changes along the path.
+        replans: local searches run (0 for a global search).
+    """
+
+    suite: str
+    instance: int
+    planner: str
+    status: str
+    length: float
+    time_s: float
+    expansions: int
+    steps: int
+    turns: int
+    replans: int
+
+    @property
+    def key(self) -> tuple[str, int, str]:
+        """``(suite, instance, planner)``: what identifies a row."""
+        return (self.suite, self.instance, self.planner)
+
+    @property
+    def solved(self) -> bool:
+        """True when the goal was reached."""
+        return self.status == Status.SOLVED.value
+
+    @classmethod
+    def from_result(
+        cls, suite: str, instance: int, planner: str, result: PlanResult
+    ) -> InstanceRecord:
+        """The record of one planning result."""
+        return cls(
+            suite=suite,
+            instance=instance,
+            planner=planner,
+            status=Status(result.status).value,
+            length=float(result.length),
+            time_s=float(result.time_s),
+            expansions=int(result.expansions),
+            steps=int(result.steps),
+            turns=count_turns(result.path),
+            replans=int(result.replans),
+        )
+
+    def to_row(self) -> dict[str, str]:
+        """CSV cells; floats in their shortest round-trip form, so a re-read row is identical."""
+        return {f.name: repr(v) if isinstance(v, float) else str(v) for f, v in self._items()}
+
+    def _items(self) -> list[tuple[Any, Any]]:
+        return [(f, getattr(self, f.name)) for f in fields(self)]
+
+    @classmethod
+    def from_row(cls, row: Mapping[str, str]) -> InstanceRecord:
+        """Parse a CSV row written by :meth:`to_row`.
+
+        Raises:
+            ConfigError: a missing column or an unparsable value.
+        """
+        try:
+            return cls(
+                suite=row["suite"],
+                instance=int(row["instance"]),
+                planner=row["planner"],
+                status=Status(row["status"]).value,
+                length=float(row["length"]),
+                time_s=float(row["time_s"]),
+                expansions=int(row["expansions"]),
+                steps=int(row["steps"]),
+                turns=int(row["turns"]),
+                replans=int(row["replans"]),
+            )
+        except (KeyError, ValueError, TypeError) as exc:
+            raise ConfigError(f"bad instances.csv row {dict(row)!r}: {exc}") from None
+
+
+@dataclass(frozen=True, kw_only=True)
+class PlannerMetrics:
+    """One planner's aggregate over a suite (a row of the paper's tables).
+
+    Attributes:
+        planner: planner name.
+        suite: suite name.
+        n: instances run.
+        solved: instances solved.
+        sr_pct: success rate (%).
+        apl_mean: mean path length over successes (cells; NaN without successes).
+        apl_sd: SD of the path length over successes, ``ddof = 1`` (NaN with < 2 successes).
+        time_s: mean wall time per instance (s).
+        explored_mean: mean node expansions per instance.
+        explored_sd: SD of node expansions, ``ddof = 1``.
+        steps_mean: mean executed moves over successes.
+        turns_mean: mean direction changes over successes.
+        apl_p: significance mark against the reference (see :mod:`imipath.evaluation.stats`).
+    """
+
+    planner: str
+    suite: str
+    n: int
+    solved: int
+    sr_pct: float
+    apl_mean: float
+    apl_sd: float
+    time_s: float
+    explored_mean: float
+    explored_sd: float
+    steps_mean: float
+    turns_mean: float
+    apl_p: str = ""
+
+
+def _mean(values: Sequence[float]) -> float:
+    return float(np.mean(values)) if len(values) else math.nan
+
+
+def _sd(values: Sequence[float]) -> float:
+    return float(np.std(values, ddof=1)) if len(values) >= 2 else math.nan
+
+
+def summarize(records: Sequence[InstanceRecord]) -> PlannerMetrics:
+    """Aggregate the records of one planner on one suite (rules in the module docstring).
+
+    Raises:
+        ConfigError: no records, or records of several planners or suites.
+    """
+    if not records:
+        raise ConfigError("cannot summarise an empty list of records")
+    planners = {r.planner for r in records}
+    suites = {r.suite for r in records}
+    if len(planners) != 1 or len(suites) != 1:
+        raise ConfigError(
+            f"summarize takes the records of one planner on one suite, got planners "
+            f"{sorted(planners)} on suites {sorted(suites)}"
+        )
+    wins = [r for r in records if r.solved]
+    lengths = [r.length for r in wins]
+    explored = [float(r.expansions) for r in records]
+    return PlannerMetrics(
+        planner=records[0].planner,
+        suite=records[0].suite,
+        n=len(records),
+        solved=len(wins),
+        sr_pct=100.0 * len(wins) / len(records),
+        apl_mean=_mean(lengths),
+        apl_sd=_sd(lengths),
+        time_s=_mean([r.time_s for r in records]),
+        explored_mean=_mean(explored),
+        explored_sd=_sd(explored),
+        steps_mean=_mean([float(r.steps) for r in wins]),
+        turns_mean=_mean([float(r.turns) for r in wins]),
+    )

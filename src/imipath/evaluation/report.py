@@ -1,0 +1,171 @@
+"""The benchmark summary and its files: ``summary.csv`` and ``summary.md`` (the paper's layout)."""
+
+from __future__ import annotations
+
+import csv
+import math
+from collections import defaultdict
+from collections.abc import Sequence
+from dataclasses import dataclass, replace
+from pathlib import Path
+
+from imipath.atomic import atomic_write
+from imipath.errors import ConfigError
+from imipath.evaluation.metrics import InstanceRecord, PlannerMetrics, summarize
+from imipath.evaluation.stats import Mark, significance_mark
+
+SUMMARY_COLUMNS: tuple[str, ...] = (
+    "planner",
+    "suite",
+    "apl_mean",
+    "apl_sd",
+    "time_s",
+    "sr_pct",
+    "explored_mean",
+    "explored_sd",
+    "apl_p",
+    "n",
+    "solved",
+    "steps_mean",
+    "turns_mean",
+)
+"""Columns of ``summary.csv``: the paper's table, then counts and the extra metrics."""
+
+
+@dataclass(frozen=True, kw_only=True)
+class Summary:
+    """A benchmark's table: one :class:`PlannerMetrics` per planner, in the order run.
+
+    Attributes:
+        suite: suite name.
+        version: suite version.
+        checksum: suite checksum.
+        reference: the planner the marks compare against, or None (no marks).
+        rows: per-planner metrics.
+    """
+
+    suite: str
+    version: int
+    checksum: str
+    reference: str | None
+    rows: tuple[PlannerMetrics, ...]
+
+    def row(self, planner: str) -> PlannerMetrics:
+        """The metrics of ``planner``.
+
+        Raises:
+            ConfigError: when the planner is not in the table.
+        """
+        for r in self.rows:
+            if r.planner == planner:
+                return r
+        raise ConfigError(f"planner {planner!r} is not in the summary")
+
+    def to_markdown(self) -> str:
+        """The table in the paper's layout, with a heading line naming the suite."""
+        n = max((r.n for r in self.rows), default=0)
+        ref = f"; marks against {self.reference}" if self.reference else ""
+        lines = [
+            f"Suite `{self.suite}` v{self.version} ({n} instances, checksum "
+            f"{self.checksum[:12]}){ref}",
+            "",
+            "| Method | APL ± SD | Time(s) | SR(%) | Explored Nodes | APL_p |",
+            "|---|---|---|---|---|---|",
+        ]
+        for r in self.rows:
+            lines.append(
+                f"| {r.planner} | {_pm(r.apl_mean, r.apl_sd, 3)} | {_num(r.time_s, 'g')} | "
+                f"{_num(r.sr_pct, '.1f')} | {_pm(r.explored_mean, r.explored_sd, 2)} | "
+                f"{r.apl_p} |"
+            )
+        return "\n".join(lines) + "\n"
+
+
+def _num(value: float, fmt: str) -> str:
+    if math.isnan(value):
+        return "n/a"
+    return f"{value:.4g}" if fmt == "g" else format(value, fmt)
+
+
+def _pm(mean: float, sd: float, digits: int) -> str:
+    if math.isnan(mean):
+        return "n/a"
+    if math.isnan(sd):
+        return f"{mean:.{digits}f}"
+    return f"{mean:.{digits}f} ± {sd:.{digits}f}"
+
+
+def summarize_records(
+    records: Sequence[InstanceRecord],
+    planners: Sequence[str],
+    *,
+    suite: str,
+    version: int,
+    checksum: str,
+    reference: str | None = None,
+) -> Summary:
+    """Aggregate records per planner and mark each against ``reference``.
+
+    Args:
+        records: rows of one suite (any order).
+        planners: table order; each must have at least one record.
+        suite: suite name; version, checksum: the suite's identity.
+        reference: the planner the others are tested against, or None for no marks.
+
+    Raises:
+        ConfigError: a planner without records, or a reference not among ``planners``.
+    """
+    if reference is not None and reference not in planners:
+        raise ConfigError(
+            f"reference {reference!r} is not one of the planners run: {', '.join(planners)}"
+        )
+    by_planner: dict[str, list[InstanceRecord]] = defaultdict(list)
+    for r in records:
+        by_planner[r.planner].append(r)
+    missing = [p for p in planners if not by_planner[p]]
+    if missing:
+        raise ConfigError(f"no results for planner(s) {', '.join(missing)}")
+    rows = [summarize(by_planner[p]) for p in planners]
+    if reference is not None:
+        ref = rows[list(planners).index(reference)]
+        ref_len = {r.instance: r.length for r in by_planner[reference] if r.solved}
+        marked = []
+        for p, m in zip(planners, rows, strict=True):
+            if p == reference:
+                mark = Mark.REFERENCE
+            else:
+                mark = significance_mark(
+                    {r.instance: r.length for r in by_planner[p] if r.solved},
+                    ref_len,
+                    baseline_sr_pct=m.sr_pct,
+                    reference_sr_pct=ref.sr_pct,
+                )
+            marked.append(replace(m, apl_p=mark.value))
+        rows = marked
+    return Summary(
+        suite=suite, version=version, checksum=checksum, reference=reference, rows=tuple(rows)
+    )
+
+
+def write_summary(summary: Summary, out_dir: str | Path) -> tuple[Path, Path]:
+    """Write ``summary.csv`` and ``summary.md`` into ``out_dir`` (atomically).
+
+    Returns:
+        The two paths.
+    """
+    out = Path(out_dir)
+    csv_path, md_path = out / "summary.csv", out / "summary.md"
+    with atomic_write(csv_path, newline="", encoding="utf-8") as fh:
+        writer = csv.DictWriter(fh, fieldnames=SUMMARY_COLUMNS)
+        writer.writeheader()
+        for r in summary.rows:
+            writer.writerow(
+                {
+                    c: repr(v) if isinstance(v, float) else v
+                    for c in SUMMARY_COLUMNS
+                    for v in (getattr(r, c),)
+                }
+            )
+    with atomic_write(md_path, encoding="utf-8") as fh:
+        fh.write(summary.to_markdown())
+    return csv_path, md_path

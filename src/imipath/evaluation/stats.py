@@ -1,0 +1,88 @@
+"""Significance marks of the paper's tables: Wilcoxon signed-rank on paired path lengths.
+
+Rule (DESIGN 10): pair the path lengths of the instances that both the baseline and the reference
+(ImiPath) solved, and test them with :func:`scipy.stats.wilcoxon` (two-sided, ``alpha = 0.05``).
+
+- ``×`` when either method's success rate is below 95% (the comparison is not meaningful);
+- ``≈`` when the difference is not significant, and also when every paired difference is zero
+  (or there are no pairs);
+- ``+`` when the baseline is significantly shorter, ``-`` when the reference is;
+- the reference's own row has an empty mark.
+
+The direction of a significant result is read from the signed ranks: the side with the larger
+rank sum is the longer one. Differences below ``1e-9`` cells are float noise and count as zero.
+"""
+
+from __future__ import annotations
+
+import enum
+from collections.abc import Mapping
+
+import numpy as np
+from scipy import stats
+
+ALPHA = 0.05
+"""Significance level of the test."""
+
+MIN_SR_PCT = 95.0
+"""Below this success rate (%) a comparison is marked ``×``."""
+
+ZERO_TOL = 1e-9
+"""Paired differences smaller than this (cells) are treated as ties."""
+
+
+class Mark(enum.StrEnum):
+    """The APL_p column of the paper's tables."""
+
+    BASELINE_SHORTER = "+"
+    REFERENCE_SHORTER = "-"
+    NO_DIFFERENCE = "≈"
+    UNRELIABLE = "×"
+    REFERENCE = ""
+
+
+def paired_differences(baseline: Mapping[int, float], reference: Mapping[int, float]) -> np.ndarray:
+    """``baseline - reference`` path lengths over the instances both solved, shape ``(n,)``.
+
+    Args:
+        baseline: instance index -> path length, solved instances only.
+        reference: the same for the reference method.
+    """
+    common = sorted(set(baseline) & set(reference))
+    d = np.array([baseline[i] - reference[i] for i in common], dtype=np.float64)
+    d[np.abs(d) < ZERO_TOL] = 0.0
+    return d
+
+
+def significance_mark(
+    baseline: Mapping[int, float],
+    reference: Mapping[int, float],
+    *,
+    baseline_sr_pct: float,
+    reference_sr_pct: float,
+    alpha: float = ALPHA,
+) -> Mark:
+    """The APL_p mark of a baseline against the reference (rules in the module docstring).
+
+    Args:
+        baseline: instance index -> path length of the baseline's solved instances.
+        reference: instance index -> path length of the reference's solved instances.
+        baseline_sr_pct: the baseline's success rate (%).
+        reference_sr_pct: the reference's success rate (%).
+        alpha: significance level.
+    """
+    if baseline_sr_pct < MIN_SR_PCT or reference_sr_pct < MIN_SR_PCT:
+        return Mark.UNRELIABLE
+    d = paired_differences(baseline, reference)
+    nonzero = d[d != 0.0]
+    if nonzero.size == 0:
+        return Mark.NO_DIFFERENCE
+    p_value = float(stats.wilcoxon(d, zero_method="wilcox").pvalue)
+    if not p_value < alpha:
+        return Mark.NO_DIFFERENCE
+    ranks = stats.rankdata(np.abs(nonzero))
+    longer_baseline = float(ranks[nonzero > 0].sum())
+    longer_reference = float(ranks[nonzero < 0].sum())
+    if longer_baseline < longer_reference:
+        return Mark.BASELINE_SHORTER
+    return Mark.REFERENCE_SHORTER
