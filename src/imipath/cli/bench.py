@@ -1,0 +1,94 @@
+"""``imipath bench``: run planners on a benchmark suite and print the paper's table."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+from imipath.errors import ConfigError
+
+
+def add_parser(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser(
+        "bench",
+        help="run planners on a benchmark suite and print the results table",
+        description="Run every planner on every instance of --suite, writing instances.csv, "
+        "summary.csv, summary.md and config.json into --out. Rerunning into the same --out "
+        "resumes: finished rows are kept. The table (APL ± SD, Time(s), SR(%%), Explored Nodes, "
+        "APL_p) is printed at the end.",
+    )
+    p.add_argument("--list", action="store_true", help="list the suites and exit")
+    p.add_argument("--suite", metavar="NAME", help="suite name (see --list)")
+    p.add_argument(
+        "--planners", metavar="A,B,...", help="comma-separated planner names, in table order"
+    )
+    p.add_argument("--out", metavar="DIR", help="output folder")
+    p.add_argument("--workers", type=int, default=1, help="worker processes (default 1)")
+    p.add_argument(
+        "--reference", metavar="NAME", help="planner the others are tested against (APL_p)"
+    )
+    p.add_argument("--limit", type=int, default=None, help="run only the first N instances")
+    p.add_argument("--restart", action="store_true", help="discard earlier results in --out")
+    p.add_argument(
+        "--fov", type=int, default=None, help="view width of online planners (default 11)"
+    )
+    p.add_argument(
+        "--memory",
+        choices=("none", "seen"),
+        default=None,
+        help="what online agents remember (default: each planner's own)",
+    )
+    p.add_argument(
+        "--max-steps", type=int, default=None, help="step budget of online planners (default H*W)"
+    )
+    p.add_argument(
+        "--data-dir",
+        metavar="DIR",
+        default=None,
+        help="external data folder for the data suites (default ../shared/data)",
+    )
+    p.add_argument("--no-progress", action="store_true", help="hide the progress bar")
+    p.set_defaults(run=run)
+
+
+def _list() -> str:
+    from imipath.evaluation.suites import SUITES
+
+    width = max(len(n) for n in SUITES)
+    lines = []
+    for name, spec in SUITES.items():
+        where = "needs ../shared/data" if spec.needs_data else "stored"
+        lines.append(f"{name:<{width}}  v{spec.version}  {where:<20}  {spec.description}")
+    return "\n".join(lines)
+
+
+def run(args: argparse.Namespace) -> int:
+    from imipath.cli.main import EXIT_OK
+    from imipath.evaluation.runner import run_bench, shared_options
+    from imipath.evaluation.suites import load_suite
+
+    if args.list:
+        print(_list())
+        return EXIT_OK
+    missing = [f for f in ("suite", "planners", "out") if getattr(args, f) is None]
+    if missing:
+        raise ConfigError(
+            f"bench needs {', '.join('--' + m for m in missing)} (or --list to see the suites)"
+        )
+    planners = [p.strip() for p in args.planners.split(",") if p.strip()]
+    suite = load_suite(args.suite, data_dir=args.data_dir)
+    if args.limit is not None:
+        suite = suite.head(args.limit)
+    options = shared_options(planners, fov=args.fov, memory=args.memory, max_steps=args.max_steps)
+    summary = run_bench(
+        suite,
+        planners,
+        args.out,
+        workers=args.workers,
+        reference=args.reference,
+        planner_options=options,
+        progress=not args.no_progress and sys.stderr.isatty(),
+        restart=args.restart,
+    )
+    print(summary.to_markdown(), end="")
+    return EXIT_OK
