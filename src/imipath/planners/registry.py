@@ -18,6 +18,7 @@ from imipath.planners.base import Planner
 _REGISTRY: dict[str, tuple[str, str, dict[str, Any]]] = {
     "astar_global": ("imipath.planners.astar", "AStarGlobal", {}),
     "astar_local": ("imipath.planners.astar_local", "AStarLocal", {}),
+    "dstar_lite": ("imipath.planners.dstar_lite", "DStarLite", {}),
 }
 """name -> (module, class, fixed options)."""
 
