@@ -14,11 +14,14 @@ from scipy import ndimage
 
 from imipath.planners import make_planner
 
-ONLINE_PLANNERS: list[str] = ["astar_local"]
+ONLINE_PLANNERS: list[str] = ["astar_local", "dstar_lite"]
 """Registry names of the planners under partial observability."""
 
 EXTRA_OPTIONS: dict[str, list[dict[str, object]]] = {"astar_local": [{}, {"escape": "unvisited"}]}
 """Option sets to check per planner (default: the planner's defaults only)."""
+
+MEMORIES: dict[str, tuple[str, ...]] = {"dstar_lite": ("seen",)}
+"""Knowledge modes a planner accepts, where it does not take both."""
 
 FOV = 7
 
@@ -56,6 +59,8 @@ CASES = [(name, options) for name in ONLINE_PLANNERS for options in EXTRA_OPTION
 def test_unobserved_cells_do_not_matter(
     name: str, options: dict[str, object], memory: str, seed: int
 ) -> None:
+    if memory not in MEMORIES.get(name, (memory,)):
+        pytest.skip(f"{name} runs only with memory in {MEMORIES[name]}")
     grid, start, goal = _instance(seed)
     planner = make_planner(name, fov=FOV, memory=memory, **options)
     first = planner.plan(grid, start, goal, rng=np.random.default_rng(seed))
