@@ -41,7 +41,8 @@ MIN_SIZE = 11
 Shape = int | tuple[int, int]
 """A map size: one side for a square map, or ``(H, W)``."""
 
-Generator = Callable[..., np.ndarray]
+MapGenerator = Callable[..., np.ndarray]
+"""A family: ``family(shape, *, rng, **params) -> bool map (H, W)``."""
 
 
 # --------------------------------------------------------------------------- helpers
@@ -750,7 +751,7 @@ def rooms(
 
 # --------------------------------------------------------------------------- registry
 
-FAMILIES: dict[str, Generator] = {
+FAMILIES: dict[str, MapGenerator] = {
     "alternating_gaps": alternating_gaps,
     "shifting_gaps": shifting_gaps,
     "single_bugtrap": single_bugtrap,
@@ -778,7 +779,7 @@ def family_params(family: str) -> tuple[str, ...]:
     return tuple(p for p in inspect.signature(fn).parameters if p not in ("shape", "rng"))
 
 
-def _lookup(family: object) -> Generator:
+def _lookup(family: object) -> MapGenerator:
     if not isinstance(family, str) or family not in FAMILIES:
         raise ConfigError(f"unknown map family {family!r}; choose one of {', '.join(FAMILIES)}")
     return FAMILIES[family]
