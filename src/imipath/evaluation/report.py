@@ -9,6 +9,8 @@ from collections.abc import Sequence
 from dataclasses import dataclass, replace
 from pathlib import Path
 
+import numpy as np
+
 from imipath.atomic import atomic_write
 from imipath.errors import ConfigError
 from imipath.evaluation.metrics import InstanceRecord, PlannerMetrics, summarize
@@ -84,7 +86,11 @@ class Summary:
 def _num(value: float, fmt: str) -> str:
     if math.isnan(value):
         return "n/a"
-    return f"{value:.4g}" if fmt == "g" else format(value, fmt)
+    if fmt == "g":  # 4 significant digits, never in exponent notation (the paper's Time(s))
+        return str(
+            np.format_float_positional(value, precision=4, unique=False, fractional=False, trim="-")
+        )
+    return format(value, fmt)
 
 
 def _pm(mean: float, sd: float, digits: int) -> str:

@@ -40,7 +40,7 @@ import numpy as np
 
 from imipath import __version__
 from imipath.atomic import atomic_write
-from imipath.errors import ConfigError
+from imipath.errors import ConfigError, ImipathError
 from imipath.evaluation.metrics import INSTANCE_COLUMNS, InstanceRecord
 from imipath.evaluation.report import Summary, summarize_records, write_summary
 from imipath.evaluation.suites import Suite, SuiteInstance, load_suite
@@ -246,8 +246,11 @@ def _init_worker(
     _torch_one_thread()
     _WORKER.update(suite=suite_name, instances=instances, planners=planners)
     if warmup:
-        for planner in planners.values():
-            planner.plan(_WARMUP_GRID, (0, 0), (4, 4), rng=np.random.default_rng(0))
+        for name, planner in planners.items():
+            try:
+                planner.plan(_WARMUP_GRID, (0, 0), (4, 4), rng=np.random.default_rng(0))
+            except ImipathError as exc:  # it rejects tiny maps; it warms up on its first row
+                logger.debug("warm-up of %s skipped: %s", name, exc)
 
 
 def _run_task(index: int, planner_name: str) -> InstanceRecord:
