@@ -1,0 +1,437 @@
+"""A* on the full map (A*_Global, DESIGN 7) and the compiled search core it shares.
+
+The core is one numba-compiled best-first search over a flat copy of the grid padded with a
+blocked border (so neighbour tests need no bounds checks). It keeps its state in arrays, no
+dicts: ``g`` cost from the start, a state byte (free / blocked / closed), the move that reached
+each cell, and a binary heap of its own whose entries ``(f, g, counter, cell)`` sit in parallel
+arrays. A cell whose ``g`` improves is pushed again; the older entry turns stale and is skipped
+(not counted) when popped.
+
+Ordering of the open list, fixed and deterministic: lower ``f = g + weight * h`` first, then
+higher ``g`` (deeper nodes first, the usual grid tie-break), then first-in-first-out by an
+insertion counter given to every push.
+
+Counting: ``expansions`` is the number of cells popped and expanded (their neighbours generated).
+Popping the goal ends the search and is not counted, so a query with ``start == goal`` has zero
+expansions. Closed cells are never reopened; with the octile heuristic and ``weight = 1`` (the
+default) this is optimal, with Manhattan or ``weight > 1`` the path may be longer than optimal.
+
+The same core serves the Dijkstra cost-to-go field (:mod:`imipath.planners.dijkstra`, with a zero
+heuristic and no goal) and small window searches, so per-call overhead is kept low: the wrapper
+:func:`astar` skips re-validation when it is handed a C-contiguous bool array.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+
+import numpy as np
+from numba import njit
+
+from imipath.errors import ConfigError
+from imipath.grid.core import Cell, validate_grid, validate_query
+from imipath.grid.moves import DIAGONAL, MOVE_COST, MOVES
+from imipath.planners.result import PlanResult, Status
+
+HEURISTICS: dict[str, int] = {"octile": 0, "manhattan": 1, "zero": 2}
+"""Heuristic names accepted by :func:`astar`, mapped to the core's integer codes."""
+
+_DR = np.ascontiguousarray(MOVES[:, 0])
+_DC = np.ascontiguousarray(MOVES[:, 1])
+_COST = np.ascontiguousarray(MOVE_COST)
+_DIAG = np.ascontiguousarray(DIAGONAL)
+_SQRT2_M1 = math.sqrt(2.0) - 1.0
+
+
+@dataclass(frozen=True, kw_only=True, slots=True)
+class SearchResult:
+    """The outcome of one A* search.
+
+    Attributes:
+        found: True when the goal was reached.
+        path: cells ``(row, col)`` from start to goal inclusive; empty when not found.
+        length: sum of step costs along ``path`` (1 straight, sqrt(2) diagonal); ``inf`` when not
+            found.
+        expansions: cells popped and expanded (the goal pop is not counted).
+    """
+
+    found: bool
+    path: tuple[Cell, ...]
+    length: float
+    expansions: int
+
+
+@njit(cache=True, inline="always")
+def _heuristic(r: int, c: int, gr: int, gc: int, kind: int, weight: float) -> float:
+    if kind == 2:
+        return 0.0
+    dr = abs(r - gr)
+    dc = abs(c - gc)
+    if kind == 1:
+        return weight * (dr + dc)
+    if dr < dc:
+        return weight * (dc + _SQRT2_M1 * dr)
+    return weight * (dr + _SQRT2_M1 * dc)
+
+
+@njit(cache=True, inline="always")
+def _before(fa: float, ga: float, ca: int, fb: float, gb: float, cb: int) -> bool:
+    """Heap order: lower f, then higher g, then earlier insertion."""
+    return (fa < fb) | ((fa == fb) & ((ga > gb) | ((ga == gb) & (ca < cb))))
+
+
+@njit(cache=True)
+def pad_grid(grid: np.ndarray) -> np.ndarray:
+    """Flat copy of ``grid`` ``(H, W)`` with a one-cell blocked border: ``((H + 2) * (W + 2),)``."""
+    height, width = grid.shape
+    wp = width + 2
+    out = np.ones((height + 2) * wp, dtype=np.bool_)
+    for r in range(height):
+        base = (r + 1) * wp + 1
+        for c in range(width):
+            out[base + c] = grid[r, c]
+    return out
+
+
+@njit(cache=True)
+def search_core(
+    blocked: np.ndarray,
+    wp: int,
+    start: int,
+    goal: int,
+    kind: int,
+    weight: float,
+    corner_cutting: bool,
+    g: np.ndarray,
+    parent: np.ndarray,
+) -> tuple[bool, int]:
+    """Best-first search on a padded flat grid; fills ``g`` and ``parent`` in place.
+
+    Cells are flat indices into the padded grid (``(row + 1) * wp + col + 1``), whose border is
+    blocked, so no bounds checks are needed.
+
+    Args:
+        blocked: ``((H + 2) * (W + 2),)`` bool from :func:`pad_grid`, True = blocked.
+        wp: padded width ``W + 2``.
+        start: padded index of the start cell.
+        goal: padded index of the goal cell, or ``-1`` to search until the open list is empty.
+        kind: heuristic code from :data:`HEURISTICS`.
+        weight: factor on the heuristic.
+        corner_cutting: the corner rule of :mod:`imipath.grid.core`.
+        g: like ``blocked``, float64, must hold ``inf`` everywhere; receives the cost from the start
+            of every cell reached (exact for closed cells when the heuristic is consistent).
+        parent: like ``blocked``, int8; receives, for every reached cell but the start, the index
+            of the move that reached it.
+
+    Returns:
+        ``(found, expansions)``.
+    """
+    # 0 = free and not closed, 1 = blocked, 2 = closed.
+    state = blocked.astype(np.uint8)
+    off = np.empty(8, dtype=np.int64)
+    for k in range(8):
+        off[k] = _DR[k] * wp + _DC[k]
+    gr = goal // wp if goal >= 0 else 0
+    gc = goal - gr * wp if goal >= 0 else 0
+    # The open list: a binary heap of entries (f, g, insertion counter, cell), lazily deleted.
+    cap = 64
+    hf = np.empty(cap, dtype=np.float64)
+    hg = np.empty(cap, dtype=np.float64)
+    hc = np.empty(cap, dtype=np.int64)
+    hn = np.empty(cap, dtype=np.int64)
+    sr = start // wp
+    g[start] = 0.0
+    hf[0] = _heuristic(sr, start - sr * wp, gr, gc, kind, weight)
+    hg[0] = 0.0
+    hc[0] = 0
+    hn[0] = start
+    size = 1
+    counter = 1
+    expansions = 0
+    while size > 0:
+        node = hn[0]
+        # Pop: move the last entry into the root hole and sift it down.
+        size -= 1
+        if size > 0:
+            lf = hf[size]
+            lg = hg[size]
+            lc = hc[size]
+            ln = hn[size]
+            i = 0
+            while True:
+                child = 2 * i + 1
+                if child >= size:
+                    break
+                right = child + 1
+                if right < size and _before(
+                    hf[right], hg[right], hc[right], hf[child], hg[child], hc[child]
+                ):
+                    child = right
+                if not _before(hf[child], hg[child], hc[child], lf, lg, lc):
+                    break
+                hf[i] = hf[child]
+                hg[i] = hg[child]
+                hc[i] = hc[child]
+                hn[i] = hn[child]
+                i = child
+            hf[i] = lf
+            hg[i] = lg
+            hc[i] = lc
+            hn[i] = ln
+        if state[node] == 2:
+            continue  # a stale entry: the cell was reached more cheaply and expanded before
+        state[node] = 2
+        if node == goal:
+            return True, expansions
+        expansions += 1
+        r = node // wp
+        c = node - r * wp
+        g_node = g[node]
+        for k in range(8):
+            nb = node + off[k]
+            if state[nb] != 0:
+                continue
+            if _DIAG[k]:
+                side_a = state[node + _DR[k] * wp] == 1
+                side_b = state[node + _DC[k]] == 1
+                if corner_cutting:
+                    if side_a and side_b:
+                        continue
+                elif side_a or side_b:
+                    continue
+            g_new = g_node + _COST[k]
+            if g_new >= g[nb]:
+                continue
+            g[nb] = g_new
+            parent[nb] = k
+            f_new = g_new + _heuristic(r + _DR[k], c + _DC[k], gr, gc, kind, weight)
+            if size == cap:
+                cap *= 2
+                hf2 = np.empty(cap, dtype=np.float64)
+                hg2 = np.empty(cap, dtype=np.float64)
+                hc2 = np.empty(cap, dtype=np.int64)
+                hn2 = np.empty(cap, dtype=np.int64)
+                hf2[:size] = hf[:size]
+                hg2[:size] = hg[:size]
+                hc2[:size] = hc[:size]
+                hn2[:size] = hn[:size]
+                hf, hg, hc, hn = hf2, hg2, hc2, hn2
+            # Push: sift the new entry up from the end.
+            i = size
+            size += 1
+            while i > 0:
+                up = (i - 1) >> 1
+                if not _before(f_new, g_new, counter, hf[up], hg[up], hc[up]):
+                    break
+                hf[i] = hf[up]
+                hg[i] = hg[up]
+                hc[i] = hc[up]
+                hn[i] = hn[up]
+                i = up
+            hf[i] = f_new
+            hg[i] = g_new
+            hc[i] = counter
+            hn[i] = nb
+            counter += 1
+    return False, expansions
+
+
+@njit(cache=True)
+def _astar_core(
+    grid: np.ndarray,
+    start_row: int,
+    start_col: int,
+    goal_row: int,
+    goal_col: int,
+    kind: int,
+    weight: float,
+    corner_cutting: bool,
+) -> tuple[bool, np.ndarray, float, int]:
+    """A* on a 2-D bool grid; returns ``(found, path (L, 2) int64, length, expansions)``."""
+    wp = grid.shape[1] + 2
+    blocked = pad_grid(grid)
+    n = blocked.shape[0]
+    g = np.full(n, np.inf)
+    parent = np.empty(n, dtype=np.int8)
+    start = (start_row + 1) * wp + start_col + 1
+    goal = (goal_row + 1) * wp + goal_col + 1
+    found, expansions = search_core(
+        blocked, wp, start, goal, kind, weight, corner_cutting, g, parent
+    )
+    if not found:
+        return False, np.empty((0, 2), dtype=np.int64), np.inf, expansions
+    steps = 0
+    cur = goal
+    while cur != start:
+        k = parent[cur]
+        cur -= _DR[k] * wp + _DC[k]
+        steps += 1
+    path = np.empty((steps + 1, 2), dtype=np.int64)
+    moves = np.empty(steps, dtype=np.int64)
+    cur = goal
+    for i in range(steps, 0, -1):
+        k = parent[cur]
+        row = cur // wp
+        path[i, 0] = row - 1
+        path[i, 1] = cur - row * wp - 1
+        moves[i - 1] = k
+        cur -= _DR[k] * wp + _DC[k]
+    path[0, 0] = start_row
+    path[0, 1] = start_col
+    length = 0.0
+    for i in range(steps):
+        length += _COST[moves[i]]
+    return True, path, length, expansions
+
+
+def _checked_grid(grid: object) -> np.ndarray:
+    if (
+        isinstance(grid, np.ndarray)
+        and grid.dtype == np.bool_
+        and grid.ndim == 2
+        and grid.flags.c_contiguous
+        and grid.size > 0
+    ):
+        return grid
+    return validate_grid(grid)
+
+
+def _is_free_cell(grid: np.ndarray, value: object) -> bool:
+    """Fast check for the common case: a tuple of two ints naming a free in-bounds cell."""
+    if not (isinstance(value, tuple) and len(value) == 2):
+        return False
+    r, c = value
+    return (
+        type(r) is int
+        and type(c) is int
+        and 0 <= r < grid.shape[0]
+        and 0 <= c < grid.shape[1]
+        and not grid[r, c]
+    )
+
+
+def _checked_query(grid: np.ndarray, start: object, goal: object) -> tuple[Cell, Cell]:
+    if _is_free_cell(grid, start) and _is_free_cell(grid, goal):
+        return start, goal  # type: ignore[return-value]
+    return validate_query(grid, start, goal)
+
+
+def astar(
+    grid: np.ndarray,
+    start: Cell,
+    goal: Cell,
+    *,
+    heuristic: str = "octile",
+    weight: float = 1.0,
+    corner_cutting: bool = False,
+) -> SearchResult:
+    """A* from ``start`` to ``goal`` on an 8-connected grid.
+
+    Args:
+        grid: ``(H, W)`` bool, True = blocked (0/1 arrays are accepted and converted).
+        start: ``(row, col)`` of a free cell.
+        goal: ``(row, col)`` of a free cell.
+        heuristic: ``"octile"`` (admissible and consistent: optimal paths), ``"manhattan"``
+            (the paper's local heuristic; not admissible with diagonal moves) or ``"zero"``
+            (Dijkstra).
+        weight: factor on the heuristic, ``>= 0``; 1 keeps octile A* optimal.
+        corner_cutting: the corner rule (see :mod:`imipath.grid.core`); default no cutting.
+
+    Returns:
+        A :class:`SearchResult`; ``found`` is False when the goal is unreachable.
+
+    Raises:
+        MapError: the grid is not a valid occupancy grid.
+        QueryError: start or goal is out of bounds or blocked.
+        ConfigError: unknown heuristic or a negative / non-finite weight.
+    """
+    kind = HEURISTICS.get(heuristic)
+    if kind is None:
+        raise ConfigError(
+            f"unknown heuristic {heuristic!r}; choose one of: {', '.join(sorted(HEURISTICS))}"
+        )
+    if not (weight >= 0.0 and math.isfinite(weight)):
+        raise ConfigError(f"weight must be a finite number >= 0, got {weight!r}")
+    arr = _checked_grid(grid)
+    (sr, sc), (gr, gc) = _checked_query(arr, start, goal)
+    found, path, length, expansions = _astar_core(
+        arr, sr, sc, gr, gc, kind, float(weight), bool(corner_cutting)
+    )
+    return SearchResult(
+        found=found,
+        path=tuple(map(tuple, path.tolist())),
+        length=length,
+        expansions=expansions,
+    )
+
+
+@dataclass(frozen=True, kw_only=True)
+class AStarGlobal:
+    """A*_Global: plain A* with the octile heuristic on the full map (DESIGN 7).
+
+    The optimal reference and the expert of the demonstrations. It reads the whole map, so it is
+    not a partial-observability planner.
+
+    Attributes:
+        corner_cutting: the corner rule; False (default) is the MovingAI rule, under which the
+            ``.scen`` optimal lengths hold.
+    """
+
+    corner_cutting: bool = False
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.corner_cutting, bool | np.bool_):
+            raise ConfigError(f"corner_cutting must be True or False, got {self.corner_cutting!r}")
+
+    @property
+    def name(self) -> str:
+        """The registry name."""
+        return "astar_global"
+
+    def plan(
+        self,
+        grid: np.ndarray,
+        start: Cell,
+        goal: Cell,
+        *,
+        rng: np.random.Generator | None = None,
+    ) -> PlanResult:
+        """Plan from ``start`` to ``goal`` on the full map.
+
+        Args:
+            grid: ``(H, W)`` bool, True = blocked.
+            start: ``(row, col)``.
+            goal: ``(row, col)``.
+            rng: ignored (the search is deterministic).
+
+        Returns:
+            ``Status.SOLVED`` with the optimal path, or ``Status.NO_PATH`` with ``path = (start,)``,
+            ``length = 0`` and ``steps = 0`` when the goal is unreachable.
+
+        Raises:
+            MapError: invalid grid.
+            QueryError: start or goal out of bounds or blocked.
+        """
+        t0 = time.perf_counter()
+        arr = validate_grid(grid)
+        start, goal = validate_query(arr, start, goal)
+        found, path, length, expansions = _astar_core(
+            arr, start[0], start[1], goal[0], goal[1], 0, 1.0, bool(self.corner_cutting)
+        )
+        cells: tuple[Cell, ...] = tuple(map(tuple, path.tolist())) if found else (start,)
+        elapsed = time.perf_counter() - t0
+        return PlanResult(
+            status=Status.SOLVED if found else Status.NO_PATH,
+            path=cells,
+            length=float(length) if found else 0.0,
+            expansions=int(expansions),
+            steps=len(cells) - 1,
+            time_s=elapsed,
+            planner=self.name,
+            replans=0,
+        )
+
+
+__all__ = ["HEURISTICS", "AStarGlobal", "SearchResult", "astar", "pad_grid", "search_core"]
