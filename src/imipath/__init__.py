@@ -7,6 +7,7 @@ Efficient Path Planning under Partial Observability"). Subpackages import in one
 """
 
 from imipath.errors import (
+    CheckpointError,
     ConfigError,
     ImipathError,
     MapError,
@@ -18,6 +19,7 @@ from imipath.errors import (
 __version__ = "0.1.0"
 
 __all__ = [
+    "CheckpointError",
     "ConfigError",
     "ImipathError",
     "MapError",

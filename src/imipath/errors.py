@@ -29,3 +29,7 @@ class ConfigError(ImipathError, ValueError):
 
 class PathError(ImipathError):
     """A path breaks the grid rules (not contiguous, leaves the map, enters a blocked cell...)."""
+
+
+class CheckpointError(ImipathError):
+    """A model checkpoint is missing, corrupt, or does not match this code (channels, moves...)."""
