@@ -1,0 +1,183 @@
+"""Inference: observations (numpy) in, move probabilities phi (numpy) out.
+
+:class:`PolicyNet` wraps a trained network for the planners. It never changes torch's thread
+count: the caller decides (``torch.set_num_threads(1)`` for the latency numbers in
+``docs/model.md``). Backends:
+
+- ``"torch"``: eager PyTorch under :func:`torch.inference_mode`.
+- ``"jit"``: the network traced and frozen with TorchScript (higher batched throughput).
+- ``"onnx"``: ONNX Runtime on one CPU execution provider (the lowest single-observation
+  latency); needs the optional ``onnxruntime`` and ``onnx`` packages.
+- ``"auto"``: ``"onnx"`` when ONNX Runtime is installed, otherwise ``"jit"``.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import io
+import logging
+import os
+import warnings
+from collections.abc import Mapping
+from typing import Any
+
+import numpy as np
+import torch
+from torch import nn
+
+from imipath.errors import ConfigError, QueryError
+from imipath.model.stapnet import config_of
+
+logger = logging.getLogger(__name__)
+
+BACKENDS: tuple[str, ...] = ("auto", "torch", "jit", "onnx")
+"""Names accepted by :class:`PolicyNet`."""
+
+
+def onnx_available() -> bool:
+    """Whether the optional ONNX Runtime backend can be used."""
+    return all(importlib.util.find_spec(m) is not None for m in ("onnxruntime", "onnx"))
+
+
+def softmax(logits: np.ndarray) -> np.ndarray:
+    """Row-wise softmax of ``(B, A)`` logits, float32, numerically stable."""
+    z = logits - logits.max(axis=-1, keepdims=True)
+    e = np.exp(z, dtype=np.float32)
+    return e / e.sum(axis=-1, keepdims=True)
+
+
+class PolicyNet:
+    """A trained network as a function of numpy observations.
+
+    Args:
+        model: a network with the observation contract (``config.fov``, ``config.num_actions``).
+        backend: one of :data:`BACKENDS`.
+        encoding: the encoding spec the network was trained with (kept for the caller).
+        num_threads: threads for the ONNX Runtime session; ``torch.get_num_threads()`` when
+            omitted (the torch backends always follow torch's setting).
+
+    Raises:
+        ConfigError: an unknown backend, or ``"onnx"`` without ONNX Runtime installed.
+    """
+
+    def __init__(
+        self,
+        model: nn.Module,
+        *,
+        backend: str = "torch",
+        encoding: Mapping[str, Any] | None = None,
+        num_threads: int | None = None,
+    ) -> None:
+        if backend not in BACKENDS:
+            raise ConfigError(f"backend must be one of {', '.join(BACKENDS)}, got {backend!r}")
+        if backend == "auto":
+            backend = "onnx" if onnx_available() else ("jit" if hasattr(torch, "jit") else "torch")
+        if backend == "onnx" and not onnx_available():
+            raise ConfigError(
+                "backend 'onnx' needs the optional packages onnxruntime and onnx "
+                "(pip install onnxruntime onnx), or use backend='torch'"
+            )
+        self.model = model.eval()
+        self.backend = backend
+        self.encoding = dict(encoding) if encoding is not None else None
+        config = config_of(model)
+        self.fov = config.fov
+        self.num_actions = config.num_actions
+        self.channels = config.in_channels
+        self._jit: Any = None
+        self._session: Any = None
+        if backend == "jit":
+            self._jit = self._trace()
+        elif backend == "onnx":
+            self._session = self._onnx_session(num_threads or torch.get_num_threads())
+
+    @classmethod
+    def from_checkpoint(
+        cls, path: str | os.PathLike[str], *, backend: str = "torch", num_threads: int | None = None
+    ) -> PolicyNet:
+        """Load a checkpoint (:func:`imipath.model.checkpoint.load_model`) and wrap it."""
+        from imipath.model.checkpoint import load_model
+
+        model, meta = load_model(path)
+        return cls(model, backend=backend, encoding=meta.encoding, num_threads=num_threads)
+
+    def _example(self, batch: int = 1) -> torch.Tensor:
+        return torch.zeros(batch, self.channels, self.fov, self.fov)
+
+    def _trace(self) -> Any:
+        # TorchScript is deprecated upstream but still the fastest torch-only option here.
+        with warnings.catch_warnings(), torch.no_grad():
+            warnings.simplefilter("ignore", DeprecationWarning)
+            traced = torch.jit.trace(self.model, self._example(2))
+            return torch.jit.freeze(traced.eval())
+
+    def _onnx_session(self, num_threads: int) -> Any:
+        import onnxruntime as ort
+
+        buffer = io.BytesIO()
+        with warnings.catch_warnings(), torch.no_grad():
+            warnings.simplefilter("ignore")
+            torch.onnx.export(
+                self.model,
+                (self._example(2),),
+                buffer,  # type: ignore[arg-type]
+                input_names=["obs"],
+                output_names=["logits"],
+                dynamic_axes={"obs": {0: "batch"}, "logits": {0: "batch"}},
+                opset_version=17,
+                dynamo=False,
+            )
+        options = ort.SessionOptions()
+        options.intra_op_num_threads = num_threads
+        options.inter_op_num_threads = 1
+        options.graph_optimization_level = ort.GraphOptimizationLevel.ORT_ENABLE_ALL
+        logger.debug("ONNX Runtime session with %d thread(s)", num_threads)
+        return ort.InferenceSession(buffer.getvalue(), options, providers=["CPUExecutionProvider"])
+
+    def _check(self, obs: np.ndarray, ndim: int) -> np.ndarray:
+        arr = np.ascontiguousarray(obs, dtype=np.float32)
+        want = (self.channels, self.fov, self.fov)
+        if arr.ndim != ndim or arr.shape[ndim - 3 :] != want:
+            lead = "(B, " if ndim == 4 else "("
+            raise QueryError(
+                f"observations must have shape {lead}{', '.join(map(str, want))}), "
+                f"got {tuple(arr.shape)}"
+            )
+        return arr
+
+    def _logits(self, arr: np.ndarray) -> np.ndarray:
+        if self._session is not None:
+            return self._session.run(None, {"obs": arr})[0]
+        net = self._jit if self._jit is not None else self.model
+        with torch.inference_mode():
+            return net(torch.from_numpy(arr)).numpy()
+
+    def predict_logits(self, obs: np.ndarray) -> np.ndarray:
+        """``(B, 4, W, W)`` float32 observations -> ``(B, A)`` float32 logits.
+
+        Raises:
+            QueryError: when the observations do not have that shape.
+        """
+        arr = self._check(obs, 4)
+        if arr.shape[0] == 0:
+            return np.zeros((0, self.num_actions), dtype=np.float32)
+        return self._logits(arr)
+
+    def predict_proba(self, obs: np.ndarray) -> np.ndarray:
+        """``(B, 4, W, W)`` float32 observations -> ``(B, A)`` float32 probabilities phi.
+
+        Each row sums to 1; columns follow :data:`imipath.grid.moves.MOVES` (then STOP).
+
+        Raises:
+            QueryError: when the observations do not have that shape.
+        """
+        return softmax(self.predict_logits(obs))
+
+    def predict_one(self, obs: np.ndarray) -> np.ndarray:
+        """One ``(4, W, W)`` observation -> ``(A,)`` float32 probabilities.
+
+        Raises:
+            QueryError: when the observation does not have that shape.
+        """
+        arr = self._check(obs, 3)
+        return softmax(self._logits(arr[None]))[0]
