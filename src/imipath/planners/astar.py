@@ -3,9 +3,9 @@
 The core is one numba-compiled best-first search over a flat copy of the grid padded with a
 blocked border (so neighbour tests need no bounds checks). It keeps its state in arrays, no
 dicts: ``g`` cost from the start, a state byte (free / blocked / closed), the move that reached
-each cell, and a binary heap of its own whose entries ``(f, g, counter, cell)`` sit in parallel
-arrays. A cell whose ``g`` improves is pushed again; the older entry turns stale and is skipped
-(not counted) when popped.
+each cell, and a binary heap of its own, one ``(cap, 4)`` float64 array whose rows are the entries
+``(f, g, counter, cell)`` (a comparison reads one cache line). A cell whose ``g`` improves is
+pushed again; the older entry turns stale and is skipped (not counted) when popped.
 
 Ordering of the open list, fixed and deterministic: lower ``f = g + weight * h`` first, then
 higher ``g`` (deeper nodes first, the usual grid tie-break), then first-in-first-out by an
@@ -77,7 +77,7 @@ def _heuristic(r: int, c: int, gr: int, gc: int, kind: int, weight: float) -> fl
 
 
 @njit(cache=True, inline="always")
-def _before(fa: float, ga: float, ca: int, fb: float, gb: float, cb: int) -> bool:
+def _before(fa: float, ga: float, ca: float, fb: float, gb: float, cb: float) -> bool:
     """Heap order: lower f, then higher g, then earlier insertion."""
     return (fa < fb) | ((fa == fb) & ((ga > gb) | ((ga == gb) & (ca < cb))))
 
@@ -135,30 +135,27 @@ def search_core(
         off[k] = _DR[k] * wp + _DC[k]
     gr = goal // wp if goal >= 0 else 0
     gc = goal - gr * wp if goal >= 0 else 0
-    # The open list: a binary heap of entries (f, g, insertion counter, cell), lazily deleted.
+    # The open list: a binary heap of entries [f, g, insertion counter, cell] (one row each, so a
+    # comparison touches one cache line), lazily deleted.
     cap = 64
-    hf = np.empty(cap, dtype=np.float64)
-    hg = np.empty(cap, dtype=np.float64)
-    hc = np.empty(cap, dtype=np.int64)
-    hn = np.empty(cap, dtype=np.int64)
+    heap = np.empty((cap, 4), dtype=np.float64)
     sr = start // wp
     g[start] = 0.0
-    hf[0] = _heuristic(sr, start - sr * wp, gr, gc, kind, weight)
-    hg[0] = 0.0
-    hc[0] = 0
-    hn[0] = start
+    heap[0, 0] = _heuristic(sr, start - sr * wp, gr, gc, kind, weight)
+    heap[0, 1] = 0.0
+    heap[0, 2] = 0.0
+    heap[0, 3] = start
     size = 1
-    counter = 1
+    counter = 1.0
     expansions = 0
     while size > 0:
-        node = hn[0]
-        # Pop: move the last entry into the root hole and sift it down.
+        node = np.int64(heap[0, 3])
         size -= 1
         if size > 0:
-            lf = hf[size]
-            lg = hg[size]
-            lc = hc[size]
-            ln = hn[size]
+            lf = heap[size, 0]
+            lg = heap[size, 1]
+            lc = heap[size, 2]
+            ln = heap[size, 3]
             i = 0
             while True:
                 child = 2 * i + 1
@@ -166,20 +163,25 @@ def search_core(
                     break
                 right = child + 1
                 if right < size and _before(
-                    hf[right], hg[right], hc[right], hf[child], hg[child], hc[child]
+                    heap[right, 0],
+                    heap[right, 1],
+                    heap[right, 2],
+                    heap[child, 0],
+                    heap[child, 1],
+                    heap[child, 2],
                 ):
                     child = right
-                if not _before(hf[child], hg[child], hc[child], lf, lg, lc):
+                if not _before(heap[child, 0], heap[child, 1], heap[child, 2], lf, lg, lc):
                     break
-                hf[i] = hf[child]
-                hg[i] = hg[child]
-                hc[i] = hc[child]
-                hn[i] = hn[child]
+                heap[i, 0] = heap[child, 0]
+                heap[i, 1] = heap[child, 1]
+                heap[i, 2] = heap[child, 2]
+                heap[i, 3] = heap[child, 3]
                 i = child
-            hf[i] = lf
-            hg[i] = lg
-            hc[i] = lc
-            hn[i] = ln
+            heap[i, 0] = lf
+            heap[i, 1] = lg
+            heap[i, 2] = lc
+            heap[i, 3] = ln
         if state[node] == 2:
             continue  # a stale entry: the cell was reached more cheaply and expanded before
         state[node] = 2
@@ -209,32 +211,25 @@ def search_core(
             f_new = g_new + _heuristic(r + _DR[k], c + _DC[k], gr, gc, kind, weight)
             if size == cap:
                 cap *= 2
-                hf2 = np.empty(cap, dtype=np.float64)
-                hg2 = np.empty(cap, dtype=np.float64)
-                hc2 = np.empty(cap, dtype=np.int64)
-                hn2 = np.empty(cap, dtype=np.int64)
-                hf2[:size] = hf[:size]
-                hg2[:size] = hg[:size]
-                hc2[:size] = hc[:size]
-                hn2[:size] = hn[:size]
-                hf, hg, hc, hn = hf2, hg2, hc2, hn2
-            # Push: sift the new entry up from the end.
+                grown = np.empty((cap, 4), dtype=np.float64)
+                grown[:size] = heap[:size]
+                heap = grown
             i = size
             size += 1
             while i > 0:
                 up = (i - 1) >> 1
-                if not _before(f_new, g_new, counter, hf[up], hg[up], hc[up]):
+                if not _before(f_new, g_new, counter, heap[up, 0], heap[up, 1], heap[up, 2]):
                     break
-                hf[i] = hf[up]
-                hg[i] = hg[up]
-                hc[i] = hc[up]
-                hn[i] = hn[up]
+                heap[i, 0] = heap[up, 0]
+                heap[i, 1] = heap[up, 1]
+                heap[i, 2] = heap[up, 2]
+                heap[i, 3] = heap[up, 3]
                 i = up
-            hf[i] = f_new
-            hg[i] = g_new
-            hc[i] = counter
-            hn[i] = nb
-            counter += 1
+            heap[i, 0] = f_new
+            heap[i, 1] = g_new
+            heap[i, 2] = counter
+            heap[i, 3] = nb
+            counter += 1.0
     return False, expansions
 
 
