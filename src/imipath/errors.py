@@ -33,3 +33,7 @@ class PathError(ImipathError):
 
 class CheckpointError(ImipathError):
     """A model checkpoint is missing, corrupt, or does not match this code (channels, moves...)."""
+
+
+class DatasetError(ImipathError):
+    """A demonstration dataset is missing, corrupt, or does not match this code (versions...)."""
