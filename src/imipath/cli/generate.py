@@ -1,0 +1,148 @@
+"""``imipath generate``: expert demonstrations -> a sharded (observation, target) dataset."""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+from imipath.errors import ConfigError
+
+
+def parse_sizes(text: str) -> tuple[int, int]:
+    """Parse ``"LOW:HIGH"`` (or one side ``"N"``) into map sides (argparse ``type=``)."""
+    parts = text.replace(" ", "").split(":")
+    try:
+        if len(parts) not in (1, 2):
+            raise ValueError
+        low, high = int(parts[0]), int(parts[-1])
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"expected LOW:HIGH map sides (e.g. 11:40) or one side, got {text!r}"
+        ) from None
+    return low, high
+
+
+def parse_families(text: str) -> tuple[str, ...]:
+    """``all``, ``dataset`` (the 8 motion planning families) or a comma-separated list."""
+    from imipath.grid.generators import DATASET_FAMILIES, FAMILIES
+
+    if text == "all":
+        return tuple(FAMILIES)
+    if text == "dataset":
+        return tuple(DATASET_FAMILIES)
+    names = tuple(name.strip() for name in text.split(",") if name.strip())
+    unknown = [n for n in names if n not in FAMILIES]
+    if unknown or not names:
+        raise ConfigError(
+            f"unknown map families {unknown or text!r}; use all, dataset or names from: "
+            f"{', '.join(FAMILIES)}"
+        )
+    return names
+
+
+def add_parser(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser(
+        "generate",
+        help="generate expert demonstrations for training STAPNet",
+        description="Run the expert on seeded training maps and store (observation, expert move, "
+        "optimal-move mask) samples in memory-mappable shards under --out, with a manifest. "
+        "Rerunning the same command into the same --out resumes an interrupted run.",
+    )
+    p.add_argument("--out", metavar="DIR", help="dataset folder")
+    p.add_argument("--samples", type=int, help="total samples over all splits")
+    p.add_argument("--expert", default="astar", help="expert planner (default astar)")
+    p.add_argument("--workers", type=int, default=1, help="worker processes (default 1)")
+    p.add_argument("--seed", type=int, default=0, help="dataset seed (default 0)")
+    p.add_argument(
+        "--sizes",
+        type=parse_sizes,
+        default=(11, 40),
+        metavar="LOW:HIGH",
+        help="square map sides, inclusive (default 11:40)",
+    )
+    p.add_argument(
+        "--families",
+        default="all",
+        metavar="NAMES",
+        help="all (default), dataset (the 8 motion planning families) or a comma-separated list",
+    )
+    p.add_argument(
+        "--val-fraction", type=float, default=0.05, help="share of validation samples (0.05)"
+    )
+    p.add_argument(
+        "--test-fraction", type=float, default=0.0, help="share of test samples (default 0)"
+    )
+    p.add_argument("--shard-size", type=int, default=20000, help="samples per shard (20000)")
+    p.add_argument(
+        "--min-distance",
+        type=float,
+        default=1.0 / 3.0,
+        help="smallest start-goal octile distance as a fraction of the map side (default 1/3)",
+    )
+    p.add_argument("--gamma", type=float, default=0.9, help="history decay of M_T (0.9)")
+    p.add_argument(
+        "--projection",
+        choices=("polar", "clamp"),
+        default="polar",
+        help="where cues outside the window are drawn (default polar, the paper)",
+    )
+    p.add_argument(
+        "--corner-cutting", action="store_true", help="allow diagonal moves past one blocked side"
+    )
+    p.add_argument("--list-experts", action="store_true", help="list the experts and exit")
+    p.add_argument("--no-progress", action="store_true", help="hide the progress bar")
+    p.set_defaults(run=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from imipath.cli.main import EXIT_OK
+    from imipath.data.experts import available_experts, check_expert
+    from imipath.data.generate import GenerateConfig, generate_dataset
+    from imipath.data.storage import ShardRecord
+
+    if args.list_experts:
+        print("\n".join(available_experts()))
+        return EXIT_OK
+    missing = [f for f in ("out", "samples") if getattr(args, f) is None]
+    if missing:
+        raise ConfigError(f"generate needs {', '.join('--' + m for m in missing)}")
+    check_expert(args.expert)
+    config = GenerateConfig(
+        samples=args.samples,
+        expert=args.expert,
+        seed=args.seed,
+        sizes=args.sizes,
+        families=parse_families(args.families),
+        val_fraction=args.val_fraction,
+        test_fraction=args.test_fraction,
+        shard_size=args.shard_size,
+        min_distance=args.min_distance,
+        gamma=args.gamma,
+        projection=args.projection,
+        corner_cutting=args.corner_cutting,
+    )
+    built: list[ShardRecord] = []
+    t0 = time.perf_counter()
+    if args.no_progress:
+        manifest = generate_dataset(args.out, config, workers=args.workers, on_shard=built.append)
+    else:
+        from tqdm import tqdm
+
+        with tqdm(total=config.samples, unit="sample", desc="generate", smoothing=0.1) as bar:
+            manifest = generate_dataset(
+                args.out, config, workers=args.workers, progress=bar.update, on_shard=built.append
+            )
+    wall = time.perf_counter() - t0
+    shards = 0
+    for split, info in manifest["splits"].items():
+        shards += len(info["shards"])
+        print(
+            f"{split}: {info['samples']} samples from {info['maps']} maps in "
+            f"{len(info['shards'])} shards"
+        )
+    new = sum(r.samples for r in built)
+    print(
+        f"built {new} samples in {len(built)} shards, reused {shards - len(built)} shards; "
+        f"{wall:.1f} s ({new / max(wall, 1e-9):.0f} samples/s); dataset in {args.out}"
+    )
+    return EXIT_OK
