@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import pickle
 from pathlib import Path
 
 import numpy as np
@@ -137,6 +138,9 @@ def test_reader_shapes_dtypes_and_decoded_samples_equal_fresh_encoding(dataset_d
         table = ds.maps[ds.maps[:, 0] == ident][0]
         assert tuple(table[2:8]) == (*inst.shape, *inst.start, *inst.goal)
     assert len(list(ds.iter_batches(256, rng=np.random.default_rng(0)))) == 3
+    clone = pickle.loads(pickle.dumps(ds))  # by path: shards are re-mapped, not copied
+    assert len(pickle.dumps(ds)) < 1000 and len(clone) == len(ds)
+    np.testing.assert_array_equal(clone[np.arange(5)].obs, ds[np.arange(5)].obs)
 
 
 def test_every_sample_appears_once_and_splits_are_disjoint(dataset_dir: Path) -> None:

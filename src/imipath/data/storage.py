@@ -409,6 +409,11 @@ class Dataset:
     def __repr__(self) -> str:
         return f"Dataset({str(self.root)!r}, split={self.split!r}, samples={len(self)})"
 
+    def __reduce__(self) -> tuple[Any, ...]:
+        # Pickle by path (e.g. into DataLoader worker processes): the receiver re-maps the
+        # shards instead of copying them; checksums were verified when this one was opened.
+        return (_reopen, (str(self.root), self.split))
+
     @property
     def shards(self) -> tuple[ShardArrays, ...]:
         """The memory-mapped shards, in order."""
@@ -512,6 +517,10 @@ class Dataset:
         order = np.arange(len(self)) if rng is None else rng.permutation(len(self))
         for i in range(0, len(order), batch_size):
             yield self.batch(order[i : i + batch_size])
+
+
+def _reopen(root: str, split: str) -> Dataset:
+    return open_dataset(root, split, verify=False)
 
 
 def open_dataset(
