@@ -12,7 +12,7 @@ DEMO_PLANNERS = ("astar_global", "astar_local", "dstar_lite")
 """Planners the demo runs, in order, when they are available."""
 
 
-def add_parser(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
+def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p = sub.add_parser(
         "demo",
         help="plan on a generated map and write a picture",

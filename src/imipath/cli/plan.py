@@ -18,7 +18,7 @@ from imipath.grid.core import validate_query
 from imipath.planners import available_planners, make_planner
 
 
-def add_parser(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
+def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p = sub.add_parser(
         "plan",
         help="plan one query on a map",

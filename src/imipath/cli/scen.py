@@ -29,7 +29,7 @@ COLUMNS = (
 )
 
 
-def add_parser(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
+def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p = sub.add_parser(
         "scen",
         help="run a MovingAI .scen file and count rows matching the optimal length",

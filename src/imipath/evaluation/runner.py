@@ -117,7 +117,8 @@ def _describe(planner: Planner) -> dict[str, Any]:
 # --- config and resume -------------------------------------------------------------------------
 
 
-def _git_commit() -> str | None:
+def git_commit() -> str | None:
+    """The commit of the checkout this package runs from, or None outside a git checkout."""
     try:
         out = subprocess.run(
             ["git", "rev-parse", "HEAD"],
@@ -315,7 +316,7 @@ def run_bench(
             "reference": reference,
             "workers": workers,
             "imipath_version": __version__,
-            "git_commit": _git_commit(),
+            "git_commit": git_commit(),
         },
     )
     records = {r.key: r for r in read_instances(out / "instances.csv")}

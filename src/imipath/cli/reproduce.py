@@ -1,0 +1,92 @@
+"""``imipath reproduce``: the paper's tables, run and set next to the published numbers."""
+
+from __future__ import annotations
+
+import argparse
+import shlex
+import sys
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from imipath.evaluation.experiments import TableSpec
+
+
+def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
+    p = sub.add_parser(
+        "reproduce",
+        help="run the paper's tables and compare with the published numbers",
+        description="Run every method of the paper's Tables 1, 2, 3, 5 and 6 on the five paper "
+        "scales and 64x64 through the benchmark runner, then write per-table CSV, Markdown and "
+        "LaTeX, a side-by-side comparison with the paper, plots and results.md into --out. "
+        "Rerunning into the same --out resumes.",
+    )
+    p.add_argument("--out", required=True, metavar="DIR", help="output folder")
+    p.add_argument("--quick", action="store_true", help="10 instances per suite (a smoke run)")
+    p.add_argument("--workers", type=int, default=2, help="worker processes (default 2)")
+    p.add_argument(
+        "--tables",
+        default="paper",
+        metavar="SET",
+        help="paper (Tables 1, 2, 3, 5, 6), classical (A*_Global, A*_Local, D* Lite on every "
+        "suite), all, or comma-separated table keys such as tab:astar",
+    )
+    p.add_argument(
+        "--data-dir", metavar="DIR", help="external data folder (default ../shared/data)"
+    )
+    p.add_argument("--no-progress", action="store_true", help="hide progress bars")
+    p.set_defaults(run=run)
+
+
+def select_tables(spec: str) -> tuple[TableSpec, ...]:
+    """The tables named by ``--tables``."""
+    from imipath.errors import ConfigError
+    from imipath.evaluation.experiments import CLASSICAL_TABLE, PAPER_TABLES
+
+    every = {t.key: t for t in (*PAPER_TABLES, CLASSICAL_TABLE)}
+    if spec == "paper":
+        return tuple(PAPER_TABLES)
+    if spec == "classical":
+        return (CLASSICAL_TABLE,)
+    if spec == "all":
+        return tuple(every.values())
+    keys = [k.strip() for k in spec.split(",") if k.strip()]
+    unknown = [k for k in keys if k not in every]
+    if unknown or not keys:
+        raise ConfigError(
+            f"unknown table(s) {', '.join(unknown) or spec!r}; use paper, classical, all or "
+            f"keys among {', '.join(every)}"
+        )
+    return tuple(every[k] for k in keys)
+
+
+def run(args: argparse.Namespace) -> int:
+    from imipath.cli.main import EXIT_OK
+    from imipath.errors import ConfigError
+    from imipath.evaluation.reproduce import reproduce
+
+    if args.workers < 1:
+        raise ConfigError(f"--workers must be at least 1, got {args.workers}")
+    tables = select_tables(args.tables)
+    argv = sys.argv[sys.argv.index("reproduce") + 1 :] if "reproduce" in sys.argv else []
+    command = " ".join(["imipath reproduce", *(shlex.quote(a) for a in argv)])
+
+    def announce(suite: str, planner: str) -> None:
+        print(f"running {planner} on {suite}", file=sys.stderr, flush=True)
+
+    rep, page = reproduce(
+        args.out,
+        quick=args.quick,
+        workers=args.workers,
+        data_dir=args.data_dir,
+        progress=not args.no_progress,
+        tables=tables,
+        command=command,
+        title="Results: the paper's tables, reproduced"
+        if args.tables == "paper"
+        else "Results: " + "; ".join(t.caption for t in tables),
+        on_run=announce,
+    )
+    for note in rep.skipped:
+        print(f"skipped: {note}", file=sys.stderr)
+    print(f"wrote {page} ({rep.wall_s / 60:.1f} min)")
+    return EXIT_OK
