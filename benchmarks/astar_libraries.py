@@ -15,10 +15,11 @@ over the rows sorted by bucket, is solved by
 - ``networkx``: ``astar_path`` on a graph built once per map (untimed) with the same moves, corner
   rule and weights (1 straight, sqrt(2) diagonal) and the octile heuristic.
 
-All three must return the same path length (to 1e-6) on every row, or the script fails. Each
-query of ours is timed ``--repeats`` times and its median kept (it is short); the libraries are
-timed once per query. The table gives the median per-query time of each and the ratios of the
-medians (how many times faster A*_Global is). Everything runs on one thread.
+All three must return the same path length (to 1e-6) on every row, or the script fails. Every
+query is timed ``--repeats`` times for each implementation and the median kept, so the machine's
+noise hits all three alike. The table gives the median over rows of each implementation's
+per-query time and the ratios of those medians (how many times faster A*_Global is). Everything
+runs on one thread.
 """
 
 from __future__ import annotations
@@ -58,6 +59,9 @@ REPO = Path(__file__).resolve().parents[1]
 DEFAULT_DATA = REPO.parent / "shared" / "data" / "movingai"
 SCENARIOS = ("Berlin_1_256-random-1.scen", "den312d-random-1.scen")
 LENGTH_TOL = 1e-6
+CLOCKS = {"wall": time.perf_counter, "cpu": time.thread_time}
+"""``wall``: elapsed time; ``cpu``: this thread's CPU time (steadier on a shared machine)."""
+_clock = time.perf_counter
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -115,35 +119,41 @@ def _time_ours(planner: AStarGlobal, grid: np.ndarray, row: Scenario, repeats: i
     times = []
     result = None
     for _ in range(repeats):
-        t0 = time.perf_counter()
+        t0 = _clock()
         result = planner.plan(grid, row.start, row.goal)
-        times.append(time.perf_counter() - t0)
+        times.append(_clock() - t0)
     assert result is not None
     return (result.length if result.solved else None), statistics.median(times)
 
 
-def _time_networkx(graph: nx.Graph, row: Scenario) -> tuple:
-    t0 = time.perf_counter()
-    try:
-        path = nx.astar_path(graph, row.start, row.goal, heuristic=octile, weight="weight")
-    except nx.NetworkXNoPath:
-        path = None
-    elapsed = time.perf_counter() - t0
-    return (path_length(path) if path is not None else None), elapsed
+def _time_networkx(graph: nx.Graph, row: Scenario, repeats: int) -> tuple:
+    times = []
+    path = None
+    for _ in range(repeats):
+        t0 = _clock()
+        try:
+            path = nx.astar_path(graph, row.start, row.goal, heuristic=octile, weight="weight")
+        except nx.NetworkXNoPath:
+            path = None
+        times.append(_clock() - t0)
+    return (path_length(path) if path is not None else None), statistics.median(times)
 
 
-def _time_pathfinding(pf_grid: Grid, finder: AStarFinder, row: Scenario) -> tuple:
-    pf_grid.cleanup()
-    pf_grid.dirty = False  # cleaned above, outside the timed region
-    start = pf_grid.node(row.start[1], row.start[0])  # pathfinding takes (x, y) = (col, row)
-    goal = pf_grid.node(row.goal[1], row.goal[0])
-    t0 = time.perf_counter()
-    path, _ = finder.find_path(start, goal, pf_grid)
-    elapsed = time.perf_counter() - t0
+def _time_pathfinding(pf_grid: Grid, finder: AStarFinder, row: Scenario, repeats: int) -> tuple:
+    times = []
+    path: list = []
+    for _ in range(repeats):
+        pf_grid.cleanup()
+        pf_grid.dirty = False  # cleaned above, outside the timed region
+        start = pf_grid.node(row.start[1], row.start[0])  # pathfinding takes (x, y) = (col, row)
+        goal = pf_grid.node(row.goal[1], row.goal[0])
+        t0 = _clock()
+        path, _ = finder.find_path(start, goal, pf_grid)
+        times.append(_clock() - t0)
     if not path:
-        return None, elapsed
+        return None, statistics.median(times)
     cells: list[Cell] = [(node.y, node.x) for node in path]
-    return path_length(cells), elapsed
+    return path_length(cells), statistics.median(times)
 
 
 def _same(a: float | None, b: float | None) -> bool:
@@ -170,8 +180,8 @@ def run_map(data: Path, scen: str, n_rows: int, repeats: int) -> MapTiming:
     ours, theirs_nx, theirs_pf = [], [], []
     for row in rows:
         len_ours, t_ours = _time_ours(planner, grid, row, repeats)
-        len_nx, t_nx = _time_networkx(graph, row)
-        len_pf, t_pf = _time_pathfinding(pf_grid, finder, row)
+        len_nx, t_nx = _time_networkx(graph, row, repeats)
+        len_pf, t_pf = _time_pathfinding(pf_grid, finder, row, repeats)
         if not (_same(len_ours, len_nx) and _same(len_ours, len_pf)):
             raise SystemExit(
                 f"{scen} row {row.index}: lengths differ: imipath {len_ours}, "
@@ -241,7 +251,7 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--rows", type=int, default=50, help="scenario rows per map (default 50)")
     parser.add_argument(
-        "--repeats", type=int, default=5, help="timed runs of each of our queries (median kept)"
+        "--repeats", type=int, default=3, help="timed runs of each query (median kept)"
     )
     parser.add_argument("--data", type=Path, default=DEFAULT_DATA, help="the movingai folder")
     parser.add_argument(
@@ -251,7 +261,12 @@ def main(argv: list[str] | None = None) -> int:
         default=[],
         help="write the results here: .json (raw times + summary) or .md (table); repeatable",
     )
+    parser.add_argument(
+        "--clock", choices=sorted(CLOCKS), default="wall", help="what to time (default wall)"
+    )
     args = parser.parse_args(argv)
+    global _clock
+    _clock = CLOCKS[args.clock]
     if args.rows < 1 or args.repeats < 1:
         parser.error("--rows and --repeats must be >= 1")
     if not args.data.is_dir():
@@ -264,6 +279,7 @@ def main(argv: list[str] | None = None) -> int:
         "machine": machine(),
         "rows_per_map": args.rows,
         "repeats": args.repeats,
+        "clock": args.clock,
         "maps": [
             {**s, "times_s": {"ours": t.ours, "networkx": t.networkx, "pathfinding": t.pathfinding}}
             for s, t in zip(summaries, timings, strict=True)

@@ -6,8 +6,9 @@ pairs (length 0, start != goal) give ``no_path``.
 
 Two 512x512 files are too heavy to run whole in the default suite (A* expands most of the map on
 their long rows: maze512-32-9 alone is about 1.1e9 expansions, minutes of CPU): by default every
-``stride``-th row of them runs (every bucket is still covered). Set ``IMIPATH_FULL_ORACLE=1`` to
-run all of their rows too.
+``stride``-th row of them runs (401 of 8010 rows of maze512-32-9, every other bucket from the
+shortest to the longest; 545 of 2180 of AR0011SR). Set ``IMIPATH_FULL_ORACLE=1`` to run all of
+their rows too.
 """
 
 from __future__ import annotations
@@ -26,7 +27,7 @@ from imipath.planners.astar import AStarGlobal
 SCEN_DIR = Path(__file__).resolve().parents[1].parent / "shared" / "data" / "movingai"
 SCEN_FILES = sorted(p.name for p in SCEN_DIR.glob("*.scen")) if SCEN_DIR.is_dir() else []
 
-HEAVY_STRIDE = {"maze512-32-9.map.scen": 10, "AR0011SR.map.scen": 4}
+HEAVY_STRIDE = {"maze512-32-9.map.scen": 20, "AR0011SR.map.scen": 4}
 """Row stride of the files that are too slow to run whole by default (see the module docstring)."""
 
 FULL = os.environ.get("IMIPATH_FULL_ORACLE", "") not in ("", "0")

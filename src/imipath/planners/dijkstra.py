@@ -37,23 +37,6 @@ def _free_cell(grid: np.ndarray, value: object, name: str) -> Cell:
     return cell
 
 
-@njit(cache=True)
-def _field_core(grid: np.ndarray, goal_row: int, goal_col: int, corner_cutting: bool) -> np.ndarray:
-    height, width = grid.shape
-    wp = width + 2
-    blocked = pad_grid(grid)
-    g = np.full(blocked.shape[0], np.inf)
-    parent = np.empty(blocked.shape[0], dtype=np.int8)
-    goal = (goal_row + 1) * wp + goal_col + 1
-    search_core(blocked, wp, goal, -1, _ZERO, 0.0, corner_cutting, g, parent)
-    out = np.empty((height, width), dtype=np.float64)
-    for r in range(height):
-        base = (r + 1) * wp + 1
-        for c in range(width):
-            out[r, c] = g[base + c]
-    return out
-
-
 def distance_field(grid: np.ndarray, goal: Cell, *, corner_cutting: bool = False) -> np.ndarray:
     """Exact cost-to-go to ``goal`` from every cell.
 
@@ -72,7 +55,14 @@ def distance_field(grid: np.ndarray, goal: Cell, *, corner_cutting: bool = False
     """
     arr = validate_grid(grid)
     goal = _free_cell(arr, goal, "goal")
-    return _field_core(arr, goal[0], goal[1], bool(corner_cutting))
+    height, width = arr.shape
+    wp = width + 2
+    blocked = pad_grid(arr)
+    g = np.full(blocked.shape[0], np.inf)
+    parent = np.empty(blocked.shape[0], dtype=np.int8)
+    source = (goal[0] + 1) * wp + goal[1] + 1
+    search_core(blocked, wp, source, -1, _ZERO, 0.0, bool(corner_cutting), g, parent)
+    return g.reshape(height + 2, wp)[1:-1, 1:-1].copy()
 
 
 @njit(cache=True)
