@@ -16,9 +16,21 @@ from imipath.planners import make_planner
 
 ONLINE_PLANNERS: list[str] = ["astar_local", "dstar_lite"]
 """Registry names of the planners under partial observability."""
+ONLINE_PLANNERS += [  # the ant-colony family (light budgets keep the test short)
+    f"{prefix}{variant}_light"
+    for variant in ("as", "eas", "mmas", "mmas2020", "ihmaco", "pfaco")
+    for prefix in ("", "imipath_")
+]
 
 EXTRA_OPTIONS: dict[str, list[dict[str, object]]] = {"astar_local": [{}, {"escape": "unvisited"}]}
 """Option sets to check per planner (default: the planner's defaults only)."""
+EXTRA_OPTIONS.update(  # fused ant colonies with the uniform prior: no torch needed
+    {
+        n: [{"model": "uniform"}]
+        for n in ONLINE_PLANNERS
+        if n.startswith("imipath_") and "_light" in n
+    }
+)
 
 MEMORIES: dict[str, tuple[str, ...]] = {"dstar_lite": ("seen",)}
 """Knowledge modes a planner accepts, where it does not take both."""

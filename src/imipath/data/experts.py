@@ -76,6 +76,7 @@ class AStarExpert:
 
 EXPERTS: dict[str, tuple[str, str]] = {
     "astar": ("imipath.data.experts", "AStarExpert"),
+    "pfaco": ("imipath.planners.aco.planners", "PFACOExpert"),
 }
 """Expert name -> (module, class); each class takes ``corner_cutting`` as a keyword."""
 

@@ -70,3 +70,25 @@ def make_planner(name: str, **options: Any) -> Planner:
     kwargs.update(fixed)
     planner: Planner = cls(**kwargs)
     return planner
+
+
+# The ant-colony family (imipath.planners.aco): six variants x two budgets, classical (``pfaco``),
+# ImiPath Hybrid v2 (``imipath_pfaco``) and Hybrid v1 for the ablation (``imipath_pfaco_v1``).
+_ACO_MODULE = "imipath.planners.aco.planners"
+for _variant in ("as", "eas", "mmas", "mmas2020", "ihmaco", "pfaco"):
+    for _budget, _light in (("full", ""), ("light", "_light")):
+        for _prefix, _fusion, _tag in (
+            ("", "none", ""),
+            ("imipath_", "v2", ""),
+            ("imipath_", "v1", "_v1"),
+        ):
+            register(
+                f"{_prefix}{_variant}{_tag}{_light}",
+                _ACO_MODULE,
+                "ACOOnline",
+                variant=_variant,
+                budget=_budget,
+                fusion=_fusion,
+            )
+register("pfaco_global", _ACO_MODULE, "ACOGlobal", variant="pfaco", budget="full")
+register("pfaco_global_light", _ACO_MODULE, "ACOGlobal", variant="pfaco", budget="light")

@@ -1,0 +1,425 @@
+"""Ant-colony planners: under the ``fov x fov`` view (one colony per replan) and on the full map.
+
+Online (:class:`ACOOnline`, registry names ``as``, ``pfaco_light``, ``imipath_pfaco``, ...): at
+every step a colony runs inside the current window from the agent to ``g_local``
+(:func:`imipath.planners.online.local_goal`) and the agent executes the first move of the
+colony's best path. The replan's colony is seeded by one ``uint32`` drawn from the episode's
+generator, so an episode is a function of its ``rng``. The ``imipath_*`` names fuse the decision
+prior (:mod:`imipath.planners.aco.fusion`).
+
+``escape="unvisited"`` (the default of every ant-colony planner; beyond the paper): when
+``g_local`` is a cell the agent has already visited (its own cell included: a wall across the goal
+direction), the colony heads for the reachable unvisited window cell closest (octile) to P'_g
+instead (ties: closer to the goal, then row-major), the rule of ``astar_local``'s option of the
+same name. ``escape="none"`` is the paper's loop as written.
+
+Full map (:class:`ACOGlobal`, registry ``pfaco_global``; and :class:`PFACOExpert` for
+demonstrations): one colony from start to goal on the whole true map.
+
+Effort: ``PlanResult.expansions`` = ant steps (forward and backtrack steps of all ants of all
+iterations of all replans); ``info["ant_steps"]`` repeats it, ``info["heuristic"]`` records the
+``eta`` mode.
+"""
+
+from __future__ import annotations
+
+import functools
+import time
+from dataclasses import dataclass
+from typing import Any, ClassVar
+
+import numpy as np
+
+from imipath.errors import ConfigError
+from imipath.grid.core import Cell, validate_grid, validate_query
+from imipath.grid.moves import move_index, octile
+from imipath.observe.encode import cue_cell
+from imipath.planners.aco.engine import run_colony
+from imipath.planners.aco.fusion import FUSIONS, window_phi
+from imipath.planners.aco.rules import (
+    BUDGETS,
+    HEURISTIC_MODES,
+    VARIANTS,
+    VariantRules,
+    budget_size,
+    variant_rules,
+)
+from imipath.planners.dijkstra import distance_field
+from imipath.planners.online import (
+    LocalContext,
+    LocalDecision,
+    LocalPlanner,
+    OnlinePlanner,
+    nearest_reachable,
+    run_episode,
+)
+from imipath.planners.prior import Prior, resolve_prior
+from imipath.planners.result import PlanResult, Status
+
+ESCAPES: tuple[str, ...] = ("learn", "unvisited", "none")
+"""What an ant-colony agent does when ``g_local`` was already visited (see the module docstring)."""
+
+
+def planner_name(variant: str, budget: str, fusion: str) -> str:
+    """The registry name of a combination, e.g. ``imipath_pfaco_light`` or ``imipath_as_v1``."""
+    prefix = "" if fusion == "none" else "imipath_"
+    suffix = "_v1" if fusion == "v1" else ""
+    light = "_light" if budget == "light" else ""
+    return f"{prefix}{variant}{suffix}{light}"
+
+
+@functools.lru_cache(maxsize=4)
+def _cached_prior(model: str | None) -> Prior:
+    """One prior per model name and process (loading a network is not free)."""
+    return resolve_prior(model)
+
+
+class ACOLocalPlanner:
+    """One colony per replan inside the window (a :class:`~imipath.planners.online.LocalPlanner`).
+
+    Args:
+        rules: the variant.
+        ants: ants per iteration.
+        iterations: iterations per colony.
+        heuristic: ``eta`` mode, one of :data:`~imipath.planners.aco.rules.HEURISTIC_MODES`.
+        fusion: one of :data:`~imipath.planners.aco.fusion.FUSIONS`.
+        prior: the decision prior (used when ``fusion != "none"``).
+        escape: one of :data:`ESCAPES`.
+    """
+
+    def __init__(
+        self,
+        rules: VariantRules,
+        *,
+        ants: int,
+        iterations: int,
+        heuristic: str = "goal",
+        fusion: str = "none",
+        prior: Prior | None = None,
+        escape: str = "unvisited",
+    ) -> None:
+        self.rules = rules
+        self.ants = ants
+        self.iterations = iterations
+        self.heuristic = heuristic
+        self.fusion = fusion
+        self.prior = prior
+        self.escape = escape
+        self._rng = np.random.default_rng(0)
+        self._target: Cell | None = None
+        self._h: dict[Cell, float] = {}
+        self._goal: Cell = (0, 0)
+
+    def reset(
+        self, shape: tuple[int, int], start: Cell, goal: Cell, *, rng: np.random.Generator
+    ) -> None:
+        """Keep the episode's generator; every replan's colony seed comes from it."""
+        del shape, start
+        self._rng = rng
+        self._target = None
+        self._h = {}
+        self._goal = goal
+
+    def decide(self, ctx: LocalContext) -> LocalDecision:
+        """Run the colony from the agent to ``g_local``; take the first move of its best path."""
+        src = ctx.center
+        dst = ctx.to_window(ctx.g_local)
+        if self.escape == "unvisited":
+            dst = self._escape_target(ctx, dst)
+        elif self.escape == "learn":
+            dst = self._learned_target(ctx, dst)
+        if dst == src:
+            return LocalDecision(move=None)
+        phi = None
+        if self.fusion != "none" and self.prior is not None:
+            phi = window_phi(ctx, self.prior)
+        found = run_colony(
+            ctx.window,
+            src,
+            dst,
+            self.rules,
+            ants=self.ants,
+            iterations=self.iterations,
+            rng=self._rng,
+            heuristic=self.heuristic,
+            corner_cutting=ctx.corner_cutting,
+            phi=phi,
+            fusion=self.fusion,
+        )
+        if not found.found or len(found.path) < 2:
+            return LocalDecision(move=None, expansions=found.ant_steps)
+        first = found.path[1]
+        return LocalDecision(
+            move=move_index(first[0] - src[0], first[1] - src[1]),
+            expansions=found.ant_steps,
+            plan=tuple(ctx.to_map(c) for c in found.path),
+        )
+
+    def _learned_target(self, ctx: LocalContext, default: Cell) -> Cell:
+        """Window target under ``escape="learn"`` (``default`` = ``g_local``, window coords).
+
+        Every replan updates the learned cost-to-go of the agent's cell, LRTA*-style with the
+        window as lookahead: ``H(p) = max(H(p), min_c d(p, c) + H(c))`` over the reachable window
+        cells ``c != p``, ``d`` the shortest in-window distance and ``H`` the learned value
+        (initially the octile distance to the goal). When ``g_local`` was visited, or the agent
+        stands on a cell it visited before, the target is the cell of that minimum (ties: the
+        farther cell, then row-major) instead of ``g_local``.
+        """
+        d = distance_field(ctx.window, ctx.center, corner_cutting=ctx.corner_cutting)
+        cells = np.argwhere(np.isfinite(d) & ctx.reachable)
+        gr, gc = self._goal
+        best_value = np.inf
+        best: Cell | None = None
+        best_d = -1.0
+        for i, j in cells:
+            if d[i, j] == 0.0:
+                continue
+            cell = ctx.to_map((int(i), int(j)))
+            h = self._h.get(cell)
+            if h is None:
+                h = octile(cell, (gr, gc))
+            value = d[i, j] + h
+            if value < best_value - 1e-9 or (abs(value - best_value) <= 1e-9 and d[i, j] > best_d):
+                best_value, best, best_d = value, (int(i), int(j)), float(d[i, j])
+        here = ctx.position
+        h_here = self._h.get(here, octile(here, (gr, gc)))
+        if best is not None:
+            self._h[here] = max(h_here, best_value)
+        looping = here in ctx.trajectory[:-1] or ctx.g_local in set(ctx.trajectory)
+        if looping and best is not None:
+            return best
+        return default
+
+    def _escape_target(self, ctx: LocalContext, default: Cell) -> Cell:
+        """Window target under ``escape="unvisited"`` (``default`` = ``g_local``, window coords).
+
+        A committed target is kept until the agent reaches it (or it leaves the window's reachable
+        set); otherwise ``g_local`` unless it was visited, committed to when the agent stands on a
+        cell it visited before; otherwise a new escape cell (:func:`_unvisited_target`),
+        committed to. Committing keeps the agent from swinging between targets as P'_g moves
+        with it.
+        """
+        visited = set(ctx.trajectory)
+        if self._target is not None and self._target not in visited:
+            i, j = ctx.to_window(self._target)
+            if 0 <= i < ctx.fov and 0 <= j < ctx.fov and ctx.reachable[i, j]:
+                return i, j
+        self._target = None
+        if ctx.g_local not in visited:
+            if ctx.position in ctx.trajectory[:-1]:  # back on an old cell: commit to g_local
+                self._target = ctx.g_local
+            return default
+        dst = _unvisited_target(ctx, visited)
+        if dst is None:
+            return default
+        self._target = ctx.to_map(dst)
+        return dst
+
+
+def _unvisited_target(ctx: LocalContext, visited: set[Cell]) -> Cell | None:
+    """The reachable unvisited window cell closest to P'_g (window coords); None if none."""
+    free = ctx.reachable.copy()
+    fov = ctx.fov
+    for cell in visited:
+        i, j = ctx.to_window(cell)
+        if 0 <= i < fov and 0 <= j < fov:
+            free[i, j] = False
+    if not free.any():
+        return None
+    target = cue_cell(ctx.position, ctx.goal, fov)
+    return nearest_reachable(free, target, ctx.to_window(ctx.goal))
+
+
+def _check_common(variant: str, budget: str, heuristic: str) -> None:
+    if variant not in VARIANTS:
+        raise ConfigError(f"variant must be one of {', '.join(VARIANTS)}; got {variant!r}")
+    if budget not in BUDGETS:
+        raise ConfigError(f"budget must be one of {', '.join(BUDGETS)}; got {budget!r}")
+    if heuristic not in HEURISTIC_MODES:
+        raise ConfigError(
+            f"heuristic must be one of {', '.join(HEURISTIC_MODES)}; got {heuristic!r}"
+        )
+
+
+@dataclass(frozen=True, kw_only=True)
+class ACOOnline(OnlinePlanner):
+    """An ant-colony planner under the ``fov x fov`` view (DESIGN 7 and 8).
+
+    Attributes:
+        fov: window size, odd, >= 3 (the paper: 11).
+        memory: knowledge mode, ``"none"`` (the paper) or ``"seen"``; the colony searches the
+            current window only, the prior's observations use the agent's belief.
+        max_steps: move budget per episode; ``None`` = ``H * W``.
+        corner_cutting: allow diagonal moves past one blocked corner (default off).
+        variant: one of :data:`~imipath.planners.aco.rules.VARIANTS`.
+        budget: ``"full"`` (30 ants x 20 iterations per replan) or ``"light"`` (15 x 10).
+        fusion: ``"none"`` (classical), ``"v2"`` (ImiPath Hybrid v2) or ``"v1"`` (Hybrid v1).
+        model: the prior of the fused planners: ``None`` = the shipped default model,
+            ``"uniform"``, or the path of a checkpoint; ignored when ``fusion == "none"``.
+        heuristic: ``"goal"`` (``eta = 1 / (octile(j, g_local) + 1)``) or ``"step"``.
+        escape: ``"unvisited"`` (default) or ``"none"`` (see the module docstring).
+    """
+
+    variant: str = "pfaco"
+    budget: str = "full"
+    fusion: str = "none"
+    model: str | None = None
+    heuristic: str = "goal"
+    escape: str = "unvisited"
+
+    registry_name: ClassVar[str] = "pfaco"
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        _check_common(self.variant, self.budget, self.heuristic)
+        if self.fusion not in FUSIONS:
+            raise ConfigError(f"fusion must be one of {', '.join(FUSIONS)}; got {self.fusion!r}")
+        if self.escape not in ESCAPES:
+            raise ConfigError(f"escape must be one of {', '.join(ESCAPES)}; got {self.escape!r}")
+        if self.model is not None and not isinstance(self.model, str):
+            raise ConfigError(
+                f"model must be None, 'uniform' or a checkpoint path; got {self.model!r}"
+            )
+
+    @property
+    def name(self) -> str:
+        """The registry name of this combination (e.g. ``imipath_pfaco_light``)."""
+        return planner_name(self.variant, self.budget, self.fusion)
+
+    def make_local(self) -> LocalPlanner:
+        """A fresh per-step colony runner (the prior is loaded once per process)."""
+        ants, iterations = budget_size(self.budget)
+        prior = _cached_prior(self.model) if self.fusion != "none" else None
+        return ACOLocalPlanner(
+            variant_rules(self.variant),
+            ants=ants,
+            iterations=iterations,
+            heuristic=self.heuristic,
+            fusion=self.fusion,
+            prior=prior,
+            escape=self.escape,
+        )
+
+    def options(self) -> dict[str, Any]:
+        """Options, plus the colony size (recorded in ``PlanResult.info``)."""
+        out = super().options()
+        out["ants"], out["iterations"] = budget_size(self.budget)
+        return out
+
+    def plan(
+        self, grid: np.ndarray, start: Cell, goal: Cell, *, rng: np.random.Generator | None = None
+    ) -> PlanResult:
+        """Run one episode (see :func:`~imipath.planners.online.run_episode`)."""
+        return run_episode(
+            grid,
+            start,
+            goal,
+            self.make_local(),
+            name=self.name,
+            fov=self.fov,
+            memory=self.memory,
+            max_steps=self.max_steps,
+            corner_cutting=self.corner_cutting,
+            rng=rng,
+            info={"options": self.options(), "heuristic": self.heuristic},
+        )
+
+
+@dataclass(frozen=True, kw_only=True)
+class ACOGlobal:
+    """An ant colony on the full true map, start to goal (registry ``pfaco_global``).
+
+    Attributes:
+        variant: one of :data:`~imipath.planners.aco.rules.VARIANTS`.
+        budget: ``"full"`` or ``"light"``.
+        heuristic: ``"goal"`` or ``"step"``.
+        corner_cutting: the corner rule.
+    """
+
+    variant: str = "pfaco"
+    budget: str = "full"
+    heuristic: str = "goal"
+    corner_cutting: bool = False
+
+    def __post_init__(self) -> None:
+        _check_common(self.variant, self.budget, self.heuristic)
+
+    @property
+    def name(self) -> str:
+        """``<variant>_global`` (``_light`` appended for the light budget)."""
+        return f"{self.variant}_global" + ("_light" if self.budget == "light" else "")
+
+    def plan(
+        self, grid: np.ndarray, start: Cell, goal: Cell, *, rng: np.random.Generator | None = None
+    ) -> PlanResult:
+        """One colony on the whole map; ``NO_PATH`` when no ant reached the goal.
+
+        Raises:
+            MapError, QueryError: bad map or query.
+        """
+        t0 = time.perf_counter()
+        arr = validate_grid(grid)
+        start, goal = validate_query(arr, start, goal)
+        ants, iterations = budget_size(self.budget)
+        res = run_colony(
+            arr,
+            start,
+            goal,
+            variant_rules(self.variant),
+            ants=ants,
+            iterations=iterations,
+            rng=rng if rng is not None else np.random.default_rng(0),
+            heuristic=self.heuristic,
+            corner_cutting=self.corner_cutting,
+        )
+        path = res.path if res.found else (start,)
+        return PlanResult(
+            status=Status.SOLVED if res.found else Status.NO_PATH,
+            path=path,
+            length=res.length if res.found else 0.0,
+            expansions=res.ant_steps,
+            steps=len(path) - 1,
+            time_s=time.perf_counter() - t0,
+            planner=self.name,
+            info={
+                "ant_steps": res.ant_steps,
+                "heuristic": self.heuristic,
+                "ants": ants,
+                "iterations": iterations,
+            },
+        )
+
+
+@dataclass(frozen=True, kw_only=True)
+class PFACOExpert:
+    """PFACO (full budget) on the full map as a demonstration expert (``--expert pfaco``).
+
+    Attributes:
+        corner_cutting: the diagonal-move rule (default False: no corner cutting).
+    """
+
+    corner_cutting: bool = False
+
+    @property
+    def name(self) -> str:
+        """The expert registry name."""
+        return "pfaco"
+
+    def trajectory(
+        self, grid: np.ndarray, start: Cell, goal: Cell, *, rng: np.random.Generator
+    ) -> list[Cell] | None:
+        """The colony's best path from ``start`` to ``goal``, or None when no ant got there."""
+        res = run_colony(
+            grid,
+            start,
+            goal,
+            variant_rules("pfaco"),
+            ants=BUDGETS["full"][0],
+            iterations=BUDGETS["full"][1],
+            rng=rng,
+            corner_cutting=self.corner_cutting,
+        )
+        return list(res.path) if res.found else None
+
+
+__all__ = ["ESCAPES", "ACOGlobal", "ACOLocalPlanner", "ACOOnline", "PFACOExpert", "planner_name"]

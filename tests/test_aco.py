@@ -1,0 +1,288 @@
+"""The ant-colony family: valid paths, determinism, success, fusion, expert, registry."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+from scipy import ndimage
+
+from imipath.errors import ConfigError
+from imipath.grid.moves import MOVES, NUM_MOVES
+from imipath.grid.paths import check_path, path_length
+from imipath.observe.encode import ObservationEncoder
+from imipath.planners import available_planners, make_planner
+from imipath.planners.aco import (
+    VARIANTS,
+    ACOOnline,
+    PFACOExpert,
+    planner_name,
+    run_colony,
+    variant_rules,
+    window_phi,
+)
+from imipath.planners.aco.engine import initial_pheromone
+from imipath.planners.online import LocalContext, run_episode
+from imipath.planners.prior import UniformPrior
+
+MAZE = np.array(
+    [list(row) for row in ["..........", ".####.###.", ".#......#.", ".#.####.#.", "...#..#...",
+                           "##.#..#.##", "...#.##...", ".#.#....#.", ".#.######.", ".........."]]
+) == "#"  # fmt: skip
+
+
+class TowardGoalPrior:
+    """A fake network: puts 0.93 on the move that points at the goal cue of ``M_G``."""
+
+    def __init__(self, fov: int = 11) -> None:
+        self.encoder = ObservationEncoder(fov=fov)
+        self.calls = 0
+
+    def probs(self, obs: np.ndarray) -> np.ndarray:
+        self.calls += 1
+        fov = obs.shape[-1]
+        c = (fov - 1) // 2
+        out = np.full((obs.shape[0], NUM_MOVES), 0.01, dtype=np.float32)
+        for b in range(obs.shape[0]):
+            gi, gj = np.unravel_index(int(np.argmax(obs[b, 2])), (fov, fov))
+            d = np.array([np.sign(gi - c), np.sign(gj - c)])
+            hits = np.flatnonzero((d == MOVES).all(axis=1))
+            out[b, hits[0] if len(hits) else 0] = 0.93
+        return out
+
+
+def _component_pair(grid: np.ndarray, rng: np.random.Generator):
+    labels, n = ndimage.label(~grid)
+    if n == 0:
+        return None
+    sizes = np.bincount(labels.ravel())
+    sizes[0] = 0
+    cells = np.argwhere(labels == sizes.argmax())
+    if len(cells) < 2:
+        return None
+    a, b = rng.choice(len(cells), size=2, replace=False)
+    return tuple(int(v) for v in cells[a]), tuple(int(v) for v in cells[b])
+
+
+@pytest.mark.parametrize("variant", VARIANTS)
+def test_colony_paths_are_valid_and_seeded(variant: str) -> None:
+    rules = variant_rules(variant)
+    start, goal = (0, 0), (9, 9)
+    first = run_colony(
+        MAZE, start, goal, rules, ants=15, iterations=10, rng=np.random.default_rng(3)
+    )
+    assert first.found
+    check_path(MAZE, first.path, start, goal)
+    assert len(set(first.path)) == len(first.path), "tabu: an ant's path is simple"
+    assert first.length == pytest.approx(path_length(first.path))
+    assert first.ant_steps >= 15 * 10 * (len(first.path) - 1) // 2
+    again = run_colony(
+        MAZE, start, goal, rules, ants=15, iterations=10, rng=np.random.default_rng(3)
+    )
+    assert again == first
+
+
+def test_colony_reports_no_path() -> None:
+    grid = np.zeros((5, 5), dtype=bool)
+    grid[:, 2] = True
+    res = run_colony(grid, (0, 0), (4, 4), variant_rules("pfaco"), ants=5, iterations=3,
+                     rng=np.random.default_rng(0))  # fmt: skip
+    assert not res.found and res.path == () and res.length == np.inf and res.ant_steps > 0
+
+
+def test_pfaco_initial_pheromone_is_targeted() -> None:
+    tau = initial_pheromone(variant_rules("pfaco"), (11, 11), (5, 0), (5, 10))
+    wp = 13
+    cell = (5 + 1) * wp + 5 + 1
+    east, west = 2, 6
+    # Toward the goal doubles (a = 2); on the segment both ratio terms are 1.
+    assert tau[cell, east] == pytest.approx(4.0)
+    assert tau[cell, west] == pytest.approx(2.0)
+
+
+@settings(max_examples=12, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(seed=st.integers(0, 2**32 - 1), density=st.floats(0.0, 0.4))
+def test_every_variant_online_on_fuzzed_maps(seed: int, density: float) -> None:
+    rng = np.random.default_rng(seed)
+    grid = rng.random((14, 14)) < density
+    pair = _component_pair(grid, rng)
+    if pair is None:
+        return
+    start, goal = pair
+    for variant in VARIANTS:
+        res = make_planner(f"{variant}_light", fov=7).plan(grid, start, goal, rng=rng)
+        check_path(grid, res.path, start, goal if res.solved else None)
+        assert res.expansions > 0 and res.info["options"]["variant"] == variant
+        glob = run_colony(grid, start, goal, variant_rules(variant), ants=4, iterations=2, rng=rng)
+        assert glob.found  # one component: tabu + backtracking always gets there
+        check_path(grid, glob.path, start, goal)
+
+
+def test_online_episode_is_deterministic_and_records_info() -> None:
+    planner = make_planner("pfaco_light")
+    a = planner.plan(MAZE, (0, 0), (9, 9), rng=np.random.default_rng(7))
+    b = planner.plan(MAZE, (0, 0), (9, 9), rng=np.random.default_rng(7))
+    assert a.solved and a.path == b.path and a.expansions == b.expansions > 0
+    assert a.info["heuristic"] == "goal"
+    assert a.info["options"]["ants"] == 15 and a.info["options"]["iterations"] == 10
+    step = make_planner("pfaco_light", heuristic="step").plan(
+        MAZE, (0, 0), (9, 9), rng=np.random.default_rng(7)
+    )
+    assert step.info["heuristic"] == "step"
+
+
+@pytest.mark.parametrize("suite_name", ["small", "large"])
+@pytest.mark.parametrize("name", ["pfaco_light", "imipath_pfaco_light"])
+def test_pfaco_solves_suite_subset(suite_name: str, name: str) -> None:
+    from imipath.evaluation.suites import load_suite
+
+    planner = make_planner(name, model="uniform")
+    for inst in load_suite(suite_name).head(20).instances:
+        res = planner.plan(inst.grid, inst.start, inst.goal, rng=inst.rng())
+        assert res.solved, f"{name} failed on {suite_name}[{inst.index}]: {res.status}"
+        check_path(inst.grid, res.path, inst.start, inst.goal)
+
+
+def test_uniform_prior_fusion_equals_the_classical_variant() -> None:
+    rng = np.random.default_rng
+    for fused in ("imipath_pfaco_light", "imipath_pfaco_v1_light"):
+        plain = make_planner("pfaco_light").plan(MAZE, (0, 0), (9, 9), rng=rng(1))
+        same = make_planner(fused, model="uniform").plan(MAZE, (0, 0), (9, 9), rng=rng(1))
+        assert same.path == plain.path and same.planner == fused
+
+
+def _episode(prior, fusion: str, grid=MAZE, start=(0, 0), goal=(9, 9), seed=1, memory="none"):
+    from imipath.planners.aco import ACOLocalPlanner
+
+    local = ACOLocalPlanner(variant_rules("pfaco"), ants=15, iterations=10, fusion=fusion,
+                            prior=prior)  # fmt: skip
+    return run_episode(grid, start, goal, local, name="x", fov=7, memory=memory,
+                       rng=np.random.default_rng(seed))  # fmt: skip
+
+
+def test_a_prior_steers_the_colony() -> None:
+    grid = np.zeros((9, 9), dtype=bool)
+    south = np.full((9, 9, NUM_MOVES), 0.01)
+    south[:, :, 4] = 0.93  # a prior that insists on moving south
+    rules = variant_rules("pfaco")
+    runs = {
+        fusion: run_colony(
+            grid,
+            (0, 0),
+            (0, 8),
+            rules,
+            ants=15,
+            iterations=10,
+            rng=np.random.default_rng(0),
+            phi=south,
+            fusion=fusion,
+        )  # fmt: skip
+        for fusion in ("none", "v2", "v1")
+    }
+    assert runs["none"].length == pytest.approx(8.0)  # the straight line
+    assert any(r[0] > 0 for r in runs["v2"].path), "v2: phi biases every step"
+    assert runs["v1"].ant_steps != runs["none"].ant_steps, "v1: phi changes the initial tau"
+    for res in runs.values():
+        check_path(grid, res.path, (0, 0), (0, 8))
+
+
+def test_one_batched_prior_call_per_replan() -> None:
+    prior = TowardGoalPrior(fov=7)
+    res = _episode(prior, "v2")
+    assert res.solved and prior.calls == res.replans
+    check_path(MAZE, res.path, (0, 0), (9, 9))
+
+
+def test_window_phi_observation_of_a_cell() -> None:
+    from imipath.observe.window import Knowledge, WindowView
+    from imipath.planners.online import local_goal, window_reachable
+
+    class Recorder(TowardGoalPrior):
+        def probs(self, obs: np.ndarray) -> np.ndarray:
+            self.seen = obs.copy()
+            return super().probs(obs)
+
+    grid, pos, start, goal = MAZE, (2, 2), (0, 0), (9, 9)
+    view = WindowView(grid, 7)
+    knowledge = Knowledge(grid.shape, 7)
+    window = view.crop(pos)
+    knowledge.observe(window, pos)
+    reach = window_reachable(window)
+    traj = ((0, 0), (1, 0), (2, 1), (2, 2))
+    ctx = LocalContext(position=pos, start=start, goal=goal, step=3, window=window,
+                       origin=(pos[0] - 3, pos[1] - 3), reachable=reach,
+                       g_local=local_goal(window, pos, goal, reachable=reach),
+                       knowledge=knowledge, trajectory=traj, corner_cutting=False)  # fmt: skip
+    prior = Recorder(fov=7)
+    phi = window_phi(ctx, prior)
+    cells = np.argwhere(reach)
+    assert prior.seen.shape == (len(cells), 4, 7, 7)
+    b = next(k for k, (i, j) in enumerate(cells) if (i, j) == (3, 4))  # map cell (2, 3)
+    want = prior.encoder.encode(knowledge.window_at((2, 3)), (2, 3), start, goal, traj + ((2, 3),))
+    np.testing.assert_array_equal(prior.seen[b], want)
+    assert phi.shape == (7, 7, 8)
+    np.testing.assert_allclose(phi[~reach], 1 / 8)
+    np.testing.assert_allclose(phi[reach].sum(axis=1), 1.0, rtol=1e-5)
+    assert np.allclose(window_phi(ctx, UniformPrior(ObservationEncoder(fov=7))), 1 / 8)
+    with pytest.raises(ConfigError, match="fov"):
+        window_phi(ctx, TowardGoalPrior(fov=11))
+
+
+@pytest.mark.parametrize("fusion", ["v2", "v1"])
+def test_fused_colony_does_not_peek(fusion: str) -> None:
+    rng = np.random.default_rng(5)
+    grid = rng.random((20, 20)) < 0.2
+    start, goal = _component_pair(grid, rng)
+    for memory in ("none", "seen"):
+        first = _episode(TowardGoalPrior(7), fusion, grid, start, goal, 2, memory)
+        seen = np.zeros(grid.shape, dtype=bool)
+        for r, c in first.path:
+            seen[max(r - 3, 0) : r + 4, max(c - 3, 0) : c + 4] = True
+        other = grid ^ (~seen & (rng.random(grid.shape) < 0.5))
+        other[start] = other[goal] = False
+        second = _episode(TowardGoalPrior(7), fusion, other, start, goal, 2, memory)
+        assert (second.path, second.expansions) == (first.path, first.expansions)
+
+
+def test_pfaco_expert_trajectories_feed_the_data_package() -> None:
+    from imipath.data.demonstrations import demonstration_samples
+    from imipath.data.experts import available_experts, make_expert
+
+    assert "pfaco" in available_experts()
+    expert = make_expert("pfaco")
+    assert isinstance(expert, PFACOExpert) and expert.name == "pfaco"
+    traj = expert.trajectory(MAZE, (0, 0), (9, 9), rng=np.random.default_rng(0))
+    assert traj is not None
+    check_path(MAZE, traj, (0, 0), (9, 9))
+    assert traj == expert.trajectory(MAZE, (0, 0), (9, 9), rng=np.random.default_rng(0))
+    samples = demonstration_samples(MAZE, traj, encoder=ObservationEncoder())
+    assert len(samples) == len(traj) - 1
+    glob = make_planner("pfaco_global").plan(MAZE, (0, 0), (9, 9), rng=np.random.default_rng(0))
+    assert glob.solved and list(glob.path) == traj and glob.expansions > 0
+
+
+def test_registry_names_and_options() -> None:
+    names = set(available_planners())
+    for variant in VARIANTS:
+        for budget, light in (("full", ""), ("light", "_light")):
+            for fusion, name in (("none", f"{variant}{light}"), ("v2", f"imipath_{variant}{light}"),
+                                 ("v1", f"imipath_{variant}_v1{light}")):  # fmt: skip
+                assert name in names
+                planner = make_planner(name, model="uniform", fov=9, max_steps=50)
+                assert isinstance(planner, ACOOnline)
+                assert (planner.variant, planner.budget, planner.fusion) == (
+                    variant,
+                    budget,
+                    fusion,
+                )
+                assert planner.name == name == planner_name(variant, budget, fusion)
+    assert dataclasses.asdict(ACOOnline())["model"] is None
+    for bad in ({"variant": "acs"}, {"budget": "huge"}, {"fusion": "v3"}, {"heuristic": "x"},
+                {"escape": "jump"}):  # fmt: skip
+        with pytest.raises(ConfigError):
+            ACOOnline(**bad)  # type: ignore[arg-type]
+    with pytest.raises(ConfigError):
+        variant_rules("acs")
