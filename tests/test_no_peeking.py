@@ -12,9 +12,26 @@ import numpy as np
 import pytest
 from scipy import ndimage
 
+from imipath.observe.encode import ObservationEncoder
 from imipath.planners import make_planner
 
-ONLINE_PLANNERS: list[str] = ["astar_local", "dstar_lite"]
+FOV = 7
+
+
+class _LinearPrior:
+    """A fake decision prior (no torch): softmax of a fixed random linear map of the observation."""
+
+    def __init__(self, fov: int) -> None:
+        self.encoder = ObservationEncoder(fov=fov)
+        self.weights = np.random.default_rng(0).normal(size=(4 * fov * fov, 8))
+
+    def probs(self, obs: np.ndarray) -> np.ndarray:
+        z = obs.reshape(len(obs), -1) @ self.weights
+        e = np.exp(z - z.max(axis=1, keepdims=True))
+        return (e / e.sum(axis=1, keepdims=True)).astype(np.float32)
+
+
+ONLINE_PLANNERS: list[str] = ["astar_local", "dstar_lite", "imipath_astar_local"]
 """Registry names of the planners under partial observability."""
 ONLINE_PLANNERS += [  # the ant-colony family (light budgets keep the test short)
     f"{prefix}{variant}_light"
@@ -22,7 +39,14 @@ ONLINE_PLANNERS += [  # the ant-colony family (light budgets keep the test short
     for prefix in ("", "imipath_")
 ]
 
-EXTRA_OPTIONS: dict[str, list[dict[str, object]]] = {"astar_local": [{}, {"escape": "unvisited"}]}
+EXTRA_OPTIONS: dict[str, list[dict[str, object]]] = {
+    "astar_local": [{}, {"escape": "unvisited"}],
+    "imipath_astar_local": [
+        {"model": "uniform"},
+        {"model": _LinearPrior(FOV)},
+        {"model": _LinearPrior(FOV), "escape": "prior"},
+    ],
+}
 """Option sets to check per planner (default: the planner's defaults only)."""
 EXTRA_OPTIONS.update(  # fused ant colonies with the uniform prior: no torch needed
     {
@@ -34,8 +58,6 @@ EXTRA_OPTIONS.update(  # fused ant colonies with the uniform prior: no torch nee
 
 MEMORIES: dict[str, tuple[str, ...]] = {"dstar_lite": ("seen",)}
 """Knowledge modes a planner accepts, where it does not take both."""
-
-FOV = 7
 
 
 def _instance(seed: int) -> tuple[np.ndarray, tuple[int, int], tuple[int, int]]:

@@ -1,0 +1,619 @@
+"""ImiPath_A*: A* with the decision prior fused into node evaluation (DESIGN 7, the paper).
+
+ImiPath_A*_Local (registry ``imipath_astar_local``) runs the receding-horizon loop of A*_Local
+(:func:`~imipath.planners.online.run_episode`): at every step it searches the current window from
+the agent to ``g_local`` and executes the first move of the path found. Nodes are ranked by
+
+    f'(n) = g(n) + rho * h_local(n) - mu * log(phi(a_n | state_m) + eps)        (fusion "f3")
+
+with ``h_local`` the Manhattan distance to ``g_local``, ``m`` the parent of ``n`` in the search
+tree, ``a_n`` the move ``m -> n`` and ``phi`` the decision prior (STAPNet); ``rho = mu = 0.5``,
+``eps = 1e-6``. The fusion variants of the paper's ablation: ``"f1"``:
+``g + h_local + phi(a_n)`` (``rho`` and ``mu`` unused) and ``"f2"``:
+``g + rho * h_local + mu * (1 - phi(a_n))``. The start node has no parent and no prior term.
+
+``state_m`` is the observation the agent would have at ``m``, built from what it knows now only:
+the belief window at ``m`` (:meth:`~imipath.observe.window.Knowledge.window_at`, unknown cells
+free) and the history ``p_0 .. p_t`` (the executed trajectory, ending at the agent's cell, which
+is the root of the tree) followed by the tree path from the root to ``m`` without the root.
+``phi(. | state_m)`` is needed when ``m`` is expanded and generates at least one child; it is
+looked up in a per-episode :class:`~imipath.planners.prior_cache.PriorCache` keyed on the
+observation bytes, so a state met again at a later replan costs no network call.
+
+ImiPath_A*_Global (registry ``imipath_astar_global``, the paper's FoV-scale table) is A*_Global
+on the full map with ``f' = g + rho * h_octile - mu * log(phi + eps)``, ``state_m`` the TRUE
+window around ``m`` and history the tree path from the start to ``m`` (full knowledge).
+
+The open list orders entries as the compiled A* of :mod:`imipath.planners.astar` does: lower
+``f``, then higher ``g``, then first in, first out; closed cells are never reopened and the pop of
+the goal is not counted as an expansion. With a uniform prior and ``rho = 1`` the prior term is the
+same constant ``c = -mu * log(1/8 + eps)`` on every node but the root, and the root is alone in
+the open list when it is popped and is never pushed again, so every comparison the search makes
+is between two entries that both carry ``c``: ImiPath_A*_Local then makes exactly the moves and
+expansions of A*_Local (tested on random maps).
+
+Beyond the paper: ``escape="unvisited"`` is A*_Local's option (when ``g_local`` lies on the
+executed trajectory, head for the reachable unvisited window cell closest to P'_g), and
+``lookahead`` > 1 evaluates, on a cache miss, the best open entries along with the node in one
+batched prior call.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import heapq
+import math
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any, ClassVar
+
+import numpy as np
+
+from imipath.errors import ConfigError
+from imipath.grid.core import Cell, move_allowed, validate_grid, validate_query
+from imipath.grid.moves import DIAGONAL, MOVE_COST, MOVES, move_index, octile
+from imipath.grid.paths import path_length
+from imipath.observe.window import WindowView, check_fov
+from imipath.planners.astar_local import ESCAPES, AStarLocalPlanner
+from imipath.planners.online import (
+    LocalContext,
+    LocalDecision,
+    LocalPlanner,
+    OnlinePlanner,
+    run_episode,
+)
+from imipath.planners.prior import Prior
+from imipath.planners.prior_cache import CacheStats, PriorCache, check_model, load_prior
+from imipath.planners.result import PlanResult, Status
+
+ESCAPE_OPTIONS: tuple[str, ...] = (*ESCAPES, "prior")
+"""Stall handling: A*_Local's two rules, or ``"prior"`` (follow phi when the goal cue is stale)."""
+
+FUSIONS: tuple[str, ...] = ("f1", "f2", "f3")
+"""Prior-fusion rules of the paper's ablation; ``"f3"`` (the log term) is the default."""
+
+_SQRT2_M1 = math.sqrt(2.0) - 1.0
+_DR = [int(v) for v in MOVES[:, 0]]
+_DC = [int(v) for v in MOVES[:, 1]]
+_COST = [float(v) for v in MOVE_COST]
+_DIAG = [bool(v) for v in DIAGONAL]
+
+StateFn = Callable[[Cell, list[Cell]], np.ndarray]
+"""``state(m, tree_path)`` -> the ``(4, W, W)`` observation at ``m``; ``tree_path`` runs from
+the root to ``m`` inclusive, in the coordinates of the searched grid."""
+
+
+def fusion_term(phi: np.ndarray, fusion: str, mu: float, eps: float) -> np.ndarray:
+    """The per-move prior term added to ``f`` of a child reached by that move.
+
+    Args:
+        phi: ``(B, 8)`` move probabilities.
+        fusion: one of :data:`FUSIONS`.
+        mu: weight of the prior term (``f2``, ``f3``).
+        eps: added to ``phi`` inside the log (``f3``).
+
+    Returns:
+        ``(B, 8)`` float64: ``-mu * log(phi + eps)`` (f3), ``mu * (1 - phi)`` (f2) or ``phi`` (f1).
+    """
+    p = np.asarray(phi, dtype=np.float64)
+    if fusion == "f3":
+        return -mu * np.log(p + eps)
+    if fusion == "f2":
+        return mu * (1.0 - p)
+    return p
+
+
+def shifted_term(fusion: str, mu: float, eps: float) -> Callable[[np.ndarray], np.ndarray]:
+    """:func:`fusion_term` minus its value for the uniform prior (1/8), as a cache transform.
+
+    Every node but the root carries the same shift, and the root is alone in the open list when it
+    is popped, so the search order is that of the literal ``f'``. The shift makes the term of a
+    uniform prior exactly 0, so ``f'`` then has the very floats of the classical A* (adding a
+    constant can merge or split ties of octile ``f`` values that differ by rounding only).
+    """
+    base = float(fusion_term(np.full((1, 1), 1.0 / 8), fusion, mu, eps)[0, 0])
+    return lambda phi: fusion_term(phi, fusion, mu, eps) - base
+
+
+def heuristic_weight(fusion: str, rho: float) -> float:
+    """Weight on ``h``: ``rho``, except 1 for ``f1`` (the paper's ``g + h_local + phi``)."""
+    return 1.0 if fusion == "f1" else rho
+
+
+@dataclass(frozen=True, kw_only=True, slots=True)
+class PriorSearchResult:
+    """One prior-guided search.
+
+    Attributes:
+        found: the goal was reached.
+        path: cells from start to goal inclusive, coordinates of the searched grid; empty when
+            not found.
+        expansions: cells popped and expanded (the goal pop is not counted).
+    """
+
+    found: bool
+    path: tuple[Cell, ...]
+    expansions: int
+
+
+def prior_astar(
+    grid: np.ndarray,
+    start: Cell,
+    goal: Cell,
+    *,
+    state: StateFn,
+    cache: PriorCache,
+    heuristic: str,
+    weight: float,
+    corner_cutting: bool = False,
+    lookahead: int = 1,
+) -> PriorSearchResult:
+    """A* whose ``f`` adds the cached prior row of the parent's state (see the module docstring).
+
+    Args:
+        grid: ``(H, W)`` bool, True = blocked (a window or the full map).
+        start: root cell, free.
+        goal: target cell, free.
+        state: builds the observation at an expanded cell from its tree path.
+        cache: prior memo whose rows are the fusion terms per move.
+        heuristic: ``"manhattan"`` or ``"octile"``.
+        weight: factor on the heuristic (``rho``).
+        corner_cutting: the corner rule of :mod:`imipath.grid.core`.
+        lookahead: on a cache miss, evaluate up to ``lookahead - 1`` of the best open entries in
+            the same prior call.
+
+    Returns:
+        A :class:`PriorSearchResult`.
+    """
+    h, w = grid.shape
+    wp = w + 2
+    st = bytearray(b"\x01" * ((h + 2) * wp))  # 0 free and open, 1 blocked, 2 closed
+    for r in range(h):
+        base = (r + 1) * wp + 1
+        st[base : base + w] = grid[r].astype(np.uint8).tobytes()
+    off = [_DR[k] * wp + _DC[k] for k in range(8)]
+    octile = heuristic == "octile"
+    gr, gc = goal[0] + 1, goal[1] + 1
+    root = (start[0] + 1) * wp + start[1] + 1
+    target = gr * wp + gc
+    inf = math.inf
+    g: dict[int, float] = {root: 0.0}
+    parent: dict[int, int] = {}
+
+    def hval(node: int) -> float:
+        dr = abs(node // wp - gr)
+        dc = abs(node % wp - gc)
+        if not octile:
+            return weight * (dr + dc)
+        if dr < dc:
+            return weight * (dc + _SQRT2_M1 * dr)
+        return weight * (dr + _SQRT2_M1 * dc)
+
+    def tree(node: int) -> list[Cell]:
+        cells = []
+        while True:
+            r = node // wp
+            cells.append((r - 1, node - r * wp - 1))
+            if node == root:
+                break
+            node = parent[node]
+        cells.reverse()
+        return cells
+
+    heap: list[tuple[float, float, int, int]] = [(hval(root), -0.0, 0, root)]
+    counter = 1
+    expansions = 0
+    while heap:
+        _, _, _, node = heapq.heappop(heap)
+        if st[node] == 2:
+            continue
+        st[node] = 2
+        if node == target:
+            return PriorSearchResult(found=True, path=tuple(tree(node)), expansions=expansions)
+        expansions += 1
+        g_node = g[node]
+        children = []
+        for k in range(8):
+            nb = node + off[k]
+            if st[nb]:
+                continue
+            if _DIAG[k]:
+                side_a = st[node + _DR[k] * wp] == 1
+                side_b = st[node + _DC[k]] == 1
+                if corner_cutting:
+                    if side_a and side_b:
+                        continue
+                elif side_a or side_b:
+                    continue
+            g_new = g_node + _COST[k]
+            if g_new >= g.get(nb, inf):
+                continue
+            children.append((k, nb, g_new))
+        if not children:
+            continue
+        path = tree(node)
+        obs = state(path[-1], path)
+        term = cache.get(obs)
+        if term is None:
+            batch = [obs]
+            if lookahead > 1:
+                batch += _open_states(heap, st, g, lookahead - 1, cache, tree, state)
+            term = cache.evaluate(batch)[0]
+        for k, nb, g_new in children:
+            g[nb] = g_new
+            parent[nb] = node
+            f_new = g_new + hval(nb) + term[k]
+            heapq.heappush(heap, (f_new, -g_new, counter, nb))
+            counter += 1
+    return PriorSearchResult(found=False, path=(), expansions=expansions)
+
+
+def _open_states(
+    heap: list[tuple[float, float, int, int]],
+    st: bytearray,
+    g: dict[int, float],
+    count: int,
+    cache: PriorCache,
+    tree: Callable[[int], list[Cell]],
+    state: StateFn,
+) -> list[np.ndarray]:
+    """Observations of up to ``count`` best live open entries not in the cache yet."""
+    out: list[np.ndarray] = []
+    for _, neg_g, _, nb in heapq.nsmallest(4 * count, heap):
+        if st[nb] == 2 or -neg_g != g[nb]:
+            continue  # closed, or a stale entry
+        path = tree(nb)
+        obs = state(path[-1], path)
+        if not cache.peek(obs):
+            out.append(obs)
+            if len(out) == count:
+                break
+    return out
+
+
+def _check_options(rho: object, mu: object, eps: object, fusion: object, lookahead: object) -> None:
+    for name, value in (("rho", rho), ("mu", mu)):
+        if isinstance(value, bool) or not isinstance(value, int | float) or not value >= 0:
+            raise ConfigError(f"{name} must be a number >= 0 (the paper: 0.5), got {value!r}")
+        if not math.isfinite(value):
+            raise ConfigError(f"{name} must be finite, got {value!r}")
+    if isinstance(eps, bool) or not isinstance(eps, int | float) or not 0 < eps < 1:
+        raise ConfigError(f"eps must be a number in (0, 1) (default 1e-6), got {eps!r}")
+    if fusion not in FUSIONS:
+        raise ConfigError(f"fusion must be one of {', '.join(FUSIONS)}; got {fusion!r}")
+    if isinstance(lookahead, bool) or not isinstance(lookahead, int) or not 1 <= lookahead <= 64:
+        raise ConfigError(f"lookahead must be an integer in [1, 64], got {lookahead!r}")
+
+
+class ImiPathAStarLocalPlanner:
+    """The per-step decision of ImiPath_A*_Local (a :class:`LocalPlanner`).
+
+    Args:
+        prior: the decision prior; its encoder builds ``state_m`` (its fov must be the view's).
+        rho: weight on ``h_local``.
+        mu: weight on the prior term.
+        eps: inside the log of ``f3``.
+        fusion: one of :data:`FUSIONS`.
+        escape: one of :data:`~imipath.planners.astar_local.ESCAPES`.
+        lookahead: states per prior call on a cache miss (1 = no speculation).
+        cache: keep the per-episode memo (False only to measure what it saves).
+    """
+
+    def __init__(
+        self,
+        prior: Prior,
+        *,
+        rho: float = 0.5,
+        mu: float = 0.5,
+        eps: float = 1e-6,
+        fusion: str = "f3",
+        escape: str = "none",
+        lookahead: int = 1,
+        cache: bool = True,
+    ) -> None:
+        _check_options(rho, mu, eps, fusion, lookahead)
+        self.prior = prior
+        self.encoder = prior.encoder
+        self.rho, self.mu, self.eps, self.fusion = float(rho), float(mu), float(eps), fusion
+        self.escape = escape
+        self.lookahead = lookahead
+        self.use_cache = cache
+        self.cache = self._new_cache()
+        self._start: Cell = (0, 0)
+        self._goal: Cell = (0, 0)
+        self._hit: float | None = None  # escape="prior": octile distance where the cue went stale
+
+    def _new_cache(self) -> PriorCache:
+        return PriorCache(
+            self.prior, shifted_term(self.fusion, self.mu, self.eps), enabled=self.use_cache
+        )
+
+    def reset(
+        self, shape: tuple[int, int], start: Cell, goal: Cell, *, rng: np.random.Generator
+    ) -> None:
+        """New episode: a fresh prior cache."""
+        del shape, rng
+        self._start, self._goal = start, goal
+        self._hit = None
+        self.cache = self._new_cache()
+
+    def decide(self, ctx: LocalContext) -> LocalDecision:
+        """Prior-guided search of the window from the agent to ``g_local``; the first move."""
+        if ctx.fov != self.encoder.fov:
+            raise ConfigError(
+                f"the prior expects fov {self.encoder.fov}, the episode runs with {ctx.fov}"
+            )
+        src = ctx.center
+        dst = ctx.to_window(ctx.g_local)
+        state = self._state_fn(ctx)
+        if self.escape == "prior":
+            here = octile(ctx.position, ctx.goal)
+            if self._hit is not None and here < self._hit:
+                self._hit = None  # closer to the goal than where the cue went stale: resume
+            if self._hit is None and ctx.g_local in set(ctx.trajectory):
+                self._hit = here
+            if self._hit is not None:
+                return self._prior_move(ctx, state)
+        elif self.escape == "unvisited" and ctx.g_local in set(ctx.trajectory):
+            dst = AStarLocalPlanner._unvisited_target(ctx, dst)
+        if dst == src:
+            return LocalDecision(move=None, expansions=0)
+        found = prior_astar(
+            ctx.window,
+            src,
+            dst,
+            state=state,
+            cache=self.cache,
+            heuristic="manhattan",
+            weight=heuristic_weight(self.fusion, self.rho),
+            corner_cutting=ctx.corner_cutting,
+            lookahead=self.lookahead,
+        )
+        if not found.found or len(found.path) < 2:
+            return LocalDecision(move=None, expansions=found.expansions)
+        first = found.path[1]
+        return LocalDecision(
+            move=move_index(first[0] - src[0], first[1] - src[1]),
+            expansions=found.expansions,
+            plan=tuple(ctx.to_map(c) for c in found.path),
+        )
+
+    def _prior_move(self, ctx: LocalContext, state: StateFn) -> LocalDecision:
+        """The legal move with the lowest prior term at the agent's own state (one expansion)."""
+        src = ctx.center
+        legal = [
+            k
+            for k in range(8)
+            if move_allowed(ctx.window, src, k, corner_cutting=ctx.corner_cutting)
+        ]
+        if not legal:
+            return LocalDecision(move=None, expansions=1)
+        obs = state(src, [src])
+        term = self.cache.get(obs)
+        if term is None:
+            term = self.cache.evaluate([obs])[0]
+        move = min(legal, key=lambda k: (term[k], k))
+        nxt = (ctx.position[0] + _DR[move], ctx.position[1] + _DC[move])
+        return LocalDecision(move=move, expansions=1, plan=(ctx.position, nxt))
+
+    def _state_fn(self, ctx: LocalContext) -> StateFn:
+        """``state_m`` from the agent's knowledge: belief window at m, trajectory + tree path."""
+        t = len(ctx.trajectory)
+        hist = np.empty((t + ctx.fov * ctx.fov, 2), dtype=np.int64)
+        hist[:t] = ctx.trajectory
+        oi, oj = ctx.origin
+        knowledge, encode = ctx.knowledge, self.encoder.encode
+        start, goal = self._start, self._goal
+
+        def state(cell: Cell, path: list[Cell]) -> np.ndarray:
+            m = (cell[0] + oi, cell[1] + oj)
+            n = t
+            for i, j in path[1:]:  # the root is the agent's cell, already last in the trajectory
+                hist[n, 0] = i + oi
+                hist[n, 1] = j + oj
+                n += 1
+            return encode(knowledge.window_at(m), m, start, goal, hist[:n])
+
+        return state
+
+
+@dataclass(frozen=True, kw_only=True)
+class ImiPathAStarLocal(OnlinePlanner):
+    """ImiPath_A*_Local under the ``fov x fov`` view (registry name ``imipath_astar_local``).
+
+    Attributes:
+        fov: window size, odd, >= 3 (the paper: 11; must match the model's).
+        memory: knowledge mode (``"none"``, the paper, or ``"seen"``); it changes ``state_m``'s
+            obstacle channel (the belief window at ``m``), not the searched window.
+        max_steps: move budget per episode; ``None`` = ``H * W``.
+        corner_cutting: allow diagonal moves past one blocked corner (default off).
+        model: the decision prior: ``None`` (the model shipped with the package), ``"uniform"``,
+            a checkpoint path, or a :class:`~imipath.planners.prior.Prior` object.
+        rho: weight on ``h_local`` (the paper: 0.5).
+        mu: weight on the prior term (the paper: 0.5).
+        eps: inside the log of ``f3`` (1e-6).
+        fusion: ``"f3"`` (default, ``-mu log(phi + eps)``), ``"f2"`` (``mu (1 - phi)``) or
+            ``"f1"`` (``g + h_local + phi``).
+        escape: ``"none"`` (the paper) or ``"unvisited"`` (A*_Local's option: when ``g_local``
+            was visited, head for the closest reachable unvisited window cell).
+        lookahead: states per prior call on a cache miss (1 = evaluate only the expanded node).
+    """
+
+    model: str | Prior | None = None
+    rho: float = 0.5
+    mu: float = 0.5
+    eps: float = 1e-6
+    fusion: str = "f3"
+    escape: str = "none"
+    lookahead: int = 1
+
+    registry_name: ClassVar[str] = "imipath_astar_local"
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        _check_options(self.rho, self.mu, self.eps, self.fusion, self.lookahead)
+        if self.escape not in ESCAPE_OPTIONS:
+            raise ConfigError(
+                f"escape must be one of {', '.join(ESCAPE_OPTIONS)}; got {self.escape!r}"
+            )
+        check_model(self.model)
+
+    def prior(self) -> Prior:
+        """The decision prior (loaded once per process)."""
+        return load_prior(self.model, self.fov)
+
+    def make_local(self) -> LocalPlanner:
+        """A fresh per-step decision maker with its own per-episode cache."""
+        return ImiPathAStarLocalPlanner(
+            self.prior(),
+            rho=self.rho,
+            mu=self.mu,
+            eps=self.eps,
+            fusion=self.fusion,
+            escape=self.escape,
+            lookahead=self.lookahead,
+        )
+
+    def options(self) -> dict[str, Any]:
+        """Options as a JSON-ready dict (a prior object is recorded by its type name)."""
+        opts = super().options()
+        if opts["model"] is not None and not isinstance(opts["model"], str):
+            opts["model"] = type(opts["model"]).__name__
+        return opts
+
+    def plan(
+        self, grid: np.ndarray, start: Cell, goal: Cell, *, rng: np.random.Generator | None = None
+    ) -> PlanResult:
+        """One episode (see :func:`~imipath.planners.online.run_episode`).
+
+        ``info["prior"]`` holds the cache counters of :class:`~imipath.planners.prior_cache.
+        CacheStats` (lookups, hits, network calls, states evaluated, hit rate).
+        """
+        local = self.make_local()
+        assert isinstance(local, ImiPathAStarLocalPlanner)
+        result = run_episode(
+            grid,
+            start,
+            goal,
+            local,
+            name=self.name,
+            fov=self.fov,
+            memory=self.memory,
+            max_steps=self.max_steps,
+            corner_cutting=self.corner_cutting,
+            rng=rng,
+            info={"options": self.options()},
+        )
+        return _with_stats(result, local.cache.stats())
+
+
+def _with_stats(result: PlanResult, stats: CacheStats) -> PlanResult:
+    return dataclasses.replace(result, info={**result.info, "prior": stats.as_dict()})
+
+
+@dataclass(frozen=True, kw_only=True)
+class ImiPathAStarGlobal:
+    """ImiPath_A*_Global: A*_Global plus the f3 prior term, full knowledge (DESIGN 7).
+
+    Registry name ``imipath_astar_global``. ``state_m`` is the true ``fov x fov`` window around
+    ``m`` with the history = tree path from the start to ``m``.
+
+    Attributes:
+        fov: window of the prior's observations (must match the model's; 11).
+        corner_cutting: the corner rule (default off).
+        model: as for :class:`ImiPathAStarLocal`.
+        rho: weight on the octile heuristic (0.5).
+        mu: weight on the prior term (0.5).
+        eps: inside the log (1e-6).
+        fusion: one of :data:`FUSIONS` (``f1`` uses the octile heuristic unweighted).
+        lookahead: states per prior call on a cache miss.
+    """
+
+    fov: int = 11
+    corner_cutting: bool = False
+    model: str | Prior | None = None
+    rho: float = 0.5
+    mu: float = 0.5
+    eps: float = 1e-6
+    fusion: str = "f3"
+    lookahead: int = 1
+
+    def __post_init__(self) -> None:
+        check_fov(self.fov)
+        if not isinstance(self.corner_cutting, bool | np.bool_):
+            raise ConfigError(f"corner_cutting must be True or False, got {self.corner_cutting!r}")
+        _check_options(self.rho, self.mu, self.eps, self.fusion, self.lookahead)
+        check_model(self.model)
+
+    @property
+    def name(self) -> str:
+        """The registry name."""
+        return "imipath_astar_global"
+
+    def plan(
+        self, grid: np.ndarray, start: Cell, goal: Cell, *, rng: np.random.Generator | None = None
+    ) -> PlanResult:
+        """Plan from ``start`` to ``goal`` on the full map.
+
+        Args:
+            grid: ``(H, W)`` bool, True = blocked.
+            start: ``(row, col)``.
+            goal: ``(row, col)``.
+            rng: ignored (the search is deterministic).
+
+        Returns:
+            ``SOLVED`` with the path found, or ``NO_PATH`` with ``path = (start,)``;
+            ``info["prior"]`` holds the cache counters.
+
+        Raises:
+            MapError, QueryError: bad map or query.
+            ConfigError: the model cannot be loaded or does not fit ``fov``.
+        """
+        del rng
+        t0 = time.perf_counter()
+        arr = validate_grid(grid)
+        start, goal = validate_query(arr, start, goal)
+        prior = load_prior(self.model, self.fov)
+        cache = PriorCache(prior, shifted_term(self.fusion, float(self.mu), float(self.eps)))
+        view = WindowView(arr, self.fov)
+        encode = prior.encoder.encode
+
+        def state(cell: Cell, path: list[Cell]) -> np.ndarray:
+            return encode(view.crop(cell), cell, start, goal, np.asarray(path, dtype=np.int64))
+
+        found = prior_astar(
+            arr,
+            start,
+            goal,
+            state=state,
+            cache=cache,
+            heuristic="octile",
+            weight=heuristic_weight(self.fusion, float(self.rho)),
+            corner_cutting=bool(self.corner_cutting),
+            lookahead=self.lookahead,
+        )
+        cells = found.path if found.found else (start,)
+        return PlanResult(
+            status=Status.SOLVED if found.found else Status.NO_PATH,
+            path=cells,
+            length=path_length(cells) if found.found else 0.0,
+            expansions=found.expansions,
+            steps=len(cells) - 1,
+            time_s=time.perf_counter() - t0,
+            planner=self.name,
+            replans=0,
+            info={"prior": cache.stats().as_dict()},
+        )
+
+
+__all__ = [
+    "FUSIONS",
+    "ImiPathAStarGlobal",
+    "ImiPathAStarLocal",
+    "ImiPathAStarLocalPlanner",
+    "PriorSearchResult",
+    "fusion_term",
+    "heuristic_weight",
+    "prior_astar",
+]
