@@ -195,12 +195,13 @@ class ACOLocalPlanner:
 
         A committed target is kept until the agent reaches it (or it leaves the window's reachable
         set); otherwise ``g_local`` unless it was visited, committed to when the agent stands on a
-        cell it visited before; otherwise a new escape cell (:func:`_unvisited_target`),
-        committed to. Committing keeps the agent from swinging between targets as P'_g moves
-        with it.
+        cell it visited before; otherwise a new escape cell, committed to: the unvisited one
+        closest to P'_g (:func:`_unvisited_target`), or when every reachable window cell was
+        visited, the one visited longest ago (:func:`_stalest_target`). Committing keeps the agent
+        from swinging between targets as P'_g moves with it.
         """
         visited = set(ctx.trajectory)
-        if self._target is not None and self._target not in visited:
+        if self._target is not None and self._target != ctx.position:
             i, j = ctx.to_window(self._target)
             if 0 <= i < ctx.fov and 0 <= j < ctx.fov and ctx.reachable[i, j]:
                 return i, j
@@ -210,6 +211,8 @@ class ACOLocalPlanner:
                 self._target = ctx.g_local
             return default
         dst = _unvisited_target(ctx, visited)
+        if dst is None:
+            dst = _stalest_target(ctx)
         if dst is None:
             return default
         self._target = ctx.to_map(dst)
@@ -228,6 +231,19 @@ def _unvisited_target(ctx: LocalContext, visited: set[Cell]) -> Cell | None:
         return None
     target = cue_cell(ctx.position, ctx.goal, fov)
     return nearest_reachable(free, target, ctx.to_window(ctx.goal))
+
+
+def _stalest_target(ctx: LocalContext) -> Cell | None:
+    """The reachable window cell visited longest ago (window coords); None if only the agent's."""
+    last: dict[Cell, int] = {cell: t for t, cell in enumerate(ctx.trajectory)}
+    best: Cell | None = None
+    best_t = len(ctx.trajectory)
+    for i, j in np.argwhere(ctx.reachable):
+        cell = ctx.to_map((int(i), int(j)))
+        t = last.get(cell, -1)
+        if cell != ctx.position and t < best_t:
+            best, best_t = (int(i), int(j)), t
+    return best
 
 
 def _check_common(variant: str, budget: str, heuristic: str) -> None:
