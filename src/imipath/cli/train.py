@@ -1,0 +1,167 @@
+"""``imipath train``: train STAPNet (or an ablation variant) on a demonstration dataset."""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+import sys
+import time
+from typing import Any
+
+from imipath.errors import ConfigError
+
+# Flags that map one-to-one onto TrainConfig fields (flag name = field name with dashes).
+_FLAGS: tuple[str, ...] = (
+    "arch",
+    "model_config",
+    "lr",
+    "weight_decay",
+    "batch_size",
+    "epochs",
+    "patience",
+    "stop_metric",
+    "target",
+    "val_fraction",
+    "lr_schedule",
+    "max_train_samples",
+    "val_rollouts",
+    "seed",
+    "num_threads",
+    "dagger_rounds",
+    "dagger_episodes",
+    "dagger_epochs",
+    "dagger_max_steps_factor",
+    "dagger_lr_ratio",
+)
+
+
+def _field_types() -> dict[str, Any]:
+    from imipath.training.config import TrainConfig
+
+    return {f.name: f.type for f in dataclasses.fields(TrainConfig)}
+
+
+def add_parser(sub: argparse._SubParsersAction) -> None:
+    from imipath.training.config import FIELD_HELP, TrainConfig
+
+    defaults = TrainConfig()
+    p = sub.add_parser(
+        "train",
+        help="train STAPNet on a demonstration dataset (optionally with DAgger)",
+        description="Train a decision prior on the dataset in --data (made by imipath generate) "
+        "and write the run folder --out: config.json, model.safetensors (the trained model), "
+        "state.safetensors (for resuming), metrics.json and dagger/. Options come from the "
+        "defaults, then --config FILE.json, then the flags. Rerunning the same command resumes "
+        "an interrupted run.",
+    )
+    p.add_argument("--data", metavar="DIR", help="dataset folder (imipath generate --out)")
+    p.add_argument("--out", metavar="RUN", help="run folder")
+    p.add_argument("--config", metavar="FILE.json", help="JSON object of training options")
+    for name in _FLAGS:
+        default = getattr(defaults, name)
+        kind = type(default)
+        p.add_argument(
+            "--" + name.replace("_", "-"),
+            type=kind,
+            default=None,
+            help=f"{FIELD_HELP[name]} (default {default})",
+        )
+    p.add_argument(
+        "--augment",
+        action=argparse.BooleanOptionalAction,
+        default=None,
+        help=f"{FIELD_HELP['augment']} (default {'on' if defaults.augment else 'off'})",
+    )
+    p.add_argument(
+        "--model-overrides",
+        metavar="JSON",
+        default=None,
+        help=FIELD_HELP["model_overrides"] + ", e.g. '{\"dropout\": 0.1}'",
+    )
+    p.add_argument(
+        "--dagger-sizes",
+        metavar="LOW:HIGH",
+        default=None,
+        help=f"{FIELD_HELP['dagger_sizes']} (default {defaults.dagger_sizes[0]}:"
+        f"{defaults.dagger_sizes[1]})",
+    )
+    p.add_argument("--restart", action="store_true", help="discard an earlier run in --out")
+    p.add_argument("--no-progress", action="store_true", help="hide the progress bars")
+    p.add_argument(
+        "--print-config", action="store_true", help="print the resolved config as JSON and exit"
+    )
+    p.set_defaults(run=run)
+
+
+def resolve_config(args: argparse.Namespace) -> Any:
+    """Defaults, then ``--config``, then the flags given: the :class:`TrainConfig` to run."""
+    from imipath.cli.generate import parse_sizes
+    from imipath.training.config import TrainConfig
+
+    config = TrainConfig.from_json(args.config) if args.config else TrainConfig()
+    changes: dict[str, Any] = {
+        name: getattr(args, name) for name in _FLAGS if getattr(args, name) is not None
+    }
+    if args.augment is not None:
+        changes["augment"] = args.augment
+    if args.model_overrides is not None:
+        try:
+            changes["model_overrides"] = json.loads(args.model_overrides)
+        except ValueError as exc:
+            raise ConfigError(f"--model-overrides must be a JSON object: {exc}") from None
+    if args.dagger_sizes is not None:
+        try:
+            changes["dagger_sizes"] = parse_sizes(args.dagger_sizes)
+        except argparse.ArgumentTypeError as exc:
+            raise ConfigError(str(exc)) from None
+    return config.replace(**changes) if changes else config
+
+
+def run(args: argparse.Namespace) -> int:
+    from imipath.cli.main import EXIT_OK
+    from imipath.training.trainer import train
+
+    config = resolve_config(args)
+    if args.print_config:
+        print(json.dumps(config.to_dict(), indent=1, sort_keys=True))
+        return EXIT_OK
+    missing = [f for f in ("data", "out") if getattr(args, f) is None]
+    if missing:
+        raise ConfigError(f"train needs {', '.join('--' + m for m in missing)}")
+    t0 = time.perf_counter()
+
+    def report(m: Any) -> None:
+        print(
+            f"stage {m.stage} epoch {m.epoch + 1}: train loss {m.train_loss:.4f}  "
+            f"val loss {m.val_loss:.4f}  val acc {m.val_accuracy:.4f}  "
+            f"top1 {m.val_top1:.4f}  ({m.seconds:.0f} s)",
+            flush=True,
+        )
+
+    result = train(
+        args.data,
+        args.out,
+        config,
+        resume=not args.restart,
+        progress=not args.no_progress and sys.stderr.isatty(),
+        on_epoch=report,
+    )
+    m = result.metrics
+    for d in m.get("dagger", []):
+        print(
+            f"dagger round {d['round']}: {d['samples']} samples from {d['episodes']} rollouts, "
+            f"learner solved {d['solved']} ({d['seconds']:.0f} s)"
+        )
+    sr = m.get("rollout_sr")
+    print(
+        f"model: {result.model_path}  val acc {m.get('val_accuracy', float('nan')):.4f}  "
+        f"top1 {m.get('val_top1', float('nan')):.4f}"
+        + (
+            f"  closed-loop SR on {m['rollouts']} val maps {100 * sr:.1f}%"
+            if sr is not None
+            else ""
+        )
+        + f"  ({time.perf_counter() - t0:.0f} s)"
+    )
+    return EXIT_OK

@@ -1,0 +1,173 @@
+"""The network decision prior: a trained checkpoint behind the ``Prior`` protocol.
+
+``NetworkPrior.load("default")`` reads the model shipped in ``imipath/model/pretrained/``
+(``default.safetensors``, trained by ``scripts/train_pretrained.sh``; see ``docs/training.md``);
+any other argument is the path of a checkpoint written by :func:`imipath.model.save_model`. The
+prior's :attr:`~NetworkPrior.encoder` is built from the checkpoint's encoding spec, so planners
+encode observations exactly as the network was trained.
+"""
+
+from __future__ import annotations
+
+import logging
+import os
+from collections.abc import Mapping
+from dataclasses import dataclass
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch
+from torch import nn
+
+from imipath.errors import CheckpointError, ConfigError
+from imipath.grid.moves import NUM_MOVES
+from imipath.model.checkpoint import CheckpointMeta, load_model
+from imipath.model.inference import PolicyNet
+from imipath.observe.encode import ObservationEncoder
+
+logger = logging.getLogger(__name__)
+
+PRETRAINED_PACKAGE = "imipath.model"
+PRETRAINED_FOLDER = "pretrained"
+"""Where shipped checkpoints live: ``imipath/model/pretrained/NAME.safetensors``."""
+
+
+def pretrained_names() -> list[str]:
+    """Names of the checkpoints shipped with the package (``"default"``)."""
+    folder = resources.files(PRETRAINED_PACKAGE) / PRETRAINED_FOLDER
+    if not folder.is_dir():
+        return []
+    return sorted(
+        p.name.removesuffix(".safetensors")
+        for p in folder.iterdir()
+        if p.name.endswith(".safetensors")
+    )
+
+
+def resolve_checkpoint(name_or_path: str | os.PathLike[str]) -> Path:
+    """The checkpoint file behind a shipped name or a path.
+
+    A string without a path separator or suffix that names a shipped model (``"default"``)
+    resolves to it; anything else is a file path.
+
+    Raises:
+        CheckpointError: neither a shipped name nor an existing file.
+    """
+    text = os.fspath(name_or_path)
+    if os.sep not in text and "/" not in text and not text.endswith(".safetensors"):
+        folder = resources.files(PRETRAINED_PACKAGE) / PRETRAINED_FOLDER
+        candidate = folder / f"{text}.safetensors"
+        if candidate.is_file():
+            with resources.as_file(candidate) as path:
+                return Path(path)
+        if not Path(text).is_file():
+            names = ", ".join(pretrained_names()) or "none installed"
+            raise CheckpointError(
+                f"no shipped model named {text!r} (shipped: {names}) and no file of that name; "
+                "pass a checkpoint path (.safetensors)"
+            )
+    path = Path(text)
+    if not path.is_file():
+        raise CheckpointError(f"checkpoint not found: {path}")
+    return path
+
+
+def encoder_of(encoding: Mapping[str, Any]) -> ObservationEncoder:
+    """The :class:`ObservationEncoder` of a checkpoint's encoding spec.
+
+    Raises:
+        CheckpointError: a spec without a valid ``fov``, ``gamma`` or ``projection``.
+    """
+    try:
+        return ObservationEncoder(
+            fov=int(encoding["fov"]),
+            gamma=float(encoding["gamma"]),
+            projection=str(encoding["projection"]),
+        )
+    except (KeyError, TypeError, ValueError, ConfigError) as exc:
+        raise CheckpointError(
+            f"checkpoint encoding spec {dict(encoding)!r} is invalid: {exc}"
+        ) from None
+
+
+@dataclass(frozen=True, eq=False)
+class NetworkPrior:
+    """phi(a | state) from a trained network (implements :class:`imipath.planners.prior.Prior`).
+
+    Attributes:
+        net: the network behind its inference backend.
+        encoder: the encoder whose observations the network expects.
+        meta: the checkpoint's description (training config, metrics, versions).
+        source: where the weights came from (a path, or ``"memory"``).
+    """
+
+    net: PolicyNet
+    encoder: ObservationEncoder
+    meta: CheckpointMeta
+    source: str = "memory"
+
+    @classmethod
+    def load(
+        cls,
+        name_or_path: str | os.PathLike[str],
+        *,
+        backend: str = "auto",
+        num_threads: int | None = None,
+    ) -> NetworkPrior:
+        """Load a shipped model by name (``"default"``) or a checkpoint by path.
+
+        Args:
+            name_or_path: ``"default"`` or a ``.safetensors`` path.
+            backend: inference backend (:data:`imipath.model.BACKENDS`; ``"auto"`` picks ONNX
+                Runtime when installed, else TorchScript).
+            num_threads: when given, ``torch.set_num_threads(num_threads)`` is called (and the
+                ONNX session uses as many); otherwise torch's setting is left alone.
+
+        Raises:
+            CheckpointError: a missing, corrupt or mismatched checkpoint.
+        """
+        path = resolve_checkpoint(name_or_path)
+        if num_threads is not None:
+            torch.set_num_threads(int(num_threads))
+        model, meta = load_model(path)
+        encoder = encoder_of(meta.encoding)
+        net = PolicyNet(model, backend=backend, encoding=meta.encoding, num_threads=num_threads)
+        logger.debug("loaded %s (%s backend)", path, net.backend)
+        return cls(net=net, encoder=encoder, meta=meta, source=str(path))
+
+    @classmethod
+    def from_model(
+        cls,
+        model: nn.Module,
+        encoding: Mapping[str, Any],
+        *,
+        backend: str = "torch",
+        meta: CheckpointMeta | None = None,
+        num_threads: int | None = None,
+    ) -> NetworkPrior:
+        """Wrap a network in memory (e.g. during training); the model is put in eval mode.
+
+        ``num_threads`` sets the ONNX Runtime session's threads only (torch's are left alone).
+        """
+        net = PolicyNet(model, backend=backend, encoding=encoding, num_threads=num_threads)
+        return cls(
+            net=net,
+            encoder=encoder_of(encoding),
+            meta=meta if meta is not None else CheckpointMeta(encoding=encoding),
+        )
+
+    def probs(self, obs: np.ndarray) -> np.ndarray:
+        """Move probabilities ``(B, 8)`` float32 for ``(B, 4, W, W)`` observations.
+
+        A 9-action network (with STOP) is renormalised over the 8 moves.
+        """
+        phi = self.net.predict_proba(obs)
+        if phi.shape[1] != NUM_MOVES:
+            phi = phi[:, :NUM_MOVES]
+            phi = phi / np.maximum(phi.sum(axis=1, keepdims=True), 1e-12)
+        return phi
+
+
+__all__ = ["NetworkPrior", "encoder_of", "pretrained_names", "resolve_checkpoint"]

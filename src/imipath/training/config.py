@@ -1,0 +1,269 @@
+"""The training configuration: one frozen dataclass, the single source of defaults and help text.
+
+:class:`TrainConfig` is validated on construction (a :class:`~imipath.errors.ConfigError` names
+the bad value and the allowed range). Its field docs below are what ``imipath train --help``
+prints, and :meth:`TrainConfig.to_dict` is what every run folder and checkpoint records.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import os
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from imipath.errors import ConfigError
+
+TARGET_KINDS: tuple[str, ...] = ("soft", "onehot")
+"""Training targets: uniform over the optimal moves, or the expert's move."""
+
+STOP_METRICS: tuple[str, ...] = ("val_loss", "val_accuracy")
+"""What early stopping watches (lower loss is better, higher accuracy is better)."""
+
+FIELD_HELP: dict[str, str] = {
+    "arch": "network architecture (stapnet, mlp, policy_head, cnn, fcn)",
+    "model_config": "named network configuration (default or paper)",
+    "model_overrides": "fields of the network configuration to override (JSON object)",
+    "lr": "AdamW learning rate",
+    "weight_decay": "AdamW weight decay",
+    "batch_size": "samples per optimisation step",
+    "epochs": "maximum epochs over the (aggregated) training data",
+    "patience": "epochs without improvement of stop_metric before stopping (0: never stop early)",
+    "stop_metric": "what early stopping watches: val_loss or val_accuracy",
+    "target": "training target: soft (uniform over optimal moves) or onehot (expert move)",
+    "augment": "apply a random D4 rotation/reflection to every sample",
+    "val_fraction": "share of training maps held out when the dataset has no val split",
+    "lr_schedule": "learning-rate schedule: cosine (to lr_min_ratio * lr) or constant",
+    "lr_min_ratio": "final learning rate of the cosine schedule, as a fraction of lr",
+    "max_train_samples": "use only the first N training samples (0: all)",
+    "val_rollouts": "closed-loop episodes on validation maps after each stage (0: none)",
+    "seed": "seed of initialisation, shuffling and augmentation",
+    "num_threads": "torch threads for training (0: leave torch's setting)",
+    "dagger_rounds": "DAgger rounds after the initial training (0: none)",
+    "dagger_episodes": "learner rollouts per DAgger round",
+    "dagger_epochs": "epochs of warm-started retraining after each DAgger round",
+    "dagger_sizes": "map sides [low, high] of the DAgger rollout maps",
+    "dagger_max_steps_factor": "rollout step budget, as a multiple of the map side",
+    "dagger_demo_fraction": "share of the demonstrations replayed per DAgger epoch (random subset)",
+    "dagger_lr_ratio": "learning rate of the DAgger retraining, as a fraction of lr",
+}
+"""One line of help per field (the Attributes section of :class:`TrainConfig`, condensed)."""
+
+
+def _number(name: str, value: object, low: float, high: float, *, low_open: bool = False) -> float:
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        raise ConfigError(f"{name} must be a number in {'(' if low_open else '['}{low}, {high}]")
+    v = float(value)
+    if v < low or v > high or (low_open and v == low):
+        raise ConfigError(
+            f"{name} must be in {'(' if low_open else '['}{low}, {high}], got {value!r}"
+        )
+    return v
+
+
+def _integer(name: str, value: object, low: int, high: int) -> int:
+    if isinstance(value, bool) or not isinstance(value, int):
+        raise ConfigError(f"{name} must be an integer in [{low}, {high}], got {value!r}")
+    if not low <= value <= high:
+        raise ConfigError(f"{name} must be in [{low}, {high}], got {value}")
+    return int(value)
+
+
+@dataclass(frozen=True, kw_only=True)
+class TrainConfig:
+    """How to train a decision prior (DESIGN 5 and 6).
+
+    Attributes:
+        arch: network architecture, one of :data:`imipath.model.ARCH_NAMES` (``"stapnet"``).
+        model_config: named network configuration (:func:`imipath.model.named_config`):
+            ``"default"`` (CPU-sized, shipped) or ``"paper"``.
+        model_overrides: fields of that configuration to override, e.g. ``{"dropout": 0.1}``.
+        lr: AdamW learning rate (paper: 1e-3), in (0, 1].
+        weight_decay: AdamW weight decay (paper: 1e-4), in [0, 1].
+        batch_size: samples per optimisation step, in [1, 65536].
+        epochs: maximum epochs over the training data, in [1, 10000].
+        patience: epochs without improvement of ``stop_metric`` before stopping; 0 disables
+            early stopping. The best epoch's weights are the run's model either way.
+        stop_metric: ``"val_loss"`` (lower is better) or ``"val_accuracy"`` (higher is better).
+        target: ``"soft"`` (uniform over the moves that keep an optimal path; beyond the paper)
+            or ``"onehot"`` (the expert's move, the paper).
+        augment: draw one of the 8 D4 symmetries per sample and step (exact for this encoder).
+        val_fraction: when the dataset has no ``val`` split, this share of the training maps
+            (chosen by map id, never by sample) is held out; in (0, 0.5].
+        lr_schedule: ``"cosine"`` (per step, from ``lr`` down to ``lr_min_ratio * lr`` at the
+            last planned step) or ``"constant"``.
+        lr_min_ratio: the cosine schedule's final learning rate as a fraction of ``lr``, [0, 1].
+        max_train_samples: use only the first N training samples (0: all), for reduced budgets.
+        val_rollouts: closed-loop ``stapnet`` episodes on the first validation maps after each
+            stage (reported as ``rollout_sr``; 0: none), in [0, 100000].
+        seed: seed of the initial weights, the shuffling and the augmentation, >= 0.
+        num_threads: torch threads while training (0: leave torch's current setting).
+        dagger_rounds: DAgger rounds after the initial training (DESIGN 6; 0: none).
+        dagger_episodes: learner rollouts on fresh training maps per round, >= 1.
+        dagger_epochs: epochs of warm-started retraining on the aggregated data per round.
+        dagger_sizes: ``(low, high)`` sides of the rollout maps, inclusive, >= 11.
+        dagger_max_steps_factor: a rollout stops after ``factor * side`` moves (a looping learner
+            would otherwise flood the data with one loop), in [1, 100].
+        dagger_lr_ratio: learning rate of the retraining as a fraction of ``lr``, in (0, 1].
+        dagger_demo_fraction: each DAgger epoch sees every DAgger sample and a fresh random
+            subset of this share of the demonstrations (1: all), in (0, 1].
+    """
+
+    arch: str = "stapnet"
+    model_config: str = "default"
+    model_overrides: Mapping[str, Any] = field(default_factory=dict)
+    lr: float = 1e-3
+    weight_decay: float = 1e-4
+    batch_size: int = 256
+    epochs: int = 20
+    patience: int = 5
+    stop_metric: str = "val_loss"
+    target: str = "soft"
+    augment: bool = True
+    val_fraction: float = 0.05
+    lr_schedule: str = "cosine"
+    lr_min_ratio: float = 0.05
+    max_train_samples: int = 0
+    val_rollouts: int = 100
+    seed: int = 0
+    num_threads: int = 0
+    dagger_rounds: int = 0
+    dagger_episodes: int = 2000
+    dagger_epochs: int = 2
+    dagger_sizes: tuple[int, int] = (11, 40)
+    dagger_max_steps_factor: float = 4.0
+    dagger_lr_ratio: float = 0.3
+    dagger_demo_fraction: float = 1.0
+
+    def __post_init__(self) -> None:
+        from imipath.model.config import CONFIG_NAMES, named_config
+        from imipath.model.variants import ARCH_NAMES
+
+        if self.arch not in ARCH_NAMES:
+            raise ConfigError(f"arch must be one of {', '.join(ARCH_NAMES)}, got {self.arch!r}")
+        if self.model_config not in CONFIG_NAMES:
+            raise ConfigError(
+                f"model_config must be one of {', '.join(CONFIG_NAMES)}, got {self.model_config!r}"
+            )
+        if not isinstance(self.model_overrides, Mapping):
+            raise ConfigError(
+                f"model_overrides must be a JSON object, got {self.model_overrides!r}"
+            )
+        object.__setattr__(self, "model_overrides", dict(self.model_overrides))
+        named_config(self.model_config, **self.model_overrides)  # validates the overrides
+        object.__setattr__(self, "lr", _number("lr", self.lr, 0.0, 1.0, low_open=True))
+        object.__setattr__(
+            self, "weight_decay", _number("weight_decay", self.weight_decay, 0.0, 1.0)
+        )
+        _integer("batch_size", self.batch_size, 1, 65536)
+        _integer("epochs", self.epochs, 1, 10000)
+        _integer("patience", self.patience, 0, 10000)
+        if self.stop_metric not in STOP_METRICS:
+            raise ConfigError(
+                f"stop_metric must be one of {', '.join(STOP_METRICS)}, got {self.stop_metric!r}"
+            )
+        if self.target not in TARGET_KINDS:
+            raise ConfigError(
+                f"target must be one of {', '.join(TARGET_KINDS)}, got {self.target!r}"
+            )
+        if not isinstance(self.augment, bool):
+            raise ConfigError(f"augment must be true or false, got {self.augment!r}")
+        object.__setattr__(
+            self,
+            "val_fraction",
+            _number("val_fraction", self.val_fraction, 0.0, 0.5, low_open=True),
+        )
+        if self.lr_schedule not in ("cosine", "constant"):
+            raise ConfigError(f"lr_schedule must be cosine or constant, got {self.lr_schedule!r}")
+        object.__setattr__(
+            self, "lr_min_ratio", _number("lr_min_ratio", self.lr_min_ratio, 0.0, 1.0)
+        )
+        _integer("max_train_samples", self.max_train_samples, 0, 2**40)
+        _integer("val_rollouts", self.val_rollouts, 0, 100000)
+        _integer("seed", self.seed, 0, 2**63 - 1)
+        _integer("num_threads", self.num_threads, 0, 1024)
+        _integer("dagger_rounds", self.dagger_rounds, 0, 100)
+        _integer("dagger_episodes", self.dagger_episodes, 1, 10**7)
+        _integer("dagger_epochs", self.dagger_epochs, 1, 10000)
+        sizes = tuple(self.dagger_sizes)
+        if len(sizes) != 2:
+            raise ConfigError(f"dagger_sizes must be a pair [low, high], got {self.dagger_sizes!r}")
+        low, high = (_integer("dagger_sizes", s, 11, 4096) for s in sizes)
+        if low > high:
+            raise ConfigError(f"dagger_sizes must have low <= high, got {low}, {high}")
+        object.__setattr__(self, "dagger_sizes", (low, high))
+        object.__setattr__(
+            self,
+            "dagger_max_steps_factor",
+            _number("dagger_max_steps_factor", self.dagger_max_steps_factor, 1.0, 100.0),
+        )
+        object.__setattr__(
+            self,
+            "dagger_lr_ratio",
+            _number("dagger_lr_ratio", self.dagger_lr_ratio, 0.0, 1.0, low_open=True),
+        )
+
+        object.__setattr__(
+            self,
+            "dagger_demo_fraction",
+            _number("dagger_demo_fraction", self.dagger_demo_fraction, 0.0, 1.0, low_open=True),
+        )
+
+    def network_config(self) -> Any:
+        """The :class:`~imipath.model.STAPNetConfig` this config trains."""
+        from imipath.model.config import named_config
+
+        return named_config(self.model_config, **self.model_overrides)
+
+    def to_dict(self) -> dict[str, Any]:
+        """A JSON-ready dict of every field (tuples as lists)."""
+        out = dataclasses.asdict(self)
+        out["model_overrides"] = dict(self.model_overrides)
+        out["dagger_sizes"] = list(self.dagger_sizes)
+        return out
+
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any]) -> TrainConfig:
+        """The inverse of :meth:`to_dict`.
+
+        Raises:
+            ConfigError: an unknown field or a value out of range.
+        """
+        known = {f.name for f in dataclasses.fields(cls)}
+        unknown = sorted(set(data) - known)
+        if unknown:
+            raise ConfigError(
+                f"unknown training option(s) {unknown}; known: {', '.join(sorted(known))}"
+            )
+        values = dict(data)
+        if "dagger_sizes" in values and isinstance(values["dagger_sizes"], list):
+            values["dagger_sizes"] = tuple(values["dagger_sizes"])
+        return cls(**values)
+
+    @classmethod
+    def from_json(cls, path: str | os.PathLike[str]) -> TrainConfig:
+        """Read a config file (a JSON object of fields; missing fields take their defaults).
+
+        Raises:
+            ConfigError: a missing or malformed file, or a bad field.
+        """
+        p = Path(path)
+        try:
+            data = json.loads(p.read_text(encoding="utf-8"))
+        except FileNotFoundError:
+            raise ConfigError(f"config file not found: {p}") from None
+        except (OSError, ValueError) as exc:
+            raise ConfigError(f"config file {p} is not valid JSON: {exc}") from None
+        if not isinstance(data, dict):
+            raise ConfigError(f"config file {p} must hold a JSON object of training options")
+        return cls.from_dict(data)
+
+    def replace(self, **changes: Any) -> TrainConfig:
+        """A copy with ``changes`` applied (validated)."""
+        return dataclasses.replace(self, **changes)
+
+
+__all__ = ["FIELD_HELP", "STOP_METRICS", "TARGET_KINDS", "TrainConfig"]

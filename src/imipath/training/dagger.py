@@ -1,0 +1,325 @@
+"""DAgger for the closed-loop STAPNet policy (DESIGN 6, beyond the paper).
+
+One round: roll the current learner out exactly as it is evaluated (the ``stapnet`` planner's
+decision rule through :func:`~imipath.planners.online.run_episode`, the network's encoder, memory
+``"none"``, the 11x11 view) on fresh training maps, and label every state it visited with the
+optimal moves of the exact cost-to-go field of the goal (Dijkstra on the full map). The states
+show the learner its own mistakes (loops, dead ends) with the move an oracle would make there.
+The labelled states are stored as one more shard and aggregated with the demonstrations for the
+warm-started retraining (:mod:`imipath.training.trainer`).
+
+Seeds: map ``j`` of round ``r`` under the run seed ``S`` uses
+``SeedSequence([DAGGER_SEED_TAG, S, r], spawn_key=(j,))`` with ``DAGGER_SEED_TAG = 0xDA66``,
+distinct from the demonstration tag ``0x7EA1`` and from the evaluation tag ``0xE7A1``, so the
+rollout maps are training maps and never benchmark maps.
+
+Storage: the data package's datasets are written once, so the rounds go to a separate dataset
+folder, ``RUN/dagger/``, readable with :func:`imipath.data.open_dataset` (a ``train`` split,
+shard ``r`` = round ``r``, and a manifest of the same format). The expert move of a DAgger sample
+is its lowest-index optimal move (what a one-hot target would use); its mask holds all of them.
+"""
+
+from __future__ import annotations
+
+import logging
+import os
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from imipath import __version__
+from imipath.data.demonstrations import optimal_move_masks
+from imipath.data.storage import (
+    DATASET_KIND,
+    MANIFEST,
+    MANIFEST_FORMAT,
+    MAP_COLUMNS,
+    SHARD_FORMAT,
+    ShardArrays,
+    ShardRecord,
+    file_sha256,
+    pack_observations,
+    read_json,
+    shard_name,
+    write_json,
+    write_shard,
+)
+from imipath.errors import DatasetError, QueryError
+from imipath.grid.moves import MOVE_NAMES, MOVES_VERSION
+from imipath.grid.sampling import generate_instance
+from imipath.model.stapnet_planner import STAPNetLocalPlanner
+from imipath.planners.dijkstra import distance_field
+from imipath.planners.online import run_episode
+from imipath.planners.prior import Prior
+from imipath.planners.result import Status
+
+logger = logging.getLogger(__name__)
+
+DAGGER_SEED_TAG = 0xDA66
+"""First entropy word of every DAgger rollout map seed (never the evaluation tag 0xE7A1)."""
+
+DAGGER_FOLDER = "dagger"
+"""Sub-folder of a run that holds the aggregated DAgger samples."""
+
+MEMORY = "none"
+"""Knowledge mode of the rollouts: the paper's, the one the ``stapnet`` planner is evaluated in."""
+
+
+@dataclass(frozen=True, kw_only=True)
+class RoundStats:
+    """What one DAgger round collected.
+
+    Attributes:
+        round: the round index (1-based).
+        episodes: rollouts run.
+        solved: rollouts that reached the goal within the step budget.
+        samples: labelled states collected.
+        mean_steps: mean moves per rollout.
+        suboptimal: share of the learner's moves that were not optimal.
+    """
+
+    round: int
+    episodes: int
+    solved: int
+    samples: int
+    mean_steps: float
+    suboptimal: float
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready dict."""
+        return {
+            "round": self.round,
+            "episodes": self.episodes,
+            "solved": self.solved,
+            "samples": self.samples,
+            "mean_steps": self.mean_steps,
+            "suboptimal": self.suboptimal,
+        }
+
+
+def rollout_seed(seed: int, round_index: int, j: int) -> np.random.SeedSequence:
+    """Seed of map ``j`` of round ``round_index`` (see the module docstring)."""
+    return np.random.SeedSequence([DAGGER_SEED_TAG, int(seed), int(round_index)], spawn_key=(j,))
+
+
+def _first_bits(masks: np.ndarray) -> np.ndarray:
+    """Lowest set bit of each uint8 mask (0 for an empty mask)."""
+    bits = np.unpackbits(masks.reshape(-1, 1), axis=1, bitorder="little").astype(bool)
+    return np.where(bits.any(axis=1), bits.argmax(axis=1), 0).astype(np.uint8)
+
+
+def collect_round(
+    prior: Prior,
+    *,
+    seed: int,
+    round_index: int,
+    episodes: int,
+    sizes: tuple[int, int],
+    families: Sequence[str],
+    max_steps_factor: float = 4.0,
+    min_distance: float = 1.0 / 3.0,
+    corner_cutting: bool = False,
+    progress: Callable[[int], None] | None = None,
+) -> tuple[ShardArrays, RoundStats]:
+    """Roll the learner out on ``episodes`` fresh maps and label the visited states.
+
+    Args:
+        prior: the learner (its encoder is the evaluation encoder).
+        seed: the run seed ``S``.
+        round_index: the round ``r`` (>= 1).
+        episodes: number of rollouts.
+        sizes: ``(low, high)`` map sides, inclusive.
+        families: map families, cycled (``families[j % len]``).
+        max_steps_factor: a rollout stops after ``factor * side`` moves.
+        min_distance: smallest start-goal octile distance as a fraction of the side.
+        corner_cutting: the diagonal-move rule.
+        progress: called with 1 after each rollout.
+
+    Returns:
+        ``(arrays, stats)``: the samples in stored form (map ids ``r << 32 | j``) and statistics.
+    """
+    fov = prior.encoder.fov
+    obs_parts: list[np.ndarray] = []
+    mask_parts: list[np.ndarray] = []
+    step_parts: list[np.ndarray] = []
+    id_parts: list[np.ndarray] = []
+    rows: list[list[int]] = []
+    solved = steps_total = bad_moves = 0
+    for j in range(episodes):
+        rng = np.random.default_rng(rollout_seed(seed, round_index, j))
+        family = families[j % len(families)]
+        side = int(rng.integers(sizes[0], sizes[1] + 1))
+        try:
+            inst = generate_instance(
+                family,
+                side,
+                rng=rng,
+                min_distance=min_distance * side,
+                corner_cutting=corner_cutting,
+            )
+        except QueryError:
+            continue
+        record: list[np.ndarray] = []
+        local = STAPNetLocalPlanner(prior, record=record)
+        result = run_episode(
+            inst.grid,
+            inst.start,
+            inst.goal,
+            local,
+            name="stapnet",
+            fov=fov,
+            memory=MEMORY,
+            max_steps=max(1, int(max_steps_factor * side)),
+            corner_cutting=corner_cutting,
+        )
+        if progress is not None:
+            progress(1)
+        if not record:
+            continue
+        cells = np.asarray(result.path[: len(record)], dtype=np.int64)
+        field = distance_field(inst.grid, inst.goal, corner_cutting=corner_cutting)
+        masks = optimal_move_masks(inst.grid, field, cells, corner_cutting=corner_cutting)
+        if len(result.path) > 1:
+            taken = np.diff(np.asarray(result.path, dtype=np.int64), axis=0)
+            nxt = cells[: len(taken)] + taken
+            here = field[cells[: len(taken), 0], cells[: len(taken), 1]]
+            there = field[nxt[:, 0], nxt[:, 1]]
+            step_cost = np.where(np.abs(taken).sum(axis=1) == 2, np.sqrt(2.0), 1.0)
+            bad_moves += int((np.abs(step_cost + there - here) > 1e-9 * np.maximum(here, 1)).sum())
+        keep = masks > 0
+        n = int(keep.sum())
+        solved += int(result.status == Status.SOLVED)
+        steps_total += result.steps
+        if n == 0:
+            continue
+        ident = (round_index << 32) | j
+        obs_parts.append(np.stack(record)[keep])
+        mask_parts.append(masks[keep])
+        step_parts.append(np.flatnonzero(keep).astype(np.int32))
+        id_parts.append(np.full(n, ident, dtype=np.int64))
+        rows.append([ident, list(families).index(family), *inst.shape, *inst.start, *inst.goal, n])
+    if not obs_parts:
+        raise DatasetError(f"DAgger round {round_index} collected no samples")
+    obs = np.concatenate(obs_parts)
+    masks = np.concatenate(mask_parts)
+    bits, history = pack_observations(obs)
+    arrays = ShardArrays(
+        bits=bits,
+        history=history,
+        moves=_first_bits(masks),
+        masks=masks,
+        steps=np.concatenate(step_parts),
+        map_ids=np.concatenate(id_parts),
+        maps=np.array(rows, dtype=np.int64).reshape(-1, len(MAP_COLUMNS)),
+    )
+    stats = RoundStats(
+        round=round_index,
+        episodes=episodes,
+        solved=solved,
+        samples=len(arrays),
+        mean_steps=steps_total / max(episodes, 1),
+        suboptimal=bad_moves / max(steps_total, 1),
+    )
+    del fov
+    return arrays, stats
+
+
+def _manifest(
+    encoding: dict[str, Any], families: Sequence[str], records: list[dict[str, Any]]
+) -> dict[str, Any]:
+    return {
+        "kind": DATASET_KIND,
+        "format": MANIFEST_FORMAT,
+        "shard_format": SHARD_FORMAT,
+        "package_version": __version__,
+        "source": "dagger",
+        "config": {"families": list(families), "memory": MEMORY},
+        "encoding": dict(encoding),
+        "moves_version": MOVES_VERSION,
+        "moves": list(MOVE_NAMES),
+        "mask_bits": "bit j (value 1 << j) set = move j keeps an optimal path",
+        "map_columns": list(MAP_COLUMNS),
+        "seed_rule": (
+            f"map j of round r: SeedSequence([{DAGGER_SEED_TAG:#x}, seed, r], spawn_key=(j,)); "
+            "map_id = r << 32 | j"
+        ),
+        "splits": {
+            "train": {
+                "samples": sum(r["samples"] for r in records),
+                "maps": sum(r["maps"] for r in records),
+                "shards": records,
+            }
+        },
+    }
+
+
+def existing_rounds(folder: str | os.PathLike[str]) -> list[dict[str, Any]]:
+    """The shard records of the rounds already stored in ``folder`` (empty when none)."""
+    path = Path(folder) / MANIFEST
+    if not path.is_file():
+        return []
+    manifest = read_json(path)
+    return list(manifest.get("splits", {}).get("train", {}).get("shards", []))
+
+
+def store_round(
+    folder: str | os.PathLike[str],
+    arrays: ShardArrays,
+    stats: RoundStats,
+    *,
+    encoding: dict[str, Any],
+    families: Sequence[str],
+    fingerprint: str,
+) -> ShardRecord:
+    """Write round ``stats.round`` as shard ``round - 1`` of ``folder`` and update its manifest.
+
+    Rounds must be stored in order; a round stored before is replaced (with those after it).
+    """
+    root = Path(folder)
+    root.mkdir(parents=True, exist_ok=True)
+    index = stats.round - 1
+    records = [r for r in existing_rounds(root) if int(r["index"]) < index]
+    if len(records) != index:
+        raise DatasetError(f"DAgger round {stats.round} stored before round {len(records) + 1}")
+    record = write_shard(
+        root / shard_name("train", index),
+        arrays,
+        fov=int(encoding["fov"]),
+        split="train",
+        index=index,
+        fingerprint=fingerprint,
+    )
+    write_json(
+        root / shard_name("train", index).replace(".shard", ".json"),
+        {"record": record.to_dict(), "stats": stats.to_dict()},
+    )
+    write_json(root / MANIFEST, _manifest(encoding, families, [*records, record.to_dict()]))
+    return record
+
+
+def verify_rounds(folder: str | os.PathLike[str], rounds: int) -> bool:
+    """Whether ``folder`` holds exactly ``rounds`` intact rounds (for resuming)."""
+    records = existing_rounds(folder)
+    if len(records) != rounds:
+        return False
+    for r in records:
+        path = Path(folder) / r["file"]
+        if not path.is_file() or file_sha256(path) != r["sha256"]:
+            return False
+    return True
+
+
+__all__ = [
+    "DAGGER_FOLDER",
+    "DAGGER_SEED_TAG",
+    "MEMORY",
+    "RoundStats",
+    "collect_round",
+    "existing_rounds",
+    "rollout_seed",
+    "store_round",
+    "verify_rounds",
+]
