@@ -42,6 +42,12 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         "--max-steps", type=int, default=None, help="step budget of online planners (default H*W)"
     )
     p.add_argument(
+        "--model",
+        metavar="PATH",
+        default=None,
+        help="decision prior of learned planners: default (shipped) or a .safetensors checkpoint",
+    )
+    p.add_argument(
         "--data-dir",
         metavar="DIR",
         default=None,
@@ -79,7 +85,9 @@ def run(args: argparse.Namespace) -> int:
     suite = load_suite(args.suite, data_dir=args.data_dir)
     if args.limit is not None:
         suite = suite.head(args.limit)
-    options = shared_options(planners, fov=args.fov, memory=args.memory, max_steps=args.max_steps)
+    options = shared_options(
+        planners, fov=args.fov, memory=args.memory, max_steps=args.max_steps, model=args.model
+    )
     summary = run_bench(
         suite,
         planners,

@@ -88,6 +88,12 @@ def add_planner_options(parser: argparse.ArgumentParser, *, default: str | None 
         help="allow diagonal moves past one blocked corner (default: never cut corners)",
     )
     parser.add_argument("--seed", type=int, default=0, help="seed of stochastic planners")
+    parser.add_argument(
+        "--model",
+        metavar="PATH",
+        default=None,
+        help="decision prior of learned planners: default (shipped) or a .safetensors checkpoint",
+    )
 
 
 def planner_options(args: argparse.Namespace) -> dict[str, Any]:
@@ -97,6 +103,7 @@ def planner_options(args: argparse.Namespace) -> dict[str, Any]:
         "memory": args.memory,
         "max_steps": args.max_steps,
         "corner_cutting": True if args.corner_cutting else None,
+        "model": getattr(args, "model", None),
     }
 
 

@@ -31,6 +31,7 @@ _REGISTRY: dict[str, tuple[str, str, dict[str, Any]]] = {
         "ImiPathAStarLocal",
         {"fusion": "f2"},
     ),
+    "stapnet": ("imipath.model.stapnet_planner", "STAPNetPlanner", {}),
 }
 """name -> (module, class, fixed options)."""
 
