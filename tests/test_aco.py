@@ -194,6 +194,11 @@ def test_one_batched_prior_call_per_replan() -> None:
     res = _episode(prior, "v2")
     assert res.solved and prior.calls == res.replans
     check_path(MAZE, res.path, (0, 0), (9, 9))
+    other = TowardGoalPrior(fov=7)  # a Prior object as the planner's model option
+    same = make_planner("imipath_pfaco_light", fov=7, model=other).plan(
+        MAZE, (0, 0), (9, 9), rng=np.random.default_rng(1)
+    )
+    assert same.solved and other.calls == same.replans
 
 
 def test_window_phi_observation_of_a_cell() -> None:

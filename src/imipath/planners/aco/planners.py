@@ -271,7 +271,8 @@ class ACOOnline(OnlinePlanner):
         budget: ``"full"`` (30 ants x 20 iterations per replan) or ``"light"`` (15 x 10).
         fusion: ``"none"`` (classical), ``"v2"`` (ImiPath Hybrid v2) or ``"v1"`` (Hybrid v1).
         model: the prior of the fused planners: ``None`` = the shipped default model,
-            ``"uniform"``, or the path of a checkpoint; ignored when ``fusion == "none"``.
+            ``"uniform"``, the path of a checkpoint, or a :class:`~imipath.planners.prior.Prior`
+            object; ignored when ``fusion == "none"``.
         heuristic: ``"goal"`` (``eta = 1 / (octile(j, g_local) + 1)``) or ``"step"``.
         escape: ``"unvisited"`` (default) or ``"none"`` (see the module docstring).
     """
@@ -279,7 +280,7 @@ class ACOOnline(OnlinePlanner):
     variant: str = "pfaco"
     budget: str = "full"
     fusion: str = "none"
-    model: str | None = None
+    model: str | Prior | None = None
     heuristic: str = "goal"
     escape: str = "unvisited"
 
@@ -292,9 +293,9 @@ class ACOOnline(OnlinePlanner):
             raise ConfigError(f"fusion must be one of {', '.join(FUSIONS)}; got {self.fusion!r}")
         if self.escape not in ESCAPES:
             raise ConfigError(f"escape must be one of {', '.join(ESCAPES)}; got {self.escape!r}")
-        if self.model is not None and not isinstance(self.model, str):
+        if self.model is not None and not isinstance(self.model, str | Prior):
             raise ConfigError(
-                f"model must be None, 'uniform' or a checkpoint path; got {self.model!r}"
+                f"model must be None, 'uniform', a checkpoint path or a Prior; got {self.model!r}"
             )
 
     @property
@@ -305,7 +306,9 @@ class ACOOnline(OnlinePlanner):
     def make_local(self) -> LocalPlanner:
         """A fresh per-step colony runner (the prior is loaded once per process)."""
         ants, iterations = budget_size(self.budget)
-        prior = _cached_prior(self.model) if self.fusion != "none" else None
+        prior: Prior | None = None
+        if self.fusion != "none":
+            prior = self.model if isinstance(self.model, Prior) else _cached_prior(self.model)
         return ACOLocalPlanner(
             variant_rules(self.variant),
             ants=ants,
