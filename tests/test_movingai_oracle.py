@@ -4,11 +4,10 @@ Every row of every ``.scen`` file is checked: the length matches within
 ``max(1e-4, 1e-5 * optimal)``, the path passes the shared checker, and rows marking unreachable
 pairs (length 0, start != goal) give ``no_path``.
 
-Two 512x512 files are too heavy to run whole in the default suite (A* expands most of the map on
-their long rows: maze512-32-9 alone is about 1.1e9 expansions, minutes of CPU): by default every
-``stride``-th row of them runs (401 of 8010 rows of maze512-32-9, every other bucket from the
-shortest to the longest; 545 of 2180 of AR0011SR). Set ``IMIPATH_FULL_ORACLE=1`` to run all of
-their rows too.
+By default every row runs, CI included. Two 512x512 files dominate the time (A* expands most of
+the map on their long rows: maze512-32-9 alone is about 1.1e9 expansions, a few minutes of CPU);
+for a quick local run set ``IMIPATH_QUICK_ORACLE=1`` to check only every ``stride``-th row of
+those two (401 of 8010 rows of maze512-32-9; 545 of 2180 of AR0011SR).
 """
 
 from __future__ import annotations
@@ -28,9 +27,9 @@ SCEN_DIR = Path(__file__).resolve().parents[1].parent / "shared" / "data" / "mov
 SCEN_FILES = sorted(p.name for p in SCEN_DIR.glob("*.scen")) if SCEN_DIR.is_dir() else []
 
 HEAVY_STRIDE = {"maze512-32-9.map.scen": 20, "AR0011SR.map.scen": 4}
-"""Row stride of the files that are too slow to run whole by default (see the module docstring)."""
+"""Row stride of the two heavy files under ``IMIPATH_QUICK_ORACLE=1`` (see the module docstring)."""
 
-FULL = os.environ.get("IMIPATH_FULL_ORACLE", "") not in ("", "0")
+FULL = os.environ.get("IMIPATH_QUICK_ORACLE", "") in ("", "0")
 
 
 def test_scenario_files_are_present(shared_data: Path) -> None:
