@@ -92,12 +92,13 @@ def as_cell(value: object, name: str = "cell") -> Cell:
         QueryError: when ``value`` is not two integers.
     """
     try:
-        row, col = value  # type: ignore[misc]
-        if int(row) != row or int(col) != col:
+        row, col = tuple(value)  # type: ignore[arg-type,var-annotated]
+        cell = (int(row), int(col))
+        if cell != (row, col):
             raise ValueError
     except (TypeError, ValueError):
         raise QueryError(f"{name} must be two integers (row, col), got {value!r}") from None
-    return int(row), int(col)
+    return cell
 
 
 def validate_query(grid: np.ndarray, start: object, goal: object) -> tuple[Cell, Cell]:

@@ -58,7 +58,8 @@ def planner_class(name: str) -> type:
         raise ConfigError(
             f"unknown planner {name!r}; choose one of: {', '.join(available_planners())}"
         ) from None
-    return getattr(importlib.import_module(module), cls)  # type: ignore[no-any-return]
+    found: type = getattr(importlib.import_module(module), cls)
+    return found
 
 
 def make_planner(name: str, **options: Any) -> Planner:
