@@ -31,7 +31,7 @@ class _LinearPrior:
         return (e / e.sum(axis=1, keepdims=True)).astype(np.float32)
 
 
-ONLINE_PLANNERS: list[str] = ["astar_local", "dstar_lite", "imipath_astar_local"]
+ONLINE_PLANNERS: list[str] = ["astar_local", "dstar_lite", "imipath_astar_local", "stapnet"]
 """Registry names of the planners under partial observability."""
 ONLINE_PLANNERS += [  # the ant-colony family (light budgets keep the test short)
     f"{prefix}{variant}_light"
@@ -46,6 +46,7 @@ EXTRA_OPTIONS: dict[str, list[dict[str, object]]] = {
         {"model": _LinearPrior(FOV)},
         {"model": _LinearPrior(FOV), "escape": "prior"},
     ],
+    "stapnet": [{}, {"model": _LinearPrior(FOV)}],  # shipped 11x11 network on the 7x7 view
 }
 """Option sets to check per planner (default: the planner's defaults only)."""
 EXTRA_OPTIONS.update(  # fused ant colonies with the uniform prior: no torch needed

@@ -24,6 +24,7 @@ _FLAGS: tuple[str, ...] = (
     "target",
     "val_fraction",
     "lr_schedule",
+    "lr_min_ratio",
     "max_train_samples",
     "val_rollouts",
     "seed",
@@ -33,6 +34,7 @@ _FLAGS: tuple[str, ...] = (
     "dagger_epochs",
     "dagger_max_steps_factor",
     "dagger_lr_ratio",
+    "dagger_demo_fraction",
 )
 
 
