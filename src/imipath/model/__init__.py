@@ -1,7 +1,8 @@
 """Learned decision priors: STAPNet, the ablation variants, checkpoints and inference.
 
-This is the only package of imipath that imports torch (and safetensors); install them with the
-``learn`` extra. ONNX Runtime (``onnxruntime``, ``onnx``) is an optional fast inference backend.
+This is the only package of imipath that imports torch (and safetensors). ONNX Runtime
+(``onnxruntime``, ``onnx``) gives the fastest CPU inference backend; without it the TorchScript
+backend is used.
 
 Typical use::
 
