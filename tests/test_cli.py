@@ -169,3 +169,13 @@ def test_entry_point_has_no_traceback(tmp_path: Path) -> None:
     assert proc.returncode == 2
     assert "Traceback" not in proc.stderr
     assert proc.stderr.startswith("imipath: error:")
+
+
+def test_demo_prints_both_planners_and_writes_png(
+    capsys: pytest.CaptureFixture[str], tmp_path: Path
+) -> None:
+    out = tmp_path / "demo.png"
+    code, stdout, _ = run_cli(capsys, "demo", "--out", str(out), "--size", "20")
+    assert code == 0
+    assert "imipath_astar_local" in stdout and "astar_local" in stdout
+    assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"

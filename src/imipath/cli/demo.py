@@ -1,4 +1,4 @@
-"""``imipath demo``: plan on a generated map with several planners and draw the result."""
+"""``imipath demo``: ImiPath_A*_Local against A*_Local on a generated map, with a picture."""
 
 from __future__ import annotations
 
@@ -6,52 +6,73 @@ import argparse
 
 import numpy as np
 
-from imipath.planners import available_planners, make_planner
+from imipath.planners import PlanResult, make_planner
 
-DEMO_PLANNERS = ("astar_global", "astar_local", "dstar_lite")
-"""Planners the demo runs, in order, when they are available."""
+DEMO_PLANNERS = ("imipath_astar_local", "astar_local", "astar_global")
+"""Planners the demo runs: ImiPath and its baseline under the 11x11 view, and the optimum."""
+
+PRIOR_PANELS = 5
+"""How many steps of the ImiPath path get a heat map of phi."""
 
 
 def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p = sub.add_parser(
         "demo",
-        help="plan on a generated map and write a picture",
-        description="Generate a map, run the planners side by side under an 11x11 view "
-        "(A*_Global sees the whole map), print their results and write a PNG.",
+        help="ImiPath_A*_Local against A*_Local on a generated map, with a picture",
+        description="Generate a map, run ImiPath_A*_Local (with the shipped STAPNet model) and "
+        "A*_Local under an 11x11 view, and A*_Global with the whole map for reference; print "
+        "their results side by side and write a PNG of the map, the executed paths, the windows "
+        "along the ImiPath path and heat maps of the prior phi at a few steps.",
     )
-    p.add_argument("--family", default="bugtrap_forest", help="map family (default bugtrap_forest)")
+    p.add_argument("--family", default="forest", help="map family (default forest)")
     p.add_argument("--size", type=int, default=30, help="map side in cells (default 30)")
-    p.add_argument("--seed", type=int, default=0, help="seed of the map and the query")
+    p.add_argument("--seed", type=int, default=3, help="seed of the map and the query")
+    p.add_argument("--model", default=None, help="checkpoint of the prior (default: shipped)")
     p.add_argument("--out", default="imipath_demo.png", help="PNG to write")
     p.set_defaults(run=run)
+
+
+def _table(results: list[PlanResult]) -> str:
+    head = f"{'planner':<20} {'status':<10} {'length':>8} {'explored':>9} {'steps':>6} {'ms':>9}"
+    rows = [
+        f"{r.planner:<20} {r.status.value:<10} {r.length:>8.3f} {r.expansions:>9d} "
+        f"{r.steps:>6d} {r.time_s * 1e3:>9.2f}"
+        for r in results
+    ]
+    return "\n".join([head, *rows])
 
 
 def run(args: argparse.Namespace) -> int:
     from imipath.cli.main import EXIT_OK
     from imipath.grid.sampling import generate_instance
-    from imipath.viz.plot import plot_results
+    from imipath.planners.prior import resolve_prior
+    from imipath.viz.plot import plot_with_prior
+    from imipath.viz.prior import prior_along_path
 
     rng = np.random.default_rng(args.seed)
     inst = generate_instance(args.family, args.size, rng=rng, min_distance=args.size / 2)
-    names = [n for n in DEMO_PLANNERS if n in available_planners()]
-    results = [make_planner(n).plan(inst.grid, inst.start, inst.goal, rng=rng) for n in names]
-    print(f"{args.family} {args.size}x{args.size}, seed {args.seed}: {inst.start} -> {inst.goal}")
-    print(f"{'planner':<14} {'status':<10} {'length':>8} {'expanded':>9} {'time ms':>9}")
-    for res in results:
-        print(
-            f"{res.planner:<14} {res.status.value:<10} {res.length:>8.3f} "
-            f"{res.expansions:>9d} {res.time_s * 1e3:>9.2f}"
+    prior = resolve_prior(args.model)
+    results = [
+        make_planner(name, model=prior if name.startswith("imipath") else None).plan(
+            inst.grid, inst.start, inst.goal, rng=rng
         )
-    online = [r for r in results if r.planner != "astar_global"]
-    shown = online + [r for r in results if r.planner == "astar_global"]
-    plot_results(
+        for name in DEMO_PLANNERS
+    ]
+    print(f"{args.family} {args.size}x{args.size}, seed {args.seed}: {inst.start} -> {inst.goal}")
+    print(_table(results))
+    imipath = results[0]
+    steps = sorted({int(k) for k in np.linspace(0, max(imipath.steps - 1, 0), PRIOR_PANELS)})
+    phis = prior_along_path(inst.grid, inst.start, inst.goal, imipath.path, prior, steps)
+    plot_with_prior(
         inst.grid,
         inst.start,
         inst.goal,
-        shown,
+        results,
+        phis,
+        steps,
         args.out,
-        fov=11 if online else None,
-        title=f"{args.family} {args.size}x{args.size}: windows of {shown[0].planner}",
+        fov=prior.encoder.fov,
+        title=f"{args.family} {args.size}x{args.size}: windows along {imipath.planner}",
     )
     print(f"wrote {args.out}")
     return EXIT_OK
