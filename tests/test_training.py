@@ -188,3 +188,16 @@ def test_cli_train(dataset: Path, tmp_path: Path, capsys: pytest.CaptureFixture[
     )
     assert main(["train", "--out", str(out)]) == 2  # --data missing
     assert main(["train", "--data", str(tmp_path / "none"), "--out", str(out)]) == 2
+
+
+def test_stage_selection_prefers_closed_loop_success() -> None:
+    from imipath.training.trainer import _select_stage
+
+    stages = [
+        {"stage": 0, "rollout_sr": 0.97, "rollout_ratio": 1.4},
+        {"stage": 1, "rollout_sr": 0.95, "rollout_ratio": 1.2},
+        {"stage": 2, "rollout_sr": 0.97, "rollout_ratio": 1.3},
+    ]
+    assert _select_stage(stages) == 2  # same success, shorter paths
+    assert _select_stage(stages[:2]) == 0
+    assert _select_stage([{"stage": 0}, {"stage": 1}]) == 1  # no rollouts: the last stage

@@ -12,8 +12,10 @@ Run folder (``out``)::
 
     config.json          the resolved TrainConfig, data folder, encoding, network config
     state.safetensors    resumable state, rewritten after every epoch (see training.state)
-    model.safetensors    the run's model: best epoch of the last finished stage, with the
-                         config and metrics in its metadata (imipath.model.save_model format)
+    stage-S.safetensors  the model of stage S (its best epoch), imipath.model.save_model format
+    model.safetensors    the run's model: the stage with the best closed-loop success on the
+                         validation maps (``val_rollouts`` > 0; ties: shorter paths, then the
+                         later stage), else the last stage; config and metrics in its metadata
     metrics.json         per-epoch history, per-stage results, DAgger statistics, wall times
     dagger/              the DAgger rounds, a dataset folder (open_dataset(dagger, "train"))
 
@@ -29,7 +31,7 @@ import math
 import os
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -61,6 +63,7 @@ from imipath.training.validate import (
 logger = logging.getLogger(__name__)
 
 MODEL_FILE = "model.safetensors"
+STAGE_FILE = "stage-{stage}.safetensors"
 CONFIG_FILE = "config.json"
 METRICS_FILE = "metrics.json"
 
@@ -365,6 +368,22 @@ def _collect(r: _Run, progress: bool) -> None:
     logger.info("DAgger round %d: %s", r.stage, entry)
 
 
+def _select_stage(stages: list[dict[str, Any]]) -> int:
+    """The stage whose model the run keeps.
+
+    With closed-loop validation (``val_rollouts > 0``): the highest ``rollout_sr``, then the
+    lowest ``rollout_ratio`` (shorter paths), then the later stage. Without it: the last stage.
+    """
+    if not all("rollout_sr" in s for s in stages):
+        return int(stages[-1]["stage"])
+
+    def key(s: dict[str, Any]) -> tuple[float, float, int]:
+        ratio = s["rollout_ratio"]
+        return (s["rollout_sr"], -(ratio if ratio == ratio else 1e9), s["stage"])
+
+    return int(max(stages, key=key)["stage"])
+
+
 def _finish_stage(r: _Run) -> None:
     """Best weights -> model, closed-loop validation, model.safetensors, next stage."""
     r.model.load_state_dict(r.best)
@@ -373,13 +392,24 @@ def _finish_stage(r: _Run) -> None:
     r.model.train()
     summary = {"stage": r.stage, "best_epoch": r.best_epoch, **r.best_metrics, **rollout}
     r.stages = [s for s in r.stages if s["stage"] != r.stage] + [summary]
-    metrics = {**summary, "dagger": r.dagger, "stages": r.stages}
+    selected = _select_stage(r.stages)
+    metrics = {**summary, "dagger": r.dagger, "stages": r.stages, "selected_stage": selected}
     meta = CheckpointMeta(
         encoding=r.data.encoding,
         training={**r.config.to_dict(), "data_fingerprint": r.data.manifest.get("fingerprint")},
         metrics=metrics,
     )
-    save_model(r.run / MODEL_FILE, r.model, meta)
+    stage_file = r.run / STAGE_FILE.format(stage=r.stage)
+    save_model(stage_file, r.model, meta)
+    if selected == r.stage:
+        save_model(r.run / MODEL_FILE, r.model, meta)
+    else:  # keep the earlier stage's model; record the later stages in its metrics
+        from imipath.model.checkpoint import load_model
+
+        model, old = load_model(r.run / STAGE_FILE.format(stage=selected))
+        old_metrics = {**dict(old.metrics), "stages": r.stages, "dagger": r.dagger}
+        old_metrics["selected_stage"] = selected
+        save_model(r.run / MODEL_FILE, model, replace(old, metrics=old_metrics))
     r.stage += 1
     r.epoch = 0
     r.best_value, r.best_epoch, r.best_metrics, r.bad_epochs = None, -1, {}, 0
