@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import shlex
 import sys
+from pathlib import Path
 from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:
@@ -32,6 +33,11 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
     )
     p.add_argument(
         "--data-dir", metavar="DIR", help="external data folder (default ../shared/data)"
+    )
+    p.add_argument(
+        "--publish",
+        metavar="PAGE.md",
+        help="also copy results.md to PAGE.md, with its plots in PAGE_plots/ beside it",
     )
     p.add_argument("--no-progress", action="store_true", help="hide progress bars")
     p.set_defaults(run=run)
@@ -89,4 +95,21 @@ def run(args: argparse.Namespace) -> int:
     for note in rep.skipped:
         print(f"skipped: {note}", file=sys.stderr)
     print(f"wrote {page} ({rep.wall_s / 60:.1f} min)")
+    if args.publish:
+        print(f"published {publish(page, Path(args.publish))}")
     return EXIT_OK
+
+
+def publish(page: Path, dest: Path) -> Path:
+    """Copy ``page`` and its ``plots/`` to ``dest`` and ``DEST_plots/``, links rewritten."""
+    from imipath.atomic import atomic_write
+
+    plots = dest.parent / f"{dest.stem}_plots"
+    plots.mkdir(parents=True, exist_ok=True)
+    for png in sorted((page.parent / "plots").glob("*.png")):
+        with atomic_write(plots / png.name, "wb") as fh:
+            fh.write(png.read_bytes())
+    text = page.read_text().replace("](plots/", f"]({plots.name}/")
+    with atomic_write(dest) as fh:
+        fh.write(text)
+    return dest
