@@ -42,7 +42,6 @@ from imipath import __version__
 from imipath.data.demonstrations import demonstration_samples
 from imipath.data.experts import check_expert, make_expert
 from imipath.data.storage import (
-    DATASET_KIND,
     MANIFEST,
     MANIFEST_FORMAT,
     MAP_COLUMNS,
@@ -50,15 +49,16 @@ from imipath.data.storage import (
     ShardArrays,
     ShardRecord,
     file_sha256,
+    manifest_header,
     pack_observations,
     read_json,
+    record_name,
     shard_name,
+    store_shard,
     write_json,
-    write_shard,
 )
 from imipath.errors import ConfigError, DatasetError, QueryError
 from imipath.grid.generators import FAMILIES, MIN_SIZE
-from imipath.grid.moves import MOVE_NAMES, MOVES_VERSION
 from imipath.grid.sampling import Instance, generate_instance
 from imipath.observe.encode import ObservationEncoder, check_gamma, check_projection
 from imipath.observe.window import check_fov
@@ -367,13 +367,9 @@ def build_shard(
     return arrays, stats.to_dict()
 
 
-def _sidecar(root: Path, split: str, shard: int) -> Path:
-    return root / shard_name(split, shard).replace(".shard", ".json")
-
-
 def _valid_existing(root: Path, split: str, shard: int, fp: str) -> dict[str, Any] | None:
     """The sidecar of a finished shard whose file still matches, else None."""
-    side = _sidecar(root, split, shard)
+    side = root / record_name(split, shard)
     path = root / shard_name(split, shard)
     if not side.is_file() or not path.is_file():
         return None
@@ -396,18 +392,9 @@ def _make_shard(
     """Build, write and record one shard (runs in a worker process or in-process)."""
     config = GenerateConfig.from_dict(config_dict)
     arrays, stats = build_shard(config, split, shard, progress=_report)
-    folder = Path(root)
-    record = write_shard(
-        folder / shard_name(split, shard),
-        arrays,
-        fov=config.fov,
-        split=split,
-        index=shard,
-        fingerprint=fp,
+    return store_shard(
+        root, arrays, fov=config.fov, split=split, index=shard, fingerprint=fp, stats=stats
     )
-    info = {"record": record.to_dict(), "stats": stats}
-    write_json(_sidecar(folder, split, shard), info)
-    return info
 
 
 _PROGRESS: Any = None  # a multiprocessing queue in workers, a callable in-process, or None
@@ -477,17 +464,10 @@ def build_manifest(
             "stats": _merge_stats(chunk),
         }
     return {
-        "kind": DATASET_KIND,
-        "format": MANIFEST_FORMAT,
-        "shard_format": SHARD_FORMAT,
-        "package_version": __version__,
+        **manifest_header(),
         "fingerprint": fp,
         "config": config.to_dict(),
         "encoding": config.encoder().spec(),
-        "moves_version": MOVES_VERSION,
-        "moves": list(MOVE_NAMES),
-        "mask_bits": "bit j (value 1 << j) set = move j keeps an optimal path",
-        "map_columns": list(MAP_COLUMNS),
         "seed_rule": (
             f"map j of shard s of split q (train=0, val=1, test=2): "
             f"SeedSequence([{TRAIN_SEED_TAG:#x}, seed, q, s], spawn_key=(j,)); children: "

@@ -41,9 +41,10 @@ from typing import Any, overload
 
 import numpy as np
 
+from imipath import __version__
 from imipath.atomic import atomic_write
 from imipath.errors import DatasetError
-from imipath.grid.moves import MOVES_VERSION
+from imipath.grid.moves import MOVE_NAMES, MOVES_VERSION
 from imipath.observe.encode import CH_GOAL, CH_HISTORY, CH_OBSTACLE, CH_START, CHANNELS, OBS_VERSION
 
 SHARD_FORMAT = 1
@@ -81,6 +82,28 @@ _BINARY = (CH_START, CH_OBSTACLE, CH_GOAL)  # stored as bits, in this order
 def shard_name(split: str, index: int) -> str:
     """File name of shard ``index`` of ``split``, e.g. ``train-00003.shard``."""
     return f"{split}-{index:05d}.shard"
+
+
+def record_name(split: str, index: int) -> str:
+    """File name of the record of shard ``index`` of ``split``, e.g. ``train-00003.json``."""
+    return f"{split}-{index:05d}.json"
+
+
+def manifest_header() -> dict[str, Any]:
+    """The manifest fields every dataset shares: kind, formats, package and move versions.
+
+    A dataset writer adds its own ``config``, ``encoding``, ``seed_rule`` and ``splits``.
+    """
+    return {
+        "kind": DATASET_KIND,
+        "format": MANIFEST_FORMAT,
+        "shard_format": SHARD_FORMAT,
+        "package_version": __version__,
+        "moves_version": MOVES_VERSION,
+        "moves": list(MOVE_NAMES),
+        "mask_bits": "bit j (value 1 << j) set = move j keeps an optimal path",
+        "map_columns": list(MAP_COLUMNS),
+    }
 
 
 def _packed_width(fov: int) -> int:
@@ -254,6 +277,41 @@ def write_shard(
         sha256=digest.hexdigest(),
         fingerprint=fingerprint,
     )
+
+
+def store_shard(
+    folder: str | os.PathLike[str],
+    arrays: ShardArrays,
+    *,
+    fov: int,
+    split: str,
+    index: int,
+    fingerprint: str,
+    stats: dict[str, Any],
+) -> dict[str, Any]:
+    """Write shard ``index`` of ``split`` into ``folder``, then its record beside it.
+
+    The record file (:func:`record_name`) is written after the shard, so its presence says the
+    shard is complete.
+
+    Returns:
+        The record file's content: ``{"record": ShardRecord.to_dict(), "stats": stats}``.
+
+    Raises:
+        DatasetError: arrays whose shapes disagree with each other or with ``fov``.
+    """
+    root = Path(folder)
+    record = write_shard(
+        root / shard_name(split, index),
+        arrays,
+        fov=fov,
+        split=split,
+        index=index,
+        fingerprint=fingerprint,
+    )
+    info = {"record": record.to_dict(), "stats": stats}
+    write_json(root / record_name(split, index), info)
+    return info
 
 
 def file_sha256(path: str | os.PathLike[str]) -> str:
@@ -577,12 +635,15 @@ __all__ = [
     "ShardRecord",
     "check_manifest",
     "file_sha256",
+    "manifest_header",
     "open_dataset",
     "pack_observations",
     "read_json",
     "read_shard",
+    "record_name",
     "shard_layout",
     "shard_name",
+    "store_shard",
     "unpack_observations",
     "write_json",
     "write_shard",

@@ -30,25 +30,20 @@ from typing import Any
 
 import numpy as np
 
-from imipath import __version__
 from imipath.data.demonstrations import optimal_move_masks
 from imipath.data.storage import (
-    DATASET_KIND,
     MANIFEST,
-    MANIFEST_FORMAT,
     MAP_COLUMNS,
-    SHARD_FORMAT,
     ShardArrays,
     ShardRecord,
     file_sha256,
+    manifest_header,
     pack_observations,
     read_json,
-    shard_name,
+    store_shard,
     write_json,
-    write_shard,
 )
 from imipath.errors import DatasetError, QueryError
-from imipath.grid.moves import MOVE_NAMES, MOVES_VERSION
 from imipath.grid.sampling import generate_instance
 from imipath.model.stapnet_planner import STAPNetLocalPlanner
 from imipath.planners.dijkstra import distance_field
@@ -231,17 +226,10 @@ def _manifest(
     encoding: dict[str, Any], families: Sequence[str], records: list[dict[str, Any]]
 ) -> dict[str, Any]:
     return {
-        "kind": DATASET_KIND,
-        "format": MANIFEST_FORMAT,
-        "shard_format": SHARD_FORMAT,
-        "package_version": __version__,
+        **manifest_header(),
         "source": "dagger",
         "config": {"families": list(families), "memory": MEMORY},
         "encoding": dict(encoding),
-        "moves_version": MOVES_VERSION,
-        "moves": list(MOVE_NAMES),
-        "mask_bits": "bit j (value 1 << j) set = move j keeps an optimal path",
-        "map_columns": list(MAP_COLUMNS),
         "seed_rule": (
             f"map j of round r: SeedSequence([{DAGGER_SEED_TAG:#x}, seed, r], spawn_key=(j,)); "
             "map_id = r << 32 | j"
@@ -284,20 +272,17 @@ def store_round(
     records = [r for r in existing_rounds(root) if int(r["index"]) < index]
     if len(records) != index:
         raise DatasetError(f"DAgger round {stats.round} stored before round {len(records) + 1}")
-    record = write_shard(
-        root / shard_name("train", index),
+    info = store_shard(
+        root,
         arrays,
         fov=int(encoding["fov"]),
         split="train",
         index=index,
         fingerprint=fingerprint,
+        stats=stats.to_dict(),
     )
-    write_json(
-        root / shard_name("train", index).replace(".shard", ".json"),
-        {"record": record.to_dict(), "stats": stats.to_dict()},
-    )
-    write_json(root / MANIFEST, _manifest(encoding, families, [*records, record.to_dict()]))
-    return record
+    write_json(root / MANIFEST, _manifest(encoding, families, [*records, info["record"]]))
+    return ShardRecord.from_dict(info["record"])
 
 
 def verify_rounds(folder: str | os.PathLike[str], rounds: int) -> bool:
