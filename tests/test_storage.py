@@ -11,7 +11,7 @@ import pytest
 
 from imipath.cli.main import main
 from imipath.data.demonstrations import demonstration_samples, unpack_masks
-from imipath.data.experts import make_expert
+from imipath.data.experts import available_experts, make_expert
 from imipath.data.generate import (
     PLAN_FILE,
     GenerateConfig,
@@ -254,7 +254,8 @@ def test_generate_cli_end_to_end(tmp_path: Path, capsys: pytest.CaptureFixture[s
     assert main(argv) == 0  # resumes: nothing left to do
     assert "built 0 samples in 0 shards, reused 4 shards" in capsys.readouterr().out
     assert main(["generate", "--list-experts"]) == 0
-    assert capsys.readouterr().out.split() == ["astar"]
+    listed = capsys.readouterr().out.split()
+    assert listed == available_experts() and "astar" in listed
     assert main(["generate", "--out", str(out), "--samples", "9", "--expert", "pfaco_x"]) == 2
     assert "available experts" in capsys.readouterr().err
     assert (
