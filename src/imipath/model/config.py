@@ -32,6 +32,31 @@ def _check_int(name: str, value: object, low: int, high: int) -> None:
         raise ConfigError(f"{name} must be in [{low}, {high}], got {value}")
 
 
+def known_fields(
+    cls: type, data: Mapping[str, Any], what: str, *, tuples: tuple[str, ...] = ()
+) -> dict[str, Any]:
+    """The keyword arguments of dataclass ``cls`` held in ``data``, JSON lists made tuples.
+
+    Args:
+        cls: a dataclass type.
+        data: field values by name (e.g. a parsed JSON object); missing fields keep defaults.
+        what: how an error names a field, e.g. ``"STAPNetConfig field"``.
+        tuples: fields whose list values become tuples (JSON has no tuples).
+
+    Raises:
+        ConfigError: a key of ``data`` that is not a field of ``cls`` (the message lists them).
+    """
+    known = {f.name for f in dataclasses.fields(cls)}
+    unknown = sorted(set(data) - known)
+    if unknown:
+        raise ConfigError(f"unknown {what}(s) {unknown}; known: {', '.join(sorted(known))}")
+    values = dict(data)
+    for name in tuples:
+        if isinstance(values.get(name), list):
+            values[name] = tuple(values[name])
+    return values
+
+
 @dataclass(frozen=True, kw_only=True)
 class STAPNetConfig:
     """Architecture of STAPNet (and of the ablation variants, which read the fields they need).
@@ -131,16 +156,7 @@ class STAPNetConfig:
         Raises:
             ConfigError: an unknown field, or a value out of range.
         """
-        known = {f.name for f in dataclasses.fields(cls)}
-        unknown = sorted(set(data) - known)
-        if unknown:
-            raise ConfigError(
-                f"unknown STAPNetConfig field(s) {unknown}; known: {', '.join(sorted(known))}"
-            )
-        values = dict(data)
-        if "conv_channels" in values and isinstance(values["conv_channels"], list):
-            values["conv_channels"] = tuple(values["conv_channels"])
-        return cls(**values)
+        return cls(**known_fields(cls, data, "STAPNetConfig field", tuples=("conv_channels",)))
 
 
 _NAMED: dict[str, dict[str, Any]] = {

@@ -16,6 +16,7 @@ from pathlib import Path
 from typing import Any
 
 from imipath.errors import ConfigError
+from imipath.model.config import known_fields
 
 TARGET_KINDS: tuple[str, ...] = ("soft", "onehot")
 """Training targets: uniform over the optimal moves, or the expert's move."""
@@ -232,16 +233,7 @@ class TrainConfig:
         Raises:
             ConfigError: an unknown field or a value out of range.
         """
-        known = {f.name for f in dataclasses.fields(cls)}
-        unknown = sorted(set(data) - known)
-        if unknown:
-            raise ConfigError(
-                f"unknown training option(s) {unknown}; known: {', '.join(sorted(known))}"
-            )
-        values = dict(data)
-        if "dagger_sizes" in values and isinstance(values["dagger_sizes"], list):
-            values["dagger_sizes"] = tuple(values["dagger_sizes"])
-        return cls(**values)
+        return cls(**known_fields(cls, data, "training option", tuples=("dagger_sizes",)))
 
     @classmethod
     def from_json(cls, path: str | os.PathLike[str]) -> TrainConfig:
