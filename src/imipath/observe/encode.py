@@ -32,7 +32,7 @@ from numba import njit
 from imipath.errors import ConfigError, QueryError
 from imipath.grid.core import Cell
 from imipath.grid.moves import MOVES_VERSION
-from imipath.observe.window import check_fov
+from imipath.observe.window import check_choice, check_fov
 
 CHANNELS: tuple[str, ...] = ("M_S", "M_O", "M_G", "M_T")
 """Channel order of an observation (the paper's order)."""
@@ -101,9 +101,7 @@ def check_projection(projection: object) -> str:
     Raises:
         ConfigError: when ``projection`` is not one of :data:`PROJECTIONS`.
     """
-    if projection not in PROJECTIONS:
-        raise ConfigError(f"projection must be one of {', '.join(PROJECTIONS)}; got {projection!r}")
-    return str(projection)
+    return check_choice("projection", projection, PROJECTIONS)
 
 
 def check_gamma(gamma: object) -> float:

@@ -48,9 +48,18 @@ def check_memory(memory: object) -> str:
     Raises:
         ConfigError: when ``memory`` is not one of :data:`MEMORY_MODES`.
     """
-    if memory not in MEMORY_MODES:
-        raise ConfigError(f"memory must be one of {', '.join(MEMORY_MODES)}; got {memory!r}")
-    return str(memory)
+    return check_choice("memory", memory, MEMORY_MODES)
+
+
+def check_choice(name: str, value: object, allowed: tuple[str, ...]) -> str:
+    """Validate a named option against the names it may take.
+
+    Raises:
+        ConfigError: when ``value`` is not in ``allowed`` (the message lists them).
+    """
+    if value not in allowed:
+        raise ConfigError(f"{name} must be one of {', '.join(allowed)}; got {value!r}")
+    return str(value)
 
 
 def view_radius(fov: int) -> int:
