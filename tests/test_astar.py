@@ -1,7 +1,7 @@
 """A* (the compiled core, the ``astar`` wrapper and A*_Global) against an independent Dijkstra.
 
-The oracle graph is built here from its own move list and corner rule, not from
-``imipath.grid``, and solved with ``scipy.sparse.csgraph.dijkstra``.
+The oracle (``tests/oracle.py``) builds its graph from its own move list and corner rule, not from
+``imipath.grid``, and solves it with ``scipy.sparse.csgraph.dijkstra``.
 """
 
 from __future__ import annotations
@@ -13,66 +13,13 @@ import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
-from scipy.sparse import coo_matrix
-from scipy.sparse.csgraph import dijkstra
+from oracle import oracle_distances, queries
 
 from imipath.errors import ConfigError, MapError, QueryError
 from imipath.grid.core import Cell
 from imipath.grid.paths import check_path, path_length
 from imipath.planners import Status, make_planner
 from imipath.planners.astar import AStarGlobal, SearchResult, astar
-
-# (drow, dcol, cost), written out here so the oracle does not share the library's move code.
-_ORACLE_MOVES = [
-    (dr, dc, math.sqrt(2.0) if dr and dc else 1.0)
-    for dr in (-1, 0, 1)
-    for dc in (-1, 0, 1)
-    if (dr, dc) != (0, 0)
-]
-
-
-def _free(grid: np.ndarray, r: int, c: int) -> bool:
-    return 0 <= r < grid.shape[0] and 0 <= c < grid.shape[1] and not grid[r, c]
-
-
-def oracle_distances(grid: np.ndarray, source: Cell, *, corner_cutting: bool) -> np.ndarray:
-    """Shortest path cost from ``source`` to every cell, ``(H, W)``, inf = unreachable."""
-    h, w = grid.shape
-    rows, cols, cost = [], [], []
-    for r in range(h):
-        for c in range(w):
-            if grid[r, c]:
-                continue
-            for dr, dc, step in _ORACLE_MOVES:
-                if not _free(grid, r + dr, c + dc):
-                    continue
-                if dr and dc:
-                    sides = (_free(grid, r + dr, c), _free(grid, r, c + dc))
-                    if not (any(sides) if corner_cutting else all(sides)):
-                        continue
-                rows.append(r * w + c)
-                cols.append((r + dr) * w + c + dc)
-                cost.append(step)
-    graph = coo_matrix((cost, (rows, cols)), shape=(h * w, h * w)).tocsr()
-    return np.asarray(dijkstra(graph, indices=source[0] * w + source[1])).reshape(h, w)
-
-
-@st.composite
-def queries(draw: st.DrawFn) -> tuple[np.ndarray, Cell, Cell]:
-    """A random map up to 20x20 (density 0..0.5) with a free start and goal."""
-    h = draw(st.integers(1, 20))
-    w = draw(st.integers(1, 20))
-    density = draw(st.floats(0.0, 0.5))
-    rng = np.random.default_rng(draw(st.integers(0, 2**32 - 1)))
-    grid = rng.random((h, w)) < density
-    free = np.argwhere(~grid)
-    if len(free) == 0:
-        grid[0, 0] = False
-        free = np.argwhere(~grid)
-    a = free[draw(st.integers(0, len(free) - 1))]
-    b = free[draw(st.integers(0, len(free) - 1))]
-    return grid, (int(a[0]), int(a[1])), (int(b[0]), int(b[1]))
-
 
 _SETTINGS = settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 

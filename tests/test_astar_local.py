@@ -4,35 +4,13 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from scipy import ndimage
+from oracle import ascii_map, solvable_instance
 
 from imipath.errors import ConfigError
 from imipath.grid.paths import check_path
 from imipath.planners import make_planner
 from imipath.planners.astar_local import AStarLocal
 from imipath.planners.result import Status
-
-
-def _ascii(rows: str) -> np.ndarray:
-    return np.array([[ch == "#" for ch in line] for line in rows.split()], dtype=np.bool_)
-
-
-def _random_instance(
-    rng: np.random.Generator, shape: tuple[int, int], density: float
-) -> tuple[np.ndarray, tuple[int, int], tuple[int, int]]:
-    """A random map and a start/goal pair in one 4-connected component (solvable)."""
-    while True:
-        grid = rng.random(shape) < density
-        labels, n = ndimage.label(~grid)
-        if n == 0:
-            continue
-        sizes = np.bincount(labels.ravel())
-        sizes[0] = 0
-        cells = np.argwhere(labels == sizes.argmax())
-        if len(cells) < 2:
-            continue
-        a, b = rng.choice(len(cells), size=2, replace=False)
-        return grid, (int(cells[a][0]), int(cells[a][1])), (int(cells[b][0]), int(cells[b][1]))
 
 
 def test_registered_and_configurable() -> None:
@@ -80,7 +58,7 @@ def test_a_wall_wider_than_the_view_stalls_the_paper_rule_but_not_the_escape() -
 
 
 def test_enclosed_start_is_no_path() -> None:
-    grid = _ascii(
+    grid = ascii_map(
         """
         .........
         .###.....
@@ -103,7 +81,7 @@ def test_with_w_at_least_the_map_size_astar_local_reaches_the_goal() -> None:
     rng = np.random.default_rng(7)
     for _ in range(25):
         shape = (int(rng.integers(5, 20)), int(rng.integers(5, 20)))
-        grid, start, goal = _random_instance(rng, shape, density=float(rng.uniform(0.0, 0.4)))
+        grid, start, goal = solvable_instance(rng, shape, density=float(rng.uniform(0.0, 0.4)))
         planner = AStarLocal(fov=2 * max(shape) + 1)
         res = planner.plan(grid, start, goal)
         assert res.status is Status.SOLVED, (shape, start, goal)
@@ -114,7 +92,7 @@ def test_every_executed_path_is_legal_and_runs_are_deterministic() -> None:
     rng = np.random.default_rng(11)
     statuses = set()
     for _ in range(15):
-        grid, start, goal = _random_instance(rng, (30, 30), density=0.25)
+        grid, start, goal = solvable_instance(rng, (30, 30), density=0.25)
         for cut in (False, True):
             planner = AStarLocal(corner_cutting=cut)
             res = planner.plan(grid, start, goal)
@@ -130,7 +108,7 @@ def test_every_executed_path_is_legal_and_runs_are_deterministic() -> None:
 
 def test_memory_mode_does_not_change_its_moves() -> None:
     rng = np.random.default_rng(5)
-    grid, start, goal = _random_instance(rng, (30, 30), density=0.2)
+    grid, start, goal = solvable_instance(rng, (30, 30), density=0.2)
     a = AStarLocal(memory="none").plan(grid, start, goal)
     b = AStarLocal(memory="seen").plan(grid, start, goal)
     assert a.path == b.path and a.expansions == b.expansions

@@ -8,53 +8,11 @@ import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
-from scipy.sparse import coo_matrix
-from scipy.sparse.csgraph import dijkstra
+from oracle import OFFSETS, oracle_distances, queries
 
 from imipath.errors import MapError, QueryError
 from imipath.grid.core import Cell
 from imipath.planners.dijkstra import distance_field, optimal_moves
-
-# Move order N NE E SE S SW W NW, written out here for the oracle.
-_OFFSETS = [(-1, 0), (-1, 1), (0, 1), (1, 1), (1, 0), (1, -1), (0, -1), (-1, -1)]
-
-
-def _free(grid: np.ndarray, r: int, c: int) -> bool:
-    return 0 <= r < grid.shape[0] and 0 <= c < grid.shape[1] and not grid[r, c]
-
-
-def oracle_distances(grid: np.ndarray, source: Cell, *, corner_cutting: bool) -> np.ndarray:
-    """Shortest path cost between ``source`` and every cell, ``(H, W)``, inf = unreachable."""
-    h, w = grid.shape
-    rows, cols, cost = [], [], []
-    for r, c in np.argwhere(~grid):
-        for dr, dc in _OFFSETS:
-            if not _free(grid, r + dr, c + dc):
-                continue
-            if dr and dc:
-                sides = (_free(grid, r + dr, c), _free(grid, r, c + dc))
-                if not (any(sides) if corner_cutting else all(sides)):
-                    continue
-            rows.append(r * w + c)
-            cols.append((r + dr) * w + c + dc)
-            cost.append(math.sqrt(2.0) if dr and dc else 1.0)
-    graph = coo_matrix((cost, (rows, cols)), shape=(h * w, h * w)).tocsr()
-    return np.asarray(dijkstra(graph, indices=source[0] * w + source[1])).reshape(h, w)
-
-
-@st.composite
-def queries(draw: st.DrawFn) -> tuple[np.ndarray, Cell, Cell]:
-    """A random map up to 20x20 (density 0..0.5) with two free cells."""
-    h = draw(st.integers(1, 20))
-    w = draw(st.integers(1, 20))
-    rng = np.random.default_rng(draw(st.integers(0, 2**32 - 1)))
-    grid = rng.random((h, w)) < draw(st.floats(0.0, 0.5))
-    grid[0, 0] = False
-    free = np.argwhere(~grid)
-    a = free[draw(st.integers(0, len(free) - 1))]
-    b = free[draw(st.integers(0, len(free) - 1))]
-    return grid, (int(a[0]), int(a[1])), (int(b[0]), int(b[1]))
-
 
 _SETTINGS = settings(max_examples=120, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 
@@ -89,7 +47,7 @@ def test_optimal_moves_descend_the_field(
             continue
         assert mask.any()
         for k in np.flatnonzero(mask):
-            dr, dc = _OFFSETS[k]
+            dr, dc = OFFSETS[k]
             step = math.sqrt(2.0) if dr and dc else 1.0
             nxt = (cell[0] + dr, cell[1] + dc)
             assert not grid[nxt]
@@ -103,7 +61,7 @@ def test_optimal_moves_descend_the_field(
             k = int(
                 np.flatnonzero(optimal_moves(grid, field, cell, corner_cutting=corner_cutting))[0]
             )
-            dr, dc = _OFFSETS[k]
+            dr, dc = OFFSETS[k]
             walked += math.sqrt(2.0) if dr and dc else 1.0
             cell = (cell[0] + dr, cell[1] + dc)
         assert walked == pytest.approx(field[start], abs=1e-9)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from oracle import ascii_map
 
 from imipath.errors import ConfigError
 from imipath.observe.window import (
@@ -15,12 +16,7 @@ from imipath.observe.window import (
     window_origin,
 )
 
-
-def _ascii(rows: str) -> np.ndarray:
-    return np.array([[ch == "#" for ch in line] for line in rows.split()], dtype=np.bool_)
-
-
-MAP = _ascii(
+MAP = ascii_map(
     """
     .#....
     ..#...

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from oracle import ascii_map
 
 from imipath.errors import ConfigError, QueryError
 from imipath.grid.moves import move_index
@@ -17,10 +18,6 @@ from imipath.planners.online import (
     window_reachable,
 )
 from imipath.planners.result import Status
-
-
-def _ascii(rows: str) -> np.ndarray:
-    return np.array([[ch == "#" for ch in line] for line in rows.split()], dtype=np.bool_)
 
 
 class Greedy:
@@ -93,7 +90,7 @@ def test_start_equal_goal_is_solved_without_a_decision() -> None:
 
 
 def test_enclosed_start_is_no_path() -> None:
-    grid = _ascii(
+    grid = ascii_map(
         """
         .......
         .###...
@@ -124,7 +121,7 @@ def test_default_budget_is_h_times_w() -> None:
 
 
 def test_move_into_a_wall_is_a_collision() -> None:
-    grid = _ascii(
+    grid = ascii_map(
         """
         ....
         .#..
@@ -142,7 +139,7 @@ def test_move_into_a_wall_is_a_collision() -> None:
 
 
 def test_corner_cut_is_a_collision_unless_allowed() -> None:
-    grid = _ascii(
+    grid = ascii_map(
         """
         #..
         ...
@@ -198,7 +195,7 @@ def test_blocked_projection_falls_back_to_the_nearest_reachable_cell() -> None:
 
 
 def test_unreachable_projection_falls_back_inside_the_window() -> None:
-    grid = _ascii(
+    grid = ascii_map(
         """
         ...........
         ...........
@@ -223,7 +220,7 @@ def test_unreachable_projection_falls_back_inside_the_window() -> None:
 
 
 def test_enclosed_agent_gets_its_own_cell() -> None:
-    grid = _ascii(
+    grid = ascii_map(
         """
         ###
         #.#
