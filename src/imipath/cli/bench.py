@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from imipath.errors import ConfigError
+from imipath.cli.options import add_online_options, add_progress_option, require_options
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
@@ -29,31 +29,14 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     )
     p.add_argument("--limit", type=int, default=None, help="run only the first N instances")
     p.add_argument("--restart", action="store_true", help="discard earlier results in --out")
-    p.add_argument(
-        "--fov", type=int, default=None, help="view width of online planners (default 11)"
-    )
-    p.add_argument(
-        "--memory",
-        choices=("none", "seen"),
-        default=None,
-        help="what online agents remember (default: each planner's own)",
-    )
-    p.add_argument(
-        "--max-steps", type=int, default=None, help="step budget of online planners (default H*W)"
-    )
-    p.add_argument(
-        "--model",
-        metavar="PATH",
-        default=None,
-        help="decision prior of learned planners: default (shipped) or a .safetensors checkpoint",
-    )
+    add_online_options(p)
     p.add_argument(
         "--data-dir",
         metavar="DIR",
         default=None,
         help="external data folder for the data suites (default ../shared/data)",
     )
-    p.add_argument("--no-progress", action="store_true", help="hide the progress bar")
+    add_progress_option(p)
     p.set_defaults(run=run)
 
 
@@ -76,11 +59,7 @@ def run(args: argparse.Namespace) -> int:
     if args.list:
         print(_list())
         return EXIT_OK
-    missing = [f for f in ("suite", "planners", "out") if getattr(args, f) is None]
-    if missing:
-        raise ConfigError(
-            f"bench needs {', '.join('--' + m for m in missing)} (or --list to see the suites)"
-        )
+    require_options(args, "bench", ("suite", "planners", "out"), " (or --list to see the suites)")
     planners = [p.strip() for p in args.planners.split(",") if p.strip()]
     suite = load_suite(args.suite, data_dir=args.data_dir)
     if args.limit is not None:

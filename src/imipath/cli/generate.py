@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import time
 
+from imipath.cli.options import add_progress_option, require_options
 from imipath.errors import ConfigError
 
 
@@ -90,7 +91,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         "--corner-cutting", action="store_true", help="allow diagonal moves past one blocked side"
     )
     p.add_argument("--list-experts", action="store_true", help="list the experts and exit")
-    p.add_argument("--no-progress", action="store_true", help="hide the progress bar")
+    add_progress_option(p)
     p.set_defaults(run=run)
 
 
@@ -103,9 +104,7 @@ def run(args: argparse.Namespace) -> int:
     if args.list_experts:
         print("\n".join(available_experts()))
         return EXIT_OK
-    missing = [f for f in ("out", "samples") if getattr(args, f) is None]
-    if missing:
-        raise ConfigError(f"generate needs {', '.join('--' + m for m in missing)}")
+    require_options(args, "generate", ("out", "samples"))
     check_expert(args.expert)
     config = GenerateConfig(
         samples=args.samples,

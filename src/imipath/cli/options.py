@@ -1,4 +1,4 @@
-"""Arguments shared by several subcommands: cells, maps and planner options."""
+"""Arguments shared by several subcommands: cells, maps, planner options, required options."""
 
 from __future__ import annotations
 
@@ -7,7 +7,7 @@ from typing import Any
 
 import numpy as np
 
-from imipath.errors import QueryError
+from imipath.errors import ConfigError, QueryError
 from imipath.grid.core import Cell
 
 
@@ -70,6 +70,20 @@ def add_planner_options(parser: argparse.ArgumentParser, *, default: str | None 
         help="planner name (see `imipath plan --list-planners`)"
         + (f"; default {default}" if default else ""),
     )
+    add_online_options(parser)
+    parser.add_argument(
+        "--corner-cutting",
+        action="store_true",
+        help="allow diagonal moves past one blocked corner (default: never cut corners)",
+    )
+    parser.add_argument("--seed", type=int, default=0, help="seed of stochastic planners")
+
+
+def add_online_options(parser: argparse.ArgumentParser) -> None:
+    """``--fov``, ``--memory``, ``--max-steps`` and ``--model``: the online and learned planners'.
+
+    Each defaults to ``None``, which leaves the planner's own default in place.
+    """
     parser.add_argument(
         "--fov", type=int, default=None, help="view width W of online planners (odd; default 11)"
     )
@@ -77,23 +91,43 @@ def add_planner_options(parser: argparse.ArgumentParser, *, default: str | None 
         "--memory",
         choices=("none", "seen"),
         default=None,
-        help="what an online agent remembers: none (paper) or seen (belief map)",
+        help="what an online agent remembers: none (paper) or seen (belief map); "
+        "default: each planner's own",
     )
     parser.add_argument(
         "--max-steps", type=int, default=None, help="step budget of online planners (default H*W)"
     )
-    parser.add_argument(
-        "--corner-cutting",
-        action="store_true",
-        help="allow diagonal moves past one blocked corner (default: never cut corners)",
-    )
-    parser.add_argument("--seed", type=int, default=0, help="seed of stochastic planners")
     parser.add_argument(
         "--model",
         metavar="PATH",
         default=None,
         help="decision prior of learned planners: default (shipped) or a .safetensors checkpoint",
     )
+
+
+def add_progress_option(parser: argparse.ArgumentParser) -> None:
+    """``--no-progress``: hide the progress bars."""
+    parser.add_argument("--no-progress", action="store_true", help="hide the progress bar")
+
+
+def require_options(
+    args: argparse.Namespace, command: str, names: tuple[str, ...], hint: str = ""
+) -> None:
+    """Reject a run that lacks options it needs (those argparse cannot mark required).
+
+    Args:
+        args: the parsed command line.
+        command: the subcommand, as the message names it.
+        names: option destinations, e.g. ``("out", "samples")`` for ``--out`` and ``--samples``.
+        hint: appended to the message, e.g. ``" (or --list to see the suites)"``.
+
+    Raises:
+        ConfigError: naming every missing option.
+    """
+    missing = [n for n in names if getattr(args, n) is None]
+    if missing:
+        options = ", ".join("--" + n.replace("_", "-") for n in missing)
+        raise ConfigError(f"{command} needs {options}{hint}")
 
 
 def planner_options(args: argparse.Namespace) -> dict[str, Any]:

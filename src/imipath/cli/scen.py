@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 
 from imipath.atomic import atomic_write
-from imipath.cli.options import add_planner_options, planner_options
+from imipath.cli.options import add_planner_options, add_progress_option, planner_options
 from imipath.errors import MapFormatError
 from imipath.planners import Status, make_planner
 
@@ -43,7 +43,7 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
     add_planner_options(p, default="astar_global")
     p.add_argument("--limit", type=int, default=None, help="run only the first N rows")
     p.add_argument("--out", metavar="FILE.csv", help="write per-row results here (atomically)")
-    p.add_argument("--no-progress", action="store_true", help="hide the progress bar")
+    add_progress_option(p)
     p.set_defaults(run=run)
 
 

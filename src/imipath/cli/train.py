@@ -9,6 +9,7 @@ import sys
 import time
 from typing import Any
 
+from imipath.cli.options import require_options
 from imipath.errors import ConfigError
 
 # Flags that map one-to-one onto TrainConfig fields (flag name = field name with dashes).
@@ -128,9 +129,7 @@ def run(args: argparse.Namespace) -> int:
     if args.print_config:
         print(json.dumps(config.to_dict(), indent=1, sort_keys=True))
         return EXIT_OK
-    missing = [f for f in ("data", "out") if getattr(args, f) is None]
-    if missing:
-        raise ConfigError(f"train needs {', '.join('--' + m for m in missing)}")
+    require_options(args, "train", ("data", "out"))
     t0 = time.perf_counter()
 
     def report(m: Any) -> None:
