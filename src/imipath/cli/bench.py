@@ -14,7 +14,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         help="run planners on a benchmark suite and print the results table",
         description="Run every planner on every instance of --suite, writing instances.csv, "
         "summary.csv, summary.md and config.json into --out. Rerunning into the same --out "
-        "resumes: finished rows are kept. The table (APL ± SD, Time(s), SR(%%), Explored Nodes, "
+        "resumes: finished rows are kept. The table (APL ± SD, Time(s), SR(%), Explored Nodes, "
         "APL_p) is printed at the end.",
     )
     p.add_argument("--list", action="store_true", help="list the suites and exit")
