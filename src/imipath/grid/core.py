@@ -101,6 +101,31 @@ def as_cell(value: object, name: str = "cell") -> Cell:
     return cell
 
 
+def free_cell(grid: np.ndarray, value: object, name: str = "cell") -> Cell:
+    """Check that ``value`` is a free cell inside ``grid``.
+
+    Args:
+        grid: ``(H, W)`` bool map, True = blocked.
+        value: a ``(row, col)`` pair.
+        name: how the message names the cell (``"start"``, ``"goal"``).
+
+    Returns:
+        The cell as a ``(row, col)`` tuple of ints.
+
+    Raises:
+        QueryError: when ``value`` is not two integers, lies outside the map or is blocked.
+    """
+    cell = as_cell(value, name)
+    if not in_bounds(grid, cell):
+        h, w = grid.shape
+        raise QueryError(
+            f"{name} {cell} is outside the {h}x{w} map (rows 0..{h - 1}, cols 0..{w - 1})"
+        )
+    if grid[cell]:
+        raise QueryError(f"{name} {cell} is a blocked cell")
+    return cell
+
+
 def validate_query(grid: np.ndarray, start: object, goal: object) -> tuple[Cell, Cell]:
     """Check that start and goal are free cells inside the map.
 
@@ -110,15 +135,4 @@ def validate_query(grid: np.ndarray, start: object, goal: object) -> tuple[Cell,
     Raises:
         QueryError: naming which of the two is out of bounds or blocked.
     """
-    cells = []
-    for name, value in (("start", start), ("goal", goal)):
-        cell = as_cell(value, name)
-        if not in_bounds(grid, cell):
-            h, w = grid.shape
-            raise QueryError(
-                f"{name} {cell} is outside the {h}x{w} map (rows 0..{h - 1}, cols 0..{w - 1})"
-            )
-        if grid[cell]:
-            raise QueryError(f"{name} {cell} is a blocked cell")
-        cells.append(cell)
-    return cells[0], cells[1]
+    return free_cell(grid, start, "start"), free_cell(grid, goal, "goal")
