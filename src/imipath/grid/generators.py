@@ -737,16 +737,21 @@ def rooms(
             r_lo, r_hi = r_edges[i] + (wt if i else 0), r_edges[i + 1]
             c_lo, c_hi = c_edges[j] + (wt if j else 0), c_edges[j + 1]
             if j + 1 < n_c and (tree_east[i, j] or extra[0, i, j]):
-                d = _int_param("door", door, max(1, rs // 4), 1, s)
-                d = min(d, r_hi - r_lo)
-                row = int(rng.integers(r_lo, r_hi - d + 1))
-                grid[row : row + d, c_hi : c_hi + wt] = False
+                a, b = _door(rng, r_lo, r_hi, door, rs, s)
+                grid[a:b, c_hi : c_hi + wt] = False
             if i + 1 < n_r and (tree_south[i, j] or extra[1, i, j]):
-                d = _int_param("door", door, max(1, rs // 4), 1, s)
-                d = min(d, c_hi - c_lo)
-                col = int(rng.integers(c_lo, c_hi - d + 1))
-                grid[r_hi : r_hi + wt, col : col + d] = False
+                a, b = _door(rng, c_lo, c_hi, door, rs, s)
+                grid[r_hi : r_hi + wt, a:b] = False
     return grid
+
+
+def _door(
+    rng: np.random.Generator, lo: int, hi: int, door: int | None, room_size: int, side: int
+) -> tuple[int, int]:
+    """A door ``[a, b)`` at a random place along the wall span ``[lo, hi)``, at most the span."""
+    d = min(_int_param("door", door, max(1, room_size // 4), 1, side), hi - lo)
+    a = int(rng.integers(lo, hi - d + 1))
+    return a, a + d
 
 
 # --------------------------------------------------------------------------- registry
