@@ -189,6 +189,17 @@ def _generated(name: str, index: int, size: int, label: str) -> SuiteSpec:
     )
 
 
+def _movingai(name: str, index: int, size: int, maps: str) -> SuiteSpec:
+    return SuiteSpec(
+        name=name,
+        index=index,
+        kind="movingai",
+        size=size,
+        min_distance=0.0,
+        description=f"MovingAI {maps}: scenario rows spread over maps and buckets",
+    )
+
+
 SUITES: dict[str, SuiteSpec] = {
     "fov": _generated("fov", 0, 11, "FoV scale"),
     "small": _generated("small", 1, 15, "Small"),
@@ -197,30 +208,9 @@ SUITES: dict[str, SuiteSpec] = {
     "large": _generated("large", 4, 30, "Large"),
     "x64": _generated("x64", 5, 64, "64x64"),
     "x128": _generated("x128", 6, 128, "128x128"),
-    "movingai32": SuiteSpec(
-        name="movingai32",
-        index=16,
-        kind="movingai",
-        size=32,
-        min_distance=0.0,
-        description="MovingAI 32x32 maps: scenario rows spread over maps and buckets",
-    ),
-    "movingai64": SuiteSpec(
-        name="movingai64",
-        index=17,
-        kind="movingai",
-        size=64,
-        min_distance=0.0,
-        description="MovingAI 64x64 maps: scenario rows spread over maps and buckets",
-    ),
-    "movingai256": SuiteSpec(
-        name="movingai256",
-        index=18,
-        kind="movingai",
-        size=256,
-        min_distance=0.0,
-        description="MovingAI 256x256 city maps: scenario rows spread over maps and buckets",
-    ),
+    "movingai32": _movingai("movingai32", 16, 32, "32x32 maps"),
+    "movingai64": _movingai("movingai64", 17, 64, "64x64 maps"),
+    "movingai256": _movingai("movingai256", 18, 256, "256x256 city maps"),
     "mp_test": SuiteSpec(
         name="mp_test",
         index=19,
