@@ -1,4 +1,4 @@
-"""A*_Local under the W x W view (DESIGN 7)."""
+"""A*_Local under the W x W view."""
 
 from __future__ import annotations
 

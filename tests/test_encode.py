@@ -1,4 +1,4 @@
-"""The 4-channel observation (DESIGN 4)."""
+"""The 4-channel observation."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""The W x W view and the knowledge modes (DESIGN 3)."""
+"""The W x W view and the knowledge modes."""
 
 from __future__ import annotations
 

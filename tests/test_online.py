@@ -1,4 +1,4 @@
-"""The online loop (DESIGN 7): statuses, the local goal rule, budgets, collisions."""
+"""The online loop: statuses, the local goal rule, budgets, collisions."""
 
 from __future__ import annotations
 

@@ -1,8 +1,8 @@
-"""From an expert trajectory to (observation, target) samples (DESIGN 4 and 6).
+"""From an expert trajectory to (observation, target) samples.
 
 A demonstration is one expert trajectory ``p_0..p_n`` on a training map. It yields ``n``
 samples; sample ``k`` (``0 <= k < n``) is what the online agent would have at ``p_k`` in paper
-mode (DESIGN 3: the current window of the true map and its own executed trajectory, no memory of
+mode (the current window of the true map and its own executed trajectory, no memory of
 earlier windows):
 
 - the observation ``(4, W, W)`` float32 from :class:`~imipath.observe.encode.ObservationEncoder`,

@@ -1,4 +1,4 @@
-"""Expert planners that produce demonstrations on the full map (DESIGN 6).
+"""Expert planners that produce demonstrations on the full map.
 
 An expert reads the whole true map and returns one trajectory ``p_0..p_n`` (start to goal). The
 registry maps a name to a factory, imported lazily, so adding PFACO later is one line in

@@ -1,4 +1,4 @@
-"""Evaluation: benchmark suites, metrics, significance marks and the benchmark runner (DESIGN 10).
+"""Evaluation: benchmark suites, metrics, significance marks and the benchmark runner.
 
 Typical use::
 

@@ -1,4 +1,4 @@
-"""Per-instance records and per-planner metrics of a benchmark (DESIGN 10).
+"""Per-instance records and per-planner metrics of a benchmark.
 
 Aggregation rules:
 

@@ -1,6 +1,6 @@
 """Significance marks of the paper's tables: Wilcoxon signed-rank on paired path lengths.
 
-Rule (DESIGN 10): pair the path lengths of the instances that both the baseline and the reference
+Rule: pair the path lengths of the instances that both the baseline and the reference
 (ImiPath) solved, and test them with :func:`scipy.stats.wilcoxon` (two-sided, ``alpha = 0.05``).
 
 - ``×`` when either method's success rate is below 95% (the comparison is not meaningful);

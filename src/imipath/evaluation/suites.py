@@ -1,4 +1,4 @@
-"""Benchmark suites: named, versioned sets of fixed instances (DESIGN 10).
+"""Benchmark suites: named, versioned sets of fixed instances.
 
 A suite is a tuple of :class:`SuiteInstance` (map, start, goal, per-instance seed), the same for
 every method. Two kinds exist:

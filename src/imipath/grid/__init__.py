@@ -1,4 +1,4 @@
-"""Grid world: maps, moves, file formats, generators (DESIGN 2)."""
+"""Grid world: maps, moves, file formats, generators."""
 
 from imipath.grid.core import (
     Cell,

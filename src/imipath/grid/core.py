@@ -1,4 +1,4 @@
-"""Occupancy grids: validation, cells, and the move rules (DESIGN 2).
+"""Occupancy grids: validation, cells, and the move rules.
 
 A map is a numpy ``bool`` array of shape ``(H, W)``, ``True`` = blocked, indexed ``[row, col]``
 with row 0 at the top. Outside the map counts as blocked.

@@ -1,4 +1,4 @@
-"""Map file formats: readers, writers and one :func:`load_map` front door (DESIGN 2).
+"""Map file formats: readers, writers and one :func:`load_map` front door.
 
 Every reader returns a validated occupancy grid: a C-contiguous ``bool`` array ``(H, W)``,
 ``True`` = blocked, row 0 at the top. Sources that store ``1 = free`` are inverted here, once.

@@ -1,6 +1,6 @@
 """The 8-connected move set, in the one fixed order used everywhere (network output included).
 
-Index order (DESIGN 2): ``0 N, 1 NE, 2 E, 3 SE, 4 S, 5 SW, 6 W, 7 NW`` as ``(drow, dcol)``;
+Index order: ``0 N, 1 NE, 2 E, 3 SE, 4 S, 5 SW, 6 W, 7 NW`` as ``(drow, dcol)``;
 ``8 STOP`` exists only in dynamic scenes. The order carries :data:`MOVES_VERSION`, stored in
 every dataset and checkpoint.
 """

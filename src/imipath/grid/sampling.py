@@ -1,4 +1,4 @@
-"""Connected components, start/goal sampling and solvable benchmark instances (DESIGN 6, 10).
+"""Connected components, start/goal sampling and solvable benchmark instances.
 
 Connectivity under the 8-connected move rules of :mod:`imipath.grid.core` equals 4-connectivity,
 whichever the corner rule: an orthogonal move is legal under both rules, and a legal diagonal move

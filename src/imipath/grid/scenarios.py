@@ -1,4 +1,4 @@
-"""MovingAI scenario files (``.scen``): start/goal pairs with their optimal lengths (DESIGN 2).
+"""MovingAI scenario files (``.scen``): start/goal pairs with their optimal lengths.
 
 A ``.scen`` file starts with ``version 1`` (``version 1.0`` is accepted too) and then holds one
 tab-separated row per query::

@@ -1,4 +1,4 @@
-"""The network configuration shared by STAPNet and the ablation variants (DESIGN 5).
+"""The network configuration shared by STAPNet and the ablation variants.
 
 :class:`STAPNetConfig` is a frozen keyword-only dataclass validated on construction; its field
 docs are the documentation of every knob. Two named configurations exist:

@@ -1,4 +1,4 @@
-"""STAPNet: the SpatioTemporal-Attention Policy Network (paper, STAPNet section; DESIGN 5).
+"""STAPNet: the SpatioTemporal-Attention Policy Network (paper, STAPNet section).
 
 Input: float32 ``(B, 4, W, W)`` observations, channels ``[M_S, M_O, M_G, M_T]``
 (:data:`imipath.observe.encode.CHANNELS`). Output: logits ``(B, A)`` over the moves in the order

@@ -1,7 +1,7 @@
-"""STAPNet alone as an online planner: closed-loop argmax of phi (DESIGN 7, registry ``stapnet``).
+"""STAPNet alone as an online planner: closed-loop argmax of phi (registry ``stapnet``).
 
 At every step the agent encodes its observation (the ``fov x fov`` window it sees, its start and
-goal cues and its own trajectory, DESIGN 4) with the prior's encoder, asks the network for phi and
+goal cues and its own trajectory) with the prior's encoder, asks the network for phi and
 executes the most probable move among those legal now (moves into blocked or off-map cells, and
 forbidden corner cuts, are masked). There is no search: each decision evaluates one node, so an
 episode's ``expansions`` equals its number of decisions. Time includes the network inference.

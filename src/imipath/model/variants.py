@@ -1,4 +1,4 @@
-"""The ablation architectures (paper's architecture ablation; DESIGN 5) and :func:`build_model`.
+"""The ablation architectures (paper's architecture ablation) and :func:`build_model`.
 
 Every network here has STAPNet's contract: ``(B, 4, W, W)`` float32 observations in, ``(B, A)``
 logits out, an ``arch`` name and a ``config`` (:class:`STAPNetConfig`, of which each variant reads

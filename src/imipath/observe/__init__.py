@@ -1,6 +1,7 @@
 """Partial observability: the ``W x W`` view, the agent's knowledge, the observation encoder.
 
-See DESIGN 3 (view and knowledge) and DESIGN 4 (the 4-channel observation).
+:mod:`imipath.observe.window` holds the view and the knowledge modes, :mod:`imipath.observe.encode`
+the 4-channel observation.
 """
 
 from imipath.observe.window import (

@@ -1,4 +1,4 @@
-"""The 4-channel observation, the network input (DESIGN 4).
+"""The 4-channel observation, the network input.
 
 An observation at position ``p`` is a float32 array ``(4, W, W)`` with channels, in this order,
 :data:`CHANNELS` = ``(M_S, M_O, M_G, M_T)``:
@@ -138,7 +138,7 @@ def encoding_spec(fov: int = 11, gamma: float = 0.9, projection: str = "polar") 
 
 @dataclass(frozen=True, kw_only=True)
 class ObservationEncoder:
-    """Builds ``(4, fov, fov)`` float32 observations (DESIGN 4).
+    """Builds ``(4, fov, fov)`` float32 observations.
 
     Attributes:
         fov: window size, odd, >= 3.

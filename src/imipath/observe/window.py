@@ -1,4 +1,4 @@
-"""The ``W x W`` view and what the agent knows (DESIGN 3).
+"""The ``W x W`` view and what the agent knows.
 
 The agent at ``p`` observes the true map inside the ``fov x fov`` window centred at ``p``
 (``fov`` odd, at least 3; ``r_max = (fov - 1) / 2``). Window cell ``(i, j)`` is map cell
@@ -139,7 +139,7 @@ class WindowView:
 
 
 class Knowledge:
-    """What the agent knows about the map (DESIGN 3).
+    """What the agent knows about the map.
 
     Feed it the windows the agent observes with :meth:`observe`; it never sees the map itself.
 

@@ -1,4 +1,4 @@
-"""Training decision priors: config, data in memory, the loop, resume, DAgger (DESIGN 5, 6).
+"""Training decision priors: config, data in memory, the loop, resume, DAgger.
 
 Typical use::
 

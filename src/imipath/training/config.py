@@ -75,7 +75,7 @@ def _integer(name: str, value: object, low: int, high: int) -> int:
 
 @dataclass(frozen=True, kw_only=True)
 class TrainConfig:
-    """How to train a decision prior (DESIGN 5 and 6).
+    """How to train a decision prior.
 
     Attributes:
         arch: network architecture, one of :data:`imipath.model.ARCH_NAMES` (``"stapnet"``).
@@ -102,7 +102,7 @@ class TrainConfig:
             stage (reported as ``rollout_sr``; 0: none), in [0, 100000].
         seed: seed of the initial weights, the shuffling and the augmentation, >= 0.
         num_threads: torch threads while training (0: leave torch's current setting).
-        dagger_rounds: DAgger rounds after the initial training (DESIGN 6; 0: none).
+        dagger_rounds: DAgger rounds after the initial training (0: none).
         dagger_episodes: learner rollouts on fresh training maps per round, >= 1.
         dagger_epochs: epochs of warm-started retraining on the aggregated data per round.
         dagger_sizes: ``(low, high)`` sides of the rollout maps, inclusive, >= 11.

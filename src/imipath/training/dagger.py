@@ -1,4 +1,4 @@
-"""DAgger for the closed-loop STAPNet policy (DESIGN 6, beyond the paper).
+"""DAgger for the closed-loop STAPNet policy (beyond the paper).
 
 One round: roll the current learner out exactly as it is evaluated (the ``stapnet`` planner's
 decision rule through :func:`~imipath.planners.online.run_episode`, the network's encoder, memory

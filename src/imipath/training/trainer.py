@@ -1,5 +1,5 @@
 """The training loop: AdamW on cross-entropy to the target distribution, early stopping on
-validation, checkpoints, resume, and the DAgger rounds (DESIGN 5 and 6).
+validation, checkpoints, resume, and the DAgger rounds.
 
 A run is a sequence of *stages*: stage 0 trains from scratch on the demonstrations for up to
 ``epochs`` epochs; stage ``r`` (``1 <= r <= dagger_rounds``) first collects DAgger round ``r``

@@ -1,6 +1,6 @@
 """Validation: loss and accuracy on held-out samples, and closed-loop success on held-out maps.
 
-Metrics (DESIGN 5 and 10):
+Metrics:
 
 - ``val_loss``: cross-entropy against the run's target kind, no augmentation.
 - ``val_accuracy``: share of samples whose argmax move is one of the optimal moves (the mask);
