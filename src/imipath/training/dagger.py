@@ -44,12 +44,12 @@ from imipath.data.storage import (
     write_json,
 )
 from imipath.errors import DatasetError, QueryError
-from imipath.grid.sampling import generate_instance
+from imipath.grid.sampling import Instance, generate_instance
 from imipath.model.stapnet_planner import STAPNetLocalPlanner
 from imipath.planners.dijkstra import distance_field
 from imipath.planners.online import run_episode
 from imipath.planners.prior import Prior
-from imipath.planners.result import Status
+from imipath.planners.result import PlanResult, Status
 
 logger = logging.getLogger(__name__)
 
@@ -136,7 +136,6 @@ def collect_round(
     Returns:
         ``(arrays, stats)``: the samples in stored form (map ids ``r << 32 | j``) and statistics.
     """
-    fov = prior.encoder.fov
     obs_parts: list[np.ndarray] = []
     mask_parts: list[np.ndarray] = []
     step_parts: list[np.ndarray] = []
@@ -147,29 +146,18 @@ def collect_round(
         rng = np.random.default_rng(rollout_seed(seed, round_index, j))
         family = families[j % len(families)]
         side = int(rng.integers(sizes[0], sizes[1] + 1))
-        try:
-            inst = generate_instance(
-                family,
-                side,
-                rng=rng,
-                min_distance=min_distance * side,
-                corner_cutting=corner_cutting,
-            )
-        except QueryError:
-            continue
-        record: list[np.ndarray] = []
-        local = STAPNetLocalPlanner(prior, record=record)
-        result = run_episode(
-            inst.grid,
-            inst.start,
-            inst.goal,
-            local,
-            name="stapnet",
-            fov=fov,
-            memory=MEMORY,
+        episode = _rollout(
+            prior,
+            family,
+            side,
+            rng=rng,
+            min_distance=min_distance * side,
             max_steps=max(1, int(max_steps_factor * side)),
             corner_cutting=corner_cutting,
         )
+        if episode is None:
+            continue
+        inst, result, record = episode
         if progress is not None:
             progress(1)
         if not record:
@@ -177,13 +165,7 @@ def collect_round(
         cells = np.asarray(result.path[: len(record)], dtype=np.int64)
         field = distance_field(inst.grid, inst.goal, corner_cutting=corner_cutting)
         masks = optimal_move_masks(inst.grid, field, cells, corner_cutting=corner_cutting)
-        if len(result.path) > 1:
-            taken = np.diff(np.asarray(result.path, dtype=np.int64), axis=0)
-            nxt = cells[: len(taken)] + taken
-            here = field[cells[: len(taken), 0], cells[: len(taken), 1]]
-            there = field[nxt[:, 0], nxt[:, 1]]
-            step_cost = np.where(np.abs(taken).sum(axis=1) == 2, np.sqrt(2.0), 1.0)
-            bad_moves += int((np.abs(step_cost + there - here) > 1e-9 * np.maximum(here, 1)).sum())
+        bad_moves += _suboptimal_moves(field, result.path)
         keep = masks > 0
         n = int(keep.sum())
         solved += int(result.status == Status.SOLVED)
@@ -218,8 +200,56 @@ def collect_round(
         mean_steps=steps_total / max(episodes, 1),
         suboptimal=bad_moves / max(steps_total, 1),
     )
-    del fov
     return arrays, stats
+
+
+def _rollout(
+    prior: Prior,
+    family: str,
+    side: int,
+    *,
+    rng: np.random.Generator,
+    min_distance: float,
+    max_steps: int,
+    corner_cutting: bool,
+) -> tuple[Instance, PlanResult, list[np.ndarray]] | None:
+    """One closed-loop episode of the learner on a fresh ``side x side`` map of ``family``.
+
+    Returns:
+        ``(instance, result, observations)``, the observations ``(4, W, W)`` the learner decided
+        on, in order; None when no query at least ``min_distance`` cells apart could be drawn.
+    """
+    try:
+        inst = generate_instance(
+            family, side, rng=rng, min_distance=min_distance, corner_cutting=corner_cutting
+        )
+    except QueryError:
+        return None
+    record: list[np.ndarray] = []
+    result = run_episode(
+        inst.grid,
+        inst.start,
+        inst.goal,
+        STAPNetLocalPlanner(prior, record=record),
+        name="stapnet",
+        fov=prior.encoder.fov,
+        memory=MEMORY,
+        max_steps=max_steps,
+        corner_cutting=corner_cutting,
+    )
+    return inst, result, record
+
+
+def _suboptimal_moves(field: np.ndarray, path: Sequence[tuple[int, int]]) -> int:
+    """How many moves of ``path`` do not descend the cost-to-go ``field`` ``(H, W)`` optimally."""
+    if len(path) < 2:
+        return 0
+    cells = np.asarray(path, dtype=np.int64)
+    taken = np.diff(cells, axis=0)
+    here = field[cells[:-1, 0], cells[:-1, 1]]
+    there = field[cells[1:, 0], cells[1:, 1]]
+    step_cost = np.where(np.abs(taken).sum(axis=1) == 2, np.sqrt(2.0), 1.0)
+    return int((np.abs(step_cost + there - here) > 1e-9 * np.maximum(here, 1)).sum())
 
 
 def _manifest(
