@@ -40,7 +40,7 @@ import numpy as np
 
 from imipath import __version__
 from imipath.data.demonstrations import demonstration_samples
-from imipath.data.experts import check_expert, make_expert
+from imipath.data.experts import Expert, check_expert, make_expert
 from imipath.data.storage import (
     MANIFEST,
     MANIFEST_FORMAT,
@@ -58,6 +58,7 @@ from imipath.data.storage import (
     write_json,
 )
 from imipath.errors import ConfigError, DatasetError, QueryError
+from imipath.grid.core import Cell
 from imipath.grid.generators import FAMILIES, MIN_SIZE
 from imipath.grid.sampling import Instance, generate_instance
 from imipath.observe.encode import ObservationEncoder, check_gamma, check_projection
@@ -264,6 +265,12 @@ class _ShardStats:
     expert_optimal: int = 0
     skipped_maps: int = 0
 
+    def add(self, family: str, samples: int, expert_optimal: int) -> None:
+        """Count one demonstration of ``family``."""
+        self.maps_per_family[family] = self.maps_per_family.get(family, 0) + 1
+        self.samples_per_family[family] = self.samples_per_family.get(family, 0) + samples
+        self.expert_optimal += expert_optimal
+
     def to_dict(self) -> dict[str, Any]:
         return asdict(self)
 
@@ -281,6 +288,25 @@ def _empty_fields(fov: int) -> dict[str, np.ndarray]:
         "map_ids": np.zeros(0, np.int64),
         "maps": np.zeros((0, len(MAP_COLUMNS)), np.int64),
     }
+
+
+def _demonstration(
+    config: GenerateConfig, expert: Expert, split: str, shard: int, j: int
+) -> tuple[Instance, list[Cell]] | None:
+    """Map ``j`` of a shard and the expert's path on it, or None when it gives none.
+
+    A map gives no demonstration when no query can be drawn on it, or when the expert finds no
+    path of at least one move.
+    """
+    try:
+        inst, expert_rng = draw_instance(config, split, shard, j)
+        path = expert.trajectory(inst.grid, inst.start, inst.goal, rng=expert_rng)
+    except QueryError as exc:
+        logger.debug("map %d of %s shard %d skipped: %s", j, split, shard, exc)
+        return None
+    if path is None or len(path) < 2:
+        return None
+    return inst, path
 
 
 def build_shard(
@@ -319,17 +345,13 @@ def build_shard(
                 f"{failed} maps in a row gave no demonstration in {split} shard {shard}; "
                 "check the expert, the families and min_distance"
             )
-        try:
-            inst, expert_rng = draw_instance(config, split, shard, j)
-            path = expert.trajectory(inst.grid, inst.start, inst.goal, rng=expert_rng)
-        except QueryError as exc:
-            logger.debug("map %d of %s shard %d skipped: %s", j, split, shard, exc)
-            path = None
-        if path is None or len(path) < 2:
+        demo = _demonstration(config, expert, split, shard, j)
+        if demo is None:
             stats.skipped_maps += 1
             failed += 1
             j += 1
             continue
+        inst, path = demo
         failed = 0
         samples = demonstration_samples(
             inst.grid,
@@ -350,9 +372,7 @@ def build_shard(
         rows.append(
             [ident, config.families.index(inst.family), *inst.shape, *inst.start, *inst.goal, n]
         )
-        stats.maps_per_family[inst.family] = stats.maps_per_family.get(inst.family, 0) + 1
-        stats.samples_per_family[inst.family] = stats.samples_per_family.get(inst.family, 0) + n
-        stats.expert_optimal += int(((samples.masks >> samples.moves) & 1).sum())
+        stats.add(inst.family, n, int(((samples.masks >> samples.moves) & 1).sum()))
         total += n
         j += 1
         if progress is not None:
