@@ -223,6 +223,9 @@ def test_fusion_variants_run_and_give_valid_paths(fusion: str) -> None:
 def test_registered_fusion_variants() -> None:
     assert make_planner("imipath_astar_local_f1", model="uniform").fusion == "f1"  # type: ignore[attr-defined]
     assert make_planner("imipath_astar_local_f2", model="uniform").fusion == "f2"  # type: ignore[attr-defined]
+    assert make_planner("imipath_astar_global_f1", model="uniform").fusion == "f1"  # type: ignore[attr-defined]
+    assert make_planner("imipath_astar_global_f2", model="uniform").fusion == "f2"  # type: ignore[attr-defined]
+    assert make_planner("imipath_astar_global", model="uniform").fusion == "f3"  # type: ignore[attr-defined]
 
 
 def test_fusion_terms() -> None:
@@ -285,12 +288,39 @@ WALL[15, 2:28] = True  # wider than the 11x11 view, across the goal direction
 
 def test_prior_escape_leaves_a_wall_the_paper_rule_stalls_at() -> None:
     start, goal = (22, 15), (5, 15)
-    paper = make_planner("imipath_astar_local", model="uniform").plan(WALL, start, goal)
+    paper = make_planner("imipath_astar_local_paper", model="uniform").plan(WALL, start, goal)
     assert paper.status == Status.NO_PATH
     oracle = _OraclePrior(WALL, goal)
-    ours = make_planner("imipath_astar_local", model=oracle, escape="prior").plan(WALL, start, goal)
+    ours = make_planner("imipath_astar_local", model=oracle).plan(WALL, start, goal)
+    assert ours.info["options"]["escape"] == "prior"  # the default
     assert ours.status == Status.SOLVED
     check_path(WALL, ours.path, start, goal)
+
+
+def test_prior_escape_breaks_a_cycle() -> None:
+    """Standing on a cell left before makes the cue stale: the prior then chooses the move."""
+    grid = np.zeros((20, 20), dtype=bool)
+    start, goal = (10, 2), (10, 17)
+    inner = ImiPathAStarLocalPlanner(_OraclePrior(grid, goal))
+    modes: list[bool] = []
+
+    class Cycler:
+        """Forces E then W (back onto the start), then lets ImiPath_A*_Local decide."""
+
+        def reset(self, shape: Any, s: Cell, g: Cell, *, rng: np.random.Generator) -> None:
+            inner.reset(shape, s, g, rng=rng)
+
+        def decide(self, ctx: LocalContext) -> LocalDecision:
+            if ctx.step < 2:
+                return LocalDecision(move=2 if ctx.step == 0 else 6, expansions=0)
+            d = inner.decide(ctx)
+            modes.append(inner._hit is not None)
+            return d
+
+    r = run_episode(grid, start, goal, Cycler(), name="x")
+    assert r.status == Status.SOLVED
+    assert modes[0]  # back on the start: prior mode
+    assert not modes[-1]  # closer than the stale point: searching again
 
 
 # --- options ------------------------------------------------------------------------------------

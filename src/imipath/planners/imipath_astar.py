@@ -32,10 +32,15 @@ the open list when it is popped and is never pushed again, so every comparison t
 is between two entries that both carry ``c``: ImiPath_A*_Local then makes exactly the moves and
 expansions of A*_Local (tested on random maps).
 
-Beyond the paper: ``escape="unvisited"`` is A*_Local's option (when ``g_local`` lies on the
-executed trajectory, head for the reachable unvisited window cell closest to P'_g), and
-``lookahead`` > 1 evaluates, on a cache miss, the best open entries along with the node in one
-batched prior call.
+Beyond the paper: ``escape="prior"`` (the default of ``imipath_astar_local``; the paper's rule
+is ``escape="none"``, registered as ``imipath_astar_local_paper``): when the goal cue is stale
+(``g_local`` is a cell of the executed trajectory, or the agent stands on a cell it had left
+before, i.e. the search is cycling) the agent takes the legal move the prior ranks best, one
+expansion and one lookup per step, until it is closer (octile) to the goal than where the cue went
+stale (the Bug2 leaving rule), then searches again. ``escape="unvisited"`` is A*_Local's option
+(when ``g_local`` lies on the executed trajectory, head for the reachable unvisited window cell
+closest to P'_g), and ``lookahead`` > 1 evaluates, on a cache miss, the best open entries along
+with the node in one batched prior call.
 """
 
 from __future__ import annotations
@@ -52,7 +57,7 @@ import numpy as np
 
 from imipath.errors import ConfigError
 from imipath.grid.core import Cell, move_allowed, validate_grid, validate_query
-from imipath.grid.moves import DIAGONAL, MOVE_COST, MOVES, move_index, octile
+from imipath.grid.moves import DIAGONAL, MOVE_COST, MOVES, octile
 from imipath.grid.paths import path_length
 from imipath.observe.window import WindowView, check_fov
 from imipath.planners.astar_local import ESCAPES, AStarLocalPlanner
@@ -61,7 +66,7 @@ from imipath.planners.online import (
     LocalDecision,
     LocalPlanner,
     OnlinePlanner,
-    run_episode,
+    first_move_decision,
 )
 from imipath.planners.prior import Prior
 from imipath.planners.prior_cache import CacheStats, PriorCache, check_model, load_prior
@@ -172,7 +177,10 @@ def prior_astar(
     for r in range(h):
         base = (r + 1) * wp + 1
         st[base : base + w] = grid[r].astype(np.uint8).tobytes()
-    off = [_DR[k] * wp + _DC[k] for k in range(8)]
+    # per move: (index, offset, cost, side offsets); a diagonal is refused when at least `need`
+    # of its two orthogonal side cells are blocked (the corner rule of imipath.grid.core)
+    steps = [(k, _DR[k] * wp + _DC[k], _COST[k], _DR[k] * wp, _DC[k], _DIAG[k]) for k in range(8)]
+    need = 2 if corner_cutting else 1
     octile = heuristic == "octile"
     gr, gc = goal[0] + 1, goal[1] + 1
     root = (start[0] + 1) * wp + start[1] + 1
@@ -214,22 +222,13 @@ def prior_astar(
         expansions += 1
         g_node = g[node]
         children = []
-        for k in range(8):
-            nb = node + off[k]
-            if st[nb]:
+        for k, step, cost, side_r, side_c, diag in steps:
+            nb = node + step
+            if st[nb] or (diag and (st[node + side_r] == 1) + (st[node + side_c] == 1) >= need):
                 continue
-            if _DIAG[k]:
-                side_a = st[node + _DR[k] * wp] == 1
-                side_b = st[node + _DC[k]] == 1
-                if corner_cutting:
-                    if side_a and side_b:
-                        continue
-                elif side_a or side_b:
-                    continue
-            g_new = g_node + _COST[k]
-            if g_new >= g.get(nb, inf):
-                continue
-            children.append((k, nb, g_new))
+            g_new = g_node + cost
+            if g_new < g.get(nb, inf):
+                children.append((k, nb, g_new))
         if not children:
             continue
         path = tree(node)
@@ -272,6 +271,12 @@ def _open_states(
     return out
 
 
+def _stale(ctx: LocalContext) -> bool:
+    """The goal cue is stale: ``g_local`` was visited, or the agent is back on a cell it left."""
+    before = set(ctx.trajectory[:-1])
+    return ctx.position in before or ctx.g_local in before or ctx.g_local == ctx.position
+
+
 def _check_options(rho: object, mu: object, eps: object, fusion: object, lookahead: object) -> None:
     for name, value in (("rho", rho), ("mu", mu)):
         if isinstance(value, bool) or not isinstance(value, int | float) or not value >= 0:
@@ -295,7 +300,7 @@ class ImiPathAStarLocalPlanner:
         mu: weight on the prior term.
         eps: inside the log of ``f3``.
         fusion: one of :data:`FUSIONS`.
-        escape: one of :data:`~imipath.planners.astar_local.ESCAPES`.
+        escape: one of :data:`ESCAPE_OPTIONS` (see the module docstring).
         lookahead: states per prior call on a cache miss (1 = no speculation).
         cache: keep the per-episode memo (False only to measure what it saves).
     """
@@ -308,7 +313,7 @@ class ImiPathAStarLocalPlanner:
         mu: float = 0.5,
         eps: float = 1e-6,
         fusion: str = "f3",
-        escape: str = "none",
+        escape: str = "prior",
         lookahead: int = 1,
         cache: bool = True,
     ) -> None:
@@ -351,7 +356,7 @@ class ImiPathAStarLocalPlanner:
             here = octile(ctx.position, ctx.goal)
             if self._hit is not None and here < self._hit:
                 self._hit = None  # closer to the goal than where the cue went stale: resume
-            if self._hit is None and ctx.g_local in set(ctx.trajectory):
+            if self._hit is None and _stale(ctx):
                 self._hit = here
             if self._hit is not None:
                 return self._prior_move(ctx, state)
@@ -370,14 +375,7 @@ class ImiPathAStarLocalPlanner:
             corner_cutting=ctx.corner_cutting,
             lookahead=self.lookahead,
         )
-        if not found.found or len(found.path) < 2:
-            return LocalDecision(move=None, expansions=found.expansions)
-        first = found.path[1]
-        return LocalDecision(
-            move=move_index(first[0] - src[0], first[1] - src[1]),
-            expansions=found.expansions,
-            plan=tuple(ctx.to_map(c) for c in found.path),
-        )
+        return first_move_decision(ctx, found.found, found.path, found.expansions)
 
     def _prior_move(self, ctx: LocalContext, state: StateFn) -> LocalDecision:
         """The legal move with the lowest prior term at the agent's own state (one expansion)."""
@@ -435,8 +433,10 @@ class ImiPathAStarLocal(OnlinePlanner):
         eps: inside the log of ``f3`` (1e-6).
         fusion: ``"f3"`` (default, ``-mu log(phi + eps)``), ``"f2"`` (``mu (1 - phi)``) or
             ``"f1"`` (``g + h_local + phi``).
-        escape: ``"none"`` (the paper) or ``"unvisited"`` (A*_Local's option: when ``g_local``
-            was visited, head for the closest reachable unvisited window cell).
+        escape: ``"prior"`` (default, beyond the paper: follow the prior's best move while the
+            goal cue is stale, see the module docstring), ``"none"`` (the paper; registered as
+            ``imipath_astar_local_paper``) or ``"unvisited"`` (A*_Local's option: when
+            ``g_local`` was visited, head for the closest reachable unvisited window cell).
         lookahead: states per prior call on a cache miss (1 = evaluate only the expanded node).
     """
 
@@ -445,7 +445,7 @@ class ImiPathAStarLocal(OnlinePlanner):
     mu: float = 0.5
     eps: float = 1e-6
     fusion: str = "f3"
-    escape: str = "none"
+    escape: str = "prior"
     lookahead: int = 1
 
     registry_name: ClassVar[str] = "imipath_astar_local"
@@ -492,19 +492,7 @@ class ImiPathAStarLocal(OnlinePlanner):
         """
         local = self.make_local()
         assert isinstance(local, ImiPathAStarLocalPlanner)
-        result = run_episode(
-            grid,
-            start,
-            goal,
-            local,
-            name=self.name,
-            fov=self.fov,
-            memory=self.memory,
-            max_steps=self.max_steps,
-            corner_cutting=self.corner_cutting,
-            rng=rng,
-            info={"options": self.options()},
-        )
+        result = self.run_local(local, grid, start, goal, rng=rng)
         return _with_stats(result, local.cache.stats())
 
 

@@ -31,7 +31,7 @@ from scipy import ndimage
 
 from imipath.errors import ConfigError
 from imipath.grid.core import Cell, move_allowed, validate_grid, validate_query
-from imipath.grid.moves import MOVES, NUM_MOVES
+from imipath.grid.moves import MOVES, NUM_MOVES, move_index
 from imipath.grid.paths import path_length
 from imipath.observe.encode import check_projection, cue_cell
 from imipath.observe.window import Knowledge, WindowView, check_fov, check_memory
@@ -107,6 +107,31 @@ class LocalDecision:
     move: int | None
     expansions: int = 0
     plan: tuple[Cell, ...] = ()
+
+
+def first_move_decision(
+    ctx: LocalContext, found: bool, path: tuple[Cell, ...], expansions: int
+) -> LocalDecision:
+    """The decision that executes the first move of a window path (or stops when there is none).
+
+    Args:
+        ctx: the step's context (for the window -> map conversion).
+        found: whether the local search reached its target.
+        path: the window path from the agent (window coords), start included.
+        expansions: the search's cost, recorded in the decision.
+
+    Returns:
+        A :class:`LocalDecision` with the move ``path[0] -> path[1]`` and the plan in map coords,
+        or ``move=None`` when nothing was found or the path has no move.
+    """
+    if not found or len(path) < 2:
+        return LocalDecision(move=None, expansions=expansions)
+    (r0, c0), (r1, c1) = path[0], path[1]
+    return LocalDecision(
+        move=move_index(r1 - r0, c1 - c0),
+        expansions=expansions,
+        plan=tuple(ctx.to_map(c) for c in path),
+    )
 
 
 @runtime_checkable
@@ -378,11 +403,26 @@ class OnlinePlanner:
         self, grid: np.ndarray, start: Cell, goal: Cell, *, rng: np.random.Generator | None = None
     ) -> PlanResult:
         """Run one episode from ``start`` to ``goal`` under the view (see :func:`run_episode`)."""
+        return self.run_local(self.make_local(), grid, start, goal, rng=rng)
+
+    def run_local(
+        self,
+        local: LocalPlanner,
+        grid: np.ndarray,
+        start: Cell,
+        goal: Cell,
+        *,
+        rng: np.random.Generator | None = None,
+    ) -> PlanResult:
+        """:func:`run_episode` with ``local`` and this planner's options (name, view, budget).
+
+        For subclasses that read the local planner's state after the episode.
+        """
         return run_episode(
             grid,
             start,
             goal,
-            self.make_local(),
+            local,
             name=self.name,
             fov=self.fov,
             memory=self.memory,

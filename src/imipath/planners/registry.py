@@ -20,11 +20,26 @@ _REGISTRY: dict[str, tuple[str, str, dict[str, Any]]] = {
     "astar_local": ("imipath.planners.astar_local", "AStarLocal", {}),
     "dstar_lite": ("imipath.planners.dstar_lite", "DStarLite", {}),
     "imipath_astar_global": ("imipath.planners.imipath_astar", "ImiPathAStarGlobal", {}),
+    "imipath_astar_global_f1": (
+        "imipath.planners.imipath_astar",
+        "ImiPathAStarGlobal",
+        {"fusion": "f1"},
+    ),
+    "imipath_astar_global_f2": (
+        "imipath.planners.imipath_astar",
+        "ImiPathAStarGlobal",
+        {"fusion": "f2"},
+    ),
     "imipath_astar_local": ("imipath.planners.imipath_astar", "ImiPathAStarLocal", {}),
     "imipath_astar_local_f1": (
         "imipath.planners.imipath_astar",
         "ImiPathAStarLocal",
         {"fusion": "f1"},
+    ),
+    "imipath_astar_local_paper": (
+        "imipath.planners.imipath_astar",
+        "ImiPathAStarLocal",
+        {"escape": "none"},
     ),
     "imipath_astar_local_f2": (
         "imipath.planners.imipath_astar",
