@@ -17,6 +17,7 @@ from typing import Any
 
 from imipath.errors import ConfigError
 from imipath.model.config import known_fields
+from imipath.observe.window import check_choice
 
 TARGET_KINDS: tuple[str, ...] = ("soft", "onehot")
 """Training targets: uniform over the optimal moves, or the expert's move."""
@@ -56,7 +57,9 @@ FIELD_HELP: dict[str, str] = {
 
 def _number(name: str, value: object, low: float, high: float, *, low_open: bool = False) -> float:
     if isinstance(value, bool) or not isinstance(value, int | float):
-        raise ConfigError(f"{name} must be a number in {'(' if low_open else '['}{low}, {high}]")
+        raise ConfigError(
+            f"{name} must be a number in {'(' if low_open else '['}{low}, {high}], got {value!r}"
+        )
     v = float(value)
     if v < low or v > high or (low_open and v == low):
         raise ConfigError(
@@ -71,6 +74,32 @@ def _integer(name: str, value: object, low: int, high: int) -> int:
     if not low <= value <= high:
         raise ConfigError(f"{name} must be in [{low}, {high}], got {value}")
     return int(value)
+
+
+_NUMBER_RANGES: dict[str, tuple[float, float, bool]] = {
+    "lr": (0.0, 1.0, True),
+    "weight_decay": (0.0, 1.0, False),
+    "val_fraction": (0.0, 0.5, True),
+    "lr_min_ratio": (0.0, 1.0, False),
+    "dagger_max_steps_factor": (1.0, 100.0, False),
+    "dagger_lr_ratio": (0.0, 1.0, True),
+    "dagger_demo_fraction": (0.0, 1.0, True),
+}
+"""Float fields of :class:`TrainConfig`: ``(low, high, low_open)``, high always included."""
+
+_INTEGER_RANGES: dict[str, tuple[int, int]] = {
+    "batch_size": (1, 65536),
+    "epochs": (1, 10000),
+    "patience": (0, 10000),
+    "max_train_samples": (0, 2**40),
+    "val_rollouts": (0, 100000),
+    "seed": (0, 2**63 - 1),
+    "num_threads": (0, 1024),
+    "dagger_rounds": (0, 100),
+    "dagger_episodes": (1, 10**7),
+    "dagger_epochs": (1, 10000),
+}
+"""Integer fields of :class:`TrainConfig`: ``(low, high)``, both included."""
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -143,52 +172,24 @@ class TrainConfig:
         from imipath.model.config import CONFIG_NAMES, named_config
         from imipath.model.variants import ARCH_NAMES
 
-        if self.arch not in ARCH_NAMES:
-            raise ConfigError(f"arch must be one of {', '.join(ARCH_NAMES)}, got {self.arch!r}")
-        if self.model_config not in CONFIG_NAMES:
-            raise ConfigError(
-                f"model_config must be one of {', '.join(CONFIG_NAMES)}, got {self.model_config!r}"
-            )
+        check_choice("arch", self.arch, ARCH_NAMES)
+        check_choice("model_config", self.model_config, CONFIG_NAMES)
         if not isinstance(self.model_overrides, Mapping):
             raise ConfigError(
                 f"model_overrides must be a JSON object, got {self.model_overrides!r}"
             )
         object.__setattr__(self, "model_overrides", dict(self.model_overrides))
         named_config(self.model_config, **self.model_overrides)  # validates the overrides
-        object.__setattr__(self, "lr", _number("lr", self.lr, 0.0, 1.0, low_open=True))
-        object.__setattr__(
-            self, "weight_decay", _number("weight_decay", self.weight_decay, 0.0, 1.0)
-        )
-        _integer("batch_size", self.batch_size, 1, 65536)
-        _integer("epochs", self.epochs, 1, 10000)
-        _integer("patience", self.patience, 0, 10000)
-        if self.stop_metric not in STOP_METRICS:
-            raise ConfigError(
-                f"stop_metric must be one of {', '.join(STOP_METRICS)}, got {self.stop_metric!r}"
-            )
-        if self.target not in TARGET_KINDS:
-            raise ConfigError(
-                f"target must be one of {', '.join(TARGET_KINDS)}, got {self.target!r}"
-            )
+        check_choice("stop_metric", self.stop_metric, STOP_METRICS)
+        check_choice("target", self.target, TARGET_KINDS)
+        check_choice("lr_schedule", self.lr_schedule, ("cosine", "constant"))
         if not isinstance(self.augment, bool):
             raise ConfigError(f"augment must be true or false, got {self.augment!r}")
-        object.__setattr__(
-            self,
-            "val_fraction",
-            _number("val_fraction", self.val_fraction, 0.0, 0.5, low_open=True),
-        )
-        if self.lr_schedule not in ("cosine", "constant"):
-            raise ConfigError(f"lr_schedule must be cosine or constant, got {self.lr_schedule!r}")
-        object.__setattr__(
-            self, "lr_min_ratio", _number("lr_min_ratio", self.lr_min_ratio, 0.0, 1.0)
-        )
-        _integer("max_train_samples", self.max_train_samples, 0, 2**40)
-        _integer("val_rollouts", self.val_rollouts, 0, 100000)
-        _integer("seed", self.seed, 0, 2**63 - 1)
-        _integer("num_threads", self.num_threads, 0, 1024)
-        _integer("dagger_rounds", self.dagger_rounds, 0, 100)
-        _integer("dagger_episodes", self.dagger_episodes, 1, 10**7)
-        _integer("dagger_epochs", self.dagger_epochs, 1, 10000)
+        for name, (low, high, low_open) in _NUMBER_RANGES.items():
+            value = _number(name, getattr(self, name), low, high, low_open=low_open)
+            object.__setattr__(self, name, value)
+        for name, (ilow, ihigh) in _INTEGER_RANGES.items():
+            _integer(name, getattr(self, name), ilow, ihigh)
         sizes = tuple(self.dagger_sizes)
         if len(sizes) != 2:
             raise ConfigError(f"dagger_sizes must be a pair [low, high], got {self.dagger_sizes!r}")
@@ -196,22 +197,6 @@ class TrainConfig:
         if low > high:
             raise ConfigError(f"dagger_sizes must have low <= high, got {low}, {high}")
         object.__setattr__(self, "dagger_sizes", (low, high))
-        object.__setattr__(
-            self,
-            "dagger_max_steps_factor",
-            _number("dagger_max_steps_factor", self.dagger_max_steps_factor, 1.0, 100.0),
-        )
-        object.__setattr__(
-            self,
-            "dagger_lr_ratio",
-            _number("dagger_lr_ratio", self.dagger_lr_ratio, 0.0, 1.0, low_open=True),
-        )
-
-        object.__setattr__(
-            self,
-            "dagger_demo_fraction",
-            _number("dagger_demo_fraction", self.dagger_demo_fraction, 0.0, 1.0, low_open=True),
-        )
 
     def network_config(self) -> Any:
         """The :class:`~imipath.model.STAPNetConfig` this config trains."""
