@@ -9,6 +9,7 @@ from imipath.cli.options import add_online_options, add_progress_option, require
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
+    """Register ``imipath bench`` and its options on the subcommand parsers."""
     p = sub.add_parser(
         "bench",
         help="run planners on a benchmark suite and print the results table",
@@ -52,6 +53,7 @@ def _list() -> str:
 
 
 def run(args: argparse.Namespace) -> int:
+    """Run ``imipath bench`` on the parsed ``args``; return the exit code."""
     from imipath.cli.main import EXIT_OK
     from imipath.evaluation.runner import run_bench, shared_options
     from imipath.evaluation.suites import load_suite

@@ -42,6 +42,7 @@ def parse_families(text: str) -> tuple[str, ...]:
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
+    """Register ``imipath generate`` and its options on the subcommand parsers."""
     p = sub.add_parser(
         "generate",
         help="generate expert demonstrations for training STAPNet",
@@ -96,6 +97,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    """Run ``imipath generate`` on the parsed ``args``; return the exit code."""
     from imipath.cli.main import EXIT_OK
     from imipath.data.experts import available_experts, check_expert
     from imipath.data.generate import GenerateConfig, generate_dataset

@@ -19,6 +19,7 @@ from imipath.planners import available_planners, make_planner
 
 
 def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
+    """Register ``imipath plan`` and its options on the subcommand parsers."""
     p = sub.add_parser(
         "plan",
         help="plan one query on a map",
@@ -36,6 +37,7 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
 
 
 def run(args: argparse.Namespace) -> int:
+    """Run ``imipath plan`` on the parsed ``args``; return the exit code."""
     from imipath.cli.main import EXIT_NOT_SOLVED, EXIT_OK
     from imipath.errors import QueryError
 

@@ -30,6 +30,7 @@ COLUMNS = (
 
 
 def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
+    """Register ``imipath scen`` and its options on the subcommand parsers."""
     p = sub.add_parser(
         "scen",
         help="run a MovingAI .scen file and count rows matching the optimal length",
@@ -55,6 +56,7 @@ def row_matches(optimal: float, length: float, status: Status, unreachable: bool
 
 
 def run(args: argparse.Namespace) -> int:
+    """Run ``imipath scen`` on the parsed ``args``; return the exit code."""
     from tqdm import tqdm
 
     from imipath.cli.main import EXIT_NOT_SOLVED, EXIT_OK

@@ -46,6 +46,7 @@ def _field_types() -> dict[str, Any]:
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
+    """Register ``imipath train`` and its options on the subcommand parsers."""
     from imipath.training.config import FIELD_HELP, TrainConfig
 
     defaults = TrainConfig()
@@ -122,6 +123,7 @@ def resolve_config(args: argparse.Namespace) -> Any:
 
 
 def run(args: argparse.Namespace) -> int:
+    """Run ``imipath train`` on the parsed ``args``; return the exit code."""
     from imipath.cli.main import EXIT_OK
     from imipath.training.trainer import train
 
