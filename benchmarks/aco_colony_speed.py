@@ -12,6 +12,7 @@ per-replan set-up in numpy: padding, initial pheromone, heuristic field).
 from __future__ import annotations
 
 import argparse
+import functools
 import os
 import time
 
@@ -68,7 +69,8 @@ def main() -> None:
             tau0 = initial_pheromone(rules, shape, src, dst)
             eta_beta, static = heuristic_field(rules, shape, dst, "goal")
             s, g = (src[0] + 1) * wp + src[1] + 1, (dst[0] + 1) * wp + dst[1] + 1
-            colony_core(
+            core = functools.partial(
+                colony_core,
                 blocked,
                 wp,
                 s,
@@ -81,25 +83,11 @@ def main() -> None:
                 eta_beta,
                 rules.smooth,
                 False,
-                0,
-            )  # compile / warm
+            )
+            core(0)  # compile / warm
             for rep in range(args.repeat):
                 t0 = time.perf_counter()
-                colony_core(
-                    blocked,
-                    wp,
-                    s,
-                    g,
-                    ants,
-                    iterations,
-                    params,
-                    tau0,
-                    static,
-                    eta_beta,
-                    rules.smooth,
-                    False,
-                    rep,
-                )
+                core(rep)
                 core_t.append(time.perf_counter() - t0)
                 rng = np.random.default_rng(rep)
                 t0 = time.perf_counter()

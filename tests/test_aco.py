@@ -154,11 +154,12 @@ def test_uniform_prior_fusion_equals_the_classical_variant() -> None:
         assert same.path == plain.path and same.planner == fused
 
 
-def _episode(prior, fusion: str, grid=MAZE, start=(0, 0), goal=(9, 9), seed=1, memory="none"):
+def _episode(prior, fusion: str, grid=MAZE, start=(0, 0), goal=(9, 9), seed=1, memory="none",
+             **options):  # fmt: skip
     from imipath.planners.aco import ACOLocalPlanner
 
     local = ACOLocalPlanner(variant_rules("pfaco"), ants=15, iterations=10, fusion=fusion,
-                            prior=prior)  # fmt: skip
+                            prior=prior, **options)  # fmt: skip
     return run_episode(grid, start, goal, local, name="x", fov=7, memory=memory,
                        rng=np.random.default_rng(seed))  # fmt: skip
 
@@ -236,19 +237,85 @@ def test_window_phi_observation_of_a_cell() -> None:
         window_phi(ctx, TowardGoalPrior(fov=11))
 
 
+def _context(pos=(2, 2), traj=((0, 0), (1, 0), (2, 1), (2, 2)), fov=7) -> LocalContext:
+    from imipath.observe.window import Knowledge, WindowView
+    from imipath.planners.online import local_goal, window_reachable
+
+    window = WindowView(MAZE, fov).crop(pos)
+    knowledge = Knowledge(MAZE.shape, fov)
+    knowledge.observe(window, pos)
+    reach = window_reachable(window)
+    r = (fov - 1) // 2
+    return LocalContext(position=pos, start=(0, 0), goal=(9, 9), step=len(traj) - 1,
+                        window=window, origin=(pos[0] - r, pos[1] - r), reachable=reach,
+                        g_local=local_goal(window, pos, (9, 9), reachable=reach),
+                        knowledge=knowledge, trajectory=traj, corner_cutting=False)  # fmt: skip
+
+
+def test_prior_radius_limits_the_evaluated_cells() -> None:
+    from imipath.planners.aco import agent_phi
+
+    class Counter(TowardGoalPrior):
+        def probs(self, obs: np.ndarray) -> np.ndarray:
+            self.batch = obs.shape[0]
+            return super().probs(obs)
+
+    ctx = _context()
+    prior = Counter(fov=7)
+    full = window_phi(ctx, prior)
+    near = window_phi(ctx, prior, radius=1)
+    assert prior.batch == int(ctx.reachable[2:5, 2:5].sum())
+    np.testing.assert_allclose(near[2:5, 2:5], full[2:5, 2:5])
+    outside = np.ones((7, 7), dtype=bool)
+    outside[2:5, 2:5] = False
+    np.testing.assert_allclose(near[outside], 1 / 8)
+    own = window_phi(ctx, prior, radius=0)
+    assert prior.batch == 1
+    np.testing.assert_allclose(own[3, 3], full[3, 3])
+    np.testing.assert_allclose(agent_phi(ctx, prior), full[3, 3])
+    own[3, 3] = 1 / 8
+    np.testing.assert_allclose(own, 1 / 8)
+    for bad in (-1, 1.5, True):
+        with pytest.raises(ConfigError, match="prior_radius"):
+            ACOOnline(prior_radius=bad)  # type: ignore[arg-type]
+
+
+def test_prior_escape_follows_the_prior_out_of_a_trap() -> None:
+    from imipath.planners.aco import ACOLocalPlanner, ACOOnline
+
+    grid = np.zeros((16, 16), dtype=bool)
+    grid[4:12, 10] = True  # a cup open to the west, the goal behind its bottom
+    grid[4, 5:11] = grid[11, 5:11] = True
+    start, goal = (8, 7), (8, 14)
+    prior = TowardGoalPrior(fov=7)
+    moves = _episode(prior, "v2", grid, start, goal, 3, escape="prior")
+    assert moves.solved
+    check_path(grid, moves.path, start, goal)
+    assert prior.calls == moves.replans  # one observation per replan, colony or prior move
+    plain = _episode(None, "none", grid, start, goal, 3, escape="unvisited")
+    assert plain.solved and plain.path != moves.path
+    local = ACOOnline(variant="pfaco", budget="light", fusion="v2", model=prior).make_local()
+    assert isinstance(local, ACOLocalPlanner) and local.escape == "prior"
+    local = ACOOnline(variant="pfaco", budget="light", fusion="v2", model="uniform").make_local()
+    assert isinstance(local, ACOLocalPlanner) and local.escape == "unvisited"
+    assert ACOOnline().make_local().escape == "unvisited"  # type: ignore[attr-defined]
+
+
 @pytest.mark.parametrize("fusion", ["v2", "v1"])
 def test_fused_colony_does_not_peek(fusion: str) -> None:
     rng = np.random.default_rng(5)
     grid = rng.random((20, 20)) < 0.2
     start, goal = _component_pair(grid, rng)
     for memory in ("none", "seen"):
-        first = _episode(TowardGoalPrior(7), fusion, grid, start, goal, 2, memory)
+        escape = "prior" if memory == "none" else "unvisited"
+        first = _episode(TowardGoalPrior(7), fusion, grid, start, goal, 2, memory, escape=escape)
         seen = np.zeros(grid.shape, dtype=bool)
         for r, c in first.path:
             seen[max(r - 3, 0) : r + 4, max(c - 3, 0) : c + 4] = True
         other = grid ^ (~seen & (rng.random(grid.shape) < 0.5))
         other[start] = other[goal] = False
-        second = _episode(TowardGoalPrior(7), fusion, other, start, goal, 2, memory)
+        second = _episode(TowardGoalPrior(7), fusion, other, start, goal, 2, memory,
+                          escape=escape)  # fmt: skip
         assert (second.path, second.expansions) == (first.path, first.expansions)
 
 

@@ -9,7 +9,7 @@
 from __future__ import annotations
 
 from imipath.planners.aco.engine import ColonyResult, run_colony
-from imipath.planners.aco.fusion import FUSIONS, window_phi
+from imipath.planners.aco.fusion import FUSIONS, agent_phi, window_phi
 from imipath.planners.aco.planners import (
     ACOGlobal,
     ACOLocalPlanner,
@@ -30,6 +30,7 @@ __all__ = [
     "ColonyResult",
     "PFACOExpert",
     "VariantRules",
+    "agent_phi",
     "planner_name",
     "run_colony",
     "variant_rules",

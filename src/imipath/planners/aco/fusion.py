@@ -16,6 +16,7 @@ import numpy as np
 
 from imipath.errors import ConfigError
 from imipath.grid.moves import NUM_MOVES
+from imipath.observe.encode import ObservationEncoder
 from imipath.planners.online import LocalContext
 from imipath.planners.prior import Prior, UniformPrior
 
@@ -23,15 +24,17 @@ FUSIONS: tuple[str, ...] = ("none", "v2", "v1")
 """``"none"``: the classical variant; ``"v2"``: Hybrid v2 (default of ``imipath_*``); ``"v1"``."""
 
 
-def window_phi(ctx: LocalContext, prior: Prior) -> np.ndarray:
-    """The prior's move probabilities at every reachable window cell.
+def window_phi(ctx: LocalContext, prior: Prior, *, radius: int | None = None) -> np.ndarray:
+    """The prior's move probabilities at every reachable window cell (or those near the agent).
 
     Args:
         ctx: the replan's context (window, knowledge, trajectory, start, goal).
         prior: the decision prior; its encoder's ``fov`` must equal the window's.
+        radius: evaluate only the reachable cells within this Chebyshev distance of the agent
+            (0 = the agent's cell alone); ``None`` = every reachable cell.
 
     Returns:
-        ``(fov, fov, 8)`` float64; rows of cells that are not reachable are ``1/8``.
+        ``(fov, fov, 8)`` float64; rows of cells not evaluated are ``1/8``.
 
     Raises:
         ConfigError: the prior's encoder was built for another window size.
@@ -40,13 +43,17 @@ def window_phi(ctx: LocalContext, prior: Prior) -> np.ndarray:
     phi = np.full((fov, fov, NUM_MOVES), 1.0 / NUM_MOVES)
     if isinstance(prior, UniformPrior):
         return phi  # exact: the uniform prior needs no observations
-    encoder = prior.encoder
-    if encoder.fov != fov:
-        raise ConfigError(
-            f"the prior expects {encoder.fov}x{encoder.fov} observations but the planner's "
-            f"window is {fov}x{fov}; pass fov={encoder.fov} or a prior trained for fov={fov}"
-        )
-    cells = np.argwhere(ctx.reachable)
+    if radius == 0:
+        phi[ctx.center] = agent_phi(ctx, prior)
+        return phi
+    encoder = _checked_encoder(ctx, prior)
+    mask = ctx.reachable
+    if radius is not None:
+        c = (fov - 1) // 2
+        lo, hi = max(c - radius, 0), min(c + radius + 1, fov)
+        mask = np.zeros_like(ctx.reachable)
+        mask[lo:hi, lo:hi] = ctx.reachable[lo:hi, lo:hi]
+    cells = np.argwhere(mask)
     history = np.asarray(ctx.trajectory, dtype=np.int64).reshape(-1, 2)
     extended = np.empty((history.shape[0] + 1, 2), dtype=np.int64)
     extended[:-1] = history
@@ -64,4 +71,32 @@ def window_phi(ctx: LocalContext, prior: Prior) -> np.ndarray:
     return phi
 
 
-__all__ = ["FUSIONS", "window_phi"]
+def agent_phi(ctx: LocalContext, prior: Prior) -> np.ndarray:
+    """The prior's move probabilities at the agent's own cell, ``(8,)`` float64 (one call).
+
+    The observation is the agent's own: its window, its trajectory as history.
+
+    Raises:
+        ConfigError: the prior's encoder was built for another window size.
+    """
+    if isinstance(prior, UniformPrior):
+        return np.full(NUM_MOVES, 1.0 / NUM_MOVES)
+    encoder = _checked_encoder(ctx, prior)
+    obs = encoder.encode(
+        ctx.knowledge.window_at(ctx.position), ctx.position, ctx.start, ctx.goal, ctx.trajectory
+    )
+    return np.asarray(prior.probs(obs[None]), dtype=np.float64)[0]
+
+
+def _checked_encoder(ctx: LocalContext, prior: Prior) -> ObservationEncoder:
+    encoder = prior.encoder
+    if encoder.fov != ctx.fov:
+        fov = ctx.fov
+        raise ConfigError(
+            f"the prior expects {encoder.fov}x{encoder.fov} observations but the planner's "
+            f"window is {fov}x{fov}; pass fov={encoder.fov} or a prior trained for fov={fov}"
+        )
+    return encoder
+
+
+__all__ = ["FUSIONS", "agent_phi", "window_phi"]

@@ -7,11 +7,23 @@ colony's best path. The replan's colony is seeded by one ``uint32`` drawn from t
 generator, so an episode is a function of its ``rng``. The ``imipath_*`` names fuse the decision
 prior (:mod:`imipath.planners.aco.fusion`).
 
-``escape="unvisited"`` (the default of every ant-colony planner; beyond the paper): when
-``g_local`` is a cell the agent has already visited (its own cell included: a wall across the goal
-direction), the colony heads for the reachable unvisited window cell closest (octile) to P'_g
-instead (ties: closer to the goal, then row-major), the rule of ``astar_local``'s option of the
-same name. ``escape="none"`` is the paper's loop as written.
+``escape`` (beyond the paper) says what the agent does when ``g_local`` is a cell it has already
+visited (its own cell included: a wall across the goal direction):
+
+- ``"unvisited"`` (what ``"auto"``, the default, means for the classical variants): the colony
+  heads for the reachable unvisited window cell closest (octile) to P'_g instead (ties: closer to
+  the goal, then row-major), the rule of ``astar_local``'s option of the same name;
+- ``"prior"`` (what ``"auto"`` means for the ``imipath_*`` planners with a network prior): while
+  that rule would escape, the agent takes the prior's most likely legal move at its own cell
+  instead of running a colony, provided that move enters a cell not visited yet and the agent
+  stands on a cell visited at most :data:`PRIOR_ESCAPE_VISITS` times before; otherwise the
+  ``"unvisited"`` rule decides (the guard keeps the learned policy from looping);
+- ``"none"``: the paper's loop as written; ``"learn"``: an LRTA*-style learned cost-to-go.
+
+``prior_radius`` (fused planners): phi is evaluated at the reachable window cells within this
+Chebyshev distance of the agent; other cells get the uniform 1/8 (no effect). The default 0 asks
+for the agent's own cell only (one observation per replan); ``None`` = every reachable cell (one
+batched call of up to ``fov**2`` observations, several times the colony's own cost).
 
 Full map (:class:`ACOGlobal`, registry ``pfaco_global``; and :class:`PFACOExpert` for
 demonstrations): one colony from start to goal on the whole true map.
@@ -23,6 +35,7 @@ iterations of all replans); ``info["ant_steps"]`` repeats it, ``info["heuristic"
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import time
 from dataclasses import dataclass
@@ -31,11 +44,11 @@ from typing import Any, ClassVar
 import numpy as np
 
 from imipath.errors import ConfigError
-from imipath.grid.core import Cell, validate_grid, validate_query
-from imipath.grid.moves import move_index, octile
+from imipath.grid.core import Cell, move_allowed, validate_grid, validate_query
+from imipath.grid.moves import MOVES, octile
 from imipath.observe.encode import cue_cell
 from imipath.planners.aco.engine import run_colony
-from imipath.planners.aco.fusion import FUSIONS, window_phi
+from imipath.planners.aco.fusion import FUSIONS, agent_phi, window_phi
 from imipath.planners.aco.rules import (
     BUDGETS,
     HEURISTIC_MODES,
@@ -50,14 +63,17 @@ from imipath.planners.online import (
     LocalDecision,
     LocalPlanner,
     OnlinePlanner,
+    first_move_decision,
     nearest_reachable,
-    run_episode,
 )
-from imipath.planners.prior import Prior, resolve_prior
+from imipath.planners.prior import Prior, UniformPrior, resolve_prior
 from imipath.planners.result import PlanResult, Status
 
-ESCAPES: tuple[str, ...] = ("learn", "unvisited", "none")
+ESCAPES: tuple[str, ...] = ("auto", "learn", "unvisited", "prior", "none")
 """What an ant-colony agent does when ``g_local`` was already visited (see the module docstring)."""
+
+PRIOR_ESCAPE_VISITS = 1
+"""``escape="prior"`` follows the prior only on cells visited at most this many times before."""
 
 
 def planner_name(variant: str, budget: str, fusion: str) -> str:
@@ -84,7 +100,9 @@ class ACOLocalPlanner:
         heuristic: ``eta`` mode, one of :data:`~imipath.planners.aco.rules.HEURISTIC_MODES`.
         fusion: one of :data:`~imipath.planners.aco.fusion.FUSIONS`.
         prior: the decision prior (used when ``fusion != "none"``).
-        escape: one of :data:`ESCAPES`.
+        escape: one of :data:`ESCAPES` except ``"auto"`` (resolved by the caller).
+        prior_radius: Chebyshev radius around the agent of the cells whose phi is evaluated
+            (``None`` = every reachable window cell).
     """
 
     def __init__(
@@ -97,8 +115,10 @@ class ACOLocalPlanner:
         fusion: str = "none",
         prior: Prior | None = None,
         escape: str = "unvisited",
+        prior_radius: int | None = 0,
     ) -> None:
         self.rules = rules
+        self.prior_radius = prior_radius
         self.ants = ants
         self.iterations = iterations
         self.heuristic = heuristic
@@ -124,7 +144,16 @@ class ACOLocalPlanner:
         """Run the colony from the agent to ``g_local``; take the first move of its best path."""
         src = ctx.center
         dst = ctx.to_window(ctx.g_local)
-        if self.escape == "unvisited":
+        own: np.ndarray | None = None  # phi at the agent's cell, once computed this replan
+        if self.escape == "prior" and self.prior is not None and self.fusion != "none":
+            default = dst
+            dst = self._escape_target(ctx, dst)
+            if dst != default and ctx.trajectory.count(ctx.position) - 1 <= PRIOR_ESCAPE_VISITS:
+                own = agent_phi(ctx, self.prior)
+                decision = self._prior_move(ctx, own)
+                if decision.plan and decision.plan[-1] not in set(ctx.trajectory):
+                    return decision  # into a new cell; otherwise the "unvisited" rule decides
+        elif self.escape in ("unvisited", "prior"):
             dst = self._escape_target(ctx, dst)
         elif self.escape == "learn":
             dst = self._learned_target(ctx, dst)
@@ -132,7 +161,11 @@ class ACOLocalPlanner:
             return LocalDecision(move=None)
         phi = None
         if self.fusion != "none" and self.prior is not None:
-            phi = window_phi(ctx, self.prior)
+            if own is not None and self.prior_radius == 0:
+                phi = np.full((ctx.fov, ctx.fov, own.shape[0]), 1.0 / own.shape[0])
+                phi[src] = own
+            else:
+                phi = window_phi(ctx, self.prior, radius=self.prior_radius)
         found = run_colony(
             ctx.window,
             src,
@@ -146,14 +179,20 @@ class ACOLocalPlanner:
             phi=phi,
             fusion=self.fusion,
         )
-        if not found.found or len(found.path) < 2:
-            return LocalDecision(move=None, expansions=found.ant_steps)
-        first = found.path[1]
-        return LocalDecision(
-            move=move_index(first[0] - src[0], first[1] - src[1]),
-            expansions=found.ant_steps,
-            plan=tuple(ctx.to_map(c) for c in found.path),
-        )
+        return first_move_decision(ctx, found.found, found.path, found.ant_steps)
+
+    @staticmethod
+    def _prior_move(ctx: LocalContext, phi: np.ndarray) -> LocalDecision:
+        """The most likely legal move under ``phi`` (8,), the prior at the agent's cell."""
+        best: int | None = None
+        for k in np.argsort(-phi, kind="stable"):
+            if move_allowed(ctx.window, ctx.center, int(k), corner_cutting=ctx.corner_cutting):
+                best = int(k)
+                break
+        if best is None:
+            return LocalDecision(move=None, expansions=1)
+        nxt = (ctx.position[0] + int(MOVES[best, 0]), ctx.position[1] + int(MOVES[best, 1]))
+        return LocalDecision(move=best, expansions=1, plan=(ctx.position, nxt))
 
     def _learned_target(self, ctx: LocalContext, default: Cell) -> Cell:
         """Window target under ``escape="learn"`` (``default`` = ``g_local``, window coords).
@@ -246,6 +285,15 @@ def _stalest_target(ctx: LocalContext) -> Cell | None:
     return best
 
 
+def _resolve_escape(escape: str, prior: Prior | None) -> str:
+    """``"auto"`` -> ``"prior"`` with a network prior, else ``"unvisited"``; others unchanged."""
+    if escape != "auto":
+        return escape
+    if prior is None or isinstance(prior, UniformPrior):
+        return "unvisited"
+    return "prior"
+
+
 def _check_common(variant: str, budget: str, heuristic: str) -> None:
     if variant not in VARIANTS:
         raise ConfigError(f"variant must be one of {', '.join(VARIANTS)}; got {variant!r}")
@@ -274,7 +322,11 @@ class ACOOnline(OnlinePlanner):
             ``"uniform"``, the path of a checkpoint, or a :class:`~imipath.planners.prior.Prior`
             object; ignored when ``fusion == "none"``.
         heuristic: ``"goal"`` (``eta = 1 / (octile(j, g_local) + 1)``) or ``"step"``.
-        escape: ``"unvisited"`` (default) or ``"none"`` (see the module docstring).
+        escape: ``"auto"`` (default: ``"prior"`` for a fused planner with a network prior,
+            else ``"unvisited"``), ``"unvisited"``, ``"prior"``, ``"learn"`` or ``"none"`` (see
+            the module docstring).
+        prior_radius: Chebyshev radius around the agent of the window cells whose phi is
+            evaluated per replan; 0 (default) = the agent's cell, ``None`` = every reachable cell.
     """
 
     variant: str = "pfaco"
@@ -282,7 +334,8 @@ class ACOOnline(OnlinePlanner):
     fusion: str = "none"
     model: str | Prior | None = None
     heuristic: str = "goal"
-    escape: str = "unvisited"
+    escape: str = "auto"
+    prior_radius: int | None = 0
 
     registry_name: ClassVar[str] = "pfaco"
 
@@ -293,6 +346,14 @@ class ACOOnline(OnlinePlanner):
             raise ConfigError(f"fusion must be one of {', '.join(FUSIONS)}; got {self.fusion!r}")
         if self.escape not in ESCAPES:
             raise ConfigError(f"escape must be one of {', '.join(ESCAPES)}; got {self.escape!r}")
+        if self.prior_radius is not None and (
+            isinstance(self.prior_radius, bool)
+            or not isinstance(self.prior_radius, int)
+            or self.prior_radius < 0
+        ):
+            raise ConfigError(
+                f"prior_radius must be None or an integer >= 0, got {self.prior_radius!r}"
+            )
         if self.model is not None and not isinstance(self.model, str | Prior):
             raise ConfigError(
                 f"model must be None, 'uniform', a checkpoint path or a Prior; got {self.model!r}"
@@ -316,7 +377,8 @@ class ACOOnline(OnlinePlanner):
             heuristic=self.heuristic,
             fusion=self.fusion,
             prior=prior,
-            escape=self.escape,
+            escape=_resolve_escape(self.escape, prior),
+            prior_radius=self.prior_radius,
         )
 
     def options(self) -> dict[str, Any]:
@@ -328,20 +390,12 @@ class ACOOnline(OnlinePlanner):
     def plan(
         self, grid: np.ndarray, start: Cell, goal: Cell, *, rng: np.random.Generator | None = None
     ) -> PlanResult:
-        """Run one episode (see :func:`~imipath.planners.online.run_episode`)."""
-        return run_episode(
-            grid,
-            start,
-            goal,
-            self.make_local(),
-            name=self.name,
-            fov=self.fov,
-            memory=self.memory,
-            max_steps=self.max_steps,
-            corner_cutting=self.corner_cutting,
-            rng=rng,
-            info={"options": self.options(), "heuristic": self.heuristic},
-        )
+        """Run one episode (see :func:`~imipath.planners.online.run_episode`).
+
+        ``info["heuristic"]`` records the ``eta`` mode.
+        """
+        result = self.run_local(self.make_local(), grid, start, goal, rng=rng)
+        return dataclasses.replace(result, info={**result.info, "heuristic": self.heuristic})
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -441,4 +495,12 @@ class PFACOExpert:
         return list(res.path) if res.found else None
 
 
-__all__ = ["ESCAPES", "ACOGlobal", "ACOLocalPlanner", "ACOOnline", "PFACOExpert", "planner_name"]
+__all__ = [
+    "ESCAPES",
+    "PRIOR_ESCAPE_VISITS",
+    "ACOGlobal",
+    "ACOLocalPlanner",
+    "ACOOnline",
+    "PFACOExpert",
+    "planner_name",
+]
