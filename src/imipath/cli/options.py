@@ -7,7 +7,7 @@ from typing import Any
 
 import numpy as np
 
-from imipath.errors import ConfigError, QueryError
+from imipath.errors import ConfigError
 from imipath.grid.core import Cell
 
 
@@ -139,9 +139,3 @@ def planner_options(args: argparse.Namespace) -> dict[str, Any]:
         "corner_cutting": True if args.corner_cutting else None,
         "model": getattr(args, "model", None),
     }
-
-
-def check_query_cells(start: object, goal: object) -> None:
-    """Reject a missing start or goal with a clear message."""
-    if start is None or goal is None:
-        raise QueryError("both --start and --goal are required")

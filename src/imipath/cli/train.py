@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import json
 import sys
 import time
@@ -37,12 +36,6 @@ _FLAGS: tuple[str, ...] = (
     "dagger_lr_ratio",
     "dagger_demo_fraction",
 )
-
-
-def _field_types() -> dict[str, Any]:
-    from imipath.training.config import TrainConfig
-
-    return {f.name: f.type for f in dataclasses.fields(TrainConfig)}
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
