@@ -179,7 +179,11 @@ def collect_round(
         id_parts.append(np.full(n, ident, dtype=np.int64))
         rows.append([ident, list(families).index(family), *inst.shape, *inst.start, *inst.goal, n])
     if not obs_parts:
-        raise DatasetError(f"DAgger round {round_index} collected no samples")
+        raise DatasetError(
+            f"DAgger round {round_index} collected no samples from {episodes} rollouts; "
+            "raise dagger_episodes, or choose dagger_sizes and families on which queries "
+            "can be drawn"
+        )
     obs = np.concatenate(obs_parts)
     masks = np.concatenate(mask_parts)
     bits, history = pack_observations(obs)
@@ -301,7 +305,10 @@ def store_round(
     index = stats.round - 1
     records = [r for r in existing_rounds(root) if int(r["index"]) < index]
     if len(records) != index:
-        raise DatasetError(f"DAgger round {stats.round} stored before round {len(records) + 1}")
+        raise DatasetError(
+            f"DAgger round {stats.round} stored before round {len(records) + 1}; "
+            f"store the rounds of {root} in order, from round 1"
+        )
     info = store_shard(
         root,
         arrays,
