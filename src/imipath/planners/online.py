@@ -234,6 +234,23 @@ def nearest_reachable(allowed: np.ndarray, target: Cell, goal: Cell) -> Cell:
     return i, j
 
 
+def nearest_unvisited(ctx: LocalContext) -> Cell | None:
+    """The reachable window cell not on the trajectory closest (octile) to P'_g, window coords.
+
+    Ties as in :func:`nearest_reachable` (closer to the goal, then row-major); ``None`` when every
+    reachable window cell was visited.
+    """
+    free = ctx.reachable.copy()
+    fov = ctx.fov
+    for cell in ctx.trajectory:
+        i, j = ctx.to_window(cell)
+        if 0 <= i < fov and 0 <= j < fov:
+            free[i, j] = False
+    if not free.any():
+        return None
+    return nearest_reachable(free, cue_cell(ctx.position, ctx.goal, fov), ctx.to_window(ctx.goal))
+
+
 def run_episode(
     grid: np.ndarray,
     start: Cell,

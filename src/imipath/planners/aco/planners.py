@@ -46,7 +46,6 @@ import numpy as np
 from imipath.errors import ConfigError
 from imipath.grid.core import Cell, move_allowed, validate_grid, validate_query
 from imipath.grid.moves import MOVES, octile
-from imipath.observe.encode import cue_cell
 from imipath.planners.aco.engine import run_colony
 from imipath.planners.aco.fusion import FUSIONS, agent_phi, window_phi
 from imipath.planners.aco.rules import (
@@ -64,7 +63,7 @@ from imipath.planners.online import (
     LocalPlanner,
     OnlinePlanner,
     first_move_decision,
-    nearest_reachable,
+    nearest_unvisited,
 )
 from imipath.planners.prior import Prior, UniformPrior, resolve_prior
 from imipath.planners.result import PlanResult, Status
@@ -235,9 +234,10 @@ class ACOLocalPlanner:
         A committed target is kept until the agent reaches it (or it leaves the window's reachable
         set); otherwise ``g_local`` unless it was visited, committed to when the agent stands on a
         cell it visited before; otherwise a new escape cell, committed to: the unvisited one
-        closest to P'_g (:func:`_unvisited_target`), or when every reachable window cell was
-        visited, the one visited longest ago (:func:`_stalest_target`). Committing keeps the agent
-        from swinging between targets as P'_g moves with it.
+        closest to P'_g (:func:`~imipath.planners.online.nearest_unvisited`), or when every
+        reachable window cell was visited, the one visited longest ago
+        (:func:`_stalest_target`). Committing keeps the agent from swinging between targets as
+        P'_g moves with it.
         """
         visited = set(ctx.trajectory)
         if self._target is not None and self._target != ctx.position:
@@ -249,27 +249,13 @@ class ACOLocalPlanner:
             if ctx.position in ctx.trajectory[:-1]:  # back on an old cell: commit to g_local
                 self._target = ctx.g_local
             return default
-        dst = _unvisited_target(ctx, visited)
+        dst = nearest_unvisited(ctx)
         if dst is None:
             dst = _stalest_target(ctx)
         if dst is None:
             return default
         self._target = ctx.to_map(dst)
         return dst
-
-
-def _unvisited_target(ctx: LocalContext, visited: set[Cell]) -> Cell | None:
-    """The reachable unvisited window cell closest to P'_g (window coords); None if none."""
-    free = ctx.reachable.copy()
-    fov = ctx.fov
-    for cell in visited:
-        i, j = ctx.to_window(cell)
-        if 0 <= i < fov and 0 <= j < fov:
-            free[i, j] = False
-    if not free.any():
-        return None
-    target = cue_cell(ctx.position, ctx.goal, fov)
-    return nearest_reachable(free, target, ctx.to_window(ctx.goal))
 
 
 def _stalest_target(ctx: LocalContext) -> Cell | None:
