@@ -40,6 +40,7 @@ import torch
 
 import imipath
 from imipath.errors import ConfigError
+from imipath.grid.generators import FAMILIES
 from imipath.model.checkpoint import CheckpointMeta, save_model
 from imipath.model.prior import NetworkPrior
 from imipath.model.variants import build_model
@@ -269,13 +270,9 @@ def _train_epoch(r: _Run, train: SampleArrays, progress: bool) -> tuple[float, f
     r.model.train()
     loss_sum = 0.0
     lr = base
-    bar: Any = None
-    if progress:
-        from tqdm import tqdm
-
-        bar = tqdm(
-            total=steps, desc=f"stage {r.stage} epoch {r.epoch + 1}", unit="step", leave=False
-        )
+    bar = _progress_bar(
+        progress, total=steps, desc=f"stage {r.stage} epoch {r.epoch + 1}", unit="step"
+    )
     with torch.random.fork_rng(devices=[]):
         torch.manual_seed(int(torch_seq.generate_state(1, np.uint64)[0] >> np.uint64(1)))
         for i in range(steps):
@@ -297,6 +294,15 @@ def _train_epoch(r: _Run, train: SampleArrays, progress: bool) -> tuple[float, f
     if bar is not None:
         bar.close()
     return loss_sum / len(order), lr, len(order)
+
+
+def _progress_bar(progress: bool, *, total: int, desc: str, unit: str) -> Any:
+    """A transient tqdm bar on stderr when ``progress``, else None."""
+    if not progress:
+        return None
+    from tqdm import tqdm
+
+    return tqdm(total=total, desc=desc, unit=unit, leave=False)
 
 
 def _stage_data(r: _Run) -> SampleArrays:
@@ -327,20 +333,11 @@ def _collect(r: _Run, progress: bool) -> None:
     config = r.config
     families = list(r.data.manifest.get("config", {}).get("families", []))
     if not families:
-        from imipath.evaluation.suites import GENERATED_FAMILIES
-
-        families = list(GENERATED_FAMILIES)
+        families = list(FAMILIES)
     t0 = time.perf_counter()
-    bar: Any = None
-    if progress:
-        from tqdm import tqdm
-
-        bar = tqdm(
-            total=config.dagger_episodes,
-            desc=f"dagger round {r.stage}",
-            unit="episode",
-            leave=False,
-        )
+    bar = _progress_bar(
+        progress, total=config.dagger_episodes, desc=f"dagger round {r.stage}", unit="episode"
+    )
     arrays, stats = collect_round(
         _prior(r),
         seed=config.seed,
