@@ -84,7 +84,21 @@ def _conv_stack(widths: list[int]) -> list[nn.Module]:
     return layers
 
 
-class CNNNet(nn.Module):
+class _ConvTokensNet(nn.Module):
+    """Convolutional features whose cells are the tokens of a PolicyHead.
+
+    Subclasses set ``features`` (``(B, 4, W, W)`` -> ``(B, d, h, w)``) and ``head``.
+    """
+
+    features: nn.Sequential
+    head: nn.Module
+
+    def forward(self, obs: torch.Tensor) -> torch.Tensor:
+        """``(B, 4, W, W)`` -> ``(B, A)`` logits."""
+        return self.head(self.features(obs).flatten(2).transpose(1, 2))
+
+
+class CNNNet(_ConvTokensNet):
     """3x3 convolutions over all channels (+ 2x2 max pooling at stride 2) -> PolicyHead."""
 
     arch = "cnn"
@@ -99,12 +113,8 @@ class CNNNet(nn.Module):
         self.features = nn.Sequential(*layers)
         self.head = _head(cfg, cfg.token_side**2, cfg.d_model)
 
-    def forward(self, obs: torch.Tensor) -> torch.Tensor:
-        """``(B, 4, W, W)`` -> ``(B, A)`` logits."""
-        return self.head(self.features(obs).flatten(2).transpose(1, 2))
 
-
-class FCNNet(nn.Module):
+class FCNNet(_ConvTokensNet):
     """Fully convolutional at full resolution (3x3 stack, 1x1 projection) -> PolicyHead."""
 
     arch = "fcn"
@@ -117,10 +127,6 @@ class FCNNet(nn.Module):
         layers.append(nn.Conv2d(cfg.d_model, cfg.d_model, 1))
         self.features = nn.Sequential(*layers)
         self.head = _head(cfg, cfg.fov * cfg.fov, cfg.d_model)
-
-    def forward(self, obs: torch.Tensor) -> torch.Tensor:
-        """``(B, 4, W, W)`` -> ``(B, A)`` logits."""
-        return self.head(self.features(obs).flatten(2).transpose(1, 2))
 
 
 ARCHITECTURES: dict[str, type[nn.Module]] = {
