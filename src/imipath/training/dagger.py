@@ -21,6 +21,7 @@ is its lowest-index optimal move (what a one-hot target would use); its mask hol
 
 from __future__ import annotations
 
+import dataclasses
 import logging
 import os
 from collections.abc import Callable, Sequence
@@ -84,15 +85,8 @@ class RoundStats:
     suboptimal: float
 
     def to_dict(self) -> dict[str, Any]:
-        """JSON-ready dict."""
-        return {
-            "round": self.round,
-            "episodes": self.episodes,
-            "solved": self.solved,
-            "samples": self.samples,
-            "mean_steps": self.mean_steps,
-            "suboptimal": self.suboptimal,
-        }
+        """JSON-ready dict of every field."""
+        return dataclasses.asdict(self)
 
 
 def rollout_seed(seed: int, round_index: int, j: int) -> np.random.SeedSequence:
