@@ -179,3 +179,19 @@ def test_demo_prints_both_planners_and_writes_png(
     assert code == 0
     assert "imipath_astar_local" in stdout and "astar_local" in stdout
     assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+@pytest.mark.parametrize(
+    ("argv", "message"),
+    [
+        (("bench", "--suite", "small"), "bench needs --planners, --out (or --list to see"),
+        (("generate", "--samples", "5"), "generate needs --out"),
+        (("train",), "train needs --data, --out"),
+    ],
+)
+def test_missing_required_options_exit_2(
+    capsys: pytest.CaptureFixture[str], argv: tuple[str, ...], message: str
+) -> None:
+    code, out, err = run_cli(capsys, *argv)
+    assert code == 2 and out == ""
+    assert message in err and "Traceback" not in err

@@ -8,9 +8,12 @@ from oracle import ascii_map
 
 from imipath.errors import ConfigError
 from imipath.observe.window import (
+    MEMORY_MODES,
     Knowledge,
     WindowView,
+    check_choice,
     check_fov,
+    check_memory,
     crop_window,
     in_window,
     window_origin,
@@ -127,3 +130,12 @@ def test_belief_is_read_only() -> None:
         kn.belief[0, 0] = True
     with pytest.raises(ValueError):
         kn.known[0, 0] = True
+
+
+def test_option_checks_list_the_allowed_names() -> None:
+    assert check_choice("projection", "clamp", ("polar", "clamp")) == "clamp"
+    assert [check_memory(m) for m in MEMORY_MODES] == list(MEMORY_MODES)
+    with pytest.raises(ConfigError, match="projection must be one of polar, clamp; got 'x'"):
+        check_choice("projection", "x", ("polar", "clamp"))
+    with pytest.raises(ConfigError, match="memory must be one of none, seen"):
+        check_memory("all")

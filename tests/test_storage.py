@@ -23,10 +23,18 @@ from imipath.data.generate import (
 from imipath.data.storage import (
     MANIFEST,
     ShardArrays,
+    ShardRecord,
+    check_manifest,
+    file_sha256,
+    manifest_header,
     open_dataset,
     pack_observations,
+    read_json,
     read_shard,
+    record_name,
     shard_layout,
+    shard_name,
+    store_shard,
     unpack_observations,
     write_shard,
 )
@@ -89,6 +97,22 @@ def test_shard_file_round_trip(tmp_path: Path) -> None:
     assert isinstance(back.history, np.memmap)
     with pytest.raises(DatasetError, match="9x9"):
         read_shard(tmp_path / "x.shard", fov=9)
+    info = store_shard(
+        tmp_path, arrays, fov=11, split="val", index=3, fingerprint="f", stats={"maps": m}
+    )
+    assert (shard_name("val", 3), record_name("val", 3)) == ("val-00003.shard", "val-00003.json")
+    assert read_json(tmp_path / "val-00003.json") == info and info["stats"] == {"maps": m}
+    stored = ShardRecord.from_dict(info["record"])
+    assert stored.file == "val-00003.shard" and (stored.split, stored.index) == ("val", 3)
+    assert stored.sha256 == file_sha256(tmp_path / "val-00003.shard") == rec.sha256
+
+
+def test_manifest_header_is_what_the_reader_checks() -> None:
+    head = manifest_header()
+    assert head["moves_version"] == MOVES_VERSION and len(head["moves"]) == 8
+    check_manifest({**head, "encoding": encoding_spec(11, 0.9, "polar")})
+    with pytest.raises(DatasetError, match="regenerate"):
+        check_manifest({**head, "format": head["format"] + 1, "encoding": {}})
 
 
 def test_manifest_records_config_versions_and_counts(dataset_dir: Path) -> None:
