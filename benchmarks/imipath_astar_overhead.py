@@ -72,7 +72,7 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--suite", default="large")
     ap.add_argument("--model", default=None)
-    ap.add_argument("--escape", default="none")
+    ap.add_argument("--escape", default="prior")
     ap.add_argument("--limit", type=int, default=None)
     args = ap.parse_args(argv)
     try:

@@ -8,7 +8,7 @@ from typing import Any
 
 import numpy as np
 import pytest
-from scipy import ndimage
+from oracle import solvable_instance
 
 from imipath.errors import ConfigError
 from imipath.grid.core import Cell
@@ -26,24 +26,6 @@ from imipath.planners.imipath_astar import (
 from imipath.planners.online import LocalContext, LocalDecision, run_episode
 from imipath.planners.prior_cache import PriorCache
 from imipath.planners.result import Status
-
-
-def _instance(
-    rng: np.random.Generator, shape: tuple[int, int], density: float
-) -> tuple[np.ndarray, Cell, Cell]:
-    """A random map and a start/goal pair in one 4-connected component (solvable)."""
-    while True:
-        grid = rng.random(shape) < density
-        labels, n = ndimage.label(~grid)
-        if n == 0:
-            continue
-        sizes = np.bincount(labels.ravel())
-        sizes[0] = 0
-        cells = np.argwhere(labels == sizes.argmax())
-        if len(cells) < 2:
-            continue
-        a, b = rng.choice(len(cells), size=2, replace=False)
-        return grid, (int(cells[a][0]), int(cells[a][1])), (int(cells[b][0]), int(cells[b][1]))
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -110,7 +92,7 @@ def test_uniform_prior_rho_one_reproduces_astar_local_exactly(seed: int) -> None
     rng = np.random.default_rng(seed)
     for _ in range(40):
         shape = (int(rng.integers(8, 36)), int(rng.integers(8, 36)))
-        grid, start, goal = _instance(rng, shape, float(rng.uniform(0.05, 0.4)))
+        grid, start, goal = solvable_instance(rng, shape, float(rng.uniform(0.05, 0.4)))
         opts: dict[str, Any] = {
             "fov": int(rng.choice([5, 7, 11])),
             "corner_cutting": bool(rng.integers(2)),
@@ -131,7 +113,7 @@ def test_uniform_prior_rho_one_reproduces_astar_global_exactly(seed: int) -> Non
     rng = np.random.default_rng(100 + seed)
     for _ in range(25):
         shape = (int(rng.integers(5, 40)), int(rng.integers(5, 40)))
-        grid, start, goal = _instance(rng, shape, float(rng.uniform(0.0, 0.4)))
+        grid, start, goal = solvable_instance(rng, shape, float(rng.uniform(0.0, 0.4)))
         cc = bool(rng.integers(2))
         base = make_planner("astar_global", corner_cutting=cc).plan(grid, start, goal)
         ours = make_planner(
@@ -147,7 +129,7 @@ def test_default_rho_changes_the_search() -> None:
     rng = np.random.default_rng(7)
     total = {0.5: 0, 1.0: 0}
     for _ in range(10):
-        grid, start, goal = _instance(rng, (24, 24), 0.2)
+        grid, start, goal = solvable_instance(rng, (24, 24), 0.2)
         for rho in total:
             r = make_planner("imipath_astar_local", model="uniform", rho=rho).plan(
                 grid, start, goal
@@ -163,7 +145,7 @@ def test_oracle_prior_cuts_expansions_local() -> None:
     rng = np.random.default_rng(11)
     ours_total = base_total = 0
     for _ in range(12):
-        grid, start, goal = _instance(rng, (24, 24), 0.3)
+        grid, start, goal = solvable_instance(rng, (24, 24), 0.3)
         base = make_planner("astar_local").plan(grid, start, goal)
         prior = _OraclePrior(np.zeros((11, 11), dtype=bool), (5, 5))
         local = _LocalOracle(prior)
@@ -186,7 +168,7 @@ def test_oracle_prior_cuts_expansions_global_and_keeps_paths_optimal() -> None:
     totals = {"ours": 0, "astar_global": 0, "ours_big": 0, "uniform_big": 0}
     for size, ours_key, base_key in ((11, "ours", "astar_global"), (30, "ours_big", "uniform_big")):
         for _ in range(10):
-            grid, start, goal = _instance(rng, (size, size), 0.3)
+            grid, start, goal = solvable_instance(rng, (size, size), 0.3)
             if size == 11:
                 base = make_planner("astar_global").plan(grid, start, goal)
             else:
@@ -208,7 +190,7 @@ def test_oracle_prior_cuts_expansions_global_and_keeps_paths_optimal() -> None:
 def test_fusion_variants_run_and_give_valid_paths(fusion: str) -> None:
     rng = np.random.default_rng(3)
     for _ in range(5):
-        grid, start, goal = _instance(rng, (20, 20), 0.2)
+        grid, start, goal = solvable_instance(rng, (20, 20), 0.2)
         oracle = _OraclePrior(grid, goal)
         r = make_planner("imipath_astar_local", model=oracle, fusion=fusion).plan(grid, start, goal)
         assert r.status in (Status.SOLVED, Status.NO_PATH, Status.MAX_STEPS)
@@ -238,7 +220,7 @@ def test_fusion_terms() -> None:
 
 def test_cache_hits_across_replans_and_changes_nothing() -> None:
     rng = np.random.default_rng(5)
-    grid, start, goal = _instance(rng, (30, 30), 0.15)
+    grid, start, goal = solvable_instance(rng, (30, 30), 0.15)
     cached = ImiPathAStarLocalPlanner(_OraclePrior(grid, goal))
     plain = ImiPathAStarLocalPlanner(_OraclePrior(grid, goal), cache=False)
     a = run_episode(grid, start, goal, cached, name="a")
@@ -264,7 +246,7 @@ def test_cache_counts_and_rejects_bad_shapes() -> None:
 
 def test_lookahead_batches_without_changing_the_result() -> None:
     rng = np.random.default_rng(8)
-    grid, start, goal = _instance(rng, (24, 24), 0.25)
+    grid, start, goal = solvable_instance(rng, (24, 24), 0.25)
     one = ImiPathAStarLocalPlanner(_OraclePrior(grid, goal))
     four = ImiPathAStarLocalPlanner(_OraclePrior(grid, goal), lookahead=4)
     a = run_episode(grid, start, goal, one, name="a")

@@ -542,17 +542,17 @@ class ImiPathAStarGlobal:
     def plan(
         self, grid: np.ndarray, start: Cell, goal: Cell, *, rng: np.random.Generator | None = None
     ) -> PlanResult:
-        """Plan from ``start`` to ``goal`` on the full map.
+        """One prior-guided search over the whole map (no view limit, true windows as states).
 
         Args:
-            grid: ``(H, W)`` bool, True = blocked.
-            start: ``(row, col)``.
-            goal: ``(row, col)``.
-            rng: ignored (the search is deterministic).
+            grid: the map ``(H, W)``, bool, blocked cells True.
+            start: first cell, ``(row, col)``, free.
+            goal: target cell, ``(row, col)``, free.
+            rng: unused; the search has no randomness.
 
         Returns:
-            ``SOLVED`` with the path found, or ``NO_PATH`` with ``path = (start,)``;
-            ``info["prior"]`` holds the cache counters.
+            ``SOLVED`` and the path when the goal was reached, else ``NO_PATH`` with the path
+            ``(start,)``; the cache counters are in ``info["prior"]``.
 
         Raises:
             MapError, QueryError: bad map or query.
