@@ -37,7 +37,9 @@ is ``escape="none"``, registered as ``imipath_astar_local_paper``): when the goa
 (``g_local`` is a cell of the executed trajectory, or the agent stands on a cell it had left
 before, i.e. the search is cycling) the agent takes the legal move the prior ranks best, one
 expansion and one lookup per step, until it is closer (octile) to the goal than where the cue went
-stale (the Bug2 leaving rule), then searches again. ``escape="unvisited"`` is A*_Local's option
+stale (the Bug2 leaving rule), then searches again. In that mode each move's prior term is raised
+by ``visit_weight`` (0.5) per earlier visit of the cell it enters, so the agent does not circle.
+``escape="unvisited"`` is A*_Local's option
 (when ``g_local`` lies on the executed trajectory, head for the reachable unvisited window cell
 closest to P'_g), and ``lookahead`` > 1 evaluates, on a cache miss, the best open entries along
 with the node in one batched prior call.
@@ -49,6 +51,7 @@ import dataclasses
 import heapq
 import math
 import time
+from collections import Counter
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any, ClassVar
@@ -291,6 +294,11 @@ def _check_options(rho: object, mu: object, eps: object, fusion: object, lookahe
         raise ConfigError(f"lookahead must be an integer in [1, 64], got {lookahead!r}")
 
 
+def _check_visit_weight(value: object) -> None:
+    if isinstance(value, bool) or not isinstance(value, int | float) or not 0 <= value < math.inf:
+        raise ConfigError(f"visit_weight must be a finite number >= 0 (default 0.5), got {value!r}")
+
+
 class ImiPathAStarLocalPlanner:
     """The per-step decision of ImiPath_A*_Local (a :class:`LocalPlanner`).
 
@@ -303,6 +311,8 @@ class ImiPathAStarLocalPlanner:
         escape: one of :data:`ESCAPE_OPTIONS` (see the module docstring).
         lookahead: states per prior call on a cache miss (1 = no speculation).
         cache: keep the per-episode memo (False only to measure what it saves).
+        visit_weight: ``escape="prior"``: added to a move's prior term per earlier visit of the
+            cell it enters (0 = the prior alone).
     """
 
     def __init__(
@@ -316,8 +326,11 @@ class ImiPathAStarLocalPlanner:
         escape: str = "prior",
         lookahead: int = 1,
         cache: bool = True,
+        visit_weight: float = 0.5,
     ) -> None:
         _check_options(rho, mu, eps, fusion, lookahead)
+        _check_visit_weight(visit_weight)
+        self.visit_weight = float(visit_weight)
         self.prior = prior
         self.encoder = prior.encoder
         self.rho, self.mu, self.eps, self.fusion = float(rho), float(mu), float(eps), fusion
@@ -391,7 +404,14 @@ class ImiPathAStarLocalPlanner:
         term = self.cache.get(obs)
         if term is None:
             term = self.cache.evaluate([obs])[0]
-        move = min(legal, key=lambda k: (term[k], k))
+        visits = Counter(ctx.trajectory) if self.visit_weight > 0 else Counter()
+        pr, pc = ctx.position
+        weight = self.visit_weight
+
+        def score(k: int) -> tuple[float, int]:
+            return term[k] + weight * visits[(pr + _DR[k], pc + _DC[k])], k
+
+        move = min(legal, key=score)
         nxt = (ctx.position[0] + _DR[move], ctx.position[1] + _DC[move])
         return LocalDecision(move=move, expansions=1, plan=(ctx.position, nxt))
 
@@ -438,6 +458,8 @@ class ImiPathAStarLocal(OnlinePlanner):
             ``imipath_astar_local_paper``) or ``"unvisited"`` (A*_Local's option: when
             ``g_local`` was visited, head for the closest reachable unvisited window cell).
         lookahead: states per prior call on a cache miss (1 = evaluate only the expanded node).
+        visit_weight: with ``escape="prior"``, the prior's choice of move adds this much per
+            earlier visit of the cell the move enters (beyond the paper; 0 = the prior alone).
     """
 
     model: str | Prior | None = None
@@ -447,6 +469,7 @@ class ImiPathAStarLocal(OnlinePlanner):
     fusion: str = "f3"
     escape: str = "prior"
     lookahead: int = 1
+    visit_weight: float = 0.5
 
     registry_name: ClassVar[str] = "imipath_astar_local"
 
@@ -457,6 +480,7 @@ class ImiPathAStarLocal(OnlinePlanner):
             raise ConfigError(
                 f"escape must be one of {', '.join(ESCAPE_OPTIONS)}; got {self.escape!r}"
             )
+        _check_visit_weight(self.visit_weight)
         check_model(self.model)
 
     def prior(self) -> Prior:
@@ -473,6 +497,7 @@ class ImiPathAStarLocal(OnlinePlanner):
             fusion=self.fusion,
             escape=self.escape,
             lookahead=self.lookahead,
+            visit_weight=self.visit_weight,
         )
 
     def options(self) -> dict[str, Any]:
