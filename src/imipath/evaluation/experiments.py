@@ -164,11 +164,18 @@ PAPER_TABLES: tuple[TableSpec, ...] = (
         blocks=(
             Block(
                 suite="fov",
-                planners=tuple(ABLATION_METHODS["tab:hybrid_type1"]),
+                planners=(
+                    *ABLATION_METHODS["tab:hybrid_type1"],
+                    "imipath_pfaco_v1_window",
+                    "imipath_pfaco_window",
+                ),
                 reference="imipath_pfaco",
             ),
         ),
-        ratios=(("imipath_pfaco", "imipath_pfaco_v1"),),
+        ratios=(
+            ("imipath_pfaco", "imipath_pfaco_v1"),
+            ("imipath_pfaco_window", "imipath_pfaco_v1_window"),
+        ),
     ),
 )
 """The paper's Tables 1, 2, 3, 5 and 6 (Table 4, dynamic scenes, comes with the STOP action)."""

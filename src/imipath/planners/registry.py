@@ -121,3 +121,15 @@ for _variant in ("as", "eas", "mmas", "mmas2020", "ihmaco", "pfaco"):
             )
 register("pfaco_global", _ACO_MODULE, "ACOGlobal", variant="pfaco", budget="full")
 register("pfaco_global_light", _ACO_MODULE, "ACOGlobal", variant="pfaco", budget="light")
+# Hybrid v2 / v1 with phi evaluated on every reachable window cell (the per-replan batched call),
+# for the fusion ablation; the defaults above evaluate the network at the agent's cell only.
+for _fusion, _tag in (("v2", ""), ("v1", "_v1")):
+    register(
+        f"imipath_pfaco{_tag}_window",
+        _ACO_MODULE,
+        "ACOOnline",
+        variant="pfaco",
+        budget="full",
+        fusion=_fusion,
+        prior_radius=None,
+    )
