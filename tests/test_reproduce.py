@@ -7,6 +7,7 @@ from pathlib import Path
 import pytest
 
 from imipath.evaluation.experiments import (
+    BEYOND_PAPER,
     PAPER_TABLES,
     SCALES,
     Block,
@@ -54,6 +55,8 @@ def test_every_counterpart_names_a_published_row_at_paper_scales() -> None:
             if b.suite == "x64":
                 continue
             for p in b.planners:
+                if p in BEYOND_PAPER:
+                    continue
                 key = (t.key, SCALES[b.suite], paper_method(t.key, p))
                 assert key in published, key
 
@@ -113,3 +116,18 @@ def test_reproduce_end_to_end_quick(tmp_path: Path) -> None:
     assert (tmp_path / "runs" / "small" / "astar_local" / "instances.csv").read_text() == before
     assert "astar_local" in table_markdown(table, rep.tables["tab:astar"])
     assert table_latex(table, rep.tables["tab:astar"]).count(r"\\") >= 3
+
+
+def test_reproduce_quick_cli_smoke(tmp_path: Path) -> None:
+    """`imipath reproduce --quick` over the paper's tables: every table and output is written."""
+    from imipath.cli.main import main
+
+    out = tmp_path / "rq"
+    code = main(["reproduce", "--out", str(out), "--quick", "--workers", "2", "--no-progress"])
+    assert code == 0
+    for key in ("tab_aco_small_medium", "tab_aco_large", "tab_astar", "tab_hybrid_type2",
+                "tab_hybrid_type1"):  # fmt: skip
+        assert (out / "tables" / f"{key}.md").is_file(), key
+    page = (out / "results.md").read_text()
+    assert "Instances per suite: 10" in page
+    assert "ImiPath / its baseline" in page

@@ -70,6 +70,9 @@ NOT_REPRODUCED: dict[str, str] = {
 }
 """Paper rows without a counterpart here, with the reason."""
 
+BEYOND_PAPER: frozenset[str] = frozenset({"imipath_pfaco_window", "imipath_pfaco_v1_window"})
+"""Rows of our tables that the paper does not have (extra ablation variants)."""
+
 ACO_ALL = (
     "as_light", "as", "eas_light", "eas", "mmas_light", "mmas", "mmas2020_light", "mmas2020",
     "ihmaco_light", "ihmaco", "pfaco_light", "pfaco", "stapnet", "imipath_pfaco_light",
