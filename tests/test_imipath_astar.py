@@ -14,6 +14,7 @@ from imipath.errors import ConfigError
 from imipath.grid.core import Cell
 from imipath.grid.paths import check_path
 from imipath.observe.encode import ObservationEncoder
+from imipath.observe.window import Knowledge
 from imipath.planners import make_planner
 from imipath.planners.dijkstra import distance_field, optimal_moves
 from imipath.planners.imipath_astar import (
@@ -305,6 +306,48 @@ def test_prior_escape_breaks_a_cycle() -> None:
     assert not modes[-1]  # closer than the stale point: searching again
 
 
+class _FixedPrior:
+    """The same phi for every state (a constant favourite move)."""
+
+    def __init__(self, phi: np.ndarray, fov: int = 11) -> None:
+        self.encoder = ObservationEncoder(fov=fov)
+        self.phi = np.asarray(phi, dtype=np.float32)
+
+    def probs(self, obs: np.ndarray) -> np.ndarray:
+        return np.repeat(self.phi[None], len(obs), axis=0)
+
+
+def test_visit_weight_steers_the_prior_mode_off_visited_cells() -> None:
+    """In the prior mode a move into a cell visited twice loses against a fresh cell."""
+    grid = np.zeros((15, 15), dtype=bool)
+    phi = np.full(8, 0.01, dtype=np.float32)
+    phi[2], phi[4] = 0.5, 0.3  # E preferred over S
+    here = (7, 7)
+    trajectory = ((7, 8), (7, 7), (7, 8), (7, 7))  # E of the agent visited twice
+    window = grid[2:13, 2:13]
+    ctx = LocalContext(
+        position=here,
+        start=trajectory[0],
+        goal=(7, 14),
+        step=3,
+        window=window,
+        origin=(2, 2),
+        reachable=np.ones_like(window),
+        g_local=(7, 12),
+        knowledge=Knowledge(grid.shape, 11, "none"),
+        trajectory=trajectory,
+        corner_cutting=False,
+    )
+    ctx.knowledge.observe(window, here)
+    moves = {}
+    for weight in (0.0, 0.5):
+        local = ImiPathAStarLocalPlanner(_FixedPrior(phi), visit_weight=weight)
+        local.reset(grid.shape, trajectory[0], (7, 14), rng=np.random.default_rng(0))
+        moves[weight] = local.decide(ctx).move
+    assert moves[0.0] == 2  # the prior alone: E, back onto the visited cell
+    assert moves[0.5] == 4  # 0.5 * 2 visits > the prior's margin -0.5 log(0.3/0.5) = 0.26: S
+
+
 # --- options ------------------------------------------------------------------------------------
 
 
@@ -317,6 +360,8 @@ def test_prior_escape_breaks_a_cycle() -> None:
         ("fusion", "f4"),
         ("escape", "jump"),
         ("lookahead", 0),
+        ("visit_weight", -0.5),
+        ("visit_weight", float("inf")),
         ("model", "no/such/file.safetensors"),
         ("model", 3),
         ("fov", 4),
