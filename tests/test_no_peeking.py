@@ -43,8 +43,9 @@ EXTRA_OPTIONS: dict[str, list[dict[str, object]]] = {
     "astar_local": [{}, {"escape": "unvisited"}],
     "imipath_astar_local": [
         {"model": "uniform"},
+        {"model": "uniform", "escape": "none"},
         {"model": _LinearPrior(FOV)},
-        {"model": _LinearPrior(FOV), "escape": "prior"},
+        {"model": _LinearPrior(FOV), "escape": "none"},
     ],
     "stapnet": [{}, {"model": _LinearPrior(FOV)}],  # shipped 11x11 network on the 7x7 view
 }
