@@ -70,7 +70,9 @@ NOT_REPRODUCED: dict[str, str] = {
 }
 """Paper rows without a counterpart here, with the reason."""
 
-BEYOND_PAPER: frozenset[str] = frozenset({"imipath_pfaco_window", "imipath_pfaco_v1_window"})
+BEYOND_PAPER: frozenset[str] = frozenset(
+    {"imipath_pfaco_window", "imipath_pfaco_v1_window", "imipath_astar_local_paper"}
+)
 """Rows of our tables that the paper does not have (extra ablation variants)."""
 
 ACO_ALL = (
@@ -140,7 +142,7 @@ PAPER_TABLES: tuple[TableSpec, ...] = (
             ),
             *_blocks(
                 ("small", "medium", "medium_large", "large", "x64"),
-                ("astar_local", "imipath_astar_local"),
+                ("astar_local", "imipath_astar_local_paper", "imipath_astar_local"),
                 "imipath_astar_local",
                 True,
             ),
