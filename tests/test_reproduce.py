@@ -131,3 +131,21 @@ def test_reproduce_quick_cli_smoke(tmp_path: Path) -> None:
     page = (out / "results.md").read_text()
     assert "Instances per suite: 10" in page
     assert "ImiPath / its baseline" in page
+
+
+def test_paired_apl_ratio_uses_only_instances_both_solved() -> None:
+    from imipath.evaluation.metrics import InstanceRecord
+    from imipath.evaluation.reproduce import paired_apl_ratio
+
+    def rec(planner: str, i: int, status: str, length: float) -> InstanceRecord:
+        return InstanceRecord(suite="s", instance=i, planner=planner, status=status,
+                              length=length, time_s=0.0, expansions=0, steps=0, turns=0,
+                              replans=0)  # fmt: skip
+
+    records = [
+        rec("imi", 0, "solved", 10.0), rec("base", 0, "solved", 20.0),
+        rec("imi", 1, "solved", 30.0), rec("base", 1, "no_path", 0.0),
+        rec("imi", 2, "solved", 5.0), rec("base", 2, "solved", 5.0),
+    ]  # fmt: skip
+    assert paired_apl_ratio(records, "imi", "base") == (15.0 / 25.0, 2)
+    assert paired_apl_ratio(records[:1], "imi", "base")[1] == 0

@@ -67,12 +67,14 @@ class Reproduction:
 
     Attributes:
         tables: per table key, the summary of each block that ran, in block order.
+        records: per suite, every instance record that ran (for paired comparisons).
         skipped: human-readable reasons for every block or planner that did not run.
         wall_s: wall time of the whole reproduction (s).
         out_dir: the output folder.
     """
 
     tables: dict[str, list[Summary]] = field(default_factory=dict)
+    records: dict[str, list[InstanceRecord]] = field(default_factory=dict)
     skipped: list[str] = field(default_factory=list)
     wall_s: float = 0.0
     out_dir: Path = Path(".")
@@ -129,7 +131,7 @@ def run_all(
     missing = sorted({p for ps in needed.values() for p in ps} - known)
     rep.skipped += [f"planner `{p}`: not registered in this installation" for p in missing]
     suites = _load_suites(list(needed), quick, data_dir, rep.skipped)
-    records: dict[str, list[InstanceRecord]] = {}
+    records = rep.records
     for suite_name, suite in suites.items():
         for planner in needed[suite_name]:
             if planner not in known:
@@ -184,6 +186,19 @@ def _t(value: float) -> str:
 
 def _ratio(a: float, b: float) -> float:
     return a / b if b and not (math.isnan(a) or math.isnan(b)) else math.nan
+
+
+def paired_apl_ratio(records: Sequence[InstanceRecord], imi: str, base: str) -> tuple[float, int]:
+    """Sum of ``imi``'s path lengths over ``base``'s, on the instances both solved, and their count.
+
+    Mean APLs over each method's own successes compare different instance sets when success rates
+    differ; this ratio compares the same instances.
+    """
+    solved = {(r.planner, r.instance): r.length for r in records if r.solved}
+    both = [i for (p, i) in solved if p == imi and (base, i) in solved]
+    if not both:
+        return math.nan, 0
+    return sum(solved[(imi, i)] for i in both) / sum(solved[(base, i)] for i in both), len(both)
 
 
 def _r(value: float) -> str:
@@ -317,6 +332,8 @@ def ratio_rows(rep: Reproduction, tables: Sequence[TableSpec]) -> list[dict[str,
                     theirs = _ratio(_paper_num(p_imi, attr), _paper_num(p_base, attr))
                     row[f"{label}_ours"] = _r(ours)
                     row[f"{label}_paper"] = _r(theirs)
+                paired, n_both = paired_apl_ratio(rep.records.get(summary.suite, []), imi, base)
+                row["apl_paired_ours"] = f"{_r(paired)} (n={n_both})"
                 row["sr_ours"] = f"{ran[imi].sr_pct:.0f} / {ran[base].sr_pct:.0f}"
                 row["sr_paper"] = (
                     f"{p_imi.sr_pct:.0f} / {p_base.sr_pct:.0f}" if p_imi and p_base else "n/a"
@@ -349,13 +366,17 @@ def side_by_side_markdown(rep: Reproduction, tables: Sequence[TableSpec]) -> str
         "",
         "### Key ratios (ImiPath / its baseline), ours next to the paper's",
         "",
-        "| Table | Scale | Pair | APL ours | APL paper | Explored ours | Explored paper "
-        "| Time ours | Time paper | SR ours | SR paper |",
-        "|---" * 11 + "|",
+        "APL ours divides the mean APLs (each over its own successes); APL paired ours divides the "
+        "summed lengths over the instances both solved.",
+        "",
+        "| Table | Scale | Pair | APL ours | APL paired ours | APL paper | Explored ours "
+        "| Explored paper | Time ours | Time paper | SR ours | SR paper |",
+        "|---" * 12 + "|",
     ]
     for q in ratio_rows(rep, tables):
         lines.append(
-            f"| {q['table']} | {q['scale']} | {q['pair']} | {q['apl_ours']} | {q['apl_paper']} | "
+            f"| {q['table']} | {q['scale']} | {q['pair']} | {q['apl_ours']} | "
+            f"{q['apl_paired_ours']} | {q['apl_paper']} | "
             f"{q['explored_ours']} | {q['explored_paper']} | {q['time_ours']} | "
             f"{q['time_paper']} | {q['sr_ours']} | {q['sr_paper']} |"
         )
