@@ -123,7 +123,7 @@ def test_reproduce_quick_cli_smoke(tmp_path: Path) -> None:
     from imipath.cli.main import main
 
     out = tmp_path / "rq"
-    code = main(["reproduce", "--out", str(out), "--quick", "--workers", "2", "--no-progress"])
+    code = main(["reproduce", "--out", str(out), "--quick", "--workers", "1", "--no-progress"])
     assert code == 0
     for key in ("tab_aco_small_medium", "tab_aco_large", "tab_astar", "tab_hybrid_type2",
                 "tab_hybrid_type1"):  # fmt: skip
