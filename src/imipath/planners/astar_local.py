@@ -22,15 +22,14 @@ import numpy as np
 
 from imipath.errors import ConfigError
 from imipath.grid.core import Cell
-from imipath.grid.moves import move_index
-from imipath.observe.encode import cue_cell
 from imipath.planners.astar import astar
 from imipath.planners.online import (
     LocalContext,
     LocalDecision,
     LocalPlanner,
     OnlinePlanner,
-    nearest_reachable,
+    first_move_decision,
+    nearest_unvisited,
 )
 
 ESCAPES: tuple[str, ...] = ("none", "unvisited")
@@ -58,35 +57,13 @@ class AStarLocalPlanner:
         src = ctx.center
         dst = ctx.to_window(ctx.g_local)
         if self.escape == "unvisited" and ctx.g_local in set(ctx.trajectory):
-            dst = self._unvisited_target(ctx, dst)
+            dst = nearest_unvisited(ctx) or dst
         if dst == src:
             return LocalDecision(move=None, expansions=0)
         found = astar(
             ctx.window, src, dst, heuristic="manhattan", corner_cutting=ctx.corner_cutting
         )
-        if not found.found or len(found.path) < 2:
-            return LocalDecision(move=None, expansions=found.expansions)
-        first = found.path[1]
-        move = move_index(first[0] - src[0], first[1] - src[1])
-        return LocalDecision(
-            move=move,
-            expansions=found.expansions,
-            plan=tuple(ctx.to_map(c) for c in found.path),
-        )
-
-    @staticmethod
-    def _unvisited_target(ctx: LocalContext, default: Cell) -> Cell:
-        """The reachable unvisited window cell closest to P'_g; ``default`` when there is none."""
-        free = ctx.reachable.copy()
-        fov = ctx.fov
-        for cell in ctx.trajectory:
-            i, j = ctx.to_window(cell)
-            if 0 <= i < fov and 0 <= j < fov:
-                free[i, j] = False
-        if not free.any():
-            return default
-        target = cue_cell(ctx.position, ctx.goal, fov)
-        return nearest_reachable(free, target, ctx.to_window(ctx.goal))
+        return first_move_decision(ctx, found.found, found.path, found.expansions)
 
 
 @dataclass(frozen=True, kw_only=True)
