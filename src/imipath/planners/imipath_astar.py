@@ -63,13 +63,14 @@ from imipath.grid.core import Cell, move_allowed, validate_grid, validate_query
 from imipath.grid.moves import DIAGONAL, MOVE_COST, MOVES, octile
 from imipath.grid.paths import path_length
 from imipath.observe.window import WindowView, check_fov
-from imipath.planners.astar_local import ESCAPES, AStarLocalPlanner
+from imipath.planners.astar_local import ESCAPES
 from imipath.planners.online import (
     LocalContext,
     LocalDecision,
     LocalPlanner,
     OnlinePlanner,
     first_move_decision,
+    nearest_unvisited,
 )
 from imipath.planners.prior import Prior
 from imipath.planners.prior_cache import CacheStats, PriorCache, check_model, load_prior
@@ -374,7 +375,7 @@ class ImiPathAStarLocalPlanner:
             if self._hit is not None:
                 return self._prior_move(ctx, state)
         elif self.escape == "unvisited" and ctx.g_local in set(ctx.trajectory):
-            dst = AStarLocalPlanner._unvisited_target(ctx, dst)
+            dst = nearest_unvisited(ctx) or dst
         if dst == src:
             return LocalDecision(move=None, expansions=0)
         found = prior_astar(
