@@ -13,8 +13,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from imipath.errors import MapError, QueryError
-from imipath.grid.core import Cell, as_cell, in_bounds, validate_grid
+from imipath.errors import MapError
+from imipath.grid.core import Cell, free_cell, validate_grid
 from imipath.grid.moves import DIAGONAL, MOVE_COST, MOVES
 from imipath.planners.astar import HEURISTICS, pad_grid, search_core
 
@@ -23,18 +23,6 @@ _DC = np.ascontiguousarray(MOVES[:, 1])
 _COST = np.ascontiguousarray(MOVE_COST)
 _DIAG = np.ascontiguousarray(DIAGONAL)
 _ZERO = HEURISTICS["zero"]
-
-
-def _free_cell(grid: np.ndarray, value: object, name: str) -> Cell:
-    cell = as_cell(value, name)
-    if not in_bounds(grid, cell):
-        h, w = grid.shape
-        raise QueryError(
-            f"{name} {cell} is outside the {h}x{w} map (rows 0..{h - 1}, cols 0..{w - 1})"
-        )
-    if grid[cell]:
-        raise QueryError(f"{name} {cell} is a blocked cell")
-    return cell
 
 
 def distance_field(grid: np.ndarray, goal: Cell, *, corner_cutting: bool = False) -> np.ndarray:
@@ -54,7 +42,7 @@ def distance_field(grid: np.ndarray, goal: Cell, *, corner_cutting: bool = False
         QueryError: goal out of bounds or blocked.
     """
     arr = validate_grid(grid)
-    goal = _free_cell(arr, goal, "goal")
+    goal = free_cell(arr, goal, "goal")
     height, width = arr.shape
     wp = width + 2
     blocked = pad_grid(arr)
@@ -131,7 +119,7 @@ def optimal_moves(
             f"field has shape {values.shape} but the grid has shape {arr.shape}; "
             "compute the field on this grid with distance_field"
         )
-    cell = _free_cell(arr, cell, "cell")
+    cell = free_cell(arr, cell, "cell")
     return _optimal_moves_core(arr, values, cell[0], cell[1], bool(corner_cutting), float(tol))
 
 
