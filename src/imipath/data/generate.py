@@ -593,6 +593,9 @@ def _run_pool(
             raise
         finally:
             _drain(queue, progress)
+    # A worker's queue puts travel through a feeder thread, flushed when the worker exits: only
+    # after the pool has shut down is every count in the pipe.
+    _drain(queue, progress)
 
 
 def _drain(queue: Any, progress: Callable[[int], None] | None) -> None:
