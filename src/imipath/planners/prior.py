@@ -11,6 +11,7 @@ through :func:`resolve_prior`, which imports torch only when a network is asked 
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass, field
 from typing import Protocol, runtime_checkable
 
@@ -49,7 +50,7 @@ class UniformPrior:
 
 
 def resolve_prior(model: str | None = None) -> Prior:
-    """The prior named by ``model``.
+    """The prior named by ``model``; a network is loaded once per process and then shared.
 
     Args:
         model: ``"uniform"``; ``None`` or ``"default"`` for the model shipped with the package; or
@@ -60,6 +61,12 @@ def resolve_prior(model: str | None = None) -> Prior:
     """
     if model == "uniform":
         return UniformPrior()
+    return _network_prior(DEFAULT_MODEL if model is None else model)
+
+
+@functools.lru_cache(maxsize=8)
+def _network_prior(model: str) -> Prior:
+    """Load a network prior (a failed load raises and is not cached)."""
     from imipath.model.prior import NetworkPrior
 
-    return NetworkPrior.load(DEFAULT_MODEL if model is None else model)
+    return NetworkPrior.load(model)

@@ -29,7 +29,6 @@ from imipath.planners.prior import DEFAULT_MODEL, Prior, UniformPrior, resolve_p
 
 logger = logging.getLogger(__name__)
 
-_LOADED: dict[str, Prior] = {}
 """Priors loaded in this process, by model name (a network is loaded once per worker)."""
 
 
@@ -145,9 +144,7 @@ def load_prior(model: str | Prior | None, fov: int) -> Prior:
     elif model == "uniform":
         prior = UniformPrior(encoder=ObservationEncoder(fov=fov))
     else:
-        name = DEFAULT_MODEL if model is None else model
-        prior = _LOADED.get(name) or _load_network(name)
-        _LOADED[name] = prior
+        prior = _load_network(DEFAULT_MODEL if model is None else model)
     enc_fov = int(prior.encoder.fov)
     if enc_fov != fov:
         raise ConfigError(
@@ -178,11 +175,11 @@ def check_model(model: object) -> None:
 
 
 def _load_network(name: str) -> Prior:
-    logger.info("loading decision prior %s", name)
+    logger.debug("decision prior %s", name)
     try:
         return resolve_prior(name)
     except ImportError as exc:  # torch missing, or the network prior not installed
         raise ConfigError(
-            f"cannot load the network prior {name!r} ({exc}); install the 'learn' extra, "
-            "or pass model='uniform'"
+            f"cannot load the network prior {name!r} ({exc}); install imipath with its "
+            "dependencies (torch, safetensors), or pass model='uniform'"
         ) from exc

@@ -36,7 +36,6 @@ iterations of all replans); ``info["ant_steps"]`` repeats it, ``info["heuristic"
 from __future__ import annotations
 
 import dataclasses
-import functools
 import time
 from dataclasses import dataclass
 from typing import Any, ClassVar
@@ -81,12 +80,6 @@ def planner_name(variant: str, budget: str, fusion: str) -> str:
     suffix = "_v1" if fusion == "v1" else ""
     light = "_light" if budget == "light" else ""
     return f"{prefix}{variant}{suffix}{light}"
-
-
-@functools.lru_cache(maxsize=4)
-def _cached_prior(model: str | None) -> Prior:
-    """One prior per model name and process (loading a network is not free)."""
-    return resolve_prior(model)
 
 
 class ACOLocalPlanner:
@@ -355,7 +348,7 @@ class ACOOnline(OnlinePlanner):
         ants, iterations = budget_size(self.budget)
         prior: Prior | None = None
         if self.fusion != "none":
-            prior = self.model if isinstance(self.model, Prior) else _cached_prior(self.model)
+            prior = self.model if isinstance(self.model, Prior) else resolve_prior(self.model)
         return ACOLocalPlanner(
             variant_rules(self.variant),
             ants=ants,
