@@ -151,7 +151,7 @@ def test_uniform_prior_fusion_equals_the_classical_variant() -> None:
     for fused in ("imipath_pfaco_light", "imipath_pfaco_v1_light"):
         plain = make_planner("pfaco_light").plan(MAZE, (0, 0), (9, 9), rng=rng(1))
         same = make_planner(fused, model="uniform").plan(MAZE, (0, 0), (9, 9), rng=rng(1))
-        assert same.path == plain.path and same.planner == fused
+        assert same.path == plain.path and same.planner == f"{fused}@model=uniform"
 
 
 def _episode(prior, fusion: str, grid=MAZE, start=(0, 0), goal=(9, 9), seed=1, memory="none",
@@ -350,7 +350,8 @@ def test_registry_names_and_options() -> None:
                     budget,
                     fusion,
                 )
-                assert planner.name == name == planner_name(variant, budget, fusion)
+                assert name == planner_name(variant, budget, fusion)
+                assert planner.name == f"{name}@model=uniform@fov=9@max_steps=50"
     assert dataclasses.asdict(ACOOnline())["model"] is None
     for bad in ({"variant": "acs"}, {"budget": "huge"}, {"fusion": "v3"}, {"heuristic": "x"},
                 {"escape": "jump"}):  # fmt: skip

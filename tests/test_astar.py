@@ -181,7 +181,7 @@ def test_planner_is_a_frozen_registered_config() -> None:
     planner = make_planner("astar_global", corner_cutting=True)
     assert isinstance(planner, AStarGlobal)
     assert planner.corner_cutting is True
-    assert planner.name == "astar_global"
+    assert planner.name == "astar_global@corner_cutting=true"
     with pytest.raises(dataclasses.FrozenInstanceError):
         planner.corner_cutting = False  # type: ignore[misc]
     with pytest.raises(ConfigError):

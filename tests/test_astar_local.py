@@ -16,7 +16,7 @@ from imipath.planners.result import Status
 def test_registered_and_configurable() -> None:
     planner = make_planner("astar_local", fov=5, memory="seen", max_steps=10)
     assert isinstance(planner, AStarLocal)
-    assert planner.name == "astar_local"
+    assert planner.name == "astar_local@fov=5@memory=seen@max_steps=10"
     assert (planner.fov, planner.memory, planner.max_steps) == (5, "seen", 10)
     with pytest.raises(ConfigError, match="fov"):
         make_planner("astar_local", fov=6)

@@ -18,6 +18,7 @@ from imipath.evaluation.runner import read_instances, run_bench, shared_options
 from imipath.evaluation.suites import load_suite
 from imipath.planners import PlanResult, make_planner
 from imipath.planners import registry as planner_registry
+from imipath.registry import Entry
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -43,7 +44,9 @@ class CountingPlanner:
 
 @pytest.fixture()
 def counting(monkeypatch: pytest.MonkeyPatch) -> None:
-    monkeypatch.setitem(planner_registry._REGISTRY, "counting", (__name__, "CountingPlanner", {}))
+    monkeypatch.setitem(
+        planner_registry.PLANNERS._entries, "counting", Entry("counting", CountingPlanner)
+    )
 
 
 def _calls(log: Path) -> list[str]:

@@ -44,7 +44,8 @@ from imipath.errors import ConfigError, ImipathError
 from imipath.evaluation.metrics import INSTANCE_COLUMNS, InstanceRecord
 from imipath.evaluation.report import Summary, summarize_records, write_summary
 from imipath.evaluation.suites import Suite, SuiteInstance, load_suite
-from imipath.planners import Planner, make_planner, planner_class
+from imipath.planners import Planner, make_planner, planner_options
+from imipath.registry import parse_spec
 
 logger = logging.getLogger(__name__)
 
@@ -74,19 +75,22 @@ RESULT_FILES = ("instances.csv", "summary.csv", "summary.md", "config.json")
 def shared_options(planners: Sequence[str], **options: Any) -> dict[str, dict[str, Any]]:
     """Per-planner options from options meant for all: each planner gets those it has.
 
-    ``None`` values are dropped. Example: ``shared_options(["astar_global", "astar_local"],
-    fov=11)`` gives ``fov`` to ``astar_local`` only.
+    ``None`` values are dropped, and so is an option the planner's spec sets itself (the spec
+    is more specific). Example: ``shared_options(["astar_global", "astar_local@fov=9"], fov=11,
+    max_steps=500)`` gives ``max_steps`` only to ``astar_local@fov=9``.
 
     Raises:
-        ConfigError: an unknown planner name.
+        ConfigError: an unknown planner name or a malformed spec.
     """
     out: dict[str, dict[str, Any]] = {}
-    for name in planners:
-        cls = planner_class(name)
-        known = (
-            {f.name for f in dataclasses.fields(cls)} if dataclasses.is_dataclass(cls) else set()
-        )
-        out[name] = {k: v for k, v in options.items() if v is not None and k in known}
+    for spec in planners:
+        known = planner_options(spec)
+        _, given = parse_spec(spec)
+        out[spec] = {
+            k: v
+            for k, v in options.items()
+            if v is not None and (known is None or k in known) and k not in given
+        }
     return out
 
 

@@ -4,7 +4,13 @@ Importing this package never imports torch.
 """
 
 from imipath.planners.base import Planner
-from imipath.planners.registry import available_planners, make_planner, planner_class, register
+from imipath.planners.registry import (
+    available_planners,
+    make_planner,
+    planner_class,
+    planner_options,
+    register,
+)
 from imipath.planners.result import PlanResult, Status
 
 __all__ = [
@@ -14,5 +20,6 @@ __all__ = [
     "available_planners",
     "make_planner",
     "planner_class",
+    "planner_options",
     "register",
 ]

@@ -34,6 +34,7 @@ from imipath.errors import ConfigError
 from imipath.grid.core import Cell, validate_grid, validate_query
 from imipath.grid.moves import DIAGONAL, MOVE_COST, MOVES
 from imipath.planners.result import PlanResult, Status
+from imipath.registry import registered_name
 
 HEURISTICS: dict[str, int] = {"octile": 0, "manhattan": 1, "zero": 2}
 """Heuristic names accepted by :func:`astar`, mapped to the core's integer codes."""
@@ -382,8 +383,8 @@ class AStarGlobal:
 
     @property
     def name(self) -> str:
-        """The registry name."""
-        return "astar_global"
+        """The spec this planner was made from (default ``"astar_global"``)."""
+        return registered_name(self, "astar_global")
 
     def plan(
         self,

@@ -75,6 +75,7 @@ from imipath.planners.online import (
 from imipath.planners.prior import Prior
 from imipath.planners.prior_cache import CacheStats, PriorCache, check_model, load_prior
 from imipath.planners.result import PlanResult, Status
+from imipath.registry import registered_name
 
 ESCAPE_OPTIONS: tuple[str, ...] = (*ESCAPES, "prior")
 """Stall handling: A*_Local's two rules, or ``"prior"`` (follow phi when the goal cue is stale)."""
@@ -562,8 +563,8 @@ class ImiPathAStarGlobal:
 
     @property
     def name(self) -> str:
-        """The registry name."""
-        return "imipath_astar_global"
+        """The spec this planner was made from (default ``"imipath_astar_global"``)."""
+        return registered_name(self, "imipath_astar_global")
 
     def plan(
         self, grid: np.ndarray, start: Cell, goal: Cell, *, rng: np.random.Generator | None = None

@@ -36,6 +36,7 @@ from imipath.grid.paths import path_length
 from imipath.observe.encode import check_projection, cue_cell
 from imipath.observe.window import Knowledge, WindowView, check_fov, check_memory
 from imipath.planners.result import PlanResult, Status
+from imipath.registry import registered_name
 
 _SQRT2_M1 = math.sqrt(2.0) - 1.0
 _FOUR = ndimage.generate_binary_structure(2, 1)
@@ -405,8 +406,8 @@ class OnlinePlanner:
 
     @property
     def name(self) -> str:
-        """The registry name."""
-        return self.registry_name
+        """The spec this planner was made from (default: its registry name)."""
+        return registered_name(self, self.registry_name)
 
     def make_local(self) -> LocalPlanner:
         """A fresh local planner for one episode."""

@@ -1,109 +1,94 @@
-"""Planner registry: names -> planner classes, imported lazily.
+"""The planner registry: names and option specs -> planners (see :mod:`imipath.registry`).
 
-Entries name a module and a class, so ``import imipath.planners`` stays light (no torch) and a
-learned planner only pulls in its dependencies when asked for. Every planner class is a frozen
-keyword-only dataclass whose fields are its options, with a ``plan`` method (see
-:class:`imipath.planners.base.Planner`).
+Entries are ``"module:Class"`` strings, imported on first use, so ``import imipath.planners``
+stays light (no torch) and a learned planner pulls in its dependencies only when asked for. A
+planner is made from a spec, ``NAME`` or ``NAME@key=value@...`` (``astar_local@escape=none``), and
+its ``name`` (and so ``PlanResult.planner``) is that spec. The paper's variant names are aliases
+that fix options (``imipath_astar_local_f1`` = ``imipath_astar_local@fusion=f1``). Other packages
+add planners with :func:`register` or through the ``imipath.planners`` entry-point group.
 """
 
 from __future__ import annotations
 
-import dataclasses
-import importlib
+from collections.abc import Callable
 from typing import Any
 
-from imipath.errors import ConfigError
 from imipath.planners.base import Planner
+from imipath.registry import Registry
 
-_REGISTRY: dict[str, tuple[str, str, dict[str, Any]]] = {
-    "astar_global": ("imipath.planners.astar", "AStarGlobal", {}),
-    "astar_local": ("imipath.planners.astar_local", "AStarLocal", {}),
-    "dstar_lite": ("imipath.planners.dstar_lite", "DStarLite", {}),
-    "imipath_astar_global": ("imipath.planners.imipath_astar", "ImiPathAStarGlobal", {}),
-    "imipath_astar_global_f1": (
-        "imipath.planners.imipath_astar",
-        "ImiPathAStarGlobal",
-        {"fusion": "f1"},
-    ),
-    "imipath_astar_global_f2": (
-        "imipath.planners.imipath_astar",
-        "ImiPathAStarGlobal",
-        {"fusion": "f2"},
-    ),
-    "imipath_astar_local": ("imipath.planners.imipath_astar", "ImiPathAStarLocal", {}),
-    "imipath_astar_local_f1": (
-        "imipath.planners.imipath_astar",
-        "ImiPathAStarLocal",
-        {"fusion": "f1"},
-    ),
-    "imipath_astar_local_paper": (
-        "imipath.planners.imipath_astar",
-        "ImiPathAStarLocal",
-        {"escape": "none"},
-    ),
-    "imipath_astar_local_f2": (
-        "imipath.planners.imipath_astar",
-        "ImiPathAStarLocal",
-        {"fusion": "f2"},
-    ),
-    "stapnet": ("imipath.model.stapnet_planner", "STAPNetPlanner", {}),
-}
-"""name -> (module, class, fixed options)."""
+PLANNERS: Registry[Planner] = Registry("planner", group="imipath.planners")
+"""Every planner by name."""
 
 
-def register(name: str, module: str, cls: str, **fixed: Any) -> None:
-    """Add a planner under ``name``; ``fixed`` options are passed on every construction."""
-    _REGISTRY[name] = (module, cls, dict(fixed))
+def register(
+    name: str,
+    entry_point: Callable[..., Planner] | str,
+    /,
+    *,
+    description: str = "",
+    **options: Any,
+) -> None:
+    """Add a planner under ``name``: a class or factory, or ``"package.module:Name"``.
+
+    ``options`` are fixed on every construction (``name`` is then an alias of that variant).
+    """
+    PLANNERS.register(name, entry_point, description=description, **options)
 
 
 def available_planners() -> list[str]:
     """The registered planner names, sorted."""
-    return sorted(_REGISTRY)
+    return PLANNERS.names()
 
 
-def planner_class(name: str) -> type:
-    """The class behind a registered name.
+def planner_class(spec: str) -> Callable[..., Planner]:
+    """The class (or factory) behind a spec's name.
 
     Raises:
         ConfigError: for an unknown name (the message lists the known ones).
     """
-    try:
-        module, cls, _ = _REGISTRY[name]
-    except KeyError:
-        raise ConfigError(
-            f"unknown planner {name!r}; choose one of: {', '.join(available_planners())}"
-        ) from None
-    found: type = getattr(importlib.import_module(module), cls)
-    return found
+    return PLANNERS.factory(spec)
 
 
-def make_planner(name: str, **options: Any) -> Planner:
-    """Build the planner registered as ``name`` with the given options.
+def planner_options(spec: str) -> dict[str, Any] | None:
+    """The options of the planner a spec names, with their values under that spec (the class
+    defaults, then the alias's fixed options, then the spec's); ``None`` for a factory that takes
+    any keyword."""
+    return PLANNERS.options(spec)
 
-    Options a planner does not have are dropped only when they are ``None`` (so callers such as
-    the CLI may pass optional flags through); any other unknown option is an error.
+
+def make_planner(spec: str, **options: Any) -> Planner:
+    """Build the planner a spec names: ``NAME`` or ``NAME@key=value@...``.
+
+    Keyword options add to the spec's; ``None`` values are dropped (the planner's default
+    stays). The planner's ``name`` is the spec, with the keyword options that differ from the
+    defaults appended.
 
     Raises:
-        ConfigError: unknown name, unknown option, or an option out of range.
+        ConfigError: unknown name, unknown option (the message lists the valid ones), an option
+            fixed by an alias, or a value out of range.
     """
-    cls = planner_class(name)
-    fixed = _REGISTRY[name][2]
-    known = {f.name for f in dataclasses.fields(cls) if f.init}
-    unknown = sorted(k for k, v in options.items() if k not in known and v is not None)
-    if unknown:
-        raise ConfigError(
-            f"planner {name!r} has no option {', '.join(unknown)}; "
-            f"its options are: {', '.join(sorted(known - set(fixed))) or '(none)'}"
-        )
-    kwargs = {k: v for k, v in options.items() if k in known and v is not None}
-    kwargs.update(fixed)
-    planner: Planner = cls(**kwargs)
-    return planner
+    return PLANNERS.make(spec, **options)
 
+
+register("astar_global", "imipath.planners.astar:AStarGlobal")
+register("astar_local", "imipath.planners.astar_local:AStarLocal")
+register("dstar_lite", "imipath.planners.dstar_lite:DStarLite")
+_IMIPATH_ASTAR = "imipath.planners.imipath_astar"
+register("imipath_astar_global", f"{_IMIPATH_ASTAR}:ImiPathAStarGlobal")
+register("imipath_astar_local", f"{_IMIPATH_ASTAR}:ImiPathAStarLocal")
+for _fusion in ("f1", "f2"):
+    register(
+        f"imipath_astar_global_{_fusion}", f"{_IMIPATH_ASTAR}:ImiPathAStarGlobal", fusion=_fusion
+    )
+    register(
+        f"imipath_astar_local_{_fusion}", f"{_IMIPATH_ASTAR}:ImiPathAStarLocal", fusion=_fusion
+    )
+register("imipath_astar_local_paper", f"{_IMIPATH_ASTAR}:ImiPathAStarLocal", escape="none")
+register("stapnet", "imipath.model.stapnet_planner:STAPNetPlanner")
 
 # The ant-colony family (imipath.planners.aco): six variants x two budgets, classical (``pfaco``),
 # ImiPath Hybrid v2 (``imipath_pfaco``) and Hybrid v1 for the ablation (``imipath_pfaco_v1``).
-_ACO_MODULE = "imipath.planners.aco.planners"
+_ACO = "imipath.planners.aco.planners"
 for _variant in ("as", "eas", "mmas", "mmas2020", "ihmaco", "pfaco"):
     for _budget, _light in (("full", ""), ("light", "_light")):
         for _prefix, _fusion, _tag in (
@@ -113,21 +98,19 @@ for _variant in ("as", "eas", "mmas", "mmas2020", "ihmaco", "pfaco"):
         ):
             register(
                 f"{_prefix}{_variant}{_tag}{_light}",
-                _ACO_MODULE,
-                "ACOOnline",
+                f"{_ACO}:ACOOnline",
                 variant=_variant,
                 budget=_budget,
                 fusion=_fusion,
             )
-register("pfaco_global", _ACO_MODULE, "ACOGlobal", variant="pfaco", budget="full")
-register("pfaco_global_light", _ACO_MODULE, "ACOGlobal", variant="pfaco", budget="light")
+register("pfaco_global", f"{_ACO}:ACOGlobal", variant="pfaco", budget="full")
+register("pfaco_global_light", f"{_ACO}:ACOGlobal", variant="pfaco", budget="light")
 # Hybrid v2 / v1 with phi evaluated on every reachable window cell (the per-replan batched call),
 # for the fusion ablation; the defaults above evaluate the network at the agent's cell only.
 for _fusion, _tag in (("v2", ""), ("v1", "_v1")):
     register(
         f"imipath_pfaco{_tag}_window",
-        _ACO_MODULE,
-        "ACOOnline",
+        f"{_ACO}:ACOOnline",
         variant="pfaco",
         budget="full",
         fusion=_fusion,

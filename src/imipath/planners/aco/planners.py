@@ -66,6 +66,7 @@ from imipath.planners.online import (
 )
 from imipath.planners.prior import Prior, UniformPrior, resolve_prior
 from imipath.planners.result import PlanResult, Status
+from imipath.registry import registered_name
 
 ESCAPES: tuple[str, ...] = ("auto", "learn", "unvisited", "prior", "none")
 """What an ant-colony agent does when ``g_local`` was already visited (see the module docstring)."""
@@ -340,8 +341,9 @@ class ACOOnline(OnlinePlanner):
 
     @property
     def name(self) -> str:
-        """The registry name of this combination (e.g. ``imipath_pfaco_light``)."""
-        return planner_name(self.variant, self.budget, self.fusion)
+        """The spec this planner was made from (default: the registry name of this combination,
+        e.g. ``imipath_pfaco_light``)."""
+        return registered_name(self, planner_name(self.variant, self.budget, self.fusion))
 
     def make_local(self) -> LocalPlanner:
         """A fresh per-step colony runner (the prior is loaded once per process)."""
@@ -398,8 +400,10 @@ class ACOGlobal:
 
     @property
     def name(self) -> str:
-        """``<variant>_global`` (``_light`` appended for the light budget)."""
-        return f"{self.variant}_global" + ("_light" if self.budget == "light" else "")
+        """The spec this planner was made from (default ``<variant>_global``, ``_light``
+        appended for the light budget)."""
+        default = f"{self.variant}_global" + ("_light" if self.budget == "light" else "")
+        return registered_name(self, default)
 
     def plan(
         self, grid: np.ndarray, start: Cell, goal: Cell, *, rng: np.random.Generator | None = None
