@@ -120,13 +120,19 @@ def test_mark_pairs_only_common_instances() -> None:
 
 def test_mark_low_success_rate() -> None:
     shorter = [x - 1.0 for x in REF]
-    for b, r in ((94.0, 100.0), (100.0, 94.9)):
+    for b, r in ((94.0, 100.0), (100.0, 94.9), (95.0, 100.0), (100.0, 95.0)):
         assert (
             significance_mark(
                 _lengths(shorter), _lengths(REF), baseline_sr_pct=b, reference_sr_pct=r
             )
             is Mark.UNRELIABLE
+        ), (b, r)  # the paper marks 95% itself `×`
+    assert (
+        significance_mark(
+            _lengths(shorter), _lengths(REF), baseline_sr_pct=96.0, reference_sr_pct=96.0
         )
+        is Mark.BASELINE_SHORTER
+    )
 
 
 def test_summary_table_layout_and_reference_mark() -> None:

@@ -3,7 +3,8 @@
 Rule: pair the path lengths of the instances that both the baseline and the reference
 (ImiPath) solved, and test them with :func:`scipy.stats.wilcoxon` (two-sided, ``alpha = 0.05``).
 
-- ``×`` when either method's success rate is below 95% (the comparison is not meaningful);
+- ``×`` when either method's success rate is at most 95% (the paper marks its STAPNet row at
+  95% ``×``: the comparison is not meaningful);
 - ``≈`` when the difference is not significant, and also when every paired difference is zero
   (or there are no pairs);
 - ``+`` when the baseline is significantly shorter, ``-`` when the reference is;
@@ -24,8 +25,8 @@ from scipy import stats
 ALPHA = 0.05
 """Significance level of the test."""
 
-MIN_SR_PCT = 95.0
-"""Below this success rate (%) a comparison is marked ``×``."""
+MAX_UNRELIABLE_SR_PCT = 95.0
+"""At or below this success rate (%) a comparison is marked ``×`` (the paper's rule)."""
 
 ZERO_TOL = 1e-9
 """Paired differences smaller than this (cells) are treated as ties."""
@@ -71,7 +72,7 @@ def significance_mark(
         reference_sr_pct: the reference's success rate (%).
         alpha: significance level.
     """
-    if baseline_sr_pct < MIN_SR_PCT or reference_sr_pct < MIN_SR_PCT:
+    if min(baseline_sr_pct, reference_sr_pct) <= MAX_UNRELIABLE_SR_PCT:
         return Mark.UNRELIABLE
     d = paired_differences(baseline, reference)
     nonzero = d[d != 0.0]
