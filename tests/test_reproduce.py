@@ -2,20 +2,26 @@
 
 from __future__ import annotations
 
+import csv
 from pathlib import Path
 
 import pytest
 
 from imipath.evaluation.experiments import (
+    BENCHMARKS,
     BEYOND_PAPER,
+    DETERMINISTIC_MODEL,
+    GENERATED_TABLES,
     PAPER_TABLES,
     SCALES,
+    STOCHASTIC_MODEL,
     Block,
     TableSpec,
     paper_method,
     paper_results,
     suite_planners,
 )
+from imipath.evaluation.fair import FAIR_COLUMNS, fair_row
 from imipath.evaluation.reproduce import (
     reproduce,
     table_latex,
@@ -32,11 +38,12 @@ def test_paper_results_hold_every_published_row() -> None:
     assert a.explored_mean == pytest.approx(242.61)
 
 
-def test_every_paper_row_has_a_counterpart_or_a_reason() -> None:
+@pytest.mark.parametrize("tables", [PAPER_TABLES, GENERATED_TABLES])
+def test_every_paper_row_has_a_counterpart_or_a_reason(tables: tuple[TableSpec, ...]) -> None:
     published = paper_results()
     ours = {
         (t.key, SCALES[b.suite], paper_method(t.key, p))
-        for t in PAPER_TABLES
+        for t in tables
         for b in t.blocks
         for p in b.planners
     }
@@ -52,13 +59,30 @@ def test_every_counterpart_names_a_published_row_at_paper_scales() -> None:
     published = paper_results()
     for t in PAPER_TABLES:
         for b in t.blocks:
-            if b.suite == "x64":
+            if SCALES[b.suite] == "64x64":
                 continue
             for p in b.planners:
                 if p in BEYOND_PAPER:
                     continue
                 key = (t.key, SCALES[b.suite], paper_method(t.key, p))
                 assert key in published, key
+
+
+def test_paper_protocol_runs_on_the_paper_suites_with_the_paper_models() -> None:
+    assert BENCHMARKS["paper"] == {
+        "fov": "paper_fov", "small": "paper_small", "medium": "paper_medium",
+        "medium_large": "paper_medium_large", "large": "paper_large",
+    }  # fmt: skip
+    for t in PAPER_TABLES:
+        assert {b.suite for b in t.blocks} <= set(BENCHMARKS["paper"].values())
+        deterministic = t.key in ("tab:astar", "tab:hybrid_type2")
+        for b in t.blocks:
+            for spec in b.planners + tuple(p for pair in b.fair for p in pair):
+                if "imipath" in spec or "stapnet" in spec:  # every learned row names its model
+                    model = DETERMINISTIC_MODEL if deterministic else STOCHASTIC_MODEL
+                    assert spec.endswith(f"@model={model}"), spec
+    slugs = [t.slug for t in (*PAPER_TABLES, *GENERATED_TABLES)]
+    assert len(set(slugs)) == len(slugs) and "tab_astar__generated" in slugs
 
 
 def test_suite_planners_is_the_union_in_order() -> None:
@@ -68,10 +92,13 @@ def test_suite_planners_is_the_union_in_order() -> None:
         blocks=(
             Block(suite="fov", planners=("a", "b"), reference=None),
             Block(suite="fov", planners=("b", "c"), reference=None),
-            Block(suite="small", planners=("a",), reference=None),
+            Block(suite="small", planners=("a",), reference=None, fair=(("d", "a"),)),
         ),
     )
-    assert suite_planners((t,)) == {"fov": ("a", "b", "c"), "small": ("a",)}
+    assert suite_planners((t,)) == {"fov": ("a", "b", "c"), "small": ("a", "d")}
+
+
+UNIFORM_RHO1 = "imipath_astar_local@escape=unvisited@model=uniform@rho=1"
 
 
 def test_reproduce_end_to_end_quick(tmp_path: Path) -> None:
@@ -84,13 +111,14 @@ def test_reproduce_end_to_end_quick(tmp_path: Path) -> None:
                 planners=("astar_local", "astar_global", "not_a_planner"),
                 reference="astar_global",
                 explored=True,
+                fair=(("astar_local@escape=unvisited", UNIFORM_RHO1),),
             ),
         ),
         ratios=(("astar_global", "astar_local"),),
     )
     rep, page = reproduce(tmp_path, quick=True, workers=1, tables=(table,), command="test")
     assert any("not_a_planner" in s for s in rep.skipped)
-    (summary,) = rep.tables["tab:astar"]
+    (summary,) = rep.tables["tab_astar"]
     assert [r.planner for r in summary.rows] == ["astar_local", "astar_global"]
     assert summary.row("astar_global").sr_pct == 100.0
     assert summary.row("astar_global").n == 10
@@ -104,6 +132,16 @@ def test_reproduce_end_to_end_quick(tmp_path: Path) -> None:
     # A*_Local at Small has a published row: its paper APL must appear next to ours.
     assert "9.318 ± 4.178" in side
     assert "astar_global / astar_local" in side
+    # A uniform prior with rho = 1 is A*_Local itself: every ratio is 1, the mark `≈`.
+    with open(tmp_path / "fair.csv") as fh:
+        (fair,) = list(csv.DictReader(fh))
+    assert tuple(fair) == FAIR_COLUMNS
+    assert fair["imipath"] == UNIFORM_RHO1
+    assert (fair["apl_ratio"], fair["explored_ratio"]) == ("1.0000", "1.0000")
+    assert fair["sr_baseline"] == fair["sr_imipath"]
+    assert fair["mark"] == ("≈" if int(fair["sr_baseline"]) > 95 else "×")
+    assert fair["recovery"] == "unvisited"
+    assert "Like for like" in text
     assert sorted(p.name for p in (tmp_path / "plots").iterdir()) == [
         "apl_per_scale.png",
         "explored_per_scale.png",
@@ -114,8 +152,8 @@ def test_reproduce_end_to_end_quick(tmp_path: Path) -> None:
     before = (tmp_path / "runs" / "small" / "astar_local" / "instances.csv").read_text()
     reproduce(tmp_path, quick=True, workers=1, tables=(table,), command="test")
     assert (tmp_path / "runs" / "small" / "astar_local" / "instances.csv").read_text() == before
-    assert "astar_local" in table_markdown(table, rep.tables["tab:astar"])
-    assert table_latex(table, rep.tables["tab:astar"]).count(r"\\") >= 3
+    assert "astar_local" in table_markdown(table, rep.tables["tab_astar"])
+    assert table_latex(table, rep.tables["tab_astar"]).count(r"\\") >= 3
 
 
 def test_reproduce_quick_cli_smoke(tmp_path: Path) -> None:
@@ -125,6 +163,10 @@ def test_reproduce_quick_cli_smoke(tmp_path: Path) -> None:
     out = tmp_path / "rq"
     code = main(["reproduce", "--out", str(out), "--quick", "--workers", "1", "--no-progress"])
     assert code == 0
+    with open(out / "fair.csv") as fh:
+        rows = list(csv.DictReader(fh))
+    assert rows and tuple(rows[0]) == FAIR_COLUMNS
+    assert {r["suite"] for r in rows} == set(BENCHMARKS["paper"].values())
     for key in ("tab_aco_small_medium", "tab_aco_large", "tab_astar", "tab_hybrid_type2",
                 "tab_hybrid_type1"):  # fmt: skip
         assert (out / "tables" / f"{key}.md").is_file(), key
@@ -149,3 +191,42 @@ def test_paired_apl_ratio_uses_only_instances_both_solved() -> None:
     ]  # fmt: skip
     assert paired_apl_ratio(records, "imi", "base") == (15.0 / 25.0, 2)
     assert paired_apl_ratio(records[:1], "imi", "base")[1] == 0
+
+
+def _rec(
+    planner: str, i: int, status: str, length: float, expansions: int = 10, time_s: float = 1.0
+):
+    from imipath.evaluation.metrics import InstanceRecord
+
+    return InstanceRecord(suite="s", instance=i, planner=planner, status=status, length=length,
+                          time_s=time_s, expansions=expansions, steps=0, turns=0,
+                          replans=1)  # fmt: skip
+
+
+def test_fair_row_pairs_ratios_and_marks() -> None:
+    base, imi = "astar_local@escape=unvisited", "imipath_astar_local@escape=unvisited@model=uniform"
+    records = [_rec(base, i, "solved", 10.0 + i, 20, 1.0) for i in range(20)]
+    records += [_rec(imi, i, "solved", 9.0 + i, 5, 3.0) for i in range(19)]
+    records.append(_rec(imi, 19, "max_steps", 50.0, 500, 9.0))  # not paired
+    row = fair_row("s", base, imi, records)
+    assert row is not None
+    assert row.n_paired == 19 and (row.sr_baseline, row.sr_imipath) == (100.0, 95.0)
+    lb = [10.0 + i for i in range(19)]
+    assert row.apl_ratio == pytest.approx(sum(x - 1 for x in lb) / sum(lb))
+    assert row.apl_median_ratio == pytest.approx(sorted((x - 1) / x for x in lb)[9])
+    assert (row.explored_ratio, row.time_ratio) == (0.25, 3.0)
+    assert row.wilcoxon_p < 0.05
+    assert row.mark == "×"  # 95% is not enough: the paper's rule
+    records[-1] = _rec(imi, 19, "solved", 28.0, 5, 3.0)
+    row = fair_row("s", base, imi, records)
+    assert row is not None and row.mark == "-" and row.n_paired == 20
+    assert fair_row("s", base, "stapnet", records) is None  # did not run
+
+
+def test_fair_row_refuses_pairs_with_different_recoveries() -> None:
+    from imipath.errors import ConfigError
+
+    base, imi = "astar_local@escape=none", "astar_local@escape=unvisited"
+    records = [_rec(base, 0, "solved", 5.0), _rec(imi, 0, "solved", 5.0)]
+    with pytest.raises(ConfigError, match="recovery rule"):
+        fair_row("s", base, imi, records)

@@ -16,10 +16,11 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
     p = sub.add_parser(
         "reproduce",
         help="run the paper's tables and compare with the published numbers",
-        description="Run every method of the paper's Tables 1, 2, 3, 5 and 6 on the five paper "
-        "scales and 64x64 through the benchmark runner, then write per-table CSV, Markdown and "
-        "LaTeX, a side-by-side comparison with the paper, plots and results.md into --out. "
-        "Rerunning into the same --out resumes.",
+        description="Run every method of the paper's Tables 1, 2, 3, 5 and 6 under the paper's "
+        "protocol (the paper_* suites, cut from the public datasets' test maps, with the "
+        "paper-size models) through the benchmark runner, then write per-table CSV, Markdown and LaTeX, a "
+        "side-by-side comparison with the paper, the like-for-like table fair.csv/fair.md, plots "
+        "and results.md into --out. Rerunning into the same --out resumes.",
     )
     p.add_argument("--out", required=True, metavar="DIR", help="output folder")
     p.add_argument("--quick", action="store_true", help="10 instances per suite (a smoke run)")
@@ -28,8 +29,10 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
         "--tables",
         default="paper",
         metavar="SET",
-        help="paper (Tables 1, 2, 3, 5, 6), classical (A*_Global, A*_Local, D* Lite on every "
-        "suite), all, or comma-separated table keys such as tab:astar",
+        help="paper (Tables 1, 2, 3, 5, 6 on the paper suites; default), generated (the same "
+        "tables on our generated suites, with 64x64), classical (A*_Global, A*_Local, D* Lite on "
+        "every suite), all, or comma-separated table names such as tab_astar or "
+        "tab_astar__generated",
     )
     p.add_argument(
         "--data-dir", metavar="DIR", help="external data folder (default ../shared/data)"
@@ -46,23 +49,26 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
 def select_tables(spec: str) -> tuple[TableSpec, ...]:
     """The tables named by ``--tables``."""
     from imipath.errors import ConfigError
-    from imipath.evaluation.experiments import CLASSICAL_TABLE, PAPER_TABLES
+    from imipath.evaluation.experiments import CLASSICAL_TABLE, GENERATED_TABLES, PAPER_TABLES
 
-    every = {t.key: t for t in (*PAPER_TABLES, CLASSICAL_TABLE)}
-    if spec == "paper":
-        return tuple(PAPER_TABLES)
-    if spec == "classical":
-        return (CLASSICAL_TABLE,)
-    if spec == "all":
-        return tuple(every.values())
+    sets = {
+        "paper": PAPER_TABLES,
+        "generated": GENERATED_TABLES,
+        "classical": (CLASSICAL_TABLE,),
+        "all": (*PAPER_TABLES, *GENERATED_TABLES, CLASSICAL_TABLE),
+    }
+    if spec in sets:
+        return tuple(sets[spec])
+    every = {t.slug: t for t in sets["all"]}
+    every.update({t.key: t for t in PAPER_TABLES})  # the paper's labels name its protocol's tables
     keys = [k.strip() for k in spec.split(",") if k.strip()]
     unknown = [k for k in keys if k not in every]
     if unknown or not keys:
         raise ConfigError(
-            f"unknown table(s) {', '.join(unknown) or spec!r}; use paper, classical, all or "
-            f"keys among {', '.join(every)}"
+            f"unknown table(s) {', '.join(unknown) or spec!r}; use {', '.join(sets)} or "
+            f"names among {', '.join(t.slug for t in sets['all'])}"
         )
-    return tuple(every[k] for k in keys)
+    return tuple(dict.fromkeys(every[k] for k in keys))
 
 
 def run(args: argparse.Namespace) -> int:

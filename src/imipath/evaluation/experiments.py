@@ -1,10 +1,14 @@
 """The paper's tables as experiments: which planners run on which suite, marked against whom.
 
-Each :class:`TableSpec` is one table of the paper (Tables 1, 2, 3, 5 and 6) or one of our own
-(the classical planners under partial observability). A table has one block per map scale; a
-block names the suite, the planners (registry names, in the paper's row order) and the reference
-planner of the Wilcoxon marks. :data:`PAPER_METHODS` maps our planner names to the method names of
-the paper's published numbers (``paper_results.csv`` beside this module).
+Each :class:`TableSpec` is one table of the paper (Tables 1, 2, 3, 5 and 6) on one benchmark, or
+one of our own (the classical planners under partial observability). A table has one block per
+map scale; a block names the suite, the planners (specs, in the paper's row order) and the
+reference planner of the Wilcoxon marks. The paper's protocol runs on the ``paper_*`` suites (maps
+cut from the public datasets' test splits), with the paper-size models: STAPNet trained on A*_Global
+demonstrations for the deterministic tables, on PFACO demonstrations for the stochastic ones (each
+learned row names its model in its spec). :data:`PAPER_METHODS` maps our specs to the method names
+of the paper's published numbers (``paper_results.csv`` beside this module); rows beyond the paper
+are in :data:`BEYOND_PAPER`. The like-for-like pairs of ``fair.csv`` are each block's ``fair``.
 
 Rows the paper reports but this package cannot run (the TransPath baselines WA*+CF and FS+PPM,
 planned for a later release) are listed in :data:`NOT_REPRODUCED` with the reason.
@@ -13,10 +17,11 @@ planned for a later release) are listed in :data:`NOT_REPRODUCED` with the reaso
 from __future__ import annotations
 
 import csv
+from collections.abc import Iterable
 from dataclasses import dataclass
 from importlib import resources
 
-SCALES: dict[str, str] = {
+SCALE_LABELS: dict[str, str] = {
     "fov": "FoV Scale",
     "small": "Small",
     "medium": "Medium",
@@ -24,8 +29,33 @@ SCALES: dict[str, str] = {
     "large": "Large",
     "x64": "64x64",
 }
-"""Suite name -> scale label of the paper's tables (``x64`` is beyond the paper)."""
+"""Scale key -> label of the paper's tables (``x64`` is beyond the paper)."""
 
+BENCHMARKS: dict[str, dict[str, str]] = {
+    "paper": {k: f"paper_{k}" for k in ("fov", "small", "medium", "medium_large", "large")},
+    "generated": {k: k for k in SCALE_LABELS},
+}
+"""Benchmark -> scale key -> suite. ``paper``: the paper's protocol, maps cut from the public
+datasets' test splits; ``generated``: our procedural families (a second benchmark, with 64x64)."""
+
+SCALES: dict[str, str] = {
+    suite: SCALE_LABELS[scale] for scales in BENCHMARKS.values() for scale, suite in scales.items()
+}
+"""Suite name -> scale label of the paper's tables."""
+
+DETERMINISTIC_MODEL = "paper_astar"
+"""The model of the deterministic tables (3 and 5): the paper config trained on A*_Global."""
+
+STOCHASTIC_MODEL = "paper_pfaco"
+"""The model of the stochastic tables (1, 2 and 6): the paper config trained on PFACO."""
+
+
+def with_model(name: str, model: str) -> str:
+    """The spec of a learned planner with ``model`` (``stapnet@model=paper_pfaco``)."""
+    return f"{name}@model={model}"
+
+
+_A, _P = DETERMINISTIC_MODEL, STOCHASTIC_MODEL
 PAPER_METHODS: dict[str, str] = {
     "as_light": "AS_light",
     "as": "AS",
@@ -39,30 +69,31 @@ PAPER_METHODS: dict[str, str] = {
     "ihmaco": "IHMACO",
     "pfaco_light": "PFACO_light",
     "pfaco": "PFACO",
-    "stapnet": "STAPNet",
-    "imipath_pfaco_light": "ImiPathlight_PFACO",
-    "imipath_pfaco": "ImiPath_PFACO",
+    with_model("stapnet", _P): "STAPNet",
+    with_model("imipath_pfaco_light", _P): "ImiPathlight_PFACO",
+    with_model("imipath_pfaco", _P): "ImiPath_PFACO",
     "astar_global": "A*_Global",
     "astar_local": "A*_Local",
-    "imipath_astar_global": "ImiPath_A*_Global",
-    "imipath_astar_local": "ImiPath_A*_Local",
+    with_model("stapnet", _A): "STAPNet",
+    with_model("imipath_astar_global", _A): "ImiPath_A*_Global",
+    with_model("imipath_astar_local", _A): "ImiPath_A*_Local",
 }
-"""Our planner name -> the paper's method name (tables 1-3)."""
+"""Our planner spec -> the paper's method name (tables 1-3)."""
 
 ABLATION_METHODS: dict[str, dict[str, str]] = {
     "tab:hybrid_type2": {
-        "stapnet": "STAPNet",
-        "imipath_astar_global_f1": "ImiPath_(f1)",
-        "imipath_astar_global_f2": "ImiPath_(f2)",
-        "imipath_astar_global": "ImiPath_(f3)",
+        with_model("stapnet", _A): "STAPNet",
+        with_model("imipath_astar_global_f1", _A): "ImiPath_(f1)",
+        with_model("imipath_astar_global_f2", _A): "ImiPath_(f2)",
+        with_model("imipath_astar_global", _A): "ImiPath_(f3)",
     },
     "tab:hybrid_type1": {
-        "stapnet": "STAPNet",
-        "imipath_pfaco_v1": "ImiPath_PFACO_HybridV1",
-        "imipath_pfaco": "ImiPath_PFACO_HybridV2",
+        with_model("stapnet", _P): "STAPNet",
+        with_model("imipath_pfaco_v1", _P): "ImiPath_PFACO_HybridV1",
+        with_model("imipath_pfaco", _P): "ImiPath_PFACO_HybridV2",
     },
 }
-"""Per ablation table: our planner name -> the paper's row name (tables 5 and 6)."""
+"""Per ablation table: our planner spec -> the paper's row name (tables 5 and 6)."""
 
 NOT_REPRODUCED: dict[str, str] = {
     "WA*+CF": "TransPath baseline (globally informed); not part of this release",
@@ -71,30 +102,45 @@ NOT_REPRODUCED: dict[str, str] = {
 """Paper rows without a counterpart here, with the reason."""
 
 BEYOND_PAPER: frozenset[str] = frozenset(
-    {"imipath_pfaco_window", "imipath_pfaco_v1_window", "imipath_astar_local_paper"}
+    {
+        with_model("imipath_astar_local@escape=prior", _A),
+        with_model("imipath_pfaco@prior_radius=0", _P),
+        with_model("imipath_pfaco_v1@prior_radius=0", _P),
+    }
 )
-"""Rows of our tables that the paper does not have (extra ablation variants)."""
+"""Rows of our tables that the paper does not have: STAPNet steering the agent when the goal cue
+is stale (``escape=prior``) and phi at the agent's cell only (``prior_radius=0``)."""
 
 ACO_ALL = (
     "as_light", "as", "eas_light", "eas", "mmas_light", "mmas", "mmas2020_light", "mmas2020",
-    "ihmaco_light", "ihmaco", "pfaco_light", "pfaco", "stapnet", "imipath_pfaco_light",
-    "imipath_pfaco",
+    "ihmaco_light", "ihmaco", "pfaco_light", "pfaco", with_model("stapnet", _P),
+    with_model("imipath_pfaco_light", _P), with_model("imipath_pfaco", _P),
 )  # fmt: skip
 ACO_SUBSET = (
-    "as_light", "as", "eas_light", "eas", "pfaco_light", "pfaco", "stapnet",
-    "imipath_pfaco_light", "imipath_pfaco",
+    "as_light", "as", "eas_light", "eas", "pfaco_light", "pfaco", with_model("stapnet", _P),
+    with_model("imipath_pfaco_light", _P), with_model("imipath_pfaco", _P),
 )  # fmt: skip
+ASTAR_LOCAL_ROWS = (
+    "astar_local",
+    with_model("imipath_astar_local", _A),
+    with_model("imipath_astar_local@escape=prior", _A),
+)
+"""Table 3 beyond the FoV scale: the baseline, ImiPath under the same recovery, and the labelled
+row where STAPNet steers the agent when the goal cue is stale."""
 
 
 @dataclass(frozen=True, kw_only=True)
 class Block:
-    """One scale of a table: a suite, its planners in row order, and the reference."""
+    """One scale of a table: a suite, its planner specs in row order, and the reference."""
 
     suite: str
     planners: tuple[str, ...]
     reference: str | None
     explored: bool = False
     """Whether the table shows explored nodes (deterministic planners)."""
+    fair: tuple[tuple[str, str], ...] = ()
+    """(baseline, ImiPath variant) pairs compared like for like in ``fair.csv`` on this suite:
+    both share the view, the memory, the replan cadence and the recovery rule."""
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -106,100 +152,143 @@ class TableSpec:
     blocks: tuple[Block, ...]
     ratios: tuple[tuple[str, str], ...] = ()
     """(ImiPath planner, baseline) pairs whose ratios the side-by-side table reports."""
+    benchmark: str = "paper"
+    """The suites it runs on (a key of :data:`BENCHMARKS`, or ``"classical"``)."""
+
+    @property
+    def slug(self) -> str:
+        """File-name stem of its outputs: ``tab_astar``, ``tab_astar__generated``."""
+        stem = self.key.replace(":", "_")
+        return stem if self.benchmark in ("paper", "classical") else f"{stem}__{self.benchmark}"
 
 
-def _blocks(suites: tuple[str, ...], planners: tuple[str, ...], ref: str | None, explored: bool):
+def _blocks(
+    suites: Iterable[str],
+    planners: tuple[str, ...],
+    ref: str | None,
+    explored: bool,
+    fair: tuple[tuple[str, str], ...] = (),
+) -> tuple[Block, ...]:
     return tuple(
-        Block(suite=s, planners=planners, reference=ref, explored=explored) for s in suites
+        Block(suite=s, planners=planners, reference=ref, explored=explored, fair=fair)
+        for s in suites
     )
 
 
-PAPER_TABLES: tuple[TableSpec, ...] = (
-    TableSpec(
-        key="tab:aco_small_medium",
-        caption="Table 1: stochastic planners, FoV, Small and Medium scales",
-        blocks=(
-            Block(suite="fov", planners=ACO_ALL, reference="imipath_pfaco"),
-            *_blocks(("small", "medium"), ACO_SUBSET, "imipath_pfaco", False),
-        ),
-        ratios=(("imipath_pfaco", "pfaco"), ("imipath_pfaco_light", "pfaco_light")),
-    ),
-    TableSpec(
-        key="tab:aco_large",
-        caption="Table 2: stochastic planners, Medium-Large and Large scales (and 64x64)",
-        blocks=_blocks(("medium_large", "large", "x64"), ACO_SUBSET, "imipath_pfaco", False),
-        ratios=(("imipath_pfaco", "pfaco"), ("imipath_pfaco_light", "pfaco_light")),
-    ),
-    TableSpec(
-        key="tab:astar",
-        caption="Table 3: deterministic planners across scales",
-        blocks=(
-            Block(
-                suite="fov",
-                planners=("astar_global", "stapnet", "imipath_astar_global"),
-                reference="imipath_astar_global",
-                explored=True,
+def paper_tables(benchmark: str = "paper") -> tuple[TableSpec, ...]:
+    """The paper's Tables 1, 2, 3, 5 and 6 on a benchmark's suites (see :data:`BENCHMARKS`).
+
+    Table 4 (dynamic scenes) comes with the STOP action.
+    """
+    s = BENCHMARKS[benchmark]
+    suffix = "" if benchmark == "paper" else f" [{benchmark} suites]"
+    imi_pfaco, imi_pfaco_light = (
+        with_model("imipath_pfaco", _P),
+        with_model("imipath_pfaco_light", _P),
+    )
+    imi_local, imi_global = (
+        with_model("imipath_astar_local", _A),
+        with_model("imipath_astar_global", _A),
+    )
+    aco_ratios = ((imi_pfaco, "pfaco"), (imi_pfaco_light, "pfaco_light"))
+    aco_fair = (("pfaco", imi_pfaco), ("pfaco_light", imi_pfaco_light))
+    local_fair = (
+        ("astar_local", imi_local),
+        ("astar_local@escape=none", with_model("imipath_astar_local@escape=none", _A)),
+    )
+    large = [s[k] for k in ("medium_large", "large", "x64") if k in s]
+    local = [s[k] for k in ("small", "medium", "medium_large", "large", "x64") if k in s]
+    fusion_a = tuple(ABLATION_METHODS["tab:hybrid_type2"])
+    agent_cell = (
+        with_model("imipath_pfaco_v1@prior_radius=0", _P),
+        with_model("imipath_pfaco@prior_radius=0", _P),
+    )
+    fusion_p = (*ABLATION_METHODS["tab:hybrid_type1"], *agent_cell)
+    return (
+        TableSpec(
+            key="tab:aco_small_medium",
+            caption="Table 1: stochastic planners, FoV, Small and Medium scales" + suffix,
+            blocks=(
+                Block(suite=s["fov"], planners=ACO_ALL, reference=imi_pfaco, fair=aco_fair),
+                *_blocks((s["small"], s["medium"]), ACO_SUBSET, imi_pfaco, False, aco_fair),
             ),
-            *_blocks(
-                ("small", "medium", "medium_large", "large", "x64"),
-                ("astar_local", "imipath_astar_local_paper", "imipath_astar_local"),
-                "imipath_astar_local",
-                True,
-            ),
+            ratios=aco_ratios,
+            benchmark=benchmark,
         ),
-        ratios=(
-            ("imipath_astar_local", "astar_local"),
-            ("imipath_astar_global", "astar_global"),
+        TableSpec(
+            key="tab:aco_large",
+            caption="Table 2: stochastic planners, Medium-Large and Large scales" + suffix,
+            blocks=_blocks(large, ACO_SUBSET, imi_pfaco, False, aco_fair),
+            ratios=aco_ratios,
+            benchmark=benchmark,
         ),
-    ),
-    TableSpec(
-        key="tab:hybrid_type2",
-        caption="Table 5: prior-fusion strategies of the deterministic ImiPath (FoV scale)",
-        blocks=(
-            Block(
-                suite="fov",
-                planners=tuple(ABLATION_METHODS["tab:hybrid_type2"]),
-                reference="imipath_astar_global",
-            ),
-        ),
-    ),
-    TableSpec(
-        key="tab:hybrid_type1",
-        caption="Table 6: prior-fusion strategies of the stochastic ImiPath (FoV scale)",
-        blocks=(
-            Block(
-                suite="fov",
-                planners=(
-                    *ABLATION_METHODS["tab:hybrid_type1"],
-                    "imipath_pfaco_v1_window",
-                    "imipath_pfaco_window",
+        TableSpec(
+            key="tab:astar",
+            caption="Table 3: deterministic planners across scales" + suffix,
+            blocks=(
+                Block(
+                    suite=s["fov"],
+                    planners=("astar_global", with_model("stapnet", _A), imi_global),
+                    reference=imi_global,
+                    explored=True,
+                    fair=(("astar_global", imi_global),),
                 ),
-                reference="imipath_pfaco",
+                *_blocks(local, ASTAR_LOCAL_ROWS, imi_local, True, local_fair),
             ),
+            ratios=((imi_local, "astar_local"), (imi_global, "astar_global")),
+            benchmark=benchmark,
         ),
-        ratios=(
-            ("imipath_pfaco", "imipath_pfaco_v1"),
-            ("imipath_pfaco_window", "imipath_pfaco_v1_window"),
+        TableSpec(
+            key="tab:hybrid_type2",
+            caption="Table 5: prior-fusion strategies of the deterministic ImiPath (FoV scale)"
+            + suffix,
+            blocks=(Block(suite=s["fov"], planners=fusion_a, reference=imi_global),),
+            benchmark=benchmark,
         ),
-    ),
-)
-"""The paper's Tables 1, 2, 3, 5 and 6 (Table 4, dynamic scenes, comes with the STOP action)."""
+        TableSpec(
+            key="tab:hybrid_type1",
+            caption="Table 6: prior-fusion strategies of the stochastic ImiPath (FoV scale)"
+            + suffix,
+            blocks=(Block(suite=s["fov"], planners=fusion_p, reference=imi_pfaco),),
+            ratios=(
+                (imi_pfaco, with_model("imipath_pfaco_v1", _P)),
+                (
+                    with_model("imipath_pfaco@prior_radius=0", _P),
+                    with_model("imipath_pfaco_v1@prior_radius=0", _P),
+                ),
+            ),  # fmt: skip
+            benchmark=benchmark,
+        ),
+    )
+
+
+PAPER_TABLES: tuple[TableSpec, ...] = paper_tables("paper")
+"""The paper's tables under its protocol: on the suites cut from the public datasets' test maps."""
+
+GENERATED_TABLES: tuple[TableSpec, ...] = paper_tables("generated")
+"""The same tables on our generated suites (a second benchmark)."""
 
 CLASSICAL_TABLE = TableSpec(
     key="classical",
     caption="Classical planners under the 11x11 view (A*_Global sees the whole map)",
     blocks=_blocks(
-        ("fov", "small", "medium", "medium_large", "large", "x64", "x128"),
+        (
+            "fov",
+            "small",
+            "medium",
+            "medium_large",
+            "large",
+            "x64",
+            "x128",
+            "movingai32",
+            "movingai64",
+            "movingai256",
+        ),
         ("astar_global", "astar_local", "dstar_lite"),
         None,
         True,
-    )
-    + _blocks(
-        ("movingai32", "movingai64", "movingai256"),
-        ("astar_global", "astar_local", "dstar_lite"),
-        None,
-        True,
-    ),
+    ),  # fmt: skip
+    benchmark="classical",
 )
 """Our table of the classical planners on every generated suite and the MovingAI suites."""
 
@@ -258,9 +347,11 @@ def paper_results() -> dict[tuple[str, str, str], PaperRow]:
 
 
 def suite_planners(tables: tuple[TableSpec, ...]) -> dict[str, tuple[str, ...]]:
-    """Per suite, the union of the planners all ``tables`` need there, in first-seen order."""
+    """Per suite, the union of the planners all ``tables`` need there (their rows and their fair
+    pairs), in first-seen order."""
     needed: dict[str, dict[str, None]] = {}
     for table in tables:
         for block in table.blocks:
             needed.setdefault(block.suite, {}).update(dict.fromkeys(block.planners))
+            needed[block.suite].update(dict.fromkeys(p for pair in block.fair for p in pair))
     return {suite: tuple(names) for suite, names in needed.items()}

@@ -5,10 +5,12 @@ Output folder ``DIR``:
 
 - ``runs/SUITE/PLANNER/``: one resumable :func:`~imipath.evaluation.runner.run_bench` folder per
   (suite, planner), so an interrupted reproduction resumes and methods added later run alone.
-- ``tables/KEY.{csv,md,tex}``: each table in the paper's layout (APL ± SD, Time(s), SR(%),
+- ``tables/SLUG.{csv,md,tex}``: each table in the paper's layout (APL ± SD, Time(s), SR(%),
   Explored Nodes for deterministic planners, APL_p marks against the table's reference).
 - ``side_by_side.{csv,md}``: every row next to the paper's, and the key ratios (ImiPath / its
   baseline, per scale) next to the paper's ratios.
+- ``fair.{csv,md}``: each ImiPath variant against its own baseline, like for like (same view,
+  memory, cadence and recovery rule), paired per instance (:mod:`imipath.evaluation.fair`).
 - ``plots/*.png``: APL, time, explored nodes and SR per scale for the main methods.
 - ``results.md``: all of it in one page, with the command, commit, model checksum and wall time.
 """
@@ -39,11 +41,13 @@ from imipath.evaluation.experiments import (
     paper_results,
     suite_planners,
 )
+from imipath.evaluation.fair import FAIR_COLUMNS, fair_markdown, fair_rows
 from imipath.evaluation.metrics import InstanceRecord, PlannerMetrics
 from imipath.evaluation.report import Summary, summarize_records
 from imipath.evaluation.runner import git_commit, run_bench
 from imipath.evaluation.suites import Suite, load_suite
 from imipath.planners import available_planners
+from imipath.registry import parse_spec
 
 logger = logging.getLogger(__name__)
 
@@ -126,9 +130,11 @@ def run_all(
     t0 = time.perf_counter()
     out = Path(out_dir)
     rep = Reproduction(out_dir=out)
-    known = set(available_planners())
+    registered = set(available_planners())
     needed = suite_planners(tuple(tables))
-    missing = sorted({p for ps in needed.values() for p in ps} - known)
+    specs = {p for ps in needed.values() for p in ps}
+    known = {p for p in specs if parse_spec(p)[0] in registered}
+    missing = sorted(specs - known)
     rep.skipped += [f"planner `{p}`: not registered in this installation" for p in missing]
     suites = _load_suites(list(needed), quick, data_dir, rep.skipped)
     records = rep.records
@@ -142,7 +148,7 @@ def run_all(
             run_bench(suite, [planner], run_dir, workers=workers, progress=progress)
             records.setdefault(suite_name, []).extend(_read(run_dir / "instances.csv", suite))
     for table in tables:
-        rep.tables[table.key] = [
+        rep.tables[table.slug] = [
             _summarize(block, suites[block.suite], records.get(block.suite, []))
             for block in table.blocks
             if block.suite in suites
@@ -291,18 +297,18 @@ class SideBySide:
     paper: PaperRow | None
 
 
-def side_by_side(rep: Reproduction) -> list[SideBySide]:
+def side_by_side(rep: Reproduction, tables: Sequence[TableSpec]) -> list[SideBySide]:
     """Every row we ran, paired with the paper's row (None where the paper has none)."""
     published = paper_results()
     rows = []
-    for key, summaries in rep.tables.items():
-        for s in summaries:
+    for table in tables:
+        for s in rep.tables.get(table.slug, []):
             scale = SCALES.get(s.suite, s.suite)
             for m in s.rows:
-                name = paper_method(key, m.planner)
-                paper = published.get((key, scale, name)) if name else None
+                name = paper_method(table.key, m.planner)
+                paper = published.get((table.key, scale, name)) if name else None
                 rows.append(
-                    SideBySide(table=key, scale=scale, method=m.planner, ours=m, paper=paper)
+                    SideBySide(table=table.slug, scale=scale, method=m.planner, ours=m, paper=paper)
                 )
     return rows
 
@@ -317,7 +323,7 @@ def ratio_rows(rep: Reproduction, tables: Sequence[TableSpec]) -> list[dict[str,
     published = paper_results()
     out = []
     for table in tables:
-        for summary in rep.tables.get(table.key, []):
+        for summary in rep.tables.get(table.slug, []):
             scale = SCALES.get(summary.suite, summary.suite)
             ran = {m.planner: m for m in summary.rows}
             for imi, base in table.ratios:
@@ -325,7 +331,7 @@ def ratio_rows(rep: Reproduction, tables: Sequence[TableSpec]) -> list[dict[str,
                     continue
                 p_imi = published.get((table.key, scale, paper_method(table.key, imi) or ""))
                 p_base = published.get((table.key, scale, paper_method(table.key, base) or ""))
-                row = {"table": table.key, "scale": scale, "pair": f"{imi} / {base}"}
+                row = {"table": table.slug, "scale": scale, "pair": f"{imi} / {base}"}
                 for attr, label in (("apl_mean", "apl"), ("explored_mean", "explored"),
                                     ("time_s", "time")):  # fmt: skip
                     ours = _ratio(getattr(ran[imi], attr), getattr(ran[base], attr))
@@ -351,7 +357,7 @@ def side_by_side_markdown(rep: Reproduction, tables: Sequence[TableSpec]) -> str
         "| Time(s) paper | Explored ours | Explored paper | APL_p ours | APL_p paper |",
         "|---" * 13 + "|",
     ]
-    for r in side_by_side(rep):
+    for r in side_by_side(rep, tables):
         p = r.paper
         lines.append(
             f"| {r.table} | {r.scale} | {r.method} | {_pm(r.ours.apl_mean, r.ours.apl_sd)} | "
@@ -444,18 +450,26 @@ def write_outputs(
     """Write tables, the side-by-side comparison, plots and ``results.md``; return its path."""
     out = rep.out_dir
     for table in tables:
-        summaries = rep.tables.get(table.key, [])
+        summaries = rep.tables.get(table.slug, [])
         if not summaries:
             continue
         rows = table_rows(table, summaries)
-        with atomic_write(out / "tables" / f"{table.key.replace(':', '_')}.csv", newline="") as fh:
+        with atomic_write(out / "tables" / f"{table.slug}.csv", newline="") as fh:
             writer = csv.DictWriter(fh, fieldnames=list(rows[0]))
             writer.writeheader()
             writer.writerows(rows)
-        with atomic_write(out / "tables" / f"{table.key.replace(':', '_')}.md") as fh:
+        with atomic_write(out / "tables" / f"{table.slug}.md") as fh:
             fh.write(table_markdown(table, summaries))
-        with atomic_write(out / "tables" / f"{table.key.replace(':', '_')}.tex") as fh:
+        with atomic_write(out / "tables" / f"{table.slug}.tex") as fh:
             fh.write(table_latex(table, summaries))
+    fair = fair_rows([(b.suite, b.fair) for t in tables for b in t.blocks if b.fair], rep.records)
+    fair_md = fair_markdown(fair)
+    with atomic_write(out / "fair.csv", newline="") as fh:
+        writer = csv.DictWriter(fh, fieldnames=list(FAIR_COLUMNS))
+        writer.writeheader()
+        writer.writerows(row.to_row() for row in fair)
+    with atomic_write(out / "fair.md") as fh:
+        fh.write(fair_md)
     sbs = side_by_side_markdown(rep, tables)
     with atomic_write(out / "side_by_side.md") as fh:
         fh.write(sbs)
@@ -479,7 +493,8 @@ def write_outputs(
     ]
     if rep.skipped:
         head += ["Not run:", ""] + [f"- {s}" for s in rep.skipped] + [""]
-    body = [table_markdown(t, rep.tables[t.key]) for t in tables if rep.tables.get(t.key)]
+    body = [table_markdown(t, rep.tables[t.slug]) for t in tables if rep.tables.get(t.slug)]
+    body += [fair_md] if fair else []
     pics = ["### Plots", ""] + [f"![{p.stem}](plots/{p.name})" for p in plots]
     page = "\n".join(head + body + [sbs] + pics) + "\n"
     with atomic_write(out / "results.md") as fh:
