@@ -18,9 +18,10 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
         help="run the paper's tables and compare with the published numbers",
         description="Run every method of the paper's Tables 1, 2, 3, 5 and 6 under the paper's "
         "protocol (the paper_* suites, cut from the public datasets' test maps, with the "
-        "paper-size models) through the benchmark runner, then write per-table CSV, Markdown and LaTeX, a "
-        "side-by-side comparison with the paper, the like-for-like table fair.csv/fair.md, plots "
-        "and results.md into --out. Rerunning into the same --out resumes.",
+        "paper-size models) through the benchmark runner, then write per-table CSV, Markdown "
+        "and LaTeX, a side-by-side comparison with the paper, the like-for-like table "
+        "fair.csv/fair.md, plots and results.md into --out. Rerunning into the same --out "
+        "resumes.",
     )
     p.add_argument("--out", required=True, metavar="DIR", help="output folder")
     p.add_argument("--quick", action="store_true", help="10 instances per suite (a smoke run)")
