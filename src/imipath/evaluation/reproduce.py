@@ -84,12 +84,21 @@ class Reproduction:
     out_dir: Path = Path(".")
 
 
-def model_checksum() -> str | None:
-    """sha256 of the shipped default model file, or None when the package has none."""
-    ref = resources.files("imipath.model").joinpath("pretrained", "default.safetensors")
-    if not ref.is_file():
-        return None
-    return hashlib.sha256(ref.read_bytes()).hexdigest()
+def model_checksums(tables: Sequence[TableSpec]) -> dict[str, str | None]:
+    """sha256 of each packaged model the tables' rows name (``@model=NAME``), and of the default.
+
+    A model that is not a file shipped in ``imipath/model/pretrained/`` maps to None.
+    """
+    names = {"default"}
+    for spec in {p for ps in suite_planners(tuple(tables)).values() for p in ps}:
+        model = parse_spec(spec)[1].get("model")
+        if isinstance(model, str) and model != "uniform":
+            names.add(model)
+    out: dict[str, str | None] = {}
+    for name in sorted(names):
+        ref = resources.files("imipath.model").joinpath("pretrained", f"{name}.safetensors")
+        out[name] = hashlib.sha256(ref.read_bytes()).hexdigest() if ref.is_file() else None
+    return out
 
 
 def _load_suites(
@@ -480,14 +489,17 @@ def write_outputs(
             writer.writeheader()
             writer.writerows(ratio)
     plots = plot_scales(rep, out / "plots")
-    checksum = model_checksum()
+    models = ", ".join(
+        f"`{name}` (sha256 `{digest or 'not a shipped model'}`)"
+        for name, digest in model_checksums(tables).items()
+    )
     n = QUICK_INSTANCES if quick else 100
     head = [
         f"# {title}",
         "",
         f"- Command: `{command}`",
         f"- imipath {__version__}, commit `{git_commit() or 'unknown'}`",
-        f"- Model: `default` (sha256 `{checksum or 'none shipped'}`)",
+        f"- Models: {models}",
         f"- Instances per suite: {n}; wall time {rep.wall_s / 60:.1f} min",
         "",
     ]
