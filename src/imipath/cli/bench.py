@@ -5,7 +5,13 @@ from __future__ import annotations
 import argparse
 import sys
 
-from imipath.cli.options import add_online_options, add_progress_option, require_options
+from imipath.cli.options import (
+    add_executor_options,
+    add_online_options,
+    add_progress_option,
+    executor_arg,
+    require_options,
+)
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
@@ -25,6 +31,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     )
     p.add_argument("--out", metavar="DIR", help="output folder")
     p.add_argument("--workers", type=int, default=1, help="worker processes (default 1)")
+    add_executor_options(p)
     p.add_argument(
         "--reference", metavar="NAME", help="planner the others are tested against (APL_p)"
     )
@@ -78,6 +85,7 @@ def run(args: argparse.Namespace) -> int:
         planner_options=options,
         progress=not args.no_progress and sys.stderr.isatty(),
         restart=args.restart,
+        executor=executor_arg(args),
     )
     print(summary.to_markdown(), end="")
     return EXIT_OK

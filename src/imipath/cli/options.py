@@ -139,3 +139,27 @@ def planner_options(args: argparse.Namespace) -> dict[str, Any]:
         "corner_cutting": True if args.corner_cutting else None,
         "model": getattr(args, "model", None),
     }
+
+
+def add_executor_options(parser: argparse.ArgumentParser) -> None:
+    """``--executor`` and ``--ray-address``: where the work units run (see imipath.parallel)."""
+    parser.add_argument(
+        "--executor",
+        choices=("local", "ray"),
+        default="local",
+        help="local: a process pool on this machine (default); ray: Ray actors, on a local Ray "
+        'runtime or the cluster of --ray-address (pip install "imipath[ray]")',
+    )
+    parser.add_argument(
+        "--ray-address",
+        metavar="ADDR",
+        default=None,
+        help="Ray cluster to join (auto, or ray://HOST:10001); default: start a local Ray",
+    )
+
+
+def executor_arg(args: argparse.Namespace) -> Any:
+    """The :class:`imipath.parallel.Executor` the command line asks for."""
+    from imipath.parallel import Executor
+
+    return Executor(kind=args.executor, address=args.ray_address)

@@ -12,27 +12,24 @@ Output folder ``DIR``:
   and runs only the missing rows.
 - ``summary.csv`` and ``summary.md``: the paper's table (see :mod:`imipath.evaluation.report`).
 
-Workers are processes (``spawn`` context) running one thread each: the usual thread-count
-variables are set to 1 while the pool lives, and torch (when already imported) is limited to one
-thread. Each worker warms every planner up once on a tiny empty map, so compilation never lands in
-a timed query. Stochastic planners get ``rng = default_rng(instance.seed)`` from the suite, so
+Workers are processes (a local ``spawn`` pool, or Ray actors: :mod:`imipath.parallel`) running
+one thread each: the usual thread-count variables are set to 1, and torch (when already imported)
+is limited to one thread. The driver writes every file, so the executor never changes a row.
+Each worker warms every planner up once on a tiny empty map, so compilation never lands in a
+timed query. Stochastic planners get ``rng = default_rng(instance.seed)`` from the suite, so
 results do not depend on the worker count or on the order the rows finish.
 """
 
 from __future__ import annotations
 
-import contextlib
 import csv
 import dataclasses
 import json
 import logging
-import os
 import subprocess
 import sys
 import time
-from collections.abc import Iterator, Mapping, Sequence
-from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
-from multiprocessing import get_context
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -44,20 +41,12 @@ from imipath.errors import ConfigError, ImipathError
 from imipath.evaluation.metrics import INSTANCE_COLUMNS, InstanceRecord
 from imipath.evaluation.report import Summary, summarize_records, write_summary
 from imipath.evaluation.suites import Suite, SuiteInstance, load_suite
+from imipath.parallel import Executor, run_unordered
 from imipath.planners import Planner, make_planner, planner_options
 from imipath.registry import parse_spec
 
 logger = logging.getLogger(__name__)
 
-THREAD_ENV: tuple[str, ...] = (
-    "OMP_NUM_THREADS",
-    "MKL_NUM_THREADS",
-    "OPENBLAS_NUM_THREADS",
-    "NUMEXPR_NUM_THREADS",
-    "VECLIB_MAXIMUM_THREADS",
-    "NUMBA_NUM_THREADS",
-)
-"""Environment variables set to ``1`` for worker processes."""
 
 FLUSH_EVERY_S = 3.0
 """Rewrite ``instances.csv`` at least this often (seconds) while rows arrive."""
@@ -217,21 +206,6 @@ _WORKER: dict[str, Any] = {}
 _WARMUP_GRID = np.zeros((5, 5), dtype=bool)
 
 
-@contextlib.contextmanager
-def _one_thread_env() -> Iterator[None]:
-    """Set :data:`THREAD_ENV` to 1 while the block runs (child processes inherit it)."""
-    saved = {k: os.environ.get(k) for k in THREAD_ENV}
-    os.environ.update(dict.fromkeys(THREAD_ENV, "1"))
-    try:
-        yield
-    finally:
-        for k, v in saved.items():
-            if v is None:
-                os.environ.pop(k, None)
-            else:
-                os.environ[k] = v
-
-
 def _torch_one_thread() -> int | None:
     """Limit torch to one thread if it is imported; returns the previous count."""
     torch = sys.modules.get("torch")
@@ -258,7 +232,8 @@ def _init_worker(
                 logger.debug("warm-up of %s skipped: %s", name, exc)
 
 
-def _run_task(index: int, planner_name: str) -> InstanceRecord:
+def _run_task(task: tuple[int, str]) -> InstanceRecord:
+    index, planner_name = task
     inst: SuiteInstance = _WORKER["instances"][index]
     planner: Planner = _WORKER["planners"][planner_name]
     result = planner.plan(inst.grid, inst.start, inst.goal, rng=inst.rng())
@@ -279,6 +254,7 @@ def run_bench(
     progress: bool = False,
     restart: bool = False,
     warmup: bool = True,
+    executor: Executor | None = None,
 ) -> Summary:
     """Run ``planners`` on every instance of ``suite`` and write the result files to ``out_dir``.
 
@@ -293,6 +269,8 @@ def run_bench(
         progress: show a tqdm progress bar on stderr.
         restart: discard earlier results in ``out_dir`` instead of resuming.
         warmup: run each planner once on a tiny map before timing (per worker).
+        executor: where the rows run (:class:`~imipath.parallel.Executor`; default the local
+            pool). The rows do not depend on it: a run resumes under another executor.
 
     Returns:
         The summary of all rows of this suite and these planners.
@@ -331,12 +309,17 @@ def run_bench(
         if (suite.name, i, name) not in records
     ]
     logger.info("%s: %d rows done, %d to run", out, len(records), len(todo))
-    _execute(suite, built, todo, records, out / "instances.csv", workers, progress, warmup)
-    wanted = [
-        r
-        for r in records.values()
-        if r.suite == suite.name and r.instance < len(suite) and r.planner in built
-    ]
+    _execute(
+        suite, built, todo, records, out / "instances.csv", workers, progress, warmup, executor
+    )
+    wanted = sorted(  # in instance order, so the summary's float sums never depend on timing
+        (
+            r
+            for r in records.values()
+            if r.suite == suite.name and r.instance < len(suite) and r.planner in built
+        ),
+        key=lambda r: (r.instance, r.planner),
+    )
     summary = summarize_records(
         wanted,
         list(built),
@@ -358,6 +341,7 @@ def _execute(
     workers: int,
     progress: bool,
     warmup: bool,
+    executor: Executor | None,
 ) -> None:
     """Run ``todo`` and add the records, flushing ``csv_path`` as rows arrive."""
     from tqdm import tqdm
@@ -378,44 +362,28 @@ def _execute(
     try:
         if not todo:
             return
-        if workers == 1:
+        if workers == 1 and (executor is None or executor.kind == "local"):
             previous = _torch_one_thread()
             try:
                 _init_worker(suite.name, suite.instances, planners, warmup)
-                for i, name in todo:
-                    add(_run_task(i, name))
+                for task in todo:
+                    add(_run_task(task))
             finally:
                 _WORKER.clear()
                 if previous is not None:
                     sys.modules["torch"].set_num_threads(previous)
         else:
-            _run_pool(suite, planners, todo, workers, warmup, add)
+            results = run_unordered(
+                _run_task,
+                todo,
+                workers=workers,
+                initializer=_init_worker,
+                initargs=(suite.name, suite.instances, planners, warmup),
+                executor=executor,
+            )
+            for _, record in results:
+                add(record)
     finally:
         bar.close()
         if pending or not csv_path.is_file():
             _write_instances(csv_path, records, list(planners))
-
-
-def _run_pool(
-    suite: Suite,
-    planners: dict[str, Planner],
-    todo: list[tuple[int, str]],
-    workers: int,
-    warmup: bool,
-    add: Any,
-) -> None:
-    with _one_thread_env():
-        pool = ProcessPoolExecutor(
-            max_workers=min(workers, len(todo)),
-            mp_context=get_context("spawn"),
-            initializer=_init_worker,
-            initargs=(suite.name, suite.instances, planners, warmup),
-        )
-        futures: set[Future[InstanceRecord]] = {pool.submit(_run_task, i, n) for i, n in todo}
-        try:
-            while futures:
-                done, futures = wait(futures, timeout=FLUSH_EVERY_S, return_when=FIRST_COMPLETED)
-                for fut in done:
-                    add(fut.result())
-        finally:
-            pool.shutdown(wait=True, cancel_futures=True)

@@ -1,0 +1,198 @@
+"""Where long jobs run their work units: a local process pool, or a Ray cluster.
+
+A job (a benchmark, a dataset, a reproduction) splits into units (an instance, a shard, a run)
+and hands them to :func:`run_unordered` with a per-worker ``initializer``; results come back to the
+driver as they finish, and the driver alone writes the job's files (atomically, resumably). So the
+executor never changes a result, only where it is computed: a run started on Ray resumes locally
+and the other way round.
+
+- ``"local"``: a pool of ``workers`` spawned processes on this machine.
+- ``"ray"``: ``workers`` Ray actors (one CPU each). ``address=None`` starts a local Ray runtime
+  with ``workers`` CPUs; ``"auto"`` or ``"ray://HOST:10001"`` joins a running cluster
+  (``ray start --head`` on the head node). Ray is the optional extra ``imipath[ray]``; the workers
+  must have the same imipath version installed, and the data folder at the same path.
+
+Worker processes run one thread each (:data:`THREAD_ENV` = 1), so timings stay comparable.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+from collections import deque
+from collections.abc import Callable, Iterable, Iterator
+from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
+from dataclasses import dataclass
+from multiprocessing import get_context
+from typing import Any, TypeVar
+
+from imipath.errors import ConfigError
+
+T = TypeVar("T")
+R = TypeVar("R")
+
+EXECUTORS: tuple[str, ...] = ("local", "ray")
+"""Executor names."""
+
+THREAD_ENV: tuple[str, ...] = (
+    "OMP_NUM_THREADS",
+    "MKL_NUM_THREADS",
+    "OPENBLAS_NUM_THREADS",
+    "NUMEXPR_NUM_THREADS",
+    "VECLIB_MAXIMUM_THREADS",
+    "NUMBA_NUM_THREADS",
+)
+"""Environment variables set to ``1`` for worker processes."""
+
+POLL_S = 0.5
+"""How often the local driver wakes while waiting (keeps Ctrl-C responsive)."""
+
+
+@dataclass(frozen=True, kw_only=True)
+class Executor:
+    """Where work units run.
+
+    Attributes:
+        kind: one of :data:`EXECUTORS`.
+        address: Ray only: ``None`` (a local runtime), ``"auto"`` or a cluster address.
+    """
+
+    kind: str = "local"
+    address: str | None = None
+
+    def __post_init__(self) -> None:
+        if self.kind not in EXECUTORS:
+            raise ConfigError(f"executor must be one of {', '.join(EXECUTORS)}; got {self.kind!r}")
+        if self.address is not None and self.kind != "ray":
+            raise ConfigError("an executor address (--ray-address) needs the ray executor")
+
+
+@contextlib.contextmanager
+def one_thread_env() -> Iterator[None]:
+    """Set :data:`THREAD_ENV` to 1 while the block runs (child processes inherit it)."""
+    saved = {k: os.environ.get(k) for k in THREAD_ENV}
+    os.environ.update(dict.fromkeys(THREAD_ENV, "1"))
+    try:
+        yield
+    finally:
+        for k, v in saved.items():
+            if v is None:
+                os.environ.pop(k, None)
+            else:
+                os.environ[k] = v
+
+
+def run_unordered(
+    fn: Callable[[T], R],
+    items: Iterable[T],
+    *,
+    workers: int,
+    initializer: Callable[..., None] | None = None,
+    initargs: tuple[Any, ...] = (),
+    executor: Executor | None = None,
+) -> Iterator[tuple[T, R]]:
+    """``(item, fn(item))`` for every item, in the order they finish, on ``workers`` workers.
+
+    ``fn``, ``initializer`` and ``initargs`` must be picklable (module-level functions). Each
+    worker calls ``initializer(*initargs)`` once before its first item. Closing the iterator early
+    (an exception, Ctrl-C) cancels what has not started and stops the workers.
+
+    Raises:
+        ConfigError: ``workers < 1``, or the Ray executor without the ``[ray]`` extra.
+    """
+    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
+        raise ConfigError(f"workers must be a positive integer, got {workers!r}")
+    todo = list(items)
+    if not todo:
+        return
+    chosen = executor or Executor()
+    if chosen.kind == "ray":
+        yield from _ray(fn, todo, workers, initializer, initargs, chosen.address)
+    else:
+        yield from _local(fn, todo, workers, initializer, initargs)
+
+
+def _local(
+    fn: Callable[[T], R],
+    todo: list[T],
+    workers: int,
+    initializer: Callable[..., None] | None,
+    initargs: tuple[Any, ...],
+) -> Iterator[tuple[T, R]]:
+    with one_thread_env():
+        pool = ProcessPoolExecutor(
+            max_workers=min(workers, len(todo)),
+            mp_context=get_context("spawn"),
+            initializer=initializer,
+            initargs=initargs,
+        )
+    futures: dict[Future[R], T] = {pool.submit(fn, item): item for item in todo}
+    pending = set(futures)
+    try:
+        while pending:
+            done, pending = wait(pending, timeout=POLL_S, return_when=FIRST_COMPLETED)
+            for fut in done:
+                yield futures[fut], fut.result()
+    finally:
+        pool.shutdown(wait=True, cancel_futures=True)
+
+
+class _RayWorker:
+    """A Ray actor: runs ``initializer`` once, then one ``fn(item)`` per call."""
+
+    def __init__(self, initializer: Callable[..., None] | None, initargs: tuple[Any, ...]) -> None:
+        os.environ.update(dict.fromkeys(THREAD_ENV, "1"))
+        if initializer is not None:
+            initializer(*initargs)
+
+    def run(self, fn: Callable[[Any], Any], item: Any) -> Any:
+        return fn(item)
+
+
+def _ray(
+    fn: Callable[[T], R],
+    todo: list[T],
+    workers: int,
+    initializer: Callable[..., None] | None,
+    initargs: tuple[Any, ...],
+    address: str | None,
+) -> Iterator[tuple[T, R]]:
+    try:
+        import ray
+    except ImportError:
+        raise ConfigError(
+            'the ray executor needs Ray: pip install "imipath[ray]" (or use --executor local)'
+        ) from None
+    started = not ray.is_initialized()
+    if started:
+        env = {"env_vars": dict.fromkeys(THREAD_ENV, "1")}
+        if address is None:
+            ray.init(num_cpus=workers, include_dashboard=False, log_to_driver=False,
+                     runtime_env=env)  # fmt: skip
+        else:
+            ray.init(address=address, log_to_driver=False, runtime_env=env)
+    actor: Any = ray.remote(num_cpus=1)(_RayWorker)
+    actors: list[Any] = [
+        actor.remote(initializer, initargs) for _ in range(min(workers, len(todo)))
+    ]
+    idle = list(actors)
+    queue = deque(enumerate(todo))
+    running: dict[Any, tuple[int, Any]] = {}  # object ref -> (item index, its actor)
+    try:
+        while queue or running:
+            while queue and idle:
+                k, item = queue.popleft()
+                worker = idle.pop()
+                running[worker.run.remote(fn, item)] = (k, worker)
+            ready, _ = ray.wait(list(running), num_returns=1, timeout=POLL_S)
+            for ref in ready:
+                k, worker = running.pop(ref)
+                idle.append(worker)
+                yield todo[k], ray.get(ref)
+    finally:
+        for ref in running:
+            ray.cancel(ref, force=True)
+        for a in actors:
+            ray.kill(a)
+        if started:
+            ray.shutdown()
