@@ -137,6 +137,42 @@ def _local(
         pool.shutdown(wait=True, cancel_futures=True)
 
 
+def _import_ray() -> Any:
+    try:
+        import ray
+    except ImportError:
+        raise ConfigError(
+            'the ray executor needs Ray: pip install "imipath[ray]" (or use --executor local)'
+        ) from None
+    return ray
+
+
+def _ray_init(ray: Any, workers: int, address: str | None) -> None:
+    env = {"env_vars": dict.fromkeys(THREAD_ENV, "1")}
+    if address is None:
+        ray.init(num_cpus=workers, include_dashboard=False, log_to_driver=False, runtime_env=env)
+    else:
+        ray.init(address=address, log_to_driver=False, runtime_env=env)
+
+
+@contextlib.contextmanager
+def session(executor: Executor | None, workers: int) -> Iterator[None]:
+    """Keep one Ray runtime up for several jobs (each :func:`run_unordered` call then joins it
+    instead of starting its own); a no-op for the local executor or when Ray is already up."""
+    if executor is None or executor.kind != "ray":
+        yield
+        return
+    ray = _import_ray()
+    if ray.is_initialized():
+        yield
+        return
+    _ray_init(ray, workers, executor.address)
+    try:
+        yield
+    finally:
+        ray.shutdown()
+
+
 class _RayWorker:
     """A Ray actor: runs ``initializer`` once, then one ``fn(item)`` per call."""
 
@@ -157,20 +193,10 @@ def _ray(
     initargs: tuple[Any, ...],
     address: str | None,
 ) -> Iterator[tuple[T, R]]:
-    try:
-        import ray
-    except ImportError:
-        raise ConfigError(
-            'the ray executor needs Ray: pip install "imipath[ray]" (or use --executor local)'
-        ) from None
+    ray = _import_ray()
     started = not ray.is_initialized()
     if started:
-        env = {"env_vars": dict.fromkeys(THREAD_ENV, "1")}
-        if address is None:
-            ray.init(num_cpus=workers, include_dashboard=False, log_to_driver=False,
-                     runtime_env=env)  # fmt: skip
-        else:
-            ray.init(address=address, log_to_driver=False, runtime_env=env)
+        _ray_init(ray, workers, address)
     actor: Any = ray.remote(num_cpus=1)(_RayWorker)
     actors: list[Any] = [
         actor.remote(initializer, initargs) for _ in range(min(workers, len(todo)))

@@ -8,6 +8,8 @@ import sys
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from imipath.cli.options import add_executor_options, executor_arg
+
 if TYPE_CHECKING:
     from imipath.evaluation.experiments import TableSpec
 
@@ -26,6 +28,7 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
     p.add_argument("--out", required=True, metavar="DIR", help="output folder")
     p.add_argument("--quick", action="store_true", help="10 instances per suite (a smoke run)")
     p.add_argument("--workers", type=int, default=2, help="worker processes (default 2)")
+    add_executor_options(p)
     p.add_argument(
         "--tables",
         default="paper",
@@ -98,6 +101,7 @@ def run(args: argparse.Namespace) -> int:
         if args.tables == "paper"
         else "Results: " + "; ".join(t.caption for t in tables),
         on_run=announce,
+        executor=executor_arg(args),
     )
     for note in rep.skipped:
         print(f"skipped: {note}", file=sys.stderr)

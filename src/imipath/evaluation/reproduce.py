@@ -46,6 +46,7 @@ from imipath.evaluation.metrics import InstanceRecord, PlannerMetrics
 from imipath.evaluation.report import Summary, summarize_records
 from imipath.evaluation.runner import git_commit, run_bench
 from imipath.evaluation.suites import Suite, load_suite
+from imipath.parallel import Executor, session
 from imipath.planners import available_planners
 from imipath.registry import parse_spec
 
@@ -124,6 +125,7 @@ def run_all(
     data_dir: str | Path | None = None,
     progress: bool = False,
     on_run: Callable[[str, str], None] | None = None,
+    executor: Executor | None = None,
 ) -> Reproduction:
     """Run every (suite, planner) the tables need and summarise each block.
 
@@ -135,6 +137,7 @@ def run_all(
         data_dir: external data folder for the data suites.
         progress: progress bars on stderr.
         on_run: called with (suite, planner) before each run (for CLI messages).
+        executor: where the rows run (:class:`~imipath.parallel.Executor`; default local).
     """
     t0 = time.perf_counter()
     out = Path(out_dir)
@@ -147,15 +150,18 @@ def run_all(
     rep.skipped += [f"planner `{p}`: not registered in this installation" for p in missing]
     suites = _load_suites(list(needed), quick, data_dir, rep.skipped)
     records = rep.records
-    for suite_name, suite in suites.items():
-        for planner in needed[suite_name]:
-            if planner not in known:
-                continue
-            if on_run is not None:
-                on_run(suite_name, planner)
-            run_dir = out / "runs" / suite_name / planner
-            run_bench(suite, [planner], run_dir, workers=workers, progress=progress)
-            records.setdefault(suite_name, []).extend(_read(run_dir / "instances.csv", suite))
+    with session(executor, workers):
+        for suite_name, suite in suites.items():
+            for planner in needed[suite_name]:
+                if planner not in known:
+                    continue
+                if on_run is not None:
+                    on_run(suite_name, planner)
+                run_dir = out / "runs" / suite_name / planner
+                run_bench(
+                    suite, [planner], run_dir, workers=workers, progress=progress, executor=executor
+                )
+                records.setdefault(suite_name, []).extend(_read(run_dir / "instances.csv", suite))
     for table in tables:
         rep.tables[table.slug] = [
             _summarize(block, suites[block.suite], records.get(block.suite, []))
@@ -525,6 +531,7 @@ def reproduce(
     command: str = "imipath reproduce",
     title: str = "Results: the paper's tables, reproduced",
     on_run: Callable[[str, str], None] | None = None,
+    executor: Executor | None = None,
 ) -> tuple[Reproduction, Path]:
     """Run the tables and write every output; returns the reproduction and ``results.md``."""
     rep = run_all(
@@ -535,5 +542,6 @@ def reproduce(
         data_dir=data_dir,
         progress=progress,
         on_run=on_run,
+        executor=executor,
     )
     return rep, write_outputs(rep, tables, command=command, quick=quick, title=title)
