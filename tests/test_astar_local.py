@@ -44,15 +44,17 @@ def test_goes_around_a_wall_whose_end_it_sees() -> None:
     assert res.length > 20.0
 
 
-def test_a_wall_wider_than_the_view_stalls_the_paper_rule_but_not_the_escape() -> None:
+def test_a_wall_wider_than_the_view_stalls_the_paper_rule_but_not_the_escapes() -> None:
     grid = np.zeros((25, 25), dtype=bool)
     grid[3:22, 12] = True
-    res = AStarLocal().plan(grid, (12, 2), (12, 22))
+    res = AStarLocal(escape="none").plan(grid, (12, 2), (12, 22))
     # the agent is the reachable window cell closest to P'_g: g_local is its own cell
     assert res.status is Status.NO_PATH and res.path[-1] == (12, 11)
-    esc = AStarLocal(escape="unvisited").plan(grid, (12, 2), (12, 22))
-    assert esc.status is Status.SOLVED
-    check_path(grid, esc.path, (12, 2), (12, 22))
+    for escape in ("unvisited", "seen"):
+        esc = AStarLocal(escape=escape).plan(grid, (12, 2), (12, 22))
+        assert esc.status is Status.SOLVED
+        check_path(grid, esc.path, (12, 2), (12, 22))
+    assert AStarLocal().escape == "seen"  # the default
     with pytest.raises(ConfigError, match="escape"):
         AStarLocal(escape="random")
 

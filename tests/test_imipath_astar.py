@@ -97,7 +97,7 @@ def test_uniform_prior_rho_one_reproduces_astar_local_exactly(seed: int) -> None
         opts: dict[str, Any] = {
             "fov": int(rng.choice([5, 7, 11])),
             "corner_cutting": bool(rng.integers(2)),
-            "escape": str(rng.choice(["none", "unvisited"])),
+            "escape": str(rng.choice(["seen", "none", "unvisited"])),
         }
         base = make_planner("astar_local", **opts).plan(grid, start, goal)
         ours = make_planner("imipath_astar_local", model="uniform", rho=1.0, **opts).plan(
@@ -274,8 +274,7 @@ def test_prior_escape_leaves_a_wall_the_paper_rule_stalls_at() -> None:
     paper = make_planner("imipath_astar_local_paper", model="uniform").plan(WALL, start, goal)
     assert paper.status == Status.NO_PATH
     oracle = _OraclePrior(WALL, goal)
-    ours = make_planner("imipath_astar_local", model=oracle).plan(WALL, start, goal)
-    assert ours.info["options"]["escape"] == "prior"  # the default
+    ours = make_planner("imipath_astar_local", model=oracle, escape="prior").plan(WALL, start, goal)
     assert ours.status == Status.SOLVED
     check_path(WALL, ours.path, start, goal)
 
@@ -284,7 +283,7 @@ def test_prior_escape_breaks_a_cycle() -> None:
     """Standing on a cell left before makes the cue stale: the prior then chooses the move."""
     grid = np.zeros((20, 20), dtype=bool)
     start, goal = (10, 2), (10, 17)
-    inner = ImiPathAStarLocalPlanner(_OraclePrior(grid, goal))
+    inner = ImiPathAStarLocalPlanner(_OraclePrior(grid, goal), escape="prior")
     modes: list[bool] = []
 
     class Cycler:
@@ -341,7 +340,7 @@ def test_visit_weight_steers_the_prior_mode_off_visited_cells() -> None:
     ctx.knowledge.observe(window, here)
     moves = {}
     for weight in (0.0, 0.5):
-        local = ImiPathAStarLocalPlanner(_FixedPrior(phi), visit_weight=weight)
+        local = ImiPathAStarLocalPlanner(_FixedPrior(phi), escape="prior", visit_weight=weight)
         local.reset(grid.shape, trajectory[0], (7, 14), rng=np.random.default_rng(0))
         moves[weight] = local.decide(ctx).move
     assert moves[0.0] == 2  # the prior alone: E, back onto the visited cell

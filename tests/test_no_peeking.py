@@ -40,12 +40,13 @@ ONLINE_PLANNERS += [  # the ant-colony family (light budgets keep the test short
 ]
 
 EXTRA_OPTIONS: dict[str, list[dict[str, object]]] = {
-    "astar_local": [{}, {"escape": "unvisited"}],
+    "astar_local": [{}, {"escape": "none"}, {"escape": "unvisited"}],  # default: "seen"
     "imipath_astar_local": [
         {"model": "uniform"},
         {"model": "uniform", "escape": "none"},
         {"model": _LinearPrior(FOV)},
         {"model": _LinearPrior(FOV), "escape": "none"},
+        {"model": _LinearPrior(FOV), "escape": "prior"},
     ],
     "stapnet": [{}, {"model": _LinearPrior(FOV)}],  # shipped 11x11 network on the 7x7 view
 }

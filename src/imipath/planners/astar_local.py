@@ -31,9 +31,16 @@ from imipath.planners.online import (
     first_move_decision,
     nearest_unvisited,
 )
+from imipath.planners.recovery import SeenRecovery
 
-ESCAPES: tuple[str, ...] = ("none", "unvisited")
-"""What A*_Local does when ``g_local`` was already visited: nothing (the paper) or retarget."""
+ESCAPES: tuple[str, ...] = ("seen", "none", "unvisited")
+"""What A*_Local does when the goal cue is stale: plan over everything seen (default), nothing
+(the paper) or retarget to an unvisited window cell."""
+
+
+def make_recovery(escape: str) -> SeenRecovery | None:
+    """The shared recovery object of an escape rule (``"seen"``), else ``None``."""
+    return SeenRecovery() if escape == "seen" else None
 
 
 class AStarLocalPlanner:
@@ -43,17 +50,22 @@ class AStarLocalPlanner:
         escape: one of :data:`ESCAPES` (see the module docstring).
     """
 
-    def __init__(self, escape: str = "none") -> None:
+    def __init__(self, escape: str = "seen") -> None:
         self.escape = escape
+        self.recovery = make_recovery(escape)
 
     def reset(
         self, shape: tuple[int, int], start: Cell, goal: Cell, *, rng: np.random.Generator
     ) -> None:
-        """A*_Local keeps no state between steps."""
-        del shape, start, goal, rng
+        """A*_Local keeps no state between steps; the recovery starts a new belief map."""
+        del start, rng
+        if self.recovery is not None:
+            self.recovery.reset(shape, goal)
 
     def decide(self, ctx: LocalContext) -> LocalDecision:
         """Search the window from the agent to ``g_local``; take the first move."""
+        if self.recovery is not None and (rec := self.recovery.step(ctx)) is not None:
+            return rec.as_local()
         src = ctx.center
         dst = ctx.to_window(ctx.g_local)
         if self.escape == "unvisited" and ctx.g_local in set(ctx.trajectory):
@@ -81,7 +93,7 @@ class AStarLocal(OnlinePlanner):
             (beyond the paper; see the module docstring).
     """
 
-    escape: str = "none"
+    escape: str = "seen"
 
     registry_name: ClassVar[str] = "astar_local"
 

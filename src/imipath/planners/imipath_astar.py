@@ -63,7 +63,7 @@ from imipath.grid.core import Cell, move_allowed, validate_grid, validate_query
 from imipath.grid.moves import DIAGONAL, MOVE_COST, MOVES, octile
 from imipath.grid.paths import path_length
 from imipath.observe.window import WindowView, check_fov
-from imipath.planners.astar_local import ESCAPES
+from imipath.planners.astar_local import ESCAPES, make_recovery
 from imipath.planners.online import (
     LocalContext,
     LocalDecision,
@@ -74,6 +74,7 @@ from imipath.planners.online import (
 )
 from imipath.planners.prior import Prior
 from imipath.planners.prior_cache import CacheStats, PriorCache, check_model, load_prior
+from imipath.planners.recovery import cue_stale
 from imipath.planners.result import PlanResult, Status
 
 ESCAPE_OPTIONS: tuple[str, ...] = (*ESCAPES, "prior")
@@ -275,12 +276,6 @@ def _open_states(
     return out
 
 
-def _stale(ctx: LocalContext) -> bool:
-    """The goal cue is stale: ``g_local`` was visited, or the agent is back on a cell it left."""
-    before = set(ctx.trajectory[:-1])
-    return ctx.position in before or ctx.g_local in before or ctx.g_local == ctx.position
-
-
 def _check_options(rho: object, mu: object, eps: object, fusion: object, lookahead: object) -> None:
     for name, value in (("rho", rho), ("mu", mu)):
         if isinstance(value, bool) or not isinstance(value, int | float) or not value >= 0:
@@ -324,7 +319,7 @@ class ImiPathAStarLocalPlanner:
         mu: float = 0.5,
         eps: float = 1e-6,
         fusion: str = "f3",
-        escape: str = "prior",
+        escape: str = "seen",
         lookahead: int = 1,
         cache: bool = True,
         visit_weight: float = 0.5,
@@ -336,6 +331,7 @@ class ImiPathAStarLocalPlanner:
         self.encoder = prior.encoder
         self.rho, self.mu, self.eps, self.fusion = float(rho), float(mu), float(eps), fusion
         self.escape = escape
+        self.recovery = make_recovery(escape)
         self.lookahead = lookahead
         self.use_cache = cache
         self.cache = self._new_cache()
@@ -351,11 +347,13 @@ class ImiPathAStarLocalPlanner:
     def reset(
         self, shape: tuple[int, int], start: Cell, goal: Cell, *, rng: np.random.Generator
     ) -> None:
-        """New episode: a fresh prior cache."""
-        del shape, rng
+        """New episode: a fresh prior cache (and a fresh belief map for the recovery)."""
+        del rng
         self._start, self._goal = start, goal
         self._hit = None
         self.cache = self._new_cache()
+        if self.recovery is not None:
+            self.recovery.reset(shape, goal)
 
     def decide(self, ctx: LocalContext) -> LocalDecision:
         """Prior-guided search of the window from the agent to ``g_local``; the first move."""
@@ -363,6 +361,8 @@ class ImiPathAStarLocalPlanner:
             raise ConfigError(
                 f"the prior expects fov {self.encoder.fov}, the episode runs with {ctx.fov}"
             )
+        if self.recovery is not None and (rec := self.recovery.step(ctx)) is not None:
+            return rec.as_local()
         src = ctx.center
         dst = ctx.to_window(ctx.g_local)
         state = self._state_fn(ctx)
@@ -370,7 +370,7 @@ class ImiPathAStarLocalPlanner:
             here = octile(ctx.position, ctx.goal)
             if self._hit is not None and here < self._hit:
                 self._hit = None  # closer to the goal than where the cue went stale: resume
-            if self._hit is None and _stale(ctx):
+            if self._hit is None and cue_stale(ctx):
                 self._hit = here
             if self._hit is not None:
                 return self._prior_move(ctx, state)
@@ -468,7 +468,7 @@ class ImiPathAStarLocal(OnlinePlanner):
     mu: float = 0.5
     eps: float = 1e-6
     fusion: str = "f3"
-    escape: str = "prior"
+    escape: str = "seen"
     lookahead: int = 1
     visit_weight: float = 0.5
 

@@ -1,0 +1,209 @@
+"""Recovery when the goal cue is stale: plan over everything seen so far (prior-free, complete).
+
+The paper is silent on what A*_Local does when ``g_local`` stops leading to the goal (a wall
+wider than the view across the goal direction, a bug trap: the agent stalls or cycles), yet it
+reports 100% SR. This module is our reading of that gap, usable by any local planner: it uses no
+learned prior, so a baseline and its ImiPath variant can share it like for like.
+
+:class:`SeenRecovery` keeps its own belief map, ``(H, W)`` bool, from the windows the agent has
+observed (every cell ever seen, unknown = free; it reads :attr:`LocalContext.window` only, never
+the map). Each step it is handed the :class:`~imipath.planners.online.LocalContext` first:
+
+- **enter** when the goal cue is stale (:func:`cue_stale`: ``g_local`` is the agent's cell or a
+  cell of the trajectory, or the agent stands on a cell it had left before, i.e. it is cycling);
+- **while active** follow an A* path (octile, optimal) on the belief map from the agent to the
+  TRUE goal; the path is kept while every step of it is legal on the belief and searched again
+  when a newly seen obstacle blocks one of its cells or one of its diagonal steps (the
+  freespace assumption of D* Lite, with repeated A*);
+- **leave** (``leave="record"``, default) when the agent is closer (octile) to the goal than at
+  any earlier cell of its trajectory and the cue is no longer stale; ``leave="never"`` stays on
+  until the goal.
+
+When active it returns a :class:`RecoveryDecision`: the move to execute (the plan's first step)
+and the window target (the last plan cell before the plan first leaves the window), for a
+planner that prefers to search the window itself.
+
+Completeness (the goal reachable from the start; moves are reversible, so it is reachable from
+every cell the agent reaches). Let the planner execute :attr:`RecoveryDecision.move` whenever
+the recovery is active, and otherwise any legal move.
+1. An inactive phase ends in at most ``H * W`` steps: in it no step has a stale cue, so the agent
+   never stands on a cell it had left before, i.e. every step enters a new cell. It ends in the
+   goal or in an entry. (A local planner that finds no move has ``g_local`` at its own cell,
+   which is a stale cue: the recovery is then active.)
+2. An active phase ends: the belief marks blocked only truly blocked cells, so a belief path to
+   the goal exists from every cell the agent reaches. Between two re-searches the agent walks a
+   fixed finite path, and a re-search follows a newly seen obstacle on it; the map has finitely
+   many cells, so after finitely many re-searches the path is never invalidated again and is
+   walked to the goal, unless the phase ends earlier by leaving.
+3. Leaving happens finitely often: each leave is at a cell strictly closer to the goal than
+   every earlier cell of the trajectory, so the distances at successive leaves strictly
+   decrease, and they take at most ``H * W`` values.
+Hence, after finitely many phases, an active phase runs to the goal. The episode's move budget
+(``max_steps``, default ``H * W``) is a separate limit; the tests check 100% SR within it.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from imipath.grid.core import Cell
+from imipath.grid.moves import move_index, octile
+from imipath.observe.window import check_choice
+from imipath.planners.astar import astar
+from imipath.planners.online import LocalContext, LocalDecision
+
+LEAVE_RULES: tuple[str, ...] = ("record", "never")
+"""When an active recovery hands back: ``"record"`` (closer to the goal than ever, cue fresh)
+or ``"never"`` (follow the plan to the goal)."""
+
+
+def cue_stale(ctx: LocalContext) -> bool:
+    """The goal cue is stale: ``g_local`` was visited, or the agent is back on a cell it left.
+
+    ``g_local == position`` (no move toward the cue exists) counts as visited.
+    """
+    before = set(ctx.trajectory[:-1])
+    return ctx.position in before or ctx.g_local in before or ctx.g_local == ctx.position
+
+
+@dataclass(frozen=True, kw_only=True, slots=True)
+class RecoveryDecision:
+    """What an active recovery does this step.
+
+    Attributes:
+        move: index into :data:`~imipath.grid.moves.MOVES` of the plan's first step; ``None``
+            when the belief map admits no path to the goal (the goal is then unreachable).
+        target: window coords of the last plan cell before the plan first leaves the window
+            (reachable inside the window); ``None`` with ``move``.
+        expansions: A* expansions spent this step (0 while an earlier plan is followed).
+        plan: the remaining plan in map coords, from the agent to the goal.
+    """
+
+    move: int | None
+    target: Cell | None
+    expansions: int
+    plan: tuple[Cell, ...]
+
+    def as_local(self) -> LocalDecision:
+        """The :class:`LocalDecision` that executes :attr:`move`."""
+        return LocalDecision(move=self.move, expansions=self.expansions, plan=self.plan)
+
+
+class SeenRecovery:
+    """The ``"seen"`` recovery (see the module docstring); one object per episode.
+
+    Call :meth:`step` with every step's context (also while inactive: it records the window).
+
+    Args:
+        leave: one of :data:`LEAVE_RULES`.
+    """
+
+    def __init__(self, *, leave: str = "record") -> None:
+        self.leave = check_choice("leave", leave, LEAVE_RULES)
+        self.belief = np.zeros((0, 0), dtype=np.bool_)
+        self.goal: Cell = (0, 0)
+        self.active = False
+        self.entries = 0
+        self._best = math.inf  # smallest octile distance to the goal over earlier cells
+        self._seen_steps = 0  # trajectory cells already folded into _best
+        self._plan: list[Cell] = []  # remaining plan, plan[0] = the agent's cell
+
+    def reset(self, shape: tuple[int, int], goal: Cell) -> None:
+        """New episode on a map of ``shape`` (nothing seen yet) toward ``goal``."""
+        self.belief = np.zeros(shape, dtype=np.bool_)
+        self.goal = goal
+        self.active = False
+        self.entries = 0
+        self._best = math.inf
+        self._seen_steps = 0
+        self._plan = []
+
+    def observe(self, ctx: LocalContext) -> None:
+        """Copy the in-map part of the current window into the belief map."""
+        (h, w), fov = self.belief.shape, ctx.fov
+        r0, c0 = ctx.origin
+        rs, cs = max(r0, 0), max(c0, 0)
+        re, ce = min(r0 + fov, h), min(c0 + fov, w)
+        self.belief[rs:re, cs:ce] = ctx.window[rs - r0 : re - r0, cs - c0 : ce - c0]
+
+    def step(self, ctx: LocalContext) -> RecoveryDecision | None:
+        """Observe, update the mode; the recovery's decision when active, else ``None``."""
+        self.observe(ctx)
+        here = octile(ctx.position, self.goal)
+        best = self._record(ctx)
+        if self.active and self.leave == "record" and here < best and not cue_stale(ctx):
+            self.active = False
+        elif not self.active and cue_stale(ctx):
+            self.active = True
+            self.entries += 1
+            self._plan = []
+        if not self.active:
+            return None
+        return self._follow(ctx)
+
+    def _record(self, ctx: LocalContext) -> float:
+        """The smallest octile distance to the goal over the trajectory before the agent's cell."""
+        earlier = ctx.trajectory[:-1]
+        for cell in earlier[self._seen_steps :]:
+            self._best = min(self._best, octile(cell, self.goal))
+        self._seen_steps = len(earlier)
+        return self._best
+
+    def _follow(self, ctx: LocalContext) -> RecoveryDecision:
+        """The next move of a valid belief plan to the goal, searching a new one when needed."""
+        expansions = 0
+        if not self._valid(ctx.position, ctx.corner_cutting):
+            found = astar(
+                self.belief,
+                ctx.position,
+                self.goal,
+                heuristic="octile",
+                corner_cutting=ctx.corner_cutting,
+            )
+            expansions = found.expansions
+            self._plan = list(found.path)
+        if len(self._plan) < 2:
+            self._plan = []
+            return RecoveryDecision(move=None, target=None, expansions=expansions, plan=())
+        (r0, c0), (r1, c1) = self._plan[0], self._plan[1]
+        plan = tuple(self._plan)
+        self._plan.pop(0)  # the agent executes the move; plan[0] is then its cell again
+        return RecoveryDecision(
+            move=move_index(r1 - r0, c1 - c0),
+            target=self._window_target(ctx, plan),
+            expansions=expansions,
+            plan=plan,
+        )
+
+    def _valid(self, position: Cell, corner_cutting: bool) -> bool:
+        """The kept plan starts at the agent and every step is legal on the current belief."""
+        if len(self._plan) < 2 or self._plan[0] != position:
+            return False
+        cells = np.asarray(self._plan)
+        b = self.belief
+        if b[cells[:, 0], cells[:, 1]].any():
+            return False
+        a, z = cells[:-1], cells[1:]
+        diag = (a[:, 0] != z[:, 0]) & (a[:, 1] != z[:, 1])
+        side_a = b[z[diag, 0], a[diag, 1]]  # (r + dr, c)
+        side_b = b[a[diag, 0], z[diag, 1]]  # (r, c + dc)
+        refused = (side_a & side_b) if corner_cutting else (side_a | side_b)
+        return not bool(refused.any())
+
+    @staticmethod
+    def _window_target(ctx: LocalContext, plan: tuple[Cell, ...]) -> Cell:
+        """Window coords of the last plan cell before the plan first leaves the window."""
+        fov = ctx.fov
+        last = ctx.center
+        for cell in plan:
+            i, j = ctx.to_window(cell)
+            if not (0 <= i < fov and 0 <= j < fov):
+                break
+            last = (i, j)
+        return last
+
+
+__all__ = ["LEAVE_RULES", "RecoveryDecision", "SeenRecovery", "cue_stale"]

@@ -1,0 +1,146 @@
+"""The prior-free ``"seen"`` recovery (planners/recovery.py) and the like-for-like defaults."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from oracle import ascii_map, solvable_instance
+
+from imipath.errors import ConfigError
+from imipath.evaluation.suites import GENERATED_FAMILIES
+from imipath.grid.paths import check_path
+from imipath.grid.sampling import generate_instance
+from imipath.planners import make_planner
+from imipath.planners.astar_local import AStarLocal, AStarLocalPlanner
+from imipath.planners.imipath_astar import ImiPathAStarLocal, ImiPathAStarLocalPlanner
+from imipath.planners.online import run_episode
+from imipath.planners.recovery import SeenRecovery
+from imipath.planners.result import Status
+
+WALL = np.zeros((25, 25), dtype=bool)
+WALL[3:22, 12] = True  # wider than the 11x11 view, across the goal direction
+START, GOAL = (12, 2), (12, 22)
+
+
+def test_the_default_names_share_the_recovery_and_the_cadence() -> None:
+    base = make_planner("astar_local")
+    ours = make_planner("imipath_astar_local", model="uniform")
+    assert isinstance(base, AStarLocal) and isinstance(ours, ImiPathAStarLocal)
+    assert base.escape == ours.escape == "seen"
+    lb, lo = base.make_local(), ours.make_local()
+    assert isinstance(lb, AStarLocalPlanner) and isinstance(lo, ImiPathAStarLocalPlanner)
+    assert isinstance(lb.recovery, SeenRecovery) and isinstance(lo.recovery, SeenRecovery)
+    assert lb.recovery.leave == lo.recovery.leave == "record"
+    # the paper's rule has no recovery on either side
+    assert make_planner("imipath_astar_local_paper", model="uniform").escape == "none"  # type: ignore[attr-defined]
+    assert AStarLocal(escape="none").make_local().recovery is None  # type: ignore[attr-defined]
+    # same cadence: one decision per executed move on both sides, recovery steps included
+    rb, ro = base.plan(WALL, START, GOAL), ours.plan(WALL, START, GOAL)
+    assert rb.status == ro.status == Status.SOLVED
+    assert rb.replans == rb.steps and ro.replans == ro.steps
+
+
+def test_a_wall_wider_than_the_view_enters_and_leaves_the_recovery() -> None:
+    local = AStarLocalPlanner("seen")
+    res = run_episode(WALL, START, GOAL, local, name="a")
+    assert res.status is Status.SOLVED
+    check_path(WALL, res.path, START, GOAL)
+    assert local.recovery is not None
+    assert local.recovery.entries >= 1 and not local.recovery.active  # left once past the wall
+    # the paper's rule stalls at the wall; the recovery walks around it near the optimum
+    assert AStarLocal(escape="none").plan(WALL, START, GOAL).status is Status.NO_PATH
+    optimum = make_planner("astar_global").plan(WALL, START, GOAL).length
+    assert res.length < 1.3 * optimum
+
+
+def test_leave_never_follows_the_plan_to_the_goal() -> None:
+    local = AStarLocalPlanner("seen")
+    local.recovery = SeenRecovery(leave="never")
+    res = run_episode(WALL, START, GOAL, local, name="a")
+    assert res.status is Status.SOLVED and local.recovery.active
+    with pytest.raises(ConfigError, match="leave"):
+        SeenRecovery(leave="sometimes")
+
+
+def test_the_plan_is_searched_again_when_a_new_obstacle_blocks_a_diagonal() -> None:
+    """A kept plan whose diagonal step loses a side cell is refused (else a collision)."""
+    grid = ascii_map(
+        """
+        ..........
+        ..........
+        ..........
+        ..........
+        """
+    )
+    rec = SeenRecovery()
+    rec.reset(grid.shape, (3, 9))
+    rec._plan = [(0, 0), (1, 1), (2, 2)]
+    assert rec._valid((0, 0), corner_cutting=False)
+    rec.belief[0, 1] = True  # a side cell of the step (0, 0) -> (1, 1)
+    assert not rec._valid((0, 0), corner_cutting=False)
+    assert rec._valid((0, 0), corner_cutting=True)  # one free side suffices with cutting
+    rec.belief[1, 0] = True
+    assert not rec._valid((0, 0), corner_cutting=True)
+    assert not rec._valid((1, 1), corner_cutting=False)  # the agent is not at the plan's start
+
+
+def _instances(n: int) -> list[tuple[np.ndarray, tuple[int, int], tuple[int, int], bool, int]]:
+    """``n`` solvable maps: the ten generated families and uniform random obstacles, mixed
+    sizes, both corner rules, views 5 to 11 (seed tag 9_100, not an evaluation seed)."""
+    out = []
+    for i in range(n):
+        rng = np.random.default_rng(np.random.SeedSequence([9_100, i]))
+        cut, fov = bool(i % 2), (5, 7, 11)[i % 3]
+        if i % 11 == 10:
+            grid, start, goal = solvable_instance(rng, (24, 28), float(rng.uniform(0.1, 0.4)))
+        else:
+            size = int(rng.integers(15, 41))
+            inst = generate_instance(
+                GENERATED_FAMILIES[i % 10], size, rng=rng, min_distance=size / 3,
+                corner_cutting=cut,
+            )  # fmt: skip
+            grid, start, goal = inst.grid, inst.start, inst.goal
+        out.append((grid, start, goal, cut, fov))
+    return out
+
+
+def test_astar_local_with_the_recovery_solves_every_solvable_map() -> None:
+    solved = 0
+    for grid, start, goal, cut, fov in _instances(200):
+        res = AStarLocal(fov=fov, corner_cutting=cut).plan(grid, start, goal)
+        assert res.status is Status.SOLVED, (start, goal, cut, fov, res.status)
+        check_path(grid, res.path, start, goal, corner_cutting=cut)
+        solved += 1
+    assert solved == 200
+
+
+def test_imipath_astar_local_with_the_recovery_solves_every_solvable_map() -> None:
+    for grid, start, goal, cut, fov in _instances(40):
+        planner = ImiPathAStarLocal(fov=fov, corner_cutting=cut, model="uniform")
+        res = planner.plan(grid, start, goal)
+        assert res.status is Status.SOLVED, (start, goal, cut, fov, res.status)
+        check_path(grid, res.path, start, goal, corner_cutting=cut)
+
+
+def test_the_recovery_reads_only_observed_cells() -> None:
+    """Flipping cells no window covered changes nothing, on a map where the recovery runs."""
+    rng = np.random.default_rng(3)
+    for _ in range(5):
+        grid = WALL.copy()
+        grid[rng.random(grid.shape) < 0.08] = True
+        grid[START] = grid[GOAL] = False
+        local = AStarLocalPlanner("seen")
+        first = run_episode(grid, START, GOAL, local, name="a", fov=7)
+        assert local.recovery is not None and local.recovery.entries >= 1
+        seen = np.zeros(grid.shape, dtype=bool)
+        for r, c in first.path[:-1]:  # the loop ends on the goal without observing there
+            seen[max(r - 3, 0) : r + 4, max(c - 3, 0) : c + 4] = True
+        assert np.array_equal(local.recovery.belief, grid & seen)  # the belief: what was seen
+        other = grid ^ (~seen & (rng.random(grid.shape) < 0.5))
+        other[START] = other[GOAL] = False
+        second = run_episode(other, START, GOAL, AStarLocalPlanner("seen"), name="a", fov=7)
+        assert (second.status, second.path, second.expansions) == (
+            first.status,
+            first.path,
+            first.expansions,
+        )
