@@ -12,7 +12,8 @@ mean and median), mean explored nodes and ms per episode, per size.
 Usage (from the repository root, one thread)::
 
     OMP_NUM_THREADS=1 python benchmarks/recovery_validation.py [--sizes 15 20 30 64]
-        [--per-size 100] [--mpd 100] [--rules none unvisited seen seen_never] [--data-dir ../shared/data]
+        [--per-size 100] [--mpd 100] [--rules none unvisited seen seen_never]
+        [--data-dir ../shared/data]
 """
 
 from __future__ import annotations
@@ -125,7 +126,8 @@ def main() -> None:
         (f"{s}x{s}", list(generated(s, args.per_size))) for s in args.sizes
     ]
     if args.mpd:
-        sets.append(("mpd32 validation", list(mpd_validation(args.mpd, args.data_dir or default_data_dir()))))
+        data_dir = args.data_dir or default_data_dir()
+        sets.append(("mpd32 validation", list(mpd_validation(args.mpd, data_dir))))
     for label, instances in sets:
         optimum = [astar(g, s, t).length for g, s, t in instances]
         print(f"\n{label} ({len(instances)} instances)\n")

@@ -7,10 +7,19 @@ the local path need not be the shortest), then executes the first move of that p
 
 With memory ``"none"`` the paper's rule can stall: when the agent itself is the reachable window
 cell closest to P'_g (a wall across the goal direction, a bug trap) ``g_local`` is the agent's own
-cell and no move exists; it can also cycle between a few cells. The option ``escape="unvisited"``
-(beyond the paper, default off) retargets, whenever ``g_local`` is a cell of the executed
-trajectory, to the reachable unvisited window cell closest (octile) to P'_g (ties: closer to the
-goal, then row-major). It uses only the window and the trajectory, which the agent knows.
+cell and no move exists; it can also cycle between a few cells. ``escape`` says what A*_Local
+does then (beyond the paper, which is silent here yet reports 100% SR):
+
+- ``"seen"`` (default, our reading of the paper's 100% SR): the prior-free recovery of
+  :mod:`imipath.planners.recovery`. When the goal cue is stale the agent follows an A* plan to
+  the true goal over every cell it has seen (unknown = free) until it is closer to the goal than
+  ever before and the cue is fresh; complete on every solvable map. ImiPath_A*_Local shares it.
+- ``"none"``: the paper's literal rule (stalls and cycles stay failures).
+- ``"unvisited"``: whenever ``g_local`` is a cell of the executed trajectory, retarget to the
+  reachable unvisited window cell closest (octile) to P'_g (ties: closer to the goal, then
+  row-major); not complete (it can circle).
+
+Every rule uses only the windows and the trajectory, which the agent knows.
 """
 
 from __future__ import annotations
@@ -88,9 +97,9 @@ class AStarLocal(OnlinePlanner):
             change its moves (it is recorded, and the loop keeps the knowledge either way).
         max_steps: move budget per episode; ``None`` = ``H * W``.
         corner_cutting: allow diagonal moves past one blocked corner (default off).
-        escape: ``"none"`` (the paper) or ``"unvisited"``: when ``g_local`` is a cell already
-            visited, head for the reachable unvisited window cell closest to P'_g instead
-            (beyond the paper; see the module docstring).
+        escape: ``"seen"`` (default: plan over every seen cell while the goal cue is stale,
+            :mod:`imipath.planners.recovery`), ``"none"`` (the paper) or ``"unvisited"`` (head
+            for the reachable unvisited window cell closest to P'_g); see the module docstring.
     """
 
     escape: str = "seen"

@@ -32,16 +32,20 @@ the open list when it is popped and is never pushed again, so every comparison t
 is between two entries that both carry ``c``: ImiPath_A*_Local then makes exactly the moves and
 expansions of A*_Local (tested on random maps).
 
-Beyond the paper: ``escape="prior"`` (the default of ``imipath_astar_local``; the paper's rule
-is ``escape="none"``, registered as ``imipath_astar_local_paper``): when the goal cue is stale
-(``g_local`` is a cell of the executed trajectory, or the agent stands on a cell it had left
-before, i.e. the search is cycling) the agent takes the legal move the prior ranks best, one
-expansion and one lookup per step, until it is closer (octile) to the goal than where the cue went
-stale (the Bug2 leaving rule), then searches again. In that mode each move's prior term is raised
-by ``visit_weight`` (0.5) per earlier visit of the cell it enters, so the agent does not circle.
-``escape="unvisited"`` is A*_Local's option
-(when ``g_local`` lies on the executed trajectory, head for the reachable unvisited window cell
-closest to P'_g), and ``lookahead`` > 1 evaluates, on a cache miss, the best open entries along
+When the goal cue is stale (``escape``, beyond the paper, which is silent here):
+``escape="seen"`` (the default) is A*_Local's default, the prior-free recovery of
+:mod:`imipath.planners.recovery` (follow an A* plan to the goal over every seen cell until the
+agent is closer to the goal than ever before and the cue is fresh), so the default names
+``astar_local`` and ``imipath_astar_local`` differ only in the search's evaluation ``f'``: the
+prior never chooses a move directly. ``escape="none"`` is the paper's literal rule (registered
+as ``imipath_astar_local_paper``); ``escape="unvisited"`` is A*_Local's other option (when
+``g_local`` lies on the executed trajectory, head for the reachable unvisited window cell closest
+to P'_g). ``escape="prior"`` (a labelled option beyond the paper: STAPNet steers): when the cue
+is stale (:func:`~imipath.planners.recovery.cue_stale`) the agent takes the legal move the prior
+ranks best, one expansion and one lookup per step, until it is closer (octile) to the goal than
+where the cue went stale (the Bug2 leaving rule), then searches again; in that mode each move's
+prior term is raised by ``visit_weight`` (0.5) per earlier visit of the cell it enters, so the
+agent does not circle. ``lookahead`` > 1 evaluates, on a cache miss, the best open entries along
 with the node in one batched prior call.
 """
 
@@ -78,7 +82,7 @@ from imipath.planners.recovery import cue_stale
 from imipath.planners.result import PlanResult, Status
 
 ESCAPE_OPTIONS: tuple[str, ...] = (*ESCAPES, "prior")
-"""Stall handling: A*_Local's two rules, or ``"prior"`` (follow phi when the goal cue is stale)."""
+"""Stale-cue handling: A*_Local's three rules, or ``"prior"`` (follow phi while it is stale)."""
 
 FUSIONS: tuple[str, ...] = ("f1", "f2", "f3")
 """Prior-fusion rules of the paper's ablation; ``"f3"`` (the log term) is the default."""
@@ -454,10 +458,12 @@ class ImiPathAStarLocal(OnlinePlanner):
         eps: inside the log of ``f3`` (1e-6).
         fusion: ``"f3"`` (default, ``-mu log(phi + eps)``), ``"f2"`` (``mu (1 - phi)``) or
             ``"f1"`` (``g + h_local + phi``).
-        escape: ``"prior"`` (default, beyond the paper: follow the prior's best move while the
-            goal cue is stale, see the module docstring), ``"none"`` (the paper; registered as
-            ``imipath_astar_local_paper``) or ``"unvisited"`` (A*_Local's option: when
-            ``g_local`` was visited, head for the closest reachable unvisited window cell).
+        escape: ``"seen"`` (default, A*_Local's: the prior-free recovery that plans over every
+            seen cell while the goal cue is stale), ``"none"`` (the paper; registered as
+            ``imipath_astar_local_paper``), ``"unvisited"`` (A*_Local's option: when ``g_local``
+            was visited, head for the closest reachable unvisited window cell) or ``"prior"``
+            (beyond the paper: the prior's best move while the cue is stale; see the module
+            docstring).
         lookahead: states per prior call on a cache miss (1 = evaluate only the expanded node).
         visit_weight: with ``escape="prior"``, the prior's choice of move adds this much per
             earlier visit of the cell the move enters (beyond the paper; 0 = the prior alone).
