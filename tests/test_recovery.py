@@ -8,12 +8,14 @@ from oracle import ascii_map, solvable_instance
 
 from imipath.errors import ConfigError
 from imipath.evaluation.suites import GENERATED_FAMILIES
+from imipath.grid.core import Cell
 from imipath.grid.paths import check_path
 from imipath.grid.sampling import generate_instance
+from imipath.observe.encode import ObservationEncoder
 from imipath.planners import make_planner
 from imipath.planners.astar_local import AStarLocal, AStarLocalPlanner
 from imipath.planners.imipath_astar import ImiPathAStarLocal, ImiPathAStarLocalPlanner
-from imipath.planners.online import run_episode
+from imipath.planners.online import LocalContext, LocalDecision, run_episode
 from imipath.planners.recovery import SeenRecovery
 from imipath.planners.result import Status
 
@@ -144,3 +146,65 @@ def test_the_recovery_reads_only_observed_cells() -> None:
             first.path,
             first.expansions,
         )
+
+
+def test_uniform_prior_rho_one_reproduces_astar_local_under_the_default() -> None:
+    entered = 0
+    for grid, start, goal, cut, fov in _instances(40):
+        base_local = AStarLocalPlanner()
+        base = run_episode(grid, start, goal, base_local, name="a", fov=fov, corner_cutting=cut)
+        ours = ImiPathAStarLocal(fov=fov, corner_cutting=cut, model="uniform", rho=1.0)
+        res = ours.plan(grid, start, goal)
+        assert (res.status, res.path, res.expansions, res.replans) == (
+            base.status,
+            base.path,
+            base.expansions,
+            base.replans,
+        )
+        assert base_local.recovery is not None
+        entered += base_local.recovery.entries > 0
+    assert entered >= 5  # the recovery ran on part of the maps
+
+
+class _CountingPrior:
+    """The uniform prior, counting the observations it is asked about."""
+
+    def __init__(self, fov: int) -> None:
+        self.encoder = ObservationEncoder(fov=fov)
+        self.calls = 0
+
+    def probs(self, obs: np.ndarray) -> np.ndarray:
+        self.calls += len(obs)
+        return np.full((len(obs), 8), 1.0 / 8, dtype=np.float32)
+
+
+def test_the_default_prior_never_chooses_a_recovery_move() -> None:
+    """While the recovery is active ImiPath_A*_Local asks no prior and moves as A*_Local does."""
+    prior = _CountingPrior(11)
+    local = ImiPathAStarLocalPlanner(prior, cache=False)
+    base = AStarLocalPlanner()
+    base.reset(WALL.shape, START, GOAL, rng=np.random.default_rng(0))
+    active_steps = 0
+
+    class Both:
+        """Runs ImiPath_A*_Local and hands every context to A*_Local too."""
+
+        def reset(
+            self, shape: tuple[int, int], start: Cell, goal: Cell, *, rng: np.random.Generator
+        ) -> None:
+            local.reset(shape, start, goal, rng=rng)
+
+        def decide(self, ctx: LocalContext) -> LocalDecision:
+            nonlocal active_steps
+            before = prior.calls
+            ours = local.decide(ctx)
+            theirs = base.decide(ctx)
+            assert local.recovery is not None and base.recovery is not None
+            assert local.recovery.active == base.recovery.active
+            if local.recovery.active:
+                active_steps += 1
+                assert prior.calls == before and ours == theirs
+            return ours
+
+    res = run_episode(WALL, START, GOAL, Both(), name="x")
+    assert res.status is Status.SOLVED and active_steps > 5 and prior.calls > 0
