@@ -21,15 +21,25 @@ the map). Each step it is handed the :class:`~imipath.planners.online.LocalConte
 
 When active it returns a :class:`RecoveryDecision`: the move to execute (the plan's first step)
 and the window target (the last plan cell before the plan first leaves the window), for a
-planner that prefers to search the window itself.
+planner that prefers to search the window itself. In a local planner::
+
+    def reset(self, shape, start, goal, *, rng):
+        self.recovery = SeenRecovery()
+        self.recovery.reset(shape, goal)
+
+    def decide(self, ctx):
+        if (rec := self.recovery.step(ctx)) is not None:
+            return rec.as_local()  # or search the window to rec.target
+        ...  # the planner's own rule
 
 Completeness (the goal reachable from the start; moves are reversible, so it is reachable from
 every cell the agent reaches). Let the planner execute :attr:`RecoveryDecision.move` whenever
-the recovery is active, and otherwise any legal move.
+the recovery is active, and otherwise any legal move (A*_Local always has one when the cue is
+fresh: ``g_local`` is then a reachable window cell other than its own). The argument covers the
+move only; a planner that searches to :attr:`RecoveryDecision.target` instead must check its SR.
 1. An inactive phase ends in at most ``H * W`` steps: in it no step has a stale cue, so the agent
    never stands on a cell it had left before, i.e. every step enters a new cell. It ends in the
-   goal or in an entry. (A local planner that finds no move has ``g_local`` at its own cell,
-   which is a stale cue: the recovery is then active.)
+   goal or in an entry.
 2. An active phase ends: the belief marks blocked only truly blocked cells, so a belief path to
    the goal exists from every cell the agent reaches. Between two re-searches the agent walks a
    fixed finite path, and a re-search follows a newly seen obstacle on it; the map has finitely
