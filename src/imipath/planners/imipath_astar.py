@@ -32,16 +32,20 @@ the open list when it is popped and is never pushed again, so every comparison t
 is between two entries that both carry ``c``: ImiPath_A*_Local then makes exactly the moves and
 expansions of A*_Local (tested on random maps).
 
-Beyond the paper: ``escape="prior"`` (the default of ``imipath_astar_local``; the paper's rule
-is ``escape="none"``, registered as ``imipath_astar_local_paper``): when the goal cue is stale
-(``g_local`` is a cell of the executed trajectory, or the agent stands on a cell it had left
-before, i.e. the search is cycling) the agent takes the legal move the prior ranks best, one
-expansion and one lookup per step, until it is closer (octile) to the goal than where the cue went
-stale (the Bug2 leaving rule), then searches again. In that mode each move's prior term is raised
-by ``visit_weight`` (0.5) per earlier visit of the cell it enters, so the agent does not circle.
-``escape="unvisited"`` is A*_Local's option
-(when ``g_local`` lies on the executed trajectory, head for the reachable unvisited window cell
-closest to P'_g), and ``lookahead`` > 1 evaluates, on a cache miss, the best open entries along
+When the goal cue is stale (``escape``, beyond the paper, which is silent here):
+``escape="seen"`` (the default) is A*_Local's default, the prior-free recovery of
+:mod:`imipath.planners.recovery` (follow an A* plan to the goal over every seen cell until the
+agent is closer to the goal than ever before and the cue is fresh), so the default names
+``astar_local`` and ``imipath_astar_local`` differ only in the search's evaluation ``f'``: the
+prior never chooses a move directly. ``escape="none"`` is the paper's literal rule (registered
+as ``imipath_astar_local_paper``); ``escape="unvisited"`` is A*_Local's other option (when
+``g_local`` lies on the executed trajectory, head for the reachable unvisited window cell closest
+to P'_g). ``escape="prior"`` (a labelled option beyond the paper: STAPNet steers): when the cue
+is stale (:func:`~imipath.planners.recovery.cue_stale`) the agent takes the legal move the prior
+ranks best, one expansion and one lookup per step, until it is closer (octile) to the goal than
+where the cue went stale (the Bug2 leaving rule), then searches again; in that mode each move's
+prior term is raised by ``visit_weight`` (0.5) per earlier visit of the cell it enters, so the
+agent does not circle. ``lookahead`` > 1 evaluates, on a cache miss, the best open entries along
 with the node in one batched prior call.
 """
 
@@ -63,7 +67,7 @@ from imipath.grid.core import Cell, move_allowed, validate_grid, validate_query
 from imipath.grid.moves import DIAGONAL, MOVE_COST, MOVES, octile
 from imipath.grid.paths import path_length
 from imipath.observe.window import WindowView, check_fov
-from imipath.planners.astar_local import ESCAPES
+from imipath.planners.astar_local import ESCAPES, make_recovery
 from imipath.planners.online import (
     LocalContext,
     LocalDecision,
@@ -74,11 +78,12 @@ from imipath.planners.online import (
 )
 from imipath.planners.prior import Prior
 from imipath.planners.prior_cache import CacheStats, PriorCache, check_model, load_prior
+from imipath.planners.recovery import cue_stale
 from imipath.planners.result import PlanResult, Status
 from imipath.registry import registered_name
 
 ESCAPE_OPTIONS: tuple[str, ...] = (*ESCAPES, "prior")
-"""Stall handling: A*_Local's two rules, or ``"prior"`` (follow phi when the goal cue is stale)."""
+"""Stale-cue handling: A*_Local's three rules, or ``"prior"`` (follow phi while it is stale)."""
 
 FUSIONS: tuple[str, ...] = ("f1", "f2", "f3")
 """Prior-fusion rules of the paper's ablation; ``"f3"`` (the log term) is the default."""
@@ -276,12 +281,6 @@ def _open_states(
     return out
 
 
-def _stale(ctx: LocalContext) -> bool:
-    """The goal cue is stale: ``g_local`` was visited, or the agent is back on a cell it left."""
-    before = set(ctx.trajectory[:-1])
-    return ctx.position in before or ctx.g_local in before or ctx.g_local == ctx.position
-
-
 def _check_options(rho: object, mu: object, eps: object, fusion: object, lookahead: object) -> None:
     for name, value in (("rho", rho), ("mu", mu)):
         if isinstance(value, bool) or not isinstance(value, int | float) or not value >= 0:
@@ -325,7 +324,7 @@ class ImiPathAStarLocalPlanner:
         mu: float = 0.5,
         eps: float = 1e-6,
         fusion: str = "f3",
-        escape: str = "prior",
+        escape: str = "seen",
         lookahead: int = 1,
         cache: bool = True,
         visit_weight: float = 0.5,
@@ -337,6 +336,7 @@ class ImiPathAStarLocalPlanner:
         self.encoder = prior.encoder
         self.rho, self.mu, self.eps, self.fusion = float(rho), float(mu), float(eps), fusion
         self.escape = escape
+        self.recovery = make_recovery(escape)
         self.lookahead = lookahead
         self.use_cache = cache
         self.cache = self._new_cache()
@@ -352,11 +352,13 @@ class ImiPathAStarLocalPlanner:
     def reset(
         self, shape: tuple[int, int], start: Cell, goal: Cell, *, rng: np.random.Generator
     ) -> None:
-        """New episode: a fresh prior cache."""
-        del shape, rng
+        """New episode: a fresh prior cache (and a fresh belief map for the recovery)."""
+        del rng
         self._start, self._goal = start, goal
         self._hit = None
         self.cache = self._new_cache()
+        if self.recovery is not None:
+            self.recovery.reset(shape, goal)
 
     def decide(self, ctx: LocalContext) -> LocalDecision:
         """Prior-guided search of the window from the agent to ``g_local``; the first move."""
@@ -364,6 +366,8 @@ class ImiPathAStarLocalPlanner:
             raise ConfigError(
                 f"the prior expects fov {self.encoder.fov}, the episode runs with {ctx.fov}"
             )
+        if self.recovery is not None and (rec := self.recovery.step(ctx)) is not None:
+            return rec.as_local()
         src = ctx.center
         dst = ctx.to_window(ctx.g_local)
         state = self._state_fn(ctx)
@@ -371,7 +375,7 @@ class ImiPathAStarLocalPlanner:
             here = octile(ctx.position, ctx.goal)
             if self._hit is not None and here < self._hit:
                 self._hit = None  # closer to the goal than where the cue went stale: resume
-            if self._hit is None and _stale(ctx):
+            if self._hit is None and cue_stale(ctx):
                 self._hit = here
             if self._hit is not None:
                 return self._prior_move(ctx, state)
@@ -455,10 +459,12 @@ class ImiPathAStarLocal(OnlinePlanner):
         eps: inside the log of ``f3`` (1e-6).
         fusion: ``"f3"`` (default, ``-mu log(phi + eps)``), ``"f2"`` (``mu (1 - phi)``) or
             ``"f1"`` (``g + h_local + phi``).
-        escape: ``"prior"`` (default, beyond the paper: follow the prior's best move while the
-            goal cue is stale, see the module docstring), ``"none"`` (the paper; registered as
-            ``imipath_astar_local_paper``) or ``"unvisited"`` (A*_Local's option: when
-            ``g_local`` was visited, head for the closest reachable unvisited window cell).
+        escape: ``"seen"`` (default, A*_Local's: the prior-free recovery that plans over every
+            seen cell while the goal cue is stale), ``"none"`` (the paper; registered as
+            ``imipath_astar_local_paper``), ``"unvisited"`` (A*_Local's option: when ``g_local``
+            was visited, head for the closest reachable unvisited window cell) or ``"prior"``
+            (beyond the paper: the prior's best move while the cue is stale; see the module
+            docstring).
         lookahead: states per prior call on a cache miss (1 = evaluate only the expanded node).
         visit_weight: with ``escape="prior"``, the prior's choice of move adds this much per
             earlier visit of the cell the move enters (beyond the paper; 0 = the prior alone).
@@ -469,7 +475,7 @@ class ImiPathAStarLocal(OnlinePlanner):
     mu: float = 0.5
     eps: float = 1e-6
     fusion: str = "f3"
-    escape: str = "prior"
+    escape: str = "seen"
     lookahead: int = 1
     visit_weight: float = 0.5
 
