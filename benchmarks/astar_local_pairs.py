@@ -10,8 +10,8 @@ prints:
   per-instance ratios ``other / baseline``), explored ratio and time ratio (ratio of the sums over
   the paired instances) and the Wilcoxon signed-rank p of the paired lengths.
 
-A planner is ``NAME`` or ``NAME:key=value:key=value`` (values parsed as int, float,
-``true``/``false`` or string; ``escape=none`` is the string), e.g. ``astar_local:escape=unvisited``.
+A planner is a spec, ``NAME`` or ``NAME@key=value@key=value`` (see :mod:`imipath.registry`),
+e.g. ``astar_local@escape=unvisited``.
 
 Usage (from the repository root)::
 
@@ -36,25 +36,6 @@ from imipath.evaluation.suites import load_suite
 from imipath.planners import make_planner
 from imipath.planners.base import Planner
 from imipath.planners.result import Status
-
-
-def _value(text: str) -> Any:
-    low = text.lower()
-    if low in ("true", "false"):
-        return low == "true"
-    for cast in (int, float):
-        try:
-            return cast(text)
-        except ValueError:
-            pass
-    return text
-
-
-def build(spec: str) -> Planner:
-    """The planner of ``NAME:key=value:...``."""
-    name, *pairs = spec.split(":")
-    options = {k: _value(v) for k, v in (p.split("=", 1) for p in pairs)}
-    return make_planner(name, **options)
 
 
 def run(planner: Planner, instances: list[Any]) -> list[tuple[bool, float, int, float]]:
@@ -82,7 +63,7 @@ def main() -> None:
     suite = load_suite(args.suite, args.data_dir).head(args.limit)
     instances = list(suite.instances)
     specs = args.planners.split(",")
-    results = {spec: run(build(spec), instances) for spec in ["astar_global", *specs]}
+    results = {spec: run(make_planner(spec), instances) for spec in ["astar_global", *specs]}
     optimum = [length for _, length, _, _ in results["astar_global"]]
     print(f"\n{args.suite}, {len(instances)} instances\n")
     print("| planner | SR | explored | ms | APL / A*_Global | median |")
