@@ -70,6 +70,12 @@ def test_output_shape_every_arch(name: str, arch: str, num_actions: int) -> None
     assert torch.isfinite(logits).all()
 
 
+def test_arch_names_are_the_architectures() -> None:
+    from imipath.model.variants import ARCHITECTURES
+
+    assert tuple(ARCHITECTURES) == ARCH_NAMES
+
+
 @pytest.mark.parametrize("fov", [5, 15])
 def test_other_fov(fov: int) -> None:
     for arch in ARCH_NAMES:

@@ -12,6 +12,7 @@ from imipath.errors import (
     ImipathError,
     MapError,
     MapFormatError,
+    MissingExtraError,
     PathError,
     QueryError,
 )
@@ -24,6 +25,7 @@ __all__ = [
     "ImipathError",
     "MapError",
     "MapFormatError",
+    "MissingExtraError",
     "PathError",
     "QueryError",
     "__version__",

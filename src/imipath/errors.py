@@ -37,3 +37,11 @@ class CheckpointError(ImipathError):
 
 class DatasetError(ImipathError):
     """A demonstration dataset is missing, corrupt, or does not match this code (versions...)."""
+
+
+class MissingExtraError(ImipathError, ImportError):
+    """An optional dependency is not installed; the message names the extra that provides it.
+
+    Also an :class:`ImportError`, so code that guards an import with ``except ImportError`` keeps
+    working.
+    """

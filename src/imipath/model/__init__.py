@@ -1,8 +1,9 @@
 """Learned decision priors: STAPNet, the ablation variants, checkpoints and inference.
 
-This is the only package of imipath that imports torch (and safetensors). ONNX Runtime
-(``onnxruntime``, ``onnx``) gives the fastest CPU inference backend; without it the TorchScript
-backend is used.
+The network, its checkpoints and training-time inference need torch (``imipath[train]``); the
+names below are imported on first use, so ``import imipath.model`` alone, the configs
+(:mod:`imipath.model.config`), the checkpoint metadata (:mod:`imipath.model.meta`) and ONNX Runtime
+inference (:mod:`imipath.model.onnx`, what the light install plans with) need no torch.
 
 Typical use::
 
@@ -11,16 +12,35 @@ Typical use::
     phi = net.predict_one(obs)  # obs: (4, 11, 11) float32 -> (8,) probabilities
 """
 
-from imipath.model.checkpoint import (
-    CheckpointMeta,
-    load_model,
-    save_model,
-    weights_sha256,
-)
-from imipath.model.config import CONFIG_NAMES, STAPNetConfig, named_config
-from imipath.model.inference import BACKENDS, PolicyNet, onnx_available, softmax
-from imipath.model.stapnet import STAPNet, count_flops, count_parameters
-from imipath.model.variants import ARCH_NAMES, build_model
+import importlib
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from imipath.model.checkpoint import CheckpointMeta, load_model, save_model, weights_sha256
+    from imipath.model.config import ARCH_NAMES, CONFIG_NAMES, STAPNetConfig, named_config
+    from imipath.model.inference import BACKENDS, PolicyNet, onnx_available, softmax
+    from imipath.model.stapnet import STAPNet, count_flops, count_parameters
+    from imipath.model.variants import build_model
+
+_EXPORTS: dict[str, str] = {
+    "ARCH_NAMES": "config",
+    "BACKENDS": "inference",
+    "CONFIG_NAMES": "config",
+    "CheckpointMeta": "checkpoint",
+    "PolicyNet": "inference",
+    "STAPNet": "stapnet",
+    "STAPNetConfig": "config",
+    "build_model": "variants",
+    "count_flops": "stapnet",
+    "count_parameters": "stapnet",
+    "load_model": "checkpoint",
+    "named_config": "config",
+    "onnx_available": "inference",
+    "save_model": "checkpoint",
+    "softmax": "inference",
+    "weights_sha256": "checkpoint",
+}
+"""public name -> the submodule of :mod:`imipath.model` that defines it."""
 
 __all__ = [
     "ARCH_NAMES",
@@ -40,3 +60,11 @@ __all__ = [
     "softmax",
     "weights_sha256",
 ]
+
+
+def __getattr__(name: str) -> Any:
+    """Import a public name's submodule on first use (PEP 562)."""
+    module = _EXPORTS.get(name)
+    if module is None:
+        raise AttributeError(f"module 'imipath.model' has no attribute {name!r}")
+    return getattr(importlib.import_module(f"imipath.model.{module}"), name)

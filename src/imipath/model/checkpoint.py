@@ -27,18 +27,20 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
-import torch
-from safetensors.torch import load as st_load
-from safetensors.torch import save as st_save
-from torch import nn
-
 import imipath
 from imipath.atomic import atomic_write
 from imipath.errors import CheckpointError, ConfigError
+from imipath.extras import needs
 from imipath.grid.moves import MOVE_NAMES, MOVES_VERSION, NUM_MOVES
 from imipath.model.config import STAPNetConfig
 from imipath.model.variants import ARCH_NAMES, build_model
 from imipath.observe.encode import CHANNELS, OBS_VERSION
+
+with needs("train"):
+    import torch
+    from safetensors.torch import load as st_load
+    from safetensors.torch import save as st_save
+    from torch import nn
 
 FORMAT_VERSION = 1
 """Version of the checkpoint layout described in the module docstring."""

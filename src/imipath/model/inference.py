@@ -22,11 +22,14 @@ from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
-import torch
-from torch import nn
 
 from imipath.errors import ConfigError, QueryError
+from imipath.extras import needs
 from imipath.model.stapnet import config_of
+
+with needs("train"):
+    import torch
+    from torch import nn
 
 logger = logging.getLogger(__name__)
 

@@ -18,14 +18,17 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import torch
-from torch import nn
 
 from imipath.errors import CheckpointError, ConfigError
+from imipath.extras import needs
 from imipath.grid.moves import NUM_MOVES
 from imipath.model.checkpoint import CheckpointMeta, load_model
 from imipath.model.inference import PolicyNet
 from imipath.observe.encode import ObservationEncoder
+
+with needs("train"):
+    import torch
+    from torch import nn
 
 logger = logging.getLogger(__name__)
 

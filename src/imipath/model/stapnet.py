@@ -24,12 +24,14 @@ from __future__ import annotations
 
 import math
 
-import torch
-from torch import nn
-from torch.utils.flop_counter import FlopCounterMode
-
 from imipath.errors import ConfigError
+from imipath.extras import needs
 from imipath.model.config import STAPNetConfig
+
+with needs("train"):
+    import torch
+    from torch import nn
+    from torch.utils.flop_counter import FlopCounterMode
 
 
 class ConvStem(nn.Module):

@@ -15,12 +15,14 @@ the fields it needs, so the ablation runs with the same data and training budget
 
 from __future__ import annotations
 
-import torch
-from torch import nn
-
 from imipath.errors import ConfigError
-from imipath.model.config import STAPNetConfig
+from imipath.extras import needs
+from imipath.model.config import ARCH_NAMES, STAPNetConfig
 from imipath.model.stapnet import PolicyHead, STAPNet
+
+with needs("train"):
+    import torch
+    from torch import nn
 
 
 def _head(cfg: STAPNetConfig, tokens: int, d_in: int) -> PolicyHead:
@@ -136,10 +138,8 @@ ARCHITECTURES: dict[str, type[nn.Module]] = {
     "cnn": CNNNet,
     "fcn": FCNNet,
 }
-"""arch name -> network class; every class takes one optional :class:`STAPNetConfig`."""
-
-ARCH_NAMES: tuple[str, ...] = tuple(ARCHITECTURES)
-"""The architecture names, STAPNet first."""
+"""arch name -> network class; every class takes one optional :class:`STAPNetConfig`; its keys
+are :data:`imipath.model.config.ARCH_NAMES`, in that order."""
 
 
 def build_model(arch: str, config: STAPNetConfig | None = None) -> nn.Module:

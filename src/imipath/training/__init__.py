@@ -8,10 +8,36 @@ Typical use::
     print(result.model_path, result.metrics["val_accuracy"])
 
 The command line is ``imipath train --data DIR --out RUN``; ``docs/training.md`` has the recipe
-of the shipped model.
+of the shipped model. Training needs torch (``imipath[train]``); the names below are imported
+on first use, so :mod:`imipath.training.config` reads without it.
 """
 
-from imipath.training.config import TrainConfig
-from imipath.training.trainer import EpochMetrics, TrainResult, train
+import importlib
+from typing import TYPE_CHECKING, Any
 
-__all__ = ["EpochMetrics", "TrainConfig", "TrainResult", "train"]
+if TYPE_CHECKING:
+    from imipath.training.config import TrainConfig
+    from imipath.training.trainer import EpochMetrics, TrainResult, train
+
+_EXPORTS: dict[str, str] = {
+    "EpochMetrics": "trainer",
+    "TrainConfig": "config",
+    "TrainResult": "trainer",
+    "train": "trainer",
+}
+"""public name -> the submodule of :mod:`imipath.training` that defines it."""
+
+__all__ = [
+    "EpochMetrics",
+    "TrainConfig",
+    "TrainResult",
+    "train",
+]
+
+
+def __getattr__(name: str) -> Any:
+    """Import a public name's submodule on first use (PEP 562)."""
+    module = _EXPORTS.get(name)
+    if module is None:
+        raise AttributeError(f"module 'imipath.training' has no attribute {name!r}")
+    return getattr(importlib.import_module(f"imipath.training.{module}"), name)

@@ -169,8 +169,7 @@ class TrainConfig:
     dagger_demo_fraction: float = 1.0
 
     def __post_init__(self) -> None:
-        from imipath.model.config import CONFIG_NAMES, named_config
-        from imipath.model.variants import ARCH_NAMES
+        from imipath.model.config import ARCH_NAMES, CONFIG_NAMES, named_config
 
         check_choice("arch", self.arch, ARCH_NAMES)
         check_choice("model_config", self.model_config, CONFIG_NAMES)

@@ -17,13 +17,15 @@ import os
 from pathlib import Path
 from typing import Any
 
-import torch
-from safetensors.torch import load as st_load
-from safetensors.torch import save as st_save
-from torch import nn
-
 from imipath.atomic import atomic_write
 from imipath.errors import CheckpointError
+from imipath.extras import needs
+
+with needs("train"):
+    import torch
+    from safetensors.torch import load as st_load
+    from safetensors.torch import save as st_save
+    from torch import nn
 
 STATE_FILE = "state.safetensors"
 STATE_KEY = "imipath_state"

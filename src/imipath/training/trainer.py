@@ -36,10 +36,10 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import torch
 
 import imipath
 from imipath.errors import ConfigError
+from imipath.extras import needs
 from imipath.grid.generators import FAMILIES
 from imipath.model.checkpoint import CheckpointMeta, save_model
 from imipath.model.prior import NetworkPrior
@@ -60,6 +60,9 @@ from imipath.training.validate import (
     soft_cross_entropy,
     validation_instances,
 )
+
+with needs("train"):
+    import torch
 
 logger = logging.getLogger(__name__)
 

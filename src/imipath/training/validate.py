@@ -17,14 +17,17 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-import torch
-from torch import nn
 
+from imipath.extras import needs
 from imipath.planners.dijkstra import distance_field
 from imipath.planners.online import run_episode
 from imipath.planners.prior import Prior
 from imipath.planners.result import Status
 from imipath.training.samples import SampleArrays
+
+with needs("train"):
+    import torch
+    from torch import nn
 
 
 def soft_cross_entropy(logits: torch.Tensor, pi: torch.Tensor) -> torch.Tensor:

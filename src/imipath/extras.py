@@ -1,0 +1,71 @@
+"""The optional parts of imipath and the extras that install them.
+
+``pip install imipath`` plans, and runs the shipped decision prior through ONNX Runtime. Training
+and checkpoints need torch (``imipath[train]``), pictures need matplotlib (``imipath[viz]``).
+A module that needs one of them imports it under :func:`needs`, so a missing package raises a
+:class:`~imipath.errors.MissingExtraError` that names the extra to install::
+
+    with needs("train"):
+        import torch
+"""
+
+from __future__ import annotations
+
+import importlib.util
+from collections.abc import Iterator
+from contextlib import contextmanager
+
+from imipath.errors import MissingExtraError
+
+EXTRAS: dict[str, tuple[str, ...]] = {
+    "train": ("torch", "safetensors", "onnx"),
+    "viz": ("matplotlib",),
+}
+"""extra -> the top-level packages it installs (those imported under :func:`needs`)."""
+
+PURPOSE: dict[str, str] = {
+    "train": "training, reading .safetensors checkpoints and exporting ONNX files",
+    "viz": "plots",
+}
+"""extra -> what it is needed for (used in the error message)."""
+
+
+def install_hint(extra: str) -> str:
+    """The pip command that installs ``extra``, e.g. ``pip install "imipath[train]"``."""
+    return f'pip install "imipath[{extra}]"'
+
+
+def missing_extra(extra: str, package: str) -> MissingExtraError:
+    """The error for ``package`` (of ``extra``) not being installed."""
+    return MissingExtraError(
+        f"{PURPOSE[extra]} need(s) the optional package {package!r}, which is not installed; "
+        f"install it with: {install_hint(extra)}"
+    )
+
+
+def has_extra(extra: str) -> bool:
+    """Whether every package of ``extra`` can be imported (checked without importing it)."""
+    return all(importlib.util.find_spec(name) is not None for name in EXTRAS[extra])
+
+
+def require_extra(extra: str) -> None:
+    """Raise :class:`MissingExtraError` unless every package of ``extra`` is installed."""
+    for name in EXTRAS[extra]:
+        if importlib.util.find_spec(name) is None:
+            raise missing_extra(extra, name)
+
+
+@contextmanager
+def needs(extra: str) -> Iterator[None]:
+    """Turn a failed import of one of ``extra``'s packages into a :class:`MissingExtraError`.
+
+    Raises:
+        MissingExtraError: an import inside the block found one of ``EXTRAS[extra]`` missing.
+    """
+    try:
+        yield
+    except ModuleNotFoundError as exc:
+        top = (exc.name or "").split(".")[0]
+        if top not in EXTRAS[extra]:
+            raise
+        raise missing_extra(extra, top) from exc
