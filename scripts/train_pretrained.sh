@@ -53,3 +53,4 @@ record = {
 (dest / "default.json").write_text(json.dumps(record, indent=1, sort_keys=True) + "\n")
 print(f"shipped {ckpt} ({record['bytes']} bytes, sha256 {record['sha256']})")
 PY
+python "$ROOT/scripts/export_onnx.py"

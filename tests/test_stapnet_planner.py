@@ -19,13 +19,15 @@ from imipath.grid.formats import write_ascii
 from imipath.grid.moves import NUM_MOVES
 from imipath.grid.paths import check_path
 from imipath.model import CheckpointMeta, build_model, named_config, save_model
-from imipath.model.prior import NetworkPrior, pretrained_names
-from imipath.model.stapnet_planner import STAPNetLocalPlanner, STAPNetPlanner
+from imipath.model.onnx import OnnxPrior
+from imipath.model.prior import NetworkPrior
+from imipath.model.shipped import pretrained_names
 from imipath.observe.encode import ObservationEncoder, encoding_spec
 from imipath.planners import make_planner
 from imipath.planners.online import run_episode
 from imipath.planners.prior import Prior, UniformPrior, resolve_prior
 from imipath.planners.result import Status
+from imipath.planners.stapnet import STAPNetLocalPlanner, STAPNetPlanner
 
 PRETRAINED = resources.files("imipath.model") / "pretrained"
 
@@ -45,7 +47,7 @@ def test_default_model_is_shipped_with_its_record() -> None:
     assert len(ckpt.read_bytes()) < 2_000_000
     assert "scripts/train_pretrained.sh" in record["command"]
     prior = resolve_prior(None)
-    assert isinstance(prior, NetworkPrior) and isinstance(prior, Prior)
+    assert isinstance(prior, OnnxPrior) and isinstance(prior, Prior)  # no torch needed
     assert prior.encoder == ObservationEncoder(fov=11, gamma=0.9, projection="polar")
     assert prior.meta.training["target"] == record["train_config"]["target"]
     phi = prior.probs(np.zeros((3, 4, 11, 11), dtype=np.float32))

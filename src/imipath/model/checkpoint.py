@@ -12,8 +12,9 @@ A checkpoint is a standard ``.safetensors`` file (no pickle: loading never execu
 - ``package_version``, ``torch_version``;
 - ``weights_sha256``: :func:`weights_sha256` of the tensors.
 
-:func:`load_model` checks every one of these against the running code and raises
-:class:`CheckpointError` saying what does not match. Files are written atomically.
+:func:`load_model` checks every one of these against the running code
+(:func:`imipath.model.meta.parse_meta`, which needs no torch) and raises :class:`CheckpointError`
+saying what does not match. Files are written atomically.
 """
 
 from __future__ import annotations
@@ -21,64 +22,31 @@ from __future__ import annotations
 import hashlib
 import json
 import os
-import struct
 from collections.abc import Mapping
-from dataclasses import dataclass, field, replace
+from dataclasses import replace
 from pathlib import Path
-from typing import Any
 
 import imipath
 from imipath.atomic import atomic_write
-from imipath.errors import CheckpointError, ConfigError
+from imipath.errors import CheckpointError
 from imipath.extras import needs
-from imipath.grid.moves import MOVE_NAMES, MOVES_VERSION, NUM_MOVES
-from imipath.model.config import STAPNetConfig
-from imipath.model.variants import ARCH_NAMES, build_model
-from imipath.observe.encode import CHANNELS, OBS_VERSION
+from imipath.model.config import ARCH_NAMES, STAPNetConfig
+from imipath.model.meta import (
+    FORMAT_VERSION,
+    METADATA_KEY,
+    CheckpointMeta,
+    action_names,
+    check_encoding,
+    parse_meta,
+    read_header,
+)
+from imipath.model.variants import build_model
 
 with needs("train"):
     import torch
     from safetensors.torch import load as st_load
     from safetensors.torch import save as st_save
     from torch import nn
-
-FORMAT_VERSION = 1
-"""Version of the checkpoint layout described in the module docstring."""
-
-METADATA_KEY = "imipath"
-
-
-@dataclass(frozen=True, kw_only=True)
-class CheckpointMeta:
-    """What a checkpoint says about its network.
-
-    Pass ``encoding`` (and optionally ``training``, ``metrics``) to :func:`save_model`; the other
-    fields are filled from the model when saving and from the file when loading.
-
-    Attributes:
-        encoding: the observation spec the network was trained on (``encoding_spec()``).
-        training: the resolved training configuration (free JSON object).
-        metrics: training / validation results (free JSON object).
-        arch: architecture name (:data:`imipath.model.variants.ARCH_NAMES`).
-        config: the architecture configuration.
-        actions: output order, move names then ``"STOP"`` if present.
-        package_version: imipath version that wrote the file.
-        weights_sha256: :func:`weights_sha256` of the saved tensors.
-    """
-
-    encoding: Mapping[str, Any]
-    training: Mapping[str, Any] = field(default_factory=dict)
-    metrics: Mapping[str, Any] = field(default_factory=dict)
-    arch: str = ""
-    config: STAPNetConfig | None = None
-    actions: tuple[str, ...] = ()
-    package_version: str = ""
-    weights_sha256: str = ""
-
-
-def action_names(num_actions: int) -> tuple[str, ...]:
-    """The output order for ``num_actions`` (8 moves, or 8 moves + STOP)."""
-    return MOVE_NAMES + (("STOP",) if num_actions == NUM_MOVES + 1 else ())
 
 
 def weights_sha256(tensors: Mapping[str, torch.Tensor]) -> str:
@@ -89,34 +57,6 @@ def weights_sha256(tensors: Mapping[str, torch.Tensor]) -> str:
         digest.update(f"{name}|{t.dtype}|{tuple(t.shape)}|".encode())
         digest.update(t.reshape(-1).view(torch.uint8).numpy().tobytes())
     return digest.hexdigest()
-
-
-def check_encoding(encoding: Mapping[str, Any], config: STAPNetConfig) -> None:
-    """Check an encoding spec against this code and against the network config.
-
-    Raises:
-        CheckpointError: wrong channel count or order, observation or move version, or ``fov``.
-    """
-    channels = list(encoding.get("channels", []))
-    if len(channels) != config.in_channels or channels != list(CHANNELS):
-        raise CheckpointError(
-            f"checkpoint channels {channels} do not match this code's observation channels "
-            f"{list(CHANNELS)} (count and order must both match); retrain or convert the model"
-        )
-    if encoding.get("obs_version") != OBS_VERSION:
-        raise CheckpointError(
-            f"checkpoint observation version {encoding.get('obs_version')!r} != this code's "
-            f"OBS_VERSION {OBS_VERSION}; the encoding changed, retrain the model"
-        )
-    if encoding.get("moves_version") != MOVES_VERSION:
-        raise CheckpointError(
-            f"checkpoint move order version {encoding.get('moves_version')!r} != this code's "
-            f"MOVES_VERSION {MOVES_VERSION}; the move set changed, retrain the model"
-        )
-    if encoding.get("fov") != config.fov:
-        raise CheckpointError(
-            f"checkpoint encoding fov {encoding.get('fov')!r} != model config fov {config.fov}"
-        )
 
 
 def save_model(
@@ -175,53 +115,6 @@ def save_model(
     return full
 
 
-def _read_header(data: bytes, path: Path) -> tuple[dict[str, Any], dict[str, Any]]:
-    """The safetensors header and the imipath metadata of ``data``."""
-    if len(data) < 8:
-        raise CheckpointError(f"{path}: truncated checkpoint ({len(data)} bytes, no header)")
-    (size,) = struct.unpack("<Q", data[:8])
-    if 8 + size > len(data):
-        raise CheckpointError(
-            f"{path}: truncated, or not a safetensors checkpoint (header of {size} bytes, "
-            f"file {len(data)})"
-        )
-    try:
-        header = json.loads(data[8 : 8 + size])
-    except (UnicodeDecodeError, ValueError):
-        raise CheckpointError(f"{path}: corrupt checkpoint header (not JSON)") from None
-    if not isinstance(header, dict):
-        raise CheckpointError(f"{path}: corrupt checkpoint header (not a JSON object)")
-    body = len(data) - 8 - size
-    for name, entry in header.items():
-        if name == "__metadata__":
-            continue
-        end = entry.get("data_offsets", [0, 0])[1] if isinstance(entry, dict) else None
-        if not isinstance(end, int) or end > body:
-            raise CheckpointError(
-                f"{path}: truncated or corrupt checkpoint (tensor {name!r} extends past the end)"
-            )
-    raw = (header.get("__metadata__") or {}).get(METADATA_KEY)
-    if raw is None:
-        raise CheckpointError(f"{path}: a safetensors file, but not an imipath checkpoint")
-    try:
-        meta = json.loads(raw)
-    except ValueError:
-        raise CheckpointError(f"{path}: corrupt imipath metadata (not JSON)") from None
-    if not isinstance(meta, dict):
-        raise CheckpointError(f"{path}: corrupt imipath metadata (not a JSON object)")
-    return header, meta
-
-
-def _check_actions(meta: Mapping[str, Any], config: STAPNetConfig, path: Path) -> tuple[str, ...]:
-    want = action_names(config.num_actions)
-    got = tuple(meta.get("actions", ()))
-    if got != want:
-        raise CheckpointError(
-            f"{path}: checkpoint action order {list(got)} != this code's {list(want)}"
-        )
-    return want
-
-
 def load_model(path: str | os.PathLike[str]) -> tuple[nn.Module, CheckpointMeta]:
     """Read a checkpoint written by :func:`save_model`.
 
@@ -237,49 +130,21 @@ def load_model(path: str | os.PathLike[str]) -> tuple[nn.Module, CheckpointMeta]
     if not p.is_file():
         raise CheckpointError(f"checkpoint not found: {p}")
     data = p.read_bytes()
-    _, meta = _read_header(data, p)
-    if meta.get("format_version") != FORMAT_VERSION:
-        raise CheckpointError(
-            f"{p}: checkpoint format {meta.get('format_version')!r}, this code reads "
-            f"{FORMAT_VERSION}"
-        )
-    arch = meta.get("arch")
-    if arch not in ARCH_NAMES:
-        raise CheckpointError(
-            f"{p}: unknown architecture {arch!r}; this code knows {', '.join(ARCH_NAMES)}"
-        )
-    try:
-        config = STAPNetConfig.from_dict(meta.get("model_config") or {})
-    except (ConfigError, TypeError) as exc:
-        raise CheckpointError(f"{p}: invalid model config: {exc}") from None
-    encoding = meta.get("encoding") or {}
-    try:
-        check_encoding(encoding, config)
-    except CheckpointError as exc:
-        raise CheckpointError(f"{p}: {exc}") from None
-    actions = _check_actions(meta, config, p)
+    _, raw = read_header(data, p)
+    meta = parse_meta(raw, str(p))
     try:
         tensors = st_load(data)
     except Exception as exc:  # safetensors raises its own error type on bad bytes
         raise CheckpointError(f"{p}: corrupt tensor data ({exc})") from None
     digest = weights_sha256(tensors)
-    if digest != meta.get("weights_sha256"):
+    if digest != meta.weights_sha256:
         raise CheckpointError(
-            f"{p}: weight checksum mismatch (file says {meta.get('weights_sha256')!r}, "
+            f"{p}: weight checksum mismatch (file says {meta.weights_sha256!r}, "
             f"tensors hash to {digest!r}); the file is corrupt"
         )
-    model = build_model(str(arch), config)
+    model = build_model(meta.arch, meta.config)
     _load_state(model, tensors, p)
-    return model.eval(), CheckpointMeta(
-        encoding=encoding,
-        training=meta.get("training") or {},
-        metrics=meta.get("metrics") or {},
-        arch=str(arch),
-        config=config,
-        actions=actions,
-        package_version=str(meta.get("package_version", "")),
-        weights_sha256=digest,
-    )
+    return model.eval(), meta
 
 
 def _load_state(model: nn.Module, tensors: Mapping[str, torch.Tensor], path: Path) -> None:
@@ -298,3 +163,15 @@ def _load_state(model: nn.Module, tensors: Mapping[str, torch.Tensor], path: Pat
                 f"architecture needs {tuple(want.shape)} {want.dtype}"
             )
     model.load_state_dict(dict(tensors), strict=True)
+
+
+__all__ = [
+    "FORMAT_VERSION",
+    "METADATA_KEY",
+    "CheckpointMeta",
+    "action_names",
+    "check_encoding",
+    "load_model",
+    "save_model",
+    "weights_sha256",
+]

@@ -6,16 +6,14 @@ count: the caller decides (``torch.set_num_threads(1)`` for the latency numbers 
 
 - ``"torch"``: eager PyTorch under :func:`torch.inference_mode`.
 - ``"jit"``: the network traced and frozen with TorchScript (higher batched throughput).
-- ``"onnx"``: ONNX Runtime on one CPU execution provider (the lowest single-observation
-  latency); needs the optional ``onnxruntime`` and ``onnx`` packages.
+- ``"onnx"``: the network exported in memory (:func:`imipath.model.export.onnx_bytes`) and run
+  by ONNX Runtime on one CPU execution provider (the lowest single-observation latency).
 - ``"auto"``: ``"onnx"`` when ONNX Runtime is installed, otherwise ``"jit"``.
 """
 
 from __future__ import annotations
 
 import importlib.util
-import io
-import logging
 import os
 import warnings
 from collections.abc import Mapping
@@ -23,30 +21,22 @@ from typing import Any
 
 import numpy as np
 
-from imipath.errors import ConfigError, QueryError
+from imipath.errors import ConfigError
 from imipath.extras import needs
+from imipath.model.onnx import check_obs, onnx_session, softmax
 from imipath.model.stapnet import config_of
 
 with needs("train"):
     import torch
     from torch import nn
 
-logger = logging.getLogger(__name__)
-
 BACKENDS: tuple[str, ...] = ("auto", "torch", "jit", "onnx")
 """Names accepted by :class:`PolicyNet`."""
 
 
 def onnx_available() -> bool:
-    """Whether the optional ONNX Runtime backend can be used."""
+    """Whether the ONNX Runtime backend can be used (it also needs ``onnx`` to export)."""
     return all(importlib.util.find_spec(m) is not None for m in ("onnxruntime", "onnx"))
-
-
-def softmax(logits: np.ndarray) -> np.ndarray:
-    """Row-wise softmax of ``(B, A)`` logits, float32, numerically stable."""
-    z = logits - logits.max(axis=-1, keepdims=True)
-    e = np.exp(z, dtype=np.float32)
-    return e / e.sum(axis=-1, keepdims=True)
 
 
 class PolicyNet:
@@ -115,38 +105,12 @@ class PolicyNet:
             return torch.jit.freeze(traced.eval())
 
     def _onnx_session(self, num_threads: int) -> Any:
-        import onnxruntime as ort
+        from imipath.model.export import onnx_bytes
 
-        buffer = io.BytesIO()
-        with warnings.catch_warnings(), torch.no_grad():
-            warnings.simplefilter("ignore")
-            torch.onnx.export(
-                self.model,
-                (self._example(2),),
-                buffer,  # type: ignore[arg-type]
-                input_names=["obs"],
-                output_names=["logits"],
-                dynamic_axes={"obs": {0: "batch"}, "logits": {0: "batch"}},
-                opset_version=17,
-                dynamo=False,
-            )
-        options = ort.SessionOptions()
-        options.intra_op_num_threads = num_threads
-        options.inter_op_num_threads = 1
-        options.graph_optimization_level = ort.GraphOptimizationLevel.ORT_ENABLE_ALL
-        logger.debug("ONNX Runtime session with %d thread(s)", num_threads)
-        return ort.InferenceSession(buffer.getvalue(), options, providers=["CPUExecutionProvider"])
+        return onnx_session(onnx_bytes(self.model), num_threads)
 
     def _check(self, obs: np.ndarray, ndim: int) -> np.ndarray:
-        arr = np.ascontiguousarray(obs, dtype=np.float32)
-        want = (self.channels, self.fov, self.fov)
-        if arr.ndim != ndim or arr.shape[ndim - 3 :] != want:
-            lead = "(B, " if ndim == 4 else "("
-            raise QueryError(
-                f"observations must have shape {lead}{', '.join(map(str, want))}), "
-                f"got {tuple(arr.shape)}"
-            )
-        return arr
+        return check_obs(obs, self.channels, self.fov, ndim)
 
     def _logits(self, arr: np.ndarray) -> np.ndarray:
         if self._session is not None:

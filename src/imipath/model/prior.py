@@ -1,10 +1,11 @@
-"""The network decision prior: a trained checkpoint behind the ``Prior`` protocol.
+"""The network decision prior in torch: a trained checkpoint behind the ``Prior`` protocol.
 
-``NetworkPrior.load("default")`` reads the model shipped in ``imipath/model/pretrained/``
+``NetworkPrior.load("default")`` reads the checkpoint shipped in ``imipath/model/pretrained/``
 (``default.safetensors``, trained by ``scripts/train_pretrained.sh``; see ``docs/training.md``);
 any other argument is the path of a checkpoint written by :func:`imipath.model.save_model`. The
 prior's :attr:`~NetworkPrior.encoder` is built from the checkpoint's encoding spec, so planners
-encode observations exactly as the network was trained.
+encode observations exactly as the network was trained. Planners reach the shipped model through
+:func:`imipath.model.loading.load_prior`, which runs its ONNX export without torch.
 """
 
 from __future__ import annotations
@@ -13,17 +14,16 @@ import logging
 import os
 from collections.abc import Mapping
 from dataclasses import dataclass
-from importlib import resources
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from imipath.errors import CheckpointError, ConfigError
 from imipath.extras import needs
-from imipath.grid.moves import NUM_MOVES
 from imipath.model.checkpoint import CheckpointMeta, load_model
 from imipath.model.inference import PolicyNet
+from imipath.model.meta import encoder_of
+from imipath.model.onnx import move_probs
+from imipath.model.shipped import resolve_checkpoint
 from imipath.observe.encode import ObservationEncoder
 
 with needs("train"):
@@ -31,68 +31,6 @@ with needs("train"):
     from torch import nn
 
 logger = logging.getLogger(__name__)
-
-PRETRAINED_PACKAGE = "imipath.model"
-PRETRAINED_FOLDER = "pretrained"
-"""Where shipped checkpoints live: ``imipath/model/pretrained/NAME.safetensors``."""
-
-
-def pretrained_names() -> list[str]:
-    """Names of the checkpoints shipped with the package (``"default"``)."""
-    folder = resources.files(PRETRAINED_PACKAGE) / PRETRAINED_FOLDER
-    if not folder.is_dir():
-        return []
-    return sorted(
-        p.name.removesuffix(".safetensors")
-        for p in folder.iterdir()
-        if p.name.endswith(".safetensors")
-    )
-
-
-def resolve_checkpoint(name_or_path: str | os.PathLike[str]) -> Path:
-    """The checkpoint file behind a shipped name or a path.
-
-    A string without a path separator or suffix that names a shipped model (``"default"``)
-    resolves to it; anything else is a file path.
-
-    Raises:
-        CheckpointError: neither a shipped name nor an existing file.
-    """
-    text = os.fspath(name_or_path)
-    if os.sep not in text and "/" not in text and not text.endswith(".safetensors"):
-        folder = resources.files(PRETRAINED_PACKAGE) / PRETRAINED_FOLDER
-        candidate = folder / f"{text}.safetensors"
-        if candidate.is_file():
-            with resources.as_file(candidate) as path:
-                return Path(path)
-        if not Path(text).is_file():
-            names = ", ".join(pretrained_names()) or "none installed"
-            raise CheckpointError(
-                f"no shipped model named {text!r} (shipped: {names}) and no file of that name; "
-                "pass a checkpoint path (.safetensors)"
-            )
-    path = Path(text)
-    if not path.is_file():
-        raise CheckpointError(f"checkpoint not found: {path}")
-    return path
-
-
-def encoder_of(encoding: Mapping[str, Any]) -> ObservationEncoder:
-    """The :class:`ObservationEncoder` of a checkpoint's encoding spec.
-
-    Raises:
-        CheckpointError: a spec without a valid ``fov``, ``gamma`` or ``projection``.
-    """
-    try:
-        return ObservationEncoder(
-            fov=int(encoding["fov"]),
-            gamma=float(encoding["gamma"]),
-            projection=str(encoding["projection"]),
-        )
-    except (KeyError, TypeError, ValueError, ConfigError) as exc:
-        raise CheckpointError(
-            f"checkpoint encoding spec {dict(encoding)!r} is invalid: {exc}"
-        ) from None
 
 
 @dataclass(frozen=True, eq=False)
@@ -166,11 +104,7 @@ class NetworkPrior:
 
         A 9-action network (with STOP) is renormalised over the 8 moves.
         """
-        phi = self.net.predict_proba(obs)
-        if phi.shape[1] != NUM_MOVES:
-            phi = phi[:, :NUM_MOVES]
-            phi = phi / np.maximum(phi.sum(axis=1, keepdims=True), 1e-12)
-        return phi
+        return move_probs(self.net.predict_proba(obs))
 
 
-__all__ = ["NetworkPrior", "encoder_of", "pretrained_names", "resolve_checkpoint"]
+__all__ = ["NetworkPrior"]

@@ -25,7 +25,13 @@ import numpy as np
 
 from imipath.errors import ConfigError
 from imipath.observe.encode import ObservationEncoder
-from imipath.planners.prior import DEFAULT_MODEL, Prior, UniformPrior, resolve_prior
+from imipath.planners.prior import (
+    DEFAULT_MODEL,
+    Prior,
+    UniformPrior,
+    prior_loader_names,
+    resolve_prior,
+)
 
 logger = logging.getLogger(__name__)
 
@@ -137,14 +143,17 @@ def load_prior(model: str | Prior | None, fov: int) -> Prior:
         fov: the planner's window size; the prior's encoder must have the same.
 
     Raises:
-        ConfigError: the model cannot be loaded, or was trained for another window size.
+        ConfigError: the model was trained for another window size.
+        CheckpointError: the model file is missing, corrupt or does not match this code.
+        MissingExtraError: a ``.safetensors`` checkpoint without torch installed.
     """
     if model is not None and not isinstance(model, str):
         prior = model
     elif model == "uniform":
         prior = UniformPrior(encoder=ObservationEncoder(fov=fov))
     else:
-        prior = _load_network(DEFAULT_MODEL if model is None else model)
+        logger.debug("decision prior %s", model)
+        prior = resolve_prior(model)
     enc_fov = int(prior.encoder.fov)
     if enc_fov != fov:
         raise ConfigError(
@@ -160,26 +169,16 @@ def check_model(model: object) -> None:
     Raises:
         ConfigError: not ``None``, a string, or a prior; or a checkpoint path that does not exist.
     """
-    if model is None or model in ("uniform", DEFAULT_MODEL):
+    if model is None or model == DEFAULT_MODEL or model in prior_loader_names():
         return
     if isinstance(model, str):
         if not Path(model).is_file():
             raise ConfigError(
-                f"model {model!r} is neither 'uniform', 'default' nor an existing checkpoint file"
+                f"model {model!r} is neither 'default', a registered prior "
+                f"({', '.join(prior_loader_names())}) nor an existing model file"
             )
         return
     if not (hasattr(model, "probs") and hasattr(model, "encoder")):
         raise ConfigError(
             f"model must be None, 'uniform', 'default', a checkpoint path or a Prior; got {model!r}"
         )
-
-
-def _load_network(name: str) -> Prior:
-    logger.debug("decision prior %s", name)
-    try:
-        return resolve_prior(name)
-    except ImportError as exc:  # torch missing, or the network prior not installed
-        raise ConfigError(
-            f"cannot load the network prior {name!r} ({exc}); install imipath with its "
-            "dependencies (torch, safetensors), or pass model='uniform'"
-        ) from exc

@@ -84,7 +84,7 @@ for _fusion in ("f1", "f2"):
         f"imipath_astar_local_{_fusion}", f"{_IMIPATH_ASTAR}:ImiPathAStarLocal", fusion=_fusion
     )
 register("imipath_astar_local_paper", f"{_IMIPATH_ASTAR}:ImiPathAStarLocal", escape="none")
-register("stapnet", "imipath.model.stapnet_planner:STAPNetPlanner")
+register("stapnet", "imipath.planners.stapnet:STAPNetPlanner")
 
 # The ant-colony family (imipath.planners.aco): six variants x two budgets, classical (``pfaco``),
 # ImiPath Hybrid v2 (``imipath_pfaco``) and Hybrid v1 for the ablation (``imipath_pfaco_v1``).

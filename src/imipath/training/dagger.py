@@ -46,11 +46,11 @@ from imipath.data.storage import (
 )
 from imipath.errors import DatasetError, QueryError
 from imipath.grid.sampling import Instance, generate_instance
-from imipath.model.stapnet_planner import STAPNetLocalPlanner
 from imipath.planners.dijkstra import distance_field
 from imipath.planners.online import run_episode
 from imipath.planners.prior import Prior
 from imipath.planners.result import PlanResult, Status
+from imipath.planners.stapnet import STAPNetLocalPlanner
 
 logger = logging.getLogger(__name__)
 

@@ -78,7 +78,7 @@ def closed_loop(
     Returns:
         ``{"rollout_sr", "rollout_ratio", "rollouts"}``.
     """
-    from imipath.model.stapnet_planner import STAPNetLocalPlanner
+    from imipath.planners.stapnet import STAPNetLocalPlanner
 
     solved = 0
     ratios = []

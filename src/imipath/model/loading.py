@@ -1,0 +1,40 @@
+"""The network loader: a model name or path becomes a decision prior, with or without torch.
+
+:mod:`imipath.planners.prior` resolves it by name (``"imipath.model.loading:load_prior"``), so
+planners reach the network without importing :mod:`imipath.model`. A shipped name and an ``.onnx``
+path run through ONNX Runtime (no torch); a ``.safetensors`` path needs torch
+(``imipath[train]``).
+"""
+
+from __future__ import annotations
+
+import os
+
+from imipath.extras import require_extra
+from imipath.model.onnx import OnnxPrior
+from imipath.model.shipped import is_shipped_name, pretrained_folder, resolve_checkpoint
+from imipath.planners.prior import Prior
+
+
+def load_prior(name_or_path: str) -> Prior:
+    """The network prior of a shipped name, an ``.onnx`` file or a ``.safetensors`` checkpoint.
+
+    A shipped name loads its ONNX export when one is shipped, the checkpoint otherwise.
+
+    Raises:
+        CheckpointError: a missing, corrupt, stale or mismatched model file.
+        MissingExtraError: a ``.safetensors`` checkpoint without torch installed.
+    """
+    text = os.fspath(name_or_path)
+    if is_shipped_name(text) and (pretrained_folder() / f"{text}.onnx").is_file():
+        return OnnxPrior.load(pretrained_folder() / f"{text}.onnx")
+    path = resolve_checkpoint(text)
+    if path.suffix == ".onnx":
+        return OnnxPrior.load(path)
+    require_extra("train")
+    from imipath.model.prior import NetworkPrior
+
+    return NetworkPrior.load(path)
+
+
+__all__ = ["load_prior"]
