@@ -46,6 +46,7 @@ from imipath.evaluation.metrics import InstanceRecord, PlannerMetrics
 from imipath.evaluation.report import Summary, summarize_records
 from imipath.evaluation.runner import git_commit, run_bench
 from imipath.evaluation.suites import Suite, load_suite
+from imipath.extras import needs, require_extra
 from imipath.parallel import Executor, session
 from imipath.planners import available_planners
 from imipath.registry import parse_spec
@@ -412,10 +413,11 @@ def side_by_side_markdown(rep: Reproduction, tables: Sequence[TableSpec]) -> str
 
 def plot_scales(rep: Reproduction, out_dir: Path) -> list[Path]:
     """PNG line plots of APL, time, explored nodes and SR per scale for :data:`PLOT_METHODS`."""
-    import matplotlib
+    with needs("viz"):
+        import matplotlib
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
 
     per: dict[str, dict[str, PlannerMetrics]] = {}
     for summaries in rep.tables.values():
@@ -533,7 +535,12 @@ def reproduce(
     on_run: Callable[[str, str], None] | None = None,
     executor: Executor | None = None,
 ) -> tuple[Reproduction, Path]:
-    """Run the tables and write every output; returns the reproduction and ``results.md``."""
+    """Run the tables and write every output; returns the reproduction and ``results.md``.
+
+    Raises:
+        MissingExtraError: matplotlib (``imipath[viz]``) is missing; checked before running.
+    """
+    require_extra("viz")
     rep = run_all(
         tables,
         out_dir,

@@ -10,6 +10,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from imipath.atomic import atomic_write
+from imipath.extras import needs
 from imipath.grid.core import Cell
 from imipath.grid.moves import MOVES
 from imipath.planners.result import PlanResult
@@ -31,11 +32,16 @@ def window_corners(path: Sequence[Cell], fov: int, every: int) -> list[Cell]:
 
 
 def _pyplot() -> ModuleType:
-    """matplotlib's pyplot on the non-interactive Agg backend."""
-    import matplotlib
+    """matplotlib's pyplot on the non-interactive Agg backend.
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    Raises:
+        MissingExtraError: matplotlib is not installed (``imipath[viz]``).
+    """
+    with needs("viz"):
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
 
     return plt
 
@@ -52,7 +58,8 @@ def draw_map(
     title: str | None = None,
 ) -> None:
     """Draw the map, each result's path, and (with ``fov``) the windows along the first path."""
-    from matplotlib.patches import Rectangle
+    with needs("viz"):
+        from matplotlib.patches import Rectangle
 
     h, w = grid.shape
     ax.imshow(~grid, cmap="gray", vmin=0, vmax=1, interpolation="nearest")
