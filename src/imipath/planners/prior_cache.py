@@ -27,9 +27,10 @@ from imipath.errors import ConfigError
 from imipath.observe.encode import ObservationEncoder
 from imipath.planners.prior import (
     DEFAULT_MODEL,
+    PRIORS,
     Prior,
     UniformPrior,
-    prior_loader_names,
+    is_registered_prior,
     resolve_prior,
 )
 
@@ -166,16 +167,22 @@ def load_prior(model: str | Prior | None, fov: int) -> Prior:
 def check_model(model: object) -> None:
     """Validate a ``model`` option without loading it.
 
+    A bare name (no path separator, no suffix) may name a shipped model; the network loader
+    checks it when the prior is first loaded (a :class:`~imipath.errors.CheckpointError` listing
+    the shipped names).
+
     Raises:
-        ConfigError: not ``None``, a string, or a prior; or a checkpoint path that does not exist.
+        ConfigError: not ``None``, a string, or a prior; or a model path that does not exist.
     """
-    if model is None or model == DEFAULT_MODEL or model in prior_loader_names():
+    if model is None or model == DEFAULT_MODEL:
         return
     if isinstance(model, str):
+        if is_registered_prior(model) or Path(model).name == model and "." not in model:
+            return
         if not Path(model).is_file():
             raise ConfigError(
                 f"model {model!r} is neither 'default', a registered prior "
-                f"({', '.join(prior_loader_names())}) nor an existing model file"
+                f"({', '.join(PRIORS.names())}) nor an existing model file"
             )
         return
     if not (hasattr(model, "probs") and hasattr(model, "encoder")):
