@@ -20,7 +20,7 @@ os.environ.setdefault("NUMBA_NUM_THREADS", "1")
 
 import numpy as np  # noqa: E402
 
-from imipath.evaluation.suites import load_suite  # noqa: E402
+from imipath.evaluation.builders import load_suite  # noqa: E402
 from imipath.observe.window import crop_window  # noqa: E402
 from imipath.planners.aco.engine import (  # noqa: E402
     colony_core,

@@ -32,7 +32,7 @@ from typing import Any
 import numpy as np
 from scipy import stats
 
-from imipath.evaluation.suites import load_suite
+from imipath.evaluation.builders import load_suite
 from imipath.planners import make_planner
 from imipath.planners.base import Planner
 from imipath.planners.result import Status

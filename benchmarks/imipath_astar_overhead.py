@@ -23,7 +23,7 @@ from typing import Any
 
 import numpy as np
 
-from imipath.evaluation.suites import load_suite
+from imipath.evaluation.builders import load_suite
 from imipath.planners.imipath_astar import ImiPathAStarLocalPlanner
 from imipath.planners.online import run_episode
 from imipath.planners.prior import Prior

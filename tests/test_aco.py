@@ -137,7 +137,7 @@ def test_online_episode_is_deterministic_and_records_info() -> None:
 @pytest.mark.parametrize("suite_name", ["small", "large"])
 @pytest.mark.parametrize("name", ["pfaco_light", "imipath_pfaco_light"])
 def test_pfaco_solves_suite_subset(suite_name: str, name: str) -> None:
-    from imipath.evaluation.suites import load_suite
+    from imipath.evaluation.builders import load_suite
 
     planner = make_planner(name, model="uniform")
     for inst in load_suite(suite_name).head(20).instances:

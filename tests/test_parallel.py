@@ -9,7 +9,7 @@ import pytest
 from imipath.cli.main import main
 from imipath.errors import ConfigError
 from imipath.evaluation.runner import read_instances, run_bench
-from imipath.evaluation.suites import load_suite
+from imipath.evaluation.builders import load_suite
 from imipath.parallel import Executor, run_unordered
 
 PLANNERS = ["astar_global", "astar_local", "pfaco_light"]

@@ -12,10 +12,10 @@ import pytest
 
 from imipath.cli.main import main
 from imipath.errors import ConfigError
+from imipath.evaluation.builders import load_suite
 from imipath.evaluation.metrics import INSTANCE_COLUMNS
 from imipath.evaluation.report import SUMMARY_COLUMNS
 from imipath.evaluation.runner import read_instances, run_bench, shared_options
-from imipath.evaluation.suites import load_suite
 from imipath.planners import PlanResult, make_planner
 from imipath.planners import registry as planner_registry
 from imipath.registry import Entry

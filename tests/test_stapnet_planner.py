@@ -14,7 +14,7 @@ import torch
 
 from imipath.cli.main import main
 from imipath.errors import CheckpointError
-from imipath.evaluation.suites import load_suite
+from imipath.evaluation.builders import load_suite
 from imipath.grid.formats import write_ascii
 from imipath.grid.moves import NUM_MOVES
 from imipath.grid.paths import check_path

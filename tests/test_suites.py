@@ -11,14 +11,17 @@ import pytest
 from scipy import ndimage
 
 from imipath.errors import ConfigError, MapFormatError
-from imipath.evaluation.builders import build_generated_instance, build_generated_suite
+from imipath.evaluation.builders import (
+    build_generated_instance,
+    build_generated_suite,
+    load_suite,
+)
 from imipath.evaluation.suites import (
     EVAL_SEED_TAG,
     GENERATED_FAMILIES,
     SUITES,
     Suite,
     list_suites,
-    load_suite,
     read_stored_suite,
     suite_checksum,
     write_stored_suite,

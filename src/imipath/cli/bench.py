@@ -61,9 +61,9 @@ def _list() -> str:
 
 def run(args: argparse.Namespace) -> int:
     """Run ``imipath bench`` on the parsed ``args``; return the exit code."""
-    from imipath.cli.main import EXIT_OK
+    from imipath.cli.exit_codes import EXIT_OK
+    from imipath.evaluation.builders import load_suite
     from imipath.evaluation.runner import run_bench, shared_options
-    from imipath.evaluation.suites import load_suite
 
     if args.list:
         print(_list())

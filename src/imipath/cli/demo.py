@@ -43,7 +43,7 @@ def _table(results: list[PlanResult]) -> str:
 
 
 def run(args: argparse.Namespace) -> int:
-    from imipath.cli.main import EXIT_OK
+    from imipath.cli.exit_codes import EXIT_OK
     from imipath.grid.sampling import generate_instance
     from imipath.planners.prior import resolve_prior
     from imipath.viz.plot import plot_with_prior

@@ -98,7 +98,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Run ``imipath generate`` on the parsed ``args``; return the exit code."""
-    from imipath.cli.main import EXIT_OK
+    from imipath.cli.exit_codes import EXIT_OK
     from imipath.data.experts import available_experts, check_expert
     from imipath.data.generate import GenerateConfig, generate_dataset
     from imipath.data.storage import ShardRecord

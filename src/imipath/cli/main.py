@@ -13,15 +13,11 @@ import sys
 from collections.abc import Sequence
 
 from imipath import __version__
+from imipath.cli.exit_codes import EXIT_BAD_INPUT, EXIT_INTERRUPTED
 from imipath.errors import ImipathError
 
 SUBCOMMANDS = ("plan", "scen", "bench", "demo", "generate", "reproduce", "train")
 """Modules of :mod:`imipath.cli` that define a subcommand, in help order."""
-
-EXIT_OK = 0
-EXIT_BAD_INPUT = 2
-EXIT_NOT_SOLVED = 3
-EXIT_INTERRUPTED = 130
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -38,7 +38,7 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
 
 def run(args: argparse.Namespace) -> int:
     """Run ``imipath plan`` on the parsed ``args``; return the exit code."""
-    from imipath.cli.main import EXIT_NOT_SOLVED, EXIT_OK
+    from imipath.cli.exit_codes import EXIT_NOT_SOLVED, EXIT_OK
     from imipath.errors import QueryError
 
     if args.list_planners:

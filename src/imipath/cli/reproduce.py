@@ -76,7 +76,7 @@ def select_tables(spec: str) -> tuple[TableSpec, ...]:
 
 
 def run(args: argparse.Namespace) -> int:
-    from imipath.cli.main import EXIT_OK
+    from imipath.cli.exit_codes import EXIT_OK
     from imipath.errors import ConfigError
     from imipath.evaluation.reproduce import reproduce
 

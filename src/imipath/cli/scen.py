@@ -59,7 +59,7 @@ def run(args: argparse.Namespace) -> int:
     """Run ``imipath scen`` on the parsed ``args``; return the exit code."""
     from tqdm import tqdm
 
-    from imipath.cli.main import EXIT_NOT_SOLVED, EXIT_OK
+    from imipath.cli.exit_codes import EXIT_NOT_SOLVED, EXIT_OK
     from imipath.grid.formats import load_map
     from imipath.grid.scenarios import read_scen, resolve_scen_map
 

@@ -117,7 +117,7 @@ def resolve_config(args: argparse.Namespace) -> Any:
 
 def run(args: argparse.Namespace) -> int:
     """Run ``imipath train`` on the parsed ``args``; return the exit code."""
-    from imipath.cli.main import EXIT_OK
+    from imipath.cli.exit_codes import EXIT_OK
     from imipath.training.trainer import train
 
     config = resolve_config(args)

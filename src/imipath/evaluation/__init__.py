@@ -8,6 +8,7 @@ Typical use::
     print(summary.to_markdown())
 """
 
+from imipath.evaluation.builders import load_suite
 from imipath.evaluation.metrics import (
     INSTANCE_COLUMNS,
     InstanceRecord,
@@ -25,7 +26,6 @@ from imipath.evaluation.suites import (
     SuiteInstance,
     SuiteSpec,
     list_suites,
-    load_suite,
     suite_spec,
 )
 

@@ -1,4 +1,5 @@
-"""How suite instances are made: generated maps, MovingAI rows, MP test maps, the authors' maps.
+"""How suite instances are made: generated maps, MovingAI rows, MP test maps, the authors' maps;
+and :func:`load_suite`, which reads a stored suite or builds a data suite.
 
 Every builder is deterministic: the same spec (and, for data suites, the same data files) gives
 the same instances, seeded from the evaluation seed of :mod:`imipath.evaluation.suites`.
@@ -20,7 +21,10 @@ from imipath.evaluation.suites import (
     Suite,
     SuiteInstance,
     SuiteSpec,
+    default_data_dir,
+    read_stored_suite,
     suite_checksum,
+    suite_spec,
 )
 
 if TYPE_CHECKING:
@@ -253,3 +257,27 @@ def _authors10(spec: SuiteSpec, data_dir: Path) -> Suite:
     return _make_suite(
         spec, instances, {"source": "imipath_official_maps", "rule": _authors10.__doc__}
     )
+
+
+def load_suite(name: str, data_dir: str | Path | None = None) -> Suite:
+    """Load a suite by name.
+
+    Args:
+        name: one of :func:`list_suites`.
+        data_dir: the external data folder for data suites (default :func:`default_data_dir`);
+            ignored by stored suites.
+
+    Raises:
+        ConfigError: unknown name, or a data suite whose data folder is missing.
+        MapFormatError: a stored suite file that is missing or fails its checksum.
+    """
+    spec = suite_spec(name)
+    if not spec.needs_data:
+        return read_stored_suite(name)
+    folder = Path(data_dir) if data_dir is not None else default_data_dir()
+    if not folder.is_dir():
+        raise ConfigError(
+            f"suite {name!r} is built from the external data folder, which was not found at "
+            f"{folder}; pass data_dir (CLI: --data-dir) pointing at the shared data"
+        )
+    return build_data_suite(spec, folder)

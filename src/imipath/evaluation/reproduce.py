@@ -30,6 +30,7 @@ from pathlib import Path
 from imipath import __version__
 from imipath.atomic import atomic_write
 from imipath.errors import ConfigError
+from imipath.evaluation.builders import load_suite
 from imipath.evaluation.experiments import (
     NOT_REPRODUCED,
     PAPER_TABLES,
@@ -45,7 +46,7 @@ from imipath.evaluation.fair import FAIR_COLUMNS, fair_markdown, fair_rows
 from imipath.evaluation.metrics import InstanceRecord, PlannerMetrics
 from imipath.evaluation.report import Summary, summarize_records
 from imipath.evaluation.runner import git_commit, run_bench
-from imipath.evaluation.suites import Suite, load_suite
+from imipath.evaluation.suites import Suite
 from imipath.extras import needs, require_extra
 from imipath.parallel import Executor, session
 from imipath.planners import available_planners

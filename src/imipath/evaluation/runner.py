@@ -38,9 +38,10 @@ import numpy as np
 from imipath import __version__
 from imipath.atomic import atomic_write
 from imipath.errors import ConfigError, ImipathError
+from imipath.evaluation.builders import load_suite
 from imipath.evaluation.metrics import INSTANCE_COLUMNS, InstanceRecord
 from imipath.evaluation.report import Summary, summarize_records, write_summary
-from imipath.evaluation.suites import Suite, SuiteInstance, load_suite
+from imipath.evaluation.suites import Suite, SuiteInstance
 from imipath.parallel import Executor, run_unordered
 from imipath.planners import Planner, make_planner, planner_options
 from imipath.registry import parse_spec

@@ -262,32 +262,6 @@ def default_data_dir() -> Path:
     return Path(__file__).resolve().parents[3].parent / "shared" / "data"
 
 
-def load_suite(name: str, data_dir: str | Path | None = None) -> Suite:
-    """Load a suite by name.
-
-    Args:
-        name: one of :func:`list_suites`.
-        data_dir: the external data folder for data suites (default :func:`default_data_dir`);
-            ignored by stored suites.
-
-    Raises:
-        ConfigError: unknown name, or a data suite whose data folder is missing.
-        MapFormatError: a stored suite file that is missing or fails its checksum.
-    """
-    spec = suite_spec(name)
-    if not spec.needs_data:
-        return read_stored_suite(name)
-    from imipath.evaluation.builders import build_data_suite
-
-    folder = Path(data_dir) if data_dir is not None else default_data_dir()
-    if not folder.is_dir():
-        raise ConfigError(
-            f"suite {name!r} is built from the external data folder, which was not found at "
-            f"{folder}; pass data_dir (CLI: --data-dir) pointing at the shared data"
-        )
-    return build_data_suite(spec, folder)
-
-
 # --- storage -----------------------------------------------------------------------------------
 
 

@@ -1,0 +1,205 @@
+"""The import graph of ``src/imipath``: no upward import between subpackages, no cycle.
+
+Every ``import`` / ``from ... import`` is read from the source (function-local and
+``TYPE_CHECKING`` imports included), and so is ``importlib.import_module`` with a literal name or
+an f-string whose literal prefix names a package (an edge to every module under it). The layers,
+lowest first, are :data:`LAYERS`; a module may import its own subpackage and any lower one, and
+the top-level modules (``errors``, ``atomic``, ``extras``, ``registry``) import only each other.
+"""
+
+from __future__ import annotations
+
+import ast
+from collections.abc import Iterator
+from pathlib import Path
+
+import pytest
+
+SRC = Path(__file__).resolve().parents[1] / "src"
+PACKAGE = "imipath"
+LAYERS = ("grid", "observe", "planners", "model", "data", "training", "evaluation", "viz", "cli")
+"""Subpackages in import order: each may import those before it, never those after."""
+ENTRY_POINTS = (f"{PACKAGE}.__main__",)
+"""Top-level modules that are entry points, allowed to import any layer."""
+
+
+def module_files(src: Path, package: str) -> dict[str, Path]:
+    """Dotted module name -> source file, for every module of ``package`` under ``src``."""
+    out = {}
+    for path in sorted((src / package).rglob("*.py")):
+        parts = path.relative_to(src).with_suffix("").parts
+        if parts[-1] == "__init__":
+            parts = parts[:-1]
+        out[".".join(parts)] = path
+    return out
+
+
+def _imported(node: ast.AST, module: str, is_package: bool) -> Iterator[tuple[str, bool]]:
+    """``(dotted name, certain)`` for what a node imports: ``from a import b`` gives ``(a, True)``
+    and ``(a.b, False)`` (``a.b`` is a module only if such a file exists)."""
+    if isinstance(node, ast.Import):
+        yield from ((alias.name, True) for alias in node.names)
+    elif isinstance(node, ast.ImportFrom):
+        base = node.module or ""
+        if node.level:
+            anchor = module.split(".")
+            anchor = anchor[: len(anchor) - node.level + (1 if is_package else 0)]
+            base = ".".join([*anchor, base] if base else anchor)
+        yield base, True
+        yield from ((f"{base}.{alias.name}", False) for alias in node.names)
+    elif (
+        isinstance(node, ast.Call)
+        and isinstance(node.func, ast.Attribute | ast.Name)
+        and (node.func.attr if isinstance(node.func, ast.Attribute) else node.func.id)
+        == "import_module"
+        and node.args
+    ):
+        arg = node.args[0]
+        if isinstance(arg, ast.Constant) and isinstance(arg.value, str):
+            yield arg.value, True
+        elif isinstance(arg, ast.JoinedStr) and arg.values:
+            head = arg.values[0]
+            if isinstance(head, ast.Constant) and str(head.value).endswith("."):
+                yield str(head.value) + "*", True
+
+
+def import_graph(src: Path, package: str) -> dict[str, set[str]]:
+    """Module -> what of ``package`` it imports: modules, and names of ``package`` that have no
+    file (still checked against the layers); ``pkg.*`` expands to pkg's modules."""
+    modules = module_files(src, package)
+    graph: dict[str, set[str]] = {}
+    for name, path in modules.items():
+        edges: set[str] = set()
+        tree = ast.parse(path.read_text(), filename=str(path))
+        for node in ast.walk(tree):
+            for target, certain in _imported(node, name, path.name == "__init__.py"):
+                if target.endswith(".*"):
+                    edges.update(m for m in modules if m.startswith(target[:-1]))
+                elif target in modules or (
+                    certain and (target == package or target.startswith(f"{package}."))
+                ):
+                    edges.add(target)
+        edges.discard(name)
+        graph[name] = edges
+    return graph
+
+
+def layer_of(module: str, package: str) -> str | None:
+    """The subpackage of a module (``None`` for a top-level module)."""
+    parts = module.split(".")
+    if len(parts) >= 2 and parts[1] in LAYERS:
+        return parts[1]
+    return None
+
+
+def upward_imports(graph: dict[str, set[str]], package: str) -> list[str]:
+    """``a -> b`` against :data:`LAYERS` or out of a top-level module, one per module and layer."""
+    bad: dict[tuple[str, str], str] = {}
+    for a, targets in graph.items():
+        la = layer_of(a, package)
+        for b in sorted(targets):
+            lb = layer_of(b, package)
+            if lb is None:
+                continue  # top-level modules are importable from everywhere
+            if la is None:
+                if a not in ENTRY_POINTS and a != package:
+                    bad.setdefault((a, lb), f"{a} -> {b} (a top-level module imports a layer)")
+            elif LAYERS.index(lb) > LAYERS.index(la):
+                bad.setdefault((a, lb), f"{a} -> {b} ({la} may not import {lb})")
+    return list(bad.values())
+
+
+def cycles(graph: dict[str, set[str]]) -> list[list[str]]:
+    """Strongly connected components with more than one module (Tarjan), each sorted."""
+    index: dict[str, int] = {}
+    low: dict[str, int] = {}
+    stack: list[str] = []
+    on_stack: set[str] = set()
+    found: list[list[str]] = []
+
+    def visit(v: str) -> None:
+        index[v] = low[v] = len(index)
+        stack.append(v)
+        on_stack.add(v)
+        for w in sorted(graph.get(v, ())):
+            if w not in index:
+                visit(w)
+                low[v] = min(low[v], low[w])
+            elif w in on_stack:
+                low[v] = min(low[v], index[w])
+        if low[v] == index[v]:
+            component = []
+            while True:
+                w = stack.pop()
+                on_stack.discard(w)
+                component.append(w)
+                if w == v:
+                    break
+            if len(component) > 1:
+                found.append(sorted(component))
+
+    for v in sorted(graph):
+        if v not in index:
+            visit(v)
+    return found
+
+
+def _package_graph(graph: dict[str, set[str]]) -> dict[str, set[str]]:
+    """The same graph between subpackages (top-level modules left out)."""
+    out: dict[str, set[str]] = {}
+    for a, targets in graph.items():
+        la = layer_of(a, PACKAGE)
+        if la is None:
+            continue
+        out.setdefault(la, set()).update(
+            lb for b in targets if (lb := layer_of(b, PACKAGE)) not in (None, la)
+        )
+    return out
+
+
+GRAPH = import_graph(SRC, PACKAGE)
+
+
+def test_the_graph_sees_the_package() -> None:
+    assert {layer_of(m, PACKAGE) for m in GRAPH} >= set(LAYERS)
+    assert "imipath.planners.prior" in GRAPH["imipath.planners.aco.planners"]
+
+
+def test_no_upward_import() -> None:
+    assert upward_imports(GRAPH, PACKAGE) == []
+
+
+def test_no_cycle_between_modules_or_subpackages() -> None:
+    assert cycles(GRAPH) == []
+    assert cycles(_package_graph(GRAPH)) == []
+
+
+@pytest.mark.parametrize(
+    ("files", "want_up", "want_cycle"),
+    [
+        ({"grid/a.py": "def f():\n    from imipath.planners import b\n"}, 1, 0),
+        ({"cli/a.py": "import imipath.cli.b\n", "cli/b.py": "from . import a\n"}, 0, 1),
+        (
+            {
+                "cli/main.py": "import importlib\nimportlib.import_module(f'imipath.cli.{n}')\n",
+                "cli/x.py": "from imipath.cli.main import EXIT\n",
+            },
+            0,
+            1,
+        ),
+        ({"errors.py": "from imipath.grid import a\n", "grid/a.py": ""}, 1, 0),
+        ({"planners/a.py": "if TYPE_CHECKING:\n    from imipath.model.b import B\n"}, 1, 0),
+        ({"model/a.py": "from imipath.planners.prior import Prior\n"}, 0, 0),
+    ],
+)
+def test_the_checks_catch_what_they_should(
+    tmp_path: Path, files: dict[str, str], want_up: int, want_cycle: int
+) -> None:
+    for rel, text in {"__init__.py": "", **files}.items():
+        path = tmp_path / PACKAGE / rel
+        path.parent.mkdir(parents=True, exist_ok=True)
+        (path.parent / "__init__.py").touch()
+        path.write_text(text)
+    graph = import_graph(tmp_path, PACKAGE)
+    assert len(upward_imports(graph, PACKAGE)) == want_up
+    assert len(cycles(graph)) == want_cycle
