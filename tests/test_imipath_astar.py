@@ -1,4 +1,4 @@
-"""ImiPath_A*_Local and ImiPath_A*_Global (DESIGN 7): prior-guided A* under the view and global."""
+"""ImiPath_A*_Local and ImiPath_A*_Global (spec §7): prior-guided A* under the view and global."""
 
 from __future__ import annotations
 

@@ -63,8 +63,11 @@ def test_what_needs_an_extra_says_which(tmp_path: Path) -> None:
     assert 'pip install "imipath[train]"' in train.stderr
     assert len(train.stderr.strip().splitlines()) == 1
     plot = _cli(*PLAN, "--planner", "astar_local", "--plot", str(tmp_path / "p.png"))
-    assert plot.returncode == 2
+    assert plot.returncode == 2 and plot.stdout == ""  # refused before planning
     assert 'pip install "imipath[viz]"' in plot.stderr
+    demo = _cli("demo", "--out", str(tmp_path / "demo.png"))
+    assert demo.returncode == 2 and demo.stdout == ""
+    assert 'pip install "imipath[viz]"' in demo.stderr
     ckpt = tmp_path / "m.safetensors"
     ckpt.write_bytes(b"x")
     code = f"""
@@ -102,3 +105,13 @@ assert "torch" not in sys.modules and "matplotlib" not in sys.modules
 """
     run = _python(code, block=False)
     assert run.returncode == 0, run.stderr
+
+
+def test_lazy_packages_export_what_they_list() -> None:
+    import imipath.model
+    import imipath.training
+
+    for package in (imipath.model, imipath.training):
+        assert package.__all__ == sorted(package._EXPORTS)
+        for name in package.__all__:
+            assert getattr(package, name) is not None

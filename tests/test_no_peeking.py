@@ -1,4 +1,4 @@
-"""No peeking (DESIGN 3): an online planner's result depends only on the cells it observed.
+"""No peeking (spec §3): an online planner's result depends only on the cells it observed.
 
 Run an episode, take the union of the windows along the executed path (every cell the agent
 could have seen), flip cells outside it at random (start and goal stay free), run again with the

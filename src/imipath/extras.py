@@ -24,7 +24,7 @@ EXTRAS: dict[str, tuple[str, ...]] = {
 """extra -> the top-level packages it installs (those imported under :func:`needs`)."""
 
 PURPOSE: dict[str, str] = {
-    "train": "training, reading .safetensors checkpoints and exporting ONNX files",
+    "train": "training, .safetensors checkpoints and ONNX export",
     "viz": "plots",
 }
 """extra -> what it is needed for (used in the error message)."""
@@ -38,7 +38,7 @@ def install_hint(extra: str) -> str:
 def missing_extra(extra: str, package: str) -> MissingExtraError:
     """The error for ``package`` (of ``extra``) not being installed."""
     return MissingExtraError(
-        f"{PURPOSE[extra]} need(s) the optional package {package!r}, which is not installed; "
+        f"{package} is not installed (needed for {PURPOSE[extra]}); "
         f"install it with: {install_hint(extra)}"
     )
 

@@ -40,12 +40,15 @@ def run(args: argparse.Namespace) -> int:
     """Run ``imipath plan`` on the parsed ``args``; return the exit code."""
     from imipath.cli.exit_codes import EXIT_NOT_SOLVED, EXIT_OK
     from imipath.errors import QueryError
+    from imipath.extras import require_extra
 
     if args.list_planners:
         print("\n".join(available_planners()))
         return EXIT_OK
     if args.map is None or args.start is None or args.goal is None:
         raise QueryError("plan needs --map PATH, --start R,C and --goal R,C")
+    if args.plot:
+        require_extra("viz")  # before planning, not after
     grid = load_map_arg(args)
     start, goal = validate_query(grid, args.start, args.goal)
     planner = make_planner(args.planner, **planner_options(args))

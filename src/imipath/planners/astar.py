@@ -1,4 +1,4 @@
-"""A* on the full map (A*_Global, DESIGN 7) and the compiled search core it shares.
+"""A* on the full map (A*_Global, spec §7) and the compiled search core it shares.
 
 The core is one numba-compiled best-first search over a flat copy of the grid padded with a
 blocked border (so neighbour tests need no bounds checks). It keeps its state in arrays, no
@@ -365,7 +365,7 @@ def astar(
 
 @dataclass(frozen=True, kw_only=True)
 class AStarGlobal:
-    """A*_Global: plain A* with the octile heuristic on the full map (DESIGN 7).
+    """A*_Global: plain A* with the octile heuristic on the full map (spec §7).
 
     The optimal reference and the expert of the demonstrations. It reads the whole map, so it is
     not a partial-observability planner.

@@ -1,4 +1,4 @@
-"""A*_Local: A* inside the ``fov x fov`` window, one move per replan (DESIGN 7, the paper).
+"""A*_Local: A* inside the ``fov x fov`` window, one move per replan (spec §7, the paper).
 
 At each step the agent runs A* on the current window only (cells outside it cannot be searched)
 from its own cell to ``g_local`` with ``f(n) = g(n) + h_local(n)``, ``h_local`` = Manhattan

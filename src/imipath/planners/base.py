@@ -15,7 +15,7 @@ class Planner(Protocol):
     """Anything that answers a start/goal query on an occupancy grid.
 
     ``grid`` is the true map ``(H, W)`` bool, True = blocked. A planner under partial
-    observability reads it only through its view (the no-peeking rule, DESIGN 3); a global
+    observability reads it only through its view (the no-peeking rule, spec §3); a global
     planner reads it whole. ``rng`` seeds stochastic planners and is ignored by the others.
     """
 

@@ -1,4 +1,4 @@
-"""Exact cost-to-go fields (Dijkstra from the goal) and the optimal moves they imply (DESIGN 6).
+"""Exact cost-to-go fields (Dijkstra from the goal) and the optimal moves they imply (spec §6).
 
 Every move is reversible at the same cost (a diagonal's corner test looks at the same two cells
 in both directions), so the cost from the goal equals the cost to the goal. The field feeds the

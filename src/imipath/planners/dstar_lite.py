@@ -1,4 +1,4 @@
-"""D* Lite under the partial view (DESIGN 3 and 7, beyond the paper).
+"""D* Lite under the partial view (spec §3 and §7, beyond the paper).
 
 S. Koenig and M. Likhachev, "D* Lite", Proc. AAAI-02, pp. 476-483, 2002. This is the paper's
 optimised version (its Figure 4): the search runs backwards from the goal, ``g`` and ``rhs``

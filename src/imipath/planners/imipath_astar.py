@@ -1,4 +1,4 @@
-"""ImiPath_A*: A* with the decision prior fused into node evaluation (DESIGN 7, the paper).
+"""ImiPath_A*: A* with the decision prior fused into node evaluation (spec §7, the paper).
 
 ImiPath_A*_Local (registry ``imipath_astar_local``) runs the receding-horizon loop of A*_Local
 (:func:`~imipath.planners.online.run_episode`): at every step it searches the current window from
@@ -535,7 +535,7 @@ def _with_stats(result: PlanResult, stats: CacheStats) -> PlanResult:
 
 @dataclass(frozen=True, kw_only=True)
 class ImiPathAStarGlobal:
-    """ImiPath_A*_Global: A*_Global plus the f3 prior term, full knowledge (DESIGN 7).
+    """ImiPath_A*_Global: A*_Global plus the f3 prior term, full knowledge (spec §7).
 
     Registry name ``imipath_astar_global``. ``state_m`` is the true ``fov x fov`` window around
     ``m`` with the history = tree path from the start to ``m``.

@@ -1,4 +1,4 @@
-"""The receding-horizon loop every planner under partial observability runs (DESIGN 7).
+"""The receding-horizon loop every planner under partial observability runs (spec §7).
 
 One episode: observe the ``fov x fov`` window at the agent's cell, choose the local goal
 ``g_local``, let a :class:`LocalPlanner` decide a move from what the agent knows, execute it, and
@@ -7,10 +7,10 @@ repeat until the goal is reached or ``max_steps`` (default ``H * W``) moves are 
 The true map is read only through :class:`~imipath.observe.window.WindowView` at the agent's
 current cell; the local planner gets a :class:`LocalContext` (the current window and the agent's
 :class:`~imipath.observe.window.Knowledge`), never the map. That is the no-peeking rule of
-DESIGN 3, and ``tests/test_no_peeking.py`` checks it for every online planner.
+spec §3, and ``tests/test_no_peeking.py`` checks it for every online planner.
 
-``g_local`` (DESIGN 7): the goal when it lies inside the window, else the goal's projection P'_g
-on the window (DESIGN 4, polar). When that cell is blocked or cannot be reached from the agent by
+``g_local`` (spec §7): the goal when it lies inside the window, else the goal's projection P'_g
+on the window (spec §4, polar). When that cell is blocked or cannot be reached from the agent by
 moves inside the window, it is replaced by the reachable free window cell with the smallest octile
 distance to it; ties go to the cell closer (octile) to the true goal, then to the first cell in
 row-major order. The same fallback applies to a visible goal that cannot be reached inside the
@@ -56,7 +56,7 @@ class LocalContext:
         origin: map cell of ``window[0, 0]`` (may lie off the map).
         reachable: ``(fov, fov)`` bool, window cells reachable from the centre by legal moves
             that stay inside the window.
-        g_local: the local goal, map coords (DESIGN 7 rule; always a reachable window cell).
+        g_local: the local goal, map coords (spec §7 rule; always a reachable window cell).
         knowledge: the agent's belief and known maps; read it, never modify it.
         trajectory: executed cells ``p_0..p_t`` (``p_t == position``).
         corner_cutting: the diagonal-move rule in force.
@@ -190,7 +190,7 @@ def local_goal(
     corner_cutting: bool = False,
     projection: str = "polar",
 ) -> Cell:
-    """The local goal ``g_local`` of DESIGN 7, in map coords.
+    """The local goal ``g_local`` of spec §7, in map coords.
 
     Args:
         window: ``(fov, fov)`` bool, True = blocked, centred at ``position``.

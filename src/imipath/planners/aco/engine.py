@@ -1,4 +1,4 @@
-"""The compiled ant-colony engine shared by the six variants (DESIGN 8).
+"""The compiled ant-colony engine shared by the six variants (spec §8).
 
 One colony: ``m`` ants in each of ``NC`` iterations walk from ``start`` to ``goal`` on a flat copy
 of the grid padded with a blocked border (:func:`imipath.planners.astar.pad_grid`). Pheromone

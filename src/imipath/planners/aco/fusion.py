@@ -1,4 +1,4 @@
-"""The ImiPath fusion of a decision prior into an ant colony (DESIGN 8, the paper's Eq. for p_ij).
+"""The ImiPath fusion of a decision prior into an ant colony (spec §8, the paper's Eq. for p_ij).
 
 Per replan, the prior is asked once, in one batch, for every window cell an ant can reach: the
 observation at window cell ``i`` is what the agent would observe standing at ``i``, built only

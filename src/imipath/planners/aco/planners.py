@@ -287,7 +287,7 @@ def _check_common(variant: str, budget: str, heuristic: str) -> None:
 
 @dataclass(frozen=True, kw_only=True)
 class ACOOnline(OnlinePlanner):
-    """An ant-colony planner under the ``fov x fov`` view (DESIGN 7 and 8).
+    """An ant-colony planner under the ``fov x fov`` view (spec §7 and §8).
 
     Attributes:
         fov: window size, odd, >= 3 (the paper: 11).

@@ -1,4 +1,4 @@
-"""The six ant-colony variants as rule sets, and the colony budgets (DESIGN 8).
+"""The six ant-colony variants as rule sets, and the colony budgets (spec §8).
 
 Every variant runs the same construction loop (:mod:`imipath.planners.aco.engine`); a variant
 is a :class:`VariantRules`: its parameters, its initial pheromone, its choice rule, its deposit
@@ -187,7 +187,7 @@ RULES: dict[str, VariantRules] = {
         direction=True,
         init="ellipse",
     ),
-    # PFACO (the authors' expert code, DESIGN 8): targeted initial pheromone, tau * eta^3 * T,
+    # PFACO (the authors' expert code, spec §8): targeted initial pheromone, tau * eta^3 * T,
     # greedy with probability 0.4, path smoothing, deposit Q L_best / (L + turns) + elite list.
     "pfaco": VariantRules(
         name="pfaco",
