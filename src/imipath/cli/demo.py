@@ -55,7 +55,7 @@ def run(args: argparse.Namespace) -> int:
     inst = generate_instance(args.family, args.size, rng=rng, min_distance=args.size / 2)
     prior = resolve_prior(args.model)
     results = [
-        make_planner(name, model=prior if name.startswith("imipath") else None).plan(
+        make_planner(name, model=args.model if name.startswith("imipath") else None).plan(
             inst.grid, inst.start, inst.goal, rng=rng
         )
         for name in DEMO_PLANNERS
