@@ -67,8 +67,8 @@ class PolicyNet:
             backend = "onnx" if onnx_available() else ("jit" if hasattr(torch, "jit") else "torch")
         if backend == "onnx" and not onnx_available():
             raise ConfigError(
-                "backend 'onnx' needs the optional packages onnxruntime and onnx "
-                "(pip install onnxruntime onnx), or use backend='torch'"
+                "backend 'onnx' needs onnxruntime and onnx (pip install \"imipath[train]\"), "
+                "or use backend='torch'"
             )
         self.model = model.eval()
         self.backend = backend
