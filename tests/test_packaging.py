@@ -34,7 +34,8 @@ def test_extras_install_what_the_code_asks_for() -> None:
     for extra, packages in EXTRAS.items():
         assert set(packages) <= _names(extras[extra]), extra
         assert extra in PURPOSE
-    assert "imipath[train,viz]" in extras["test"]
+    (self_extra,) = [r for r in extras["test"] if r.startswith("imipath[")]
+    assert {"train", "viz"} <= set(self_extra.removeprefix("imipath[").removesuffix("]").split(","))
     assert {"ruff", "mypy"} <= _names(extras["dev"])
 
 

@@ -8,8 +8,8 @@ import pytest
 
 from imipath.cli.main import main
 from imipath.errors import ConfigError
-from imipath.evaluation.runner import read_instances, run_bench
 from imipath.evaluation.builders import load_suite
+from imipath.evaluation.runner import read_instances, run_bench
 from imipath.parallel import Executor, run_unordered
 
 PLANNERS = ["astar_global", "astar_local", "pfaco_light"]
