@@ -126,12 +126,12 @@ def test_online_episode_is_deterministic_and_records_info() -> None:
     a = planner.plan(MAZE, (0, 0), (9, 9), rng=np.random.default_rng(7))
     b = planner.plan(MAZE, (0, 0), (9, 9), rng=np.random.default_rng(7))
     assert a.solved and a.path == b.path and a.expansions == b.expansions > 0
-    assert a.info["heuristic"] == "goal"
+    assert a.info["heuristic"] == "step" and a.info["rho"] == 0.2
     assert a.info["options"]["ants"] == 15 and a.info["options"]["iterations"] == 10
-    step = make_planner("pfaco_light", heuristic="step").plan(
+    goal = make_planner("pfaco_light", heuristic="goal").plan(
         MAZE, (0, 0), (9, 9), rng=np.random.default_rng(7)
     )
-    assert step.info["heuristic"] == "step"
+    assert goal.info["heuristic"] == "goal" and goal.expansions != a.expansions
 
 
 @pytest.mark.parametrize("suite_name", ["small", "large"])
@@ -288,17 +288,14 @@ def test_prior_escape_follows_the_prior_out_of_a_trap() -> None:
     grid[4, 5:11] = grid[11, 5:11] = True
     start, goal = (8, 7), (8, 14)
     prior = TowardGoalPrior(fov=7)
-    moves = _episode(prior, "v2", grid, start, goal, 3, escape="prior")
+    moves = _episode(prior, "v2", grid, start, goal, 3, escape="prior", prior_radius=0)
     assert moves.solved
     check_path(grid, moves.path, start, goal)
     assert prior.calls == moves.replans  # one observation per replan, colony or prior move
     plain = _episode(None, "none", grid, start, goal, 3, escape="unvisited")
     assert plain.solved and plain.path != moves.path
-    local = ACOOnline(variant="pfaco", budget="light", fusion="v2", model=prior).make_local()
+    local = ACOOnline(budget="light", fusion="v2", model=prior, escape="prior").make_local()
     assert isinstance(local, ACOLocalPlanner) and local.escape == "prior"
-    local = ACOOnline(variant="pfaco", budget="light", fusion="v2", model="uniform").make_local()
-    assert isinstance(local, ACOLocalPlanner) and local.escape == "unvisited"
-    assert ACOOnline().make_local().escape == "unvisited"  # type: ignore[attr-defined]
 
 
 @pytest.mark.parametrize("fusion", ["v2", "v1"])
@@ -351,6 +348,11 @@ def test_registry_names_and_options() -> None:
                     fusion,
                 )
                 assert planner.name == name == planner_name(variant, budget, fusion)
+    aliases = (("imipath_pfaco_window", None), ("imipath_pfaco_v1_window_light", None),
+               ("imipath_pfaco_agent", 0), ("imipath_pfaco_v1_agent_light", 0))  # fmt: skip
+    for name, radius in aliases:
+        planner = make_planner(name, model="uniform")
+        assert isinstance(planner, ACOOnline) and planner.prior_radius == radius
     assert dataclasses.asdict(ACOOnline())["model"] is None
     for bad in ({"variant": "acs"}, {"budget": "huge"}, {"fusion": "v3"}, {"heuristic": "x"},
                 {"escape": "jump"}):  # fmt: skip
@@ -358,3 +360,158 @@ def test_registry_names_and_options() -> None:
             ACOOnline(**bad)  # type: ignore[arg-type]
     with pytest.raises(ConfigError):
         variant_rules("acs")
+
+
+def test_eta_is_the_step_length_by_default() -> None:
+    from imipath.planners.aco.engine import heuristic_field
+    from imipath.planners.aco.rules import DEFAULT_HEURISTIC
+
+    assert DEFAULT_HEURISTIC == "step"
+    rules = variant_rules("pfaco")
+    eta_beta, static = heuristic_field(rules, (5, 5), (4, 4), "step")
+    np.testing.assert_allclose(eta_beta, 1.0)
+    diag = np.abs(MOVES).sum(axis=1) == 2
+    np.testing.assert_allclose(static[:, ~diag], 1.0)
+    np.testing.assert_allclose(static[:, diag], (1 / np.sqrt(2)) ** 3)
+    goal_eta, goal_static = heuristic_field(rules, (5, 5), (4, 4), "goal")
+    np.testing.assert_allclose(goal_static, 1.0)
+    assert goal_eta.max() == pytest.approx(1.0) and goal_eta.min() < 0.01
+    for variant in VARIANTS:
+        assert ACOOnline(variant=variant).heuristic == "step"
+    open_grid = np.zeros((9, 9), dtype=bool)
+    runs = {
+        mode: run_colony(
+            open_grid,
+            (0, 0),
+            (8, 8),
+            rules,
+            ants=10,
+            iterations=5,
+            rng=np.random.default_rng(0),
+            heuristic=mode,
+        )  # fmt: skip
+        for mode in ("step", "goal")
+    }
+    assert runs["step"] == run_colony(open_grid, (0, 0), (8, 8), rules, ants=10, iterations=5,
+                                      rng=np.random.default_rng(0))  # fmt: skip
+    assert runs["step"].ant_steps != runs["goal"].ant_steps
+
+
+def test_supplement_parameters() -> None:
+    from imipath.planners.aco.rules import RULES
+
+    for variant in ("as", "eas", "mmas"):
+        rules = RULES[variant]
+        assert (rules.alpha, rules.beta, rules.q, rules.rho) == (0.1, 3.0, 20.0, None)
+    mmas2020 = RULES["mmas2020"]
+    assert (mmas2020.alpha, mmas2020.beta, mmas2020.q, mmas2020.rho) == (0.1, 3.0, 20.0, 0.1)
+    pfaco = RULES["pfaco"]  # the authors' expertACO.py
+    assert (pfaco.alpha, pfaco.beta, pfaco.q, pfaco.rho, pfaco.elite) == (1.0, 3.0, 2.0, 0.2, 25)
+    ihmaco = RULES["ihmaco"]
+    assert (ihmaco.alpha, ihmaco.beta, ihmaco.q, ihmaco.rho, ihmaco.rho_end) == (
+        1.0, 7.0, 2.5, 0.1, 0.4)  # fmt: skip
+
+
+def test_rho_is_drawn_once_per_episode(monkeypatch: pytest.MonkeyPatch) -> None:
+    import imipath.planners.aco.planners as module
+
+    used: list[float | None] = []
+    real = module.run_colony
+
+    def spy(*args, **kwargs):  # type: ignore[no-untyped-def]
+        used.append(args[3].rho)
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(module, "run_colony", spy)
+    planner = make_planner("as_light", fov=7)
+    first = planner.plan(MAZE, (0, 0), (9, 9), rng=np.random.default_rng(11))
+    assert first.replans > 3 and len(used) >= 3 and len(set(used)) == 1
+    assert used[0] == first.info["rho"] and 0.1 <= first.info["rho"] < 0.4
+    again = planner.plan(MAZE, (0, 0), (9, 9), rng=np.random.default_rng(11))
+    assert (again.path, again.info["rho"]) == (first.path, first.info["rho"])
+    rhos = {
+        planner.plan(MAZE, (0, 0), (9, 9), rng=np.random.default_rng(seed)).info["rho"]
+        for seed in range(8)
+    }
+    assert len(rhos) == 8 and all(0.1 <= r < 0.4 for r in rhos)
+    fixed = make_planner("as_light", fov=7, rho=0.25).plan(
+        MAZE, (0, 0), (9, 9), rng=np.random.default_rng(11)
+    )
+    assert fixed.info["rho"] == 0.25
+    assert make_planner("pfaco_light").plan(MAZE, (0, 0), (9, 9)).info["rho"] == 0.2
+    for bad in (0.0, 1.0, "x"):
+        with pytest.raises(ConfigError, match="rho"):
+            make_planner("as", rho=bad)
+
+
+def test_deposits_per_iteration() -> None:
+    grid = np.zeros((1, 2), dtype=bool)  # every ant reaches the goal in one step
+    ants, iterations = 3, 4
+    want = {"as": ants, "eas": ants + 1, "mmas": 1, "mmas2020": 1, "ihmaco": ants,
+            "pfaco": ants + 50}  # fmt: skip
+    for variant, per_iteration in want.items():
+        res = run_colony(grid, (0, 0), (0, 1), variant_rules(variant), ants=ants,
+                         iterations=iterations, rng=np.random.default_rng(0))  # fmt: skip
+        assert res.deposits == iterations * per_iteration, variant
+
+
+def test_pfaco_elite_list_keeps_the_best_paths() -> None:
+    from imipath.planners.aco.engine import _elite_insert
+
+    n = 6
+    paths = np.zeros((3, n), dtype=np.int64)
+    lengths = np.zeros(3, dtype=np.int64)
+    cost = np.full(3, np.inf)
+    score = np.full(3, np.inf)
+    used = 0
+    for c in (5.0, 5.0, 7.0, 4.0, 9.0, 3.0):
+        best = np.arange(n, dtype=np.int64) + int(c)
+        used = _elite_insert(paths, lengths, cost, score, used, best, 3, c, 1)
+    assert used == 3
+    assert sorted(cost.tolist()) == [3.0, 4.0, 5.0]  # a full list drops its longest entry
+    np.testing.assert_allclose(score, cost + 1)
+    k = int(np.argmin(cost))
+    assert paths[k, :3].tolist() == [3, 4, 5] and lengths[k] == 3
+
+
+def test_window_prior_separates_hybrid_v1_and_v2() -> None:
+    v2 = _episode(TowardGoalPrior(fov=7), "v2")
+    v1 = _episode(TowardGoalPrior(fov=7), "v1")
+    assert v1.solved and v2.solved
+    assert (v1.path, v1.expansions) != (v2.path, v2.expansions)
+    plain = _episode(None, "none")
+    for fusion in ("v2", "v1"):
+        uniform = _episode(UniformPrior(ObservationEncoder(fov=7)), fusion)
+        assert (uniform.path, uniform.expansions) == (plain.path, plain.expansions)
+    assert ACOOnline().prior_radius is None  # the paper's rule by default
+
+
+def test_window_observations_equal_the_encoder() -> None:
+    from imipath.planners.aco.fusion import window_observations
+
+    for pos, traj in (((2, 2), ((0, 0), (1, 0), (2, 1), (2, 2))), ((4, 4), ((4, 4),))):
+        ctx = _context(pos, traj)
+        cells = np.argwhere(ctx.reachable)
+        for projection in ("polar", "clamp"):
+            encoder = ObservationEncoder(fov=7, gamma=0.8, projection=projection)
+            obs = window_observations(ctx, encoder, cells)
+            for b, (i, j) in enumerate(cells):
+                cell = ctx.to_map((int(i), int(j)))
+                hist = traj if cell == pos else traj + (cell,)
+                want = encoder.encode(ctx.knowledge.window_at(cell), cell, ctx.start, ctx.goal,
+                                      hist)  # fmt: skip
+                np.testing.assert_array_equal(obs[b], want)
+
+
+def test_like_for_like_default_escape() -> None:
+    from imipath.planners.aco.planners import SHARED_ESCAPE
+
+    assert SHARED_ESCAPE == "unvisited"
+    for variant in VARIANTS:
+        for light in ("", "_light"):
+            plain = make_planner(f"{variant}{light}")
+            fused = make_planner(f"imipath_{variant}{light}")
+            assert isinstance(plain, ACOOnline) and isinstance(fused, ACOOnline)
+            assert plain.make_local().escape == fused.make_local().escape == SHARED_ESCAPE
+    prior = make_planner("imipath_pfaco", escape="prior")
+    assert isinstance(prior, ACOOnline) and prior.make_local().escape == "prior"

@@ -121,15 +121,19 @@ for _variant in ("as", "eas", "mmas", "mmas2020", "ihmaco", "pfaco"):
             )
 register("pfaco_global", _ACO_MODULE, "ACOGlobal", variant="pfaco", budget="full")
 register("pfaco_global_light", _ACO_MODULE, "ACOGlobal", variant="pfaco", budget="light")
-# Hybrid v2 / v1 with phi evaluated on every reachable window cell (the per-replan batched call),
-# for the fusion ablation; the defaults above evaluate the network at the agent's cell only.
+# phi where it is evaluated: the defaults above follow the paper (every window cell an ant can
+# reach); ``_window`` names the same thing explicitly (kept for earlier runs); ``_agent`` evaluates
+# the network at the agent's cell only (``prior_radius=0``, beyond the paper: faster, and Hybrid v2
+# then weights only an ant's first step).
 for _fusion, _tag in (("v2", ""), ("v1", "_v1")):
-    register(
-        f"imipath_pfaco{_tag}_window",
-        _ACO_MODULE,
-        "ACOOnline",
-        variant="pfaco",
-        budget="full",
-        fusion=_fusion,
-        prior_radius=None,
-    )
+    for _budget, _light in (("full", ""), ("light", "_light")):
+        for _where, _radius in (("_window", None), ("_agent", 0)):
+            register(
+                f"imipath_pfaco{_tag}{_where}{_light}",
+                _ACO_MODULE,
+                "ACOOnline",
+                variant="pfaco",
+                budget=_budget,
+                fusion=_fusion,
+                prior_radius=_radius,
+            )

@@ -33,7 +33,12 @@ from numba import njit
 from imipath.errors import ConfigError
 from imipath.grid.core import Cell
 from imipath.grid.moves import DIAGONAL, MOVE_COST, MOVES
-from imipath.planners.aco.rules import HEURISTIC_MODES, VariantRules
+from imipath.planners.aco.rules import (
+    DEFAULT_HEURISTIC,
+    HEURISTIC_MODES,
+    VariantRules,
+    draw_rho,
+)
 from imipath.planners.astar import pad_grid
 
 _DR = np.ascontiguousarray(MOVES[:, 0])
@@ -54,12 +59,17 @@ class ColonyResult:
         path: cells ``(row, col)`` of the best path, start to goal; empty when not found.
         length: its length (1 straight, sqrt(2) diagonal); ``inf`` when not found.
         ant_steps: forward and backtrack steps of all ants of all iterations.
+        deposits: pheromone deposits of whole paths, all iterations (PFACO: the ants' plus 50
+            elite deposits per iteration).
+        rho: the evaporation rate used (IHMACO: at the first iteration).
     """
 
     found: bool
     path: tuple[Cell, ...]
     length: float
     ant_steps: int
+    deposits: int
+    rho: float
 
 
 @njit(cache=True, inline="always")
@@ -128,6 +138,40 @@ def _deposit(wp: int, tau: np.ndarray, path: np.ndarray, n: int, amount: float) 
 
 
 @njit(cache=True)
+def _elite_insert(
+    paths: np.ndarray,
+    lengths: np.ndarray,
+    cost: np.ndarray,
+    score: np.ndarray,
+    used: int,
+    best: np.ndarray,
+    best_n: int,
+    best_cost: float,
+    best_turns: int,
+) -> int:
+    """PFACO's elite list: the best-so-far path enters; a full list drops its longest entry.
+
+    The path enters a free slot, or replaces the longest entry when that one is longer (the
+    authors' rule: duplicates allowed). ``score`` = length + turns. Returns the new fill count.
+    """
+    slot = used
+    if used == paths.shape[0]:
+        slot = 0
+        for e in range(used):
+            if cost[e] > cost[slot]:
+                slot = e
+        if cost[slot] <= best_cost:
+            return used
+    else:
+        used += 1
+    paths[slot, :best_n] = best[:best_n]
+    lengths[slot] = best_n
+    cost[slot] = best_cost
+    score[slot] = best_cost + best_turns
+    return used
+
+
+@njit(cache=True)
 def colony_core(
     blocked: np.ndarray,
     wp: int,
@@ -142,7 +186,7 @@ def colony_core(
     smooth: bool,
     corner_cutting: bool,
     seed: int,
-) -> tuple[bool, np.ndarray, float, int]:
+) -> tuple[bool, np.ndarray, float, int, int]:
     """Run one colony on a padded flat grid.
 
     Args:
@@ -161,7 +205,7 @@ def colony_core(
         seed: seed of numba's generator.
 
     Returns:
-        ``(found, best path (L,) padded indices, its length, ant steps)``.
+        ``(found, best path (L,) padded indices, its length, ant steps, path deposits)``.
     """
     np.random.seed(seed)  # noqa: NPY002 (numba's per-thread generator, seeded per colony)
     alpha = params[0]
@@ -187,10 +231,14 @@ def colony_core(
     best = np.empty(n_cells, dtype=np.int64)
     best_n = 0
     best_cost = np.inf
+    best_turns = 0
     n_elite = int(elite) if deposit == 4 else 0
     elite_paths = np.empty((max(n_elite, 1), n_cells), dtype=np.int64)
     elite_n = np.zeros(max(n_elite, 1), dtype=np.int64)
+    elite_cost = np.full(max(n_elite, 1), np.inf)
     elite_score = np.full(max(n_elite, 1), np.inf)
+    elite_used = 0
+    deposits = 0
     weights = np.zeros(8)
     ant_steps = 0
     tag = 0
@@ -272,6 +320,7 @@ def colony_core(
                 ib = a
         if ib >= 0 and pcost[ib] < best_cost:
             best_cost = pcost[ib]
+            best_turns = pturns[ib]
             best_n = plen[ib]
             best[:best_n] = paths[ib, :best_n]
         # Evaporation on every edge.
@@ -285,15 +334,18 @@ def colony_core(
             for a in range(n_ants):
                 if plen[a] > 0:
                     _deposit(wp, tau, paths[a], plen[a], q / pcost[a])
+                    deposits += 1
             if deposit == 1:
                 _deposit(wp, tau, best, best_n, elite * q / best_cost)
+                deposits += 1
         elif deposit == 2:  # MMAS: one path, then clamp
             if best_every > 0 and (it + 1) % best_every == 0:
                 _deposit(wp, tau, best, best_n, q / best_cost)
             else:
                 _deposit(wp, tau, paths[ib], plen[ib], q / pcost[ib])
+            deposits += 1
             # The bounds depend on the best so far only: they change exactly at a new best.
-            tau_max = 1.0 / (rho * best_cost)
+            tau_max = q / (rho * best_cost)
             p_dec = p_best ** (1.0 / max(best_n - 1, 1))
             tau_min = tau_max * (1.0 - p_dec) / ((_MEAN_BRANCHING - 1.0) * p_dec)
             tau_min = min(tau_min, tau_max)
@@ -307,30 +359,29 @@ def colony_core(
             for a in range(n_ants):
                 if plen[a] > 0:
                     _deposit(wp, tau, paths[a], plen[a], q / (0.5 * pcost[a] + pturns[a]))
-        else:  # PFACO: every ant, then the elite list of iteration-best paths
+                    deposits += 1
+        else:  # PFACO: every ant, then the elite list of best-so-far paths
             for a in range(n_ants):
                 if plen[a] > 0:
                     _deposit(wp, tau, paths[a], plen[a], q * best_cost / (pcost[a] + pturns[a]))
-            score = pcost[ib] + pturns[ib]
-            worst = 0
-            duplicate = False
-            for e in range(n_elite):
-                if elite_n[e] == plen[ib] and elite_score[e] == score:
-                    duplicate = True
-                if elite_score[e] > elite_score[worst]:
-                    worst = e
-            if n_elite > 0 and not duplicate and score < elite_score[worst]:
-                elite_score[worst] = score
-                elite_n[worst] = plen[ib]
-                elite_paths[worst, : plen[ib]] = paths[ib, : plen[ib]]
-            for e in range(n_elite):
-                if elite_n[e] > 0:
-                    _deposit(wp, tau, elite_paths[e], elite_n[e], q * best_cost / elite_score[e])
+                    deposits += 1
+            elite_used = _elite_insert(elite_paths, elite_n, elite_cost, elite_score, elite_used,
+                                       best, best_n, best_cost, best_turns)  # fmt: skip
+            longest = 0
+            for e in range(elite_used):
+                if elite_cost[e] > elite_cost[longest]:
+                    longest = e
+            for e in range(n_elite):  # each entry twice; the longest one fills up the rest
+                pick_e = e if e < elite_used else longest
+                amount = q * best_cost / elite_score[pick_e]
+                for _ in range(2):
+                    _deposit(wp, tau, elite_paths[pick_e], elite_n[pick_e], amount)
+                    deposits += 1
         for i in range(n_cells):
             for k in range(8):
                 if tau[i, k] < _TAU_FLOOR:
                     tau[i, k] = _TAU_FLOOR
-    return best_n > 0, best[:best_n].copy(), best_cost, ant_steps
+    return best_n > 0, best[:best_n].copy(), best_cost, ant_steps, deposits
 
 
 def _padded_coords(shape: tuple[int, int]) -> tuple[np.ndarray, np.ndarray, int]:
@@ -352,7 +403,7 @@ def initial_pheromone(
     """The variant's initial pheromone on every directed edge of the padded grid, ``(N, 8)``.
 
     - ``"uniform"`` (AS, EAS): 1 everywhere.
-    - ``"tau_max"`` (MMAS, MMAS2020): ``1 / (rho * L0)`` with ``L0`` the octile distance from
+    - ``"tau_max"`` (MMAS, MMAS2020): ``Q / (rho * L0)`` with ``L0`` the octile distance from
       start to goal (a lower bound of the best length, so the first bound is an upper one).
     - ``"ellipse"`` (IHMACO): ``d_SG / (d_Sj + d_jG)`` (Euclidean), 1 on the segment ``SG`` and
       decreasing across ellipses with foci ``S`` and ``G``; halved on edges that lead away from
@@ -367,7 +418,7 @@ def initial_pheromone(
     if rules.init == "tau_max":
         dr, dc = abs(start[0] - goal[0]), abs(start[1] - goal[1])
         l0 = max(max(dr, dc) + _SQRT2_M1 * min(dr, dc), 1.0)
-        return np.full((n_cells, 8), 1.0 / (rules.rho * l0))
+        return np.full((n_cells, 8), rules.q / (rules.rho_value * l0))
     d_s = np.hypot(rows - start[0], cols - start[1])
     d_t = np.hypot(rows - goal[0], cols - goal[1])
     d_st = max(float(np.hypot(start[0] - goal[0], start[1] - goal[1])), 1.0)
@@ -384,9 +435,9 @@ def heuristic_field(
 ) -> tuple[np.ndarray, np.ndarray]:
     """``(eta_beta (N,), static (N, 8))`` of a heuristic mode.
 
-    ``"goal"``: ``eta(j) = 1 / (octile(j, goal) + 1)``; ``"step"``: ``eta_ij = 1 / step_length``,
-    folded into ``static``. IHMACO's direction factor ``(2 + cos theta) / 3`` goes into ``static``
-    too.
+    ``"step"`` (the paper): ``eta_ij = 1 / d_ij``, ``d_ij`` the step length (1 or sqrt 2), folded
+    into ``static``; ``"goal"``: ``eta(j) = 1 / (octile(j, goal) + 1)``. IHMACO's direction
+    factor ``(2 + cos theta) / 3`` goes into ``static`` too.
 
     Raises:
         ConfigError: an unknown heuristic mode.
@@ -429,7 +480,7 @@ def run_colony(
     ants: int,
     iterations: int,
     rng: np.random.Generator,
-    heuristic: str = "goal",
+    heuristic: str = DEFAULT_HEURISTIC,
     corner_cutting: bool = False,
     phi: np.ndarray | None = None,
     fusion: str = "none",
@@ -440,11 +491,11 @@ def run_colony(
         grid: ``(H, W)`` bool, True = blocked (a window or a full map), C-contiguous.
         start: free cell ``(row, col)``.
         goal: free cell ``(row, col)``.
-        rules: the variant.
+        rules: the variant; a ``rho`` of ``None`` is drawn from ``rng`` first (:func:`draw_rho`).
         ants: ants per iteration, >= 1.
         iterations: iterations, >= 1.
         rng: the colony's seed is one ``uint32`` drawn from it.
-        heuristic: ``"goal"`` or ``"step"`` (see :func:`heuristic_field`).
+        heuristic: ``"step"`` (default) or ``"goal"`` (see :func:`heuristic_field`).
         corner_cutting: the corner rule.
         phi: ``(H, W, 8)`` prior move probabilities per cell, or None (no prior).
         fusion: ``"none"``, ``"v2"`` (``phi`` multiplies every transition weight) or ``"v1"``
@@ -456,6 +507,7 @@ def run_colony(
     """
     if ants < 1 or iterations < 1:
         raise ConfigError(f"ants and iterations must be >= 1, got {ants} and {iterations}")
+    rules = draw_rho(rules, rng)
     shape = (int(grid.shape[0]), int(grid.shape[1]))
     wp = shape[1] + 2
     blocked = pad_grid(np.ascontiguousarray(grid, dtype=np.bool_))
@@ -472,7 +524,7 @@ def run_colony(
         else:
             raise ConfigError(f"fusion must be one of none, v1, v2; got {fusion!r}")
     seed = int(rng.integers(0, 2**32))
-    found, best, length, steps = colony_core(
+    found, best, length, steps, deposits = colony_core(
         blocked,
         wp,
         (start[0] + 1) * wp + start[1] + 1,
@@ -488,7 +540,14 @@ def run_colony(
         seed,
     )
     path = tuple((int(i // wp) - 1, int(i % wp) - 1) for i in best)
-    return ColonyResult(found=bool(found), path=path, length=float(length), ant_steps=int(steps))
+    return ColonyResult(
+        found=bool(found),
+        path=path,
+        length=float(length),
+        ant_steps=int(steps),
+        deposits=int(deposits),
+        rho=rules.rho_value,
+    )
 
 
 PHI_FLOOR = 1e-6

@@ -1,9 +1,11 @@
 """The ImiPath fusion of a decision prior into an ant colony (DESIGN 8, the paper's Eq. for p_ij).
 
-Per replan, the prior is asked once, in one batch, for every window cell an ant can reach: the
-observation at window cell ``i`` is what the agent would observe standing at ``i``, built only
-from what it knows now (:meth:`~imipath.observe.window.Knowledge.window_at`: its belief, unknown
-= free) with history = the executed trajectory followed by ``i``. The answer ``phi(a | i)`` then
+Per replan, the prior is asked once, in one batch, for every window cell an ant can reach (the
+paper's rule; ``prior_radius=0`` of the planners asks for the agent's cell only, a
+faster option beyond the paper): the observation at window cell ``i`` is what the agent would
+observe standing at ``i``, built only from what it knows now
+(:meth:`~imipath.observe.window.Knowledge.window_at`: its belief, unknown = free) with history =
+the executed trajectory followed by ``i``. The answer ``phi(a | i)`` then
 
 - ``"v2"`` (Hybrid v2, the default): multiplies every transition weight,
   ``p_ij ∝ phi_ij * tau_ij^alpha * eta_ij^beta``, at every step of every iteration;
@@ -13,10 +15,20 @@ from what it knows now (:meth:`~imipath.observe.window.Knowledge.window_at`: its
 from __future__ import annotations
 
 import numpy as np
+from numba import njit
 
 from imipath.errors import ConfigError
+from imipath.grid.core import Cell
 from imipath.grid.moves import NUM_MOVES
-from imipath.observe.encode import ObservationEncoder
+from imipath.observe.encode import (
+    CH_GOAL,
+    CH_HISTORY,
+    CH_OBSTACLE,
+    CH_START,
+    ObservationEncoder,
+    _history_core,
+    project_offset,
+)
 from imipath.planners.online import LocalContext
 from imipath.planners.prior import Prior, UniformPrior
 
@@ -24,14 +36,21 @@ FUSIONS: tuple[str, ...] = ("none", "v2", "v1")
 """``"none"``: the classical variant; ``"v2"``: Hybrid v2 (default of ``imipath_*``); ``"v1"``."""
 
 
-def window_phi(ctx: LocalContext, prior: Prior, *, radius: int | None = None) -> np.ndarray:
-    """The prior's move probabilities at every reachable window cell (or those near the agent).
+def window_phi(
+    ctx: LocalContext, prior: Prior, *, radius: int | None = None, target: Cell | None = None
+) -> np.ndarray:
+    """The prior's move probabilities at every window cell an ant can reach.
+
+    Evaluated, in one batched call: the reachable window cells within Chebyshev distance
+    ``radius`` of the agent (``None`` = all), except ``target`` (the colony's goal, where ants
+    stop and never choose).
 
     Args:
         ctx: the replan's context (window, knowledge, trajectory, start, goal).
         prior: the decision prior; its encoder's ``fov`` must equal the window's.
-        radius: evaluate only the reachable cells within this Chebyshev distance of the agent
-            (0 = the agent's cell alone); ``None`` = every reachable cell.
+        radius: Chebyshev radius around the agent; 0 = the agent's cell alone (always evaluated);
+            ``None`` = the whole window.
+        target: window cell of the colony's goal, or None.
 
     Returns:
         ``(fov, fov, 8)`` float64; rows of cells not evaluated are ``1/8``.
@@ -46,29 +65,93 @@ def window_phi(ctx: LocalContext, prior: Prior, *, radius: int | None = None) ->
     if radius == 0:
         phi[ctx.center] = agent_phi(ctx, prior)
         return phi
-    encoder = _checked_encoder(ctx, prior)
-    mask = ctx.reachable
+    mask = ctx.reachable.copy()
     if radius is not None:
         c = (fov - 1) // 2
-        lo, hi = max(c - radius, 0), min(c + radius + 1, fov)
-        mask = np.zeros_like(ctx.reachable)
-        mask[lo:hi, lo:hi] = ctx.reachable[lo:hi, lo:hi]
+        near = np.zeros_like(mask)
+        near[max(c - radius, 0) : c + radius + 1, max(c - radius, 0) : c + radius + 1] = True
+        mask &= near
+    if target is not None:
+        mask[target] = False
     cells = np.argwhere(mask)
-    history = np.asarray(ctx.trajectory, dtype=np.int64).reshape(-1, 2)
-    extended = np.empty((history.shape[0] + 1, 2), dtype=np.int64)
-    extended[:-1] = history
-    obs = np.empty((cells.shape[0], 4, fov, fov), dtype=np.float32)
-    for b, (i, j) in enumerate(cells):
-        cell = ctx.to_map((int(i), int(j)))
-        if cell == ctx.position:
-            hist = history
-        else:
-            extended[-1] = cell
-            hist = extended
-        encoder.encode(ctx.knowledge.window_at(cell), cell, ctx.start, ctx.goal, hist, out=obs[b])
-    probs = np.asarray(prior.probs(obs), dtype=np.float64)
-    phi[cells[:, 0], cells[:, 1]] = probs
+    if cells.shape[0] == 0:
+        return phi
+    obs = window_observations(ctx, _checked_encoder(ctx, prior), cells)
+    phi[cells[:, 0], cells[:, 1]] = np.asarray(prior.probs(obs), dtype=np.float64)
     return phi
+
+
+def window_observations(
+    ctx: LocalContext, encoder: ObservationEncoder, cells: np.ndarray
+) -> np.ndarray:
+    """The observations the agent would have at window ``cells``, ``(B, 4, fov, fov)`` float32.
+
+    Equal to :meth:`~imipath.observe.encode.ObservationEncoder.encode` of
+    ``knowledge.window_at(cell)`` with history = the trajectory followed by the cell (the agent's
+    own cell: the trajectory itself), built in one compiled pass.
+
+    Args:
+        ctx: the replan's context.
+        encoder: the prior's encoder (``fov``, ``gamma``, ``projection``).
+        cells: ``(B, 2)`` window cells.
+    """
+    fov = ctx.fov
+    out = np.zeros((cells.shape[0], 4, fov, fov), dtype=np.float32)
+    _encode_cells(
+        np.ascontiguousarray(ctx.knowledge.belief),
+        np.ascontiguousarray(cells, dtype=np.int64) + np.asarray(ctx.origin, dtype=np.int64),
+        np.asarray(ctx.position, dtype=np.int64),
+        np.asarray(ctx.start, dtype=np.int64),
+        np.asarray(ctx.goal, dtype=np.int64),
+        np.asarray(ctx.trajectory, dtype=np.int64).reshape(-1, 2),
+        float(encoder.gamma),
+        encoder.projection,
+        out,
+    )
+    return out
+
+
+_project = njit(cache=True)(project_offset)
+
+
+@njit(cache=True)
+def _encode_cells(
+    belief: np.ndarray,
+    cells: np.ndarray,
+    position: np.ndarray,
+    start: np.ndarray,
+    goal: np.ndarray,
+    traj: np.ndarray,
+    gamma: float,
+    projection: str,
+    out: np.ndarray,
+) -> None:
+    """Fill ``out`` ``(B, 4, fov, fov)`` with the observations at map ``cells`` ``(B, 2)``.
+
+    ``belief`` ``(H, W)`` bool (unknown = free, off-map blocked); the cue cells and the history
+    come from the encoder's own :func:`~imipath.observe.encode.project_offset` and history kernel.
+    """
+    h, w = belief.shape
+    fov = out.shape[2]
+    r = (fov - 1) // 2
+    extended = np.empty((traj.shape[0] + 1, 2), dtype=np.int64)
+    extended[:-1] = traj
+    for b in range(cells.shape[0]):
+        cr, cc = cells[b, 0], cells[b, 1]
+        for i in range(fov):
+            for j in range(fov):
+                mr, mc = cr - r + i, cc - r + j
+                if mr < 0 or mr >= h or mc < 0 or mc >= w or belief[mr, mc]:
+                    out[b, CH_OBSTACLE, i, j] = 1.0
+        si, sj = _project(start[0] - cr, start[1] - cc, fov, projection)
+        out[b, CH_START, si, sj] = 1.0
+        gi, gj = _project(goal[0] - cr, goal[1] - cc, fov, projection)
+        out[b, CH_GOAL, gi, gj] = 1.0
+        if cr == position[0] and cc == position[1]:
+            _history_core(traj, cr - r, cc - r, fov, gamma, out[b, CH_HISTORY])
+        else:
+            extended[-1, 0], extended[-1, 1] = cr, cc
+            _history_core(extended, cr - r, cc - r, fov, gamma, out[b, CH_HISTORY])
 
 
 def agent_phi(ctx: LocalContext, prior: Prior) -> np.ndarray:
@@ -99,4 +182,4 @@ def _checked_encoder(ctx: LocalContext, prior: Prior) -> ObservationEncoder:
     return encoder
 
 
-__all__ = ["FUSIONS", "agent_phi", "window_phi"]
+__all__ = ["FUSIONS", "agent_phi", "window_observations", "window_phi"]

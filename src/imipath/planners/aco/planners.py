@@ -7,30 +7,37 @@ colony's best path. The replan's colony is seeded by one ``uint32`` drawn from t
 generator, so an episode is a function of its ``rng``. The ``imipath_*`` names fuse the decision
 prior (:mod:`imipath.planners.aco.fusion`).
 
-``escape`` (beyond the paper) says what the agent does when ``g_local`` is a cell it has already
-visited (its own cell included: a wall across the goal direction):
+``escape`` (beyond the paper, which is silent) says what the agent does when ``g_local`` is a
+cell it has already visited (its own cell included: a wall across the goal direction). The default
+``"auto"`` is :data:`SHARED_ESCAPE`, one prior-free rule for a classical colony and its
+``imipath_*`` variant alike (like for like):
 
-- ``"unvisited"`` (what ``"auto"``, the default, means for the classical variants): the colony
-  heads for the reachable unvisited window cell closest (octile) to P'_g instead (ties: closer to
-  the goal, then row-major), the rule of ``astar_local``'s option of the same name;
-- ``"prior"`` (what ``"auto"`` means for the ``imipath_*`` planners with a network prior): while
-  that rule would escape, the agent takes the prior's most likely legal move at its own cell
-  instead of running a colony, provided that move enters a cell not visited yet and the agent
-  stands on a cell visited at most :data:`PRIOR_ESCAPE_VISITS` times before; otherwise the
-  ``"unvisited"`` rule decides (the guard keeps the learned policy from looping);
+- ``"unvisited"`` (:data:`SHARED_ESCAPE`): the colony heads for the reachable unvisited window
+  cell closest (octile) to P'_g instead (ties: closer to the goal, then row-major), the rule of
+  ``astar_local``'s option of the same name;
+- ``"prior"`` (fused planners, beyond the paper: STAPNet steers the agent): while that rule would
+  escape, the agent takes the prior's most likely legal move at its own cell instead of running a
+  colony, provided that move enters a cell not visited yet and the agent stands on a cell visited
+  at most :data:`PRIOR_ESCAPE_VISITS` times before; otherwise the ``"unvisited"`` rule decides;
 - ``"none"``: the paper's loop as written; ``"learn"``: an LRTA*-style learned cost-to-go.
 
-``prior_radius`` (fused planners): phi is evaluated at the reachable window cells within this
-Chebyshev distance of the agent; other cells get the uniform 1/8 (no effect). The default 0 asks
-for the agent's own cell only (one observation per replan); ``None`` = every reachable cell (one
-batched call of up to ``fov**2`` observations, several times the colony's own cost).
+``prior_radius`` (fused planners): ``None`` (default, the paper's rule) = phi at every window cell
+an ant can reach and choose at, one batched network call per replan
+(:func:`~imipath.planners.aco.fusion.window_phi`); ``k`` = only the cells within Chebyshev
+distance ``k`` of the agent; 0 = the agent's own cell (one observation per replan, a labelled
+option beyond the paper: Hybrid v2 then weights only an ant's first step).
+
+Parameters: each variant's rules (:data:`~imipath.planners.aco.rules.RULES`); ``rho=None`` (default)
+keeps the variant's own evaporation rule, where AS, EAS and MMAS draw ``rho`` from
+:data:`~imipath.planners.aco.rules.RHO_RANGE` once per episode with the episode's generator (the
+same for every replan); a number fixes it.
 
 Full map (:class:`ACOGlobal`, registry ``pfaco_global``; and :class:`PFACOExpert` for
 demonstrations): one colony from start to goal on the whole true map.
 
 Effort: ``PlanResult.expansions`` = ant steps (forward and backtrack steps of all ants of all
-iterations of all replans); ``info["ant_steps"]`` repeats it, ``info["heuristic"]`` records the
-``eta`` mode.
+iterations of all replans); ``info["ant_steps"]`` repeats it. ``info["heuristic"]`` records the
+``eta`` mode and ``info["rho"]`` the evaporation rate used.
 """
 
 from __future__ import annotations
@@ -49,26 +56,31 @@ from imipath.planners.aco.engine import run_colony
 from imipath.planners.aco.fusion import FUSIONS, agent_phi, window_phi
 from imipath.planners.aco.rules import (
     BUDGETS,
+    DEFAULT_HEURISTIC,
     HEURISTIC_MODES,
     VARIANTS,
     VariantRules,
     budget_size,
+    draw_rho,
     variant_rules,
+    with_rho,
 )
 from imipath.planners.dijkstra import distance_field
 from imipath.planners.online import (
     LocalContext,
     LocalDecision,
-    LocalPlanner,
     OnlinePlanner,
     first_move_decision,
     nearest_unvisited,
 )
-from imipath.planners.prior import Prior, UniformPrior, resolve_prior
+from imipath.planners.prior import Prior, resolve_prior
 from imipath.planners.result import PlanResult, Status
 
-ESCAPES: tuple[str, ...] = ("auto", "learn", "unvisited", "prior", "none")
+ESCAPES: tuple[str, ...] = ("auto", "unvisited", "prior", "learn", "none")
 """What an ant-colony agent does when ``g_local`` was already visited (see the module docstring)."""
+
+SHARED_ESCAPE = "unvisited"
+"""What ``escape="auto"`` means for every colony, classical or fused: a prior-free rule."""
 
 PRIOR_ESCAPE_VISITS = 1
 """``escape="prior"`` follows the prior only on cells visited at most this many times before."""
@@ -86,15 +98,18 @@ class ACOLocalPlanner:
     """One colony per replan inside the window (a :class:`~imipath.planners.online.LocalPlanner`).
 
     Args:
-        rules: the variant.
+        rules: the variant; a ``rho`` of ``None`` is drawn at every :meth:`reset`.
         ants: ants per iteration.
         iterations: iterations per colony.
         heuristic: ``eta`` mode, one of :data:`~imipath.planners.aco.rules.HEURISTIC_MODES`.
         fusion: one of :data:`~imipath.planners.aco.fusion.FUSIONS`.
         prior: the decision prior (used when ``fusion != "none"``).
-        escape: one of :data:`ESCAPES` except ``"auto"`` (resolved by the caller).
+        escape: one of :data:`ESCAPES` (``"auto"`` = :data:`SHARED_ESCAPE`).
         prior_radius: Chebyshev radius around the agent of the cells whose phi is evaluated
-            (``None`` = every reachable window cell).
+            (``None`` = every window cell an ant can reach).
+
+    Attributes:
+        episode_rules: the rules of the current episode (``rho`` drawn).
     """
 
     def __init__(
@@ -103,20 +118,23 @@ class ACOLocalPlanner:
         *,
         ants: int,
         iterations: int,
-        heuristic: str = "goal",
+        heuristic: str = DEFAULT_HEURISTIC,
         fusion: str = "none",
         prior: Prior | None = None,
-        escape: str = "unvisited",
-        prior_radius: int | None = 0,
+        escape: str = "auto",
+        prior_radius: int | None = None,
     ) -> None:
+        if escape not in ESCAPES:
+            raise ConfigError(f"escape must be one of {', '.join(ESCAPES)}; got {escape!r}")
         self.rules = rules
+        self.episode_rules = rules
         self.prior_radius = prior_radius
         self.ants = ants
         self.iterations = iterations
         self.heuristic = heuristic
         self.fusion = fusion
         self.prior = prior
-        self.escape = escape
+        self.escape = SHARED_ESCAPE if escape == "auto" else escape
         self._rng = np.random.default_rng(0)
         self._target: Cell | None = None
         self._h: dict[Cell, float] = {}
@@ -125,9 +143,13 @@ class ACOLocalPlanner:
     def reset(
         self, shape: tuple[int, int], start: Cell, goal: Cell, *, rng: np.random.Generator
     ) -> None:
-        """Keep the episode's generator; every replan's colony seed comes from it."""
+        """Keep the episode's generator and draw the episode's ``rho`` from it (when drawn).
+
+        Every replan's colony seed comes from the same generator afterwards.
+        """
         del shape, start
         self._rng = rng
+        self.episode_rules = draw_rho(self.rules, rng)
         self._target = None
         self._h = {}
         self._goal = goal
@@ -137,32 +159,32 @@ class ACOLocalPlanner:
         src = ctx.center
         dst = ctx.to_window(ctx.g_local)
         own: np.ndarray | None = None  # phi at the agent's cell, once computed this replan
-        if self.escape == "prior" and self.prior is not None and self.fusion != "none":
+        if self.escape == "prior":  # the "unvisited" rule, with the prior's move first
             default = dst
             dst = self._escape_target(ctx, dst)
-            if dst != default and ctx.trajectory.count(ctx.position) - 1 <= PRIOR_ESCAPE_VISITS:
+            visits = ctx.trajectory.count(ctx.position) - 1
+            fused = self.fusion != "none" and dst != default and visits <= PRIOR_ESCAPE_VISITS
+            if fused and self.prior is not None:
                 own = agent_phi(ctx, self.prior)
                 decision = self._prior_move(ctx, own)
                 if decision.plan and decision.plan[-1] not in set(ctx.trajectory):
                     return decision  # into a new cell; otherwise the "unvisited" rule decides
-        elif self.escape in ("unvisited", "prior"):
-            dst = self._escape_target(ctx, dst)
-        elif self.escape == "learn":
-            dst = self._learned_target(ctx, dst)
+        elif self.escape in _TARGETS:
+            dst = _TARGETS[self.escape](self, ctx, dst)
         if dst == src:
             return LocalDecision(move=None)
         phi = None
         if self.fusion != "none" and self.prior is not None:
-            if own is not None and self.prior_radius == 0:
+            if own is not None and self.prior_radius == 0:  # reuse the escape's network call
                 phi = np.full((ctx.fov, ctx.fov, own.shape[0]), 1.0 / own.shape[0])
                 phi[src] = own
             else:
-                phi = window_phi(ctx, self.prior, radius=self.prior_radius)
+                phi = window_phi(ctx, self.prior, radius=self.prior_radius, target=dst)
         found = run_colony(
             ctx.window,
             src,
             dst,
-            self.rules,
+            self.episode_rules,
             ants=self.ants,
             iterations=self.iterations,
             rng=self._rng,
@@ -251,6 +273,15 @@ class ACOLocalPlanner:
         return dst
 
 
+_TARGETS = {
+    "unvisited": ACOLocalPlanner._escape_target,
+    "learn": ACOLocalPlanner._learned_target,
+}
+"""Escape rule -> the method that picks the colony's window target (``"none"``: ``g_local``).
+
+A new prior-free rule plugs in here: a method ``(self, ctx, g_local window cell) -> cell``."""
+
+
 def _stalest_target(ctx: LocalContext) -> Cell | None:
     """The reachable window cell visited longest ago (window coords); None if only the agent's."""
     last: dict[Cell, int] = {cell: t for t, cell in enumerate(ctx.trajectory)}
@@ -262,15 +293,6 @@ def _stalest_target(ctx: LocalContext) -> Cell | None:
         if cell != ctx.position and t < best_t:
             best, best_t = (int(i), int(j)), t
     return best
-
-
-def _resolve_escape(escape: str, prior: Prior | None) -> str:
-    """``"auto"`` -> ``"prior"`` with a network prior, else ``"unvisited"``; others unchanged."""
-    if escape != "auto":
-        return escape
-    if prior is None or isinstance(prior, UniformPrior):
-        return "unvisited"
-    return "prior"
 
 
 def _check_common(variant: str, budget: str, heuristic: str) -> None:
@@ -300,27 +322,33 @@ class ACOOnline(OnlinePlanner):
         model: the prior of the fused planners: ``None`` = the shipped default model,
             ``"uniform"``, the path of a checkpoint, or a :class:`~imipath.planners.prior.Prior`
             object; ignored when ``fusion == "none"``.
-        heuristic: ``"goal"`` (``eta = 1 / (octile(j, g_local) + 1)``) or ``"step"``.
-        escape: ``"auto"`` (default: ``"prior"`` for a fused planner with a network prior,
-            else ``"unvisited"``), ``"unvisited"``, ``"prior"``, ``"learn"`` or ``"none"`` (see
-            the module docstring).
+        heuristic: ``"step"`` (default, the paper: ``eta_ij = 1 / d_ij``) or ``"goal"``
+            (``eta = 1 / (octile(j, g_local) + 1)``).
+        escape: ``"auto"`` (default: :data:`SHARED_ESCAPE`, the same prior-free rule for the
+            classical and the fused planners), ``"unvisited"``, ``"prior"`` (beyond the paper),
+            ``"learn"`` or ``"none"`` (see the module docstring).
         prior_radius: Chebyshev radius around the agent of the window cells whose phi is
-            evaluated per replan; 0 (default) = the agent's cell, ``None`` = every reachable cell.
+            evaluated per replan; ``None`` (default, the paper) = every cell an ant can reach,
+            0 = the agent's cell only (beyond the paper).
+        rho: evaporation rate in ``(0, 1)``; ``None`` (default) = the variant's own rule (drawn
+            per episode from ``[0.1, 0.4)`` for AS, EAS, MMAS).
     """
 
     variant: str = "pfaco"
     budget: str = "full"
     fusion: str = "none"
     model: str | Prior | None = None
-    heuristic: str = "goal"
+    heuristic: str = DEFAULT_HEURISTIC
     escape: str = "auto"
-    prior_radius: int | None = 0
+    prior_radius: int | None = None
+    rho: float | None = None
 
     registry_name: ClassVar[str] = "pfaco"
 
     def __post_init__(self) -> None:
         super().__post_init__()
         _check_common(self.variant, self.budget, self.heuristic)
+        with_rho(variant_rules(self.variant), self.rho)
         if self.fusion not in FUSIONS:
             raise ConfigError(f"fusion must be one of {', '.join(FUSIONS)}; got {self.fusion!r}")
         if self.escape not in ESCAPES:
@@ -343,20 +371,20 @@ class ACOOnline(OnlinePlanner):
         """The registry name of this combination (e.g. ``imipath_pfaco_light``)."""
         return planner_name(self.variant, self.budget, self.fusion)
 
-    def make_local(self) -> LocalPlanner:
+    def make_local(self) -> ACOLocalPlanner:
         """A fresh per-step colony runner (the prior is loaded once per process)."""
         ants, iterations = budget_size(self.budget)
         prior: Prior | None = None
         if self.fusion != "none":
             prior = self.model if isinstance(self.model, Prior) else resolve_prior(self.model)
         return ACOLocalPlanner(
-            variant_rules(self.variant),
+            with_rho(variant_rules(self.variant), self.rho),
             ants=ants,
             iterations=iterations,
             heuristic=self.heuristic,
             fusion=self.fusion,
             prior=prior,
-            escape=_resolve_escape(self.escape, prior),
+            escape=self.escape,
             prior_radius=self.prior_radius,
         )
 
@@ -371,10 +399,13 @@ class ACOOnline(OnlinePlanner):
     ) -> PlanResult:
         """Run one episode (see :func:`~imipath.planners.online.run_episode`).
 
-        ``info["heuristic"]`` records the ``eta`` mode.
+        ``info["heuristic"]`` records the ``eta`` mode, ``info["rho"]`` the episode's
+        evaporation rate (IHMACO: at the first iteration).
         """
-        result = self.run_local(self.make_local(), grid, start, goal, rng=rng)
-        return dataclasses.replace(result, info={**result.info, "heuristic": self.heuristic})
+        local = self.make_local()
+        result = self.run_local(local, grid, start, goal, rng=rng)
+        extra = {"heuristic": self.heuristic, "rho": local.episode_rules.rho}
+        return dataclasses.replace(result, info={**result.info, **extra})
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -384,17 +415,21 @@ class ACOGlobal:
     Attributes:
         variant: one of :data:`~imipath.planners.aco.rules.VARIANTS`.
         budget: ``"full"`` or ``"light"``.
-        heuristic: ``"goal"`` or ``"step"``.
+        heuristic: ``"step"`` (default) or ``"goal"``.
         corner_cutting: the corner rule.
+        rho: evaporation rate; ``None`` = the variant's own rule (drawn from ``rng`` for AS,
+            EAS, MMAS).
     """
 
     variant: str = "pfaco"
     budget: str = "full"
-    heuristic: str = "goal"
+    heuristic: str = DEFAULT_HEURISTIC
     corner_cutting: bool = False
+    rho: float | None = None
 
     def __post_init__(self) -> None:
         _check_common(self.variant, self.budget, self.heuristic)
+        with_rho(variant_rules(self.variant), self.rho)
 
     @property
     def name(self) -> str:
@@ -417,7 +452,7 @@ class ACOGlobal:
             arr,
             start,
             goal,
-            variant_rules(self.variant),
+            with_rho(variant_rules(self.variant), self.rho),
             ants=ants,
             iterations=iterations,
             rng=rng if rng is not None else np.random.default_rng(0),
@@ -436,6 +471,7 @@ class ACOGlobal:
             info={
                 "ant_steps": res.ant_steps,
                 "heuristic": self.heuristic,
+                "rho": res.rho,
                 "ants": ants,
                 "iterations": iterations,
             },
@@ -477,6 +513,7 @@ class PFACOExpert:
 __all__ = [
     "ESCAPES",
     "PRIOR_ESCAPE_VISITS",
+    "SHARED_ESCAPE",
     "ACOGlobal",
     "ACOLocalPlanner",
     "ACOOnline",

@@ -5,10 +5,16 @@ is a :class:`VariantRules`: its parameters, its initial pheromone, its choice ru
 rule and whether ants' paths are smoothed. The rules and where each one comes from are listed in
 ``docs/aco.md``. Symbols: ``alpha`` weighs the pheromone ``tau``, ``beta`` the heuristic ``eta``,
 ``rho`` is the evaporation rate, ``Q`` the deposit constant.
+
+Parameters (DESIGN 8): AS, EAS and MMAS use the paper supplement's ``alpha = 0.1``, ``beta = 3``,
+``Q = 20`` with ``rho`` drawn per instance from :data:`RHO_RANGE` (``rho=None`` in the rules);
+MMAS2020 the same with its paper's ``rho = 0.1``; IHMACO and PFACO their own papers' or code's
+values.
 """
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
@@ -21,8 +27,18 @@ VARIANTS: tuple[str, ...] = ("as", "eas", "mmas", "mmas2020", "ihmaco", "pfaco")
 BUDGETS: dict[str, tuple[int, int]] = {"light": (15, 10), "full": (30, 20)}
 """Budget name -> (ants per iteration ``m``, iterations ``NC``), per colony (per replan)."""
 
-HEURISTIC_MODES: tuple[str, ...] = ("goal", "step")
-"""``eta``: ``"goal"`` = ``1 / (octile(j, goal) + 1)`` (default); ``"step"`` = ``1 / step_len``."""
+HEURISTIC_MODES: tuple[str, ...] = ("step", "goal")
+"""``eta``: ``"step"`` = ``eta_ij = 1 / d_ij``, the step length (the paper, default);
+``"goal"`` = ``1 / (octile(j, goal) + 1)`` (an option)."""
+
+DEFAULT_HEURISTIC = "step"
+"""The ``eta`` mode of every variant unless asked otherwise."""
+
+RHO_RANGE: tuple[float, float] = (0.1, 0.4)
+"""The supplement's evaporation range: ``rho ~ U[0.1, 0.4)``, drawn once per instance."""
+
+PFACO_DEPOSITS = 50
+"""PFACO's elite deposits per iteration (the authors' code: each elite path twice, padded)."""
 
 CHOICES: dict[str, int] = {"roulette": 0, "pseudo_random": 1, "reservoir": 2}
 """How an ant picks its next cell from the weights, mapped to the engine's integer codes."""
@@ -42,7 +58,8 @@ class VariantRules:
         name: variant name, one of :data:`VARIANTS`.
         alpha: exponent of the pheromone ``tau`` in the transition weight.
         beta: exponent of the heuristic ``eta``.
-        rho: evaporation rate per iteration, in ``(0, 1)`` (IHMACO: at the first iteration).
+        rho: evaporation rate per iteration, in ``(0, 1)`` (IHMACO: at the first iteration);
+            ``None`` = drawn per instance from :data:`RHO_RANGE` (:func:`draw_rho`).
         rho_end: evaporation rate at the last iteration (IHMACO grows it linearly); equal to
             ``rho`` elsewhere.
         q: deposit constant ``Q``.
@@ -56,7 +73,8 @@ class VariantRules:
             clamped to ``[tau_min, tau_max]``), ``"ihmaco"`` (every ant ``Q / (0.5 L_k + turns_k)``)
             or ``"pfaco"`` (every ant ``Q L_best / (L_k + turns_k)``, plus the elite list).
         elite: EAS: the weight ``e`` of the best-so-far deposit; PFACO: the size of the elite list
-            of iteration-best paths (each deposits once more per iteration).
+            of best-so-far paths (each deposits twice per iteration, padded to
+            :data:`PFACO_DEPOSITS` deposits with the list's longest path).
         p_best: MMAS: probability of building the best path at convergence, sets ``tau_min``.
         best_every: MMAS: the best-so-far path deposits instead of the iteration-best one every
             ``best_every`` iterations (0 = never: iteration-best only).
@@ -72,7 +90,7 @@ class VariantRules:
     name: str
     alpha: float = 1.0
     beta: float = 3.0
-    rho: float = 0.3
+    rho: float | None = None
     rho_end: float | None = None
     q: float = 1.0
     choice: str = "roulette"
@@ -90,9 +108,13 @@ class VariantRules:
     def __post_init__(self) -> None:
         if self.name not in VARIANTS:
             raise ConfigError(f"variant must be one of {', '.join(VARIANTS)}; got {self.name!r}")
+        rates: list[tuple[str, float, float, float]] = []
+        if self.rho is not None:
+            rates.append(("rho", self.rho, 0.0, 1.0))
+        if self.rho_end is not None:
+            rates.append(("rho_end", self.rho_end, 0.0, 1.0))
         for field, value, lo, hi in (
-            ("rho", self.rho, 0.0, 1.0),
-            ("rho_end", self.rho_end_value, 0.0, 1.0),
+            *rates,
             ("q0", self.q0, -1e-12, 1.0 + 1e-12),
             ("q0_end", self.q0_end_value, -1e-12, 1.0 + 1e-12),
             ("p_best", self.p_best, 0.0, 1.0),
@@ -109,9 +131,16 @@ class VariantRules:
             raise ConfigError(f"{self.name}: init must be one of {', '.join(INITS)}")
 
     @property
+    def rho_value(self) -> float:
+        """``rho``; raises :class:`ConfigError` while it is still to be drawn (:func:`draw_rho`)."""
+        if self.rho is None:
+            raise ConfigError(f"{self.name}: rho is drawn per instance; call draw_rho first")
+        return self.rho
+
+    @property
     def rho_end_value(self) -> float:
         """``rho_end``, or ``rho`` when unset."""
-        return self.rho if self.rho_end is None else self.rho_end
+        return self.rho_value if self.rho_end is None else self.rho_end
 
     @property
     def q0_end_value(self) -> float:
@@ -123,7 +152,7 @@ class VariantRules:
         return np.array(
             [
                 self.alpha,
-                self.rho,
+                self.rho_value,
                 self.rho_end_value,
                 self.q,
                 self.q0,
@@ -140,31 +169,29 @@ class VariantRules:
 
 
 RULES: dict[str, VariantRules] = {
-    # Ant System (Dorigo): every ant deposits Q / L; the paper's supplement: alpha 0.1, beta 3,
-    # Q 20.
-    "as": VariantRules(name="as", alpha=0.1, beta=3.0, rho=0.3, q=20.0),
-    # Elitist AS: AS plus e * Q / L_best on the best-so-far path each iteration.
-    "eas": VariantRules(
-        name="eas", alpha=1.0, beta=3.0, rho=0.3, q=20.0, deposit="elitist", elite=5.0
-    ),
+    # Ant System (Dorigo): every ant deposits Q / L; the supplement's alpha, beta, Q, drawn rho.
+    "as": VariantRules(name="as", alpha=0.1, beta=3.0, q=20.0),
+    # Elitist AS: AS plus e * Q / L_best on the best-so-far path each iteration (e = 5 ours).
+    "eas": VariantRules(name="eas", alpha=0.1, beta=3.0, q=20.0, deposit="elitist", elite=5.0),
     # MAX-MIN AS (Stuetzle & Hoos): one path deposits, tau in [tau_min, tau_max], start at tau_max.
     "mmas": VariantRules(
         name="mmas",
-        alpha=1.0,
+        alpha=0.1,
         beta=3.0,
-        rho=0.2,
+        q=20.0,
         deposit="mmas",
         p_best=0.05,
         best_every=5,
         init="tau_max",
     ),
-    # MMAS as implemented by Skinderowicz (2020): p_best 0.01, rho 0.1, iteration-best deposit,
-    # bounds recomputed at each new best, weighted reservoir sampling.
+    # MMAS as implemented by Skinderowicz (2020): p_best 0.01, rho 0.1 (its paper), iteration-best
+    # deposit, bounds recomputed at each new best, weighted reservoir sampling.
     "mmas2020": VariantRules(
         name="mmas2020",
-        alpha=1.0,
+        alpha=0.1,
         beta=3.0,
         rho=0.1,
+        q=20.0,
         deposit="mmas",
         p_best=0.01,
         choice="reservoir",
@@ -187,18 +214,19 @@ RULES: dict[str, VariantRules] = {
         direction=True,
         init="ellipse",
     ),
-    # PFACO (the authors' expert code, DESIGN 8): targeted initial pheromone, tau * eta^3 * T,
-    # greedy with probability 0.4, path smoothing, deposit Q L_best / (L + turns) + elite list.
+    # PFACO (the authors' expertACO.py, DESIGN 8): targeted initial pheromone, tau * eta^3 * T,
+    # greedy with probability 0.4, path smoothing, deposit Q L_best / (L + turns) by every ant and
+    # by an elite list of up to 25 best-so-far paths (50 deposits), Q = 2, rho = 0.2.
     "pfaco": VariantRules(
         name="pfaco",
         alpha=1.0,
         beta=3.0,
         rho=0.2,
-        q=1.0,
+        q=2.0,
         choice="pseudo_random",
         q0=0.4,
         deposit="pfaco",
-        elite=3.0,
+        elite=25.0,
         straight_bonus=2.0,
         init="pfaco",
         smooth=True,
@@ -221,6 +249,32 @@ def variant_rules(variant: str) -> VariantRules:
         ) from None
 
 
+def draw_rho(rules: VariantRules, rng: np.random.Generator) -> VariantRules:
+    """``rules`` with ``rho`` drawn from :data:`RHO_RANGE` when it is ``None``; else unchanged.
+
+    Draws one float from ``rng`` only when a draw is needed.
+    """
+    if rules.rho is not None:
+        return rules
+    lo, hi = RHO_RANGE
+    return dataclasses.replace(rules, rho=float(rng.uniform(lo, hi)))
+
+
+def with_rho(rules: VariantRules, rho: float | None) -> VariantRules:
+    """``rules`` with a fixed evaporation rate ``rho`` (constant: IHMACO's schedule is dropped).
+
+    ``None`` leaves the variant's own rule.
+
+    Raises:
+        ConfigError: ``rho`` outside ``(0, 1)``.
+    """
+    if rho is None:
+        return rules
+    if isinstance(rho, bool) or not isinstance(rho, int | float):
+        raise ConfigError(f"rho must be None or a number in (0, 1), got {rho!r}")
+    return dataclasses.replace(rules, rho=float(rho), rho_end=None)
+
+
 def budget_size(budget: str) -> tuple[int, int]:
     """``(ants, iterations)`` of a budget name.
 
@@ -238,12 +292,17 @@ def budget_size(budget: str) -> tuple[int, int]:
 __all__ = [
     "BUDGETS",
     "CHOICES",
+    "DEFAULT_HEURISTIC",
     "DEPOSITS",
     "HEURISTIC_MODES",
     "INITS",
+    "PFACO_DEPOSITS",
+    "RHO_RANGE",
     "RULES",
     "VARIANTS",
     "VariantRules",
     "budget_size",
+    "draw_rho",
     "variant_rules",
+    "with_rho",
 ]
