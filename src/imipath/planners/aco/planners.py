@@ -22,7 +22,7 @@ cell it has already visited (its own cell included: a wall across the goal direc
 - ``"none"``: the paper's loop as written; ``"learn"``: an LRTA*-style learned cost-to-go.
 
 ``prior_radius`` (fused planners): ``None`` (default, the paper's rule) = phi at every window cell
-an ant can reach and choose at, one batched network call per replan
+an ant can reach, one batched network call per replan
 (:func:`~imipath.planners.aco.fusion.window_phi`); ``k`` = only the cells within Chebyshev
 distance ``k`` of the agent; 0 = the agent's own cell (one observation per replan, a labelled
 option beyond the paper: Hybrid v2 then weights only an ant's first step).
