@@ -10,7 +10,8 @@ per-replan set-up in numpy: padding, initial pheromone, heuristic field).
 of suite ``large`` (shipped ``default`` model, one thread): per replan, the batched observations
 built cell by cell with ``ObservationEncoder.encode`` (the former path) and in one compiled pass
 (``window_observations``), the network call, and per episode the time of ``pfaco``,
-``imipath_pfaco`` (window prior) and ``imipath_pfaco_agent`` (agent's cell only).
+``imipath_pfaco`` (window prior) and ``imipath_pfaco_agent`` (agent's cell only), interleaved
+instance by instance.
 
     python benchmarks/aco_colony_speed.py [--budget full] [--repeat 5]
     python benchmarks/aco_colony_speed.py --prior 30
@@ -73,15 +74,21 @@ def prior_cost(n: int) -> None:
     resolve_prior(None)  # load the network once, under one thread
     instances = load_suite("large").head(n).instances
     print(f"first {n} instances of large, one thread, ONNX Runtime: seconds per episode (mean)")
-    for name in ("pfaco", "imipath_pfaco", "imipath_pfaco_agent"):
-        planner = make_planner(name)
-        planner.plan(instances[0].grid, instances[0].start, instances[0].goal)  # warm
-        t0 = time.perf_counter()
-        replans = 0
-        for inst in instances:
-            replans += planner.plan(inst.grid, inst.start, inst.goal, rng=inst.rng()).replans
-        per = (time.perf_counter() - t0) / n
-        print(f"  {name:<22} {per:.4f} s/episode  {replans / n:.1f} replans/episode")
+    names = ("pfaco", "imipath_pfaco", "imipath_pfaco_agent")
+    planners_by_name = {name: make_planner(name) for name in names}
+    for planner in planners_by_name.values():  # warm: compile, load the network
+        planner.plan(instances[0].grid, instances[0].start, instances[0].goal)
+    seconds = dict.fromkeys(names, 0.0)
+    replans = dict.fromkeys(names, 0)
+    for inst in instances:  # interleaved: every instance by the three planners back to back
+        for name, planner in planners_by_name.items():
+            t0 = time.perf_counter()
+            replans[name] += planner.plan(inst.grid, inst.start, inst.goal, rng=inst.rng()).replans
+            seconds[name] += time.perf_counter() - t0
+    for name in names:
+        print(
+            f"  {name:<22} {seconds[name] / n:.4f} s/episode  {replans[name] / n:.1f} replans/episode"
+        )
     timings: list[tuple[int, float, float, float]] = []
     real_window_phi = fusion.window_phi
 

@@ -269,6 +269,11 @@ def test_prior_radius_limits_the_evaluated_cells() -> None:
     outside = np.ones((7, 7), dtype=bool)
     outside[2:5, 2:5] = False
     np.testing.assert_allclose(near[outside], 1 / 8)
+    goal = window_phi(ctx, prior, target=(3, 4))  # the colony's goal: ants never choose there
+    assert prior.batch == int(ctx.reachable.sum()) - 1
+    np.testing.assert_allclose(goal[3, 4], 1 / 8)
+    np.testing.assert_allclose(np.delete(goal.reshape(49, 8), 3 * 7 + 4, axis=0),
+                               np.delete(full.reshape(49, 8), 3 * 7 + 4, axis=0))  # fmt: skip
     own = window_phi(ctx, prior, radius=0)
     assert prior.batch == 1
     np.testing.assert_allclose(own[3, 3], full[3, 3])
