@@ -86,9 +86,8 @@ def prior_cost(n: int) -> None:
             replans[name] += planner.plan(inst.grid, inst.start, inst.goal, rng=inst.rng()).replans
             seconds[name] += time.perf_counter() - t0
     for name in names:
-        print(
-            f"  {name:<22} {seconds[name] / n:.4f} s/episode  {replans[name] / n:.1f} replans/episode"
-        )
+        per, steps = seconds[name] / n, replans[name] / n
+        print(f"  {name:<22} {per:.4f} s/episode  {steps:.1f} replans/episode")
     timings: list[tuple[int, float, float, float]] = []
     real_window_phi = fusion.window_phi
 
