@@ -22,7 +22,7 @@ from __future__ import annotations
 import dataclasses
 import math
 import time
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any, ClassVar, Protocol, runtime_checkable
 
@@ -252,6 +252,52 @@ def nearest_unvisited(ctx: LocalContext) -> Cell | None:
     return nearest_reachable(free, cue_cell(ctx.position, ctx.goal, fov), ctx.to_window(ctx.goal))
 
 
+def observe_step(
+    knowledge: Knowledge,
+    window: np.ndarray,
+    start: Cell,
+    goal: Cell,
+    trajectory: Sequence[Cell],
+    *,
+    corner_cutting: bool = False,
+    projection: str = "polar",
+) -> LocalContext:
+    """Take in one step's window and build the :class:`LocalContext` the local planner decides on.
+
+    Args:
+        knowledge: the agent's knowledge; it observes ``window`` at ``trajectory[-1]``.
+        window: ``(fov, fov)`` bool, True = blocked, centred at the agent (out-of-map blocked).
+        start: episode start, map coords.
+        goal: episode goal, map coords.
+        trajectory: executed cells ``p_0..p_t``; the agent stands at ``p_t``.
+        corner_cutting: the diagonal-move rule.
+        projection: how an outside goal becomes ``g_local`` (``"polar"``, the paper).
+
+    Raises:
+        ConfigError: a window of the wrong shape, or an agent cell off the map.
+    """
+    pos = trajectory[-1]
+    knowledge.observe(window, pos)
+    r = knowledge.radius
+    reachable = window_reachable(window, corner_cutting=corner_cutting)
+    g_local = local_goal(
+        window, pos, goal, reachable=reachable, corner_cutting=corner_cutting, projection=projection
+    )
+    return LocalContext(
+        position=pos,
+        start=start,
+        goal=goal,
+        step=len(trajectory) - 1,
+        window=window,
+        origin=(pos[0] - r, pos[1] - r),
+        reachable=reachable,
+        g_local=g_local,
+        knowledge=knowledge,
+        trajectory=tuple(trajectory),
+        corner_cutting=corner_cutting,
+    )
+
+
 def run_episode(
     grid: np.ndarray,
     start: Cell,
@@ -300,7 +346,6 @@ def run_episode(
     check_projection(projection)
     h, w = grid.shape
     budget = h * w if max_steps is None else _check_max_steps(max_steps)
-    r = (fov - 1) // 2
     t0 = time.perf_counter()
     view = WindowView(grid, fov)
     knowledge = Knowledge(grid.shape, fov, memory)
@@ -316,29 +361,14 @@ def run_episode(
         if len(path) - 1 >= budget:
             status = Status.MAX_STEPS
             break
-        window = view.crop(pos)
-        knowledge.observe(window, pos)
-        reachable = window_reachable(window, corner_cutting=corner_cutting)
-        g_local = local_goal(
-            window,
-            pos,
+        ctx = observe_step(
+            knowledge,
+            view.crop(pos),
+            start,
             goal,
-            reachable=reachable,
+            path,
             corner_cutting=corner_cutting,
             projection=projection,
-        )
-        ctx = LocalContext(
-            position=pos,
-            start=start,
-            goal=goal,
-            step=len(path) - 1,
-            window=window,
-            origin=(pos[0] - r, pos[1] - r),
-            reachable=reachable,
-            g_local=g_local,
-            knowledge=knowledge,
-            trajectory=tuple(path),
-            corner_cutting=corner_cutting,
         )
         decision = local.decide(ctx)
         replans += 1
@@ -348,7 +378,8 @@ def run_episode(
             break
         k = int(decision.move)
         if not (
-            0 <= k < NUM_MOVES and move_allowed(window, (r, r), k, corner_cutting=corner_cutting)
+            0 <= k < NUM_MOVES
+            and move_allowed(ctx.window, ctx.center, k, corner_cutting=corner_cutting)
         ):
             status = Status.COLLISION
             extra["collision_move"] = k
