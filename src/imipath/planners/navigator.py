@@ -1,0 +1,396 @@
+"""The step-wise navigator (DESIGN 12): hand it what the robot senses, get the next move.
+
+A :class:`Navigator` wraps any online planner for a robot in a closed loop. The robot calls
+:meth:`Navigator.reset` with its start and goal cells, then, once per step, :meth:`Navigator.step`
+with the cell it stands on and the ``fov x fov`` occupancy window its sensor sees there; the
+answer is the index of the move to execute (into :data:`~imipath.grid.moves.MOVES`), or ``None``
+when the episode is over (:attr:`Navigator.status` says why). The navigator never sees the map:
+it keeps its own :class:`~imipath.observe.window.Knowledge` and history, fed from the windows.
+
+Each step is the step of :func:`~imipath.planners.online.run_episode` (the same
+:func:`~imipath.planners.online.observe_step`, local planner and end rules), so a robot that
+executes every move exactly gets the trajectory ``plan()`` gives on the true map.
+
+A window may mark cells unknown (``-1``): they are read as free, the freespace assumption of the
+paper, or as blocked with ``unknown="blocked"``.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from imipath.errors import ConfigError, MapError, PathError, QueryError
+from imipath.grid.core import Cell, as_cell, free_cell, move_allowed, validate_grid
+from imipath.grid.moves import MOVE_NAMES, MOVES, NUM_MOVES, octile
+from imipath.observe.window import Knowledge, WindowView, check_choice
+from imipath.planners.online import LocalPlanner, OnlinePlanner, observe_step
+from imipath.planners.result import PlanResult, Status
+
+UNKNOWN = -1
+"""Window code of a cell the sensor could not see (``0`` free, ``1`` blocked)."""
+
+UNKNOWN_RULES: tuple[str, ...] = ("free", "blocked")
+"""How an unknown window cell is read: free (the freespace assumption) or blocked."""
+
+
+@dataclass(frozen=True, kw_only=True)
+class NavStep:
+    """One decision of a :class:`Navigator`, kept in :attr:`Navigator.history`.
+
+    Attributes:
+        position: the robot's cell, map coords.
+        window: ``(fov, fov)`` bool, True = blocked, the window as the planner read it.
+        g_local: the local goal of this step, map coords.
+        move: the move chosen (``None``: the planner had none, or an illegal one, see ``status``).
+        plan: the local plan from ``position``, map coords (may be empty).
+        expansions: node expansions spent on this decision.
+        known: ``(H, W)`` bool, cells the robot knew after observing (``record=True`` only).
+        belief: ``(H, W)`` bool, known blocked cells after observing (``record=True`` only).
+    """
+
+    position: Cell
+    window: np.ndarray
+    g_local: Cell
+    move: int | None
+    plan: tuple[Cell, ...]
+    expansions: int
+    known: np.ndarray | None = None
+    belief: np.ndarray | None = None
+
+
+class Navigator:
+    """Closed-loop decisions of an online planner from the robot's own windows.
+
+    Args:
+        planner: an online planner, or its spec (``"imipath_astar_local"``,
+            ``"astar_local@escape=none"``).
+        shape: map size ``(H, W)`` in cells (the robot's workspace).
+        model: the decision prior of a learned planner (``"default"``, ``"uniform"``, a checkpoint
+            path); only with a spec.
+        unknown: how a window cell marked ``-1`` is read, ``"free"`` (default) or ``"blocked"``.
+        record: keep the known and belief maps of every step in :attr:`history` (for animations).
+        **options: further planner options, with a spec (``fov=11``, ``memory="seen"``...).
+
+    Raises:
+        ConfigError: an unknown spec or option, a planner that is not online, a bad ``shape``.
+    """
+
+    def __init__(
+        self,
+        planner: str | OnlinePlanner,
+        shape: tuple[int, int],
+        *,
+        model: str | None = None,
+        unknown: str = "free",
+        record: bool = False,
+        **options: Any,
+    ) -> None:
+        if isinstance(planner, str):
+            from imipath.planners.registry import make_planner
+
+            planner = make_planner(planner, model=model, **options)  # type: ignore[assignment]
+        elif model is not None or options:
+            raise ConfigError("model and planner options go with a spec, not a planner object")
+        if not isinstance(planner, OnlinePlanner):
+            raise ConfigError(
+                f"the navigator needs an online planner (one under the fov view), got "
+                f"{getattr(planner, 'name', planner)!r}"
+            )
+        self.planner: OnlinePlanner = planner
+        self.unknown = check_choice("unknown", unknown, UNKNOWN_RULES)
+        self.record = bool(record)
+        self.shape = _check_shape(shape)
+        self.history: list[NavStep] = []
+        self.status: Status | None = None
+        self._local: LocalPlanner | None = None
+
+    @property
+    def fov(self) -> int:
+        """Window size the navigator expects (the planner's)."""
+        return self.planner.fov
+
+    @property
+    def trajectory(self) -> tuple[Cell, ...]:
+        """The cells reported so far, ``p_0..p_t``."""
+        return tuple(self._trajectory)
+
+    def reset(
+        self,
+        start: Cell,
+        goal: Cell,
+        *,
+        rng: np.random.Generator | None = None,
+        shape: tuple[int, int] | None = None,
+    ) -> None:
+        """Start an episode from ``start`` to ``goal``.
+
+        Args:
+            start: start cell ``(row, col)``.
+            goal: goal cell ``(row, col)``.
+            rng: the local planner's generator (stochastic planners); ``default_rng(0)`` when
+                ``None``, as in ``plan()``.
+            shape: a new map size ``(H, W)``, when the workspace changed.
+
+        Raises:
+            QueryError: a start or goal off the map.
+        """
+        if shape is not None:
+            self.shape = _check_shape(shape)
+        self.start = self._in_map(start, "start")
+        self.goal = self._in_map(goal, "goal")
+        p = self.planner
+        self.budget = self.shape[0] * self.shape[1] if p.max_steps is None else p.max_steps
+        self.knowledge = Knowledge(self.shape, p.fov, p.memory)
+        self._local = p.make_local()
+        self._local.reset(
+            self.shape,
+            self.start,
+            self.goal,
+            rng=rng if rng is not None else np.random.default_rng(0),
+        )
+        self._trajectory: list[Cell] = []
+        self.history = []
+        self.status = None
+        self.expansions = 0
+        self.decisions = 0
+        self.time_s = 0.0
+        self.collision_move: int | None = None
+
+    def step(self, position: Cell, window: np.ndarray) -> int | None:
+        """The move to execute from ``position``, given the window seen there.
+
+        Args:
+            position: the robot's cell ``(row, col)`` (re-localised; it need not be where the
+                last move should have led; the same cell again adds nothing to the trajectory).
+            window: ``(fov, fov)`` occupancy centred at ``position``: bool (True = blocked) or
+                integers ``0`` free, ``1`` blocked, ``-1`` unknown; outside the map blocked.
+
+        Returns:
+            The move index, or ``None`` when the episode ended at this step: ``status`` is
+            ``SOLVED`` (``position`` is the goal), ``MAX_STEPS`` (the planner's ``max_steps``
+            decisions spent, default ``H * W``), ``NO_PATH``
+            (the planner has no move) or ``COLLISION`` (it chose a move the window forbids).
+
+        Raises:
+            ConfigError: no episode started, or the episode is over.
+            QueryError: ``position`` off the map.
+            MapError: a window of the wrong shape or with values other than -1, 0, 1.
+        """
+        if self._local is None:
+            raise ConfigError("call reset(start, goal) before step()")
+        if self.status is not None:
+            raise ConfigError(f"the episode is over ({self.status.value}); call reset()")
+        t0 = time.perf_counter()
+        pos = self._in_map(position, "position")
+        blocked = self._read_window(window)
+        if not self._trajectory or self._trajectory[-1] != pos:
+            self._trajectory.append(pos)  # a robot that did not move adds no cell
+        if pos == self.goal:
+            self._end(Status.SOLVED, t0)
+            return None
+        if self.decisions >= self.budget:
+            self._end(Status.MAX_STEPS, t0)
+            return None
+        p = self.planner
+        ctx = observe_step(
+            self.knowledge, blocked, self.start, self.goal, self._trajectory,
+            corner_cutting=p.corner_cutting,
+        )  # fmt: skip
+        decision = self._local.decide(ctx)
+        self.decisions += 1
+        self.expansions += int(decision.expansions)
+        move = None if decision.move is None else int(decision.move)
+        self.history.append(
+            NavStep(
+                position=pos,
+                window=blocked,
+                g_local=ctx.g_local,
+                move=move,
+                plan=tuple(decision.plan),
+                expansions=int(decision.expansions),
+                known=self.knowledge.known.copy() if self.record else None,
+                belief=self.knowledge.belief.copy() if self.record else None,
+            )
+        )
+        if move is None:
+            self._end(Status.NO_PATH, t0)
+            return None
+        legal = 0 <= move < NUM_MOVES and move_allowed(
+            blocked, ctx.center, move, corner_cutting=p.corner_cutting
+        )
+        if not legal:
+            self.collision_move = move
+            self._end(Status.COLLISION, t0)
+            return None
+        self.time_s += time.perf_counter() - t0
+        return move
+
+    def result(self) -> PlanResult:
+        """The episode as a :class:`PlanResult` (``path`` = the cells reported, ``length`` the
+        octile length along them, ``replans`` = decisions).
+
+        Raises:
+            ConfigError: the episode is still running (``status`` is ``None``).
+        """
+        if self.status is None:
+            raise ConfigError("the episode is still running; step() until it returns None")
+        p = self.planner
+        info: dict[str, Any] = {"fov": p.fov, "memory": p.memory, "max_steps": self.budget}
+        if self.collision_move is not None:
+            info["collision_move"] = self.collision_move
+        info["options"] = p.options()
+        path = tuple(self._trajectory)
+        return PlanResult(
+            status=self.status,
+            path=path,
+            length=float(sum(octile(a, b) for a, b in zip(path, path[1:], strict=False))),
+            expansions=self.expansions,
+            steps=len(path) - 1,
+            time_s=self.time_s,
+            planner=p.name,
+            replans=self.decisions,
+            info=info,
+        )
+
+    def _end(self, status: Status, t0: float) -> None:
+        self.status = status
+        self.time_s += time.perf_counter() - t0
+
+    def _in_map(self, value: object, name: str) -> Cell:
+        cell = as_cell(value, name)
+        h, w = self.shape
+        if not (0 <= cell[0] < h and 0 <= cell[1] < w):
+            raise QueryError(
+                f"{name} {cell} is outside the {h}x{w} map (rows 0..{h - 1}, cols 0..{w - 1})"
+            )
+        return cell
+
+    def _read_window(self, window: object) -> np.ndarray:
+        arr = np.asarray(window)
+        fov = self.fov
+        if arr.shape != (fov, fov):
+            raise MapError(f"window must have shape ({fov}, {fov}), got {arr.shape}")
+        if arr.dtype == np.bool_:
+            return arr.copy()
+        if not np.issubdtype(arr.dtype, np.integer) or not np.isin(arr, (-1, 0, 1)).all():
+            raise MapError(
+                "window values must be bool, or integers -1 (unknown), 0 free, 1 blocked"
+            )
+        return (arr == 1) | ((arr == UNKNOWN) & (self.unknown == "blocked"))
+
+
+def _check_shape(shape: object) -> tuple[int, int]:
+    try:
+        h, w = (int(v) for v in shape)  # type: ignore[attr-defined]
+    except (TypeError, ValueError):
+        raise ConfigError(f"shape must be two positive integers (H, W), got {shape!r}") from None
+    if h < 1 or w < 1:
+        raise ConfigError(f"shape must be two positive integers (H, W), got {shape!r}")
+    return h, w
+
+
+class SimulatedRobot:
+    """A robot on a true map: it senses the window at its cell and executes moves, with slip.
+
+    Slip (beyond the paper, for robustness checks): with probability ``slip`` an executed move
+    turns 45 degrees to one side (uniform), when that move is legal; otherwise the robot stays
+    where it is. The robot is re-localised exactly: :attr:`position` is its true cell.
+
+    Args:
+        grid: the true map ``(H, W)`` bool, True = blocked.
+        position: the starting cell (free).
+        fov: window size of the sensor, odd, >= 3.
+        slip: slip probability in ``[0, 1]``.
+        rng: the slip's generator (``default_rng(0)`` when ``None``); no draw when ``slip == 0``.
+        corner_cutting: the diagonal-move rule of the robot's motion.
+
+    Raises:
+        MapError, QueryError: bad map or start cell.
+        ConfigError: bad ``fov`` or ``slip``.
+    """
+
+    def __init__(
+        self,
+        grid: np.ndarray,
+        position: Cell,
+        *,
+        fov: int,
+        slip: float = 0.0,
+        rng: np.random.Generator | None = None,
+        corner_cutting: bool = False,
+    ) -> None:
+        self.grid = validate_grid(grid)
+        self.position: Cell = free_cell(self.grid, position, "position")
+        self.view = WindowView(self.grid, fov)
+        if isinstance(slip, bool) or not isinstance(slip, int | float) or not 0 <= slip <= 1:
+            raise ConfigError(f"slip must be a probability in [0, 1], got {slip!r}")
+        self.slip = float(slip)
+        self.rng = rng if rng is not None else np.random.default_rng(0)
+        self.corner_cutting = bool(corner_cutting)
+        self.slips = 0
+
+    def sense(self) -> np.ndarray:
+        """The ``(fov, fov)`` bool window at the robot's cell (out of the map blocked)."""
+        return self.view.crop(self.position)
+
+    def execute(self, move: int) -> Cell:
+        """Execute move ``move`` (index into :data:`~imipath.grid.moves.MOVES`); the new cell.
+
+        Raises:
+            PathError: ``move`` is not a move index, or it leads into a blocked cell or off the
+                map (or cuts a corner the rule forbids).
+        """
+        if (
+            isinstance(move, bool)
+            or not isinstance(move, int | np.integer)
+            or not (0 <= move < NUM_MOVES)
+        ):
+            raise PathError(f"move must be an index 0..{NUM_MOVES - 1}, got {move!r}")
+        cc = self.corner_cutting
+        if not move_allowed(self.grid, self.position, int(move), corner_cutting=cc):
+            target = _moved(self.position, int(move))
+            raise PathError(f"move {MOVE_NAMES[move]} from {self.position} enters {target}, "
+                            "a blocked or off-map cell")  # fmt: skip
+        k = int(move)
+        if self.slip > 0 and self.rng.random() < self.slip:
+            self.slips += 1
+            k = (k + (1 if self.rng.random() < 0.5 else -1)) % NUM_MOVES
+            if not move_allowed(self.grid, self.position, k, corner_cutting=cc):
+                return self.position
+        self.position = _moved(self.position, k)
+        return self.position
+
+
+def drive(
+    navigator: Navigator,
+    robot: SimulatedRobot,
+    goal: Cell,
+    *,
+    rng: np.random.Generator | None = None,
+) -> PlanResult:
+    """Run one closed-loop episode of ``navigator`` on ``robot`` from its cell to ``goal``.
+
+    Args:
+        navigator: the navigator (reset here).
+        robot: the simulated robot; its current cell is the start.
+        goal: goal cell ``(row, col)``.
+        rng: the planner's generator (see :meth:`Navigator.reset`).
+
+    Returns:
+        :meth:`Navigator.result` of the episode.
+    """
+    navigator.reset(robot.position, goal, rng=rng, shape=robot.grid.shape)
+    while (move := navigator.step(robot.position, robot.sense())) is not None:
+        robot.execute(move)
+    return navigator.result()
+
+
+def _moved(cell: Cell, k: int) -> Cell:
+    return cell[0] + int(MOVES[k, 0]), cell[1] + int(MOVES[k, 1])
+
+
+__all__ = ["UNKNOWN", "NavStep", "Navigator", "SimulatedRobot", "drive"]
