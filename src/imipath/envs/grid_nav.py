@@ -1,0 +1,257 @@
+"""``imipath/GridNav-v0``: one agent on an occupancy grid under the ``fov x fov`` view.
+
+The environment is the closed loop of the online planners (DESIGN 7) for learning agents:
+
+- **Observation**: the 4-channel encoding of :mod:`imipath.observe.encode`, ``Box`` float32
+  ``(4, fov, fov)``: start cue, obstacles of the current window (outside the map blocked), goal
+  cue, decayed visit history. Channels 0-2 lie in ``[0, 1]``, the history in
+  ``[0, 1 / (1 - gamma)]``. It is exactly what STAPNet takes (the shipped model: fov 11,
+  gamma 0.9, polar projection, the defaults).
+- **Actions**: ``Discrete(8)``, the moves of :data:`~imipath.grid.moves.MOVES` (``0 N .. 7 NW``);
+  ``Discrete(9)`` with ``allow_stop=True``, where action 8 is STOP (stay). ``info["action_mask"]``
+  marks the actions legal now (int8, 1 = legal).
+- **Reward**: each legal move costs ``step_cost`` times its length (1 straight, sqrt 2
+  diagonal); STOP costs ``step_cost``; an illegal move (into a blocked or off-map cell, or a
+  forbidden corner cut) costs ``collision_penalty`` and leaves the agent where it is; reaching
+  the goal adds ``goal_reward``.
+- **End**: ``terminated`` when the agent stands on the goal; ``truncated`` when ``max_steps``
+  actions were taken (default ``H * W``).
+
+``reset(seed=..., options=...)`` draws a fresh instance from ``np_random`` (a map of ``family``,
+or of one of the MP-dataset families drawn uniformly, ``size x size``, with a solvable query),
+or takes ``options={"grid": ..., "start": (r, c), "goal": (r, c)}``, or a benchmark suite
+instance ``options={"suite": "small", "index": 3}``. ``render()`` returns an ``rgb_array``.
+"""
+
+from __future__ import annotations
+
+from typing import Any, SupportsFloat
+
+import gymnasium
+import numpy as np
+from gymnasium import spaces
+
+from imipath.errors import ConfigError
+from imipath.grid.core import Cell, legal_moves, validate_grid, validate_query
+from imipath.grid.generators import DATASET_FAMILIES, FAMILIES
+from imipath.grid.moves import MOVE_COST, MOVES, NUM_MOVES, STOP
+from imipath.grid.sampling import generate_instance
+from imipath.observe.encode import ObservationEncoder
+from imipath.observe.window import WindowView
+
+COLOURS: dict[str, tuple[int, int, int]] = {
+    "free": (255, 255, 255),
+    "blocked": (40, 40, 40),
+    "unseen_free": (205, 205, 205),
+    "unseen_blocked": (110, 110, 110),
+    "trajectory": (31, 119, 180),
+    "agent": (214, 39, 40),
+    "start": (255, 127, 14),
+    "goal": (44, 160, 44),
+}
+"""RGB of each element of :meth:`GridNavEnv.render` (cells outside the window drawn dimmer)."""
+
+
+class GridNavEnv(gymnasium.Env[np.ndarray, np.int64]):
+    """Navigate to a goal seeing only the ``fov x fov`` window (registered ``imipath/GridNav-v0``).
+
+    Args:
+        size: side of the drawn maps, cells (>= 11).
+        family: map family of the drawn maps (a key of ``imipath.grid.generators.FAMILIES``);
+            ``None`` draws one of the MP-dataset families per reset.
+        fov: window size, odd, >= 3.
+        gamma: history decay of the observation's ``M_T`` channel, in ``(0, 1)``.
+        projection: how a cue outside the window is drawn, ``"polar"`` (the paper) or ``"clamp"``.
+        max_steps: actions per episode before truncation; ``None`` = ``H * W``.
+        allow_stop: add action 8, STOP.
+        step_cost: reward lost per unit of path length.
+        goal_reward: reward on reaching the goal.
+        collision_penalty: reward lost for an illegal move.
+        corner_cutting: the diagonal-move rule.
+        render_mode: ``None`` or ``"rgb_array"``.
+        cell_px: pixels per cell side in :meth:`render`.
+
+    Raises:
+        ConfigError: an option out of range.
+    """
+
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 8}  # noqa: RUF012
+
+    def __init__(
+        self,
+        *,
+        size: int = 32,
+        family: str | None = None,
+        fov: int = 11,
+        gamma: float = 0.9,
+        projection: str = "polar",
+        max_steps: int | None = None,
+        allow_stop: bool = False,
+        step_cost: float = 0.01,
+        goal_reward: float = 1.0,
+        collision_penalty: float = 0.1,
+        corner_cutting: bool = False,
+        render_mode: str | None = None,
+        cell_px: int = 8,
+    ) -> None:
+        if family is not None and family not in FAMILIES:
+            raise ConfigError(
+                f"family must be one of {', '.join(FAMILIES)} or None; got {family!r}"
+            )
+        if render_mode not in (None, "rgb_array"):
+            raise ConfigError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
+        if isinstance(size, bool) or not isinstance(size, int) or size < 11:
+            raise ConfigError(f"size must be an integer >= 11, got {size!r}")
+        if max_steps is not None and (isinstance(max_steps, bool) or not isinstance(max_steps, int)
+                                      or max_steps < 1):  # fmt: skip
+            raise ConfigError(f"max_steps must be None or an integer >= 1, got {max_steps!r}")
+        for name, value in (("step_cost", step_cost), ("goal_reward", goal_reward),
+                            ("collision_penalty", collision_penalty)):  # fmt: skip
+            if not np.isfinite(value) or value < 0:
+                raise ConfigError(f"{name} must be a finite number >= 0, got {value!r}")
+        if not 0 < gamma < 1:
+            raise ConfigError(
+                f"gamma must lie in (0, 1) here (the history is bounded), got {gamma}"
+            )
+        if isinstance(cell_px, bool) or not isinstance(cell_px, int) or cell_px < 1:
+            raise ConfigError(f"cell_px must be an integer >= 1, got {cell_px!r}")
+        self.encoder = ObservationEncoder(fov=fov, gamma=gamma, projection=projection)
+        self.size, self.family, self.fov = size, family, self.encoder.fov
+        self.max_steps, self.allow_stop = max_steps, bool(allow_stop)
+        self.step_cost, self.goal_reward = float(step_cost), float(goal_reward)
+        self.collision_penalty = float(collision_penalty)
+        self.corner_cutting, self.render_mode, self.cell_px = (
+            bool(corner_cutting),
+            render_mode,
+            cell_px,
+        )
+        high = np.ones((4, fov, fov), dtype=np.float32)
+        high[3] = 1.0 / (1.0 - gamma)
+        self.observation_space = spaces.Box(0.0, high, dtype=np.float32)
+        self.num_actions = NUM_MOVES + int(self.allow_stop)
+        self.action_space = spaces.Discrete(self.num_actions)
+        self._suites: dict[str, Any] = {}
+
+    def reset(
+        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[np.ndarray, dict[str, Any]]:
+        """Start an episode (see the module docstring for ``options``).
+
+        Raises:
+            ConfigError: unknown option keys, or a suite index out of range.
+            MapError, QueryError: a bad map or query in ``options``.
+        """
+        super().reset(seed=seed)
+        grid, start, goal = self._instance(options or {})
+        self.grid, self.start, self.goal = grid, start, goal
+        h, w = grid.shape
+        self.budget = h * w if self.max_steps is None else self.max_steps
+        self.view = WindowView(grid, self.fov)
+        self.position: Cell = start
+        self.trajectory: list[Cell] = [start]
+        self.steps = 0
+        return self._observe(), self._info()
+
+    def step(
+        self, action: np.int64 | int
+    ) -> tuple[np.ndarray, SupportsFloat, bool, bool, dict[str, Any]]:
+        """Take one action; returns ``(obs, reward, terminated, truncated, info)``.
+
+        ``info["collision"]`` is True when the action was an illegal move.
+        """
+        a = int(action)
+        if not 0 <= a < self.num_actions:
+            raise ConfigError(f"action must be in 0..{self.num_actions - 1}, got {action!r}")
+        self.steps += 1
+        collision = False
+        if a == STOP:
+            reward = -self.step_cost
+        elif self._legal()[a]:
+            r, c = self.position
+            self.position = (r + int(MOVES[a, 0]), c + int(MOVES[a, 1]))
+            self.trajectory.append(self.position)
+            reward = -self.step_cost * float(MOVE_COST[a])
+        else:
+            collision = True
+            reward = -self.collision_penalty
+        terminated = self.position == self.goal
+        if terminated:
+            reward += self.goal_reward
+        truncated = not terminated and self.steps >= self.budget
+        info = self._info()
+        info["collision"] = collision
+        return self._observe(), reward, terminated, truncated, info
+
+    def render(self) -> np.ndarray | None:
+        """``(H * cell_px, W * cell_px, 3)`` uint8: the map, the window, the trajectory, the agent.
+
+        Cells outside the current window are drawn dimmer (the agent does not see them now).
+        """
+        if self.render_mode != "rgb_array":
+            return None
+        h, w = self.grid.shape
+        img = np.empty((h, w, 3), dtype=np.uint8)
+        seen = np.zeros((h, w), dtype=bool)
+        rad = (self.fov - 1) // 2
+        pr, pc = self.position
+        seen[max(pr - rad, 0) : pr + rad + 1, max(pc - rad, 0) : pc + rad + 1] = True
+        for key, mask in (("free", seen & ~self.grid), ("blocked", seen & self.grid),
+                          ("unseen_free", ~seen & ~self.grid),
+                          ("unseen_blocked", ~seen & self.grid)):  # fmt: skip
+            img[mask] = COLOURS[key]
+        for cell in self.trajectory:
+            img[cell] = COLOURS["trajectory"]
+        img[self.start] = COLOURS["start"]
+        img[self.goal] = COLOURS["goal"]
+        img[self.position] = COLOURS["agent"]
+        return np.repeat(np.repeat(img, self.cell_px, axis=0), self.cell_px, axis=1)
+
+    def _instance(self, options: dict[str, Any]) -> tuple[np.ndarray, Cell, Cell]:
+        keys = set(options)
+        if keys == {"grid", "start", "goal"}:
+            grid = validate_grid(options["grid"]).copy()
+            start, goal = validate_query(grid, options["start"], options["goal"])
+            return grid, start, goal
+        if keys == {"suite", "index"}:
+            inst = self._suite_instance(str(options["suite"]), options["index"])
+            return np.array(inst.grid, dtype=bool), inst.start, inst.goal
+        if keys:
+            raise ConfigError(
+                "reset options must be {grid, start, goal} or {suite, index}; "
+                f"got {sorted(keys)}"
+            )
+        rng = self.np_random
+        family = self.family or DATASET_FAMILIES[int(rng.integers(len(DATASET_FAMILIES)))]
+        inst = generate_instance(family, self.size, rng=rng, min_distance=self.size / 3.0,
+                                 corner_cutting=self.corner_cutting)  # fmt: skip
+        return inst.grid, inst.start, inst.goal
+
+    def _suite_instance(self, name: str, index: object) -> Any:
+        from imipath.evaluation.suites import load_suite
+
+        if name not in self._suites:
+            self._suites[name] = load_suite(name)
+        suite = self._suites[name]
+        if isinstance(index, bool) or not isinstance(index, int) or not 0 <= index < len(suite):
+            raise ConfigError(f"suite {name!r} has instances 0..{len(suite) - 1}, got {index!r}")
+        return suite.instances[index]
+
+    def _legal(self) -> np.ndarray:
+        return legal_moves(self.grid, self.position, corner_cutting=self.corner_cutting)
+
+    def _observe(self) -> np.ndarray:
+        window = self.view.crop(self.position)
+        return self.encoder.encode(window, self.position, self.start, self.goal, self.trajectory)
+
+    def _info(self) -> dict[str, Any]:
+        mask = np.ones(self.num_actions, dtype=np.int8)
+        mask[:NUM_MOVES] = self._legal()
+        return {
+            "position": self.position,
+            "goal": self.goal,
+            "steps": self.steps,
+            "action_mask": mask,
+        }
+
+
+__all__ = ["COLOURS", "GridNavEnv"]
