@@ -1,8 +1,15 @@
-"""Draw maps, planned or executed paths, the view windows along them, and the prior phi."""
+"""Draw maps, planned or executed paths, the view windows along them, and the prior phi.
+
+The ``plot_*`` functions return their :class:`~matplotlib.figure.Figure`. They leave
+matplotlib's backend alone (a notebook shows the figure), except when they write a file on a
+machine without a display before pyplot was imported: then they pick the non-interactive Agg
+backend, so nothing tries to open a window.
+"""
 
 from __future__ import annotations
 
 import os
+import sys
 from collections.abc import Sequence
 from types import ModuleType
 from typing import TYPE_CHECKING
@@ -30,11 +37,21 @@ def window_corners(path: Sequence[Cell], fov: int, every: int) -> list[Cell]:
     return [(p[0] - r, p[1] - r) for p in picks]
 
 
-def _pyplot() -> ModuleType:
-    """matplotlib's pyplot on the non-interactive Agg backend."""
-    import matplotlib
+def has_display() -> bool:
+    """True when figures can open windows here (macOS, Windows, or an X / Wayland display)."""
+    return sys.platform in ("darwin", "win32") or bool(
+        os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")
+    )
 
-    matplotlib.use("Agg")
+
+def pyplot(*, writing: bool = False) -> ModuleType:
+    """matplotlib's pyplot, on the Agg backend only to write a file headless (see the module
+    docstring); an explicit backend choice (``MPLBACKEND``, an earlier import) is kept."""
+    if writing and "matplotlib.pyplot" not in sys.modules and not has_display():
+        import matplotlib
+
+        if "MPLBACKEND" not in os.environ:
+            matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
     return plt
@@ -103,11 +120,11 @@ def draw_prior(ax: Axes, phi: np.ndarray, title: str) -> None:
     ax.set_title(title, fontsize=8)
 
 
-def save_figure(fig: Figure, out: str | os.PathLike[str]) -> None:
-    """Write ``fig`` as a PNG atomically and close it."""
+def save_figure(fig: Figure, out: str | os.PathLike[str], *, dpi: int = 110) -> None:
+    """Write ``fig`` as a PNG atomically and close it (it stays usable, e.g. to save again)."""
     with atomic_write(out, "wb") as fh:
-        fig.savefig(fh, format="png", dpi=110, bbox_inches="tight")
-    _pyplot().close(fig)
+        fig.savefig(fh, format="png", dpi=dpi, bbox_inches="tight")
+    pyplot(writing=True).close(fig)
 
 
 def plot_results(
@@ -115,31 +132,36 @@ def plot_results(
     start: Cell,
     goal: Cell,
     results: Sequence[PlanResult],
-    out: str | os.PathLike[str],
+    out: str | os.PathLike[str] | None = None,
     *,
     fov: int | None = None,
     window_every: int | None = None,
     title: str | None = None,
-) -> None:
-    """Save a PNG of the map with each result's path.
+) -> Figure:
+    """The map with each result's path; saved as a PNG when ``out`` is given.
 
     Args:
         grid: the map ``(H, W)``, True = blocked.
         start, goal: the query cells.
         results: one path each, drawn in its own colour with its planner name and length.
-        out: PNG path (written atomically).
+        out: PNG path (written atomically; the figure is then closed), or ``None``.
         fov: when given, the ``fov x fov`` windows along the first result's path are outlined.
         window_every: draw a window every N steps (default: about 8 windows along the path).
         title: figure title (default: map size).
+
+    Returns:
+        The figure.
     """
-    plt = _pyplot()
+    plt = pyplot(writing=out is not None)
     h, w = grid.shape
     size = max(4.0, min(10.0, max(h, w) / 6))
     fig, ax = plt.subplots(figsize=(size * w / max(h, w) + 2.5, size * h / max(h, w) + 0.8))
     draw_map(ax, grid, start, goal, results, fov=fov, window_every=window_every, title=title)
     ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8, frameon=False)
     fig.tight_layout()
-    save_figure(fig, out)
+    if out is not None:
+        save_figure(fig, out)
+    return fig
 
 
 def plot_with_prior(
@@ -149,18 +171,21 @@ def plot_with_prior(
     results: Sequence[PlanResult],
     phis: np.ndarray,
     steps: Sequence[int],
-    out: str | os.PathLike[str],
+    out: str | os.PathLike[str] | None = None,
     *,
     fov: int,
     title: str | None = None,
-) -> None:
-    """The map panel of :func:`plot_results` above a row of phi heat maps.
+) -> Figure:
+    """The map panel of :func:`plot_results` above a row of phi heat maps (saved when ``out``).
 
     Args:
         phis: ``(len(steps), 8)`` move probabilities at ``results[0].path[k]`` for k in ``steps``.
         steps: the step indices of ``phis``; their cells are marked on the map.
+
+    Returns:
+        The figure.
     """
-    plt = _pyplot()
+    plt = pyplot(writing=out is not None)
     n = len(steps)
     fig = plt.figure(figsize=(max(8.0, 1.8 * n), 9.5))
     grid_spec = fig.add_gridspec(2, max(n, 1), height_ratios=(4.0, 1.0))
@@ -174,4 +199,6 @@ def plot_with_prior(
     for i, (k, phi) in enumerate(zip(steps, phis, strict=True)):
         draw_prior(fig.add_subplot(grid_spec[1, i]), phi, f"phi at t={k} {tuple(path[k])}")
     fig.tight_layout()
-    save_figure(fig, out)
+    if out is not None:
+        save_figure(fig, out)
+    return fig
