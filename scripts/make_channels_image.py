@@ -31,9 +31,17 @@ SEED = 3
 OUT = Path(__file__).resolve().parents[1] / "examples" / "images"
 
 
-def _branch(draw: ImageDraw.ImageDraw, rng: np.random.Generator, x: float, y: float,
-            angle: float, length: float, width: float, depth: int,
-            tips: list[tuple[float, float]]) -> None:  # fmt: skip
+def _branch(
+    draw: ImageDraw.ImageDraw,
+    rng: np.random.Generator,
+    x: float,
+    y: float,
+    angle: float,
+    length: float,
+    width: float,
+    depth: int,
+    tips: list[tuple[float, float]],
+) -> None:
     """Draw one wiggly channel segment from ``(x, y)`` px, then its two children."""
     points = [(x, y)]
     r = width / 2
@@ -52,8 +60,17 @@ def _branch(draw: ImageDraw.ImageDraw, rng: np.random.Generator, x: float, y: fl
     spread = float(rng.uniform(0.45, 0.8))
     for side in (-1, 1):
         child = angle + side * spread + float(rng.normal(0.0, 0.1))
-        _branch(draw, rng, x, y, child, length * float(rng.uniform(0.6, 0.8)),
-                max(width * 0.8, 2.6 * PX_PER_MM), depth - 1, tips)  # fmt: skip
+        _branch(
+            draw,
+            rng,
+            x,
+            y,
+            child,
+            length * float(rng.uniform(0.6, 0.8)),
+            max(width * 0.8, 2.6 * PX_PER_MM),
+            depth - 1,
+            tips,
+        )
 
 
 def make_image(rng: np.random.Generator) -> tuple[np.ndarray, tuple[float, float], list]:
@@ -96,8 +113,13 @@ def main() -> None:
     OUT.mkdir(parents=True, exist_ok=True)
     with atomic_write(OUT / "channels.png", "wb") as fh:
         Image.fromarray(grey).save(fh, format="png", optimize=True)
-    meta = {"width_mm": WIDTH_MM, "cell_mm": CELL_MM, "fov_mm": FOV_MM,
-            "start": list(start), "goal": list(goal)}  # fmt: skip
+    meta = {
+        "width_mm": WIDTH_MM,
+        "cell_mm": CELL_MM,
+        "fov_mm": FOV_MM,
+        "start": list(start),
+        "goal": list(goal),
+    }
     with atomic_write(OUT / "channels.json", "w") as fh:
         fh.write(json.dumps(meta, indent=2) + "\n")
     print(f"grid {grid.shape}, free {1 - grid.mean():.2f}, start {start}, goal {goal}")

@@ -15,7 +15,7 @@ from collections.abc import Sequence
 from imipath import __version__
 from imipath.errors import ImipathError
 
-SUBCOMMANDS = ("plan", "scen", "bench", "demo", "generate", "reproduce", "train")
+SUBCOMMANDS = ("plan", "navigate", "scen", "bench", "demo", "generate", "reproduce", "train")
 """Modules of :mod:`imipath.cli` that define a subcommand, in help order."""
 
 EXIT_OK = 0

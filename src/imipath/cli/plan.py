@@ -32,6 +32,11 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
     add_planner_options(p, default="astar_global")
     p.add_argument("--json", action="store_true", help="print the result as one JSON object")
     p.add_argument("--plot", metavar="OUT.png", help="draw the map and the path to a PNG")
+    p.add_argument(
+        "--animate",
+        metavar="RUN.gif",
+        help="animate an online planner's episode (.gif; .mp4 when ffmpeg is installed)",
+    )
     p.add_argument("--list-planners", action="store_true", help="list planner names and exit")
     p.set_defaults(run=run)
 
@@ -49,7 +54,13 @@ def run(args: argparse.Namespace) -> int:
     grid = load_map_arg(args)
     start, goal = validate_query(grid, args.start, args.goal)
     planner = make_planner(args.planner, **planner_options(args))
-    result = planner.plan(grid, start, goal, rng=np.random.default_rng(args.seed))
+    if args.animate:
+        from imipath.viz.animate import animate_plan
+
+        rng = np.random.default_rng(args.seed)
+        result = animate_plan(planner, grid, start, goal, args.animate, rng=rng)
+    else:
+        result = planner.plan(grid, start, goal, rng=np.random.default_rng(args.seed))
     if args.json:
         print(json.dumps(result.to_dict()))
     else:
@@ -62,6 +73,8 @@ def run(args: argparse.Namespace) -> int:
         from imipath.viz.plot import plot_results
 
         plot_results(grid, start, goal, [result], args.plot, fov=getattr(planner, "fov", None))
-        if not args.json:
-            print(f"wrote {args.plot}")
+    if not args.json:
+        for path in (args.plot, args.animate):
+            if path:
+                print(f"wrote {path}")
     return EXIT_OK if result.solved else EXIT_NOT_SOLVED

@@ -102,11 +102,15 @@ class GridNavEnv(gymnasium.Env[np.ndarray, np.int64]):
             raise ConfigError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
         if isinstance(size, bool) or not isinstance(size, int) or size < 11:
             raise ConfigError(f"size must be an integer >= 11, got {size!r}")
-        if max_steps is not None and (isinstance(max_steps, bool) or not isinstance(max_steps, int)
-                                      or max_steps < 1):  # fmt: skip
+        if max_steps is not None and (
+            isinstance(max_steps, bool) or not isinstance(max_steps, int) or max_steps < 1
+        ):
             raise ConfigError(f"max_steps must be None or an integer >= 1, got {max_steps!r}")
-        for name, value in (("step_cost", step_cost), ("goal_reward", goal_reward),
-                            ("collision_penalty", collision_penalty)):  # fmt: skip
+        for name, value in (
+            ("step_cost", step_cost),
+            ("goal_reward", goal_reward),
+            ("collision_penalty", collision_penalty),
+        ):
             if not np.isfinite(value) or value < 0:
                 raise ConfigError(f"{name} must be a finite number >= 0, got {value!r}")
         if not 0 < gamma < 1:
@@ -195,9 +199,12 @@ class GridNavEnv(gymnasium.Env[np.ndarray, np.int64]):
         rad = (self.fov - 1) // 2
         pr, pc = self.position
         seen[max(pr - rad, 0) : pr + rad + 1, max(pc - rad, 0) : pc + rad + 1] = True
-        for key, mask in (("free", seen & ~self.grid), ("blocked", seen & self.grid),
-                          ("unseen_free", ~seen & ~self.grid),
-                          ("unseen_blocked", ~seen & self.grid)):  # fmt: skip
+        for key, mask in (
+            ("free", seen & ~self.grid),
+            ("blocked", seen & self.grid),
+            ("unseen_free", ~seen & ~self.grid),
+            ("unseen_blocked", ~seen & self.grid),
+        ):
             img[mask] = COLOURS[key]
         for cell in self.trajectory:
             img[cell] = COLOURS["trajectory"]
@@ -222,8 +229,13 @@ class GridNavEnv(gymnasium.Env[np.ndarray, np.int64]):
             )
         rng = self.np_random
         family = self.family or DATASET_FAMILIES[int(rng.integers(len(DATASET_FAMILIES)))]
-        inst = generate_instance(family, self.size, rng=rng, min_distance=self.size / 3.0,
-                                 corner_cutting=self.corner_cutting)  # fmt: skip
+        inst = generate_instance(
+            family,
+            self.size,
+            rng=rng,
+            min_distance=self.size / 3.0,
+            corner_cutting=self.corner_cutting,
+        )
         return inst.grid, inst.start, inst.goal
 
     def _suite_instance(self, name: str, index: object) -> Any:

@@ -197,9 +197,13 @@ class Navigator:
             return None
         p = self.planner
         ctx = observe_step(
-            self.knowledge, blocked, self.start, self.goal, self._trajectory,
+            self.knowledge,
+            blocked,
+            self.start,
+            self.goal,
+            self._trajectory,
             corner_cutting=p.corner_cutting,
-        )  # fmt: skip
+        )
         decision = self._local.decide(ctx)
         self.decisions += 1
         self.expansions += int(decision.expansions)
@@ -353,8 +357,10 @@ class SimulatedRobot:
         cc = self.corner_cutting
         if not move_allowed(self.grid, self.position, int(move), corner_cutting=cc):
             target = _moved(self.position, int(move))
-            raise PathError(f"move {MOVE_NAMES[move]} from {self.position} enters {target}, "
-                            "a blocked or off-map cell")  # fmt: skip
+            raise PathError(
+                f"move {MOVE_NAMES[move]} from {self.position} enters {target}, "
+                "a blocked or off-map cell"
+            )
         k = int(move)
         if self.slip > 0 and self.rng.random() < self.slip:
             self.slips += 1
