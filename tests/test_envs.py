@@ -125,3 +125,14 @@ def test_stapnet_in_the_env_walks_the_stapnet_planner_path() -> None:
             obs, _, term, trunc, info = env.step(action)
             done = term or trunc
         assert tuple(env.trajectory) == expected
+
+
+def test_entry_point_group_names_register_envs() -> None:
+    import tomllib
+    from importlib import import_module
+    from pathlib import Path
+
+    pyproject = Path(__file__).resolve().parents[1] / "pyproject.toml"
+    group = tomllib.loads(pyproject.read_text())["project"]["entry-points"]["gymnasium.envs"]
+    module, _, attr = group["imipath"].partition(":")
+    assert getattr(import_module(module), attr) is imipath.envs.register_envs
