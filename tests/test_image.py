@@ -87,3 +87,25 @@ def test_read_grey_matches_the_png(tmp_path: Path) -> None:
     rgb = np.stack([img] * 3, axis=-1)
     Image.fromarray(rgb).save(tmp_path / "b.png")
     np.testing.assert_allclose(read_grey(tmp_path / "b.png"), img, atol=1e-9)
+
+
+def test_shipped_example_image() -> None:
+    import importlib.util
+    import json
+
+    from scipy import ndimage
+
+    root = Path(__file__).resolve().parents[1]
+    meta = json.loads((root / "examples/images/channels.json").read_text())
+    grey = read_grey(root / "examples/images/channels.png")
+    grid = image_to_grid(grey, width_mm=meta["width_mm"], cell_mm=meta["cell_mm"]).grid
+    start, goal = tuple(meta["start"]), tuple(meta["goal"])
+    labels, _ = ndimage.label(~grid)
+    assert not grid[start] and not grid[goal] and labels[start] == labels[goal]
+    assert fov_cells(meta["fov_mm"], meta["cell_mm"]) == 11
+    spec = importlib.util.spec_from_file_location("mk", root / "scripts/make_channels_image.py")
+    assert spec is not None and spec.loader is not None
+    script = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(script)
+    drawn, _, _ = script.make_image(np.random.default_rng(script.SEED))
+    np.testing.assert_array_equal(drawn, grey)  # the script draws the shipped image
