@@ -113,7 +113,7 @@ def test_navigate_writes_figure_and_gif(
     [
         (("--start", "0,0"), "blocked"),
         (("--threshold", "300"), "threshold"),
-        (("--fov", "5"), "--fov-mm"),
+        (("--fov", "4"), "fov"),
         (("--fov-mm", "1"), "3"),
         (("--goal", "500,500", "--pixels"), "outside"),
         (("--animate", "run.avi"), "gif"),

@@ -35,7 +35,8 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
         "--fov-mm",
         type=float,
         default=11.0,
-        help="side of the robot's field of view, mm (default 11; odd number of cells)",
+        help="side of the robot's field of view, mm (default 11; an odd number of cells; "
+        "--fov gives it in cells instead)",
     )
     p.add_argument(
         "--threshold",
@@ -85,10 +86,9 @@ def run(args: argparse.Namespace) -> int:
     from imipath.errors import ConfigError
     from imipath.grid.core import validate_query
     from imipath.grid.image import fov_cells, image_to_grid, read_grey
+    from imipath.observe.window import check_fov
     from imipath.planners.navigator import Navigator, SimulatedRobot, drive
 
-    if args.fov is not None:
-        raise ConfigError("navigate takes the view as --fov-mm, not --fov")
     if args.windows < 1:
         raise ConfigError(f"--windows must be at least 1, got {args.windows}")
     grey = read_grey(args.image)
@@ -100,7 +100,7 @@ def run(args: argparse.Namespace) -> int:
         invert=args.invert,
         free_fraction=args.free_fraction,
     )
-    fov = fov_cells(args.fov_mm, args.cell_mm)
+    fov = fov_cells(args.fov_mm, args.cell_mm) if args.fov is None else check_fov(args.fov)
     start, goal = args.start, args.goal
     if args.pixels:
         start, goal = img.cell_of_pixel(start), img.cell_of_pixel(goal)
