@@ -107,6 +107,7 @@ class Navigator:
         self.history: list[NavStep] = []
         self.status: Status | None = None
         self._local: LocalPlanner | None = None
+        self._trajectory: list[Cell] = []
 
     @property
     def fov(self) -> int:
@@ -152,7 +153,7 @@ class Navigator:
             self.goal,
             rng=rng if rng is not None else np.random.default_rng(0),
         )
-        self._trajectory: list[Cell] = []
+        self._trajectory = []
         self.history = []
         self.status = None
         self.expansions = 0
