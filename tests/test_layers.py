@@ -17,7 +17,9 @@ import pytest
 
 SRC = Path(__file__).resolve().parents[1] / "src"
 PACKAGE = "imipath"
-LAYERS = ("grid", "observe", "planners", "model", "data", "training", "evaluation", "viz", "cli")
+LAYERS = (
+    "grid", "observe", "planners", "model", "data", "training", "evaluation", "viz", "envs", "cli"
+)  # fmt: skip
 """Subpackages in import order: each may import those before it, never those after."""
 ENTRY_POINTS = (f"{PACKAGE}.__main__",)
 """Top-level modules that are entry points, allowed to import any layer."""

@@ -19,6 +19,16 @@ from imipath.errors import (
 
 __version__ = "0.1.0"
 
+
+def __getattr__(name: str) -> object:
+    """``imipath.Navigator``, imported on first use (so ``import imipath`` stays light)."""
+    if name == "Navigator":
+        from imipath.planners.navigator import Navigator
+
+        return Navigator
+    raise AttributeError(f"module 'imipath' has no attribute {name!r}")
+
+
 __all__ = [
     "CheckpointError",
     "ConfigError",
@@ -26,6 +36,7 @@ __all__ = [
     "MapError",
     "MapFormatError",
     "MissingExtraError",
+    "Navigator",
     "PathError",
     "QueryError",
     "__version__",

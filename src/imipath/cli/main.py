@@ -16,7 +16,7 @@ from imipath import __version__
 from imipath.cli.exit_codes import EXIT_BAD_INPUT, EXIT_INTERRUPTED
 from imipath.errors import ImipathError
 
-SUBCOMMANDS = ("plan", "scen", "bench", "demo", "generate", "reproduce", "train")
+SUBCOMMANDS = ("plan", "navigate", "scen", "bench", "demo", "generate", "reproduce", "train")
 """Modules of :mod:`imipath.cli` that define a subcommand, in help order."""
 
 
