@@ -1,34 +1,68 @@
-"""Atomic file writes: readers never see a half-written file; a failed write loses nothing."""
+"""Atomic file writes: readers never see a half-written file; a failed write loses nothing.
+
+What happens at the destination depends on what is there (docs/conventions.md, "Writing files"):
+
+- a regular file, or nothing: a temporary file beside it is written, flushed to disk and moved over
+  it with ``os.replace``. A replaced file keeps its permission bits; a new file gets
+  ``0o666 & ~umask``, like :func:`open`.
+- a symbolic link: followed; its final target is written as above and the link stays a link.
+- a character device or a FIFO (``/dev/null``, ``/dev/stdout``, a named pipe): written straight
+  into, like a shell redirection; it is not replaced and not atomic.
+- anything else (a folder, a block device, a socket): :class:`OSError`, nothing is touched.
+"""
 
 from __future__ import annotations
 
 import contextlib
+import errno
 import os
+import stat
 import tempfile
 from collections.abc import Iterator
 from pathlib import Path
 from typing import IO, Any
+
+_TMP_SUFFIX = ".tmp"
+_TMP_RANDOM = 8
+"""Characters :func:`tempfile.mkstemp` puts between the prefix and the suffix."""
 
 
 @contextlib.contextmanager
 def atomic_write(
     path: str | os.PathLike[str], mode: str = "w", **open_kwargs: Any
 ) -> Iterator[IO[Any]]:
-    """Open a temporary file beside ``path``; on success move it over ``path`` with ``os.replace``.
+    """Open ``path`` for writing so that it changes all at once, on success only.
 
     On an exception the temporary file is removed and ``path`` is left as it was.
 
     Args:
-        path: the destination file; its folder is created when missing.
+        path: the destination; its folder is created when missing (see the module docstring for
+            links, devices and FIFOs).
         mode: ``"w"`` (text) or ``"wb"`` (binary).
         **open_kwargs: passed to :func:`open` (e.g. ``newline=""`` for CSV).
+
+    Raises:
+        OSError: the destination is a folder or another special file, or the write failed.
     """
     if mode not in ("w", "wb"):
         raise ValueError(f"atomic_write supports modes 'w' and 'wb', got {mode!r}")
-    dest = Path(path)
-    dest.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=dest.parent, prefix=f".{dest.name}.", suffix=".tmp")
+    dest = Path(os.path.realpath(path))
     try:
+        st: os.stat_result | None = dest.stat()
+    except FileNotFoundError:
+        st = None
+    if st is not None and (stat.S_ISCHR(st.st_mode) or stat.S_ISFIFO(st.st_mode)):
+        with open(dest, mode, **open_kwargs) as fh:
+            yield fh
+        return
+    if st is not None and not stat.S_ISREG(st.st_mode):
+        kind = "a folder" if stat.S_ISDIR(st.st_mode) else "not a regular file"
+        code = errno.EISDIR if stat.S_ISDIR(st.st_mode) else errno.EINVAL
+        raise OSError(code, f"cannot write there: it is {kind}", str(path))
+    dest.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=dest.parent, prefix=_tmp_prefix(dest), suffix=_TMP_SUFFIX)
+    try:
+        os.fchmod(fd, stat.S_IMODE(st.st_mode) if st is not None else 0o666 & ~_umask())
         with os.fdopen(fd, mode, **open_kwargs) as fh:
             yield fh
             fh.flush()
@@ -37,3 +71,24 @@ def atomic_write(
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
+
+
+def _tmp_prefix(dest: Path) -> str:
+    """``.NAME.``, with NAME cut so the temporary name fits the folder's name length limit."""
+    try:
+        limit = os.pathconf(dest.parent, "PC_NAME_MAX")
+    except (OSError, ValueError):
+        limit = 255
+    room = limit - 2 - _TMP_RANDOM - len(_TMP_SUFFIX)
+    return "." + os.fsdecode(os.fsencode(dest.name)[: max(room, 1)]) + "."
+
+
+def _umask() -> int:
+    """The process umask, read without changing it where ``/proc`` allows."""
+    with contextlib.suppress(OSError, ValueError, StopIteration):
+        with open("/proc/self/status", encoding="ascii") as fh:
+            line = next(ln for ln in fh if ln.startswith("Umask:"))
+        return int(line.split()[1], 8)
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return mask

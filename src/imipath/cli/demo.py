@@ -6,6 +6,7 @@ import argparse
 
 import numpy as np
 
+from imipath.cli.options import SEED
 from imipath.planners import PlanResult, make_planner
 
 DEMO_PLANNERS = ("imipath_astar_local", "astar_local", "astar_global")
@@ -26,7 +27,7 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
     )
     p.add_argument("--family", default="forest", help="map family (default forest)")
     p.add_argument("--size", type=int, default=30, help="map side in cells (default 30)")
-    p.add_argument("--seed", type=int, default=3, help="seed of the map and the query")
+    p.add_argument("--seed", type=SEED, default=3, help="seed of the map and the query")
     p.add_argument("--model", default=None, help="checkpoint of the prior (default: shipped)")
     p.add_argument("--out", default="imipath_demo.png", help="PNG to write")
     p.set_defaults(run=run)

@@ -1,16 +1,22 @@
 """Entry point of the ``imipath`` command.
 
 Subcommands live in sibling modules, each with ``add_parser(subparsers)`` and ``run(args) -> int``.
-Exit codes: 0 success (a solved query), 2 bad input, 3 a query that was not solved, 130 interrupted.
+Exit codes: 0 success (a solved query), 2 bad input or a file that cannot be read or written,
+3 a query that was not solved, 130 interrupted, 141 stdout closed early (``imipath ... | head``:
+nothing more is printed, like other Unix tools killed by SIGPIPE). Every error is one line on stderr.
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import importlib
 import logging
+import os
+import re
 import sys
 from collections.abc import Sequence
+from typing import NoReturn
 
 from imipath import __version__
 from imipath.errors import ImipathError
@@ -22,11 +28,25 @@ EXIT_OK = 0
 EXIT_BAD_INPUT = 2
 EXIT_NOT_SOLVED = 3
 EXIT_INTERRUPTED = 130
+EXIT_BROKEN_PIPE = 141
+
+
+class Parser(argparse.ArgumentParser):
+    """argparse with one-line errors, reading ``-1,0`` as a value (a negative cell), not a flag."""
+
+    def __init__(self, *args: object, **kwargs: object) -> None:
+        super().__init__(*args, **kwargs)  # type: ignore[arg-type]
+        self._negative_number_matcher = re.compile(r"^-\d+(,\s*-?\d+)*$|^-\d*\.\d+$")
+
+    def error(self, message: str) -> NoReturn:
+        """Print ``PROG: error: MESSAGE`` as one line and exit with code 2."""
+        _say(f"{self.prog}: error: {message} (see {self.prog} --help)")
+        sys.exit(EXIT_BAD_INPUT)
 
 
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser with every available subcommand."""
-    parser = argparse.ArgumentParser(
+    parser = Parser(
         prog="imipath",
         description="Path planning under partial observability with learned decision priors.",
     )
@@ -55,13 +75,59 @@ def main(argv: Sequence[str] | None = None) -> int:
     )
     try:
         code: int = args.run(args)
+        sys.stdout.flush()
     except ImipathError as exc:
-        print(f"imipath: error: {exc}", file=sys.stderr)
+        _say(f"imipath: error: {exc}")
+        return EXIT_BAD_INPUT
+    except BrokenPipeError:
+        _silence_stdout()
+        return EXIT_BROKEN_PIPE
+    except OSError as exc:
+        _say(f"imipath: error: {describe_os_error(exc)}")
         return EXIT_BAD_INPUT
     except KeyboardInterrupt:
-        print("imipath: interrupted", file=sys.stderr)
+        _say("imipath: interrupted")
+        return EXIT_INTERRUPTED
+    except SystemError as exc:  # compiled code can wrap a Ctrl-C in a SystemError
+        if not _caused_by_interrupt(exc):
+            raise
+        _say("imipath: interrupted")
         return EXIT_INTERRUPTED
     return code
+
+
+def describe_os_error(exc: OSError) -> str:
+    """``PATH: reason`` for a failed read or write (``str(exc)`` without the errno prefix)."""
+    if exc.strerror is None:
+        return str(exc)
+    names = [str(f) for f in (exc.filename, exc.filename2) if f is not None]
+    return ": ".join([" -> ".join(names), exc.strerror] if names else [exc.strerror])
+
+
+def _caused_by_interrupt(exc: BaseException) -> bool:
+    """True when a KeyboardInterrupt is in the chain of causes of ``exc``."""
+    seen: set[int] = set()
+    current: BaseException | None = exc
+    while current is not None and id(current) not in seen:
+        if isinstance(current, KeyboardInterrupt):
+            return True
+        seen.add(id(current))
+        current = current.__cause__ or current.__context__
+    return False
+
+
+def _say(line: str) -> None:
+    """Print one line on stderr; a closed stderr is ignored."""
+    with contextlib.suppress(OSError, ValueError):
+        print(line, file=sys.stderr, flush=True)
+
+
+def _silence_stdout() -> None:
+    """Point stdout at /dev/null, so the interpreter's last flush finds no broken pipe."""
+    with contextlib.suppress(OSError, ValueError):
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        os.close(devnull)
 
 
 if __name__ == "__main__":

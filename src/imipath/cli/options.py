@@ -3,12 +3,41 @@
 from __future__ import annotations
 
 import argparse
+import logging
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
 
-from imipath.errors import ConfigError
+from imipath.errors import ConfigError, ImipathError
 from imipath.grid.core import Cell
+
+logger = logging.getLogger(__name__)
+
+FOV_MAX = 2047
+"""Largest ``--fov``: a 2047-wide view sees a whole 1024x1024 map from any cell (4 MiB a window)."""
+
+_WARMUP_GRID = np.zeros((5, 5), dtype=bool)
+
+
+def int_in(low: int, high: int | None = None) -> Callable[[str], int]:
+    """An argparse ``type=`` that reads an integer in ``low..high`` (no upper bound when None)."""
+
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
+        if value < low or (high is not None and value > high):
+            allowed = f"{low}..{high}" if high is not None else f"at least {low}"
+            raise argparse.ArgumentTypeError(f"must be {allowed}, got {value}")
+        return value
+
+    return parse
+
+
+SEED = int_in(0)
+"""``type=`` of every ``--seed``: numpy seeds are non-negative integers."""
 
 
 def parse_cell(text: str) -> Cell:
@@ -76,7 +105,7 @@ def add_planner_options(parser: argparse.ArgumentParser, *, default: str | None 
         action="store_true",
         help="allow diagonal moves past one blocked corner (default: never cut corners)",
     )
-    parser.add_argument("--seed", type=int, default=0, help="seed of stochastic planners")
+    parser.add_argument("--seed", type=SEED, default=0, help="seed of stochastic planners")
 
 
 def add_online_options(parser: argparse.ArgumentParser) -> None:
@@ -85,7 +114,10 @@ def add_online_options(parser: argparse.ArgumentParser) -> None:
     Each defaults to ``None``, which leaves the planner's own default in place.
     """
     parser.add_argument(
-        "--fov", type=int, default=None, help="view width W of online planners (odd; default 11)"
+        "--fov",
+        type=int_in(3, FOV_MAX),
+        default=None,
+        help=f"view width W of online planners (odd, 3..{FOV_MAX}; default 11)",
     )
     parser.add_argument(
         "--memory",
@@ -103,6 +135,17 @@ def add_online_options(parser: argparse.ArgumentParser) -> None:
         default=None,
         help="decision prior of learned planners: default (shipped) or a .safetensors checkpoint",
     )
+
+
+def warm_up(planner: Any) -> None:
+    """Plan once on an empty 5x5 map, so loading compiled code stays out of the first timed query.
+
+    A planner that rejects so small a map is left cold (it then warms up on its first query).
+    """
+    try:
+        planner.plan(_WARMUP_GRID, (0, 0), (4, 4), rng=np.random.default_rng(0))
+    except ImipathError as exc:
+        logger.debug("warm-up of %s skipped: %s", getattr(planner, "name", planner), exc)
 
 
 def add_progress_option(parser: argparse.ArgumentParser) -> None:

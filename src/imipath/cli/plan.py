@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import sys
 
 import numpy as np
 
@@ -13,6 +14,7 @@ from imipath.cli.options import (
     load_map_arg,
     parse_cell,
     planner_options,
+    warm_up,
 )
 from imipath.grid.core import validate_query
 from imipath.planners import available_planners, make_planner
@@ -38,7 +40,7 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
 
 def run(args: argparse.Namespace) -> int:
     """Run ``imipath plan`` on the parsed ``args``; return the exit code."""
-    from imipath.cli.main import EXIT_NOT_SOLVED, EXIT_OK
+    from imipath.cli.main import EXIT_BAD_INPUT, EXIT_NOT_SOLVED, EXIT_OK, describe_os_error
     from imipath.errors import QueryError
 
     if args.list_planners:
@@ -49,6 +51,7 @@ def run(args: argparse.Namespace) -> int:
     grid = load_map_arg(args)
     start, goal = validate_query(grid, args.start, args.goal)
     planner = make_planner(args.planner, **planner_options(args))
+    warm_up(planner)
     result = planner.plan(grid, start, goal, rng=np.random.default_rng(args.seed))
     if args.json:
         print(json.dumps(result.to_dict()))
@@ -61,7 +64,15 @@ def run(args: argparse.Namespace) -> int:
     if args.plot:
         from imipath.viz.plot import plot_results
 
-        plot_results(grid, start, goal, [result], args.plot, fov=getattr(planner, "fov", None))
+        try:
+            plot_results(grid, start, goal, [result], args.plot, fov=getattr(planner, "fov", None))
+        except OSError as exc:  # the result above stands; the plot alone failed
+            sys.stdout.flush()
+            print(
+                f"imipath: error: the plot failed: {describe_os_error(exc)}",
+                file=sys.stderr,
+            )
+            return EXIT_BAD_INPUT
         if not args.json:
             print(f"wrote {args.plot}")
     return EXIT_OK if result.solved else EXIT_NOT_SOLVED

@@ -11,7 +11,12 @@ from pathlib import Path
 import numpy as np
 
 from imipath.atomic import atomic_write
-from imipath.cli.options import add_planner_options, add_progress_option, planner_options
+from imipath.cli.options import (
+    add_planner_options,
+    add_progress_option,
+    planner_options,
+    warm_up,
+)
 from imipath.errors import MapFormatError
 from imipath.planners import Status, make_planner
 
@@ -61,7 +66,7 @@ def run(args: argparse.Namespace) -> int:
 
     from imipath.cli.main import EXIT_NOT_SOLVED, EXIT_OK
     from imipath.grid.formats import load_map
-    from imipath.grid.scenarios import read_scen, resolve_scen_map
+    from imipath.grid.scenarios import check_scenario, read_scen, resolve_scen_map
 
     rows = read_scen(args.scen)
     if args.limit is not None:
@@ -71,6 +76,7 @@ def run(args: argparse.Namespace) -> int:
     if not rows:
         raise MapFormatError(f"{args.scen} holds no scenario rows")
     planner = make_planner(args.planner, **planner_options(args))
+    warm_up(planner)
     rng = np.random.default_rng(args.seed)
     grids: dict[Path, np.ndarray] = {}
     records = []
@@ -80,6 +86,7 @@ def run(args: argparse.Namespace) -> int:
         if map_path not in grids:
             grids[map_path] = load_map(map_path)
         grid = grids[map_path]
+        check_scenario(grid, sc)
         result = planner.plan(grid, sc.start, sc.goal, rng=rng)
         ok = row_matches(sc.optimal, result.length, result.status, sc.is_unreachable)
         matched += ok

@@ -141,9 +141,30 @@ def _identity(suite: Suite, planners: Mapping[str, Planner]) -> dict[str, Any]:
     }
 
 
+def _is_bench_folder(out: Path) -> bool:
+    """True when ``out/config.json`` is absent or a benchmark run's (it names a suite).
+
+    ``restart`` removes only such folders' files: a training run's ``config.json`` is kept.
+    A config that is not JSON counts as a benchmark's only when the folder holds nothing else.
+    """
+    config_path = out / "config.json"
+    if not config_path.exists():
+        return True
+    try:
+        config = json.loads(config_path.read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return {p.name for p in out.iterdir() if not p.name.startswith(".")} <= set(RESULT_FILES)
+    return isinstance(config, dict) and {"suite", "planners"} <= set(config)
+
+
 def _prepare_dir(out: Path, identity: dict[str, Any], *, restart: bool) -> None:
     config_path = out / "config.json"
     if restart:
+        if not _is_bench_folder(out):
+            raise ConfigError(
+                f"{config_path} is not a benchmark run's config; --restart discards only "
+                f"benchmark results: pick another --out"
+            )
         for name in RESULT_FILES:
             (out / name).unlink(missing_ok=True)
         return
@@ -157,6 +178,8 @@ def _prepare_dir(out: Path, identity: dict[str, Any], *, restart: bool) -> None:
         old = json.loads(config_path.read_text())
     except json.JSONDecodeError as exc:
         raise ConfigError(f"{config_path} is not valid JSON ({exc}); pass --restart") from None
+    if not isinstance(old, dict):
+        raise ConfigError(f"{config_path} is not a JSON object; pick a new --out")
     mismatch = [k for k in identity if old.get(k) != identity[k]]
     if mismatch:
         raise ConfigError(

@@ -30,6 +30,7 @@ from __future__ import annotations
 
 import logging
 import os
+import warnings
 import zipfile
 from collections.abc import Callable, Sequence
 from pathlib import Path
@@ -361,6 +362,14 @@ def _open_npz(path: Path) -> np.lib.npyio.NpzFile:
         raise MapFormatError(f"{path}: cannot read as numpy archive ({err})") from None
 
 
+def _npz_array(archive: np.lib.npyio.NpzFile, key: str, path: Path) -> np.ndarray:
+    """``archive[key]``; an array that cannot be read without pickle is a format error."""
+    try:
+        return np.asarray(archive[key])
+    except (OSError, ValueError, EOFError, zipfile.BadZipFile) as err:
+        raise MapFormatError(f"{path}[{key}]: cannot read the array ({err})") from None
+
+
 def _is_mpd(keys: Sequence[str]) -> bool:
     return set(MPD_SPLITS.values()) <= set(keys)
 
@@ -374,7 +383,7 @@ def read_npy(path: PathLike) -> np.ndarray:
     path = _existing(path)
     try:
         array = np.load(path, allow_pickle=False)
-    except (OSError, ValueError) as err:
+    except (OSError, ValueError, EOFError) as err:
         raise MapFormatError(f"{path}: cannot read as .npy ({err})") from None
     return _as_grid(array, str(path))
 
@@ -398,7 +407,7 @@ def read_npz(path: PathLike) -> np.ndarray:
                 f"{path}: archive holds {len(keys)} arrays ({', '.join(keys[:6])}"
                 f"{', ...' if len(keys) > 6 else ''}) and none named 'map'{hint}"
             )
-        return _as_grid(archive[key], f"{path}[{key}]")
+        return _as_grid(_npz_array(archive, key, path), f"{path}[{key}]")
 
 
 def read_mpd_split(path: PathLike, split: str = "test") -> np.ndarray:
@@ -422,7 +431,7 @@ def read_mpd_split(path: PathLike, split: str = "test") -> np.ndarray:
                 f"{path}: no array {key!r} (the {split} split); an MP dataset archive holds "
                 f"{', '.join(MPD_SPLITS.values())}"
             )
-        maps = archive[key]
+        maps = _npz_array(archive, key, path)
     if maps.ndim != 3 or 0 in maps.shape:
         raise MapFormatError(f"{path}[{key}]: expected maps (N, H, W), got shape {maps.shape}")
     if not np.isin(maps, (0, 1)).all():
@@ -462,6 +471,9 @@ def _mpd_key(split: str) -> str:
 # Images
 # --------------------------------------------------------------------------------------------
 
+MAX_IMAGE_PIXELS = 4096 * 4096
+"""Largest image map read, in pixels (checked from the header, before decoding)."""
+
 
 def read_png(path: PathLike, *, threshold: int = 128) -> np.ndarray:
     """Read an image map with Pillow; a pixel is free when its grey level is ``>= threshold``.
@@ -494,10 +506,26 @@ def _grey_levels(path: Path) -> tuple[np.ndarray, int]:
 
     Integer arithmetic keeps the threshold exact (a grey 128 pixel is free at threshold 128).
     """
-    from PIL import Image, UnidentifiedImageError
+    from PIL import Image
 
     try:
-        with Image.open(path) as image:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", Image.DecompressionBombWarning)
+            image = Image.open(path)
+    except Image.DecompressionBombError:
+        raise MapFormatError(
+            f"{path}: the image is larger than {MAX_IMAGE_PIXELS} pixels, the image map limit"
+        ) from None
+    except (OSError, ValueError, EOFError, SyntaxError) as err:
+        raise MapFormatError(f"{path}: cannot read as an image ({err})") from None
+    try:
+        with image:
+            width, height = image.size
+            if width * height > MAX_IMAGE_PIXELS:
+                raise MapFormatError(
+                    f"{path}: the image is {width}x{height} pixels, more than the "
+                    f"{MAX_IMAGE_PIXELS} pixels an image map may have"
+                )
             image.load()
             mode = image.mode
             if mode in ("I;16", "I;16L", "I;16B"):
@@ -508,7 +536,9 @@ def _grey_levels(path: Path) -> tuple[np.ndarray, int]:
                 )
             has_alpha = mode in ("LA", "RGBA", "PA") or "transparency" in image.info
             rgba = np.asarray(image.convert("RGBA"), dtype=np.int64)
-    except (OSError, UnidentifiedImageError) as err:
+    except MapFormatError:
+        raise
+    except (OSError, ValueError, EOFError, SyntaxError, Image.DecompressionBombError) as err:
         raise MapFormatError(f"{path}: cannot read as an image ({err})") from None
     # ITU-R 601 luminance in thousandths: 0.299 R + 0.587 G + 0.114 B
     level = rgba[..., 0] * 299 + rgba[..., 1] * 587 + rgba[..., 2] * 114

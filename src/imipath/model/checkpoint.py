@@ -95,7 +95,10 @@ def check_encoding(encoding: Mapping[str, Any], config: STAPNetConfig) -> None:
     Raises:
         CheckpointError: wrong channel count or order, observation or move version, or ``fov``.
     """
-    channels = list(encoding.get("channels", []))
+    channels = encoding.get("channels", [])
+    if not isinstance(channels, list | tuple):
+        raise CheckpointError(f"checkpoint channels {channels!r} are not a list of names")
+    channels = list(channels)
     if len(channels) != config.in_channels or channels != list(CHANNELS):
         raise CheckpointError(
             f"checkpoint channels {channels} do not match this code's observation channels "
@@ -193,21 +196,52 @@ def _read_header(data: bytes, path: Path) -> tuple[dict[str, Any], dict[str, Any
     for name, entry in header.items():
         if name == "__metadata__":
             continue
-        end = entry.get("data_offsets", [0, 0])[1] if isinstance(entry, dict) else None
-        if not isinstance(end, int) or end > body:
+        offsets = entry.get("data_offsets") if isinstance(entry, dict) else None
+        if not _valid_offsets(offsets, body):
             raise CheckpointError(
-                f"{path}: truncated or corrupt checkpoint (tensor {name!r} extends past the end)"
+                f"{path}: truncated or corrupt checkpoint (tensor {name!r} has data offsets "
+                f"{offsets!r}, the data section holds {body} bytes)"
             )
-    raw = (header.get("__metadata__") or {}).get(METADATA_KEY)
+    metadata = header.get("__metadata__") or {}
+    if not isinstance(metadata, dict):
+        raise CheckpointError(f"{path}: corrupt checkpoint header (__metadata__ is not an object)")
+    raw = metadata.get(METADATA_KEY)
     if raw is None:
         raise CheckpointError(f"{path}: a safetensors file, but not an imipath checkpoint")
+    if not isinstance(raw, str):
+        raise CheckpointError(f"{path}: corrupt imipath metadata (not a JSON string)")
     try:
         meta = json.loads(raw)
     except ValueError:
         raise CheckpointError(f"{path}: corrupt imipath metadata (not JSON)") from None
     if not isinstance(meta, dict):
         raise CheckpointError(f"{path}: corrupt imipath metadata (not a JSON object)")
+    for key, kind in _META_TYPES.items():
+        if meta.get(key) is not None and not isinstance(meta[key], kind):
+            raise CheckpointError(
+                f"{path}: corrupt imipath metadata ({key!r} is {type(meta[key]).__name__}, "
+                f"expected {kind.__name__})"
+            )
     return header, meta
+
+
+_META_TYPES: dict[str, type] = {
+    "encoding": dict,
+    "training": dict,
+    "metrics": dict,
+    "model_config": dict,
+    "actions": list,
+}
+"""JSON types of the metadata fields that are read as containers."""
+
+
+def _valid_offsets(offsets: object, body: int) -> bool:
+    """True for ``[begin, end]`` integers with ``0 <= begin <= end <= body``."""
+    if not isinstance(offsets, list) or len(offsets) != 2:
+        return False
+    begin, end = offsets
+    ints = all(isinstance(v, int) and not isinstance(v, bool) for v in offsets)
+    return ints and 0 <= begin <= end <= body
 
 
 def _check_actions(meta: Mapping[str, Any], config: STAPNetConfig, path: Path) -> tuple[str, ...]:

@@ -279,7 +279,8 @@ def run_episode(
         max_steps: move budget; ``None`` = ``H * W``.
         corner_cutting: the diagonal-move rule.
         projection: how an outside goal becomes ``g_local`` (``"polar"``, the paper).
-        rng: passed to ``local.reset``; a fresh ``default_rng(0)`` when ``None``.
+        rng: a Generator or a seed (``default_rng(rng)``), passed to ``local.reset``; seed 0 when
+            ``None``.
         info: extras to record in ``PlanResult.info``.
 
     Returns:
@@ -303,7 +304,7 @@ def run_episode(
     t0 = time.perf_counter()
     view = WindowView(grid, fov)
     knowledge = Knowledge(grid.shape, fov, memory)
-    local.reset(grid.shape, start, goal, rng=rng if rng is not None else np.random.default_rng(0))
+    local.reset(grid.shape, start, goal, rng=np.random.default_rng(0 if rng is None else rng))
     path: list[Cell] = [start]
     expansions = replans = 0
     extra: dict[str, Any] = {"fov": fov, "memory": memory, "max_steps": budget}

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import math
 import os
 from collections.abc import Mapping
 from dataclasses import dataclass, field
@@ -61,7 +62,7 @@ def _number(name: str, value: object, low: float, high: float, *, low_open: bool
             f"{name} must be a number in {'(' if low_open else '['}{low}, {high}], got {value!r}"
         )
     v = float(value)
-    if v < low or v > high or (low_open and v == low):
+    if not math.isfinite(v) or v < low or v > high or (low_open and v == low):
         raise ConfigError(
             f"{name} must be in {'(' if low_open else '['}{low}, {high}], got {value!r}"
         )

@@ -420,7 +420,7 @@ class ACOGlobal:
             variant_rules(self.variant),
             ants=ants,
             iterations=iterations,
-            rng=rng if rng is not None else np.random.default_rng(0),
+            rng=np.random.default_rng(0 if rng is None else rng),
             heuristic=self.heuristic,
             corner_cutting=self.corner_cutting,
         )
