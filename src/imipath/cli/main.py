@@ -3,7 +3,8 @@
 Subcommands live in sibling modules, each with ``add_parser(subparsers)`` and ``run(args) -> int``.
 Exit codes: 0 success (a solved query), 2 bad input or a file that cannot be read or written,
 3 a query that was not solved, 130 interrupted, 141 stdout closed early (``imipath ... | head``:
-nothing more is printed, like other Unix tools killed by SIGPIPE). Every error is one line on stderr.
+nothing more is printed, like other Unix tools killed by SIGPIPE). Every error is one line on
+stderr.
 """
 
 from __future__ import annotations

@@ -1,0 +1,518 @@
+"""Bad and hostile input (issue 18): one clear line and the right exit code, nothing damaged.
+
+Each test is named after the case it covers; the fuzz profile over every planner is in
+``test_fuzz.py``.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import stat
+import struct
+import subprocess
+import sys
+import threading
+import zlib
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from imipath.atomic import atomic_write
+from imipath.cli.main import main
+from imipath.errors import CheckpointError, MapFormatError
+from imipath.grid.formats import load_map, parse_ascii, write_ascii, write_movingai_map
+from imipath.planners import make_planner
+
+OPEN_MAP = """
+.......
+.......
+.......
+"""
+
+SRC = Path(__file__).resolve().parents[1] / "src"
+
+
+@pytest.fixture()
+def open_map(tmp_path: Path) -> Path:
+    return write_ascii(tmp_path / "open.txt", parse_ascii(OPEN_MAP))
+
+
+def run_cli(capsys: pytest.CaptureFixture[str], *argv: str) -> tuple[int, str, str]:
+    try:
+        code = main(list(argv))
+    except SystemExit as exc:  # argparse errors exit from inside parse_args
+        code = int(exc.code or 0)
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def one_error_line(err: str) -> str:
+    lines = err.strip().splitlines()
+    assert len(lines) == 1, err
+    assert "Traceback" not in err
+    return lines[0]
+
+
+def plan_args(open_map: Path, *extra: str) -> list[str]:
+    return ["plan", "--map", str(open_map), "--start", "0,0", "--goal", "2,6", *extra]
+
+
+# --- 1: writes follow links and go straight into devices and FIFOs -----------------------------
+
+
+def test_write_follows_a_symlink(tmp_path: Path) -> None:
+    target = tmp_path / "target.txt"
+    target.write_text("old")
+    link = tmp_path / "link.txt"
+    link.symlink_to(target)
+    with atomic_write(link) as fh:
+        fh.write("new")
+    assert link.is_symlink() and os.readlink(link) == str(target)
+    assert target.read_text() == "new"
+
+
+def test_write_into_a_character_device_leaves_it_a_device(tmp_path: Path) -> None:
+    link = tmp_path / "null.png"
+    link.symlink_to(os.devnull)
+    with atomic_write(link, "wb") as fh:
+        fh.write(b"png bytes")
+    assert link.is_symlink()
+    assert stat.S_ISCHR(os.stat(os.devnull).st_mode)
+    assert not list(Path("/dev").glob(".null.*.tmp"))
+
+
+def test_write_into_a_fifo_streams_to_its_reader(tmp_path: Path) -> None:
+    fifo = tmp_path / "pipe"
+    os.mkfifo(fifo)
+    got: list[bytes] = []
+    reader = threading.Thread(target=lambda: got.append(fifo.read_bytes()), daemon=True)
+    reader.start()
+    with atomic_write(fifo, "wb") as fh:
+        fh.write(b"streamed")
+    reader.join(timeout=10)
+    assert got == [b"streamed"]
+    assert stat.S_ISFIFO(os.stat(fifo).st_mode)
+
+
+def test_write_onto_a_folder_is_refused_and_leaves_it(tmp_path: Path) -> None:
+    folder = tmp_path / "out"
+    folder.mkdir()
+    (folder / "keep").write_text("x")
+    with pytest.raises(IsADirectoryError), atomic_write(folder) as fh:
+        fh.write("never")
+    assert (folder / "keep").read_text() == "x"
+
+
+def test_plot_onto_a_device_link_keeps_the_link(
+    capsys: pytest.CaptureFixture[str], open_map: Path, tmp_path: Path
+) -> None:
+    link = tmp_path / "plot.png"
+    link.symlink_to(os.devnull)
+    code, out, _ = run_cli(capsys, *plan_args(open_map, "--plot", str(link)))
+    assert code == 0 and "solved" in out
+    assert link.is_symlink()
+
+
+# --- 2: OSError and broken pipes ---------------------------------------------------------------
+
+
+def test_solved_plan_whose_plot_fails_prints_its_result(
+    capsys: pytest.CaptureFixture[str], open_map: Path, tmp_path: Path
+) -> None:
+    full = tmp_path / "full.png"
+    full.symlink_to("/dev/full")  # every write fails with ENOSPC, like a full disk
+    code, out, err = run_cli(capsys, *plan_args(open_map, "--plot", str(full)))
+    assert code == 2
+    assert out.startswith("astar_global: solved")
+    assert "plot failed" in one_error_line(err) and "No space left" in err
+
+
+def test_plot_onto_a_folder_is_one_line(
+    capsys: pytest.CaptureFixture[str], open_map: Path, tmp_path: Path
+) -> None:
+    code, out, err = run_cli(capsys, *plan_args(open_map, "--json", "--plot", str(tmp_path)))
+    assert code == 2
+    assert json.loads(out)["status"] == "solved"
+    assert str(tmp_path) in one_error_line(err)
+
+
+def test_out_onto_a_regular_file_is_one_line(
+    capsys: pytest.CaptureFixture[str], tmp_path: Path
+) -> None:
+    blocker = tmp_path / "file"
+    blocker.write_text("keep")
+    code, _, err = run_cli(
+        capsys,
+        "bench",
+        "--suite",
+        "small",
+        "--planners",
+        "astar_global",
+        "--limit",
+        "1",
+        "--out",
+        str(blocker / "run"),
+        "--no-progress",
+    )
+    assert code == 2
+    assert "imipath: error:" in one_error_line(err)
+    assert blocker.read_text() == "keep"
+
+
+def test_too_long_a_file_name_is_one_line(
+    capsys: pytest.CaptureFixture[str], open_map: Path, tmp_path: Path
+) -> None:
+    code, _, err = run_cli(capsys, *plan_args(open_map, "--plot", str(tmp_path / ("x" * 300))))
+    assert code == 2
+    assert "too long" in one_error_line(err)
+
+
+def test_broken_pipe_exits_quietly() -> None:
+    read_end, write_end = os.pipe()
+    os.close(read_end)  # the reader is gone before anything is written, like `| head -0`
+    env = {**os.environ, "PYTHONPATH": str(SRC)}
+    proc = subprocess.run(
+        [sys.executable, "-m", "imipath", "plan", "--list-planners"],
+        stdout=write_end,
+        stderr=subprocess.PIPE,
+        env=env,
+        timeout=120,
+    )
+    os.close(write_end)
+    assert proc.returncode == 141
+    assert proc.stderr == b""
+
+
+# --- 3: Ctrl-C inside compiled code ------------------------------------------------------------
+
+
+def test_interrupt_wrapped_in_system_error_exits_130(
+    capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    import imipath.cli.bench as bench
+
+    def interrupted(args: object) -> int:
+        try:
+            raise KeyboardInterrupt
+        except KeyboardInterrupt as exc:
+            raise SystemError("compiled function returned a result with an exception set") from exc
+
+    monkeypatch.setattr(bench, "run", interrupted)
+    code, _, err = run_cli(capsys, "bench", "--list")
+    assert code == 130
+    assert one_error_line(err) == "imipath: interrupted"
+
+
+def test_other_system_errors_still_surface(monkeypatch: pytest.MonkeyPatch) -> None:
+    import imipath.cli.bench as bench
+
+    def broken(args: object) -> int:
+        raise SystemError("a real bug")
+
+    monkeypatch.setattr(bench, "run", broken)
+    with pytest.raises(SystemError):
+        main(["bench", "--list"])
+
+
+# --- 4: negative seeds -------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("command", ["plan", "scen", "demo", "generate"])
+def test_negative_seed_is_one_line(capsys: pytest.CaptureFixture[str], command: str) -> None:
+    argv = {"plan": ["plan"], "scen": ["scen", "x.scen"]}.get(command, [command])
+    code, _, err = run_cli(capsys, *argv, "--seed", "-1")
+    assert code == 2
+    assert "--seed: must be at least 0, got -1" in one_error_line(err)
+
+
+# --- 5: image bombs ----------------------------------------------------------------------------
+
+
+def png_claiming(width: int, height: int) -> bytes:
+    """A tiny PNG whose header claims ``width x height`` pixels."""
+
+    def chunk(kind: bytes, data: bytes) -> bytes:
+        crc = zlib.crc32(kind + data) & 0xFFFFFFFF
+        return struct.pack(">I", len(data)) + kind + data + struct.pack(">I", crc)
+
+    header = struct.pack(">IIBBBBB", width, height, 8, 0, 0, 0, 0)
+    return (
+        b"\x89PNG\r\n\x1a\n"
+        + chunk(b"IHDR", header)
+        + chunk(b"IDAT", zlib.compress(b"\0" * 10))
+        + chunk(b"IEND", b"")
+    )
+
+
+@pytest.mark.parametrize("side", [30000, 10000, 5000])
+def test_huge_png_header_is_one_line(
+    capsys: pytest.CaptureFixture[str], tmp_path: Path, side: int
+) -> None:
+    png = tmp_path / "bomb.png"
+    png.write_bytes(png_claiming(side, side))
+    code, _, err = run_cli(capsys, "plan", "--map", str(png), "--start", "0,0", "--goal", "1,1")
+    assert code == 2
+    assert "pixels" in one_error_line(err)
+    with pytest.raises(MapFormatError):
+        load_map(png)
+
+
+# --- 6: --fov bound ----------------------------------------------------------------------------
+
+
+def test_huge_fov_is_refused_before_allocating(
+    capsys: pytest.CaptureFixture[str], open_map: Path
+) -> None:
+    code, _, err = run_cli(
+        capsys, *plan_args(open_map, "--planner", "astar_local", "--fov", "200001")
+    )
+    assert code == 2
+    assert "--fov: must be 3..2047" in one_error_line(err)
+
+
+# --- 7: file modes -----------------------------------------------------------------------------
+
+
+def test_new_file_respects_the_umask(tmp_path: Path) -> None:
+    old = os.umask(0o027)
+    try:
+        with atomic_write(tmp_path / "new.txt") as fh:
+            fh.write("x")
+    finally:
+        os.umask(old)
+    assert stat.S_IMODE((tmp_path / "new.txt").stat().st_mode) == 0o640
+
+
+def test_replaced_file_keeps_its_mode(tmp_path: Path) -> None:
+    path = tmp_path / "kept.txt"
+    path.write_text("old")
+    path.chmod(0o654)
+    with atomic_write(path) as fh:
+        fh.write("new")
+    assert stat.S_IMODE(path.stat().st_mode) == 0o654
+    assert path.read_text() == "new"
+
+
+# --- 8: non-finite training numbers ------------------------------------------------------------
+
+
+@pytest.mark.parametrize("flag", ["--lr", "--weight-decay"])
+@pytest.mark.parametrize("value", ["nan", "inf"])
+def test_train_rejects_non_finite_numbers_and_writes_nothing(
+    capsys: pytest.CaptureFixture[str], tmp_path: Path, flag: str, value: str
+) -> None:
+    run = tmp_path / "run"
+    code, _, err = run_cli(
+        capsys, "train", "--data", str(tmp_path / "data"), "--out", str(run), flag, value
+    )
+    assert code == 2
+    assert value in one_error_line(err)
+    assert not run.exists()
+
+
+# --- 9: archives and checkpoints with the wrong types ------------------------------------------
+
+
+def test_npz_of_object_arrays_is_one_line(
+    capsys: pytest.CaptureFixture[str], tmp_path: Path
+) -> None:
+    single = tmp_path / "single.npz"
+    np.savez(single, map=np.array([None, 1], dtype=object))
+    mpd = tmp_path / "mpd.npz"
+    np.savez(mpd, **{f"arr_{i}": np.array([None], dtype=object) for i in range(12)})
+    for path in (single, mpd):
+        code, _, err = run_cli(
+            capsys, "plan", "--map", str(path), "--start", "0,0", "--goal", "0,1"
+        )
+        assert code == 2
+        assert "cannot read the array" in one_error_line(err)
+
+
+def shipped_checkpoint() -> bytes:
+    return (SRC / "imipath" / "model" / "pretrained" / "default.safetensors").read_bytes()
+
+
+def with_header(data: bytes, edit: object) -> bytes:
+    """``data`` with its safetensors header replaced by ``edit(header)``."""
+    (size,) = struct.unpack("<Q", data[:8])
+    header = json.loads(data[8 : 8 + size])
+    assert callable(edit)
+    new = json.dumps(edit(header)).encode()
+    return struct.pack("<Q", len(new)) + new + data[8 + size :]
+
+
+def _set_meta(header: dict, key: str, value: object) -> dict:
+    meta = json.loads(header["__metadata__"]["imipath"])
+    meta[key] = value
+    header["__metadata__"]["imipath"] = json.dumps(meta)
+    return header
+
+
+def _first_tensor(header: dict) -> str:
+    return next(k for k in header if k != "__metadata__")
+
+
+HEADER_EDITS = {
+    "metadata_list": lambda h: {**h, "__metadata__": [1, 2]},
+    "metadata_value_not_str": lambda h: {**h, "__metadata__": {"imipath": 5}},
+    "actions_int": lambda h: _set_meta(h, "actions", 5),
+    "encoding_list": lambda h: _set_meta(h, "encoding", [1]),
+    "channels_int": lambda h: _set_meta(h, "encoding", {"channels": 3}),
+    "model_config_str": lambda h: _set_meta(h, "model_config", "big"),
+    "offsets_empty": lambda h: {**h, _first_tensor(h): {**h[_first_tensor(h)], "data_offsets": []}},
+    "offsets_reversed": lambda h: {
+        **h,
+        _first_tensor(h): {**h[_first_tensor(h)], "data_offsets": [8, 4]},
+    },
+}
+
+
+@pytest.mark.parametrize("case", sorted(HEADER_EDITS))
+def test_checkpoint_header_of_wrong_types_is_a_checkpoint_error(tmp_path: Path, case: str) -> None:
+    from imipath.model.checkpoint import load_model
+
+    path = tmp_path / f"{case}.safetensors"
+    path.write_bytes(with_header(shipped_checkpoint(), HEADER_EDITS[case]))
+    with pytest.raises(CheckpointError):
+        load_model(path)
+
+
+# --- 10: bench --restart keeps other runs' configs ---------------------------------------------
+
+
+def test_bench_restart_refuses_a_training_run_folder(
+    capsys: pytest.CaptureFixture[str], tmp_path: Path
+) -> None:
+    run = tmp_path / "run"
+    run.mkdir()
+    training = json.dumps({"arch": "stapnet", "lr": 0.001})
+    (run / "config.json").write_text(training)
+    (run / "model.safetensors").write_bytes(b"weights")
+    code, _, err = run_cli(
+        capsys,
+        "bench",
+        "--suite",
+        "small",
+        "--planners",
+        "astar_global",
+        "--limit",
+        "1",
+        "--out",
+        str(run),
+        "--restart",
+        "--no-progress",
+    )
+    assert code == 2
+    assert "not a benchmark run's config" in one_error_line(err)
+    assert (run / "config.json").read_text() == training
+
+
+def test_bench_restart_still_discards_a_bench_run(
+    capsys: pytest.CaptureFixture[str], tmp_path: Path
+) -> None:
+    argv = ["bench", "--suite", "small", "--planners", "astar_global", "--limit", "1"]
+    out = ["--out", str(tmp_path / "b"), "--no-progress"]
+    assert run_cli(capsys, *argv, *out)[0] == 0
+    code, stdout, _ = run_cli(capsys, *argv, *out, "--restart")
+    assert code == 0 and "astar_global" in stdout.replace("A*", "astar_global")
+
+
+# --- 11: scen checks each row's map size -------------------------------------------------------
+
+
+def test_scen_row_of_another_map_size_is_one_line(
+    capsys: pytest.CaptureFixture[str], tmp_path: Path
+) -> None:
+    write_movingai_map(tmp_path / "m.map", np.zeros((4, 6), dtype=bool))
+    (tmp_path / "m.scen").write_text("version 1\n0\tm.map\t5\t4\t0\t0\t3\t3\t4.24264069\n")
+    code, _, err = run_cli(capsys, "scen", str(tmp_path / "m.scen"), "--no-progress")
+    assert code == 2
+    assert "expects a 4x5 map" in one_error_line(err)
+
+
+# --- 12: argparse ------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [["plan", "--bogus"], ["bench", "--workers", "x"], ["nosuch"], ["plan", "--start", "1"], []],
+)
+def test_argparse_errors_are_one_line(capsys: pytest.CaptureFixture[str], argv: list[str]) -> None:
+    code, _, err = run_cli(capsys, *argv)
+    assert code == 2
+    assert "error:" in one_error_line(err)
+
+
+def test_negative_cell_parses_as_a_value(
+    capsys: pytest.CaptureFixture[str], open_map: Path
+) -> None:
+    code, _, err = run_cli(
+        capsys, "plan", "--map", str(open_map), "--start", "-1,0", "--goal", "2,-3"
+    )
+    assert code == 2
+    assert "start (-1, 0) is outside the 3x7 map" in one_error_line(err)
+
+
+# --- 13: long output names ---------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("length", [242, 250, 255])
+def test_longest_file_names_can_be_written(tmp_path: Path, length: int) -> None:
+    path = tmp_path / ("n" * (length - 4) + ".csv")
+    with atomic_write(path) as fh:
+        fh.write("ok")
+    assert path.read_text() == "ok"
+    assert [p.name for p in tmp_path.iterdir()] == [path.name]
+
+
+# --- 14: compiled-code loading stays out of the timed query ------------------------------------
+
+
+@pytest.mark.parametrize("command", ["plan", "scen"])
+def test_first_timed_query_follows_a_warm_up(
+    capsys: pytest.CaptureFixture[str],
+    monkeypatch: pytest.MonkeyPatch,
+    tmp_path: Path,
+    command: str,
+) -> None:
+    import importlib
+
+    module = importlib.import_module(f"imipath.cli.{command}")
+    shapes: list[tuple[int, ...]] = []
+    real = module.make_planner
+
+    def recording(name: str, **options: object) -> object:
+        planner = real(name, **options)
+        plan = planner.plan
+
+        def spy(grid: np.ndarray, *args: object, **kwargs: object) -> object:
+            shapes.append(grid.shape)
+            return plan(grid, *args, **kwargs)
+
+        object.__setattr__(planner, "plan", spy)
+        return planner
+
+    monkeypatch.setattr(module, "make_planner", recording)
+    write_movingai_map(tmp_path / "m.map", np.zeros((4, 6), dtype=bool))
+    (tmp_path / "m.scen").write_text("version 1\n0\tm.map\t6\t4\t0\t0\t3\t3\t4.24264069\n")
+    if command == "plan":
+        argv = ["plan", "--map", str(tmp_path / "m.map"), "--start", "0,0", "--goal", "3,3"]
+    else:
+        argv = ["scen", str(tmp_path / "m.scen"), "--no-progress"]
+    assert run_cli(capsys, *argv)[0] == 0
+    assert shapes == [(5, 5), (4, 6)]
+
+
+# --- 15: rng= takes a seed ---------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("name", ["mmas_light", "pfaco", "imipath_pfaco_light", "ihmaco_light"])
+def test_rng_takes_an_integer_seed(name: str) -> None:
+    grid = np.zeros((9, 9), dtype=bool)
+    grid[2:7, 4] = True
+    seeded = make_planner(name).plan(grid, (4, 0), (4, 8), rng=7)  # type: ignore[arg-type]
+    generated = make_planner(name).plan(grid, (4, 0), (4, 8), rng=np.random.default_rng(7))
+    assert seeded.path == generated.path
+    assert seeded.status == generated.status
