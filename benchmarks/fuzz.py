@@ -1,0 +1,434 @@
+"""Fuzz every registered planner: a legal path or an explicit failure status, never an exception.
+
+Map ``i`` of a run comes from ``SeedSequence(seed).spawn``, so it is the same whatever ``--count``:
+a map of a random family (every family of :data:`~imipath.grid.generators.FAMILIES`), cropped to
+random sides in ``--sizes`` (families draw maps of side >= 11; smaller sides are crops), sometimes
+with random cells flipped. It is planned by one planner, taken in turn from
+:func:`~imipath.planners.available_planners` (the learned ones with the shipped model), with random
+options it accepts (corner rule, step budget, memory, and the view width of planners without a
+network), on three queries:
+
+- ``random``: two random free cells (possibly in different components);
+- an adversarial one: ``same`` (start = goal), ``adjacent`` (a diagonal neighbour, often past a
+  corner), ``unreachable`` (another component), ``corners`` (the free cells nearest two opposite
+  corners) or ``far`` (the farthest free cell from a random one);
+- an invalid one: ``blocked`` (start or goal on an obstacle) or ``outside`` (off the map), which
+  must be refused with an :class:`~imipath.errors.ImipathError`.
+
+Each result of a valid query is checked: a :class:`~imipath.planners.PlanResult` whose path is a
+legal walk from the start (:func:`~imipath.grid.paths.check_path`: each move legal, no corner
+cutting unless enabled) ending at the goal when solved, with ``length``/``steps`` that match the
+path; a complete planner (``astar_global``) must solve every reachable query. Anything else, and
+any exception, is a failure, listed with what reproduces it.
+
+    python benchmarks/fuzz.py --seed 0 --count 200                      # a few minutes
+    nice -n 15 python benchmarks/fuzz.py --seed 1 --count 10000 --out fuzz.json   # the long run
+
+The report (``--out``, rewritten every ``--flush`` maps and at the end, also on Ctrl-C or SIGTERM)
+holds the counts so far; the exit code is 0 when there was no failure, 1 otherwise.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import functools
+import json
+import math
+import signal
+import sys
+import time
+from collections import Counter
+from collections.abc import Callable, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from imipath.atomic import atomic_write
+from imipath.errors import ImipathError, PathError
+from imipath.grid.generators import FAMILIES, generate_map
+from imipath.grid.moves import MOVES
+from imipath.grid.paths import check_path, path_length
+from imipath.grid.sampling import connected_components
+from imipath.planners import PlanResult, Status, available_planners, make_planner
+
+FAMILY_MIN_SIDE = 11
+"""Smallest side the map families draw; smaller maps are crops of an 11-side map."""
+
+COMPLETE_PLANNERS = frozenset({"astar_global"})
+"""Planners that must solve every query whose goal is reachable."""
+
+ADVERSARIAL = ("same", "adjacent", "unreachable", "corners", "far")
+INVALID = ("blocked", "outside")
+
+
+@dataclasses.dataclass(frozen=True)
+class Query:
+    """One start/goal pair; ``valid`` is False for queries that must be refused."""
+
+    kind: str
+    start: tuple[int, int]
+    goal: tuple[int, int]
+    valid: bool
+
+
+@dataclasses.dataclass
+class Report:
+    """Counts of one fuzz run, and every failure with what reproduces it."""
+
+    seed: int
+    sizes: tuple[int, int]
+    maps: int = 0
+    queries: int = 0
+    statuses: Counter[str] = dataclasses.field(default_factory=Counter)
+    per_planner: Counter[str] = dataclasses.field(default_factory=Counter)
+    refused: int = 0
+    invalid: int = 0
+    exceptions: int = 0
+    failures: list[dict[str, Any]] = dataclasses.field(default_factory=list)
+    seconds: float = 0.0
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready counts (failures listed, at most 200)."""
+        out = dataclasses.asdict(self)
+        out["statuses"] = dict(sorted(self.statuses.items()))
+        out["per_planner"] = dict(sorted(self.per_planner.items()))
+        out["failures"] = self.failures[:200]
+        return out
+
+    def line(self) -> str:
+        """One line of counts."""
+        return (
+            f"{self.maps} maps, {self.queries} queries ({len(self.per_planner)} planners): "
+            f"{self.invalid} invalid results, {self.exceptions} exceptions, "
+            f"{self.refused} invalid queries refused; "
+            f"statuses {dict(sorted(self.statuses.items()))}; {self.seconds:.0f} s"
+        )
+
+
+# --- maps and queries --------------------------------------------------------------------------
+
+
+def draw_map(rng: np.random.Generator, sizes: tuple[int, int]) -> tuple[str, np.ndarray]:
+    """``(family, grid (H, W) bool)`` with sides in ``sizes`` and at least two free cells."""
+    family = str(rng.choice(list(FAMILIES)))
+    h, w = (int(rng.integers(sizes[0], sizes[1] + 1)) for _ in range(2))
+    full = generate_map(family, (max(h, FAMILY_MIN_SIDE), max(w, FAMILY_MIN_SIDE)), rng=rng)
+    r0 = int(rng.integers(0, full.shape[0] - h + 1))
+    c0 = int(rng.integers(0, full.shape[1] - w + 1))
+    grid = full[r0 : r0 + h, c0 : c0 + w].copy()
+    if rng.random() < 0.25:
+        grid ^= rng.random(grid.shape) < rng.uniform(0.0, 0.2)
+    free = np.flatnonzero(~grid)
+    if free.size < 2:
+        grid.flat[rng.choice(grid.size, size=2, replace=False)] = False
+    return family, np.ascontiguousarray(grid)
+
+
+def _cell(flat: int | np.integer, shape: tuple[int, ...]) -> tuple[int, int]:
+    r, c = np.unravel_index(int(flat), shape)
+    return int(r), int(c)
+
+
+def draw_queries(grid: np.ndarray, labels: np.ndarray, rng: np.random.Generator) -> list[Query]:
+    """A random query, an adversarial one and an invalid one (see the module docstring)."""
+    free = np.flatnonzero(~grid)
+    pick = lambda: _cell(rng.choice(free), grid.shape)  # noqa: E731
+    a, b = pick(), pick()
+    queries = [Query("random", a, b, True)]
+    kind = str(rng.choice(ADVERSARIAL))
+    queries.append(_adversarial(kind, grid, labels, free, pick(), rng))
+    queries.append(_invalid(str(rng.choice(INVALID)), grid, pick(), rng))
+    return queries
+
+
+def _adversarial(
+    kind: str,
+    grid: np.ndarray,
+    labels: np.ndarray,
+    free: np.ndarray,
+    a: tuple[int, int],
+    rng: np.random.Generator,
+) -> Query:
+    h, w = grid.shape
+    rows, cols = np.unravel_index(free, grid.shape)
+    if kind == "adjacent":
+        diagonal = [(a[0] + dr, a[1] + dc) for dr, dc in MOVES if dr and dc]
+        near = [c for c in diagonal if 0 <= c[0] < h and 0 <= c[1] < w and not grid[c]]
+        if near:
+            return Query(kind, a, near[int(rng.integers(len(near)))], True)
+        kind = "same"
+    if kind == "unreachable":
+        other = free[labels.flat[free] != labels[a]]
+        if other.size:
+            return Query(kind, a, _cell(rng.choice(other), grid.shape), True)
+        kind = "far"
+    if kind == "corners":
+        flip = bool(rng.integers(2))
+        d0 = rows + (cols if not flip else (w - 1 - cols))
+        d1 = (h - 1 - rows) + ((w - 1 - cols) if not flip else cols)
+        return Query(
+            kind,
+            _cell(free[np.argmin(d0)], grid.shape),
+            _cell(free[np.argmin(d1)], grid.shape),
+            True,
+        )
+    if kind == "far":
+        dist = np.maximum(np.abs(rows - a[0]), np.abs(cols - a[1]))
+        return Query(kind, a, _cell(free[np.argmax(dist)], grid.shape), True)
+    return Query("same", a, a, True)
+
+
+def _invalid(kind: str, grid: np.ndarray, a: tuple[int, int], rng: np.random.Generator) -> Query:
+    blocked = np.flatnonzero(grid)
+    if kind == "blocked" and blocked.size:
+        cell = _cell(rng.choice(blocked), grid.shape)
+        return Query(kind, cell, a, False) if rng.integers(2) else Query(kind, a, cell, False)
+    h, w = grid.shape
+    outside = [(-1, int(rng.integers(w))), (h, 0), (0, w), (int(rng.integers(h)), -1), (h + 5, w)]
+    cell = outside[int(rng.integers(len(outside)))]
+    return Query("outside", a, cell, False) if rng.integers(2) else Query("outside", cell, a, False)
+
+
+# --- planners ----------------------------------------------------------------------------------
+
+
+def draw_options(name: str, shape: tuple[int, int], rng: np.random.Generator) -> dict[str, Any]:
+    """Random options that planner ``name`` accepts (its dataclass fields; ``fov`` only when the
+    planner takes any view width)."""
+    default = make_planner(name)
+    fields = (
+        {f.name for f in dataclasses.fields(default)}
+        if dataclasses.is_dataclass(default)
+        else set()
+    )
+    drawn = {
+        "memory": str(rng.choice(["none", "seen"])),
+        "fov": int(rng.choice([3, 5, 7, 11, 15])),
+        "max_steps": int(rng.integers(1, 3 * (shape[0] + shape[1]) + 1)),
+        "corner_cutting": bool(rng.random() < 0.3),
+    }
+    if rng.random() < 0.3:
+        del drawn["max_steps"]  # the planner's own budget (H * W)
+    if not _any_fov(name):
+        del drawn["fov"]
+    return {k: v for k, v in drawn.items() if k in fields}  # in the order build_planner drops
+
+
+def build_planner(name: str, options: dict[str, Any]) -> tuple[Any, dict[str, Any]]:
+    """The planner with ``options``, less those it refuses (a ConfigError drops one at a time)."""
+    options = dict(options)
+    while True:
+        try:
+            return make_planner(name, **options), options
+        except ImipathError:
+            if not options:
+                raise
+            options.pop(next(iter(options)))
+
+
+@functools.cache
+def _any_fov(name: str) -> bool:
+    """True when ``name`` plans with a 5-wide view (planners with a network need their fov)."""
+    try:
+        make_planner(name, fov=5).plan(np.zeros((5, 5), dtype=bool), (0, 0), (4, 4))
+    except ImipathError:
+        return False
+    return True
+
+
+# --- checking ----------------------------------------------------------------------------------
+
+
+def check_result(
+    grid: np.ndarray,
+    query: Query,
+    result: object,
+    *,
+    corner_cutting: bool,
+    reachable: bool,
+    complete: bool,
+) -> str | None:
+    """Why ``result`` is not an acceptable answer to ``query``, or None when it is."""
+    if not isinstance(result, PlanResult) or not isinstance(result.status, Status):
+        return f"not a PlanResult with a Status: {result!r}"[:300]
+    try:
+        check_path(
+            grid,
+            result.path,
+            query.start,
+            query.goal if result.solved else None,
+            corner_cutting=corner_cutting,
+        )
+    except PathError as exc:
+        return f"{result.status.value} path: {exc}"
+    if result.steps != len(result.path) - 1:
+        return f"steps {result.steps} but the path has {len(result.path)} cells"
+    expected = path_length(result.path)
+    if not math.isclose(result.length, expected, rel_tol=1e-9, abs_tol=1e-9):
+        return f"length {result.length} but the path measures {expected}"
+    if result.expansions < 0 or not (math.isfinite(result.time_s) and result.time_s >= 0):
+        return f"expansions {result.expansions}, time_s {result.time_s}"
+    if complete and reachable and not result.solved:
+        return f"a complete planner answered {result.status.value} on a reachable goal"
+    return None
+
+
+# --- the run -----------------------------------------------------------------------------------
+
+
+def fuzz(
+    seed: int,
+    count: int,
+    *,
+    sizes: tuple[int, int] = (5, 64),
+    planners: Sequence[str] | None = None,
+    start: int = 0,
+    on_map: Callable[[Report], None] | None = None,
+    report: Report | None = None,
+) -> Report:
+    """Run maps ``start .. start+count-1`` of ``seed``; map ``i`` goes to planner ``i % len``.
+
+    Args:
+        seed: the run's seed.
+        count: maps to run.
+        sizes: smallest and largest map side, inclusive.
+        planners: registry names (default: every registered planner).
+        start: index of the first map (to continue a run).
+        on_map: called with the report after each map.
+        report: the report to fill (a new one when None); it holds the counts so far when the
+            run is interrupted.
+    """
+    names = list(planners) if planners is not None else available_planners()
+    report = report if report is not None else Report(seed=seed, sizes=sizes)
+    t0 = time.perf_counter()
+    children = np.random.SeedSequence(seed).spawn(start + count)[start:]
+    for i, child in enumerate(children, start=start):
+        rng = np.random.default_rng(child)
+        name = names[i % len(names)]
+        family, grid = draw_map(rng, sizes)
+        labels = connected_components(grid)
+        planner, options = build_planner(name, draw_options(name, grid.shape, rng))
+        cc = bool(getattr(planner, "corner_cutting", False))
+        for query in draw_queries(grid, labels, rng):
+            where = {
+                "map": i,
+                "family": family,
+                "shape": list(grid.shape),
+                "planner": name,
+                "options": options,
+                "query": dataclasses.asdict(query),
+            }
+            report.queries += 1
+            report.per_planner[name] += 1
+            _run_query(report, planner, grid, labels, query, cc, name, where, rng)
+        report.maps += 1
+        report.seconds = time.perf_counter() - t0
+        if on_map is not None:
+            on_map(report)
+    return report
+
+
+def _run_query(
+    report: Report,
+    planner: Any,
+    grid: np.ndarray,
+    labels: np.ndarray,
+    query: Query,
+    corner_cutting: bool,
+    name: str,
+    where: dict[str, Any],
+    rng: np.random.Generator,
+) -> None:
+    try:
+        result = planner.plan(grid, query.start, query.goal, rng=rng)
+    except ImipathError as exc:
+        if query.valid:
+            report.exceptions += 1
+            report.failures.append({**where, "error": f"{type(exc).__name__}: {exc}"})
+        else:
+            report.refused += 1
+        return
+    except Exception as exc:  # noqa: BLE001 - any other exception is what we hunt for
+        report.exceptions += 1
+        report.failures.append({**where, "error": f"{type(exc).__name__}: {exc}"})
+        return
+    if not query.valid:
+        report.invalid += 1
+        report.failures.append({**where, "error": "an invalid query was answered"})
+        return
+    reachable = bool(labels[query.start] == labels[query.goal])
+    why = check_result(
+        grid,
+        query,
+        result,
+        corner_cutting=corner_cutting,
+        reachable=reachable,
+        complete=name in COMPLETE_PLANNERS,
+    )
+    report.statuses[result.status.value] += 1
+    if why is not None:
+        report.invalid += 1
+        report.failures.append({**where, "error": why})
+
+
+def _plain(value: Any) -> Any:
+    """numpy scalars as Python numbers (JSON), anything else as its repr."""
+    return value.item() if isinstance(value, np.generic) else repr(value)
+
+
+def _write(report: Report, out: Path | None) -> None:
+    if out is not None:
+        with atomic_write(out) as fh:
+            json.dump(report.to_dict(), fh, indent=1, default=_plain)
+            fh.write("\n")
+
+
+def _interrupt(signum: int, frame: object) -> None:
+    raise KeyboardInterrupt
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--seed", type=int, default=0, help="seed of the run (default 0)")
+    parser.add_argument("--count", type=int, default=100, help="maps to run (default 100)")
+    parser.add_argument("--start", type=int, default=0, help="index of the first map (default 0)")
+    parser.add_argument("--sizes", default="5:64", metavar="LOW:HIGH", help="map sides (5:64)")
+    parser.add_argument("--planners", metavar="A,B,...", help="default: every registered one")
+    parser.add_argument("--out", type=Path, help="write the JSON report here")
+    parser.add_argument("--flush", type=int, default=25, help="rewrite --out every N maps (25)")
+    args = parser.parse_args(argv)
+    low, high = (int(v) for v in args.sizes.split(":"))
+    if not 5 <= low <= high or args.seed < 0 or args.count < 1:
+        parser.error("need 5 <= LOW <= HIGH, --seed >= 0 and --count >= 1")
+    planners = args.planners.split(",") if args.planners else None
+
+    def on_map(report: Report) -> None:
+        if report.maps % args.flush == 0:
+            _write(report, args.out)
+            print(report.line(), file=sys.stderr, flush=True)
+
+    signal.signal(signal.SIGTERM, _interrupt)  # `kill PID` stops a background run cleanly
+    report = Report(seed=args.seed, sizes=(low, high))
+    try:
+        fuzz(
+            args.seed,
+            args.count,
+            sizes=(low, high),
+            planners=planners,
+            start=args.start,
+            on_map=on_map,
+            report=report,
+        )
+    except KeyboardInterrupt:
+        print("interrupted", file=sys.stderr)
+    _write(report, args.out)
+    print(report.line())
+    for failure in report.failures[:20]:
+        print(json.dumps(failure, default=_plain))
+    return 0 if not report.failures else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
