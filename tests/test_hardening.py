@@ -516,3 +516,12 @@ def test_rng_takes_an_integer_seed(name: str) -> None:
     generated = make_planner(name).plan(grid, (4, 0), (4, 8), rng=np.random.default_rng(7))
     assert seeded.path == generated.path
     assert seeded.status == generated.status
+
+
+# --- found by the fuzz harness -----------------------------------------------------------------
+
+
+@pytest.mark.parametrize("name", ["pfaco_global", "pfaco_global_light", "astar_global", "as"])
+def test_start_equal_to_goal_is_solved_in_place(name: str) -> None:
+    result = make_planner(name).plan(np.zeros((6, 6), dtype=bool), (4, 5), (4, 5))
+    assert result.solved and result.path == ((4, 5),) and result.length == 0.0
