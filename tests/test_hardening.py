@@ -445,6 +445,38 @@ def test_argparse_errors_are_one_line(capsys: pytest.CaptureFixture[str], argv: 
     assert "error:" in one_error_line(err)
 
 
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["demo", "--size", "100000"],
+        ["generate", "--out", "x", "--samples", "10", "--workers", "0"],
+        ["bench", "--limit", "0"],
+        ["scen", "x.scen", "--limit", "-1"],
+        ["reproduce", "--out", "x", "--workers", "0"],
+    ],
+)
+def test_out_of_range_counts_are_refused_by_the_parser(
+    capsys: pytest.CaptureFixture[str], argv: list[str]
+) -> None:
+    code, _, err = run_cli(capsys, *argv)
+    assert code == 2
+    assert "must be" in one_error_line(err)
+
+
+def test_out_of_memory_is_one_line(
+    capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    import imipath.cli.bench as bench
+
+    def hungry(args: object) -> int:
+        raise MemoryError
+
+    monkeypatch.setattr(bench, "run", hungry)
+    code, _, err = run_cli(capsys, "bench", "--list")
+    assert code == 2
+    assert "out of memory" in one_error_line(err)
+
+
 def test_negative_cell_parses_as_a_value(
     capsys: pytest.CaptureFixture[str], open_map: Path
 ) -> None:

@@ -5,7 +5,12 @@ from __future__ import annotations
 import argparse
 import sys
 
-from imipath.cli.options import add_online_options, add_progress_option, require_options
+from imipath.cli.options import (
+    POSITIVE,
+    add_online_options,
+    add_progress_option,
+    require_options,
+)
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
@@ -24,11 +29,11 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         "--planners", metavar="A,B,...", help="comma-separated planner names, in table order"
     )
     p.add_argument("--out", metavar="DIR", help="output folder")
-    p.add_argument("--workers", type=int, default=1, help="worker processes (default 1)")
+    p.add_argument("--workers", type=POSITIVE, default=1, help="worker processes (default 1)")
     p.add_argument(
         "--reference", metavar="NAME", help="planner the others are tested against (APL_p)"
     )
-    p.add_argument("--limit", type=int, default=None, help="run only the first N instances")
+    p.add_argument("--limit", type=POSITIVE, default=None, help="run only the first N instances")
     p.add_argument("--restart", action="store_true", help="discard earlier results in --out")
     add_online_options(p)
     p.add_argument(

@@ -6,11 +6,14 @@ import argparse
 
 import numpy as np
 
-from imipath.cli.options import SEED
+from imipath.cli.options import SEED, int_in
 from imipath.planners import PlanResult, make_planner
 
 DEMO_PLANNERS = ("imipath_astar_local", "astar_local", "astar_global")
 """Planners the demo runs: ImiPath and its baseline under the 11x11 view, and the optimum."""
+
+DEMO_SIZE_MAX = 512
+"""Largest ``--size``: the picture of a bigger map is unreadable anyway."""
 
 PRIOR_PANELS = 5
 """How many steps of the ImiPath path get a heat map of phi."""
@@ -26,7 +29,12 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
         "along the ImiPath path and heat maps of the prior phi at a few steps.",
     )
     p.add_argument("--family", default="forest", help="map family (default forest)")
-    p.add_argument("--size", type=int, default=30, help="map side in cells (default 30)")
+    p.add_argument(
+        "--size",
+        type=int_in(11, DEMO_SIZE_MAX),
+        default=30,
+        help=f"map side in cells, 11..{DEMO_SIZE_MAX} (default 30)",
+    )
     p.add_argument("--seed", type=SEED, default=3, help="seed of the map and the query")
     p.add_argument("--model", default=None, help="checkpoint of the prior (default: shipped)")
     p.add_argument("--out", default="imipath_demo.png", help="PNG to write")

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import time
 
-from imipath.cli.options import SEED, add_progress_option, require_options
+from imipath.cli.options import POSITIVE, SEED, add_progress_option, require_options
 from imipath.errors import ConfigError
 
 
@@ -53,7 +53,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--out", metavar="DIR", help="dataset folder")
     p.add_argument("--samples", type=int, help="total samples over all splits")
     p.add_argument("--expert", default="astar", help="expert planner (default astar)")
-    p.add_argument("--workers", type=int, default=1, help="worker processes (default 1)")
+    p.add_argument("--workers", type=POSITIVE, default=1, help="worker processes (default 1)")
     p.add_argument("--seed", type=SEED, default=0, help="dataset seed (default 0)")
     p.add_argument(
         "--sizes",

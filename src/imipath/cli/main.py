@@ -86,6 +86,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except OSError as exc:
         _say(f"imipath: error: {describe_os_error(exc)}")
         return EXIT_BAD_INPUT
+    except MemoryError:
+        _say("imipath: error: out of memory (a map, a view or a budget too large for this machine)")
+        return EXIT_BAD_INPUT
     except KeyboardInterrupt:
         _say("imipath: interrupted")
         return EXIT_INTERRUPTED

@@ -39,6 +39,9 @@ def int_in(low: int, high: int | None = None) -> Callable[[str], int]:
 SEED = int_in(0)
 """``type=`` of every ``--seed``: numpy seeds are non-negative integers."""
 
+POSITIVE = int_in(1)
+"""``type=`` of counts such as ``--workers`` and ``--limit``."""
+
 
 def parse_cell(text: str) -> Cell:
     """Parse ``"R,C"`` into a ``(row, col)`` cell (argparse ``type=``)."""

@@ -8,6 +8,8 @@ import sys
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from imipath.cli.options import POSITIVE
+
 if TYPE_CHECKING:
     from imipath.evaluation.experiments import TableSpec
 
@@ -23,7 +25,7 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
     )
     p.add_argument("--out", required=True, metavar="DIR", help="output folder")
     p.add_argument("--quick", action="store_true", help="10 instances per suite (a smoke run)")
-    p.add_argument("--workers", type=int, default=2, help="worker processes (default 2)")
+    p.add_argument("--workers", type=POSITIVE, default=2, help="worker processes (default 2)")
     p.add_argument(
         "--tables",
         default="paper",
@@ -67,11 +69,8 @@ def select_tables(spec: str) -> tuple[TableSpec, ...]:
 
 def run(args: argparse.Namespace) -> int:
     from imipath.cli.main import EXIT_OK
-    from imipath.errors import ConfigError
     from imipath.evaluation.reproduce import reproduce
 
-    if args.workers < 1:
-        raise ConfigError(f"--workers must be at least 1, got {args.workers}")
     tables = select_tables(args.tables)
     argv = sys.argv[sys.argv.index("reproduce") + 1 :] if "reproduce" in sys.argv else []
     command = " ".join(["imipath reproduce", *(shlex.quote(a) for a in argv)])

@@ -12,6 +12,7 @@ import numpy as np
 
 from imipath.atomic import atomic_write
 from imipath.cli.options import (
+    POSITIVE,
     add_planner_options,
     add_progress_option,
     planner_options,
@@ -47,7 +48,7 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
     p.add_argument("scen", metavar="PATH.scen", help="MovingAI scenario file")
     p.add_argument("--map", metavar="PATH", help="map file (default: the map named in the rows)")
     add_planner_options(p, default="astar_global")
-    p.add_argument("--limit", type=int, default=None, help="run only the first N rows")
+    p.add_argument("--limit", type=POSITIVE, default=None, help="run only the first N rows")
     p.add_argument("--out", metavar="FILE.csv", help="write per-row results here (atomically)")
     add_progress_option(p)
     p.set_defaults(run=run)
@@ -70,8 +71,6 @@ def run(args: argparse.Namespace) -> int:
 
     rows = read_scen(args.scen)
     if args.limit is not None:
-        if args.limit < 1:
-            raise MapFormatError(f"--limit must be at least 1, got {args.limit}")
         rows = rows[: args.limit]
     if not rows:
         raise MapFormatError(f"{args.scen} holds no scenario rows")

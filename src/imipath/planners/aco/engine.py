@@ -457,7 +457,7 @@ def run_colony(
     if ants < 1 or iterations < 1:
         raise ConfigError(f"ants and iterations must be >= 1, got {ants} and {iterations}")
     if tuple(start) == tuple(goal):  # no ant needs to move (the compiled core divides by 0)
-        return ColonyResult(found=True, path=(tuple(start),), length=0.0, ant_steps=0)
+        return ColonyResult(found=True, path=((start[0], start[1]),), length=0.0, ant_steps=0)
     shape = (int(grid.shape[0]), int(grid.shape[1]))
     wp = shape[1] + 2
     blocked = pad_grid(np.ascontiguousarray(grid, dtype=np.bool_))
