@@ -557,3 +557,14 @@ def test_rng_takes_an_integer_seed(name: str) -> None:
 def test_start_equal_to_goal_is_solved_in_place(name: str) -> None:
     result = make_planner(name).plan(np.zeros((6, 6), dtype=bool), (4, 5), (4, 5))
     assert result.solved and result.path == ((4, 5),) and result.length == 0.0
+
+
+def test_bench_workers_start_with_ctrl_c_ignored() -> None:
+    import signal
+
+    from imipath.evaluation.runner import _workers_ignore_ctrl_c
+
+    before = signal.getsignal(signal.SIGINT)
+    with _workers_ignore_ctrl_c():
+        assert signal.getsignal(signal.SIGINT) is signal.SIG_IGN  # inherited by spawned workers
+    assert signal.getsignal(signal.SIGINT) is before

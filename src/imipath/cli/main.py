@@ -67,14 +67,13 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Run the CLI and return its exit code."""
-    parser = build_parser()
-    args = parser.parse_args(argv)
-    logging.basicConfig(
-        level=logging.INFO if args.verbose else logging.WARNING,
-        format="%(levelname)s %(name)s: %(message)s",
-    )
+    """Run the CLI and return its exit code (argparse errors exit with code 2 from inside)."""
     try:
+        args = build_parser().parse_args(argv)  # Ctrl-C while the imports load is caught too
+        logging.basicConfig(
+            level=logging.INFO if args.verbose else logging.WARNING,
+            format="%(levelname)s %(name)s: %(message)s",
+        )
         code: int = args.run(args)
         sys.stdout.flush()
     except ImipathError as exc:

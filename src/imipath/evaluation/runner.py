@@ -27,6 +27,7 @@ import dataclasses
 import json
 import logging
 import os
+import signal
 import subprocess
 import sys
 import time
@@ -251,6 +252,21 @@ def _one_thread_env() -> Iterator[None]:
                 os.environ[k] = v
 
 
+@contextlib.contextmanager
+def _workers_ignore_ctrl_c() -> Iterator[None]:
+    """Ignore SIGINT while worker processes start (they inherit it): Ctrl-C reaches the parent
+    alone, which stops the pool and exits with one line instead of a traceback per worker."""
+    try:
+        previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    except ValueError:  # not the main thread: leave the signals alone
+        yield
+        return
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
+
+
 def _torch_one_thread() -> int | None:
     """Limit torch to one thread if it is imported; returns the previous count."""
     torch = sys.modules.get("torch")
@@ -424,17 +440,29 @@ def _run_pool(
     add: Any,
 ) -> None:
     with _one_thread_env():
-        pool = ProcessPoolExecutor(
-            max_workers=min(workers, len(todo)),
-            mp_context=get_context("spawn"),
-            initializer=_init_worker,
-            initargs=(suite.name, suite.instances, planners, warmup),
-        )
-        futures: set[Future[InstanceRecord]] = {pool.submit(_run_task, i, n) for i, n in todo}
+        with _workers_ignore_ctrl_c():  # every worker starts at a submit, inside this block
+            pool = ProcessPoolExecutor(
+                max_workers=min(workers, len(todo)),
+                mp_context=get_context("spawn"),
+                initializer=_init_worker,
+                initargs=(suite.name, suite.instances, planners, warmup),
+            )
+            futures: set[Future[InstanceRecord]] = {pool.submit(_run_task, i, n) for i, n in todo}
         try:
             while futures:
                 done, futures = wait(futures, timeout=FLUSH_EVERY_S, return_when=FIRST_COMPLETED)
                 for fut in done:
                     add(fut.result())
+        except KeyboardInterrupt:
+            _stop_workers(pool)  # rows already added are kept (the caller flushes them)
+            raise
         finally:
             pool.shutdown(wait=True, cancel_futures=True)
+
+
+def _stop_workers(pool: ProcessPoolExecutor) -> None:
+    """Terminate the workers now rather than wait for their running instances."""
+    processes = getattr(pool, "_processes", None) or {}
+    for process in list(processes.values()):
+        with contextlib.suppress(OSError, AttributeError):
+            process.terminate()
