@@ -568,3 +568,49 @@ def test_bench_workers_start_with_ctrl_c_ignored() -> None:
     with _workers_ignore_ctrl_c():
         assert signal.getsignal(signal.SIGINT) is signal.SIG_IGN  # inherited by spawned workers
     assert signal.getsignal(signal.SIGINT) is before
+
+
+# --- dataset manifests with the wrong types ----------------------------------------------------
+
+
+@pytest.fixture(scope="module")
+def dataset(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    out = tmp_path_factory.mktemp("data") / "ds"
+    assert main(["generate", "--out", str(out), "--samples", "40", "--no-progress"]) == 0
+    return out
+
+
+def _shard0(m: dict) -> dict:
+    shard: dict = m["splits"]["train"]["shards"][0]
+    return shard
+
+
+MANIFEST_EDITS = {
+    "splits_list": lambda m: m.update(splits=[]),
+    "split_str": lambda m: m["splits"].update(train="x"),
+    "shards_int": lambda m: m["splits"]["train"].update(shards=5),
+    "encoding_list": lambda m: m.update(encoding=[]),
+    "fov_str": lambda m: m["encoding"].update(fov="x"),
+    "file_int": lambda m: _shard0(m).update(file=5),
+    "file_outside": lambda m: _shard0(m).update(file="../../etc/passwd"),
+    "samples_str": lambda m: _shard0(m).update(samples="57"),
+}
+
+
+@pytest.mark.parametrize("case", sorted(MANIFEST_EDITS))
+def test_manifest_of_wrong_types_is_a_dataset_error(
+    dataset: Path, tmp_path: Path, case: str
+) -> None:
+    import shutil
+
+    from imipath.data.storage import open_dataset
+    from imipath.errors import DatasetError
+
+    copy = tmp_path / "ds"
+    shutil.copytree(dataset, copy)
+    manifest = json.loads((copy / "manifest.json").read_text())
+    MANIFEST_EDITS[case](manifest)
+    (copy / "manifest.json").write_text(json.dumps(manifest))
+    with pytest.raises(DatasetError):
+        open_dataset(copy)
+    assert open_dataset(dataset).split == "train"

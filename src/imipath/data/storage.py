@@ -35,7 +35,7 @@ import hashlib
 import json
 import os
 from collections.abc import Iterator
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, fields
 from pathlib import Path
 from typing import Any, overload
 
@@ -202,12 +202,23 @@ class ShardRecord:
         """Inverse of :meth:`to_dict`.
 
         Raises:
-            DatasetError: missing or extra fields.
+            DatasetError: missing or extra fields, a field of the wrong type, or a ``file`` that
+                is not a plain name inside the dataset folder.
         """
         try:
-            return cls(**data)
+            record = cls(**data)
         except TypeError as exc:
             raise DatasetError(f"malformed shard record {data!r}: {exc}") from None
+        for f in fields(cls):
+            kind = int if f.type == "int" else str
+            value = getattr(record, f.name)
+            if not isinstance(value, kind) or isinstance(value, bool):
+                raise DatasetError(
+                    f"malformed shard record {data!r}: {f.name} must be {kind.__name__}"
+                )
+        if record.file in ("", ".", "..") or Path(record.file).name != record.file:
+            raise DatasetError(f"malformed shard record: file {record.file!r} is not a plain name")
+        return record
 
 
 @dataclass(frozen=True, kw_only=True, eq=False)
@@ -399,6 +410,14 @@ def check_manifest(manifest: dict[str, Any], source: str = "manifest") -> None:
             f"this code reads {MANIFEST_FORMAT}/{SHARD_FORMAT}: regenerate the dataset"
         )
     enc = manifest.get("encoding", {})
+    if not isinstance(enc, dict) or not isinstance(manifest.get("splits", {}), dict):
+        raise DatasetError(f"{source} is malformed (encoding and splits must be JSON objects)")
+    fov = enc.get("fov")
+    if isinstance(fov, bool) or not isinstance(fov, int) or fov < 3 or fov % 2 == 0:
+        raise DatasetError(f"{source} is malformed (encoding.fov {fov!r} is not an odd int >= 3)")
+    for name, info in manifest.get("splits", {}).items():
+        if not isinstance(info, dict) or not isinstance(info.get("shards"), list):
+            raise DatasetError(f"{source} is malformed (split {name!r} has no list of shards)")
     want = {"obs_version": OBS_VERSION, "moves_version": MOVES_VERSION, "channels": list(CHANNELS)}
     for key, value in want.items():
         if enc.get(key) != value:
