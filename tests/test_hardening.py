@@ -126,7 +126,9 @@ def test_solved_plan_whose_plot_fails_prints_its_result(
     code, out, err = run_cli(capsys, *plan_args(open_map, "--plot", str(full)))
     assert code == 2
     assert out.startswith("astar_global: solved")
-    assert "plot failed" in one_error_line(err) and "No space left" in err
+    assert (
+        one_error_line(err) == f"imipath: error: the plot failed: {full}: No space left on device"
+    )
 
 
 def test_plot_onto_a_folder_is_one_line(

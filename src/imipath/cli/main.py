@@ -99,11 +99,15 @@ def main(argv: Sequence[str] | None = None) -> int:
     return code
 
 
-def describe_os_error(exc: OSError) -> str:
-    """``PATH: reason`` for a failed read or write (``str(exc)`` without the errno prefix)."""
+def describe_os_error(exc: OSError, path: object = None) -> str:
+    """``PATH: reason`` for a failed read or write (``str(exc)`` without the errno prefix).
+
+    ``path`` names the file when the error does not (a full disk, say).
+    """
     if exc.strerror is None:
-        return str(exc)
+        return f"{path}: {exc}" if path is not None else str(exc)
     names = [str(f) for f in (exc.filename, exc.filename2) if f is not None]
+    names = names or ([str(path)] if path is not None else [])
     return ": ".join([" -> ".join(names), exc.strerror] if names else [exc.strerror])
 
 

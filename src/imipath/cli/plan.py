@@ -69,7 +69,7 @@ def run(args: argparse.Namespace) -> int:
         except OSError as exc:  # the result above stands; the plot alone failed
             sys.stdout.flush()
             print(
-                f"imipath: error: the plot failed: {describe_os_error(exc)}",
+                f"imipath: error: the plot failed: {describe_os_error(exc, args.plot)}",
                 file=sys.stderr,
             )
             return EXIT_BAD_INPUT
