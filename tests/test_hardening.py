@@ -417,8 +417,10 @@ def test_bench_restart_still_discards_a_bench_run(
     argv = ["bench", "--suite", "small", "--planners", "astar_global", "--limit", "1"]
     out = ["--out", str(tmp_path / "b"), "--no-progress"]
     assert run_cli(capsys, *argv, *out)[0] == 0
+    (tmp_path / "b" / "instances.csv").write_text("stale\n")  # --restart discards it
     code, stdout, _ = run_cli(capsys, *argv, *out, "--restart")
-    assert code == 0 and "astar_global" in stdout.replace("A*", "astar_global")
+    assert code == 0 and "| astar_global |" in stdout
+    assert (tmp_path / "b" / "instances.csv").read_text().startswith("suite,")
 
 
 # --- 11: scen checks each row's map size -------------------------------------------------------
