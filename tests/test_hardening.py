@@ -140,8 +140,9 @@ def test_plot_onto_a_folder_is_one_line(
     assert str(tmp_path) in one_error_line(err)
 
 
+@pytest.mark.parametrize("below", [False, True])
 def test_out_onto_a_regular_file_is_one_line(
-    capsys: pytest.CaptureFixture[str], tmp_path: Path
+    capsys: pytest.CaptureFixture[str], tmp_path: Path, below: bool
 ) -> None:
     blocker = tmp_path / "file"
     blocker.write_text("keep")
@@ -155,7 +156,7 @@ def test_out_onto_a_regular_file_is_one_line(
         "--limit",
         "1",
         "--out",
-        str(blocker / "run"),
+        str(blocker / "run" if below else blocker),
         "--no-progress",
     )
     assert code == 2
