@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import contextlib
 import os
+import signal
 from collections import deque
 from collections.abc import Callable, Iterable, Iterator
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
@@ -119,22 +120,48 @@ def _local(
     initializer: Callable[..., None] | None,
     initargs: tuple[Any, ...],
 ) -> Iterator[tuple[T, R]]:
-    with one_thread_env():
+    with one_thread_env(), workers_ignore_ctrl_c():  # every worker starts at a submit, in here
         pool = ProcessPoolExecutor(
             max_workers=min(workers, len(todo)),
             mp_context=get_context("spawn"),
             initializer=initializer,
             initargs=initargs,
         )
-    futures: dict[Future[R], T] = {pool.submit(fn, item): item for item in todo}
+        futures: dict[Future[R], T] = {pool.submit(fn, item): item for item in todo}
     pending = set(futures)
     try:
         while pending:
             done, pending = wait(pending, timeout=POLL_S, return_when=FIRST_COMPLETED)
             for fut in done:
                 yield futures[fut], fut.result()
+    except (KeyboardInterrupt, GeneratorExit):
+        _stop_workers(pool)  # results already handed out stay with the caller
+        raise
     finally:
         pool.shutdown(wait=True, cancel_futures=True)
+
+
+@contextlib.contextmanager
+def workers_ignore_ctrl_c() -> Iterator[None]:
+    """Ignore SIGINT while worker processes start (they inherit it): Ctrl-C reaches the parent
+    alone, which stops the pool and exits with one line instead of a traceback per worker."""
+    try:
+        previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    except ValueError:  # not the main thread: leave the signals alone
+        yield
+        return
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
+
+
+def _stop_workers(pool: ProcessPoolExecutor) -> None:
+    """Terminate the workers now rather than wait for their running items."""
+    processes = getattr(pool, "_processes", None) or {}
+    for process in list(processes.values()):
+        with contextlib.suppress(OSError, AttributeError):
+            process.terminate()
 
 
 def _import_ray() -> Any:

@@ -1,4 +1,5 @@
-"""Exit codes of the ``imipath`` command (shared by :mod:`imipath.cli.main` and the subcommands)."""
+"""Exit codes of the ``imipath`` command and the wording of OS errors (shared by
+:mod:`imipath.cli.main` and the subcommands)."""
 
 EXIT_OK = 0
 """Success (for ``plan`` and ``scen``: the query was solved)."""
@@ -11,3 +12,18 @@ EXIT_NOT_SOLVED = 3
 
 EXIT_INTERRUPTED = 130
 """Interrupted (Ctrl-C)."""
+
+EXIT_BROKEN_PIPE = 141
+"""Stdout closed early (``imipath ... | head``): nothing more is printed, as SIGPIPE would."""
+
+
+def describe_os_error(exc: OSError, path: object = None) -> str:
+    """``PATH: reason`` for a failed read or write (``str(exc)`` without the errno prefix).
+
+    ``path`` names the file when the error does not (a full disk, say).
+    """
+    if exc.strerror is None:
+        return f"{path}: {exc}" if path is not None else str(exc)
+    names = [str(f) for f in (exc.filename, exc.filename2) if f is not None]
+    names = names or ([str(path)] if path is not None else [])
+    return ": ".join([" -> ".join(names), exc.strerror] if names else [exc.strerror])

@@ -1,28 +1,53 @@
 """Entry point of the ``imipath`` command.
 
 Subcommands live in sibling modules, each with ``add_parser(subparsers)`` and ``run(args) -> int``.
-Exit codes: 0 success (a solved query), 2 bad input, 3 a query that was not solved, 130 interrupted.
+Exit codes: 0 success (a solved query), 2 bad input or a file that cannot be read or written,
+3 a query that was not solved, 130 interrupted, 141 stdout closed early (``imipath ... | head``:
+nothing more is printed, like other Unix tools killed by SIGPIPE). Every error is one line on
+stderr.
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import importlib
 import logging
+import os
+import re
 import sys
 from collections.abc import Sequence
+from typing import NoReturn
 
 from imipath import __version__
-from imipath.cli.exit_codes import EXIT_BAD_INPUT, EXIT_INTERRUPTED
+from imipath.cli.exit_codes import (
+    EXIT_BAD_INPUT,
+    EXIT_BROKEN_PIPE,
+    EXIT_INTERRUPTED,
+    describe_os_error,
+)
 from imipath.errors import ImipathError
 
 SUBCOMMANDS = ("plan", "navigate", "scen", "bench", "demo", "generate", "reproduce", "train")
 """Modules of :mod:`imipath.cli` that define a subcommand, in help order."""
 
 
+class Parser(argparse.ArgumentParser):
+    """argparse with one-line errors, reading ``-1,0`` as a value (a negative cell), not a flag."""
+
+    def __init__(self, *args: object, **kwargs: object) -> None:
+        super().__init__(*args, **kwargs)  # type: ignore[arg-type]
+        self._negative_number_matcher = re.compile(r"^-\d+(,\s*-?\d+)*$|^-\d*\.\d+$")
+
+    def error(self, message: str) -> NoReturn:
+        """Print ``PROG: error: MESSAGE`` as one line and exit with code 2."""
+        _say(f"{self.prog}: error: {message} (see {self.prog} --help)")
+        sys.exit(EXIT_BAD_INPUT)
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser with every available subcommand."""
-    parser = argparse.ArgumentParser(
+    parser = Parser(
         prog="imipath",
         description="Path planning under partial observability with learned decision priors.",
     )
@@ -42,22 +67,62 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Run the CLI and return its exit code."""
-    parser = build_parser()
-    args = parser.parse_args(argv)
-    logging.basicConfig(
-        level=logging.INFO if args.verbose else logging.WARNING,
-        format="%(levelname)s %(name)s: %(message)s",
-    )
+    """Run the CLI and return its exit code (argparse errors exit with code 2 from inside)."""
     try:
+        args = build_parser().parse_args(argv)  # Ctrl-C while the imports load is caught too
+        logging.basicConfig(
+            level=logging.INFO if args.verbose else logging.WARNING,
+            format="%(levelname)s %(name)s: %(message)s",
+        )
         code: int = args.run(args)
+        sys.stdout.flush()
     except ImipathError as exc:
-        print(f"imipath: error: {exc}", file=sys.stderr)
+        _say(f"imipath: error: {exc}")
+        return EXIT_BAD_INPUT
+    except BrokenPipeError:
+        _silence_stdout()
+        return EXIT_BROKEN_PIPE
+    except OSError as exc:
+        _say(f"imipath: error: {describe_os_error(exc)}")
+        return EXIT_BAD_INPUT
+    except MemoryError:
+        _say("imipath: error: out of memory (a map, a view or a budget too large for this machine)")
         return EXIT_BAD_INPUT
     except KeyboardInterrupt:
-        print("imipath: interrupted", file=sys.stderr)
+        _say("imipath: interrupted")
+        return EXIT_INTERRUPTED
+    except SystemError as exc:  # compiled code can wrap a Ctrl-C in a SystemError
+        if not _caused_by_interrupt(exc):
+            raise
+        _say("imipath: interrupted")
         return EXIT_INTERRUPTED
     return code
+
+
+def _caused_by_interrupt(exc: BaseException) -> bool:
+    """True when a KeyboardInterrupt is in the chain of causes of ``exc``."""
+    seen: set[int] = set()
+    current: BaseException | None = exc
+    while current is not None and id(current) not in seen:
+        if isinstance(current, KeyboardInterrupt):
+            return True
+        seen.add(id(current))
+        current = current.__cause__ or current.__context__
+    return False
+
+
+def _say(line: str) -> None:
+    """Print one line on stderr; a closed stderr is ignored."""
+    with contextlib.suppress(OSError, ValueError):
+        print(line, file=sys.stderr, flush=True)
+
+
+def _silence_stdout() -> None:
+    """Point stdout at /dev/null, so the interpreter's last flush finds no broken pipe."""
+    with contextlib.suppress(OSError, ValueError):
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        os.close(devnull)
 
 
 if __name__ == "__main__":

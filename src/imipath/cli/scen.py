@@ -11,7 +11,13 @@ from pathlib import Path
 import numpy as np
 
 from imipath.atomic import atomic_write
-from imipath.cli.options import add_planner_options, add_progress_option, planner_options
+from imipath.cli.options import (
+    POSITIVE,
+    add_planner_options,
+    add_progress_option,
+    planner_options,
+    warm_up,
+)
 from imipath.errors import MapFormatError
 from imipath.planners import Status, make_planner
 
@@ -42,7 +48,7 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
     p.add_argument("scen", metavar="PATH.scen", help="MovingAI scenario file")
     p.add_argument("--map", metavar="PATH", help="map file (default: the map named in the rows)")
     add_planner_options(p, default="astar_global")
-    p.add_argument("--limit", type=int, default=None, help="run only the first N rows")
+    p.add_argument("--limit", type=POSITIVE, default=None, help="run only the first N rows")
     p.add_argument("--out", metavar="FILE.csv", help="write per-row results here (atomically)")
     add_progress_option(p)
     p.set_defaults(run=run)
@@ -61,16 +67,15 @@ def run(args: argparse.Namespace) -> int:
 
     from imipath.cli.exit_codes import EXIT_NOT_SOLVED, EXIT_OK
     from imipath.grid.formats import load_map
-    from imipath.grid.scenarios import read_scen, resolve_scen_map
+    from imipath.grid.scenarios import check_scenario, read_scen, resolve_scen_map
 
     rows = read_scen(args.scen)
     if args.limit is not None:
-        if args.limit < 1:
-            raise MapFormatError(f"--limit must be at least 1, got {args.limit}")
         rows = rows[: args.limit]
     if not rows:
         raise MapFormatError(f"{args.scen} holds no scenario rows")
     planner = make_planner(args.planner, **planner_options(args))
+    warm_up(planner)
     rng = np.random.default_rng(args.seed)
     grids: dict[Path, np.ndarray] = {}
     records = []
@@ -80,6 +85,7 @@ def run(args: argparse.Namespace) -> int:
         if map_path not in grids:
             grids[map_path] = load_map(map_path)
         grid = grids[map_path]
+        check_scenario(grid, sc)
         result = planner.plan(grid, sc.start, sc.goal, rng=rng)
         ok = row_matches(sc.optimal, result.length, result.status, sc.is_unreachable)
         matched += ok
