@@ -23,20 +23,24 @@ def parse_sizes(text: str) -> tuple[int, int]:
     return low, high
 
 
-def parse_families(text: str) -> tuple[str, ...]:
-    """``all``, ``dataset`` (the 8 motion planning families) or a comma-separated list."""
+def parse_families(text: str, source: str = "procedural") -> tuple[str, ...]:
+    """``all`` (every family of the source, as ``()``), ``dataset`` (the 8 motion planning
+    families; procedural only) or a comma-separated list."""
+    from imipath.data.sources import DATASET_GROUPS
     from imipath.grid.generators import DATASET_FAMILIES, FAMILIES
 
     if text == "all":
-        return tuple(FAMILIES)
-    if text == "dataset":
+        return ()
+    known = tuple(DATASET_GROUPS) if source == "datasets" else tuple(FAMILIES)
+    if text == "dataset" and source != "datasets":
         return tuple(DATASET_FAMILIES)
     names = tuple(name.strip() for name in text.split(",") if name.strip())
-    unknown = [n for n in names if n not in FAMILIES]
+    unknown = [n for n in names if n not in known]
     if unknown or not names:
+        extra = "" if source == "datasets" else "dataset or "
         raise ConfigError(
-            f"unknown map families {unknown or text!r}; use all, dataset or names from: "
-            f"{', '.join(FAMILIES)}"
+            f"unknown map families {unknown or text!r}; use all, {extra}names from: "
+            f"{', '.join(known)}"
         )
     return names
 
@@ -67,6 +71,20 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         default="all",
         metavar="NAMES",
         help="all (default), dataset (the 8 motion planning families) or a comma-separated list",
+    )
+    p.add_argument(
+        "--source",
+        choices=("procedural", "datasets"),
+        default="procedural",
+        help="maps: the procedural families (default) or crops of the public datasets' train "
+        "and validation splits (--data-dir)",
+    )
+    p.add_argument(
+        "--data-dir",
+        metavar="DIR",
+        default="",
+        help="external data folder of --source datasets (default ../shared/data next to the "
+        "repository)",
     )
     p.add_argument(
         "--val-fraction", type=float, default=0.05, help="share of validation samples (0.05)"
@@ -113,7 +131,7 @@ def run(args: argparse.Namespace) -> int:
         expert=args.expert,
         seed=args.seed,
         sizes=args.sizes,
-        families=parse_families(args.families),
+        families=parse_families(args.families, args.source),
         val_fraction=args.val_fraction,
         test_fraction=args.test_fraction,
         shard_size=args.shard_size,
@@ -121,6 +139,8 @@ def run(args: argparse.Namespace) -> int:
         gamma=args.gamma,
         projection=args.projection,
         corner_cutting=args.corner_cutting,
+        source=args.source,
+        data_dir=args.data_dir,
     )
     built: list[ShardRecord] = []
     t0 = time.perf_counter()

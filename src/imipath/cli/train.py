@@ -71,6 +71,12 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         help=f"{FIELD_HELP['augment']} (default {'on' if defaults.augment else 'off'})",
     )
     p.add_argument(
+        "--soft-any-expert",
+        action="store_true",
+        default=None,
+        help=FIELD_HELP["soft_any_expert"] + " (opt-in; default off)",
+    )
+    p.add_argument(
         "--model-overrides",
         metavar="JSON",
         default=None,
@@ -102,6 +108,8 @@ def resolve_config(args: argparse.Namespace) -> Any:
     }
     if args.augment is not None:
         changes["augment"] = args.augment
+    if args.soft_any_expert is not None:
+        changes["soft_any_expert"] = args.soft_any_expert
     if args.model_overrides is not None:
         try:
             changes["model_overrides"] = json.loads(args.model_overrides)

@@ -41,6 +41,7 @@ import numpy as np
 from imipath import __version__
 from imipath.data.demonstrations import demonstration_samples
 from imipath.data.experts import Expert, check_expert, make_expert
+from imipath.data.sources import DATASET_GROUPS, check_groups, dataset_maps, draw_crop_instance
 from imipath.data.storage import (
     MANIFEST,
     MANIFEST_FORMAT,
@@ -71,6 +72,9 @@ TRAIN_SEED_TAG = 0x7EA1
 
 SPLITS: tuple[str, ...] = ("train", "val", "test")
 """Split names; a split's position is its ``q`` in the seed rule."""
+
+MAP_SOURCES: tuple[str, ...] = ("procedural", "datasets")
+"""Where training maps come from: the procedural families, or crops of the public datasets."""
 
 PLAN_FILE = "generation.json"
 """Written first in a dataset folder: the config and fingerprint a (partial) run was made with."""
@@ -117,8 +121,10 @@ class GenerateConfig:
         expert: expert name (:func:`~imipath.data.experts.available_experts`).
         seed: dataset seed ``S`` of the seed rule, >= 0.
         sizes: ``(low, high)`` map sides, inclusive, ``11 <= low <= high``; each map is square
-            with a side drawn uniformly.
-        families: map families (keys of :data:`~imipath.grid.generators.FAMILIES`), cycled.
+            with a side drawn uniformly (a crop of a smaller source map is capped at its side).
+        families: map families, cycled: keys of :data:`~imipath.grid.generators.FAMILIES`
+            (``procedural``) or of :data:`~imipath.data.sources.DATASET_GROUPS` (``datasets``);
+            empty (the default) means all of the source's.
         val_fraction: share of the samples in the val split, in ``[0, 1)``.
         test_fraction: share in the test split, in ``[0, 1)`` (default 0: the benchmark suites
             are the test maps).
@@ -128,13 +134,17 @@ class GenerateConfig:
         gamma: history decay of ``M_T``, in ``(0, 1]``.
         projection: ``"polar"`` (the paper) or ``"clamp"``.
         corner_cutting: the diagonal-move rule of the expert and of the optimal-move masks.
+        source: ``"procedural"`` (the generators) or ``"datasets"`` (crops of the train and
+            validation splits of the public datasets, :mod:`imipath.data.sources`).
+        data_dir: the external data folder of the ``datasets`` source (default: ``../shared/data``
+            next to the repository). Not part of the fingerprint: the data's content is.
     """
 
     samples: int
     expert: str = "astar"
     seed: int = 0
     sizes: tuple[int, int] = (11, 40)
-    families: tuple[str, ...] = tuple(FAMILIES)
+    families: tuple[str, ...] = ()
     val_fraction: float = 0.05
     test_fraction: float = 0.0
     shard_size: int = 20000
@@ -143,9 +153,15 @@ class GenerateConfig:
     gamma: float = 0.9
     projection: str = "polar"
     corner_cutting: bool = False
+    source: str = "procedural"
+    data_dir: str = ""
 
     def __post_init__(self) -> None:
         _int("samples", self.samples, 1)
+        if self.source not in MAP_SOURCES:
+            raise ConfigError(
+                f"source must be one of {', '.join(MAP_SOURCES)}, got {self.source!r}"
+            )
         check_expert(self.expert)
         _int("seed", self.seed, 0)
         sizes = tuple(self.sizes)
@@ -156,12 +172,24 @@ class GenerateConfig:
             raise ConfigError(f"sizes must have low <= high, got {low}:{high}")
         object.__setattr__(self, "sizes", (low, high))
         fams = tuple(self.families)
-        unknown = [f for f in fams if f not in FAMILIES]
-        if not fams or unknown:
-            raise ConfigError(
-                f"unknown map families {unknown or '(none given)'}; "
-                f"choose from {', '.join(FAMILIES)}"
-            )
+        if self.source == "datasets":
+            fams = check_groups(fams or DATASET_GROUPS)
+            if self.test_fraction > 0:
+                raise ConfigError(
+                    "the datasets' test splits are the paper benchmark suites; "
+                    "use test_fraction 0 with source datasets"
+                )
+            if not self.data_dir:
+                from imipath.evaluation.suites import default_data_dir
+
+                object.__setattr__(self, "data_dir", str(default_data_dir()))
+        else:
+            fams = fams or tuple(FAMILIES)
+            unknown = [f for f in fams if f not in FAMILIES]
+            if unknown:
+                raise ConfigError(
+                    f"unknown map families {unknown}; choose from {', '.join(FAMILIES)}"
+                )
         object.__setattr__(self, "families", fams)
         _fraction("val_fraction", self.val_fraction)
         _fraction("test_fraction", self.test_fraction)
@@ -212,9 +240,22 @@ class GenerateConfig:
 
 
 def fingerprint(config: GenerateConfig) -> str:
-    """SHA-256 over the config, the encoding spec, the formats and the package version."""
+    """SHA-256 over the config, the encoding spec, the formats and the package version.
+
+    A ``datasets`` config enters with its source but without its ``data_dir``, plus the
+    content hash of the data (:func:`~imipath.data.sources.source_fingerprint`); a
+    ``procedural`` config enters without both new fields, as before they existed.
+    """
+    cfg = config.to_dict()
+    del cfg["data_dir"]
+    if config.source == "procedural":
+        del cfg["source"]
+    else:
+        from imipath.data.sources import source_fingerprint
+
+        cfg["source_data"] = source_fingerprint(config.data_dir)
     payload = {
-        "config": config.to_dict(),
+        "config": cfg,
         "encoding": config.encoder().spec(),
         "manifest_format": MANIFEST_FORMAT,
         "shard_format": SHARD_FORMAT,
@@ -241,6 +282,16 @@ def draw_instance(
     rng = np.random.default_rng(map_seq)
     family = config.families[j % len(config.families)]
     side = int(rng.integers(config.sizes[0], config.sizes[1] + 1))
+    if config.source == "datasets":
+        inst, _ = draw_crop_instance(
+            dataset_maps(config.data_dir, split),
+            family,
+            side,
+            rng=rng,
+            min_distance=config.min_distance * side,
+            corner_cutting=config.corner_cutting,
+        )
+        return inst, np.random.default_rng(expert_seq)
     inst = generate_instance(
         family,
         side,
@@ -612,6 +663,7 @@ __all__ = [
     "PLAN_FILE",
     "SPLITS",
     "TRAIN_SEED_TAG",
+    "MAP_SOURCES",
     "GenerateConfig",
     "build_manifest",
     "build_shard",

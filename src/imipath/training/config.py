@@ -19,8 +19,13 @@ from imipath.errors import ConfigError
 from imipath.model.config import known_fields
 from imipath.observe.window import check_choice
 
-TARGET_KINDS: tuple[str, ...] = ("soft", "onehot")
-"""Training targets: uniform over the optimal moves, or the expert's move."""
+TARGET_KINDS: tuple[str, ...] = ("auto", "soft", "onehot")
+"""Training targets: follow the expert (soft for A*_Global, else one-hot), uniform over the
+optimal moves, or the expert's move."""
+
+SOFT_EXPERTS: tuple[str, ...] = ("astar",)
+"""Experts whose demonstrations take soft optimal-move targets without an opt-in (optimal ones:
+their move is always in the optimal-move mask)."""
 
 STOP_METRICS: tuple[str, ...] = ("val_loss", "val_accuracy")
 """What early stopping watches (lower loss is better, higher accuracy is better)."""
@@ -35,7 +40,9 @@ FIELD_HELP: dict[str, str] = {
     "epochs": "maximum epochs over the (aggregated) training data",
     "patience": "epochs without improvement of stop_metric before stopping (0: never stop early)",
     "stop_metric": "what early stopping watches: val_loss or val_accuracy",
-    "target": "training target: soft (uniform over optimal moves) or onehot (expert move)",
+    "target": "training target: auto (soft for an A* dataset, else onehot), soft (uniform over "
+    "optimal moves) or onehot (expert move)",
+    "soft_any_expert": "allow soft (Dijkstra optimal-move) targets on a dataset of another expert",
     "augment": "apply a random D4 rotation/reflection to every sample",
     "val_fraction": "share of training maps held out when the dataset has no val split",
     "lr_schedule": "learning-rate schedule: cosine (to lr_min_ratio * lr) or constant",
@@ -118,8 +125,12 @@ class TrainConfig:
         patience: epochs without improvement of ``stop_metric`` before stopping; 0 disables
             early stopping. The best epoch's weights are the run's model either way.
         stop_metric: ``"val_loss"`` (lower is better) or ``"val_accuracy"`` (higher is better).
-        target: ``"soft"`` (uniform over the moves that keep an optimal path; beyond the paper)
-            or ``"onehot"`` (the expert's move, the paper).
+        target: ``"auto"`` (follow the expert: ``"soft"`` on an A*_Global dataset, ``"onehot"``
+            on any other), ``"soft"`` (uniform over the moves that keep an optimal path; beyond
+            the paper) or ``"onehot"`` (the expert's move, the paper). See
+            :func:`resolve_target`.
+        soft_any_expert: opt-in for ``"soft"`` targets on a dataset whose expert is not in
+            :data:`SOFT_EXPERTS` (they relabel its samples with Dijkstra's optimal moves).
         augment: draw one of the 8 D4 symmetries per sample and step (exact for this encoder).
         val_fraction: when the dataset has no ``val`` split, this share of the training maps
             (chosen by map id, never by sample) is held out; in (0, 0.5].
@@ -151,7 +162,8 @@ class TrainConfig:
     epochs: int = 20
     patience: int = 5
     stop_metric: str = "val_loss"
-    target: str = "soft"
+    target: str = "auto"
+    soft_any_expert: bool = False
     augment: bool = True
     val_fraction: float = 0.05
     lr_schedule: str = "cosine"
@@ -183,8 +195,9 @@ class TrainConfig:
         check_choice("stop_metric", self.stop_metric, STOP_METRICS)
         check_choice("target", self.target, TARGET_KINDS)
         check_choice("lr_schedule", self.lr_schedule, ("cosine", "constant"))
-        if not isinstance(self.augment, bool):
-            raise ConfigError(f"augment must be true or false, got {self.augment!r}")
+        for name in ("augment", "soft_any_expert"):
+            if not isinstance(getattr(self, name), bool):
+                raise ConfigError(f"{name} must be true or false, got {getattr(self, name)!r}")
         for name, (low, high, low_open) in _NUMBER_RANGES.items():
             value = _number(name, getattr(self, name), low, high, low_open=low_open)
             object.__setattr__(self, name, value)
@@ -243,4 +256,31 @@ class TrainConfig:
         return dataclasses.replace(self, **changes)
 
 
-__all__ = ["FIELD_HELP", "STOP_METRICS", "TARGET_KINDS", "TrainConfig"]
+def resolve_target(config: TrainConfig, expert: str) -> str:
+    """The target kind (``"soft"`` or ``"onehot"``) a run uses on a dataset of ``expert``.
+
+    ``"auto"`` follows the expert: soft for the experts of :data:`SOFT_EXPERTS`, one-hot (the
+    expert's own moves) for the others.
+
+    Raises:
+        ConfigError: ``"soft"`` on a dataset of another expert without ``soft_any_expert``.
+    """
+    if config.target == "auto":
+        return "soft" if expert in SOFT_EXPERTS else "onehot"
+    if config.target == "soft" and expert not in SOFT_EXPERTS and not config.soft_any_expert:
+        raise ConfigError(
+            f"target soft would relabel the {expert!r} demonstrations with Dijkstra's optimal "
+            "moves; use target onehot or auto (the expert's own moves), or set soft_any_expert "
+            "(--soft-any-expert) to opt in"
+        )
+    return config.target
+
+
+__all__ = [
+    "FIELD_HELP",
+    "SOFT_EXPERTS",
+    "STOP_METRICS",
+    "TARGET_KINDS",
+    "TrainConfig",
+    "resolve_target",
+]

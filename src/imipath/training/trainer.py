@@ -44,7 +44,7 @@ from imipath.grid.generators import FAMILIES
 from imipath.model.checkpoint import CheckpointMeta, save_model
 from imipath.model.prior import NetworkPrior
 from imipath.model.variants import build_model
-from imipath.training.config import TrainConfig
+from imipath.training.config import TrainConfig, resolve_target
 from imipath.training.dagger import (
     DAGGER_FOLDER,
     collect_round,
@@ -177,6 +177,14 @@ class _Run:
         self.config = config
         self.run = run
         self.data = data
+        self.target = resolve_target(
+            config, str(data.manifest.get("config", {}).get("expert", "astar"))
+        )
+        if config.dagger_rounds and data.manifest.get("config", {}).get("source") == "datasets":
+            raise ConfigError(
+                "DAgger rollouts draw procedural maps; use dagger_rounds 0 with a dataset "
+                "made from the public datasets (--source datasets)"
+            )
         self.stage = 0
         self.epoch = 0
         self.best_value: float | None = None
@@ -277,7 +285,7 @@ def _train_epoch(r: _Run, train: SampleArrays, progress: bool) -> tuple[float, f
         torch.manual_seed(int(torch_seq.generate_state(1, np.uint64)[0] >> np.uint64(1)))
         for i in range(steps):
             index = np.sort(order[i * config.batch_size : (i + 1) * config.batch_size])
-            obs, pi, _, _ = train.decode(index, target=config.target, rng=aug_rng)
+            obs, pi, _, _ = train.decode(index, target=r.target, rng=aug_rng)
             lr = _lr_at(config, base, r.epoch * steps + i, total)
             for group in r.optimizer.param_groups:
                 group["lr"] = lr
@@ -393,7 +401,11 @@ def _finish_stage(r: _Run) -> None:
     metrics = {**summary, "dagger": r.dagger, "stages": r.stages, "selected_stage": selected}
     meta = CheckpointMeta(
         encoding=r.data.encoding,
-        training={**r.config.to_dict(), "data_fingerprint": r.data.manifest.get("fingerprint")},
+        training={
+            **r.config.to_dict(),
+            "resolved_target": r.target,
+            "data_fingerprint": r.data.manifest.get("fingerprint"),
+        },
         metrics=metrics,
     )
     stage_file = r.run / STAGE_FILE.format(stage=r.stage)
@@ -492,7 +504,7 @@ def _run_stages(r: _Run, progress: bool, on_epoch: Callable[[EpochMetrics], None
         while r.epoch < r.stage_epochs() and not stopped:
             t0 = time.perf_counter()
             train_loss, lr, seen = _train_epoch(r, train_data, progress)
-            val = evaluate_samples(r.model, r.data.val, target=config.target)
+            val = evaluate_samples(r.model, r.data.val, target=r.target)
             r.model.train()
             metrics = EpochMetrics(
                 stage=r.stage,
