@@ -26,6 +26,7 @@ _FLAGS: tuple[str, ...] = (
     "lr_schedule",
     "lr_min_ratio",
     "max_train_samples",
+    "time_budget_s",
     "val_rollouts",
     "seed",
     "num_threads",

@@ -136,6 +136,27 @@ def source_files(data_dir: str | Path, split: str) -> list[Path]:
     return sorted(files)
 
 
+def source_key(name: str) -> str:
+    """The split-level identity of a :class:`SourceMap` name: the PNG file, ``ARCHIVE:SPLIT`` for
+    a map of an MP dataset archive, the city map with its row band."""
+    if name.startswith("mpd32/"):
+        return name.partition("[")[0]
+    return name
+
+
+def split_keys(data_dir: str | Path, split: str) -> set[str]:
+    """The :func:`source_key` of every map a split can crop from."""
+    root = Path(data_dir)
+    keys = {p.relative_to(root).as_posix() for f in MP_FAMILIES for p in _png_files(root, f, split)}
+    keys |= {
+        f"{_mpd_file(root, f).relative_to(root).as_posix()}:{_MPD_SPLIT[split]}"
+        for f in MP_FAMILIES
+    }
+    low, high = CITY_ROWS[split]
+    keys.add(f"{_city_file(root, split).relative_to(root).as_posix()}[rows {low}:{high}]")
+    return keys
+
+
 @lru_cache(maxsize=4)
 def source_fingerprint(data_dir: str) -> str:
     """SHA-256 over the relative path and bytes of every file of the train, val and test splits."""
@@ -328,5 +349,7 @@ __all__ = [
     "dataset_maps",
     "draw_crop_instance",
     "source_files",
+    "source_key",
+    "split_keys",
     "source_fingerprint",
 ]

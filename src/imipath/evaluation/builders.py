@@ -108,7 +108,12 @@ def build_data_suite(spec: SuiteSpec, data_dir: Path) -> Suite:
     Raises:
         ConfigError: when the folder lacks the files the suite needs.
     """
-    builders = {"movingai": _movingai, "mp_test": _mp_test, "authors10": _authors10}
+    builders = {
+        "movingai": _movingai,
+        "mp_test": _mp_test,
+        "authors10": _authors10,
+        "paper": _paper,
+    }
     return builders[spec.kind](spec, data_dir)
 
 
@@ -252,4 +257,51 @@ def _authors10(spec: SuiteSpec, data_dir: Path) -> Suite:
         instances.append(inst)
     return _make_suite(
         spec, instances, {"source": "imipath_official_maps", "rule": _authors10.__doc__}
+    )
+
+
+def _paper(spec: SuiteSpec, data_dir: Path) -> Suite:
+    """Instance ``i``: group ``DATASET_GROUPS[i % 17]``, a crop of side ``spec.size`` of a map of
+    that group's test split (motion planning PNGs max-pooled to 64x64, MP dataset 32x32 maps,
+    Boston), map, corner and query drawn from the instance's seed; the crop is redrawn until its
+    start and goal lie in one component at octile distance ``>= min_distance``."""
+    from imipath.data.sources import DATASET_GROUPS, PNG_SIDE, dataset_maps, draw_crop_instance
+
+    maps = dataset_maps(str(data_dir), "test")
+    instances: list[SuiteInstance] = []
+    crops: list[list[Any]] = []
+    for i in range(SUITE_SIZE):
+        draw, seed = spec.instance_seeds(i)
+        group = DATASET_GROUPS[i % len(DATASET_GROUPS)]
+        try:
+            inst, crop = draw_crop_instance(
+                maps,
+                group,
+                spec.size,
+                rng=np.random.default_rng(draw),
+                min_distance=spec.min_distance,
+            )
+        except QueryError as exc:
+            raise MapFormatError(f"suite {spec.name!r}, instance {i}: {exc}") from None
+        instances.append(
+            SuiteInstance(
+                index=i,
+                grid=_frozen(inst.grid),
+                start=(int(inst.start[0]), int(inst.start[1])),
+                goal=(int(inst.goal[0]), int(inst.goal[1])),
+                seed=seed,
+                family=group,
+            )
+        )
+        crops.append([crop.source, crop.row, crop.col])
+    return _make_suite(
+        spec,
+        instances,
+        {
+            "source": "test splits: motion_planning_datasets/*/test, mpd32 arr_8, Boston_2_256",
+            "size": spec.size,
+            "png_side": PNG_SIDE,
+            "crops": crops,
+            "rule": _paper.__doc__,
+        },
     )

@@ -9,9 +9,12 @@ every method. Two kinds exist:
   with the manifest: name, version, seed, generator parameters, families and checksum).
   ``scripts/build_suites.py`` regenerates them; a golden test checks that the stored files equal a
   fresh build.
-- **Data suites** (``movingai32``, ``movingai64``, ``movingai256``, ``mp_test``, ``authors10``):
-  built at load time from the external data folder (``../shared/data`` next to the repository, or
-  ``data_dir``); never stored in the repository.
+- **Data suites** (``movingai32``, ``movingai64``, ``movingai256``, ``mp_test``, ``authors10``,
+  and the paper's benchmark maps ``paper_fov``, ``paper_small``, ``paper_medium``,
+  ``paper_medium_large``, ``paper_large``): built at load time from the external data folder
+  (``../shared/data`` next to the repository, or ``data_dir``); never stored in the repository.
+  The paper suites are crops of the test splits only (:mod:`imipath.data.sources`), so no
+  paper-suite map is a training map of ``imipath generate --source datasets``.
 
 Held-out seeds (the rule every data generator of the project follows):
     Evaluation seeds are ``numpy.random.SeedSequence([EVAL_SEED_TAG, suite_index])`` with
@@ -146,7 +149,7 @@ class SuiteSpec:
         name: suite name.
         index: the suite's index in its evaluation seed ``[EVAL_SEED_TAG, index]``.
         kind: ``"generated"`` (stored package data) or a data source key (``"movingai"``,
-            ``"mp_test"``, ``"authors10"``), built from the external data folder.
+            ``"mp_test"``, ``"authors10"``, ``"paper"``), built from the external data folder.
         size: map side in cells (generated, ``movingai``, ``mp_test``, ``authors10``).
         min_distance: smallest octile start-goal distance of sampled queries (cells).
         version: suite version.
@@ -200,6 +203,18 @@ def _movingai(name: str, index: int, size: int, maps: str) -> SuiteSpec:
     )
 
 
+def _paper(name: str, index: int, size: int, label: str) -> SuiteSpec:
+    return SuiteSpec(
+        name=name,
+        index=index,
+        kind="paper",
+        size=size,
+        min_distance=3.0 if size <= 11 else size / 3.0,
+        description=f"paper {label}: {SUITE_SIZE} {size}x{size} crops of the datasets' test "
+        "splits (motion planning, MP dataset, Boston)",
+    )
+
+
 SUITES: dict[str, SuiteSpec] = {
     "fov": _generated("fov", 0, 11, "FoV scale"),
     "small": _generated("small", 1, 15, "Small"),
@@ -227,6 +242,11 @@ SUITES: dict[str, SuiteSpec] = {
         min_distance=3.0,
         description="100 of the ImiPath authors' 10x10 maps, sampled queries",
     ),
+    "paper_fov": _paper("paper_fov", 21, 11, "FoV scale"),
+    "paper_small": _paper("paper_small", 22, 15, "Small"),
+    "paper_medium": _paper("paper_medium", 23, 20, "Medium"),
+    "paper_medium_large": _paper("paper_medium_large", 24, 25, "Medium-Large"),
+    "paper_large": _paper("paper_large", 25, 30, "Large"),
 }
 """Every suite by name."""
 

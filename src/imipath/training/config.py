@@ -48,6 +48,8 @@ FIELD_HELP: dict[str, str] = {
     "lr_schedule": "learning-rate schedule: cosine (to lr_min_ratio * lr) or constant",
     "lr_min_ratio": "final learning rate of the cosine schedule, as a fraction of lr",
     "max_train_samples": "use only the first N training samples (0: all)",
+    "time_budget_s": "stop a stage after this many seconds of optimisation, the cosine schedule "
+    "ending there (0: none; beyond the paper, machine-dependent)",
     "val_rollouts": "closed-loop episodes on validation maps after each stage (0: none)",
     "seed": "seed of initialisation, shuffling and augmentation",
     "num_threads": "torch threads for training (0: leave torch's setting)",
@@ -88,6 +90,7 @@ _NUMBER_RANGES: dict[str, tuple[float, float, bool]] = {
     "weight_decay": (0.0, 1.0, False),
     "val_fraction": (0.0, 0.5, True),
     "lr_min_ratio": (0.0, 1.0, False),
+    "time_budget_s": (0.0, 1e7, False),
     "dagger_max_steps_factor": (1.0, 100.0, False),
     "dagger_lr_ratio": (0.0, 1.0, True),
     "dagger_demo_fraction": (0.0, 1.0, True),
@@ -138,6 +141,10 @@ class TrainConfig:
             last planned step) or ``"constant"``.
         lr_min_ratio: the cosine schedule's final learning rate as a fraction of ``lr``, [0, 1].
         max_train_samples: use only the first N training samples (0: all), for reduced budgets.
+        time_budget_s: seconds of optimisation (validation excluded) after which a stage stops,
+            cutting the epoch in progress short; the cosine schedule then follows whichever of
+            the planned steps and the budget is further along, so it ends at the budget. 0: no
+            budget. The result depends on the machine's speed (a wall-clock recipe).
         val_rollouts: closed-loop ``stapnet`` episodes on the first validation maps after each
             stage (reported as ``rollout_sr``; 0: none), in [0, 100000].
         seed: seed of the initial weights, the shuffling and the augmentation, >= 0.
@@ -169,6 +176,7 @@ class TrainConfig:
     lr_schedule: str = "cosine"
     lr_min_ratio: float = 0.05
     max_train_samples: int = 0
+    time_budget_s: float = 0.0
     val_rollouts: int = 100
     seed: int = 0
     num_threads: int = 0

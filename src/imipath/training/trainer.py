@@ -125,11 +125,16 @@ def _better(metric: str, value: float, best: float | None) -> bool:
     return value < best if metric == "val_loss" else value > best
 
 
-def _lr_at(config: TrainConfig, base: float, step: int, total: int) -> float:
+def _lr_at(config: TrainConfig, base: float, step: int, total: int, spent: float = 0.0) -> float:
+    """The learning rate at ``step`` of ``total``; with a ``time_budget_s``, the cosine follows
+    whichever of the step count and the spent training seconds is further along."""
     if config.lr_schedule == "constant" or total <= 1:
         return base
     low = base * config.lr_min_ratio
-    return low + (base - low) * 0.5 * (1.0 + math.cos(math.pi * min(step, total) / total))
+    done = min(step, total) / total
+    if config.time_budget_s > 0:
+        done = max(done, min(spent / config.time_budget_s, 1.0))
+    return low + (base - low) * 0.5 * (1.0 + math.cos(math.pi * done))
 
 
 def _resolved(config: TrainConfig, data: Path, training: TrainingData) -> dict[str, Any]:
@@ -194,6 +199,7 @@ class _Run:
         self.history: list[dict[str, Any]] = []
         self.stages: list[dict[str, Any]] = []
         self.dagger: list[dict[str, Any]] = []
+        self.train_seconds = 0.0  # optimisation time of the current stage (time_budget_s)
         with torch.random.fork_rng(devices=[]):
             torch.manual_seed(config.seed)
             self.model = build_model(config.arch, config.network_config())
@@ -227,6 +233,7 @@ class _Run:
             "history": self.history,
             "stages": self.stages,
             "dagger": self.dagger,
+            "train_seconds": self.train_seconds,
             "train_config": self.config.to_dict(),
         }
 
@@ -253,6 +260,12 @@ class _Run:
         self.history = list(info["history"])
         self.stages = list(info["stages"])
         self.dagger = list(info["dagger"])
+        self.train_seconds = float(info.get("train_seconds", 0.0))
+
+    def budget_spent(self) -> bool:
+        """True when the stage's ``time_budget_s`` (if any) is used up."""
+        budget = self.config.time_budget_s
+        return budget > 0 and self.train_seconds >= budget
 
 
 def _epoch_order(r: _Run, n: int, rng: np.random.Generator) -> np.ndarray:
@@ -266,7 +279,8 @@ def _epoch_order(r: _Run, n: int, rng: np.random.Generator) -> np.ndarray:
 
 
 def _train_epoch(r: _Run, train: SampleArrays, progress: bool) -> tuple[float, float, int]:
-    """One pass over ``train``; returns ``(mean loss, last lr, samples seen)``."""
+    """One pass over ``train`` (cut short when the time budget runs out); returns
+    ``(mean loss, last lr, samples seen)``."""
     config = r.config
     seq = np.random.SeedSequence([config.seed, r.stage, r.epoch])
     shuffle_seq, augment_seq, torch_seq = seq.spawn(3)
@@ -277,16 +291,22 @@ def _train_epoch(r: _Run, train: SampleArrays, progress: bool) -> tuple[float, f
     base = r.stage_lr()
     r.model.train()
     loss_sum = 0.0
+    seen = 0
     lr = base
+    t_start = time.perf_counter()
+    spent_before = r.train_seconds
     bar = _progress_bar(
         progress, total=steps, desc=f"stage {r.stage} epoch {r.epoch + 1}", unit="step"
     )
     with torch.random.fork_rng(devices=[]):
         torch.manual_seed(int(torch_seq.generate_state(1, np.uint64)[0] >> np.uint64(1)))
         for i in range(steps):
+            spent = spent_before + time.perf_counter() - t_start
+            if config.time_budget_s > 0 and spent >= config.time_budget_s:
+                break
             index = np.sort(order[i * config.batch_size : (i + 1) * config.batch_size])
             obs, pi, _, _ = train.decode(index, target=r.target, rng=aug_rng)
-            lr = _lr_at(config, base, r.epoch * steps + i, total)
+            lr = _lr_at(config, base, r.epoch * steps + i, total, spent)
             for group in r.optimizer.param_groups:
                 group["lr"] = lr
             logits = r.model(torch.from_numpy(obs))
@@ -295,13 +315,15 @@ def _train_epoch(r: _Run, train: SampleArrays, progress: bool) -> tuple[float, f
             loss.backward()
             r.optimizer.step()
             loss_sum += float(loss.detach()) * len(index)
+            seen += len(index)
             if bar is not None:
                 bar.update(1)
                 if i % 50 == 0:
                     bar.set_postfix(loss=f"{float(loss):.4f}")
     if bar is not None:
         bar.close()
-    return loss_sum / len(order), lr, len(order)
+    r.train_seconds = spent_before + time.perf_counter() - t_start
+    return loss_sum / max(seen, 1), lr, seen
 
 
 def _progress_bar(progress: bool, *, total: int, desc: str, unit: str) -> Any:
@@ -532,6 +554,7 @@ def _run_stages(r: _Run, progress: bool, on_epoch: Callable[[EpochMetrics], None
             r.history.append(metrics.to_dict())
             r.epoch += 1
             stopped = config.patience > 0 and r.bad_epochs >= config.patience
+            stopped = stopped or r.budget_spent()
             if stopped:
                 r.epoch = r.stage_epochs()
             logger.info("stage %d epoch %d: %s", metrics.stage, metrics.epoch, metrics.to_dict())
@@ -539,6 +562,7 @@ def _run_stages(r: _Run, progress: bool, on_epoch: Callable[[EpochMetrics], None
             if on_epoch is not None:
                 on_epoch(metrics)
         _finish_stage(r)
+        r.train_seconds = 0.0
         r.save()
 
 

@@ -1,0 +1,173 @@
+"""The paper's data: crops of the public datasets for training, the paper suites from their test
+splits (golden checksums, no training map in a suite), and targets that follow the expert."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+from numpy.lib.stride_tricks import sliding_window_view
+
+from imipath.data.generate import GenerateConfig, draw_instance, fingerprint, generate_dataset
+from imipath.data.sources import (
+    DATASET_GROUPS,
+    PNG_SIDE,
+    _pool,
+    dataset_maps,
+    draw_crop_instance,
+    source_key,
+    split_keys,
+)
+from imipath.errors import ConfigError
+from imipath.evaluation.suites import load_suite
+from imipath.grid.moves import octile
+from imipath.training.config import TrainConfig, resolve_target
+
+PAPER_SUITES: dict[str, tuple[int, str]] = {
+    "paper_fov": (11, "eb530f2de9e5a261ad3913003f09895c8067250e1888a5c086999ca3cded9e51"),
+    "paper_small": (15, "78d1180b5370121cbe74e9dce67bb5074835fcd2bf65178e8498d12bbe7c121c"),
+    "paper_medium": (20, "3316d115f1314a6de734da57925af162fd5b03044f5d70bbc1e7851652a0b685"),
+    "paper_medium_large": (
+        25,
+        "208125598757853ec6c2b086beb3f301e9b5b74b2051087e35124e39f0764077",
+    ),
+    "paper_large": (30, "26ee6c16e35f020ecd3bf3de2055e5fbdcfb1e5e9fb6981ba609e2468f8386cb"),
+}
+"""Side and golden checksum of each paper suite (version 1) on the shared data."""
+
+
+# --- map sources -------------------------------------------------------------------------------
+
+
+def test_pool_blocks_a_cell_when_any_pixel_is_blocked() -> None:
+    grid = np.zeros((201, 201), dtype=bool)
+    grid[100, 7] = True  # one pixel
+    pooled = _pool(grid, PNG_SIDE)
+    assert pooled.shape == (PNG_SIDE, PNG_SIDE) and pooled.sum() == 1
+    # cell r covers pixels [r * 201 // 64, (r + 1) * 201 // 64): pixel 100 is in cell 32
+    starts = np.arange(PNG_SIDE) * 201 // PNG_SIDE
+    row, col = np.searchsorted(starts, [100, 7], side="right") - 1
+    assert starts[row] <= 100 < starts[row + 1] and pooled[row, col]
+
+
+def test_datasets_config_checks_groups_and_refuses_test_maps(shared_data: Path) -> None:
+    config = GenerateConfig(samples=10, source="datasets", data_dir=str(shared_data))
+    assert config.families == DATASET_GROUPS
+    with pytest.raises(ConfigError, match="unknown dataset map groups"):
+        GenerateConfig(samples=10, source="datasets", families=("forest",))
+    with pytest.raises(ConfigError, match="test splits are the paper"):
+        GenerateConfig(samples=10, source="datasets", test_fraction=0.1)
+    with pytest.raises(ConfigError, match="source must be"):
+        GenerateConfig(samples=10, source="maps")
+
+
+def test_fingerprint_holds_the_data_not_its_path(shared_data: Path) -> None:
+    procedural = GenerateConfig(samples=10)
+    assert fingerprint(procedural) == fingerprint(GenerateConfig(samples=10, data_dir="/x"))
+    here = GenerateConfig(samples=10, source="datasets", data_dir=str(shared_data))
+    link = GenerateConfig(samples=10, source="datasets", data_dir=f"{shared_data}/.")
+    assert fingerprint(here) == fingerprint(link) != fingerprint(procedural)
+
+
+def test_training_crops_come_from_train_and_val_files(shared_data: Path) -> None:
+    keys = {split: split_keys(shared_data, split) for split in ("train", "val", "test")}
+    assert not keys["train"] & keys["val"]
+    assert not keys["test"] & (keys["train"] | keys["val"])
+    rng = np.random.default_rng(3)
+    for split in ("train", "val"):
+        maps = dataset_maps(str(shared_data), split)
+        for group in DATASET_GROUPS:
+            inst, crop = draw_crop_instance(maps, group, 25, rng=rng, min_distance=25 / 3)
+            assert source_key(crop.source) in keys[split], crop.source
+            assert inst.family == group and inst.grid.shape == (crop.side, crop.side)
+            assert crop.side == 25
+            assert octile(inst.start, inst.goal) >= 25 / 3 * crop.side / 25 - 1e-9
+
+
+def test_datasets_source_generates_and_resumes(shared_data: Path, tmp_path: Path) -> None:
+    config = GenerateConfig(
+        samples=400,
+        shard_size=200,
+        source="datasets",
+        data_dir=str(shared_data),
+        families=("mpd32/mazes", "city"),
+    )
+    first = generate_dataset(tmp_path / "d", config)
+    again = generate_dataset(tmp_path / "d", config)
+    assert first == again and first["config"]["source"] == "datasets"
+    stats = first["splits"]["train"]["stats"]["maps_per_family"]
+    assert set(stats) == {"mpd32/mazes", "city"}
+    inst, _ = draw_instance(config, "val", 0, 1)
+    assert inst.family == "city" and inst.grid.shape[0] <= 40
+
+
+# --- paper suites ------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("name", list(PAPER_SUITES))
+def test_paper_suite_checksum(name: str, shared_data: Path) -> None:
+    side, golden = PAPER_SUITES[name]
+    suite = load_suite(name, data_dir=shared_data)
+    assert len(suite) == 100 and suite.checksum == golden
+    assert {inst.grid.shape for inst in suite.instances} == {(side, side)}
+    assert {inst.family for inst in suite.instances} == set(DATASET_GROUPS)
+    mind = 3.0 if side == 11 else side / 3.0
+    assert all(octile(i.start, i.goal) >= mind - 1e-9 for i in suite.instances)
+
+
+@pytest.mark.parametrize("name", list(PAPER_SUITES))
+def test_paper_suite_maps_are_test_maps_only(name: str, shared_data: Path) -> None:
+    suite = load_suite(name, data_dir=shared_data)
+    test = split_keys(shared_data, "test")
+    training = split_keys(shared_data, "train") | split_keys(shared_data, "val")
+    used = {source_key(crop[0]) for crop in suite.params["crops"]}
+    assert used <= test
+    assert not used & training
+
+
+RANDOM_GROUPS = tuple(
+    g for g in DATASET_GROUPS if g.endswith(("/forest", "/bugtrap_forest", "/gaps_and_forest"))
+) + ("city",)
+"""Groups whose maps are random placements; the others repeat one pattern (a wall with gaps, one
+bugtrap), so their crops can equal a training crop without sharing a map (docs/data.md)."""
+
+
+def test_paper_large_crops_are_rarely_training_crops(shared_data: Path) -> None:
+    """Every paper_large crop of a random group, against every same-size crop of 60 training maps
+    of its group (exact equality): at most 1 in 10 repeats one (a crop that misses the random
+    part, e.g. only the wall of gaps_and_forest, can)."""
+    suite = load_suite("paper_large", data_dir=shared_data)
+    train = dataset_maps(str(shared_data), "train")
+    checked, repeated = 0, 0
+    for inst in suite.instances:
+        if inst.family not in RANDOM_GROUPS:
+            continue
+        side = inst.grid.shape[0]
+        count = train.count(inst.family)
+        for index in np.linspace(0, count - 1, min(count, 60)).astype(int):
+            windows = sliding_window_view(train.get(inst.family, int(index)).grid, (side, side))
+            if (windows == inst.grid).all(axis=(2, 3)).any():
+                repeated += 1
+                break
+        checked += 1
+    assert checked >= 30 and repeated <= checked // 10, (repeated, checked)
+
+
+# --- targets -----------------------------------------------------------------------------------
+
+
+def test_auto_target_follows_the_expert() -> None:
+    auto = TrainConfig()
+    assert auto.target == "auto"
+    assert resolve_target(auto, "astar") == "soft"
+    assert resolve_target(auto, "pfaco") == "onehot"
+    assert resolve_target(TrainConfig(target="onehot"), "astar") == "onehot"
+
+
+def test_soft_targets_on_pfaco_need_the_opt_in() -> None:
+    with pytest.raises(ConfigError, match="relabel the 'pfaco' demonstrations"):
+        resolve_target(TrainConfig(target="soft"), "pfaco")
+    assert resolve_target(TrainConfig(target="soft", soft_any_expert=True), "pfaco") == "soft"
+    with pytest.raises(ConfigError, match="soft_any_expert must be"):
+        TrainConfig(soft_any_expert=1)  # type: ignore[arg-type]
