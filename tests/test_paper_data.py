@@ -3,6 +3,7 @@ splits (golden checksums, no training map in a suite), and targets that follow t
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 import numpy as np
@@ -171,3 +172,15 @@ def test_soft_targets_on_pfaco_need_the_opt_in() -> None:
     assert resolve_target(TrainConfig(target="soft", soft_any_expert=True), "pfaco") == "soft"
     with pytest.raises(ConfigError, match="soft_any_expert must be"):
         TrainConfig(soft_any_expert=1)  # type: ignore[arg-type]
+
+
+def test_cli_generate_from_the_datasets(shared_data: Path, tmp_path: Path) -> None:
+    from imipath.cli.main import main
+
+    out = tmp_path / "d"
+    args = ["generate", "--out", str(out), "--samples", "120", "--source", "datasets"]
+    args += ["--data-dir", str(shared_data), "--families", "city", "--no-progress"]
+    assert main(args) == 0
+    config = GenerateConfig.from_dict(json.loads((out / "manifest.json").read_text())["config"])
+    assert config.source == "datasets" and config.families == ("city",)
+    assert main([*args[:-3], "forest", "--no-progress"]) == 2

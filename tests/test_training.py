@@ -19,6 +19,7 @@ from imipath.model import load_model
 from imipath.training import TrainConfig, train
 from imipath.training.dagger import DAGGER_FOLDER, DAGGER_SEED_TAG, rollout_seed
 from imipath.training.samples import held_out_maps, load_training_data
+from imipath.training.trainer import _lr_at
 
 
 @pytest.fixture(scope="module")
@@ -40,7 +41,7 @@ def _quick(**changes: object) -> TrainConfig:
 
 def test_config_defaults_and_validation(tmp_path: Path) -> None:
     cfg = TrainConfig()
-    assert (cfg.lr, cfg.weight_decay, cfg.target) == (1e-3, 1e-4, "soft")
+    assert (cfg.lr, cfg.weight_decay, cfg.target) == (1e-3, 1e-4, "auto")
     assert TrainConfig.from_dict(cfg.to_dict()) == cfg
     for bad in (
         {"lr": 0.0},
@@ -201,3 +202,34 @@ def test_stage_selection_prefers_closed_loop_success() -> None:
     assert _select_stage(stages) == 2  # same success, shorter paths
     assert _select_stage(stages[:2]) == 0
     assert _select_stage([{"stage": 0}, {"stage": 1}]) == 1  # no rollouts: the last stage
+
+
+def test_time_budget_cuts_the_stage_and_ends_the_schedule(dataset: Path, tmp_path: Path) -> None:
+    config = _quick(epochs=50, time_budget_s=1.0, lr_min_ratio=0.1)
+    result = train(dataset, tmp_path / "budget", config)
+    history = result.history
+    assert 1 <= len(history) < 50
+    assert sum(h["samples"] for h in history) < 50 * len(load_training_data(dataset).train)
+    # the schedule follows whichever of steps and seconds is further along
+    assert _lr_at(config, 1.0, 1, 1000, spent=0.0) == pytest.approx(1.0, abs=1e-4)
+    assert _lr_at(config, 1.0, 1, 1000, spent=0.5) == pytest.approx(0.55)
+    assert _lr_at(config, 1.0, 900, 1000, spent=0.1) < 0.2
+    assert _lr_at(config, 1.0, 1, 1000, spent=2.0) == pytest.approx(0.1)
+    assert (tmp_path / "budget" / "model.safetensors").is_file()
+
+
+def test_pfaco_dataset_trains_on_its_own_moves(tmp_path: Path) -> None:
+    data = tmp_path / "pfaco"
+    generate_dataset(
+        data,
+        GenerateConfig(samples=150, expert="pfaco", sizes=(11, 13), val_fraction=0.2),
+    )
+    out = tmp_path / "run"
+    with pytest.raises(ConfigError, match="relabel the 'pfaco' demonstrations"):
+        train(data, out, _quick(epochs=1, target="soft"))
+    result = train(data, out, _quick(epochs=1), resume=False)
+    _, meta = load_model(result.model_path)
+    assert meta.training["target"] == "auto" and meta.training["resolved_target"] == "onehot"
+    opted = _quick(epochs=1, target="soft", soft_any_expert=True)
+    _, meta = load_model(train(data, tmp_path / "opt", opted).model_path)
+    assert meta.training["resolved_target"] == "soft"
