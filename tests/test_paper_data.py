@@ -183,4 +183,4 @@ def test_cli_generate_from_the_datasets(shared_data: Path, tmp_path: Path) -> No
     assert main(args) == 0
     config = GenerateConfig.from_dict(json.loads((out / "manifest.json").read_text())["config"])
     assert config.source == "datasets" and config.families == ("city",)
-    assert main([*args[:-3], "forest", "--no-progress"]) == 2
+    assert main([*args[:-2], "forest", "--no-progress"]) == 2
