@@ -129,6 +129,8 @@ def test_data_suites_build_deterministically(name: str, shared_data: Path) -> No
         assert max(families.values()) - min(families.values()) <= 1
         assert all(max(inst.grid.shape) == size for inst in suite.instances)
         assert all(inst.optimal is not None and inst.optimal > 0 for inst in suite.instances)
+    elif name.startswith("paper_"):  # family = the map group (tests/test_paper_data.py)
+        assert len(families) == 17 and max(families.values()) - min(families.values()) <= 1
     else:
         assert len(families) == 100  # 100 distinct maps
     if name == "mp_test":
