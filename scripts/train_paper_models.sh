@@ -68,13 +68,16 @@ record = {
     "encoding": dict(meta.encoding),
     "metrics": dict(meta.metrics),
     "validation_curve": [
-        {k: h[k] for k in ("epoch", "train_loss", "val_loss", "val_accuracy", "val_top1", "lr")}
+        {
+            k: h[k]
+            for k in ("epoch", "samples", "seconds", "train_loss", "val_loss", "val_accuracy")
+            + ("val_top1", "lr")
+        }
         for h in history
     ],
     "wall_s": {
-        "generate_last_call": int(os.environ["GEN_S"]),
-        "train_last_call": int(os.environ["TRAIN_S"]),
         "train_epochs_total": round(sum(h["seconds"] for h in history)),
+        "this_call": {"generate": int(os.environ["GEN_S"]), "train": int(os.environ["TRAIN_S"])},
     },
     "load_average_at_end": os.environ["LOAD"],
     "package_version": meta.package_version,
