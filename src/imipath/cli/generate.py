@@ -70,7 +70,8 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         "--families",
         default="all",
         metavar="NAMES",
-        help="all (default), dataset (the 8 motion planning families) or a comma-separated list",
+        help="all (default), dataset (the 8 motion planning families) or a comma-separated list; "
+        "with --source datasets: all or groups such as motion_planning/forest,mpd32/mazes,city",
     )
     p.add_argument(
         "--source",
