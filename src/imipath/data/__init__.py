@@ -1,6 +1,7 @@
 """Demonstration datasets: experts, (observation, target) samples, D4 augmentation, storage.
 
-- :mod:`imipath.data.experts`: the expert planners on the full map (A*_Global; PFACO later).
+- :mod:`imipath.data.experts`: the expert planners on the full map (A*_Global, PFACO).
+- :mod:`imipath.data.sources`: crops of the public datasets' train, val and test splits.
 - :mod:`imipath.data.demonstrations`: one expert trajectory -> its samples.
 - :mod:`imipath.data.augment`: the 8 rotations/reflections of observations and move labels.
 - :mod:`imipath.data.storage`: memory-mappable shards, the manifest, :func:`open_dataset`.

@@ -5,14 +5,12 @@ maps. This module cuts square crops from the external data folder (``../shared/d
 :func:`imipath.evaluation.suites.default_data_dir`), split by file so that no training map is
 ever a test map:
 
-============================  ========================  ==================  ==================
-group                         train                     val                 test
-============================  ========================  ==================  ==================
-``motion_planning/FAMILY``    ``FAMILY/train/*.png``    ``validation/``     ``test/``
-``mpd32/FAMILY``              ``arr_0`` (800 maps)      ``arr_4`` (100)     ``arr_8`` (100)
-``city``                      ``Berlin_1_256.map``      ``Berlin_1_256.map``  ``Boston_2_256.map``
-                              rows 0..191               rows 192..255
-============================  ========================  ==================  ==================
+- ``motion_planning/FAMILY``: the PNGs of ``motion_planning_datasets/FAMILY/{train,validation,
+  test}/`` (800 / 100 / 100 per family);
+- ``mpd32/FAMILY``: the maps of ``mpd32/FAMILY_032_moore_c8.npz``, ``arr_0`` / ``arr_4`` /
+  ``arr_8`` (800 / 100 / 100);
+- ``city``: ``movingai/Berlin_1_256.map`` rows 0-191 (train) and rows 192-255 (val),
+  ``movingai/Boston_2_256.map`` (test).
 
 ``FAMILY`` is one of the eight motion planning families (:data:`MP_FAMILIES`), so there are 17
 groups (:data:`DATASET_GROUPS`). The 201x201 motion planning PNGs are first reduced to

@@ -13,6 +13,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from imipath.data.sources import MP_FAMILIES
 from imipath.errors import ConfigError, MapFormatError, QueryError
 from imipath.evaluation.suites import (
     GENERATED_FAMILIES,
@@ -27,18 +28,6 @@ if TYPE_CHECKING:
     from imipath.grid.scenarios import Scenario
 
 logger = logging.getLogger(__name__)
-
-MP_FAMILIES: tuple[str, ...] = (
-    "alternating_gaps",
-    "bugtrap_forest",
-    "forest",
-    "gaps_and_forest",
-    "mazes",
-    "multiple_bugtraps",
-    "shifting_gaps",
-    "single_bugtrap",
-)
-"""The MP dataset's families, named as its files ``FAMILY_032_moore_c8.npz``."""
 
 
 def _frozen(grid: np.ndarray) -> np.ndarray:
