@@ -26,8 +26,9 @@ from pathlib import Path
 
 import numpy as np
 
+from imipath.data.sources import default_data_dir
 from imipath.evaluation.builders import MP_FAMILIES
-from imipath.evaluation.suites import GENERATED_FAMILIES, default_data_dir
+from imipath.evaluation.suites import GENERATED_FAMILIES
 from imipath.grid.core import Cell
 from imipath.grid.sampling import generate_instance, sample_query
 from imipath.planners.astar import astar

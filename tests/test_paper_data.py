@@ -21,7 +21,7 @@ from imipath.data.sources import (
     split_keys,
 )
 from imipath.errors import ConfigError
-from imipath.evaluation.suites import load_suite
+from imipath.evaluation.builders import load_suite
 from imipath.grid.moves import octile
 from imipath.training.config import TrainConfig, resolve_target
 

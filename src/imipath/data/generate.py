@@ -180,7 +180,7 @@ class GenerateConfig:
                     "use test_fraction 0 with source datasets"
                 )
             if not self.data_dir:
-                from imipath.evaluation.suites import default_data_dir
+                from imipath.data.sources import default_data_dir
 
                 object.__setattr__(self, "data_dir", str(default_data_dir()))
         else:

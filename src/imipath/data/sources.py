@@ -2,7 +2,7 @@
 
 The paper trains on observations of maps from public datasets and tests zero-shot on held-out
 maps. This module cuts square crops from the external data folder (``../shared/data``, see
-:func:`imipath.evaluation.suites.default_data_dir`), split by file so that no training map is
+:func:`default_data_dir`), split by file so that no training map is
 ever a test map:
 
 - ``motion_planning/FAMILY``: the PNGs of ``motion_planning_datasets/FAMILY/{train,validation,
@@ -77,6 +77,15 @@ MAX_CROP_TRIES = 200
 
 _PNG_FOLDER = {"train": "train", "val": "validation", "test": "test"}
 _MPD_SPLIT = {"train": "train", "val": "validation", "test": "test"}
+
+
+def default_data_dir() -> Path:
+    """The external data folder ``../shared/data`` next to the repository root.
+
+    Resolved from the source tree (``src/imipath/data`` -> repository root); for an installed
+    package pass ``data_dir`` explicitly.
+    """
+    return Path(__file__).resolve().parents[3].parent / "shared" / "data"
 
 
 def check_groups(groups: tuple[str, ...]) -> tuple[str, ...]:

@@ -14,7 +14,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from imipath.data.sources import MP_FAMILIES
+from imipath.data.sources import MP_FAMILIES, default_data_dir
 from imipath.errors import ConfigError, MapFormatError, QueryError
 from imipath.evaluation.suites import (
     GENERATED_FAMILIES,
@@ -22,7 +22,6 @@ from imipath.evaluation.suites import (
     Suite,
     SuiteInstance,
     SuiteSpec,
-    default_data_dir,
     read_stored_suite,
     suite_checksum,
     suite_spec,

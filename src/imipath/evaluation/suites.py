@@ -273,15 +273,6 @@ def suite_spec(name: str) -> SuiteSpec:
         ) from None
 
 
-def default_data_dir() -> Path:
-    """The external data folder ``../shared/data`` next to the repository root.
-
-    Resolved from the source tree (``src/imipath/evaluation`` -> repository root); for an installed
-    package pass ``data_dir`` explicitly.
-    """
-    return Path(__file__).resolve().parents[3].parent / "shared" / "data"
-
-
 # --- storage -----------------------------------------------------------------------------------
 
 
