@@ -74,3 +74,20 @@ def test_cli_bench_executor_flags(tmp_path: Path, capsys: pytest.CaptureFixture[
                  "--out", str(tmp_path / "o"), "--executor", "local", "--ray-address", "auto",
                  "--no-progress"])  # fmt: skip
     assert code == 2 and "needs the ray executor" in capsys.readouterr().err
+
+
+def test_generate_on_ray_writes_the_local_dataset(tmp_path: Path) -> None:
+    ray = pytest.importorskip("ray")
+    from imipath.data.generate import GenerateConfig, generate_dataset
+
+    config = GenerateConfig(samples=600, shard_size=200, sizes=(11, 14), val_fraction=0.34)
+    local = generate_dataset(tmp_path / "local", config, workers=2)
+    ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False)
+    try:
+        on_ray = generate_dataset(
+            tmp_path / "ray", config, workers=2, executor=Executor(kind="ray")
+        )
+    finally:
+        ray.shutdown()
+    assert on_ray["splits"] == local["splits"]  # every shard's record and sha256
+    assert on_ray["fingerprint"] == local["fingerprint"]

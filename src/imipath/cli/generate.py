@@ -5,7 +5,14 @@ from __future__ import annotations
 import argparse
 import time
 
-from imipath.cli.options import POSITIVE, SEED, add_progress_option, require_options
+from imipath.cli.options import (
+    POSITIVE,
+    SEED,
+    add_executor_options,
+    add_progress_option,
+    executor_arg,
+    require_options,
+)
 from imipath.errors import ConfigError
 
 
@@ -58,6 +65,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--samples", type=int, help="total samples over all splits")
     p.add_argument("--expert", default="astar", help="expert planner (default astar)")
     p.add_argument("--workers", type=POSITIVE, default=1, help="worker processes (default 1)")
+    add_executor_options(p)
     p.add_argument("--seed", type=SEED, default=0, help="dataset seed (default 0)")
     p.add_argument(
         "--sizes",
@@ -144,15 +152,23 @@ def run(args: argparse.Namespace) -> int:
         data_dir=args.data_dir,
     )
     built: list[ShardRecord] = []
+    executor = executor_arg(args)
     t0 = time.perf_counter()
     if args.no_progress:
-        manifest = generate_dataset(args.out, config, workers=args.workers, on_shard=built.append)
+        manifest = generate_dataset(
+            args.out, config, workers=args.workers, on_shard=built.append, executor=executor
+        )
     else:
         from tqdm import tqdm
 
         with tqdm(total=config.samples, unit="sample", desc="generate", smoothing=0.1) as bar:
             manifest = generate_dataset(
-                args.out, config, workers=args.workers, progress=bar.update, on_shard=built.append
+                args.out,
+                config,
+                workers=args.workers,
+                progress=bar.update,
+                on_shard=built.append,
+                executor=executor,
             )
     wall = time.perf_counter() - t0
     shards = 0

@@ -64,6 +64,7 @@ from imipath.grid.generators import FAMILIES, MIN_SIZE
 from imipath.grid.sampling import Instance, generate_instance
 from imipath.observe.encode import ObservationEncoder, check_gamma, check_projection
 from imipath.observe.window import check_fov
+from imipath.parallel import Executor, run_unordered
 
 logger = logging.getLogger(__name__)
 
@@ -468,6 +469,12 @@ def _make_shard(
     )
 
 
+def _shard_arrays(task: tuple[dict[str, Any], str, int]) -> tuple[ShardArrays, dict[str, Any]]:
+    """One shard's arrays and statistics, not written (a Ray task; the driver stores them)."""
+    config_dict, split, shard = task
+    return build_shard(GenerateConfig.from_dict(config_dict), split, shard)
+
+
 _PROGRESS: Any = None  # a multiprocessing queue in workers, a callable in-process, or None
 
 
@@ -556,6 +563,7 @@ def generate_dataset(
     workers: int = 1,
     progress: Callable[[int], None] | None = None,
     on_shard: Callable[[ShardRecord], None] | None = None,
+    executor: Executor | None = None,
 ) -> dict[str, Any]:
     """Generate (or finish) a dataset in ``out`` and write its manifest.
 
@@ -566,6 +574,9 @@ def generate_dataset(
         progress: called in this process with sample increments (also for skipped shards).
         on_shard: called in this process with the record of each shard written by this run, in
             completion order (an exception raised here stops the run; finished shards are kept).
+        executor: where shards are built (:class:`~imipath.parallel.Executor`; default the local
+            pool). Under Ray the workers return each shard's arrays and this process writes the
+            files, so the nodes need no shared disk; progress then advances per shard.
 
     Returns:
         The manifest (also written to ``out/manifest.json``).
@@ -599,7 +610,18 @@ def generate_dataset(
             on_shard(ShardRecord.from_dict(info["record"]))
 
     cfg = config.to_dict()
-    if workers == 1 or len(todo) <= 1:
+    if executor is not None and executor.kind == "ray":
+        tasks = [(cfg, split, s) for split, s in todo]
+        for (_, split, s), (arrays, stats) in run_unordered(
+            _shard_arrays, tasks, workers=workers, executor=executor
+        ):
+            info = store_shard(
+                root, arrays, fov=config.fov, split=split, index=s, fingerprint=fp, stats=stats
+            )
+            if progress is not None:
+                progress(int(info["record"]["samples"]))
+            finished((split, s), info)
+    elif workers == 1 or len(todo) <= 1:
         _PROGRESS = progress
         try:
             for key in todo:
