@@ -85,6 +85,10 @@ from imipath.registry import registered_name
 ESCAPE_OPTIONS: tuple[str, ...] = (*ESCAPES, "prior")
 """Stale-cue handling: A*_Local's three rules, or ``"prior"`` (follow phi while it is stale)."""
 
+LOCAL_GOALS: tuple[str, ...] = ("paper", "exit")
+"""Target of the window search: ``"paper"`` (``g_local``) or ``"exit"`` (the true goal, ending at
+the first popped window-border cell; beyond the paper)."""
+
 FUSIONS: tuple[str, ...] = ("f1", "f2", "f3")
 """Prior-fusion rules of the paper's ablation; ``"f3"`` (the log term) is the default."""
 
@@ -163,6 +167,7 @@ def prior_astar(
     weight: float,
     corner_cutting: bool = False,
     lookahead: int = 1,
+    border_exit: bool = False,
 ) -> PriorSearchResult:
     """A* whose ``f`` adds the cached prior row of the parent's state (see the module docstring).
 
@@ -177,6 +182,8 @@ def prior_astar(
         corner_cutting: the corner rule of :mod:`imipath.grid.core`.
         lookahead: on a cache miss, evaluate up to ``lookahead - 1`` of the best open entries in
             the same prior call.
+        border_exit: the search also ends at the first popped cell on the grid's border; ``goal``
+            may then lie outside the grid (the heuristic is measured to it all the same).
 
     Returns:
         A :class:`PriorSearchResult`.
@@ -194,7 +201,12 @@ def prior_astar(
     octile = heuristic == "octile"
     gr, gc = goal[0] + 1, goal[1] + 1
     root = (start[0] + 1) * wp + start[1] + 1
-    target = gr * wp + gc
+    target = gr * wp + gc if 0 <= goal[0] < h and 0 <= goal[1] < w else -1
+
+    def on_border(node: int) -> bool:
+        r, c = divmod(node, wp)
+        return r in (1, h) or c in (1, w)
+
     inf = math.inf
     g: dict[int, float] = {root: 0.0}
     parent: dict[int, int] = {}
@@ -227,7 +239,7 @@ def prior_astar(
         if st[node] == 2:
             continue
         st[node] = 2
-        if node == target:
+        if node == target or (border_exit and on_border(node)):
             return PriorSearchResult(found=True, path=tuple(tree(node)), expansions=expansions)
         expansions += 1
         g_node = g[node]
@@ -314,6 +326,9 @@ class ImiPathAStarLocalPlanner:
         cache: keep the per-episode memo (False only to measure what it saves).
         visit_weight: ``escape="prior"``: added to a move's prior term per earlier visit of the
             cell it enters (0 = the prior alone).
+        recovery_prior: ``escape="seen"``: the recovery's belief search is :func:`prior_astar`
+            (octile, the same ``rho``, ``mu`` and fusion) instead of the prior-free A*.
+        local_goal: one of :data:`LOCAL_GOALS`.
     """
 
     def __init__(
@@ -328,8 +343,11 @@ class ImiPathAStarLocalPlanner:
         lookahead: int = 1,
         cache: bool = True,
         visit_weight: float = 0.5,
+        recovery_prior: bool = False,
+        local_goal: str = "paper",
     ) -> None:
         _check_options(rho, mu, eps, fusion, lookahead)
+        self.local_goal = local_goal
         _check_visit_weight(visit_weight)
         self.visit_weight = float(visit_weight)
         self.prior = prior
@@ -337,6 +355,8 @@ class ImiPathAStarLocalPlanner:
         self.rho, self.mu, self.eps, self.fusion = float(rho), float(mu), float(eps), fusion
         self.escape = escape
         self.recovery = make_recovery(escape)
+        if self.recovery is not None and recovery_prior:
+            self.recovery.search = self._belief_search
         self.lookahead = lookahead
         self.use_cache = cache
         self.cache = self._new_cache()
@@ -370,6 +390,7 @@ class ImiPathAStarLocalPlanner:
             return rec.as_local()
         src = ctx.center
         dst = ctx.to_window(ctx.g_local)
+        spent = 0
         state = self._state_fn(ctx)
         if self.escape == "prior":
             here = octile(ctx.position, ctx.goal)
@@ -381,20 +402,36 @@ class ImiPathAStarLocalPlanner:
                 return self._prior_move(ctx, state)
         elif self.escape == "unvisited" and ctx.g_local in set(ctx.trajectory):
             dst = nearest_unvisited(ctx) or dst
+        if self.local_goal == "exit":
+            goal_w = ctx.to_window(ctx.goal)
+            if not (0 <= goal_w[0] < ctx.fov and 0 <= goal_w[1] < ctx.fov):
+                found = self._search(ctx, state, goal_w, "octile", border_exit=True)
+                if found.found:
+                    return first_move_decision(ctx, True, found.path, found.expansions)
+                spent = found.expansions  # no border cell reachable: the paper's target
+            else:
+                dst = goal_w
         if dst == src:
-            return LocalDecision(move=None, expansions=0)
-        found = prior_astar(
+            return LocalDecision(move=None, expansions=spent)
+        found = self._search(ctx, state, dst, "manhattan")
+        return first_move_decision(ctx, found.found, found.path, spent + found.expansions)
+
+    def _search(
+        self, ctx: LocalContext, state: StateFn, dst: Cell, heuristic: str, *, border_exit: bool = False
+    ) -> PriorSearchResult:
+        """:func:`prior_astar` over the window from the agent to ``dst`` (window coords)."""
+        return prior_astar(
             ctx.window,
-            src,
+            ctx.center,
             dst,
             state=state,
             cache=self.cache,
-            heuristic="manhattan",
+            heuristic=heuristic,
             weight=heuristic_weight(self.fusion, self.rho),
             corner_cutting=ctx.corner_cutting,
             lookahead=self.lookahead,
+            border_exit=border_exit,
         )
-        return first_move_decision(ctx, found.found, found.path, found.expansions)
 
     def _prior_move(self, ctx: LocalContext, state: StateFn) -> LocalDecision:
         """The legal move with the lowest prior term at the agent's own state (one expansion)."""
@@ -421,13 +458,52 @@ class ImiPathAStarLocalPlanner:
         nxt = (ctx.position[0] + _DR[move], ctx.position[1] + _DC[move])
         return LocalDecision(move=move, expansions=1, plan=(ctx.position, nxt))
 
-    def _state_fn(self, ctx: LocalContext) -> StateFn:
-        """``state_m`` from the agent's knowledge: belief window at m, trajectory + tree path."""
+    def _belief_search(
+        self, belief: np.ndarray, ctx: LocalContext
+    ) -> tuple[tuple[Cell, ...], int]:
+        """The recovery's plan with the prior in ``f'``: :func:`prior_astar` over the belief map
+        ``(H, W)`` from the agent to the goal (octile ``h``, map coords); ``state_m`` crops the
+        recovery's belief (every seen cell) around ``m``, history as in the window search."""
+        r = ctx.fov // 2
+        padded = np.pad(belief, r, constant_values=True)  # off-map blocked
+        fov = ctx.fov
+
+        def window_at(m: Cell) -> np.ndarray:
+            return padded[m[0] : m[0] + fov, m[1] : m[1] + fov]
+
+        found = prior_astar(
+            belief,
+            ctx.position,
+            ctx.goal,
+            state=self._state_fn(ctx, (0, 0), belief.size, window_at),
+            cache=self.cache,
+            heuristic="octile",
+            weight=heuristic_weight(self.fusion, self.rho),
+            corner_cutting=ctx.corner_cutting,
+            lookahead=self.lookahead,
+        )
+        return found.path, found.expansions
+
+    def _state_fn(
+        self,
+        ctx: LocalContext,
+        origin: Cell | None = None,
+        cells: int | None = None,
+        window_at: Callable[[Cell], np.ndarray] | None = None,
+    ) -> StateFn:
+        """``state_m`` from the agent's knowledge: belief window at m, trajectory + tree path.
+
+        ``origin``: map coords of the searched grid's cell (0, 0) (default the window's);
+        ``cells``: the searched grid's size (the longest tree path; default ``fov * fov``);
+        ``window_at``: the ``(fov, fov)`` obstacle window at a map cell (default
+        :meth:`~imipath.observe.window.Knowledge.window_at`).
+        """
         t = len(ctx.trajectory)
-        hist = np.empty((t + ctx.fov * ctx.fov, 2), dtype=np.int64)
+        hist = np.empty((t + (cells or ctx.fov * ctx.fov), 2), dtype=np.int64)
         hist[:t] = ctx.trajectory
-        oi, oj = ctx.origin
-        knowledge, encode = ctx.knowledge, self.encoder.encode
+        oi, oj = ctx.origin if origin is None else origin
+        crop = ctx.knowledge.window_at if window_at is None else window_at
+        encode = self.encoder.encode
         start, goal = self._start, self._goal
 
         def state(cell: Cell, path: list[Cell]) -> np.ndarray:
@@ -437,7 +513,7 @@ class ImiPathAStarLocalPlanner:
                 hist[n, 0] = i + oi
                 hist[n, 1] = j + oj
                 n += 1
-            return encode(knowledge.window_at(m), m, start, goal, hist[:n])
+            return encode(crop(m), m, start, goal, hist[:n])
 
         return state
 
@@ -468,6 +544,14 @@ class ImiPathAStarLocal(OnlinePlanner):
         lookahead: states per prior call on a cache miss (1 = evaluate only the expanded node).
         visit_weight: with ``escape="prior"``, the prior's choice of move adds this much per
             earlier visit of the cell the move enters (beyond the paper; 0 = the prior alone).
+        recovery_prior: with ``escape="seen"``, the recovery's A* over the seen map ranks its
+            nodes with the same ``f'`` (octile ``h``), so the prior acts in the recovery's search
+            too; the shared rule (when to enter, follow, re-search, leave) is unchanged. Beyond
+            the paper (which has no recovery); default False (the prior-free search).
+        local_goal: ``"paper"`` (default: the window search targets ``g_local``) or ``"exit"``
+            (beyond the paper: it targets the true goal with the octile heuristic and ends at the
+            first popped window-border cell when the goal is outside the window; with
+            ``model="uniform", rho=1`` this is the prior-free baseline of the same rule).
     """
 
     model: str | Prior | None = None
@@ -478,6 +562,8 @@ class ImiPathAStarLocal(OnlinePlanner):
     escape: str = "seen"
     lookahead: int = 1
     visit_weight: float = 0.5
+    recovery_prior: bool = False
+    local_goal: str = "paper"
 
     registry_name: ClassVar[str] = "imipath_astar_local"
 
@@ -489,6 +575,12 @@ class ImiPathAStarLocal(OnlinePlanner):
                 f"escape must be one of {', '.join(ESCAPE_OPTIONS)}; got {self.escape!r}"
             )
         _check_visit_weight(self.visit_weight)
+        if not isinstance(self.recovery_prior, bool):
+            raise ConfigError(f"recovery_prior must be true or false, got {self.recovery_prior!r}")
+        if self.local_goal not in LOCAL_GOALS:
+            raise ConfigError(
+                f"local_goal must be one of {', '.join(LOCAL_GOALS)}; got {self.local_goal!r}"
+            )
         check_model(self.model)
 
     def prior(self) -> Prior:
@@ -506,6 +598,8 @@ class ImiPathAStarLocal(OnlinePlanner):
             escape=self.escape,
             lookahead=self.lookahead,
             visit_weight=self.visit_weight,
+            recovery_prior=self.recovery_prior,
+            local_goal=self.local_goal,
         )
 
     def options(self) -> dict[str, Any]:
@@ -630,6 +724,7 @@ class ImiPathAStarGlobal:
 
 __all__ = [
     "FUSIONS",
+    "LOCAL_GOALS",
     "ImiPathAStarGlobal",
     "ImiPathAStarLocal",
     "ImiPathAStarLocalPlanner",

@@ -19,6 +19,11 @@ the map). Each step it is handed the :class:`~imipath.planners.online.LocalConte
   any earlier cell of its trajectory and the cue is no longer stale; ``leave="never"`` stays on
   until the goal.
 
+The plan's search is the compiled A* (octile, prior-free) unless the planner plugs in its own
+(``search``, a :data:`BeliefSearch`): ImiPath_A*_Local's option ``recovery_prior`` plugs its
+prior-guided A*, so the prior ranks the nodes of the recovery's search too (the rule for
+entering, following and leaving stays the shared one).
+
 When active it returns a :class:`RecoveryDecision`: the move to execute (the plan's first step)
 and the window target (the last plan cell before the plan first leaves the window), for a
 planner that prefers to search the window itself. In a local planner::
@@ -55,6 +60,7 @@ Hence, after finitely many phases, an active phase runs to the goal. The episode
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -68,6 +74,17 @@ from imipath.planners.online import LocalContext, LocalDecision
 LEAVE_RULES: tuple[str, ...] = ("record", "never")
 """When an active recovery hands back: ``"record"`` (closer to the goal than ever, cue fresh)
 or ``"never"`` (follow the plan to the goal)."""
+
+
+BeliefSearch = Callable[[np.ndarray, LocalContext], tuple[tuple[Cell, ...], int]]
+"""``search(belief, ctx)`` -> (path from ``ctx.position`` to ``ctx.goal`` on the ``(H, W)`` bool
+belief, map coords, empty when none; expansions)."""
+
+
+def astar_belief(belief: np.ndarray, ctx: LocalContext) -> tuple[tuple[Cell, ...], int]:
+    """The default :data:`BeliefSearch`: the compiled A*, octile (optimal on the belief)."""
+    found = astar(belief, ctx.position, ctx.goal, heuristic="octile", corner_cutting=ctx.corner_cutting)
+    return tuple(found.path), found.expansions
 
 
 def cue_stale(ctx: LocalContext) -> bool:
@@ -109,10 +126,12 @@ class SeenRecovery:
 
     Args:
         leave: one of :data:`LEAVE_RULES`.
+        search: the belief search of the plans (default :func:`astar_belief`, prior-free).
     """
 
-    def __init__(self, *, leave: str = "record") -> None:
+    def __init__(self, *, leave: str = "record", search: BeliefSearch = astar_belief) -> None:
         self.leave = check_choice("leave", leave, LEAVE_RULES)
+        self.search = search
         self.belief = np.zeros((0, 0), dtype=np.bool_)
         self.goal: Cell = (0, 0)
         self.active = False
@@ -166,15 +185,8 @@ class SeenRecovery:
         """The next move of a valid belief plan to the goal, searching a new one when needed."""
         expansions = 0
         if not self._valid(ctx.position, ctx.corner_cutting):
-            found = astar(
-                self.belief,
-                ctx.position,
-                self.goal,
-                heuristic="octile",
-                corner_cutting=ctx.corner_cutting,
-            )
-            expansions = found.expansions
-            self._plan = list(found.path)
+            path, expansions = self.search(self.belief, ctx)
+            self._plan = list(path)
         if len(self._plan) < 2:
             self._plan = []
             return RecoveryDecision(move=None, target=None, expansions=expansions, plan=())
@@ -216,4 +228,11 @@ class SeenRecovery:
         return last
 
 
-__all__ = ["LEAVE_RULES", "RecoveryDecision", "SeenRecovery", "cue_stale"]
+__all__ = [
+    "LEAVE_RULES",
+    "BeliefSearch",
+    "RecoveryDecision",
+    "SeenRecovery",
+    "astar_belief",
+    "cue_stale",
+]

@@ -1,0 +1,135 @@
+"""Leave one family out: train the small STAPNet without family F, test the A* pair on F.
+
+For each left-out family F (``--families``):
+
+1. ``imipath generate --families <all but F> --samples N --seed S`` into ``WORK/F/data``;
+2. ``imipath train --config scripts/train_pretrained.json`` with ``--epochs E`` (and no
+   DAgger, no closed-loop rollouts: a reduced budget) into ``WORK/F/run``;
+3. on ``--instances`` maps of family F (size ``--size``, validation seed tag 7_000_002, never a
+   benchmark suite's instance) run every planner spec of ``--planners`` with
+   ``@model=WORK/F/run/model.safetensors`` appended to each ``imipath_`` spec, and print, per
+   spec, the paired APL ratio against the first spec (the baseline), the Wilcoxon p, explored and
+   time ratios and SR.
+
+Steps 1-2 are skipped when ``WORK/F/run/model.safetensors`` exists (rerunning resumes).
+Checkpoints stay under ``WORK`` (default ``runs/lofo``, not committed).
+
+Usage (from the repository root; ~5-10 min of CPU per family on a loaded 2-core machine)::
+
+    OMP_NUM_THREADS=1 nice -n 10 python scripts/lofo.py \\
+        --families mazes,single_bugtrap,rooms [--samples 60000] [--epochs 3] \\
+        [--planners astar_local,imipath_astar_local] [--instances 40] [--size 30] [--train-only]
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+from scipy import stats
+
+from imipath.grid.generators import FAMILIES
+from imipath.grid.sampling import generate_instance
+from imipath.planners import make_planner
+from imipath.planners.astar import astar
+from imipath.planners.result import Status
+
+ROOT = Path(__file__).resolve().parents[1]
+LOFO_TAG = 7_000_002
+"""Seed tag of the left-out family's test maps (the evaluation suites use 0xE7A1)."""
+
+
+def train(family: str, work: Path, samples: int, epochs: int, seed: int) -> Path:
+    """Dataset without ``family`` and a STAPNet trained on it; the checkpoint path."""
+    ckpt = work / "run" / "model.safetensors"
+    if ckpt.is_file():
+        return ckpt
+    keep = ",".join(f for f in FAMILIES if f != family)
+    base = [sys.executable, "-m", "imipath"]
+    subprocess.run(
+        [*base, "generate", "--out", str(work / "data"), "--samples", str(samples),
+         "--families", keep, "--seed", str(seed), "--workers", "1", "--no-progress"],
+        check=True,
+    )  # fmt: skip
+    subprocess.run(
+        [*base, "train", "--data", str(work / "data"), "--out", str(work / "run"),
+         "--config", str(ROOT / "scripts" / "train_pretrained.json"), "--epochs", str(epochs),
+         "--val-rollouts", "0", "--dagger-rounds", "0", "--no-progress"],
+        check=True,
+    )  # fmt: skip
+    return ckpt
+
+
+def with_model(spec: str, ckpt: Path) -> str:
+    """``spec`` with the left-out model for ImiPath planners, unchanged otherwise."""
+    return f"{spec}@model={ckpt}" if spec.startswith("imipath_") else spec
+
+
+def evaluate(family: str, ckpt: Path, specs: list[str], n: int, size: int) -> None:
+    """Print the paired table of ``specs`` on ``n`` maps of ``family``."""
+    instances = []
+    for i in range(n):
+        rng = np.random.default_rng(np.random.SeedSequence([LOFO_TAG, size], spawn_key=(i,)))
+        instances.append(generate_instance(family, size, rng=rng, min_distance=size / 3))
+    optimum = [astar(x.grid, x.start, x.goal).length for x in instances]
+    rows: dict[str, list[tuple[bool, float, int, float]]] = {}
+    for spec in specs:
+        planner = make_planner(with_model(spec, ckpt))
+        out = []
+        for x in instances:
+            t0 = time.perf_counter()
+            res = planner.plan(x.grid, x.start, x.goal)
+            dt = time.perf_counter() - t0
+            out.append((res.status == Status.SOLVED, res.length, res.expansions, dt))
+        rows[spec] = out
+    base = rows[specs[0]]
+    print(f"\nleft out: {family} ({n} maps {size}x{size}), model {ckpt}\n")
+    print("| planner | SR | APL/opt | paired | APL ratio | median | Wilcoxon p | explored | time |")
+    print("|---|---:|---:|---:|---:|---:|---:|---:|---:|")
+    for spec in specs:
+        r = rows[spec]
+        sr = 100 * sum(x[0] for x in r) / n
+        opt = statistics.fmean(x[1] / o for x, o in zip(r, optimum, strict=True) if x[0])
+        pairs = [(b, o) for b, o in zip(base, r, strict=True) if b[0] and o[0]]
+        ratios = [o[1] / b[1] for b, o in pairs]
+        d = np.array([o[1] - b[1] for b, o in pairs])
+        p = float(stats.wilcoxon(d).pvalue) if np.any(np.abs(d) > 1e-9) else 1.0
+        explored = sum(o[2] for _, o in pairs) / max(sum(b[2] for b, _ in pairs), 1)
+        t = sum(o[3] for _, o in pairs) / sum(b[3] for b, _ in pairs)
+        print(
+            f"| {spec} | {sr:.0f}% | {opt:.3f} | {len(pairs)} | {statistics.fmean(ratios):.3f} | "
+            f"{statistics.median(ratios):.3f} | {p:.2g} | {explored:.2f} | {t:.2f} |",
+            flush=True,
+        )
+
+
+def main() -> None:
+    """Parse the arguments; train and evaluate per left-out family."""
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--families", default="mazes,single_bugtrap,rooms")
+    parser.add_argument("--work", type=Path, default=ROOT / "runs" / "lofo")
+    parser.add_argument("--samples", type=int, default=60_000)
+    parser.add_argument("--epochs", type=int, default=3)
+    parser.add_argument("--seed", type=int, default=11)
+    parser.add_argument("--planners", default="astar_local,imipath_astar_local")
+    parser.add_argument("--instances", type=int, default=40)
+    parser.add_argument("--size", type=int, default=30)
+    parser.add_argument("--train-only", action="store_true")
+    args = parser.parse_args()
+    for family in args.families.split(","):
+        if family not in FAMILIES:
+            parser.error(f"unknown family {family!r}; known: {', '.join(FAMILIES)}")
+        t0 = time.perf_counter()
+        ckpt = train(family, args.work / family, args.samples, args.epochs, args.seed)
+        print(f"{family}: model ready in {time.perf_counter() - t0:.0f} s", flush=True)
+        if not args.train_only:
+            evaluate(family, ckpt, args.planners.split(","), args.instances, args.size)
+
+
+if __name__ == "__main__":
+    main()
