@@ -365,6 +365,8 @@ def test_visit_weight_steers_the_prior_mode_off_visited_cells() -> None:
         ("model", 3),
         ("fov", 4),
         ("memory", "all"),
+        ("local_goal", "g"),
+        ("recovery_prior", 1),
     ],
 )
 def test_bad_options_are_config_errors(option: str, value: object) -> None:

@@ -404,13 +404,11 @@ class ImiPathAStarLocalPlanner:
             dst = nearest_unvisited(ctx) or dst
         if self.local_goal == "exit":
             goal_w = ctx.to_window(ctx.goal)
-            if not (0 <= goal_w[0] < ctx.fov and 0 <= goal_w[1] < ctx.fov):
-                found = self._search(ctx, state, goal_w, "octile", border_exit=True)
-                if found.found:
-                    return first_move_decision(ctx, True, found.path, found.expansions)
-                spent = found.expansions  # no border cell reachable: the paper's target
-            else:
-                dst = goal_w
+            outside = not (0 <= goal_w[0] < ctx.fov and 0 <= goal_w[1] < ctx.fov)
+            found = self._search(ctx, state, goal_w, "octile", border_exit=outside)
+            if found.found:
+                return first_move_decision(ctx, True, found.path, found.expansions)
+            spent = found.expansions  # neither the goal nor a border cell reachable: g_local
         if dst == src:
             return LocalDecision(move=None, expansions=spent)
         found = self._search(ctx, state, dst, "manhattan")
