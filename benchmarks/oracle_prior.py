@@ -95,6 +95,7 @@ def oracle_plan(
         "visit_weight": planner.visit_weight,
         "recovery_prior": planner.recovery_prior,
         "local_goal": planner.local_goal,
+        "accumulate": planner.accumulate,
     }
     local = OracleLocalPlanner(prior, **opts)
     result = planner.run_local(local, grid, start, goal, rng=rng)

@@ -367,6 +367,7 @@ def test_visit_weight_steers_the_prior_mode_off_visited_cells() -> None:
         ("memory", "all"),
         ("local_goal", "g"),
         ("recovery_prior", 1),
+        ("accumulate", "yes"),
     ],
 )
 def test_bad_options_are_config_errors(option: str, value: object) -> None:

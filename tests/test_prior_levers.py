@@ -72,3 +72,29 @@ def test_the_oracle_prior_beats_the_baseline_on_validation_maps() -> None:
     assert all(r.status == Status.SOLVED for r in b + o)
     assert sum(r.length for r in o) < 0.97 * sum(r.length for r in b)
     assert sum(r.expansions for r in o) < sum(r.expansions for r in b)
+
+
+def test_with_the_oracle_the_accumulated_exit_rule_walks_optimal_paths() -> None:
+    """Under accumulate + exit + prior in the recovery an exact prior gives A*_Global's lengths:
+    the rule leaves nothing on the table, the prior's quality is the limit."""
+    instances = list(generated(30, 20))
+    spec = make_planner(
+        "imipath_astar_local@accumulate=true@local_goal=exit@recovery_prior=true", model="uniform"
+    )
+    assert isinstance(spec, ImiPathAStarLocal)
+    ours = [oracle_plan(spec, g, s, t) for g, s, t in instances]
+    best = [make_planner("astar_global").plan(g, s, t) for g, s, t in instances]
+    assert all(r.status == Status.SOLVED for r in ours)
+    assert sum(r.length for r in ours) <= 1.01 * sum(r.length for r in best)
+    paper = [oracle_plan(make_planner("imipath_astar_local", model="uniform"), g, s, t) for g, s, t in instances]  # type: ignore[arg-type]
+    assert sum(r.length for r in paper) > 1.03 * sum(r.length for r in best)  # the paper's f' does not
+
+
+def test_accumulate_with_a_uniform_prior_still_reaches_the_goal() -> None:
+    planner = make_planner("imipath_astar_local@accumulate=true@local_goal=exit", model="uniform")
+    rng = np.random.default_rng(11)
+    for _ in range(20):
+        grid, start, goal = solvable_instance(rng, (int(rng.integers(12, 30)),) * 2, 0.3)
+        res = planner.plan(grid, start, goal)
+        assert res.status == Status.SOLVED
+        check_path(grid, res.path, start, goal)

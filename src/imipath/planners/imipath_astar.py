@@ -131,8 +131,13 @@ def shifted_term(fusion: str, mu: float, eps: float) -> Callable[[np.ndarray], n
     uniform prior exactly 0, so ``f'`` then has the very floats of the classical A* (adding a
     constant can merge or split ties of octile ``f`` values that differ by rounding only).
     """
-    base = float(fusion_term(np.full((1, 1), 1.0 / 8), fusion, mu, eps)[0, 0])
+    base = uniform_term(fusion, mu, eps)
     return lambda phi: fusion_term(phi, fusion, mu, eps) - base
+
+
+def uniform_term(fusion: str, mu: float, eps: float) -> float:
+    """:func:`fusion_term` of the uniform prior (1/8): the shift of :func:`shifted_term`."""
+    return float(fusion_term(np.full((1, 1), 1.0 / 8), fusion, mu, eps)[0, 0])
 
 
 def heuristic_weight(fusion: str, rho: float) -> float:
@@ -168,6 +173,7 @@ def prior_astar(
     corner_cutting: bool = False,
     lookahead: int = 1,
     border_exit: bool = False,
+    accumulate: float | None = None,
 ) -> PriorSearchResult:
     """A* whose ``f`` adds the cached prior row of the parent's state (see the module docstring).
 
@@ -184,6 +190,10 @@ def prior_astar(
             the same prior call.
         border_exit: the search also ends at the first popped cell on the grid's border; ``goal``
             may then lie outside the grid (the heuristic is measured to it all the same).
+        accumulate: ``None`` (the paper: the term shifts the node's own ``f`` only) or the
+            constant that makes the cached (shifted) rows non-negative: each move's term is then
+            added to the path cost, so a node carries the sum of the terms along its tree path
+            (``g'(n) = g(n) + sum of terms``, ``f' = g' + rho * h``; beyond the paper).
 
     Returns:
         A :class:`PriorSearchResult`.
@@ -262,9 +272,15 @@ def prior_astar(
                 batch += _open_states(heap, st, g, lookahead - 1, cache, tree, state)
             term = cache.evaluate(batch)[0]
         for k, nb, g_new in children:
+            if accumulate is not None:  # the term joins the path cost: g' = g + sum of terms
+                g_new += term[k] + accumulate
+                if g_new >= g.get(nb, inf):
+                    continue
+                f_new = g_new + hval(nb)
+            else:
+                f_new = g_new + hval(nb) + term[k]
             g[nb] = g_new
             parent[nb] = node
-            f_new = g_new + hval(nb) + term[k]
             heapq.heappush(heap, (f_new, -g_new, counter, nb))
             counter += 1
     return PriorSearchResult(found=False, path=(), expansions=expansions)
@@ -329,6 +345,8 @@ class ImiPathAStarLocalPlanner:
         recovery_prior: ``escape="seen"``: the recovery's belief search is :func:`prior_astar`
             (octile, the same ``rho``, ``mu`` and fusion) instead of the prior-free A*.
         local_goal: one of :data:`LOCAL_GOALS`.
+        accumulate: add each move's (unshifted) prior term to the path cost (see
+            :func:`prior_astar`).
     """
 
     def __init__(
@@ -345,9 +363,11 @@ class ImiPathAStarLocalPlanner:
         visit_weight: float = 0.5,
         recovery_prior: bool = False,
         local_goal: str = "paper",
+        accumulate: bool = False,
     ) -> None:
         _check_options(rho, mu, eps, fusion, lookahead)
         self.local_goal = local_goal
+        self._accumulate = uniform_term(fusion, mu, eps) if accumulate else None
         _check_visit_weight(visit_weight)
         self.visit_weight = float(visit_weight)
         self.prior = prior
@@ -429,6 +449,7 @@ class ImiPathAStarLocalPlanner:
             corner_cutting=ctx.corner_cutting,
             lookahead=self.lookahead,
             border_exit=border_exit,
+            accumulate=self._accumulate,
         )
 
     def _prior_move(self, ctx: LocalContext, state: StateFn) -> LocalDecision:
@@ -479,6 +500,7 @@ class ImiPathAStarLocalPlanner:
             weight=heuristic_weight(self.fusion, self.rho),
             corner_cutting=ctx.corner_cutting,
             lookahead=self.lookahead,
+            accumulate=self._accumulate,
         )
         return found.path, found.expansions
 
@@ -550,6 +572,9 @@ class ImiPathAStarLocal(OnlinePlanner):
             (beyond the paper: it targets the true goal with the octile heuristic and ends at the
             first popped window-border cell when the goal is outside the window; with
             ``model="uniform", rho=1`` this is the prior-free baseline of the same rule).
+        accumulate: beyond the paper: each move's prior term ``-mu log(phi + eps)`` (unshifted,
+            so >= 0) is added to the path cost, so a node's ``f'`` carries the terms of its whole
+            tree path, not of its last move only (the paper); default False.
     """
 
     model: str | Prior | None = None
@@ -562,6 +587,7 @@ class ImiPathAStarLocal(OnlinePlanner):
     visit_weight: float = 0.5
     recovery_prior: bool = False
     local_goal: str = "paper"
+    accumulate: bool = False
 
     registry_name: ClassVar[str] = "imipath_astar_local"
 
@@ -573,8 +599,9 @@ class ImiPathAStarLocal(OnlinePlanner):
                 f"escape must be one of {', '.join(ESCAPE_OPTIONS)}; got {self.escape!r}"
             )
         _check_visit_weight(self.visit_weight)
-        if not isinstance(self.recovery_prior, bool):
-            raise ConfigError(f"recovery_prior must be true or false, got {self.recovery_prior!r}")
+        for flag in ("recovery_prior", "accumulate"):
+            if not isinstance(getattr(self, flag), bool):
+                raise ConfigError(f"{flag} must be true or false, got {getattr(self, flag)!r}")
         if self.local_goal not in LOCAL_GOALS:
             raise ConfigError(
                 f"local_goal must be one of {', '.join(LOCAL_GOALS)}; got {self.local_goal!r}"
@@ -598,6 +625,7 @@ class ImiPathAStarLocal(OnlinePlanner):
             visit_weight=self.visit_weight,
             recovery_prior=self.recovery_prior,
             local_goal=self.local_goal,
+            accumulate=self.accumulate,
         )
 
     def options(self) -> dict[str, Any]:
