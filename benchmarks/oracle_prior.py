@@ -49,7 +49,7 @@ class OraclePrior:
         self.encoder = ObservationEncoder(fov=fov)
 
     def probs(self, obs: np.ndarray) -> np.ndarray:
-        """``(B, 8)`` float32 for ``obs`` = ``(B, 2)`` map cells; uniform where no move is optimal."""
+        """``(B, 8)`` float32 for ``obs`` = ``(B, 2)`` map cells (uniform where none is optimal)."""
         out = np.full((obs.shape[0], 8), 1.0 / 8, dtype=np.float32)
         for b, (r, c) in enumerate(np.asarray(obs, dtype=np.int64).tolist()):
             if not np.isfinite(self.field[r, c]) or self.field[r, c] == 0:

@@ -17,7 +17,7 @@ the Wilcoxon signed-rank p with the sign of the mean difference, explored ratio 
 Usage (from the repository root, one thread)::
 
     OMP_NUM_THREADS=1 nice -n 10 python benchmarks/prior_levers.py --sizes 30 --per-size 50 \\
-        --planners astar_local,imipath_astar_local,imipath_astar_local@rho=1,oracle:imipath_astar_local
+        --planners astar_local,imipath_astar_local,oracle:imipath_astar_local
 """
 
 from __future__ import annotations
@@ -25,6 +25,7 @@ from __future__ import annotations
 import argparse
 import statistics
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -54,34 +55,41 @@ class Row:
     steps: int
 
 
-def run(spec: str, instances: list[Instance]) -> list[Row]:
-    """Every instance with ``spec`` (after one warm-up episode)."""
-    oracle = spec.startswith(ORACLE)
+Episode = Callable[[np.ndarray, tuple[int, int], tuple[int, int]], PlanResult]
+
+
+def episode_fn(spec: str) -> Episode:
+    """``(grid, start, goal) -> PlanResult`` for ``spec`` (``oracle:`` runs the oracle prior)."""
     planner = make_planner(spec.removeprefix(ORACLE))
-    if oracle and not isinstance(planner, ImiPathAStarLocal):
+    if not spec.startswith(ORACLE):
+        return lambda grid, start, goal: planner.plan(grid, start, goal)
+    if not isinstance(planner, ImiPathAStarLocal):
         raise SystemExit(f"{spec}: the oracle runs ImiPath_A*_Local specs only")
+    return lambda grid, start, goal: oracle_plan(planner, grid, start, goal)
 
-    def episode(grid: np.ndarray, start: tuple[int, int], goal: tuple[int, int]) -> PlanResult:
-        if oracle:
-            assert isinstance(planner, ImiPathAStarLocal)
-            return oracle_plan(planner, grid, start, goal)
-        return planner.plan(grid, start, goal)
 
-    episode(np.zeros((15, 15), dtype=bool), (0, 0), (14, 14))
-    rows = []
+def run(specs: list[str], instances: list[Instance]) -> dict[str, list[Row]]:
+    """Every instance with every spec, interleaved per instance (so load drift on a shared
+    machine hits every spec alike), after one warm-up episode each."""
+    episodes = {spec: episode_fn(spec) for spec in specs}
+    for play in episodes.values():
+        play(np.zeros((15, 15), dtype=bool), (0, 0), (14, 14))
+    rows: dict[str, list[Row]] = {spec: [] for spec in specs}
     for grid, start, goal in instances:
-        t0 = time.perf_counter()
-        res = episode(grid, start, goal)
-        dt = time.perf_counter() - t0
-        calls = int(res.info.get("prior", {}).get("network_calls", 0))
-        rows.append(Row(res.status == Status.SOLVED, res.length, res.expansions, dt, calls, res.steps))
+        for spec, play in episodes.items():
+            t0 = time.perf_counter()
+            res = play(grid, start, goal)
+            dt = time.perf_counter() - t0
+            calls = int(res.info.get("prior", {}).get("network_calls", 0))
+            solved = res.status == Status.SOLVED
+            rows[spec].append(Row(solved, res.length, res.expansions, dt, calls, res.steps))
     return rows
 
 
 def table(specs: list[str], instances: list[Instance]) -> None:
     """Print the like-for-like table of ``specs`` (the first is the baseline)."""
     optimum = [astar(g, s, t).length for g, s, t in instances]
-    results = {spec: run(spec, instances) for spec in specs}
+    results = run(specs, instances)
     base = results[specs[0]]
     print(
         "| planner | SR | APL/opt | paired | APL ratio | median | Wilcoxon p | explored ratio "
@@ -91,7 +99,8 @@ def table(specs: list[str], instances: list[Instance]) -> None:
     for spec in specs:
         rows = results[spec]
         sr = 100 * sum(r.solved for r in rows) / len(rows)
-        apl_opt = statistics.fmean(r.length / o for r, o in zip(rows, optimum, strict=True) if r.solved)
+        solved = [(r, o) for r, o in zip(rows, optimum, strict=True) if r.solved]
+        apl_opt = statistics.fmean(r.length / o for r, o in solved)
         pairs = [(b, o) for b, o in zip(base, rows, strict=True) if b.solved and o.solved]
         ratios = [o.length / b.length for b, o in pairs]
         d = np.array([o.length - b.length for b, o in pairs])
@@ -101,7 +110,8 @@ def table(specs: list[str], instances: list[Instance]) -> None:
         t = sum(o.seconds for _, o in pairs) / sum(b.seconds for b, _ in pairs)
         per_step = sum(r.calls for r in rows) / max(sum(r.steps for r in rows), 1)
         print(
-            f"| {spec} | {sr:.0f}% | {apl_opt:.3f} | {len(pairs)} | {statistics.fmean(ratios):.3f} | "
+            f"| {spec} | {sr:.0f}% | {apl_opt:.3f} | {len(pairs)} | "
+            f"{statistics.fmean(ratios):.3f} | "
             f"{statistics.median(ratios):.3f} | {p:.2g} ({sign}) | {explored:.2f} | {t:.2f} | "
             f"{1000 * statistics.fmean(r.seconds for r in rows):.1f} | {per_step:.2f} |",
             flush=True,

@@ -86,8 +86,10 @@ def test_with_the_oracle_the_accumulated_exit_rule_walks_optimal_paths() -> None
     best = [make_planner("astar_global").plan(g, s, t) for g, s, t in instances]
     assert all(r.status == Status.SOLVED for r in ours)
     assert sum(r.length for r in ours) <= 1.01 * sum(r.length for r in best)
-    paper = [oracle_plan(make_planner("imipath_astar_local", model="uniform"), g, s, t) for g, s, t in instances]  # type: ignore[arg-type]
-    assert sum(r.length for r in paper) > 1.03 * sum(r.length for r in best)  # the paper's f' does not
+    literal = make_planner("imipath_astar_local", model="uniform")
+    assert isinstance(literal, ImiPathAStarLocal)
+    paper = [oracle_plan(literal, g, s, t) for g, s, t in instances]
+    assert sum(r.length for r in paper) > 1.03 * sum(r.length for r in best)  # the paper's f'
 
 
 def test_accumulate_with_a_uniform_prior_still_reaches_the_goal() -> None:

@@ -435,7 +435,13 @@ class ImiPathAStarLocalPlanner:
         return first_move_decision(ctx, found.found, found.path, spent + found.expansions)
 
     def _search(
-        self, ctx: LocalContext, state: StateFn, dst: Cell, heuristic: str, *, border_exit: bool = False
+        self,
+        ctx: LocalContext,
+        state: StateFn,
+        dst: Cell,
+        heuristic: str,
+        *,
+        border_exit: bool = False,
     ) -> PriorSearchResult:
         """:func:`prior_astar` over the window from the agent to ``dst`` (window coords)."""
         return prior_astar(
@@ -477,9 +483,7 @@ class ImiPathAStarLocalPlanner:
         nxt = (ctx.position[0] + _DR[move], ctx.position[1] + _DC[move])
         return LocalDecision(move=move, expansions=1, plan=(ctx.position, nxt))
 
-    def _belief_search(
-        self, belief: np.ndarray, ctx: LocalContext
-    ) -> tuple[tuple[Cell, ...], int]:
+    def _belief_search(self, belief: np.ndarray, ctx: LocalContext) -> tuple[tuple[Cell, ...], int]:
         """The recovery's plan with the prior in ``f'``: :func:`prior_astar` over the belief map
         ``(H, W)`` from the agent to the goal (octile ``h``, map coords); ``state_m`` crops the
         recovery's belief (every seen cell) around ``m``, history as in the window search."""

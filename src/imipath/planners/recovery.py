@@ -83,7 +83,9 @@ belief, map coords, empty when none; expansions)."""
 
 def astar_belief(belief: np.ndarray, ctx: LocalContext) -> tuple[tuple[Cell, ...], int]:
     """The default :data:`BeliefSearch`: the compiled A*, octile (optimal on the belief)."""
-    found = astar(belief, ctx.position, ctx.goal, heuristic="octile", corner_cutting=ctx.corner_cutting)
+    found = astar(
+        belief, ctx.position, ctx.goal, heuristic="octile", corner_cutting=ctx.corner_cutting
+    )
     return tuple(found.path), found.expansions
 
 
