@@ -86,8 +86,9 @@ def run(specs: list[str], instances: list[Instance]) -> dict[str, list[Row]]:
     return rows
 
 
-def table(specs: list[str], instances: list[Instance]) -> None:
-    """Print the like-for-like table of ``specs`` (the first is the baseline)."""
+def table(specs: list[str], instances: list[Instance], labels: list[str] | None = None) -> None:
+    """Print the like-for-like table of ``specs`` (the first is the baseline), rows named by
+    ``labels`` (default the specs)."""
     optimum = [astar(g, s, t).length for g, s, t in instances]
     results = run(specs, instances)
     base = results[specs[0]]
@@ -96,7 +97,7 @@ def table(specs: list[str], instances: list[Instance]) -> None:
         "| time ratio | ms/episode | calls/step |"
     )
     print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
-    for spec in specs:
+    for spec, label in zip(specs, labels or specs, strict=True):
         rows = results[spec]
         sr = 100 * sum(r.solved for r in rows) / len(rows)
         solved = [(r, o) for r, o in zip(rows, optimum, strict=True) if r.solved]
@@ -110,7 +111,7 @@ def table(specs: list[str], instances: list[Instance]) -> None:
         t = sum(o.seconds for _, o in pairs) / sum(b.seconds for b, _ in pairs)
         per_step = sum(r.calls for r in rows) / max(sum(r.steps for r in rows), 1)
         print(
-            f"| {spec} | {sr:.0f}% | {apl_opt:.3f} | {len(pairs)} | "
+            f"| {label} | {sr:.0f}% | {apl_opt:.3f} | {len(pairs)} | "
             f"{statistics.fmean(ratios):.3f} | "
             f"{statistics.median(ratios):.3f} | {p:.2g} ({sign}) | {explored:.2f} | {t:.2f} | "
             f"{1000 * statistics.fmean(r.seconds for r in rows):.1f} | {per_step:.2f} |",

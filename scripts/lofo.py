@@ -7,9 +7,10 @@ For each left-out family F (``--families``):
    DAgger, no closed-loop rollouts: a reduced budget) into ``WORK/F/run``;
 3. on ``--instances`` maps of family F (size ``--size``, validation seed tag 7_000_002, never a
    benchmark suite's instance) run every planner spec of ``--planners`` with
-   ``@model=WORK/F/run/model.safetensors`` appended to each ``imipath_`` spec, and print, per
-   spec, the paired APL ratio against the first spec (the baseline), the Wilcoxon p, explored and
-   time ratios and SR.
+   ``@model=WORK/F/run/model.safetensors`` appended to each ``imipath_`` spec (``shipped:SPEC``
+   keeps the shipped model, trained with F; ``oracle:SPEC`` the oracle prior of
+   ``benchmarks/oracle_prior.py``), and print the like-for-like table of
+   ``benchmarks/prior_levers.py`` against the first spec (the baseline).
 
 Steps 1-2 are skipped when ``WORK/F/run/model.safetensors`` exists (rerunning resumes).
 Checkpoints stay under ``WORK`` (default ``runs/lofo``, not committed).
@@ -24,22 +25,21 @@ Usage (from the repository root; ~5-10 min of CPU per family on a loaded 2-core 
 from __future__ import annotations
 
 import argparse
-import statistics
 import subprocess
 import sys
 import time
 from pathlib import Path
 
 import numpy as np
-from scipy import stats
 
 from imipath.grid.generators import FAMILIES
 from imipath.grid.sampling import generate_instance
-from imipath.planners import make_planner
-from imipath.planners.astar import astar
-from imipath.planners.result import Status
 
 ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "benchmarks"))
+from prior_levers import ORACLE, table  # noqa: E402
+
+SHIPPED = "shipped:"
 LOFO_TAG = 7_000_002
 """Seed tag of the left-out family's test maps (the evaluation suites use 0xE7A1)."""
 
@@ -66,8 +66,13 @@ def train(family: str, work: Path, samples: int, epochs: int, seed: int) -> Path
 
 
 def with_model(spec: str, ckpt: Path) -> str:
-    """``spec`` with the left-out model for ImiPath planners, unchanged otherwise."""
-    return f"{spec}@model={ckpt}" if spec.startswith("imipath_") else spec
+    """``spec`` with the left-out model for ImiPath planners that name none; ``shipped:SPEC``
+    keeps the shipped model (trained with F, a reference); other specs unchanged."""
+    if spec.startswith(SHIPPED):
+        return spec.removeprefix(SHIPPED)
+    if spec.startswith(ORACLE) or not spec.startswith("imipath_") or "@model=" in spec:
+        return spec
+    return f"{spec}@model={ckpt}"
 
 
 def evaluate(family: str, ckpt: Path, specs: list[str], n: int, size: int) -> None:
@@ -75,37 +80,10 @@ def evaluate(family: str, ckpt: Path, specs: list[str], n: int, size: int) -> No
     instances = []
     for i in range(n):
         rng = np.random.default_rng(np.random.SeedSequence([LOFO_TAG, size], spawn_key=(i,)))
-        instances.append(generate_instance(family, size, rng=rng, min_distance=size / 3))
-    optimum = [astar(x.grid, x.start, x.goal).length for x in instances]
-    rows: dict[str, list[tuple[bool, float, int, float]]] = {}
-    for spec in specs:
-        planner = make_planner(with_model(spec, ckpt))
-        out = []
-        for x in instances:
-            t0 = time.perf_counter()
-            res = planner.plan(x.grid, x.start, x.goal)
-            dt = time.perf_counter() - t0
-            out.append((res.status == Status.SOLVED, res.length, res.expansions, dt))
-        rows[spec] = out
-    base = rows[specs[0]]
+        x = generate_instance(family, size, rng=rng, min_distance=size / 3)
+        instances.append((x.grid, x.start, x.goal))
     print(f"\nleft out: {family} ({n} maps {size}x{size}), model {ckpt}\n")
-    print("| planner | SR | APL/opt | paired | APL ratio | median | Wilcoxon p | explored | time |")
-    print("|---|---:|---:|---:|---:|---:|---:|---:|---:|")
-    for spec in specs:
-        r = rows[spec]
-        sr = 100 * sum(x[0] for x in r) / n
-        opt = statistics.fmean(x[1] / o for x, o in zip(r, optimum, strict=True) if x[0])
-        pairs = [(b, o) for b, o in zip(base, r, strict=True) if b[0] and o[0]]
-        ratios = [o[1] / b[1] for b, o in pairs]
-        d = np.array([o[1] - b[1] for b, o in pairs])
-        p = float(stats.wilcoxon(d).pvalue) if np.any(np.abs(d) > 1e-9) else 1.0
-        explored = sum(o[2] for _, o in pairs) / max(sum(b[2] for b, _ in pairs), 1)
-        t = sum(o[3] for _, o in pairs) / sum(b[3] for b, _ in pairs)
-        print(
-            f"| {spec} | {sr:.0f}% | {opt:.3f} | {len(pairs)} | {statistics.fmean(ratios):.3f} | "
-            f"{statistics.median(ratios):.3f} | {p:.2g} | {explored:.2f} | {t:.2f} |",
-            flush=True,
-        )
+    table([with_model(spec, ckpt) for spec in specs], instances, labels=specs)
 
 
 def main() -> None:

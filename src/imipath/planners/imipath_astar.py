@@ -47,6 +47,15 @@ where the cue went stale (the Bug2 leaving rule), then searches again; in that m
 prior term is raised by ``visit_weight`` (0.5) per earlier visit of the cell it enters, so the
 agent does not circle. ``lookahead`` > 1 evaluates, on a cache miss, the best open entries along
 with the node in one batched prior call.
+
+Options beyond the paper (all off by default, so the default stays like for like with
+A*_Local; docs/imipath_astar.md measures each): ``recovery_prior`` (the ``"seen"`` recovery's
+A* over the seen map ranks its nodes with the same ``f'``, octile ``h``; the recovery's rule is
+unchanged), ``local_goal="exit"`` (the window search targets the true goal and ends at the
+first popped window-border cell; ``g_local`` when neither is reachable) and ``accumulate``
+(each move's unshifted prior term ``-mu log(phi + eps) >= 0`` is added to the path cost, so
+``f'`` carries the terms of the whole tree path). The prior still enters only the searches'
+evaluation; it never picks a move.
 """
 
 from __future__ import annotations
