@@ -68,8 +68,8 @@ def main() -> None:
     planner = make_planner(args.planner)
     assert isinstance(planner, ImiPathAStarLocal)
     prior = planner.prior()
-    opts = {k: getattr(planner, k) for k in ("rho", "mu", "eps", "fusion", "escape")}
-    opts |= {k: getattr(planner, k) for k in ("recovery_prior", "local_goal", "accumulate")}
+    names = ("rho", "mu", "eps", "fusion", "escape", "recovery_prior", "local_goal")
+    opts = {k: getattr(planner, k) for k in (*names, "accumulate")}
     asked = agree_belief = agree_true = 0
     for grid, start, goal in generated(args.size, args.per_size):
         probe = Probe(prior, **opts)
