@@ -34,7 +34,7 @@ from oracle_prior import oracle_plan
 from recovery_validation import Instance, generated
 from scipy import stats
 
-from imipath.evaluation.suites import load_suite
+from imipath.evaluation.builders import load_suite
 from imipath.planners import make_planner
 from imipath.planners.astar import astar
 from imipath.planners.imipath_astar import ImiPathAStarLocal
