@@ -351,6 +351,8 @@ def _run_query(
             report.refused += 1
         return
     except Exception as exc:  # noqa: BLE001 - any other exception is what we hunt for
+        if isinstance(exc.__cause__ or exc.__context__, KeyboardInterrupt):
+            raise KeyboardInterrupt from exc  # Ctrl-C or SIGTERM inside compiled code
         report.exceptions += 1
         report.failures.append({**where, "error": f"{type(exc).__name__}: {exc}"})
         return
