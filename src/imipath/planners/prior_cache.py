@@ -158,14 +158,19 @@ def check_model(model: object) -> None:
     """Validate a ``model`` option without loading it.
 
     Raises:
-        ConfigError: not ``None``, a string, or a prior; or a checkpoint path that does not exist.
+        ConfigError: not ``None``, a string, or a prior; or a string that is neither a shipped
+            model's name nor an existing checkpoint path.
     """
     if model is None or model in ("uniform", DEFAULT_MODEL):
         return
     if isinstance(model, str):
-        if not Path(model).is_file():
+        from imipath.model.prior import pretrained_names
+
+        shipped = pretrained_names()
+        if model not in shipped and not Path(model).is_file():
             raise ConfigError(
-                f"model {model!r} is neither 'uniform', 'default' nor an existing checkpoint file"
+                f"model {model!r} is neither 'uniform', a shipped model "
+                f"({', '.join(shipped)}) nor an existing checkpoint file"
             )
         return
     if not (hasattr(model, "probs") and hasattr(model, "encoder")):
