@@ -32,7 +32,8 @@ import torch
 from imipath.evaluation.suites import GENERATED_FAMILIES
 from imipath.grid.sampling import generate_instance
 from imipath.model.checkpoint import CheckpointMeta, load_model, save_model
-from imipath.model.prior import NetworkPrior, resolve_checkpoint
+from imipath.model.prior import NetworkPrior
+from imipath.model.shipped import resolve_checkpoint
 from imipath.planners import make_planner
 from imipath.planners.dijkstra import distance_field, optimal_moves
 from imipath.planners.imipath_astar import ImiPathAStarLocal
