@@ -1,6 +1,6 @@
 """``imipath/GridNav-v0``: one agent on an occupancy grid under the ``fov x fov`` view.
 
-The environment is the closed loop of the online planners (DESIGN 7) for learning agents:
+The environment is the closed loop of the online planners (spec §7) for learning agents:
 
 - **Observation**: the 4-channel encoding of :mod:`imipath.observe.encode`, ``Box`` float32
   ``(4, fov, fov)``: start cue, obstacles of the current window (outside the map blocked), goal

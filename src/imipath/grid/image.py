@@ -1,4 +1,4 @@
-"""A top-down camera image -> an occupancy grid (DESIGN 12): threshold, then cells of C mm.
+"""A top-down camera image -> an occupancy grid (spec §12): threshold, then cells of C mm.
 
 The image covers ``width_mm`` millimetres across its width, so one millimetre is
 ``px_per_mm = width_px / width_mm`` pixels and a cell of ``cell_mm`` is ``cell_px = cell_mm *

@@ -1,4 +1,4 @@
-"""The step-wise navigator (DESIGN 12): hand it what the robot senses, get the next move.
+"""The step-wise navigator (spec §12): hand it what the robot senses, get the next move.
 
 A :class:`Navigator` wraps any online planner for a robot in a closed loop. The robot calls
 :meth:`Navigator.reset` with its start and goal cells, then, once per step, :meth:`Navigator.step`
