@@ -13,7 +13,7 @@ import pytest
 from scipy import ndimage
 
 from imipath.observe.encode import ObservationEncoder
-from imipath.planners import make_planner
+from imipath.planners import Planner, make_planner
 
 FOV = 7
 
@@ -87,21 +87,13 @@ def _observed(shape: tuple[int, int], path: tuple[tuple[int, int], ...], fov: in
     return seen
 
 
-CASES = [(name, options) for name in ONLINE_PLANNERS for options in EXTRA_OPTIONS.get(name, [{}])]
-
-
-@pytest.mark.parametrize("memory", ["none", "seen"])
-@pytest.mark.parametrize(("name", "options"), CASES)
-@pytest.mark.parametrize("seed", range(3))
-def test_unobserved_cells_do_not_matter(
-    name: str, options: dict[str, object], memory: str, seed: int
-) -> None:
-    if memory not in MEMORIES.get(name, (memory,)):
-        pytest.skip(f"{name} runs only with memory in {MEMORIES[name]}")
+def check_no_peeking(planner: Planner, seed: int) -> None:
+    """Plan on :func:`_instance` ``(seed)``, flip the cells no window along the path covered, plan
+    again with the same seed: the results must be identical (``planner.fov`` gives the window)."""
+    fov = int(getattr(planner, "fov", FOV))
     grid, start, goal = _instance(seed)
-    planner = make_planner(name, fov=FOV, memory=memory, **options)
     first = planner.plan(grid, start, goal, rng=np.random.default_rng(seed))
-    seen = _observed(grid.shape, first.path, FOV)
+    seen = _observed(grid.shape, first.path, fov)
     assert not seen.all(), "the test needs unobserved cells to flip"
     flip = ~seen & (np.random.default_rng(100 + seed).random(grid.shape) < 0.5)
     other = grid ^ flip
@@ -113,3 +105,17 @@ def test_unobserved_cells_do_not_matter(
     assert second.expansions == first.expansions
     assert second.replans == first.replans
     assert second.length == first.length
+
+
+CASES = [(name, options) for name in ONLINE_PLANNERS for options in EXTRA_OPTIONS.get(name, [{}])]
+
+
+@pytest.mark.parametrize("memory", ["none", "seen"])
+@pytest.mark.parametrize(("name", "options"), CASES)
+@pytest.mark.parametrize("seed", range(3))
+def test_unobserved_cells_do_not_matter(
+    name: str, options: dict[str, object], memory: str, seed: int
+) -> None:
+    if memory not in MEMORIES.get(name, (memory,)):
+        pytest.skip(f"{name} runs only with memory in {MEMORIES[name]}")
+    check_no_peeking(make_planner(name, fov=FOV, memory=memory, **options), seed)
