@@ -48,8 +48,9 @@ GRID = parse_ascii("""
 def examples(monkeypatch: pytest.MonkeyPatch) -> Iterator[tuple[ModuleType, ModuleType]]:
     """The example modules, importable; the registries are restored afterwards."""
     monkeypatch.syspath_prepend(str(EXAMPLES))
-    monkeypatch.setattr(PLANNERS, "_entries", dict(PLANNERS._entries))
-    monkeypatch.setattr(PRIORS, "_entries", dict(PRIORS._entries))
+    for registry in (PLANNERS, PRIORS):
+        monkeypatch.setattr(registry, "_entries", dict(registry._entries))
+        monkeypatch.setattr(registry, "_plugins_loaded", registry._plugins_loaded)
     prior_module._load.cache_clear()
     import direction_prior
     import greedy_planner
