@@ -373,6 +373,11 @@ class ACOOnline(OnlinePlanner):
         e.g. ``imipath_pfaco_light``)."""
         return registered_name(self, planner_name(self.variant, self.budget, self.fusion))
 
+    @property
+    def recovery(self) -> str:
+        """The recovery rule in force when the goal cue is stale (``"auto"`` resolved)."""
+        return SHARED_ESCAPE if self.escape == "auto" else self.escape
+
     def make_local(self) -> ACOLocalPlanner:
         """A fresh per-step colony runner (the prior is loaded once per process)."""
         ants, iterations = budget_size(self.budget)
