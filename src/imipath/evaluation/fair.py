@@ -78,7 +78,8 @@ class FairRow:
 
 
 def recovery_rule(spec: str) -> str:
-    """The recovery rule (``escape`` option) of the planner a spec builds, or ``"n/a"``.
+    """The recovery rule of the planner a spec builds (its ``recovery``, else its ``escape``
+    option), or ``"n/a"``.
 
     Both planners of a pair must share it; :func:`fair_row` checks that they do.
     """
@@ -88,7 +89,7 @@ def recovery_rule(spec: str) -> str:
         planner = make_planner(spec)
     except ImipathError:
         return "n/a"
-    return str(getattr(planner, "escape", "n/a"))
+    return str(getattr(planner, "recovery", getattr(planner, "escape", "n/a")))
 
 
 def _sr(records: Sequence[InstanceRecord]) -> float:
