@@ -230,3 +230,16 @@ def test_fair_row_refuses_pairs_with_different_recoveries() -> None:
     records = [_rec(base, 0, "solved", 5.0), _rec(imi, 0, "solved", 5.0)]
     with pytest.raises(ConfigError, match="recovery rule"):
         fair_row("s", base, imi, records)
+
+
+def test_only_suites_keeps_the_blocks_of_those_suites() -> None:
+    from imipath.cli.reproduce import only_suites, select_tables
+    from imipath.errors import ConfigError
+
+    tables = only_suites(select_tables("tab_astar,tab_aco_large"), ["paper_large", "paper_fov"])
+    assert [(t.slug, [b.suite for b in t.blocks]) for t in tables] == [
+        ("tab_astar", ["paper_fov", "paper_large"]),
+        ("tab_aco_large", ["paper_large"]),
+    ]
+    with pytest.raises(ConfigError, match="not a suite of the chosen tables"):
+        only_suites(select_tables("tab_astar"), ["x64"])

@@ -39,6 +39,11 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
         "tab_astar__generated",
     )
     p.add_argument(
+        "--suites",
+        metavar="A,B,...",
+        help="run only the blocks (map scales) of these suites, e.g. paper_large,large",
+    )
+    p.add_argument(
         "--data-dir", metavar="DIR", help="external data folder (default ../shared/data)"
     )
     p.add_argument(
@@ -75,11 +80,37 @@ def select_tables(spec: str) -> tuple[TableSpec, ...]:
     return tuple(dict.fromkeys(every[k] for k in keys))
 
 
+def only_suites(tables: tuple[TableSpec, ...], suites: list[str]) -> tuple[TableSpec, ...]:
+    """The tables cut down to their blocks on ``suites`` (tables left without a block go).
+
+    Raises:
+        ConfigError: a suite that none of the tables runs on.
+    """
+    import dataclasses
+
+    from imipath.errors import ConfigError
+
+    used = {b.suite for t in tables for b in t.blocks}
+    unknown = [s for s in suites if s not in used]
+    if unknown:
+        raise ConfigError(
+            f"--suites {', '.join(unknown)}: not a suite of the chosen tables "
+            f"({', '.join(sorted(used))})"
+        )
+    cut = (
+        dataclasses.replace(t, blocks=tuple(b for b in t.blocks if b.suite in suites))
+        for t in tables
+    )
+    return tuple(t for t in cut if t.blocks)
+
+
 def run(args: argparse.Namespace) -> int:
     from imipath.cli.exit_codes import EXIT_OK
     from imipath.evaluation.reproduce import reproduce
 
     tables = select_tables(args.tables)
+    if args.suites:
+        tables = only_suites(tables, [n.strip() for n in args.suites.split(",") if n.strip()])
     argv = sys.argv[sys.argv.index("reproduce") + 1 :] if "reproduce" in sys.argv else []
     command = " ".join(["imipath reproduce", *(shlex.quote(a) for a in argv)])
 
