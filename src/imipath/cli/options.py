@@ -9,15 +9,13 @@ from typing import Any
 
 import numpy as np
 
-from imipath.errors import ConfigError, ImipathError
+from imipath.errors import ConfigError
 from imipath.grid.core import Cell
 
 logger = logging.getLogger(__name__)
 
 FOV_MAX = 2047
 """Largest ``--fov``: a 2047-wide view sees a whole 1024x1024 map from any cell (4 MiB a window)."""
-
-_WARMUP_GRID = np.zeros((5, 5), dtype=bool)
 
 
 def int_in(low: int, high: int | None = None) -> Callable[[str], int]:
@@ -138,17 +136,6 @@ def add_online_options(parser: argparse.ArgumentParser) -> None:
         default=None,
         help="decision prior of learned planners: default (shipped) or a .safetensors checkpoint",
     )
-
-
-def warm_up(planner: Any) -> None:
-    """Plan once on an empty 5x5 map, so loading compiled code stays out of the first timed query.
-
-    A planner that rejects so small a map is left cold (it then warms up on its first query).
-    """
-    try:
-        planner.plan(_WARMUP_GRID, (0, 0), (4, 4), rng=np.random.default_rng(0))
-    except ImipathError as exc:
-        logger.debug("warm-up of %s skipped: %s", getattr(planner, "name", planner), exc)
 
 
 def add_progress_option(parser: argparse.ArgumentParser) -> None:

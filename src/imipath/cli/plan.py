@@ -14,10 +14,10 @@ from imipath.cli.options import (
     load_map_arg,
     parse_cell,
     planner_options,
-    warm_up,
 )
 from imipath.grid.core import validate_query
 from imipath.planners import available_planners, make_planner
+from imipath.planners.base import warm_up
 
 
 def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:

@@ -16,10 +16,10 @@ from imipath.cli.options import (
     add_planner_options,
     add_progress_option,
     planner_options,
-    warm_up,
 )
 from imipath.errors import MapFormatError
 from imipath.planners import Status, make_planner
+from imipath.planners.base import warm_up
 
 COLUMNS = (
     "index",

@@ -33,17 +33,16 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
 from imipath import __version__
 from imipath.atomic import atomic_write
-from imipath.errors import ConfigError, ImipathError
+from imipath.errors import ConfigError
 from imipath.evaluation.builders import load_suite
 from imipath.evaluation.metrics import INSTANCE_COLUMNS, InstanceRecord
 from imipath.evaluation.report import Summary, summarize_records, write_summary
 from imipath.evaluation.suites import Suite, SuiteInstance
 from imipath.parallel import Executor, run_unordered
 from imipath.planners import Planner, make_planner, planner_options
+from imipath.planners.base import warm_up
 from imipath.registry import parse_spec
 
 logger = logging.getLogger(__name__)
@@ -227,8 +226,6 @@ def _write_instances(
 _WORKER: dict[str, Any] = {}
 """Per-process state: the suite's instances and the planners (set by :func:`_init_worker`)."""
 
-_WARMUP_GRID = np.zeros((5, 5), dtype=bool)
-
 
 def _torch_one_thread() -> int | None:
     """Limit torch to one thread if it is imported; returns the previous count."""
@@ -249,11 +246,8 @@ def _init_worker(
     _torch_one_thread()
     _WORKER.update(suite=suite_name, instances=instances, planners=planners)
     if warmup:
-        for name, planner in planners.items():
-            try:
-                planner.plan(_WARMUP_GRID, (0, 0), (4, 4), rng=np.random.default_rng(0))
-            except ImipathError as exc:  # it rejects tiny maps; it warms up on its first row
-                logger.debug("warm-up of %s skipped: %s", name, exc)
+        for planner in planners.values():
+            warm_up(planner)
 
 
 def _run_task(task: tuple[int, str]) -> InstanceRecord:

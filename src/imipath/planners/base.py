@@ -2,12 +2,18 @@
 
 from __future__ import annotations
 
+import logging
 from typing import Protocol, runtime_checkable
 
 import numpy as np
 
+from imipath.errors import ImipathError
 from imipath.grid.core import Cell
 from imipath.planners.result import PlanResult
+
+logger = logging.getLogger(__name__)
+
+_WARMUP_GRID = np.zeros((5, 5), dtype=bool)
 
 
 @runtime_checkable
@@ -29,3 +35,14 @@ class Planner(Protocol):
     ) -> PlanResult:
         """Plan from ``start`` to ``goal``; running out of budget is a result, not an error."""
         ...
+
+
+def warm_up(planner: Planner) -> None:
+    """Plan once on an empty 5x5 map, so loading compiled code stays out of the first timed query.
+
+    A planner that rejects so small a map is left cold (it then warms up on its first query).
+    """
+    try:
+        planner.plan(_WARMUP_GRID, (0, 0), (4, 4), rng=np.random.default_rng(0))
+    except ImipathError as exc:
+        logger.debug("warm-up of %s skipped: %s", getattr(planner, "name", planner), exc)
