@@ -112,11 +112,11 @@ def fair_row(
     imi = {r.instance: r for r in records if r.planner == imipath}
     if not base or not imi:
         return None
-    recovery = recovery_rule(baseline)
-    if recovery != recovery_rule(imipath):
+    recovery, imipath_recovery = recovery_rule(baseline), recovery_rule(imipath)
+    if recovery != imipath_recovery:
         raise ConfigError(
             f"{imipath} and {baseline} do not share the recovery rule "
-            f"({recovery_rule(imipath)} vs {recovery}): not a like-for-like pair"
+            f"({imipath_recovery} vs {recovery}): not a like-for-like pair"
         )
     common = sorted(i for i in base.keys() & imi.keys() if base[i].solved and imi[i].solved)
     sr_b, sr_i = _sr(list(base.values())), _sr(list(imi.values()))
