@@ -44,8 +44,8 @@ from imipath.planners.aco.rules import (  # noqa: E402
     draw_rho,
     variant_rules,
 )
-from imipath.planners.astar import pad_grid  # noqa: E402
 from imipath.planners.online import local_goal, window_reachable  # noqa: E402
+from imipath.planners.search.astar import pad_grid  # noqa: E402
 
 
 def windows(fov: int = 11) -> list[tuple[np.ndarray, tuple[int, int], tuple[int, int]]]:

@@ -45,8 +45,8 @@ from typing import Any
 
 import numpy as np
 
-from imipath.atomic import atomic_write
 from imipath.errors import ImipathError, PathError
+from imipath.files import atomic_write
 from imipath.grid.generators import FAMILIES, generate_map
 from imipath.grid.moves import MOVES
 from imipath.grid.paths import check_path, path_length

@@ -27,6 +27,7 @@ from pathlib import Path  # noqa: E402
 
 import numpy as np  # noqa: E402
 
+from imipath.data.dataset import open_dataset
 from imipath.data.demonstrations import (  # noqa: E402
     cost_to_go,
     optimal_move_masks,
@@ -34,7 +35,7 @@ from imipath.data.demonstrations import (  # noqa: E402
 )
 from imipath.data.experts import make_expert  # noqa: E402
 from imipath.data.generate import GenerateConfig, draw_instance, generate_dataset  # noqa: E402
-from imipath.data.storage import open_dataset, pack_observations  # noqa: E402
+from imipath.data.shards import pack_observations  # noqa: E402
 from imipath.observe.window import WindowView  # noqa: E402
 
 

@@ -24,10 +24,11 @@ from recovery_validation import generated
 from imipath.grid.core import Cell
 from imipath.observe.window import WindowView
 from imipath.planners import make_planner
-from imipath.planners.dijkstra import distance_field, optimal_moves
-from imipath.planners.imipath_astar import ImiPathAStarLocal, ImiPathAStarLocalPlanner, StateFn
+from imipath.planners.imipath_astar import ImiPathAStarLocal, ImiPathAStarLocalPlanner
 from imipath.planners.online import LocalContext
 from imipath.planners.prior import Prior
+from imipath.planners.search.dijkstra import distance_field, optimal_moves
+from imipath.planners.search.prior_astar import StateFn
 
 
 class Probe(ImiPathAStarLocalPlanner):

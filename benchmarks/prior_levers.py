@@ -36,9 +36,9 @@ from scipy import stats
 
 from imipath.evaluation.builders import load_suite
 from imipath.planners import make_planner
-from imipath.planners.astar import astar
 from imipath.planners.imipath_astar import ImiPathAStarLocal
 from imipath.planners.result import PlanResult, Status
+from imipath.planners.search.astar import astar
 
 ORACLE = "oracle:"
 

@@ -19,7 +19,7 @@ import numpy as np
 from PIL import Image, ImageDraw
 from scipy import ndimage
 
-from imipath.atomic import atomic_write
+from imipath.files import atomic_write
 from imipath.grid.image import image_to_grid
 from imipath.planners import make_planner
 

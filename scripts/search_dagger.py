@@ -35,8 +35,8 @@ from imipath.model.checkpoint import CheckpointMeta, load_model, save_model
 from imipath.model.prior import NetworkPrior
 from imipath.model.shipped import resolve_checkpoint
 from imipath.planners import make_planner
-from imipath.planners.dijkstra import distance_field, optimal_moves
 from imipath.planners.imipath_astar import ImiPathAStarLocal
+from imipath.planners.search.dijkstra import distance_field, optimal_moves
 from imipath.training.validate import soft_cross_entropy
 
 ROOT = Path(__file__).resolve().parents[1]

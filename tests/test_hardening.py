@@ -19,9 +19,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from imipath.atomic import atomic_write
 from imipath.cli.main import main
 from imipath.errors import CheckpointError, MapFormatError
+from imipath.files import atomic_write
 from imipath.grid.formats import load_map, parse_ascii, write_ascii, write_movingai_map
 from imipath.planners import make_planner
 
@@ -608,7 +608,7 @@ def test_manifest_of_wrong_types_is_a_dataset_error(
 ) -> None:
     import shutil
 
-    from imipath.data.storage import open_dataset
+    from imipath.data.dataset import open_dataset
     from imipath.errors import DatasetError
 
     copy = tmp_path / "ds"

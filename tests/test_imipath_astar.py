@@ -16,17 +16,16 @@ from imipath.grid.paths import check_path
 from imipath.observe.encode import ObservationEncoder
 from imipath.observe.window import Knowledge
 from imipath.planners import make_planner
-from imipath.planners.dijkstra import distance_field, optimal_moves
 from imipath.planners.imipath_astar import (
-    FUSIONS,
     ImiPathAStarGlobal,
     ImiPathAStarLocal,
     ImiPathAStarLocalPlanner,
-    fusion_term,
 )
 from imipath.planners.online import LocalContext, LocalDecision, run_episode
 from imipath.planners.prior_cache import PriorCache
 from imipath.planners.result import Status
+from imipath.planners.search.dijkstra import distance_field, optimal_moves
+from imipath.planners.search.prior_astar import FUSIONS, fusion_term
 
 
 @dataclass(frozen=True, kw_only=True)

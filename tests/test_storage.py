@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 from imipath.cli.main import main
+from imipath.data.dataset import open_dataset
 from imipath.data.demonstrations import demonstration_samples, unpack_masks
 from imipath.data.experts import available_experts, make_expert
 from imipath.data.generate import (
@@ -20,14 +21,12 @@ from imipath.data.generate import (
     generate_dataset,
     instance_of_map,
 )
-from imipath.data.storage import (
+from imipath.data.shards import (
     MANIFEST,
     ShardArrays,
     ShardRecord,
     check_manifest,
-    file_sha256,
     manifest_header,
-    open_dataset,
     pack_observations,
     read_json,
     read_shard,
@@ -39,6 +38,7 @@ from imipath.data.storage import (
     write_shard,
 )
 from imipath.errors import ConfigError, DatasetError
+from imipath.files import file_sha256
 from imipath.grid.moves import MOVES_VERSION
 from imipath.observe.encode import OBS_VERSION, encoding_spec
 

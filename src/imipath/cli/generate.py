@@ -128,7 +128,7 @@ def run(args: argparse.Namespace) -> int:
     from imipath.cli.exit_codes import EXIT_OK
     from imipath.data.experts import available_experts, check_expert
     from imipath.data.generate import GenerateConfig, generate_dataset
-    from imipath.data.storage import ShardRecord
+    from imipath.data.shards import ShardRecord
 
     if args.list_experts:
         print("\n".join(available_experts()))

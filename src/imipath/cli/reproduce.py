@@ -141,7 +141,7 @@ def run(args: argparse.Namespace) -> int:
 
 def publish(page: Path, dest: Path) -> Path:
     """Copy ``page`` and its ``plots/`` to ``dest`` and ``DEST_plots/``, links rewritten."""
-    from imipath.atomic import atomic_write
+    from imipath.files import atomic_write
 
     plots = dest.parent / f"{dest.stem}_plots"
     plots.mkdir(parents=True, exist_ok=True)

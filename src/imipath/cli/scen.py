@@ -10,7 +10,6 @@ from pathlib import Path
 
 import numpy as np
 
-from imipath.atomic import atomic_write
 from imipath.cli.options import (
     POSITIVE,
     add_planner_options,
@@ -18,6 +17,7 @@ from imipath.cli.options import (
     planner_options,
 )
 from imipath.errors import MapFormatError
+from imipath.files import atomic_write
 from imipath.planners import Status, make_planner
 from imipath.planners.base import warm_up
 

@@ -28,7 +28,7 @@ from imipath.grid.core import Cell
 from imipath.grid.moves import DIAGONAL, MOVE_COST, MOVES, NUM_MOVES
 from imipath.observe.encode import ObservationEncoder
 from imipath.observe.window import WindowView
-from imipath.planners.dijkstra import distance_field
+from imipath.planners.search.dijkstra import distance_field
 
 TARGETS: tuple[str, ...] = ("onehot", "soft")
 """Training targets a dataset provides: the expert move, or uniform over optimal moves."""
@@ -44,8 +44,8 @@ _MOVE_CODE[MOVES[:, 0] + 1, MOVES[:, 1] + 1] = np.arange(NUM_MOVES)
 def cost_to_go(grid: np.ndarray, goal: Cell, *, corner_cutting: bool = False) -> np.ndarray:
     """Exact cost-to-go field of ``goal`` (Dijkstra from the goal on the full map).
 
-    See :func:`imipath.planners.dijkstra.distance_field`: ``(H, W)`` float64, ``inf`` on blocked
-    cells and on cells that cannot reach the goal.
+    See :func:`imipath.planners.search.dijkstra.distance_field`: ``(H, W)`` float64, ``inf`` on
+    blocked cells and on cells that cannot reach the goal.
     """
     return distance_field(grid, goal, corner_cutting=corner_cutting)
 
@@ -64,7 +64,8 @@ def optimal_move_masks(
     Returns:
         ``(N,)`` uint8; bit ``j`` set when move ``j`` is legal and
         ``|MOVE_COST[j] + field[next] - field[cell]| <= OPTIMAL_TOL * max(1, field[cell])``, with
-        ``next = cell + MOVES[j]`` (the rule of :func:`imipath.planners.dijkstra.optimal_moves`,
+        ``next = cell + MOVES[j]`` (the rule of
+        :func:`imipath.planners.search.dijkstra.optimal_moves`,
         vectorised over cells). Zero at the goal and at cells that cannot reach it.
     """
     cells = np.asarray(cells, dtype=np.int64).reshape(-1, 2)

@@ -41,24 +41,23 @@ import numpy as np
 from imipath import __version__
 from imipath.data.demonstrations import demonstration_samples
 from imipath.data.experts import Expert, check_expert, make_expert
-from imipath.data.sources import DATASET_GROUPS, check_groups, dataset_maps, draw_crop_instance
-from imipath.data.storage import (
+from imipath.data.shards import (
     MANIFEST,
     MANIFEST_FORMAT,
     MAP_COLUMNS,
     SHARD_FORMAT,
     ShardArrays,
     ShardRecord,
-    file_sha256,
     manifest_header,
     pack_observations,
     read_json,
     record_name,
     shard_name,
     store_shard,
-    write_json,
 )
+from imipath.data.sources import DATASET_GROUPS, check_groups, dataset_maps, draw_crop_instance
 from imipath.errors import ConfigError, DatasetError, QueryError
+from imipath.files import file_sha256, write_json
 from imipath.grid.core import Cell
 from imipath.grid.generators import FAMILIES, MIN_SIZE
 from imipath.grid.sampling import Instance, generate_instance

@@ -11,10 +11,10 @@ from pathlib import Path
 
 import numpy as np
 
-from imipath.atomic import atomic_write
 from imipath.errors import ConfigError
 from imipath.evaluation.metrics import InstanceRecord, PlannerMetrics, summarize
 from imipath.evaluation.stats import Mark, significance_mark
+from imipath.files import atomic_write
 
 SUMMARY_COLUMNS: tuple[str, ...] = (
     "planner",

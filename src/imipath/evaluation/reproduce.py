@@ -28,7 +28,6 @@ from importlib import resources
 from pathlib import Path
 
 from imipath import __version__
-from imipath.atomic import atomic_write
 from imipath.errors import ConfigError
 from imipath.evaluation.builders import load_suite
 from imipath.evaluation.experiments import (
@@ -48,6 +47,7 @@ from imipath.evaluation.report import Summary, summarize_records
 from imipath.evaluation.runner import git_commit, run_bench
 from imipath.evaluation.suites import Suite
 from imipath.extras import needs, require_extra
+from imipath.files import atomic_write
 from imipath.parallel import Executor, session
 from imipath.planners import available_planners
 from imipath.registry import parse_spec

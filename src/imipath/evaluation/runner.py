@@ -34,12 +34,12 @@ from pathlib import Path
 from typing import Any
 
 from imipath import __version__
-from imipath.atomic import atomic_write
 from imipath.errors import ConfigError
 from imipath.evaluation.builders import load_suite
 from imipath.evaluation.metrics import INSTANCE_COLUMNS, InstanceRecord
 from imipath.evaluation.report import Summary, summarize_records, write_summary
 from imipath.evaluation.suites import Suite, SuiteInstance
+from imipath.files import atomic_write, write_json
 from imipath.parallel import Executor, run_unordered
 from imipath.planners import Planner, make_planner, planner_options
 from imipath.planners.base import warm_up
@@ -182,9 +182,7 @@ def _prepare_dir(out: Path, identity: dict[str, Any], *, restart: bool) -> None:
 
 
 def _write_config(out: Path, identity: dict[str, Any], extra: dict[str, Any]) -> None:
-    with atomic_write(out / "config.json") as fh:
-        json.dump({**identity, **extra}, fh, indent=2, sort_keys=True)
-        fh.write("\n")
+    write_json(out / "config.json", {**identity, **extra})
 
 
 def read_instances(path: str | Path) -> list[InstanceRecord]:

@@ -319,7 +319,7 @@ def write_stored_suite(suite: Suite, folder: str | Path) -> tuple[Path, Path]:
     Returns:
         The two paths written.
     """
-    from imipath.atomic import atomic_write
+    from imipath.files import atomic_write, write_json
 
     npz_path, json_path = _suite_paths(suite.name, Path(folder))
     families = sorted({inst.family for inst in suite.instances})
@@ -339,9 +339,7 @@ def write_stored_suite(suite: Suite, folder: str | Path) -> tuple[Path, Path]:
         "params": suite.params,
         "checksum": suite.checksum,
     }
-    with atomic_write(json_path) as fh:
-        json.dump(manifest, fh, indent=2, sort_keys=True)
-        fh.write("\n")
+    write_json(json_path, manifest)
     return npz_path, json_path
 
 

@@ -37,8 +37,8 @@ from pathlib import Path
 
 import numpy as np
 
-from imipath.atomic import atomic_write
 from imipath.errors import MapError, MapFormatError
+from imipath.files import atomic_write
 from imipath.grid.core import validate_grid
 
 logger = logging.getLogger(__name__)

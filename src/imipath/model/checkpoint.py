@@ -27,9 +27,9 @@ from dataclasses import replace
 from pathlib import Path
 
 import imipath
-from imipath.atomic import atomic_write
 from imipath.errors import CheckpointError
 from imipath.extras import needs
+from imipath.files import atomic_write
 from imipath.model.config import ARCH_NAMES, STAPNetConfig
 from imipath.model.meta import (
     FORMAT_VERSION,

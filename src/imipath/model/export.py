@@ -13,8 +13,8 @@ import os
 import warnings
 from pathlib import Path
 
-from imipath.atomic import atomic_write
 from imipath.extras import needs
+from imipath.files import atomic_write
 from imipath.model.checkpoint import load_model
 from imipath.model.meta import METADATA_KEY, read_header
 from imipath.model.onnx import META_KEY, SOURCE_KEY, SOURCE_SHA256_KEY, file_sha256

@@ -31,7 +31,6 @@ import numpy as np
 
 from imipath.errors import ConfigError
 from imipath.grid.core import Cell
-from imipath.planners.astar import astar
 from imipath.planners.online import (
     LocalContext,
     LocalDecision,
@@ -41,6 +40,7 @@ from imipath.planners.online import (
     nearest_unvisited,
 )
 from imipath.planners.recovery import SeenRecovery
+from imipath.planners.search.astar import astar
 
 ESCAPES: tuple[str, ...] = ("seen", "none", "unvisited")
 """What A*_Local does when the goal cue is stale: plan over everything seen (default), nothing

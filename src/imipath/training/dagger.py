@@ -32,24 +32,23 @@ from typing import Any
 import numpy as np
 
 from imipath.data.demonstrations import optimal_move_masks
-from imipath.data.storage import (
+from imipath.data.shards import (
     MANIFEST,
     MAP_COLUMNS,
     ShardArrays,
     ShardRecord,
-    file_sha256,
     manifest_header,
     pack_observations,
     read_json,
     store_shard,
-    write_json,
 )
 from imipath.errors import DatasetError, QueryError
+from imipath.files import file_sha256, write_json
 from imipath.grid.sampling import Instance, generate_instance
-from imipath.planners.dijkstra import distance_field
 from imipath.planners.online import run_episode
 from imipath.planners.prior import Prior
 from imipath.planners.result import PlanResult, Status
+from imipath.planners.search.dijkstra import distance_field
 from imipath.planners.stapnet import STAPNetLocalPlanner
 
 logger = logging.getLogger(__name__)

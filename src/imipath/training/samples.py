@@ -21,8 +21,9 @@ import numpy as np
 
 from imipath.data import open_dataset
 from imipath.data.augment import augment_batch
+from imipath.data.dataset import Dataset
 from imipath.data.demonstrations import targets, unpack_masks
-from imipath.data.storage import Dataset, unpack_observations
+from imipath.data.shards import unpack_observations
 from imipath.errors import ConfigError, DatasetError
 
 logger = logging.getLogger(__name__)
@@ -190,7 +191,7 @@ class TrainingData:
         manifest: the manifest of the primary dataset.
         sources: ``{folder: samples}`` of the training samples.
         val_maps: ``(M, 9)`` int64 map table of the validation maps
-            (:data:`imipath.data.storage.MAP_COLUMNS`).
+            (:data:`imipath.data.shards.MAP_COLUMNS`).
     """
 
     train: SampleArrays

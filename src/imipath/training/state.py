@@ -17,9 +17,9 @@ import os
 from pathlib import Path
 from typing import Any
 
-from imipath.atomic import atomic_write
 from imipath.errors import CheckpointError
 from imipath.extras import needs
+from imipath.files import atomic_write
 
 with needs("train"):
     import torch

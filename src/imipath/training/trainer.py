@@ -40,6 +40,7 @@ import numpy as np
 import imipath
 from imipath.errors import ConfigError
 from imipath.extras import needs
+from imipath.files import write_json
 from imipath.grid.generators import FAMILIES
 from imipath.model.checkpoint import CheckpointMeta, save_model
 from imipath.model.prior import NetworkPrior
@@ -151,12 +152,6 @@ def _resolved(config: TrainConfig, data: Path, training: TrainingData) -> dict[s
     }
 
 
-def _write_json(path: Path, data: dict[str, Any]) -> None:
-    from imipath.data.storage import write_json
-
-    write_json(path, data)
-
-
 def _check_run_dir(run: Path, resolved: dict[str, Any], resume: bool) -> None:
     path = run / CONFIG_FILE
     if path.is_file() and resume:
@@ -175,7 +170,7 @@ def _check_run_dir(run: Path, resolved: dict[str, Any], resume: bool) -> None:
         for rec in existing_rounds(run / DAGGER_FOLDER):
             (run / DAGGER_FOLDER / rec["file"]).unlink(missing_ok=True)
         (run / DAGGER_FOLDER / "manifest.json").unlink(missing_ok=True)
-    _write_json(path, resolved)
+    write_json(path, resolved)
 
 
 class _Run:
@@ -504,7 +499,7 @@ def train(
     metrics = dict(r.stages[-1]) if r.stages else {}
     metrics["dagger"] = r.dagger
     wall = time.perf_counter() - t0
-    _write_json(
+    write_json(
         run / METRICS_FILE,
         {
             "final": metrics,

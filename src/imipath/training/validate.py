@@ -19,10 +19,10 @@ from typing import Any
 import numpy as np
 
 from imipath.extras import needs
-from imipath.planners.dijkstra import distance_field
 from imipath.planners.online import run_episode
 from imipath.planners.prior import Prior
 from imipath.planners.result import Status
+from imipath.planners.search.dijkstra import distance_field
 from imipath.training.samples import SampleArrays
 
 with needs("train"):

@@ -16,8 +16,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from imipath.atomic import atomic_write
 from imipath.extras import needs
+from imipath.files import atomic_write
 from imipath.grid.core import Cell
 from imipath.grid.moves import MOVES
 from imipath.planners.result import PlanResult

@@ -65,7 +65,6 @@ from imipath.planners.aco.rules import (
     variant_rules,
     with_rho,
 )
-from imipath.planners.dijkstra import distance_field
 from imipath.planners.online import (
     LocalContext,
     LocalDecision,
@@ -75,6 +74,7 @@ from imipath.planners.online import (
 )
 from imipath.planners.prior import Prior, resolve_prior
 from imipath.planners.result import PlanResult, Status
+from imipath.planners.search.dijkstra import distance_field
 from imipath.registry import registered_name
 
 ESCAPES: tuple[str, ...] = ("auto", "unvisited", "prior", "learn", "none")

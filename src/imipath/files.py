@@ -1,4 +1,6 @@
-"""Atomic file writes: readers never see a half-written file; a failed write loses nothing.
+"""Generic file I/O: atomic writes, JSON objects, SHA-256 digests.
+
+Atomic writes: readers never see a half-written file; a failed write loses nothing.
 
 What happens at the destination depends on what is there (docs/conventions.md, "Writing files"):
 
@@ -15,12 +17,16 @@ from __future__ import annotations
 
 import contextlib
 import errno
+import hashlib
+import json
 import os
 import stat
 import tempfile
 from collections.abc import Iterator
 from pathlib import Path
 from typing import IO, Any
+
+from imipath.errors import ImipathError
 
 _TMP_SUFFIX = ".tmp"
 _TMP_RANDOM = 8
@@ -92,3 +98,40 @@ def _umask() -> int:
     mask = os.umask(0o022)
     os.umask(mask)
     return mask
+
+
+def write_json(path: str | os.PathLike[str], data: dict[str, Any], *, indent: int = 2) -> None:
+    """Write ``data`` as indented, key-sorted JSON with a final newline, atomically."""
+    with atomic_write(path, "w", encoding="utf-8") as fh:
+        json.dump(data, fh, indent=indent, sort_keys=True)
+        fh.write("\n")
+
+
+def read_json(
+    path: str | os.PathLike[str], *, error: type[ImipathError] = ImipathError
+) -> dict[str, Any]:
+    """Read a JSON object.
+
+    Raises:
+        ImipathError: (of type ``error``) missing or unreadable file, invalid JSON, or a JSON
+            value that is not an object.
+    """
+    p = Path(path)
+    try:
+        data = json.loads(p.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise error(f"{p} is missing") from None
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise error(f"{p} is not valid JSON: {exc}") from None
+    if not isinstance(data, dict):
+        raise error(f"{p} does not hold a JSON object")
+    return data
+
+
+def file_sha256(path: str | os.PathLike[str]) -> str:
+    """Hex SHA-256 of a file, read in 4 MiB blocks."""
+    digest = hashlib.sha256()
+    with open(path, "rb") as fh:
+        for block in iter(lambda: fh.read(1 << 22), b""):
+            digest.update(block)
+    return digest.hexdigest()

@@ -1,0 +1,363 @@
+"""The compiled A* search core, shared by A*_Global, the window searches and the Dijkstra field.
+
+The core is one numba-compiled best-first search over a flat copy of the grid padded with a
+blocked border (so neighbour tests need no bounds checks). It keeps its state in arrays, no
+dicts: ``g`` cost from the start, a state byte (free / blocked / closed), the move that reached
+each cell, and a binary heap of its own, one ``(cap, 4)`` float64 array whose rows are the entries
+``(f, g, counter, cell)`` (a comparison reads one cache line). A cell whose ``g`` improves is
+pushed again; the older entry turns stale and is skipped (not counted) when popped.
+
+Ordering of the open list, fixed and deterministic: lower ``f = g + weight * h`` first, then
+higher ``g`` (deeper nodes first, the usual grid tie-break), then first-in-first-out by an
+insertion counter given to every push.
+
+Counting: ``expansions`` is the number of cells popped and expanded (their neighbours generated).
+Popping the goal ends the search and is not counted, so a query with ``start == goal`` has zero
+expansions. Closed cells are never reopened; with the octile heuristic and ``weight = 1`` (the
+default) this is optimal, with Manhattan or ``weight > 1`` the path may be longer than optimal.
+
+The same core serves the Dijkstra cost-to-go field (:mod:`imipath.planners.search.dijkstra`,
+with a zero heuristic and no goal) and small window searches, so per-call overhead is kept
+low: the wrapper :func:`astar` skips re-validation when it is handed a C-contiguous bool array.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numba import njit
+
+from imipath.errors import ConfigError
+from imipath.grid.core import Cell, validate_grid, validate_query
+from imipath.grid.moves import DIAGONAL, MOVE_COST, MOVES
+
+HEURISTICS: dict[str, int] = {"octile": 0, "manhattan": 1, "zero": 2}
+"""Heuristic names accepted by :func:`astar`, mapped to the core's integer codes."""
+
+_DR = np.ascontiguousarray(MOVES[:, 0])
+_DC = np.ascontiguousarray(MOVES[:, 1])
+_COST = np.ascontiguousarray(MOVE_COST)
+_DIAG = np.ascontiguousarray(DIAGONAL)
+_SQRT2_M1 = math.sqrt(2.0) - 1.0
+
+
+@dataclass(frozen=True, kw_only=True, slots=True)
+class SearchResult:
+    """The outcome of one A* search.
+
+    Attributes:
+        found: True when the goal was reached.
+        path: cells ``(row, col)`` from start to goal inclusive; empty when not found.
+        length: sum of step costs along ``path`` (1 straight, sqrt(2) diagonal); ``inf`` when not
+            found.
+        expansions: cells popped and expanded (the goal pop is not counted).
+    """
+
+    found: bool
+    path: tuple[Cell, ...]
+    length: float
+    expansions: int
+
+
+@njit(cache=True, inline="always")
+def _heuristic(r: int, c: int, gr: int, gc: int, kind: int, weight: float) -> float:
+    if kind == 2:
+        return 0.0
+    dr = abs(r - gr)
+    dc = abs(c - gc)
+    if kind == 1:
+        return weight * (dr + dc)
+    if dr < dc:
+        return weight * (dc + _SQRT2_M1 * dr)
+    return weight * (dr + _SQRT2_M1 * dc)
+
+
+@njit(cache=True, inline="always")
+def _before(fa: float, ga: float, ca: float, fb: float, gb: float, cb: float) -> bool:
+    """Heap order: lower f, then higher g, then earlier insertion."""
+    return (fa < fb) | ((fa == fb) & ((ga > gb) | ((ga == gb) & (ca < cb))))
+
+
+@njit(cache=True)
+def pad_grid(grid: np.ndarray) -> np.ndarray:
+    """Flat copy of ``grid`` ``(H, W)`` with a one-cell blocked border: ``((H + 2) * (W + 2),)``."""
+    height, width = grid.shape
+    wp = width + 2
+    out = np.ones((height + 2) * wp, dtype=np.bool_)
+    for r in range(height):
+        base = (r + 1) * wp + 1
+        for c in range(width):
+            out[base + c] = grid[r, c]
+    return out
+
+
+@njit(cache=True)
+def search_core(
+    blocked: np.ndarray,
+    wp: int,
+    start: int,
+    goal: int,
+    kind: int,
+    weight: float,
+    corner_cutting: bool,
+    g: np.ndarray,
+    parent: np.ndarray,
+) -> tuple[bool, int]:
+    """Best-first search on a padded flat grid; fills ``g`` and ``parent`` in place.
+
+    Cells are flat indices into the padded grid (``(row + 1) * wp + col + 1``), whose border is
+    blocked, so no bounds checks are needed.
+
+    Args:
+        blocked: ``((H + 2) * (W + 2),)`` bool from :func:`pad_grid`, True = blocked.
+        wp: padded width ``W + 2``.
+        start: padded index of the start cell.
+        goal: padded index of the goal cell, or ``-1`` to search until the open list is empty.
+        kind: heuristic code from :data:`HEURISTICS`.
+        weight: factor on the heuristic.
+        corner_cutting: the corner rule of :mod:`imipath.grid.core`.
+        g: like ``blocked``, float64, must hold ``inf`` everywhere; receives the cost from the start
+            of every cell reached (exact for closed cells when the heuristic is consistent).
+        parent: like ``blocked``, int8; receives, for every reached cell but the start, the index
+            of the move that reached it.
+
+    Returns:
+        ``(found, expansions)``.
+    """
+    # 0 = free and not closed, 1 = blocked, 2 = closed.
+    state = blocked.astype(np.uint8)
+    off = np.empty(8, dtype=np.int64)
+    for k in range(8):
+        off[k] = _DR[k] * wp + _DC[k]
+    gr = goal // wp if goal >= 0 else 0
+    gc = goal - gr * wp if goal >= 0 else 0
+    # The open list: a binary heap of entries [f, g, insertion counter, cell] (one row each, so a
+    # comparison touches one cache line), lazily deleted.
+    cap = 64
+    heap = np.empty((cap, 4), dtype=np.float64)
+    sr = start // wp
+    g[start] = 0.0
+    heap[0, 0] = _heuristic(sr, start - sr * wp, gr, gc, kind, weight)
+    heap[0, 1] = 0.0
+    heap[0, 2] = 0.0
+    heap[0, 3] = start
+    size = 1
+    counter = 1.0
+    expansions = 0
+    while size > 0:
+        node = np.int64(heap[0, 3])
+        size -= 1
+        if size > 0:
+            lf = heap[size, 0]
+            lg = heap[size, 1]
+            lc = heap[size, 2]
+            ln = heap[size, 3]
+            i = 0
+            while True:
+                child = 2 * i + 1
+                if child >= size:
+                    break
+                right = child + 1
+                if right < size and _before(
+                    heap[right, 0],
+                    heap[right, 1],
+                    heap[right, 2],
+                    heap[child, 0],
+                    heap[child, 1],
+                    heap[child, 2],
+                ):
+                    child = right
+                if not _before(heap[child, 0], heap[child, 1], heap[child, 2], lf, lg, lc):
+                    break
+                heap[i, 0] = heap[child, 0]
+                heap[i, 1] = heap[child, 1]
+                heap[i, 2] = heap[child, 2]
+                heap[i, 3] = heap[child, 3]
+                i = child
+            heap[i, 0] = lf
+            heap[i, 1] = lg
+            heap[i, 2] = lc
+            heap[i, 3] = ln
+        if state[node] == 2:
+            continue  # a stale entry: the cell was reached more cheaply and expanded before
+        state[node] = 2
+        if node == goal:
+            return True, expansions
+        expansions += 1
+        r = node // wp
+        c = node - r * wp
+        g_node = g[node]
+        for k in range(8):
+            nb = node + off[k]
+            if state[nb] != 0:
+                continue
+            if _DIAG[k]:
+                side_a = state[node + _DR[k] * wp] == 1
+                side_b = state[node + _DC[k]] == 1
+                if corner_cutting:
+                    if side_a and side_b:
+                        continue
+                elif side_a or side_b:
+                    continue
+            g_new = g_node + _COST[k]
+            if g_new >= g[nb]:
+                continue
+            g[nb] = g_new
+            parent[nb] = k
+            f_new = g_new + _heuristic(r + _DR[k], c + _DC[k], gr, gc, kind, weight)
+            if size == cap:
+                cap *= 2
+                grown = np.empty((cap, 4), dtype=np.float64)
+                grown[:size] = heap[:size]
+                heap = grown
+            i = size
+            size += 1
+            while i > 0:
+                up = (i - 1) >> 1
+                if not _before(f_new, g_new, counter, heap[up, 0], heap[up, 1], heap[up, 2]):
+                    break
+                heap[i, 0] = heap[up, 0]
+                heap[i, 1] = heap[up, 1]
+                heap[i, 2] = heap[up, 2]
+                heap[i, 3] = heap[up, 3]
+                i = up
+            heap[i, 0] = f_new
+            heap[i, 1] = g_new
+            heap[i, 2] = counter
+            heap[i, 3] = nb
+            counter += 1.0
+    return False, expansions
+
+
+@njit(cache=True)
+def astar_core(
+    grid: np.ndarray,
+    start_row: int,
+    start_col: int,
+    goal_row: int,
+    goal_col: int,
+    kind: int,
+    weight: float,
+    corner_cutting: bool,
+) -> tuple[bool, np.ndarray, float, int]:
+    """A* on a 2-D bool grid; returns ``(found, path (L, 2) int64, length, expansions)``."""
+    wp = grid.shape[1] + 2
+    blocked = pad_grid(grid)
+    n = blocked.shape[0]
+    g = np.full(n, np.inf)
+    parent = np.empty(n, dtype=np.int8)
+    start = (start_row + 1) * wp + start_col + 1
+    goal = (goal_row + 1) * wp + goal_col + 1
+    found, expansions = search_core(
+        blocked, wp, start, goal, kind, weight, corner_cutting, g, parent
+    )
+    if not found:
+        return False, np.empty((0, 2), dtype=np.int64), np.inf, expansions
+    steps = 0
+    cur = goal
+    while cur != start:
+        k = parent[cur]
+        cur -= _DR[k] * wp + _DC[k]
+        steps += 1
+    path = np.empty((steps + 1, 2), dtype=np.int64)
+    moves = np.empty(steps, dtype=np.int64)
+    cur = goal
+    for i in range(steps, 0, -1):
+        k = parent[cur]
+        row = cur // wp
+        path[i, 0] = row - 1
+        path[i, 1] = cur - row * wp - 1
+        moves[i - 1] = k
+        cur -= _DR[k] * wp + _DC[k]
+    path[0, 0] = start_row
+    path[0, 1] = start_col
+    length = 0.0
+    for i in range(steps):
+        length += _COST[moves[i]]
+    return True, path, length, expansions
+
+
+def _checked_grid(grid: object) -> np.ndarray:
+    if (
+        isinstance(grid, np.ndarray)
+        and grid.dtype == np.bool_
+        and grid.ndim == 2
+        and grid.flags.c_contiguous
+        and grid.size > 0
+    ):
+        return grid
+    return validate_grid(grid)
+
+
+def _is_free_cell(grid: np.ndarray, value: object) -> bool:
+    """Fast check for the common case: a tuple of two ints naming a free in-bounds cell."""
+    if not (isinstance(value, tuple) and len(value) == 2):
+        return False
+    r, c = value
+    return (
+        type(r) is int
+        and type(c) is int
+        and 0 <= r < grid.shape[0]
+        and 0 <= c < grid.shape[1]
+        and not grid[r, c]
+    )
+
+
+def _checked_query(grid: np.ndarray, start: object, goal: object) -> tuple[Cell, Cell]:
+    if _is_free_cell(grid, start) and _is_free_cell(grid, goal):
+        return start, goal  # type: ignore[return-value]
+    return validate_query(grid, start, goal)
+
+
+def astar(
+    grid: np.ndarray,
+    start: Cell,
+    goal: Cell,
+    *,
+    heuristic: str = "octile",
+    weight: float = 1.0,
+    corner_cutting: bool = False,
+) -> SearchResult:
+    """A* from ``start`` to ``goal`` on an 8-connected grid.
+
+    Args:
+        grid: ``(H, W)`` bool, True = blocked (0/1 arrays are accepted and converted).
+        start: ``(row, col)`` of a free cell.
+        goal: ``(row, col)`` of a free cell.
+        heuristic: ``"octile"`` (admissible and consistent: optimal paths), ``"manhattan"``
+            (the paper's local heuristic; not admissible with diagonal moves) or ``"zero"``
+            (Dijkstra).
+        weight: factor on the heuristic, ``>= 0``; 1 keeps octile A* optimal.
+        corner_cutting: the corner rule (see :mod:`imipath.grid.core`); default no cutting.
+
+    Returns:
+        A :class:`SearchResult`; ``found`` is False when the goal is unreachable.
+
+    Raises:
+        MapError: the grid is not a valid occupancy grid.
+        QueryError: start or goal is out of bounds or blocked.
+        ConfigError: unknown heuristic or a negative / non-finite weight.
+    """
+    kind = HEURISTICS.get(heuristic)
+    if kind is None:
+        raise ConfigError(
+            f"unknown heuristic {heuristic!r}; choose one of: {', '.join(sorted(HEURISTICS))}"
+        )
+    if not (weight >= 0.0 and math.isfinite(weight)):
+        raise ConfigError(f"weight must be a finite number >= 0, got {weight!r}")
+    arr = _checked_grid(grid)
+    (sr, sc), (gr, gc) = _checked_query(arr, start, goal)
+    found, path, length, expansions = astar_core(
+        arr, sr, sc, gr, gc, kind, float(weight), bool(corner_cutting)
+    )
+    return SearchResult(
+        found=found,
+        path=tuple(map(tuple, path.tolist())),
+        length=length,
+        expansions=expansions,
+    )
+
+
+__all__ = ["HEURISTICS", "SearchResult", "astar", "astar_core", "pad_grid", "search_core"]
