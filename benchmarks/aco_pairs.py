@@ -1,7 +1,7 @@
 """Paired ratios of ImiPath colonies over their classical colonies from an ``imipath bench`` run.
 
 For each ``IMIPATH/BASELINE`` pair: success rates, and over the instances both solved the APL
-ratio (sum of lengths, :func:`imipath.evaluation.reproduce.paired_apl_ratio`), the median of the
+ratio (sum of lengths, :func:`imipath.evaluation.tables.paired_apl_ratio`), the median of the
 per-instance length ratios and the time ratio (sum of episode times).
 
     python benchmarks/aco_pairs.py RUN_DIR imipath_pfaco/pfaco imipath_pfaco_light/pfaco_light
@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from imipath.evaluation.metrics import InstanceRecord
-from imipath.evaluation.reproduce import paired_apl_ratio
+from imipath.evaluation.tables import paired_apl_ratio
 
 
 def main() -> None:

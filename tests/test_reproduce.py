@@ -22,11 +22,8 @@ from imipath.evaluation.experiments import (
     suite_planners,
 )
 from imipath.evaluation.fair import FAIR_COLUMNS, fair_row
-from imipath.evaluation.reproduce import (
-    reproduce,
-    table_latex,
-    table_markdown,
-)
+from imipath.evaluation.reproduce import reproduce
+from imipath.evaluation.tables import table_latex, table_markdown
 
 
 def test_paper_results_hold_every_published_row() -> None:
@@ -177,7 +174,7 @@ def test_reproduce_quick_cli_smoke(tmp_path: Path) -> None:
 
 def test_paired_apl_ratio_uses_only_instances_both_solved() -> None:
     from imipath.evaluation.metrics import InstanceRecord
-    from imipath.evaluation.reproduce import paired_apl_ratio
+    from imipath.evaluation.tables import paired_apl_ratio
 
     def rec(planner: str, i: int, status: str, length: float) -> InstanceRecord:
         return InstanceRecord(suite="s", instance=i, planner=planner, status=status,
