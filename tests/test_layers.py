@@ -4,7 +4,8 @@ Every ``import`` / ``from ... import`` is read from the source (function-local a
 ``TYPE_CHECKING`` imports included), and so is ``importlib.import_module`` with a literal name or
 an f-string whose literal prefix names a package (an edge to every module under it). The layers,
 lowest first, are :data:`LAYERS`; a module may import its own subpackage and any lower one, and
-the top-level modules (``errors``, ``atomic``, ``extras``, ``registry``) import only each other.
+the top-level modules (``errors``, ``files``, ``extras``, ``options``, ``registry``) import only
+each other.
 """
 
 from __future__ import annotations

@@ -16,7 +16,7 @@ from imipath.cli.options import (
     planner_options,
 )
 from imipath.grid.core import validate_query
-from imipath.planners import available_planners, make_planner
+from imipath.planners import available_planners, make_planner, options_help
 from imipath.planners.base import warm_up
 
 
@@ -40,6 +40,12 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
         help="animate an online planner's episode (.gif; .mp4 when ffmpeg is installed)",
     )
     p.add_argument("--list-planners", action="store_true", help="list planner names and exit")
+    p.add_argument(
+        "--list-options",
+        action="store_true",
+        help="list the options of --planner (type, default, range, help) and exit; set them "
+        "in the spec, NAME@key=value",
+    )
     p.set_defaults(run=run)
 
 
@@ -56,6 +62,9 @@ def run(args: argparse.Namespace) -> int:
 
     if args.list_planners:
         print("\n".join(available_planners()))
+        return EXIT_OK
+    if args.list_options:
+        print(options_help(args.planner))
         return EXIT_OK
     if args.map is None or args.start is None or args.goal is None:
         raise QueryError("plan needs --map PATH, --start R,C and --goal R,C")

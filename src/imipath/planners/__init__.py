@@ -7,6 +7,7 @@ from imipath.planners.base import Planner
 from imipath.planners.registry import (
     available_planners,
     make_planner,
+    options_help,
     planner_class,
     planner_options,
     register,
@@ -19,6 +20,7 @@ __all__ = [
     "Status",
     "available_planners",
     "make_planner",
+    "options_help",
     "planner_class",
     "planner_options",
     "register",

@@ -10,8 +10,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from imipath.errors import ConfigError
 from imipath.grid.core import Cell, validate_grid, validate_query
+from imipath.options import validate
 from imipath.planners.result import PlanResult, Status
 from imipath.planners.search.astar import astar_core
 from imipath.registry import registered_name
@@ -32,8 +32,7 @@ class AStarGlobal:
     corner_cutting: bool = False
 
     def __post_init__(self) -> None:
-        if not isinstance(self.corner_cutting, bool | np.bool_):
-            raise ConfigError(f"corner_cutting must be True or False, got {self.corner_cutting!r}")
+        validate(self)
 
     @property
     def name(self) -> str:

@@ -61,7 +61,6 @@ evaluation; it never picks a move.
 from __future__ import annotations
 
 import dataclasses
-import math
 import time
 from collections import Counter
 from collections.abc import Callable
@@ -75,6 +74,7 @@ from imipath.grid.core import Cell, move_allowed, validate_grid, validate_query
 from imipath.grid.moves import MOVES, octile
 from imipath.grid.paths import path_length
 from imipath.observe.window import WindowView, check_fov
+from imipath.options import option, validate
 from imipath.planners.astar_local import ESCAPES, make_recovery
 from imipath.planners.online import (
     LocalContext,
@@ -111,27 +111,10 @@ _DR = [int(v) for v in MOVES[:, 0]]
 _DC = [int(v) for v in MOVES[:, 1]]
 
 
-def _check_options(rho: object, mu: object, eps: object, fusion: object, lookahead: object) -> None:
-    for name, value in (("rho", rho), ("mu", mu)):
-        if isinstance(value, bool) or not isinstance(value, int | float) or not value >= 0:
-            raise ConfigError(f"{name} must be a number >= 0 (the paper: 0.5), got {value!r}")
-        if not math.isfinite(value):
-            raise ConfigError(f"{name} must be finite, got {value!r}")
-    if isinstance(eps, bool) or not isinstance(eps, int | float) or not 0 < eps < 1:
-        raise ConfigError(f"eps must be a number in (0, 1) (default 1e-6), got {eps!r}")
-    if fusion not in FUSIONS:
-        raise ConfigError(f"fusion must be one of {', '.join(FUSIONS)}; got {fusion!r}")
-    if isinstance(lookahead, bool) or not isinstance(lookahead, int) or not 1 <= lookahead <= 64:
-        raise ConfigError(f"lookahead must be an integer in [1, 64], got {lookahead!r}")
-
-
-def _check_visit_weight(value: object) -> None:
-    if isinstance(value, bool) or not isinstance(value, int | float) or not 0 <= value < math.inf:
-        raise ConfigError(f"visit_weight must be a finite number >= 0 (default 0.5), got {value!r}")
-
-
 class ImiPathAStarLocalPlanner:
     """The per-step decision of ImiPath_A*_Local (a :class:`LocalPlanner`).
+
+    The options are those of :class:`ImiPathAStarLocal`, which checks them.
 
     Args:
         prior: the decision prior; its encoder builds ``state_m`` (its fov must be the view's).
@@ -167,10 +150,8 @@ class ImiPathAStarLocalPlanner:
         local_goal: str = "paper",
         accumulate: bool = False,
     ) -> None:
-        _check_options(rho, mu, eps, fusion, lookahead)
         self.local_goal = local_goal
         self._accumulate = uniform_term(fusion, mu, eps) if accumulate else None
-        _check_visit_weight(visit_weight)
         self.visit_weight = float(visit_weight)
         self.prior = prior
         self.encoder = prior.encoder
@@ -384,34 +365,21 @@ class ImiPathAStarLocal(OnlinePlanner):
     """
 
     model: str | Prior | None = None
-    rho: float = 0.5
-    mu: float = 0.5
-    eps: float = 1e-6
-    fusion: str = "f3"
-    escape: str = "seen"
-    lookahead: int = 1
-    visit_weight: float = 0.5
+    rho: float = option(0.5, ge=0)
+    mu: float = option(0.5, ge=0)
+    eps: float = option(1e-6, gt=0, lt=1)
+    fusion: str = option("f3", choices=FUSIONS)
+    escape: str = option("seen", choices=ESCAPE_OPTIONS)
+    lookahead: int = option(1, ge=1, le=64)
+    visit_weight: float = option(0.5, ge=0)
     recovery_prior: bool = False
-    local_goal: str = "paper"
+    local_goal: str = option("paper", choices=LOCAL_GOALS)
     accumulate: bool = False
 
     registry_name: ClassVar[str] = "imipath_astar_local"
 
     def __post_init__(self) -> None:
         super().__post_init__()
-        _check_options(self.rho, self.mu, self.eps, self.fusion, self.lookahead)
-        if self.escape not in ESCAPE_OPTIONS:
-            raise ConfigError(
-                f"escape must be one of {', '.join(ESCAPE_OPTIONS)}; got {self.escape!r}"
-            )
-        _check_visit_weight(self.visit_weight)
-        for flag in ("recovery_prior", "accumulate"):
-            if not isinstance(getattr(self, flag), bool):
-                raise ConfigError(f"{flag} must be true or false, got {getattr(self, flag)!r}")
-        if self.local_goal not in LOCAL_GOALS:
-            raise ConfigError(
-                f"local_goal must be one of {', '.join(LOCAL_GOALS)}; got {self.local_goal!r}"
-            )
         check_model(self.model)
 
     def prior(self) -> Prior:
@@ -480,17 +448,15 @@ class ImiPathAStarGlobal:
     fov: int = 11
     corner_cutting: bool = False
     model: str | Prior | None = None
-    rho: float = 0.5
-    mu: float = 0.5
-    eps: float = 1e-6
-    fusion: str = "f3"
-    lookahead: int = 1
+    rho: float = option(0.5, ge=0)
+    mu: float = option(0.5, ge=0)
+    eps: float = option(1e-6, gt=0, lt=1)
+    fusion: str = option("f3", choices=FUSIONS)
+    lookahead: int = option(1, ge=1, le=64)
 
     def __post_init__(self) -> None:
+        validate(self)
         check_fov(self.fov)
-        if not isinstance(self.corner_cutting, bool | np.bool_):
-            raise ConfigError(f"corner_cutting must be True or False, got {self.corner_cutting!r}")
-        _check_options(self.rho, self.mu, self.eps, self.fusion, self.lookahead)
         check_model(self.model)
 
     @property

@@ -34,7 +34,8 @@ from imipath.grid.core import Cell, move_allowed, validate_grid, validate_query
 from imipath.grid.moves import MOVES, NUM_MOVES, move_index
 from imipath.grid.paths import path_length
 from imipath.observe.encode import check_projection, cue_cell
-from imipath.observe.window import Knowledge, WindowView, check_fov, check_memory
+from imipath.observe.window import MEMORY_MODES, Knowledge, WindowView, check_fov, check_memory
+from imipath.options import option, validate
 from imipath.planners.result import PlanResult, Status
 from imipath.registry import registered_name
 
@@ -424,17 +425,15 @@ class OnlinePlanner:
     """
 
     fov: int = 11
-    memory: str = "none"
-    max_steps: int | None = None
+    memory: str = option("none", choices=MEMORY_MODES)
+    max_steps: int | None = option(None, ge=0)
     corner_cutting: bool = False
 
     registry_name: ClassVar[str] = "online"
 
     def __post_init__(self) -> None:
+        validate(self)
         check_fov(self.fov)
-        check_memory(self.memory)
-        if self.max_steps is not None:
-            _check_max_steps(self.max_steps)
 
     @property
     def name(self) -> str:

@@ -10,11 +10,13 @@ add planners with :func:`register` or through the ``imipath.planners`` entry-poi
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Callable
 from typing import Any
 
+from imipath.options import describe
 from imipath.planners.base import Planner
-from imipath.registry import Registry
+from imipath.registry import Registry, format_value, parse_spec
 
 PLANNERS: Registry[Planner] = Registry("planner", group="imipath.planners")
 """Every planner by name."""
@@ -54,6 +56,37 @@ def planner_options(spec: str) -> dict[str, Any] | None:
     defaults, then the alias's fixed options, then the spec's); ``None`` for a factory that takes
     any keyword."""
     return PLANNERS.options(spec)
+
+
+def options_help(spec: str) -> str:
+    """The options of the planner a spec names, one per line: name, type, value under the spec,
+    declared range or choices, and help (from the class docstring); the alias's fixed options
+    are marked ``fixed``.
+
+    Raises:
+        ConfigError: an unknown name or option.
+    """
+    factory = PLANNERS.factory(spec)
+    values = PLANNERS.options(spec)
+    if values is None or not (dataclasses.is_dataclass(factory) and isinstance(factory, type)):
+        return f"{spec}: options are not declared (a factory that takes any keyword)"
+    fixed = PLANNERS.entry(parse_spec(spec)[0]).options
+    rows = [
+        (
+            doc.name,
+            doc.type,
+            format_value(values[doc.name]) + (" (fixed)" if doc.name in fixed else ""),
+            doc.constraint,
+            doc.help,
+        )
+        for doc in describe(factory)
+    ]
+    widths = [max(len(r[i]) for r in rows) for i in range(4)]
+    lines = [f"{spec} options (set them as {parse_spec(spec)[0]}@key=value):"]
+    for row in rows:
+        head = "  ".join(cell.ljust(w) for cell, w in zip(row[:4], widths, strict=True))
+        lines.append(f"  {head}  {row[4]}".rstrip())
+    return "\n".join(lines)
 
 
 def make_planner(spec: str, **options: Any) -> Planner:

@@ -52,6 +52,7 @@ import numpy as np
 from imipath.errors import ConfigError
 from imipath.grid.core import Cell, move_allowed, validate_grid, validate_query
 from imipath.grid.moves import MOVES, octile
+from imipath.options import option, validate
 from imipath.planners.aco.engine import run_colony
 from imipath.planners.aco.fusion import FUSIONS, agent_phi, window_phi
 from imipath.planners.aco.rules import (
@@ -296,17 +297,6 @@ def _stalest_target(ctx: LocalContext) -> Cell | None:
     return best
 
 
-def _check_common(variant: str, budget: str, heuristic: str) -> None:
-    if variant not in VARIANTS:
-        raise ConfigError(f"variant must be one of {', '.join(VARIANTS)}; got {variant!r}")
-    if budget not in BUDGETS:
-        raise ConfigError(f"budget must be one of {', '.join(BUDGETS)}; got {budget!r}")
-    if heuristic not in HEURISTIC_MODES:
-        raise ConfigError(
-            f"heuristic must be one of {', '.join(HEURISTIC_MODES)}; got {heuristic!r}"
-        )
-
-
 @dataclass(frozen=True, kw_only=True)
 class ACOOnline(OnlinePlanner):
     """An ant-colony planner under the ``fov x fov`` view (spec §7 and §8).
@@ -335,33 +325,19 @@ class ACOOnline(OnlinePlanner):
             per episode from ``[0.1, 0.4)`` for AS, EAS, MMAS).
     """
 
-    variant: str = "pfaco"
-    budget: str = "full"
-    fusion: str = "none"
+    variant: str = option("pfaco", choices=VARIANTS)
+    budget: str = option("full", choices=tuple(BUDGETS))
+    fusion: str = option("none", choices=FUSIONS)
     model: str | Prior | None = None
-    heuristic: str = DEFAULT_HEURISTIC
-    escape: str = "auto"
-    prior_radius: int | None = None
-    rho: float | None = None
+    heuristic: str = option(DEFAULT_HEURISTIC, choices=HEURISTIC_MODES)
+    escape: str = option("auto", choices=ESCAPES)
+    prior_radius: int | None = option(None, ge=0)
+    rho: float | None = option(None, gt=0, lt=1)
 
     registry_name: ClassVar[str] = "pfaco"
 
     def __post_init__(self) -> None:
         super().__post_init__()
-        _check_common(self.variant, self.budget, self.heuristic)
-        with_rho(variant_rules(self.variant), self.rho)
-        if self.fusion not in FUSIONS:
-            raise ConfigError(f"fusion must be one of {', '.join(FUSIONS)}; got {self.fusion!r}")
-        if self.escape not in ESCAPES:
-            raise ConfigError(f"escape must be one of {', '.join(ESCAPES)}; got {self.escape!r}")
-        if self.prior_radius is not None and (
-            isinstance(self.prior_radius, bool)
-            or not isinstance(self.prior_radius, int)
-            or self.prior_radius < 0
-        ):
-            raise ConfigError(
-                f"prior_radius must be None or an integer >= 0, got {self.prior_radius!r}"
-            )
         if self.model is not None and not isinstance(self.model, str | Prior):
             raise ConfigError(
                 f"model must be None, 'uniform', a checkpoint path or a Prior; got {self.model!r}"
@@ -428,15 +404,14 @@ class ACOGlobal:
             EAS, MMAS).
     """
 
-    variant: str = "pfaco"
-    budget: str = "full"
-    heuristic: str = DEFAULT_HEURISTIC
+    variant: str = option("pfaco", choices=VARIANTS)
+    budget: str = option("full", choices=tuple(BUDGETS))
+    heuristic: str = option(DEFAULT_HEURISTIC, choices=HEURISTIC_MODES)
     corner_cutting: bool = False
-    rho: float | None = None
+    rho: float | None = option(None, gt=0, lt=1)
 
     def __post_init__(self) -> None:
-        _check_common(self.variant, self.budget, self.heuristic)
-        with_rho(variant_rules(self.variant), self.rho)
+        validate(self)
 
     @property
     def name(self) -> str:
