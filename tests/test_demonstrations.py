@@ -181,8 +181,10 @@ def test_trajectory_moves_rejects_jumps_and_stays() -> None:
 def test_expert_registry() -> None:
     assert "astar" in available_experts()
     assert make_expert("astar").name == "astar"
-    with pytest.raises(ConfigError, match="available experts"):
+    with pytest.raises(ConfigError, match="unknown expert 'pfaco_missing'; choose one of: astar"):
         make_expert("pfaco_missing")
+    with pytest.raises(ConfigError, match="expert 'astar' has no option budget"):
+        make_expert("astar@budget=light")
 
 
 def test_seed_rule_avoids_evaluation_seeds_and_separates_splits() -> None:

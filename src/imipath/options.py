@@ -62,26 +62,14 @@ class Bounds:
         """The constraint as a help screen writes it (``>= 0``, ``in [1, 64]``, ``f1|f2|f3``)."""
         if self.choices is not None:
             return "|".join("none" if c is None else str(c) for c in self.choices)
-        low = (
-            f"[{self.ge:g}"
-            if self.ge is not None
-            else f"({self.gt:g}"
-            if self.gt is not None
-            else ""
-        )
-        high = (
-            f"{self.le:g}]"
-            if self.le is not None
-            else f"{self.lt:g})"
-            if self.lt is not None
-            else ""
-        )
+        low = next(((b, v) for b, v in (("[", self.ge), ("(", self.gt)) if v is not None), None)
+        high = next(((b, v) for b, v in (("]", self.le), (")", self.lt)) if v is not None), None)
         if low and high:
-            return f"in {low}, {high}"
+            return f"in {low[0]}{low[1]:g}, {high[1]:g}{high[0]}"
         if low:
-            return (">= " if low[0] == "[" else "> ") + low[1:]
+            return f"{'>=' if low[0] == '[' else '>'} {low[1]:g}"
         if high:
-            return ("<= " if high[-1] == "]" else "< ") + high[:-1]
+            return f"{'<=' if high[0] == ']' else '<'} {high[1]:g}"
         return ""
 
     def admits(self, value: float) -> bool:

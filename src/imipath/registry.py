@@ -22,7 +22,7 @@ import dataclasses
 import importlib
 import inspect
 import math
-from collections.abc import Callable, Iterable, Mapping
+from collections.abc import Callable, Iterable, Iterator, Mapping
 from dataclasses import dataclass, field
 from importlib import metadata
 from typing import Any, Generic, TypeVar
@@ -222,6 +222,23 @@ class Registry(Generic[T]):
         """Registered names, sorted."""
         self._load_plugins()
         return sorted(self._entries)
+
+    def __iter__(self) -> Iterator[str]:
+        """Registered names in registration order (plugins last)."""
+        self._load_plugins()
+        return iter(list(self._entries))
+
+    def __len__(self) -> int:
+        self._load_plugins()
+        return len(self._entries)
+
+    def __contains__(self, name: object) -> bool:
+        self._load_plugins()
+        return name in self._entries
+
+    def __getitem__(self, name: str) -> Callable[..., Any]:
+        """The callable registered as ``name`` (see :meth:`factory`)."""
+        return self.entry(name).load()
 
     def entry(self, name: str) -> Entry:
         """The entry registered as ``name`` (a bare name, no options).

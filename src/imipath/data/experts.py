@@ -1,17 +1,16 @@
 """Expert planners that produce demonstrations on the full map.
 
-An expert reads the whole true map and returns one trajectory ``p_0..p_n`` (start to goal). The
-registry maps a name to a factory, imported lazily, so adding PFACO later is one line in
-:data:`EXPERTS`:
-
-    "pfaco": ("imipath.data.experts_pfaco", "PFACOExpert"),
+An expert reads the whole true map and returns one trajectory ``p_0..p_n`` (start to goal).
+:data:`EXPERTS` is a :class:`~imipath.registry.Registry` like the planners': an entry point is a
+class or ``"package.module:Name"`` (imported on first use), experts are made from specs
+(``pfaco@budget=light``), and other packages add experts with ``EXPERTS.register`` or through the
+``imipath.experts`` entry-point group. Each expert takes ``corner_cutting`` as a keyword.
 
 Experts are deterministic given their ``rng`` (A* ignores it).
 """
 
 from __future__ import annotations
 
-import importlib
 from dataclasses import dataclass
 from typing import Protocol, runtime_checkable
 
@@ -19,6 +18,7 @@ import numpy as np
 
 from imipath.errors import ConfigError
 from imipath.grid.core import Cell
+from imipath.registry import Registry, parse_spec, registered_name
 
 
 @runtime_checkable
@@ -60,8 +60,8 @@ class AStarExpert:
 
     @property
     def name(self) -> str:
-        """The registry name."""
-        return "astar"
+        """The spec this expert was made from (default ``"astar"``)."""
+        return registered_name(self, "astar")
 
     def trajectory(
         self, grid: np.ndarray, start: Cell, goal: Cell, *, rng: np.random.Generator
@@ -74,40 +74,36 @@ class AStarExpert:
         return list(result.path) if result.found else None
 
 
-EXPERTS: dict[str, tuple[str, str]] = {
-    "astar": ("imipath.data.experts", "AStarExpert"),
-    "pfaco": ("imipath.planners.aco.planners", "PFACOExpert"),
-}
-"""Expert name -> (module, class); each class takes ``corner_cutting`` as a keyword."""
+EXPERTS: Registry[Expert] = Registry("expert", group="imipath.experts")
+"""Every expert by name."""
+EXPERTS.register("astar", AStarExpert, description="A*_Global, optimal")
+EXPERTS.register("pfaco", "imipath.planners.aco.planners:PFACOExpert", description="PFACO colony")
 
 
 def available_experts() -> list[str]:
     """Names of the registered experts, sorted."""
-    return sorted(EXPERTS)
+    return EXPERTS.names()
 
 
 def check_expert(name: object) -> str:
-    """Validate an expert name.
+    """Validate an expert spec (``NAME`` or ``NAME@key=value``).
 
     Raises:
-        ConfigError: when ``name`` is not registered (the message lists the known experts).
+        ConfigError: when the name is not registered (the message lists the known experts).
     """
-    if not isinstance(name, str) or name not in EXPERTS:
-        raise ConfigError(
-            f"unknown expert {name!r}; available experts: {', '.join(available_experts())}"
-        )
+    if not isinstance(name, str):
+        raise ConfigError(f"an expert is named by a string, got {name!r}")
+    EXPERTS.entry(parse_spec(name)[0])
     return name
 
 
 def make_expert(name: str, *, corner_cutting: bool = False) -> Expert:
-    """Build the expert registered as ``name``.
+    """Build the expert a spec names; its ``name`` is the spec.
 
     Raises:
-        ConfigError: unknown name.
+        ConfigError: unknown name or option.
     """
-    module, cls = EXPERTS[check_expert(name)]
-    expert: Expert = getattr(importlib.import_module(module), cls)(corner_cutting=corner_cutting)
-    return expert
+    return EXPERTS.make(check_expert(name), corner_cutting=corner_cutting)
 
 
 __all__ = ["EXPERTS", "AStarExpert", "Expert", "available_experts", "check_expert", "make_expert"]

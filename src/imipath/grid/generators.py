@@ -34,6 +34,7 @@ from typing import Literal
 import numpy as np
 
 from imipath.errors import ConfigError
+from imipath.registry import Registry
 
 MIN_SIZE = 11
 """Smallest map side the generators accept (the observation window is 11x11)."""
@@ -756,21 +757,25 @@ def _door(
 
 # --------------------------------------------------------------------------- registry
 
-FAMILIES: dict[str, MapGenerator] = {
-    "alternating_gaps": alternating_gaps,
-    "shifting_gaps": shifting_gaps,
-    "single_bugtrap": single_bugtrap,
-    "multiple_bugtraps": multiple_bugtraps,
-    "forest": forest,
-    "bugtrap_forest": bugtrap_forest,
-    "gaps_and_forest": gaps_and_forest,
-    "mazes": mazes,
-    "random_obstacles": random_obstacles,
-    "rooms": rooms,
-}
-"""Every map family by name; each is called as ``family(shape, *, rng, **params)``."""
+FAMILIES: Registry[np.ndarray] = Registry("map family", group="imipath.families")
+"""Every map family by name; each is called as ``family(shape, *, rng, **params)``. Other
+packages add families with ``FAMILIES.register(name, generator)`` or through the
+``imipath.families`` entry-point group."""
+for _generator in (
+    alternating_gaps,
+    shifting_gaps,
+    single_bugtrap,
+    multiple_bugtraps,
+    forest,
+    bugtrap_forest,
+    gaps_and_forest,
+    mazes,
+    random_obstacles,
+    rooms,
+):
+    FAMILIES.register(_generator.__name__, _generator)
 
-DATASET_FAMILIES: tuple[str, ...] = tuple(list(FAMILIES)[:8])
+DATASET_FAMILIES: tuple[str, ...] = tuple(FAMILIES)[:8]
 """The eight families of the motion planning dataset (Bhardwaj et al. 2017)."""
 
 
@@ -785,9 +790,10 @@ def family_params(family: str) -> tuple[str, ...]:
 
 
 def _lookup(family: object) -> MapGenerator:
-    if not isinstance(family, str) or family not in FAMILIES:
-        raise ConfigError(f"unknown map family {family!r}; choose one of {', '.join(FAMILIES)}")
-    return FAMILIES[family]
+    if not isinstance(family, str):
+        raise ConfigError(f"a map family is named by a string, got {family!r}")
+    generator: MapGenerator = FAMILIES[family]
+    return generator
 
 
 def generate_map(

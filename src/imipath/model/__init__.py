@@ -17,7 +17,7 @@ from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:
     from imipath.model.checkpoint import CheckpointMeta, load_model, save_model, weights_sha256
-    from imipath.model.config import ARCH_NAMES, CONFIG_NAMES, STAPNetConfig, named_config
+    from imipath.model.config import ARCH_NAMES, MODEL_CONFIGS, STAPNetConfig, named_config
     from imipath.model.inference import BACKENDS, PolicyNet, onnx_available, softmax
     from imipath.model.stapnet import STAPNet, count_flops, count_parameters
     from imipath.model.variants import build_model
@@ -25,7 +25,7 @@ if TYPE_CHECKING:
 _EXPORTS: dict[str, str] = {
     "ARCH_NAMES": "config",
     "BACKENDS": "inference",
-    "CONFIG_NAMES": "config",
+    "MODEL_CONFIGS": "config",
     "CheckpointMeta": "checkpoint",
     "PolicyNet": "inference",
     "STAPNet": "stapnet",
@@ -45,7 +45,7 @@ _EXPORTS: dict[str, str] = {
 __all__ = [
     "ARCH_NAMES",
     "BACKENDS",
-    "CONFIG_NAMES",
+    "MODEL_CONFIGS",
     "CheckpointMeta",
     "PolicyNet",
     "STAPNet",

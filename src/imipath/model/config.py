@@ -12,7 +12,7 @@ docs are the documentation of every knob. Two named configurations exist:
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import Any
 
@@ -20,6 +20,7 @@ from imipath.errors import ConfigError
 from imipath.grid.moves import NUM_MOVES
 from imipath.observe.encode import CHANNELS
 from imipath.observe.window import check_fov
+from imipath.registry import Registry
 
 ARCH_NAMES: tuple[str, ...] = ("stapnet", "mlp", "policy_head", "cnn", "fcn")
 """The network architectures of :mod:`imipath.model.variants`, STAPNet first (named here, where
@@ -163,23 +164,36 @@ class STAPNetConfig:
         return cls(**known_fields(cls, data, "STAPNetConfig field", tuples=("conv_channels",)))
 
 
-_NAMED: dict[str, dict[str, Any]] = {
-    "default": {},
-    "paper": {
-        "d_model": 64,
-        "heads": 4,
-        "layers": 2,
-        "conv_channels": (32,),
-        "token_stride": 1,
-        "ffn_hidden": 128,
-        "head_pool": "flatten",
-        "head_reduce": 8,
-        "head_hidden": 208,
-    },
-}
+def preset(fields: Mapping[str, Any]) -> Callable[..., STAPNetConfig]:
+    """A model-config factory: ``fields`` over the defaults, then the caller's overrides."""
 
-CONFIG_NAMES: tuple[str, ...] = tuple(sorted(_NAMED))
-"""Names accepted by :func:`named_config`."""
+    def make(**overrides: Any) -> STAPNetConfig:
+        return STAPNetConfig.from_dict({**fields, **overrides})
+
+    return make
+
+
+MODEL_CONFIGS: Registry[STAPNetConfig] = Registry("model config", group="imipath.model_configs")
+"""Named STAPNet configurations; other packages add theirs with
+``MODEL_CONFIGS.register(name, preset({...}))`` or the ``imipath.model_configs`` entry points."""
+MODEL_CONFIGS.register("default", preset({}), description="39k parameters, the fast default")
+MODEL_CONFIGS.register(
+    "paper",
+    preset(
+        {
+            "d_model": 64,
+            "heads": 4,
+            "layers": 2,
+            "conv_channels": (32,),
+            "token_stride": 1,
+            "ffn_hidden": 128,
+            "head_pool": "flatten",
+            "head_reduce": 8,
+            "head_hidden": 208,
+        }
+    ),
+    description="the paper's STAPNet, 317k parameters",
+)
 
 
 def named_config(name: str, **overrides: Any) -> STAPNetConfig:
@@ -190,8 +204,5 @@ def named_config(name: str, **overrides: Any) -> STAPNetConfig:
     Raises:
         ConfigError: an unknown name or field, or a value out of range.
     """
-    if name not in _NAMED:
-        raise ConfigError(
-            f"unknown model config {name!r}; choose one of: {', '.join(CONFIG_NAMES)}"
-        )
-    return STAPNetConfig.from_dict({**_NAMED[name], **overrides})
+    config: STAPNetConfig = MODEL_CONFIGS[name](**overrides)
+    return config

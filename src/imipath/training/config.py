@@ -190,10 +190,12 @@ class TrainConfig:
     dagger_demo_fraction: float = 1.0
 
     def __post_init__(self) -> None:
-        from imipath.model.config import ARCH_NAMES, CONFIG_NAMES, named_config
+        from imipath.model.config import ARCH_NAMES, MODEL_CONFIGS, named_config
 
         check_choice("arch", self.arch, ARCH_NAMES)
-        check_choice("model_config", self.model_config, CONFIG_NAMES)
+        if not isinstance(self.model_config, str):
+            raise ConfigError(f"model_config must be a name, got {self.model_config!r}")
+        MODEL_CONFIGS.entry(self.model_config)
         if not isinstance(self.model_overrides, Mapping):
             raise ConfigError(
                 f"model_overrides must be a JSON object, got {self.model_overrides!r}"

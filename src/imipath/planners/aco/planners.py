@@ -474,8 +474,8 @@ class PFACOExpert:
 
     @property
     def name(self) -> str:
-        """The expert registry name."""
-        return "pfaco"
+        """The spec this expert was made from (default ``"pfaco"``)."""
+        return registered_name(self, "pfaco")
 
     def trajectory(
         self, grid: np.ndarray, start: Cell, goal: Cell, *, rng: np.random.Generator
