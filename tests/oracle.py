@@ -86,3 +86,19 @@ def solvable_instance(
             continue
         a, b = rng.choice(len(cells), size=2, replace=False)
         return grid, (int(cells[a][0]), int(cells[a][1])), (int(cells[b][0]), int(cells[b][1]))
+
+
+class LinearPrior:
+    """A fake decision prior (no torch): softmax of a fixed random linear map of the observation."""
+
+    def __init__(self, fov: int) -> None:
+        from imipath.observe.encode import ObservationEncoder
+
+        self.encoder = ObservationEncoder(fov=fov)
+        self.weights = np.random.default_rng(0).normal(size=(4 * fov * fov, 8))
+
+    def probs(self, obs: np.ndarray) -> np.ndarray:
+        """``(B, 8)`` float32 move probabilities of ``(B, 4, W, W)`` observations."""
+        z = obs.reshape(len(obs), -1) @ self.weights
+        e = np.exp(z - z.max(axis=1, keepdims=True))
+        return (e / e.sum(axis=1, keepdims=True)).astype(np.float32)

@@ -9,9 +9,9 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from oracle import LinearPrior
 
 from imipath.errors import ConfigError
-from imipath.observe.encode import ObservationEncoder
 from imipath.planners import make_planner
 from imipath.planners.navigator import Navigator, SimulatedRobot, drive
 from imipath.viz.animate import animate_episode, animate_plan, check_animation
@@ -25,19 +25,6 @@ from imipath.viz.closed_loop import (
 )
 
 SRC = Path(__file__).resolve().parents[1] / "src"
-
-
-class _LinearPrior:
-    """A fake decision prior (no torch): softmax of a fixed random linear map."""
-
-    def __init__(self, fov: int) -> None:
-        self.encoder = ObservationEncoder(fov=fov)
-        self.weights = np.random.default_rng(0).normal(size=(4 * fov * fov, 8))
-
-    def probs(self, obs: np.ndarray) -> np.ndarray:
-        z = obs.reshape(len(obs), -1) @ self.weights
-        e = np.exp(z - z.max(axis=1, keepdims=True))
-        return (e / e.sum(axis=1, keepdims=True)).astype(np.float32)
 
 
 def _run(record: bool = True) -> tuple[np.ndarray, Navigator, tuple]:
@@ -73,7 +60,7 @@ def test_step_trajectories_and_phi() -> None:
     grid, nav, path = _run()
     trajs = step_trajectories(nav.history)
     assert trajs[-1] == tuple(path[:-1])
-    phis = phi_along(nav.history, _LinearPrior(7), (5, 1), (5, 12))  # 5x5 windows padded to 7
+    phis = phi_along(nav.history, LinearPrior(7), (5, 1), (5, 12))  # 5x5 windows padded to 7
     assert phis.shape == (len(nav.history), 8)
     np.testing.assert_allclose(phis.sum(axis=1), 1.0, rtol=1e-5)
 
@@ -91,7 +78,7 @@ def test_composite_figure_is_returned_and_written(tmp_path: Path) -> None:
 def test_gif_animation(tmp_path: Path) -> None:
     _, nav, _ = _run()
     out = tmp_path / "run.gif"
-    phis = phi_along(nav.history, _LinearPrior(5), (5, 1), (5, 12))
+    phis = phi_along(nav.history, LinearPrior(5), (5, 1), (5, 12))
     animate_episode(nav.history, (5, 1), (5, 12), out, phis=phis)
     from PIL import Image
 

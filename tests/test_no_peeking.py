@@ -10,25 +10,12 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from oracle import LinearPrior
 from scipy import ndimage
 
-from imipath.observe.encode import ObservationEncoder
 from imipath.planners import Planner, make_planner
 
 FOV = 7
-
-
-class _LinearPrior:
-    """A fake decision prior (no torch): softmax of a fixed random linear map of the observation."""
-
-    def __init__(self, fov: int) -> None:
-        self.encoder = ObservationEncoder(fov=fov)
-        self.weights = np.random.default_rng(0).normal(size=(4 * fov * fov, 8))
-
-    def probs(self, obs: np.ndarray) -> np.ndarray:
-        z = obs.reshape(len(obs), -1) @ self.weights
-        e = np.exp(z - z.max(axis=1, keepdims=True))
-        return (e / e.sum(axis=1, keepdims=True)).astype(np.float32)
 
 
 ONLINE_PLANNERS: list[str] = ["astar_local", "dstar_lite", "imipath_astar_local", "stapnet"]
@@ -44,11 +31,11 @@ EXTRA_OPTIONS: dict[str, list[dict[str, object]]] = {
     "imipath_astar_local": [
         {"model": "uniform"},
         {"model": "uniform", "escape": "none"},
-        {"model": _LinearPrior(FOV)},
-        {"model": _LinearPrior(FOV), "escape": "none"},
-        {"model": _LinearPrior(FOV), "escape": "prior"},
+        {"model": LinearPrior(FOV)},
+        {"model": LinearPrior(FOV), "escape": "none"},
+        {"model": LinearPrior(FOV), "escape": "prior"},
     ],
-    "stapnet": [{}, {"model": _LinearPrior(FOV)}],  # shipped 11x11 network on the 7x7 view
+    "stapnet": [{}, {"model": LinearPrior(FOV)}],  # shipped 11x11 network on the 7x7 view
 }
 """Option sets to check per planner (default: the planner's defaults only)."""
 EXTRA_OPTIONS.update(  # fused ant colonies with the uniform prior: no torch needed

@@ -282,23 +282,14 @@ def draw_instance(
     rng = np.random.default_rng(map_seq)
     family = config.families[j % len(config.families)]
     side = int(rng.integers(config.sizes[0], config.sizes[1] + 1))
+    dist, cut = config.min_distance * side, config.corner_cutting
     if config.source == "datasets":
+        maps = dataset_maps(config.data_dir, split)
         inst, _ = draw_crop_instance(
-            dataset_maps(config.data_dir, split),
-            family,
-            side,
-            rng=rng,
-            min_distance=config.min_distance * side,
-            corner_cutting=config.corner_cutting,
+            maps, family, side, rng=rng, min_distance=dist, corner_cutting=cut
         )
-        return inst, np.random.default_rng(expert_seq)
-    inst = generate_instance(
-        family,
-        side,
-        rng=rng,
-        min_distance=config.min_distance * side,
-        corner_cutting=config.corner_cutting,
-    )
+    else:
+        inst = generate_instance(family, side, rng=rng, min_distance=dist, corner_cutting=cut)
     return inst, np.random.default_rng(expert_seq)
 
 
