@@ -18,13 +18,13 @@ import time
 from pathlib import Path
 
 from imipath.evaluation.builders import build_generated_suite
-from imipath.evaluation.suites import SUITES, read_stored_suite, write_stored_suite
+from imipath.evaluation.suites import SUITES, read_stored_suite, suite_spec, write_stored_suite
 
 FOLDER = Path(__file__).resolve().parents[1] / "src" / "imipath" / "evaluation" / "suite_data"
 
 
 def main(argv: list[str] | None = None) -> int:
-    stored = [n for n, s in SUITES.items() if not s.needs_data]
+    stored = [n for n, s in ((n, suite_spec(n)) for n in SUITES) if not s.needs_data]
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("names", nargs="*", choices=[[], *stored], help="suites (default: all)")
     parser.add_argument("--check", action="store_true", help="only compare with a fresh build")
@@ -32,7 +32,7 @@ def main(argv: list[str] | None = None) -> int:
     bad = 0
     for name in args.names or stored:
         t0 = time.perf_counter()
-        suite = build_generated_suite(SUITES[name])
+        suite = build_generated_suite(suite_spec(name))
         took = time.perf_counter() - t0
         if args.check:
             try:

@@ -21,15 +21,18 @@ from imipath.evaluation.suites import (
     GENERATED_FAMILIES,
     SUITES,
     Suite,
+    SuiteInstance,
+    SuiteSpec,
     list_suites,
     read_stored_suite,
     suite_checksum,
+    suite_spec,
     write_stored_suite,
 )
 from imipath.grid.moves import octile
 
-STORED = [n for n, s in SUITES.items() if not s.needs_data]
-DATA = [n for n, s in SUITES.items() if s.needs_data]
+STORED = [n for n, s in ((n, suite_spec(n)) for n in SUITES) if not s.needs_data]
+DATA = [n for n, s in ((n, suite_spec(n)) for n in SUITES) if s.needs_data]
 
 
 def _check_solvable(suite: Suite, min_distance: float) -> None:
@@ -46,10 +49,10 @@ def _check_solvable(suite: Suite, min_distance: float) -> None:
 def test_catalogue_names_every_scale() -> None:
     names = list_suites()
     for n in ("fov", "small", "medium", "medium_large", "large", "x64", "x128"):
-        assert n in names and not SUITES[n].needs_data
+        assert n in names and not suite_spec(n).needs_data
     for n in ("movingai32", "movingai64", "movingai256", "mp_test", "authors10"):
-        assert n in names and SUITES[n].needs_data
-    assert len({s.index for s in SUITES.values()}) == len(SUITES)  # distinct seeds
+        assert n in names and suite_spec(n).needs_data
+    assert len({s.index for s in (suite_spec(n) for n in SUITES)}) == len(SUITES)  # distinct seeds
 
 
 def test_unknown_suite_says_which_need_data() -> None:
@@ -65,20 +68,20 @@ def test_data_suite_without_folder_is_a_config_error(tmp_path: Path) -> None:
 @pytest.mark.parametrize("name", STORED)
 def test_stored_suite_matches_fresh_build(name: str) -> None:
     stored = load_suite(name)
-    fresh = build_generated_suite(SUITES[name])
+    fresh = build_generated_suite(suite_spec(name))
     assert stored.checksum == fresh.checksum == suite_checksum(stored.instances)
-    assert stored.version == SUITES[name].version
+    assert stored.version == suite_spec(name).version
     assert len(stored) == 100
     for a, b in zip(stored.instances, fresh.instances, strict=True):
         assert np.array_equal(a.grid, b.grid)
         assert (a.start, a.goal, a.seed, a.family) == (b.start, b.goal, b.seed, b.family)
-    assert stored.params["seed"] == [EVAL_SEED_TAG, SUITES[name].index]
+    assert stored.params["seed"] == [EVAL_SEED_TAG, suite_spec(name).index]
 
 
 @pytest.mark.parametrize("name", STORED)
 def test_stored_suite_instances_are_solvable_and_mixed(name: str) -> None:
     suite = load_suite(name)
-    spec = SUITES[name]
+    spec = suite_spec(name)
     assert {inst.grid.shape for inst in suite.instances} == {(spec.size, spec.size)}
     _check_solvable(suite, spec.min_distance)
     assert Counter(inst.family for inst in suite.instances) == dict.fromkeys(GENERATED_FAMILIES, 10)
@@ -87,7 +90,7 @@ def test_stored_suite_instances_are_solvable_and_mixed(name: str) -> None:
 
 
 def test_instance_does_not_depend_on_suite_size() -> None:
-    spec = SUITES["medium"]
+    spec = suite_spec("medium")
     alone = build_generated_instance(spec, 37)
     whole = load_suite("medium").instances[37]
     assert np.array_equal(alone.grid, whole.grid)
@@ -124,10 +127,10 @@ def test_data_suites_build_deterministically(name: str, shared_data: Path) -> No
     suite = load_suite(name, data_dir=shared_data)
     again = load_suite(name, data_dir=shared_data)
     assert len(suite) == 100 and suite.checksum == again.checksum
-    _check_solvable(suite, SUITES[name].min_distance)
+    _check_solvable(suite, suite_spec(name).min_distance)
     families = Counter(inst.family for inst in suite.instances)
     if name.startswith("movingai"):
-        size = SUITES[name].size
+        size = suite_spec(name).size
         assert len(families) >= 2  # spread over maps
         assert max(families.values()) - min(families.values()) <= 1
         assert all(max(inst.grid.shape) == size for inst in suite.instances)
@@ -139,3 +142,44 @@ def test_data_suites_build_deterministically(name: str, shared_data: Path) -> No
     if name == "mp_test":
         fams = Counter(f.split("/")[0] for f in families)
         assert len(fams) == 8 and max(fams.values()) - min(fams.values()) <= 1
+
+
+def toy_suite(spec: SuiteSpec, data_dir: object) -> Suite:
+    """A custom suite's builder: two queries on one empty map (registered by the test below)."""
+    del data_dir
+    grid = np.zeros((spec.size, spec.size), dtype=bool)
+    grid.setflags(write=False)
+    instances = tuple(
+        SuiteInstance(index=i, grid=grid, start=(0, 0), goal=(i + 3, 5), seed=i, family="empty")
+        for i in range(2)
+    )
+    return Suite(name=spec.name, version=spec.version, checksum=suite_checksum(instances),
+                 instances=instances)  # fmt: skip
+
+
+def test_a_registered_custom_suite_loads_and_benches(
+    monkeypatch: pytest.MonkeyPatch, tmp_path: Path
+) -> None:
+    from functools import partial
+
+    from imipath.evaluation.builders import load_suite
+    from imipath.evaluation.runner import run_bench
+
+    monkeypatch.setattr(SUITES, "_entries", dict(SUITES._entries))  # undone after the test
+    SUITES.register(
+        "toy",
+        partial(
+            SuiteSpec,
+            name="toy",
+            index=99,
+            kind="custom",
+            size=8,
+            min_distance=0.0,
+            builder="test_suites:toy_suite",
+        ),  # fmt: skip
+    )
+    assert "toy" in list_suites() and not suite_spec("toy").needs_data
+    suite = load_suite("toy")
+    assert len(suite) == 2 and suite.instances[1].goal == (4, 5)
+    summary = run_bench("toy", ["astar_global"], out_dir=tmp_path / "b")
+    assert summary.rows[0].sr_pct == 100.0

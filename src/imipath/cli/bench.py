@@ -50,11 +50,13 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 
 
 def _list() -> str:
-    from imipath.evaluation.suites import SUITES
+    from imipath.evaluation.suites import list_suites, suite_spec
 
-    width = max(len(n) for n in SUITES)
+    names = list_suites()
+    width = max(len(n) for n in names)
     lines = []
-    for name, spec in SUITES.items():
+    for name in names:
+        spec = suite_spec(name)
         where = "needs ../shared/data" if spec.needs_data else "stored"
         lines.append(f"{name:<{width}}  v{spec.version}  {where:<20}  {spec.description}")
     return "\n".join(lines)

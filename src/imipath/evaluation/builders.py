@@ -26,6 +26,7 @@ from imipath.evaluation.suites import (
     suite_checksum,
     suite_spec,
 )
+from imipath.registry import Entry
 
 if TYPE_CHECKING:
     from imipath.grid.scenarios import Scenario
@@ -265,6 +266,10 @@ def load_suite(name: str, data_dir: str | Path | None = None) -> Suite:
         MapFormatError: a stored suite file that is missing or fails its checksum.
     """
     spec = suite_spec(name)
+    if spec.kind == "custom":
+        build = Entry(name, spec.builder).load()
+        suite: Suite = build(spec, None if data_dir is None else Path(data_dir))
+        return suite
     if not spec.needs_data:
         return read_stored_suite(name)
     folder = Path(data_dir) if data_dir is not None else default_data_dir()

@@ -36,7 +36,8 @@ from __future__ import annotations
 import hashlib
 import json
 import logging
-from dataclasses import dataclass, field, replace
+from dataclasses import asdict, dataclass, field, replace
+from functools import partial
 from importlib import resources
 from pathlib import Path
 from typing import Any
@@ -45,6 +46,8 @@ import numpy as np
 
 from imipath.errors import ConfigError, MapFormatError
 from imipath.grid.core import Cell
+from imipath.grid.generators import DATASET_FAMILIES
+from imipath.registry import Registry
 
 logger = logging.getLogger(__name__)
 
@@ -60,18 +63,7 @@ SUITE_SIZE = 100
 DATA_FOLDER = "suite_data"
 """Folder of :mod:`imipath.evaluation` that holds the stored suites."""
 
-GENERATED_FAMILIES: tuple[str, ...] = (
-    "alternating_gaps",
-    "shifting_gaps",
-    "single_bugtrap",
-    "multiple_bugtraps",
-    "forest",
-    "bugtrap_forest",
-    "gaps_and_forest",
-    "mazes",
-    "random_obstacles",
-    "rooms",
-)
+GENERATED_FAMILIES: tuple[str, ...] = (*DATASET_FAMILIES, "random_obstacles", "rooms")
 """Map families of the generated suites, in the order instances cycle through them."""
 
 
@@ -148,12 +140,16 @@ class SuiteSpec:
     Attributes:
         name: suite name.
         index: the suite's index in its evaluation seed ``[EVAL_SEED_TAG, index]``.
-        kind: ``"generated"`` (stored package data) or a data source key (``"movingai"``,
-            ``"mp_test"``, ``"authors10"``, ``"paper"``), built from the external data folder.
+        kind: ``"generated"`` (stored package data), a data source key (``"movingai"``,
+            ``"mp_test"``, ``"authors10"``, ``"paper"``), built from the external data folder,
+            or ``"custom"``: built by ``builder``.
         size: map side in cells (generated, ``movingai``, ``mp_test``, ``authors10``).
         min_distance: smallest octile start-goal distance of sampled queries (cells).
         version: suite version.
         description: one line for listings.
+        builder: with ``kind="custom"``, ``"package.module:function"``, called as
+            ``function(spec, data_dir)`` (``data_dir`` may be None) to return the
+            :class:`Suite`.
     """
 
     name: str
@@ -163,11 +159,12 @@ class SuiteSpec:
     min_distance: float
     version: int = 1
     description: str = ""
+    builder: str = ""
 
     @property
     def needs_data(self) -> bool:
         """True when the suite is built from the external data folder."""
-        return self.kind != "generated"
+        return self.kind not in ("generated", "custom")
 
     def seed_sequence(self) -> np.random.SeedSequence:
         """The suite's root seed ``SeedSequence([EVAL_SEED_TAG, index])``."""
@@ -215,18 +212,24 @@ def _paper(name: str, index: int, size: int, label: str) -> SuiteSpec:
     )
 
 
-SUITES: dict[str, SuiteSpec] = {
-    "fov": _generated("fov", 0, 11, "FoV scale"),
-    "small": _generated("small", 1, 15, "Small"),
-    "medium": _generated("medium", 2, 20, "Medium"),
-    "medium_large": _generated("medium_large", 3, 25, "Medium-Large"),
-    "large": _generated("large", 4, 30, "Large"),
-    "x64": _generated("x64", 5, 64, "64x64"),
-    "x128": _generated("x128", 6, 128, "128x128"),
-    "movingai32": _movingai("movingai32", 16, 32, "32x32 maps"),
-    "movingai64": _movingai("movingai64", 17, 64, "64x64 maps"),
-    "movingai256": _movingai("movingai256", 18, 256, "256x256 city maps"),
-    "mp_test": SuiteSpec(
+SUITES: Registry[SuiteSpec] = Registry("suite", group="imipath.suites")
+"""Every suite by name, as Gymnasium registers environments: the entry point builds the
+:class:`SuiteSpec` (here :class:`SuiteSpec` with the spec's fields bound). Other packages add a
+suite with ``SUITES.register(name, partial(SuiteSpec, name=name, index=..., kind="custom",
+builder="pkg.mod:fn", size=..., min_distance=...))`` (``fn(spec, data_dir) -> Suite``) or
+through the ``imipath.suites`` entry-point group."""
+for _spec in (
+    _generated("fov", 0, 11, "FoV scale"),
+    _generated("small", 1, 15, "Small"),
+    _generated("medium", 2, 20, "Medium"),
+    _generated("medium_large", 3, 25, "Medium-Large"),
+    _generated("large", 4, 30, "Large"),
+    _generated("x64", 5, 64, "64x64"),
+    _generated("x128", 6, 128, "128x128"),
+    _movingai("movingai32", 16, 32, "32x32 maps"),
+    _movingai("movingai64", 17, 64, "64x64 maps"),
+    _movingai("movingai256", 18, 256, "256x256 city maps"),
+    SuiteSpec(
         name="mp_test",
         index=19,
         kind="mp_test",
@@ -234,7 +237,7 @@ SUITES: dict[str, SuiteSpec] = {
         min_distance=32 / 3.0,
         description="MP dataset 32x32 test split: 100 maps over 8 families, sampled queries",
     ),
-    "authors10": SuiteSpec(
+    SuiteSpec(
         name="authors10",
         index=20,
         kind="authors10",
@@ -242,13 +245,13 @@ SUITES: dict[str, SuiteSpec] = {
         min_distance=3.0,
         description="100 of the ImiPath authors' 10x10 maps, sampled queries",
     ),
-    "paper_fov": _paper("paper_fov", 21, 11, "FoV scale"),
-    "paper_small": _paper("paper_small", 22, 15, "Small"),
-    "paper_medium": _paper("paper_medium", 23, 20, "Medium"),
-    "paper_medium_large": _paper("paper_medium_large", 24, 25, "Medium-Large"),
-    "paper_large": _paper("paper_large", 25, 30, "Large"),
-}
-"""Every suite by name."""
+    _paper("paper_fov", 21, 11, "FoV scale"),
+    _paper("paper_small", 22, 15, "Small"),
+    _paper("paper_medium", 23, 20, "Medium"),
+    _paper("paper_medium_large", 24, 25, "Medium-Large"),
+    _paper("paper_large", 25, 30, "Large"),
+):
+    SUITES.register(_spec.name, partial(SuiteSpec, **asdict(_spec)), description=_spec.description)
 
 
 def list_suites() -> list[str]:
@@ -262,15 +265,15 @@ def suite_spec(name: str) -> SuiteSpec:
     Raises:
         ConfigError: for an unknown name (the message lists the suites and which need data).
     """
-    try:
-        return SUITES[name]
-    except KeyError:
-        stored = [n for n, s in SUITES.items() if not s.needs_data]
-        data = [n for n, s in SUITES.items() if s.needs_data]
+    if name not in SUITES:
+        specs = [SUITES.make(n) for n in SUITES]
+        stored = [s.name for s in specs if not s.needs_data]
+        data = [s.name for s in specs if s.needs_data]
         raise ConfigError(
             f"unknown suite {name!r}; stored suites: {', '.join(stored)}; "
             f"suites built from ../shared/data (or --data-dir): {', '.join(data)}"
-        ) from None
+        )
+    return SUITES.make(name)
 
 
 # --- storage -----------------------------------------------------------------------------------

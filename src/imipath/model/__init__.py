@@ -45,8 +45,8 @@ _EXPORTS: dict[str, str] = {
 __all__ = [
     "ARCH_NAMES",
     "BACKENDS",
-    "MODEL_CONFIGS",
     "CheckpointMeta",
+    "MODEL_CONFIGS",
     "PolicyNet",
     "STAPNet",
     "STAPNetConfig",
