@@ -1,4 +1,4 @@
-"""Bad and hostile input (issue 18): one clear line and the right exit code, nothing damaged.
+"""Bad and hostile input: one clear line and the right exit code, nothing damaged.
 
 Each test is named after the case it covers; the fuzz profile over every planner is in
 ``test_fuzz.py``.
