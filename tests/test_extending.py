@@ -188,3 +188,22 @@ def test_the_plugin_package_reaches_imipath_bench(tmp_path: Path) -> None:
         assert f"| {name} |" in proc.stdout
     with (out / "instances.csv").open(newline="") as fh:
         assert len(list(csv.DictReader(fh))) == 9
+
+
+def test_more_components_register_a_family_a_suite_and_a_config(
+    monkeypatch: pytest.MonkeyPatch, tmp_path: Path
+) -> None:
+    from imipath.evaluation.suites import SUITES
+    from imipath.grid.generators import FAMILIES, generate_map
+    from imipath.model.config import MODEL_CONFIGS, named_config
+
+    monkeypatch.syspath_prepend(str(EXAMPLES))
+    for registry in (FAMILIES, SUITES, MODEL_CONFIGS):
+        monkeypatch.setattr(registry, "_entries", dict(registry._entries))
+    import more_components
+
+    summary = more_components.main(str(tmp_path / "bench"))
+    assert [m.sr_pct for m in summary.rows] == [100.0, 100.0]
+    grid = generate_map("corridors", 20, rng=np.random.default_rng(0), walls=4)
+    assert grid.shape == (20, 20) and grid.sum() == 4 * 19  # four walls, one door each
+    assert named_config("tiny").d_model == 16

@@ -8,6 +8,7 @@ the same instances, seeded from the evaluation seed of :mod:`imipath.evaluation.
 from __future__ import annotations
 
 import logging
+from dataclasses import replace
 from collections import defaultdict
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -40,8 +41,10 @@ def _frozen(grid: np.ndarray) -> np.ndarray:
     return out
 
 
-def _make_suite(spec: SuiteSpec, instances: list[SuiteInstance], params: dict[str, Any]) -> Suite:
-    done = tuple(instances)
+def make_suite(spec: SuiteSpec, instances: list[SuiteInstance], params: dict[str, Any]) -> Suite:
+    """A :class:`Suite` of ``spec`` from its instances (maps made read-only), with its checksum and
+    ``params`` (how it was built) next to the suite's seed; for suite builders, custom ones too."""
+    done = tuple(replace(inst, grid=_frozen(inst.grid)) for inst in instances)
     return Suite(
         name=spec.name,
         version=spec.version,
@@ -79,7 +82,7 @@ def build_generated_suite(spec: SuiteSpec, n: int = SUITE_SIZE) -> Suite:
     if spec.kind != "generated":
         raise ConfigError(f"suite {spec.name!r} is built from external data, not generated")
     instances = [build_generated_instance(spec, i) for i in range(n)]
-    return _make_suite(
+    return make_suite(
         spec,
         instances,
         {
@@ -171,7 +174,7 @@ def _movingai(spec: SuiteSpec, data_dir: Path) -> Suite:
                     optimal=float(sc.optimal),
                 )
             )
-    return _make_suite(
+    return make_suite(
         spec,
         instances,
         {"source": "movingai", "maps": [p.name for p in maps], "rule": _movingai.__doc__},
@@ -222,7 +225,7 @@ def _mp_test(spec: SuiteSpec, data_dir: Path) -> Suite:
             inst = _sampled(spec, len(instances), maps[cursor[fam]], f"{fam}/{cursor[fam]}")
             cursor[fam] += 1
         instances.append(inst)
-    return _make_suite(spec, instances, {"source": "mpd32 test split", "rule": _mp_test.__doc__})
+    return make_suite(spec, instances, {"source": "mpd32 test split", "rule": _mp_test.__doc__})
 
 
 def _authors10(spec: SuiteSpec, data_dir: Path) -> Suite:
@@ -248,7 +251,7 @@ def _authors10(spec: SuiteSpec, data_dir: Path) -> Suite:
             used.add(pos)
             inst = _sampled(spec, len(instances), load_map(files[pos]), files[pos].stem)
         instances.append(inst)
-    return _make_suite(
+    return make_suite(
         spec, instances, {"source": "imipath_official_maps", "rule": _authors10.__doc__}
     )
 
@@ -315,7 +318,7 @@ def _paper(spec: SuiteSpec, data_dir: Path) -> Suite:
             )
         )
         crops.append([crop.source, crop.row, crop.col])
-    return _make_suite(
+    return make_suite(
         spec,
         instances,
         {
