@@ -41,9 +41,11 @@ _FLAGS: tuple[str, ...] = (
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
     """Register ``imipath train`` and its options on the subcommand parsers."""
-    from imipath.training.config import FIELD_HELP, TrainConfig
+    from imipath.options import field_docs, plain_text
+    from imipath.training.config import TrainConfig
 
     defaults = TrainConfig()
+    docs = {k: plain_text(v).replace("%", "%%") for k, v in field_docs(TrainConfig).items()}
     p = sub.add_parser(
         "train",
         help="train STAPNet on a demonstration dataset (optionally with DAgger)",
@@ -63,31 +65,31 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
             "--" + name.replace("_", "-"),
             type=kind,
             default=None,
-            help=f"{FIELD_HELP[name]} (default {default})",
+            help=f"{docs[name]} (default {default})",
         )
     p.add_argument(
         "--augment",
         action=argparse.BooleanOptionalAction,
         default=None,
-        help=f"{FIELD_HELP['augment']} (default {'on' if defaults.augment else 'off'})",
+        help=f"{docs['augment']} (default {'on' if defaults.augment else 'off'})",
     )
     p.add_argument(
         "--soft-any-expert",
         action="store_true",
         default=None,
-        help=FIELD_HELP["soft_any_expert"] + " (opt-in; default off)",
+        help=docs["soft_any_expert"] + " (opt-in; default off)",
     )
     p.add_argument(
         "--model-overrides",
         metavar="JSON",
         default=None,
-        help=FIELD_HELP["model_overrides"] + ", e.g. '{\"dropout\": 0.1}'",
+        help=docs["model_overrides"] + ", e.g. '{\"dropout\": 0.1}'",
     )
     p.add_argument(
         "--dagger-sizes",
         metavar="LOW:HIGH",
         default=None,
-        help=f"{FIELD_HELP['dagger_sizes']} (default {defaults.dagger_sizes[0]}:"
+        help=f"{docs['dagger_sizes']} (default {defaults.dagger_sizes[0]}:"
         f"{defaults.dagger_sizes[1]})",
     )
     p.add_argument("--restart", action="store_true", help="discard an earlier run in --out")

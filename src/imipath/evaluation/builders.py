@@ -8,8 +8,8 @@ the same instances, seeded from the evaluation seed of :mod:`imipath.evaluation.
 from __future__ import annotations
 
 import logging
-from dataclasses import replace
 from collections import defaultdict
+from dataclasses import replace
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 

@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import dataclasses
 import json
-import math
 import os
 from collections.abc import Mapping
 from dataclasses import dataclass, field
@@ -19,6 +18,7 @@ from typing import Any
 from imipath.errors import ConfigError
 from imipath.model.config import known_fields
 from imipath.observe.window import check_choice
+from imipath.options import Bounds, check_value, option, validate
 
 TARGET_KINDS: tuple[str, ...] = ("auto", "soft", "onehot")
 """Training targets: follow the expert (soft for A*_Global, else one-hot), uniform over the
@@ -30,87 +30,6 @@ their move is always in the optimal-move mask)."""
 
 STOP_METRICS: tuple[str, ...] = ("val_loss", "val_accuracy")
 """What early stopping watches (lower loss is better, higher accuracy is better)."""
-
-FIELD_HELP: dict[str, str] = {
-    "arch": "network architecture (stapnet, mlp, policy_head, cnn, fcn)",
-    "model_config": "named network configuration (default or paper)",
-    "model_overrides": "fields of the network configuration to override (JSON object)",
-    "lr": "AdamW learning rate",
-    "weight_decay": "AdamW weight decay",
-    "batch_size": "samples per optimisation step",
-    "epochs": "maximum epochs over the (aggregated) training data",
-    "patience": "epochs without improvement of stop_metric before stopping (0: never stop early)",
-    "stop_metric": "what early stopping watches: val_loss or val_accuracy",
-    "target": "training target: auto (soft for an A* dataset, else onehot), soft (uniform over "
-    "optimal moves) or onehot (expert move)",
-    "soft_any_expert": "allow soft (Dijkstra optimal-move) targets on a dataset of another expert",
-    "augment": "apply a random D4 rotation/reflection to every sample",
-    "val_fraction": "share of training maps held out when the dataset has no val split",
-    "lr_schedule": "learning-rate schedule: cosine (to lr_min_ratio * lr) or constant",
-    "lr_min_ratio": "final learning rate of the cosine schedule, as a fraction of lr",
-    "max_train_samples": "use only the first N training samples (0: all)",
-    "time_budget_s": "stop a stage after this many seconds of optimisation, the cosine schedule "
-    "ending there (0: none; beyond the paper, machine-dependent)",
-    "val_rollouts": "closed-loop episodes on validation maps after each stage (0: none)",
-    "seed": "seed of initialisation, shuffling and augmentation",
-    "num_threads": "torch threads for training (0: leave torch's setting)",
-    "dagger_rounds": "DAgger rounds after the initial training (0: none)",
-    "dagger_episodes": "learner rollouts per DAgger round",
-    "dagger_epochs": "epochs of warm-started retraining after each DAgger round",
-    "dagger_sizes": "map sides [low, high] of the DAgger rollout maps",
-    "dagger_max_steps_factor": "rollout step budget, as a multiple of the map side",
-    "dagger_demo_fraction": "share of the demonstrations replayed per DAgger epoch (random subset)",
-    "dagger_lr_ratio": "learning rate of the DAgger retraining, as a fraction of lr",
-}
-"""One line of help per field (the Attributes section of :class:`TrainConfig`, condensed)."""
-
-
-def _number(name: str, value: object, low: float, high: float, *, low_open: bool = False) -> float:
-    if isinstance(value, bool) or not isinstance(value, int | float):
-        raise ConfigError(
-            f"{name} must be a number in {'(' if low_open else '['}{low}, {high}], got {value!r}"
-        )
-    v = float(value)
-    if not math.isfinite(v) or v < low or v > high or (low_open and v == low):
-        raise ConfigError(
-            f"{name} must be in {'(' if low_open else '['}{low}, {high}], got {value!r}"
-        )
-    return v
-
-
-def _integer(name: str, value: object, low: int, high: int) -> int:
-    if isinstance(value, bool) or not isinstance(value, int):
-        raise ConfigError(f"{name} must be an integer in [{low}, {high}], got {value!r}")
-    if not low <= value <= high:
-        raise ConfigError(f"{name} must be in [{low}, {high}], got {value}")
-    return int(value)
-
-
-_NUMBER_RANGES: dict[str, tuple[float, float, bool]] = {
-    "lr": (0.0, 1.0, True),
-    "weight_decay": (0.0, 1.0, False),
-    "val_fraction": (0.0, 0.5, True),
-    "lr_min_ratio": (0.0, 1.0, False),
-    "time_budget_s": (0.0, 1e7, False),
-    "dagger_max_steps_factor": (1.0, 100.0, False),
-    "dagger_lr_ratio": (0.0, 1.0, True),
-    "dagger_demo_fraction": (0.0, 1.0, True),
-}
-"""Float fields of :class:`TrainConfig`: ``(low, high, low_open)``, high always included."""
-
-_INTEGER_RANGES: dict[str, tuple[int, int]] = {
-    "batch_size": (1, 65536),
-    "epochs": (1, 10000),
-    "patience": (0, 10000),
-    "max_train_samples": (0, 2**40),
-    "val_rollouts": (0, 100000),
-    "seed": (0, 2**63 - 1),
-    "num_threads": (0, 1024),
-    "dagger_rounds": (0, 100),
-    "dagger_episodes": (1, 10**7),
-    "dagger_epochs": (1, 10000),
-}
-"""Integer fields of :class:`TrainConfig`: ``(low, high)``, both included."""
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -164,30 +83,30 @@ class TrainConfig:
     arch: str = "stapnet"
     model_config: str = "default"
     model_overrides: Mapping[str, Any] = field(default_factory=dict)
-    lr: float = 1e-3
-    weight_decay: float = 1e-4
-    batch_size: int = 256
-    epochs: int = 20
-    patience: int = 5
-    stop_metric: str = "val_loss"
-    target: str = "auto"
+    lr: float = option(1e-3, gt=0, le=1)
+    weight_decay: float = option(1e-4, ge=0, le=1)
+    batch_size: int = option(256, ge=1, le=65536)
+    epochs: int = option(20, ge=1, le=10000)
+    patience: int = option(5, ge=0, le=10000)
+    stop_metric: str = option("val_loss", choices=STOP_METRICS)
+    target: str = option("auto", choices=TARGET_KINDS)
     soft_any_expert: bool = False
     augment: bool = True
-    val_fraction: float = 0.05
-    lr_schedule: str = "cosine"
-    lr_min_ratio: float = 0.05
-    max_train_samples: int = 0
-    time_budget_s: float = 0.0
-    val_rollouts: int = 100
-    seed: int = 0
-    num_threads: int = 0
-    dagger_rounds: int = 0
-    dagger_episodes: int = 2000
-    dagger_epochs: int = 2
+    val_fraction: float = option(0.05, gt=0, le=0.5)
+    lr_schedule: str = option("cosine", choices=("cosine", "constant"))
+    lr_min_ratio: float = option(0.05, ge=0, le=1)
+    max_train_samples: int = option(0, ge=0, le=2**40)
+    time_budget_s: float = option(0.0, ge=0, le=1e7)
+    val_rollouts: int = option(100, ge=0, le=100000)
+    seed: int = option(0, ge=0, le=2**63 - 1)
+    num_threads: int = option(0, ge=0, le=1024)
+    dagger_rounds: int = option(0, ge=0, le=100)
+    dagger_episodes: int = option(2000, ge=1, le=10**7)
+    dagger_epochs: int = option(2, ge=1, le=10000)
     dagger_sizes: tuple[int, int] = (11, 40)
-    dagger_max_steps_factor: float = 4.0
-    dagger_lr_ratio: float = 0.3
-    dagger_demo_fraction: float = 1.0
+    dagger_max_steps_factor: float = option(4.0, ge=1, le=100)
+    dagger_lr_ratio: float = option(0.3, gt=0, le=1)
+    dagger_demo_fraction: float = option(1.0, gt=0, le=1)
 
     def __post_init__(self) -> None:
         from imipath.model.config import ARCH_NAMES, MODEL_CONFIGS, named_config
@@ -202,21 +121,16 @@ class TrainConfig:
             )
         object.__setattr__(self, "model_overrides", dict(self.model_overrides))
         named_config(self.model_config, **self.model_overrides)  # validates the overrides
-        check_choice("stop_metric", self.stop_metric, STOP_METRICS)
-        check_choice("target", self.target, TARGET_KINDS)
-        check_choice("lr_schedule", self.lr_schedule, ("cosine", "constant"))
-        for name in ("augment", "soft_any_expert"):
-            if not isinstance(getattr(self, name), bool):
-                raise ConfigError(f"{name} must be true or false, got {getattr(self, name)!r}")
-        for name, (low, high, low_open) in _NUMBER_RANGES.items():
-            value = _number(name, getattr(self, name), low, high, low_open=low_open)
-            object.__setattr__(self, name, value)
-        for name, (ilow, ihigh) in _INTEGER_RANGES.items():
-            _integer(name, getattr(self, name), ilow, ihigh)
+        validate(self)
+        for f in dataclasses.fields(self):  # numbers given as integers are stored as floats
+            if f.type in ("float", float):
+                object.__setattr__(self, f.name, float(getattr(self, f.name)))
         sizes = tuple(self.dagger_sizes)
         if len(sizes) != 2:
             raise ConfigError(f"dagger_sizes must be a pair [low, high], got {self.dagger_sizes!r}")
-        low, high = (_integer("dagger_sizes", s, 11, 4096) for s in sizes)
+        for side in sizes:
+            check_value("dagger_sizes", side, int, Bounds(ge=11, le=4096))
+        low, high = (int(side) for side in sizes)
         if low > high:
             raise ConfigError(f"dagger_sizes must have low <= high, got {low}, {high}")
         object.__setattr__(self, "dagger_sizes", (low, high))
@@ -287,7 +201,6 @@ def resolve_target(config: TrainConfig, expert: str) -> str:
 
 
 __all__ = [
-    "FIELD_HELP",
     "SOFT_EXPERTS",
     "STOP_METRICS",
     "TARGET_KINDS",
