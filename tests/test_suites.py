@@ -166,17 +166,9 @@ def test_a_registered_custom_suite_loads_and_benches(
     from imipath.evaluation.runner import run_bench
 
     monkeypatch.setattr(SUITES, "_entries", dict(SUITES._entries))  # undone after the test
+    fields = {"index": 99, "kind": "custom", "size": 8, "min_distance": 0.0}
     SUITES.register(
-        "toy",
-        partial(
-            SuiteSpec,
-            name="toy",
-            index=99,
-            kind="custom",
-            size=8,
-            min_distance=0.0,
-            builder="test_suites:toy_suite",
-        ),  # fmt: skip
+        "toy", partial(SuiteSpec, name="toy", builder="test_suites:toy_suite", **fields)
     )
     assert "toy" in list_suites() and not suite_spec("toy").needs_data
     suite = load_suite("toy")

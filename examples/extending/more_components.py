@@ -43,18 +43,10 @@ def corridor_suite(spec: SuiteSpec, data_dir: object) -> Suite:
 def main(out: str) -> Summary:
     """Register the components, then bench A*_Local against A*_Global on the new suite."""
     FAMILIES.register("corridors", corridors)
-    SUITES.register(
-        "corridors20",
-        lambda: SuiteSpec(
-            name="corridors20",
-            index=1000,
-            kind="custom",
-            size=20,
-            min_distance=8.0,
-            builder="more_components:corridor_suite",
-        ),  # fmt: skip
-        description="10 corridor maps, 20x20",
-    )
+    build = "more_components:corridor_suite"  # called as corridor_suite(spec, data_dir)
+    spec = SuiteSpec(name="corridors20", index=1000, kind="custom", size=20, min_distance=8.0,
+                     builder=build, description="10 corridor maps")  # fmt: skip
+    SUITES.register("corridors20", lambda: spec, description=spec.description)
     MODEL_CONFIGS.register("tiny", preset({"d_model": 16, "heads": 2, "layers": 1}))
     return run_bench("corridors20", ["astar_global", "astar_local"], out, reference="astar_global")
 

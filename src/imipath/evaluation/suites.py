@@ -177,39 +177,19 @@ class SuiteSpec:
         return draw, int(run.generate_state(1, np.uint64)[0] >> np.uint64(1))
 
 
-def _generated(name: str, index: int, size: int, label: str) -> SuiteSpec:
-    min_distance = 3.0 if size <= 11 else size / 3.0
-    return SuiteSpec(
-        name=name,
-        index=index,
-        kind="generated",
-        size=size,
-        min_distance=min_distance,
-        description=f"{label}: {SUITE_SIZE} generated {size}x{size} maps, 10 families",
-    )
-
-
-def _movingai(name: str, index: int, size: int, maps: str) -> SuiteSpec:
-    return SuiteSpec(
-        name=name,
-        index=index,
-        kind="movingai",
-        size=size,
-        min_distance=0.0,
-        description=f"MovingAI {maps}: scenario rows spread over maps and buckets",
-    )
-
-
-def _paper(name: str, index: int, size: int, label: str) -> SuiteSpec:
-    return SuiteSpec(
-        name=name,
-        index=index,
-        kind="paper",
-        size=size,
-        min_distance=3.0 if size <= 11 else size / 3.0,
-        description=f"paper {label}: {SUITE_SIZE} {size}x{size} crops of the datasets' test "
+def _spec(name: str, index: int, kind: str, size: int, label: str) -> SuiteSpec:
+    """A built-in suite: its query distance and description follow from its kind."""
+    min_distance = 0.0 if kind == "movingai" else 3.0 if size <= 11 else size / 3.0
+    description = {
+        "generated": f"{label}: {SUITE_SIZE} generated {size}x{size} maps, 10 families",
+        "movingai": f"MovingAI {label}: scenario rows spread over maps and buckets",
+        "paper": f"paper {label}: {SUITE_SIZE} {size}x{size} crops of the datasets' test "
         "splits (motion planning, MP dataset, Boston)",
-    )
+    }.get(kind, label)
+    return SuiteSpec(
+        name=name, index=index, kind=kind, size=size, min_distance=min_distance,
+        description=description,
+    )  # fmt: skip
 
 
 SUITES: Registry[SuiteSpec] = Registry("suite", group="imipath.suites")
@@ -218,40 +198,31 @@ SUITES: Registry[SuiteSpec] = Registry("suite", group="imipath.suites")
 suite with ``SUITES.register(name, partial(SuiteSpec, name=name, index=..., kind="custom",
 builder="pkg.mod:fn", size=..., min_distance=...))`` (``fn(spec, data_dir) -> Suite``) or
 through the ``imipath.suites`` entry-point group."""
-for _spec in (
-    _generated("fov", 0, 11, "FoV scale"),
-    _generated("small", 1, 15, "Small"),
-    _generated("medium", 2, 20, "Medium"),
-    _generated("medium_large", 3, 25, "Medium-Large"),
-    _generated("large", 4, 30, "Large"),
-    _generated("x64", 5, 64, "64x64"),
-    _generated("x128", 6, 128, "128x128"),
-    _movingai("movingai32", 16, 32, "32x32 maps"),
-    _movingai("movingai64", 17, 64, "64x64 maps"),
-    _movingai("movingai256", 18, 256, "256x256 city maps"),
-    SuiteSpec(
-        name="mp_test",
-        index=19,
-        kind="mp_test",
-        size=32,
-        min_distance=32 / 3.0,
-        description="MP dataset 32x32 test split: 100 maps over 8 families, sampled queries",
-    ),
-    SuiteSpec(
-        name="authors10",
-        index=20,
-        kind="authors10",
-        size=10,
-        min_distance=3.0,
-        description="100 of the ImiPath authors' 10x10 maps, sampled queries",
-    ),
-    _paper("paper_fov", 21, 11, "FoV scale"),
-    _paper("paper_small", 22, 15, "Small"),
-    _paper("paper_medium", 23, 20, "Medium"),
-    _paper("paper_medium_large", 24, 25, "Medium-Large"),
-    _paper("paper_large", 25, 30, "Large"),
-):
-    SUITES.register(_spec.name, partial(SuiteSpec, **asdict(_spec)), description=_spec.description)
+for _row in (
+    ("fov", 0, "generated", 11, "FoV scale"),
+    ("small", 1, "generated", 15, "Small"),
+    ("medium", 2, "generated", 20, "Medium"),
+    ("medium_large", 3, "generated", 25, "Medium-Large"),
+    ("large", 4, "generated", 30, "Large"),
+    ("x64", 5, "generated", 64, "64x64"),
+    ("x128", 6, "generated", 128, "128x128"),
+    ("movingai32", 16, "movingai", 32, "32x32 maps"),
+    ("movingai64", 17, "movingai", 64, "64x64 maps"),
+    ("movingai256", 18, "movingai", 256, "256x256 city maps"),
+    ("mp_test", 19, "mp_test", 32,
+     "MP dataset 32x32 test split: 100 maps over 8 families, sampled queries"),
+    ("authors10", 20, "authors10", 10, "100 of the ImiPath authors' 10x10 maps, sampled queries"),
+    ("paper_fov", 21, "paper", 11, "FoV scale"),
+    ("paper_small", 22, "paper", 15, "Small"),
+    ("paper_medium", 23, "paper", 20, "Medium"),
+    ("paper_medium_large", 24, "paper", 25, "Medium-Large"),
+    ("paper_large", 25, "paper", 30, "Large"),
+):  # fmt: skip
+    _spec_of_row = _spec(*_row)
+    SUITES.register(
+        _spec_of_row.name, partial(SuiteSpec, **asdict(_spec_of_row)),
+        description=_spec_of_row.description,
+    )  # fmt: skip
 
 
 def list_suites() -> list[str]:
