@@ -71,9 +71,10 @@ def queries(draw: st.DrawFn) -> tuple[np.ndarray, Cell, Cell]:
 
 
 def solvable_instance(
-    rng: np.random.Generator, shape: tuple[int, int], density: float
+    rng: np.random.Generator, shape: tuple[int, int], density: float, min_cells: int = 2
 ) -> tuple[np.ndarray, Cell, Cell]:
-    """A random map and a start/goal pair in one 4-connected component (solvable)."""
+    """A random map and a start/goal pair in its largest 4-connected component (solvable), redrawn
+    until that component has at least ``min_cells`` cells."""
     while True:
         grid = rng.random(shape) < density
         labels, n = ndimage.label(~grid)
@@ -82,7 +83,7 @@ def solvable_instance(
         sizes = np.bincount(labels.ravel())
         sizes[0] = 0
         cells = np.argwhere(labels == sizes.argmax())
-        if len(cells) < 2:
+        if len(cells) < min_cells:
             continue
         a, b = rng.choice(len(cells), size=2, replace=False)
         return grid, (int(cells[a][0]), int(cells[a][1])), (int(cells[b][0]), int(cells[b][1]))

@@ -48,6 +48,12 @@ def run_cli(capsys: pytest.CaptureFixture[str], *argv: str) -> tuple[int, str, s
     return code, out, err
 
 
+def bench_one(out: Path) -> list[str]:
+    """``imipath bench`` arguments: A*_Global on the first instance of ``small``, into ``out``."""
+    args = "bench --suite small --planners astar_global --limit 1 --no-progress --out"
+    return [*args.split(), str(out)]
+
+
 def one_error_line(err: str) -> str:
     lines = err.strip().splitlines()
     assert len(lines) == 1, err
@@ -146,19 +152,7 @@ def test_out_onto_a_regular_file_is_one_line(
 ) -> None:
     blocker = tmp_path / "file"
     blocker.write_text("keep")
-    code, _, err = run_cli(
-        capsys,
-        "bench",
-        "--suite",
-        "small",
-        "--planners",
-        "astar_global",
-        "--limit",
-        "1",
-        "--out",
-        str(blocker / "run" if below else blocker),
-        "--no-progress",
-    )
+    code, _, err = run_cli(capsys, *bench_one(blocker / "run" if below else blocker))
     assert code == 2
     assert "imipath: error:" in one_error_line(err)
     assert blocker.read_text() == "keep"
@@ -393,20 +387,7 @@ def test_bench_restart_refuses_a_training_run_folder(
     training = json.dumps({"arch": "stapnet", "lr": 0.001})
     (run / "config.json").write_text(training)
     (run / "model.safetensors").write_bytes(b"weights")
-    code, _, err = run_cli(
-        capsys,
-        "bench",
-        "--suite",
-        "small",
-        "--planners",
-        "astar_global",
-        "--limit",
-        "1",
-        "--out",
-        str(run),
-        "--restart",
-        "--no-progress",
-    )
+    code, _, err = run_cli(capsys, *bench_one(run), "--restart")
     assert code == 2
     assert "not a benchmark run's config" in one_error_line(err)
     assert (run / "config.json").read_text() == training
@@ -415,11 +396,9 @@ def test_bench_restart_refuses_a_training_run_folder(
 def test_bench_restart_still_discards_a_bench_run(
     capsys: pytest.CaptureFixture[str], tmp_path: Path
 ) -> None:
-    argv = ["bench", "--suite", "small", "--planners", "astar_global", "--limit", "1"]
-    out = ["--out", str(tmp_path / "b"), "--no-progress"]
-    assert run_cli(capsys, *argv, *out)[0] == 0
+    assert run_cli(capsys, *bench_one(tmp_path / "b"))[0] == 0
     (tmp_path / "b" / "instances.csv").write_text("stale\n")  # --restart discards it
-    code, stdout, _ = run_cli(capsys, *argv, *out, "--restart")
+    code, stdout, _ = run_cli(capsys, *bench_one(tmp_path / "b"), "--restart")
     assert code == 0 and "| astar_global |" in stdout
     assert (tmp_path / "b" / "instances.csv").read_text().startswith("suite,")
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from scipy import ndimage
+from oracle import solvable_instance
 
 from imipath.errors import ConfigError, MapError, PathError, QueryError
 from imipath.grid.moves import MOVES
@@ -19,17 +19,7 @@ MAX_STEPS = 40
 
 def _instance(seed: int, side: int = 16) -> tuple[np.ndarray, tuple[int, int], tuple[int, int]]:
     """A ``side x side`` map with 25% obstacles and a start/goal pair in one component."""
-    rng = np.random.default_rng(seed)
-    while True:
-        grid = rng.random((side, side)) < 0.25
-        labels, _ = ndimage.label(~grid)
-        sizes = np.bincount(labels.ravel())
-        sizes[0] = 0
-        cells = np.argwhere(labels == sizes.argmax())
-        if len(cells) < 20:
-            continue
-        a, b = rng.choice(len(cells), size=2, replace=False)
-        return grid, (int(cells[a][0]), int(cells[a][1])), (int(cells[b][0]), int(cells[b][1]))
+    return solvable_instance(np.random.default_rng(seed), (side, side), 0.25, min_cells=20)
 
 
 def _online_specs() -> list[tuple[str, str | None]]:

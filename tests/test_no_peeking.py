@@ -10,8 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from oracle import LinearPrior
-from scipy import ndimage
+from oracle import LinearPrior, solvable_instance
 
 from imipath.planners import Planner, make_planner
 
@@ -52,18 +51,7 @@ MEMORIES: dict[str, tuple[str, ...]] = {"dstar_lite": ("seen",)}
 
 def _instance(seed: int) -> tuple[np.ndarray, tuple[int, int], tuple[int, int]]:
     """A 24x24 map with 25% obstacles and a start/goal pair in one 4-connected component."""
-    rng = np.random.default_rng(seed)
-    while True:
-        grid = rng.random((24, 24)) < 0.25
-        labels, _ = ndimage.label(~grid)
-        sizes = np.bincount(labels.ravel())
-        sizes[0] = 0
-        cells = np.argwhere(labels == sizes.argmax())
-        if len(cells) < 20:
-            continue
-        a, b = rng.choice(len(cells), size=2, replace=False)
-        start, goal = (int(v) for v in cells[a]), (int(v) for v in cells[b])
-        return grid, tuple(start), tuple(goal)  # type: ignore[return-value]
+    return solvable_instance(np.random.default_rng(seed), (24, 24), 0.25, min_cells=20)
 
 
 def _observed(shape: tuple[int, int], path: tuple[tuple[int, int], ...], fov: int) -> np.ndarray:
