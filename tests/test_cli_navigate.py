@@ -64,27 +64,11 @@ def test_navigate_json(capsys: pytest.CaptureFixture[str], photo: Path) -> None:
 
 def test_pixels_give_the_same_run(capsys: pytest.CaptureFixture[str], photo: Path) -> None:
     _, cells, _ = _navigate(capsys, photo, "--json")
-    argv = [
-        "navigate",
-        "--image",
-        str(photo),
-        "--width-mm",
-        "30",
-        "--cell-mm",
-        "1",
-        "--fov-mm",
-        "5",
-        "--planner",
-        "dstar_lite",
-        "--start",
-        "10,10",
-        "--goal",
-        "61,11",
-        "--pixels",
-        "--json",
-    ]
-    assert main(argv) == 0
-    pixels = json.loads(capsys.readouterr().out)
+    # the same two cells in pixels (3 px per cell); later flags override _navigate's defaults
+    _, pixels_out, _ = _navigate(
+        capsys, photo, "--start", "10,10", "--goal", "61,11", "--pixels", "--json"
+    )
+    pixels = json.loads(pixels_out)
     assert pixels["path"] == json.loads(cells)["path"]
 
 
