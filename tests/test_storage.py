@@ -281,7 +281,7 @@ def test_generate_cli_end_to_end(tmp_path: Path, capsys: pytest.CaptureFixture[s
     listed = capsys.readouterr().out.split()
     assert listed == available_experts() and "astar" in listed
     assert main(["generate", "--out", str(out), "--samples", "9", "--expert", "pfaco_x"]) == 2
-    assert "available experts" in capsys.readouterr().err
+    assert "unknown expert" in capsys.readouterr().err
     assert (
         main(["generate", "--out", str(tmp_path / "b"), "--samples", "9", "--sizes", "40:11"]) == 2
     )

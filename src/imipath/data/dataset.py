@@ -20,6 +20,7 @@ import numpy as np
 from imipath.data.shards import (
     MANIFEST,
     MAP_COLUMNS,
+    MoveArrays,
     ShardArrays,
     ShardRecord,
     check_manifest,
@@ -32,7 +33,7 @@ from imipath.files import file_sha256
 
 
 @dataclass(frozen=True, kw_only=True, eq=False)
-class Batch:
+class Batch(MoveArrays):
     """Decoded samples.
 
     Attributes:
@@ -45,14 +46,10 @@ class Batch:
     """
 
     obs: np.ndarray
-    moves: np.ndarray
     masks: np.ndarray
     mask_bits: np.ndarray
     map_ids: np.ndarray
     steps: np.ndarray
-
-    def __len__(self) -> int:
-        return int(self.moves.shape[0])
 
     def targets(self, kind: str = "soft") -> np.ndarray:
         """``(B, 8)`` float32 target distributions, ``"onehot"`` or ``"soft"``."""

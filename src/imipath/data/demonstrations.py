@@ -23,6 +23,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from imipath.data.shards import MoveArrays
 from imipath.errors import ConfigError, PathError
 from imipath.grid.core import Cell
 from imipath.grid.moves import DIAGONAL, MOVE_COST, MOVES, NUM_MOVES
@@ -159,7 +160,7 @@ def targets(moves: np.ndarray, masks: np.ndarray, kind: str = "soft") -> np.ndar
 
 
 @dataclass(frozen=True, kw_only=True, eq=False)
-class Samples:
+class Samples(MoveArrays):
     """The samples of one demonstration (or a concatenation of several).
 
     Attributes:
@@ -170,12 +171,8 @@ class Samples:
     """
 
     obs: np.ndarray
-    moves: np.ndarray
     masks: np.ndarray
     steps: np.ndarray
-
-    def __len__(self) -> int:
-        return int(self.moves.shape[0])
 
 
 def demonstration_samples(

@@ -218,19 +218,25 @@ class ShardRecord:
 
 
 @dataclass(frozen=True, kw_only=True, eq=False)
-class ShardArrays:
+class MoveArrays:
+    """Arrays with one row per sample; the expert moves ``(N,)`` give the count ``len()``."""
+
+    moves: np.ndarray
+
+    def __len__(self) -> int:
+        return int(self.moves.shape[0])
+
+
+@dataclass(frozen=True, kw_only=True, eq=False)
+class ShardArrays(MoveArrays):
     """The arrays of one shard, in stored form (see the module docstring for shapes)."""
 
     bits: np.ndarray
     history: np.ndarray
-    moves: np.ndarray
     masks: np.ndarray
     steps: np.ndarray
     map_ids: np.ndarray
     maps: np.ndarray
-
-    def __len__(self) -> int:
-        return int(self.moves.shape[0])
 
 
 def _header(fov: int, n: int, n_maps: int) -> bytes:

@@ -23,7 +23,7 @@ from imipath.data import open_dataset
 from imipath.data.augment import augment_batch
 from imipath.data.dataset import Dataset
 from imipath.data.demonstrations import targets, unpack_masks
-from imipath.data.shards import unpack_observations
+from imipath.data.shards import MoveArrays, unpack_observations
 from imipath.errors import ConfigError, DatasetError
 
 logger = logging.getLogger(__name__)
@@ -40,7 +40,7 @@ ENCODING_KEYS: tuple[str, ...] = (
 
 
 @dataclass(frozen=True, kw_only=True, eq=False)
-class SampleArrays:
+class SampleArrays(MoveArrays):
     """Samples in stored form, in memory.
 
     Attributes:
@@ -55,12 +55,8 @@ class SampleArrays:
     fov: int
     bits: np.ndarray
     history: np.ndarray
-    moves: np.ndarray
     masks: np.ndarray
     map_ids: np.ndarray
-
-    def __len__(self) -> int:
-        return int(self.moves.shape[0])
 
     def take(self, index: np.ndarray) -> SampleArrays:
         """The samples at ``index`` (a new in-memory copy)."""
