@@ -120,38 +120,14 @@ def test_navigate_missing_image_exits_2(capsys: pytest.CaptureFixture[str], tmp_
 def test_plan_animate(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
     grid = write_ascii(tmp_path / "m.txt", parse_ascii("........\n..####..\n........\n"))
     gif = tmp_path / "run.gif"
-    argv = [
-        "plan",
-        "--map",
-        str(grid),
-        "--start",
-        "0,0",
-        "--goal",
-        "2,7",
-        "--planner",
-        "astar_local",
-        "--fov",
-        "3",
-        "--json",
-    ]
+    query = ["plan", "--map", str(grid), "--start", "0,0", "--goal", "2,7"]
+    argv = [*query, "--planner", "astar_local", "--fov", "3", "--json"]
     assert main(argv) == 0
     plain = json.loads(capsys.readouterr().out)
     assert main([*argv, "--animate", str(gif)]) == 0
     animated = json.loads(capsys.readouterr().out)
     assert animated["path"] == plain["path"] and animated["status"] == plain["status"]
     assert gif.read_bytes()[:6] == b"GIF89a"
-    code = main(
-        [
-            "plan",
-            "--map",
-            str(grid),
-            "--start",
-            "0,0",
-            "--goal",
-            "2,7",
-            "--animate",
-            str(tmp_path / "g.gif"),
-        ]
-    )
+    code = main([*query, "--animate", str(tmp_path / "g.gif")])  # astar_global: not online
     _, err = capsys.readouterr()
     assert code == 2 and "online planner" in err
