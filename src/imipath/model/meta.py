@@ -130,21 +130,31 @@ def read_header(data: bytes, path: Path | str) -> tuple[dict[str, Any], dict[str
     raw = metadata.get(METADATA_KEY)
     if raw is None:
         raise CheckpointError(f"{path}: a safetensors file, but not an imipath checkpoint")
+    return header, decode_meta(raw, str(path))
+
+
+def decode_meta(raw: object, where: str) -> dict[str, Any]:
+    """The imipath metadata object from its JSON text (a checkpoint's or an ONNX export's).
+
+    Raises:
+        CheckpointError: not a JSON string, not JSON, not an object, or a container field of
+            the wrong JSON type.
+    """
     if not isinstance(raw, str):
-        raise CheckpointError(f"{path}: corrupt imipath metadata (not a JSON string)")
+        raise CheckpointError(f"{where}: corrupt imipath metadata (not a JSON string)")
     try:
         meta = json.loads(raw)
     except ValueError:
-        raise CheckpointError(f"{path}: corrupt imipath metadata (not JSON)") from None
+        raise CheckpointError(f"{where}: corrupt imipath metadata (not JSON)") from None
     if not isinstance(meta, dict):
-        raise CheckpointError(f"{path}: corrupt imipath metadata (not a JSON object)")
+        raise CheckpointError(f"{where}: corrupt imipath metadata (not a JSON object)")
     for key, kind in _META_TYPES.items():
         if meta.get(key) is not None and not isinstance(meta[key], kind):
             raise CheckpointError(
-                f"{path}: corrupt imipath metadata ({key!r} is {type(meta[key]).__name__}, "
+                f"{where}: corrupt imipath metadata ({key!r} is {type(meta[key]).__name__}, "
                 f"expected {kind.__name__})"
             )
-    return header, meta
+    return meta
 
 
 _META_TYPES: dict[str, type] = {

@@ -16,7 +16,6 @@ stale export is refused.
 from __future__ import annotations
 
 import hashlib
-import json
 import logging
 import os
 from dataclasses import dataclass
@@ -27,7 +26,7 @@ import numpy as np
 
 from imipath.errors import CheckpointError, QueryError
 from imipath.grid.moves import NUM_MOVES
-from imipath.model.meta import CheckpointMeta, encoder_of, parse_meta
+from imipath.model.meta import CheckpointMeta, decode_meta, encoder_of, parse_meta
 from imipath.observe.encode import CHANNELS, ObservationEncoder
 
 logger = logging.getLogger(__name__)
@@ -108,13 +107,7 @@ def read_onnx_meta(session: Any, where: str) -> tuple[CheckpointMeta, dict[str, 
             f"{where}: an ONNX file, but not an imipath export (no {META_KEY!r} metadata); "
             "export a checkpoint with scripts/export_onnx.py"
         )
-    try:
-        meta = json.loads(raw)
-    except ValueError:
-        raise CheckpointError(f"{where}: corrupt imipath metadata (not JSON)") from None
-    if not isinstance(meta, dict):
-        raise CheckpointError(f"{where}: corrupt imipath metadata (not a JSON object)")
-    return parse_meta(meta, where), props
+    return parse_meta(decode_meta(raw, where), where), props
 
 
 def check_source(path: Path, props: dict[str, str]) -> None:
