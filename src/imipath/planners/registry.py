@@ -120,3 +120,13 @@ for _fusion, _tag in (("v2", ""), ("v1", "_v1")):
                 fusion=_fusion,
                 prior_radius=_radius,
             )
+# Dynamic scenes (imipath.planners.dynamic): the same view, moving obstacles, STOP.
+_DYNAMIC = "imipath.planners.dynamic"
+register("dynamic_oracle", f"{_DYNAMIC}.episode:SpaceTimeOracle")
+for _name, _cls in (
+    ("astar_local", "DynamicAStarLocal"),
+    ("dstar_lite", "DynamicDStarLite"),
+    ("imipath_astar_local", "DynamicImiPathAStarLocal"),
+    ("stapnet", "DynamicSTAPNet"),
+):
+    register(f"dynamic_{_name}", f"{_DYNAMIC}.planners:{_cls}")

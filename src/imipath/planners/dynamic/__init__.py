@@ -1,0 +1,1 @@
+"""Planning among moving obstacles: space-time search, the dynamic episode and its planners."""

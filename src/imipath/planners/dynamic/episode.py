@@ -1,0 +1,286 @@
+"""The dynamic episode: the receding-horizon loop among moving obstacles, and the oracle.
+
+Each step ``t`` the agent at ``p_t`` observes the static map inside its ``fov x fov`` window and
+the obstacles whose cell at time ``t`` lies inside it (their current cells only: nothing outside
+the window, nothing of their future). A :class:`DynamicLocalPlanner` picks one of nine actions
+(the eight moves or STOP, :data:`~imipath.grid.moves.STOP`); the agent and the obstacles then step
+together. A collision (:func:`~imipath.grid.scene.collision`: same cell at ``t + 1`` or a swap)
+ends the episode with ``Status.COLLISION``; a move into a blocked map cell too. The episode is
+solved when the agent stands on the goal.
+
+The planner gets a :class:`DynamicContext`: the static-assumption view ``local`` (a
+:class:`~imipath.planners.online.LocalContext` whose window is the static window with the seen
+obstacles' cells blocked, which is what A*_Local and D* Lite plan on), the static window alone,
+and the seen obstacles by id (ids model tracking between frames; a planner may remember earlier
+frames itself). It never sees the scene.
+
+The result's ``path`` has one cell per time step (a wait repeats the cell); ``length`` is its
+geometric length (waits add 0); ``steps`` the time steps; ``info`` holds ``waits``,
+``collisions`` (0 or 1), the collision's ``kind``/``obstacle``/``time`` when there was one,
+``plan_time_s`` (time spent in the planner's decisions) and ``explored`` (expansions).
+
+:class:`SpaceTimeOracle` is the reference with full knowledge: space-time A* on the whole map
+against the true obstacle trajectories (waiting allowed, STOP costs ``wait_cost`` = 1).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import Any, ClassVar, Protocol, runtime_checkable
+
+import numpy as np
+
+from imipath.errors import ConfigError
+from imipath.grid.core import Cell, move_allowed
+from imipath.grid.moves import MOVES, NUM_MOVES, STOP
+from imipath.grid.scene import Scene, collision
+from imipath.observe.window import Knowledge, WindowView, check_fov, check_memory
+from imipath.planners.dynamic.spacetime import MoveTable, spacetime_astar, timed_length
+from imipath.planners.online import LocalContext, LocalDecision, LocalPlanner, observe_step
+from imipath.planners.result import PlanResult, Status
+from imipath.registry import registered_name
+
+
+@dataclass(frozen=True, kw_only=True)
+class DynamicContext:
+    """What a planner may look at when it decides at time ``t``.
+
+    Attributes:
+        local: the static-assumption context: its ``window`` is the static window with every
+            seen obstacle's current cell blocked (its knowledge observed that window).
+        static_window: ``(fov, fov)`` bool, the static map around the agent (out-of-map blocked).
+        obstacles: seen obstacles, ``id -> window cell`` at time ``t``.
+        time: ``t``, the steps taken so far (waits included).
+    """
+
+    local: LocalContext
+    static_window: np.ndarray
+    obstacles: Mapping[int, Cell]
+    time: int
+
+
+@runtime_checkable
+class DynamicLocalPlanner(Protocol):
+    """Decides one action (a move index, or STOP) per step from a :class:`DynamicContext`."""
+
+    def reset(
+        self, shape: tuple[int, int], start: Cell, goal: Cell, *, rng: np.random.Generator
+    ) -> None:
+        """Start a new episode."""
+        ...
+
+    def decide(self, ctx: DynamicContext) -> LocalDecision:
+        """The action now: a move index, :data:`STOP`, or ``None`` (read as STOP)."""
+        ...
+
+
+class StaticAssumption:
+    """A static planner in a dynamic scene: it plans on the window with the seen obstacles as
+    walls, replanning every step; when it has no move it waits (the obstacle may leave)."""
+
+    def __init__(self, local: LocalPlanner) -> None:
+        self.inner = local
+
+    def reset(
+        self, shape: tuple[int, int], start: Cell, goal: Cell, *, rng: np.random.Generator
+    ) -> None:
+        """Reset the wrapped planner."""
+        self.inner.reset(shape, start, goal, rng=rng)
+
+    def decide(self, ctx: DynamicContext) -> LocalDecision:
+        """The wrapped planner's move on the static-assumption view."""
+        return self.inner.decide(ctx.local)
+
+
+def seen_obstacles(positions: list[Cell], center: Cell, fov: int) -> dict[int, Cell]:
+    """``id -> window cell`` of the obstacles inside the window centred at ``center``."""
+    r = (fov - 1) // 2
+    out = {}
+    for i, (orow, ocol) in enumerate(positions):
+        dr, dc = orow - center[0], ocol - center[1]
+        if abs(dr) <= r and abs(dc) <= r:
+            out[i] = (dr + r, dc + r)
+    return out
+
+
+def run_dynamic_episode(
+    scene: Scene,
+    local: DynamicLocalPlanner,
+    *,
+    name: str,
+    fov: int = 11,
+    memory: str = "none",
+    max_steps: int | None = None,
+    rng: np.random.Generator | int | None = None,
+    info: Mapping[str, Any] | None = None,
+) -> PlanResult:
+    """Run one episode in ``scene`` under the ``fov x fov`` view (see the module docstring).
+
+    Args:
+        scene: the world (read here only: the planner gets :class:`DynamicContext` objects).
+        local: the planner (reset first).
+        name: recorded in the result.
+        fov: odd window size >= 3.
+        memory: the knowledge mode of the static-assumption view (``"none"`` or ``"seen"``).
+        max_steps: time budget (waits count); ``None`` = ``H * W``.
+        rng: passed to ``local.reset``; seed 0 when ``None``.
+        info: extras recorded in ``PlanResult.info``.
+
+    Raises:
+        ConfigError: bad ``fov``, ``memory`` or ``max_steps``.
+    """
+    fov = check_fov(fov)
+    memory = check_memory(memory)
+    h, w = scene.shape
+    budget = h * w if max_steps is None else int(max_steps)
+    if budget < 0:
+        raise ConfigError(f"max_steps must be >= 0, got {max_steps!r}")
+    t0 = time.perf_counter()
+    view = WindowView(scene.grid, fov)
+    knowledge = Knowledge(scene.shape, fov, memory)
+    local.reset(scene.shape, scene.start, scene.goal, rng=np.random.default_rng(rng or 0))
+    path: list[Cell] = [scene.start]
+    extra: dict[str, Any] = {"fov": fov, "memory": memory, "max_steps": budget, "collisions": 0}
+    expansions = waits = 0
+    plan_time = 0.0
+    pos = scene.start
+    status = Status.MAX_STEPS
+    for t in range(budget + 1):
+        if pos == scene.goal:
+            status = Status.SOLVED
+            break
+        if t == budget:
+            break
+        static = view.crop(pos)
+        seen = seen_obstacles(scene.positions(t), pos, fov)
+        merged = static.copy()
+        for i, j in seen.values():
+            merged[i, j] = True
+        tic = time.perf_counter()
+        ctx = observe_step(
+            knowledge, merged, scene.start, scene.goal, path, corner_cutting=scene.corner_cutting
+        )
+        decision = local.decide(
+            DynamicContext(local=ctx, static_window=static, obstacles=seen, time=t)
+        )
+        plan_time += time.perf_counter() - tic
+        expansions += int(decision.expansions)
+        k = STOP if decision.move is None else int(decision.move)
+        if k == STOP:
+            nxt = pos
+            waits += 1
+        elif 0 <= k < NUM_MOVES and move_allowed(
+            static, ctx.center, k, corner_cutting=scene.corner_cutting
+        ):
+            nxt = (pos[0] + int(MOVES[k, 0]), pos[1] + int(MOVES[k, 1]))
+        else:
+            status = Status.COLLISION
+            extra.update(collisions=1, kind="wall", obstacle=-1, time=t + 1)
+            break
+        hit = collision(scene, t, pos, nxt)
+        path.append(nxt)
+        pos = nxt
+        if hit is not None:
+            status = Status.COLLISION
+            extra.update(collisions=1, kind=hit[0], obstacle=hit[1], time=t + 1)
+            break
+    extra.update(waits=waits, plan_time_s=plan_time, explored=expansions)
+    if info:
+        extra.update(info)
+    return PlanResult(
+        status=status,
+        path=tuple(path),
+        length=timed_length(path),
+        expansions=expansions,
+        steps=len(path) - 1,
+        time_s=time.perf_counter() - t0,
+        planner=name,
+        replans=len(path) - 1,
+        info=extra,
+    )
+
+
+class SceneConflict:
+    """The true obstacle test of a scene, ``conflict(k, a, b)``, with per-time caches."""
+
+    def __init__(self, scene: Scene) -> None:
+        self.scene = scene
+        self._cells: list[frozenset[Cell]] = []
+        self._steps: list[frozenset[tuple[Cell, Cell]]] = []
+
+    def _extend(self, t: int) -> None:
+        while len(self._cells) <= t:
+            now = len(self._cells)
+            cur, nxt = self.scene.positions(now), self.scene.positions(now + 1)
+            self._cells.append(frozenset(cur))
+            self._steps.append(frozenset(zip(cur, nxt, strict=True)))
+
+    def __call__(self, k: int, a: Cell, b: Cell) -> bool:
+        """True when the step ``a`` (time ``k``) -> ``b`` (time ``k + 1``) collides."""
+        self._extend(k + 1)
+        return b in self._cells[k + 1] or (a != b and (b, a) in self._steps[k])
+
+
+@dataclass(frozen=True, kw_only=True)
+class SpaceTimeOracle:
+    """Space-time A* with full knowledge of the obstacles' motion (the reference; not a
+    partial-observability planner). Minimises length + ``wait_cost`` * waits among plans that
+    arrive within ``max_steps`` (default ``H * W``).
+
+    Attributes:
+        wait_cost: cost of one STOP, > 0 (1: a wait costs as much as a straight move).
+        max_steps: the time horizon; ``None`` = ``H * W``.
+    """
+
+    wait_cost: float = 1.0
+    max_steps: int | None = None
+
+    registry_name: ClassVar[str] = "dynamic_oracle"
+
+    def __post_init__(self) -> None:
+        if not (isinstance(self.wait_cost, int | float) and 0 < self.wait_cost < math.inf):
+            raise ConfigError(f"wait_cost must be a number > 0, got {self.wait_cost!r}")
+
+    @property
+    def name(self) -> str:
+        """The spec this planner was made from."""
+        return registered_name(self, self.registry_name)
+
+    def plan_scene(
+        self, scene: Scene, *, rng: np.random.Generator | int | None = None
+    ) -> PlanResult:
+        """The optimal timed path of ``scene`` (``Status.NO_PATH`` when none within the horizon)."""
+        del rng
+        t0 = time.perf_counter()
+        h, w = scene.shape
+        horizon = h * w if self.max_steps is None else int(self.max_steps)
+        table = MoveTable(scene.grid, corner_cutting=scene.corner_cutting)
+        found = spacetime_astar(
+            table,
+            scene.start,
+            scene.goal,
+            SceneConflict(scene),
+            horizon=max(horizon, 1),
+            wait_cost=float(self.wait_cost),
+        )
+        path = found.path if found.found else (scene.start,)
+        waits = sum(a == b for a, b in zip(path[:-1], path[1:], strict=True))
+        return PlanResult(
+            status=Status.SOLVED if found.found else Status.NO_PATH,
+            path=path,
+            length=timed_length(path),
+            expansions=found.expansions,
+            steps=len(path) - 1,
+            time_s=time.perf_counter() - t0,
+            planner=self.name,
+            info={"cost": found.cost, "waits": waits, "collisions": 0},
+        )
+
+    def plan(
+        self, grid: np.ndarray, start: Cell, goal: Cell, *, rng: np.random.Generator | None = None
+    ) -> PlanResult:
+        """The optimal path on a static map (a scene without obstacles)."""
+        return self.plan_scene(Scene(grid=grid, start=start, goal=goal), rng=rng)

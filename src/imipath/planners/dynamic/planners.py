@@ -1,0 +1,416 @@
+"""The planners of dynamic scenes, all under the same view (:mod:`.episode`).
+
+- ``dynamic_astar_local`` / ``dynamic_dstar_lite``: A*_Local and D* Lite unchanged, replanning
+  every step on the window with the seen obstacles' current cells as walls (the static
+  assumption); when they have no move they wait.
+- ``dynamic_imipath_astar_local``: ImiPath_A*_Local in space-time inside the window. Each step
+  it runs :func:`~.spacetime.spacetime_astar` on the static window from the agent to
+  ``g_local`` (or to the target of the shared ``"seen"`` recovery while the goal cue is stale,
+  as A*_Local), up to ``horizon`` steps ahead, over the obstacles it sees now. Prediction: at the
+  next step every cell a seen obstacle can reach (its cell and its legal moves: the worst case of
+  the one-cell rule, so the first step is safe whatever the obstacle does); later, constant
+  velocity (the last observed step of each obstacle seen in both frames, repeated while legal;
+  an obstacle first seen now stays). The prior: phi over the nine actions, evaluated once per
+  step at the agent's observation, charges ``-mu * log(phi(a_0) + eps)`` on the first action
+  ``a_0`` of every plan, moves and STOP alike. When no first action is safe under the worst case,
+  the search is repeated with the constant-velocity prediction only; when that fails too it waits.
+- ``dynamic_stapnet``: STAPNet alone: the most probable of the nine actions that are legal now
+  (moves into walls or into a seen obstacle's current cell are masked; STOP always is legal).
+- ``dynamic_oracle``: :class:`~.episode.SpaceTimeOracle` (full knowledge, the reference).
+
+Every planner also answers ``plan(grid, start, goal)`` (a scene without obstacles), so the
+registry and the warm-up treat it like any planner. :func:`scene_planner_spec` maps a static
+planner's spec (``imipath_astar_local@mu=1``) to its dynamic counterpart.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+from typing import Any, ClassVar
+
+import numpy as np
+
+from imipath.errors import ConfigError
+from imipath.grid.core import Cell, move_allowed
+from imipath.grid.moves import MOVES, NUM_MOVES, STOP
+from imipath.grid.scene import Scene, is_step
+from imipath.observe.window import check_fov, check_memory
+from imipath.planners.astar_local import ESCAPES, AStarLocalPlanner, make_recovery
+from imipath.planners.dstar_lite import DStarLitePlanner
+from imipath.planners.dynamic.episode import (
+    DynamicContext,
+    DynamicLocalPlanner,
+    StaticAssumption,
+    run_dynamic_episode,
+)
+from imipath.planners.dynamic.prior import DYNAMIC_MODEL, ActionPrior, resolve_action_prior
+from imipath.planners.dynamic.spacetime import (
+    ACTIONS,
+    MoveTable,
+    action_between,
+    spacetime_astar,
+)
+from imipath.planners.online import LocalDecision
+from imipath.planners.result import PlanResult
+from imipath.registry import SPEC_SEPARATOR, registered_name
+
+DYNAMIC_PREFIX = "dynamic_"
+"""Registry names of the dynamic planners start with this."""
+
+PREDICTIONS: tuple[str, ...] = ("velocity", "position")
+"""How the space-time search moves the seen obstacles after the next step: constant velocity
+(default) or constant position."""
+
+
+@dataclass(frozen=True, kw_only=True)
+class DynamicOnlinePlanner:
+    """Base of the registered dynamic planners.
+
+    Attributes:
+        fov: window size, odd, >= 3 (the paper: 11).
+        memory: knowledge mode of the static-assumption view, ``"none"`` (the paper) or ``"seen"``.
+        max_steps: time budget per episode (waits count); ``None`` = ``H * W``.
+    """
+
+    fov: int = 11
+    memory: str = "none"
+    max_steps: int | None = None
+
+    registry_name: ClassVar[str] = "dynamic"
+
+    def __post_init__(self) -> None:
+        check_fov(self.fov)
+        check_memory(self.memory)
+        if self.max_steps is not None and (
+            isinstance(self.max_steps, bool) or not isinstance(self.max_steps, int)
+        ):
+            raise ConfigError(f"max_steps must be an integer or None, got {self.max_steps!r}")
+
+    @property
+    def name(self) -> str:
+        """The spec this planner was made from."""
+        return registered_name(self, self.registry_name)
+
+    def options(self) -> dict[str, Any]:
+        """The options as a JSON-ready dict."""
+        return {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
+
+    def make_local(self) -> DynamicLocalPlanner:
+        """A fresh per-step planner for one episode."""
+        raise NotImplementedError
+
+    def plan_scene(
+        self, scene: Scene, *, rng: np.random.Generator | int | None = None
+    ) -> PlanResult:
+        """One episode in ``scene`` (see :func:`~.episode.run_dynamic_episode`)."""
+        return run_dynamic_episode(
+            scene,
+            self.make_local(),
+            name=self.name,
+            fov=self.fov,
+            memory=self.memory,
+            max_steps=self.max_steps,
+            rng=rng,
+            info={"options": self.options()},
+        )
+
+    def plan(
+        self, grid: np.ndarray, start: Cell, goal: Cell, *, rng: np.random.Generator | None = None
+    ) -> PlanResult:
+        """An episode on a static map (a scene without obstacles)."""
+        return self.plan_scene(Scene(grid=grid, start=start, goal=goal), rng=rng)
+
+
+@dataclass(frozen=True, kw_only=True)
+class DynamicAStarLocal(DynamicOnlinePlanner):
+    """A*_Local under the static assumption (``escape`` as ``astar_local``)."""
+
+    escape: str = "seen"
+
+    registry_name: ClassVar[str] = "dynamic_astar_local"
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        if self.escape not in ESCAPES:
+            raise ConfigError(f"escape must be one of {', '.join(ESCAPES)}; got {self.escape!r}")
+
+    def make_local(self) -> DynamicLocalPlanner:
+        """A*_Local's per-step decision on the static-assumption view."""
+        return StaticAssumption(AStarLocalPlanner(escape=self.escape))
+
+
+@dataclass(frozen=True, kw_only=True)
+class DynamicDStarLite(DynamicOnlinePlanner):
+    """D* Lite under the static assumption (memory ``"seen"``: seen obstacles stay walls until
+    the agent sees their cells free again)."""
+
+    memory: str = "seen"
+
+    registry_name: ClassVar[str] = "dynamic_dstar_lite"
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        if self.memory != "seen":
+            raise ConfigError(f"dynamic_dstar_lite always uses memory='seen', got {self.memory!r}")
+
+    def make_local(self) -> DynamicLocalPlanner:
+        """D* Lite's per-step decision on the static-assumption view."""
+        return StaticAssumption(DStarLitePlanner())
+
+
+def _check_model(model: object) -> str:
+    if not isinstance(model, str) or not model:
+        raise ConfigError(f"model must be a model name or path, got {model!r}")
+    return model
+
+
+class ObservationTrack:
+    """The agent's own observation at each step: encoder, history, one buffer."""
+
+    def __init__(self, prior: ActionPrior) -> None:
+        self.prior = prior
+        fov = prior.encoder.fov
+        self.obs = np.zeros((1, 4, fov, fov), dtype=np.float32)
+
+    def probs(self, ctx: DynamicContext) -> np.ndarray:
+        """phi ``(9,)`` at the agent's observation (``M_O`` = static window + seen obstacles)."""
+        loc = ctx.local
+        self.prior.encoder.encode(
+            loc.window, loc.position, loc.start, loc.goal, loc.trajectory, out=self.obs[0]
+        )
+        return self.prior.action_probs(self.obs)[0]
+
+
+class SpaceTimeLocalPlanner:
+    """The per-step decision of ``dynamic_imipath_astar_local`` (see the module docstring).
+
+    Args:
+        prior: the action prior, or ``None`` for no prior term.
+        horizon: time steps searched ahead, >= 1.
+        mu: weight of the prior term, >= 0.
+        eps: inside the log, > 0.
+        wait_cost: cost of one STOP in the search.
+        prediction: one of :data:`PREDICTIONS`.
+        escape: the stale-cue rule shared with A*_Local (``"seen"`` or ``"none"``).
+    """
+
+    def __init__(
+        self,
+        prior: ActionPrior | None,
+        *,
+        horizon: int,
+        mu: float,
+        eps: float,
+        wait_cost: float,
+        prediction: str,
+        escape: str,
+    ) -> None:
+        self.track = ObservationTrack(prior) if prior is not None else None
+        self.horizon = horizon
+        self.mu = mu
+        self.eps = eps
+        self.wait_cost = wait_cost
+        self.prediction = prediction
+        self.escape = escape
+        self.recovery = make_recovery(escape)
+        self._last: dict[int, Cell] = {}
+        self._last_time = -2
+
+    def reset(
+        self, shape: tuple[int, int], start: Cell, goal: Cell, *, rng: np.random.Generator
+    ) -> None:
+        """Forget the previous episode's frames and recovery state."""
+        del start, rng
+        self._last, self._last_time = {}, -2
+        if self.recovery is not None:
+            self.recovery.reset(shape, goal)
+
+    def _velocities(self, ctx: DynamicContext) -> dict[int, Cell]:
+        """Each seen obstacle's last observed step (0 when it was not seen the step before)."""
+        loc = ctx.local
+        out = {}
+        for i, (wi, wj) in ctx.obstacles.items():
+            now = loc.to_map((wi, wj))
+            before = self._last.get(i) if self._last_time == ctx.time - 1 else None
+            out[i] = (0, 0) if before is None else (now[0] - before[0], now[1] - before[1])
+        self._last = {i: loc.to_map(c) for i, c in ctx.obstacles.items()}
+        self._last_time = ctx.time
+        return out
+
+    def _layers(
+        self, ctx: DynamicContext, vel: dict[int, Cell], worst_first: bool
+    ) -> tuple[list[set[Cell]], list[set[tuple[Cell, Cell]]]]:
+        """Predicted obstacle cells per time ``k = 0..horizon`` and their steps, window coords;
+        ``worst_first``: every cell an obstacle can reach at ``k = 1``."""
+        win = ctx.static_window
+        cells: list[set[Cell]] = [set(ctx.obstacles.values())]
+        steps: list[set[tuple[Cell, Cell]]] = []
+        current = dict(ctx.obstacles)
+        fov = win.shape[0]
+        for k in range(1, self.horizon + 1):
+            nxt: dict[int, Cell] = {}
+            for i, (r, c) in current.items():
+                dr, dc = vel[i] if self.prediction == "velocity" else (0, 0)
+                cand = (r + dr, c + dc)
+                ok = 0 <= cand[0] < fov and 0 <= cand[1] < fov and is_step(win, (r, c), cand)
+                nxt[i] = cand if ok else (r, c)
+            layer = set(nxt.values())
+            if k == 1 and worst_first:
+                for r, c in ctx.obstacles.values():
+                    layer.update(
+                        (r + int(MOVES[m, 0]), c + int(MOVES[m, 1]))
+                        for m in range(NUM_MOVES)
+                        if move_allowed(win, (r, c), m)
+                    )
+            steps.append({(current[i], nxt[i]) for i in current})
+            cells.append(layer)
+            current = nxt
+        return cells, steps
+
+    def _target(self, ctx: DynamicContext) -> tuple[Cell, int]:
+        """The window cell to search to (``g_local``, or the recovery's target) and the
+        recovery's expansions."""
+        loc = ctx.local
+        rec = self.recovery.step(loc) if self.recovery is not None else None
+        if rec is not None and rec.target is not None:
+            return rec.target, rec.expansions
+        return loc.to_window(loc.g_local), 0
+
+    def decide(self, ctx: DynamicContext) -> LocalDecision:
+        """Search space-time inside the window; execute the first action."""
+        loc = ctx.local
+        target, spent = self._target(ctx)
+        first = None
+        if self.track is not None:
+            phi = self.track.probs(ctx)
+            first = np.maximum(-self.mu * np.log(phi.astype(np.float64) + self.eps), 0.0)
+        table = MoveTable(ctx.static_window, corner_cutting=loc.corner_cutting)
+        vel = self._velocities(ctx)
+        for worst_first in (True, False):
+            cells, steps = self._layers(ctx, vel, worst_first)
+
+            def conflict(k: int, a: Cell, b: Cell) -> bool:
+                return b in cells[k + 1] or (a != b and (b, a) in steps[k])  # noqa: B023
+
+            found = spacetime_astar(
+                table,
+                loc.center,
+                target,
+                conflict,
+                horizon=self.horizon,
+                wait_cost=self.wait_cost,
+                first_cost=first,
+                terminal_at_horizon=True,
+            )
+            spent += found.expansions
+            if found.found and len(found.path) >= 2:
+                return LocalDecision(
+                    move=action_between(found.path[0], found.path[1]),
+                    expansions=spent,
+                    plan=tuple(loc.to_map(c) for c in found.path),
+                )
+        return LocalDecision(move=STOP, expansions=spent)
+
+
+@dataclass(frozen=True, kw_only=True)
+class DynamicImiPathAStarLocal(DynamicOnlinePlanner):
+    """ImiPath_A*_Local in space-time inside the window (see the module docstring).
+
+    Attributes:
+        model: the 9-action prior: ``"dynamic"`` (shipped), a model path, or ``"uniform"``.
+        horizon: steps searched ahead (default 11, the window's side).
+        mu: weight of the prior term (0.5, the static planner's).
+        eps: inside the log (1e-6).
+        wait_cost: cost of one STOP in the search (1, as the oracle's).
+        prediction: ``"velocity"`` (default) or ``"position"`` after the next step.
+        escape: ``"seen"`` (default, the recovery shared with A*_Local) or ``"none"``.
+    """
+
+    model: str = DYNAMIC_MODEL
+    horizon: int = 11
+    mu: float = 0.5
+    eps: float = 1e-6
+    wait_cost: float = 1.0
+    prediction: str = "velocity"
+    escape: str = "seen"
+
+    registry_name: ClassVar[str] = "dynamic_imipath_astar_local"
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        _check_model(self.model)
+        if isinstance(self.horizon, bool) or not isinstance(self.horizon, int) or self.horizon < 1:
+            raise ConfigError(f"horizon must be an integer >= 1, got {self.horizon!r}")
+        for key, low in (("mu", 0.0), ("eps", 1e-12), ("wait_cost", 1e-9)):
+            value = getattr(self, key)
+            if isinstance(value, bool) or not isinstance(value, int | float):
+                raise ConfigError(f"{key} must be a number, got {value!r}")
+            if not low <= value < math.inf:
+                raise ConfigError(f"{key} must be >= {low}, got {value!r}")
+        if self.prediction not in PREDICTIONS:
+            raise ConfigError(f"prediction must be one of {', '.join(PREDICTIONS)}")
+        if self.escape not in ("seen", "none"):
+            raise ConfigError(f"escape must be 'seen' or 'none', got {self.escape!r}")
+
+    def make_local(self) -> DynamicLocalPlanner:
+        """A fresh space-time window planner."""
+        prior = None if self.mu == 0 else resolve_action_prior(self.model, self.fov)
+        return SpaceTimeLocalPlanner(
+            prior,
+            horizon=self.horizon,
+            mu=float(self.mu),
+            eps=float(self.eps),
+            wait_cost=float(self.wait_cost),
+            prediction=self.prediction,
+            escape=self.escape,
+        )
+
+
+class STAPNetDynamicStep:
+    """The per-step decision of ``dynamic_stapnet``: the most probable legal action."""
+
+    def __init__(self, prior: ActionPrior) -> None:
+        self.track = ObservationTrack(prior)
+
+    def reset(
+        self, shape: tuple[int, int], start: Cell, goal: Cell, *, rng: np.random.Generator
+    ) -> None:
+        """No state between episodes."""
+
+    def decide(self, ctx: DynamicContext) -> LocalDecision:
+        """argmax of phi over the legal actions (STOP always legal)."""
+        phi = self.track.probs(ctx).astype(np.float64)
+        loc = ctx.local
+        legal = np.ones(ACTIONS, dtype=bool)
+        for k in range(NUM_MOVES):
+            legal[k] = move_allowed(loc.window, loc.center, k, corner_cutting=loc.corner_cutting)
+        return LocalDecision(move=int(np.argmax(np.where(legal, phi, -1.0))), expansions=1)
+
+
+@dataclass(frozen=True, kw_only=True)
+class DynamicSTAPNet(DynamicOnlinePlanner):
+    """STAPNet alone over the nine actions.
+
+    Attributes:
+        model: the 9-action prior (``"dynamic"``, a path, or ``"uniform"``).
+    """
+
+    model: str = DYNAMIC_MODEL
+
+    registry_name: ClassVar[str] = "dynamic_stapnet"
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        _check_model(self.model)
+
+    def make_local(self) -> DynamicLocalPlanner:
+        """A fresh per-step decision."""
+        return STAPNetDynamicStep(resolve_action_prior(self.model, self.fov))
+
+
+def scene_planner_spec(spec: str) -> str:
+    """The dynamic counterpart of a planner spec: ``astar_local@escape=none`` ->
+    ``dynamic_astar_local@escape=none``; a ``dynamic_`` spec is returned as it is."""
+    return spec if spec.startswith(DYNAMIC_PREFIX) else DYNAMIC_PREFIX + spec.lstrip(SPEC_SEPARATOR)

@@ -1,0 +1,195 @@
+"""Space-time A*: search over ``(cell, time)`` with waiting, against moving obstacles.
+
+A state is ``(cell, k)``: the agent on ``cell`` after ``k`` steps. Each step is one of nine
+actions (:data:`ACTIONS`): the eight moves of :mod:`imipath.grid.moves` (legal on the static map
+under the corner rule), cost 1 or sqrt(2), or STOP (index 8), cost ``wait_cost``. A step
+``(a, k) -> (b, k + 1)`` is forbidden when ``conflict(k, a, b)`` says so (an obstacle on ``b`` at
+``k + 1``, or a swap). Path cost = geometric length + ``wait_cost`` * waits (+ ``first_cost`` of
+the first action when given; it is carried by every descendant of that first step).
+
+Ordering and counting follow the static core (:mod:`imipath.planners.astar`): lower
+``f = g + h`` first (``h`` the octile distance to the goal, admissible because every action costs
+at least its octile progress and ``first_cost`` >= 0), then higher ``g``, then first in, first
+out; closed states are never reopened; ``expansions`` counts popped and expanded states (not the
+goal pop). Times run up to ``horizon``: with ``terminal_at_horizon`` a state at ``k = horizon``
+is a goal whose cost is ``g + h`` (a receding-horizon search returns the best partial plan),
+otherwise it has no successors (the search is optimal among plans that arrive by ``horizon``).
+"""
+
+from __future__ import annotations
+
+import heapq
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from imipath.grid.core import Cell, move_allowed
+from imipath.grid.moves import MOVE_COST, MOVES, NUM_MOVES, STOP
+
+ACTIONS = NUM_MOVES + 1
+"""Actions in dynamic scenes: the eight moves, then STOP."""
+
+Conflict = Callable[[int, Cell, Cell], bool]
+"""``conflict(k, a, b)``: True when stepping ``a`` (time ``k``) -> ``b`` (time ``k + 1``) hits an
+obstacle."""
+
+_SQRT2_M1 = math.sqrt(2.0) - 1.0
+
+
+def action_between(a: Cell, b: Cell) -> int:
+    """Index of the action taking ``a`` to ``b`` (STOP when equal).
+
+    Raises:
+        ValueError: when ``b`` is not ``a`` or an 8-neighbour of it.
+    """
+    dr, dc = b[0] - a[0], b[1] - a[1]
+    if dr == 0 and dc == 0:
+        return STOP
+    for k in range(NUM_MOVES):
+        if MOVES[k, 0] == dr and MOVES[k, 1] == dc:
+            return k
+    raise ValueError(f"{a} -> {b} is not a stay or an 8-connected move")
+
+
+def timed_length(path: Sequence[Cell]) -> float:
+    """Geometric length of a timed path (one cell per step, waits repeat a cell and add 0)."""
+    return float(
+        sum(
+            0.0 if (s := action_between(a, b)) == STOP else MOVE_COST[s]
+            for a, b in zip(path[:-1], path[1:], strict=True)
+        )
+    )
+
+
+@dataclass(frozen=True, kw_only=True, slots=True)
+class SpaceTimeResult:
+    """The outcome of one space-time search.
+
+    Attributes:
+        found: a goal state was popped (the goal, or a horizon state when terminal).
+        path: one cell per time step from the start (waits repeat a cell); empty if not found.
+        cost: the popped goal's ``g`` (plus ``h`` at a horizon state); ``inf`` if not found.
+        expansions: states popped and expanded.
+        reached_goal: the path ends on the goal (not on a horizon state).
+    """
+
+    found: bool
+    path: tuple[Cell, ...]
+    cost: float
+    expansions: int
+    reached_goal: bool
+
+
+def _octile(a: Cell, b: Cell) -> float:
+    dr, dc = abs(a[0] - b[0]), abs(a[1] - b[1])
+    return (dr + _SQRT2_M1 * dc) if dr >= dc else (dc + _SQRT2_M1 * dr)
+
+
+class MoveTable:
+    """The legal moves of every free cell of a static map, computed once per map.
+
+    Args:
+        grid: ``(H, W)`` bool, True = blocked.
+        corner_cutting: the corner rule.
+    """
+
+    def __init__(self, grid: np.ndarray, *, corner_cutting: bool = False) -> None:
+        self.grid = grid
+        self.corner_cutting = corner_cutting
+        self._moves: dict[Cell, list[tuple[int, Cell, float]]] = {}
+
+    def moves(self, cell: Cell) -> list[tuple[int, Cell, float]]:
+        """``(action, next cell, cost)`` of the legal moves from ``cell`` (STOP not included)."""
+        out = self._moves.get(cell)
+        if out is None:
+            out = [
+                (k, (cell[0] + int(MOVES[k, 0]), cell[1] + int(MOVES[k, 1])), float(MOVE_COST[k]))
+                for k in range(NUM_MOVES)
+                if move_allowed(self.grid, cell, k, corner_cutting=self.corner_cutting)
+            ]
+            self._moves[cell] = out
+        return out
+
+
+def spacetime_astar(
+    table: MoveTable,
+    start: Cell,
+    goal: Cell,
+    conflict: Conflict,
+    *,
+    horizon: int,
+    wait_cost: float = 1.0,
+    first_cost: np.ndarray | None = None,
+    terminal_at_horizon: bool = False,
+) -> SpaceTimeResult:
+    """Space-time A* from ``(start, 0)`` to ``goal`` (see the module docstring).
+
+    Args:
+        table: the static map's moves.
+        start: the agent's cell at ``k = 0``.
+        goal: the target cell.
+        conflict: the obstacle test of one step.
+        horizon: the last time step searched, >= 1.
+        wait_cost: cost of a STOP, > 0.
+        first_cost: optional ``(9,)`` costs >= 0 charged on the first action (moves, STOP).
+        terminal_at_horizon: treat states at ``horizon`` as goals with cost ``g + h``.
+    """
+    h0 = _octile(start, goal)
+    counter = 0
+    heap: list[tuple[float, float, int, Cell, int]] = [(h0, -0.0, 0, start, 0)]  # (f, -g, n, ...)
+    best_g: dict[tuple[Cell, int], float] = {(start, 0): 0.0}
+    parent: dict[tuple[Cell, int], tuple[Cell, int]] = {}
+    closed: set[tuple[Cell, int]] = set()
+    expansions = 0
+    while heap:
+        f, neg_g, _, cell, k = heapq.heappop(heap)
+        state = (cell, k)
+        if state in closed:
+            continue
+        closed.add(state)
+        at_goal = cell == goal
+        if at_goal or (terminal_at_horizon and k == horizon):
+            path = [cell]
+            while state in parent:
+                state = parent[state]
+                path.append(state[0])
+            return SpaceTimeResult(
+                found=True,
+                path=tuple(reversed(path)),
+                cost=f if not at_goal else -neg_g,
+                expansions=expansions,
+                reached_goal=at_goal,
+            )
+        if k >= horizon:
+            continue
+        expansions += 1
+        g = -neg_g
+        for action, nxt, cost in (*table.moves(cell), (STOP, cell, wait_cost)):
+            if conflict(k, cell, nxt):
+                continue
+            g_new = g + cost
+            if k == 0 and first_cost is not None:
+                g_new += float(first_cost[action])  # carried by every descendant through g
+            key = (nxt, k + 1)
+            if key in closed or g_new >= best_g.get(key, math.inf):
+                continue
+            best_g[key] = g_new
+            parent[key] = state
+            counter += 1
+            heapq.heappush(heap, (g_new + _octile(nxt, goal), -g_new, counter, nxt, k + 1))
+    return SpaceTimeResult(
+        found=False, path=(), cost=math.inf, expansions=expansions, reached_goal=False
+    )
+
+
+__all__ = [
+    "ACTIONS",
+    "Conflict",
+    "MoveTable",
+    "SpaceTimeResult",
+    "action_between",
+    "spacetime_astar",
+    "timed_length",
+]

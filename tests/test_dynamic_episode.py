@@ -1,0 +1,195 @@
+"""The dynamic episode: what the planner sees (no peeking), statuses, waits and collisions."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+import pytest
+
+from imipath.grid.moves import STOP
+from imipath.grid.scene import Obstacle, Scene, collision, random_walk
+from imipath.observe.encode import ObservationEncoder
+from imipath.planners import make_planner
+from imipath.planners.dynamic.episode import DynamicContext, run_dynamic_episode
+from imipath.planners.dynamic.planners import (
+    DynamicOnlinePlanner,
+    SpaceTimeLocalPlanner,
+    scene_planner_spec,
+)
+from imipath.planners.online import LocalDecision
+
+FOV = 7
+PLANNERS = [
+    "dynamic_astar_local",
+    "dynamic_dstar_lite",
+    "dynamic_imipath_astar_local@model=uniform",
+    "dynamic_stapnet@model=uniform",
+]
+
+
+class LinearActionPrior:
+    """A fake 9-action prior (no torch): softmax of a fixed random linear map."""
+
+    def __init__(self, fov: int) -> None:
+        self.encoder = ObservationEncoder(fov=fov)
+        self.weights = np.random.default_rng(0).normal(size=(4 * fov * fov, 9))
+
+    def action_probs(self, obs: np.ndarray) -> np.ndarray:
+        z = obs.reshape(len(obs), -1) @ self.weights
+        e = np.exp(z - z.max(axis=1, keepdims=True))
+        return (e / e.sum(axis=1, keepdims=True)).astype(np.float32)
+
+
+class Recorder:
+    """Wraps a dynamic local planner and keeps every context it was given."""
+
+    def __init__(self, inner: Any) -> None:
+        self.inner = inner
+        self.seen: list[DynamicContext] = []
+
+    def reset(self, shape: Any, start: Any, goal: Any, *, rng: np.random.Generator) -> None:
+        self.inner.reset(shape, start, goal, rng=rng)
+
+    def decide(self, ctx: DynamicContext) -> LocalDecision:
+        self.seen.append(ctx)
+        return self.inner.decide(ctx)
+
+
+def local_of(spec: str) -> Any:
+    if spec == "linear":
+        return SpaceTimeLocalPlanner(
+            LinearActionPrior(FOV),
+            horizon=FOV,
+            mu=0.5,
+            eps=1e-6,
+            wait_cost=1.0,
+            prediction="velocity",
+            escape="seen",
+        )
+    planner = make_planner(spec, fov=FOV)
+    assert isinstance(planner, DynamicOnlinePlanner)
+    return planner.make_local()
+
+
+def busy_scene(seed: int, extra: tuple[Obstacle, ...] = ()) -> Scene:
+    rng = np.random.default_rng(seed)
+    grid = rng.random((24, 24)) < 0.12
+    grid[0, :] = grid[:, 0] = grid[-1, :] = grid[:, -1] = False
+    grid[1:4, 1:4] = False
+    grid[-4:-1, -4:-1] = False
+    walks = tuple(
+        random_walk(grid, (int(r), 12), 200, rng) for r in (3, 9, 15, 21) if not grid[r, 12]
+    )
+    return Scene(grid=grid, start=(1, 1), goal=(22, 22), obstacles=walks + extra)
+
+
+def signature(ctxs: list[DynamicContext]) -> list[tuple[Any, ...]]:
+    return [
+        (c.time, c.local.position, c.local.window.tobytes(), tuple(sorted(c.obstacles.items())))
+        for c in ctxs
+    ]
+
+
+def episode(scene: Scene, spec: str) -> tuple[Any, Recorder]:
+    rec = Recorder(local_of(spec))
+    memory = "seen" if "dstar" in spec else "none"
+    return run_dynamic_episode(scene, rec, name=spec, fov=FOV, memory=memory, max_steps=150), rec
+
+
+@pytest.mark.parametrize("spec", [*PLANNERS, "linear"])
+def test_only_current_cells_inside_the_window_are_seen(spec: str) -> None:
+    scene = busy_scene(1)
+    _, rec = episode(scene, spec)
+    r = (FOV - 1) // 2
+    for ctx in rec.seen:
+        pos = ctx.local.position
+        want = {
+            i: (o[0] - pos[0] + r, o[1] - pos[1] + r)
+            for i, o in enumerate(scene.positions(ctx.time))
+            if max(abs(o[0] - pos[0]), abs(o[1] - pos[1])) <= r
+        }
+        assert dict(ctx.obstacles) == want
+        for i, j in want.values():
+            assert ctx.local.window[i, j] and not ctx.static_window[i, j]
+
+
+@pytest.mark.parametrize("spec", [*PLANNERS, "linear"])
+def test_no_peeking_outside_the_window(spec: str) -> None:
+    """An obstacle patrolling where the agent never looks changes nothing."""
+    scene = busy_scene(2)
+    res, rec = episode(scene, spec)
+    far = [
+        (r, c)
+        for r in range(24)
+        for c in range(24)
+        if not scene.grid[r, c]
+        and all(max(abs(r - p[0]), abs(c - p[1])) > (FOV - 1) // 2 + 1 for p in res.path)
+    ]
+    assert len(far) >= 2
+    ghost = Obstacle((far[0],), "once")
+    res2, rec2 = episode(busy_scene(2, (ghost,)), spec)
+    assert res2.path == res.path and res2.status == res.status
+    assert signature(rec2.seen) == signature(rec.seen)
+
+
+@pytest.mark.parametrize("spec", [*PLANNERS, "linear"])
+def test_no_peeking_at_the_future(spec: str) -> None:
+    """Obstacles that agree up to time t0 and differ afterwards give the same decisions up to t0."""
+    scene = busy_scene(3)
+    t0 = 15
+    changed = tuple(
+        Obstacle(ob.cells[: t0 + 1] + (ob.cells[t0],) * 50, "once") for ob in scene.obstacles
+    )
+    other = Scene(grid=scene.grid, start=scene.start, goal=scene.goal, obstacles=changed)
+    res, rec = episode(scene, spec)
+    res2, rec2 = episode(other, spec)
+    n = min(t0 + 1, len(rec.seen))
+    assert signature(rec.seen[:n]) == signature(rec2.seen[:n])
+    assert res.path[: n + 1] == res2.path[: n + 1]
+
+
+def crossing() -> Scene:
+    """The agent walks a corridor (row 4); an obstacle crosses it on column 4 as it arrives."""
+    grid = np.ones((9, 9), dtype=bool)
+    grid[4, :] = False
+    grid[:, 4] = False
+    cross = Obstacle(tuple((r, 4) for r in range(9)), "once")
+    return Scene(grid=grid, start=(4, 0), goal=(4, 8), obstacles=(cross,))
+
+
+def test_static_assumption_collides_and_the_space_time_planner_waits() -> None:
+    scene = crossing()
+    astar = make_planner("dynamic_astar_local").plan_scene(scene)
+    assert astar.status.value == "collision" and astar.info["collisions"] == 1
+    assert astar.info["kind"] in ("vertex", "swap")
+    imi = make_planner("dynamic_imipath_astar_local@model=uniform").plan_scene(scene)
+    assert imi.solved and imi.info["collisions"] == 0 and imi.info["waits"] >= 1
+    assert imi.length == 8.0 and imi.steps == 8 + imi.info["waits"]
+    assert any(a == b for a, b in zip(imi.path[:-1], imi.path[1:], strict=True))
+    for t, (a, b) in enumerate(zip(imi.path[:-1], imi.path[1:], strict=True)):
+        assert collision(scene, t, a, b) is None
+    oracle = make_planner("dynamic_oracle").plan_scene(scene)
+    assert oracle.solved and oracle.length == 8.0
+
+
+def test_wall_moves_and_stop_actions() -> None:
+    class Fixed:
+        def __init__(self, moves: list[int]) -> None:
+            self.moves = moves
+
+        def reset(self, *args: Any, **kw: Any) -> None:
+            pass
+
+        def decide(self, ctx: DynamicContext) -> LocalDecision:
+            return LocalDecision(move=self.moves[ctx.time])
+
+    scene = crossing()
+    res = run_dynamic_episode(scene, Fixed([STOP, 2, 0]), name="x", fov=FOV)
+    assert res.status.value == "collision" and res.info["kind"] == "wall"
+    assert res.path == ((4, 0), (4, 0), (4, 1)) and res.info["waits"] == 1
+
+
+def test_scene_planner_spec() -> None:
+    assert scene_planner_spec("imipath_astar_local@mu=1") == "dynamic_imipath_astar_local@mu=1"
+    assert scene_planner_spec("dynamic_oracle") == "dynamic_oracle"
