@@ -63,7 +63,7 @@ def local_of(spec: str) -> Any:
             horizon=FOV,
             mu=0.5,
             eps=1e-6,
-            wait_cost=1.0,
+            wait_cost=0.25,
             prediction="velocity",
             escape="seen",
         )

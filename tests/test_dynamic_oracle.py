@@ -16,9 +16,9 @@ from imipath.grid.core import move_allowed
 from imipath.grid.moves import MOVE_COST, MOVES
 from imipath.grid.scene import Obstacle, Scene, collision, random_walk
 from imipath.planners.dynamic.episode import SpaceTimeOracle
-from imipath.planners.dynamic.spacetime import timed_length
+from imipath.planners.dynamic.spacetime import DEFAULT_WAIT_COST, timed_length
 
-WAIT = 1.0
+WAIT = DEFAULT_WAIT_COST
 
 
 def brute_force(scene: Scene, horizon: int) -> float:

@@ -36,7 +36,7 @@ from __future__ import annotations
 import json
 import os
 import re
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -389,3 +389,78 @@ def scene_positions(scene: Scene, horizon: int) -> np.ndarray:
         for i, cell in enumerate(scene.positions(t)):
             out[t, i] = cell
     return out
+
+
+# --------------------------------------------------------------------------------------------
+# Generation
+# --------------------------------------------------------------------------------------------
+
+OBSTACLE_KINDS: tuple[str, ...] = ("segment", "loop", "walk")
+"""What :func:`generate_scene` draws: a straight patrol back and forth, a rectangular patrol
+loop, or a seeded random walk."""
+
+
+def _segment(grid: np.ndarray, cell: Cell, rng: np.random.Generator, length: int) -> Obstacle:
+    """A straight patrol from ``cell`` in a random direction, as far as ``length`` cells."""
+    k = int(rng.integers(8))
+    cells = [cell]
+    while len(cells) < length and move_allowed(grid, cells[-1], k):
+        cells.append((cells[-1][0] + int(MOVES[k, 0]), cells[-1][1] + int(MOVES[k, 1])))
+    return Obstacle(tuple(cells), "bounce")
+
+
+def _loop(grid: np.ndarray, cell: Cell, rng: np.random.Generator, side: int) -> Obstacle | None:
+    """A clockwise rectangular loop with ``cell`` as its top-left corner, or ``None`` when a
+    perimeter cell is blocked or off the map."""
+    r, c = cell
+    a, b = int(rng.integers(2, side + 1)), int(rng.integers(2, side + 1))
+    cells = (
+        [(r, c + j) for j in range(b)]
+        + [(r + i, c + b) for i in range(a)]
+        + [(r + a, c + b - j) for j in range(b)]
+        + [(r + a - i, c) for i in range(a)]
+    )
+    h, w = grid.shape
+    if any(not (0 <= i < h and 0 <= j < w) or grid[i, j] for i, j in cells):
+        return None
+    return Obstacle(tuple(cells), "loop")
+
+
+def generate_obstacles(
+    grid: np.ndarray,
+    start: Cell,
+    goal: Cell,
+    n: int,
+    rng: np.random.Generator,
+    *,
+    steps: int,
+    kinds: Sequence[str] = OBSTACLE_KINDS,
+    clearance: int = 2,
+) -> tuple[Obstacle, ...]:
+    """``n`` obstacles of random kinds on free cells of ``grid``, none starting within Chebyshev
+    distance ``clearance`` of ``start`` or on ``goal``.
+
+    Patrols are 3 to 10 cells long (loops 2 to 5 cells a side); random walks take ``steps`` steps.
+
+    Raises:
+        SceneError: too few free cells for the obstacles.
+    """
+    free = [
+        (int(r), int(c))
+        for r, c in np.argwhere(~grid)
+        if max(abs(r - start[0]), abs(c - start[1])) > clearance and (r, c) != goal
+    ]
+    if len(free) < n:
+        raise SceneError(f"only {len(free)} free cells for {n} obstacles")
+    out: list[Obstacle] = []
+    while len(out) < n:
+        cell = free[int(rng.integers(len(free)))]
+        kind = kinds[int(rng.integers(len(kinds)))]
+        if kind == "segment":
+            out.append(_segment(grid, cell, rng, int(rng.integers(3, 11))))
+        elif kind == "loop":
+            ob = _loop(grid, cell, rng, 5)
+            out.append(ob if ob is not None else _segment(grid, cell, rng, 6))
+        else:
+            out.append(random_walk(grid, cell, steps, rng))
+    return tuple(out)

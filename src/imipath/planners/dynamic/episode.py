@@ -20,7 +20,7 @@ geometric length (waits add 0); ``steps`` the time steps; ``info`` holds ``waits
 ``plan_time_s`` (time spent in the planner's decisions) and ``explored`` (expansions).
 
 :class:`SpaceTimeOracle` is the reference with full knowledge: space-time A* on the whole map
-against the true obstacle trajectories (waiting allowed, STOP costs ``wait_cost`` = 1).
+against the true obstacle trajectories (waiting allowed, STOP costs ``wait_cost`` = 0.25).
 """
 
 from __future__ import annotations
@@ -38,7 +38,12 @@ from imipath.grid.core import Cell, move_allowed
 from imipath.grid.moves import MOVES, NUM_MOVES, STOP
 from imipath.grid.scene import Scene, collision
 from imipath.observe.window import Knowledge, WindowView, check_fov, check_memory
-from imipath.planners.dynamic.spacetime import MoveTable, spacetime_astar, timed_length
+from imipath.planners.dynamic.spacetime import (
+    DEFAULT_WAIT_COST,
+    MoveTable,
+    spacetime_astar,
+    timed_length,
+)
 from imipath.planners.online import LocalContext, LocalDecision, LocalPlanner, observe_step
 from imipath.planners.result import PlanResult, Status
 from imipath.registry import registered_name
@@ -231,11 +236,11 @@ class SpaceTimeOracle:
     arrive within ``max_steps`` (default ``H * W``).
 
     Attributes:
-        wait_cost: cost of one STOP, > 0 (1: a wait costs as much as a straight move).
+        wait_cost: cost of one STOP, > 0 (default 0.25 of a straight move).
         max_steps: the time horizon; ``None`` = ``H * W``.
     """
 
-    wait_cost: float = 1.0
+    wait_cost: float = DEFAULT_WAIT_COST
     max_steps: int | None = None
 
     registry_name: ClassVar[str] = "dynamic_oracle"

@@ -48,6 +48,7 @@ from imipath.planners.dynamic.episode import (
 from imipath.planners.dynamic.prior import DYNAMIC_MODEL, ActionPrior, resolve_action_prior
 from imipath.planners.dynamic.spacetime import (
     ACTIONS,
+    DEFAULT_WAIT_COST,
     MoveTable,
     action_between,
     spacetime_astar,
@@ -323,7 +324,7 @@ class DynamicImiPathAStarLocal(DynamicOnlinePlanner):
         horizon: steps searched ahead (default 11, the window's side).
         mu: weight of the prior term (0.5, the static planner's).
         eps: inside the log (1e-6).
-        wait_cost: cost of one STOP in the search (1, as the oracle's).
+        wait_cost: cost of one STOP in the search (0.25, as the oracle's).
         prediction: ``"velocity"`` (default) or ``"position"`` after the next step.
         escape: ``"seen"`` (default, the recovery shared with A*_Local) or ``"none"``.
     """
@@ -332,7 +333,7 @@ class DynamicImiPathAStarLocal(DynamicOnlinePlanner):
     horizon: int = 11
     mu: float = 0.5
     eps: float = 1e-6
-    wait_cost: float = 1.0
+    wait_cost: float = DEFAULT_WAIT_COST
     prediction: str = "velocity"
     escape: str = "seen"
 

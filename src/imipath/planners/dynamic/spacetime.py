@@ -31,6 +31,10 @@ from imipath.grid.moves import MOVE_COST, MOVES, NUM_MOVES, STOP
 ACTIONS = NUM_MOVES + 1
 """Actions in dynamic scenes: the eight moves, then STOP."""
 
+DEFAULT_WAIT_COST = 0.25
+"""Cost of one STOP in every space-time search by default (oracle, expert, ImiPath): a quarter of
+a straight move, so waiting for an obstacle to pass beats a detour of a cell or more."""
+
 Conflict = Callable[[int, Cell, Cell], bool]
 """``conflict(k, a, b)``: True when stepping ``a`` (time ``k``) -> ``b`` (time ``k + 1``) hits an
 obstacle."""
@@ -120,7 +124,7 @@ def spacetime_astar(
     conflict: Conflict,
     *,
     horizon: int,
-    wait_cost: float = 1.0,
+    wait_cost: float = DEFAULT_WAIT_COST,
     first_cost: np.ndarray | None = None,
     terminal_at_horizon: bool = False,
 ) -> SpaceTimeResult:
