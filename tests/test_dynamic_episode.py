@@ -73,14 +73,12 @@ def local_of(spec: str) -> Any:
 
 
 def busy_scene(seed: int, extra: tuple[Obstacle, ...] = ()) -> Scene:
-    rng = np.random.default_rng(seed)
-    grid = rng.random((24, 24)) < 0.12
+    grid = np.random.default_rng(seed).random((24, 24)) < 0.12
     grid[0, :] = grid[:, 0] = grid[-1, :] = grid[:, -1] = False
     grid[1:4, 1:4] = False
     grid[-4:-1, -4:-1] = False
-    walks = tuple(
-        random_walk(grid, (int(r), 12), 200, rng) for r in (3, 9, 15, 21) if not grid[r, 12]
-    )
+    grid[:, 12] = False
+    walks = tuple(random_walk(grid, (r, 12), 200, seed + r) for r in (3, 9, 15, 21))
     return Scene(grid=grid, start=(1, 1), goal=(22, 22), obstacles=walks + extra)
 
 
@@ -111,7 +109,8 @@ def test_only_current_cells_inside_the_window_are_seen(spec: str) -> None:
         }
         assert dict(ctx.obstacles) == want
         for i, j in want.values():
-            assert ctx.local.window[i, j] and not ctx.static_window[i, j]
+            on_goal = ctx.local.to_map((i, j)) == scene.goal
+            assert ctx.local.window[i, j] != on_goal and not ctx.static_window[i, j]
 
 
 @pytest.mark.parametrize("spec", [*PLANNERS, "linear"])

@@ -57,7 +57,7 @@ def random_scene(seed: int) -> Scene:
         picks = rng.choice(len(free), size=2 + int(rng.integers(1, 3)), replace=False)
         cells = [(int(free[i][0]), int(free[i][1])) for i in picks]
         start, goal, obstacle_starts = cells[0], cells[1], cells[2:]
-        obstacles = [random_walk(grid, o, 20, rng) for o in obstacle_starts]
+        obstacles = [random_walk(grid, o, 20, seed + i) for i, o in enumerate(obstacle_starts)]
         if rng.random() < 0.5:  # a bounce patrol along a random walk's cells
             obstacles[0] = Obstacle(obstacles[0].cells, "bounce")
         return Scene(grid=grid, start=start, goal=goal, obstacles=tuple(obstacles))

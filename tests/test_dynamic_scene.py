@@ -56,8 +56,8 @@ def test_diagonal_crossing_is_not_a_collision() -> None:
 
 
 def test_random_walk_is_seeded_and_legal() -> None:
-    a = random_walk(GRID, (0, 0), 50, np.random.default_rng(3))
-    b = random_walk(GRID, (0, 0), 50, np.random.default_rng(3))
+    a = random_walk(GRID, (0, 0), 50, 3)
+    b = random_walk(GRID, (0, 0), 50, 3)
     assert a == b and len(a.cells) == 51
     a.check(GRID, corner_cutting=False)  # raises when a step breaks the rules
 
@@ -87,7 +87,7 @@ def test_round_trip(tmp_path: Path) -> None:
     back = read_scene(write_scene(tmp_path / "s.json", scene))
     assert back.obstacles == scene.obstacles
     assert (back.grid == scene.grid).all() and (back.start, back.goal) == ((0, 0), (5, 5))
-    assert back.obstacles[1].mode == "once" and len(back.obstacles[1].cells) == 13
+    assert back.obstacles[1].seed == 1 and len(back.obstacles[1].cells) == 13
 
 
 @pytest.mark.parametrize(

@@ -6,7 +6,8 @@ SpaceTimeOracle` (full knowledge of the obstacles' motion, waiting allowed) in o
 
 - the observation ``(4, W, W)`` float32 of :class:`~imipath.observe.encode.ObservationEncoder`,
   with ``M_O`` = the static window at ``p_k`` with the obstacles' cells at time ``k`` that lie
-  inside it blocked (what the agent sees; nothing of their future), and the history
+  inside it blocked (:func:`~imipath.planners.dynamic.episode.agent_window`: what the agent
+  sees at run time; nothing of their future), and the history
   ``p_0..p_k`` (a wait repeats a cell, which ``M_T`` counts again);
 - the expert action ``p_k -> p_{k+1}``: a move index, or :data:`~imipath.grid.moves.STOP` (8).
 
@@ -34,7 +35,7 @@ from imipath.grid.sampling import generate_instance, instance_rngs
 from imipath.grid.scene import Obstacle, Scene, SceneError, generate_obstacles
 from imipath.observe.encode import ObservationEncoder
 from imipath.observe.window import WindowView
-from imipath.planners.dynamic.episode import SpaceTimeOracle, seen_obstacles
+from imipath.planners.dynamic.episode import SpaceTimeOracle, agent_window, seen_obstacles
 from imipath.planners.dynamic.spacetime import action_between
 
 DEMO_FORMAT = "imipath-dynamic-demos"
@@ -130,9 +131,8 @@ def demonstration(
     obs = np.zeros((n, 4, encoder.fov, encoder.fov), dtype=np.float32)
     actions = np.zeros(n, dtype=np.int64)
     for k in range(n):
-        window = view.crop(path[k])
-        for i, j in seen_obstacles(scene.positions(k), path[k], encoder.fov).values():
-            window[i, j] = True
+        seen = seen_obstacles(scene.positions(k), path[k], encoder.fov)
+        window = agent_window(view.crop(path[k]), seen, path[k], scene.goal)
         encoder.encode(window, path[k], scene.start, scene.goal, path[: k + 1], out=obs[k])
         actions[k] = action_between(path[k], path[k + 1])
     return obs, actions

@@ -25,7 +25,7 @@ File format (JSON, :func:`read_scene` / :func:`write_scene`)::
                    {"mode": "random_walk", "start": [r, c], "steps": 60, "seed": 3}]}
 
 A ``"random_walk"`` entry is expanded on load by :func:`random_walk` (numpy's PCG64 stream of the
-seed) into a ``"once"`` trajectory. Bad input raises a :class:`SceneError`: a malformed file, an
+seed) into a ``"once"`` trajectory, and written back the same way. Bad input raises a :class:`SceneError`: a malformed file, an
 obstacle cell off the map (:class:`ObstacleOffMapError`), on a blocked cell
 (:class:`ObstacleInWallError`), or a step of more than one cell or across a blocked corner
 (:class:`ObstacleJumpError`).
@@ -90,10 +90,13 @@ class Obstacle:
     Attributes:
         cells: the trajectory ``c_0 .. c_{n-1}``, ``(row, col)`` map cells, ``n >= 1``.
         mode: one of :data:`MODES`.
+        seed: for a :func:`random_walk`, the seed it was drawn with (the file then stores the
+            walk as its start, steps and seed); ``None`` otherwise.
     """
 
     cells: tuple[Cell, ...]
     mode: str = "once"
+    seed: int | None = None
 
     def __post_init__(self) -> None:
         if self.mode not in MODES:
@@ -222,7 +225,7 @@ def random_walk(
     grid: np.ndarray,
     start: Cell,
     steps: int,
-    rng: np.random.Generator,
+    seed: int,
     *,
     corner_cutting: bool = False,
     stay: float = 0.1,
@@ -230,7 +233,7 @@ def random_walk(
     """A seeded random walk of ``steps`` steps from ``start`` (a ``"once"`` obstacle).
 
     Each step stays with probability ``stay``, otherwise takes a uniformly drawn legal move on
-    the static map (it stays when no move is legal).
+    the static map (it stays when no move is legal); draws come from ``default_rng(seed)``.
 
     Raises:
         SceneError: ``start`` not a free map cell, or a negative ``steps``.
@@ -238,6 +241,7 @@ def random_walk(
     if steps < 0:
         raise SceneError(f"a random walk needs steps >= 0, got {steps}")
     Obstacle((start,)).check(grid, corner_cutting, "random walk")
+    rng = np.random.default_rng(seed)
     cells = [start]
     for _ in range(steps):
         r, c = cells[-1]
@@ -249,7 +253,7 @@ def random_walk(
             continue
         k = legal[int(rng.integers(len(legal)))]
         cells.append((r + int(MOVES[k, 0]), c + int(MOVES[k, 1])))
-    return Obstacle(tuple(cells), "once")
+    return Obstacle(tuple(cells), "once", seed)
 
 
 # --------------------------------------------------------------------------------------------
@@ -279,7 +283,7 @@ def _obstacle(entry: object, grid: np.ndarray, corner_cutting: bool, where: str)
                 grid,
                 start,
                 int(steps),  # type: ignore[arg-type]
-                np.random.default_rng(int(seed)),  # type: ignore[arg-type]
+                int(seed),  # type: ignore[arg-type]
                 corner_cutting=corner_cutting,
             )
         except SceneError as exc:
@@ -335,8 +339,15 @@ def scene_from_dict(data: object, *, source: str = "<scene>") -> Scene:
     )
 
 
+def _obstacle_dict(ob: Obstacle) -> dict[str, Any]:
+    if ob.seed is not None:
+        start = list(ob.cells[0])
+        return {"mode": "random_walk", "start": start, "steps": len(ob.cells) - 1, "seed": ob.seed}
+    return {"mode": ob.mode, "cells": [list(c) for c in ob.cells]}
+
+
 def scene_to_dict(scene: Scene) -> dict[str, Any]:
-    """The JSON object of a scene (random walks written out as ``"once"`` cells)."""
+    """The JSON object of a scene (a seeded random walk as its start, steps and seed)."""
     return {
         "format": SCENE_FORMAT,
         "version": SCENE_VERSION,
@@ -345,9 +356,7 @@ def scene_to_dict(scene: Scene) -> dict[str, Any]:
         "start": list(scene.start),
         "goal": list(scene.goal),
         "corner_cutting": scene.corner_cutting,
-        "obstacles": [
-            {"mode": ob.mode, "cells": [list(c) for c in ob.cells]} for ob in scene.obstacles
-        ],
+        "obstacles": [_obstacle_dict(ob) for ob in scene.obstacles],
     }
 
 
@@ -462,5 +471,5 @@ def generate_obstacles(
             ob = _loop(grid, cell, rng, 5)
             out.append(ob if ob is not None else _segment(grid, cell, rng, 6))
         else:
-            out.append(random_walk(grid, cell, steps, rng))
+            out.append(random_walk(grid, cell, steps, int(rng.integers(2**31))))
     return tuple(out)

@@ -12,7 +12,9 @@ The planner gets a :class:`DynamicContext`: the static-assumption view ``local``
 :class:`~imipath.planners.online.LocalContext` whose window is the static window with the seen
 obstacles' cells blocked, which is what A*_Local and D* Lite plan on), the static window alone,
 and the seen obstacles by id (ids model tracking between frames; a planner may remember earlier
-frames itself). It never sees the scene.
+frames itself). It never sees the scene. The goal cell is never drawn blocked in the
+static-assumption view (the static planners need a free goal); an obstacle standing on it is
+still in ``obstacles``.
 
 The result's ``path`` has one cell per time step (a wait repeats the cell); ``length`` is its
 geometric length (waits add 0); ``steps`` the time steps; ``info`` holds ``waits``,
@@ -55,7 +57,7 @@ class DynamicContext:
 
     Attributes:
         local: the static-assumption context: its ``window`` is the static window with every
-            seen obstacle's current cell blocked (its knowledge observed that window).
+            seen obstacle's current cell blocked but the goal's (its knowledge observed it).
         static_window: ``(fov, fov)`` bool, the static map around the agent (out-of-map blocked).
         obstacles: seen obstacles, ``id -> window cell`` at time ``t``.
         time: ``t``, the steps taken so far (waits included).
@@ -111,6 +113,20 @@ def seen_obstacles(positions: list[Cell], center: Cell, fov: int) -> dict[int, C
     return out
 
 
+def agent_window(static: np.ndarray, seen: Mapping[int, Cell], pos: Cell, goal: Cell) -> np.ndarray:
+    """The static-assumption window: ``static`` with the ``seen`` obstacles' window cells blocked,
+    except the goal's (the goal is never a wall of this view; static planners need it free)."""
+    out = static.copy()
+    for i, j in seen.values():
+        out[i, j] = True
+    fov = static.shape[0]
+    r = (fov - 1) // 2
+    gi, gj = goal[0] - pos[0] + r, goal[1] - pos[1] + r
+    if 0 <= gi < fov and 0 <= gj < fov:
+        out[gi, gj] = False
+    return out
+
+
 def run_dynamic_episode(
     scene: Scene,
     local: DynamicLocalPlanner,
@@ -161,9 +177,7 @@ def run_dynamic_episode(
             break
         static = view.crop(pos)
         seen = seen_obstacles(scene.positions(t), pos, fov)
-        merged = static.copy()
-        for i, j in seen.values():
-            merged[i, j] = True
+        merged = agent_window(static, seen, pos, scene.goal)
         tic = time.perf_counter()
         ctx = observe_step(
             knowledge, merged, scene.start, scene.goal, path, corner_cutting=scene.corner_cutting
