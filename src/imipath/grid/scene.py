@@ -25,10 +25,10 @@ File format (JSON, :func:`read_scene` / :func:`write_scene`)::
                    {"mode": "random_walk", "start": [r, c], "steps": 60, "seed": 3}]}
 
 A ``"random_walk"`` entry is expanded on load by :func:`random_walk` (numpy's PCG64 stream of the
-seed) into a ``"once"`` trajectory, and written back the same way. Bad input raises a :class:`SceneError`: a malformed file, an
-obstacle cell off the map (:class:`ObstacleOffMapError`), on a blocked cell
-(:class:`ObstacleInWallError`), or a step of more than one cell or across a blocked corner
-(:class:`ObstacleJumpError`).
+seed) into a ``"once"`` trajectory, and written back the same way. Bad input raises a
+:class:`SceneError`: a malformed file, an obstacle cell off the map
+(:class:`ObstacleOffMapError`), on a blocked cell (:class:`ObstacleInWallError`), or a step
+of more than one cell or across a blocked corner (:class:`ObstacleJumpError`).
 """
 
 from __future__ import annotations
