@@ -66,6 +66,7 @@ def local_of(spec: str) -> Any:
             wait_cost=0.25,
             prediction="velocity",
             escape="seen",
+            clearance=1.0,
         )
     planner = make_planner(spec, fov=FOV)
     assert isinstance(planner, DynamicOnlinePlanner)
@@ -164,7 +165,7 @@ def test_static_assumption_collides_and_the_space_time_planner_waits() -> None:
     assert astar.info["kind"] in ("vertex", "swap")
     imi = make_planner("dynamic_imipath_astar_local@model=uniform").plan_scene(scene)
     assert imi.solved and imi.info["collisions"] == 0 and imi.info["waits"] >= 1
-    assert imi.length == 8.0 and imi.steps == 8 + imi.info["waits"]
+    assert imi.steps == round(imi.length) + imi.info["waits"]  # straight moves only
     assert any(a == b for a, b in zip(imi.path[:-1], imi.path[1:], strict=True))
     for t, (a, b) in enumerate(zip(imi.path[:-1], imi.path[1:], strict=True)):
         assert collision(scene, t, a, b) is None

@@ -21,6 +21,7 @@ from __future__ import annotations
 import io
 import json
 import os
+from collections.abc import Sequence
 from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 from typing import Any
@@ -31,7 +32,7 @@ from imipath.atomic import atomic_write
 from imipath.errors import DatasetError
 from imipath.grid.core import Cell
 from imipath.grid.moves import MOVES
-from imipath.grid.sampling import generate_instance, instance_rngs
+from imipath.grid.sampling import generate_instance
 from imipath.grid.scene import Obstacle, Scene, SceneError, generate_obstacles
 from imipath.observe.encode import ObservationEncoder
 from imipath.observe.window import WindowView
@@ -95,18 +96,19 @@ def crossing_obstacle(
 
 def solvable_scenes(
     config: SceneConfig,
-    seed: int,
+    seed: int | Sequence[int],
     n: int,
     *,
     oracle: SpaceTimeOracle | None = None,
     crossings: int = 0,
 ) -> list[tuple[Scene, Any]]:
-    """``n`` scenes the oracle solves, with its result; scene ``i`` draws from stream ``i`` of
-    the seed (:func:`~imipath.grid.sampling.instance_rngs`) until one is solvable. ``crossings``:
-    up to that many :func:`crossing_obstacle` walkers added to each scene (training data)."""
+    """``n`` scenes the oracle solves, with its result; scene ``i`` draws from child ``i`` of
+    ``SeedSequence(seed)`` (the same whatever ``n``) until one is solvable. ``crossings``: up to
+    that many :func:`crossing_obstacle` walkers added to each scene (training data)."""
     oracle = oracle or SpaceTimeOracle()
     out = []
-    for i, rng in enumerate(instance_rngs(seed, n)):
+    children = np.random.SeedSequence(seed).spawn(n)
+    for i, rng in enumerate(np.random.default_rng(c) for c in children):
         while True:
             scene = draw_scene(config, rng, f"{i:03d}")
             if crossings:

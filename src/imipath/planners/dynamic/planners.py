@@ -6,14 +6,18 @@
 - ``dynamic_imipath_astar_local``: ImiPath_A*_Local in space-time inside the window. Each step
   it runs :func:`~.spacetime.spacetime_astar` on the static window from the agent to
   ``g_local`` (or to the target of the shared ``"seen"`` recovery while the goal cue is stale,
-  as A*_Local), up to ``horizon`` steps ahead, over the obstacles it sees now. Prediction: at the
-  next step every cell a seen obstacle can reach (its cell and its legal moves: the worst case of
-  the one-cell rule, so the first step is safe whatever the obstacle does); later, constant
-  velocity (the last observed step of each obstacle seen in both frames, repeated while legal;
-  an obstacle first seen now stays). The prior: phi over the nine actions, evaluated once per
+  as A*_Local, its belief built from the static windows), up to ``horizon`` steps ahead, over the
+  obstacles it sees now. Prediction, from each obstacle's track (its cells over the consecutive
+  steps it was in view; ids model tracking): when the track repeats with a period ``P`` over at
+  least ``max(2 P, 12)`` steps (a patrol, or an obstacle standing still, watched long enough), the
+  period is continued; otherwise, at the next step every cell the obstacle can reach (its cell and
+  its legal moves: the worst case of the one-cell rule, so that step is safe whatever it does),
+  and later constant velocity (its last observed step, repeated while legal; a newly seen obstacle
+  stays). The prior: phi over the nine actions, evaluated once per
   step at the agent's observation, charges ``-mu * log(phi(a_0) + eps)`` on the first action
-  ``a_0`` of every plan, moves and STOP alike. When no first action is safe under the worst case,
-  the search is repeated with the constant-velocity prediction only; when that fails too it waits.
+  ``a_0`` of every plan, moves and STOP alike; ``clearance`` (1) is charged on a first action
+  into a cell within two steps of an obstacle without an observed period. When no first action
+  is safe, it takes the one fewest obstacles can reach (their reachable cells weighed equally).
 - ``dynamic_stapnet``: STAPNet alone: the most probable of the nine actions that are legal now
   (moves into walls or into a seen obstacle's current cell are masked; STOP always is legal).
 - ``dynamic_oracle``: :class:`~.episode.SpaceTimeOracle` (full knowledge, the reference).
@@ -161,6 +165,28 @@ class DynamicDStarLite(DynamicOnlinePlanner):
         return StaticAssumption(DStarLitePlanner())
 
 
+MAX_PERIOD = 20
+"""Longest obstacle period the space-time planner looks for in what it observed."""
+
+MIN_REPEATS = 12
+"""Observed steps a period must explain before it is trusted (and two full periods at least)."""
+
+
+def observed_period(track: list[Cell]) -> int | None:
+    """The smallest period ``P <= MAX_PERIOD`` with ``track[j] == track[j + P]`` over the last
+    ``max(2 P, MIN_REPEATS)`` observations, or ``None`` (too short, or no period)."""
+    n = len(track)
+    for p in range(1, min(MAX_PERIOD, n // 2) + 1):
+        span = max(2 * p, MIN_REPEATS)
+        if span > n:
+            break
+        if track[-1] == track[-1 - p] and all(
+            track[j] == track[j + p] for j in range(n - span, n - p)
+        ):
+            return p
+    return None
+
+
 def _check_model(model: object) -> str:
     if not isinstance(model, str) or not model:
         raise ConfigError(f"model must be a model name or path, got {model!r}")
@@ -195,6 +221,8 @@ class SpaceTimeLocalPlanner:
         wait_cost: cost of one STOP in the search.
         prediction: one of :data:`PREDICTIONS`.
         escape: the stale-cue rule shared with A*_Local (``"seen"`` or ``"none"``).
+        clearance: extra cost of a first action into a cell two steps or less from an obstacle
+            without an observed period (keeps the agent from being cornered), >= 0.
     """
 
     def __init__(
@@ -207,8 +235,10 @@ class SpaceTimeLocalPlanner:
         wait_cost: float,
         prediction: str,
         escape: str,
+        clearance: float,
     ) -> None:
         self.track = ObservationTrack(prior) if prior is not None else None
+        self.clearance = clearance
         self.horizon = horizon
         self.mu = mu
         self.eps = eps
@@ -216,65 +246,86 @@ class SpaceTimeLocalPlanner:
         self.prediction = prediction
         self.escape = escape
         self.recovery = make_recovery(escape)
-        self._last: dict[int, Cell] = {}
-        self._last_time = -2
+        self._tracks: dict[int, list[Cell]] = {}
+        self._seen_at: dict[int, int] = {}
 
     def reset(
         self, shape: tuple[int, int], start: Cell, goal: Cell, *, rng: np.random.Generator
     ) -> None:
         """Forget the previous episode's frames and recovery state."""
         del start, rng
-        self._last, self._last_time = {}, -2
+        self._tracks, self._seen_at = {}, {}
         if self.recovery is not None:
             self.recovery.reset(shape, goal)
 
-    def _velocities(self, ctx: DynamicContext) -> dict[int, Cell]:
-        """Each seen obstacle's last observed step (0 when it was not seen the step before)."""
+    def _observe(self, ctx: DynamicContext) -> None:
+        """Extend each seen obstacle's track (its map cells at consecutive steps; a track
+        restarts when the obstacle was out of view the step before)."""
         loc = ctx.local
-        out = {}
-        for i, (wi, wj) in ctx.obstacles.items():
-            now = loc.to_map((wi, wj))
-            before = self._last.get(i) if self._last_time == ctx.time - 1 else None
-            out[i] = (0, 0) if before is None else (now[0] - before[0], now[1] - before[1])
-        self._last = {i: loc.to_map(c) for i, c in ctx.obstacles.items()}
-        self._last_time = ctx.time
-        return out
+        for i, cell in ctx.obstacles.items():
+            track = self._tracks.get(i)
+            if track is None or self._seen_at.get(i) != ctx.time - 1:
+                track = self._tracks[i] = []
+            track.append(loc.to_map(cell))
+            self._seen_at[i] = ctx.time
+            del track[: -2 * MAX_PERIOD]
 
-    def _layers(
-        self, ctx: DynamicContext, vel: dict[int, Cell], worst_first: bool
-    ) -> tuple[list[set[Cell]], list[set[tuple[Cell, Cell]]]]:
-        """Predicted obstacle cells per time ``k = 0..horizon`` and their steps, window coords;
-        ``worst_first``: every cell an obstacle can reach at ``k = 1``."""
-        win = ctx.static_window
-        cells: list[set[Cell]] = [set(ctx.obstacles.values())]
-        steps: list[set[tuple[Cell, Cell]]] = []
-        current = dict(ctx.obstacles)
+    def _forecast(self, track: list[Cell], win: np.ndarray, loc: Any) -> tuple[list[Cell], bool]:
+        """Predicted map cells at ``k = 1..horizon`` and whether they repeat an observed period."""
+        period = observed_period(track)
+        out: list[Cell] = []
+        if period is not None:
+            seq = list(track)
+            for _ in range(self.horizon):
+                seq.append(seq[-period])
+                out.append(seq[-1])
+            return out, True
+        last = track[-1]
+        dr, dc = (0, 0)
+        if self.prediction == "velocity" and len(track) >= 2:
+            dr, dc = last[0] - track[-2][0], last[1] - track[-2][1]
         fov = win.shape[0]
-        for k in range(1, self.horizon + 1):
-            nxt: dict[int, Cell] = {}
-            for i, (r, c) in current.items():
-                dr, dc = vel[i] if self.prediction == "velocity" else (0, 0)
-                cand = (r + dr, c + dc)
-                ok = 0 <= cand[0] < fov and 0 <= cand[1] < fov and is_step(win, (r, c), cand)
-                nxt[i] = cand if ok else (r, c)
-            layer = set(nxt.values())
-            if k == 1 and worst_first:
-                for r, c in ctx.obstacles.values():
-                    layer.update(
-                        (r + int(MOVES[m, 0]), c + int(MOVES[m, 1]))
-                        for m in range(NUM_MOVES)
-                        if move_allowed(win, (r, c), m)
-                    )
-            steps.append({(current[i], nxt[i]) for i in current})
-            cells.append(layer)
-            current = nxt
+        for _ in range(self.horizon):
+            a = loc.to_window(last)
+            b = (a[0] + dr, a[1] + dc)
+            if 0 <= b[0] < fov and 0 <= b[1] < fov and is_step(win, a, b):
+                last = loc.to_map(b)
+            out.append(last)
+        return out, False
+
+    def _layers(self, ctx: DynamicContext) -> tuple[list[set[Cell]], list[set[tuple[Cell, Cell]]]]:
+        """Predicted obstacle cells per time ``k = 0..horizon`` and their steps, window coords
+        (at ``k = 1`` every cell an obstacle without an observed period can reach)."""
+        loc, win = ctx.local, ctx.static_window
+        cells: list[set[Cell]] = [set(ctx.obstacles.values())] + [
+            set() for _ in range(self.horizon)
+        ]
+        steps: list[set[tuple[Cell, Cell]]] = [set() for _ in range(self.horizon)]
+        for i, now in ctx.obstacles.items():
+            future, periodic = self._forecast(self._tracks[i], win, loc)
+            prev = now
+            for k, cell in enumerate(future, start=1):
+                w = loc.to_window(cell)
+                cells[k].add(w)
+                steps[k - 1].add((prev, w))
+                prev = w
+            if not periodic:
+                r, c = now
+                cells[1].update(
+                    (r + int(MOVES[m, 0]), c + int(MOVES[m, 1]))
+                    for m in range(NUM_MOVES)
+                    if move_allowed(win, now, m)
+                )
+                cells[1].add(now)
         return cells, steps
 
     def _target(self, ctx: DynamicContext) -> tuple[Cell, int]:
         """The window cell to search to (``g_local``, or the recovery's target) and the
         recovery's expansions."""
         loc = ctx.local
-        rec = self.recovery.step(loc) if self.recovery is not None else None
+        # The recovery's belief takes the static window: a moving obstacle is no wall to remember.
+        static = dataclasses.replace(loc, window=ctx.static_window)
+        rec = self.recovery.step(static) if self.recovery is not None else None
         if rec is not None and rec.target is not None:
             return rec.target, rec.expansions
         return loc.to_window(loc.g_local), 0
@@ -283,36 +334,66 @@ class SpaceTimeLocalPlanner:
         """Search space-time inside the window; execute the first action."""
         loc = ctx.local
         target, spent = self._target(ctx)
-        first = None
+        first = np.zeros(ACTIONS)
         if self.track is not None:
             phi = self.track.probs(ctx)
-            first = np.maximum(-self.mu * np.log(phi.astype(np.float64) + self.eps), 0.0)
+            first += np.maximum(-self.mu * np.log(phi.astype(np.float64) + self.eps), 0.0)
         table = MoveTable(ctx.static_window, corner_cutting=loc.corner_cutting)
-        vel = self._velocities(ctx)
-        for worst_first in (True, False):
-            cells, steps = self._layers(ctx, vel, worst_first)
+        self._observe(ctx)
+        if self.clearance > 0:
+            first += self.clearance * self._near_unpredictable(ctx)
+        cells, steps = self._layers(ctx)
 
-            def conflict(k: int, a: Cell, b: Cell) -> bool:
-                return b in cells[k + 1] or (a != b and (b, a) in steps[k])  # noqa: B023
+        def conflict(k: int, a: Cell, b: Cell) -> bool:
+            return b in cells[k + 1] or (a != b and (b, a) in steps[k])
 
-            found = spacetime_astar(
-                table,
-                loc.center,
-                target,
-                conflict,
-                horizon=self.horizon,
-                wait_cost=self.wait_cost,
-                first_cost=first,
-                terminal_at_horizon=True,
+        found = spacetime_astar(
+            table,
+            loc.center,
+            target,
+            conflict,
+            horizon=self.horizon,
+            wait_cost=self.wait_cost,
+            first_cost=first,
+            terminal_at_horizon=True,
+        )
+        spent += found.expansions
+        if found.found and len(found.path) >= 2:
+            return LocalDecision(
+                move=action_between(found.path[0], found.path[1]),
+                expansions=spent,
+                plan=tuple(loc.to_map(c) for c in found.path),
             )
-            spent += found.expansions
-            if found.found and len(found.path) >= 2:
-                return LocalDecision(
-                    move=action_between(found.path[0], found.path[1]),
-                    expansions=spent,
-                    plan=tuple(loc.to_map(c) for c in found.path),
-                )
-        return LocalDecision(move=STOP, expansions=spent)
+        return LocalDecision(move=self._least_risk(ctx, table, target), expansions=spent)
+
+    def _near_unpredictable(self, ctx: DynamicContext) -> np.ndarray:
+        """``(9,)``: 1 where the action's cell lies within two steps (Chebyshev 2) of an obstacle
+        whose motion shows no period, else 0."""
+        wild = [c for i, c in ctx.obstacles.items() if observed_period(self._tracks[i]) is None]
+        r = ctx.local.center
+        out = np.zeros(ACTIONS)
+        for a in range(ACTIONS):
+            dr, dc = (0, 0) if a == STOP else (int(MOVES[a, 0]), int(MOVES[a, 1]))
+            cell = (r[0] + dr, r[1] + dc)
+            out[a] = any(max(abs(cell[0] - o[0]), abs(cell[1] - o[1])) <= 2 for o in wild)
+        return out
+
+    def _least_risk(self, ctx: DynamicContext, table: MoveTable, target: Cell) -> int:
+        """No action is safe: the one whose cell the fewest obstacles can reach next, weighing
+        each obstacle's reachable cells equally (ties: closer to ``target``, then STOP first)."""
+        win, center = ctx.static_window, ctx.local.center
+        risk: dict[Cell, float] = {}
+        for now in ctx.obstacles.values():
+            reach = [now] + [
+                (now[0] + int(MOVES[m, 0]), now[1] + int(MOVES[m, 1]))
+                for m in range(NUM_MOVES)
+                if move_allowed(win, now, m)
+            ]
+            for cell in reach:
+                risk[cell] = risk.get(cell, 0.0) + 1.0 / len(reach)
+        field = table.field(target)
+        options = [(STOP, center)] + [(k, nxt) for k, nxt, _ in table.moves(center)]
+        return min(options, key=lambda kc: (risk.get(kc[1], 0.0), field[kc[1]]))[0]
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -327,6 +408,8 @@ class DynamicImiPathAStarLocal(DynamicOnlinePlanner):
         wait_cost: cost of one STOP in the search (0.25, as the oracle's).
         prediction: ``"velocity"`` (default) or ``"position"`` after the next step.
         escape: ``"seen"`` (default, the recovery shared with A*_Local) or ``"none"``.
+        clearance: cost of a first action into a cell within two steps of an obstacle whose
+            motion shows no period (1; 0 turns it off).
     """
 
     model: str = DYNAMIC_MODEL
@@ -336,6 +419,7 @@ class DynamicImiPathAStarLocal(DynamicOnlinePlanner):
     wait_cost: float = DEFAULT_WAIT_COST
     prediction: str = "velocity"
     escape: str = "seen"
+    clearance: float = 1.0
 
     registry_name: ClassVar[str] = "dynamic_imipath_astar_local"
 
@@ -344,7 +428,7 @@ class DynamicImiPathAStarLocal(DynamicOnlinePlanner):
         _check_model(self.model)
         if isinstance(self.horizon, bool) or not isinstance(self.horizon, int) or self.horizon < 1:
             raise ConfigError(f"horizon must be an integer >= 1, got {self.horizon!r}")
-        for key, low in (("mu", 0.0), ("eps", 1e-12), ("wait_cost", 1e-9)):
+        for key, low in (("mu", 0.0), ("eps", 1e-12), ("wait_cost", 1e-9), ("clearance", 0.0)):
             value = getattr(self, key)
             if isinstance(value, bool) or not isinstance(value, int | float):
                 raise ConfigError(f"{key} must be a number, got {value!r}")
@@ -366,6 +450,7 @@ class DynamicImiPathAStarLocal(DynamicOnlinePlanner):
             wait_cost=float(self.wait_cost),
             prediction=self.prediction,
             escape=self.escape,
+            clearance=float(self.clearance),
         )
 
 

@@ -8,10 +8,12 @@ under the corner rule), cost 1 or sqrt(2), or STOP (index 8), cost ``wait_cost``
 the first action when given; it is carried by every descendant of that first step).
 
 Ordering and counting follow the static core (:mod:`imipath.planners.astar`): lower
-``f = g + h`` first (``h`` the octile distance to the goal, admissible because every action costs
-at least its octile progress and ``first_cost`` >= 0), then higher ``g``, then first in, first
+``f = g + h`` first, then higher ``g``, then first in, first
 out; closed states are never reopened; ``expansions`` counts popped and expanded states (not the
-goal pop). Times run up to ``horizon``: with ``terminal_at_horizon`` a state at ``k = horizon``
+goal pop). ``h`` is the static map's exact cost-to-go to the goal (a Dijkstra field, moving
+obstacles ignored): admissible and consistent, since obstacles and waits only add cost and
+``first_cost`` >= 0; cells that cannot reach the goal are never entered. Times run up to
+``horizon``: with ``terminal_at_horizon`` a state at ``k = horizon``
 is a goal whose cost is ``g + h`` (a receding-horizon search returns the best partial plan),
 otherwise it has no successors (the search is optimal among plans that arrive by ``horizon``).
 """
@@ -27,6 +29,7 @@ import numpy as np
 
 from imipath.grid.core import Cell, move_allowed
 from imipath.grid.moves import MOVE_COST, MOVES, NUM_MOVES, STOP
+from imipath.planners.dijkstra import distance_field
 
 ACTIONS = NUM_MOVES + 1
 """Actions in dynamic scenes: the eight moves, then STOP."""
@@ -38,8 +41,6 @@ a straight move, so waiting for an obstacle to pass beats a detour of a cell or 
 Conflict = Callable[[int, Cell, Cell], bool]
 """``conflict(k, a, b)``: True when stepping ``a`` (time ``k``) -> ``b`` (time ``k + 1``) hits an
 obstacle."""
-
-_SQRT2_M1 = math.sqrt(2.0) - 1.0
 
 
 def action_between(a: Cell, b: Cell) -> int:
@@ -86,11 +87,6 @@ class SpaceTimeResult:
     reached_goal: bool
 
 
-def _octile(a: Cell, b: Cell) -> float:
-    dr, dc = abs(a[0] - b[0]), abs(a[1] - b[1])
-    return (dr + _SQRT2_M1 * dc) if dr >= dc else (dc + _SQRT2_M1 * dr)
-
-
 class MoveTable:
     """The legal moves of every free cell of a static map, computed once per map.
 
@@ -103,6 +99,15 @@ class MoveTable:
         self.grid = grid
         self.corner_cutting = corner_cutting
         self._moves: dict[Cell, list[tuple[int, Cell, float]]] = {}
+        self._fields: dict[Cell, np.ndarray] = {}
+
+    def field(self, goal: Cell) -> np.ndarray:
+        """``(H, W)`` exact static cost-to-go to ``goal`` (inf where it cannot be reached)."""
+        out = self._fields.get(goal)
+        if out is None:
+            out = distance_field(self.grid, goal, corner_cutting=self.corner_cutting)
+            self._fields[goal] = out
+        return out
 
     def moves(self, cell: Cell) -> list[tuple[int, Cell, float]]:
         """``(action, next cell, cost)`` of the legal moves from ``cell`` (STOP not included)."""
@@ -131,7 +136,7 @@ def spacetime_astar(
     """Space-time A* from ``(start, 0)`` to ``goal`` (see the module docstring).
 
     Args:
-        table: the static map's moves.
+        table: the static map's moves (its ``field`` of ``goal`` is the heuristic).
         start: the agent's cell at ``k = 0``.
         goal: the target cell.
         conflict: the obstacle test of one step.
@@ -140,7 +145,12 @@ def spacetime_astar(
         first_cost: optional ``(9,)`` costs >= 0 charged on the first action (moves, STOP).
         terminal_at_horizon: treat states at ``horizon`` as goals with cost ``g + h``.
     """
-    h0 = _octile(start, goal)
+    field = table.field(goal)
+    h0 = float(field[start])
+    if math.isinf(h0):
+        return SpaceTimeResult(
+            found=False, path=(), cost=math.inf, expansions=0, reached_goal=False
+        )
     counter = 0
     heap: list[tuple[float, float, int, Cell, int]] = [(h0, -0.0, 0, start, 0)]  # (f, -g, n, ...)
     best_g: dict[tuple[Cell, int], float] = {(start, 0): 0.0}
@@ -182,7 +192,7 @@ def spacetime_astar(
             best_g[key] = g_new
             parent[key] = state
             counter += 1
-            heapq.heappush(heap, (g_new + _octile(nxt, goal), -g_new, counter, nxt, k + 1))
+            heapq.heappush(heap, (g_new + float(field[nxt]), -g_new, counter, nxt, k + 1))
     return SpaceTimeResult(
         found=False, path=(), cost=math.inf, expansions=expansions, reached_goal=False
     )
