@@ -41,7 +41,7 @@ CROSSINGS = 3
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--work", type=Path, default=ROOT / "runs" / "dynamic")
-    parser.add_argument("--scenes", type=int, default=3000)
+    parser.add_argument("--scenes", type=int, default=2500)
     parser.add_argument("--epochs", type=int, default=DynamicTrainConfig.epochs)
     args = parser.parse_args(argv)
     torch.set_num_threads(1)

@@ -53,7 +53,7 @@ class DynamicTrainConfig:
     """
 
     model_config: str = "default"
-    epochs: int = 12
+    epochs: int = 6
     batch_size: int = 256
     lr: float = 2e-3
     weight_decay: float = 1e-4
