@@ -70,6 +70,10 @@ def run(args: argparse.Namespace) -> int:
         print(_list())
         return EXIT_OK
     require_options(args, "bench", ("suite", "planners", "out"), " (or --list to see the suites)")
+    if args.suite == "dynamic":
+        from imipath.cli.dynamic import run_bench_dynamic
+
+        return run_bench_dynamic(args)
     planners = [p.strip() for p in args.planners.split(",") if p.strip()]
     suite = load_suite(args.suite, data_dir=args.data_dir)
     if args.limit is not None:

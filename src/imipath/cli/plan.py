@@ -40,6 +40,7 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
         help="animate an online planner's episode (.gif; .mp4 when ffmpeg is installed)",
     )
     p.add_argument("--list-planners", action="store_true", help="list planner names and exit")
+    p.add_argument("--scene", metavar="F.json", help="plan in a dynamic scene file instead")
     p.set_defaults(run=run)
 
 
@@ -57,6 +58,10 @@ def run(args: argparse.Namespace) -> int:
     if args.list_planners:
         print("\n".join(available_planners()))
         return EXIT_OK
+    if args.scene:
+        from imipath.cli.dynamic import run_scene_plan
+
+        return run_scene_plan(args)
     if args.map is None or args.start is None or args.goal is None:
         raise QueryError("plan needs --map PATH, --start R,C and --goal R,C")
     if args.plot:

@@ -35,7 +35,7 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
         metavar="SET",
         help="paper (Tables 1, 2, 3, 5, 6 on the paper suites; default), generated (the same "
         "tables on our generated suites, with 64x64), classical (A*_Global, A*_Local, D* Lite on "
-        "every suite), all, or comma-separated table names such as tab_astar or "
+        "every suite), dynamic (Table 4 and the dynamic suite), all, or comma-separated table names such as tab_astar or "
         "tab_astar__generated",
     )
     p.add_argument(
@@ -108,6 +108,10 @@ def run(args: argparse.Namespace) -> int:
     from imipath.cli.exit_codes import EXIT_OK
     from imipath.evaluation.reproduce import reproduce
 
+    if args.tables == "dynamic":
+        from imipath.cli.dynamic import run_reproduce_dynamic
+
+        return run_reproduce_dynamic(args)
     tables = select_tables(args.tables)
     if args.suites:
         tables = only_suites(tables, [n.strip() for n in args.suites.split(",") if n.strip()])

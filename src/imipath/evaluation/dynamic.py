@@ -45,6 +45,7 @@ from imipath.planners import make_planner
 from imipath.planners.base import warm_up
 from imipath.planners.dynamic.episode import SpaceTimeOracle
 from imipath.planners.dynamic.planners import DynamicOnlinePlanner, scene_planner_spec
+from imipath.registry import SPEC_SEPARATOR
 
 DYNAMIC_SUITE = "dynamic"
 DYNAMIC_SUITE_VERSION = 1
@@ -291,7 +292,8 @@ def table4_markdown(per_scenario: dict[str, list[dict[str, Any]]]) -> str:
     ]
     for label, summary in per_scenario.items():
         for s in summary:
-            p = paper.get(("tab:dynamic", label, PAPER_NAMES.get(s["planner"], "")))
+            base = s["planner"].partition(SPEC_SEPARATOR)[0]
+            p = paper.get(("tab:dynamic", label, PAPER_NAMES.get(base, "")))
             theirs = (
                 f"{p.apl_mean:.3f} | {p.time_s:.3e} | {p.sr_pct:.0f} | {p.explored_mean:.0f}"
                 if p

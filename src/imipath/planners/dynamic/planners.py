@@ -498,5 +498,9 @@ class DynamicSTAPNet(DynamicOnlinePlanner):
 
 def scene_planner_spec(spec: str) -> str:
     """The dynamic counterpart of a planner spec: ``astar_local@escape=none`` ->
-    ``dynamic_astar_local@escape=none``; a ``dynamic_`` spec is returned as it is."""
-    return spec if spec.startswith(DYNAMIC_PREFIX) else DYNAMIC_PREFIX + spec.lstrip(SPEC_SEPARATOR)
+    ``dynamic_astar_local@escape=none``, ``astar_global`` (full knowledge) -> ``dynamic_oracle``;
+    a ``dynamic_`` spec is returned as it is."""
+    if spec.startswith(DYNAMIC_PREFIX):
+        return spec
+    name, sep, rest = spec.partition(SPEC_SEPARATOR)
+    return ("dynamic_oracle" if name == "astar_global" else DYNAMIC_PREFIX + name) + sep + rest
