@@ -19,7 +19,7 @@ def _dynamic_options(args: argparse.Namespace) -> dict[str, object]:
 
 
 def run_scene_plan(args: argparse.Namespace) -> int:
-    """``imipath plan --scene F``: one episode in a scene file; exit 0 solved, 3 not, 2 bad input."""
+    """``imipath plan --scene F``: one episode in a scene file (exit 0 solved, 3 not, 2 bad)."""
     from imipath.cli.exit_codes import EXIT_NOT_SOLVED, EXIT_OK
     from imipath.grid.scene import read_scene
     from imipath.planners import make_planner

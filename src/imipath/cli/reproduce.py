@@ -35,8 +35,8 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
         metavar="SET",
         help="paper (Tables 1, 2, 3, 5, 6 on the paper suites; default), generated (the same "
         "tables on our generated suites, with 64x64), classical (A*_Global, A*_Local, D* Lite on "
-        "every suite), dynamic (Table 4 and the dynamic suite), all, or comma-separated table names such as tab_astar or "
-        "tab_astar__generated",
+        "every suite), dynamic (Table 4 and the dynamic suite), all, or comma-separated table "
+        "names such as tab_astar or tab_astar__generated",
     )
     p.add_argument(
         "--suites",
