@@ -69,6 +69,27 @@ class DynamicContext:
     time: int
 
 
+@dataclass(frozen=True, kw_only=True)
+class DynamicStep:
+    """One decision of a recorded episode (for animations).
+
+    Attributes:
+        time: ``t``.
+        position: the agent's cell at ``t``, map coords.
+        obstacles: every obstacle's cell at ``t`` (the world's, for drawing), map coords.
+        seen: ids of the obstacles inside the window at ``t``.
+        action: the action taken (a move index or STOP).
+        plan: the planner's plan from the agent, map coords (may be empty).
+    """
+
+    time: int
+    position: Cell
+    obstacles: tuple[Cell, ...]
+    seen: tuple[int, ...]
+    action: int
+    plan: tuple[Cell, ...]
+
+
 @runtime_checkable
 class DynamicLocalPlanner(Protocol):
     """Decides one action (a move index, or STOP) per step from a :class:`DynamicContext`."""
@@ -137,6 +158,7 @@ def run_dynamic_episode(
     max_steps: int | None = None,
     rng: np.random.Generator | int | None = None,
     info: Mapping[str, Any] | None = None,
+    record: list[DynamicStep] | None = None,
 ) -> PlanResult:
     """Run one episode in ``scene`` under the ``fov x fov`` view (see the module docstring).
 
@@ -149,6 +171,7 @@ def run_dynamic_episode(
         max_steps: time budget (waits count); ``None`` = ``H * W``.
         rng: passed to ``local.reset``; seed 0 when ``None``.
         info: extras recorded in ``PlanResult.info``.
+        record: when given, one :class:`DynamicStep` per decision is appended to it.
 
     Raises:
         ConfigError: bad ``fov``, ``memory`` or ``max_steps``.
@@ -176,7 +199,8 @@ def run_dynamic_episode(
         if t == budget:
             break
         static = view.crop(pos)
-        seen = seen_obstacles(scene.positions(t), pos, fov)
+        now = scene.positions(t)
+        seen = seen_obstacles(now, pos, fov)
         merged = agent_window(static, seen, pos, scene.goal)
         tic = time.perf_counter()
         ctx = observe_step(
@@ -188,6 +212,17 @@ def run_dynamic_episode(
         plan_time += time.perf_counter() - tic
         expansions += int(decision.expansions)
         k = STOP if decision.move is None else int(decision.move)
+        if record is not None:
+            record.append(
+                DynamicStep(
+                    time=t,
+                    position=pos,
+                    obstacles=tuple(now),
+                    seen=tuple(seen),
+                    action=k,
+                    plan=decision.plan,
+                )
+            )
         if k == STOP:
             nxt = pos
             waits += 1
