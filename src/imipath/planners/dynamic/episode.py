@@ -16,6 +16,10 @@ frames itself). It never sees the scene. The goal cell is never drawn blocked in
 static-assumption view (the static planners need a free goal); an obstacle standing on it is
 still in ``obstacles``.
 
+A planner with no move (``move=None``) waits while an obstacle is in view (it may clear the
+way); with none in view the static map alone stops it and the episode ends with
+``Status.NO_PATH``, as a static planner's would.
+
 The result's ``path`` has one cell per time step (a wait repeats the cell); ``length`` is its
 geometric length (waits add 0); ``steps`` the time steps; ``info`` holds ``waits``,
 ``collisions`` (0 or 1), the collision's ``kind``/``obstacle``/``time`` when there was one,
@@ -107,7 +111,7 @@ class DynamicLocalPlanner(Protocol):
 
 class StaticAssumption:
     """A static planner in a dynamic scene: it plans on the window with the seen obstacles as
-    walls, replanning every step; when it has no move it waits (the obstacle may leave)."""
+    walls, replanning every step (no move: see the module docstring)."""
 
     def __init__(self, local: LocalPlanner) -> None:
         self.inner = local
@@ -211,6 +215,9 @@ def run_dynamic_episode(
         )
         plan_time += time.perf_counter() - tic
         expansions += int(decision.expansions)
+        if decision.move is None and not seen:
+            status = Status.NO_PATH  # no move, and nothing in view that could clear the way
+            break
         k = STOP if decision.move is None else int(decision.move)
         if record is not None:
             record.append(

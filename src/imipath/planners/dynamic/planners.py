@@ -2,7 +2,7 @@
 
 - ``dynamic_astar_local`` / ``dynamic_dstar_lite``: A*_Local and D* Lite unchanged, replanning
   every step on the window with the seen obstacles' current cells as walls (the static
-  assumption); when they have no move they wait.
+  assumption); when they have no move they wait while an obstacle is in view.
 - ``dynamic_imipath_astar_local``: ImiPath_A*_Local in space-time inside the window. Each step
   it runs :func:`~.spacetime.spacetime_astar` on the static window from the agent to
   ``g_local`` (or to the target of the shared ``"seen"`` recovery while the goal cue is stale,
@@ -19,7 +19,8 @@
   into a cell within two steps of an obstacle without an observed period. When no first action
   is safe, it takes the one fewest obstacles can reach (their reachable cells weighed equally).
 - ``dynamic_stapnet``: STAPNet alone: the most probable of the nine actions that are legal now
-  (moves into walls or into a seen obstacle's current cell are masked; STOP always is legal).
+  (moves into walls or into a seen obstacle's current cell are masked; STOP is legal when an
+  obstacle is in view).
 - ``dynamic_oracle``: :class:`~.episode.SpaceTimeOracle` (full knowledge, the reference).
 
 Every planner also answers ``plan(grid, start, goal)`` (a scene without obstacles), so the
@@ -364,6 +365,8 @@ class SpaceTimeLocalPlanner:
                 expansions=spent,
                 plan=tuple(loc.to_map(c) for c in found.path),
             )
+        if not ctx.obstacles:
+            return LocalDecision(move=None, expansions=spent)  # the static map stops it
         return LocalDecision(move=self._least_risk(ctx, table, target), expansions=spent)
 
     def _near_unpredictable(self, ctx: DynamicContext) -> np.ndarray:
@@ -466,10 +469,11 @@ class STAPNetDynamicStep:
         """No state between episodes."""
 
     def decide(self, ctx: DynamicContext) -> LocalDecision:
-        """argmax of phi over the legal actions (STOP always legal)."""
+        """argmax of phi over the legal actions."""
         phi = self.track.probs(ctx).astype(np.float64)
         loc = ctx.local
         legal = np.ones(ACTIONS, dtype=bool)
+        legal[STOP] = bool(ctx.obstacles)  # waiting helps only when something moves in view
         for k in range(NUM_MOVES):
             legal[k] = move_allowed(loc.window, loc.center, k, corner_cutting=loc.corner_cutting)
         return LocalDecision(move=int(np.argmax(np.where(legal, phi, -1.0))), expansions=1)
