@@ -57,6 +57,12 @@ def _list() -> str:
     for name, spec in SUITES.items():
         where = "needs ../shared/data" if spec.needs_data else "stored"
         lines.append(f"{name:<{width}}  v{spec.version}  {where:<20}  {spec.description}")
+    from imipath.evaluation.dynamic import DYNAMIC_SUITE, DYNAMIC_SUITE_VERSION
+
+    lines.append(
+        f"{DYNAMIC_SUITE:<{width}}  v{DYNAMIC_SUITE_VERSION}  {'stored':<20}  100 scenes, 30x30, "
+        "2-10 moving obstacles (docs/dynamic.md)"
+    )
     return "\n".join(lines)
 
 
