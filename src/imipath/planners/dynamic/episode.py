@@ -1,4 +1,4 @@
-"""The dynamic episode: the receding-horizon loop among moving obstacles, and the oracle.
+"""The dynamic episode (spec §11): the loop among moving obstacles, and the oracle.
 
 Each step ``t`` the agent at ``p_t`` observes the static map inside its ``fov x fov`` window and
 the obstacles whose cell at time ``t`` lies inside it (their current cells only: nothing outside
