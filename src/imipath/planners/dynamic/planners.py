@@ -14,8 +14,10 @@
   its legal moves: the worst case of the one-cell rule, so that step is safe whatever it does),
   and later constant velocity (its last observed step, repeated while legal; a newly seen obstacle
   stays). The prior: phi over the nine actions, evaluated once per
-  step at the agent's observation, charges ``-mu * log(phi(a_0) + eps)`` on the first action
-  ``a_0`` of every plan, moves and STOP alike; ``clearance`` (1) is charged on a first action
+  step at the agent's observation, charges ``mu * log((max_a phi(a) + eps) / (phi(a) + eps))``
+  on every action ``a`` a plan takes before it leaves the agent's cell (its waits there and its
+  first move), moves and STOP alike (the best-rated action costs nothing; a uniform phi is no
+  term); ``clearance`` (1) is charged on a first action
   into a cell within two steps of an obstacle without an observed period. When no first action
   is safe, it takes the one fewest obstacles can reach (their reachable cells weighed equally).
 - ``dynamic_stapnet``: STAPNet alone: the most probable of the nine actions that are legal now
@@ -338,7 +340,8 @@ class SpaceTimeLocalPlanner:
         first = np.zeros(ACTIONS)
         if self.track is not None:
             phi = self.track.probs(ctx)
-            first += np.maximum(-self.mu * np.log(phi.astype(np.float64) + self.eps), 0.0)
+            logp = np.log(phi.astype(np.float64) + self.eps)
+            first += self.mu * (logp.max() - logp)  # 0 for the best-rated action
         table = MoveTable(ctx.static_window, corner_cutting=loc.corner_cutting)
         self._observe(ctx)
         if self.clearance > 0:
@@ -406,7 +409,7 @@ class DynamicImiPathAStarLocal(DynamicOnlinePlanner):
     Attributes:
         model: the 9-action prior: ``"dynamic"`` (shipped), a model path, or ``"uniform"``.
         horizon: steps searched ahead (default 11, the window's side).
-        mu: weight of the prior term (0.5, the static planner's).
+        mu: weight of the prior term (0.1, chosen on validation scenes; docs/dynamic.md).
         eps: inside the log (1e-6).
         wait_cost: cost of one STOP in the search (0.25, as the oracle's).
         prediction: ``"velocity"`` (default) or ``"position"`` after the next step.
@@ -417,7 +420,7 @@ class DynamicImiPathAStarLocal(DynamicOnlinePlanner):
 
     model: str = DYNAMIC_MODEL
     horizon: int = 11
-    mu: float = 0.5
+    mu: float = 0.1
     eps: float = 1e-6
     wait_cost: float = DEFAULT_WAIT_COST
     prediction: str = "velocity"

@@ -4,8 +4,9 @@ A state is ``(cell, k)``: the agent on ``cell`` after ``k`` steps. Each step is 
 actions (:data:`ACTIONS`): the eight moves of :mod:`imipath.grid.moves` (legal on the static map
 under the corner rule), cost 1 or sqrt(2), or STOP (index 8), cost ``wait_cost``. A step
 ``(a, k) -> (b, k + 1)`` is forbidden when ``conflict(k, a, b)`` says so (an obstacle on ``b`` at
-``k + 1``, or a swap). Path cost = geometric length + ``wait_cost`` * waits (+ ``first_cost`` of
-the first action when given; it is carried by every descendant of that first step).
+``k + 1``, or a swap). Path cost = geometric length + ``wait_cost`` * waits (+ ``first_cost`` of each
+action taken before the path first leaves the start, when given: the waits there and the move
+out, so a low-rated move is not dodged by waiting first).
 
 Ordering and counting follow the static core (:mod:`imipath.planners.astar`): lower
 ``f = g + h`` first, then higher ``g``, then first in, first
@@ -142,7 +143,8 @@ def spacetime_astar(
         conflict: the obstacle test of one step.
         horizon: the last time step searched, >= 1.
         wait_cost: cost of a STOP, > 0.
-        first_cost: optional ``(9,)`` costs >= 0 charged on the first action (moves, STOP).
+        first_cost: optional ``(9,)`` costs >= 0 of the actions taken from the start until the
+            path leaves it (moves, STOP).
         terminal_at_horizon: treat states at ``horizon`` as goals with cost ``g + h``.
     """
     field = table.field(goal)
@@ -152,17 +154,20 @@ def spacetime_astar(
             found=False, path=(), cost=math.inf, expansions=0, reached_goal=False
         )
     counter = 0
-    heap: list[tuple[float, float, int, Cell, int]] = [(h0, -0.0, 0, start, 0)]  # (f, -g, n, ...)
-    best_g: dict[tuple[Cell, int], float] = {(start, 0): 0.0}
-    parent: dict[tuple[Cell, int], tuple[Cell, int]] = {}
-    closed: set[tuple[Cell, int]] = set()
+    # A state is (cell, k, left): ``left`` once the path has moved off the start (the prior term
+    # of ``first_cost`` is charged on every action until then: the waits, and the move out).
+    root = (start, 0, first_cost is None)
+    heap: list[tuple[float, float, int, tuple[Cell, int, bool]]] = [(h0, -0.0, 0, root)]
+    best_g: dict[tuple[Cell, int, bool], float] = {root: 0.0}
+    parent: dict[tuple[Cell, int, bool], tuple[Cell, int, bool]] = {}
+    closed: set[tuple[Cell, int, bool]] = set()
     expansions = 0
     while heap:
-        f, neg_g, _, cell, k = heapq.heappop(heap)
-        state = (cell, k)
+        f, neg_g, _, state = heapq.heappop(heap)
         if state in closed:
             continue
         closed.add(state)
+        cell, k, left = state
         at_goal = cell == goal
         if at_goal or (terminal_at_horizon and k == horizon):
             path = [cell]
@@ -184,15 +189,15 @@ def spacetime_astar(
             if conflict(k, cell, nxt):
                 continue
             g_new = g + cost
-            if k == 0 and first_cost is not None:
-                g_new += float(first_cost[action])  # carried by every descendant through g
-            key = (nxt, k + 1)
+            if not left:
+                g_new += float(first_cost[action])  # type: ignore[index]
+            key = (nxt, k + 1, left or action != STOP)
             if key in closed or g_new >= best_g.get(key, math.inf):
                 continue
             best_g[key] = g_new
             parent[key] = state
             counter += 1
-            heapq.heappush(heap, (g_new + float(field[nxt]), -g_new, counter, nxt, k + 1))
+            heapq.heappush(heap, (g_new + float(field[nxt]), -g_new, counter, key))
     return SpaceTimeResult(
         found=False, path=(), cost=math.inf, expansions=expansions, reached_goal=False
     )
