@@ -1,12 +1,14 @@
 """Space-time A*: search over ``(cell, time)`` with waiting, against moving obstacles.
 
-A state is ``(cell, k)``: the agent on ``cell`` after ``k`` steps. Each step is one of nine
-actions (:data:`ACTIONS`): the eight moves of :mod:`imipath.grid.moves` (legal on the static map
-under the corner rule), cost 1 or sqrt(2), or STOP (index 8), cost ``wait_cost``. A step
+A state is ``(cell, k)``: the agent on ``cell`` after ``k`` steps (and a flag, below). Each
+step is one of nine actions (:data:`ACTIONS`): the eight moves of :mod:`imipath.grid.moves`
+(legal on the static map under the corner rule), cost 1 or sqrt(2), or STOP (index 8), cost
+``wait_cost``. A step
 ``(a, k) -> (b, k + 1)`` is forbidden when ``conflict(k, a, b)`` says so (an obstacle on ``b`` at
-``k + 1``, or a swap). Path cost = geometric length + ``wait_cost`` * waits (+ ``first_cost`` of each
-action taken before the path first leaves the start, when given: the waits there and the move
-out, so a low-rated move is not dodged by waiting first).
+``k + 1``, or a swap). Path cost = geometric length + ``wait_cost`` * waits (+ ``first_cost``
+of each action taken before the path first leaves the start, when given: the waits there and
+the move out, so a low-rated move is not dodged by waiting first). The search state also carries
+whether the path has left the start.
 
 Ordering and counting follow the static core (:mod:`imipath.planners.astar`): lower
 ``f = g + h`` first, then higher ``g``, then first in, first
