@@ -206,3 +206,14 @@ def test_the_checks_catch_what_they_should(
     graph = import_graph(tmp_path, PACKAGE)
     assert len(upward_imports(graph, PACKAGE)) == want_up
     assert len(cycles(graph)) == want_cycle
+
+
+def test_every_import_of_the_package_names_a_module_that_exists() -> None:
+    modules = module_files(SRC, PACKAGE)
+    missing = sorted(
+        f"{name} imports {target}"
+        for name, edges in import_graph(SRC, PACKAGE).items()
+        for target in edges
+        if target not in modules
+    )
+    assert missing == []

@@ -59,6 +59,12 @@ def _list() -> str:
         spec = suite_spec(name)
         where = "needs ../shared/data" if spec.needs_data else "stored"
         lines.append(f"{name:<{width}}  v{spec.version}  {where:<20}  {spec.description}")
+    from imipath.evaluation.dynamic import DYNAMIC_SUITE, DYNAMIC_SUITE_VERSION
+
+    lines.append(
+        f"{DYNAMIC_SUITE:<{width}}  v{DYNAMIC_SUITE_VERSION}  {'stored':<20}  100 scenes, 30x30, "
+        "2-10 moving obstacles (docs/dynamic.md)"
+    )
     return "\n".join(lines)
 
 
@@ -72,6 +78,10 @@ def run(args: argparse.Namespace) -> int:
         print(_list())
         return EXIT_OK
     require_options(args, "bench", ("suite", "planners", "out"), " (or --list to see the suites)")
+    if args.suite == "dynamic":
+        from imipath.cli.dynamic import run_bench_dynamic
+
+        return run_bench_dynamic(args)
     planners = [p.strip() for p in args.planners.split(",") if p.strip()]
     suite = load_suite(args.suite, data_dir=args.data_dir)
     if args.limit is not None:

@@ -46,6 +46,7 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
         help="list the options of --planner (type, default, range, help) and exit; set them "
         "in the spec, NAME@key=value",
     )
+    p.add_argument("--scene", metavar="F.json", help="plan in a dynamic scene file instead")
     p.set_defaults(run=run)
 
 
@@ -66,6 +67,10 @@ def run(args: argparse.Namespace) -> int:
     if args.list_options:
         print(options_help(args.planner))
         return EXIT_OK
+    if args.scene:
+        from imipath.cli.dynamic import run_scene_plan
+
+        return run_scene_plan(args)
     if args.map is None or args.start is None or args.goal is None:
         raise QueryError("plan needs --map PATH, --start R,C and --goal R,C")
     if args.plot:

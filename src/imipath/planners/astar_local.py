@@ -29,8 +29,8 @@ from typing import ClassVar
 
 import numpy as np
 
-from imipath.errors import ConfigError
 from imipath.grid.core import Cell
+from imipath.options import option
 from imipath.planners.online import (
     LocalContext,
     LocalDecision,
@@ -102,14 +102,9 @@ class AStarLocal(OnlinePlanner):
             for the reachable unvisited window cell closest to P'_g); see the module docstring.
     """
 
-    escape: str = "seen"
+    escape: str = option("seen", choices=ESCAPES)
 
     registry_name: ClassVar[str] = "astar_local"
-
-    def __post_init__(self) -> None:
-        super().__post_init__()
-        if self.escape not in ESCAPES:
-            raise ConfigError(f"escape must be one of {', '.join(ESCAPES)}; got {self.escape!r}")
 
     def make_local(self) -> LocalPlanner:
         """A fresh per-step decision maker."""

@@ -1,0 +1,513 @@
+"""The planners of dynamic scenes, all under the same view (:mod:`.episode`).
+
+- ``dynamic_astar_local`` / ``dynamic_dstar_lite``: A*_Local and D* Lite unchanged, replanning
+  every step on the window with the seen obstacles' current cells as walls (the static
+  assumption); when they have no move they wait while an obstacle is in view.
+- ``dynamic_imipath_astar_local``: ImiPath_A*_Local in space-time inside the window. Each step
+  it runs :func:`~.spacetime.spacetime_astar` on the static window from the agent to
+  ``g_local`` (or to the target of the shared ``"seen"`` recovery while the goal cue is stale,
+  as A*_Local, its belief built from the static windows), up to ``horizon`` steps ahead, over the
+  obstacles it sees now. Prediction, from each obstacle's track (its cells over the consecutive
+  steps it was in view; ids model tracking): when the track repeats with a period ``P`` over at
+  least ``max(2 P, 12)`` steps (a patrol, or an obstacle standing still, watched long enough), the
+  period is continued; otherwise, at the next step every cell the obstacle can reach (its cell and
+  its legal moves: the worst case of the one-cell rule, so that step is safe whatever it does),
+  and later constant velocity (its last observed step, repeated while legal; a newly seen obstacle
+  stays). The prior: phi over the nine actions, evaluated once per
+  step at the agent's observation, charges ``mu * log((max_a phi(a) + eps) / (phi(a) + eps))``
+  on every action ``a`` a plan takes before it leaves the agent's cell (its waits there and its
+  first move), moves and STOP alike (the best-rated action costs nothing; a uniform phi is no
+  term); ``clearance`` (1) is charged on a first action
+  into a cell within two steps of an obstacle without an observed period. When no first action
+  is safe, it takes the one fewest obstacles can reach (their reachable cells weighed equally).
+- ``dynamic_stapnet``: STAPNet alone: the most probable of the nine actions that are legal now
+  (moves into walls or into a seen obstacle's current cell are masked; STOP is legal when an
+  obstacle is in view).
+- ``dynamic_oracle``: :class:`~.episode.SpaceTimeOracle` (full knowledge, the reference).
+
+Every planner also answers ``plan(grid, start, goal)`` (a scene without obstacles), so the
+registry and the warm-up treat it like any planner. :func:`scene_planner_spec` maps a static
+planner's spec (``imipath_astar_local@mu=1``) to its dynamic counterpart.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+from typing import Any, ClassVar
+
+import numpy as np
+
+from imipath.errors import ConfigError
+from imipath.grid.core import Cell, move_allowed
+from imipath.grid.moves import MOVES, NUM_MOVES, STOP
+from imipath.grid.scene import Scene, is_step
+from imipath.observe.window import check_fov, check_memory
+from imipath.planners.astar_local import ESCAPES, AStarLocalPlanner, make_recovery
+from imipath.planners.dstar_lite import DStarLitePlanner
+from imipath.planners.dynamic.episode import (
+    DynamicContext,
+    DynamicLocalPlanner,
+    StaticAssumption,
+    run_dynamic_episode,
+)
+from imipath.planners.dynamic.prior import DYNAMIC_MODEL, ActionPrior, resolve_action_prior
+from imipath.planners.dynamic.spacetime import (
+    ACTIONS,
+    DEFAULT_WAIT_COST,
+    MoveTable,
+    action_between,
+    spacetime_astar,
+)
+from imipath.planners.online import LocalDecision
+from imipath.planners.result import PlanResult
+from imipath.registry import SPEC_SEPARATOR, registered_name
+
+DYNAMIC_PREFIX = "dynamic_"
+"""Registry names of the dynamic planners start with this."""
+
+PREDICTIONS: tuple[str, ...] = ("velocity", "position")
+"""How the space-time search moves the seen obstacles after the next step: constant velocity
+(default) or constant position."""
+
+
+@dataclass(frozen=True, kw_only=True)
+class DynamicOnlinePlanner:
+    """Base of the registered dynamic planners.
+
+    Attributes:
+        fov: window size, odd, >= 3 (the paper: 11).
+        memory: knowledge mode of the static-assumption view, ``"none"`` (the paper) or ``"seen"``.
+        max_steps: time budget per episode (waits count); ``None`` = ``H * W``.
+    """
+
+    fov: int = 11
+    memory: str = "none"
+    max_steps: int | None = None
+
+    registry_name: ClassVar[str] = "dynamic"
+
+    def __post_init__(self) -> None:
+        check_fov(self.fov)
+        check_memory(self.memory)
+        if self.max_steps is not None and (
+            isinstance(self.max_steps, bool) or not isinstance(self.max_steps, int)
+        ):
+            raise ConfigError(f"max_steps must be an integer or None, got {self.max_steps!r}")
+
+    @property
+    def name(self) -> str:
+        """The spec this planner was made from."""
+        return registered_name(self, self.registry_name)
+
+    def options(self) -> dict[str, Any]:
+        """The options as a JSON-ready dict."""
+        return {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
+
+    def make_local(self) -> DynamicLocalPlanner:
+        """A fresh per-step planner for one episode."""
+        raise NotImplementedError
+
+    def plan_scene(
+        self, scene: Scene, *, rng: np.random.Generator | int | None = None
+    ) -> PlanResult:
+        """One episode in ``scene`` (see :func:`~.episode.run_dynamic_episode`)."""
+        return run_dynamic_episode(
+            scene,
+            self.make_local(),
+            name=self.name,
+            fov=self.fov,
+            memory=self.memory,
+            max_steps=self.max_steps,
+            rng=rng,
+            info={"options": self.options()},
+        )
+
+    def plan(
+        self, grid: np.ndarray, start: Cell, goal: Cell, *, rng: np.random.Generator | None = None
+    ) -> PlanResult:
+        """An episode on a static map (a scene without obstacles)."""
+        return self.plan_scene(Scene(grid=grid, start=start, goal=goal), rng=rng)
+
+
+@dataclass(frozen=True, kw_only=True)
+class DynamicAStarLocal(DynamicOnlinePlanner):
+    """A*_Local under the static assumption (``escape`` as ``astar_local``)."""
+
+    escape: str = "seen"
+
+    registry_name: ClassVar[str] = "dynamic_astar_local"
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        if self.escape not in ESCAPES:
+            raise ConfigError(f"escape must be one of {', '.join(ESCAPES)}; got {self.escape!r}")
+
+    def make_local(self) -> DynamicLocalPlanner:
+        """A*_Local's per-step decision on the static-assumption view."""
+        return StaticAssumption(AStarLocalPlanner(escape=self.escape))
+
+
+@dataclass(frozen=True, kw_only=True)
+class DynamicDStarLite(DynamicOnlinePlanner):
+    """D* Lite under the static assumption (memory ``"seen"``: seen obstacles stay walls until
+    the agent sees their cells free again)."""
+
+    memory: str = "seen"
+
+    registry_name: ClassVar[str] = "dynamic_dstar_lite"
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        if self.memory != "seen":
+            raise ConfigError(f"dynamic_dstar_lite always uses memory='seen', got {self.memory!r}")
+
+    def make_local(self) -> DynamicLocalPlanner:
+        """D* Lite's per-step decision on the static-assumption view."""
+        return StaticAssumption(DStarLitePlanner())
+
+
+MAX_PERIOD = 20
+"""Longest obstacle period the space-time planner looks for in what it observed."""
+
+MIN_REPEATS = 12
+"""Observed steps a period must explain before it is trusted (and two full periods at least)."""
+
+
+def observed_period(track: list[Cell]) -> int | None:
+    """The smallest period ``P <= MAX_PERIOD`` with ``track[j] == track[j + P]`` over the last
+    ``max(2 P, MIN_REPEATS)`` observations, or ``None`` (too short, or no period)."""
+    n = len(track)
+    for p in range(1, min(MAX_PERIOD, n // 2) + 1):
+        span = max(2 * p, MIN_REPEATS)
+        if span > n:
+            break
+        if track[-1] == track[-1 - p] and all(
+            track[j] == track[j + p] for j in range(n - span, n - p)
+        ):
+            return p
+    return None
+
+
+def _check_model(model: object) -> str:
+    if not isinstance(model, str) or not model:
+        raise ConfigError(f"model must be a model name or path, got {model!r}")
+    return model
+
+
+class ObservationTrack:
+    """The agent's own observation at each step: encoder, history, one buffer."""
+
+    def __init__(self, prior: ActionPrior) -> None:
+        self.prior = prior
+        fov = prior.encoder.fov
+        self.obs = np.zeros((1, 4, fov, fov), dtype=np.float32)
+
+    def probs(self, ctx: DynamicContext) -> np.ndarray:
+        """phi ``(9,)`` at the agent's observation (``M_O`` = static window + seen obstacles)."""
+        loc = ctx.local
+        self.prior.encoder.encode(
+            loc.window, loc.position, loc.start, loc.goal, loc.trajectory, out=self.obs[0]
+        )
+        return self.prior.action_probs(self.obs)[0]
+
+
+class SpaceTimeLocalPlanner:
+    """The per-step decision of ``dynamic_imipath_astar_local`` (see the module docstring).
+
+    Args:
+        prior: the action prior, or ``None`` for no prior term.
+        horizon: time steps searched ahead, >= 1.
+        mu: weight of the prior term, >= 0.
+        eps: inside the log, > 0.
+        wait_cost: cost of one STOP in the search.
+        prediction: one of :data:`PREDICTIONS`.
+        escape: the stale-cue rule shared with A*_Local (``"seen"`` or ``"none"``).
+        clearance: extra cost of a first action into a cell two steps or less from an obstacle
+            without an observed period (keeps the agent from being cornered), >= 0.
+    """
+
+    def __init__(
+        self,
+        prior: ActionPrior | None,
+        *,
+        horizon: int,
+        mu: float,
+        eps: float,
+        wait_cost: float,
+        prediction: str,
+        escape: str,
+        clearance: float,
+    ) -> None:
+        self.track = ObservationTrack(prior) if prior is not None else None
+        self.clearance = clearance
+        self.horizon = horizon
+        self.mu = mu
+        self.eps = eps
+        self.wait_cost = wait_cost
+        self.prediction = prediction
+        self.escape = escape
+        self.recovery = make_recovery(escape)
+        self._tracks: dict[int, list[Cell]] = {}
+        self._seen_at: dict[int, int] = {}
+
+    def reset(
+        self, shape: tuple[int, int], start: Cell, goal: Cell, *, rng: np.random.Generator
+    ) -> None:
+        """Forget the previous episode's frames and recovery state."""
+        del start, rng
+        self._tracks, self._seen_at = {}, {}
+        if self.recovery is not None:
+            self.recovery.reset(shape, goal)
+
+    def _observe(self, ctx: DynamicContext) -> None:
+        """Extend each seen obstacle's track (its map cells at consecutive steps; a track
+        restarts when the obstacle was out of view the step before)."""
+        loc = ctx.local
+        for i, cell in ctx.obstacles.items():
+            track = self._tracks.get(i)
+            if track is None or self._seen_at.get(i) != ctx.time - 1:
+                track = self._tracks[i] = []
+            track.append(loc.to_map(cell))
+            self._seen_at[i] = ctx.time
+            del track[: -2 * MAX_PERIOD]
+
+    def _forecast(self, track: list[Cell], win: np.ndarray, loc: Any) -> tuple[list[Cell], bool]:
+        """Predicted map cells at ``k = 1..horizon`` and whether they repeat an observed period."""
+        period = observed_period(track)
+        out: list[Cell] = []
+        if period is not None:
+            seq = list(track)
+            for _ in range(self.horizon):
+                seq.append(seq[-period])
+                out.append(seq[-1])
+            return out, True
+        last = track[-1]
+        dr, dc = (0, 0)
+        if self.prediction == "velocity" and len(track) >= 2:
+            dr, dc = last[0] - track[-2][0], last[1] - track[-2][1]
+        fov = win.shape[0]
+        for _ in range(self.horizon):
+            a = loc.to_window(last)
+            b = (a[0] + dr, a[1] + dc)
+            if 0 <= b[0] < fov and 0 <= b[1] < fov and is_step(win, a, b):
+                last = loc.to_map(b)
+            out.append(last)
+        return out, False
+
+    def _layers(self, ctx: DynamicContext) -> tuple[list[set[Cell]], list[set[tuple[Cell, Cell]]]]:
+        """Predicted obstacle cells per time ``k = 0..horizon`` and their steps, window coords
+        (at ``k = 1`` every cell an obstacle without an observed period can reach)."""
+        loc, win = ctx.local, ctx.static_window
+        cells: list[set[Cell]] = [set(ctx.obstacles.values())] + [
+            set() for _ in range(self.horizon)
+        ]
+        steps: list[set[tuple[Cell, Cell]]] = [set() for _ in range(self.horizon)]
+        for i, now in ctx.obstacles.items():
+            future, periodic = self._forecast(self._tracks[i], win, loc)
+            prev = now
+            for k, cell in enumerate(future, start=1):
+                w = loc.to_window(cell)
+                cells[k].add(w)
+                steps[k - 1].add((prev, w))
+                prev = w
+            if not periodic:
+                r, c = now
+                cells[1].update(
+                    (r + int(MOVES[m, 0]), c + int(MOVES[m, 1]))
+                    for m in range(NUM_MOVES)
+                    if move_allowed(win, now, m)
+                )
+                cells[1].add(now)
+        return cells, steps
+
+    def _target(self, ctx: DynamicContext) -> tuple[Cell, int]:
+        """The window cell to search to (``g_local``, or the recovery's target) and the
+        recovery's expansions."""
+        loc = ctx.local
+        # The recovery's belief takes the static window: a moving obstacle is no wall to remember.
+        static = dataclasses.replace(loc, window=ctx.static_window)
+        rec = self.recovery.step(static) if self.recovery is not None else None
+        if rec is not None and rec.target is not None:
+            return rec.target, rec.expansions
+        return loc.to_window(loc.g_local), 0
+
+    def decide(self, ctx: DynamicContext) -> LocalDecision:
+        """Search space-time inside the window; execute the first action."""
+        loc = ctx.local
+        target, spent = self._target(ctx)
+        first = np.zeros(ACTIONS)
+        if self.track is not None:
+            phi = self.track.probs(ctx)
+            logp = np.log(phi.astype(np.float64) + self.eps)
+            first += self.mu * (logp.max() - logp)  # 0 for the best-rated action
+        table = MoveTable(ctx.static_window, corner_cutting=loc.corner_cutting)
+        self._observe(ctx)
+        if self.clearance > 0:
+            first += self.clearance * self._near_unpredictable(ctx)
+        cells, steps = self._layers(ctx)
+
+        def conflict(k: int, a: Cell, b: Cell) -> bool:
+            return b in cells[k + 1] or (a != b and (b, a) in steps[k])
+
+        found = spacetime_astar(
+            table,
+            loc.center,
+            target,
+            conflict,
+            horizon=self.horizon,
+            wait_cost=self.wait_cost,
+            first_cost=first,
+            terminal_at_horizon=True,
+        )
+        spent += found.expansions
+        if found.found and len(found.path) >= 2:
+            return LocalDecision(
+                move=action_between(found.path[0], found.path[1]),
+                expansions=spent,
+                plan=tuple(loc.to_map(c) for c in found.path),
+            )
+        if not ctx.obstacles:
+            return LocalDecision(move=None, expansions=spent)  # the static map stops it
+        return LocalDecision(move=self._least_risk(ctx, table, target), expansions=spent)
+
+    def _near_unpredictable(self, ctx: DynamicContext) -> np.ndarray:
+        """``(9,)``: 1 where the action's cell lies within two steps (Chebyshev 2) of an obstacle
+        whose motion shows no period, else 0."""
+        wild = [c for i, c in ctx.obstacles.items() if observed_period(self._tracks[i]) is None]
+        r = ctx.local.center
+        out = np.zeros(ACTIONS)
+        for a in range(ACTIONS):
+            dr, dc = (0, 0) if a == STOP else (int(MOVES[a, 0]), int(MOVES[a, 1]))
+            cell = (r[0] + dr, r[1] + dc)
+            out[a] = any(max(abs(cell[0] - o[0]), abs(cell[1] - o[1])) <= 2 for o in wild)
+        return out
+
+    def _least_risk(self, ctx: DynamicContext, table: MoveTable, target: Cell) -> int:
+        """No action is safe: the one whose cell the fewest obstacles can reach next, weighing
+        each obstacle's reachable cells equally (ties: closer to ``target``, then STOP first)."""
+        win, center = ctx.static_window, ctx.local.center
+        risk: dict[Cell, float] = {}
+        for now in ctx.obstacles.values():
+            reach = [now] + [
+                (now[0] + int(MOVES[m, 0]), now[1] + int(MOVES[m, 1]))
+                for m in range(NUM_MOVES)
+                if move_allowed(win, now, m)
+            ]
+            for cell in reach:
+                risk[cell] = risk.get(cell, 0.0) + 1.0 / len(reach)
+        field = table.field(target)
+        options = [(STOP, center)] + [(k, nxt) for k, nxt, _ in table.moves(center)]
+        return min(options, key=lambda kc: (risk.get(kc[1], 0.0), field[kc[1]]))[0]
+
+
+@dataclass(frozen=True, kw_only=True)
+class DynamicImiPathAStarLocal(DynamicOnlinePlanner):
+    """ImiPath_A*_Local in space-time inside the window (see the module docstring).
+
+    Attributes:
+        model: the 9-action prior: ``"dynamic"`` (shipped), a model path, or ``"uniform"``.
+        horizon: steps searched ahead (default 11, the window's side).
+        mu: weight of the prior term (0.1, chosen on validation scenes; docs/dynamic.md).
+        eps: inside the log (1e-6).
+        wait_cost: cost of one STOP in the search (0.25, as the oracle's).
+        prediction: ``"velocity"`` (default) or ``"position"`` after the next step.
+        escape: ``"seen"`` (default, the recovery shared with A*_Local) or ``"none"``.
+        clearance: cost of a first action into a cell within two steps of an obstacle whose
+            motion shows no period (1; 0 turns it off).
+    """
+
+    model: str = DYNAMIC_MODEL
+    horizon: int = 11
+    mu: float = 0.1
+    eps: float = 1e-6
+    wait_cost: float = DEFAULT_WAIT_COST
+    prediction: str = "velocity"
+    escape: str = "seen"
+    clearance: float = 1.0
+
+    registry_name: ClassVar[str] = "dynamic_imipath_astar_local"
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        _check_model(self.model)
+        if isinstance(self.horizon, bool) or not isinstance(self.horizon, int) or self.horizon < 1:
+            raise ConfigError(f"horizon must be an integer >= 1, got {self.horizon!r}")
+        for key, low in (("mu", 0.0), ("eps", 1e-12), ("wait_cost", 1e-9), ("clearance", 0.0)):
+            value = getattr(self, key)
+            if isinstance(value, bool) or not isinstance(value, int | float):
+                raise ConfigError(f"{key} must be a number, got {value!r}")
+            if not low <= value < math.inf:
+                raise ConfigError(f"{key} must be >= {low}, got {value!r}")
+        if self.prediction not in PREDICTIONS:
+            raise ConfigError(f"prediction must be one of {', '.join(PREDICTIONS)}")
+        if self.escape not in ("seen", "none"):
+            raise ConfigError(f"escape must be 'seen' or 'none', got {self.escape!r}")
+
+    def make_local(self) -> DynamicLocalPlanner:
+        """A fresh space-time window planner."""
+        prior = None if self.mu == 0 else resolve_action_prior(self.model, self.fov)
+        return SpaceTimeLocalPlanner(
+            prior,
+            horizon=self.horizon,
+            mu=float(self.mu),
+            eps=float(self.eps),
+            wait_cost=float(self.wait_cost),
+            prediction=self.prediction,
+            escape=self.escape,
+            clearance=float(self.clearance),
+        )
+
+
+class STAPNetDynamicStep:
+    """The per-step decision of ``dynamic_stapnet``: the most probable legal action."""
+
+    def __init__(self, prior: ActionPrior) -> None:
+        self.track = ObservationTrack(prior)
+
+    def reset(
+        self, shape: tuple[int, int], start: Cell, goal: Cell, *, rng: np.random.Generator
+    ) -> None:
+        """No state between episodes."""
+
+    def decide(self, ctx: DynamicContext) -> LocalDecision:
+        """argmax of phi over the legal actions."""
+        phi = self.track.probs(ctx).astype(np.float64)
+        loc = ctx.local
+        legal = np.ones(ACTIONS, dtype=bool)
+        legal[STOP] = bool(ctx.obstacles)  # waiting helps only when something moves in view
+        for k in range(NUM_MOVES):
+            legal[k] = move_allowed(loc.window, loc.center, k, corner_cutting=loc.corner_cutting)
+        return LocalDecision(move=int(np.argmax(np.where(legal, phi, -1.0))), expansions=1)
+
+
+@dataclass(frozen=True, kw_only=True)
+class DynamicSTAPNet(DynamicOnlinePlanner):
+    """STAPNet alone over the nine actions.
+
+    Attributes:
+        model: the 9-action prior (``"dynamic"``, a path, or ``"uniform"``).
+    """
+
+    model: str = DYNAMIC_MODEL
+
+    registry_name: ClassVar[str] = "dynamic_stapnet"
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        _check_model(self.model)
+
+    def make_local(self) -> DynamicLocalPlanner:
+        """A fresh per-step decision."""
+        return STAPNetDynamicStep(resolve_action_prior(self.model, self.fov))
+
+
+def scene_planner_spec(spec: str) -> str:
+    """The dynamic counterpart of a planner spec: ``astar_local@escape=none`` ->
+    ``dynamic_astar_local@escape=none``, ``astar_global`` (full knowledge) -> ``dynamic_oracle``;
+    a ``dynamic_`` spec is returned as it is."""
+    if spec.startswith(DYNAMIC_PREFIX):
+        return spec
+    name, sep, rest = spec.partition(SPEC_SEPARATOR)
+    return ("dynamic_oracle" if name == "astar_global" else DYNAMIC_PREFIX + name) + sep + rest
