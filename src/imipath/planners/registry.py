@@ -120,3 +120,6 @@ for _fusion, _tag in (("v2", ""), ("v1", "_v1")):
                 fusion=_fusion,
                 prior_radius=_radius,
             )
+# The TransPath baselines (spec §9): global planners guided by a CF or PPM map, one call per query.
+register("wastar_cf", "imipath.planners.transpath:WAStarCF")
+register("fs_ppm", "imipath.planners.transpath:FocalPPM")

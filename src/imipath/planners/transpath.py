@@ -1,0 +1,483 @@
+"""The TransPath baselines (Kirilenko et al., AAAI 2023; spec §9): WA*+CF and FS+PPM.
+
+Both are global planners: they read the whole map (they are not no-peeking planners, spec §3) and
+make one call of a guidance map per query, a per-cell map ``(H, W)`` predicted from the obstacle
+map, the goal and (PPM only) the start:
+
+- **CF**, the correction factor ``cf(n) = h_octile(n) / h*(n)`` (``h*`` the exact cost to the
+  goal; 1 at the goal and on cells that cannot reach it). ``wastar_cf`` searches with
+  ``f = g + w * h_octile / max(cf, 0.1)`` (w = 1 is the paper's rule).
+- **PPM**, the path probability map: 1 on every optimal path, ``C* / (g*(n) + h*(n))`` elsewhere
+  (the cost of the best path through ``n``), values below :data:`PPM_CUTOFF` set to 0 (and 0 on
+  blocked and unreachable cells). ``fs_ppm`` is focal search: among the open nodes with
+  ``f = g + h_octile <= w * f_min`` it expands the one with the highest PPM (ties: lower ``f``,
+  then higher ``g``, then lower cell index). Closed nodes are reopened when reached more cheaply,
+  so the path cost is at most ``w`` times the optimum whatever the PPM.
+
+:func:`cf_target` and :func:`ppm_target` compute the exact maps from Dijkstra fields
+(:func:`~imipath.planners.dijkstra.distance_field`): they are the training targets and, through
+``model="oracle"``, a guidance of their own that shows the ceiling of each search rule. Any other
+``model`` goes to the network loader :data:`GUIDANCE_LOADER` (``"imipath.model.transpath_onnx:
+load_guidance"``), named as a string and imported on first use, so this package never imports
+:mod:`imipath.model`.
+
+The open list is an unsorted array scanned at every pop (``O(open)`` per expansion): on the maps
+these baselines are meant for (up to 64x64, TransPath's scale) that costs microseconds and keeps
+the focal rule exact.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+import time
+from dataclasses import dataclass
+from typing import Any, ClassVar, Protocol, runtime_checkable
+
+import numpy as np
+from numba import njit
+
+from imipath.errors import ConfigError, QueryError
+from imipath.grid.core import Cell, validate_grid, validate_query
+from imipath.grid.moves import DIAGONAL, MOVE_COST, MOVES
+from imipath.planners.astar import pad_grid
+from imipath.planners.dijkstra import distance_field
+from imipath.planners.result import PlanResult, Status
+from imipath.registry import Entry, registered_name
+
+KINDS: tuple[str, ...] = ("cf", "ppm")
+"""The two guidance maps."""
+
+CF_FLOOR = 0.1
+"""The smallest correction factor the WA* heuristic divides by (TransPath's clamp)."""
+
+PPM_CUTOFF = 0.95
+"""PPM values below this are set to 0 (spec §9)."""
+
+ORACLE = "oracle"
+"""The ``model`` value that uses the exact targets instead of a network."""
+
+DEFAULT_MODELS: dict[str, str] = {"cf": "transpath_cf", "ppm": "transpath_ppm"}
+"""The shipped network of each kind (``imipath/model/pretrained/transpath/NAME.onnx``)."""
+
+GUIDANCE_LOADER = Entry(
+    "transpath network",
+    "imipath.model.transpath_onnx:load_guidance",
+    description="a shipped TransPath model by name, or a model file (.onnx, .safetensors)",
+)
+"""Loads every ``model`` that is not :data:`ORACLE`: ``loader(name_or_path) -> Guidance``."""
+
+_DR = np.ascontiguousarray(MOVES[:, 0])
+_DC = np.ascontiguousarray(MOVES[:, 1])
+_COST = np.ascontiguousarray(MOVE_COST)
+_DIAG = np.ascontiguousarray(DIAGONAL)
+
+
+def octile_field(shape: tuple[int, int], goal: Cell) -> np.ndarray:
+    """Octile distance from every cell of a ``shape`` map to ``goal``, ``(H, W)`` float64."""
+    rows, cols = np.indices(shape)
+    dr = np.abs(rows - goal[0])
+    dc = np.abs(cols - goal[1])
+    return np.maximum(dr, dc) + (math.sqrt(2.0) - 1.0) * np.minimum(dr, dc)
+
+
+def cf_target(grid: np.ndarray, goal: Cell, *, corner_cutting: bool = False) -> np.ndarray:
+    """The exact correction factor ``h_octile / h*`` of every cell, ``(H, W)`` float32 in (0, 1].
+
+    1 at the goal and on blocked cells and cells that cannot reach the goal (there the octile
+    heuristic is left as it is).
+
+    Raises:
+        MapError: invalid grid.
+        QueryError: goal out of bounds or blocked.
+    """
+    field = distance_field(grid, goal, corner_cutting=corner_cutting)
+    h = octile_field(field.shape, goal)
+    out = np.ones(field.shape, dtype=np.float64)
+    ok = np.isfinite(field) & (field > 0)
+    out[ok] = h[ok] / field[ok]
+    return out.astype(np.float32)
+
+
+def ppm_target(
+    grid: np.ndarray,
+    start: Cell,
+    goal: Cell,
+    *,
+    corner_cutting: bool = False,
+    rtol: float = 1e-9,
+) -> np.ndarray:
+    """The exact path probability map of a query, ``(H, W)`` float32 in {0} U [0.95, 1].
+
+    ``C* / (g*(n) + h*(n))``, exactly 1 where the best path through ``n`` is optimal (within
+    ``rtol`` relative), 0 below :data:`PPM_CUTOFF`, on blocked cells and on cells off the
+    start's component.
+
+    Raises:
+        MapError: invalid grid.
+        QueryError: start or goal out of bounds or blocked, or the goal unreachable.
+    """
+    to_goal = distance_field(grid, goal, corner_cutting=corner_cutting)
+    best = to_goal[start]
+    if not np.isfinite(best):
+        raise QueryError(f"the goal {goal} cannot be reached from the start {start}")
+    through = distance_field(grid, start, corner_cutting=corner_cutting) + to_goal
+    out = np.zeros(through.shape, dtype=np.float64)
+    ok = np.isfinite(through)
+    out[ok] = best / np.maximum(through[ok], 1e-12)
+    out[ok & (through <= best * (1.0 + rtol))] = 1.0
+    out[out < PPM_CUTOFF] = 0.0
+    return out.astype(np.float32)
+
+
+@runtime_checkable
+class Guidance(Protocol):
+    """A per-cell guidance map for one query: the CF or the PPM."""
+
+    @property
+    def kind(self) -> str:
+        """``"cf"`` or ``"ppm"``."""
+        ...
+
+    def predict(self, grid: np.ndarray, start: Cell, goal: Cell) -> np.ndarray:
+        """The map ``(H, W)`` float32 for the query on ``grid`` ``(H, W)`` bool (True = blocked)."""
+        ...
+
+
+@dataclass(frozen=True)
+class OracleGuidance:
+    """The exact targets as guidance (:func:`cf_target`, :func:`ppm_target`)."""
+
+    kind: str
+    corner_cutting: bool = False
+
+    def predict(self, grid: np.ndarray, start: Cell, goal: Cell) -> np.ndarray:
+        """The exact CF or PPM of the query."""
+        if self.kind == "cf":
+            return cf_target(grid, goal, corner_cutting=self.corner_cutting)
+        return ppm_target(grid, start, goal, corner_cutting=self.corner_cutting)
+
+
+@functools.lru_cache(maxsize=8)
+def _load_network(model: str) -> Guidance:
+    """A network guidance by name or path, loaded once per process."""
+    loader = GUIDANCE_LOADER.load()
+    guidance: Guidance = loader(model)
+    return guidance
+
+
+def resolve_guidance(
+    model: str | Guidance | None, kind: str, *, corner_cutting: bool = False
+) -> Guidance:
+    """The guidance a planner's ``model`` option names.
+
+    Args:
+        model: a :class:`Guidance` object; :data:`ORACLE`; ``None`` for the shipped network of
+            ``kind``; or another shipped name or model file.
+        kind: the map the planner needs, ``"cf"`` or ``"ppm"``.
+        corner_cutting: the corner rule of the oracle.
+
+    Raises:
+        ConfigError: a guidance of the other kind.
+        CheckpointError: the model file is missing, corrupt or does not match this code.
+    """
+    if model == ORACLE:
+        return OracleGuidance(kind, corner_cutting)
+    if isinstance(model, str | None):
+        found = _load_network(DEFAULT_MODELS[kind] if model is None else model)
+    elif isinstance(model, Guidance):
+        found = model
+    else:
+        raise ConfigError(f"model must be a name, a path or a guidance object, got {model!r}")
+    if found.kind != kind:
+        raise ConfigError(f"the planner needs a {kind.upper()} model, got a {found.kind} model")
+    return found
+
+
+@njit(cache=True, inline="always")
+def _better(
+    c: int, b: int, fc: float, fb: float, g: np.ndarray, priority: np.ndarray, focal: bool
+) -> bool:
+    """Whether open cell ``c`` goes before ``b`` (see :func:`_guided_core` for the order)."""
+    if focal and priority[c] != priority[b]:
+        return priority[c] > priority[b]
+    if fc != fb:
+        return fc < fb
+    if g[c] != g[b]:
+        return g[c] > g[b]
+    return c < b
+
+
+@njit(cache=True)
+def _guided_core(
+    blocked: np.ndarray,
+    wp: int,
+    start: int,
+    goal: int,
+    h: np.ndarray,
+    priority: np.ndarray,
+    focal_w: float,
+    focal: bool,
+    corner_cutting: bool,
+    g: np.ndarray,
+    parent: np.ndarray,
+) -> tuple[bool, int]:
+    """Best-first search on a padded flat grid (as :func:`imipath.planners.astar.search_core`).
+
+    ``f = g + h`` with ``h`` a per-cell array. Without ``focal`` it pops the lowest ``f`` (ties:
+    higher ``g``, lower cell) and never reopens; with ``focal`` it pops, among open cells with
+    ``f <= focal_w * f_min``, the highest ``priority`` (ties: lower ``f``, higher ``g``, lower
+    cell) and reopens closed cells whose ``g`` improves. Fills ``g`` (inf where unreached) and
+    ``parent`` (the move that reached each cell); returns ``(found, expansions)``.
+    """
+    state = blocked.astype(np.uint8)  # 0 = free, 1 = blocked, 2 = closed
+    n = blocked.shape[0]
+    open_cells = np.empty(n, dtype=np.int64)
+    g[start] = 0.0
+    open_cells[0] = start
+    size = 1
+    expansions = 0
+    while size > 0:
+        f_min = np.inf
+        for i in range(size):
+            f_min = min(f_min, g[open_cells[i]] + h[open_cells[i]])
+        bound = focal_w * f_min + 1e-9 * max(1.0, f_min)
+        pick = -1
+        for i in range(size):
+            c = open_cells[i]
+            fc = g[c] + h[c]
+            if focal and fc > bound:
+                continue
+            if pick < 0:
+                pick = i
+                continue
+            b = open_cells[pick]
+            if _better(c, b, fc, g[b] + h[b], g, priority, focal):
+                pick = i
+        node = open_cells[pick]
+        size -= 1
+        open_cells[pick] = open_cells[size]
+        state[node] = 2
+        if node == goal:
+            return True, expansions
+        expansions += 1
+        for k in range(8):
+            nb = node + _DR[k] * wp + _DC[k]
+            if state[nb] == 1:
+                continue
+            if _DIAG[k]:
+                side_a = state[node + _DR[k] * wp] == 1
+                side_b = state[node + _DC[k]] == 1
+                if (side_a and side_b) if corner_cutting else (side_a or side_b):
+                    continue
+            g_new = g[node] + _COST[k]
+            if g_new >= g[nb] or (state[nb] == 2 and not focal):
+                continue
+            was_open = np.isfinite(g[nb]) and state[nb] == 0
+            g[nb] = g_new
+            parent[nb] = k
+            if not was_open:
+                state[nb] = 0
+                open_cells[size] = nb
+                size += 1
+    return False, expansions
+
+
+def _trace(parent: np.ndarray, wp: int, start: int, goal: int) -> tuple[list[Cell], float]:
+    """The path start -> goal from the parent moves, in map cells, and its length."""
+    cells: list[Cell] = []
+    length = 0.0
+    cur = goal
+    while True:
+        row = cur // wp
+        cells.append((int(row - 1), int(cur - row * wp - 1)))
+        if cur == start:
+            break
+        k = int(parent[cur])
+        length += float(MOVE_COST[k])
+        cur -= int(MOVES[k, 0]) * wp + int(MOVES[k, 1])
+    cells.reverse()
+    return cells, length
+
+
+def guided_search(
+    grid: np.ndarray,
+    start: Cell,
+    goal: Cell,
+    h: np.ndarray,
+    *,
+    priority: np.ndarray | None = None,
+    focal_w: float = 1.0,
+    corner_cutting: bool = False,
+) -> tuple[list[Cell] | None, float, int]:
+    """Best-first search with a per-cell heuristic, or focal search when ``priority`` is given.
+
+    Args:
+        grid: ``(H, W)`` bool, True = blocked (already validated).
+        start: ``(row, col)`` of a free cell.
+        goal: ``(row, col)`` of a free cell.
+        h: ``(H, W)`` heuristic added to ``g`` (already weighted), finite on free cells.
+        priority: ``(H, W)`` focal priority (higher first); ``None`` for plain best-first search.
+        focal_w: the focal bound, ``>= 1``: candidates have ``f <= focal_w * f_min``.
+        corner_cutting: the corner rule.
+
+    Returns:
+        ``(path or None, length, expansions)``.
+    """
+    height, width = grid.shape
+    wp = width + 2
+    blocked = pad_grid(grid)
+    hp = np.zeros((height + 2, wp))
+    hp[1:-1, 1:-1] = h
+    pp = np.zeros((height + 2, wp))
+    if priority is not None:
+        pp[1:-1, 1:-1] = priority
+    g = np.full(blocked.shape[0], np.inf)
+    parent = np.zeros(blocked.shape[0], dtype=np.int8)
+    s = (start[0] + 1) * wp + start[1] + 1
+    t = (goal[0] + 1) * wp + goal[1] + 1
+    found, expansions = _guided_core(
+        blocked,
+        wp,
+        s,
+        t,
+        hp.ravel(),
+        pp.ravel(),
+        float(focal_w),
+        priority is not None,
+        bool(corner_cutting),
+        g,
+        parent,
+    )
+    if not found:
+        return None, math.inf, int(expansions)
+    path, length = _trace(parent, wp, s, t)
+    return path, length, int(expansions)
+
+
+@dataclass(frozen=True, kw_only=True)
+class _TransPathPlanner:
+    """Shared options and the query loop of the two baselines.
+
+    Attributes:
+        w: the weight (WA*) or focal bound (FS), ``>= 1``.
+        model: ``None`` (the shipped network), ``"oracle"`` (exact targets), a shipped name or a
+            model file, or a :class:`Guidance` object.
+        corner_cutting: the corner rule.
+    """
+
+    w: float = 1.0
+    model: Any = None
+    corner_cutting: bool = False
+
+    kind: ClassVar[str]
+    registry_name: ClassVar[str]
+    full_map: ClassVar[bool] = True
+    """A global planner: it reads the whole map (not a no-peeking planner)."""
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.w, int | float) or not 1.0 <= self.w < math.inf:
+            raise ConfigError(f"w must be a number >= 1, got {self.w!r}")
+        if not isinstance(self.corner_cutting, bool | np.bool_):
+            raise ConfigError(f"corner_cutting must be True or False, got {self.corner_cutting!r}")
+
+    @property
+    def name(self) -> str:
+        """The spec this planner was made from."""
+        return registered_name(self, self.registry_name)
+
+    def _search(
+        self, grid: np.ndarray, start: Cell, goal: Cell, guide: np.ndarray
+    ) -> tuple[list[Cell] | None, float, int]:
+        raise NotImplementedError
+
+    def plan(
+        self, grid: np.ndarray, start: Cell, goal: Cell, *, rng: np.random.Generator | None = None
+    ) -> PlanResult:
+        """Predict the guidance map once, then search the full map.
+
+        Returns:
+            ``Status.SOLVED`` with the path, or ``Status.NO_PATH`` with ``path = (start,)``;
+            ``info`` holds ``inference_s`` (the guidance call, included in ``time_s``) and ``w``.
+
+        Raises:
+            MapError: invalid grid.
+            QueryError: start or goal out of bounds or blocked.
+            CheckpointError: the model cannot be loaded.
+        """
+        t0 = time.perf_counter()
+        arr = validate_grid(grid)
+        start, goal = validate_query(arr, start, goal)
+        guidance = resolve_guidance(self.model, self.kind, corner_cutting=bool(self.corner_cutting))
+        t1 = time.perf_counter()
+        try:
+            guide = np.asarray(guidance.predict(arr, start, goal), dtype=np.float64)
+        except QueryError:  # the oracle PPM of an unreachable goal
+            guide = np.zeros(arr.shape)
+        t2 = time.perf_counter()
+        path, length, expansions = self._search(arr, start, goal, guide)
+        cells = tuple(path) if path is not None else (start,)
+        return PlanResult(
+            status=Status.SOLVED if path is not None else Status.NO_PATH,
+            path=cells,
+            length=float(length) if path is not None else 0.0,
+            expansions=expansions,
+            steps=len(cells) - 1,
+            time_s=time.perf_counter() - t0,
+            planner=self.name,
+            info={"inference_s": t2 - t1, "w": float(self.w)},
+        )
+
+
+@dataclass(frozen=True, kw_only=True)
+class WAStarCF(_TransPathPlanner):
+    """WA*+CF: A* with ``f = g + w * h_octile / max(cf, 0.1)``, cf from the CF map (spec §9)."""
+
+    kind: ClassVar[str] = "cf"
+    registry_name: ClassVar[str] = "wastar_cf"
+
+    def _search(
+        self, grid: np.ndarray, start: Cell, goal: Cell, guide: np.ndarray
+    ) -> tuple[list[Cell] | None, float, int]:
+        h = float(self.w) * octile_field(grid.shape, goal) / np.maximum(guide, CF_FLOOR)
+        return guided_search(grid, start, goal, h, corner_cutting=bool(self.corner_cutting))
+
+
+@dataclass(frozen=True, kw_only=True)
+class FocalPPM(_TransPathPlanner):
+    """FS+PPM: focal search with bound ``w`` on ``f = g + h_octile``, highest PPM first (§9)."""
+
+    kind: ClassVar[str] = "ppm"
+    registry_name: ClassVar[str] = "fs_ppm"
+
+    def _search(
+        self, grid: np.ndarray, start: Cell, goal: Cell, guide: np.ndarray
+    ) -> tuple[list[Cell] | None, float, int]:
+        return guided_search(
+            grid,
+            start,
+            goal,
+            octile_field(grid.shape, goal),
+            priority=guide,
+            focal_w=float(self.w),
+            corner_cutting=bool(self.corner_cutting),
+        )
+
+
+__all__ = [
+    "CF_FLOOR",
+    "DEFAULT_MODELS",
+    "GUIDANCE_LOADER",
+    "KINDS",
+    "ORACLE",
+    "PPM_CUTOFF",
+    "FocalPPM",
+    "Guidance",
+    "OracleGuidance",
+    "WAStarCF",
+    "cf_target",
+    "guided_search",
+    "octile_field",
+    "ppm_target",
+    "resolve_guidance",
+]
