@@ -3,7 +3,7 @@
 Usage (the shipped models; ``docs/transpath.md``)::
 
     nice -n 5 python scripts/train_transpath.py --kind ppm --dataset runs/transpath/data \\
-        --run runs/transpath/ppm --data-dir ../shared/data --steps 8000 \\
+        --run runs/transpath/ppm --data-dir ../shared/data --steps 4000 \\
         --out src/imipath/model/pretrained/transpath/transpath_ppm.safetensors
 
 Rerunning the same command resumes both the generation and the training.

@@ -50,8 +50,6 @@ def test_every_paper_row_has_a_counterpart_or_a_reason(tables: tuple[TableSpec, 
     for table, scale, method in published:
         if table == "tab:dynamic":
             continue  # dynamic scenes come with the STOP action
-        if method in ("WA*+CF", "FS+PPM"):
-            continue  # listed in NOT_REPRODUCED
         assert (table, scale, method) in ours, (table, scale, method)
 
 

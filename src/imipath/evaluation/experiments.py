@@ -10,8 +10,9 @@ learned row names its model in its spec). :data:`PAPER_METHODS` maps our specs t
 of the paper's published numbers (``paper_results.csv`` beside this module); rows beyond the paper
 are in :data:`BEYOND_PAPER`. The like-for-like pairs of ``fair.csv`` are each block's ``fair``.
 
-Rows the paper reports but this package cannot run (the TransPath baselines WA*+CF and FS+PPM,
-planned for a later release) are listed in :data:`NOT_REPRODUCED` with the reason.
+Rows the paper reports but this package cannot run are listed in :data:`NOT_REPRODUCED` with the
+reason. The TransPath baselines WA*+CF and FS+PPM (``wastar_cf``, ``fs_ppm``: global planners, the
+networks trained on our data, docs/transpath.md) sit in Table 3's FoV block.
 """
 
 from __future__ import annotations
@@ -77,6 +78,8 @@ PAPER_METHODS: dict[str, str] = {
     with_model("stapnet", _A): "STAPNet",
     with_model("imipath_astar_global", _A): "ImiPath_A*_Global",
     with_model("imipath_astar_local", _A): "ImiPath_A*_Local",
+    "wastar_cf": "WA*+CF",
+    "fs_ppm": "FS+PPM",
 }
 """Our planner spec -> the paper's method name (tables 1-3)."""
 
@@ -95,10 +98,7 @@ ABLATION_METHODS: dict[str, dict[str, str]] = {
 }
 """Per ablation table: our planner spec -> the paper's row name (tables 5 and 6)."""
 
-NOT_REPRODUCED: dict[str, str] = {
-    "WA*+CF": "TransPath baseline (globally informed); not part of this release",
-    "FS+PPM": "TransPath baseline (globally informed); not part of this release",
-}
+NOT_REPRODUCED: dict[str, str] = {}
 """Paper rows without a counterpart here, with the reason."""
 
 BEYOND_PAPER: frozenset[str] = frozenset(
@@ -224,11 +224,14 @@ def paper_tables(benchmark: str = "paper") -> tuple[TableSpec, ...]:
         ),
         TableSpec(
             key="tab:astar",
-            caption="Table 3: deterministic planners across scales" + suffix,
+            caption="Table 3: deterministic planners across scales (FoV scale: A*_Global, WA*+CF, "
+            "FS+PPM and ImiPath_A*_Global are global planners that see the whole map)" + suffix,
             blocks=(
                 Block(
                     suite=s["fov"],
-                    planners=("astar_global", with_model("stapnet", _A), imi_global),
+                    planners=(
+                        "astar_global", "wastar_cf", "fs_ppm", with_model("stapnet", _A), imi_global
+                    ),  # fmt: skip
                     reference=imi_global,
                     explored=True,
                     fair=(("astar_global", imi_global),),

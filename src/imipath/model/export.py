@@ -70,8 +70,24 @@ def export_checkpoint(
     header, _ = read_header(src.read_bytes(), src)
     graph = onnx.load_from_string(onnx_bytes(model))
     graph.doc_string = f"imipath decision prior exported from {src.name}"
+    return write_export(graph, src, META_KEY, header["__metadata__"][METADATA_KEY], out)
+
+
+def write_export(
+    graph: onnx.ModelProto,
+    src: Path,
+    meta_key: str,
+    meta: str,
+    out: str | os.PathLike[str] | None = None,
+) -> Path:
+    """Write ``graph`` with the metadata ``meta_key: meta``, the source checkpoint's name and
+    its sha256, atomically, to ``out`` (default: ``src`` with the ``.onnx`` suffix).
+
+    Returns:
+        The path written.
+    """
     for key, value in (
-        (META_KEY, header["__metadata__"][METADATA_KEY]),
+        (meta_key, meta),
         (SOURCE_KEY, src.name),
         (SOURCE_SHA256_KEY, file_sha256(src)),
     ):

@@ -90,6 +90,20 @@ def onnx_session(model: bytes | str | os.PathLike[str], num_threads: int = 1) ->
     return ort.InferenceSession(source, options, providers=["CPUExecutionProvider"])
 
 
+def open_session(path: Path, num_threads: int = 1) -> Any:
+    """:func:`onnx_session` on an ``.onnx`` file that must exist and parse.
+
+    Raises:
+        CheckpointError: a missing or unreadable file.
+    """
+    if not path.is_file():
+        raise CheckpointError(f"ONNX model not found: {path}")
+    try:
+        return onnx_session(path, num_threads)
+    except Exception as exc:  # onnxruntime raises its own error types on bad files
+        raise CheckpointError(f"{path}: not a readable ONNX model ({exc})") from None
+
+
 def file_sha256(path: str | os.PathLike[str]) -> str:
     """The sha256 of a file's bytes, hex."""
     return hashlib.sha256(Path(path).read_bytes()).hexdigest()
@@ -159,12 +173,7 @@ class OnnxPrior:
             CheckpointError: a missing, corrupt, stale or mismatched file.
         """
         p = Path(path)
-        if not p.is_file():
-            raise CheckpointError(f"ONNX model not found: {p}")
-        try:
-            session = onnx_session(p, num_threads)
-        except Exception as exc:  # onnxruntime raises its own error types on bad files
-            raise CheckpointError(f"{p}: not a readable ONNX model ({exc})") from None
+        session = open_session(p, num_threads)
         meta, props = read_onnx_meta(session, str(p))
         check_source(p, props)
         logger.debug("loaded %s (ONNX Runtime, %d thread(s))", p, num_threads)
@@ -183,4 +192,4 @@ class OnnxPrior:
         return move_probs(softmax(logits))
 
 
-__all__ = ["OnnxPrior", "check_obs", "move_probs", "onnx_session", "softmax"]
+__all__ = ["OnnxPrior", "check_obs", "move_probs", "onnx_session", "open_session", "softmax"]

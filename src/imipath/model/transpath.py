@@ -38,8 +38,7 @@ from imipath.errors import CheckpointError
 from imipath.extras import needs
 from imipath.grid.core import Cell
 from imipath.model.checkpoint import weights_sha256
-from imipath.model.export import OPSET
-from imipath.model.onnx import SOURCE_KEY, SOURCE_SHA256_KEY, file_sha256
+from imipath.model.export import OPSET, write_export
 from imipath.model.transpath_onnx import KIND_CHANNELS, META_KEY, encode_query, parse_transpath_meta
 
 with needs("train"):
@@ -255,18 +254,10 @@ def export_onnx(
             dynamo=False,
         )
     graph = onnx.load_from_string(buffer.getvalue())
+    graph.doc_string = f"imipath TransPath {info.config.kind} network exported from {src.name}"
     with safe_open(str(src), framework="pt") as fh:
         raw = (fh.metadata() or {})[META_KEY]
-    for key, value in (
-        (META_KEY, raw),
-        (SOURCE_KEY, src.name),
-        (SOURCE_SHA256_KEY, file_sha256(src)),
-    ):
-        graph.metadata_props.add(key=key, value=value)
-    dest = Path(out) if out is not None else src.with_suffix(".onnx")
-    with atomic_write(dest, "wb") as fh:
-        fh.write(graph.SerializeToString())
-    return dest
+    return write_export(graph, src, META_KEY, raw, out)
 
 
 @dataclass(frozen=True, eq=False)

@@ -23,7 +23,7 @@ import numpy as np
 
 from imipath.errors import CheckpointError
 from imipath.grid.core import Cell
-from imipath.model.onnx import check_source, onnx_session
+from imipath.model.onnx import check_source, open_session
 from imipath.model.shipped import is_shipped_name, pretrained_folder
 
 FACTOR = 8
@@ -95,12 +95,7 @@ class OnnxGuidance:
             CheckpointError: a missing, corrupt or stale file, or not a TransPath export.
         """
         p = Path(path)
-        if not p.is_file():
-            raise CheckpointError(f"ONNX model not found: {p}")
-        try:
-            session = onnx_session(p, num_threads)
-        except Exception as exc:  # onnxruntime raises its own error types on bad files
-            raise CheckpointError(f"{p}: not a readable ONNX model ({exc})") from None
+        session = open_session(p, num_threads)
         props = dict(session.get_modelmeta().custom_metadata_map)
         meta = parse_transpath_meta(props.get(META_KEY), str(p))
         check_source(p, props)

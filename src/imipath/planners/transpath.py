@@ -386,9 +386,10 @@ class _TransPathPlanner:
         """The spec this planner was made from."""
         return registered_name(self, self.registry_name)
 
-    def _search(
-        self, grid: np.ndarray, start: Cell, goal: Cell, guide: np.ndarray
-    ) -> tuple[list[Cell] | None, float, int]:
+    def _rule(
+        self, shape: tuple[int, int], goal: Cell, guide: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray | None, float]:
+        """The search rule on a map of ``shape``: ``(h, focal priority or None, focal bound)``."""
         raise NotImplementedError
 
     def plan(
@@ -415,7 +416,16 @@ class _TransPathPlanner:
         except QueryError:  # the oracle PPM of an unreachable goal
             guide = np.zeros(arr.shape)
         t2 = time.perf_counter()
-        path, length, expansions = self._search(arr, start, goal, guide)
+        h, priority, focal_w = self._rule(arr.shape, goal, guide)
+        path, length, expansions = guided_search(
+            arr,
+            start,
+            goal,
+            h,
+            priority=priority,
+            focal_w=focal_w,
+            corner_cutting=self.corner_cutting,
+        )
         cells = tuple(path) if path is not None else (start,)
         return PlanResult(
             status=Status.SOLVED if path is not None else Status.NO_PATH,
@@ -436,11 +446,10 @@ class WAStarCF(_TransPathPlanner):
     kind: ClassVar[str] = "cf"
     registry_name: ClassVar[str] = "wastar_cf"
 
-    def _search(
-        self, grid: np.ndarray, start: Cell, goal: Cell, guide: np.ndarray
-    ) -> tuple[list[Cell] | None, float, int]:
-        h = float(self.w) * octile_field(grid.shape, goal) / np.maximum(guide, CF_FLOOR)
-        return guided_search(grid, start, goal, h, corner_cutting=bool(self.corner_cutting))
+    def _rule(
+        self, shape: tuple[int, int], goal: Cell, guide: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray | None, float]:
+        return float(self.w) * octile_field(shape, goal) / np.maximum(guide, CF_FLOOR), None, 1.0
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -450,18 +459,10 @@ class FocalPPM(_TransPathPlanner):
     kind: ClassVar[str] = "ppm"
     registry_name: ClassVar[str] = "fs_ppm"
 
-    def _search(
-        self, grid: np.ndarray, start: Cell, goal: Cell, guide: np.ndarray
-    ) -> tuple[list[Cell] | None, float, int]:
-        return guided_search(
-            grid,
-            start,
-            goal,
-            octile_field(grid.shape, goal),
-            priority=guide,
-            focal_w=float(self.w),
-            corner_cutting=bool(self.corner_cutting),
-        )
+    def _rule(
+        self, shape: tuple[int, int], goal: Cell, guide: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray | None, float]:
+        return octile_field(shape, goal), guide, float(self.w)
 
 
 __all__ = [
