@@ -14,7 +14,8 @@ Two steps, each one command:
 Per planner, over the queries (A*_Global solves all of them; every ratio is paired per query):
 cost ratio to the optimum (mean, max), optimal-found rate (cost within 1e-9 relative of A*'s),
 explored-nodes ratio (mean of per-query ``expansions / A* expansions``, and the ratio of the
-totals), time per query in ms with the network inference (mean, median) and the inference alone.
+totals), time per query in ms with the network inference (mean, median) and the inference alone,
+each query's time the fastest of ``--repeat`` runs (5; the searches are deterministic).
 
 Usage::
 
@@ -49,26 +50,36 @@ GOALS: dict[str, tuple[float, float]] = {"wastar_cf": (0.0, 1.03), "fs_ppm": (0.
 """Per planner: (least optimal-found rate, largest mean cost ratio) that ``select`` requires."""
 
 
-def run_rows(specs: Sequence[str], queries: Sequence[Query]) -> dict[str, dict[str, Any]]:
-    """Every spec on every query (after one warm-up each); metrics per spec, A*_Global first."""
+def run_rows(
+    specs: Sequence[str], queries: Sequence[Query], repeat: int = 1
+) -> dict[str, dict[str, Any]]:
+    """Every spec on every query (after one warm-up each); metrics per spec, A*_Global first.
+
+    Each query runs ``repeat`` times per planner (the searches are deterministic); its time is
+    the fastest of them, which takes the scheduling noise of a shared machine out.
+    """
     planners = [make_planner(s) for s in ("astar_global", *specs)]
     for p in planners:
         warm_up(p)
     results: dict[str, list[Any]] = {p.name: [] for p in planners}
+    times: dict[str, list[tuple[float, float]]] = {p.name: [] for p in planners}
     for grid, start, goal in queries:
         for p in planners:
-            results[p.name].append(p.plan(grid, start, goal))
-    reference = results.pop("astar_global")
-    rows = {"astar_global": _metrics(reference, reference)}
-    rows.update({name: _metrics(res, reference) for name, res in results.items()})
-    return rows
+            runs = [p.plan(grid, start, goal) for _ in range(repeat)]
+            results[p.name].append(runs[0])
+            fastest = min(runs, key=lambda r: r.time_s)
+            times[p.name].append((fastest.time_s, fastest.info.get("inference_s", 0.0)))
+    reference = results["astar_global"]
+    return {name: _metrics(res, reference, times[name]) for name, res in results.items()}
 
 
-def _metrics(results: Sequence[Any], reference: Sequence[Any]) -> dict[str, Any]:
+def _metrics(
+    results: Sequence[Any], reference: Sequence[Any], times: Sequence[tuple[float, float]]
+) -> dict[str, Any]:
     pairs = [(r, a) for r, a in zip(results, reference, strict=True) if r.solved and a.solved]
     cost = [r.length / a.length if a.length > 0 else 1.0 for r, a in pairs]
     explored = [r.expansions / max(1, a.expansions) for r, a in pairs]
-    times = [1e3 * r.time_s for r in results]
+    ms = [1e3 * t for t, _ in times]
     return {
         "queries": len(results),
         "sr_pct": 100.0 * sum(r.solved for r in results) / len(results),
@@ -79,9 +90,9 @@ def _metrics(results: Sequence[Any], reference: Sequence[Any]) -> dict[str, Any]
         "explored_ratio_total": sum(r.expansions for r, _ in pairs)
         / max(1, sum(a.expansions for _, a in pairs)),
         "expansions_mean": float(np.mean([r.expansions for r in results])),
-        "time_ms_mean": float(np.mean(times)),
-        "time_ms_median": float(statistics.median(times)),
-        "inference_ms_mean": float(np.mean([1e3 * r.info.get("inference_s", 0.0) for r in results])),
+        "time_ms_mean": float(np.mean(ms)),
+        "time_ms_median": float(statistics.median(ms)),
+        "inference_ms_mean": float(np.mean([1e3 * i for _, i in times])),
     }
 
 
@@ -95,8 +106,8 @@ def markdown(rows: dict[str, dict[str, Any]], title: str) -> str:
     ]
     for name, m in rows.items():
         lines.append(
-            f"| `{name}` | {m['sr_pct']:.0f} | {m['cost_ratio_mean']:.4f}, {m['cost_ratio_max']:.3f}"
-            f" | {m['optimal_pct']:.0f} | {m['explored_ratio_mean']:.3f}, "
+            f"| `{name}` | {m['sr_pct']:.0f} | {m['cost_ratio_mean']:.4f}, "
+            f"{m['cost_ratio_max']:.3f} | {m['optimal_pct']:.0f} | {m['explored_ratio_mean']:.3f}, "
             f"{m['explored_ratio_total']:.3f} | {m['time_ms_mean']:.2f}, {m['time_ms_median']:.2f}"
             f" | {m['inference_ms_mean']:.2f} |"
         )
@@ -140,7 +151,7 @@ def select(dataset: str, out: Path, limit: int) -> dict[str, float]:
     return chosen
 
 
-def test(suite: str, w_cf: float, w_ppm: float, out: Path, limit: int | None) -> None:
+def test(suite: str, w_cf: float, w_ppm: float, out: Path, limit: int | None, repeat: int) -> None:
     """The learned and the oracle rows on a test suite."""
     from imipath.evaluation.builders import load_suite
 
@@ -156,10 +167,11 @@ def test(suite: str, w_cf: float, w_ppm: float, out: Path, limit: int | None) ->
     ]
     if w_cf != 1.0:
         specs.insert(0, "wastar_cf")  # the paper's rule, f = g + h / max(cf, 0.1)
-    rows = run_rows(specs, queries)
+    rows = run_rows(specs, queries, repeat)
     out.mkdir(parents=True, exist_ok=True)
     (out / "test.json").write_text(json.dumps(rows, indent=2))
-    (out / "test.md").write_text(markdown(rows, f"suite `{suite}`, {len(queries)} queries"))
+    title = f"suite `{suite}`, {len(queries)} queries, time: fastest of {repeat} runs per query"
+    (out / "test.md").write_text(markdown(rows, title))
 
 
 def main() -> None:
@@ -175,13 +187,14 @@ def main() -> None:
     t.add_argument("--w-cf", type=float, required=True)
     t.add_argument("--w-ppm", type=float, required=True)
     t.add_argument("--limit", type=int, default=None)
+    t.add_argument("--repeat", type=int, default=5, help="runs per query; the fastest is timed")
     t.add_argument("--out", required=True)
     args = p.parse_args()
     if args.step == "select":
         print(select(args.dataset, Path(args.out), args.limit))
         print((Path(args.out) / "select.md").read_text())
     else:
-        test(args.suite, args.w_cf, args.w_ppm, Path(args.out), args.limit)
+        test(args.suite, args.w_cf, args.w_ppm, Path(args.out), args.limit, args.repeat)
         print((Path(args.out) / "test.md").read_text())
 
 
