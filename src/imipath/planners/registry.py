@@ -163,3 +163,6 @@ for _name, _cls in (
     ("stapnet", "DynamicSTAPNet"),
 ):
     register(f"dynamic_{_name}", f"{_DYNAMIC}.planners:{_cls}")
+# The TransPath baselines (spec §9): global planners guided by a CF or PPM map, one call per query.
+register("wastar_cf", "imipath.planners.transpath:WAStarCF")
+register("fs_ppm", "imipath.planners.transpath:FocalPPM")
