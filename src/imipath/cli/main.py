@@ -28,7 +28,9 @@ from imipath.cli.exit_codes import (
 )
 from imipath.errors import ImipathError
 
-SUBCOMMANDS = ("plan", "navigate", "scen", "bench", "demo", "generate", "reproduce", "train")
+SUBCOMMANDS = (
+    "plan", "navigate", "scen", "bench", "demo", "generate", "reproduce", "train", "ablate"
+)  # fmt: skip
 """Modules of :mod:`imipath.cli` that define a subcommand, in help order."""
 
 

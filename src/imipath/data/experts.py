@@ -74,7 +74,37 @@ class AStarExpert:
         return list(result.path) if result.found else None
 
 
+@dataclass(frozen=True, kw_only=True)
+class ASExpert:
+    """Ant System (full budget, the supplement's parameters, evaporation drawn from ``rng``) on
+    the full map as an expert: the weak expert of the expert-quality ablation.
+
+    Attributes:
+        corner_cutting: the diagonal-move rule (default False: no corner cutting).
+    """
+
+    corner_cutting: bool = False
+
+    @property
+    def name(self) -> str:
+        """The registry name."""
+        return "as"
+
+    def trajectory(
+        self, grid: np.ndarray, start: Cell, goal: Cell, *, rng: np.random.Generator
+    ) -> list[Cell] | None:
+        """The colony's best path from ``start`` to ``goal``, or None when no ant got there."""
+        from imipath.planners.aco.planners import ACOGlobal
+        from imipath.planners.result import Status
+
+        result = ACOGlobal(variant="as", corner_cutting=self.corner_cutting).plan(
+            grid, start, goal, rng=rng
+        )
+        return list(result.path) if result.status == Status.SOLVED else None
+
+
 EXPERTS: dict[str, tuple[str, str]] = {
+    "as": ("imipath.data.experts", "ASExpert"),
     "astar": ("imipath.data.experts", "AStarExpert"),
     "pfaco": ("imipath.planners.aco.planners", "PFACOExpert"),
 }
@@ -110,4 +140,12 @@ def make_expert(name: str, *, corner_cutting: bool = False) -> Expert:
     return expert
 
 
-__all__ = ["EXPERTS", "AStarExpert", "Expert", "available_experts", "check_expert", "make_expert"]
+__all__ = [
+    "EXPERTS",
+    "ASExpert",
+    "AStarExpert",
+    "Expert",
+    "available_experts",
+    "check_expert",
+    "make_expert",
+]

@@ -128,9 +128,11 @@ def draw_prior(ax: Axes, phi: np.ndarray, title: str) -> None:
 
 
 def save_figure(fig: Figure, out: str | os.PathLike[str], *, dpi: int = 110) -> None:
-    """Write ``fig`` as a PNG atomically and close it (it stays usable, e.g. to save again)."""
+    """Write ``fig`` atomically, as PDF when ``out`` ends in ``.pdf``, else as PNG, and close it
+    (it stays usable, e.g. to save again)."""
+    kind = "pdf" if os.fspath(out).lower().endswith(".pdf") else "png"
     with atomic_write(out, "wb") as fh:
-        fig.savefig(fh, format="png", dpi=dpi, bbox_inches="tight")
+        fig.savefig(fh, format=kind, dpi=dpi, bbox_inches="tight")
     pyplot(writing=True).close(fig)
 
 

@@ -1,0 +1,125 @@
+"""``imipath ablate``: the ablation studies (data scale, architecture, expert) as WR curves."""
+
+from __future__ import annotations
+
+import argparse
+import shlex
+import shutil
+import sys
+import time
+from pathlib import Path
+
+from imipath.cli.options import POSITIVE, add_executor_options, executor_arg
+
+STUDY_NAMES = ("data-scale", "architecture", "expert")
+"""``--study`` choices (:data:`imipath.evaluation.ablation.STUDIES`, kept here so that the parser
+builds without importing the study code)."""
+
+
+def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
+    p = sub.add_parser(
+        "ablate",
+        help="ablation studies: win ratio vs epoch for data scale, architecture, expert",
+        description="Train the study's settings with --seeds seeds each (imipath train "
+        "machinery), measure the win ratio against A*_Local on fixed validation instances after "
+        "every epoch, and write per-run folders, curves.csv, summary.csv, the figure (PNG, PDF) "
+        "and ablations.md into --out. Studies of one --out share datasets and runs. Rerunning "
+        "into the same --out resumes.",
+    )
+    p.add_argument("--study", required=True, choices=STUDY_NAMES, help="which study")
+    p.add_argument("--out", required=True, metavar="DIR", help="output folder")
+    p.add_argument("--seeds", type=POSITIVE, default=None, help="seeds per setting (default 3)")
+    p.add_argument(
+        "--epochs", type=POSITIVE, default=None, help="epochs per run (default 10; quick 2)"
+    )
+    p.add_argument(
+        "--quick",
+        action="store_true",
+        help="a tiny version (demonstrations / 500, 20 instances, 2 epochs, 2 seeds)",
+    )
+    p.add_argument("--workers", type=POSITIVE, default=1, help="runs trained at once (default 1)")
+    p.add_argument("--threads", type=POSITIVE, default=1, help="torch threads per run (default 1)")
+    add_executor_options(p)
+    p.add_argument(
+        "--publish",
+        metavar="PAGE.md",
+        help="also copy ablations.md to PAGE.md, with its figures in PAGE_plots/ beside it",
+    )
+    p.add_argument("--no-progress", action="store_true", help="hide progress bars")
+    p.set_defaults(run=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run ``imipath ablate``; return the exit code."""
+    from dataclasses import replace
+
+    from imipath.atomic import atomic_write
+    from imipath.cli.exit_codes import EXIT_OK
+    from imipath.evaluation import ablation
+
+    protocol = ablation.quick_protocol() if args.quick else ablation.Protocol()
+    changes = {k: getattr(args, k) for k in ("seeds", "epochs") if getattr(args, k) is not None}
+    protocol = replace(protocol, **changes)
+    out = Path(args.out)
+    t0 = time.perf_counter()
+    result = ablation.run_study(
+        args.study,
+        out,
+        protocol,
+        workers=args.workers,
+        threads=args.threads,
+        executor=executor_arg(args),
+        progress=not args.no_progress and sys.stderr.isatty(),
+    )
+    command = "imipath " + shlex.join(sys.argv[1:]) if sys.argv[1:] else ""
+    figures = _figures(out)
+    page = ablation.page_markdown(
+        out, protocol, {s: f"{s}/figure.png" for s in figures}, command=command
+    )
+    with atomic_write(out / "ablations.md", "w") as fh:
+        fh.write(page + "\n")
+    if args.publish:
+        target = Path(args.publish)
+        plots = target.with_name(target.stem + "_plots")
+        plots.mkdir(parents=True, exist_ok=True)
+        for study, paths in figures.items():
+            for path in paths:
+                shutil.copyfile(path, plots / f"{study}{path.suffix}")
+        links = {s: f"{plots.name}/{s}.png" for s in figures}
+        with atomic_write(target, "w") as fh:
+            fh.write(ablation.page_markdown(out, protocol, links, command=command) + "\n")
+    for row in _last_epoch(result.summary):
+        print(
+            f"{row['setting']}: epoch {row['epoch']}, {row['seeds']} seeds, "
+            f"WR {row['wr_mean']:.3f} [{row['ci_low']:.3f}, {row['ci_high']:.3f}]"
+        )
+    print(
+        f"{args.study}: {len(result.points)} curve points in {result.folder} "
+        f"({time.perf_counter() - t0:.0f} s)"
+    )
+    return EXIT_OK
+
+
+def _figures(out: Path) -> dict[str, list[Path]]:
+    """Draw the figure of every study in ``out`` that has curve points (study -> files)."""
+    from imipath.evaluation import ablation
+    from imipath.viz.ablation import plot_win_ratio
+
+    figures = {}
+    for study in ablation.STUDIES:
+        rows = ablation.read_csv(out / study / "summary.csv")
+        if rows:
+            figures[study] = plot_win_ratio(
+                rows, title=ablation.STUDY_TITLES[study], out=out / study / "figure"
+            )
+    return figures
+
+
+def _last_epoch(summary: list[dict[str, object]]) -> list[dict[str, object]]:
+    """The summary row of each setting's last epoch, in setting order."""
+    last: dict[str, dict[str, object]] = {}
+    for row in summary:
+        key = str(row["setting"])
+        if key not in last or int(str(row["epoch"])) > int(str(last[key]["epoch"])):
+            last[key] = row
+    return list(last.values())

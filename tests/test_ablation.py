@@ -1,0 +1,242 @@
+"""Ablation studies: the win-ratio rule, the t interval, a tiny study end to end, its resume
+after an interruption, the figure, and the command's bad arguments."""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+from scipy import stats
+
+from imipath.cli.main import main
+from imipath.errors import ConfigError
+from imipath.evaluation import ablation
+from imipath.evaluation.ablation import Outcome, Protocol, is_win, t_interval, win_ratio
+
+pytest.importorskip("torch")
+
+SQRT2 = math.sqrt(2.0)
+
+
+# --- the WR rule -------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    ("policy", "reference", "win"),
+    [
+        (Outcome(True, 12.0), Outcome(False, 0.0), True),  # only the policy reaches the goal
+        (Outcome(True, 10.0), Outcome(True, 12.0), True),  # shorter
+        (Outcome(True, 12.0), Outcome(True, 12.0), True),  # tie: a win
+        (Outcome(True, 1.0 + 2 * SQRT2), Outcome(True, SQRT2 + 1.0 + SQRT2), True),  # float tie
+        (Outcome(True, 12.5), Outcome(True, 12.0), False),  # longer
+        (Outcome(False, 3.0), Outcome(True, 12.0), False),  # policy fails
+        (Outcome(False, 0.0), Outcome(False, 0.0), False),  # both fail
+    ],
+)
+def test_is_win(policy: Outcome, reference: Outcome, win: bool) -> None:
+    assert is_win(policy, reference) is win
+
+
+def test_win_ratio_counts_the_wins() -> None:
+    reference = [Outcome(True, 5.0), Outcome(False, 0.0), Outcome(True, 7.0), Outcome(True, 4.0)]
+    policy = [Outcome(True, 5.0), Outcome(True, 30.0), Outcome(True, 7.5), Outcome(False, 0.0)]
+    assert win_ratio(policy, reference) == 0.5  # tie + reference failure; longer + failure
+    with pytest.raises(ConfigError):
+        win_ratio(policy[:3], reference)
+    with pytest.raises(ConfigError):
+        win_ratio([], [])
+
+
+# --- the confidence interval -------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("values", [[0.2, 0.35, 0.31], [0.5, 0.52, 0.49, 0.61, 0.55], [0.0, 1.0]])
+def test_t_interval_matches_scipy(values: list[float]) -> None:
+    mean, low, high = t_interval(values)
+    x = np.asarray(values)
+    lo, hi = stats.t.interval(0.95, len(x) - 1, loc=x.mean(), scale=stats.sem(x))
+    assert mean == pytest.approx(x.mean())
+    assert (low, high) == pytest.approx((lo, hi), rel=1e-12)
+
+
+def test_t_interval_edge_cases() -> None:
+    mean, low, high = t_interval([0.4])
+    assert mean == 0.4 and math.isnan(low) and math.isnan(high)
+    assert t_interval([0.3, 0.3, 0.3]) == pytest.approx((0.3, 0.3, 0.3))
+    with pytest.raises(ConfigError):
+        t_interval([])
+
+
+def test_summary_rows_use_the_interval() -> None:
+    points = [{"setting": "a", "epoch": 1, "wr": w} for w in (0.1, 0.2, 0.4)] + [
+        {"setting": "b", "epoch": 1, "wr": 0.7}
+    ]
+    rows = {r["setting"]: r for r in ablation.summarize_points(points)}
+    assert rows["a"]["seeds"] == 3
+    assert (rows["a"]["ci_low"], rows["a"]["ci_high"]) == pytest.approx(
+        t_interval([0.1, 0.2, 0.4])[1:]
+    )
+    assert rows["b"]["seeds"] == 1 and math.isnan(rows["b"]["ci_low"])
+
+
+# --- a tiny study: same code path as the full ones -----------------------------------------------
+
+TINY = Protocol(
+    instances=4,
+    epochs=2,
+    seeds=2,
+    demo_scale=10**6,  # every data-scale count becomes 10 demonstrations: 2 runs in all
+    sizes=(11, 14),
+    val_samples=100,
+    batch_size=64,
+    fov_instances=3,
+)
+
+
+def test_settings_of_every_study() -> None:
+    full = Protocol()
+    scale = ablation.study_settings("data-scale", full)
+    assert [s.demonstrations for s in scale] == [10_000, 20_000, 100_000, 200_000, 300_000]
+    arch = ablation.study_settings("architecture", full)
+    assert [s.arch for s in arch] == ["mlp", "policy_head", "cnn", "fcn", "stapnet", "stapnet"]
+    assert arch[-1].planner == ablation.IMIPATH and arch[-1].run_name == arch[-2].run_name
+    experts = ablation.study_settings("expert", full)
+    assert [s.expert for s in experts] == ["as", "pfaco", "astar"]
+    assert experts[-1].run_name == scale[2].run_name  # one run serves three studies
+    with pytest.raises(ConfigError):
+        ablation.study_settings("nope", full)
+
+
+def test_validation_queries_are_fixed_and_not_training_maps(tmp_path: Path) -> None:
+    a = ablation.validation_queries(TINY)
+    b = ablation.validation_queries(TINY)
+    assert len(a) == TINY.instances
+    for (ga, sa, ta), (gb, sb, tb) in zip(a, b, strict=True):
+        assert np.array_equal(ga, gb) and sa == sb and ta == tb
+
+
+def _points(out: Path) -> list[tuple[str, int, int, float]]:
+    rows = ablation.read_csv(out / "data-scale" / "curves.csv")
+    return [(r["setting"], int(r["seed"]), int(r["epoch"]), float(r["wr"])) for r in rows]
+
+
+@pytest.fixture(scope="module")
+def finished(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """A tiny data-scale study run without interruption."""
+    out = tmp_path_factory.mktemp("ablation") / "whole"
+    ablation.run_study("data-scale", out, TINY)
+    return out
+
+
+def test_tiny_study_writes_every_curve_point(finished: Path) -> None:
+    points = _points(finished)
+    assert len(points) == 5 * TINY.seeds * TINY.epochs
+    assert all(0.0 <= p[3] <= 1.0 for p in points)
+    run = ablation.run_dir(finished, ablation.study_settings("data-scale", TINY)[0], 0)
+    assert sorted(p.name for p in (run / "epochs").iterdir()) == [
+        "epoch-000.safetensors",
+        "epoch-001.safetensors",
+    ]
+    summary = ablation.read_csv(finished / "data-scale" / "summary.csv")
+    assert {r["seeds"] for r in summary} == {"2"}
+    # The WR of a point is the rule applied to the stored outcomes and the reference.
+    reference = ablation.reference_outcomes(finished, TINY)
+    stored = json.loads((run / "outcomes.json").read_text())["stapnet"]["1"]
+    expected = win_ratio([Outcome(bool(s), float(n)) for s, n in stored], reference)
+    assert expected == [p[3] for p in points if p[1] == 0 and p[2] == 2][0]
+
+
+def test_demonstrations_are_the_first_training_maps(finished: Path) -> None:
+    from imipath.data import open_dataset
+    from imipath.training.samples import from_dataset
+
+    data = finished / "data" / "astar"
+    n = ablation.samples_for_demonstrations(data, 10)
+    ds = open_dataset(data, "train")
+    ids = from_dataset(ds, limit=n).map_ids
+    assert np.array_equal(np.unique(ids), np.sort(ds.maps[:10, 0]))
+    with pytest.raises(ablation.DatasetError):
+        ablation.samples_for_demonstrations(data, len(ds.maps) + 1)
+
+
+def test_an_interrupted_study_resumes_where_it_stopped(
+    finished: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    out = tmp_path / "killed"
+    real_save = ablation._save_epoch
+    calls = {"n": 0}
+
+    def kill_on_third_epoch(*args: object, **kwargs: object) -> None:
+        calls["n"] += 1
+        if calls["n"] == 3:  # second run, first epoch: the state is saved, the copy is not
+            raise KeyboardInterrupt
+        real_save(*args, **kwargs)  # type: ignore[arg-type]
+
+    monkeypatch.setattr(ablation, "_save_epoch", kill_on_third_epoch)
+    with pytest.raises(KeyboardInterrupt):
+        ablation.run_study("data-scale", out, TINY)
+    monkeypatch.setattr(ablation, "_save_epoch", real_save)
+    first = ablation.run_dir(out, ablation.study_settings("data-scale", TINY)[0], 0)
+    second = ablation.run_dir(out, ablation.study_settings("data-scale", TINY)[0], 1)
+    assert not (second / "epochs").exists()
+    page = ablation.page_markdown(out, TINY, {})
+    assert "Partial results" in page and "1 of 2 runs complete" in page
+    done = (first / "metrics.json").stat().st_mtime_ns
+
+    trained: list[str] = []
+    import imipath.training.trainer as trainer
+
+    real_train = trainer.train
+    monkeypatch.setattr(
+        trainer,
+        "train",
+        lambda data, run, *a, **k: trained.append(str(run)) or real_train(data, run, *a, **k),
+    )
+    ablation.run_study("data-scale", out, TINY)
+    assert trained == [str(second)]  # the finished run is not trained again
+    assert (first / "metrics.json").stat().st_mtime_ns == done
+    assert _points(out) == _points(finished)  # same weights, same outcomes, same WR
+    assert "Partial results" not in ablation.page_markdown(out, TINY, {})
+
+
+def test_another_protocol_in_the_same_folder_is_refused(finished: Path) -> None:
+    with pytest.raises(ConfigError, match="another protocol"):
+        ablation.run_study("data-scale", finished, Protocol(instances=5))
+
+
+def test_figure_png_and_pdf(finished: Path, tmp_path: Path) -> None:
+    pytest.importorskip("matplotlib")
+    from imipath.viz.ablation import plot_win_ratio
+
+    rows = ablation.read_csv(finished / "data-scale" / "summary.csv")
+    paths = plot_win_ratio(rows, title="data scale", out=tmp_path / "fig")
+    assert [p.name for p in paths] == ["fig.png", "fig.pdf"]
+    assert paths[0].read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert paths[1].read_bytes()[:5] == b"%PDF-"
+
+
+# --- the command -------------------------------------------------------------------------------
+
+
+def test_bad_arguments_exit_with_code_2(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    out = str(tmp_path / "o")
+    assert_exit_2 = [
+        ["ablate", "--out", out],  # --study missing
+        ["ablate", "--study", "nope", "--out", out],
+        ["ablate", "--study", "expert"],  # --out missing
+        ["ablate", "--study", "expert", "--out", out, "--seeds", "0"],
+        ["ablate", "--study", "expert", "--out", out, "--epochs", "x"],
+        ["ablate", "--study", "expert", "--out", out, "--executor", "dask"],
+    ]
+    for argv in assert_exit_2:
+        with pytest.raises(SystemExit) as exc:
+            main(argv)
+        assert exc.value.code == 2, argv
+    (tmp_path / "o").mkdir()
+    (tmp_path / "o" / "protocol.json").write_text('{"instances": 7}')
+    assert main(["ablate", "--study", "expert", "--out", out, "--quick"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err[-1].startswith("imipath: error:") and "another protocol" in err[-1]
