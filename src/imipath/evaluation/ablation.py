@@ -103,7 +103,7 @@ SAMPLES_PER_DEMONSTRATION: dict[str, float] = {"astar": 19.1, "pfaco": 20.0, "as
 """Mean samples per demonstration on square maps of side 11..40 (measured on 2e4-sample
 datasets); a dataset is generated with :data:`DATASET_MARGIN` times this per demonstration."""
 
-DATASET_MARGIN = 1.25
+DATASET_MARGIN = 1.1
 """Headroom of the dataset size over the expected samples of the demonstrations needed."""
 
 QUICK_FACTOR = 500
@@ -457,8 +457,11 @@ def _save_epoch(
     save_model(epoch_file(run, epoch), model, meta)
 
 
-def _train_run(data: Path, run: Path, config: Any, epochs: int, progress: bool) -> None:
-    """Train (or resume) a run until every epoch's weights are in ``epochs/``."""
+def _train_run(
+    data: Path, run: Path, config: Any, epochs: int, progress: bool, evaluate: Callable[[], None]
+) -> None:
+    """Train (or resume) a run until every epoch's weights are in ``epochs/``, calling
+    ``evaluate`` after each epoch (so a study's partial curves grow while a run trains)."""
     from imipath.data import open_dataset
     from imipath.training.trainer import train
 
@@ -473,6 +476,7 @@ def _train_run(data: Path, run: Path, config: Any, epochs: int, progress: bool) 
 
     def keep(m: Any) -> None:
         _save_epoch(run, config, encoding, m.epoch, m.to_dict())
+        evaluate()
 
     train(data, run, config, resume=True, progress=progress, on_epoch=keep)
 
@@ -496,23 +500,20 @@ def evaluate_run(
     epochs: int,
     queries: Sequence[Query],
     threads: int,
-    on_epoch: Callable[[], None] | None = None,
 ) -> dict[str, dict[str, list[list[Any]]]]:
-    """Rollouts of each planner with each epoch's checkpoint (those not yet in
-    ``outcomes.json``, which is rewritten after each)."""
+    """Rollouts of each planner with each stored epoch checkpoint not yet in ``outcomes.json``
+    (rewritten after each)."""
     data = _read_outcomes(run)
     for name in planners:
         per_epoch = data.setdefault(name, {})
         for epoch in range(epochs):
-            if str(epoch) in per_epoch:
+            if str(epoch) in per_epoch or not epoch_file(run, epoch).is_file():
                 continue
             t0 = time.perf_counter()
             outcomes = rollouts(epoch_planner(name, epoch_file(run, epoch), threads), queries)
             per_epoch[str(epoch)] = _outcomes_json(outcomes)
             data.setdefault("seconds", {})[f"{name}/{epoch}"] = time.perf_counter() - t0
             write_json(run / OUTCOMES_FILE, data)
-            if on_epoch is not None:
-                on_epoch()
     return data
 
 
@@ -562,8 +563,13 @@ def run_task(task: RunTask) -> str:
         samples_for_demonstrations(data, setting.demonstrations),
         task.threads,
     )
-    _train_run(data, run, config, protocol.epochs, task.progress)
-    evaluate_run(run, task.planners, protocol.epochs, validation_queries(protocol), task.threads)
+    queries = validation_queries(protocol)
+
+    def evaluate() -> None:
+        evaluate_run(run, task.planners, protocol.epochs, queries, task.threads)
+
+    _train_run(data, run, config, protocol.epochs, task.progress, evaluate)
+    evaluate()
     if task.fov:
         fov_records(run, protocol, task.threads)
     return str(run)
