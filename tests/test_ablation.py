@@ -6,6 +6,7 @@ from __future__ import annotations
 import json
 import math
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -15,6 +16,7 @@ from imipath.cli.main import main
 from imipath.errors import ConfigError
 from imipath.evaluation import ablation
 from imipath.evaluation.ablation import Outcome, Protocol, is_win, t_interval, win_ratio
+from imipath.evaluation.ablation_report import page_markdown
 
 pytest.importorskip("torch")
 
@@ -153,13 +155,27 @@ def test_demonstrations_are_the_first_training_maps(finished: Path) -> None:
     from imipath.data import open_dataset
     from imipath.training.samples import from_dataset
 
-    data = finished / "data" / "astar"
+    data = ablation.data_dir(finished, "astar", 10)
     n = ablation.samples_for_demonstrations(data, 10)
     ds = open_dataset(data, "train")
     ids = from_dataset(ds, limit=n).map_ids
     assert np.array_equal(np.unique(ids), np.sort(ds.maps[:10, 0]))
     with pytest.raises(ablation.DatasetError):
         ablation.samples_for_demonstrations(data, len(ds.maps) + 1)
+
+
+def test_datasets_of_one_expert_are_nested(finished: Path, tmp_path: Path) -> None:
+    from imipath.data import open_dataset
+    from imipath.training.samples import from_dataset
+
+    small = ablation.data_dir(finished, "astar", 10)
+    large = ablation.prepare_data(tmp_path, "astar", 30, TINY)
+    n = ablation.samples_for_demonstrations(small, 10)
+    a, b = open_dataset(small, "train"), open_dataset(large, "train")
+    assert np.array_equal(a.maps[:10], b.maps[:10])
+    sa, sb = from_dataset(a, limit=n), from_dataset(b, limit=n)
+    assert np.array_equal(sa.bits, sb.bits) and np.array_equal(sa.moves, sb.moves)
+    assert np.array_equal(open_dataset(small, "val").maps, open_dataset(large, "val").maps)
 
 
 def test_an_interrupted_study_resumes_where_it_stopped(
@@ -182,7 +198,7 @@ def test_an_interrupted_study_resumes_where_it_stopped(
     first = ablation.run_dir(out, ablation.study_settings("data-scale", TINY)[0], 0)
     second = ablation.run_dir(out, ablation.study_settings("data-scale", TINY)[0], 1)
     assert not (second / "epochs").exists()
-    page = ablation.page_markdown(out, TINY, {})
+    page = page_markdown(out, TINY, {})
     assert "Partial results" in page and "1 of 2 runs complete" in page
     done = (first / "metrics.json").stat().st_mtime_ns
 
@@ -190,16 +206,17 @@ def test_an_interrupted_study_resumes_where_it_stopped(
     import imipath.training.trainer as trainer
 
     real_train = trainer.train
-    monkeypatch.setattr(
-        trainer,
-        "train",
-        lambda data, run, *a, **k: trained.append(str(run)) or real_train(data, run, *a, **k),
-    )
+
+    def counting_train(data: Path, run: Path, *args: Any, **kwargs: Any) -> Any:
+        trained.append(str(run))
+        return real_train(data, run, *args, **kwargs)
+
+    monkeypatch.setattr(trainer, "train", counting_train)
     ablation.run_study("data-scale", out, TINY)
     assert trained == [str(second)]  # the finished run is not trained again
     assert (first / "metrics.json").stat().st_mtime_ns == done
     assert _points(out) == _points(finished)  # same weights, same outcomes, same WR
-    assert "Partial results" not in ablation.page_markdown(out, TINY, {})
+    assert "Partial results" not in page_markdown(out, TINY, {})
 
 
 def test_another_protocol_in_the_same_folder_is_refused(finished: Path) -> None:
@@ -216,6 +233,21 @@ def test_figure_png_and_pdf(finished: Path, tmp_path: Path) -> None:
     assert [p.name for p in paths] == ["fig.png", "fig.pdf"]
     assert paths[0].read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert paths[1].read_bytes()[:5] == b"%PDF-"
+
+
+def test_report_redraws_and_publishes_without_training(finished: Path, tmp_path: Path) -> None:
+    pytest.importorskip("matplotlib")
+    target = tmp_path / "docs" / "ablations.md"
+    argv = ["ablate", "--study", "data-scale", "--out", str(finished), "--report"]
+    assert main([*argv, "--publish", str(target)]) == 0
+    page = target.read_text()
+    assert "![data-scale](ablations_plots/data-scale.png)" in page
+    assert (tmp_path / "docs" / "ablations_plots" / "data-scale.pdf").is_file()
+    assert "| 1e4 demos / 1000000 | 2 | 2 |" in page
+    assert "Partial results" not in page
+    assert (finished / "ablations.md").read_text().count(
+        "![data-scale](data-scale/figure.png)"
+    ) == 1
 
 
 # --- the command -------------------------------------------------------------------------------

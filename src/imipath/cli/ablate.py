@@ -41,6 +41,12 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
     p.add_argument("--threads", type=POSITIVE, default=1, help="torch threads per run (default 1)")
     add_executor_options(p)
     p.add_argument(
+        "--report",
+        action="store_true",
+        help="train nothing: redraw the figures and rewrite the page from what --out holds "
+        "(its protocol.json), e.g. while a study runs",
+    )
+    p.add_argument(
         "--publish",
         metavar="PAGE.md",
         help="also copy ablations.md to PAGE.md, with its figures in PAGE_plots/ beside it",
@@ -56,26 +62,29 @@ def run(args: argparse.Namespace) -> int:
     from imipath.atomic import atomic_write
     from imipath.cli.exit_codes import EXIT_OK
     from imipath.evaluation import ablation
+    from imipath.evaluation.ablation_report import page_markdown
 
-    protocol = ablation.quick_protocol() if args.quick else ablation.Protocol()
-    changes = {k: getattr(args, k) for k in ("seeds", "epochs") if getattr(args, k) is not None}
-    protocol = replace(protocol, **changes)
     out = Path(args.out)
     t0 = time.perf_counter()
-    result = ablation.run_study(
-        args.study,
-        out,
-        protocol,
-        workers=args.workers,
-        threads=args.threads,
-        executor=executor_arg(args),
-        progress=not args.no_progress and sys.stderr.isatty(),
-    )
+    if args.report:
+        protocol = ablation.read_protocol(out)
+        result = ablation.collect(out, args.study, protocol)
+    else:
+        protocol = ablation.quick_protocol() if args.quick else ablation.Protocol()
+        changes = {k: getattr(args, k) for k in ("seeds", "epochs") if getattr(args, k) is not None}
+        protocol = replace(protocol, **changes)
+        result = ablation.run_study(
+            args.study,
+            out,
+            protocol,
+            workers=args.workers,
+            threads=args.threads,
+            executor=executor_arg(args),
+            progress=not args.no_progress and sys.stderr.isatty(),
+        )
     command = "imipath " + shlex.join(sys.argv[1:]) if sys.argv[1:] else ""
     figures = _figures(out)
-    page = ablation.page_markdown(
-        out, protocol, {s: f"{s}/figure.png" for s in figures}, command=command
-    )
+    page = page_markdown(out, protocol, {s: f"{s}/figure.png" for s in figures}, command=command)
     with atomic_write(out / "ablations.md", "w") as fh:
         fh.write(page + "\n")
     if args.publish:
@@ -87,7 +96,7 @@ def run(args: argparse.Namespace) -> int:
                 shutil.copyfile(path, plots / f"{study}{path.suffix}")
         links = {s: f"{plots.name}/{s}.png" for s in figures}
         with atomic_write(target, "w") as fh:
-            fh.write(ablation.page_markdown(out, protocol, links, command=command) + "\n")
+            fh.write(page_markdown(out, protocol, links, command=command) + "\n")
     for row in _last_epoch(result.summary):
         print(
             f"{row['setting']}: epoch {row['epoch']}, {row['seeds']} seeds, "
@@ -103,6 +112,7 @@ def run(args: argparse.Namespace) -> int:
 def _figures(out: Path) -> dict[str, list[Path]]:
     """Draw the figure of every study in ``out`` that has curve points (study -> files)."""
     from imipath.evaluation import ablation
+    from imipath.evaluation.ablation_report import STUDY_TITLES
     from imipath.viz.ablation import plot_win_ratio
 
     figures = {}
@@ -110,7 +120,7 @@ def _figures(out: Path) -> dict[str, list[Path]]:
         rows = ablation.read_csv(out / study / "summary.csv")
         if rows:
             figures[study] = plot_win_ratio(
-                rows, title=ablation.STUDY_TITLES[study], out=out / study / "figure"
+                rows, title=STUDY_TITLES[study], out=out / study / "figure"
             )
     return figures
 

@@ -28,7 +28,8 @@ Output folder (``out``)::
 
     protocol.json          what every study of the folder shares (refused when it changes)
     validation.json        the instances' map ids and the reference's outcomes
-    data/EXPERT/           one dataset per expert (imipath generate format), reused
+    data/EXPERT-DEMOS/     one dataset per expert and demonstration count (imipath generate
+                           format; nested, see dataset_config), reused by every study
     runs/EXPERT-ARCH-DEMOS/seed-S/
                            the trainer's run folder, plus epochs/epoch-EEE.safetensors (each
                            epoch's weights), outcomes.json (per planner and epoch, per
@@ -210,8 +211,11 @@ def study_settings(study: str, protocol: Protocol) -> tuple[Setting, ...]:
         raise ConfigError(f"unknown study {study!r}; choose from {', '.join(STUDIES)}")
     mid = protocol.demonstrations(STUDY_DEMONSTRATIONS)
     if study == "data-scale":
+        scale = f" / {protocol.demo_scale}" if protocol.demo_scale > 1 else ""
         return tuple(
-            Setting(label=f"{_demo_label(n)} demos", demonstrations=protocol.demonstrations(n))
+            Setting(
+                label=f"{_demo_label(n)} demos{scale}", demonstrations=protocol.demonstrations(n)
+            )
             for n in DATA_SCALES
         )
     if study == "architecture":
@@ -225,23 +229,17 @@ def study_settings(study: str, protocol: Protocol) -> tuple[Setting, ...]:
     )
 
 
-def dataset_demonstrations(protocol: Protocol) -> dict[str, int]:
-    """Demonstrations each expert's dataset must hold (the most any study trains on), so one
-    dataset per expert serves every study."""
-    return {
-        "astar": protocol.demonstrations(max(DATA_SCALES)),
-        "pfaco": protocol.demonstrations(STUDY_DEMONSTRATIONS),
-        "as": protocol.demonstrations(STUDY_DEMONSTRATIONS),
-    }
+def dataset_config(expert: str, demonstrations: int, protocol: Protocol) -> GenerateConfig:
+    """The generation config of the dataset of a setting: enough training samples for
+    ``demonstrations`` of ``expert`` (with :data:`DATASET_MARGIN`) and ``val_samples`` for
+    validation.
 
-
-def dataset_config(expert: str, protocol: Protocol) -> GenerateConfig:
-    """The generation config of ``expert``'s dataset."""
-    train = math.ceil(
-        dataset_demonstrations(protocol)[expert]
-        * SAMPLES_PER_DEMONSTRATION[expert]
-        * DATASET_MARGIN
-    )
+    The datasets of one expert are nested: a shard's maps are seeded by ``(seed, split, shard,
+    j)`` alone and the shards have a fixed size, so the first demonstrations of a smaller
+    dataset are the first demonstrations of a larger one (its last shard is the other's
+    corresponding shard cut short), and the validation split is the same.
+    """
+    train = math.ceil(demonstrations * SAMPLES_PER_DEMONSTRATION[expert] * DATASET_MARGIN)
     total = train + protocol.val_samples
     return GenerateConfig(
         samples=total,
@@ -250,6 +248,11 @@ def dataset_config(expert: str, protocol: Protocol) -> GenerateConfig:
         sizes=protocol.sizes,
         val_fraction=protocol.val_samples / total,
     )
+
+
+def data_dir(out: Path, expert: str, demonstrations: int) -> Path:
+    """The dataset folder of a setting's runs."""
+    return out / "data" / f"{expert}-{demonstrations}"
 
 
 # --- the win ratio and its confidence interval ------------------------------------------------
@@ -420,8 +423,8 @@ def train_config(
     )
 
 
-def _state_epoch(run: Path) -> tuple[int, int] | None:
-    """``(stage, epochs completed in it)`` recorded in the run's training state, if any."""
+def state_info(run: Path) -> dict[str, Any] | None:
+    """The JSON part of the run's training state (stage, epochs done, history), if any."""
     from imipath.training.state import STATE_FILE, STATE_KEY
 
     path = run / STATE_FILE
@@ -430,8 +433,8 @@ def _state_epoch(run: Path) -> tuple[int, int] | None:
     from safetensors import safe_open
 
     with safe_open(str(path), framework="pt") as fh:
-        info = json.loads(fh.metadata()[STATE_KEY])
-    return int(info["stage"]), int(info["epoch"])
+        info: dict[str, Any] = json.loads(fh.metadata()[STATE_KEY])
+    return info
 
 
 def _save_epoch(
@@ -468,9 +471,9 @@ def _train_run(
     if all(epoch_file(run, e).is_file() for e in range(epochs)):
         return
     encoding = open_dataset(data, "train", verify=False).manifest["encoding"]
-    state = _state_epoch(run)
-    if state is not None and state[0] == 0 and state[1] >= 1:
-        last = state[1] - 1  # killed after the state was saved, before the epoch was copied
+    info = state_info(run)
+    if info is not None and int(info["stage"]) == 0 and int(info["epoch"]) >= 1:
+        last = int(info["epoch"]) - 1  # killed after the state was saved, before the copy
         if not epoch_file(run, last).is_file():
             _save_epoch(run, config, encoding, last, None)
 
@@ -489,7 +492,8 @@ def epoch_planner(name: str, checkpoint: Path, threads: int) -> Any:
     return make_planner(name, model=prior)
 
 
-def _read_outcomes(run: Path) -> dict[str, dict[str, list[list[Any]]]]:
+def _read_outcomes(run: Path) -> dict[str, Any]:
+    """``outcomes.json``: planner -> epoch -> outcomes, and ``seconds`` per evaluation."""
     path = run / OUTCOMES_FILE
     return read_json(path) if path.is_file() else {}
 
@@ -500,7 +504,7 @@ def evaluate_run(
     epochs: int,
     queries: Sequence[Query],
     threads: int,
-) -> dict[str, dict[str, list[list[Any]]]]:
+) -> dict[str, Any]:
     """Rollouts of each planner with each stored epoch checkpoint not yet in ``outcomes.json``
     (rewritten after each)."""
     data = _read_outcomes(run)
@@ -555,7 +559,7 @@ def run_task(task: RunTask) -> str:
     out = Path(task.out)
     setting = task.setting()
     run = run_dir(out, setting, task.seed)
-    data = out / "data" / setting.expert
+    data = data_dir(out, setting.expert, setting.demonstrations)
     config = train_config(
         setting,
         task.seed,
@@ -628,6 +632,21 @@ class StudyResult:
     wall_s: float = 0.0
 
 
+def read_protocol(out: Path) -> Protocol:
+    """The protocol an ablation folder was run under.
+
+    Raises:
+        ConfigError: ``out`` holds no ablation study.
+    """
+    path = out / "protocol.json"
+    if not path.is_file():
+        raise ConfigError(f"{out} holds no ablation study (no protocol.json)")
+    try:
+        return Protocol(**read_json(path))
+    except TypeError as exc:
+        raise ConfigError(f"{path}: not an ablation protocol ({exc})") from None
+
+
 def _check_protocol(out: Path, protocol: Protocol) -> None:
     path = out / "protocol.json"
     if path.is_file():
@@ -643,26 +662,28 @@ def _check_protocol(out: Path, protocol: Protocol) -> None:
 
 def prepare_data(
     out: Path,
-    experts: Iterable[str],
+    expert: str,
+    demonstrations: int,
     protocol: Protocol,
     *,
     workers: int = 1,
     executor: Executor | None = None,
     progress: bool = False,
-) -> None:
-    """Generate (or finish) the dataset of each expert under ``out/data``."""
-    for expert in dict.fromkeys(experts):
-        config = dataset_config(expert, protocol)
-        bar = _bar(progress, total=config.samples, desc=f"data {expert}", unit="sample")
-        generate_dataset(
-            out / "data" / expert,
-            config,
-            workers=workers,
-            executor=executor,
-            progress=bar.update if bar is not None else None,
-        )
-        if bar is not None:
-            bar.close()
+) -> Path:
+    """Generate (or finish, or just check) a setting's dataset; returns its folder."""
+    config = dataset_config(expert, demonstrations, protocol)
+    folder = data_dir(out, expert, demonstrations)
+    bar = _bar(progress, total=config.samples, desc=f"data {folder.name}", unit="sample")
+    generate_dataset(
+        folder,
+        config,
+        workers=workers,
+        executor=executor,
+        progress=bar.update if bar is not None else None,
+    )
+    if bar is not None:
+        bar.close()
+    return folder
 
 
 def _bar(progress: bool, *, total: int, desc: str, unit: str) -> Any:
@@ -850,28 +871,33 @@ def run_study(
     """
     t0 = time.perf_counter()
     root = Path(out)
-    settings = study_settings(study, protocol)
+    study_settings(study, protocol)  # an unknown study fails before anything is written
     _check_protocol(root, protocol)
     with session(executor, workers):
-        prepare_data(
-            root,
-            (s.expert for s in settings),
-            protocol,
-            workers=workers,
-            executor=executor,
-            progress=progress,
-        )
         reference_outcomes(root, protocol)
         in_process = workers == 1 and (executor is None or executor.kind == "local")
         tasks = study_tasks(
             study, root, protocol, threads=threads, progress=progress and in_process
         )
+        ready: set[tuple[str, int]] = set()
+
+        def data_of(task: RunTask) -> RunTask:
+            key = (task.expert, task.demonstrations)
+            if key not in ready:
+                prepare_data(
+                    root, *key, protocol, workers=workers, executor=executor, progress=progress
+                )
+                ready.add(key)
+            return task
+
         bar = _bar(progress, total=len(tasks), desc=study, unit="run")
         results: Iterable[Any]
-        if in_process:
-            results = ((t, run_task(t)) for t in tasks)
+        if in_process:  # each setting's data just before its runs: small settings finish first
+            results = ((t, run_task(data_of(t))) for t in tasks)
         else:
-            results = run_unordered(run_task, tasks, workers=workers, executor=executor)
+            results = run_unordered(
+                run_task, [data_of(t) for t in tasks], workers=workers, executor=executor
+            )
         for _task, _run in results:
             collect(root, study, protocol)  # partial results stay readable while a study runs
             if bar is not None:
@@ -880,125 +906,6 @@ def run_study(
             bar.close()
     result = collect(root, study, protocol)
     return replace(result, wall_s=time.perf_counter() - t0)
-
-
-# --- the page ----------------------------------------------------------------------------------
-
-STUDY_TITLES: dict[str, str] = {
-    "data-scale": "Data scale (STAPNet, A*_Global demonstrations)",
-    "architecture": "Architecture (same data, same budget) and the ImiPath curve",
-    "expert": "Expert quality (STAPNet on AS, PFACO and A*_Global demonstrations)",
-}
-"""Section and figure titles."""
-
-
-def _cell(value: str, digits: int = 3) -> str:
-    try:
-        v = float(value)
-    except ValueError:
-        return value
-    return "n/a" if math.isnan(v) else f"{v:.{digits}f}"
-
-
-def _progress_lines(out: Path, study: str, protocol: Protocol) -> list[str]:
-    """Per setting: runs with every epoch evaluated, and the epochs evaluated of the others."""
-    lines = []
-    for s in study_settings(study, protocol):
-        done, partial = 0, []
-        for seed in range(protocol.seeds):
-            n = len(_read_outcomes(run_dir(out, s, seed)).get(s.planner, {}))
-            if n >= protocol.epochs:
-                done += 1
-            elif n:
-                partial.append(f"seed {seed}: {n} of {protocol.epochs} epochs")
-        if done < protocol.seeds:
-            extra = f" ({'; '.join(partial)})" if partial else ""
-            lines.append(f"- {s.label}: {done} of {protocol.seeds} runs complete{extra}")
-    return lines
-
-
-def study_section(out: Path, study: str, protocol: Protocol, figure: str) -> list[str]:
-    """The Markdown section of ``study`` from its CSV files (``figure``: the image link)."""
-    summary = read_csv(out / study / "summary.csv")
-    lines = [f"## {STUDY_TITLES[study]}", ""]
-    if not summary:
-        return [*lines, "Not run yet.", ""]
-    missing = _progress_lines(out, study, protocol)
-    if missing:
-        lines += ["**Partial results** (the study is still running or was stopped):", *missing, ""]
-    lines += [f"![{study}]({figure})", ""]
-    last: dict[str, dict[str, str]] = {}
-    for row in summary:
-        if row["setting"] not in last or int(row["epoch"]) > int(last[row["setting"]]["epoch"]):
-            last[row["setting"]] = row
-    lines += [
-        "| setting | last epoch | seeds | WR mean | 95% CI | SD |",
-        "|---|---:|---:|---:|---|---:|",
-    ]
-    for row in last.values():
-        ci = f"[{_cell(row['ci_low'])}, {_cell(row['ci_high'])}]"
-        lines.append(
-            f"| {row['setting']} | {row['epoch']} | {row['seeds']} | {_cell(row['wr_mean'])} | "
-            f"{ci} | {_cell(row['wr_sd'])} |"
-        )
-    table = read_csv(out / study / "table.csv")
-    if table:
-        lines += [
-            "",
-            f"STAPNet alone on the first {protocol.fov_instances} instances of the `{FOV_SUITE}` "
-            "suite with each seed's model (best validation loss), pooled over seeds. The "
-            "supplement's Table I numbers are not in `paper_results.csv`, so the paper columns "
-            "stay n/a.",
-            "",
-            "| expert | seeds | APL ± SD | Time (s) | SR (%) | paper APL | paper Time (s) | "
-            "paper SR (%) |",
-            "|---|---:|---:|---:|---:|---:|---:|---:|",
-        ]
-        for r in table:
-            lines.append(
-                f"| {r['expert']} | {r['seeds']} | {_cell(r['apl_mean'])} ± {_cell(r['apl_sd'])} "
-                f"| {_cell(r['time_s'], 4)} | {_cell(r['sr_pct'], 1)} | {r['paper_apl']} | "
-                f"{r['paper_time_s']} | {r['paper_sr_pct']} |"
-            )
-    return [*lines, ""]
-
-
-def page_markdown(
-    out: Path, protocol: Protocol, figures: Mapping[str, str], command: str = ""
-) -> str:
-    """The ablation page: protocol, definitions, and one section per study (``figures``: study ->
-    image link)."""
-    lines = [
-        "# Ablations: data scale, architecture, expert quality",
-        "",
-        "Win-ratio curves of the decision prior over training epochs (the paper's Fig. 4 and its "
-        "supplement's ablations). Generated by `imipath ablate`"
-        + (f" (`{command}`)" if command else "")
-        + "; rerunning it regenerates this page.",
-        "",
-        "Protocol:",
-        "",
-        f"- WR on {protocol.instances} fixed validation instances (the first maps of the "
-        f"validation seed stream, square sides {protocol.sizes[0]}..{protocol.sizes[1]}, never a "
-        "test suite): a win when the policy reaches the goal and the reference fails, or both "
-        "do and the policy's path is no longer (ties win). Reference: `astar_local` under its "
-        "default recovery rule; policy: `stapnet` (closed-loop argmax) with each epoch's "
-        "checkpoint; the ImiPath curve: `imipath_astar_local` with the same checkpoints.",
-        f"- {protocol.seeds} seeds per setting; the band is the 95% t interval of the mean WR "
-        "over seeds.",
-        f"- Training: `imipath train` machinery, `{protocol.model_config}` network config, "
-        f"one-hot targets of the expert's own moves, no augmentation, AdamW 1e-3 / 1e-4, "
-        f"batch {protocol.batch_size}, cosine schedule, {protocol.epochs} epochs, no early "
-        "stopping. Demonstrations are expert trajectories (one per map); a run trains on the "
-        "first N of its expert's dataset"
-        + (f" (counts divided by {protocol.demo_scale})" if protocol.demo_scale > 1 else "")
-        + ".",
-        "",
-    ]
-    for study in STUDIES:
-        if (out / study).is_dir():
-            lines += study_section(out, study, protocol, figures.get(study, ""))
-    return "\n".join(lines)
 
 
 __all__ = [
@@ -1016,7 +923,9 @@ __all__ = [
     "StudyResult",
     "collect",
     "is_win",
-    "page_markdown",
+    "read_csv",
+    "read_protocol",
+    "state_info",
     "quick_protocol",
     "run_study",
     "study_settings",

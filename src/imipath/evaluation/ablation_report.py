@@ -1,0 +1,223 @@
+"""The ablation page (``ablations.md``) from what an ablation folder holds.
+
+Everything here reads the CSV and JSON files of :mod:`imipath.evaluation.ablation`; nothing
+trains or evaluates. A study still running (or stopped) is marked *partial*, with the runs and
+epochs done so far, and the "Reading" lines compare the last epoch's mean WR of the settings with
+the paper's claims, in numbers, whatever they show.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+
+from imipath.data.storage import read_json
+from imipath.evaluation.ablation import (
+    FOV_SUITE,
+    IMIPATH,
+    STUDIES,
+    Protocol,
+    read_csv,
+    run_dir,
+    state_info,
+    study_settings,
+)
+
+STUDY_TITLES: dict[str, str] = {
+    "data-scale": "Data scale (STAPNet, A*_Global demonstrations)",
+    "architecture": "Architecture (same data, same budget) and the ImiPath curve",
+    "expert": "Expert quality (STAPNet on AS, PFACO and A*_Global demonstrations)",
+}
+"""Section and figure titles."""
+
+
+def _cell(value: str | float, digits: int = 3) -> str:
+    try:
+        v = float(value)
+    except ValueError:
+        return str(value)
+    return "n/a" if math.isnan(v) else f"{v:.{digits}f}"
+
+
+def _outcome_epochs(run: Path, planner: str) -> int:
+    path = run / "outcomes.json"
+    return len(read_json(path).get(planner, {})) if path.is_file() else 0
+
+
+def progress_lines(out: Path, study: str, protocol: Protocol) -> list[str]:
+    """Per setting not yet complete: runs with every epoch evaluated, and the others' epochs."""
+    lines = []
+    for s in study_settings(study, protocol):
+        done, partial = 0, []
+        for seed in range(protocol.seeds):
+            n = _outcome_epochs(run_dir(out, s, seed), s.planner)
+            if n >= protocol.epochs:
+                done += 1
+            elif n:
+                partial.append(f"seed {seed}: {n} of {protocol.epochs} epochs")
+        if done < protocol.seeds:
+            extra = f" ({'; '.join(partial)})" if partial else ""
+            lines.append(f"- {s.label}: {done} of {protocol.seeds} runs complete{extra}")
+    return lines
+
+
+def cost_line(out: Path, study: str, protocol: Protocol) -> str:
+    """Measured wall seconds of the study's runs so far: training epochs and WR rollouts."""
+    train_s = eval_s = 0.0
+    seen: set[Path] = set()
+    for s in study_settings(study, protocol):
+        for seed in range(protocol.seeds):
+            run = run_dir(out, s, seed)
+            if run in seen:
+                continue
+            seen.add(run)
+            info = state_info(run)
+            if info is not None:
+                train_s += sum(h["seconds"] for h in info["history"])
+            if (run / "outcomes.json").is_file():
+                eval_s += sum(read_json(run / "outcomes.json").get("seconds", {}).values())
+    return (
+        f"Measured so far: {train_s / 3600:.2f} h of training epochs (validation loss included) "
+        f"and {eval_s / 3600:.2f} h of WR rollouts, one torch thread per run, over "
+        f"{len(seen)} run folders (shared runs counted once)."
+    )
+
+
+def last_epoch_rows(summary: Sequence[Mapping[str, str]]) -> dict[str, Mapping[str, str]]:
+    """Setting -> its summary row of the last epoch evaluated, in setting order."""
+    last: dict[str, Mapping[str, str]] = {}
+    for row in summary:
+        if row["setting"] not in last or int(row["epoch"]) > int(last[row["setting"]]["epoch"]):
+            last[row["setting"]] = row
+    return last
+
+
+def reading_lines(
+    study: str, last: Mapping[str, Mapping[str, str]], protocol: Protocol
+) -> list[str]:
+    """What the last epoch's mean WR says about the paper's claim for ``study`` (numbers only;
+    nothing when settings are missing or stopped at different epochs)."""
+    settings = study_settings(study, protocol)
+    if any(s.label not in last for s in settings):
+        return []
+    if len({last[s.label]["epoch"] for s in settings}) != 1:
+        return []
+    wr = {s.label: float(last[s.label]["wr_mean"]) for s in settings}
+    epoch = last[settings[0].label]["epoch"]
+    order = " > ".join(f"{k} {v:.3f}" for k, v in sorted(wr.items(), key=lambda kv: -kv[1]))
+    lines = [f"- Mean WR at epoch {epoch}, highest first: {order}."]
+    if study == "data-scale":
+        values = [wr[s.label] for s in settings]
+        rising = all(b >= a for a, b in zip(values, values[1:], strict=False))
+        lines.append(
+            f"- The paper: WR grows with the data and saturates at 2e5-3e5. Here it "
+            f"{'grows' if rising else 'does not grow'} monotonically; 1e5 -> 2e5: "
+            f"{values[3] - values[2]:+.3f}, 2e5 -> 3e5: {values[4] - values[3]:+.3f}."
+        )
+    elif study == "architecture":
+        nets = [s.label for s in settings if s.planner != IMIPATH]
+        best = max(nets, key=lambda k: wr[k])
+        worst = min(nets, key=lambda k: wr[k])
+        imipath = next(s.label for s in settings if s.planner == IMIPATH)
+        lines.append(
+            f"- The paper: STAPNet highest and MLP lowest of the networks, ImiPath above all. "
+            f"Here the highest network is {best}, the lowest {worst}; ImiPath is "
+            f"{wr[imipath] - wr[best]:+.3f} from the best network."
+        )
+    else:
+        lines.append(
+            "- Expected from expert quality: A*_Global >= PFACO > AS. Here: "
+            + ", ".join(f"{s.label} {wr[s.label]:.3f}" for s in settings)
+            + "."
+        )
+    return lines
+
+
+def study_section(out: Path, study: str, protocol: Protocol, figure: str) -> list[str]:
+    """The Markdown section of ``study`` from its CSV files (``figure``: the image link)."""
+    summary = read_csv(out / study / "summary.csv")
+    lines = [f"## {STUDY_TITLES[study]}", ""]
+    if not summary:
+        return [*lines, "Not run yet.", ""]
+    missing = progress_lines(out, study, protocol)
+    if missing:
+        lines += ["**Partial results** (the study is still running or was stopped):", "", *missing]
+        lines.append("")
+    if figure:
+        lines += [f"![{study}]({figure})", ""]
+    last = last_epoch_rows(summary)
+    lines += [
+        "| setting | last epoch | seeds | WR mean | 95% CI | SD |",
+        "|---|---:|---:|---:|---|---:|",
+    ]
+    for row in last.values():
+        ci = f"[{_cell(row['ci_low'])}, {_cell(row['ci_high'])}]"
+        lines.append(
+            f"| {row['setting']} | {row['epoch']} | {row['seeds']} | {_cell(row['wr_mean'])} | "
+            f"{ci} | {_cell(row['wr_sd'])} |"
+        )
+    reading = reading_lines(study, last, protocol)
+    if reading:
+        lines += ["", "Reading:", "", *reading]
+    table = read_csv(out / study / "table.csv")
+    if table:
+        lines += [
+            "",
+            f"STAPNet alone on the first {protocol.fov_instances} instances of the `{FOV_SUITE}` "
+            "suite with each seed's model (best validation loss), pooled over seeds. The "
+            "supplement's Table I numbers are not in `paper_results.csv`, so the paper columns "
+            "stay n/a.",
+            "",
+            "| expert | seeds | APL ± SD | Time (s) | SR (%) | paper APL | paper Time (s) | "
+            "paper SR (%) |",
+            "|---|---:|---:|---:|---:|---:|---:|---:|",
+        ]
+        for r in table:
+            lines.append(
+                f"| {r['expert']} | {r['seeds']} | {_cell(r['apl_mean'])} ± {_cell(r['apl_sd'])} "
+                f"| {_cell(r['time_s'], 4)} | {_cell(r['sr_pct'], 1)} | {r['paper_apl']} | "
+                f"{r['paper_time_s']} | {r['paper_sr_pct']} |"
+            )
+    return [*lines, "", cost_line(out, study, protocol), ""]
+
+
+def page_markdown(
+    out: Path, protocol: Protocol, figures: Mapping[str, str], command: str = ""
+) -> str:
+    """The ablation page: protocol, definitions, one section per study found in ``out``
+    (``figures``: study -> image link)."""
+    lines = [
+        "# Ablations: data scale, architecture, expert quality",
+        "",
+        "Win-ratio curves of the decision prior over training epochs (the paper's Fig. 4 and its "
+        "supplement's ablations). Generated by `imipath ablate`"
+        + (f" (`{command}`)" if command else "")
+        + "; rerunning it regenerates this page.",
+        "",
+        "Protocol:",
+        "",
+        f"- WR on {protocol.instances} fixed validation instances (the first maps of the "
+        f"validation seed stream, square sides {protocol.sizes[0]}..{protocol.sizes[1]}, never a "
+        "test suite): a win when the policy reaches the goal and the reference fails, or both "
+        "do and the policy's path is no longer (ties win). Reference: `astar_local` under its "
+        "default recovery rule; policy: `stapnet` (closed-loop argmax) with each epoch's "
+        "checkpoint; the ImiPath curve: `imipath_astar_local` with the same checkpoints.",
+        f"- {protocol.seeds} seeds per setting; the band is the 95% t interval of the mean WR "
+        "over seeds (none with one seed).",
+        f"- Training: the `imipath train` loop, `{protocol.model_config}` network config, "
+        "one-hot targets of the expert's own moves, no augmentation, AdamW 1e-3 / 1e-4, "
+        f"batch {protocol.batch_size}, cosine schedule, {protocol.epochs} epochs, no early "
+        "stopping. A demonstration is one expert trajectory (one per map); a run trains on the "
+        "first N of its expert's dataset"
+        + (f" (every count divided by {protocol.demo_scale})" if protocol.demo_scale > 1 else "")
+        + ".",
+        "",
+    ]
+    for study in STUDIES:
+        if (out / study).is_dir():
+            lines += study_section(out, study, protocol, figures.get(study, ""))
+    return "\n".join(lines)
+
+
+__all__ = ["STUDY_TITLES", "page_markdown", "progress_lines", "reading_lines", "study_section"]
