@@ -219,6 +219,13 @@ def test_an_interrupted_study_resumes_where_it_stopped(
     assert "Partial results" not in page_markdown(out, TINY, {})
 
 
+@pytest.mark.slow  # spawning two workers with torch costs more than the study itself
+def test_a_process_pool_gives_the_same_curves(finished: Path, tmp_path: Path) -> None:
+    result = ablation.run_study("data-scale", tmp_path / "pool", TINY, workers=2)
+    assert len(result.points) == 5 * TINY.seeds * TINY.epochs
+    assert _points(tmp_path / "pool") == _points(finished)
+
+
 def test_another_protocol_in_the_same_folder_is_refused(finished: Path) -> None:
     with pytest.raises(ConfigError, match="another protocol"):
         ablation.run_study("data-scale", finished, Protocol(instances=5))

@@ -35,7 +35,8 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
     p.add_argument(
         "--quick",
         action="store_true",
-        help="a tiny version (demonstrations / 500, 20 instances, 2 epochs, 2 seeds)",
+        help="a tiny version (demonstrations / 500, maps of side 11..20, 20 instances, "
+        "2 epochs, 2 seeds)",
     )
     p.add_argument("--workers", type=POSITIVE, default=1, help="runs trained at once (default 1)")
     p.add_argument("--threads", type=POSITIVE, default=1, help="torch threads per run (default 1)")

@@ -164,9 +164,16 @@ class Protocol:
 
 
 def quick_protocol() -> Protocol:
-    """The ``--quick`` protocol: tiny datasets, few instances, 2 epochs, 2 seeds."""
+    """The ``--quick`` protocol: tiny datasets on maps of side 11..20, 20 instances, 2 epochs,
+    2 seeds."""
     return Protocol(
-        instances=20, epochs=2, seeds=2, demo_scale=QUICK_FACTOR, val_samples=600, fov_instances=20
+        instances=20,
+        epochs=2,
+        seeds=2,
+        demo_scale=QUICK_FACTOR,
+        sizes=(11, 20),
+        val_samples=600,
+        fov_instances=20,
     )
 
 
