@@ -23,6 +23,26 @@ pytest.importorskip("torch")
 SQRT2 = math.sqrt(2.0)
 
 
+# --- the AS expert (the expert study's weakest) ---------------------------------------------------
+
+
+def test_as_expert_demonstrates_legal_paths_no_shorter_than_optimal() -> None:
+    from imipath.data.experts import ASExpert, available_experts, make_expert
+    from imipath.grid.paths import check_path, path_length
+    from imipath.planners.dijkstra import distance_field
+
+    assert "as" in available_experts() and isinstance(make_expert("as"), ASExpert)
+    grid = np.zeros((12, 12), dtype=bool)
+    grid[6, :9] = True  # a wall with a gap on the right
+    start, goal = (0, 0), (11, 0)
+    expert = make_expert("as")
+    path = expert.trajectory(grid, start, goal, rng=np.random.default_rng(0))
+    assert path is not None
+    check_path(grid, path, start, goal)
+    assert path_length(path) >= float(distance_field(grid, goal)[start]) - 1e-9
+    assert path == expert.trajectory(grid, start, goal, rng=np.random.default_rng(0))
+
+
 # --- the WR rule -------------------------------------------------------------------------------
 
 

@@ -95,12 +95,11 @@ class ASExpert:
     ) -> list[Cell] | None:
         """The colony's best path from ``start`` to ``goal``, or None when no ant got there."""
         from imipath.planners.aco.planners import ACOGlobal
-        from imipath.planners.result import Status
 
         result = ACOGlobal(variant="as", corner_cutting=self.corner_cutting).plan(
             grid, start, goal, rng=rng
         )
-        return list(result.path) if result.status == Status.SOLVED else None
+        return list(result.path) if result.solved else None
 
 
 EXPERTS: dict[str, tuple[str, str]] = {
