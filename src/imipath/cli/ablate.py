@@ -84,7 +84,7 @@ def run(args: argparse.Namespace) -> int:
             progress=not args.no_progress and sys.stderr.isatty(),
         )
     command = "imipath " + shlex.join(sys.argv[1:]) if sys.argv[1:] else ""
-    figures = _figures(out)
+    figures = _figures(out, protocol.epochs)
     page = page_markdown(out, protocol, {s: f"{s}/figure.png" for s in figures}, command=command)
     with atomic_write(out / "ablations.md", "w") as fh:
         fh.write(page + "\n")
@@ -100,7 +100,7 @@ def run(args: argparse.Namespace) -> int:
             fh.write(page_markdown(out, protocol, links, command=command) + "\n")
     for row in _last_epoch(result.summary):
         print(
-            f"{row['setting']}: epoch {row['epoch']}, {row['seeds']} seeds, "
+            f"{row['setting']}: epoch {row['epoch']}, seeds {row['seeds']}, "
             f"WR {row['wr_mean']:.3f} [{row['ci_low']:.3f}, {row['ci_high']:.3f}]"
         )
     print(
@@ -110,7 +110,7 @@ def run(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
-def _figures(out: Path) -> dict[str, list[Path]]:
+def _figures(out: Path, epochs: int) -> dict[str, list[Path]]:
     """Draw the figure of every study in ``out`` that has curve points (study -> files)."""
     from imipath.evaluation import ablation
     from imipath.evaluation.ablation_report import STUDY_TITLES
@@ -121,7 +121,7 @@ def _figures(out: Path) -> dict[str, list[Path]]:
         rows = ablation.read_csv(out / study / "summary.csv")
         if rows:
             figures[study] = plot_win_ratio(
-                rows, title=STUDY_TITLES[study], out=out / study / "figure"
+                rows, title=STUDY_TITLES[study], epochs=epochs, out=out / study / "figure"
             )
     return figures
 

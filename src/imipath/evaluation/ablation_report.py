@@ -63,24 +63,24 @@ def progress_lines(out: Path, study: str, protocol: Protocol) -> list[str]:
 
 
 def cost_line(out: Path, study: str, protocol: Protocol) -> str:
-    """Measured wall seconds of the study's runs so far: training epochs and WR rollouts."""
+    """Measured wall time of the study's runs so far: training epochs and WR rollouts."""
     train_s = eval_s = 0.0
-    seen: set[Path] = set()
-    for s in study_settings(study, protocol):
-        for seed in range(protocol.seeds):
-            run = run_dir(out, s, seed)
-            if run in seen:
-                continue
-            seen.add(run)
-            info = state_info(run)
-            if info is not None:
-                train_s += sum(h["seconds"] for h in info["history"])
-            if (run / "outcomes.json").is_file():
-                eval_s += sum(read_json(run / "outcomes.json").get("seconds", {}).values())
+    runs = {
+        run_dir(out, s, seed)
+        for s in study_settings(study, protocol)
+        for seed in range(protocol.seeds)
+    }
+    found = [run for run in sorted(runs) if run.is_dir()]
+    for run in found:
+        info = state_info(run)
+        if info is not None:
+            train_s += sum(h["seconds"] for h in info["history"])
+        if (run / "outcomes.json").is_file():
+            eval_s += sum(read_json(run / "outcomes.json").get("seconds", {}).values())
     return (
-        f"Measured so far: {train_s / 3600:.2f} h of training epochs (validation loss included) "
-        f"and {eval_s / 3600:.2f} h of WR rollouts, one torch thread per run, over "
-        f"{len(seen)} run folders (shared runs counted once)."
+        f"Wall time so far: {train_s / 60:.1f} min of training epochs (validation loss "
+        f"included) and {eval_s / 60:.1f} min of WR rollouts, one torch thread per run, in "
+        f"{len(found)} run folders (a run shared by settings counted once)."
     )
 
 

@@ -30,21 +30,25 @@ def _series(rows: Sequence[Mapping[str, Any]]) -> dict[str, list[tuple[int, floa
 
 
 def plot_win_ratio(
-    rows: Sequence[Mapping[str, Any]], *, title: str, out: str | os.PathLike[str] | None = None
+    rows: Sequence[Mapping[str, Any]],
+    *,
+    title: str,
+    epochs: int | None = None,
+    out: str | os.PathLike[str] | None = None,
 ) -> list[Path]:
-    """Draw the curves of ``rows``; with ``out`` (a path without suffix) write ``out.png`` and
-    ``out.pdf`` and return their paths.
+    """Draw the curves of ``rows`` (x axis: epochs 1..``epochs`` when given); with ``out`` (a
+    path without suffix) write ``out.png`` and ``out.pdf`` and return their paths.
 
     Raises:
         MissingExtraError: matplotlib is not installed (``imipath[viz]``).
     """
     plt = pyplot(writing=out is not None)
-    fig, ax = plt.subplots(figsize=(6.4, 4.0))
+    fig, ax = plt.subplots(figsize=(7.6, 4.0))
     colours = plt.get_cmap("tab10")
     for k, (setting, pts) in enumerate(_series(rows).items()):
-        epochs = [p[0] for p in pts]
+        xs = [p[0] for p in pts]
         colour = colours(k % 10)
-        ax.plot(epochs, [p[1] for p in pts], marker="o", ms=3, lw=1.6, color=colour, label=setting)
+        ax.plot(xs, [p[1] for p in pts], marker="o", ms=3, lw=1.6, color=colour, label=setting)
         band = [(e, lo, hi) for e, _, lo, hi in pts if not (math.isnan(lo) or math.isnan(hi))]
         if band:
             ax.fill_between(
@@ -55,12 +59,23 @@ def plot_win_ratio(
                 alpha=0.18,
                 lw=0,
             )
+    from matplotlib.ticker import MaxNLocator
+
+    ax.xaxis.set_major_locator(MaxNLocator(integer=True))
+    if epochs is not None:
+        ax.set_xlim(0.8, epochs + 0.2)
     ax.set_xlabel("epoch")
     ax.set_ylabel("win ratio vs A*_Local")
-    ax.set_ylim(0.0, 1.0)
+    ax.set_ylim(-0.02, 1.02)
     ax.set_title(title, fontsize=10)
     ax.grid(alpha=0.3)
-    ax.legend(fontsize=8, loc="lower right")
+    ax.legend(
+        fontsize=8,
+        loc="upper left",
+        bbox_to_anchor=(1.01, 1.0),
+        title="band: 95% CI\nof the mean over seeds",
+        title_fontsize=7,
+    )
     fig.tight_layout()
     if out is None:
         return []
