@@ -280,6 +280,12 @@ def test_report_redraws_and_publishes_without_training(finished: Path, tmp_path:
 # --- the command -------------------------------------------------------------------------------
 
 
+def test_the_command_knows_every_study() -> None:
+    from imipath.cli import ablate
+
+    assert ablate.STUDY_NAMES == ablation.STUDIES
+
+
 def test_bad_arguments_exit_with_code_2(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     out = str(tmp_path / "o")
     assert_exit_2 = [

@@ -9,7 +9,7 @@ import sys
 import time
 from pathlib import Path
 
-from imipath.cli.options import POSITIVE, add_executor_options, executor_arg
+from imipath.cli.options import POSITIVE, add_executor_options, add_progress_option, executor_arg
 
 STUDY_NAMES = ("data-scale", "architecture", "expert")
 """``--study`` choices (:data:`imipath.evaluation.ablation.STUDIES`, kept here so that the parser
@@ -52,7 +52,7 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
         metavar="PAGE.md",
         help="also copy ablations.md to PAGE.md, with its figures in PAGE_plots/ beside it",
     )
-    p.add_argument("--no-progress", action="store_true", help="hide progress bars")
+    add_progress_option(p)
     p.set_defaults(run=run)
 
 
