@@ -130,6 +130,12 @@ def test_settings_of_every_study() -> None:
     assert experts[-1].run_name == scale[2].run_name  # one run serves three studies
     with pytest.raises(ConfigError):
         ablation.study_settings("nope", full)
+    from imipath.training.config import resolve_target
+
+    for s in experts:  # every run learns its expert's own moves, A*_Global's included
+        config = ablation.train_config(s, 0, full, 1000, 1)
+        assert resolve_target(config, s.expert) == "onehot" and not config.augment
+        assert config.patience == 0 and config.epochs == full.epochs
 
 
 def test_validation_queries_are_fixed_and_not_training_maps(tmp_path: Path) -> None:
