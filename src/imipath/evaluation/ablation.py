@@ -11,8 +11,8 @@ the end-to-end "ImiPath" curve is ``imipath_astar_local`` with the same checkpoi
 
 Studies (:func:`study_settings`), each setting trained with ``seeds`` seeds:
 
-- ``data-scale``: STAPNet on the first 1e4, 2e4, 1e5, 2e5, 3e5 A*_Global demonstrations of one
-  dataset (a demonstration is one expert trajectory; spec §6);
+- ``data-scale``: STAPNet on 1e4, 2e4, 1e5, 2e5, 3e5 A*_Global demonstrations (a demonstration
+  is one expert trajectory, spec §6; the datasets are nested, see :func:`dataset_config`);
 - ``architecture``: MLP, PolicyHead, CNN+PolicyHead, FCN+PolicyHead, STAPNet on the first 1e5,
   plus the ImiPath curve (the STAPNet runs' checkpoints);
 - ``expert``: STAPNet on 1e5 demonstrations of AS, PFACO and A*_Global, and a table of the
@@ -27,16 +27,18 @@ ImiPath curve, and the expert study's A*_Global row).
 Output folder (``out``)::
 
     protocol.json          what every study of the folder shares (refused when it changes)
-    validation.json        the instances' map ids and the reference's outcomes
+    validation.json        the reference's outcomes on the instances (rebuilt from the protocol)
     data/EXPERT-DEMOS/     one dataset per expert and demonstration count (imipath generate
                            format; nested, see dataset_config), reused by every study
     runs/EXPERT-ARCH-DEMOS/seed-S/
                            the trainer's run folder, plus epochs/epoch-EEE.safetensors (each
                            epoch's weights), outcomes.json (per planner and epoch, per
-                           instance: status and path length) and fov.json (expert study)
+                           instance: solved and path length) and fov.json (expert study)
     STUDY/curves.csv       every curve point: setting, seed, epoch, WR, wins, ...
     STUDY/summary.csv      per setting and epoch: mean WR over seeds, SD, 95% t interval
     STUDY/table.csv        expert study: the FoV-suite table
+    STUDY/figure.png|pdf   and ablations.md: drawn by ``imipath ablate``
+                           (:mod:`imipath.viz.ablation`, :mod:`imipath.evaluation.ablation_report`)
 
 Resume: rerunning the same study into the same folder skips finished shards, epochs and
 evaluations; a run killed while training resumes from its state, and an epoch whose weights
