@@ -10,21 +10,15 @@ import pytest
 from imipath.data.dynamic import SceneConfig, collect, demonstration, load_demonstrations
 from imipath.errors import DatasetError
 from imipath.grid.moves import STOP
-from imipath.grid.scene import Obstacle, Scene
+from imipath.grid.scene import read_scene
 from imipath.observe.encode import CH_HISTORY, CH_OBSTACLE, ObservationEncoder
 from imipath.planners.dynamic.episode import SpaceTimeOracle
 
-
-def corridor_crossing() -> Scene:
-    grid = np.ones((9, 9), dtype=bool)
-    grid[4, :] = False
-    grid[:, 4] = False
-    cross = Obstacle(tuple((r, 4) for r in range(9)), "once")
-    return Scene(grid=grid, start=(4, 0), goal=(4, 8), obstacles=(cross,))
+CROSSING = Path(__file__).resolve().parents[1] / "examples" / "scenes" / "crossing.json"
 
 
 def test_waits_become_stop_labels_and_obstacles_sit_in_m_o() -> None:
-    scene = corridor_crossing()
+    scene = read_scene(CROSSING)
     res = SpaceTimeOracle().plan_scene(scene)
     enc = ObservationEncoder(fov=7)
     obs, actions = demonstration(scene, res.path, enc)

@@ -21,7 +21,7 @@ from imipath.atomic import atomic_write
 from imipath.errors import ConfigError
 from imipath.grid.moves import MOVE_NAMES, STOP
 from imipath.grid.scene import Scene
-from imipath.planners.dynamic.episode import DynamicStep, run_dynamic_episode
+from imipath.planners.dynamic.episode import DynamicStep
 from imipath.planners.dynamic.planners import DynamicOnlinePlanner
 from imipath.planners.result import PlanResult
 from imipath.viz.plot import pyplot
@@ -113,16 +113,7 @@ def animate_scene(
     if dest.suffix.lower() != ".gif":
         raise ConfigError(f"dynamic animations are .gif files, got {dest.name!r}")
     steps: list[DynamicStep] = []
-    result = run_dynamic_episode(
-        scene,
-        planner.make_local(),
-        name=planner.name,
-        fov=planner.fov,
-        memory=planner.memory,
-        max_steps=planner.max_steps,
-        rng=rng,
-        record=steps,
-    )
+    result = planner.plan_scene(scene, rng=rng, record=steps)
     every = -(-(len(steps) + 1) // MAX_FRAMES)
     frames = [*range(0, len(steps), every), len(steps)]
     images = [Image.open(io.BytesIO(_frame(scene, steps, k, planner.fov, result))) for k in frames]

@@ -49,6 +49,7 @@ from imipath.planners.dstar_lite import DStarLitePlanner
 from imipath.planners.dynamic.episode import (
     DynamicContext,
     DynamicLocalPlanner,
+    DynamicStep,
     StaticAssumption,
     run_dynamic_episode,
 )
@@ -110,9 +111,14 @@ class DynamicOnlinePlanner:
         raise NotImplementedError
 
     def plan_scene(
-        self, scene: Scene, *, rng: np.random.Generator | int | None = None
+        self,
+        scene: Scene,
+        *,
+        rng: np.random.Generator | int | None = None,
+        record: list[DynamicStep] | None = None,
     ) -> PlanResult:
-        """One episode in ``scene`` (see :func:`~.episode.run_dynamic_episode`)."""
+        """One episode in ``scene`` (see :func:`~.episode.run_dynamic_episode`; ``record``
+        receives its decisions)."""
         return run_dynamic_episode(
             scene,
             self.make_local(),
@@ -122,6 +128,7 @@ class DynamicOnlinePlanner:
             max_steps=self.max_steps,
             rng=rng,
             info={"options": self.options()},
+            record=record,
         )
 
     def plan(
