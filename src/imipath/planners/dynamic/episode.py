@@ -84,6 +84,7 @@ class DynamicStep:
         seen: ids of the obstacles inside the window at ``t``.
         action: the action taken (a move index or STOP).
         plan: the planner's plan from the agent, map coords (may be empty).
+        time_s: wall time of the decision (observation and planner), seconds.
     """
 
     time: int
@@ -92,6 +93,7 @@ class DynamicStep:
     seen: tuple[int, ...]
     action: int
     plan: tuple[Cell, ...]
+    time_s: float
 
 
 @runtime_checkable
@@ -175,7 +177,8 @@ def run_dynamic_episode(
         max_steps: time budget (waits count); ``None`` = ``H * W``.
         rng: passed to ``local.reset``; seed 0 when ``None``.
         info: extras recorded in ``PlanResult.info``.
-        record: when given, one :class:`DynamicStep` per decision is appended to it.
+        record: when given, one :class:`DynamicStep` per decision is appended to it (for
+            animations and per-decision timings).
 
     Raises:
         ConfigError: bad ``fov``, ``memory`` or ``max_steps``.
@@ -213,7 +216,8 @@ def run_dynamic_episode(
         decision = local.decide(
             DynamicContext(local=ctx, static_window=static, obstacles=seen, time=t)
         )
-        plan_time += time.perf_counter() - tic
+        spent = time.perf_counter() - tic
+        plan_time += spent
         expansions += int(decision.expansions)
         if decision.move is None and not seen:
             status = Status.NO_PATH  # no move, and nothing in view that could clear the way
@@ -228,6 +232,7 @@ def run_dynamic_episode(
                     seen=tuple(seen),
                     action=k,
                     plan=decision.plan,
+                    time_s=spent,
                 )
             )
         if k == STOP:
