@@ -2,7 +2,7 @@
 
 Usage::
 
-    nice -n 5 python scripts/train_dynamic.py [--work runs/dynamic] [--scenes 3000]
+    nice -n 5 python scripts/train_dynamic.py [--work runs/dynamic] [--scenes 2500] [--epochs 6]
 
 Steps (each resumes when rerun on the same ``--work`` folder): collect the demonstrations of
 ``--scenes`` solvable training scenes (24x24 maps of four families, 3 to 12 moving obstacles plus up
