@@ -181,7 +181,9 @@ def test_trajectory_moves_rejects_jumps_and_stays() -> None:
 def test_expert_registry() -> None:
     assert "astar" in available_experts()
     assert make_expert("astar").name == "astar"
-    with pytest.raises(ConfigError, match="unknown expert 'pfaco_missing'; choose one of: astar"):
+    with pytest.raises(
+        ConfigError, match="unknown expert 'pfaco_missing'; choose one of: as, astar, pfaco"
+    ):
         make_expert("pfaco_missing")
     with pytest.raises(ConfigError, match="expert 'astar' has no option budget"):
         make_expert("astar@budget=light")

@@ -31,7 +31,6 @@ against the true obstacle trajectories (waiting allowed, STOP costs ``wait_cost`
 
 from __future__ import annotations
 
-import math
 import time
 from collections.abc import Mapping
 from dataclasses import dataclass
@@ -44,6 +43,7 @@ from imipath.grid.core import Cell, move_allowed
 from imipath.grid.moves import MOVES, NUM_MOVES, STOP
 from imipath.grid.scene import Scene, collision
 from imipath.observe.window import Knowledge, WindowView, check_fov, check_memory
+from imipath.options import option, validate
 from imipath.planners.dynamic.spacetime import (
     DEFAULT_WAIT_COST,
     MoveTable,
@@ -301,14 +301,13 @@ class SpaceTimeOracle:
         max_steps: the time horizon; ``None`` = ``H * W``.
     """
 
-    wait_cost: float = DEFAULT_WAIT_COST
-    max_steps: int | None = None
+    wait_cost: float = option(DEFAULT_WAIT_COST, gt=0)
+    max_steps: int | None = option(None, ge=0)
 
     registry_name: ClassVar[str] = "dynamic_oracle"
 
     def __post_init__(self) -> None:
-        if not (isinstance(self.wait_cost, int | float) and 0 < self.wait_cost < math.inf):
-            raise ConfigError(f"wait_cost must be a number > 0, got {self.wait_cost!r}")
+        validate(self)
 
     @property
     def name(self) -> str:

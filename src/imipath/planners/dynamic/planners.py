@@ -33,7 +33,6 @@ planner's spec (``imipath_astar_local@mu=1``) to its dynamic counterpart.
 from __future__ import annotations
 
 import dataclasses
-import math
 from dataclasses import dataclass
 from typing import Any, ClassVar
 
@@ -43,7 +42,8 @@ from imipath.errors import ConfigError
 from imipath.grid.core import Cell, move_allowed
 from imipath.grid.moves import MOVES, NUM_MOVES, STOP
 from imipath.grid.scene import Scene, is_step
-from imipath.observe.window import check_fov, check_memory
+from imipath.observe.window import MEMORY_MODES, check_fov
+from imipath.options import option, validate
 from imipath.planners.astar_local import ESCAPES, AStarLocalPlanner, make_recovery
 from imipath.planners.dstar_lite import DStarLitePlanner
 from imipath.planners.dynamic.episode import (
@@ -84,18 +84,14 @@ class DynamicOnlinePlanner:
     """
 
     fov: int = 11
-    memory: str = "none"
-    max_steps: int | None = None
+    memory: str = option("none", choices=MEMORY_MODES)
+    max_steps: int | None = option(None, ge=0)
 
     registry_name: ClassVar[str] = "dynamic"
 
     def __post_init__(self) -> None:
+        validate(self)
         check_fov(self.fov)
-        check_memory(self.memory)
-        if self.max_steps is not None and (
-            isinstance(self.max_steps, bool) or not isinstance(self.max_steps, int)
-        ):
-            raise ConfigError(f"max_steps must be an integer or None, got {self.max_steps!r}")
 
     @property
     def name(self) -> str:
@@ -140,16 +136,15 @@ class DynamicOnlinePlanner:
 
 @dataclass(frozen=True, kw_only=True)
 class DynamicAStarLocal(DynamicOnlinePlanner):
-    """A*_Local under the static assumption (``escape`` as ``astar_local``)."""
+    """A*_Local under the static assumption.
 
-    escape: str = "seen"
+    Attributes:
+        escape: the stale-cue rule, as ``astar_local``'s (default ``"seen"``).
+    """
+
+    escape: str = option("seen", choices=ESCAPES)
 
     registry_name: ClassVar[str] = "dynamic_astar_local"
-
-    def __post_init__(self) -> None:
-        super().__post_init__()
-        if self.escape not in ESCAPES:
-            raise ConfigError(f"escape must be one of {', '.join(ESCAPES)}; got {self.escape!r}")
 
     def make_local(self) -> DynamicLocalPlanner:
         """A*_Local's per-step decision on the static-assumption view."""
@@ -426,31 +421,19 @@ class DynamicImiPathAStarLocal(DynamicOnlinePlanner):
     """
 
     model: str = DYNAMIC_MODEL
-    horizon: int = 11
-    mu: float = 0.1
-    eps: float = 1e-6
-    wait_cost: float = DEFAULT_WAIT_COST
-    prediction: str = "velocity"
-    escape: str = "seen"
-    clearance: float = 1.0
+    horizon: int = option(11, ge=1)
+    mu: float = option(0.1, ge=0)
+    eps: float = option(1e-6, gt=0, lt=1)
+    wait_cost: float = option(DEFAULT_WAIT_COST, gt=0)
+    prediction: str = option("velocity", choices=PREDICTIONS)
+    escape: str = option("seen", choices=("seen", "none"))
+    clearance: float = option(1.0, ge=0)
 
     registry_name: ClassVar[str] = "dynamic_imipath_astar_local"
 
     def __post_init__(self) -> None:
         super().__post_init__()
         _check_model(self.model)
-        if isinstance(self.horizon, bool) or not isinstance(self.horizon, int) or self.horizon < 1:
-            raise ConfigError(f"horizon must be an integer >= 1, got {self.horizon!r}")
-        for key, low in (("mu", 0.0), ("eps", 1e-12), ("wait_cost", 1e-9), ("clearance", 0.0)):
-            value = getattr(self, key)
-            if isinstance(value, bool) or not isinstance(value, int | float):
-                raise ConfigError(f"{key} must be a number, got {value!r}")
-            if not low <= value < math.inf:
-                raise ConfigError(f"{key} must be >= {low}, got {value!r}")
-        if self.prediction not in PREDICTIONS:
-            raise ConfigError(f"prediction must be one of {', '.join(PREDICTIONS)}")
-        if self.escape not in ("seen", "none"):
-            raise ConfigError(f"escape must be 'seen' or 'none', got {self.escape!r}")
 
     def make_local(self) -> DynamicLocalPlanner:
         """A fresh space-time window planner."""
