@@ -151,7 +151,15 @@ def select(dataset: str, out: Path, limit: int) -> dict[str, float]:
     return chosen
 
 
-def test(suite: str, w_cf: float, w_ppm: float, out: Path, limit: int | None, repeat: int) -> None:
+def test(
+    suite: str,
+    w_cf: float,
+    w_ppm: float,
+    out: Path,
+    limit: int | None,
+    repeat: int,
+    extra: Sequence[str] = (),
+) -> None:
     """The learned and the oracle rows on a test suite."""
     from imipath.evaluation.builders import load_suite
 
@@ -167,6 +175,7 @@ def test(suite: str, w_cf: float, w_ppm: float, out: Path, limit: int | None, re
     ]
     if w_cf != 1.0:
         specs.insert(0, "wastar_cf")  # the paper's rule, f = g + h / max(cf, 0.1)
+    specs += [s for s in extra if s not in specs]
     rows = run_rows(specs, queries, repeat)
     out.mkdir(parents=True, exist_ok=True)
     (out / "test.json").write_text(json.dumps(rows, indent=2))
@@ -188,13 +197,15 @@ def main() -> None:
     t.add_argument("--w-ppm", type=float, required=True)
     t.add_argument("--limit", type=int, default=None)
     t.add_argument("--repeat", type=int, default=5, help="runs per query; the fastest is timed")
+    t.add_argument("--extra", default="", help="more planner specs, comma-separated")
     t.add_argument("--out", required=True)
     args = p.parse_args()
     if args.step == "select":
         print(select(args.dataset, Path(args.out), args.limit))
         print((Path(args.out) / "select.md").read_text())
     else:
-        test(args.suite, args.w_cf, args.w_ppm, Path(args.out), args.limit, args.repeat)
+        extra = [x for x in args.extra.split(",") if x]
+        test(args.suite, args.w_cf, args.w_ppm, Path(args.out), args.limit, args.repeat, extra)
         print((Path(args.out) / "test.md").read_text())
 
 

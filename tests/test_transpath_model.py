@@ -20,7 +20,8 @@ from imipath.model.transpath import (
     parameter_count,
     save_checkpoint,
 )
-from imipath.model.transpath_onnx import OnnxGuidance, encode_query, load_guidance, padded_side
+from imipath.model.transpath_loading import load_guidance
+from imipath.model.transpath_onnx import OnnxGuidance, encode_query, padded_side
 from imipath.planners import make_planner
 from imipath.planners.transpath import DEFAULT_MODELS, cf_target, ppm_target
 from imipath.training.transpath import TransPathTrainConfig, train

@@ -230,7 +230,11 @@ def paper_tables(benchmark: str = "paper") -> tuple[TableSpec, ...]:
                 Block(
                     suite=s["fov"],
                     planners=(
-                        "astar_global", "wastar_cf", "fs_ppm", with_model("stapnet", _A), imi_global
+                        "astar_global",
+                        "wastar_cf",
+                        "fs_ppm",
+                        with_model("stapnet", _A),
+                        imi_global,
                     ),  # fmt: skip
                     reference=imi_global,
                     explored=True,

@@ -1,4 +1,4 @@
-"""TransPath guidance maps without torch: the input encoding, ONNX Runtime inference, the loader.
+"""TransPath guidance maps without torch: the input encoding and ONNX Runtime inference.
 
 A TransPath network (:mod:`imipath.model.transpath`) reads one query as ``(1, C, Hp, Wp)``
 float32 channels ``[obstacles, goal, start]`` (CF: the first two), the map padded with blocked
@@ -24,7 +24,7 @@ import numpy as np
 from imipath.errors import CheckpointError
 from imipath.grid.core import Cell
 from imipath.model.onnx import check_source, open_session
-from imipath.model.shipped import is_shipped_name, pretrained_folder
+from imipath.model.shipped import pretrained_folder
 
 FACTOR = 8
 """Downsampling factor of the encoder: map sides are padded to a multiple of it."""
@@ -127,33 +127,6 @@ def parse_transpath_meta(raw: str | None, where: str) -> dict[str, Any]:
     return meta
 
 
-def load_guidance(name_or_path: str) -> Any:
-    """A shipped TransPath network by name (its ONNX export), an ``.onnx`` file, or a
-    ``.safetensors`` checkpoint (needs torch).
-
-    Raises:
-        CheckpointError: nothing of that name, or a bad file.
-        MissingExtraError: a ``.safetensors`` checkpoint without torch installed.
-    """
-    text = os.fspath(name_or_path)
-    if is_shipped_name(text):
-        onnx_file = shipped_path(text, ".onnx")
-        if not onnx_file.is_file():
-            raise CheckpointError(
-                f"no shipped TransPath model named {text!r} (looked for {onnx_file})"
-            )
-        return OnnxGuidance.load(onnx_file)
-    path = Path(text)
-    if path.suffix == ".onnx":
-        return OnnxGuidance.load(path)
-    from imipath.extras import require_extra
-
-    require_extra("train")
-    from imipath.model.transpath import TorchGuidance
-
-    return TorchGuidance.load(path)
-
-
 __all__ = [
     "FACTOR",
     "KIND_CHANNELS",
@@ -161,7 +134,6 @@ __all__ = [
     "MIN_SIDE",
     "OnnxGuidance",
     "encode_query",
-    "load_guidance",
     "padded_side",
     "parse_transpath_meta",
     "shipped_path",

@@ -17,7 +17,7 @@ map, the goal and (PPM only) the start:
 :func:`cf_target` and :func:`ppm_target` compute the exact maps from Dijkstra fields
 (:func:`~imipath.planners.dijkstra.distance_field`): they are the training targets and, through
 ``model="oracle"``, a guidance of their own that shows the ceiling of each search rule. Any other
-``model`` goes to the network loader :data:`GUIDANCE_LOADER` (``"imipath.model.transpath_onnx:
+``model`` goes to the network loader :data:`GUIDANCE_LOADER` (``"imipath.model.transpath_loading:
 load_guidance"``), named as a string and imported on first use, so this package never imports
 :mod:`imipath.model`.
 
@@ -62,7 +62,7 @@ DEFAULT_MODELS: dict[str, str] = {"cf": "transpath_cf", "ppm": "transpath_ppm"}
 
 GUIDANCE_LOADER = Entry(
     "transpath network",
-    "imipath.model.transpath_onnx:load_guidance",
+    "imipath.model.transpath_loading:load_guidance",
     description="a shipped TransPath model by name, or a model file (.onnx, .safetensors)",
 )
 """Loads every ``model`` that is not :data:`ORACLE`: ``loader(name_or_path) -> Guidance``."""
