@@ -410,24 +410,19 @@ def _check_max_steps(max_steps: object) -> int:
 
 
 @dataclass(frozen=True, kw_only=True)
-class OnlinePlanner:
-    """Base of every registered planner under partial observability.
-
-    Subclasses add their own option fields, set :attr:`registry_name`, and implement
-    :meth:`make_local`; :meth:`plan` runs :func:`run_episode` with a fresh local planner.
+class ViewOptions:
+    """The options of every planner under the ``fov x fov`` view, static or dynamic scenes.
 
     Attributes:
         fov: window size, odd, >= 3 (the paper: 11).
         memory: knowledge mode, ``"none"`` (the paper: current window + own trajectory) or
             ``"seen"`` (every cell ever seen; unknown = free).
-        max_steps: move budget per episode; ``None`` = ``H * W``.
-        corner_cutting: allow diagonal moves past one blocked corner (default off).
+        max_steps: step budget per episode; ``None`` = ``H * W``.
     """
 
     fov: int = 11
     memory: str = option("none", choices=MEMORY_MODES)
     max_steps: int | None = option(None, ge=0)
-    corner_cutting: bool = False
 
     registry_name: ClassVar[str] = "online"
 
@@ -440,13 +435,27 @@ class OnlinePlanner:
         """The spec this planner was made from (default: its registry name)."""
         return registered_name(self, self.registry_name)
 
-    def make_local(self) -> LocalPlanner:
-        """A fresh local planner for one episode."""
-        raise NotImplementedError
-
     def options(self) -> dict[str, Any]:
         """This planner's options as a JSON-ready dict (recorded in ``PlanResult.info``)."""
         return {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
+
+
+@dataclass(frozen=True, kw_only=True)
+class OnlinePlanner(ViewOptions):
+    """Base of every registered planner under partial observability.
+
+    Subclasses add their own option fields, set :attr:`registry_name`, and implement
+    :meth:`make_local`; :meth:`plan` runs :func:`run_episode` with a fresh local planner.
+
+    Attributes:
+        corner_cutting: allow diagonal moves past one blocked corner (default off).
+    """
+
+    corner_cutting: bool = False
+
+    def make_local(self) -> LocalPlanner:
+        """A fresh local planner for one episode."""
+        raise NotImplementedError
 
     def plan(
         self, grid: np.ndarray, start: Cell, goal: Cell, *, rng: np.random.Generator | None = None

@@ -42,8 +42,7 @@ from imipath.errors import ConfigError
 from imipath.grid.core import Cell, move_allowed
 from imipath.grid.moves import MOVES, NUM_MOVES, STOP
 from imipath.grid.scene import Scene, is_step
-from imipath.observe.window import MEMORY_MODES, check_fov
-from imipath.options import option, validate
+from imipath.options import option
 from imipath.planners.astar_local import ESCAPES, AStarLocalPlanner, make_recovery
 from imipath.planners.dstar_lite import DStarLitePlanner
 from imipath.planners.dynamic.episode import (
@@ -61,9 +60,9 @@ from imipath.planners.dynamic.spacetime import (
     action_between,
     spacetime_astar,
 )
-from imipath.planners.online import LocalDecision
+from imipath.planners.online import LocalDecision, ViewOptions
 from imipath.planners.result import PlanResult
-from imipath.registry import SPEC_SEPARATOR, registered_name
+from imipath.registry import SPEC_SEPARATOR
 
 DYNAMIC_PREFIX = "dynamic_"
 """Registry names of the dynamic planners start with this."""
@@ -74,33 +73,11 @@ PREDICTIONS: tuple[str, ...] = ("velocity", "position")
 
 
 @dataclass(frozen=True, kw_only=True)
-class DynamicOnlinePlanner:
-    """Base of the registered dynamic planners.
-
-    Attributes:
-        fov: window size, odd, >= 3 (the paper: 11).
-        memory: knowledge mode of the static-assumption view, ``"none"`` (the paper) or ``"seen"``.
-        max_steps: time budget per episode (waits count); ``None`` = ``H * W``.
-    """
-
-    fov: int = 11
-    memory: str = option("none", choices=MEMORY_MODES)
-    max_steps: int | None = option(None, ge=0)
+class DynamicOnlinePlanner(ViewOptions):
+    """Base of the registered dynamic planners: the view's options (``memory`` is that of the
+    static-assumption view; ``max_steps`` counts waits too)."""
 
     registry_name: ClassVar[str] = "dynamic"
-
-    def __post_init__(self) -> None:
-        validate(self)
-        check_fov(self.fov)
-
-    @property
-    def name(self) -> str:
-        """The spec this planner was made from."""
-        return registered_name(self, self.registry_name)
-
-    def options(self) -> dict[str, Any]:
-        """The options as a JSON-ready dict."""
-        return {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
 
     def make_local(self) -> DynamicLocalPlanner:
         """A fresh per-step planner for one episode."""
