@@ -27,11 +27,11 @@ SQRT2 = math.sqrt(2.0)
 
 
 def test_as_expert_demonstrates_legal_paths_no_shorter_than_optimal() -> None:
-    from imipath.data.experts import ASExpert, available_experts, make_expert
+    from imipath.data.experts import available_experts, make_expert
     from imipath.grid.paths import check_path, path_length
     from imipath.planners.search.dijkstra import distance_field
 
-    assert "as" in available_experts() and isinstance(make_expert("as"), ASExpert)
+    assert "as" in available_experts() and make_expert("as").variant == "as"
     grid = np.zeros((12, 12), dtype=bool)
     grid[6, :9] = True  # a wall with a gap on the right
     start, goal = (0, 0), (11, 0)

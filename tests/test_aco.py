@@ -18,7 +18,7 @@ from imipath.planners import available_planners, make_planner
 from imipath.planners.aco import (
     VARIANTS,
     ACOOnline,
-    PFACOExpert,
+    ColonyExpert,
     planner_name,
     run_colony,
     variant_rules,
@@ -327,7 +327,7 @@ def test_pfaco_expert_trajectories_feed_the_data_package() -> None:
 
     assert "pfaco" in available_experts()
     expert = make_expert("pfaco")
-    assert isinstance(expert, PFACOExpert) and expert.name == "pfaco"
+    assert isinstance(expert, ColonyExpert) and expert.name == "pfaco"
     traj = expert.trajectory(MAZE, (0, 0), (9, 9), rng=np.random.default_rng(0))
     assert traj is not None
     check_path(MAZE, traj, (0, 0), (9, 9))

@@ -74,39 +74,12 @@ class AStarExpert:
         return list(result.path) if result.found else None
 
 
-@dataclass(frozen=True, kw_only=True)
-class ASExpert:
-    """Ant System (full budget, the supplement's parameters, evaporation drawn from ``rng``) on
-    the full map as an expert: the weak expert of the expert-quality ablation.
-
-    Attributes:
-        corner_cutting: the diagonal-move rule (default False: no corner cutting).
-    """
-
-    corner_cutting: bool = False
-
-    @property
-    def name(self) -> str:
-        """The spec this expert was made from (default ``"as"``)."""
-        return registered_name(self, "as")
-
-    def trajectory(
-        self, grid: np.ndarray, start: Cell, goal: Cell, *, rng: np.random.Generator
-    ) -> list[Cell] | None:
-        """The colony's best path from ``start`` to ``goal``, or None when no ant got there."""
-        from imipath.planners.aco.planners import ACOGlobal
-
-        result = ACOGlobal(variant="as", corner_cutting=self.corner_cutting).plan(
-            grid, start, goal, rng=rng
-        )
-        return list(result.path) if result.solved else None
-
-
 EXPERTS: Registry[Expert] = Registry("expert", group="imipath.experts")
 """Every expert by name."""
-EXPERTS.register("as", ASExpert, description="Ant System colony (the weak expert)")
+_COLONY = "imipath.planners.aco.planners:ColonyExpert"
+EXPERTS.register("as", _COLONY, description="Ant System colony (the weak expert)", variant="as")
 EXPERTS.register("astar", AStarExpert, description="A*_Global, optimal")
-EXPERTS.register("pfaco", "imipath.planners.aco.planners:PFACOExpert", description="PFACO colony")
+EXPERTS.register("pfaco", _COLONY, description="PFACO colony")
 
 
 def available_experts() -> list[str]:
@@ -137,7 +110,6 @@ def make_expert(name: str, *, corner_cutting: bool = False) -> Expert:
 
 __all__ = [
     "EXPERTS",
-    "ASExpert",
     "AStarExpert",
     "Expert",
     "available_experts",

@@ -14,7 +14,7 @@ from imipath.planners.aco.planners import (
     ACOGlobal,
     ACOLocalPlanner,
     ACOOnline,
-    PFACOExpert,
+    ColonyExpert,
     planner_name,
 )
 from imipath.planners.aco.rules import BUDGETS, RULES, VARIANTS, VariantRules, variant_rules
@@ -28,7 +28,7 @@ __all__ = [
     "ACOLocalPlanner",
     "ACOOnline",
     "ColonyResult",
-    "PFACOExpert",
+    "ColonyExpert",
     "VariantRules",
     "agent_phi",
     "planner_name",

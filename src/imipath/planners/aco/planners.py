@@ -32,7 +32,7 @@ keeps the variant's own evaporation rule, where AS, EAS and MMAS draw ``rho`` fr
 :data:`~imipath.planners.aco.rules.RHO_RANGE` once per episode with the episode's generator (the
 same for every replan); a number fixes it.
 
-Full map (:class:`ACOGlobal`, registry ``pfaco_global``; and :class:`PFACOExpert` for
+Full map (:class:`ACOGlobal`, registry ``pfaco_global``; and :class:`ColonyExpert` for
 demonstrations): one colony from start to goal on the whole true map.
 
 Effort: ``PlanResult.expansions`` = ant steps (forward and backtrack steps of all ants of all
@@ -463,35 +463,36 @@ class ACOGlobal:
 
 
 @dataclass(frozen=True, kw_only=True)
-class PFACOExpert:
-    """PFACO (full budget) on the full map as a demonstration expert (``--expert pfaco``).
+class ColonyExpert:
+    """An ant colony (full budget) on the full map as a demonstration expert: ``--expert pfaco``
+    (the paper's), ``--expert as`` (Ant System, the weak expert of the expert-quality ablation).
 
     Attributes:
+        variant: the colony, one of :data:`~imipath.planners.aco.rules.VARIANTS`.
         corner_cutting: the diagonal-move rule (default False: no corner cutting).
     """
 
+    variant: str = option("pfaco", choices=VARIANTS)
     corner_cutting: bool = False
+
+    def __post_init__(self) -> None:
+        validate(self)
 
     @property
     def name(self) -> str:
-        """The spec this expert was made from (default ``"pfaco"``)."""
-        return registered_name(self, "pfaco")
+        """The spec this expert was made from (default: the variant)."""
+        return registered_name(self, self.variant)
 
     def trajectory(
         self, grid: np.ndarray, start: Cell, goal: Cell, *, rng: np.random.Generator
     ) -> list[Cell] | None:
-        """The colony's best path from ``start`` to ``goal``, or None when no ant got there."""
-        res = run_colony(
-            grid,
-            start,
-            goal,
-            variant_rules("pfaco"),
-            ants=BUDGETS["full"][0],
-            iterations=BUDGETS["full"][1],
-            rng=rng,
-            corner_cutting=self.corner_cutting,
+        """The colony's best path from ``start`` to ``goal`` (:class:`ACOGlobal`, its
+        evaporation drawn from ``rng`` where the variant draws it), or None when no ant got
+        there."""
+        result = ACOGlobal(variant=self.variant, corner_cutting=self.corner_cutting).plan(
+            grid, start, goal, rng=rng
         )
-        return list(res.path) if res.found else None
+        return list(result.path) if result.solved else None
 
 
 __all__ = [
@@ -501,6 +502,6 @@ __all__ = [
     "ACOGlobal",
     "ACOLocalPlanner",
     "ACOOnline",
-    "PFACOExpert",
+    "ColonyExpert",
     "planner_name",
 ]
