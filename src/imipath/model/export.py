@@ -14,10 +14,10 @@ import warnings
 from pathlib import Path
 
 from imipath.extras import needs
-from imipath.files import atomic_write
+from imipath.files import atomic_write, file_sha256
 from imipath.model.checkpoint import load_model
 from imipath.model.meta import METADATA_KEY, read_header
-from imipath.model.onnx import META_KEY, SOURCE_KEY, SOURCE_SHA256_KEY, file_sha256
+from imipath.model.onnx import META_KEY, SOURCE_KEY, SOURCE_SHA256_KEY
 from imipath.model.stapnet import config_of
 
 with needs("train"):

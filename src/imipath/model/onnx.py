@@ -15,7 +15,6 @@ stale export is refused.
 
 from __future__ import annotations
 
-import hashlib
 import logging
 import os
 from dataclasses import dataclass
@@ -25,6 +24,7 @@ from typing import Any
 import numpy as np
 
 from imipath.errors import CheckpointError, QueryError
+from imipath.files import file_sha256
 from imipath.grid.moves import NUM_MOVES
 from imipath.model.meta import CheckpointMeta, decode_meta, encoder_of, parse_meta
 from imipath.observe.encode import CHANNELS, ObservationEncoder
@@ -101,11 +101,6 @@ def open_session(path: Path, num_threads: int = 1) -> Any:
         return onnx_session(path, num_threads)
     except Exception as exc:  # onnxruntime raises its own error types on bad files
         raise CheckpointError(f"{path}: not a readable ONNX model ({exc})") from None
-
-
-def file_sha256(path: str | os.PathLike[str]) -> str:
-    """The sha256 of a file's bytes, hex."""
-    return hashlib.sha256(Path(path).read_bytes()).hexdigest()
 
 
 def read_onnx_meta(session: Any, where: str) -> tuple[CheckpointMeta, dict[str, str]]:

@@ -25,8 +25,7 @@ import numpy as np
 
 from imipath.errors import ConfigError
 from imipath.extras import needs
-from imipath.files import atomic_write
-from imipath.model.onnx import file_sha256
+from imipath.files import atomic_write, file_sha256
 from imipath.model.transpath import (
     TransPathConfig,
     TransPathNet,
