@@ -169,6 +169,21 @@ def observed_period(track: list[Cell]) -> int | None:
     return None
 
 
+WIDTH_SCALE = 1000.0
+"""Divides the cells an escape route leaves open in the survival score (fewer than this fit in a
+window, so the steps survived come first)."""
+
+
+def reachable(win: np.ndarray, cell: Cell) -> list[Cell]:
+    """``cell`` and the cells one legal move away on the static window ``win`` (where an
+    obstacle on ``cell`` may be one step later, by the one-cell rule)."""
+    return [cell] + [
+        (cell[0] + int(MOVES[m, 0]), cell[1] + int(MOVES[m, 1]))
+        for m in range(NUM_MOVES)
+        if move_allowed(win, cell, m)
+    ]
+
+
 def _check_model(model: object) -> str:
     if not isinstance(model, str) or not model:
         raise ConfigError(f"model must be a model name or path, got {model!r}")
@@ -205,6 +220,7 @@ class SpaceTimeLocalPlanner:
         escape: the stale-cue rule shared with A*_Local (``"seen"`` or ``"none"``).
         clearance: extra cost of a first action into a cell two steps or less from an obstacle
             without an observed period (keeps the agent from being cornered), >= 0.
+        lookahead: steps of the worst-case survival rule (:meth:`_survival`), >= 0; 0 = off.
     """
 
     def __init__(
@@ -218,7 +234,9 @@ class SpaceTimeLocalPlanner:
         prediction: str,
         escape: str,
         clearance: float,
+        lookahead: int = 0,
     ) -> None:
+        self.lookahead = lookahead
         self.track = ObservationTrack(prior) if prior is not None else None
         self.clearance = clearance
         self.horizon = horizon
@@ -275,14 +293,18 @@ class SpaceTimeLocalPlanner:
             out.append(last)
         return out, False
 
-    def _layers(self, ctx: DynamicContext) -> tuple[list[set[Cell]], list[set[tuple[Cell, Cell]]]]:
+    def _layers(
+        self, ctx: DynamicContext
+    ) -> tuple[list[set[Cell]], list[set[tuple[Cell, Cell]]], list[Cell]]:
         """Predicted obstacle cells per time ``k = 0..horizon`` and their steps, window coords
-        (at ``k = 1`` every cell an obstacle without an observed period can reach)."""
+        (at ``k = 1`` every cell an obstacle without an observed period can reach), and the
+        current window cells of the obstacles without an observed period."""
         loc, win = ctx.local, ctx.static_window
         cells: list[set[Cell]] = [set(ctx.obstacles.values())] + [
             set() for _ in range(self.horizon)
         ]
         steps: list[set[tuple[Cell, Cell]]] = [set() for _ in range(self.horizon)]
+        wild: list[Cell] = []
         for i, now in ctx.obstacles.items():
             future, periodic = self._forecast(self._tracks[i], win, loc)
             prev = now
@@ -292,14 +314,59 @@ class SpaceTimeLocalPlanner:
                 steps[k - 1].add((prev, w))
                 prev = w
             if not periodic:
-                r, c = now
-                cells[1].update(
-                    (r + int(MOVES[m, 0]), c + int(MOVES[m, 1]))
-                    for m in range(NUM_MOVES)
-                    if move_allowed(win, now, m)
-                )
-                cells[1].add(now)
-        return cells, steps
+                cells[1].update(reachable(win, now))
+                wild.append(now)
+        return cells, steps, wild
+
+    def _survival(
+        self,
+        ctx: DynamicContext,
+        table: MoveTable,
+        cells: list[set[Cell]],
+        steps: list[set[tuple[Cell, Cell]]],
+        wild: list[Cell],
+    ) -> np.ndarray | None:
+        """``(9,)``: the steps (0 to ``lookahead``) each first action survives in the worst case,
+        -1 for an illegal move; ``None`` when no obstacle without an observed period is near
+        enough to matter (Chebyshev ``2 lookahead``).
+
+        The worst case: an obstacle without an observed period may be on any cell within ``k``
+        legal steps of its cell at ``k`` (its reachable set, grown one step per step); the others
+        follow the prediction (``cells``, ``steps``). An action survives ``d`` steps when some
+        timed path from it avoids those sets up to ``k = d``; entering a cell outside a grown set
+        cannot swap with its obstacle. Surviving ``d >= 2`` steps now leaves, one step later, an
+        action that survives ``d - 1`` whatever the obstacles did (if nothing new comes into
+        view): the agent keeps an escape route instead of being cornered."""
+        depth = min(self.lookahead, self.horizon)
+        center = ctx.local.center
+        if depth == 0 or not any(
+            max(abs(o[0] - center[0]), abs(o[1] - center[1])) <= 2 * depth for o in wild
+        ):
+            return None
+        win = ctx.static_window
+        grown: list[set[Cell]] = [set(wild)]
+        for _ in range(depth):
+            grown.append({n for c in grown[-1] for n in reachable(win, c)})
+        blocked = [grown[k] | cells[k] for k in range(depth + 1)]
+
+        def steps_from(k: int, cell: Cell) -> list[Cell]:
+            out = [n for _, n, _ in table.moves(cell)] + [cell]
+            return [n for n in out if n not in blocked[k + 1] and (n, cell) not in steps[k]]
+
+        survived = np.full(ACTIONS, -1.0)
+        safe_first = set(steps_from(0, center))
+        for a, first in [(a, n) for a, n, _ in table.moves(center)] + [(STOP, center)]:
+            survived[a] = 0.0
+            front = {first} if first in safe_first else set()
+            k = 1
+            while front:
+                # short of the full depth, more cells left at the last step is more room
+                survived[a] = k if k == depth else k + len(front) / WIDTH_SCALE
+                if k == depth:
+                    break
+                front = {n for c in front for n in steps_from(k, c)}
+                k += 1
+        return survived
 
     def _target(self, ctx: DynamicContext) -> tuple[Cell, int]:
         """The window cell to search to (``g_local``, or the recovery's target) and the
@@ -325,9 +392,22 @@ class SpaceTimeLocalPlanner:
         self._observe(ctx)
         if self.clearance > 0:
             first += self.clearance * self._near_unpredictable(ctx)
-        cells, steps = self._layers(ctx)
+        cells, steps, wild = self._layers(ctx)
+        survived = self._survival(ctx, table, cells, steps, wild)
+        # Under the lookahead rule, a first action that survives fewer steps than the best one
+        # is ruled out (ruled_out holds the cells such first actions enter).
+        ruled_out: set[Cell] = set()
+        if survived is not None:
+            c = loc.center
+            ruled_out = {
+                c if a == STOP else (c[0] + int(MOVES[a, 0]), c[1] + int(MOVES[a, 1]))
+                for a in range(ACTIONS)
+                if 0 <= survived[a] < survived.max()
+            }
 
         def conflict(k: int, a: Cell, b: Cell) -> bool:
+            if k == 0 and b in ruled_out:
+                return True
             return b in cells[k + 1] or (a != b and (b, a) in steps[k])
 
         found = spacetime_astar(
@@ -349,7 +429,7 @@ class SpaceTimeLocalPlanner:
             )
         if not ctx.obstacles:
             return LocalDecision(move=None, expansions=spent)  # the static map stops it
-        return LocalDecision(move=self._least_risk(ctx, table, target), expansions=spent)
+        return LocalDecision(move=self._least_risk(ctx, table, target, survived), expansions=spent)
 
     def _near_unpredictable(self, ctx: DynamicContext) -> np.ndarray:
         """``(9,)``: 1 where the action's cell lies within two steps (Chebyshev 2) of an obstacle
@@ -363,22 +443,23 @@ class SpaceTimeLocalPlanner:
             out[a] = any(max(abs(cell[0] - o[0]), abs(cell[1] - o[1])) <= 2 for o in wild)
         return out
 
-    def _least_risk(self, ctx: DynamicContext, table: MoveTable, target: Cell) -> int:
-        """No action is safe: the one whose cell the fewest obstacles can reach next, weighing
-        each obstacle's reachable cells equally (ties: closer to ``target``, then STOP first)."""
+    def _least_risk(
+        self, ctx: DynamicContext, table: MoveTable, target: Cell, survived: np.ndarray | None
+    ) -> int:
+        """No plan is safe: the action that survives the most steps in the worst case (when
+        ``survived`` is given), then the one whose cell the fewest obstacles can reach next,
+        weighing each obstacle's reachable cells equally (ties: closer to ``target``, then STOP
+        first)."""
         win, center = ctx.static_window, ctx.local.center
         risk: dict[Cell, float] = {}
         for now in ctx.obstacles.values():
-            reach = [now] + [
-                (now[0] + int(MOVES[m, 0]), now[1] + int(MOVES[m, 1]))
-                for m in range(NUM_MOVES)
-                if move_allowed(win, now, m)
-            ]
+            reach = reachable(win, now)
             for cell in reach:
                 risk[cell] = risk.get(cell, 0.0) + 1.0 / len(reach)
         field = table.field(target)
         options = [(STOP, center)] + [(k, nxt) for k, nxt, _ in table.moves(center)]
-        return min(options, key=lambda kc: (risk.get(kc[1], 0.0), field[kc[1]]))[0]
+        lasts = np.zeros(ACTIONS) if survived is None else survived
+        return min(options, key=lambda kc: (-lasts[kc[0]], risk.get(kc[1], 0.0), field[kc[1]]))[0]
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -395,6 +476,9 @@ class DynamicImiPathAStarLocal(DynamicOnlinePlanner):
         escape: ``"seen"`` (default, the recovery shared with A*_Local) or ``"none"``.
         clearance: cost of a first action into a cell within two steps of an obstacle whose
             motion shows no period (1; 0 turns it off).
+        lookahead: the escape rule: a first action must survive, in the worst case of the
+            obstacles without an observed period, as many steps (up to ``lookahead``) as the best
+            one (3, chosen on validation scenes; 0 turns it off).
     """
 
     model: str = DYNAMIC_MODEL
@@ -405,6 +489,7 @@ class DynamicImiPathAStarLocal(DynamicOnlinePlanner):
     prediction: str = option("velocity", choices=PREDICTIONS)
     escape: str = option("seen", choices=("seen", "none"))
     clearance: float = option(1.0, ge=0)
+    lookahead: int = option(3, ge=0)
 
     registry_name: ClassVar[str] = "dynamic_imipath_astar_local"
 
@@ -424,6 +509,7 @@ class DynamicImiPathAStarLocal(DynamicOnlinePlanner):
             prediction=self.prediction,
             escape=self.escape,
             clearance=float(self.clearance),
+            lookahead=int(self.lookahead),
         )
 
 
