@@ -18,8 +18,13 @@ import argparse
 import os
 
 from imipath.data.dynamic import solvable_scenes
-from imipath.evaluation.dynamic import ORACLE, SUITE_CONFIG, run_dynamic, summarize_dynamic
-from imipath.evaluation.dynamic import summary_markdown
+from imipath.evaluation.dynamic import (
+    ORACLE,
+    SUITE_CONFIG,
+    run_dynamic,
+    summarize_dynamic,
+    summary_markdown,
+)
 
 
 def main() -> None:

@@ -2,13 +2,15 @@
 
 from __future__ import annotations
 
+from types import SimpleNamespace
 from typing import Any
 
 import numpy as np
 import pytest
 
-from imipath.grid.moves import STOP
-from imipath.grid.scene import Obstacle, Scene, collision, random_walk
+from imipath.grid.core import move_allowed
+from imipath.grid.moves import MOVES, STOP
+from imipath.grid.scene import Obstacle, Scene, collision, is_step, random_walk
 from imipath.observe.encode import ObservationEncoder
 from imipath.planners import make_planner
 from imipath.planners.dynamic.episode import DynamicContext, run_dynamic_episode
@@ -17,6 +19,7 @@ from imipath.planners.dynamic.planners import (
     SpaceTimeLocalPlanner,
     scene_planner_spec,
 )
+from imipath.planners.dynamic.spacetime import MoveTable
 from imipath.planners.online import LocalDecision
 
 FOV = 7
@@ -193,3 +196,85 @@ def test_wall_moves_and_stop_actions() -> None:
 def test_scene_planner_spec() -> None:
     assert scene_planner_spec("imipath_astar_local@mu=1") == "dynamic_imipath_astar_local@mu=1"
     assert scene_planner_spec("dynamic_oracle") == "dynamic_oracle"
+
+
+def pocket(delay: int) -> Scene:
+    """A corridor with a one-cell dead end below it; an obstacle walks down the corridor towards
+    the agent (after ``delay`` steps) and turns into the dead end."""
+    rows = ["#############", ".............", "####.########", "#############"]
+    grid = np.array([[ch == "#" for ch in row] for row in rows])
+    walk = [(1, 12)] * delay + [(1, c) for c in range(12, 3, -1)] + [(2, 4)]
+    return Scene(grid=grid, start=(1, 0), goal=(1, 12), obstacles=(Obstacle(tuple(walk)),))
+
+
+@pytest.mark.parametrize("delay", [0, 2])
+def test_lookahead_keeps_an_escape_route(delay: int) -> None:
+    """Without the lookahead rule the agent hides in the dead end (safe for one step whatever the
+    obstacle does, and safe later under constant velocity), the obstacle follows it in and the
+    least-risk fallback loses; with it the agent backs down the corridor and arrives."""
+    scene = pocket(delay)
+    old = make_planner("dynamic_imipath_astar_local@model=uniform@lookahead=0").plan_scene(scene)
+    assert old.status.value == "collision" and (2, 4) in old.path
+    new = make_planner("dynamic_imipath_astar_local@model=uniform").plan_scene(scene)
+    assert new.solved and new.info["collisions"] == 0 and (2, 4) not in new.path
+    for t, (a, b) in enumerate(zip(new.path[:-1], new.path[1:], strict=True)):
+        assert collision(scene, t, a, b) is None
+
+
+def _walk_ends(grid: np.ndarray, start: Any, k: int) -> set[Any]:
+    """Every cell a legal walk of ``k`` steps (stays included) from ``start`` can end on."""
+    ends = {start}
+    for _ in range(k):
+        ends = {
+            (c[0] + dr, c[1] + dc)
+            for c in ends
+            for dr in (-1, 0, 1)
+            for dc in (-1, 0, 1)
+            if 0 <= c[0] + dr < grid.shape[0]
+            and 0 <= c[1] + dc < grid.shape[1]
+            and is_step(grid, c, (c[0] + dr, c[1] + dc))
+        }
+    return ends
+
+
+@pytest.mark.parametrize("seed", range(30))
+def test_survival_matches_brute_force(seed: int) -> None:
+    """The steps each first action survives, against enumerating every timed path of the agent
+    and every walk of each obstacle."""
+    rng = np.random.default_rng(seed)
+    fov, depth = 7, int(rng.integers(1, 4))
+    grid = rng.random((fov, fov)) < 0.3
+    center = (3, 3)
+    grid[center] = False
+    free = [tuple(int(x) for x in c) for c in np.argwhere(~grid) if tuple(c) != center]
+    wild = [free[i] for i in rng.choice(len(free), size=int(rng.integers(1, 3)), replace=False)]
+    planner = local_of("dynamic_imipath_astar_local@model=uniform")
+    planner.lookahead = depth
+    ctx = SimpleNamespace(local=SimpleNamespace(center=center), static_window=grid)
+    empty = [set() for _ in range(planner.horizon + 1)]
+    got = planner._survival(ctx, MoveTable(grid), empty, empty[:-1], wild)
+    if got is None:  # no obstacle near enough: every legal first action survives the depth
+        assert all(max(abs(o[0] - 3), abs(o[1] - 3)) > 2 * depth for o in wild)
+        got = np.array(
+            [depth if a == STOP or move_allowed(grid, center, a) else -1 for a in range(9)]
+        )
+    danger = [set().union(*(_walk_ends(grid, o, k) for o in wild)) for k in range(depth + 1)]
+
+    def lasts(cell: Any, k: int) -> int:
+        """Steps survived from ``cell`` entered at time ``k`` (0 if it is reachable then)."""
+        if cell in danger[k]:
+            return k - 1
+        if k == depth:
+            return k
+        nxt = [n for n in _walk_ends(grid, cell, 1) if n != cell] + [cell]
+        return max(lasts(n, k + 1) for n in nxt)
+
+    for a in range(9):
+        if a == STOP:
+            cell = center
+        else:
+            cell = (center[0] + int(MOVES[a, 0]), center[1] + int(MOVES[a, 1]))
+            if not move_allowed(grid, center, a):
+                assert got[a] == -1
+                continue
+        assert int(got[a]) == max(lasts(cell, 1), 0)

@@ -17,9 +17,13 @@
   step at the agent's observation, charges ``mu * log((max_a phi(a) + eps) / (phi(a) + eps))``
   on every action ``a`` a plan takes before it leaves the agent's cell (its waits there and its
   first move), moves and STOP alike (the best-rated action costs nothing; a uniform phi is no
-  term); ``clearance`` (1) is charged on a first action
-  into a cell within two steps of an obstacle without an observed period. When no first action
-  is safe, it takes the one fewest obstacles can reach (their reachable cells weighed equally).
+  term). The escape rule (``lookahead`` = 2): a first action must survive as many steps (up to
+  ``lookahead``) as the best one does when every obstacle without an observed period may be on
+  any cell it can reach by then (short of the full depth, more cells left open counts), so the
+  agent keeps an escape route instead of being cornered; ``clearance`` (0, off) may charge a
+  first action into a cell within two steps of such an obstacle. When no first action is safe,
+  it takes the one that survives longest, then the one fewest obstacles can reach (their
+  reachable cells weighed equally).
 - ``dynamic_stapnet``: STAPNet alone: the most probable of the nine actions that are legal now
   (moves into walls or into a seen obstacle's current cell are masked; STOP is legal when an
   obstacle is in view).
@@ -475,10 +479,10 @@ class DynamicImiPathAStarLocal(DynamicOnlinePlanner):
         prediction: ``"velocity"`` (default) or ``"position"`` after the next step.
         escape: ``"seen"`` (default, the recovery shared with A*_Local) or ``"none"``.
         clearance: cost of a first action into a cell within two steps of an obstacle whose
-            motion shows no period (1; 0 turns it off).
+            motion shows no period (0, off: chosen with ``lookahead`` on validation scenes).
         lookahead: the escape rule: a first action must survive, in the worst case of the
             obstacles without an observed period, as many steps (up to ``lookahead``) as the best
-            one (3, chosen on validation scenes; 0 turns it off).
+            one (2, chosen on validation scenes; 0 turns it off).
     """
 
     model: str = DYNAMIC_MODEL
@@ -488,8 +492,8 @@ class DynamicImiPathAStarLocal(DynamicOnlinePlanner):
     wait_cost: float = option(DEFAULT_WAIT_COST, gt=0)
     prediction: str = option("velocity", choices=PREDICTIONS)
     escape: str = option("seen", choices=("seen", "none"))
-    clearance: float = option(1.0, ge=0)
-    lookahead: int = option(3, ge=0)
+    clearance: float = option(0.0, ge=0)
+    lookahead: int = option(2, ge=0)
 
     registry_name: ClassVar[str] = "dynamic_imipath_astar_local"
 
