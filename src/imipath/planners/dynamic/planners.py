@@ -331,6 +331,7 @@ class SpaceTimeLocalPlanner:
         wild: list[Cell],
     ) -> np.ndarray | None:
         """``(9,)``: the steps (0 to ``lookahead``) each first action survives in the worst case,
+        plus, short of the full depth, the cells still open at its last step / ``WIDTH_SCALE``;
         -1 for an illegal move; ``None`` when no obstacle without an observed period is near
         enough to matter (Chebyshev ``2 lookahead``).
 
