@@ -50,7 +50,8 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
     p.add_argument(
         "--publish",
         metavar="PAGE.md",
-        help="also copy ablations.md to PAGE.md, with its figures in PAGE_plots/ beside it",
+        help="also copy ablations.md to PAGE.md, with its figures and curves.csv files in "
+        "PAGE_plots/ beside it",
     )
     add_progress_option(p)
     p.set_defaults(run=run)
@@ -95,6 +96,7 @@ def run(args: argparse.Namespace) -> int:
         for study, paths in figures.items():
             for path in paths:
                 shutil.copyfile(path, plots / f"{study}{path.suffix}")
+            shutil.copyfile(out / study / "curves.csv", plots / f"{study}_curves.csv")
         links = {s: f"{plots.name}/{s}.png" for s in figures}
         with atomic_write(target, "w") as fh:
             fh.write(page_markdown(out, protocol, links, command=command) + "\n")

@@ -93,6 +93,31 @@ def last_epoch_rows(summary: Sequence[Mapping[str, str]]) -> dict[str, Mapping[s
     return last
 
 
+def epoch_table(summary: Sequence[Mapping[str, str]]) -> list[str]:
+    """Every curve point of the figure: per epoch (rows) and setting (columns), the mean WR and
+    its 95% interval (``n/a`` with one seed; ``-`` not evaluated yet)."""
+    settings = list(dict.fromkeys(r["setting"] for r in summary))
+    cells = {(r["setting"], int(r["epoch"])): r for r in summary}
+    epochs = sorted({e for _, e in cells})
+    lines = [
+        "Mean WR [95% CI] per epoch:",
+        "",
+        "| epoch | " + " | ".join(settings) + " |",
+        "|---:|" + "---|" * len(settings),
+    ]
+    for e in epochs:
+        row = []
+        for name in settings:
+            r = cells.get((name, e))
+            row.append(
+                "-"
+                if r is None
+                else f"{_cell(r['wr_mean'], 2)} [{_cell(r['ci_low'], 2)}, {_cell(r['ci_high'], 2)}]"
+            )
+        lines.append(f"| {e} | " + " | ".join(row) + " |")
+    return lines
+
+
 def reading_lines(
     study: str, last: Mapping[str, Mapping[str, str]], protocol: Protocol
 ) -> list[str]:
@@ -157,6 +182,7 @@ def study_section(out: Path, study: str, protocol: Protocol, figure: str) -> lis
             f"| {row['setting']} | {row['epoch']} | {row['seeds']} | {_cell(row['wr_mean'])} | "
             f"{ci} | {_cell(row['wr_sd'])} |"
         )
+    lines += ["", *epoch_table(summary)]
     reading = reading_lines(study, last, protocol)
     if reading:
         lines += ["", "Reading:", "", *reading]
@@ -220,4 +246,11 @@ def page_markdown(
     return "\n".join(lines)
 
 
-__all__ = ["STUDY_TITLES", "page_markdown", "progress_lines", "reading_lines", "study_section"]
+__all__ = [
+    "STUDY_TITLES",
+    "epoch_table",
+    "page_markdown",
+    "progress_lines",
+    "reading_lines",
+    "study_section",
+]
