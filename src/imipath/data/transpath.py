@@ -22,7 +22,6 @@ a rerun of the same call skips the shards already there (resume).
 
 from __future__ import annotations
 
-import json
 import sys
 import time
 from dataclasses import asdict, dataclass
@@ -32,7 +31,7 @@ from typing import Any
 import numpy as np
 
 from imipath.errors import ConfigError, DatasetError, QueryError
-from imipath.files import atomic_write
+from imipath.files import atomic_write, read_json, write_json
 from imipath.grid.generators import FAMILIES as GENERATOR_FAMILIES
 from imipath.grid.sampling import generate_instance
 
@@ -131,7 +130,7 @@ def generate(config: TransPathDataConfig, out: str | Path, *, progress: bool = T
     manifest = folder / "manifest.json"
     wanted = {"kind": "transpath", "canvas": CANVAS, "shard_size": SHARD_SIZE, **config.to_dict()}
     if manifest.is_file():
-        old = json.loads(manifest.read_text())
+        old = read_json(manifest, error=DatasetError)
         if {k: old.get(k) for k in wanted} != wanted:
             raise ConfigError(f"{folder} holds a dataset of another config; use a new --out")
     t0 = time.perf_counter()
@@ -152,8 +151,7 @@ def generate(config: TransPathDataConfig, out: str | Path, *, progress: bool = T
     bar.close()
     record = {**wanted, "shards": [f"{s}-{k:04d}.npz" for s, k, _ in jobs]}
     record["seconds_last_run"] = round(time.perf_counter() - t0, 1)
-    with atomic_write(manifest, "w") as fh:
-        json.dump(record, fh, indent=2)
+    write_json(manifest, record)
     return manifest
 
 
@@ -168,7 +166,10 @@ def load_split(folder: str | Path, split: str) -> dict[str, np.ndarray]:
     manifest = root / "manifest.json"
     if not manifest.is_file():
         raise DatasetError(f"{root}: no TransPath dataset (manifest.json missing)")
-    names = [n for n in json.loads(manifest.read_text())["shards"] if n.startswith(f"{split}-")]
+    shards = read_json(manifest, error=DatasetError).get("shards")
+    if not isinstance(shards, list):
+        raise DatasetError(f"{manifest} lists no shards; rerun the generation")
+    names = [n for n in shards if isinstance(n, str) and n.startswith(f"{split}-")]
     parts: dict[str, list[np.ndarray]] = {k: [] for k in ("grids", "starts", "goals", "cf", "ppm")}
     for name in names:
         if not (root / name).is_file():

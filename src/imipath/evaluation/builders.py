@@ -36,6 +36,15 @@ logger = logging.getLogger(__name__)
 
 
 def _frozen(grid: np.ndarray) -> np.ndarray:
+    """A read-only C-contiguous bool copy of ``grid`` (``grid`` itself when it already is one and owns its data)."""
+    if (
+        isinstance(grid, np.ndarray)
+        and grid.dtype == np.bool_
+        and grid.flags.c_contiguous
+        and grid.flags.owndata
+        and not grid.flags.writeable
+    ):
+        return grid
     out = np.array(grid, dtype=bool, copy=True, order="C")
     out.setflags(write=False)
     return out

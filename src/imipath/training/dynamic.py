@@ -11,7 +11,6 @@ accuracy overall and on STOP labels in its metrics.
 
 from __future__ import annotations
 
-import json
 import logging
 import math
 import os
@@ -24,7 +23,7 @@ import numpy as np
 
 from imipath.data.dynamic import load_demonstrations
 from imipath.extras import needs
-from imipath.files import atomic_write
+from imipath.files import write_json
 from imipath.grid.moves import STOP
 from imipath.model.checkpoint import CheckpointMeta, save_model
 from imipath.model.config import named_config
@@ -161,8 +160,7 @@ def train_dynamic(
         "train_seconds": seconds,
         "threads": torch.get_num_threads(),
     }
-    with atomic_write(out / "metrics.json", "w") as fh:
-        json.dump(summary, fh, indent=1, allow_nan=True)
+    write_json(out / "metrics.json", summary, indent=1)
     path = out / "model.safetensors"
     save_model(
         path,

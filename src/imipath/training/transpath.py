@@ -25,7 +25,7 @@ import numpy as np
 
 from imipath.errors import ConfigError
 from imipath.extras import needs
-from imipath.files import atomic_write, file_sha256
+from imipath.files import file_sha256, write_json
 from imipath.model.transpath import (
     TransPathConfig,
     TransPathNet,
@@ -212,8 +212,7 @@ def train(
         "onnx_sha256": file_sha256(onnx_file),
         "history": info["history"],
     }
-    with atomic_write(dest.with_suffix(".json"), "w") as fh:
-        json.dump(full, fh, indent=2)
+    write_json(dest.with_suffix(".json"), full)
     return dest
 
 
