@@ -36,7 +36,8 @@ logger = logging.getLogger(__name__)
 
 
 def _frozen(grid: np.ndarray) -> np.ndarray:
-    """A read-only C-contiguous bool copy of ``grid`` (``grid`` itself when it already is one and owns its data)."""
+    """A read-only C-contiguous bool copy of ``grid`` (``grid`` itself when it already is one
+    and owns its data)."""
     if (
         isinstance(grid, np.ndarray)
         and grid.dtype == np.bool_
