@@ -59,11 +59,10 @@ def _list() -> str:
         spec = suite_spec(name)
         where = "needs ../shared/data" if spec.needs_data else "stored"
         lines.append(f"{name:<{width}}  v{spec.version}  {where:<20}  {spec.description}")
-    from imipath.evaluation.dynamic import DYNAMIC_SUITE, DYNAMIC_SUITE_VERSION
+    from imipath.evaluation.dynamic import DYNAMIC_SUITE, DYNAMIC_SUITE_VERSION, SUITE_DESCRIPTION
 
     lines.append(
-        f"{DYNAMIC_SUITE:<{width}}  v{DYNAMIC_SUITE_VERSION}  {'stored':<20}  100 scenes, 30x30, "
-        "2-10 moving obstacles (docs/dynamic.md)"
+        f"{DYNAMIC_SUITE:<{width}}  v{DYNAMIC_SUITE_VERSION}  {'stored':<20}  {SUITE_DESCRIPTION}"
     )
     return "\n".join(lines)
 

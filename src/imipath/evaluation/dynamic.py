@@ -38,7 +38,7 @@ import numpy as np
 from imipath.data.dynamic import SceneConfig, solvable_scenes
 from imipath.errors import ConfigError, MapFormatError
 from imipath.evaluation.experiments import paper_results
-from imipath.evaluation.suites import EVAL_SEED_TAG
+from imipath.evaluation.suites import EVAL_SEED_TAG, SUITE_SIZE
 from imipath.files import atomic_write
 from imipath.grid.scene import Scene, scene_from_dict, scene_to_dict
 from imipath.planners import make_planner
@@ -54,6 +54,12 @@ DYNAMIC_SUITE_INDEX = 40
 
 SUITE_CONFIG = SceneConfig(size=30, families=("random_obstacles", "forest"))
 """How the suite's scenes are drawn (2 to 10 obstacles, start-goal >= 15 cells apart)."""
+
+SUITE_DESCRIPTION = (
+    f"{SUITE_SIZE} scenes, {SUITE_CONFIG.size}x{SUITE_CONFIG.size}, "
+    f"{SUITE_CONFIG.obstacles[0]}-{SUITE_CONFIG.obstacles[1]} moving obstacles (docs/dynamic.md)"
+)
+"""One line for ``imipath bench --list``."""
 
 SCENARIOS: tuple[tuple[str, str], ...] = (
     ("Scenario1", "congestion_low"),
@@ -86,7 +92,7 @@ def scenes_checksum(scenes: Sequence[Scene]) -> str:
     return hashlib.sha256(text.encode()).hexdigest()
 
 
-def build_dynamic_suite(n: int = 100) -> list[Scene]:
+def build_dynamic_suite(n: int = SUITE_SIZE) -> list[Scene]:
     """The first ``n`` scenes of the suite, freshly drawn (scene ``i`` whatever ``n``)."""
     pairs = solvable_scenes(SUITE_CONFIG, [EVAL_SEED_TAG, DYNAMIC_SUITE_INDEX], n)
     return [scene for scene, _ in pairs]
