@@ -123,7 +123,9 @@ def test_a_modified_suite_is_refused(tmp_path: Path) -> None:
 
 
 def test_reproduce_writes_table4_next_to_the_paper(tmp_path: Path) -> None:
-    page = reproduce_dynamic(tmp_path, planners=(UNIFORM, "dynamic_oracle"), limit=2)
+    page = reproduce_dynamic(
+        tmp_path, planners=("dynamic_imipath_astar_local", "dynamic_oracle"), limit=2
+    )
     text = page.read_text()
     assert "Scenario3" in text and "14.828" in text and "13.071" in text
     assert read_scene(SCENES / "crossing.json").name == "crossing"

@@ -45,7 +45,6 @@ from imipath.planners import make_planner
 from imipath.planners.base import warm_up
 from imipath.planners.dynamic.episode import SpaceTimeOracle
 from imipath.planners.dynamic.planners import DynamicOnlinePlanner, scene_planner_spec
-from imipath.registry import SPEC_SEPARATOR
 
 DYNAMIC_SUITE = "dynamic"
 DYNAMIC_SUITE_VERSION = 1
@@ -71,12 +70,15 @@ SCENARIOS: tuple[tuple[str, str], ...] = (
 ORACLE = "dynamic_oracle"
 TABLE4_PLANNERS: tuple[str, ...] = (
     "dynamic_imipath_astar_local",
+    "dynamic_imipath_astar_local@model=uniform",
     "dynamic_astar_local",
     "dynamic_dstar_lite",
     "dynamic_stapnet",
     ORACLE,
 )
-"""The planners of Table 4, ImiPath first, the oracle (full knowledge) last."""
+"""The planners of Table 4, ImiPath first, the oracle (full knowledge) last. The second row is
+ImiPath's search, escape rule and prediction with a uniform prior (the prior term is then 0):
+the like-for-like baseline of the prior, beyond the paper."""
 
 PAPER_NAMES = {"dynamic_imipath_astar_local": "ImiPath"}
 """Our planner -> the paper's method name in Table 4 (only ImiPath has published numbers)."""
@@ -298,8 +300,8 @@ def table4_markdown(per_scenario: dict[str, list[dict[str, Any]]]) -> str:
     ]
     for label, summary in per_scenario.items():
         for s in summary:
-            base = s["planner"].partition(SPEC_SEPARATOR)[0]
-            p = paper.get(("tab:dynamic", label, PAPER_NAMES.get(base, "")))
+            # the paper's numbers stand beside its own rule only, not beside a variant of it
+            p = paper.get(("tab:dynamic", label, PAPER_NAMES.get(s["planner"], "")))
             theirs = (
                 f"{p.apl_mean:.3f} | {p.time_s:.3e} | {p.sr_pct:.0f} | {p.explored_mean:.0f}"
                 if p
