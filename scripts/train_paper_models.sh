@@ -3,8 +3,8 @@
 # 250k demonstrations of EXPERT (astar = A*_Global, pfaco = PFACO) on crops of the public datasets'
 # train splits (validation from their validation splits), then STAPNet in the paper's size
 # ("paper" config, 317k parameters) on one-hot targets of the expert's own moves, with D4
-# augmentation and no DAgger, for at most 4 epochs or 80 minutes of optimisation on one thread,
-# whichever ends first (options in scripts/train_paper_EXPERT.json). See docs/training.md.
+# augmentation and no DAgger, for 3 epochs on one thread (deterministic: no time budget),
+# (options in scripts/train_paper_EXPERT.json). See docs/training.md.
 #
 # Usage: scripts/train_paper_models.sh EXPERT [WORK_DIR]    (default WORK_DIR: runs/paper_EXPERT)
 #   DATA_DIR=...  the external data folder (default ../shared/data next to the repository)

@@ -227,11 +227,16 @@ def test_single_wall_gap_bands() -> None:
 
 
 def test_shifting_gaps_shift_monotonically() -> None:
+    """The gap moves one way only, in steps of (nearly) equal size, and it does move."""
+    moved = 0
     for seed in range(10):
         rows = _gap_rows(shifting_gaps(80, rng=np.random.default_rng(seed), n_walls=5))
         assert len(rows) == 5
         steps = np.diff(rows)
-        assert (steps >= -1).all() or (steps <= 1).all(), rows
+        assert (steps >= 0).all() or (steps <= 0).all(), rows
+        assert steps.max() - steps.min() <= 1, rows
+        moved += abs(rows[-1] - rows[0]) >= 4
+    assert moved >= 5
 
 
 def test_forest_tree_shapes_differ() -> None:

@@ -8,12 +8,12 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from numpy.lib.stride_tricks import sliding_window_view
 
 from imipath.data.generate import GenerateConfig, draw_instance, fingerprint, generate_dataset
 from imipath.data.sources import (
     DATASET_GROUPS,
     PNG_SIDE,
+    TRAINING_GROUPS,
     _pool,
     dataset_maps,
     draw_crop_instance,
@@ -28,14 +28,15 @@ from imipath.training.config import TrainConfig, resolve_target
 PAPER_SUITES: dict[str, tuple[int, str]] = {
     "paper_fov": (11, "eb530f2de9e5a261ad3913003f09895c8067250e1888a5c086999ca3cded9e51"),
     "paper_small": (15, "78d1180b5370121cbe74e9dce67bb5074835fcd2bf65178e8498d12bbe7c121c"),
-    "paper_medium": (20, "3316d115f1314a6de734da57925af162fd5b03044f5d70bbc1e7851652a0b685"),
+    "paper_medium": (20, "fbbc55e64707763db58fb162dfed67d742ba7c49b0f5925b8b3dc98fca4f7d91"),
     "paper_medium_large": (
         25,
-        "208125598757853ec6c2b086beb3f301e9b5b74b2051087e35124e39f0764077",
+        "56f3e7134c14a403286b99ffd96257a14f65e58d67f53c7b778bce2f87b59909",
     ),
-    "paper_large": (30, "26ee6c16e35f020ecd3bf3de2055e5fbdcfb1e5e9fb6981ba609e2468f8386cb"),
+    "paper_large": (30, "58c03874f5989d2a2321fcd4f6f0fc66353caefddf7810d0d3a4f951caf18d4c"),
 }
-"""Side and golden checksum of each paper suite (version 1) on the shared data."""
+"""Side and golden checksum of each paper suite on the shared data (paper_fov and paper_small
+version 1; from side 20, version 2: crops that are windows of training maps redrawn)."""
 
 
 # --- map sources -------------------------------------------------------------------------------
@@ -54,9 +55,11 @@ def test_pool_blocks_a_cell_when_any_pixel_is_blocked() -> None:
 
 def test_datasets_config_checks_groups_and_refuses_test_maps(shared_data: Path) -> None:
     config = GenerateConfig(samples=10, source="datasets", data_dir=str(shared_data))
-    assert config.families == DATASET_GROUPS
+    assert config.families == TRAINING_GROUPS
     with pytest.raises(ConfigError, match="unknown dataset map groups"):
         GenerateConfig(samples=10, source="datasets", families=("forest",))
+    with pytest.raises(ConfigError, match="held out of training"):
+        GenerateConfig(samples=10, source="datasets", families=("mpd32/shifting_gaps",))
     with pytest.raises(ConfigError, match="test splits are the paper"):
         GenerateConfig(samples=10, source="datasets", test_fraction=0.1)
     with pytest.raises(ConfigError, match="source must be"):
@@ -78,7 +81,7 @@ def test_training_crops_come_from_train_and_val_files(shared_data: Path) -> None
     rng = np.random.default_rng(3)
     for split in ("train", "val"):
         maps = dataset_maps(str(shared_data), split)
-        for group in DATASET_GROUPS:
+        for group in TRAINING_GROUPS:
             inst, crop = draw_crop_instance(maps, group, 25, rng=rng, min_distance=25 / 3)
             assert source_key(crop.source) in keys[split], crop.source
             assert inst.family == group and inst.grid.shape == (crop.side, crop.side)
@@ -125,34 +128,6 @@ def test_paper_suite_maps_are_test_maps_only(name: str, shared_data: Path) -> No
     used = {source_key(crop[0]) for crop in suite.params["crops"]}
     assert used <= test
     assert not used & training
-
-
-RANDOM_GROUPS = tuple(
-    g for g in DATASET_GROUPS if g.endswith(("/forest", "/bugtrap_forest", "/gaps_and_forest"))
-) + ("city",)
-"""Groups whose maps are random placements; the others repeat one pattern (a wall with gaps, one
-bugtrap), so their crops can equal a training crop without sharing a map (docs/data.md)."""
-
-
-def test_paper_large_crops_are_rarely_training_crops(shared_data: Path) -> None:
-    """Every paper_large crop of a random group, against every same-size crop of 60 training maps
-    of its group (exact equality): at most 1 in 10 repeats one (a crop that misses the random
-    part, e.g. only the wall of gaps_and_forest, can)."""
-    suite = load_suite("paper_large", data_dir=shared_data)
-    train = dataset_maps(str(shared_data), "train")
-    checked, repeated = 0, 0
-    for inst in suite.instances:
-        if inst.family not in RANDOM_GROUPS:
-            continue
-        side = inst.grid.shape[0]
-        count = train.count(inst.family)
-        for index in np.linspace(0, count - 1, min(count, 60)).astype(int):
-            windows = sliding_window_view(train.get(inst.family, int(index)).grid, (side, side))
-            if (windows == inst.grid).all(axis=(2, 3)).any():
-                repeated += 1
-                break
-        checked += 1
-    assert checked >= 30 and repeated <= checked // 10, (repeated, checked)
 
 
 # --- targets -----------------------------------------------------------------------------------

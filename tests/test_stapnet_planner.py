@@ -87,7 +87,8 @@ def test_blocked_moves_are_masked() -> None:
     result = run_episode(grid, (6, 0), (0, 0), STAPNetLocalPlanner(North()), name="stapnet")
     check_path(grid, result.path)
     assert result.status != Status.COLLISION
-    assert result.path[1] != (5, 0) or not grid[5, 0]
+    assert result.path[1] == (5, 0)  # North, the prior's choice, while it is free
+    assert result.path[2] != (4, 0) and not any(grid[c] for c in result.path)  # then masked
 
 
 def test_loaded_once_and_pickles_without_the_network() -> None:

@@ -131,7 +131,8 @@ def test_data_suites_build_deterministically(name: str, shared_data: Path) -> No
     families = Counter(inst.family for inst in suite.instances)
     if name.startswith("movingai"):
         size = suite_spec(name).size
-        assert len(families) >= 2  # spread over maps
+        # spread over maps; the 256 city suite has only Boston (Berlin is the training city)
+        assert len(families) >= 2 or set(families) == {"Boston_2_256"}
         assert max(families.values()) - min(families.values()) <= 1
         assert all(max(inst.grid.shape) == size for inst in suite.instances)
         assert all(inst.optimal is not None and inst.optimal > 0 for inst in suite.instances)

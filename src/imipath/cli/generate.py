@@ -31,16 +31,19 @@ def parse_sizes(text: str) -> tuple[int, int]:
 
 
 def parse_families(text: str, source: str = "procedural") -> tuple[str, ...]:
-    """``all`` (every family of the source, as ``()``), ``dataset`` (the 8 motion planning
-    families; procedural only) or a comma-separated list."""
-    from imipath.data.sources import DATASET_GROUPS
-    from imipath.grid.generators import DATASET_FAMILIES, FAMILIES
+    """``all`` (every family of the source that training may use, as ``()``), ``dataset`` (the
+    6 motion planning families that are not held out; procedural only) or a comma-separated
+    list."""
+    from imipath.data.generate import training_families
+    from imipath.data.holdout import HELDOUT_FAMILIES
+    from imipath.data.sources import TRAINING_GROUPS
+    from imipath.grid.generators import DATASET_FAMILIES
 
     if text == "all":
         return ()
-    known = tuple(DATASET_GROUPS) if source == "datasets" else tuple(FAMILIES)
+    known = tuple(TRAINING_GROUPS) if source == "datasets" else training_families()
     if text == "dataset" and source != "datasets":
-        return tuple(DATASET_FAMILIES)
+        return tuple(f for f in DATASET_FAMILIES if f not in HELDOUT_FAMILIES)
     names = tuple(name.strip() for name in text.split(",") if name.strip())
     unknown = [n for n in names if n not in known]
     if unknown or not names:

@@ -11,7 +11,11 @@ Seed rule (training data never touches evaluation seeds):
     (:mod:`imipath.evaluation.suites`) use entropy starting with ``EVAL_SEED_TAG = 0xE7A1``; no
     training seed does, so training, validation and test maps never share a seed with a benchmark
     instance, and the splits never share one with each other (different ``q``). Splits are made
-    by map, never by sample. Map ids: ``map_id = q << 44 | s << 24 | j``.
+    by map, never by sample, and by content: a procedural map is kept only in the split its
+    content falls into (:func:`~imipath.data.holdout.content_split`; the map is redrawn from the
+    same generator until it does), a public-dataset map only where no split of higher priority
+    holds an equal map (:class:`~imipath.data.sources.DatasetMaps`). Map ids:
+    ``map_id = q << 44 | s << 24 | j``.
 
 A shard is a deterministic function of the config and ``(split, shard)``: it takes maps
 ``j = 0, 1, ...`` in order, each contributing its whole demonstration, until the shard holds its
@@ -41,6 +45,7 @@ import numpy as np
 from imipath import __version__
 from imipath.data.demonstrations import demonstration_samples
 from imipath.data.experts import Expert, check_expert, make_expert
+from imipath.data.holdout import HELDOUT_FAMILIES, check_trainable, generate_in_split
 from imipath.data.shards import (
     MANIFEST,
     MANIFEST_FORMAT,
@@ -55,12 +60,12 @@ from imipath.data.shards import (
     shard_name,
     store_shard,
 )
-from imipath.data.sources import DATASET_GROUPS, check_groups, dataset_maps, draw_crop_instance
+from imipath.data.sources import TRAINING_GROUPS, check_groups, dataset_maps, draw_crop_instance
 from imipath.errors import ConfigError, DatasetError, QueryError
 from imipath.files import file_sha256, write_json
 from imipath.grid.core import Cell
 from imipath.grid.generators import FAMILIES, MIN_SIZE
-from imipath.grid.sampling import Instance, generate_instance
+from imipath.grid.sampling import Instance
 from imipath.observe.encode import ObservationEncoder, check_gamma, check_projection
 from imipath.observe.window import check_fov
 from imipath.parallel import Executor, run_unordered
@@ -100,6 +105,12 @@ def decode_map_id(value: int) -> tuple[int, int, int]:
     )
 
 
+def training_families() -> tuple[str, ...]:
+    """The procedural families of a training dataset by default: every registered family but
+    the held-out ones (:data:`~imipath.data.holdout.HELDOUT_FAMILIES`)."""
+    return tuple(f for f in FAMILIES if f not in HELDOUT_FAMILIES)
+
+
 def _int(name: str, value: object, low: int) -> int:
     if not isinstance(value, (int, np.integer)) or isinstance(value, bool) or value < low:
         raise ConfigError(f"{name} must be an integer >= {low}, got {value!r}")
@@ -123,8 +134,11 @@ class GenerateConfig:
         sizes: ``(low, high)`` map sides, inclusive, ``11 <= low <= high``; each map is square
             with a side drawn uniformly (a crop of a smaller source map is capped at its side).
         families: map families, cycled: keys of :data:`~imipath.grid.generators.FAMILIES`
-            (``procedural``) or of :data:`~imipath.data.sources.DATASET_GROUPS` (``datasets``);
-            empty (the default) means all of the source's.
+            (``procedural``) or of :data:`~imipath.data.sources.TRAINING_GROUPS` (``datasets``);
+            empty (the default) means all of the source's that training may use (the held-out
+            families, :data:`~imipath.data.holdout.HELDOUT_FAMILIES`, are refused). A
+            procedural map belongs to the split its content falls into
+            (:func:`~imipath.data.holdout.content_split`).
         val_fraction: share of the samples in the val split, in ``[0, 1)``.
         test_fraction: share in the test split, in ``[0, 1)`` (default 0: the benchmark suites
             are the test maps).
@@ -173,7 +187,7 @@ class GenerateConfig:
         object.__setattr__(self, "sizes", (low, high))
         fams = tuple(self.families)
         if self.source == "datasets":
-            fams = check_groups(fams or DATASET_GROUPS)
+            fams = check_groups(fams or TRAINING_GROUPS)
             if self.test_fraction > 0:
                 raise ConfigError(
                     "the datasets' test splits are the paper benchmark suites; "
@@ -184,12 +198,13 @@ class GenerateConfig:
 
                 object.__setattr__(self, "data_dir", str(default_data_dir()))
         else:
-            fams = fams or tuple(FAMILIES)
+            fams = fams or training_families()
             unknown = [f for f in fams if f not in FAMILIES]
             if unknown:
                 raise ConfigError(
-                    f"unknown map families {unknown}; choose from {', '.join(FAMILIES)}"
+                    f"unknown map families {unknown}; choose from {', '.join(training_families())}"
                 )
+            check_trainable(fams)
         object.__setattr__(self, "families", fams)
         _fraction("val_fraction", self.val_fraction)
         _fraction("test_fraction", self.test_fraction)
@@ -289,7 +304,9 @@ def draw_instance(
             maps, family, side, rng=rng, min_distance=dist, corner_cutting=cut
         )
     else:
-        inst = generate_instance(family, side, rng=rng, min_distance=dist, corner_cutting=cut)
+        inst = generate_in_split(
+            family, side, split, rng=rng, min_distance=dist, corner_cutting=cut
+        )
     return inst, np.random.default_rng(expert_seq)
 
 

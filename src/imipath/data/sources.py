@@ -2,8 +2,8 @@
 
 The paper trains on observations of maps from public datasets and tests zero-shot on held-out
 maps. This module cuts square crops from the external data folder (``../shared/data``, see
-:func:`default_data_dir`), split by file so that no training map is
-ever a test map:
+:func:`default_data_dir`), split by file and then by content (:mod:`imipath.data.holdout`), so
+that no training map equals a validation or test map after pooling:
 
 - ``motion_planning/FAMILY``: the PNGs of ``motion_planning_datasets/FAMILY/{train,validation,
   test}/`` (800 / 100 / 100 per family);
@@ -20,20 +20,35 @@ crop would mostly be free space or solid wall; at 64 the structures have the sca
 dataset's 32x32 maps. ``Berlin_1_256_crlf.map`` is the same map as ``Berlin_1_256.map`` and is
 never read.
 
+Held out by content:
+
+- The two gap families (``alternating_gaps``, ``shifting_gaps``, :data:`HELDOUT_FAMILIES`) have
+  18-102 distinct maps among 800 training files, and every one of their test maps equals a
+  training map; the pooled motion planning ``mazes`` and ``single_bugtrap`` and the MP
+  dataset's ``single_bugtrap`` repeat one another window for window. These seven groups
+  (:data:`HELDOUT_GROUPS`) are held out of training altogether (:data:`TRAINING_GROUPS`): the
+  shipped models never saw them.
+- In the other groups a map of a split is dropped when its content equals a map of a split of
+  higher priority (test > val > train): the test splits are whole, the val splits lose the maps
+  that equal a test map, the train splits those that equal a val or test map.
+
 A crop of side ``s`` from a map of side ``S`` takes ``min(s, S)`` (the 32x32 maps cap the side at
 32) at a top-left corner drawn uniformly; :func:`draw_crop_instance` redraws the map and the
-corner until the crop admits a query at the minimum distance.
+corner until the crop admits a query at the minimum distance (and, where asked, until the crop
+is no window of a training map: :func:`train_windows`).
 """
 
 from __future__ import annotations
 
 import hashlib
+from collections.abc import Callable
 from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
 
+from imipath.data.holdout import HELDOUT_FAMILIES, WindowIndex, map_key
 from imipath.errors import ConfigError, QueryError
 from imipath.grid.sampling import Instance, sample_query
 
@@ -55,6 +70,19 @@ DATASET_GROUPS: tuple[str, ...] = (
     "city",
 )
 """Map groups of the ``datasets`` source; map ``j`` of a shard has group ``groups[j % len]``."""
+
+HELDOUT_GROUPS: tuple[str, ...] = (
+    *(g for g in DATASET_GROUPS if g.partition("/")[2] in HELDOUT_FAMILIES),
+    "motion_planning/mazes",
+    "motion_planning/single_bugtrap",
+    "mpd32/single_bugtrap",
+)
+"""Groups no training or validation crop comes from: the gap families, and the groups whose
+maps repeat one another (96-100% of their test crops of side 20-30 are windows of training
+maps; 59-69 of 100 ``single_bugtrap`` test maps equal training maps)."""
+
+TRAINING_GROUPS: tuple[str, ...] = tuple(g for g in DATASET_GROUPS if g not in HELDOUT_GROUPS)
+"""The 10 groups that training and validation crops come from (the default of ``generate``)."""
 
 SPLITS: tuple[str, ...] = ("train", "val", "test")
 """Split names, as in :data:`imipath.data.generate.SPLITS`."""
@@ -89,16 +117,23 @@ def default_data_dir() -> Path:
 
 
 def check_groups(groups: tuple[str, ...]) -> tuple[str, ...]:
-    """Validate group names.
+    """Validate the group names of a training dataset.
 
     Raises:
-        ConfigError: an empty tuple or an unknown name (the message lists the groups).
+        ConfigError: an empty tuple, an unknown name or a held-out group (the message lists the
+            groups that training can use).
     """
     unknown = [g for g in groups if g not in DATASET_GROUPS]
     if not groups or unknown:
         raise ConfigError(
             f"unknown dataset map groups {unknown or '(none given)'}; "
-            f"choose from {', '.join(DATASET_GROUPS)}"
+            f"choose from {', '.join(TRAINING_GROUPS)}"
+        )
+    held = [g for g in groups if g in HELDOUT_GROUPS]
+    if held:
+        raise ConfigError(
+            f"{', '.join(held)}: held out of training (their maps repeat across the splits, "
+            f"see docs/data.md); choose from {', '.join(TRAINING_GROUPS)}"
         )
     return groups
 
@@ -222,7 +257,11 @@ def _city_band(path: str, low: int, high: int) -> np.ndarray:
 
 
 class DatasetMaps:
-    """The maps of one split of the public datasets, read lazily and cached per process.
+    """The maps of one split of the public datasets, held out by content, read lazily and cached
+    per process.
+
+    Map ``index`` of a group counts only the maps the split keeps: the test split keeps every
+    file, val drops the maps equal to a test map, train those equal to a val or test map.
 
     Args:
         data_dir: the external data folder.
@@ -240,9 +279,18 @@ class DatasetMaps:
             )
         self.split = split
         self._png: dict[str, list[Path]] = {}
+        self._kept: dict[str, list[int]] = {}
 
     def count(self, group: str) -> int:
-        """Number of maps of ``group`` in this split."""
+        """Number of maps of ``group`` this split keeps."""
+        return len(self._kept_of(group))
+
+    def get(self, group: str, index: int) -> SourceMap:
+        """Map ``index`` (``0 .. count(group) - 1``) of the maps of ``group`` this split keeps."""
+        return self.raw_map(group, self._kept_of(group)[index])
+
+    def raw_count(self, group: str) -> int:
+        """Number of files (or archive entries) of ``group`` in this split, repeats included."""
         kind, _, family = group.partition("/")
         if kind == "motion_planning":
             return len(self._pngs(family))
@@ -255,8 +303,18 @@ class DatasetMaps:
             self._png[family] = _png_files(self.root, family, self.split)
         return self._png[family]
 
-    def get(self, group: str, index: int) -> SourceMap:
-        """Map ``index`` (``0 .. count(group) - 1``) of ``group``."""
+    def _kept_of(self, group: str) -> list[int]:
+        if group not in self._kept:
+            n = self.raw_count(group)
+            higher = SPLITS[SPLITS.index(self.split) + 1 :]
+            banned = frozenset().union(*(content_keys(str(self.root), q) for q in higher))
+            self._kept[group] = [
+                i for i in range(n) if map_key(self.raw_map(group, i).grid) not in banned
+            ]
+        return self._kept[group]
+
+    def raw_map(self, group: str, index: int) -> SourceMap:
+        """File (or archive entry) ``index`` of ``group``, ``0 .. raw_count(group) - 1``."""
         kind, _, family = group.partition("/")
         if kind == "motion_planning":
             path = self._pngs(family)[index]
@@ -278,6 +336,29 @@ def dataset_maps(data_dir: str, split: str) -> DatasetMaps:
     return DatasetMaps(data_dir, split)
 
 
+@lru_cache(maxsize=4)
+def content_keys(data_dir: str, split: str) -> frozenset[bytes]:
+    """The :func:`~imipath.data.holdout.map_key` of every file of a split, all groups, repeats
+    and held-out groups included."""
+    maps = dataset_maps(data_dir, split)
+    return frozenset(
+        map_key(maps.raw_map(g, i).grid) for g in DATASET_GROUPS for i in range(maps.raw_count(g))
+    )
+
+
+def training_maps(data_dir: str | Path) -> list[SourceMap]:
+    """Every map the train split keeps, over :data:`TRAINING_GROUPS` (what crops for training
+    come from)."""
+    maps = dataset_maps(str(data_dir), "train")
+    return [maps.get(g, i) for g in TRAINING_GROUPS for i in range(maps.count(g))]
+
+
+@lru_cache(maxsize=16)
+def train_windows(data_dir: str, side: int) -> WindowIndex:
+    """Every ``side x side`` window of the :func:`training_maps` (a few seconds to build)."""
+    return WindowIndex([m.grid for m in training_maps(data_dir)], side)
+
+
 @dataclass(frozen=True, kw_only=True)
 class Crop:
     """Where a crop was cut: the source map's name and the top-left cell ``(row, col)``."""
@@ -296,12 +377,14 @@ def draw_crop_instance(
     rng: np.random.Generator,
     min_distance: float,
     corner_cutting: bool = False,
+    reject: Callable[[np.ndarray], bool] | None = None,
 ) -> tuple[Instance, Crop]:
     """A square crop of a random map of ``group`` with a query on it.
 
     Draws, up to :data:`MAX_CROP_TRIES` times: a map uniformly from the split's maps of
     ``group``, a top-left corner uniformly, and a query (:func:`~imipath.grid.sampling.
-    sample_query` with ``min_distance`` cells; its start and goal lie in one component).
+    sample_query` with ``min_distance`` cells; its start and goal lie in one component). A crop
+    for which ``reject(grid)`` is true is drawn again before its query.
 
     Args:
         maps: the split's maps.
@@ -310,6 +393,7 @@ def draw_crop_instance(
         rng: the random source.
         min_distance: smallest octile start-goal distance, in cells.
         corner_cutting: the diagonal-move rule of the query.
+        reject: crops to draw again (for example the windows of training maps).
 
     Returns:
         ``(instance, crop)``; the instance's ``family`` is ``group``.
@@ -326,6 +410,8 @@ def draw_crop_instance(
         r0 = int(rng.integers(h - s + 1))
         c0 = int(rng.integers(w - s + 1))
         grid = np.ascontiguousarray(source.grid[r0 : r0 + s, c0 : c0 + s])
+        if reject is not None and reject(grid):
+            continue
         try:
             start, goal = sample_query(
                 grid,
@@ -340,23 +426,29 @@ def draw_crop_instance(
             grid=grid, start=start, goal=goal, family=group, corner_cutting=corner_cutting
         )
         return inst, Crop(source=source.name, row=r0, col=c0, side=s)
-    raise QueryError(f"no crop of {group} ({maps.split}) admitted a query (last: {last})")
+    why = last or "every crop was rejected"
+    raise QueryError(f"no crop of {group} ({maps.split}) admitted a query (last: {why})")
 
 
 __all__ = [
     "CITY_FILES",
     "CITY_ROWS",
     "DATASET_GROUPS",
+    "HELDOUT_GROUPS",
     "MP_FAMILIES",
     "PNG_SIDE",
+    "TRAINING_GROUPS",
     "Crop",
     "DatasetMaps",
     "SourceMap",
     "check_groups",
+    "content_keys",
     "dataset_maps",
     "draw_crop_instance",
     "source_files",
     "source_key",
     "split_keys",
     "source_fingerprint",
+    "train_windows",
+    "training_maps",
 ]

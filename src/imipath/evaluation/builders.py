@@ -69,14 +69,22 @@ def make_suite(spec: SuiteSpec, instances: list[SuiteInstance], params: dict[str
 
 
 def build_generated_instance(spec: SuiteSpec, i: int) -> SuiteInstance:
-    """Instance ``i`` of a generated suite, built alone (the same as inside the whole suite)."""
+    """Instance ``i`` of a generated suite, built alone (the same as inside the whole suite).
+
+    Its map is a test map by content (:func:`~imipath.data.holdout.content_split`), so no
+    training or validation dataset holds it; maps of the held-out families, which no training
+    dataset holds at all, are drawn as they come.
+    """
+    from imipath.data.holdout import HELDOUT_FAMILIES, generate_in_split
     from imipath.grid.sampling import generate_instance
 
     draw, seed = spec.instance_seeds(i)
     family = GENERATED_FAMILIES[i % len(GENERATED_FAMILIES)]
-    inst = generate_instance(
-        family, spec.size, rng=np.random.default_rng(draw), min_distance=spec.min_distance
-    )
+    rng = np.random.default_rng(draw)
+    if family in HELDOUT_FAMILIES:
+        inst = generate_instance(family, spec.size, rng=rng, min_distance=spec.min_distance)
+    else:
+        inst = generate_in_split(family, spec.size, "test", rng=rng, min_distance=spec.min_distance)
     return SuiteInstance(
         index=i,
         grid=_frozen(inst.grid),
@@ -100,6 +108,8 @@ def build_generated_suite(spec: SuiteSpec, n: int = SUITE_SIZE) -> Suite:
             "families": list(GENERATED_FAMILIES),
             "family_rule": "instance i has family families[i % 10]",
             "generator": "imipath.grid.sampling.generate_instance (default family parameters)",
+            "holdout": "maps redrawn until test maps by content (imipath.data.holdout), "
+            "except the held-out families",
             "corner_cutting": False,
         },
     )
@@ -146,18 +156,25 @@ def _movingai(spec: SuiteSpec, data_dir: Path) -> Suite:
 
     Each map gets an equal share of the 100 rows; inside a map the rows, sorted by (bucket, row),
     are taken at evenly spaced positions, so every difficulty bucket is represented. Rows of
-    unreachable pairs and with ``start == goal`` are left out. Instances interleave the maps.
+    unreachable pairs and with ``start == goal`` are left out, and so are the maps that training
+    crops come from (Berlin, the city of the datasets' train and val splits). Instances
+    interleave the maps.
     """
+    from imipath.data.sources import CITY_FILES
     from imipath.grid.formats import load_map
     from imipath.grid.scenarios import read_scen, resolve_scen_map
 
     folder = _need(data_dir / "movingai", spec)
+    training = {Path(CITY_FILES["train"]).stem, Path(CITY_FILES["val"]).stem}
     rows: dict[Path, list[tuple[int, int, Scenario]]] = defaultdict(list)
     for scen_path in sorted(folder.glob("*.scen")):
         for sc in read_scen(scen_path):
             if max(sc.width, sc.height) != spec.size or sc.is_unreachable or sc.start == sc.goal:
                 continue
-            rows[resolve_scen_map(scen_path, sc)].append((sc.bucket, sc.index, sc))
+            map_path = resolve_scen_map(scen_path, sc)
+            if map_path.stem.removesuffix("_crlf") in training:
+                continue
+            rows[map_path].append((sc.bucket, sc.index, sc))
     if not rows:
         raise ConfigError(f"no MovingAI scenario rows for {spec.size}x{spec.size} maps in {folder}")
     maps = sorted(rows, key=lambda p: p.name)
@@ -294,16 +311,32 @@ def load_suite(name: str, data_dir: str | Path | None = None) -> Suite:
     return build_data_suite(spec, folder)
 
 
+HOLDOUT_MIN_SIDE = 20
+"""Paper suites of this side or more redraw every crop that is a window of a training map; at
+11 and 15 small windows recur naturally, so those suites keep them and flag them."""
+
+
 def _paper(spec: SuiteSpec, data_dir: Path) -> Suite:
     """Instance ``i``: group ``DATASET_GROUPS[i % 17]``, a crop of side ``spec.size`` of a map of
     that group's test split (motion planning PNGs max-pooled to 64x64, MP dataset 32x32 maps,
     Boston), map, corner and query drawn from the instance's seed; the crop is redrawn until its
-    start and goal lie in one component at octile distance ``>= min_distance``."""
-    from imipath.data.sources import DATASET_GROUPS, PNG_SIDE, dataset_maps, draw_crop_instance
+    start and goal lie in one component at octile distance ``>= min_distance`` and, at sides
+    ``>= 20``, until it is no window of a training map. ``params["seen"]`` lists the instances
+    whose grid is a window of a training map (none at sides ``>= 20``)."""
+    from imipath.data.sources import (
+        DATASET_GROUPS,
+        PNG_SIDE,
+        dataset_maps,
+        draw_crop_instance,
+        train_windows,
+    )
 
     maps = dataset_maps(str(data_dir), "test")
+    seen_windows = train_windows(str(data_dir), spec.size)
+    reject = seen_windows.__contains__ if spec.size >= HOLDOUT_MIN_SIDE else None
     instances: list[SuiteInstance] = []
     crops: list[list[Any]] = []
+    seen: list[int] = []
     for i in range(SUITE_SIZE):
         draw, seed = spec.instance_seeds(i)
         group = DATASET_GROUPS[i % len(DATASET_GROUPS)]
@@ -314,9 +347,12 @@ def _paper(spec: SuiteSpec, data_dir: Path) -> Suite:
                 spec.size,
                 rng=np.random.default_rng(draw),
                 min_distance=spec.min_distance,
+                reject=reject,
             )
         except QueryError as exc:
             raise MapFormatError(f"suite {spec.name!r}, instance {i}: {exc}") from None
+        if inst.grid in seen_windows:
+            seen.append(i)
         instances.append(
             SuiteInstance(
                 index=i,
@@ -336,6 +372,7 @@ def _paper(spec: SuiteSpec, data_dir: Path) -> Suite:
             "size": spec.size,
             "png_side": PNG_SIDE,
             "crops": crops,
+            "seen": seen,
             "rule": _paper.__doc__,
         },
     )

@@ -13,8 +13,13 @@ every method. Two kinds exist:
   and the paper's benchmark maps ``paper_fov``, ``paper_small``, ``paper_medium``,
   ``paper_medium_large``, ``paper_large``): built at load time from the external data folder
   (``../shared/data`` next to the repository, or ``data_dir``); never stored in the repository.
-  The paper suites are crops of the test splits only (:mod:`imipath.data.sources`), so no
-  paper-suite map is a training map of ``imipath generate --source datasets``.
+  The paper suites are crops of the test splits only (:mod:`imipath.data.sources`), and from
+  side 20 no crop is a window of a training map.
+
+Held out by content (``docs/data.md``): no suite map equals a map that training can draw. A
+generated suite's maps are test maps by content (:func:`imipath.data.holdout.content_split`),
+apart from the held-out families, which no training dataset holds; ``movingai256`` leaves out
+Berlin, the training city. ``tests/test_leakage.py`` checks every suite.
 
 Held-out seeds (the rule every data generator of the project follows):
     Evaluation seeds are ``numpy.random.SeedSequence([EVAL_SEED_TAG, suite_index])`` with
@@ -177,7 +182,7 @@ class SuiteSpec:
         return draw, int(run.generate_state(1, np.uint64)[0] >> np.uint64(1))
 
 
-def _spec(name: str, index: int, kind: str, size: int, label: str) -> SuiteSpec:
+def _spec(name: str, index: int, kind: str, size: int, label: str, version: int) -> SuiteSpec:
     """A built-in suite: its query distance and description follow from its kind."""
     min_distance = 0.0 if kind == "movingai" else 3.0 if size <= 11 else size / 3.0
     description = {
@@ -188,7 +193,7 @@ def _spec(name: str, index: int, kind: str, size: int, label: str) -> SuiteSpec:
     }.get(kind, label)
     return SuiteSpec(
         name=name, index=index, kind=kind, size=size, min_distance=min_distance,
-        description=description,
+        description=description, version=version,
     )  # fmt: skip
 
 
@@ -199,24 +204,25 @@ suite with ``SUITES.register(name, partial(SuiteSpec, name=name, index=..., kind
 builder="pkg.mod:fn", size=..., min_distance=...))`` (``fn(spec, data_dir) -> Suite``) or
 through the ``imipath.suites`` entry-point group."""
 for _row in (
-    ("fov", 0, "generated", 11, "FoV scale"),
-    ("small", 1, "generated", 15, "Small"),
-    ("medium", 2, "generated", 20, "Medium"),
-    ("medium_large", 3, "generated", 25, "Medium-Large"),
-    ("large", 4, "generated", 30, "Large"),
-    ("x64", 5, "generated", 64, "64x64"),
-    ("x128", 6, "generated", 128, "128x128"),
-    ("movingai32", 16, "movingai", 32, "32x32 maps"),
-    ("movingai64", 17, "movingai", 64, "64x64 maps"),
-    ("movingai256", 18, "movingai", 256, "256x256 city maps"),
+    ("fov", 0, "generated", 11, "FoV scale", 2),
+    ("small", 1, "generated", 15, "Small", 2),
+    ("medium", 2, "generated", 20, "Medium", 2),
+    ("medium_large", 3, "generated", 25, "Medium-Large", 2),
+    ("large", 4, "generated", 30, "Large", 2),
+    ("x64", 5, "generated", 64, "64x64", 2),
+    ("x128", 6, "generated", 128, "128x128", 2),
+    ("movingai32", 16, "movingai", 32, "32x32 maps", 1),
+    ("movingai64", 17, "movingai", 64, "64x64 maps", 1),
+    ("movingai256", 18, "movingai", 256, "256x256 city maps", 2),
     ("mp_test", 19, "mp_test", 32,
-     "MP dataset 32x32 test split: 100 maps over 8 families, sampled queries"),
-    ("authors10", 20, "authors10", 10, "100 of the ImiPath authors' 10x10 maps, sampled queries"),
-    ("paper_fov", 21, "paper", 11, "FoV scale"),
-    ("paper_small", 22, "paper", 15, "Small"),
-    ("paper_medium", 23, "paper", 20, "Medium"),
-    ("paper_medium_large", 24, "paper", 25, "Medium-Large"),
-    ("paper_large", 25, "paper", 30, "Large"),
+     "MP dataset 32x32 test split: 100 maps over 8 families, sampled queries", 1),
+    ("authors10", 20, "authors10", 10,
+     "100 of the ImiPath authors' 10x10 maps, sampled queries", 1),
+    ("paper_fov", 21, "paper", 11, "FoV scale", 1),
+    ("paper_small", 22, "paper", 15, "Small", 1),
+    ("paper_medium", 23, "paper", 20, "Medium", 2),
+    ("paper_medium_large", 24, "paper", 25, "Medium-Large", 2),
+    ("paper_large", 25, "paper", 30, "Large", 2),
 ):  # fmt: skip
     _spec_of_row = _spec(*_row)
     SUITES.register(
