@@ -23,6 +23,7 @@ import hashlib
 import logging
 import time
 from collections.abc import Callable, Sequence
+from dataclasses import replace
 from importlib import resources
 from pathlib import Path
 
@@ -59,6 +60,10 @@ logger = logging.getLogger(__name__)
 
 QUICK_INSTANCES = 10
 """Instances per suite in ``--quick`` mode."""
+
+UNSEEN_CAPTION = "on the grids that are no window of a training map"
+"""Caption suffix of the tables over a suite's unseen instances (the 11x11 and 15x15 paper
+suites keep the small windows that recur naturally in training maps; docs/data.md)."""
 
 
 def model_checksums(tables: Sequence[TableSpec]) -> dict[str, str | None]:
@@ -139,10 +144,14 @@ def run_all(
                 )
                 records.setdefault(suite_name, []).extend(_read(run_dir / "instances.csv", suite))
     for table in tables:
+        blocks = [b for b in table.blocks if b.suite in suites]
         rep.tables[table.slug] = [
-            _summarize(block, suites[block.suite], records.get(block.suite, []))
-            for block in table.blocks
-            if block.suite in suites
+            _summarize(b, suites[b.suite], records.get(b.suite, [])) for b in blocks
+        ]
+        rep.unseen[table.slug] = [
+            _summarize_unseen(b, suites[b.suite], records.get(b.suite, []))
+            for b in blocks
+            if suites[b.suite].params.get("seen")
         ]
     rep.wall_s = time.perf_counter() - t0
     return rep
@@ -154,18 +163,28 @@ def _read(path: Path, suite: Suite) -> list[InstanceRecord]:
     return [r for r in read_instances(path) if r.instance < len(suite)]
 
 
-def _summarize(block: Block, suite: Suite, records: list[InstanceRecord]) -> Summary:
+def _summarize(
+    block: Block, suite: Suite, records: list[InstanceRecord], label: str | None = None
+) -> Summary:
     ran = {r.planner for r in records}
     planners = [p for p in block.planners if p in ran]
     reference = block.reference if block.reference in ran else None
     return summarize_records(
         [r for r in records if r.planner in planners],
         planners,
-        suite=suite.name,
+        suite=label or suite.name,
         version=suite.version,
         checksum=suite.checksum,
         reference=reference,
     )
+
+
+def _summarize_unseen(block: Block, suite: Suite, records: list[InstanceRecord]) -> Summary:
+    """The block over the instances whose grid is no window of a training map."""
+    seen = set(suite.params["seen"])
+    label = f"{suite.name}, the {len(suite) - len(seen & set(range(len(suite))))} unseen grids"
+    kept = [r for r in records if r.instance not in seen]
+    return _summarize(block, suite, kept, label)
 
 
 # --- writing ------------------------------------------------------------------------------
@@ -229,6 +248,11 @@ def write_outputs(
     if rep.skipped:
         head += ["Not run:", ""] + [f"- {s}" for s in rep.skipped] + [""]
     body = [table_markdown(t, rep.tables[t.slug]) for t in tables if rep.tables.get(t.slug)]
+    body += [
+        table_markdown(replace(t, caption=f"{t.caption}: {UNSEEN_CAPTION}"), rep.unseen[t.slug])
+        for t in tables
+        if rep.unseen.get(t.slug)
+    ]
     body += [fair_md] if fair else []
     pics = ["### Plots", ""] + [f"![{p.stem}](plots/{p.name})" for p in plots]
     page = "\n".join(head + body + [sbs] + pics) + "\n"

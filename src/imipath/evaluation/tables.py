@@ -30,6 +30,8 @@ class Reproduction:
 
     Attributes:
         tables: per table key, the summary of each block that ran, in block order.
+        unseen: per table key, the blocks whose suite lists instances whose grid is a window of
+            a training map (``params["seen"]``), summarised over the other instances only.
         records: per suite, every instance record that ran (for paired comparisons).
         skipped: human-readable reasons for every block or planner that did not run.
         wall_s: wall time of the whole reproduction (s).
@@ -37,6 +39,7 @@ class Reproduction:
     """
 
     tables: dict[str, list[Summary]] = field(default_factory=dict)
+    unseen: dict[str, list[Summary]] = field(default_factory=dict)
     records: dict[str, list[InstanceRecord]] = field(default_factory=dict)
     skipped: list[str] = field(default_factory=list)
     wall_s: float = 0.0
