@@ -32,6 +32,7 @@ from pathlib import Path
 
 import numpy as np
 
+from imipath.data.generate import training_families
 from imipath.grid.generators import FAMILIES
 from imipath.grid.sampling import generate_instance
 
@@ -49,7 +50,7 @@ def train(family: str, work: Path, samples: int, epochs: int, seed: int) -> Path
     ckpt = work / "run" / "model.safetensors"
     if ckpt.is_file():
         return ckpt
-    keep = ",".join(f for f in FAMILIES if f != family)
+    keep = ",".join(f for f in training_families() if f != family)
     base = [sys.executable, "-m", "imipath"]
     subprocess.run(
         [*base, "generate", "--out", str(work / "data"), "--samples", str(samples),

@@ -22,7 +22,7 @@ from imipath.evaluation.experiments import (
     suite_planners,
 )
 from imipath.evaluation.fair import FAIR_COLUMNS, fair_row
-from imipath.evaluation.reproduce import reproduce
+from imipath.evaluation.reproduce import UNSEEN_CAPTION, reproduce
 from imipath.evaluation.tables import table_latex, table_markdown
 
 
@@ -168,6 +168,28 @@ def test_reproduce_quick_cli_smoke(tmp_path: Path) -> None:
     page = (out / "results.md").read_text()
     assert "Instances per suite: 10" in page
     assert "ImiPath / its baseline" in page
+    # paper_fov and paper_small keep grids that are windows of training maps: their tables are
+    # given again over the other instances
+    assert page.count(UNSEEN_CAPTION) >= 1 and "unseen grids" in page
+
+
+def test_publish_inserts_the_reading_from_its_own_file(tmp_path: Path) -> None:
+    from imipath.cli.reproduce import publish
+
+    page = tmp_path / "out" / "results.md"
+    (tmp_path / "out" / "plots").mkdir(parents=True)
+    (tmp_path / "out" / "plots" / "apl_per_scale.png").write_bytes(b"png")
+    page.write_text("# R\n\n- Command: `x`\n\n### Table 3\n\n![a](plots/apl_per_scale.png)\n")
+    dest = tmp_path / "docs" / "results.md"
+    dest.parent.mkdir()
+    publish(page, dest)
+    assert "Reading" not in dest.read_text()
+    (tmp_path / "docs" / "results_reading.md").write_text("## Reading\n\nOurs.\n")
+    publish(page, dest)
+    text = dest.read_text()
+    assert text.index("## Reading") < text.index("### Table 3")
+    assert "](results_plots/apl_per_scale.png)" in text
+    assert (tmp_path / "docs" / "results_plots" / "apl_per_scale.png").read_bytes() == b"png"
 
 
 def test_paired_apl_ratio_uses_only_instances_both_solved() -> None:

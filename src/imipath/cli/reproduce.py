@@ -49,7 +49,8 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
     p.add_argument(
         "--publish",
         metavar="PAGE.md",
-        help="also copy results.md to PAGE.md, with its plots in PAGE_plots/ beside it",
+        help="also copy results.md to PAGE.md, with its plots in PAGE_plots/ beside it and, "
+        "before the first table, the reading written in PAGE_reading.md (when that file exists)",
     )
     p.add_argument("--no-progress", action="store_true", help="hide progress bars")
     p.set_defaults(run=run)
@@ -144,7 +145,9 @@ def run(args: argparse.Namespace) -> int:
 
 
 def publish(page: Path, dest: Path) -> Path:
-    """Copy ``page`` and its ``plots/`` to ``dest`` and ``DEST_plots/``, links rewritten."""
+    """Copy ``page`` and its ``plots/`` to ``dest`` and ``DEST_plots/``, links rewritten; the
+    reading in ``DEST_reading.md`` (its own source file, never edited in ``dest``) goes before
+    the first table."""
     from imipath.files import atomic_write
 
     plots = dest.parent / f"{dest.stem}_plots"
@@ -153,6 +156,10 @@ def publish(page: Path, dest: Path) -> Path:
         with atomic_write(plots / png.name, "wb") as fh:
             fh.write(png.read_bytes())
     text = page.read_text().replace("](plots/", f"]({plots.name}/")
+    reading = dest.parent / f"{dest.stem}_reading.md"
+    if reading.is_file():
+        head, sep, body = text.partition("\n### ")
+        text = f"{head}\n{reading.read_text().strip()}\n{sep}{body}"
     with atomic_write(dest) as fh:
         fh.write(text)
     return dest

@@ -4,40 +4,39 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from imipath.evaluation.experiments import (
-    SCALES,
-)
+from imipath.evaluation.experiments import BENCHMARKS, SCALE_LABELS, SCALES
 from imipath.evaluation.metrics import PlannerMetrics
 from imipath.evaluation.tables import Reproduction
 from imipath.extras import needs
 from imipath.files import atomic_write
+from imipath.registry import parse_spec
 
-PLOT_METHODS = (
-    "astar_local",
-    "imipath_astar_local",
-    "dstar_lite",
-    "pfaco",
-    "imipath_pfaco",
-    "stapnet",
-)
-"""Methods drawn in the per-scale plots (when they ran)."""
+BENCHMARK_STYLE = {"paper": "-", "generated": "--"}
+"""Line style of each benchmark's rows: the paper suites solid, the generated suites dashed."""
+
+
+def _benchmark(suite: str) -> str:
+    return next((b for b, scales in BENCHMARKS.items() if suite in scales.values()), "generated")
 
 
 def plot_scales(rep: Reproduction, out_dir: Path) -> list[Path]:
-    """PNG line plots of APL, time, explored nodes and SR per scale for :data:`PLOT_METHODS`."""
+    """PNG line plots of APL, time, explored nodes and SR per scale, one line per row and
+    benchmark; one x tick per scale; the ImiPath rows drawn bold."""
     with needs("viz"):
         import matplotlib
 
         matplotlib.use("Agg")
         import matplotlib.pyplot as plt
 
-    per: dict[str, dict[str, PlannerMetrics]] = {}
+    per: dict[tuple[str, str], dict[str, PlannerMetrics]] = {}
     for summaries in rep.tables.values():
         for s in summaries:
+            if s.suite not in SCALES:
+                continue
             for m in s.rows:
-                if m.planner in PLOT_METHODS:
-                    per.setdefault(m.planner, {})[s.suite] = m
-    order = [s for s in SCALES if any(s in v for v in per.values())]
+                per.setdefault((m.planner, _benchmark(s.suite)), {})[SCALES[s.suite]] = m
+    labels = list(dict.fromkeys(SCALE_LABELS.values()))
+    order = [x for x in labels if any(x in v for v in per.values())]
     paths = []
     for attr, label, log in (
         ("apl_mean", "APL (cells)", False),
@@ -45,17 +44,26 @@ def plot_scales(rep: Reproduction, out_dir: Path) -> list[Path]:
         ("explored_mean", "explored nodes", True),
         ("sr_pct", "success rate (%)", False),
     ):
-        fig, ax = plt.subplots(figsize=(6.5, 4.0))
-        for planner, by_suite in per.items():
-            xs = [i for i, s in enumerate(order) if s in by_suite]
-            ys = [getattr(by_suite[order[i]], attr) for i in xs]
-            ax.plot(xs, ys, "o-", label=planner)
-        ax.set_xticks(range(len(order)), [SCALES[s] for s in order], rotation=20)
+        fig, ax = plt.subplots(figsize=(9.0, 4.8))
+        for (planner, bench), by_scale in sorted(per.items()):
+            xs = [i for i, x in enumerate(order) if x in by_scale]
+            ys = [getattr(by_scale[order[i]], attr) for i in xs]
+            imipath = parse_spec(planner)[0].startswith("imipath_")
+            ax.plot(
+                xs,
+                ys,
+                BENCHMARK_STYLE.get(bench, ":"),
+                marker="o",
+                lw=2.6 if imipath else 1.0,
+                alpha=1.0 if imipath else 0.6,
+                label=f"{planner} ({bench})",
+            )
+        ax.set_xticks(range(len(order)), order, rotation=20)
         ax.set_ylabel(label)
         if log:
             ax.set_yscale("log")
         ax.grid(alpha=0.3)
-        ax.legend(fontsize=8)
+        ax.legend(fontsize=6, loc="center left", bbox_to_anchor=(1.01, 0.5))
         fig.tight_layout()
         path = out_dir / f"{attr.split('_')[0]}_per_scale.png"
         with atomic_write(path, "wb") as fh:
