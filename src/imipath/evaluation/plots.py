@@ -45,6 +45,7 @@ def plot_scales(rep: Reproduction, out_dir: Path) -> list[Path]:
         ("sr_pct", "success rate (%)", False),
     ):
         fig, ax = plt.subplots(figsize=(9.0, 4.8))
+        ax.set_prop_cycle(color=plt.get_cmap("tab20").colors)
         for (planner, bench), by_scale in sorted(per.items()):
             xs = [i for i, x in enumerate(order) if x in by_scale]
             ys = [getattr(by_scale[order[i]], attr) for i in xs]
@@ -67,7 +68,7 @@ def plot_scales(rep: Reproduction, out_dir: Path) -> list[Path]:
         fig.tight_layout()
         path = out_dir / f"{attr.split('_')[0]}_per_scale.png"
         with atomic_write(path, "wb") as fh:
-            fig.savefig(fh, format="png", dpi=110)
+            fig.savefig(fh, format="png", dpi=110, bbox_inches="tight")
         plt.close(fig)
         paths.append(path)
     return paths
