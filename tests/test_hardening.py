@@ -20,7 +20,7 @@ import numpy as np
 import pytest
 
 from imipath.cli.main import main
-from imipath.errors import CheckpointError, MapFormatError
+from imipath.errors import CheckpointError, ConfigError, MapFormatError
 from imipath.files import atomic_write
 from imipath.grid.formats import load_map, parse_ascii, write_ascii, write_movingai_map
 from imipath.planners import make_planner
@@ -598,3 +598,76 @@ def test_manifest_of_wrong_types_is_a_dataset_error(
     with pytest.raises(DatasetError):
         open_dataset(copy)
     assert open_dataset(dataset).split == "train"
+
+
+# --- numbers in options: huge integers, view widths, weights ------------------------------------
+
+HUGE = "9" * 400
+
+
+@pytest.mark.parametrize(
+    "extra",
+    [
+        ["--planner", f"astar_local@max_steps={HUGE}"],
+        ["--planner", "astar_local", "--max-steps", HUGE],
+        ["--planner", f"imipath_astar_local@lookahead={HUGE}"],
+        ["--planner", f"imipath_astar_local@mu={HUGE}"],
+        ["--planner", f"astar_local@max_steps=-{HUGE}"],
+    ],
+)
+def test_huge_integer_option_is_one_line(
+    capsys: pytest.CaptureFixture[str], open_map: Path, extra: list[str]
+) -> None:
+    code, _, err = run_cli(capsys, *plan_args(open_map, *extra))
+    assert code == 2
+    assert len(one_error_line(err)) < 200
+
+
+def test_huge_integer_option_is_a_config_error() -> None:
+    with pytest.raises(ConfigError, match="max_steps"):
+        make_planner("astar_local", max_steps=10**400)
+
+
+def test_spec_fov_has_the_cli_bound(capsys: pytest.CaptureFixture[str], open_map: Path) -> None:
+    code, _, err = run_cli(capsys, *plan_args(open_map, "--planner", "dstar_lite@fov=99999"))
+    assert code == 2
+    assert "3..2047" in one_error_line(err)
+
+
+def _numeric_options() -> list[tuple[str, str, object]]:
+    """(planner, option, extreme value) for every int and float option of every planner."""
+    from imipath.planners import available_planners, planner_options
+
+    cases = []
+    for name in available_planners():
+        for key, value in (planner_options(name) or {}).items():
+            if isinstance(value, bool):
+                continue
+            if key == "max_steps" or isinstance(value, int):
+                cases += [(name, key, 10**400), (name, key, 2**63 - 1)]
+            elif isinstance(value, float):
+                cases += [(name, key, 1e308), (name, key, 10**400)]
+    return cases
+
+
+def test_every_extreme_number_is_refused_or_planned_cleanly() -> None:
+    """Each option at an extreme: a ConfigError, or a legal result without a numpy warning."""
+    import warnings
+
+    from imipath.grid.paths import check_path
+    from imipath.planners.result import PlanResult
+
+    grid = np.zeros((5, 5), dtype=bool)
+    planned = 0
+    for name, key, value in _numeric_options():
+        try:
+            planner = make_planner(name, **{key: value})
+        except ConfigError:
+            continue
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")
+            result = planner.plan(grid, (0, 0), (4, 4), rng=np.random.default_rng(0))
+        assert isinstance(result, PlanResult), (name, key)
+        check_path(grid, result.path, (0, 0), (4, 4) if result.solved else None)
+        planned += 1
+    assert planned > 0  # max_steps = 2**63 - 1 is a legal, finite budget

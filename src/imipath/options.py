@@ -42,6 +42,12 @@ from imipath.errors import ConfigError
 _KEY = "imipath.option"
 """Field-metadata key of a :class:`Bounds`."""
 
+INT_MAX = 2**63 - 1
+"""Largest magnitude of an integer option, declared range or not: what compiled code holds."""
+
+WEIGHT_MAX = 1e6
+"""Upper bound of the cost weights (``rho``, ``mu``, ...): larger ones overflow the costs."""
+
 
 @dataclass(frozen=True)
 class Bounds:
@@ -151,12 +157,17 @@ def check_value(name: str, value: Any, hint: Any, bounds: Bounds | None = None) 
     elif base is int:
         if isinstance(value, bool | np.bool_) or not isinstance(value, int | np.integer):
             raise ConfigError(f"{name} must be {_kind(base, bounds)}, got {value!r}")
-        _check_range(name, float(value), base, bounds, value)
+        _check_range(name, value, base, bounds, value)
+        if abs(value) > INT_MAX:
+            raise ConfigError(
+                f"{name} must be at most 2**63 - 1 in magnitude, got {short_repr(value)}"
+            )
     elif base is float:
         if isinstance(value, bool | np.bool_) or not isinstance(value, int | float | np.number):
             raise ConfigError(f"{name} must be {_kind(base, bounds)}, got {value!r}")
-        if not math.isfinite(float(value)):
-            raise ConfigError(f"{name} must be finite, got {value!r}")
+        huge = isinstance(value, int) and abs(value) > INT_MAX  # float() would overflow
+        if huge or not math.isfinite(float(value)):
+            raise ConfigError(f"{name} must be finite, got {short_repr(value)}")
         _check_range(name, float(value), base, bounds, value)
     elif base is str and not isinstance(value, str):
         raise ConfigError(f"{name} must be a string, got {value!r}")
@@ -235,7 +246,13 @@ def _attributes_section(doc: str) -> dict[str, str]:
 
 def _check_range(name: str, value: float, base: type, bounds: Bounds | None, raw: Any) -> None:
     if bounds is not None and not bounds.admits(value):
-        raise ConfigError(f"{name} must be {_kind(base, bounds)}, got {raw!r}")
+        raise ConfigError(f"{name} must be {_kind(base, bounds)}, got {short_repr(raw)}")
+
+
+def short_repr(value: Any) -> str:
+    """``repr(value)``, a long one cut to its ends (a 400-digit integer fits a message line)."""
+    text = repr(value)
+    return text if len(text) <= 40 else f"{text[:12]}...{text[-12:]} ({len(text)} characters)"
 
 
 def _kind(base: Any, bounds: Bounds | None) -> str:
@@ -276,6 +293,8 @@ def _type_text(hint: Any) -> str:
 
 
 __all__ = [
+    "INT_MAX",
+    "WEIGHT_MAX",
     "Bounds",
     "OptionDoc",
     "check_value",
@@ -283,5 +302,6 @@ __all__ = [
     "field_docs",
     "option",
     "plain_text",
+    "short_repr",
     "validate",
 ]

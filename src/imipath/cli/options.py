@@ -11,11 +11,10 @@ import numpy as np
 
 from imipath.errors import ConfigError
 from imipath.grid.core import Cell
+from imipath.observe.window import FOV_MAX
+from imipath.options import INT_MAX, short_repr
 
 logger = logging.getLogger(__name__)
-
-FOV_MAX = 2047
-"""Largest ``--fov``: a 2047-wide view sees a whole 1024x1024 map from any cell (4 MiB a window)."""
 
 
 def int_in(low: int, high: int | None = None) -> Callable[[str], int]:
@@ -25,10 +24,12 @@ def int_in(low: int, high: int | None = None) -> Callable[[str], int]:
         try:
             value = int(text)
         except ValueError:
-            raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
+            raise argparse.ArgumentTypeError(
+                f"expected an integer, got {short_repr(text)}"
+            ) from None
         if value < low or (high is not None and value > high):
             allowed = f"{low}..{high}" if high is not None else f"at least {low}"
-            raise argparse.ArgumentTypeError(f"must be {allowed}, got {value}")
+            raise argparse.ArgumentTypeError(f"must be {allowed}, got {short_repr(value)}")
         return value
 
     return parse
@@ -128,7 +129,10 @@ def add_online_options(parser: argparse.ArgumentParser) -> None:
         "default: each planner's own",
     )
     parser.add_argument(
-        "--max-steps", type=int, default=None, help="step budget of online planners (default H*W)"
+        "--max-steps",
+        type=int_in(0, INT_MAX),
+        default=None,
+        help="step budget of online planners (default H*W)",
     )
     parser.add_argument(
         "--model",

@@ -21,9 +21,14 @@ import numpy as np
 
 from imipath.errors import ConfigError
 from imipath.grid.core import Cell
+from imipath.options import short_repr
 
 MEMORY_MODES: tuple[str, ...] = ("none", "seen")
 """The knowledge modes: ``"none"`` (current window + own trajectory, the paper) or ``"seen"``."""
+
+
+FOV_MAX = 2047
+"""Largest ``fov``: a 2047-wide view sees a whole 1024x1024 map from any cell (4 MiB a window)."""
 
 
 def check_fov(fov: object) -> int:
@@ -33,12 +38,13 @@ def check_fov(fov: object) -> int:
         ``fov`` as an ``int``.
 
     Raises:
-        ConfigError: when ``fov`` is not an odd integer of at least 3.
+        ConfigError: when ``fov`` is not an odd integer in ``3..FOV_MAX``.
     """
+    rule = f"fov must be an odd integer in 3..{FOV_MAX} (e.g. 11)"
     if isinstance(fov, bool) or not isinstance(fov, int | np.integer):
-        raise ConfigError(f"fov must be an odd integer >= 3 (e.g. 11), got {fov!r}")
-    if fov < 3 or fov % 2 == 0:
-        raise ConfigError(f"fov must be an odd integer >= 3 (e.g. 11), got {fov}")
+        raise ConfigError(f"{rule}, got {fov!r}")
+    if fov < 3 or fov > FOV_MAX or fov % 2 == 0:
+        raise ConfigError(f"{rule}, got {short_repr(int(fov))}")
     return int(fov)
 
 

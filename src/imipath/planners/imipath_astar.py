@@ -74,7 +74,7 @@ from imipath.grid.core import Cell, move_allowed, validate_grid, validate_query
 from imipath.grid.moves import MOVES, octile
 from imipath.grid.paths import path_length
 from imipath.observe.window import WindowView, check_fov
-from imipath.options import option, validate
+from imipath.options import WEIGHT_MAX, option, validate
 from imipath.planners.astar_local import ESCAPES, make_recovery
 from imipath.planners.online import (
     LocalContext,
@@ -365,13 +365,13 @@ class ImiPathAStarLocal(OnlinePlanner):
     """
 
     model: str | Prior | None = None
-    rho: float = option(0.5, ge=0)
-    mu: float = option(0.5, ge=0)
+    rho: float = option(0.5, ge=0, le=WEIGHT_MAX)
+    mu: float = option(0.5, ge=0, le=WEIGHT_MAX)
     eps: float = option(1e-6, gt=0, lt=1)
     fusion: str = option("f3", choices=FUSIONS)
     escape: str = option("seen", choices=ESCAPE_OPTIONS)
     lookahead: int = option(1, ge=1, le=64)
-    visit_weight: float = option(0.5, ge=0)
+    visit_weight: float = option(0.5, ge=0, le=WEIGHT_MAX)
     recovery_prior: bool = False
     local_goal: str = option("paper", choices=LOCAL_GOALS)
     accumulate: bool = False
@@ -448,8 +448,8 @@ class ImiPathAStarGlobal:
     fov: int = 11
     corner_cutting: bool = False
     model: str | Prior | None = None
-    rho: float = option(0.5, ge=0)
-    mu: float = option(0.5, ge=0)
+    rho: float = option(0.5, ge=0, le=WEIGHT_MAX)
+    mu: float = option(0.5, ge=0, le=WEIGHT_MAX)
     eps: float = option(1e-6, gt=0, lt=1)
     fusion: str = option("f3", choices=FUSIONS)
     lookahead: int = option(1, ge=1, le=64)

@@ -40,6 +40,7 @@ from numba import njit
 from imipath.errors import ConfigError, QueryError
 from imipath.grid.core import Cell, validate_grid, validate_query
 from imipath.grid.moves import DIAGONAL, MOVE_COST, MOVES
+from imipath.options import WEIGHT_MAX
 from imipath.planners.result import PlanResult, Status
 from imipath.planners.search.astar import pad_grid
 from imipath.planners.search.dijkstra import distance_field
@@ -376,8 +377,8 @@ class _TransPathPlanner:
     """A global planner: it reads the whole map (not a no-peeking planner)."""
 
     def __post_init__(self) -> None:
-        if not isinstance(self.w, int | float) or not 1.0 <= self.w < math.inf:
-            raise ConfigError(f"w must be a number >= 1, got {self.w!r}")
+        if not isinstance(self.w, int | float) or not 1.0 <= self.w <= WEIGHT_MAX:
+            raise ConfigError(f"w must be a number in [1, {WEIGHT_MAX:g}], got {self.w!r}")
         if not isinstance(self.corner_cutting, bool | np.bool_):
             raise ConfigError(f"corner_cutting must be True or False, got {self.corner_cutting!r}")
 

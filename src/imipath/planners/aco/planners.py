@@ -52,6 +52,7 @@ import numpy as np
 from imipath.errors import ConfigError
 from imipath.grid.core import Cell, move_allowed, validate_grid, validate_query
 from imipath.grid.moves import MOVES, octile
+from imipath.observe.window import FOV_MAX
 from imipath.options import option, validate
 from imipath.planners.aco.engine import run_colony
 from imipath.planners.aco.fusion import FUSIONS, agent_phi, window_phi
@@ -331,7 +332,7 @@ class ACOOnline(OnlinePlanner):
     model: str | Prior | None = None
     heuristic: str = option(DEFAULT_HEURISTIC, choices=HEURISTIC_MODES)
     escape: str = option("auto", choices=ESCAPES)
-    prior_radius: int | None = option(None, ge=0)
+    prior_radius: int | None = option(None, ge=0, le=FOV_MAX)
     rho: float | None = option(None, gt=0, lt=1)
 
     registry_name: ClassVar[str] = "pfaco"

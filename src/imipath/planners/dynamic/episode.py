@@ -43,7 +43,7 @@ from imipath.grid.core import Cell, move_allowed
 from imipath.grid.moves import MOVES, NUM_MOVES, STOP
 from imipath.grid.scene import Scene, collision
 from imipath.observe.window import Knowledge, WindowView, check_fov, check_memory
-from imipath.options import option, validate
+from imipath.options import WEIGHT_MAX, option, validate
 from imipath.planners.dynamic.spacetime import (
     DEFAULT_WAIT_COST,
     MoveTable,
@@ -301,7 +301,7 @@ class SpaceTimeOracle:
         max_steps: the time horizon; ``None`` = ``H * W``.
     """
 
-    wait_cost: float = option(DEFAULT_WAIT_COST, gt=0)
+    wait_cost: float = option(DEFAULT_WAIT_COST, gt=0, le=WEIGHT_MAX)
     max_steps: int | None = option(None, ge=0)
 
     registry_name: ClassVar[str] = "dynamic_oracle"

@@ -46,7 +46,7 @@ from imipath.errors import ConfigError
 from imipath.grid.core import Cell, move_allowed
 from imipath.grid.moves import MOVES, NUM_MOVES, STOP
 from imipath.grid.scene import Scene, is_step
-from imipath.options import option
+from imipath.options import WEIGHT_MAX, option
 from imipath.planners.astar_local import ESCAPES, AStarLocalPlanner, make_recovery
 from imipath.planners.dstar_lite import DStarLitePlanner
 from imipath.planners.dynamic.episode import (
@@ -487,14 +487,14 @@ class DynamicImiPathAStarLocal(DynamicOnlinePlanner):
     """
 
     model: str = DYNAMIC_MODEL
-    horizon: int = option(11, ge=1)
-    mu: float = option(0.1, ge=0)
+    horizon: int = option(11, ge=1, le=1024)
+    mu: float = option(0.1, ge=0, le=WEIGHT_MAX)
     eps: float = option(1e-6, gt=0, lt=1)
-    wait_cost: float = option(DEFAULT_WAIT_COST, gt=0)
+    wait_cost: float = option(DEFAULT_WAIT_COST, gt=0, le=WEIGHT_MAX)
     prediction: str = option("velocity", choices=PREDICTIONS)
     escape: str = option("seen", choices=("seen", "none"))
-    clearance: float = option(0.0, ge=0)
-    lookahead: int = option(2, ge=0)
+    clearance: float = option(0.0, ge=0, le=WEIGHT_MAX)
+    lookahead: int = option(2, ge=0, le=64)
 
     registry_name: ClassVar[str] = "dynamic_imipath_astar_local"
 
