@@ -671,3 +671,69 @@ def test_every_extreme_number_is_refused_or_planned_cleanly() -> None:
         check_path(grid, result.path, (0, 0), (4, 4) if result.solved else None)
         planned += 1
     assert planned > 0  # max_steps = 2**63 - 1 is a legal, finite budget
+
+
+# --- scene files: nesting, sizes and counts, JSON types ----------------------------------------
+
+SCENES = Path(__file__).resolve().parents[1] / "examples" / "scenes"
+
+
+def scene_with(tmp_path: Path, **fields: object) -> Path:
+    """The crossing scene with ``fields`` replaced, written to ``tmp_path/scene.json``."""
+    data = json.loads((SCENES / "crossing.json").read_text())
+    data.update(fields)
+    path = tmp_path / "scene.json"
+    path.write_text(json.dumps(data))
+    return path
+
+
+def test_deeply_nested_scene_is_one_line(
+    capsys: pytest.CaptureFixture[str], tmp_path: Path
+) -> None:
+    from imipath.grid.scene import SceneError, read_scene
+
+    path = scene_with(tmp_path)
+    text = path.read_text().replace('"map": [', '"map": ' + "[" * 100_000, 1)
+    path.write_text(text)
+    with pytest.raises(SceneError, match="not valid JSON"):
+        read_scene(path)
+    code, _, err = run_cli(capsys, "plan", "--scene", str(path), "--planner", "dynamic_oracle")
+    assert code == 2
+    assert "not valid JSON" in one_error_line(err)
+
+
+@pytest.mark.parametrize(
+    ("obstacles", "match"),
+    [
+        ([{"mode": "random_walk", "start": [5, 2], "steps": 10**9, "seed": 0}], "steps in 0.."),
+        ([{"mode": "once", "cells": [[5, 2]] * 100_001}], "at most 100000 cells"),
+        ([{"mode": "once", "cells": [[5, 2]]}] * 1001, "at most 1000 obstacles"),
+    ],
+)
+def test_scene_sizes_and_counts_are_bounded(tmp_path: Path, obstacles: list, match: str) -> None:
+    from imipath.grid.scene import SceneError, read_scene
+
+    with pytest.raises(SceneError, match=match):
+        read_scene(scene_with(tmp_path, obstacles=obstacles))
+
+
+def test_too_large_a_scene_file_is_refused_unread(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    import imipath.grid.scene as scene
+
+    monkeypatch.setattr(scene, "MAX_SCENE_BYTES", 100)
+    with pytest.raises(scene.SceneError, match="at most 100 bytes"):
+        scene.read_scene(scene_with(tmp_path))
+
+
+@pytest.mark.parametrize(
+    "fields",
+    [{"version": True}, {"start": [True, 5]}, {"goal": [5, 1e400]}],
+    ids=["version-true", "cell-true", "cell-infinite"],
+)
+def test_scene_json_types_are_strict(tmp_path: Path, fields: dict) -> None:
+    from imipath.grid.scene import SceneError, read_scene
+
+    with pytest.raises(SceneError):
+        read_scene(scene_with(tmp_path, **fields))

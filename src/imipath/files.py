@@ -121,7 +121,7 @@ def read_json(
         data = json.loads(p.read_text(encoding="utf-8"))
     except FileNotFoundError:
         raise error(f"{p} is missing") from None
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError, RecursionError) as exc:
         raise error(f"{p} is not valid JSON: {exc}") from None
     if not isinstance(data, dict):
         raise error(f"{p} does not hold a JSON object")

@@ -133,7 +133,7 @@ def load_dynamic_suite(path: str | os.PathLike[str] | None = None) -> list[Scene
         data = json.loads(p.read_text())
         manifest = data["manifest"]
         scenes = [scene_from_dict(s, source=f"{p} scene {i}") for i, s in enumerate(data["scenes"])]
-    except (OSError, ValueError, KeyError, TypeError) as exc:
+    except (OSError, ValueError, KeyError, TypeError, RecursionError) as exc:
         raise MapFormatError(f"{p}: not a dynamic suite file ({exc})") from None
     if manifest.get("version") != DYNAMIC_SUITE_VERSION:
         raise MapFormatError(f"{p}: suite version {manifest.get('version')!r}, expected 1")

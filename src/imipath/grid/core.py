@@ -94,9 +94,13 @@ def as_cell(value: object, name: str = "cell") -> Cell:
     try:
         row, col = tuple(value)  # type: ignore[arg-type,var-annotated]
         cell = (int(row), int(col))
-        if cell != (row, col):
+        if (
+            cell != (row, col)
+            or isinstance(row, bool | np.bool_)
+            or isinstance(col, bool | np.bool_)
+        ):
             raise ValueError
-    except (TypeError, ValueError):
+    except (TypeError, ValueError, OverflowError):
         raise QueryError(f"{name} must be two integers (row, col), got {value!r}") from None
     return cell
 

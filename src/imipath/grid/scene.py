@@ -48,6 +48,7 @@ from imipath.files import atomic_write
 from imipath.grid.core import Cell, as_cell, move_allowed, validate_grid, validate_query
 from imipath.grid.formats import parse_ascii, to_ascii
 from imipath.grid.moves import MOVES, move_index
+from imipath.options import short_repr
 
 SCENE_FORMAT = "imipath-scene"
 SCENE_VERSION = 1
@@ -55,6 +56,15 @@ SCENE_VERSION = 1
 
 MODES: tuple[str, ...] = ("loop", "bounce", "once")
 """How an obstacle runs through its cells (see the module docstring)."""
+
+MAX_CELLS = 100_000
+"""Longest trajectory of one obstacle (cells; a random walk's ``steps`` + 1)."""
+
+MAX_OBSTACLES = 1_000
+"""Most obstacles in one scene."""
+
+MAX_SCENE_BYTES = 64 * 2**20
+"""Largest scene file :func:`read_scene` reads (64 MiB)."""
 
 
 class SceneError(MapFormatError):
@@ -103,6 +113,8 @@ class Obstacle:
             raise SceneError(f"obstacle mode must be one of {', '.join(MODES)}, got {self.mode!r}")
         if not self.cells:
             raise SceneError("an obstacle needs at least one cell")
+        if len(self.cells) > MAX_CELLS:
+            raise SceneError(f"an obstacle has at most {MAX_CELLS} cells, got {len(self.cells)}")
 
     @property
     def period(self) -> int:
@@ -236,10 +248,12 @@ def random_walk(
     the static map (it stays when no move is legal); draws come from ``default_rng(seed)``.
 
     Raises:
-        SceneError: ``start`` not a free map cell, or a negative ``steps``.
+        SceneError: ``start`` not a free map cell, or ``steps`` outside ``0..MAX_CELLS - 1``.
     """
-    if steps < 0:
-        raise SceneError(f"a random walk needs steps >= 0, got {steps}")
+    if not 0 <= steps < MAX_CELLS:
+        raise SceneError(
+            f"a random walk needs steps in 0..{MAX_CELLS - 1}, got {short_repr(steps)}"
+        )
     Obstacle((start,)).check(grid, corner_cutting, "random walk")
     rng = np.random.default_rng(seed)
     cells = [start]
@@ -295,6 +309,8 @@ def _obstacle(entry: object, grid: np.ndarray, corner_cutting: bool, where: str)
     cells = entry.get("cells")
     if not isinstance(cells, list) or not cells:
         raise SceneError(f"{where}: 'cells' must be a non-empty list of [row, col]")
+    if len(cells) > MAX_CELLS:
+        raise SceneError(f"{where}: an obstacle has at most {MAX_CELLS} cells, got {len(cells)}")
     return Obstacle(tuple(_cell(c, f"{where} cell {i}") for i, c in enumerate(cells)), mode)
 
 
@@ -308,7 +324,7 @@ def scene_from_dict(data: object, *, source: str = "<scene>") -> Scene:
         raise SceneError(f"{source}: a scene must be a JSON object")
     if data.get("format") != SCENE_FORMAT:
         raise SceneError(f"{source}: not a scene file (format must be {SCENE_FORMAT!r})")
-    if data.get("version") != SCENE_VERSION:
+    if type(data.get("version")) is not int or data.get("version") != SCENE_VERSION:
         raise SceneError(
             f"{source}: scene version {data.get('version')!r}, this code reads {SCENE_VERSION}"
         )
@@ -325,6 +341,8 @@ def scene_from_dict(data: object, *, source: str = "<scene>") -> Scene:
     entries = data.get("obstacles", [])
     if not isinstance(entries, list):
         raise SceneError(f"{source}: 'obstacles' must be a list")
+    if len(entries) > MAX_OBSTACLES:
+        raise SceneError(f"{source}: at most {MAX_OBSTACLES} obstacles, got {len(entries)}")
     obstacles = tuple(
         _obstacle(e, grid, corner_cutting, f"{source}: obstacle {i}") for i, e in enumerate(entries)
     )
@@ -364,16 +382,21 @@ def read_scene(path: str | os.PathLike[str]) -> Scene:
     """Read a scene file (JSON, see the module docstring).
 
     Raises:
-        SceneError: a missing or unreadable file, bad JSON, or a scene that breaks the rules.
+        SceneError: a missing, unreadable or too large (:data:`MAX_SCENE_BYTES`) file, bad JSON
+            (nested too deeply included), or a scene that breaks the rules.
     """
     p = Path(path)
     try:
-        text = p.read_text(encoding="utf-8")
+        with p.open("rb") as fh:
+            raw = fh.read(MAX_SCENE_BYTES + 1)
+        text = raw.decode("utf-8")
     except (OSError, UnicodeDecodeError) as exc:
         raise SceneError(f"cannot read scene file {p}: {exc}") from None
+    if len(raw) > MAX_SCENE_BYTES:
+        raise SceneError(f"{p}: a scene file has at most {MAX_SCENE_BYTES} bytes")
     try:
         data = json.loads(text)
-    except ValueError as exc:
+    except (ValueError, RecursionError) as exc:
         raise SceneError(f"{p}: not valid JSON ({exc})") from None
     return scene_from_dict(data, source=str(p))
 

@@ -110,7 +110,7 @@ def read_header(data: bytes, path: Path | str) -> tuple[dict[str, Any], dict[str
         )
     try:
         header = json.loads(data[8 : 8 + size])
-    except (UnicodeDecodeError, ValueError):
+    except (UnicodeDecodeError, ValueError, RecursionError):
         raise CheckpointError(f"{path}: corrupt checkpoint header (not JSON)") from None
     if not isinstance(header, dict):
         raise CheckpointError(f"{path}: corrupt checkpoint header (not a JSON object)")
@@ -144,7 +144,7 @@ def decode_meta(raw: object, where: str) -> dict[str, Any]:
         raise CheckpointError(f"{where}: corrupt imipath metadata (not a JSON string)")
     try:
         meta = json.loads(raw)
-    except ValueError:
+    except (ValueError, RecursionError):
         raise CheckpointError(f"{where}: corrupt imipath metadata (not JSON)") from None
     if not isinstance(meta, dict):
         raise CheckpointError(f"{where}: corrupt imipath metadata (not a JSON object)")
