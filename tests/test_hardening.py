@@ -737,3 +737,78 @@ def test_scene_json_types_are_strict(tmp_path: Path, fields: dict) -> None:
 
     with pytest.raises(SceneError):
         read_scene(scene_with(tmp_path, **fields))
+
+
+# --- animations and figures: the destination and the format ------------------------------------
+
+
+def animate_args(open_map: Path, out: Path) -> list[str]:
+    return plan_args(open_map, "--planner", "astar_local", "--animate", str(out), "--json")
+
+
+def test_animation_follows_a_symlink(
+    capsys: pytest.CaptureFixture[str], open_map: Path, tmp_path: Path
+) -> None:
+    target = tmp_path / "real.gif"
+    target.write_bytes(b"old")
+    link = tmp_path / "run.gif"
+    link.symlink_to(target)
+    code, _, _ = run_cli(capsys, *animate_args(open_map, link))
+    assert code == 0
+    assert link.is_symlink() and target.read_bytes()[:6] == b"GIF89a"
+
+
+def test_animation_streams_into_a_fifo(
+    capsys: pytest.CaptureFixture[str], open_map: Path, tmp_path: Path
+) -> None:
+    fifo = tmp_path / "run.gif"
+    os.mkfifo(fifo)
+    got: list[bytes] = []
+    reader = threading.Thread(target=lambda: got.append(fifo.read_bytes()), daemon=True)
+    reader.start()
+    code, _, _ = run_cli(capsys, *animate_args(open_map, fifo))
+    reader.join(timeout=30)
+    assert code == 0 and stat.S_ISFIFO(os.stat(fifo).st_mode)
+    assert got and got[0][:6] == b"GIF89a"
+
+
+def test_new_animation_respects_the_umask(
+    capsys: pytest.CaptureFixture[str], open_map: Path, tmp_path: Path
+) -> None:
+    old = os.umask(0o022)
+    try:
+        code, _, _ = run_cli(capsys, *animate_args(open_map, tmp_path / "run.gif"))
+    finally:
+        os.umask(old)
+    assert code == 0
+    assert stat.S_IMODE((tmp_path / "run.gif").stat().st_mode) == 0o644
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["open.txt", "run.gif"]
+
+
+def test_animation_shows_its_frames(
+    capsys: pytest.CaptureFixture[str], open_map: Path, tmp_path: Path
+) -> None:
+    code, _, err = run_cli(capsys, *animate_args(open_map, tmp_path / "run.gif"))
+    assert code == 0 and "frames" in err
+    code, _, err = run_cli(
+        capsys, *animate_args(open_map, tmp_path / "quiet.gif"), "--no-progress"
+    )
+    assert code == 0 and "frames" not in err
+
+
+@pytest.mark.parametrize(("name", "magic"), [("fig.jpg", b"\xff\xd8"), ("fig.png", b"\x89PNG")])
+def test_plot_is_written_in_the_format_its_name_says(
+    capsys: pytest.CaptureFixture[str], open_map: Path, tmp_path: Path, name: str, magic: bytes
+) -> None:
+    code, _, _ = run_cli(capsys, *plan_args(open_map, "--plot", str(tmp_path / name)))
+    assert code == 0
+    assert (tmp_path / name).read_bytes().startswith(magic)
+
+
+def test_plot_of_an_unknown_format_is_refused_before_planning(
+    capsys: pytest.CaptureFixture[str], open_map: Path, tmp_path: Path
+) -> None:
+    code, out, err = run_cli(capsys, *plan_args(open_map, "--plot", str(tmp_path / "fig.bmp")))
+    assert code == 2 and out == ""
+    assert "figures are .png, .pdf, .svg, .jpg, .jpeg files" in one_error_line(err)
+    assert not (tmp_path / "fig.bmp").exists()

@@ -7,7 +7,7 @@ import argparse
 import json
 import sys
 
-from imipath.cli.options import planner_options
+from imipath.cli.options import frame_progress, planner_options
 
 
 def _dynamic_options(args: argparse.Namespace) -> dict[str, object]:
@@ -32,7 +32,9 @@ def run_scene_plan(args: argparse.Namespace) -> int:
     if args.animate:
         from imipath.viz.dynamic import animate_scene
 
-        result = animate_scene(planner, scene, args.animate, rng=args.seed)
+        result = animate_scene(
+            planner, scene, args.animate, rng=args.seed, progress=frame_progress(args)
+        )
     else:
         result = planner.plan_scene(scene, rng=args.seed)  # type: ignore[attr-defined]
     if args.json:

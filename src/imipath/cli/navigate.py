@@ -8,7 +8,15 @@ from typing import Any
 
 import numpy as np
 
-from imipath.cli.options import add_online_options, parse_cell, planner_options
+from imipath.cli.options import (
+    SEED,
+    add_online_options,
+    add_progress_option,
+    frame_progress,
+    int_in,
+    parse_cell,
+    planner_options,
+)
 
 
 def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
@@ -72,10 +80,17 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
         metavar="P",
         help="probability that a move turns 45 degrees (default 0)",
     )
-    p.add_argument("--seed", type=int, default=0, help="seed of the slip and of the planner")
-    p.add_argument("--windows", type=int, default=8, help="windows drawn in the figure (8)")
-    p.add_argument("--out", metavar="FIGURE.png", help="write the composite figure (Fig. 7)")
+    p.add_argument("--seed", type=SEED, default=0, help="seed of the slip and of the planner")
+    p.add_argument(
+        "--windows", type=int_in(0, 100), default=8, help="windows drawn in the figure (8)"
+    )
+    p.add_argument(
+        "--out",
+        metavar="FIGURE.png",
+        help="write the composite figure (Fig. 7; .png, .pdf, .svg or .jpg, by the suffix)",
+    )
     p.add_argument("--animate", metavar="RUN.gif", help="write the episode's animation")
+    add_progress_option(p, " of --animate")
     p.add_argument("--json", action="store_true", help="print the run's summary as JSON")
     p.set_defaults(run=run, fov=None, corner_cutting=False)
 
@@ -106,6 +121,10 @@ def run(args: argparse.Namespace) -> int:
         start, goal = img.cell_of_pixel(start), img.cell_of_pixel(goal)
     start, goal = validate_query(img.grid, start, goal)
     options = {**planner_options(args), "fov": fov}
+    if args.out:
+        from imipath.viz.plot import figure_format
+
+        figure_format(args.out)
     nav = Navigator(args.planner, img.grid.shape, record=bool(args.animate), **options)
     if args.animate:
         from imipath.viz.animate import check_animation
@@ -146,6 +165,7 @@ def run(args: argparse.Namespace) -> int:
             phis=phis,
             phi_label=label,
             title=f"{result.planner}: {result.status.value}",
+            progress=frame_progress(args),
         )
     if args.json:
         print(json.dumps(summary))

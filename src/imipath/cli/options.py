@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import logging
+import sys
 from collections.abc import Callable
 from typing import Any
 
@@ -142,9 +143,28 @@ def add_online_options(parser: argparse.ArgumentParser) -> None:
     )
 
 
-def add_progress_option(parser: argparse.ArgumentParser) -> None:
-    """``--no-progress``: hide the progress bars."""
-    parser.add_argument("--no-progress", action="store_true", help="hide the progress bar")
+def add_progress_option(parser: argparse.ArgumentParser, what: str = "") -> None:
+    """``--no-progress``: hide the progress bars (``what``: of what, in the help)."""
+    parser.add_argument("--no-progress", action="store_true", help=f"hide the progress bar{what}")
+
+
+def frame_progress(args: argparse.Namespace) -> Callable[[int, int], None] | None:
+    """A ``progress(done, total)`` that draws the frames of an animation as a bar on stderr;
+    ``None`` with ``--no-progress``."""
+    if args.no_progress:
+        return None
+    from tqdm import tqdm
+
+    bars: list[Any] = []
+
+    def update(done: int, total: int) -> None:
+        if not bars:
+            bars.append(tqdm(total=total, desc="frames", unit="frame", file=sys.stderr))
+        bars[0].update(done - bars[0].n)
+        if done >= total:
+            bars[0].close()
+
+    return update
 
 
 def require_options(

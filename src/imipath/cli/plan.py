@@ -11,6 +11,8 @@ import numpy as np
 from imipath.cli.options import (
     add_map_options,
     add_planner_options,
+    add_progress_option,
+    frame_progress,
     load_map_arg,
     parse_cell,
     planner_options,
@@ -33,12 +35,17 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
     p.add_argument("--goal", type=parse_cell, metavar="R,C", help="goal cell (row,col)")
     add_planner_options(p, default="astar_global")
     p.add_argument("--json", action="store_true", help="print the result as one JSON object")
-    p.add_argument("--plot", metavar="OUT.png", help="draw the map and the path to a PNG")
+    p.add_argument(
+        "--plot",
+        metavar="OUT.png",
+        help="draw the map and the path (.png, .pdf, .svg or .jpg, by the suffix)",
+    )
     p.add_argument(
         "--animate",
         metavar="RUN.gif",
         help="animate an online planner's episode (.gif; .mp4 when ffmpeg is installed)",
     )
+    add_progress_option(p, " of --animate")
     p.add_argument("--list-planners", action="store_true", help="list planner names and exit")
     p.add_argument(
         "--list-options",
@@ -75,6 +82,9 @@ def run(args: argparse.Namespace) -> int:
         raise QueryError("plan needs --map PATH, --start R,C and --goal R,C")
     if args.plot:
         require_extra("viz")  # before planning, not after
+        from imipath.viz.plot import figure_format
+
+        figure_format(args.plot)
     grid = load_map_arg(args)
     start, goal = validate_query(grid, args.start, args.goal)
     planner = make_planner(args.planner, **planner_options(args))
@@ -83,7 +93,9 @@ def run(args: argparse.Namespace) -> int:
         from imipath.viz.animate import animate_plan
 
         rng = np.random.default_rng(args.seed)
-        result = animate_plan(planner, grid, start, goal, args.animate, rng=rng)
+        result = animate_plan(
+            planner, grid, start, goal, args.animate, rng=rng, progress=frame_progress(args)
+        )
     else:
         result = planner.plan(grid, start, goal, rng=np.random.default_rng(args.seed))
     if args.json:

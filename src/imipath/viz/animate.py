@@ -15,14 +15,16 @@ animation writers.
 from __future__ import annotations
 
 import os
+import shutil
 import tempfile
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING
 
 import numpy as np
 
 from imipath.errors import ConfigError
+from imipath.files import atomic_write
 from imipath.grid.core import Cell
 from imipath.grid.moves import MOVE_NAMES
 from imipath.planners.navigator import NavStep
@@ -41,6 +43,9 @@ FORMATS: tuple[str, ...] = (".gif", ".mp4")
 
 MAX_FRAMES = 400
 """Longest animation; a longer episode shows every n-th decision (and the last)."""
+
+Progress = Callable[[int, int], None]
+"""``progress(frames_done, frames_total)``, called after each frame is drawn."""
 
 
 def known_image(step: NavStep) -> np.ndarray:
@@ -109,8 +114,12 @@ def animate_episode(
     phi_label: str = "phi",
     fps: int = 6,
     title: str | None = None,
+    progress: Progress | None = None,
 ) -> Path:
     """Write the animation of a recorded episode (``.gif``, or ``.mp4`` with ffmpeg).
+
+    The frames are rendered into a private temporary folder, then copied to ``out`` with
+    :func:`~imipath.files.atomic_write` (a link is followed, a FIFO is written into).
 
     Args:
         history: the navigator's decisions, recorded with ``record=True``.
@@ -120,6 +129,7 @@ def animate_episode(
         phi_label: the heat map's title.
         fps: frames per second.
         title: the figure's title.
+        progress: called after each frame (see :data:`Progress`).
 
     Returns:
         The path written.
@@ -158,15 +168,19 @@ def animate_episode(
 
     anim = animation.FuncAnimation(fig, update, frames=frames, blit=False)
     writer = animation.PillowWriter(fps=fps) if suffix == ".gif" else animation.FFMpegWriter(fps)
-    dest.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=dest.parent, prefix=f".{dest.name}.", suffix=suffix)
-    os.close(fd)
-    try:
-        anim.save(tmp, writer=writer, dpi=90)
-        os.replace(tmp, dest)
-    finally:
-        Path(tmp).unlink(missing_ok=True)
-        plt.close(fig)
+
+    def saved(i: int, n: int) -> None:
+        if progress is not None:
+            progress(i + 1, n)
+
+    with tempfile.TemporaryDirectory(prefix="imipath-animation-") as folder:
+        frames_file = Path(folder) / f"animation{suffix}"
+        try:
+            anim.save(frames_file, writer=writer, dpi=90, progress_callback=saved)
+        finally:
+            plt.close(fig)
+        with frames_file.open("rb") as src, atomic_write(dest, "wb") as fh:
+            shutil.copyfileobj(src, fh)
     return dest
 
 
@@ -220,6 +234,7 @@ def animate_plan(
     *,
     rng: np.random.Generator | None = None,
     fps: int = 6,
+    progress: Progress | None = None,
 ) -> PlanResult:
     """Run an online planner's episode through a recording navigator and animate it.
 
@@ -246,7 +261,17 @@ def animate_plan(
     prior, label = planner_prior(planner)
     title = f"{result.planner}: {result.status.value}, {result.steps} moves"
     phis = phi_along(nav.history, prior, start, goal)
-    animate_episode(nav.history, start, goal, out, phis=phis, phi_label=label, fps=fps, title=title)
+    animate_episode(
+        nav.history,
+        start,
+        goal,
+        out,
+        phis=phis,
+        phi_label=label,
+        fps=fps,
+        title=title,
+        progress=progress,
+    )
     return result
 
 
@@ -285,6 +310,7 @@ def _legend_handles() -> list[object]:
 __all__ = [
     "FORMATS",
     "MAX_FRAMES",
+    "Progress",
     "animate_episode",
     "animate_plan",
     "check_animation",

@@ -24,6 +24,7 @@ from imipath.grid.scene import Scene
 from imipath.planners.dynamic.episode import DynamicStep
 from imipath.planners.dynamic.planners import DynamicOnlinePlanner
 from imipath.planners.result import PlanResult
+from imipath.viz.animate import Progress
 from imipath.viz.plot import pyplot
 
 MAX_FRAMES = 300
@@ -99,8 +100,11 @@ def animate_scene(
     *,
     rng: int | None = None,
     fps: int = 4,
+    progress: Progress | None = None,
 ) -> PlanResult:
     """Run ``planner`` in ``scene``, write the episode's GIF to ``out``; returns the result.
+
+    ``progress(frames_done, frames_total)`` is called after each frame is drawn.
 
     Raises:
         ConfigError: a planner without a view (the oracle), or a file that is not ``.gif``.
@@ -116,7 +120,11 @@ def animate_scene(
     result = planner.plan_scene(scene, rng=rng, record=steps)
     every = -(-(len(steps) + 1) // MAX_FRAMES)
     frames = [*range(0, len(steps), every), len(steps)]
-    images = [Image.open(io.BytesIO(_frame(scene, steps, k, planner.fov, result))) for k in frames]
+    images = []
+    for k in frames:
+        images.append(Image.open(io.BytesIO(_frame(scene, steps, k, planner.fov, result))))
+        if progress is not None:
+            progress(len(images), len(frames))
     buffer = io.BytesIO()
     images[0].save(
         buffer, format="GIF", save_all=True, append_images=images[1:], duration=1000 // fps, loop=0

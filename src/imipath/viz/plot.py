@@ -11,11 +11,13 @@ from __future__ import annotations
 import os
 import sys
 from collections.abc import Sequence
+from pathlib import Path
 from types import ModuleType
 from typing import TYPE_CHECKING
 
 import numpy as np
 
+from imipath.errors import ConfigError
 from imipath.extras import needs
 from imipath.files import atomic_write
 from imipath.grid.core import Cell
@@ -27,6 +29,21 @@ if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
 PATH_COLOURS = ("#d62728", "#1f77b4", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b")
+
+FIGURE_FORMATS = {".png": "png", ".pdf": "pdf", ".svg": "svg", ".jpg": "jpeg", ".jpeg": "jpeg"}
+"""Figure file suffixes and the format each is written in."""
+
+
+def figure_format(out: str | os.PathLike[str]) -> str:
+    """The format a figure file's suffix asks for; PNG for a name without one (``/dev/stdout``).
+
+    Raises:
+        ConfigError: a suffix not in :data:`FIGURE_FORMATS`.
+    """
+    suffix = Path(out).suffix.lower()
+    if suffix and suffix not in FIGURE_FORMATS:
+        raise ConfigError(f"figures are {', '.join(FIGURE_FORMATS)} files, got {Path(out).name!r}")
+    return FIGURE_FORMATS.get(suffix, "png")
 
 
 def window_corners(path: Sequence[Cell], fov: int, every: int) -> list[Cell]:
@@ -128,9 +145,13 @@ def draw_prior(ax: Axes, phi: np.ndarray, title: str) -> None:
 
 
 def save_figure(fig: Figure, out: str | os.PathLike[str], *, dpi: int = 110) -> None:
-    """Write ``fig`` atomically, as PDF when ``out`` ends in ``.pdf``, else as PNG, and close it
-    (it stays usable, e.g. to save again)."""
-    kind = "pdf" if os.fspath(out).lower().endswith(".pdf") else "png"
+    """Write ``fig`` atomically in the format of its suffix (:func:`figure_format`), and close it
+    (it stays usable, e.g. to save again).
+
+    Raises:
+        ConfigError: an unknown suffix.
+    """
+    kind = figure_format(out)
     with atomic_write(out, "wb") as fh:
         fig.savefig(fh, format=kind, dpi=dpi, bbox_inches="tight")
     pyplot(writing=True).close(fig)
