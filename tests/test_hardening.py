@@ -812,3 +812,98 @@ def test_plot_of_an_unknown_format_is_refused_before_planning(
     assert code == 2 and out == ""
     assert "figures are .png, .pdf, .svg, .jpg, .jpeg files" in one_error_line(err)
     assert not (tmp_path / "fig.bmp").exists()
+
+
+# --- bench resume: rows it cannot trust, two runs at once, weak messages ------------------------
+
+
+@pytest.fixture()
+def bench_run(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> Path:
+    """A finished one-row bench run folder."""
+    assert run_cli(capsys, *bench_one(tmp_path / "run"))[0] == 0
+    return tmp_path / "run"
+
+
+def _rows(text: str) -> tuple[str, str]:
+    header, row = text.strip().splitlines()
+    return header, row
+
+
+def _set(row: str, column: str, value: str) -> str:
+    from imipath.evaluation.metrics import INSTANCE_COLUMNS
+
+    cells = row.split(",")
+    cells[INSTANCE_COLUMNS.index(column)] = value
+    return ",".join(cells)
+
+
+INSTANCES_EDITS = {
+    "non-utf8": (lambda h, r: f"{h}\n{r}\n".encode() + b"small,\xff\xfe,x\n", "not UTF-8"),
+    "duplicate": (lambda h, r: f"{h}\n{r}\n{r}\n".encode(), "repeats the row of line 2"),
+    "length-nan": (lambda h, r: f"{h}\n{_set(r, 'length', 'nan')}\n".encode(), "length nan"),
+    "length-negative": (lambda h, r: f"{h}\n{_set(r, 'length', '-5')}\n".encode(), "length -5"),
+    "instance-negative": (
+        lambda h, r: f"{h}\n{_set(r, 'instance', '-1')}\n".encode(),
+        "instance -1 is not a count",
+    ),
+    "other-suite": (
+        lambda h, r: f"{h}\n{r}\n{_set(r, 'suite', 'large')}\n".encode(),
+        "of suite 'large'",
+    ),
+    "other-planner": (
+        lambda h, r: f"{h}\n{r}\n{_set(r, 'planner', 'dstar_lite')}\n".encode(),
+        "of planner 'dstar_lite'",
+    ),
+    "empty": (lambda h, r: b"", "is empty"),
+    "torn": (lambda h, r: f"{h}\n{r[:20]}\n".encode(), "line 2 is torn: 3 of 10 columns"),
+    "nul": (lambda h, r: f"{h}\n{r}\n\0\n".encode(), "line 3 is torn"),
+}
+
+
+@pytest.mark.parametrize("case", sorted(INSTANCES_EDITS))
+def test_bench_resume_refuses_rows_it_cannot_trust(
+    capsys: pytest.CaptureFixture[str], bench_run: Path, case: str
+) -> None:
+    edit, message = INSTANCES_EDITS[case]
+    csv_path = bench_run / "instances.csv"
+    csv_path.write_bytes(edit(*_rows(csv_path.read_text())))
+    before = {p.name: p.read_bytes() for p in bench_run.iterdir()}
+    code, _, err = run_cli(capsys, *bench_one(bench_run))
+    assert code == 2
+    line = one_error_line(err)
+    assert message in line and f"delete {bench_run} or pass a new --out" in line
+    assert len(line) < 300
+    assert {p.name: p.read_bytes() for p in bench_run.iterdir()} == before
+
+
+def test_bench_resume_reads_a_byte_order_mark(
+    capsys: pytest.CaptureFixture[str], bench_run: Path
+) -> None:
+    csv_path = bench_run / "instances.csv"
+    row = _rows(csv_path.read_text())[1]
+    csv_path.write_bytes(b"\xef\xbb\xbf" + csv_path.read_bytes())
+    code, _, _ = run_cli(capsys, *bench_one(bench_run))
+    assert code == 0
+    assert _rows(csv_path.read_text())[1] == row  # resumed: the row kept, not rerun
+
+
+def test_two_runs_into_one_folder_are_refused(
+    capsys: pytest.CaptureFixture[str], bench_run: Path
+) -> None:
+    from imipath.files import folder_lock
+
+    before = (bench_run / "instances.csv").read_bytes()
+    with folder_lock(bench_run):
+        code, _, err = run_cli(capsys, *bench_one(bench_run), "--restart")
+    assert code == 2
+    assert "in use by another run" in one_error_line(err)
+    assert (bench_run / "instances.csv").read_bytes() == before
+    assert run_cli(capsys, *bench_one(bench_run))[0] == 0  # the lock goes with its holder
+
+
+def test_out_onto_a_regular_file_says_so(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
+    blocker = tmp_path / "file"
+    blocker.write_text("keep")
+    code, _, err = run_cli(capsys, *bench_one(blocker))
+    assert code == 2
+    assert f"{blocker} is a file, not a folder" in one_error_line(err)

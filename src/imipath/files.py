@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import contextlib
 import errno
+import fcntl
 import hashlib
 import json
 import os
@@ -26,7 +27,7 @@ from collections.abc import Iterator
 from pathlib import Path
 from typing import IO, Any
 
-from imipath.errors import ImipathError
+from imipath.errors import ConfigError, ImipathError
 
 _TMP_SUFFIX = ".tmp"
 _TMP_RANDOM = 8
@@ -98,6 +99,38 @@ def _umask() -> int:
     mask = os.umask(0o022)
     os.umask(mask)
     return mask
+
+
+LOCK_FILE = ".lock"
+"""The file inside a run folder that :func:`folder_lock` locks."""
+
+
+@contextlib.contextmanager
+def folder_lock(folder: str | os.PathLike[str]) -> Iterator[Path]:
+    """Hold an exclusive lock on a run folder (created when missing) while the block runs, so
+    two runs never write into one folder at once.
+
+    The lock is ``fcntl.flock`` on ``FOLDER/.lock``: the system releases it when the process
+    ends, so a killed run leaves no stale lock.
+
+    Raises:
+        ConfigError: ``folder`` is a file, or another process holds the lock.
+    """
+    path = Path(folder)
+    if path.exists() and not path.is_dir():
+        raise ConfigError(f"{path} is a file, not a folder: pick a new --out")
+    path.mkdir(parents=True, exist_ok=True)
+    fd = os.open(path / LOCK_FILE, os.O_RDWR | os.O_CREAT, 0o666)
+    try:
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            raise ConfigError(
+                f"{path} is in use by another run: wait for it to end or pick a new --out"
+            ) from None
+        yield path
+    finally:
+        os.close(fd)
 
 
 def write_json(path: str | os.PathLike[str], data: dict[str, Any], *, indent: int = 2) -> None:

@@ -22,6 +22,7 @@ import numpy as np
 from imipath.errors import ConfigError
 from imipath.grid.core import Cell
 from imipath.grid.moves import move_index
+from imipath.options import INT_MAX, short_repr
 from imipath.planners.result import PlanResult, Status
 
 INSTANCE_COLUMNS: tuple[str, ...] = (
@@ -112,27 +113,60 @@ class InstanceRecord:
         return [(f, getattr(self, f.name)) for f in fields(self)]
 
     @classmethod
-    def from_row(cls, row: Mapping[str, str]) -> InstanceRecord:
-        """Parse a CSV row written by :meth:`to_row`.
+    def from_row(cls, row: Mapping[str, str | None], where: str = "row") -> InstanceRecord:
+        """Parse a CSV row written by :meth:`to_row`, and check that it could have been written.
+
+        Args:
+            row: column -> cell (``None`` where a torn row lacks the cell).
+            where: how error messages name the row (``"instances.csv line 7"``).
 
         Raises:
-            ConfigError: a missing column or an unparsable value.
+            ConfigError: a missing or unparsable cell, or a value no run writes (see
+                :meth:`problem`).
         """
+        cells = {name: row.get(name) for name in INSTANCE_COLUMNS}
+        extra = row.get(None) or ()  # type: ignore[call-overload]
+        if extra or None in cells.values():
+            given = sum(cell is not None for cell in cells.values()) + len(extra)
+            raise ConfigError(f"{where} is torn: {given} of {len(INSTANCE_COLUMNS)} columns")
         try:
-            return cls(
-                suite=row["suite"],
-                instance=int(row["instance"]),
-                planner=row["planner"],
-                status=Status(row["status"]).value,
-                length=float(row["length"]),
-                time_s=float(row["time_s"]),
-                expansions=int(row["expansions"]),
-                steps=int(row["steps"]),
-                turns=int(row["turns"]),
-                replans=int(row["replans"]),
-            )
-        except (KeyError, ValueError, TypeError) as exc:
-            raise ConfigError(f"bad instances.csv row {dict(row)!r}: {exc}") from None
+            record = cls(**{f.name: _PARSE[f.name](cells[f.name]) for f in fields(cls)})
+        except (ValueError, TypeError, OverflowError) as exc:
+            raise ConfigError(f"{where}: {short_repr(str(exc))}") from None
+        problem = record.problem()
+        if problem:
+            raise ConfigError(f"{where}: {problem}")
+        return record
+
+    def problem(self) -> str:
+        """What makes this record impossible (``""``: nothing): a negative instance or count,
+        or a length or time that is not a finite number >= 0."""
+        for name in ("instance", "expansions", "steps", "turns", "replans"):
+            if not 0 <= getattr(self, name) <= INT_MAX:
+                return f"{name} {short_repr(getattr(self, name))} is not a count >= 0"
+        for name in ("length", "time_s"):
+            if not 0 <= getattr(self, name) < math.inf:
+                return f"{name} {getattr(self, name)!r} is not a finite number >= 0"
+        return ""
+
+
+def _status(text: str | None) -> str:
+    return Status(text).value
+
+
+_PARSE: dict[str, Any] = {
+    "suite": str,
+    "instance": int,
+    "planner": str,
+    "status": _status,
+    "length": float,
+    "time_s": float,
+    "expansions": int,
+    "steps": int,
+    "turns": int,
+    "replans": int,
+}
+"""How each column of ``instances.csv`` is read."""
 
 
 @dataclass(frozen=True, kw_only=True)

@@ -29,7 +29,7 @@ import logging
 import subprocess
 import sys
 import time
-from collections.abc import Mapping, Sequence
+from collections.abc import Collection, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -39,7 +39,8 @@ from imipath.evaluation.builders import load_suite
 from imipath.evaluation.metrics import INSTANCE_COLUMNS, InstanceRecord
 from imipath.evaluation.report import Summary, summarize_records, write_summary
 from imipath.evaluation.suites import Suite, SuiteInstance
-from imipath.files import atomic_write, write_json
+from imipath.files import atomic_write, folder_lock, write_json
+from imipath.options import short_repr
 from imipath.parallel import Executor, run_unordered
 from imipath.planners import Planner, make_planner, planner_options
 from imipath.planners.base import warm_up
@@ -145,7 +146,7 @@ def _is_bench_folder(out: Path) -> bool:
         return True
     try:
         config = json.loads(config_path.read_text(encoding="utf-8"))
-    except (OSError, ValueError):
+    except (OSError, ValueError, RecursionError):
         return {p.name for p in out.iterdir() if not p.name.startswith(".")} <= set(RESULT_FILES)
     return isinstance(config, dict) and {"suite", "planners"} <= set(config)
 
@@ -168,8 +169,8 @@ def _prepare_dir(out: Path, identity: dict[str, Any], *, restart: bool) -> None:
             )
         return
     try:
-        old = json.loads(config_path.read_text())
-    except json.JSONDecodeError as exc:
+        old = json.loads(config_path.read_text(encoding="utf-8"))
+    except (ValueError, RecursionError) as exc:
         raise ConfigError(f"{config_path} is not valid JSON ({exc}); pass --restart") from None
     if not isinstance(old, dict):
         raise ConfigError(f"{config_path} is not a JSON object; pick a new --out")
@@ -185,23 +186,68 @@ def _write_config(out: Path, identity: dict[str, Any], extra: dict[str, Any]) ->
     write_json(out / "config.json", {**identity, **extra})
 
 
-def read_instances(path: str | Path) -> list[InstanceRecord]:
-    """Read ``instances.csv`` back (an absent file reads as no rows).
+def read_instances(
+    path: str | Path,
+    *,
+    suite: str | None = None,
+    planners: Collection[str] | None = None,
+) -> list[InstanceRecord]:
+    """Read ``instances.csv`` back (an absent file reads as no rows); a resume trusts only
+    rows that a run could have written.
+
+    Args:
+        path: the file (UTF-8, a byte order mark allowed).
+        suite: when given, every row must be of this suite.
+        planners: when given, every row must be of one of these planners.
 
     Raises:
-        ConfigError: a header other than :data:`INSTANCE_COLUMNS` or a malformed row.
+        ConfigError: an empty file, text that is not UTF-8 or not CSV, a header other than
+            :data:`INSTANCE_COLUMNS`, a torn or impossible row (see
+            :meth:`InstanceRecord.from_row`), a row of another suite or planner, or a
+            (suite, instance, planner) key written twice. The message ends with the fix.
     """
     p = Path(path)
     if not p.is_file():
         return []
-    with p.open(newline="", encoding="utf-8") as fh:
-        reader = csv.DictReader(fh)
-        if tuple(reader.fieldnames or ()) != INSTANCE_COLUMNS:
-            raise ConfigError(
-                f"{p}: columns {reader.fieldnames} are not {list(INSTANCE_COLUMNS)}; "
-                f"pick a new --out or pass --restart"
-            )
-        return [InstanceRecord.from_row(row) for row in reader]
+    fix = f"delete {p.parent} or pass a new --out (or --restart to discard its rows)"
+    try:
+        with p.open(newline="", encoding="utf-8-sig") as fh:
+            return _trusted_rows(csv.DictReader(fh), str(p), suite, planners)
+    except UnicodeDecodeError as exc:
+        raise ConfigError(f"{p}: byte {exc.start} is not UTF-8 text; {fix}") from None
+    except csv.Error as exc:
+        raise ConfigError(f"{p}: not CSV ({exc}); {fix}") from None
+    except ConfigError as exc:
+        raise ConfigError(f"{exc}; {fix}") from None
+
+
+def _trusted_rows(
+    reader: csv.DictReader[str],
+    name: str,
+    suite: str | None,
+    planners: Collection[str] | None,
+) -> list[InstanceRecord]:
+    if reader.fieldnames is None:
+        raise ConfigError(f"{name} is empty: not even the header row")
+    if tuple(reader.fieldnames) != INSTANCE_COLUMNS:
+        raise ConfigError(
+            f"{name}: the header {short_repr(','.join(reader.fieldnames))} is not "
+            f"{','.join(INSTANCE_COLUMNS)}"
+        )
+    records: list[InstanceRecord] = []
+    lines: dict[tuple[str, int, str], int] = {}
+    for row in reader:
+        where = f"{name} line {reader.line_num}"
+        record = InstanceRecord.from_row(row, where)
+        if suite is not None and record.suite != suite:
+            raise ConfigError(f"{where} is of suite {short_repr(record.suite)}, not {suite!r}")
+        if planners is not None and record.planner not in planners:
+            raise ConfigError(f"{where} is of planner {short_repr(record.planner)}, not run here")
+        if record.key in lines:
+            raise ConfigError(f"{where} repeats the row of line {lines[record.key]}")
+        lines[record.key] = reader.line_num
+        records.append(record)
+    return records
 
 
 def _write_instances(
@@ -303,48 +349,47 @@ def run_bench(
         raise ConfigError(f"reference {reference!r} is not one of the planners: {', '.join(built)}")
     out = Path(out_dir)
     identity = _identity(suite, built)
-    _prepare_dir(out, identity, restart=restart)
-    out.mkdir(parents=True, exist_ok=True)
-    _write_config(
-        out,
-        identity,
-        {
-            "n": len(suite),
-            "limit": suite.limit,
-            "reference": reference,
-            "workers": workers,
-            "imipath_version": __version__,
-            "git_commit": git_commit(),
-        },
-    )
-    records = {r.key: r for r in read_instances(out / "instances.csv")}
-    todo = [
-        (i, name)
-        for i in range(len(suite))
-        for name in built
-        if (suite.name, i, name) not in records
-    ]
-    logger.info("%s: %d rows done, %d to run", out, len(records), len(todo))
-    _execute(
-        suite, built, todo, records, out / "instances.csv", workers, progress, warmup, executor
-    )
-    wanted = sorted(  # in instance order, so the summary's float sums never depend on timing
-        (
-            r
-            for r in records.values()
-            if r.suite == suite.name and r.instance < len(suite) and r.planner in built
-        ),
-        key=lambda r: (r.instance, r.planner),
-    )
-    summary = summarize_records(
-        wanted,
-        list(built),
-        suite=suite.name,
-        version=suite.version,
-        checksum=suite.checksum,
-        reference=reference,
-    )
-    write_summary(summary, out)
+    with folder_lock(out):
+        _prepare_dir(out, identity, restart=restart)
+        records = {
+            r.key: r
+            for r in read_instances(out / "instances.csv", suite=suite.name, planners=built)
+        }
+        _write_config(
+            out,
+            identity,
+            {
+                "n": len(suite),
+                "limit": suite.limit,
+                "reference": reference,
+                "workers": workers,
+                "imipath_version": __version__,
+                "git_commit": git_commit(),
+            },
+        )
+        todo = [
+            (i, name)
+            for i in range(len(suite))
+            for name in built
+            if (suite.name, i, name) not in records
+        ]
+        logger.info("%s: %d rows done, %d to run", out, len(records), len(todo))
+        _execute(
+            suite, built, todo, records, out / "instances.csv", workers, progress, warmup, executor
+        )
+        wanted = sorted(  # in instance order, so the summary's float sums never depend on timing
+            (r for r in records.values() if r.instance < len(suite)),
+            key=lambda r: (r.instance, r.planner),
+        )
+        summary = summarize_records(
+            wanted,
+            list(built),
+            suite=suite.name,
+            version=suite.version,
+            checksum=suite.checksum,
+            reference=reference,
+        )
+        write_summary(summary, out)
     return summary
 
 
