@@ -157,10 +157,11 @@ def check_value(name: str, value: Any, hint: Any, bounds: Bounds | None = None) 
     elif base is int:
         if isinstance(value, bool | np.bool_) or not isinstance(value, int | np.integer):
             raise ConfigError(f"{name} must be {_kind(base, bounds)}, got {value!r}")
-        _check_range(name, value, base, bounds, value)
-        if abs(value) > INT_MAX:
+        number = int(value)  # compared exactly: float() overflows past 1e308
+        _check_range(name, number, base, bounds, value)
+        if abs(number) > INT_MAX:
             raise ConfigError(
-                f"{name} must be at most 2**63 - 1 in magnitude, got {short_repr(value)}"
+                f"{name} must be at most 2**63 - 1 in magnitude, got {short_repr(number)}"
             )
     elif base is float:
         if isinstance(value, bool | np.bool_) or not isinstance(value, int | float | np.number):

@@ -39,8 +39,9 @@ from imipath.data.dynamic import SceneConfig, solvable_scenes
 from imipath.errors import ConfigError, MapFormatError
 from imipath.evaluation.experiments import paper_results
 from imipath.evaluation.suites import EVAL_SEED_TAG, SUITE_SIZE
-from imipath.files import atomic_write
+from imipath.files import atomic_write, folder_lock
 from imipath.grid.scene import Scene, scene_from_dict, scene_to_dict
+from imipath.options import short_repr
 from imipath.planners import make_planner
 from imipath.planners.base import warm_up
 from imipath.planners.dynamic.episode import SpaceTimeOracle
@@ -192,19 +193,104 @@ def run_dynamic(
     for spec, planner in made.items():
         if not isinstance(planner, DynamicOnlinePlanner | SpaceTimeOracle):
             raise ConfigError(f"{spec} is not a planner of dynamic scenes")
-    log = Path(out) / "instances.jsonl" if out is not None else None
-    done: dict[tuple[str, int], dict[str, Any]] = {}
-    if log is not None:
-        log.parent.mkdir(parents=True, exist_ok=True)
+    if out is None:
+        return _run_rows(scenes, made, None, {}, on_row)
+    log = Path(out) / "instances.jsonl"
+    with folder_lock(out):
         if restart:
             log.unlink(missing_ok=True)
-        elif log.is_file():
-            for line in log.read_text().splitlines():
-                try:
-                    row = json.loads(line)
-                except ValueError:
-                    continue  # a line cut short by an interruption
-                done[(row["planner"], row["index"])] = row
+        done = read_rows(log, scenes, specs)
+        _drop_torn_line(log)
+        return _run_rows(scenes, made, log, done, on_row)
+
+
+def _drop_torn_line(log: Path) -> None:
+    """Cut a last line that lacks its newline (a run interrupted mid-write) off the log."""
+    data = log.read_bytes() if log.is_file() else b""
+    if data and not data.endswith(b"\n"):
+        with atomic_write(log, "wb") as fh:
+            fh.write(data[: data.rfind(b"\n") + 1])
+
+
+ROW_TYPES: dict[str, type | tuple[type, ...]] = {
+    "scene": str,
+    "index": int,
+    "planner": str,
+    "status": str,
+    "solved": bool,
+    "collisions": int,
+    "kind": str,
+    "apl": (int, float),
+    "steps": int,
+    "waits": int,
+    "explored": int,
+    "time_s": (int, float),
+    "time_per_step_s": (int, float),
+}
+"""The fields of an ``instances.jsonl`` row and their JSON types."""
+
+
+def read_rows(
+    log: Path, scenes: Sequence[Scene], planners: Sequence[str]
+) -> dict[tuple[str, int], dict[str, Any]]:
+    """The rows of ``instances.jsonl`` a resume can trust, by (planner, scene index).
+
+    A last line without its newline (a run interrupted mid-write) is dropped.
+
+    Raises:
+        ConfigError: a line that is not UTF-8 or not a JSON object, a field missing or of the
+            wrong type, a negative count or time, a scene or planner this run does not have, or
+            a row written twice; the message ends with the fix.
+    """
+    if not log.is_file():
+        return {}
+    fix = f"delete {log.parent} or pass a new --out (or --restart to discard its rows)"
+    try:
+        lines = log.read_bytes().decode("utf-8").split("\n")
+    except UnicodeDecodeError as exc:
+        raise ConfigError(f"{log}: byte {exc.start} is not UTF-8 text; {fix}") from None
+    done: dict[tuple[str, int], dict[str, Any]] = {}
+    for number, line in enumerate(lines[:-1], start=1):  # lines[-1]: "" or a torn last line
+        where = f"{log} line {number}"
+        problem = _row_problem(line, scenes, planners)
+        if problem:
+            raise ConfigError(f"{where}: {problem}; {fix}")
+        row = json.loads(line)
+        key = (row["planner"], row["index"])
+        if key in done:
+            raise ConfigError(f"{where} repeats an earlier row; {fix}")
+        done[key] = row
+    return done
+
+
+def _row_problem(line: str, scenes: Sequence[Scene], planners: Sequence[str]) -> str:
+    """What makes one line of ``instances.jsonl`` untrustworthy (``""``: nothing)."""
+    try:
+        row = json.loads(line)
+    except (ValueError, RecursionError):
+        return "not JSON"
+    if not isinstance(row, dict) or set(row) != set(ROW_TYPES):
+        return f"not a row: the fields must be {', '.join(ROW_TYPES)}"
+    for key, kind in ROW_TYPES.items():
+        value = row[key]
+        if isinstance(value, bool) is not (kind is bool) or not isinstance(value, kind):
+            return f"{key} {short_repr(value)} is of the wrong type"
+        if isinstance(value, int | float) and not 0 <= value < math.inf:
+            return f"{key} {short_repr(value)} is not a finite number >= 0"
+    if row["planner"] not in planners:
+        return f"planner {short_repr(row['planner'])} is not run here"
+    if row["index"] >= len(scenes) or scenes[row["index"]].name != row["scene"]:
+        return f"scene {short_repr(row['scene'])} #{row['index']} is not in this suite"
+    return ""
+
+
+def _run_rows(
+    scenes: Sequence[Scene],
+    made: dict[str, Any],
+    log: Path | None,
+    done: dict[tuple[str, int], dict[str, Any]],
+    on_row: Callable[[dict[str, Any]], None] | None,
+) -> list[dict[str, Any]]:
     rows = []
     for spec, planner in made.items():
         warm_up(planner)
@@ -261,8 +347,12 @@ def summarize_dynamic(
     return out
 
 
+def _is_nan(value: object) -> bool:
+    return isinstance(value, float) and math.isnan(value)
+
+
 def _fmt(value: float, digits: int = 3) -> str:
-    return "-" if isinstance(value, float) and math.isnan(value) else f"{value:.{digits}f}"
+    return "-" if _is_nan(value) else f"{value:.{digits}f}"
 
 
 def summary_markdown(summary: Sequence[dict[str, Any]], title: str = "") -> str:
@@ -282,9 +372,11 @@ def summary_markdown(summary: Sequence[dict[str, Any]], title: str = "") -> str:
 
 
 def write_rows(out: str | os.PathLike[str], name: str, summary: Sequence[dict[str, Any]]) -> None:
-    """``out/NAME.json`` and ``out/NAME.md`` of a summary, atomically."""
+    """``out/NAME.json`` (a value that is not a number, NaN, as ``null``) and ``out/NAME.md`` of
+    a summary, atomically."""
+    rows = [{k: None if _is_nan(v) else v for k, v in row.items()} for row in summary]
     with atomic_write(Path(out) / f"{name}.json", "w") as fh:
-        json.dump(list(summary), fh, indent=1, allow_nan=True)
+        json.dump(rows, fh, indent=1, allow_nan=False)
     with atomic_write(Path(out) / f"{name}.md", "w") as fh:
         fh.write(summary_markdown(summary))
 

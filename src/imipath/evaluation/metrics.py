@@ -150,7 +150,7 @@ class InstanceRecord:
         return ""
 
 
-def _status(text: str | None) -> str:
+def _status(text: str) -> str:
     return Status(text).value
 
 
