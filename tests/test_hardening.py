@@ -978,3 +978,32 @@ def test_dynamic_summary_json_holds_null_not_nan(
 
     rows = json.loads((tmp_path / "summary.json").read_text(), parse_constant=refuse)
     assert rows[0]["apl_sd"] is None and rows[0]["apl_mean"] == summary[0]["apl_mean"]
+
+
+# --- ablation run folders: a damaged training state ---------------------------------------------
+
+
+@pytest.mark.parametrize("cut", [0.5, 0.99])
+def test_truncated_training_state_is_a_checkpoint_error(tmp_path: Path, cut: float) -> None:
+    torch = pytest.importorskip("torch")
+    from imipath.evaluation.ablation import state_info
+    from imipath.training.state import STATE_FILE, save_state
+
+    model = torch.nn.Linear(4, 2)
+    optimizer = torch.optim.Adam(model.parameters())
+    info = {"stage": 0, "epoch": 1}
+    save_state(tmp_path / STATE_FILE, model=model, best={}, optimizer=optimizer, info=info)
+    assert state_info(tmp_path)["epoch"] == 1
+    data = (tmp_path / STATE_FILE).read_bytes()
+    (tmp_path / STATE_FILE).write_bytes(data[: int(len(data) * cut)])
+    with pytest.raises(CheckpointError, match=f"delete {tmp_path} to train that run again"):
+        state_info(tmp_path)
+
+
+def test_training_state_without_its_epoch_is_a_checkpoint_error(tmp_path: Path) -> None:
+    from imipath.evaluation.ablation import state_info
+    from imipath.training.state import STATE_FILE
+
+    (tmp_path / STATE_FILE).write_bytes(shipped_checkpoint())  # a model, not a training state
+    with pytest.raises(CheckpointError, match="corrupt training state"):
+        state_info(tmp_path)

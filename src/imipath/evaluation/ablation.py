@@ -62,9 +62,10 @@ import numpy as np
 
 from imipath.data.generate import GenerateConfig, draw_instance, generate_dataset
 from imipath.data.shards import read_json
-from imipath.errors import ConfigError, DatasetError, QueryError
+from imipath.errors import CheckpointError, ConfigError, DatasetError, QueryError
 from imipath.files import atomic_write, write_json
 from imipath.grid.core import Cell
+from imipath.options import short_repr
 from imipath.parallel import Executor, run_unordered, session
 from imipath.planners.registry import make_planner
 from imipath.planners.result import Status
@@ -433,7 +434,11 @@ def train_config(
 
 
 def state_info(run: Path) -> dict[str, Any] | None:
-    """The JSON part of the run's training state (stage, epochs done, history), if any."""
+    """The JSON part of the run's training state (stage, epochs done, history), if any.
+
+    Raises:
+        CheckpointError: a state file that is truncated, corrupt, or lacks its stage and epoch.
+    """
     from imipath.training.state import STATE_FILE, STATE_KEY
 
     path = run / STATE_FILE
@@ -441,8 +446,18 @@ def state_info(run: Path) -> dict[str, Any] | None:
         return None
     from safetensors import safe_open
 
-    with safe_open(str(path), framework="pt") as fh:
-        info: dict[str, Any] = json.loads(fh.metadata()[STATE_KEY])
+    try:
+        with safe_open(str(path), framework="pt") as fh:
+            info = json.loads(fh.metadata()[STATE_KEY])
+    except Exception as exc:  # safetensors' own error type on bad bytes, a missing key, bad JSON
+        problem = short_repr(f"{type(exc).__name__}: {exc}")
+        raise CheckpointError(
+            f"{path}: corrupt training state ({problem}); delete {run} to train that run again"
+        ) from None
+    if not (isinstance(info, dict) and all(type(info.get(k)) is int for k in ("stage", "epoch"))):
+        raise CheckpointError(
+            f"{path}: the training state has no stage and epoch; delete {run} to train it again"
+        )
     return info
 
 
