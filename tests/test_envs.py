@@ -13,7 +13,7 @@ from gymnasium.utils.env_checker import check_env  # noqa: E402
 
 import imipath.envs  # noqa: E402
 from imipath.envs.grid_nav import GridNavEnv  # noqa: E402
-from imipath.errors import ConfigError, QueryError  # noqa: E402
+from imipath.errors import ConfigError, EpisodeError, QueryError  # noqa: E402
 from imipath.grid.moves import MOVE_COST  # noqa: E402
 from imipath.observe.encode import ObservationEncoder  # noqa: E402
 from imipath.observe.window import crop_window  # noqa: E402
@@ -107,6 +107,49 @@ def test_bad_options_are_typed_errors() -> None:
         GridNavEnv(family="nope")
     with pytest.raises(ConfigError, match="size"):
         GridNavEnv(size=5)
+
+
+@pytest.mark.parametrize("action", [None, float("nan"), 3.5, "1", True, np.bool_(True), 10**400])
+def test_actions_that_are_not_integers_are_config_errors(action: object) -> None:
+    env = GridNavEnv(size=16)
+    env.reset(seed=0)
+    with pytest.raises(ConfigError, match="action must be an integer"):
+        env.step(action)  # type: ignore[arg-type]
+
+
+def test_integer_actions_of_every_kind_are_taken() -> None:
+    env = GridNavEnv(size=16)
+    env.reset(seed=0)
+    for action in (4, np.int64(4), np.array(4), np.uint8(4)):
+        assert env.step(action)[4]["steps"] >= 1  # type: ignore[arg-type]
+
+
+def test_step_before_reset_is_an_episode_error() -> None:
+    with pytest.raises(EpisodeError, match="reset"):
+        GridNavEnv(size=16).step(0)
+
+
+def test_step_after_the_goal_or_the_budget_is_an_episode_error() -> None:
+    free = np.zeros((12, 12), dtype=bool)
+    env = GridNavEnv(max_steps=3)
+    env.reset(options={"grid": free, "start": (0, 0), "goal": (0, 1)})
+    assert env.step(2)[2]  # terminated
+    with pytest.raises(EpisodeError):
+        env.step(2)
+    env.reset(options={"grid": free, "start": (0, 0), "goal": (0, 11)})
+    assert [env.step(4)[3] for _ in range(3)] == [False, False, True]  # truncated
+    with pytest.raises(EpisodeError):
+        env.step(4)
+
+
+@pytest.mark.parametrize(
+    "options",
+    [{"size": 10**6}, {"size": 50_000}, {"cell_px": 10**5}, {"max_steps": 2**64}, {"fov": 99999},
+     {"step_cost": "x"}, {"gamma": float("nan")}],
+)  # fmt: skip
+def test_sizes_are_bounded_before_anything_is_drawn(options: dict) -> None:
+    with pytest.raises(ConfigError):
+        GridNavEnv(**options)
 
 
 def test_stapnet_in_the_env_walks_the_stapnet_planner_path() -> None:

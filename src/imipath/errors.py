@@ -39,6 +39,10 @@ class DatasetError(ImipathError):
     """A demonstration dataset is missing, corrupt, or does not match this code (versions...)."""
 
 
+class EpisodeError(ImipathError, RuntimeError):
+    """An environment step out of turn: before ``reset()``, or after the episode ended."""
+
+
 class MissingExtraError(ImipathError, ImportError):
     """An optional dependency is not installed; the message names the extra that provides it.
 

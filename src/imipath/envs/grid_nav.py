@@ -15,7 +15,9 @@ The environment is the closed loop of the online planners (spec §7) for learnin
   forbidden corner cut) costs ``collision_penalty`` and leaves the agent where it is; reaching
   the goal adds ``goal_reward``.
 - **End**: ``terminated`` when the agent stands on the goal; ``truncated`` when ``max_steps``
-  actions were taken (default ``H * W``).
+  actions were taken (default ``H * W``). A ``step`` after either, or before the first
+  ``reset``, raises :class:`~imipath.errors.EpisodeError`; an action that is not an integer
+  (``None``, ``3.5``, ``"1"``, ``True``) or out of range raises a ``ConfigError``.
 
 ``reset(seed=..., options=...)`` draws a fresh instance from ``np_random`` (a map of ``family``,
 or of one of the MP-dataset families drawn uniformly, ``size x size``, with a solvable query),
@@ -31,13 +33,14 @@ import gymnasium
 import numpy as np
 from gymnasium import spaces
 
-from imipath.errors import ConfigError
+from imipath.errors import ConfigError, EpisodeError
 from imipath.grid.core import Cell, legal_moves, validate_grid, validate_query
 from imipath.grid.generators import DATASET_FAMILIES, FAMILIES
 from imipath.grid.moves import MOVE_COST, MOVES, NUM_MOVES, STOP
 from imipath.grid.sampling import generate_instance
 from imipath.observe.encode import ObservationEncoder
 from imipath.observe.window import WindowView
+from imipath.options import Bounds, check_value, short_repr
 
 COLOURS: dict[str, tuple[int, int, int]] = {
     "free": (255, 255, 255),
@@ -51,12 +54,18 @@ COLOURS: dict[str, tuple[int, int, int]] = {
 }
 """RGB of each element of :meth:`GridNavEnv.render` (cells outside the window drawn dimmer)."""
 
+MAX_SIZE = 512
+"""Largest side of the drawn maps (a 512x512 map is drawn in about a second)."""
+
+MAX_CELL_PX = 64
+"""Largest ``cell_px`` of :meth:`GridNavEnv.render`."""
+
 
 class GridNavEnv(gymnasium.Env[np.ndarray, np.int64]):
     """Navigate to a goal seeing only the ``fov x fov`` window (registered ``imipath/GridNav-v0``).
 
     Args:
-        size: side of the drawn maps, cells (>= 11).
+        size: side of the drawn maps, cells, in ``11..MAX_SIZE``.
         family: map family of the drawn maps (a key of ``imipath.grid.generators.FAMILIES``);
             ``None`` draws one of the MP-dataset families per reset.
         fov: window size, odd, >= 3.
@@ -69,7 +78,7 @@ class GridNavEnv(gymnasium.Env[np.ndarray, np.int64]):
         collision_penalty: reward lost for an illegal move.
         corner_cutting: the diagonal-move rule.
         render_mode: ``None`` or ``"rgb_array"``.
-        cell_px: pixels per cell side in :meth:`render`.
+        cell_px: pixels per cell side in :meth:`render`, in ``1..MAX_CELL_PX``.
 
     Raises:
         ConfigError: an option out of range.
@@ -100,25 +109,16 @@ class GridNavEnv(gymnasium.Env[np.ndarray, np.int64]):
             )
         if render_mode not in (None, "rgb_array"):
             raise ConfigError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
-        if isinstance(size, bool) or not isinstance(size, int) or size < 11:
-            raise ConfigError(f"size must be an integer >= 11, got {size!r}")
-        if max_steps is not None and (
-            isinstance(max_steps, bool) or not isinstance(max_steps, int) or max_steps < 1
-        ):
-            raise ConfigError(f"max_steps must be None or an integer >= 1, got {max_steps!r}")
+        check_value("size", size, int, Bounds(ge=11, le=MAX_SIZE))
+        check_value("max_steps", max_steps, int | None, Bounds(ge=1))
         for name, value in (
             ("step_cost", step_cost),
             ("goal_reward", goal_reward),
             ("collision_penalty", collision_penalty),
         ):
-            if not np.isfinite(value) or value < 0:
-                raise ConfigError(f"{name} must be a finite number >= 0, got {value!r}")
-        if not 0 < gamma < 1:
-            raise ConfigError(
-                f"gamma must lie in (0, 1) here (the history is bounded), got {gamma}"
-            )
-        if isinstance(cell_px, bool) or not isinstance(cell_px, int) or cell_px < 1:
-            raise ConfigError(f"cell_px must be an integer >= 1, got {cell_px!r}")
+            check_value(name, value, float, Bounds(ge=0))
+        check_value("gamma", gamma, float, Bounds(gt=0, lt=1))
+        check_value("cell_px", cell_px, int, Bounds(ge=1, le=MAX_CELL_PX))
         self.encoder = ObservationEncoder(fov=fov, gamma=gamma, projection=projection)
         self.size, self.family, self.fov = size, family, self.encoder.fov
         self.max_steps, self.allow_stop = max_steps, bool(allow_stop)
@@ -135,6 +135,7 @@ class GridNavEnv(gymnasium.Env[np.ndarray, np.int64]):
         self.num_actions = NUM_MOVES + int(self.allow_stop)
         self.action_space = spaces.Discrete(self.num_actions)
         self._suites: dict[str, Any] = {}
+        self._running = False
 
     def reset(
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
@@ -154,6 +155,7 @@ class GridNavEnv(gymnasium.Env[np.ndarray, np.int64]):
         self.position: Cell = start
         self.trajectory: list[Cell] = [start]
         self.steps = 0
+        self._running = True
         return self._observe(), self._info()
 
     def step(
@@ -162,10 +164,14 @@ class GridNavEnv(gymnasium.Env[np.ndarray, np.int64]):
         """Take one action; returns ``(obs, reward, terminated, truncated, info)``.
 
         ``info["collision"]`` is True when the action was an illegal move.
+
+        Raises:
+            EpisodeError: before :meth:`reset`, or after the episode ended.
+            ConfigError: an action that is not an integer in ``0..num_actions - 1``.
         """
-        a = int(action)
-        if not 0 <= a < self.num_actions:
-            raise ConfigError(f"action must be in 0..{self.num_actions - 1}, got {action!r}")
+        if not self._running:
+            raise EpisodeError("the episode has ended or not begun: call reset() first")
+        a = self._action(action)
         self.steps += 1
         collision = False
         if a == STOP:
@@ -182,6 +188,7 @@ class GridNavEnv(gymnasium.Env[np.ndarray, np.int64]):
         if terminated:
             reward += self.goal_reward
         truncated = not terminated and self.steps >= self.budget
+        self._running = not (terminated or truncated)
         info = self._info()
         info["collision"] = collision
         return self._observe(), reward, terminated, truncated, info
@@ -248,6 +255,19 @@ class GridNavEnv(gymnasium.Env[np.ndarray, np.int64]):
             raise ConfigError(f"suite {name!r} has instances 0..{len(suite) - 1}, got {index!r}")
         return suite.instances[index]
 
+    def _action(self, action: object) -> int:
+        """``action`` as an int, when it is an integer (a Python or numpy one, or a 0-d array)."""
+        value = action.item() if isinstance(action, np.ndarray) and action.ndim == 0 else action
+        if (
+            isinstance(value, bool | np.bool_)
+            or not isinstance(value, int | np.integer)
+            or not 0 <= value < self.num_actions
+        ):
+            raise ConfigError(
+                f"action must be an integer in 0..{self.num_actions - 1}, got {short_repr(action)}"
+            )
+        return int(value)
+
     def _legal(self) -> np.ndarray:
         return legal_moves(self.grid, self.position, corner_cutting=self.corner_cutting)
 
@@ -266,4 +286,4 @@ class GridNavEnv(gymnasium.Env[np.ndarray, np.int64]):
         }
 
 
-__all__ = ["COLOURS", "GridNavEnv"]
+__all__ = ["COLOURS", "MAX_CELL_PX", "MAX_SIZE", "GridNavEnv"]
