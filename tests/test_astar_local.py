@@ -49,7 +49,7 @@ def test_a_wall_wider_than_the_view_stalls_the_paper_rule_but_not_the_escapes() 
     grid[3:22, 12] = True
     res = AStarLocal(escape="none").plan(grid, (12, 2), (12, 22))
     # the agent is the reachable window cell closest to P'_g: g_local is its own cell
-    assert res.status is Status.NO_PATH and res.path[-1] == (12, 11)
+    assert res.status is Status.STALLED and res.path[-1] == (12, 11)
     for escape in ("unvisited", "seen"):
         esc = AStarLocal(escape=escape).plan(grid, (12, 2), (12, 22))
         assert esc.status is Status.SOLVED

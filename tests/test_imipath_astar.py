@@ -193,7 +193,7 @@ def test_fusion_variants_run_and_give_valid_paths(fusion: str) -> None:
         grid, start, goal = solvable_instance(rng, (20, 20), 0.2)
         oracle = _OraclePrior(grid, goal)
         r = make_planner("imipath_astar_local", model=oracle, fusion=fusion).plan(grid, start, goal)
-        assert r.status in (Status.SOLVED, Status.NO_PATH, Status.MAX_STEPS)
+        assert r.status in (Status.SOLVED, Status.STALLED, Status.MAX_STEPS)
         check_path(grid, r.path, start, r.path[-1])
         if r.status == Status.SOLVED:
             check_path(grid, r.path, start, goal)
@@ -271,7 +271,7 @@ WALL[15, 2:28] = True  # wider than the 11x11 view, across the goal direction
 def test_prior_escape_leaves_a_wall_the_paper_rule_stalls_at() -> None:
     start, goal = (22, 15), (5, 15)
     paper = make_planner("imipath_astar_local_paper", model="uniform").plan(WALL, start, goal)
-    assert paper.status == Status.NO_PATH
+    assert paper.status == Status.STALLED  # a path exists: the rule stalled, nothing was proved
     oracle = _OraclePrior(WALL, goal)
     ours = make_planner("imipath_astar_local", model=oracle, escape="prior").plan(WALL, start, goal)
     assert ours.status == Status.SOLVED
@@ -386,3 +386,13 @@ def test_prior_for_another_window_is_refused() -> None:
     planner = ImiPathAStarLocal(fov=7, model=_OraclePrior(grid, (11, 11), fov=11))
     with pytest.raises(ConfigError, match="fov"):
         planner.plan(grid, (0, 0), (11, 11))
+
+
+def test_the_paper_rule_says_no_path_only_where_none_exists() -> None:
+    start, goal = (22, 15), (5, 15)
+    closed = WALL.copy()
+    closed[15, :] = True  # the wall now spans the map: the goal is out of reach
+    paper = make_planner("imipath_astar_local_paper", model="uniform")
+    assert paper.plan(closed, start, goal).status == Status.NO_PATH
+    assert paper.plan(WALL, start, goal).status == Status.STALLED
+    assert make_planner("astar_global").plan(WALL, start, goal).status == Status.SOLVED

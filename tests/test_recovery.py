@@ -50,7 +50,7 @@ def test_a_wall_wider_than_the_view_enters_and_leaves_the_recovery() -> None:
     assert local.recovery is not None
     assert local.recovery.entries >= 1 and not local.recovery.active  # left once past the wall
     # the paper's rule stalls at the wall; the recovery walks around it near the optimum
-    assert AStarLocal(escape="none").plan(WALL, START, GOAL).status is Status.NO_PATH
+    assert AStarLocal(escape="none").plan(WALL, START, GOAL).status is Status.STALLED
     optimum = make_planner("astar_global").plan(WALL, START, GOAL).length
     assert res.length < 1.3 * optimum
 

@@ -26,12 +26,14 @@ from __future__ import annotations
 
 import dataclasses
 import functools
+import importlib
 import inspect
 import math
 import re
+import sys
 import types
 import typing
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -177,7 +179,7 @@ def check_value(name: str, value: Any, hint: Any, bounds: Bounds | None = None) 
 def describe(cls: type) -> list[OptionDoc]:
     """The options of a dataclass, in field order, with their help from the docstring."""
     hints = _hints(cls)
-    docs = field_docs(cls)
+    docs = field_help(cls)
     out = []
     for f in dataclasses.fields(cls):
         if not f.init:
@@ -191,18 +193,43 @@ def describe(cls: type) -> list[OptionDoc]:
                 type=_type_text(hint),
                 default=default,
                 constraint=bounds.text() if bounds is not None else "",
-                help=plain_text(docs.get(f.name, "")),
+                help=docs.get(f.name, ""),
             )
         )
     return out
 
 
 _ROLE = re.compile(r":\w+:`~?(?:[\w.]*\.)?([^`]+)`")
+_DATA = re.compile(r":data:`~?(([\w.]*\.)?(\w+))`")
 
 
-def plain_text(doc: str) -> str:
-    """Docstring markup made plain for a terminal: ``:role:`~a.b.C``` -> ``C``, no backticks."""
-    return _ROLE.sub(r"\1", doc).replace("``", "")
+def plain_text(doc: str, namespace: Mapping[str, Any] | None = None) -> str:
+    """Docstring markup made plain for a terminal: a ``:data:`` constant becomes its value
+    (``:data:`VARIANTS``` -> ``as, eas, ...``; looked up in ``namespace``, or by its dotted
+    path), any other ``:role:`~a.b.C``` becomes ``C``; no backticks."""
+    return _ROLE.sub(r"\1", _DATA.sub(lambda m: _constant(m, namespace or {}), doc)).replace(
+        "``", ""
+    )
+
+
+def _constant(match: re.Match[str], namespace: Mapping[str, Any]) -> str:
+    """The value of the constant a ``:data:`` reference names, as help text writes it."""
+    path, module, name = match.groups()
+    try:
+        value = getattr(importlib.import_module(module[:-1]), name) if module else namespace[name]
+    except (ImportError, AttributeError, KeyError):
+        return match.group(0)
+    if isinstance(value, tuple | list | frozenset | set):
+        return ", ".join(map(str, value))
+    return str(value) if isinstance(value, str | int | float) else match.group(0)
+
+
+def field_help(cls: type) -> dict[str, str]:
+    """Field name -> its help line: :func:`field_docs` made plain, constants as their values."""
+    namespace: dict[str, Any] = {}
+    for klass in reversed(cls.__mro__):
+        namespace.update(vars(sys.modules.get(klass.__module__, types.ModuleType("none"))))
+    return {k: plain_text(v, namespace) for k, v in field_docs(cls).items()}
 
 
 _ATTR = re.compile(r"^(\s*)(\w+)(?:\s*\([^)]*\))?:\s*(.*)$")
@@ -301,6 +328,7 @@ __all__ = [
     "check_value",
     "describe",
     "field_docs",
+    "field_help",
     "option",
     "plain_text",
     "short_repr",

@@ -18,8 +18,9 @@ from imipath.cli.options import (
     planner_options,
 )
 from imipath.grid.core import validate_query
-from imipath.planners import available_planners, make_planner, options_help
+from imipath.planners import make_planner, options_help
 from imipath.planners.base import warm_up
+from imipath.planners.registry import planner_listing
 
 
 def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
@@ -46,7 +47,11 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
         help="animate an online planner's episode (.gif; .mp4 when ffmpeg is installed)",
     )
     add_progress_option(p, " of --animate")
-    p.add_argument("--list-planners", action="store_true", help="list planner names and exit")
+    p.add_argument(
+        "--list-planners",
+        action="store_true",
+        help="list the planners, grouped, with one line each, and exit",
+    )
     p.add_argument(
         "--list-options",
         action="store_true",
@@ -55,6 +60,18 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
     )
     p.add_argument("--scene", metavar="F.json", help="plan in a dynamic scene file instead")
     p.set_defaults(run=run)
+
+
+def _planner_list() -> str:
+    """The planners by group, one line each, then how to see one planner's options."""
+    groups = planner_listing()
+    width = max(len(name) for _, rows in groups for name, _ in rows)
+    lines = []
+    for heading, rows in groups:
+        lines += ["", f"{heading}:"] if lines else [f"{heading}:"]
+        lines += [f"  {name:<{width}}  {text}".rstrip() for name, text in rows]
+    lines += ["", "Options of one planner: imipath plan --planner NAME --list-options"]
+    return "\n".join(lines)
 
 
 def run(args: argparse.Namespace) -> int:
@@ -69,7 +86,7 @@ def run(args: argparse.Namespace) -> int:
     from imipath.extras import require_extra
 
     if args.list_planners:
-        print("\n".join(available_planners()))
+        print(_planner_list())
         return EXIT_OK
     if args.list_options:
         print(options_help(args.planner))

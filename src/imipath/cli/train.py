@@ -41,11 +41,11 @@ _FLAGS: tuple[str, ...] = (
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
     """Register ``imipath train`` and its options on the subcommand parsers."""
-    from imipath.options import field_docs, plain_text
+    from imipath.options import field_help
     from imipath.training.config import TrainConfig
 
     defaults = TrainConfig()
-    docs = {k: plain_text(v).replace("%", "%%") for k, v in field_docs(TrainConfig).items()}
+    docs = {k: v.replace("%", "%%") for k, v in field_help(TrainConfig).items()}
     p = sub.add_parser(
         "train",
         help="train STAPNet on a demonstration dataset (optionally with DAgger)",
@@ -83,7 +83,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         "--model-overrides",
         metavar="JSON",
         default=None,
-        help=docs["model_overrides"] + ", e.g. '{\"dropout\": 0.1}'",
+        help=docs["model_overrides"],
     )
     p.add_argument(
         "--dagger-sizes",

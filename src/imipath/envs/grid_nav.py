@@ -68,7 +68,7 @@ class GridNavEnv(gymnasium.Env[np.ndarray, np.int64]):
         size: side of the drawn maps, cells, in ``11..MAX_SIZE``.
         family: map family of the drawn maps (a key of ``imipath.grid.generators.FAMILIES``);
             ``None`` draws one of the MP-dataset families per reset.
-        fov: window size, odd, >= 3.
+        fov: window size, odd, 3..2047.
         gamma: history decay of the observation's ``M_T`` channel, in ``(0, 1)``.
         projection: how a cue outside the window is drawn, ``"polar"`` (the paper) or ``"clamp"``.
         max_steps: actions per episode before truncation; ``None`` = ``H * W``.

@@ -141,7 +141,7 @@ class ObservationEncoder:
     """Builds ``(4, fov, fov)`` float32 observations.
 
     Attributes:
-        fov: window size, odd, >= 3.
+        fov: window size, odd, 3..2047.
         gamma: history decay in ``(0, 1]``; a visit ``j`` steps ago weighs ``gamma**j``.
         projection: ``"polar"`` (the paper) or ``"clamp"`` for cues outside the window.
     """

@@ -56,7 +56,7 @@ class AStarLocalPlanner:
     """The per-step decision of A*_Local (a :class:`~imipath.planners.online.LocalPlanner`).
 
     Args:
-        escape: one of :data:`ESCAPES` (see the module docstring).
+        escape: one of :data:`ESCAPES` (docs/closed_loop.md).
     """
 
     def __init__(self, escape: str = "seen") -> None:
@@ -92,14 +92,14 @@ class AStarLocal(OnlinePlanner):
     """A*_Local under the ``fov x fov`` view (registry name ``astar_local``).
 
     Attributes:
-        fov: window size, odd, >= 3 (the paper: 11).
+        fov: window size, odd, 3..2047 (the paper: 11).
         memory: knowledge mode; A*_Local searches the current window only, so the mode does not
             change its moves (it is recorded, and the loop keeps the knowledge either way).
         max_steps: move budget per episode; ``None`` = ``H * W``.
         corner_cutting: allow diagonal moves past one blocked corner (default off).
         escape: ``"seen"`` (default: plan over every seen cell while the goal cue is stale,
             :mod:`imipath.planners.recovery`), ``"none"`` (the paper) or ``"unvisited"`` (head
-            for the reachable unvisited window cell closest to P'_g); see the module docstring.
+            for the reachable unvisited window cell closest to P'_g).
     """
 
     escape: str = option("seen", choices=ESCAPES)

@@ -369,7 +369,7 @@ class DStarLite(OnlinePlanner):
     """D* Lite under the ``fov x fov`` view (registry name ``dstar_lite``; beyond the paper).
 
     Attributes:
-        fov: window size, odd, >= 3 (the paper's view: 11).
+        fov: window size, odd, 3..2047 (the paper's view: 11).
         memory: always ``"seen"``: D* Lite plans on the belief of every cell ever seen (unknown =
             free); any other value is rejected.
         max_steps: move budget per episode; ``None`` = ``H * W``.

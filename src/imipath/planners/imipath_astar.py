@@ -122,7 +122,7 @@ class ImiPathAStarLocalPlanner:
         mu: weight on the prior term.
         eps: inside the log of ``f3``.
         fusion: one of :data:`FUSIONS`.
-        escape: one of :data:`ESCAPE_OPTIONS` (see the module docstring).
+        escape: one of :data:`ESCAPE_OPTIONS` (docs/imipath_astar.md).
         lookahead: states per prior call on a cache miss (1 = no speculation).
         cache: keep the per-episode memo (False only to measure what it saves).
         visit_weight: ``escape="prior"``: added to a move's prior term per earlier visit of the
@@ -330,7 +330,7 @@ class ImiPathAStarLocal(OnlinePlanner):
     """ImiPath_A*_Local under the ``fov x fov`` view (registry name ``imipath_astar_local``).
 
     Attributes:
-        fov: window size, odd, >= 3 (the paper: 11; must match the model's).
+        fov: window size, odd, 3..2047 (the paper: 11; must match the model's).
         memory: knowledge mode (``"none"``, the paper, or ``"seen"``); it changes ``state_m``'s
             obstacle channel (the belief window at ``m``), not the searched window.
         max_steps: move budget per episode; ``None`` = ``H * W``.

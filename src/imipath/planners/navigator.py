@@ -17,6 +17,7 @@ paper, or as blocked with ``unknown="blocked"``.
 
 from __future__ import annotations
 
+import dataclasses
 import time
 from dataclasses import dataclass
 from typing import Any
@@ -28,7 +29,7 @@ from imipath.grid.core import Cell, as_cell, free_cell, move_allowed, validate_g
 from imipath.grid.moves import MOVE_NAMES, MOVES, NUM_MOVES, octile
 from imipath.observe.window import Knowledge, WindowView, check_choice
 from imipath.planners.online import LocalPlanner, OnlinePlanner, observe_step
-from imipath.planners.result import PlanResult, Status
+from imipath.planners.result import PlanResult, Status, gave_up
 
 UNKNOWN = -1
 """Window code of a cell the sensor could not see (``0`` free, ``1`` blocked)."""
@@ -173,8 +174,10 @@ class Navigator:
         Returns:
             The move index, or ``None`` when the episode ended at this step: ``status`` is
             ``SOLVED`` (``position`` is the goal), ``MAX_STEPS`` (the planner's ``max_steps``
-            decisions spent, default ``H * W``), ``NO_PATH``
-            (the planner has no move) or ``COLLISION`` (it chose a move the window forbids).
+            decisions spent, default ``H * W``), ``STALLED`` (the planner has no move; the
+            navigator never sees the whole map, so :func:`drive` on a simulated robot tells
+            ``NO_PATH`` where no path exists) or ``COLLISION`` (it chose a move the window
+            forbids).
 
         Raises:
             ConfigError: no episode started, or the episode is over.
@@ -222,7 +225,7 @@ class Navigator:
             )
         )
         if move is None:
-            self._end(Status.NO_PATH, t0)
+            self._end(Status.STALLED, t0)
             return None
         legal = 0 <= move < NUM_MOVES and move_allowed(
             blocked, ctx.center, move, corner_cutting=p.corner_cutting
@@ -388,12 +391,16 @@ def drive(
         rng: the planner's generator (see :meth:`Navigator.reset`).
 
     Returns:
-        :meth:`Navigator.result` of the episode.
+        :meth:`Navigator.result` of the episode; a stall is ``NO_PATH`` where the robot's map
+        has no path from its cell to ``goal``.
     """
     navigator.reset(robot.position, goal, rng=rng, shape=robot.grid.shape)
     while (move := navigator.step(robot.position, robot.sense())) is not None:
         robot.execute(move)
-    return navigator.result()
+    result = navigator.result()
+    if result.status is Status.STALLED:
+        return dataclasses.replace(result, status=gave_up(robot.grid, robot.position, goal))
+    return result
 
 
 def _moved(cell: Cell, k: int) -> Cell:

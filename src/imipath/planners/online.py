@@ -36,7 +36,7 @@ from imipath.grid.paths import path_length
 from imipath.observe.encode import check_projection, cue_cell
 from imipath.observe.window import MEMORY_MODES, Knowledge, WindowView, check_fov, check_memory
 from imipath.options import option, validate
-from imipath.planners.result import PlanResult, Status
+from imipath.planners.result import PlanResult, Status, gave_up
 from imipath.registry import registered_name
 
 _SQRT2_M1 = math.sqrt(2.0) - 1.0
@@ -101,7 +101,8 @@ class LocalDecision:
 
     Attributes:
         move: index into :data:`~imipath.grid.moves.MOVES` of the move to execute; ``None``
-            when no move exists (the episode ends with ``Status.NO_PATH``).
+            when no move exists (the episode ends: ``Status.STALLED``, or ``Status.NO_PATH``
+            where no path to the goal exists).
         expansions: node expansions spent on this decision.
         plan: the planned cells, map coords, from the agent (optional; for plots).
     """
@@ -333,9 +334,10 @@ def run_episode(
 
     Returns:
         ``PlanResult`` with ``path`` = the executed trajectory, ``replans`` = decisions taken,
-        ``expansions`` summed over them. Status ``SOLVED`` (goal reached), ``NO_PATH`` (the
-        local planner found no move), ``MAX_STEPS`` (budget spent), ``COLLISION`` (a chosen move
-        is illegal or enters a blocked cell; the path stops before it).
+        ``expansions`` summed over them. Status ``SOLVED`` (goal reached), ``STALLED`` (the
+        local planner found no move while a path to the goal exists), ``NO_PATH`` (it found none
+        and none exists), ``MAX_STEPS`` (budget spent), ``COLLISION`` (a chosen move is illegal
+        or enters a blocked cell; the path stops before it).
 
     Raises:
         MapError, QueryError: bad map or query.
@@ -376,7 +378,7 @@ def run_episode(
         replans += 1
         expansions += int(decision.expansions)
         if decision.move is None:
-            status = Status.NO_PATH
+            status = gave_up(grid, pos, goal)
             break
         k = int(decision.move)
         if not (
@@ -414,7 +416,7 @@ class ViewOptions:
     """The options of every planner under the ``fov x fov`` view, static or dynamic scenes.
 
     Attributes:
-        fov: window size, odd, >= 3 (the paper: 11).
+        fov: window size, odd, 3..2047 (the paper: 11).
         memory: knowledge mode, ``"none"`` (the paper: current window + own trajectory) or
             ``"seen"`` (every cell ever seen; unknown = free).
         max_steps: step budget per episode; ``None`` = ``H * W``.

@@ -103,51 +103,134 @@ def make_planner(spec: str, **options: Any) -> Planner:
     return PLANNERS.make(spec, **options)
 
 
-register("astar_global", "imipath.planners.astar:AStarGlobal")
-register("astar_local", "imipath.planners.astar_local:AStarLocal")
-register("dstar_lite", "imipath.planners.dstar_lite:DStarLite")
+GROUPS: dict[str, str] = {}
+"""Planner name -> the heading ``imipath plan --list-planners`` lists it under."""
+
+GLOBAL, ONLINE, LEARNED, COLONY, DYNAMIC = (
+    "Global: the whole map is known",
+    "Online: the agent sees a fov x fov window (the paper's setting)",
+    "ImiPath: the online search with the learned decision prior",
+    "Ant colonies under the window (imipath_*: with the prior; *_light: the small budget)",
+    "Dynamic scenes: moving obstacles (plan --scene)",
+)
+
+
+def _add(group: str, name: str, entry_point: str, description: str, **options: Any) -> None:
+    register(name, entry_point, description=description, **options)
+    GROUPS[name] = group
+
+
+def planner_listing() -> list[tuple[str, list[tuple[str, str]]]]:
+    """Every registered planner as ``(heading, [(name, description), ...])``, the headings in
+    a fixed order; planners added by other packages come last, under ``"Other"``."""
+    groups: dict[str, list[tuple[str, str]]] = {
+        g: [] for g in (GLOBAL, ONLINE, LEARNED, COLONY, DYNAMIC)
+    }
+    for name in available_planners():
+        groups.setdefault(GROUPS.get(name, "Other"), []).append(
+            (name, PLANNERS.entry(name).description)
+        )
+    return [(g, rows) for g, rows in groups.items() if rows]
+
+
 _IMIPATH_ASTAR = "imipath.planners.imipath_astar"
-register("imipath_astar_global", f"{_IMIPATH_ASTAR}:ImiPathAStarGlobal")
-register("imipath_astar_local", f"{_IMIPATH_ASTAR}:ImiPathAStarLocal")
+_add(
+    GLOBAL, "astar_global", "imipath.planners.astar:AStarGlobal", "A* on the whole map: the optimum"
+)
+_add(
+    GLOBAL,
+    "imipath_astar_global",
+    f"{_IMIPATH_ASTAR}:ImiPathAStarGlobal",
+    "A* on the whole map with the prior term in its cost (f3)",
+)
+_add(ONLINE, "astar_local", "imipath.planners.astar_local:AStarLocal", "A* inside the window")
+_add(ONLINE, "dstar_lite", "imipath.planners.dstar_lite:DStarLite", "D* Lite on the seen map")
+_add(
+    ONLINE,
+    "stapnet",
+    "imipath.planners.stapnet:STAPNetPlanner",
+    "STAPNet alone: its most likely legal move, no search",
+)
+_add(
+    LEARNED,
+    "imipath_astar_local",
+    f"{_IMIPATH_ASTAR}:ImiPathAStarLocal",
+    "ImiPath_A*_Local (f3) with the recovery of astar_local",
+)
+_add(
+    LEARNED,
+    "imipath_astar_local_paper",
+    f"{_IMIPATH_ASTAR}:ImiPathAStarLocal",
+    "ImiPath_A*_Local as the paper writes it: no recovery (may stall)",
+    escape="none",
+)
 for _fusion in ("f1", "f2"):
-    register(
-        f"imipath_astar_global_{_fusion}", f"{_IMIPATH_ASTAR}:ImiPathAStarGlobal", fusion=_fusion
+    _add(
+        GLOBAL,
+        f"imipath_astar_global_{_fusion}",
+        f"{_IMIPATH_ASTAR}:ImiPathAStarGlobal",
+        f"imipath_astar_global with the fusion {_fusion}",
+        fusion=_fusion,
     )
-    register(
-        f"imipath_astar_local_{_fusion}", f"{_IMIPATH_ASTAR}:ImiPathAStarLocal", fusion=_fusion
+    _add(
+        LEARNED,
+        f"imipath_astar_local_{_fusion}",
+        f"{_IMIPATH_ASTAR}:ImiPathAStarLocal",
+        f"imipath_astar_local with the fusion {_fusion}",
+        fusion=_fusion,
     )
-register("imipath_astar_local_paper", f"{_IMIPATH_ASTAR}:ImiPathAStarLocal", escape="none")
-register("stapnet", "imipath.planners.stapnet:STAPNetPlanner")
 
 # The ant-colony family (imipath.planners.aco): six variants x two budgets, classical (``pfaco``),
 # ImiPath Hybrid v2 (``imipath_pfaco``) and Hybrid v1 for the ablation (``imipath_pfaco_v1``).
 _ACO = "imipath.planners.aco.planners"
-for _variant in ("as", "eas", "mmas", "mmas2020", "ihmaco", "pfaco"):
+_VARIANT_NAMES = {
+    "as": "Ant System",
+    "eas": "Elitist Ant System",
+    "mmas": "MAX-MIN Ant System",
+    "mmas2020": "MAX-MIN Ant System as in Skinderowicz (2020)",
+    "ihmaco": "IHMACO",
+    "pfaco": "PFACO",
+}
+for _variant, _title in _VARIANT_NAMES.items():
     for _budget, _light in (("full", ""), ("light", "_light")):
-        for _prefix, _fusion, _tag in (
-            ("", "none", ""),
-            ("imipath_", "v2", ""),
-            ("imipath_", "v1", "_v1"),
+        for _prefix, _fusion, _tag, _how in (
+            ("", "none", "", ""),
+            ("imipath_", "v2", "", " with the prior (Hybrid v2)"),
+            ("imipath_", "v1", "_v1", " with the prior (Hybrid v1)"),
         ):
-            register(
+            _add(
+                COLONY,
                 f"{_prefix}{_variant}{_tag}{_light}",
                 f"{_ACO}:ACOOnline",
+                f"{_title}{_how}, {_budget} budget",
                 variant=_variant,
                 budget=_budget,
                 fusion=_fusion,
             )
-register("pfaco_global", f"{_ACO}:ACOGlobal", variant="pfaco", budget="full")
-register("pfaco_global_light", f"{_ACO}:ACOGlobal", variant="pfaco", budget="light")
+for _budget, _light in (("full", ""), ("light", "_light")):
+    _add(
+        GLOBAL,
+        f"pfaco_global{_light}",
+        f"{_ACO}:ACOGlobal",
+        f"one PFACO colony on the whole map, {_budget} budget",
+        variant="pfaco",
+        budget=_budget,
+    )
 # phi where it is evaluated: the defaults above follow the paper (every window cell an ant can
 # reach); ``_window`` names the same thing explicitly (kept for earlier runs); ``_agent`` evaluates
 # the network at the agent's cell only (``prior_radius=0``, beyond the paper: faster, and Hybrid v2
 # then weights only an ant's first step).
 for _fusion, _tag in (("v2", ""), ("v1", "_v1")):
     for _budget, _light in (("full", ""), ("light", "_light")):
-        for _where, _radius in (("_window", None), ("_agent", 0)):
-            register(
+        for _where, _radius, _at in (
+            ("_window", None, "every reachable window cell"),
+            ("_agent", 0, "the agent's cell only"),
+        ):
+            _add(
+                COLONY,
                 f"imipath_pfaco{_tag}{_where}{_light}",
                 f"{_ACO}:ACOOnline",
+                f"PFACO with the prior ({_fusion}) at {_at}, {_budget} budget",
                 variant="pfaco",
                 budget=_budget,
                 fusion=_fusion,
@@ -155,14 +238,34 @@ for _fusion, _tag in (("v2", ""), ("v1", "_v1")):
             )
 # Dynamic scenes (imipath.planners.dynamic): the same view, moving obstacles, STOP.
 _DYNAMIC = "imipath.planners.dynamic"
-register("dynamic_oracle", f"{_DYNAMIC}.episode:SpaceTimeOracle")
+_add(
+    DYNAMIC,
+    "dynamic_oracle",
+    f"{_DYNAMIC}.episode:SpaceTimeOracle",
+    "space-time A* knowing every trajectory: the optimum",
+)
 for _name, _cls in (
     ("astar_local", "DynamicAStarLocal"),
     ("dstar_lite", "DynamicDStarLite"),
     ("imipath_astar_local", "DynamicImiPathAStarLocal"),
     ("stapnet", "DynamicSTAPNet"),
 ):
-    register(f"dynamic_{_name}", f"{_DYNAMIC}.planners:{_cls}")
+    _add(
+        DYNAMIC,
+        f"dynamic_{_name}",
+        f"{_DYNAMIC}.planners:{_cls}",
+        f"{_name} among moving obstacles",
+    )
 # The TransPath baselines (spec §9): global planners guided by a CF or PPM map, one call per query.
-register("wastar_cf", "imipath.planners.transpath:WAStarCF")
-register("fs_ppm", "imipath.planners.transpath:FocalPPM")
+_add(
+    GLOBAL,
+    "wastar_cf",
+    "imipath.planners.transpath:WAStarCF",
+    "TransPath: weighted A* on a predicted correction factor",
+)
+_add(
+    GLOBAL,
+    "fs_ppm",
+    "imipath.planners.transpath:FocalPPM",
+    "TransPath: focal search on a predicted path-probability map",
+)

@@ -6,6 +6,8 @@ import enum
 from dataclasses import dataclass, field
 from typing import Any
 
+import numpy as np
+
 from imipath.grid.core import Cell
 
 
@@ -15,7 +17,11 @@ class Status(enum.StrEnum):
     SOLVED = "solved"
     """The goal was reached."""
     NO_PATH = "no_path"
-    """The search proved no path exists, or the agent had no move left."""
+    """No path joins the start and the goal: a complete search proved it, or an agent that
+    gave up stood in another component of the true map than the goal."""
+    STALLED = "stalled"
+    """The planner's rule left it without a move although a path to the goal exists (the
+    paper's ImiPath_A*_Local, with no recovery, stalls so on some solvable maps)."""
     MAX_STEPS = "max_steps"
     """The step budget ran out before the goal (a truncation, not a proof)."""
     COLLISION = "collision"
@@ -66,3 +72,15 @@ class PlanResult:
             "planner": self.planner,
             "info": self.info,
         }
+
+
+def gave_up(grid: np.ndarray, cell: Cell, goal: Cell) -> Status:
+    """The status of a planner that gave up at ``cell``: ``NO_PATH`` when no path joins it to
+    ``goal`` on the true map ``grid``, else ``STALLED``.
+
+    Judged by the evaluator after the planner has given up: the planner never sees ``grid``.
+    """
+    from imipath.grid.sampling import connected_components
+
+    labels = connected_components(grid)
+    return Status.STALLED if labels[cell] == labels[goal] else Status.NO_PATH

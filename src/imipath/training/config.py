@@ -52,7 +52,7 @@ class TrainConfig:
             on any other), ``"soft"`` (uniform over the moves that keep an optimal path; beyond
             the paper) or ``"onehot"`` (the expert's move, the paper). See
             :func:`resolve_target`.
-        soft_any_expert: opt-in for ``"soft"`` targets on a dataset whose expert is not in
+        soft_any_expert: opt-in for ``"soft"`` targets on a dataset whose expert is not one of
             :data:`SOFT_EXPERTS` (they relabel its samples with Dijkstra's optimal moves).
         augment: draw one of the 8 D4 symmetries per sample and step (exact for this encoder).
         val_fraction: when the dataset has no ``val`` split, this share of the training maps

@@ -75,7 +75,7 @@ from imipath.planners.online import (
     nearest_unvisited,
 )
 from imipath.planners.prior import Prior, resolve_prior
-from imipath.planners.result import PlanResult, Status
+from imipath.planners.result import PlanResult, Status, gave_up
 from imipath.planners.search.dijkstra import distance_field
 from imipath.registry import registered_name
 
@@ -303,7 +303,7 @@ class ACOOnline(OnlinePlanner):
     """An ant-colony planner under the ``fov x fov`` view (spec §7 and §8).
 
     Attributes:
-        fov: window size, odd, >= 3 (the paper: 11).
+        fov: window size, odd, 3..2047 (the paper: 11).
         memory: knowledge mode, ``"none"`` (the paper) or ``"seen"``; the colony searches the
             current window only, the prior's observations use the agent's belief.
         max_steps: move budget per episode; ``None`` = ``H * W``.
@@ -318,7 +318,7 @@ class ACOOnline(OnlinePlanner):
             (``eta = 1 / (octile(j, g_local) + 1)``).
         escape: ``"auto"`` (default: :data:`SHARED_ESCAPE`, the same prior-free rule for the
             classical and the fused planners), ``"unvisited"``, ``"prior"`` (beyond the paper),
-            ``"learn"`` or ``"none"`` (see the module docstring).
+            ``"learn"`` or ``"none"`` (docs/aco.md).
         prior_radius: Chebyshev radius around the agent of the window cells whose phi is
             evaluated per replan; ``None`` (default, the paper) = every cell an ant can reach,
             0 = the agent's cell only (beyond the paper).
@@ -424,7 +424,8 @@ class ACOGlobal:
     def plan(
         self, grid: np.ndarray, start: Cell, goal: Cell, *, rng: np.random.Generator | None = None
     ) -> PlanResult:
-        """One colony on the whole map; ``NO_PATH`` when no ant reached the goal.
+        """One colony on the whole map; when no ant reached the goal, ``STALLED`` (a path exists)
+        or ``NO_PATH``.
 
         Raises:
             MapError, QueryError: bad map or query.
@@ -446,7 +447,7 @@ class ACOGlobal:
         )
         path = res.path if res.found else (start,)
         return PlanResult(
-            status=Status.SOLVED if res.found else Status.NO_PATH,
+            status=Status.SOLVED if res.found else gave_up(arr, start, goal),
             path=path,
             length=res.length if res.found else 0.0,
             expansions=res.ant_steps,

@@ -17,8 +17,9 @@ static-assumption view (the static planners need a free goal); an obstacle stand
 still in ``obstacles``.
 
 A planner with no move (``move=None``) waits while an obstacle is in view (it may clear the
-way); with none in view the static map alone stops it and the episode ends with
-``Status.NO_PATH``, as a static planner's would.
+way); with none in view the static map alone stops it and the episode ends, as a static
+planner's would: ``Status.STALLED`` where the static map has a path to the goal, else
+``Status.NO_PATH``.
 
 The result's ``path`` has one cell per time step (a wait repeats the cell); ``length`` is its
 geometric length (waits add 0); ``steps`` the time steps; ``info`` holds ``waits``,
@@ -51,7 +52,7 @@ from imipath.planners.dynamic.spacetime import (
     timed_length,
 )
 from imipath.planners.online import LocalContext, LocalDecision, LocalPlanner, observe_step
-from imipath.planners.result import PlanResult, Status
+from imipath.planners.result import PlanResult, Status, gave_up
 from imipath.registry import registered_name
 
 
@@ -220,7 +221,7 @@ def run_dynamic_episode(
         plan_time += spent
         expansions += int(decision.expansions)
         if decision.move is None and not seen:
-            status = Status.NO_PATH  # no move, and nothing in view that could clear the way
+            status = gave_up(scene.grid, pos, scene.goal)  # nothing in view could clear the way
             break
         k = STOP if decision.move is None else int(decision.move)
         if record is not None:
