@@ -66,7 +66,7 @@ def _planner_list() -> str:
     """The planners by group, one line each, then how to see one planner's options."""
     groups = planner_listing()
     width = max(len(name) for _, rows in groups for name, _ in rows)
-    lines = []
+    lines: list[str] = []
     for heading, rows in groups:
         lines += ["", f"{heading}:"] if lines else [f"{heading}:"]
         lines += [f"  {name:<{width}}  {text}".rstrip() for name, text in rows]
