@@ -179,6 +179,41 @@ def test_demo_prints_both_planners_and_writes_png(
     assert code == 0
     assert "imipath_astar_local" in stdout and "astar_local" in stdout
     assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    rows = {line.split()[0]: line.split() for line in stdout.splitlines()[2:5]}
+    gain = next(line for line in stdout.splitlines() if line.startswith("gain of"))
+    ours, base = rows["imipath_astar_local"], rows["astar_local"]
+    assert f"explored nodes {ours[3]} vs {base[3]}" in gain  # the table's own numbers
+    assert f"path length {ours[2]} vs {base[2]}" in gain
+
+
+def test_demo_times_exclude_compilation(
+    capsys: pytest.CaptureFixture[str], tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    import imipath.cli.demo as demo
+
+    warmed: list[str] = []
+    monkeypatch.setattr(demo, "warm_up", lambda planner: warmed.append(planner.name))
+    code, stdout, _ = run_cli(capsys, "demo", "--out", str(tmp_path / "d.png"), "--size", "20")
+    assert code == 0 and warmed == list(demo.DEMO_PLANNERS)
+    assert "times exclude the one-off compilation" in stdout
+
+
+def test_demo_gain_line_says_what_was_measured() -> None:
+    from imipath.cli.demo import gain_line
+    from imipath.planners.result import PlanResult, Status
+
+    def result(name: str, length: float, explored: int, status: Status) -> PlanResult:
+        return PlanResult(
+            status=status, path=((0, 0),), length=length, expansions=explored, steps=0,
+            time_s=0.0, planner=name,
+        )  # fmt: skip
+
+    worse = gain_line(result("a", 10.0, 300, Status.SOLVED), result("b", 10.0, 200, Status.SOLVED))
+    assert "(+0.0%)" in worse and "300 vs 200 (+50.0%)" in worse
+    better = gain_line(result("a", 9.0, 100, Status.SOLVED), result("b", 10.0, 200, Status.SOLVED))
+    assert "(-10.0%)" in better and "(-50.0%)" in better
+    stalled = gain_line(result("a", 3.0, 9, Status.STALLED), result("b", 10.0, 200, Status.SOLVED))
+    assert stalled == "gain not measured here: a stalled, b solved"
 
 
 @pytest.mark.parametrize(
@@ -195,3 +230,45 @@ def test_missing_required_options_exit_2(
     code, out, err = run_cli(capsys, *argv)
     assert code == 2 and out == ""
     assert message in err and "Traceback" not in err
+
+
+def test_list_planners_is_grouped_with_one_line_each(capsys: pytest.CaptureFixture[str]) -> None:
+    from imipath.planners import available_planners
+
+    code, out, _ = run_cli(capsys, "plan", "--list-planners")
+    assert code == 0
+    headings = [line for line in out.splitlines() if line.endswith(":")]
+    assert headings[0].startswith("Global") and len(headings) >= 5
+    rows = [line.split(maxsplit=1) for line in out.splitlines() if line.startswith("  ")]
+    assert sorted(name for name, _ in rows) == available_planners()  # each once
+    assert all(len(row) == 2 and row[1].strip() for row in rows)  # each with a description
+
+
+def help_text(capsys: pytest.CaptureFixture[str], *argv: str) -> str:
+    with pytest.raises(SystemExit):
+        main([*argv, "--help"])
+    return capsys.readouterr().out
+
+
+def test_help_texts_speak_without_internal_names(capsys: pytest.CaptureFixture[str]) -> None:
+    from imipath.planners import available_planners, options_help
+
+    texts = [options_help(name) for name in available_planners()]
+    texts += [help_text(capsys, command) for command in ("train", "plan")]
+    for text in texts:
+        for name in ("VARIANTS", "SHARED_ESCAPE", "ARCH_NAMES", "SOFT_EXPERTS", "ESCAPE_OPTIONS"):
+            assert name not in text
+        assert "module docstring" not in text
+
+
+def test_train_help_gives_its_example_once(capsys: pytest.CaptureFixture[str]) -> None:
+    out = help_text(capsys, "train")
+    assert out.count('"dropout": 0.1') == 1
+
+
+def test_model_help_names_the_shipped_models_and_onnx(capsys: pytest.CaptureFixture[str]) -> None:
+    from imipath.model.shipped import pretrained_names
+
+    for command in ("plan", "bench", "demo"):
+        out = " ".join(help_text(capsys, command).split())
+        assert all(name in out for name in pretrained_names()) and ".onnx" in out, command

@@ -790,9 +790,7 @@ def test_animation_shows_its_frames(
 ) -> None:
     code, _, err = run_cli(capsys, *animate_args(open_map, tmp_path / "run.gif"))
     assert code == 0 and "frames" in err
-    code, _, err = run_cli(
-        capsys, *animate_args(open_map, tmp_path / "quiet.gif"), "--no-progress"
-    )
+    code, _, err = run_cli(capsys, *animate_args(open_map, tmp_path / "quiet.gif"), "--no-progress")
     assert code == 0 and "frames" not in err
 
 
@@ -901,7 +899,9 @@ def test_two_runs_into_one_folder_are_refused(
     assert run_cli(capsys, *bench_one(bench_run))[0] == 0  # the lock goes with its holder
 
 
-def test_out_onto_a_regular_file_says_so(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
+def test_out_onto_a_regular_file_says_so(
+    capsys: pytest.CaptureFixture[str], tmp_path: Path
+) -> None:
     blocker = tmp_path / "file"
     blocker.write_text("keep")
     code, _, err = run_cli(capsys, *bench_one(blocker))

@@ -94,7 +94,7 @@ def test_every_registered_dataclass_planner_documents_every_option() -> None:
 
 
 def test_planner_options_are_checked_in_one_place() -> None:
-    with pytest.raises(ConfigError, match="rho must be a number >= 0"):
+    with pytest.raises(ConfigError, match="rho must be a number in \\[0, 1e\\+06\\]"):
         make_planner("imipath_astar_local@rho=-1")
     with pytest.raises(ConfigError, match="rho must be a number in \\(0, 1\\)"):
         make_planner("pfaco@rho=2")
@@ -106,7 +106,7 @@ def test_options_help_marks_the_alias_fixed_options() -> None:
     text = options_help("imipath_astar_local_f1@mu=2")
     assert "fusion" in text and "f1 (fixed)" in text
     line = next(x for x in text.splitlines() if x.strip().startswith("mu "))
-    assert " 2 " in line and ">= 0" in line
+    assert " 2 " in line and "in [0, 1e+06]" in line
 
 
 def test_cli_lists_options() -> None:

@@ -6,8 +6,9 @@ import argparse
 
 import numpy as np
 
-from imipath.cli.options import SEED, int_in
+from imipath.cli.options import SEED, int_in, model_help
 from imipath.planners import PlanResult, make_planner
+from imipath.planners.base import warm_up
 
 DEMO_PLANNERS = ("imipath_astar_local", "astar_local", "astar_global")
 """Planners the demo runs: ImiPath and its baseline under the 11x11 view, and the optimum."""
@@ -36,8 +37,12 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
         help=f"map side in cells, 11..{DEMO_SIZE_MAX} (default 30)",
     )
     p.add_argument("--seed", type=SEED, default=3, help="seed of the map and the query")
-    p.add_argument("--model", default=None, help="checkpoint of the prior (default: shipped)")
-    p.add_argument("--out", default="imipath_demo.png", help="PNG to write")
+    p.add_argument("--model", metavar="NAME|PATH", default=None, help=model_help())
+    p.add_argument(
+        "--out",
+        default="imipath_demo.png",
+        help="figure to write (.png, .pdf, .svg or .jpg; default imipath_demo.png)",
+    )
     p.set_defaults(run=run)
 
 
@@ -51,26 +56,51 @@ def _table(results: list[PlanResult]) -> str:
     return "\n".join([head, *rows])
 
 
+def gain_line(imipath: PlanResult, baseline: PlanResult) -> str:
+    """One line: what the prior changed against its baseline on this map, as measured
+    (a negative change is a gain)."""
+    if not (imipath.solved and baseline.solved):
+        return (
+            f"gain not measured here: {imipath.planner} {imipath.status.value}, "
+            f"{baseline.planner} {baseline.status.value}"
+        )
+    return (
+        f"gain of {imipath.planner} over {baseline.planner} here: path length "
+        f"{imipath.length:.3f} vs {baseline.length:.3f} ({_change(imipath.length, baseline.length)}"
+        f"), explored nodes {imipath.expansions} vs {baseline.expansions} "
+        f"({_change(imipath.expansions, baseline.expansions)}); over the paper suites: "
+        "docs/results.md"
+    )
+
+
+def _change(ours: float, theirs: float) -> str:
+    return f"{100.0 * (ours / theirs - 1.0):+.1f}%" if theirs else "n/a"
+
+
 def run(args: argparse.Namespace) -> int:
     from imipath.cli.exit_codes import EXIT_OK
     from imipath.extras import require_extra
     from imipath.grid.sampling import generate_instance
     from imipath.planners.prior import resolve_prior
-    from imipath.viz.plot import plot_with_prior
+    from imipath.viz.plot import figure_format, plot_with_prior
     from imipath.viz.prior import prior_along_path
 
     require_extra("viz")  # before planning, not after
+    figure_format(args.out)
     rng = np.random.default_rng(args.seed)
     inst = generate_instance(args.family, args.size, rng=rng, min_distance=args.size / 2)
     prior = resolve_prior(args.model)
-    results = [
-        make_planner(name, model=args.model if name.startswith("imipath") else None).plan(
-            inst.grid, inst.start, inst.goal, rng=rng
-        )
+    planners = [
+        make_planner(name, model=args.model if name.startswith("imipath") else None)
         for name in DEMO_PLANNERS
     ]
+    for planner in planners:  # compiles once, so the times below are the searches' own
+        warm_up(planner)
+    results = [p.plan(inst.grid, inst.start, inst.goal, rng=rng) for p in planners]
     print(f"{args.family} {args.size}x{args.size}, seed {args.seed}: {inst.start} -> {inst.goal}")
     print(_table(results))
+    print("(times exclude the one-off compilation: each planner ran once on a 5x5 map first)")
+    print(gain_line(results[0], results[1]))
     imipath = results[0]
     steps = sorted({int(k) for k in np.linspace(0, max(imipath.steps - 1, 0), PRIOR_PANELS)})
     phis = prior_along_path(inst.grid, inst.start, inst.goal, imipath.path, prior, steps)

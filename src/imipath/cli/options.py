@@ -135,11 +135,17 @@ def add_online_options(parser: argparse.ArgumentParser) -> None:
         default=None,
         help="step budget of online planners (default H*W)",
     )
-    parser.add_argument(
-        "--model",
-        metavar="PATH",
-        default=None,
-        help="decision prior of learned planners: default (shipped) or a .safetensors checkpoint",
+    parser.add_argument("--model", metavar="NAME|PATH", default=None, help=model_help())
+
+
+def model_help() -> str:
+    """Help of every ``--model``: the shipped model names, and the model files it takes."""
+    from imipath.model.shipped import pretrained_names
+
+    names = ", ".join(pretrained_names()) or "none installed"
+    return (
+        f"decision prior of learned planners: a shipped model ({names}; default: default), "
+        "uniform (phi = 1/8), or a model file: .onnx, or .safetensors with imipath[train]"
     )
 
 

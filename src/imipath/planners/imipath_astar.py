@@ -346,8 +346,8 @@ class ImiPathAStarLocal(OnlinePlanner):
             seen cell while the goal cue is stale), ``"none"`` (the paper; registered as
             ``imipath_astar_local_paper``), ``"unvisited"`` (A*_Local's option: when ``g_local``
             was visited, head for the closest reachable unvisited window cell) or ``"prior"``
-            (beyond the paper: the prior's best move while the cue is stale; see the module
-            docstring).
+            (beyond the paper: the prior's best move while the cue is stale; see
+            docs/imipath_astar.md).
         lookahead: states per prior call on a cache miss (1 = evaluate only the expanded node).
         visit_weight: with ``escape="prior"``, the prior's choice of move adds this much per
             earlier visit of the cell the move enters (beyond the paper; 0 = the prior alone).
