@@ -51,7 +51,7 @@ def test_plan_json_solved(capsys: pytest.CaptureFixture[str], open_map: Path) ->
     assert res["planner"] == "astar_global"
     assert res["path"][0] == [0, 0] and res["path"][-1] == [2, 6]
     assert res["length"] == pytest.approx(8.0)  # no corner cutting round the wall
-    for key in ("expansions", "steps", "time_s"):
+    for key in ("explored", "steps", "time_s"):
         assert key in res
 
 
@@ -272,3 +272,20 @@ def test_model_help_names_the_shipped_models_and_onnx(capsys: pytest.CaptureFixt
     for command in ("plan", "bench", "demo"):
         out = " ".join(help_text(capsys, command).split())
         assert all(name in out for name in pretrained_names()) and ".onnx" in out, command
+
+
+@pytest.mark.parametrize("planner", ["imipath_astar_local", "stapnet", "imipath_pfaco_light"])
+def test_json_names_the_shipped_model(
+    capsys: pytest.CaptureFixture[str], open_map: Path, planner: str
+) -> None:
+    argv = ["plan", "--map", str(open_map), "--start", "0,0", "--goal", "2,6", "--json"]
+    code, out, _ = run_cli(capsys, *argv, "--planner", planner)
+    assert code == 0
+    assert json.loads(out)["info"]["options"]["model"] == "default"
+
+
+def test_plan_line_says_explored(capsys: pytest.CaptureFixture[str], open_map: Path) -> None:
+    code, out, _ = run_cli(
+        capsys, "plan", "--map", str(open_map), "--start", "0,0", "--goal", "2,6"
+    )
+    assert code == 0 and " explored " in out and "expansions" not in out

@@ -201,7 +201,7 @@ def _summary(
         "decisions": result.replans,
         "length_cells": result.length,
         "length_mm": result.length * args.cell_mm,
-        "expansions": result.expansions,
+        "explored": result.expansions,
         "slips": slips,
         "slip": args.slip,
         "seed": args.seed,

@@ -120,7 +120,7 @@ def run(args: argparse.Namespace) -> int:
     else:
         print(
             f"{result.planner}: {result.status.value}  length {result.length:.4f}  "
-            f"steps {result.steps}  expansions {result.expansions}  "
+            f"steps {result.steps}  explored {result.expansions}  "
             f"replans {result.replans}  time {result.time_s * 1e3:.3f} ms"
         )
     if args.plot:

@@ -84,7 +84,7 @@ from imipath.planners.online import (
     first_move_decision,
     nearest_unvisited,
 )
-from imipath.planners.prior import Prior
+from imipath.planners.prior import Prior, model_label
 from imipath.planners.prior_cache import CacheStats, PriorCache, check_model, load_prior
 from imipath.planners.recovery import cue_stale
 from imipath.planners.result import PlanResult, Status
@@ -403,11 +403,8 @@ class ImiPathAStarLocal(OnlinePlanner):
         )
 
     def options(self) -> dict[str, Any]:
-        """Options as a JSON-ready dict (a prior object is recorded by its type name)."""
-        opts = super().options()
-        if opts["model"] is not None and not isinstance(opts["model"], str):
-            opts["model"] = type(opts["model"]).__name__
-        return opts
+        """Options as a JSON-ready dict, the model by name (:func:`model_label`)."""
+        return {**super().options(), "model": model_label(self.model)}
 
     def plan(
         self, grid: np.ndarray, start: Cell, goal: Cell, *, rng: np.random.Generator | None = None

@@ -67,6 +67,14 @@ NETWORK_LOADER = Entry(
 """Loads every model name that is not in :data:`PRIORS`: ``loader(name_or_path) -> Prior``."""
 
 
+def model_label(model: object) -> str:
+    """How results record a ``model`` option: ``None`` as the shipped model's name, a name or
+    path as given, a prior object by its type name."""
+    if model is None:
+        return DEFAULT_MODEL
+    return model if isinstance(model, str) else type(model).__name__
+
+
 def resolve_prior(model: str | None = None) -> Prior:
     """The prior named by ``model``; each name is loaded once per process and then shared.
 

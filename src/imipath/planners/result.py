@@ -60,12 +60,13 @@ class PlanResult:
         return self.status is Status.SOLVED
 
     def to_dict(self) -> dict[str, Any]:
-        """A JSON-ready dict (the CLI's ``--json`` output)."""
+        """A JSON-ready dict (the CLI's ``--json`` output; ``explored`` holds
+        :attr:`expansions`, the explored nodes)."""
         return {
             "status": self.status.value,
             "path": [[r, c] for r, c in self.path],
             "length": self.length,
-            "expansions": self.expansions,
+            "explored": self.expansions,
             "steps": self.steps,
             "replans": self.replans,
             "time_s": self.time_s,

@@ -23,7 +23,7 @@ from imipath.grid.core import Cell, move_allowed
 from imipath.grid.moves import MOVES, NUM_MOVES
 from imipath.observe.window import crop_window
 from imipath.planners.online import LocalContext, LocalDecision, LocalPlanner, OnlinePlanner
-from imipath.planners.prior import Prior, resolve_prior
+from imipath.planners.prior import Prior, model_label, resolve_prior
 
 
 class STAPNetLocalPlanner:
@@ -140,11 +140,8 @@ class STAPNetPlanner(OnlinePlanner):
         return cached
 
     def options(self) -> dict[str, Any]:
-        """The options as a JSON-ready dict (a prior object is recorded by its type name)."""
-        opts = super().options()
-        if opts["model"] is not None and not isinstance(opts["model"], str):
-            opts["model"] = type(opts["model"]).__name__
-        return opts
+        """Options as a JSON-ready dict, the model by name (:func:`model_label`)."""
+        return {**super().options(), "model": model_label(self.model)}
 
     def __getstate__(self) -> dict[str, Any]:
         state = dict(self.__dict__)

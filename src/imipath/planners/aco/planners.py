@@ -74,7 +74,7 @@ from imipath.planners.online import (
     first_move_decision,
     nearest_unvisited,
 )
-from imipath.planners.prior import Prior, resolve_prior
+from imipath.planners.prior import Prior, model_label, resolve_prior
 from imipath.planners.result import PlanResult, Status, gave_up
 from imipath.planners.search.dijkstra import distance_field
 from imipath.registry import registered_name
@@ -373,9 +373,12 @@ class ACOOnline(OnlinePlanner):
         )
 
     def options(self) -> dict[str, Any]:
-        """Options, plus the colony size (recorded in ``PlanResult.info``)."""
+        """Options, plus the colony size (recorded in ``PlanResult.info``); the model by name
+        when the colony fuses the prior (:func:`model_label`)."""
         out = super().options()
         out["ants"], out["iterations"] = budget_size(self.budget)
+        if self.fusion != "none":
+            out["model"] = model_label(self.model)
         return out
 
     def plan(
