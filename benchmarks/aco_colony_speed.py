@@ -28,6 +28,7 @@ os.environ.setdefault("NUMBA_NUM_THREADS", "1")
 os.environ.setdefault("OMP_NUM_THREADS", "1")
 
 import numpy as np  # noqa: E402
+from requires import require  # noqa: E402
 
 from imipath.evaluation.builders import load_suite  # noqa: E402
 from imipath.observe.window import crop_window  # noqa: E402
@@ -64,6 +65,7 @@ def windows(fov: int = 11) -> list[tuple[np.ndarray, tuple[int, int], tuple[int,
 
 def prior_cost(n: int) -> None:
     """Print the window prior's cost per replan and per episode on ``large[:n]``."""
+    require("train")
     import torch
 
     from imipath.planners import make_planner

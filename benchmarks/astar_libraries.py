@@ -29,6 +29,10 @@ import os
 os.environ.setdefault("NUMBA_NUM_THREADS", "1")
 os.environ.setdefault("OMP_NUM_THREADS", "1")
 
+from requires import require  # noqa: E402
+
+require("test")  # networkx and pathfinding
+
 import argparse  # noqa: E402
 import json  # noqa: E402
 import math  # noqa: E402

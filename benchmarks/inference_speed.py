@@ -18,10 +18,14 @@ import platform
 import statistics
 import time
 
-import numpy as np
-import torch
+from requires import require
 
-from imipath.model import (
+require("train")
+
+import numpy as np  # noqa: E402
+import torch  # noqa: E402
+
+from imipath.model import (  # noqa: E402
     PolicyNet,
     build_model,
     count_flops,

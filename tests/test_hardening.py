@@ -1007,3 +1007,53 @@ def test_training_state_without_its_epoch_is_a_checkpoint_error(tmp_path: Path) 
     (tmp_path / STATE_FILE).write_bytes(shipped_checkpoint())  # a model, not a training state
     with pytest.raises(CheckpointError, match="corrupt training state"):
         state_info(tmp_path)
+
+
+# --- a missing extra: one line naming what to install ------------------------------------------
+
+BENCHMARKS = Path(__file__).resolve().parents[1] / "benchmarks"
+
+
+def test_benchmark_without_its_extra_names_it(
+    capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    import importlib.util
+
+    monkeypatch.syspath_prepend(str(BENCHMARKS))
+    from requires import require
+
+    real = importlib.util.find_spec
+    monkeypatch.setattr(
+        importlib.util, "find_spec", lambda name, *a: None if name == "torch" else real(name, *a)
+    )
+    with pytest.raises(SystemExit) as stop:
+        require("viz", "train")
+    assert stop.value.code == 2
+    line = one_error_line(capsys.readouterr().err)
+    assert "torch is not installed" in line and 'pip install "imipath[train]"' in line
+
+
+@pytest.mark.parametrize("script", sorted(p.name for p in BENCHMARKS.glob("*.py")))
+def test_benchmark_scripts_check_their_extras_first(script: str) -> None:
+    """A script that imports an optional package checks its extra before the import (an import
+    under ``try:`` is optional there)."""
+    from imipath.extras import EXTRAS
+
+    optional = {pkg: extra for extra, pkgs in EXTRAS.items() for pkg in pkgs}
+    lines = (BENCHMARKS / script).read_text().splitlines()
+    for i, line in enumerate(lines):
+        words = line.split()
+        optional_here = i > 0 and lines[i - 1].strip() == "try:"
+        if len(words) >= 2 and words[0] in ("import", "from") and words[1] in optional:
+            if optional_here:
+                continue
+            before = "\n".join(lines[:i])
+            assert f'require("{optional[words[1]]}"' in before, (script, line)
+
+
+def test_missing_torch_hint_names_the_cpu_wheel() -> None:
+    from imipath.extras import TORCH_CPU, missing_extra
+
+    readme = (Path(__file__).resolve().parents[1] / "README.md").read_text()
+    assert TORCH_CPU in readme
+    assert f"{TORCH_CPU}, then " in str(missing_extra("train", "torch"))

@@ -20,19 +20,27 @@ from imipath.errors import MissingExtraError
 EXTRAS: dict[str, tuple[str, ...]] = {
     "train": ("torch", "safetensors", "onnx"),
     "viz": ("matplotlib",),
+    "test": ("pytest", "hypothesis", "networkx", "pathfinding"),
 }
 """extra -> the top-level packages it installs (those imported under :func:`needs`)."""
 
 PURPOSE: dict[str, str] = {
     "train": "training, .safetensors checkpoints and ONNX export",
     "viz": "plots",
+    "test": "the test suite and the comparisons with other libraries",
 }
 """extra -> what it is needed for (used in the error message)."""
 
+TORCH_CPU = "pip install torch==2.13.0 --index-url https://download.pytorch.org/whl/cpu"
+"""The CPU build of torch, installed before an extra that needs it (a plain ``torch``
+requirement pulls the multi-GB CUDA build on Linux)."""
+
 
 def install_hint(extra: str) -> str:
-    """The pip command that installs ``extra``, e.g. ``pip install "imipath[train]"``."""
-    return f'pip install "imipath[{extra}]"'
+    """The pip command that installs ``extra``, e.g. ``pip install "imipath[viz]"``; for an
+    extra with torch, the CPU wheel's command first."""
+    command = f'pip install "imipath[{extra}]"'
+    return f"{TORCH_CPU}, then {command}" if "torch" in EXTRAS[extra] else command
 
 
 def missing_extra(extra: str, package: str) -> MissingExtraError:
