@@ -1057,3 +1057,25 @@ def test_missing_torch_hint_names_the_cpu_wheel() -> None:
     readme = (Path(__file__).resolve().parents[1] / "README.md").read_text()
     assert TORCH_CPU in readme
     assert f"{TORCH_CPU}, then " in str(missing_extra("train", "torch"))
+
+
+# --- bench: what its listing and its table say --------------------------------------------------
+
+
+def test_bench_list_says_whether_the_data_folder_is_there(
+    capsys: pytest.CaptureFixture[str], tmp_path: Path
+) -> None:
+    code, out, _ = run_cli(capsys, "bench", "--list", "--data-dir", str(tmp_path))
+    assert code == 0
+    assert "paper_large" in out and "data found" in out and "needs ../shared/data" not in out
+    code, out, _ = run_cli(capsys, "bench", "--list", "--data-dir", str(tmp_path / "none"))
+    assert "data missing" in out and "not found: pass --data-dir DIR" in out
+
+
+def test_bench_without_a_reference_says_why_apl_p_is_empty(
+    capsys: pytest.CaptureFixture[str], tmp_path: Path
+) -> None:
+    code, out, _ = run_cli(capsys, *bench_one(tmp_path / "a"))
+    assert code == 0 and "APL_p is empty" in out and "--reference" in out
+    code, out, _ = run_cli(capsys, *bench_one(tmp_path / "b"), "--reference", "astar_global")
+    assert code == 0 and "APL_p is empty" not in out

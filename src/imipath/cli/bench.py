@@ -49,21 +49,29 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(run=run)
 
 
-def _list() -> str:
+def _list(data_dir: str | None) -> str:
+    """The suites, one line each; the data suites say whether their data folder is there."""
+    from pathlib import Path
+
+    from imipath.data.sources import default_data_dir
     from imipath.evaluation.suites import list_suites, suite_spec
 
+    folder = Path(data_dir) if data_dir is not None else default_data_dir()
+    data = "data found" if folder.is_dir() else "data missing"
     names = list_suites()
     width = max(len(n) for n in names)
     lines = []
     for name in names:
         spec = suite_spec(name)
-        where = "needs ../shared/data" if spec.needs_data else "stored"
-        lines.append(f"{name:<{width}}  v{spec.version}  {where:<20}  {spec.description}")
+        where = data if spec.needs_data else "stored"
+        lines.append(f"{name:<{width}}  v{spec.version}  {where:<12}  {spec.description}")
     from imipath.evaluation.dynamic import DYNAMIC_SUITE, DYNAMIC_SUITE_VERSION, SUITE_DESCRIPTION
 
     lines.append(
-        f"{DYNAMIC_SUITE:<{width}}  v{DYNAMIC_SUITE_VERSION}  {'stored':<20}  {SUITE_DESCRIPTION}"
+        f"{DYNAMIC_SUITE:<{width}}  v{DYNAMIC_SUITE_VERSION}  {'stored':<12}  {SUITE_DESCRIPTION}"
     )
+    state = "found" if folder.is_dir() else "not found: pass --data-dir DIR"
+    lines.append(f"(data suites are built from the data folder {folder}: {state})")
     return "\n".join(lines)
 
 
@@ -74,7 +82,7 @@ def run(args: argparse.Namespace) -> int:
     from imipath.evaluation.runner import run_bench, shared_options
 
     if args.list:
-        print(_list())
+        print(_list(args.data_dir))
         return EXIT_OK
     require_options(args, "bench", ("suite", "planners", "out"), " (or --list to see the suites)")
     if args.suite == "dynamic":
@@ -100,4 +108,9 @@ def run(args: argparse.Namespace) -> int:
         executor=executor_arg(args),
     )
     print(summary.to_markdown(), end="")
+    if args.reference is None:
+        print(
+            "(APL_p is empty: it marks each planner against the one --reference names; "
+            "pass --reference NAME to fill it)"
+        )
     return EXIT_OK
