@@ -8,7 +8,7 @@ EXIT_BAD_INPUT = 2
 """Bad input: one line on stderr says what is wrong."""
 
 EXIT_NOT_SOLVED = 3
-"""A query that was not solved (``no_path``, ``max_steps``, ``collision``)."""
+"""A query that was not solved (``no_path``, ``stalled``, ``max_steps``, ``collision``)."""
 
 EXIT_INTERRUPTED = 130
 """Interrupted (Ctrl-C)."""
