@@ -26,6 +26,9 @@ any exception, is a failure, listed with what reproduces it.
 
 The report (``--out``, rewritten every ``--flush`` maps and at the end, also on Ctrl-C or SIGTERM)
 holds the counts so far; the exit code is 0 when there was no failure, 1 otherwise.
+
+``--target specs|scenes|bench`` fuzzes hostile inputs instead (planner specs, scene files, bench
+folders to resume; docs/robustness.md): each must be refused with an ImipathError or work.
 """
 
 from __future__ import annotations
@@ -272,6 +275,10 @@ def check_result(
         return f"expansions {result.expansions}, time_s {result.time_s}"
     if complete and reachable and not result.solved:
         return f"a complete planner answered {result.status.value} on a reachable goal"
+    if result.status is Status.NO_PATH and reachable:
+        return "no_path on a reachable goal (a planner that gives up there has stalled)"
+    if result.status is Status.STALLED and not reachable:
+        return "stalled on an unreachable goal (that is no_path)"
     return None
 
 
@@ -375,6 +382,234 @@ def _run_query(
         report.failures.append({**where, "error": why})
 
 
+# --- inputs: planner specs, scene files, bench folders ------------------------------------------
+
+HOSTILE_NUMBERS = ("9" * 400, "-" + "9" * 400, "1e308", "-1e308", "nan", "inf", "-1", "0",
+                   "2047", "99999", "1e-320", "0x10", "1_000")  # fmt: skip
+HOSTILE_TEXT = ("", "true", "none", "x" * 5000, "\u00e9\u4e2d", "@", "=", "a=b", " 1", "\x00")
+HOSTILE_JSON: tuple[Any, ...] = (None, True, False, -1, 0, 10**400, 1e308, -1e308, "", "x" * 10**4,
+                                 [], {}, [True, 5], [5, 1.5], [[5, 1]], [1e400, 0], [-1, -1],
+                                 [10**6, 0], list(range(5)))  # fmt: skip
+OBSTACLE_EDITS: tuple[dict[str, Any], ...] = (
+    {"mode": "random_walk", "start": [5, 2], "steps": 10**9, "seed": 0},
+    {"mode": "random_walk", "start": [5, 2], "steps": True, "seed": 0},
+    {"mode": "random_walk", "start": [0, 0], "steps": 3, "seed": 0},
+    {"mode": "loop", "cells": [[5, 1], [5, 3]]},
+    {"mode": "bounce", "cells": [[5, 2]] * 100_001},
+    {"mode": "teleport", "cells": [[5, 2]]},
+    {"mode": "once", "cells": [[5, 2], [5, 3], [5, 4]]},
+)
+"""Hostile values the input fuzzers draw from (options, JSON fields, obstacles)."""
+
+
+@dataclasses.dataclass
+class InputReport:
+    """Counts of one input fuzz run: inputs accepted, refused with an ImipathError, failures."""
+
+    target: str
+    cases: int = 0
+    accepted: int = 0
+    refused: int = 0
+    failures: list[dict[str, Any]] = dataclasses.field(default_factory=list)
+
+    def line(self) -> str:
+        """One line of counts."""
+        return (
+            f"{self.target}: {self.cases} cases, {self.accepted} accepted, {self.refused} refused "
+            f"with an ImipathError, {len(self.failures)} failures"
+        )
+
+
+def _judge(report: InputReport, case: dict[str, Any], run: Callable[[], str | None]) -> None:
+    """Run one case: ``run`` returns why an accepted input gave a bad result (None: fine); an
+    ImipathError is a refusal; any other exception, or a numpy warning, is a failure."""
+    import warnings
+
+    report.cases += 1
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("error", RuntimeWarning)
+            why = run()
+    except ImipathError:
+        report.refused += 1
+        return
+    except Exception as exc:  # noqa: BLE001 - any other exception is what we hunt for
+        if isinstance(exc.__cause__ or exc.__context__, KeyboardInterrupt):
+            raise KeyboardInterrupt from exc
+        report.failures.append({**case, "error": f"{type(exc).__name__}: {str(exc)[:300]}"})
+        return
+    report.accepted += 1
+    if why is not None:
+        report.failures.append({**case, "error": why})
+
+
+def draw_spec(rng: np.random.Generator) -> str:
+    """A planner spec: a registered name (sometimes misspelt), then zero to two ``@key=value``
+    with the planner's own keys (sometimes unknown ones) and hostile values."""
+    from imipath.planners import planner_options
+
+    name = str(rng.choice(available_planners()))
+    keys = sorted(planner_options(name) or {}) or ["fov"]
+    parts = [name if rng.random() > 0.05 else name[:-1] + "_"]
+    for _ in range(int(rng.integers(0, 3))):
+        key = str(rng.choice(keys)) if rng.random() > 0.1 else "no_such_option"
+        pool = HOSTILE_NUMBERS if rng.random() < 0.7 else HOSTILE_TEXT
+        parts.append(f"{key}={rng.choice(pool)}")
+    return "@".join(parts)
+
+
+def fuzz_specs(seed: int, count: int) -> InputReport:
+    """``count`` drawn specs: each is refused with an ImipathError, or plans a 5x5 map to a
+    legal result without a numpy warning."""
+    report = InputReport("specs")
+    grid = np.zeros((5, 5), dtype=bool)
+    query = Query("corners", (0, 0), (4, 4), True)
+    for child in np.random.SeedSequence(seed).spawn(count):
+        rng = np.random.default_rng(child)
+        spec = draw_spec(rng)
+
+        def run(spec: str = spec, rng: np.random.Generator = rng) -> str | None:
+            planner = make_planner(spec)
+            if not hasattr(planner, "plan"):
+                return None
+            result = planner.plan(grid, query.start, query.goal, rng=rng)
+            cc = bool(getattr(planner, "corner_cutting", False))
+            return check_result(
+                grid, query, result, corner_cutting=cc, reachable=True, complete=False
+            )
+
+        _judge(report, {"spec": spec[:300]}, run)
+    return report
+
+
+def mutate_scene(data: dict[str, Any], rng: np.random.Generator) -> str:
+    """The text of a scene file with one hostile change: a field replaced or removed, an
+    obstacle swapped for a hostile one, deep nesting, or the text cut or spoilt."""
+    data = json.loads(json.dumps(data))
+    kind = int(rng.integers(6))
+    if kind == 0:
+        data[str(rng.choice(sorted(data)))] = HOSTILE_JSON[int(rng.integers(len(HOSTILE_JSON)))]
+    elif kind == 1:
+        del data[str(rng.choice(sorted(data)))]
+    elif kind == 2:
+        data["obstacles"] = [OBSTACLE_EDITS[int(rng.integers(len(OBSTACLE_EDITS)))]]
+    elif kind == 3:
+        depth = int(rng.choice([10, 1000, 100_000]))
+        return json.dumps(data).replace('"map": [', '"map": ' + "[" * depth, 1)
+    text = json.dumps(data)
+    if kind == 4:
+        return text[: int(rng.integers(len(text)))]
+    if kind == 5:
+        at = int(rng.integers(len(text)))
+        return text[:at] + str(rng.choice(["\udcff", "\x00", "}", "NaN", "\ufeff"])) + text[at:]
+    return text
+
+
+def fuzz_scenes(seed: int, count: int, scene: Path) -> InputReport:
+    """``count`` spoilt copies of ``scene``: each is refused with a SceneError (an
+    ImipathError), or read to a scene that writes back and reads again to itself."""
+    import tempfile
+
+    from imipath.grid.scene import read_scene, scene_to_dict, write_scene
+
+    report = InputReport("scenes")
+    data = json.loads(scene.read_text())
+    with tempfile.TemporaryDirectory() as folder:
+        path = Path(folder) / "scene.json"
+        for child in np.random.SeedSequence(seed).spawn(count):
+            text = mutate_scene(data, np.random.default_rng(child))
+            path.write_bytes(text.encode("utf-8", "surrogateescape"))
+
+            def run() -> str | None:
+                read = scene_to_dict(read_scene(path))
+                again = read_scene(write_scene(Path(folder) / "again.json", read_scene(path)))
+                same = scene_to_dict(again) == read
+                return None if same else "a scene written back reads differently"
+
+            _judge(report, {"scene": text[:300]}, run)
+    return report
+
+
+def mutate_bench(folder: Path, rng: np.random.Generator) -> str:
+    """Spoil one file of a finished bench folder; returns what was done."""
+    name = str(rng.choice(["instances.csv", "instances.csv", "config.json"]))
+    path = folder / name
+    data = path.read_bytes()
+    lines = data.split(b"\n")
+    kind = int(rng.integers(6))
+    if kind == 0:
+        data = data[: int(rng.integers(len(data)))]
+    elif kind == 1:
+        at = int(rng.integers(len(data) + 1))
+        noise = bytes(rng.integers(0, 256, int(rng.integers(1, 8)), dtype=np.uint8))
+        data = data[:at] + noise + data[at:]
+    elif kind == 2 and len(lines) > 2:
+        data = b"\n".join([*lines[:2], lines[1], *lines[2:]])
+    elif kind == 3 and len(lines) > 1:
+        cells = lines[1].split(b",")
+        value = rng.choice([*HOSTILE_NUMBERS[:8], "", "large", "solved", "x" * 300])
+        cells[int(rng.integers(len(cells)))] = str(value).encode()
+        data = b"\n".join([lines[0], b",".join(cells), *lines[2:]])
+    elif kind == 4:
+        data = b"\xef\xbb\xbf" + data
+    else:
+        data = b""
+    path.write_bytes(data)
+    return f"{name}: edit {kind}"
+
+
+def fuzz_bench(seed: int, count: int, folder: Path) -> InputReport:
+    """``count`` spoilt copies of a finished one-row bench folder, each resumed: refused with
+    an ImipathError and every file left as it was, or resumed to a folder whose rows read
+    back."""
+    import shutil
+
+    from imipath.evaluation.builders import load_suite
+    from imipath.evaluation.runner import read_instances, run_bench
+
+    report = InputReport("bench")
+    suite = load_suite("small").head(1)
+    pristine = folder / "pristine"
+    run_bench(suite, ["astar_global"], pristine)
+    for i, child in enumerate(np.random.SeedSequence(seed).spawn(count)):
+        run_dir = folder / f"run{i}"
+        shutil.copytree(pristine, run_dir)
+        edit = mutate_bench(run_dir, np.random.default_rng(child))
+        before = {p.name: p.read_bytes() for p in run_dir.iterdir()}
+
+        def run(run_dir: Path = run_dir, before: dict[str, bytes] = before) -> str | None:
+            try:
+                run_bench(suite, ["astar_global"], run_dir)
+            except ImipathError:
+                if {p.name: p.read_bytes() for p in run_dir.iterdir()} != before:
+                    return "a refused resume changed the folder"
+                raise
+            rows = read_instances(run_dir / "instances.csv", suite="small")
+            return None if len(rows) == 1 else f"{len(rows)} rows after the resume"
+
+        _judge(report, {"bench": edit}, run)
+    return report
+
+
+INPUT_TARGETS = ("specs", "scenes", "bench")
+"""What ``--target`` fuzzes besides maps."""
+
+SCENE = Path(__file__).resolve().parents[1] / "examples" / "scenes" / "crossing.json"
+"""The scene the scene fuzzer spoils."""
+
+
+def fuzz_inputs(target: str, seed: int, count: int) -> InputReport:
+    """``count`` hostile inputs of ``target`` (one of :data:`INPUT_TARGETS`)."""
+    import tempfile
+
+    if target == "specs":
+        return fuzz_specs(seed, count)
+    if target == "scenes":
+        return fuzz_scenes(seed, count, SCENE)
+    with tempfile.TemporaryDirectory() as folder:
+        return fuzz_bench(seed, count, Path(folder))
+
+
 def _plain(value: Any) -> Any:
     """numpy scalars as Python numbers (JSON), anything else as its repr."""
     return value.item() if isinstance(value, np.generic) else repr(value)
@@ -400,7 +635,20 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--planners", metavar="A,B,...", help="default: every registered one")
     parser.add_argument("--out", type=Path, help="write the JSON report here")
     parser.add_argument("--flush", type=int, default=25, help="rewrite --out every N maps (25)")
+    parser.add_argument(
+        "--target",
+        choices=("maps", *INPUT_TARGETS),
+        default="maps",
+        help="maps (default: planners on random maps), or hostile inputs: planner specs, scene "
+        "files, bench folders (--count cases)",
+    )
     args = parser.parse_args(argv)
+    if args.target != "maps":
+        inputs = fuzz_inputs(args.target, args.seed, args.count)
+        print(inputs.line())
+        for failure in inputs.failures[:20]:
+            print(json.dumps(failure, default=_plain))
+        return 0 if not inputs.failures else 1
     low, high = (int(v) for v in args.sizes.split(":"))
     if not 5 <= low <= high or args.seed < 0 or args.count < 1:
         parser.error("need 5 <= LOW <= HIGH, --seed >= 0 and --count >= 1")

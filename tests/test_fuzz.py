@@ -94,3 +94,28 @@ def test_the_checker_rejects_bad_results(
     reason_given = why(result(path, status, **extra), complete=complete)
     assert reason_given is not None and reason in reason_given
     assert why(result([(0, 0), (1, 0), (2, 0), (2, 1)]), complete=True) is None
+
+
+@pytest.mark.parametrize(("target", "count"), [("specs", 40), ("scenes", 40), ("bench", 12)])
+def test_hostile_inputs_are_refused_with_a_typed_error_or_work(
+    fuzz: ModuleType, target: str, count: int
+) -> None:
+    report = fuzz.fuzz_inputs(target, 0, count)
+    assert report.failures == []
+    assert report.cases == count and report.accepted > 0 and report.refused > 0
+
+
+def test_a_stall_and_a_proof_are_told_apart(fuzz: ModuleType) -> None:
+    grid = np.zeros((3, 3), dtype=bool)
+    query = fuzz.Query("random", (0, 0), (2, 2), True)
+
+    def why(status: Status, reachable: bool) -> str | None:
+        out: str | None = fuzz.check_result(
+            grid, query, result([(0, 0)], status), corner_cutting=False, reachable=reachable,
+            complete=False,
+        )  # fmt: skip
+        return out
+
+    assert "stalled" in str(why(Status.NO_PATH, True))
+    assert "no_path" in str(why(Status.STALLED, False))
+    assert why(Status.STALLED, True) is None and why(Status.NO_PATH, False) is None
