@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 from oracle import LinearPrior, solvable_instance
 
-from imipath.planners import Planner, make_planner
+from imipath.planners import Planner, Status, make_planner
 
 FOV = 7
 
@@ -75,7 +75,10 @@ def check_no_peeking(planner: Planner, seed: int) -> None:
     other[start] = other[goal] = False
     assert (other != grid).any()
     second = planner.plan(other, start, goal, rng=np.random.default_rng(seed))
-    assert second.status == first.status
+    # stalled or no_path is judged on the true map after the planner gave up: the flipped cells
+    # may close the last path, the planner's moves stay the same
+    gave_up = {Status.STALLED, Status.NO_PATH}
+    assert second.status == first.status or {first.status, second.status} <= gave_up
     assert second.path == first.path
     assert second.expansions == first.expansions
     assert second.replans == first.replans
