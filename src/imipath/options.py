@@ -26,12 +26,14 @@ from __future__ import annotations
 
 import dataclasses
 import functools
+import importlib
 import inspect
 import math
 import re
+import sys
 import types
 import typing
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -41,6 +43,12 @@ from imipath.errors import ConfigError
 
 _KEY = "imipath.option"
 """Field-metadata key of a :class:`Bounds`."""
+
+INT_MAX = 2**63 - 1
+"""Largest magnitude of an integer option, declared range or not: what compiled code holds."""
+
+WEIGHT_MAX = 1e6
+"""Upper bound of the cost weights (``rho``, ``mu``, ...): larger ones overflow the costs."""
 
 
 @dataclass(frozen=True)
@@ -151,12 +159,18 @@ def check_value(name: str, value: Any, hint: Any, bounds: Bounds | None = None) 
     elif base is int:
         if isinstance(value, bool | np.bool_) or not isinstance(value, int | np.integer):
             raise ConfigError(f"{name} must be {_kind(base, bounds)}, got {value!r}")
-        _check_range(name, float(value), base, bounds, value)
+        number = int(value)  # compared exactly: float() overflows past 1e308
+        _check_range(name, number, base, bounds, value)
+        if abs(number) > INT_MAX:
+            raise ConfigError(
+                f"{name} must be at most 2**63 - 1 in magnitude, got {short_repr(number)}"
+            )
     elif base is float:
         if isinstance(value, bool | np.bool_) or not isinstance(value, int | float | np.number):
             raise ConfigError(f"{name} must be {_kind(base, bounds)}, got {value!r}")
-        if not math.isfinite(float(value)):
-            raise ConfigError(f"{name} must be finite, got {value!r}")
+        huge = isinstance(value, int) and abs(value) > INT_MAX  # float() would overflow
+        if huge or not math.isfinite(float(value)):
+            raise ConfigError(f"{name} must be finite, got {short_repr(value)}")
         _check_range(name, float(value), base, bounds, value)
     elif base is str and not isinstance(value, str):
         raise ConfigError(f"{name} must be a string, got {value!r}")
@@ -165,7 +179,7 @@ def check_value(name: str, value: Any, hint: Any, bounds: Bounds | None = None) 
 def describe(cls: type) -> list[OptionDoc]:
     """The options of a dataclass, in field order, with their help from the docstring."""
     hints = _hints(cls)
-    docs = field_docs(cls)
+    docs = field_help(cls)
     out = []
     for f in dataclasses.fields(cls):
         if not f.init:
@@ -179,18 +193,43 @@ def describe(cls: type) -> list[OptionDoc]:
                 type=_type_text(hint),
                 default=default,
                 constraint=bounds.text() if bounds is not None else "",
-                help=plain_text(docs.get(f.name, "")),
+                help=docs.get(f.name, ""),
             )
         )
     return out
 
 
 _ROLE = re.compile(r":\w+:`~?(?:[\w.]*\.)?([^`]+)`")
+_DATA = re.compile(r":data:`~?(([\w.]*\.)?(\w+))`")
 
 
-def plain_text(doc: str) -> str:
-    """Docstring markup made plain for a terminal: ``:role:`~a.b.C``` -> ``C``, no backticks."""
-    return _ROLE.sub(r"\1", doc).replace("``", "")
+def plain_text(doc: str, namespace: Mapping[str, Any] | None = None) -> str:
+    """Docstring markup made plain for a terminal: a ``:data:`` constant becomes its value
+    (``:data:`VARIANTS``` -> ``as, eas, ...``; looked up in ``namespace``, or by its dotted
+    path), any other ``:role:`~a.b.C``` becomes ``C``; no backticks."""
+    return _ROLE.sub(r"\1", _DATA.sub(lambda m: _constant(m, namespace or {}), doc)).replace(
+        "``", ""
+    )
+
+
+def _constant(match: re.Match[str], namespace: Mapping[str, Any]) -> str:
+    """The value of the constant a ``:data:`` reference names, as help text writes it."""
+    path, module, name = match.groups()
+    try:
+        value = getattr(importlib.import_module(module[:-1]), name) if module else namespace[name]
+    except (ImportError, AttributeError, KeyError):
+        return match.group(0)
+    if isinstance(value, tuple | list | frozenset | set):
+        return ", ".join(map(str, value))
+    return str(value) if isinstance(value, str | int | float) else match.group(0)
+
+
+def field_help(cls: type) -> dict[str, str]:
+    """Field name -> its help line: :func:`field_docs` made plain, constants as their values."""
+    namespace: dict[str, Any] = {}
+    for klass in reversed(cls.__mro__):
+        namespace.update(vars(sys.modules.get(klass.__module__, types.ModuleType("none"))))
+    return {k: plain_text(v, namespace) for k, v in field_docs(cls).items()}
 
 
 _ATTR = re.compile(r"^(\s*)(\w+)(?:\s*\([^)]*\))?:\s*(.*)$")
@@ -235,7 +274,13 @@ def _attributes_section(doc: str) -> dict[str, str]:
 
 def _check_range(name: str, value: float, base: type, bounds: Bounds | None, raw: Any) -> None:
     if bounds is not None and not bounds.admits(value):
-        raise ConfigError(f"{name} must be {_kind(base, bounds)}, got {raw!r}")
+        raise ConfigError(f"{name} must be {_kind(base, bounds)}, got {short_repr(raw)}")
+
+
+def short_repr(value: Any) -> str:
+    """``repr(value)``, a long one cut to its ends (a 400-digit integer fits a message line)."""
+    text = repr(value)
+    return text if len(text) <= 40 else f"{text[:12]}...{text[-12:]} ({len(text)} characters)"
 
 
 def _kind(base: Any, bounds: Bounds | None) -> str:
@@ -276,12 +321,16 @@ def _type_text(hint: Any) -> str:
 
 
 __all__ = [
+    "INT_MAX",
+    "WEIGHT_MAX",
     "Bounds",
     "OptionDoc",
     "check_value",
     "describe",
     "field_docs",
+    "field_help",
     "option",
     "plain_text",
+    "short_repr",
     "validate",
 ]

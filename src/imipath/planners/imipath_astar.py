@@ -74,7 +74,7 @@ from imipath.grid.core import Cell, move_allowed, validate_grid, validate_query
 from imipath.grid.moves import MOVES, octile
 from imipath.grid.paths import path_length
 from imipath.observe.window import WindowView, check_fov
-from imipath.options import option, validate
+from imipath.options import WEIGHT_MAX, option, validate
 from imipath.planners.astar_local import ESCAPES, make_recovery
 from imipath.planners.online import (
     LocalContext,
@@ -84,7 +84,7 @@ from imipath.planners.online import (
     first_move_decision,
     nearest_unvisited,
 )
-from imipath.planners.prior import Prior
+from imipath.planners.prior import Prior, model_label
 from imipath.planners.prior_cache import CacheStats, PriorCache, check_model, load_prior
 from imipath.planners.recovery import cue_stale
 from imipath.planners.result import PlanResult, Status
@@ -122,7 +122,7 @@ class ImiPathAStarLocalPlanner:
         mu: weight on the prior term.
         eps: inside the log of ``f3``.
         fusion: one of :data:`FUSIONS`.
-        escape: one of :data:`ESCAPE_OPTIONS` (see the module docstring).
+        escape: one of :data:`ESCAPE_OPTIONS` (docs/imipath_astar.md).
         lookahead: states per prior call on a cache miss (1 = no speculation).
         cache: keep the per-episode memo (False only to measure what it saves).
         visit_weight: ``escape="prior"``: added to a move's prior term per earlier visit of the
@@ -330,7 +330,7 @@ class ImiPathAStarLocal(OnlinePlanner):
     """ImiPath_A*_Local under the ``fov x fov`` view (registry name ``imipath_astar_local``).
 
     Attributes:
-        fov: window size, odd, >= 3 (the paper: 11; must match the model's).
+        fov: window size, odd, 3..2047 (the paper: 11; must match the model's).
         memory: knowledge mode (``"none"``, the paper, or ``"seen"``); it changes ``state_m``'s
             obstacle channel (the belief window at ``m``), not the searched window.
         max_steps: move budget per episode; ``None`` = ``H * W``.
@@ -346,8 +346,8 @@ class ImiPathAStarLocal(OnlinePlanner):
             seen cell while the goal cue is stale), ``"none"`` (the paper; registered as
             ``imipath_astar_local_paper``), ``"unvisited"`` (A*_Local's option: when ``g_local``
             was visited, head for the closest reachable unvisited window cell) or ``"prior"``
-            (beyond the paper: the prior's best move while the cue is stale; see the module
-            docstring).
+            (beyond the paper: the prior's best move while the cue is stale; see
+            docs/imipath_astar.md).
         lookahead: states per prior call on a cache miss (1 = evaluate only the expanded node).
         visit_weight: with ``escape="prior"``, the prior's choice of move adds this much per
             earlier visit of the cell the move enters (beyond the paper; 0 = the prior alone).
@@ -365,13 +365,13 @@ class ImiPathAStarLocal(OnlinePlanner):
     """
 
     model: str | Prior | None = None
-    rho: float = option(0.5, ge=0)
-    mu: float = option(0.5, ge=0)
+    rho: float = option(0.5, ge=0, le=WEIGHT_MAX)
+    mu: float = option(0.5, ge=0, le=WEIGHT_MAX)
     eps: float = option(1e-6, gt=0, lt=1)
     fusion: str = option("f3", choices=FUSIONS)
     escape: str = option("seen", choices=ESCAPE_OPTIONS)
     lookahead: int = option(1, ge=1, le=64)
-    visit_weight: float = option(0.5, ge=0)
+    visit_weight: float = option(0.5, ge=0, le=WEIGHT_MAX)
     recovery_prior: bool = False
     local_goal: str = option("paper", choices=LOCAL_GOALS)
     accumulate: bool = False
@@ -403,11 +403,8 @@ class ImiPathAStarLocal(OnlinePlanner):
         )
 
     def options(self) -> dict[str, Any]:
-        """Options as a JSON-ready dict (a prior object is recorded by its type name)."""
-        opts = super().options()
-        if opts["model"] is not None and not isinstance(opts["model"], str):
-            opts["model"] = type(opts["model"]).__name__
-        return opts
+        """Options as a JSON-ready dict, the model by name (:func:`model_label`)."""
+        return {**super().options(), "model": model_label(self.model)}
 
     def plan(
         self, grid: np.ndarray, start: Cell, goal: Cell, *, rng: np.random.Generator | None = None
@@ -448,8 +445,8 @@ class ImiPathAStarGlobal:
     fov: int = 11
     corner_cutting: bool = False
     model: str | Prior | None = None
-    rho: float = option(0.5, ge=0)
-    mu: float = option(0.5, ge=0)
+    rho: float = option(0.5, ge=0, le=WEIGHT_MAX)
+    mu: float = option(0.5, ge=0, le=WEIGHT_MAX)
     eps: float = option(1e-6, gt=0, lt=1)
     fusion: str = option("f3", choices=FUSIONS)
     lookahead: int = option(1, ge=1, le=64)

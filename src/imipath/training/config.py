@@ -52,7 +52,7 @@ class TrainConfig:
             on any other), ``"soft"`` (uniform over the moves that keep an optimal path; beyond
             the paper) or ``"onehot"`` (the expert's move, the paper). See
             :func:`resolve_target`.
-        soft_any_expert: opt-in for ``"soft"`` targets on a dataset whose expert is not in
+        soft_any_expert: opt-in for ``"soft"`` targets on a dataset whose expert is not one of
             :data:`SOFT_EXPERTS` (they relabel its samples with Dijkstra's optimal moves).
         augment: draw one of the 8 D4 symmetries per sample and step (exact for this encoder).
         val_fraction: when the dataset has no ``val`` split, this share of the training maps
@@ -169,7 +169,7 @@ class TrainConfig:
             data = json.loads(p.read_text(encoding="utf-8"))
         except FileNotFoundError:
             raise ConfigError(f"config file not found: {p}") from None
-        except (OSError, ValueError) as exc:
+        except (OSError, ValueError, RecursionError) as exc:
             raise ConfigError(f"config file {p} is not valid JSON: {exc}") from None
         if not isinstance(data, dict):
             raise ConfigError(f"config file {p} must hold a JSON object of training options")
