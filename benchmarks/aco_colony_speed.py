@@ -45,7 +45,7 @@ from imipath.planners.aco.rules import (  # noqa: E402
     variant_rules,
 )
 from imipath.planners.online import local_goal, window_reachable  # noqa: E402
-from imipath.planners.search.astar import pad_grid  # noqa: E402
+from imipath.search.astar import pad_grid  # noqa: E402
 
 
 def windows(fov: int = 11) -> list[tuple[np.ndarray, tuple[int, int], tuple[int, int]]]:
@@ -68,10 +68,10 @@ def prior_cost(n: int) -> None:
 
     from imipath.planners import make_planner
     from imipath.planners.aco import fusion, planners
-    from imipath.planners.prior import resolve_prior
+    from imipath.prior import resolve
 
     torch.set_num_threads(1)
-    resolve_prior(None)  # load the network once, under one thread
+    resolve(None)  # load the network once, under one thread
     instances = load_suite("large").head(n).instances
     print(f"first {n} instances of large, one thread, ONNX Runtime: seconds per episode (mean)")
     names = ("pfaco", "imipath_pfaco", "imipath_pfaco_agent")

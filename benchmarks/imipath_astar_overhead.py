@@ -26,8 +26,7 @@ import numpy as np
 from imipath.evaluation.builders import load_suite
 from imipath.planners.imipath_astar import ImiPathAStarLocalPlanner
 from imipath.planners.online import run_episode
-from imipath.planners.prior import Prior
-from imipath.planners.prior_cache import load_prior
+from imipath.prior import Prior, resolve
 
 CONFIGS: tuple[tuple[str, dict[str, Any]], ...] = (
     ("cache, lookahead 1", {"cache": True, "lookahead": 1}),
@@ -84,7 +83,7 @@ def main(argv: list[str] | None = None) -> int:
     model = args.model or _default_model()
     suite = load_suite(args.suite)
     instances = suite.instances[: args.limit] if args.limit else suite.instances
-    prior = _TimedPrior(load_prior(None if model == "default" else model, 11))
+    prior = _TimedPrior(resolve(None if model == "default" else model, 11))
     first = instances[0]  # warm-up (compilation, first network call)
     run_episode(first.grid, first.start, first.goal, ImiPathAStarLocalPlanner(prior), name="w")
     print(f"suite {args.suite} ({len(instances)} episodes), model {model}, escape {args.escape}\n")

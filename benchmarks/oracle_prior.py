@@ -1,7 +1,7 @@
 """An ORACLE decision prior for ImiPath_A*_Local: the bound on what any network can give.
 
 phi(. | state_m) is uniform over the moves that keep a shortest path to the goal on the TRUE map
-(the exact cost-to-go of :func:`~imipath.planners.search.dijkstra.distance_field`), and ~0
+(the exact cost-to-go of :func:`~imipath.search.dijkstra.distance_field`), and ~0
 elsewhere.
 It reads the map the agent cannot see, so it is an upper bound only, never a planner: it is not
 registered, and lives with the benchmarks. The search, the fusion rule, the recovery and every
@@ -24,8 +24,8 @@ from imipath.observe.encode import ObservationEncoder
 from imipath.planners.imipath_astar import ImiPathAStarLocal, ImiPathAStarLocalPlanner
 from imipath.planners.online import LocalContext
 from imipath.planners.result import PlanResult
-from imipath.planners.search.dijkstra import distance_field, optimal_moves
-from imipath.planners.search.prior_astar import StateFn
+from imipath.search.dijkstra import distance_field, optimal_moves
+from imipath.search.prior_astar import StateFn
 
 
 class OraclePrior:

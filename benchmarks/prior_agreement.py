@@ -26,9 +26,9 @@ from imipath.observe.window import WindowView
 from imipath.planners import make_planner
 from imipath.planners.imipath_astar import ImiPathAStarLocal, ImiPathAStarLocalPlanner
 from imipath.planners.online import LocalContext
-from imipath.planners.prior import Prior
-from imipath.planners.search.dijkstra import distance_field, optimal_moves
-from imipath.planners.search.prior_astar import StateFn
+from imipath.prior import Prior
+from imipath.search.dijkstra import distance_field, optimal_moves
+from imipath.search.prior_astar import StateFn
 
 
 class Probe(ImiPathAStarLocalPlanner):

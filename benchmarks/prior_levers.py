@@ -38,7 +38,7 @@ from imipath.evaluation.builders import load_suite
 from imipath.planners import make_planner
 from imipath.planners.imipath_astar import ImiPathAStarLocal
 from imipath.planners.result import PlanResult, Status
-from imipath.planners.search.astar import astar
+from imipath.search.astar import astar
 
 ORACLE = "oracle:"
 

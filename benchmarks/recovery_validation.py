@@ -35,7 +35,7 @@ from imipath.planners.astar_local import AStarLocalPlanner
 from imipath.planners.online import LocalPlanner, run_episode
 from imipath.planners.recovery import SeenRecovery
 from imipath.planners.result import Status
-from imipath.planners.search.astar import astar
+from imipath.search.astar import astar
 
 VALIDATION_TAG = 7_000_000
 """Seed tag of the generated validation instances (the evaluation suites use 0xE7A1)."""

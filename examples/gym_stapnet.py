@@ -9,9 +9,9 @@ import gymnasium as gym
 import numpy as np
 
 import imipath.envs  # noqa: F401  (registers imipath/GridNav-v0)
-from imipath.planners.prior import resolve_prior
+from imipath.prior import resolve
 
-prior = resolve_prior("default")  # the shipped STAPNet: fov 11, gamma 0.9, polar cues
+prior = resolve("default")  # the shipped STAPNet: fov 11, gamma 0.9, polar cues
 env = gym.make("imipath/GridNav-v0", size=32)  # maps of the MP-dataset families
 for seed in range(10):
     obs, info = env.reset(seed=seed)

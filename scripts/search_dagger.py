@@ -36,7 +36,7 @@ from imipath.model.prior import NetworkPrior
 from imipath.model.shipped import resolve_checkpoint
 from imipath.planners import make_planner
 from imipath.planners.imipath_astar import ImiPathAStarLocal
-from imipath.planners.search.dijkstra import distance_field, optimal_moves
+from imipath.search.dijkstra import distance_field, optimal_moves
 from imipath.training.validate import soft_cross_entropy
 
 ROOT = Path(__file__).resolve().parents[1]

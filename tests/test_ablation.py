@@ -29,7 +29,7 @@ SQRT2 = math.sqrt(2.0)
 def test_as_expert_demonstrates_legal_paths_no_shorter_than_optimal() -> None:
     from imipath.data.experts import available_experts, make_expert
     from imipath.grid.paths import check_path, path_length
-    from imipath.planners.search.dijkstra import distance_field
+    from imipath.search.dijkstra import distance_field
 
     assert "as" in available_experts() and make_expert("as").variant == "as"
     grid = np.zeros((12, 12), dtype=bool)

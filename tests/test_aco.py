@@ -26,7 +26,7 @@ from imipath.planners.aco import (
 )
 from imipath.planners.aco.engine import initial_pheromone
 from imipath.planners.online import LocalContext, run_episode
-from imipath.planners.prior import UniformPrior
+from imipath.prior import UniformPrior
 
 MAZE = np.array(
     [list(row) for row in ["..........", ".####.###.", ".#......#.", ".#.####.#.", "...#..#...",

@@ -20,7 +20,7 @@ from imipath.grid.core import Cell
 from imipath.grid.paths import check_path, path_length
 from imipath.planners import Status, make_planner
 from imipath.planners.astar import AStarGlobal
-from imipath.planners.search.astar import SearchResult, astar
+from imipath.search.astar import SearchResult, astar
 
 _SETTINGS = settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 

@@ -35,7 +35,7 @@ from imipath.grid.paths import path_length
 from imipath.grid.sampling import generate_instance
 from imipath.observe.encode import CH_GOAL, CH_HISTORY, CH_OBSTACLE, CH_START, ObservationEncoder
 from imipath.observe.window import crop_window
-from imipath.planners.search.dijkstra import optimal_moves
+from imipath.search.dijkstra import optimal_moves
 
 ENC = ObservationEncoder()
 ROOM = parse_ascii(

@@ -12,7 +12,7 @@ from oracle import OFFSETS, oracle_distances, queries
 
 from imipath.errors import MapError, QueryError
 from imipath.grid.core import Cell
-from imipath.planners.search.dijkstra import distance_field, optimal_moves
+from imipath.search.dijkstra import distance_field, optimal_moves
 
 _SETTINGS = settings(max_examples=120, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 

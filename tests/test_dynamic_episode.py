@@ -19,8 +19,8 @@ from imipath.planners.dynamic.planners import (
     SpaceTimeLocalPlanner,
     scene_planner_spec,
 )
-from imipath.planners.dynamic.spacetime import MoveTable
 from imipath.planners.online import LocalDecision
+from imipath.search.spacetime import MoveTable
 
 FOV = 7
 PLANNERS = [

@@ -16,7 +16,7 @@ from imipath.grid.core import move_allowed
 from imipath.grid.moves import MOVE_COST, MOVES
 from imipath.grid.scene import Obstacle, Scene, collision, random_walk
 from imipath.planners.dynamic.episode import SpaceTimeOracle
-from imipath.planners.dynamic.spacetime import DEFAULT_WAIT_COST, timed_length
+from imipath.search.spacetime import DEFAULT_WAIT_COST, timed_length
 
 WAIT = DEFAULT_WAIT_COST
 

@@ -28,9 +28,9 @@ from imipath.grid.formats import parse_ascii
 from imipath.grid.moves import MOVES
 from imipath.grid.paths import check_path
 from imipath.planners import make_planner, register
-from imipath.planners import prior as prior_module
-from imipath.planners.prior import PRIORS, resolve_prior
 from imipath.planners.registry import PLANNERS
+from imipath.prior import PRIORS, resolve
+from imipath.prior import registry as prior_registry
 
 ROOT = Path(__file__).resolve().parents[1]
 EXAMPLES = ROOT / "examples" / "extending"
@@ -51,14 +51,14 @@ def examples(monkeypatch: pytest.MonkeyPatch) -> Iterator[tuple[ModuleType, Modu
     for registry in (PLANNERS, PRIORS):
         monkeypatch.setattr(registry, "_entries", dict(registry._entries))
         monkeypatch.setattr(registry, "_plugins_loaded", registry._plugins_loaded)
-    prior_module._load.cache_clear()
+    prior_registry._named.cache_clear()
     import direction_prior
     import greedy_planner
 
     register("greedy_local", greedy_planner.GreedyLocal)
     PRIORS.register("goal_direction", direction_prior.GoalDirectionPrior)
     yield greedy_planner, direction_prior
-    prior_module._load.cache_clear()
+    prior_registry._named.cache_clear()
 
 
 def test_the_guide_shows_the_example_files() -> None:
@@ -111,9 +111,9 @@ def test_the_prior_points_at_the_goal_cue(examples: tuple[ModuleType, ModuleType
     assert tuple(MOVES[phi[0].argmax()]) == (0, 1)
     assert tuple(MOVES[phi[1].argmax()]) == (-1, -1)
     np.testing.assert_allclose(phi[2], 1 / 8, rtol=1e-6)
-    assert isinstance(resolve_prior("goal_direction@kappa=4"), direction_prior.GoalDirectionPrior)
+    assert isinstance(resolve("goal_direction@kappa=4"), direction_prior.GoalDirectionPrior)
     with pytest.raises(ConfigError, match="kappa"):
-        resolve_prior("goal_direction@kappa=-1")
+        resolve("goal_direction@kappa=-1")
 
 
 @pytest.mark.parametrize(

@@ -22,10 +22,10 @@ from imipath.planners.imipath_astar import (
     ImiPathAStarLocalPlanner,
 )
 from imipath.planners.online import LocalContext, LocalDecision, run_episode
-from imipath.planners.prior_cache import PriorCache
 from imipath.planners.result import Status
-from imipath.planners.search.dijkstra import distance_field, optimal_moves
-from imipath.planners.search.prior_astar import FUSIONS, fusion_term
+from imipath.prior import PriorCache
+from imipath.prior.fusion import FUSIONS, fusion_term
+from imipath.search.dijkstra import distance_field, optimal_moves
 
 
 @dataclass(frozen=True, kw_only=True)

@@ -2,15 +2,18 @@
 
 Every ``import`` / ``from ... import`` is read from the source (function-local and
 ``TYPE_CHECKING`` imports included), and so is ``importlib.import_module`` with a literal name or
-an f-string whose literal prefix names a package (an edge to every module under it). The layers,
-lowest first, are :data:`LAYERS`; a module may import its own subpackage and any lower one, and
-the top-level modules (``errors``, ``files``, ``extras``, ``options``, ``registry``) import only
-each other.
+an f-string whose literal prefix names a package (an edge to every module under it), and so is a
+string entry point ``"imipath.module:Name"`` (a loader a registry imports on first use). The
+layers, lowest first, are :data:`LAYERS`; a module may import its own subpackage and any lower
+one, and the top-level modules (``errors``, ``files``, ``extras``, ``options``, ``registry``)
+import only each other. The one upward edge is :data:`LOADER_TABLE`: the prior layer names the
+model layer's loaders there, as strings, so nothing below the model imports torch.
 """
 
 from __future__ import annotations
 
 import ast
+import re
 from collections.abc import Iterator
 from pathlib import Path
 
@@ -19,9 +22,23 @@ import pytest
 SRC = Path(__file__).resolve().parents[1] / "src"
 PACKAGE = "imipath"
 LAYERS = (
-    "grid", "observe", "planners", "model", "data", "training", "evaluation", "viz", "envs", "cli"
+    "grid", "observe", "search", "prior", "planners", "model", "data", "training", "evaluation",
+    "viz", "envs", "cli",
 )  # fmt: skip
 """Subpackages in import order: each may import those before it, never those after."""
+LOADER_TABLE = ("imipath.prior.registry", "model")
+"""The module allowed to name a higher layer in string entry points, and that layer."""
+NO_PLANNERS = ("model",)
+"""Layers above ``planners`` that use ``search`` and ``prior`` only, never a planner."""
+PLANNER_USERS = {
+    "imipath.data.dynamic",
+    "imipath.data.experts",
+    "imipath.training.dagger",
+    "imipath.training.validate",
+}
+"""Modules of ``data`` and ``training`` that still run a planner (the expert's or the learner's
+episode loop); the list may only shrink."""
+_ENTRY_POINT = re.compile(rf"^({PACKAGE}(?:\.\w+)+):[\w.]+$")
 ENTRY_POINTS = (f"{PACKAGE}.__main__",)
 """Top-level modules that are entry points, allowed to import any layer."""
 
@@ -64,6 +81,10 @@ def _imported(node: ast.AST, module: str, is_package: bool) -> Iterator[tuple[st
             head = arg.values[0]
             if isinstance(head, ast.Constant) and str(head.value).endswith("."):
                 yield str(head.value) + "*", True
+    elif isinstance(node, ast.Constant) and isinstance(node.value, str):
+        match = _ENTRY_POINT.match(node.value)
+        if match:
+            yield match.group(1), True
 
 
 def import_graph(src: Path, package: str) -> dict[str, set[str]]:
@@ -107,7 +128,7 @@ def upward_imports(graph: dict[str, set[str]], package: str) -> list[str]:
             if la is None:
                 if a not in ENTRY_POINTS and a != package:
                     bad.setdefault((a, lb), f"{a} -> {b} (a top-level module imports a layer)")
-            elif LAYERS.index(lb) > LAYERS.index(la):
+            elif LAYERS.index(lb) > LAYERS.index(la) and (a, lb) != LOADER_TABLE:
                 bad.setdefault((a, lb), f"{a} -> {b} ({la} may not import {lb})")
     return list(bad.values())
 
@@ -165,16 +186,41 @@ GRAPH = import_graph(SRC, PACKAGE)
 
 def test_the_graph_sees_the_package() -> None:
     assert {layer_of(m, PACKAGE) for m in GRAPH} >= set(LAYERS)
-    assert "imipath.planners.prior" in GRAPH["imipath.planners.aco.planners"]
+    assert "imipath.prior" in GRAPH["imipath.planners.aco.planners"]
 
 
 def test_no_upward_import() -> None:
     assert upward_imports(GRAPH, PACKAGE) == []
 
 
+def test_model_data_and_training_use_search_and_prior_not_planners() -> None:
+    users = {
+        a
+        for a, targets in GRAPH.items()
+        if layer_of(a, PACKAGE) in (*NO_PLANNERS, "data", "training")
+        and any(layer_of(b, PACKAGE) == "planners" for b in targets)
+    }
+    assert not any(layer_of(a, PACKAGE) in NO_PLANNERS for a in users)
+    assert users <= PLANNER_USERS
+
+
+def test_string_loaders_are_edges() -> None:
+    assert "imipath.model.loading" in GRAPH["imipath.prior.registry"]
+    assert "imipath.planners.astar" in GRAPH["imipath.planners.registry"]
+
+
+def _bound_at_import(graph: dict[str, set[str]]) -> dict[str, set[str]]:
+    """The graph without the loader table's late-bound edges (imported on first use only)."""
+    return {
+        a: {b for b in targets if (a, layer_of(b, PACKAGE)) != LOADER_TABLE}
+        for a, targets in graph.items()
+    }
+
+
 def test_no_cycle_between_modules_or_subpackages() -> None:
-    assert cycles(GRAPH) == []
-    assert cycles(_package_graph(GRAPH)) == []
+    bound = _bound_at_import(GRAPH)
+    assert cycles(bound) == []
+    assert cycles(_package_graph(bound)) == []
 
 
 @pytest.mark.parametrize(
@@ -192,7 +238,8 @@ def test_no_cycle_between_modules_or_subpackages() -> None:
         ),
         ({"errors.py": "from imipath.grid import a\n", "grid/a.py": ""}, 1, 0),
         ({"planners/a.py": "if TYPE_CHECKING:\n    from imipath.model.b import B\n"}, 1, 0),
-        ({"model/a.py": "from imipath.planners.prior import Prior\n"}, 0, 0),
+        ({"model/a.py": "from imipath.prior import Prior\n"}, 0, 0),
+        ({"grid/a.py": "LOADER = 'imipath.model.b:load'\n", "model/b.py": ""}, 1, 0),
     ],
 )
 def test_the_checks_catch_what_they_should(

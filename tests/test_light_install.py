@@ -72,10 +72,10 @@ def test_what_needs_an_extra_says_which(tmp_path: Path) -> None:
     ckpt.write_bytes(b"x")
     code = f"""
 from imipath.errors import MissingExtraError
-from imipath.planners.prior import resolve_prior
+from imipath.prior import resolve
 import imipath.model, imipath.training.config
 try:
-    resolve_prior({str(ckpt)!r})
+    resolve({str(ckpt)!r})
 except MissingExtraError as exc:
     assert "imipath[train]" in str(exc)
 else:

@@ -19,7 +19,7 @@ from imipath.model.onnx import SOURCE_KEY, SOURCE_SHA256_KEY, OnnxPrior
 from imipath.model.prior import NetworkPrior
 from imipath.model.shipped import pretrained_folder, pretrained_names
 from imipath.observe.encode import encoding_spec
-from imipath.planners.prior import resolve_prior
+from imipath.prior import resolve
 
 SHIPPED = sorted(pretrained_folder().glob("*.safetensors"))
 
@@ -74,7 +74,7 @@ def test_export_gives_the_same_probabilities(ckpt: Path) -> None:
 
 def test_shipped_names_resolve_to_the_export() -> None:
     for name in pretrained_names():
-        prior = resolve_prior(name)
+        prior = resolve(name)
         assert isinstance(prior, OnnxPrior)
         assert Path(prior.source) == pretrained_folder() / f"{name}.onnx"
 
@@ -86,7 +86,7 @@ def test_export_round_trip_and_checks(tmp_path: Path) -> None:
     save_model(ckpt, model, CheckpointMeta(encoding=encoding_spec(fov=7)))
     out = export_checkpoint(ckpt)
     assert out == tmp_path / "m.onnx"
-    prior = resolve_prior(str(out))
+    prior = resolve(str(out))
     obs = _observations(7, n=16)
     np.testing.assert_allclose(
         prior.probs(obs), NetworkPrior.load(ckpt, backend="torch").probs(obs), atol=2e-6

@@ -11,7 +11,7 @@ import pytest
 from imipath.model import load_model, named_config
 from imipath.model.shipped import pretrained_names, resolve_checkpoint
 from imipath.planners import make_planner
-from imipath.planners.prior import DEFAULT_MODEL
+from imipath.prior import DEFAULT_MODEL
 
 PAPER_MODELS = {"paper_astar": "astar", "paper_pfaco": "pfaco"}
 

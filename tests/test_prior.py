@@ -11,8 +11,7 @@ from imipath.errors import CheckpointError, ConfigError
 from imipath.grid.formats import parse_ascii
 from imipath.observe.encode import ObservationEncoder
 from imipath.planners import make_planner
-from imipath.planners.prior import PRIORS, UniformPrior, is_registered_prior, resolve_prior
-from imipath.planners.prior_cache import check_model
+from imipath.prior import PRIORS, UniformPrior, check_model, is_registered_prior, resolve
 
 
 @dataclass(frozen=True)
@@ -32,9 +31,9 @@ def test_registered_priors_are_made_by_spec_and_shared() -> None:
     PRIORS.register("test_east", EastPrior)
     try:
         assert is_registered_prior("test_east@move=3")
-        prior = resolve_prior("test_east@move=3")
+        prior = resolve("test_east@move=3")
         assert isinstance(prior, EastPrior) and prior.move == 3
-        assert resolve_prior("test_east@move=3") is prior  # loaded once per process
+        assert resolve("test_east@move=3") is prior  # loaded once per process
         check_model("test_east")
         grid = parse_ascii(".....\n.....\n.....")
         result = make_planner("imipath_astar_local", model="test_east").plan(grid, (0, 0), (2, 4))
@@ -44,23 +43,23 @@ def test_registered_priors_are_made_by_spec_and_shared() -> None:
 
 
 def test_uniform_and_string_entry_points() -> None:
-    assert isinstance(resolve_prior("uniform"), UniformPrior)
-    PRIORS.register("test_by_path", "imipath.planners.prior:UniformPrior")
+    assert isinstance(resolve("uniform"), UniformPrior)
+    PRIORS.register("test_by_path", "imipath.prior:UniformPrior")
     try:
-        assert isinstance(resolve_prior("test_by_path"), UniformPrior)
+        assert isinstance(resolve("test_by_path"), UniformPrior)
     finally:
         PRIORS._entries.pop("test_by_path")
     PRIORS.register("test_broken", "no_such_package.priors:Nothing")
     try:
         with pytest.raises(ConfigError, match="cannot load entry point"):
-            resolve_prior("test_broken")
+            resolve("test_broken")
     finally:
         PRIORS._entries.pop("test_broken")
 
 
 def test_other_names_go_to_the_network_loader() -> None:
     with pytest.raises(CheckpointError, match="no shipped model named 'no_such_model'"):
-        resolve_prior("no_such_model")
+        resolve("no_such_model")
     check_model("no_such_model")  # a bare name is checked when loaded
     with pytest.raises(ConfigError, match="neither"):
         check_model("runs/missing.onnx")

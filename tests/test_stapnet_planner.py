@@ -25,9 +25,9 @@ from imipath.model.shipped import pretrained_names
 from imipath.observe.encode import ObservationEncoder, encoding_spec
 from imipath.planners import make_planner
 from imipath.planners.online import run_episode
-from imipath.planners.prior import Prior, UniformPrior, resolve_prior
 from imipath.planners.result import Status
 from imipath.planners.stapnet import STAPNetLocalPlanner, STAPNetPlanner
+from imipath.prior import Prior, UniformPrior, resolve
 
 PRETRAINED = resources.files("imipath.model") / "pretrained"
 
@@ -46,7 +46,7 @@ def test_default_model_is_shipped_with_its_record() -> None:
     assert hashlib.sha256(ckpt.read_bytes()).hexdigest() == record["sha256"]
     assert len(ckpt.read_bytes()) < 2_000_000
     assert "scripts/train_pretrained.sh" in record["command"]
-    prior = resolve_prior(None)
+    prior = resolve(None)
     assert isinstance(prior, OnnxPrior) and isinstance(prior, Prior)  # no torch needed
     assert prior.encoder == ObservationEncoder(fov=11, gamma=0.9, projection="polar")
     assert prior.meta.training["target"] == record["train_config"]["target"]

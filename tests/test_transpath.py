@@ -13,15 +13,9 @@ from imipath.grid.paths import check_path
 from imipath.planners import make_planner
 from imipath.planners.online import OnlinePlanner
 from imipath.planners.registry import planner_class
-from imipath.planners.search.astar import astar
-from imipath.planners.transpath import (
-    PPM_CUTOFF,
-    OracleGuidance,
-    cf_target,
-    guided_search,
-    octile_field,
-    ppm_target,
-)
+from imipath.planners.transpath import guided_search
+from imipath.prior.guidance import PPM_CUTOFF, OracleGuidance, cf_target, octile_field, ppm_target
+from imipath.search.astar import astar
 
 SEEDS = range(40)
 

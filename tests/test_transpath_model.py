@@ -23,7 +23,7 @@ from imipath.model.transpath import (
 from imipath.model.transpath_loading import load_guidance
 from imipath.model.transpath_onnx import OnnxGuidance, encode_query, padded_side
 from imipath.planners import make_planner
-from imipath.planners.transpath import DEFAULT_MODELS, cf_target, ppm_target
+from imipath.prior.guidance import DEFAULT_MODELS, cf_target, ppm_target
 from imipath.training.transpath import TransPathTrainConfig, train
 
 

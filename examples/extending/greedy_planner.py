@@ -11,7 +11,7 @@ import numpy as np
 from imipath.errors import ConfigError
 from imipath.grid.core import Cell
 from imipath.planners.online import LocalContext, LocalDecision, OnlinePlanner, first_move_decision
-from imipath.planners.search.astar import astar
+from imipath.search.astar import astar
 
 
 class GreedyStep:

@@ -12,7 +12,7 @@ from imipath.evaluation.builders import load_suite
 from imipath.evaluation.report import Summary
 from imipath.evaluation.runner import run_bench
 from imipath.planners import register
-from imipath.planners.prior import PRIORS
+from imipath.prior import PRIORS
 
 PLANNERS = [
     "astar_local",

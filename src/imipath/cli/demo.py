@@ -55,14 +55,14 @@ def run(args: argparse.Namespace) -> int:
     from imipath.cli.exit_codes import EXIT_OK
     from imipath.extras import require_extra
     from imipath.grid.sampling import generate_instance
-    from imipath.planners.prior import resolve_prior
+    from imipath.prior import resolve
     from imipath.viz.plot import plot_with_prior
     from imipath.viz.prior import prior_along_path
 
     require_extra("viz")  # before planning, not after
     rng = np.random.default_rng(args.seed)
     inst = generate_instance(args.family, args.size, rng=rng, min_distance=args.size / 2)
-    prior = resolve_prior(args.model)
+    prior = resolve(args.model)
     results = [
         make_planner(name, model=args.model if name.startswith("imipath") else None).plan(
             inst.grid, inst.start, inst.goal, rng=rng

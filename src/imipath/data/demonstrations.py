@@ -29,7 +29,7 @@ from imipath.grid.core import Cell
 from imipath.grid.moves import DIAGONAL, MOVE_COST, MOVES, NUM_MOVES
 from imipath.observe.encode import ObservationEncoder
 from imipath.observe.window import WindowView
-from imipath.planners.search.dijkstra import distance_field
+from imipath.search.dijkstra import distance_field
 
 TARGETS: tuple[str, ...] = ("onehot", "soft")
 """Training targets a dataset provides: the expert move, or uniform over optimal moves."""
@@ -45,7 +45,7 @@ _MOVE_CODE[MOVES[:, 0] + 1, MOVES[:, 1] + 1] = np.arange(NUM_MOVES)
 def cost_to_go(grid: np.ndarray, goal: Cell, *, corner_cutting: bool = False) -> np.ndarray:
     """Exact cost-to-go field of ``goal`` (Dijkstra from the goal on the full map).
 
-    See :func:`imipath.planners.search.dijkstra.distance_field`: ``(H, W)`` float64, ``inf`` on
+    See :func:`imipath.search.dijkstra.distance_field`: ``(H, W)`` float64, ``inf`` on
     blocked cells and on cells that cannot reach the goal.
     """
     return distance_field(grid, goal, corner_cutting=corner_cutting)
@@ -66,7 +66,7 @@ def optimal_move_masks(
         ``(N,)`` uint8; bit ``j`` set when move ``j`` is legal and
         ``|MOVE_COST[j] + field[next] - field[cell]| <= OPTIMAL_TOL * max(1, field[cell])``, with
         ``next = cell + MOVES[j]`` (the rule of
-        :func:`imipath.planners.search.dijkstra.optimal_moves`,
+        :func:`imipath.search.dijkstra.optimal_moves`,
         vectorised over cells). Zero at the goal and at cells that cannot reach it.
     """
     cells = np.asarray(cells, dtype=np.int64).reshape(-1, 2)

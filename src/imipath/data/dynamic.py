@@ -37,7 +37,7 @@ from imipath.grid.scene import Obstacle, Scene, SceneError, generate_obstacles
 from imipath.observe.encode import ObservationEncoder
 from imipath.observe.window import WindowView
 from imipath.planners.dynamic.episode import SpaceTimeOracle, agent_window, seen_obstacles
-from imipath.planners.dynamic.spacetime import action_between
+from imipath.search.spacetime import action_between
 
 DEMO_FORMAT = "imipath-dynamic-demos"
 """The ``format`` field of a demonstrations file's metadata."""

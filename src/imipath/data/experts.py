@@ -67,7 +67,7 @@ class AStarExpert:
         self, grid: np.ndarray, start: Cell, goal: Cell, *, rng: np.random.Generator
     ) -> list[Cell] | None:
         """An optimal path by A* with the octile heuristic (``rng`` unused)."""
-        from imipath.planners.search.astar import astar
+        from imipath.search.astar import astar
 
         del rng
         result = astar(grid, start, goal, corner_cutting=self.corner_cutting)

@@ -2,8 +2,8 @@
 
 A sample is one query on a ``CANVAS x CANVAS`` map (TransPath's 64x64; smaller maps sit at the
 top left with blocked cells around them, as :func:`imipath.model.transpath_onnx.encode_query`
-pads at plan time): the map, start and goal, and the targets :func:`~imipath.planners.transpath.
-cf_target` and :func:`~imipath.planners.transpath.ppm_target` computed on it (exact Dijkstra
+pads at plan time): the map, start and goal, and the targets :func:`~imipath.prior.guidance.
+cf_target` and :func:`~imipath.prior.guidance.ppm_target` computed on it (exact Dijkstra
 fields, 8-connected, no corner cutting).
 
 Maps (drawn per sample from its own seed): with probability 1/2 a 64x64 map of one of the ten
@@ -89,7 +89,7 @@ def draw_sample(
 
 
 def _shard(config: TransPathDataConfig, split: str, index: int, count: int) -> dict[str, Any]:
-    from imipath.planners.transpath import cf_target, ppm_target
+    from imipath.prior.guidance import cf_target, ppm_target
 
     grids, starts, goals, cfs, ppms, sources = [], [], [], [], [], []
     for i in range(index * SHARD_SIZE, index * SHARD_SIZE + count):

@@ -1,7 +1,7 @@
-"""The 9-action network of dynamic scenes behind :class:`~imipath.planners.dynamic.prior.
-ActionPrior`: probabilities over the eight moves and STOP.
+"""The 9-action network of dynamic scenes behind :class:`~imipath.prior.ActionPrior`:
+probabilities over the eight moves and STOP.
 
-:func:`load_action_prior` is what :data:`~imipath.planners.dynamic.prior.ACTION_LOADER` names: a
+:func:`load_action_prior` is the ``action_network`` entry of :data:`imipath.prior.LOADERS`: a
 shipped name or an ``.onnx`` path runs through ONNX Runtime (no torch), a ``.safetensors`` path
 through torch. A network with 8 outputs is refused (it has no STOP).
 """
@@ -18,7 +18,7 @@ from imipath.grid.moves import STOP
 from imipath.model.loading import load_prior
 from imipath.model.onnx import OnnxPrior, check_obs, softmax
 from imipath.observe.encode import CHANNELS, ObservationEncoder
-from imipath.planners.prior import Prior
+from imipath.prior import Prior
 
 
 @dataclass(frozen=True, eq=False)

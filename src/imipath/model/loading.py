@@ -1,7 +1,7 @@
 """The network loader: a model name or path becomes a decision prior, with or without torch.
 
-:mod:`imipath.planners.prior` resolves it by name (``"imipath.model.loading:load_prior"``), so
-planners reach the network without importing :mod:`imipath.model`. A shipped name and an ``.onnx``
+The ``network`` entry of :data:`imipath.prior.LOADERS`, so :func:`imipath.prior.resolve` reaches
+the network without importing :mod:`imipath.model`. A shipped name and an ``.onnx``
 path run through ONNX Runtime (no torch); a ``.safetensors`` path needs torch
 (``imipath[train]``).
 """
@@ -13,7 +13,7 @@ import os
 from imipath.extras import require_extra
 from imipath.model.onnx import OnnxPrior
 from imipath.model.shipped import is_shipped_name, pretrained_folder, resolve_checkpoint
-from imipath.planners.prior import Prior
+from imipath.prior import Prior
 
 
 def load_prior(name_or_path: str) -> Prior:

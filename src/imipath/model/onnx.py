@@ -139,7 +139,7 @@ def check_source(path: Path, props: dict[str, str]) -> None:
 @dataclass(frozen=True, eq=False)
 class OnnxPrior:
     """phi(a | state) from an exported network through ONNX Runtime (a
-    :class:`imipath.planners.prior.Prior`); needs no torch.
+    :class:`imipath.prior.Prior`); needs no torch.
 
     Attributes:
         session: the ONNX Runtime inference session.

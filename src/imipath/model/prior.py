@@ -5,7 +5,8 @@
 any other argument is the path of a checkpoint written by :func:`imipath.model.save_model`. The
 prior's :attr:`~NetworkPrior.encoder` is built from the checkpoint's encoding spec, so planners
 encode observations exactly as the network was trained. Planners reach the shipped model through
-:func:`imipath.model.loading.load_prior`, which runs its ONNX export without torch.
+:func:`imipath.prior.resolve` (the loader :func:`imipath.model.loading.load_prior`), which runs
+its ONNX export without torch.
 """
 
 from __future__ import annotations
@@ -35,7 +36,7 @@ logger = logging.getLogger(__name__)
 
 @dataclass(frozen=True, eq=False)
 class NetworkPrior:
-    """phi(a | state) from a trained network (implements :class:`imipath.planners.prior.Prior`).
+    """phi(a | state) from a trained network (implements :class:`imipath.prior.Prior`).
 
     Attributes:
         net: the network behind its inference backend.

@@ -262,7 +262,7 @@ def export_onnx(
 
 @dataclass(frozen=True, eq=False)
 class TorchGuidance:
-    """A checkpoint as a :class:`imipath.planners.transpath.Guidance`, through torch."""
+    """A checkpoint as a :class:`imipath.prior.Guidance`, through torch."""
 
     model: TransPathNet
     kind: str

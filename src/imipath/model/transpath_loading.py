@@ -1,7 +1,6 @@
 """The TransPath network loader: a model name or path becomes a guidance map, with or without torch.
 
-:mod:`imipath.planners.transpath` resolves it by name
-(``"imipath.model.transpath_loading:load_guidance"``), so planners reach the networks without
+The ``guidance`` entry of :data:`imipath.prior.LOADERS`, so planners reach the networks without
 importing :mod:`imipath.model`.
 """
 

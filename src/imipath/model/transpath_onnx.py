@@ -73,7 +73,7 @@ def shipped_path(name: str, suffix: str) -> Path:
 
 @dataclass(frozen=True, eq=False)
 class OnnxGuidance:
-    """A CF or PPM network through ONNX Runtime (a :class:`imipath.planners.transpath.Guidance`).
+    """A CF or PPM network through ONNX Runtime (a :class:`imipath.prior.Guidance`).
 
     Attributes:
         session: the inference session (one CPU thread by default).

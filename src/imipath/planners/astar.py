@@ -1,6 +1,6 @@
 """A*_Global: A* with the octile heuristic on the full map (spec §7).
 
-The search itself is the compiled core of :mod:`imipath.planners.search.astar`.
+The search itself is the compiled core of :mod:`imipath.search.astar`.
 """
 
 from __future__ import annotations
@@ -13,8 +13,8 @@ import numpy as np
 from imipath.grid.core import Cell, validate_grid, validate_query
 from imipath.options import validate
 from imipath.planners.result import PlanResult, Status
-from imipath.planners.search.astar import astar_core
 from imipath.registry import registered_name
+from imipath.search.astar import astar_core
 
 
 @dataclass(frozen=True, kw_only=True)

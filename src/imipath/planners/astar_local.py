@@ -40,7 +40,7 @@ from imipath.planners.online import (
     nearest_unvisited,
 )
 from imipath.planners.recovery import SeenRecovery
-from imipath.planners.search.astar import astar
+from imipath.search.astar import astar
 
 ESCAPES: tuple[str, ...] = ("seen", "none", "unvisited")
 """What A*_Local does when the goal cue is stale: plan over everything seen (default), nothing

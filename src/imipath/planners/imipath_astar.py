@@ -17,14 +17,14 @@ the belief window at ``m`` (:meth:`~imipath.observe.window.Knowledge.window_at`,
 free) and the history ``p_0 .. p_t`` (the executed trajectory, ending at the agent's cell, which
 is the root of the tree) followed by the tree path from the root to ``m`` without the root.
 ``phi(. | state_m)`` is needed when ``m`` is expanded and generates at least one child; it is
-looked up in a per-episode :class:`~imipath.planners.prior_cache.PriorCache` keyed on the
+looked up in a per-episode :class:`~imipath.prior.PriorCache` keyed on the
 observation bytes, so a state met again at a later replan costs no network call.
 
 ImiPath_A*_Global (registry ``imipath_astar_global``, the paper's FoV-scale table) is A*_Global
 on the full map with ``f' = g + rho * h_octile - mu * log(phi + eps)``, ``state_m`` the TRUE
 window around ``m`` and history the tree path from the start to ``m`` (full knowledge).
 
-The open list orders entries as the compiled A* of :mod:`imipath.planners.search.astar` does: lower
+The open list orders entries as the compiled A* of :mod:`imipath.search.astar` does: lower
 ``f``, then higher ``g``, then first in, first out; closed cells are never reopened and the pop of
 the goal is not counted as an expansion. With a uniform prior and ``rho = 1`` the prior term is the
 same constant ``c = -mu * log(1/8 + eps)`` on every node but the root, and the root is alone in
@@ -84,20 +84,12 @@ from imipath.planners.online import (
     first_move_decision,
     nearest_unvisited,
 )
-from imipath.planners.prior import Prior
-from imipath.planners.prior_cache import CacheStats, PriorCache, check_model, load_prior
 from imipath.planners.recovery import cue_stale
 from imipath.planners.result import PlanResult, Status
-from imipath.planners.search.prior_astar import (
-    FUSIONS,
-    PriorSearchResult,
-    StateFn,
-    heuristic_weight,
-    prior_astar,
-    shifted_term,
-    uniform_term,
-)
+from imipath.prior import CacheStats, Prior, PriorCache, check_model, resolve
+from imipath.prior.fusion import FUSIONS, heuristic_weight, shifted_term, uniform_term
 from imipath.registry import registered_name
+from imipath.search.prior_astar import PriorSearchResult, StateFn, prior_astar
 
 ESCAPE_OPTIONS: tuple[str, ...] = (*ESCAPES, "prior")
 """Stale-cue handling: A*_Local's three rules, or ``"prior"`` (follow phi while it is stale)."""
@@ -336,7 +328,7 @@ class ImiPathAStarLocal(OnlinePlanner):
         max_steps: move budget per episode; ``None`` = ``H * W``.
         corner_cutting: allow diagonal moves past one blocked corner (default off).
         model: the decision prior: ``None`` (the model shipped with the package), ``"uniform"``,
-            a checkpoint path, or a :class:`~imipath.planners.prior.Prior` object.
+            a checkpoint path, or a :class:`~imipath.prior.Prior` object.
         rho: weight on ``h_local`` (the paper: 0.5).
         mu: weight on the prior term (the paper: 0.5).
         eps: inside the log of ``f3`` (1e-6).
@@ -384,7 +376,7 @@ class ImiPathAStarLocal(OnlinePlanner):
 
     def prior(self) -> Prior:
         """The decision prior (loaded once per process)."""
-        return load_prior(self.model, self.fov)
+        return resolve(self.model, self.fov)
 
     def make_local(self) -> LocalPlanner:
         """A fresh per-step decision maker with its own per-episode cache."""
@@ -414,7 +406,7 @@ class ImiPathAStarLocal(OnlinePlanner):
     ) -> PlanResult:
         """One episode (see :func:`~imipath.planners.online.run_episode`).
 
-        ``info["prior"]`` holds the cache counters of :class:`~imipath.planners.prior_cache.
+        ``info["prior"]`` holds the cache counters of :class:`~imipath.prior.
         CacheStats` (lookups, hits, network calls, states evaluated, hit rate).
         """
         local = self.make_local()
@@ -487,7 +479,7 @@ class ImiPathAStarGlobal:
         t0 = time.perf_counter()
         arr = validate_grid(grid)
         start, goal = validate_query(arr, start, goal)
-        prior = load_prior(self.model, self.fov)
+        prior = resolve(self.model, self.fov)
         cache = PriorCache(prior, shifted_term(self.fusion, float(self.mu), float(self.eps)))
         view = WindowView(arr, self.fov)
         encode = prior.encoder.encode

@@ -69,7 +69,7 @@ from imipath.grid.core import Cell
 from imipath.grid.moves import move_index, octile
 from imipath.observe.window import check_choice
 from imipath.planners.online import LocalContext, LocalDecision
-from imipath.planners.search.astar import astar
+from imipath.search.astar import astar
 
 LEAVE_RULES: tuple[str, ...] = ("record", "never")
 """When an active recovery hands back: ``"record"`` (closer to the goal than ever, cue fresh)

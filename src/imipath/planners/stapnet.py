@@ -23,7 +23,7 @@ from imipath.grid.core import Cell, move_allowed
 from imipath.grid.moves import MOVES, NUM_MOVES
 from imipath.observe.window import crop_window
 from imipath.planners.online import LocalContext, LocalDecision, LocalPlanner, OnlinePlanner
-from imipath.planners.prior import Prior, resolve_prior
+from imipath.prior import Prior, resolve
 
 
 class STAPNetLocalPlanner:
@@ -112,7 +112,7 @@ class STAPNetPlanner(OnlinePlanner):
         max_steps: move budget per episode; ``None`` = ``H * W``.
         corner_cutting: allow diagonal moves past one blocked corner (default off).
         model: ``None`` or ``"default"`` for the shipped model, a checkpoint path, or a
-            :class:`~imipath.planners.prior.Prior` object (used as is).
+            :class:`~imipath.prior.Prior` object (used as is).
     """
 
     model: str | Prior | None = None
@@ -128,7 +128,7 @@ class STAPNetPlanner(OnlinePlanner):
         cached = self.__dict__.get("_prior")
         if cached is None:
             if self.model is None or isinstance(self.model, str):
-                cached = resolve_prior(self.model)
+                cached = resolve(self.model)
             elif isinstance(self.model, Prior):
                 cached = self.model
             else:

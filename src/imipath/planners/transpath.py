@@ -8,18 +8,15 @@ map, the goal and (PPM only) the start:
   goal; 1 at the goal and on cells that cannot reach it). ``wastar_cf`` searches with
   ``f = g + w * h_octile / max(cf, 0.1)`` (w = 1 is the paper's rule).
 - **PPM**, the path probability map: 1 on every optimal path, ``C* / (g*(n) + h*(n))`` elsewhere
-  (the cost of the best path through ``n``), values below :data:`PPM_CUTOFF` set to 0 (and 0 on
-  blocked and unreachable cells). ``fs_ppm`` is focal search: among the open nodes with
-  ``f = g + h_octile <= w * f_min`` it expands the one with the highest PPM (ties: lower ``f``,
-  then higher ``g``, then lower cell index). Closed nodes are reopened when reached more cheaply,
-  so the path cost is at most ``w`` times the optimum whatever the PPM.
+  (the cost of the best path through ``n``), values below
+  :data:`~imipath.prior.guidance.PPM_CUTOFF` set to 0 (and 0 on blocked and unreachable cells).
+  ``fs_ppm`` is focal search: among the open nodes with ``f = g + h_octile <= w * f_min`` it
+  expands the one with the highest PPM (ties: lower ``f``, then higher ``g``, then lower cell
+  index). Closed nodes are reopened when reached more cheaply, so the path cost is at most ``w``
+  times the optimum whatever the PPM.
 
-:func:`cf_target` and :func:`ppm_target` compute the exact maps from Dijkstra fields
-(:func:`~imipath.planners.search.dijkstra.distance_field`): they are the training targets
-and, through ``model="oracle"``, a guidance of their own that shows the ceiling of each search
-rule. Any other ``model`` goes to the network loader :data:`GUIDANCE_LOADER`
-(``"imipath.model.transpath_loading:load_guidance"``), named as a string and imported on first
-use, so this package never imports :mod:`imipath.model`.
+The maps come from :func:`imipath.prior.guidance.resolve_guidance`: the exact targets
+(``model="oracle"``), the shipped networks or a model file.
 
 The open list is an unsorted array scanned at every pop (``O(open)`` per expansion): on the maps
 these baselines are meant for (up to 64x64, TransPath's scale) that costs microseconds and keeps
@@ -28,11 +25,10 @@ the focal rule exact.
 
 from __future__ import annotations
 
-import functools
 import math
 import time
 from dataclasses import dataclass
-from typing import Any, ClassVar, Protocol, runtime_checkable
+from typing import Any, ClassVar
 
 import numpy as np
 from numba import njit
@@ -41,157 +37,17 @@ from imipath.errors import ConfigError, QueryError
 from imipath.grid.core import Cell, validate_grid, validate_query
 from imipath.grid.moves import DIAGONAL, MOVE_COST, MOVES
 from imipath.planners.result import PlanResult, Status
-from imipath.planners.search.astar import pad_grid
-from imipath.planners.search.dijkstra import distance_field
-from imipath.registry import Entry, registered_name
-
-KINDS: tuple[str, ...] = ("cf", "ppm")
-"""The two guidance maps."""
+from imipath.prior.guidance import octile_field, resolve_guidance
+from imipath.registry import registered_name
+from imipath.search.astar import pad_grid
 
 CF_FLOOR = 0.1
 """The smallest correction factor the WA* heuristic divides by (TransPath's clamp)."""
-
-PPM_CUTOFF = 0.95
-"""PPM values below this are set to 0 (spec §9)."""
-
-ORACLE = "oracle"
-"""The ``model`` value that uses the exact targets instead of a network."""
-
-DEFAULT_MODELS: dict[str, str] = {"cf": "transpath_cf", "ppm": "transpath_ppm"}
-"""The shipped network of each kind (``imipath/model/pretrained/transpath/NAME.onnx``)."""
-
-GUIDANCE_LOADER = Entry(
-    "transpath network",
-    "imipath.model.transpath_loading:load_guidance",
-    description="a shipped TransPath model by name, or a model file (.onnx, .safetensors)",
-)
-"""Loads every ``model`` that is not :data:`ORACLE`: ``loader(name_or_path) -> Guidance``."""
 
 _DR = np.ascontiguousarray(MOVES[:, 0])
 _DC = np.ascontiguousarray(MOVES[:, 1])
 _COST = np.ascontiguousarray(MOVE_COST)
 _DIAG = np.ascontiguousarray(DIAGONAL)
-
-
-def octile_field(shape: tuple[int, int], goal: Cell) -> np.ndarray:
-    """Octile distance from every cell of a ``shape`` map to ``goal``, ``(H, W)`` float64."""
-    rows, cols = np.indices(shape)
-    dr = np.abs(rows - goal[0])
-    dc = np.abs(cols - goal[1])
-    return np.maximum(dr, dc) + (math.sqrt(2.0) - 1.0) * np.minimum(dr, dc)
-
-
-def cf_target(grid: np.ndarray, goal: Cell, *, corner_cutting: bool = False) -> np.ndarray:
-    """The exact correction factor ``h_octile / h*`` of every cell, ``(H, W)`` float32 in (0, 1].
-
-    1 at the goal and on blocked cells and cells that cannot reach the goal (there the octile
-    heuristic is left as it is).
-
-    Raises:
-        MapError: invalid grid.
-        QueryError: goal out of bounds or blocked.
-    """
-    field = distance_field(grid, goal, corner_cutting=corner_cutting)
-    h = octile_field(field.shape, goal)
-    out = np.ones(field.shape, dtype=np.float64)
-    ok = np.isfinite(field) & (field > 0)
-    out[ok] = h[ok] / field[ok]
-    return out.astype(np.float32)
-
-
-def ppm_target(
-    grid: np.ndarray,
-    start: Cell,
-    goal: Cell,
-    *,
-    corner_cutting: bool = False,
-    rtol: float = 1e-9,
-) -> np.ndarray:
-    """The exact path probability map of a query, ``(H, W)`` float32 in {0} U [0.95, 1].
-
-    ``C* / (g*(n) + h*(n))``, exactly 1 where the best path through ``n`` is optimal (within
-    ``rtol`` relative), 0 below :data:`PPM_CUTOFF`, on blocked cells and on cells off the
-    start's component.
-
-    Raises:
-        MapError: invalid grid.
-        QueryError: start or goal out of bounds or blocked, or the goal unreachable.
-    """
-    to_goal = distance_field(grid, goal, corner_cutting=corner_cutting)
-    best = to_goal[start]
-    if not np.isfinite(best):
-        raise QueryError(f"the goal {goal} cannot be reached from the start {start}")
-    through = distance_field(grid, start, corner_cutting=corner_cutting) + to_goal
-    out = np.zeros(through.shape, dtype=np.float64)
-    ok = np.isfinite(through)
-    out[ok] = best / np.maximum(through[ok], 1e-12)
-    out[ok & (through <= best * (1.0 + rtol))] = 1.0
-    out[out < PPM_CUTOFF] = 0.0
-    return out.astype(np.float32)
-
-
-@runtime_checkable
-class Guidance(Protocol):
-    """A per-cell guidance map for one query: the CF or the PPM."""
-
-    @property
-    def kind(self) -> str:
-        """``"cf"`` or ``"ppm"``."""
-        ...
-
-    def predict(self, grid: np.ndarray, start: Cell, goal: Cell) -> np.ndarray:
-        """The map ``(H, W)`` float32 for the query on ``grid`` ``(H, W)`` bool (True = blocked)."""
-        ...
-
-
-@dataclass(frozen=True)
-class OracleGuidance:
-    """The exact targets as guidance (:func:`cf_target`, :func:`ppm_target`)."""
-
-    kind: str
-    corner_cutting: bool = False
-
-    def predict(self, grid: np.ndarray, start: Cell, goal: Cell) -> np.ndarray:
-        """The exact CF or PPM of the query."""
-        if self.kind == "cf":
-            return cf_target(grid, goal, corner_cutting=self.corner_cutting)
-        return ppm_target(grid, start, goal, corner_cutting=self.corner_cutting)
-
-
-@functools.lru_cache(maxsize=8)
-def _load_network(model: str) -> Guidance:
-    """A network guidance by name or path, loaded once per process."""
-    loader = GUIDANCE_LOADER.load()
-    guidance: Guidance = loader(model)
-    return guidance
-
-
-def resolve_guidance(
-    model: str | Guidance | None, kind: str, *, corner_cutting: bool = False
-) -> Guidance:
-    """The guidance a planner's ``model`` option names.
-
-    Args:
-        model: a :class:`Guidance` object; :data:`ORACLE`; ``None`` for the shipped network of
-            ``kind``; or another shipped name or model file.
-        kind: the map the planner needs, ``"cf"`` or ``"ppm"``.
-        corner_cutting: the corner rule of the oracle.
-
-    Raises:
-        ConfigError: a guidance of the other kind.
-        CheckpointError: the model file is missing, corrupt or does not match this code.
-    """
-    if model == ORACLE:
-        return OracleGuidance(kind, corner_cutting)
-    if isinstance(model, str | None):
-        found = _load_network(DEFAULT_MODELS[kind] if model is None else model)
-    elif isinstance(model, Guidance):
-        found = model
-    else:
-        raise ConfigError(f"model must be a name, a path or a guidance object, got {model!r}")
-    if found.kind != kind:
-        raise ConfigError(f"the planner needs a {kind.upper()} model, got a {found.kind} model")
-    return found
 
 
 @njit(cache=True, inline="always")
@@ -362,7 +218,7 @@ class _TransPathPlanner:
     Attributes:
         w: the weight (WA*) or focal bound (FS), ``>= 1``.
         model: ``None`` (the shipped network), ``"oracle"`` (exact targets), a shipped name or a
-            model file, or a :class:`Guidance` object.
+            model file, or a :class:`~imipath.prior.Guidance` object.
         corner_cutting: the corner rule.
     """
 
@@ -465,20 +321,4 @@ class FocalPPM(_TransPathPlanner):
         return octile_field(shape, goal), guide, float(self.w)
 
 
-__all__ = [
-    "CF_FLOOR",
-    "DEFAULT_MODELS",
-    "GUIDANCE_LOADER",
-    "KINDS",
-    "ORACLE",
-    "PPM_CUTOFF",
-    "FocalPPM",
-    "Guidance",
-    "OracleGuidance",
-    "WAStarCF",
-    "cf_target",
-    "guided_search",
-    "octile_field",
-    "ppm_target",
-    "resolve_guidance",
-]
+__all__ = ["CF_FLOOR", "FocalPPM", "WAStarCF", "guided_search"]

@@ -46,10 +46,10 @@ from imipath.errors import DatasetError, QueryError
 from imipath.files import file_sha256, write_json
 from imipath.grid.sampling import Instance, generate_instance
 from imipath.planners.online import run_episode
-from imipath.planners.prior import Prior
 from imipath.planners.result import PlanResult, Status
-from imipath.planners.search.dijkstra import distance_field
 from imipath.planners.stapnet import STAPNetLocalPlanner
+from imipath.prior import Prior
+from imipath.search.dijkstra import distance_field
 
 logger = logging.getLogger(__name__)
 

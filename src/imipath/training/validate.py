@@ -20,9 +20,9 @@ import numpy as np
 
 from imipath.extras import needs
 from imipath.planners.online import run_episode
-from imipath.planners.prior import Prior
 from imipath.planners.result import Status
-from imipath.planners.search.dijkstra import distance_field
+from imipath.prior import Prior
+from imipath.search.dijkstra import distance_field
 from imipath.training.samples import SampleArrays
 
 with needs("train"):

@@ -27,8 +27,8 @@ from imipath.grid.core import Cell
 from imipath.grid.moves import MOVE_NAMES
 from imipath.planners.navigator import NavStep
 from imipath.planners.online import OnlinePlanner
-from imipath.planners.prior import Prior
 from imipath.planners.result import PlanResult
+from imipath.prior import Prior
 from imipath.viz.closed_loop import step_trajectories
 from imipath.viz.plot import draw_prior, pyplot
 
@@ -200,15 +200,15 @@ def planner_prior(planner: object) -> tuple[Prior, str]:
     A learned planner's own prior; for any other planner the shipped model's, labelled as not
     used by the planner.
     """
-    from imipath.planners.prior import resolve_prior
+    from imipath.prior import resolve
 
     own = getattr(planner, "prior", None)
     if callable(own):
         return own(), "phi"
     model = getattr(planner, "model", None)
     if getattr(planner, "fusion", "none") != "none":
-        return (model if isinstance(model, Prior) else resolve_prior(model)), "phi"
-    return resolve_prior(None), "phi of the shipped model\n(not used by this planner)"
+        return (model if isinstance(model, Prior) else resolve(model)), "phi"
+    return resolve(None), "phi of the shipped model\n(not used by this planner)"
 
 
 def animate_plan(

@@ -17,7 +17,7 @@ import numpy as np
 
 from imipath.grid.core import Cell
 from imipath.planners.navigator import NavStep
-from imipath.planners.prior import Prior
+from imipath.prior import Prior
 from imipath.viz.plot import pyplot, save_figure
 
 if TYPE_CHECKING:

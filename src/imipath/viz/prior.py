@@ -8,7 +8,7 @@ import numpy as np
 
 from imipath.grid.core import Cell
 from imipath.observe.window import crop_window
-from imipath.planners.prior import Prior
+from imipath.prior import Prior
 
 
 def prior_along_path(

@@ -1,7 +1,7 @@
 """The compiled ant-colony engine shared by the six variants (spec §8).
 
 One colony: ``m`` ants in each of ``NC`` iterations walk from ``start`` to ``goal`` on a flat copy
-of the grid padded with a blocked border (:func:`imipath.planners.search.astar.pad_grid`). Pheromone
+of the grid padded with a blocked border (:func:`imipath.search.astar.pad_grid`). Pheromone
 ``tau`` sits on directed edges, ``(N, 8)``: row = cell, column = move index of
 :data:`imipath.grid.moves.MOVES`.
 
@@ -39,7 +39,7 @@ from imipath.planners.aco.rules import (
     VariantRules,
     draw_rho,
 )
-from imipath.planners.search.astar import pad_grid
+from imipath.search.astar import pad_grid
 
 _DR = np.ascontiguousarray(MOVES[:, 0])
 _DC = np.ascontiguousarray(MOVES[:, 1])
@@ -190,7 +190,7 @@ def colony_core(
     """Run one colony on a padded flat grid.
 
     Args:
-        blocked: ``(N,)`` bool from :func:`~imipath.planners.search.astar.pad_grid`, True = blocked.
+        blocked: ``(N,)`` bool from :func:`~imipath.search.astar.pad_grid`, True = blocked.
         wp: padded width.
         start: padded index of the start cell.
         goal: padded index of the goal cell.

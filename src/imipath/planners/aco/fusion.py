@@ -30,7 +30,7 @@ from imipath.observe.encode import (
     project_offset,
 )
 from imipath.planners.online import LocalContext
-from imipath.planners.prior import Prior, UniformPrior
+from imipath.prior import Prior, UniformPrior
 
 FUSIONS: tuple[str, ...] = ("none", "v2", "v1")
 """``"none"``: the classical variant; ``"v2"``: Hybrid v2 (default of ``imipath_*``); ``"v1"``."""

@@ -73,10 +73,10 @@ from imipath.planners.online import (
     first_move_decision,
     nearest_unvisited,
 )
-from imipath.planners.prior import Prior, resolve_prior
 from imipath.planners.result import PlanResult, Status
-from imipath.planners.search.dijkstra import distance_field
+from imipath.prior import Prior, resolve
 from imipath.registry import registered_name
+from imipath.search.dijkstra import distance_field
 
 ESCAPES: tuple[str, ...] = ("auto", "unvisited", "prior", "learn", "none")
 """What an ant-colony agent does when ``g_local`` was already visited (see the module docstring)."""
@@ -311,7 +311,7 @@ class ACOOnline(OnlinePlanner):
         budget: ``"full"`` (30 ants x 20 iterations per replan) or ``"light"`` (15 x 10).
         fusion: ``"none"`` (classical), ``"v2"`` (ImiPath Hybrid v2) or ``"v1"`` (Hybrid v1).
         model: the prior of the fused planners: ``None`` = the shipped default model,
-            ``"uniform"``, the path of a checkpoint, or a :class:`~imipath.planners.prior.Prior`
+            ``"uniform"``, the path of a checkpoint, or a :class:`~imipath.prior.Prior`
             object; ignored when ``fusion == "none"``.
         heuristic: ``"step"`` (default, the paper: ``eta_ij = 1 / d_ij``) or ``"goal"``
             (``eta = 1 / (octile(j, g_local) + 1)``).
@@ -359,7 +359,7 @@ class ACOOnline(OnlinePlanner):
         ants, iterations = budget_size(self.budget)
         prior: Prior | None = None
         if self.fusion != "none":
-            prior = self.model if isinstance(self.model, Prior) else resolve_prior(self.model)
+            prior = resolve(self.model)
         return ACOLocalPlanner(
             with_rho(variant_rules(self.variant), self.rho),
             ants=ants,

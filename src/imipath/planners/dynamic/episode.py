@@ -44,15 +44,15 @@ from imipath.grid.moves import MOVES, NUM_MOVES, STOP
 from imipath.grid.scene import Scene, collision
 from imipath.observe.window import Knowledge, WindowView, check_fov, check_memory
 from imipath.options import option, validate
-from imipath.planners.dynamic.spacetime import (
+from imipath.planners.online import LocalContext, LocalDecision, LocalPlanner, observe_step
+from imipath.planners.result import PlanResult, Status
+from imipath.registry import registered_name
+from imipath.search.spacetime import (
     DEFAULT_WAIT_COST,
     MoveTable,
     spacetime_astar,
     timed_length,
 )
-from imipath.planners.online import LocalContext, LocalDecision, LocalPlanner, observe_step
-from imipath.planners.result import PlanResult, Status
-from imipath.registry import registered_name
 
 
 @dataclass(frozen=True, kw_only=True)

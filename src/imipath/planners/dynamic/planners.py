@@ -4,7 +4,7 @@
   every step on the window with the seen obstacles' current cells as walls (the static
   assumption); when they have no move they wait while an obstacle is in view.
 - ``dynamic_imipath_astar_local``: ImiPath_A*_Local in space-time inside the window. Each step
-  it runs :func:`~.spacetime.spacetime_astar` on the static window from the agent to
+  it runs :func:`~imipath.search.spacetime.spacetime_astar` on the static window from the agent to
   ``g_local`` (or to the target of the shared ``"seen"`` recovery while the goal cue is stale,
   as A*_Local, its belief built from the static windows), up to ``horizon`` steps ahead, over the
   obstacles it sees now. Prediction, from each obstacle's track (its cells over the consecutive
@@ -56,17 +56,17 @@ from imipath.planners.dynamic.episode import (
     StaticAssumption,
     run_dynamic_episode,
 )
-from imipath.planners.dynamic.prior import DYNAMIC_MODEL, ActionPrior, resolve_action_prior
-from imipath.planners.dynamic.spacetime import (
+from imipath.planners.online import LocalDecision, ViewOptions
+from imipath.planners.result import PlanResult
+from imipath.prior import DYNAMIC_MODEL, ActionPrior, resolve
+from imipath.registry import SPEC_SEPARATOR
+from imipath.search.spacetime import (
     ACTIONS,
     DEFAULT_WAIT_COST,
     MoveTable,
     action_between,
     spacetime_astar,
 )
-from imipath.planners.online import LocalDecision, ViewOptions
-from imipath.planners.result import PlanResult
-from imipath.registry import SPEC_SEPARATOR
 
 DYNAMIC_PREFIX = "dynamic_"
 """Registry names of the dynamic planners start with this."""
@@ -504,7 +504,7 @@ class DynamicImiPathAStarLocal(DynamicOnlinePlanner):
 
     def make_local(self) -> DynamicLocalPlanner:
         """A fresh space-time window planner."""
-        prior = None if self.mu == 0 else resolve_action_prior(self.model, self.fov)
+        prior = None if self.mu == 0 else resolve(self.model, self.fov, kind="action")
         return SpaceTimeLocalPlanner(
             prior,
             horizon=self.horizon,
@@ -558,7 +558,7 @@ class DynamicSTAPNet(DynamicOnlinePlanner):
 
     def make_local(self) -> DynamicLocalPlanner:
         """A fresh per-step decision."""
-        return STAPNetDynamicStep(resolve_action_prior(self.model, self.fov))
+        return STAPNetDynamicStep(resolve(self.model, self.fov, kind="action"))
 
 
 def scene_planner_spec(spec: str) -> str:

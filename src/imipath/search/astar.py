@@ -16,7 +16,7 @@ Popping the goal ends the search and is not counted, so a query with ``start == 
 expansions. Closed cells are never reopened; with the octile heuristic and ``weight = 1`` (the
 default) this is optimal, with Manhattan or ``weight > 1`` the path may be longer than optimal.
 
-The same core serves the Dijkstra cost-to-go field (:mod:`imipath.planners.search.dijkstra`,
+The same core serves the Dijkstra cost-to-go field (:mod:`imipath.search.dijkstra`,
 with a zero heuristic and no goal) and small window searches, so per-call overhead is kept
 low: the wrapper :func:`astar` skips re-validation when it is handed a C-contiguous bool array.
 """

@@ -2,29 +2,25 @@
 
 ``f'(n) = g(n) + weight * h(n) + term(a_n | state_m)``: ``m`` is the parent of ``n`` in the search
 tree, ``a_n`` the move ``m -> n``, and ``term`` the fusion of the decision prior
-(:func:`fusion_term`), looked up in a :class:`~imipath.planners.prior_cache.PriorCache` keyed on
-the observation at ``m``. The open list orders entries as the compiled core of
-:mod:`imipath.planners.search.astar` does (lower ``f``, then higher ``g``, then first in, first
-out); closed cells are never reopened and the goal pop is not counted as an expansion. The
-planners that run it are in :mod:`imipath.planners.imipath_astar`.
+(:mod:`imipath.prior.fusion`), read through the :class:`PriorTerms` hook (in practice the
+:class:`~imipath.prior.cache.PriorCache` keyed on the observation at ``m``). The open list orders
+entries as the compiled core of :mod:`imipath.search.astar` does (lower ``f``, then higher ``g``,
+then first in, first out); closed cells are never reopened and the goal pop is not counted as an
+expansion. The planners that run it are in :mod:`imipath.planners.imipath_astar`.
 """
 
 from __future__ import annotations
 
 import heapq
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from typing import Protocol
 
 import numpy as np
 
 from imipath.grid.core import Cell
-from imipath.grid.moves import DIAGONAL, MOVE_COST, MOVES
-from imipath.planners.prior_cache import PriorCache
-
-FUSIONS: tuple[str, ...] = ("f1", "f2", "f3")
-"""Prior-fusion rules of the paper's ablation; ``"f3"`` (the log term) is the default."""
-
+from imipath.grid.moves import DIAGONAL, MOVE_COST, MOVES, NUM_MOVES
 
 _SQRT2_M1 = math.sqrt(2.0) - 1.0
 _DR = [int(v) for v in MOVES[:, 0]]
@@ -37,46 +33,20 @@ StateFn = Callable[[Cell, list[Cell]], np.ndarray]
 the root to ``m`` inclusive, in the coordinates of the searched grid."""
 
 
-def fusion_term(phi: np.ndarray, fusion: str, mu: float, eps: float) -> np.ndarray:
-    """The per-move prior term added to ``f`` of a child reached by that move.
+class PriorTerms(Protocol):
+    """The search's hook for the prior term: per-move rows ``(8,)`` of an observation's term."""
 
-    Args:
-        phi: ``(B, 8)`` move probabilities.
-        fusion: one of :data:`FUSIONS`.
-        mu: weight of the prior term (``f2``, ``f3``).
-        eps: added to ``phi`` inside the log (``f3``).
+    def get(self, obs: np.ndarray) -> tuple[float, ...] | None:
+        """The stored row of ``obs`` ``(4, W, W)``, or ``None`` when it must be evaluated."""
+        ...
 
-    Returns:
-        ``(B, 8)`` float64: ``-mu * log(phi + eps)`` (f3), ``mu * (1 - phi)`` (f2) or ``phi`` (f1).
-    """
-    p = np.asarray(phi, dtype=np.float64)
-    if fusion == "f3":
-        return -mu * np.log(p + eps)
-    if fusion == "f2":
-        return mu * (1.0 - p)
-    return p
+    def peek(self, obs: np.ndarray) -> bool:
+        """Whether ``obs`` is stored (a look-ahead asks before batching it)."""
+        ...
 
-
-def shifted_term(fusion: str, mu: float, eps: float) -> Callable[[np.ndarray], np.ndarray]:
-    """:func:`fusion_term` minus its value for the uniform prior (1/8), as a cache transform.
-
-    Every node but the root carries the same shift, and the root is alone in the open list when it
-    is popped, so the search order is that of the literal ``f'``. The shift makes the term of a
-    uniform prior exactly 0, so ``f'`` then has the very floats of the classical A* (adding a
-    constant can merge or split ties of octile ``f`` values that differ by rounding only).
-    """
-    base = uniform_term(fusion, mu, eps)
-    return lambda phi: fusion_term(phi, fusion, mu, eps) - base
-
-
-def uniform_term(fusion: str, mu: float, eps: float) -> float:
-    """:func:`fusion_term` of the uniform prior (1/8): the shift of :func:`shifted_term`."""
-    return float(fusion_term(np.full((1, 1), 1.0 / 8), fusion, mu, eps)[0, 0])
-
-
-def heuristic_weight(fusion: str, rho: float) -> float:
-    """Weight on ``h``: ``rho``, except 1 for ``f1`` (the paper's ``g + h_local + phi``)."""
-    return 1.0 if fusion == "f1" else rho
+    def evaluate(self, batch: Sequence[np.ndarray]) -> list[tuple[float, ...]]:
+        """The rows of ``batch``, in one prior call."""
+        ...
 
 
 @dataclass(frozen=True, kw_only=True, slots=True)
@@ -101,7 +71,7 @@ def prior_astar(
     goal: Cell,
     *,
     state: StateFn,
-    cache: PriorCache,
+    cache: PriorTerms,
     heuristic: str,
     weight: float,
     corner_cutting: bool = False,
@@ -140,7 +110,9 @@ def prior_astar(
         st[base : base + w] = grid[r].astype(np.uint8).tobytes()
     # per move: (index, offset, cost, side offsets); a diagonal is refused when at least `need`
     # of its two orthogonal side cells are blocked (the corner rule of imipath.grid.core)
-    steps = [(k, _DR[k] * wp + _DC[k], _COST[k], _DR[k] * wp, _DC[k], _DIAG[k]) for k in range(8)]
+    steps = [
+        (k, _DR[k] * wp + _DC[k], _COST[k], _DR[k] * wp, _DC[k], _DIAG[k]) for k in range(NUM_MOVES)
+    ]
     need = 2 if corner_cutting else 1
     octile = heuristic == "octile"
     gr, gc = goal[0] + 1, goal[1] + 1
@@ -225,7 +197,7 @@ def _open_states(
     st: bytearray,
     g: dict[int, float],
     count: int,
-    cache: PriorCache,
+    cache: PriorTerms,
     tree: Callable[[int], list[Cell]],
     state: StateFn,
 ) -> list[np.ndarray]:

@@ -4,7 +4,7 @@ Every move is reversible at the same cost (a diagonal's corner test looks at the
 in both directions), so the cost from the goal equals the cost to the goal. The field feeds the
 soft imitation targets: the uniform distribution over all moves that keep a path optimal.
 
-The search is the compiled best-first core of :mod:`imipath.planners.search.astar` run with a zero
+The search is the compiled best-first core of :mod:`imipath.search.astar` run with a zero
 heuristic and no goal, so it closes every reachable cell with its exact cost.
 """
 
@@ -16,7 +16,7 @@ from numba import njit
 from imipath.errors import MapError
 from imipath.grid.core import Cell, free_cell, validate_grid
 from imipath.grid.moves import DIAGONAL, MOVE_COST, MOVES
-from imipath.planners.search.astar import HEURISTICS, pad_grid, search_core
+from imipath.search.astar import HEURISTICS, pad_grid, search_core
 
 _DR = np.ascontiguousarray(MOVES[:, 0])
 _DC = np.ascontiguousarray(MOVES[:, 1])

@@ -1,4 +1,4 @@
-"""Per-episode memo of decision-prior evaluations, and the process-wide prior loader.
+"""Per-episode memo of decision-prior evaluations: the prior term a search reads per node.
 
 A prior-guided search asks for ``phi(. | state_m)`` once per expanded node. Within one search a
 state is never asked twice (each node is expanded once), but across the replans of an episode the
@@ -15,28 +15,15 @@ term of the planner), as a tuple of Python floats, which is what the search loop
 
 from __future__ import annotations
 
-import logging
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from imipath.errors import ConfigError
-from imipath.observe.encode import ObservationEncoder
-from imipath.planners.prior import (
-    DEFAULT_MODEL,
-    PRIORS,
-    Prior,
-    UniformPrior,
-    is_registered_prior,
-    resolve_prior,
-)
-
-logger = logging.getLogger(__name__)
-
-"""Priors loaded in this process, by model name (a network is loaded once per worker)."""
+from imipath.grid.moves import NUM_MOVES
+from imipath.prior.base import Prior
 
 
 @dataclass(frozen=True, kw_only=True, slots=True)
@@ -112,7 +99,7 @@ class PriorCache:
         """Evaluate the observations of ``batch`` in one prior call, store and return their rows."""
         obs = np.stack(batch) if len(batch) > 1 else batch[0][None]
         phi = np.asarray(self.prior.probs(obs))
-        if phi.shape != (len(batch), 8):
+        if phi.shape != (len(batch), NUM_MOVES):
             raise ConfigError(
                 f"the prior returned shape {phi.shape} for {len(batch)} observations; "
                 "it must return (B, 8) move probabilities"
@@ -132,60 +119,4 @@ class PriorCache:
             hits=self._hits,
             network_calls=self._calls,
             evaluated=self._evaluated,
-        )
-
-
-def load_prior(model: str | Prior | None, fov: int) -> Prior:
-    """The prior a planner option names, loaded once per process.
-
-    Args:
-        model: ``None`` or ``"default"`` (the model shipped with the package), ``"uniform"``,
-            the path of a ``.safetensors`` checkpoint, or a :class:`Prior` object (used as is).
-        fov: the planner's window size; the prior's encoder must have the same.
-
-    Raises:
-        ConfigError: the model was trained for another window size.
-        CheckpointError: the model file is missing, corrupt or does not match this code.
-        MissingExtraError: a ``.safetensors`` checkpoint without torch installed.
-    """
-    if model is not None and not isinstance(model, str):
-        prior = model
-    elif model == "uniform":
-        prior = UniformPrior(encoder=ObservationEncoder(fov=fov))
-    else:
-        logger.debug("decision prior %s", model)
-        prior = resolve_prior(model)
-    enc_fov = int(prior.encoder.fov)
-    if enc_fov != fov:
-        raise ConfigError(
-            f"the prior expects {enc_fov}x{enc_fov} observations but the planner's fov is {fov}; "
-            f"use fov={enc_fov} or a model trained for {fov}x{fov}"
-        )
-    return prior
-
-
-def check_model(model: object) -> None:
-    """Validate a ``model`` option without loading it.
-
-    A bare name (no path separator, no suffix) may name a shipped model; the network loader
-    checks it when the prior is first loaded (a :class:`~imipath.errors.CheckpointError` listing
-    the shipped names).
-
-    Raises:
-        ConfigError: not ``None``, a string, or a prior; or a model path that does not exist.
-    """
-    if model is None or model == DEFAULT_MODEL:
-        return
-    if isinstance(model, str):
-        if is_registered_prior(model) or Path(model).name == model and "." not in model:
-            return
-        if not Path(model).is_file():
-            raise ConfigError(
-                f"model {model!r} is neither 'default', a registered prior "
-                f"({', '.join(PRIORS.names())}) nor an existing model file"
-            )
-        return
-    if not (hasattr(model, "probs") and hasattr(model, "encoder")):
-        raise ConfigError(
-            f"model must be None, 'uniform', 'default', a checkpoint path or a Prior; got {model!r}"
         )

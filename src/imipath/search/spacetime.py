@@ -10,7 +10,7 @@ of each action taken before the path first leaves the start, when given: the wai
 the move out, so a low-rated move is not dodged by waiting first). The search state also carries
 whether the path has left the start.
 
-Ordering and counting follow the static core (:mod:`imipath.planners.astar`): lower
+Ordering and counting follow the static core (:mod:`imipath.search.astar`): lower
 ``f = g + h`` first, then higher ``g``, then first in, first
 out; closed states are never reopened; ``expansions`` counts popped and expanded states (not the
 goal pop). ``h`` is the static map's exact cost-to-go to the goal (a Dijkstra field, moving
@@ -32,7 +32,7 @@ import numpy as np
 
 from imipath.grid.core import Cell, move_allowed
 from imipath.grid.moves import MOVE_COST, MOVES, NUM_MOVES, STOP
-from imipath.planners.search.dijkstra import distance_field
+from imipath.search.dijkstra import distance_field
 
 ACTIONS = NUM_MOVES + 1
 """Actions in dynamic scenes: the eight moves, then STOP."""
