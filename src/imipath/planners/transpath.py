@@ -78,7 +78,7 @@ def _guided_core(
     g: np.ndarray,
     parent: np.ndarray,
 ) -> tuple[bool, int]:
-    """Best-first search on a padded flat grid (as :func:`imipath.planners.astar.search_core`).
+    """Best-first search on a padded flat grid (as :func:`imipath.search.astar.search_core`).
 
     ``f = g + h`` with ``h`` a per-cell array. Without ``focal`` it pops the lowest ``f`` (ties:
     higher ``g``, lower cell) and never reopens; with ``focal`` it pops, among open cells with

@@ -1,4 +1,5 @@
-"""The compiled A* search core, shared by A*_Global, the window searches and the Dijkstra field.
+"""The compiled A* search core, shared by A*_Global, the window searches, the Dijkstra field and
+the prior-guided search of ImiPath_A*.
 
 The core is one numba-compiled best-first search over a flat copy of the grid padded with a
 blocked border (so neighbour tests need no bounds checks). It keeps its state in arrays, no
@@ -19,6 +20,9 @@ default) this is optimal, with Manhattan or ``weight > 1`` the path may be longe
 The same core serves the Dijkstra cost-to-go field (:mod:`imipath.search.dijkstra`,
 with a zero heuristic and no goal) and small window searches, so per-call overhead is kept
 low: the wrapper :func:`astar` skips re-validation when it is handed a C-contiguous bool array.
+Its hook for a prior term (:func:`best_first` with ``hook`` set) stops after each expansion that
+generates children, so the caller can add a per-move term to their ``f``
+(:mod:`imipath.search.prior_astar`); without the hook the term is 0 and the loop never stops.
 """
 
 from __future__ import annotations
@@ -93,6 +97,203 @@ def pad_grid(grid: np.ndarray) -> np.ndarray:
     return out
 
 
+FOUND, EXHAUSTED, NEEDS_TERM = 0, 1, 2
+"""What :func:`best_first` returns: the target popped, the open list empty, or (with the hook) an
+expanded node whose children wait for their prior term."""
+
+RUN_FIELDS = 5
+"""Length of the ``run`` array of :func:`best_first`: open-list size, insertion counter,
+expansions, the last node popped (the target, or the node waiting for its term), and how many of
+its children wait in ``kids``."""
+
+
+@njit(cache=True, inline="always")
+def _put(heap: np.ndarray, i: int, f: float, g: float, counter: float, node: float) -> None:
+    """Write entry ``(f, g, counter, node)`` into row ``i`` of the heap."""
+    heap[i, 0] = f
+    heap[i, 1] = g
+    heap[i, 2] = counter
+    heap[i, 3] = node
+
+
+@njit(cache=True, inline="always")
+def _pop(heap: np.ndarray, size: int) -> int:
+    """Remove the first entry of the ``size``-entry heap and return its cell (``size - 1`` left)."""
+    node = int(heap[0, 3])
+    size -= 1
+    if size > 0:
+        lf = heap[size, 0]
+        lg = heap[size, 1]
+        lc = heap[size, 2]
+        ln = heap[size, 3]
+        i = 0
+        while True:
+            child = 2 * i + 1
+            if child >= size:
+                break
+            right = child + 1
+            if right < size and _before(
+                heap[right, 0],
+                heap[right, 1],
+                heap[right, 2],
+                heap[child, 0],
+                heap[child, 1],
+                heap[child, 2],
+            ):
+                child = right
+            if not _before(heap[child, 0], heap[child, 1], heap[child, 2], lf, lg, lc):
+                break
+            _put(heap, i, heap[child, 0], heap[child, 1], heap[child, 2], heap[child, 3])
+            i = child
+        _put(heap, i, lf, lg, lc, ln)
+    return node
+
+
+@njit(cache=True, inline="always")
+def _push(heap: np.ndarray, size: int, f: float, g: float, counter: float, node: int) -> None:
+    """Add ``(f, g, counter, node)`` to the ``size``-entry heap (which has room for it)."""
+    i = size
+    while i > 0:
+        up = (i - 1) >> 1
+        if not _before(f, g, counter, heap[up, 0], heap[up, 1], heap[up, 2]):
+            break
+        _put(heap, i, heap[up, 0], heap[up, 1], heap[up, 2], heap[up, 3])
+        i = up
+    _put(heap, i, f, g, counter, node)
+
+
+@njit(cache=True)
+def best_first(
+    state: np.ndarray,
+    g: np.ndarray,
+    parent: np.ndarray,
+    heap: np.ndarray,
+    run: np.ndarray,
+    kids: np.ndarray,
+    term: np.ndarray,
+    ints: np.ndarray,
+    floats: np.ndarray,
+) -> tuple[np.ndarray, int]:
+    """The best-first loop on a padded flat grid, resumable at the hook for a prior term.
+
+    Cells are flat indices into the padded grid (``(row + 1) * wp + col + 1``), whose border is
+    blocked, so no bounds checks are needed. A child ``n`` of ``m`` by move ``k`` enters the open
+    list with ``f = g(n) + weight * h(n) + term[k]`` (``term`` is 0 without the hook); with
+    ``accumulate`` (not NaN) the term joins the path cost instead: ``g'(n) = g(m) + cost +
+    term[k] + accumulate``, ``f = g'(n) + weight * h(n)``. With the hook, every expanded node that
+    generates a child returns :data:`NEEDS_TERM` with its children in ``kids``; the caller fills
+    ``term`` for that node's state and calls again to push them and go on.
+
+    Args:
+        state: ``(N,)`` uint8, 0 = free and not closed, 1 = blocked, 2 = closed (updated).
+        g: ``(N,)`` float64, ``inf`` where not reached; the cost from the start (updated).
+        parent: ``(N,)`` int8; the move that reached each reached cell but the start (updated).
+        heap: ``(cap, 4)`` float64 rows ``(f, g, counter, cell)``; may be replaced by a bigger one,
+            so pass the returned heap to the next call.
+        run: ``(RUN_FIELDS,)`` int64 counters (see :data:`RUN_FIELDS`), updated.
+        kids: ``(8, 3)`` float64 rows ``(move, cell, g)`` of the children waiting for a term.
+        term: ``(8,)`` float64 prior term per move of the waiting node (read on resume).
+        ints: int64 ``(wp, H, W, target, goal row, goal col, heuristic code, need, border_exit,
+            hook)``: padded width, map shape, the target cell (``-1``: none), the goal in padded
+            coordinates (it may lie off the map), :data:`HEURISTICS` code, blocked sides that
+            refuse a diagonal (1, or 2 with corner cutting), end at a border cell, use the hook.
+        floats: float64 ``(weight, accumulate)``; ``accumulate`` NaN for the paper's rule.
+
+    Returns:
+        ``(heap, status)``, status one of :data:`FOUND`, :data:`EXHAUSTED`, :data:`NEEDS_TERM`.
+    """
+    wp, h, w, target, gr, gc, kind, need, border_exit, hook = (
+        ints[0], ints[1], ints[2], ints[3], ints[4], ints[5], ints[6], ints[7], ints[8], ints[9]
+    )  # fmt: skip
+    weight, accumulate = floats[0], floats[1]
+    off = np.empty(8, dtype=np.int64)
+    for k in range(8):
+        off[k] = _DR[k] * wp + _DC[k]
+    size, counter, expansions = run[0], float(run[1]), run[2]
+    waiting = run[4]  # children of the node the hook stopped at, to enter with its term
+    status = EXHAUSTED
+    node = -1
+    while True:
+        for i in range(waiting):
+            k = int(kids[i, 0])
+            nb = int(kids[i, 1])
+            g_new = kids[i, 2]
+            r = nb // wp
+            hv = _heuristic(r, nb - r * wp, gr, gc, kind, weight)
+            if accumulate == accumulate:  # not NaN: the term joins the path cost
+                g_new += term[k] + accumulate
+                if g_new >= g[nb]:
+                    continue
+                f_new = g_new + hv
+            else:
+                f_new = g_new + hv + term[k]
+            g[nb] = g_new
+            parent[nb] = k
+            if size == heap.shape[0]:
+                grown = np.empty((2 * size, 4), dtype=np.float64)
+                grown[:size] = heap[:size]
+                heap = grown
+            _push(heap, size, f_new, g_new, counter, nb)
+            size += 1
+            counter += 1.0
+        waiting = 0
+        if size == 0:
+            break
+        node = _pop(heap, size)
+        size -= 1
+        if state[node] == 2:
+            continue  # a stale entry: the cell was reached more cheaply and expanded before
+        state[node] = 2
+        r = node // wp
+        c = node - r * wp
+        if node == target or (border_exit and (r == 1 or r == h or c == 1 or c == w)):
+            status = FOUND
+            break
+        expansions += 1
+        g_node = g[node]
+        for k in range(8):
+            nb = node + off[k]
+            if state[nb] != 0:
+                continue
+            if _DIAG[k]:
+                sides = (state[node + _DR[k] * wp] == 1) + (state[node + _DC[k]] == 1)
+                if sides >= need:
+                    continue
+            g_new = g_node + _COST[k]
+            if g_new >= g[nb]:
+                continue
+            kids[waiting, 0] = k
+            kids[waiting, 1] = nb
+            kids[waiting, 2] = g_new
+            waiting += 1
+        if hook and waiting > 0:
+            status = NEEDS_TERM
+            break
+    run[0], run[1], run[2], run[3], run[4] = size, int(counter), expansions, node, waiting
+    return heap, status
+
+
+@njit(cache=True)
+def start_search(
+    blocked: np.ndarray, start: int, ints: np.ndarray, floats: np.ndarray, g: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Fresh search state rooted at ``start`` for :func:`best_first`: ``(state, heap, run)``.
+
+    ``blocked`` comes from :func:`pad_grid`; ``g`` (like it, float64, all ``inf``) gets
+    ``g[start] = 0``; ``ints`` and ``floats`` are those of :func:`best_first`.
+    """
+    wp, gr, gc, kind = ints[0], ints[4], ints[5], ints[6]
+    state = blocked.astype(np.uint8)
+    heap = np.empty((64, 4), dtype=np.float64)
+    sr = start // wp
+    g[start] = 0.0
+    _put(heap, 0, _heuristic(sr, start - sr * wp, gr, gc, kind, floats[0]), 0.0, 0.0, start)
+    run = np.zeros(RUN_FIELDS, dtype=np.int64)
+    run[0] = 1
+    run[1] = 1
+    return state, heap, run
+
+
 @njit(cache=True)
 def search_core(
     blocked: np.ndarray,
@@ -105,10 +306,7 @@ def search_core(
     g: np.ndarray,
     parent: np.ndarray,
 ) -> tuple[bool, int]:
-    """Best-first search on a padded flat grid; fills ``g`` and ``parent`` in place.
-
-    Cells are flat indices into the padded grid (``(row + 1) * wp + col + 1``), whose border is
-    blocked, so no bounds checks are needed.
+    """Best-first search without a prior term; fills ``g`` and ``parent`` in place.
 
     Args:
         blocked: ``((H + 2) * (W + 2),)`` bool from :func:`pad_grid`, True = blocked.
@@ -126,109 +324,38 @@ def search_core(
     Returns:
         ``(found, expansions)``.
     """
-    # 0 = free and not closed, 1 = blocked, 2 = closed.
-    state = blocked.astype(np.uint8)
-    off = np.empty(8, dtype=np.int64)
-    for k in range(8):
-        off[k] = _DR[k] * wp + _DC[k]
     gr = goal // wp if goal >= 0 else 0
     gc = goal - gr * wp if goal >= 0 else 0
-    # The open list: a binary heap of entries [f, g, insertion counter, cell] (one row each, so a
-    # comparison touches one cache line), lazily deleted.
-    cap = 64
-    heap = np.empty((cap, 4), dtype=np.float64)
-    sr = start // wp
-    g[start] = 0.0
-    heap[0, 0] = _heuristic(sr, start - sr * wp, gr, gc, kind, weight)
-    heap[0, 1] = 0.0
-    heap[0, 2] = 0.0
-    heap[0, 3] = start
-    size = 1
-    counter = 1.0
-    expansions = 0
-    while size > 0:
-        node = np.int64(heap[0, 3])
-        size -= 1
-        if size > 0:
-            lf = heap[size, 0]
-            lg = heap[size, 1]
-            lc = heap[size, 2]
-            ln = heap[size, 3]
-            i = 0
-            while True:
-                child = 2 * i + 1
-                if child >= size:
-                    break
-                right = child + 1
-                if right < size and _before(
-                    heap[right, 0],
-                    heap[right, 1],
-                    heap[right, 2],
-                    heap[child, 0],
-                    heap[child, 1],
-                    heap[child, 2],
-                ):
-                    child = right
-                if not _before(heap[child, 0], heap[child, 1], heap[child, 2], lf, lg, lc):
-                    break
-                heap[i, 0] = heap[child, 0]
-                heap[i, 1] = heap[child, 1]
-                heap[i, 2] = heap[child, 2]
-                heap[i, 3] = heap[child, 3]
-                i = child
-            heap[i, 0] = lf
-            heap[i, 1] = lg
-            heap[i, 2] = lc
-            heap[i, 3] = ln
-        if state[node] == 2:
-            continue  # a stale entry: the cell was reached more cheaply and expanded before
-        state[node] = 2
-        if node == goal:
-            return True, expansions
-        expansions += 1
-        r = node // wp
-        c = node - r * wp
-        g_node = g[node]
-        for k in range(8):
-            nb = node + off[k]
-            if state[nb] != 0:
-                continue
-            if _DIAG[k]:
-                side_a = state[node + _DR[k] * wp] == 1
-                side_b = state[node + _DC[k]] == 1
-                if corner_cutting:
-                    if side_a and side_b:
-                        continue
-                elif side_a or side_b:
-                    continue
-            g_new = g_node + _COST[k]
-            if g_new >= g[nb]:
-                continue
-            g[nb] = g_new
-            parent[nb] = k
-            f_new = g_new + _heuristic(r + _DR[k], c + _DC[k], gr, gc, kind, weight)
-            if size == cap:
-                cap *= 2
-                grown = np.empty((cap, 4), dtype=np.float64)
-                grown[:size] = heap[:size]
-                heap = grown
-            i = size
-            size += 1
-            while i > 0:
-                up = (i - 1) >> 1
-                if not _before(f_new, g_new, counter, heap[up, 0], heap[up, 1], heap[up, 2]):
-                    break
-                heap[i, 0] = heap[up, 0]
-                heap[i, 1] = heap[up, 1]
-                heap[i, 2] = heap[up, 2]
-                heap[i, 3] = heap[up, 3]
-                i = up
-            heap[i, 0] = f_new
-            heap[i, 1] = g_new
-            heap[i, 2] = counter
-            heap[i, 3] = nb
-            counter += 1.0
-    return False, expansions
+    h = blocked.shape[0] // wp - 2
+    need = 2 if corner_cutting else 1
+    ints = np.array([wp, h, wp - 2, goal, gr, gc, kind, need, 0, 0], dtype=np.int64)
+    floats = np.array([weight, np.nan])
+    state, heap, run = start_search(blocked, start, ints, floats, g)
+    kids = np.empty((8, 3), dtype=np.float64)
+    term = np.zeros(8, dtype=np.float64)
+    heap, status = best_first(state, g, parent, heap, run, kids, term, ints, floats)
+    return status == FOUND, run[2]
+
+
+@njit(cache=True)
+def trace(parent: np.ndarray, wp: int, start: int, node: int) -> np.ndarray:
+    """The cells ``(L, 2)`` int64 ``(row, col)`` from ``start`` to ``node`` along ``parent``."""
+    steps = 0
+    cur = node
+    while cur != start:
+        k = parent[cur]
+        cur -= _DR[k] * wp + _DC[k]
+        steps += 1
+    path = np.empty((steps + 1, 2), dtype=np.int64)
+    cur = node
+    for i in range(steps, -1, -1):
+        row = cur // wp
+        path[i, 0] = row - 1
+        path[i, 1] = cur - row * wp - 1
+        if i > 0:
+            k = parent[cur]
+            cur -= _DR[k] * wp + _DC[k]
+    return path
 
 
 @njit(cache=True)
@@ -255,27 +382,10 @@ def astar_core(
     )
     if not found:
         return False, np.empty((0, 2), dtype=np.int64), np.inf, expansions
-    steps = 0
-    cur = goal
-    while cur != start:
-        k = parent[cur]
-        cur -= _DR[k] * wp + _DC[k]
-        steps += 1
-    path = np.empty((steps + 1, 2), dtype=np.int64)
-    moves = np.empty(steps, dtype=np.int64)
-    cur = goal
-    for i in range(steps, 0, -1):
-        k = parent[cur]
-        row = cur // wp
-        path[i, 0] = row - 1
-        path[i, 1] = cur - row * wp - 1
-        moves[i - 1] = k
-        cur -= _DR[k] * wp + _DC[k]
-    path[0, 0] = start_row
-    path[0, 1] = start_col
+    path = trace(parent, wp, start, goal)
     length = 0.0
-    for i in range(steps):
-        length += _COST[moves[i]]
+    for i in range(1, path.shape[0]):
+        length += _COST[parent[(path[i, 0] + 1) * wp + path[i, 1] + 1]]
     return True, path, length, expansions
 
 
@@ -360,4 +470,17 @@ def astar(
     )
 
 
-__all__ = ["HEURISTICS", "SearchResult", "astar", "astar_core", "pad_grid", "search_core"]
+__all__ = [
+    "EXHAUSTED",
+    "FOUND",
+    "HEURISTICS",
+    "NEEDS_TERM",
+    "SearchResult",
+    "astar",
+    "astar_core",
+    "best_first",
+    "pad_grid",
+    "search_core",
+    "start_search",
+    "trace",
+]

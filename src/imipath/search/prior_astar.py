@@ -3,15 +3,15 @@
 ``f'(n) = g(n) + weight * h(n) + term(a_n | state_m)``: ``m`` is the parent of ``n`` in the search
 tree, ``a_n`` the move ``m -> n``, and ``term`` the fusion of the decision prior
 (:mod:`imipath.prior.fusion`), read through the :class:`PriorTerms` hook (in practice the
-:class:`~imipath.prior.cache.PriorCache` keyed on the observation at ``m``). The open list orders
-entries as the compiled core of :mod:`imipath.search.astar` does (lower ``f``, then higher ``g``,
-then first in, first out); closed cells are never reopened and the goal pop is not counted as an
-expansion. The planners that run it are in :mod:`imipath.planners.imipath_astar`.
+:class:`~imipath.prior.cache.PriorCache` keyed on the observation at ``m``). The search is the
+compiled core of :mod:`imipath.search.astar` run with its hook: the same heap and order (lower
+``f``, then higher ``g``, then first in, first out); closed cells are never reopened and the goal
+pop is not counted as an expansion. The planners that run it are in
+:mod:`imipath.planners.imipath_astar`.
 """
 
 from __future__ import annotations
 
-import heapq
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
@@ -20,13 +20,16 @@ from typing import Protocol
 import numpy as np
 
 from imipath.grid.core import Cell
-from imipath.grid.moves import DIAGONAL, MOVE_COST, MOVES, NUM_MOVES
-
-_SQRT2_M1 = math.sqrt(2.0) - 1.0
-_DR = [int(v) for v in MOVES[:, 0]]
-_DC = [int(v) for v in MOVES[:, 1]]
-_COST = [float(v) for v in MOVE_COST]
-_DIAG = [bool(v) for v in DIAGONAL]
+from imipath.grid.moves import NUM_MOVES
+from imipath.search.astar import (
+    FOUND,
+    HEURISTICS,
+    NEEDS_TERM,
+    best_first,
+    pad_grid,
+    start_search,
+    trace,
+)
 
 StateFn = Callable[[Cell, list[Cell]], np.ndarray]
 """``state(m, tree_path)`` -> the ``(4, W, W)`` observation at ``m``; ``tree_path`` runs from
@@ -104,108 +107,63 @@ def prior_astar(
     """
     h, w = grid.shape
     wp = w + 2
-    st = bytearray(b"\x01" * ((h + 2) * wp))  # 0 free and open, 1 blocked, 2 closed
-    for r in range(h):
-        base = (r + 1) * wp + 1
-        st[base : base + w] = grid[r].astype(np.uint8).tobytes()
-    # per move: (index, offset, cost, side offsets); a diagonal is refused when at least `need`
-    # of its two orthogonal side cells are blocked (the corner rule of imipath.grid.core)
-    steps = [
-        (k, _DR[k] * wp + _DC[k], _COST[k], _DR[k] * wp, _DC[k], _DIAG[k]) for k in range(NUM_MOVES)
-    ]
-    need = 2 if corner_cutting else 1
-    octile = heuristic == "octile"
+    blocked = pad_grid(np.ascontiguousarray(grid, dtype=np.bool_))
     gr, gc = goal[0] + 1, goal[1] + 1
     root = (start[0] + 1) * wp + start[1] + 1
     target = gr * wp + gc if 0 <= goal[0] < h and 0 <= goal[1] < w else -1
-
-    def on_border(node: int) -> bool:
-        r, c = divmod(node, wp)
-        return r in (1, h) or c in (1, w)
-
-    inf = math.inf
-    g: dict[int, float] = {root: 0.0}
-    parent: dict[int, int] = {}
-
-    def hval(node: int) -> float:
-        dr = abs(node // wp - gr)
-        dc = abs(node % wp - gc)
-        if not octile:
-            return weight * (dr + dc)
-        if dr < dc:
-            return weight * (dc + _SQRT2_M1 * dr)
-        return weight * (dr + _SQRT2_M1 * dc)
+    need = 2 if corner_cutting else 1
+    ints = np.array(
+        [wp, h, w, target, gr, gc, HEURISTICS[heuristic], need, border_exit, 1], dtype=np.int64
+    )
+    floats = np.array([weight, math.nan if accumulate is None else accumulate])
+    g = np.full(blocked.shape[0], math.inf)
+    parent = np.empty(blocked.shape[0], dtype=np.int8)
+    st, heap, run = start_search(blocked, root, ints, floats, g)
+    kids = np.empty((NUM_MOVES, 3), dtype=np.float64)
+    term = np.zeros(NUM_MOVES, dtype=np.float64)
 
     def tree(node: int) -> list[Cell]:
-        cells = []
-        while True:
-            r = node // wp
-            cells.append((r - 1, node - r * wp - 1))
-            if node == root:
-                break
-            node = parent[node]
-        cells.reverse()
-        return cells
+        return [(r, c) for r, c in trace(parent, wp, root, node).tolist()]
 
-    heap: list[tuple[float, float, int, int]] = [(hval(root), -0.0, 0, root)]
-    counter = 1
-    expansions = 0
-    while heap:
-        _, _, _, node = heapq.heappop(heap)
-        if st[node] == 2:
-            continue
-        st[node] = 2
-        if node == target or (border_exit and on_border(node)):
-            return PriorSearchResult(found=True, path=tuple(tree(node)), expansions=expansions)
-        expansions += 1
-        g_node = g[node]
-        children = []
-        for k, step, cost, side_r, side_c, diag in steps:
-            nb = node + step
-            if st[nb] or (diag and (st[node + side_r] == 1) + (st[node + side_c] == 1) >= need):
-                continue
-            g_new = g_node + cost
-            if g_new < g.get(nb, inf):
-                children.append((k, nb, g_new))
-        if not children:
-            continue
-        path = tree(node)
+    while True:
+        heap, status = best_first(st, g, parent, heap, run, kids, term, ints, floats)
+        if status != NEEDS_TERM:
+            break
+        path = tree(int(run[3]))
         obs = state(path[-1], path)
-        term = cache.get(obs)
-        if term is None:
+        row = cache.get(obs)
+        if row is None:
             batch = [obs]
             if lookahead > 1:
-                batch += _open_states(heap, st, g, lookahead - 1, cache, tree, state)
-            term = cache.evaluate(batch)[0]
-        for k, nb, g_new in children:
-            if accumulate is not None:  # the term joins the path cost: g' = g + sum of terms
-                g_new += term[k] + accumulate
-                if g_new >= g.get(nb, inf):
-                    continue
-                f_new = g_new + hval(nb)
-            else:
-                f_new = g_new + hval(nb) + term[k]
-            g[nb] = g_new
-            parent[nb] = node
-            heapq.heappush(heap, (f_new, -g_new, counter, nb))
-            counter += 1
-    return PriorSearchResult(found=False, path=(), expansions=expansions)
+                live = _best_open(heap[: run[0]], st, g, lookahead - 1)
+                batch += _new_states(live, lookahead - 1, cache, tree, state)
+            row = cache.evaluate(batch)[0]
+        term[:] = row
+    found = status == FOUND
+    path = tree(int(run[3])) if found else []
+    return PriorSearchResult(found=found, path=tuple(path), expansions=int(run[2]))
 
 
-def _open_states(
-    heap: list[tuple[float, float, int, int]],
-    st: bytearray,
-    g: dict[int, float],
+def _best_open(open_list: np.ndarray, st: np.ndarray, g: np.ndarray, count: int) -> list[int]:
+    """The live cells among the ``4 * count`` first entries of the open list ``(n, 4)``."""
+    first = np.lexsort((open_list[:, 2], -open_list[:, 1], open_list[:, 0]))[: 4 * count]
+    return [
+        int(open_list[i, 3])
+        for i in first
+        if st[int(open_list[i, 3])] != 2 and open_list[i, 1] == g[int(open_list[i, 3])]
+    ]
+
+
+def _new_states(
+    cells: list[int],
     count: int,
     cache: PriorTerms,
     tree: Callable[[int], list[Cell]],
     state: StateFn,
 ) -> list[np.ndarray]:
-    """Observations of up to ``count`` best live open entries not in the cache yet."""
+    """Observations at up to ``count`` of ``cells``, in order, not in the cache yet."""
     out: list[np.ndarray] = []
-    for _, neg_g, _, nb in heapq.nsmallest(4 * count, heap):
-        if st[nb] == 2 or -neg_g != g[nb]:
-            continue  # closed, or a stale entry
+    for nb in cells:
         path = tree(nb)
         obs = state(path[-1], path)
         if not cache.peek(obs):
