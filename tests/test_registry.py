@@ -70,8 +70,12 @@ def test_unknown_option_names_the_valid_ones() -> None:
         make_planner("astar_local@speed=2")
     with pytest.raises(ConfigError, match="escape must be one of"):
         make_planner("astar_local@escape=teleport")
-    with pytest.raises(ConfigError, match="unknown planner 'astar_locale'"):
+    with pytest.raises(
+        ConfigError, match="unknown planner 'astar_locale'; did you mean astar_local"
+    ):
         make_planner("astar_locale@escape=none")
+    with pytest.raises(ConfigError, match="did you mean imipath_pfaco_light"):
+        make_planner("imipath_pfaco_ligth")
 
 
 def test_alias_fixes_its_options() -> None:

@@ -10,15 +10,18 @@ entry-point group of the registry (``[project.entry-points."imipath.planners"]``
 A *spec* names an entry and, optionally, options: ``NAME`` or ``NAME@key=value@key=value``, e.g.
 ``astar_local@escape=unvisited`` or ``imipath_pfaco@prior_radius=0@budget=light``. Values parse
 as ``int``, then ``float``, then ``true``/``false`` (bool), ``none`` (None), else the string
-itself. :func:`format_spec` writes a spec back in that syntax; the object a registry makes
-carries the spec it was made from (its ``name``), keyword options that differ from the
-entry's defaults included.
+itself. A spec is parsed once, by :meth:`Registry.spec`, into a :class:`Spec` (the entry and the
+options coerced to its types), which the registry's other methods take as they take the text.
+:func:`format_spec` writes a spec back in that syntax; the object a registry makes carries the
+spec it was made from (its ``name``), keyword options that differ from the entry's defaults
+included.
 """
 
 from __future__ import annotations
 
 import contextlib
 import dataclasses
+import difflib
 import importlib
 import inspect
 import math
@@ -151,6 +154,39 @@ class Entry:
         return found
 
 
+@dataclass(frozen=True)
+class Spec:
+    """A parsed spec: the entry it names and the options it gives.
+
+    Attributes:
+        text: the spec as written (``astar_local@escape=none``).
+        entry: the registered entry of its name.
+        given: the options it gives, in order, coerced to the entry's types (a value whose option
+            defaults to a string stays text).
+        defaults: the entry's options and their defaults; ``None`` when it takes any keyword.
+    """
+
+    text: str
+    entry: Entry
+    given: Mapping[str, Any]
+    defaults: Mapping[str, Any] | None
+
+    @property
+    def name(self) -> str:
+        """The registered name."""
+        return self.entry.name
+
+    def values(self) -> dict[str, Any] | None:
+        """Every option under this spec: the defaults, then the entry's fixed options, then the
+        spec's; ``None`` when the entry takes any keyword."""
+        if self.defaults is None:
+            return None
+        return {**self.defaults, **self.entry.options, **self.given}
+
+    def __str__(self) -> str:
+        return self.text
+
+
 def option_defaults(factory: Callable[..., Any]) -> dict[str, Any] | None:
     """Keyword options of ``factory`` and their defaults (``_MISSING`` when required).
 
@@ -244,32 +280,45 @@ class Registry(Generic[T]):
         """The entry registered as ``name`` (a bare name, no options).
 
         Raises:
-            ConfigError: an unknown name; the message lists the known ones.
+            ConfigError: an unknown name; the message names the close matches (difflib) and
+                lists the known ones.
         """
         self._load_plugins()
         try:
             return self._entries[name]
         except KeyError:
+            close = difflib.get_close_matches(name, self._entries, n=3)
+            hint = f"did you mean {' or '.join(close)}? " if close else ""
             raise ConfigError(
-                f"unknown {self.kind} {name!r}; choose one of: {', '.join(self.names())}"
+                f"unknown {self.kind} {name!r}; {hint}choose one of: {', '.join(self.names())}"
             ) from None
 
-    def factory(self, spec: str) -> Callable[..., Any]:
-        """The callable (usually a class) behind a spec's name."""
-        return self.entry(parse_spec(spec)[0]).load()
+    def spec(self, spec: str | Spec) -> Spec:
+        """Parse ``spec`` against its entry (a :class:`Spec` is returned as is).
 
-    def options(self, spec: str) -> dict[str, Any] | None:
-        """Options a spec's object takes and their defaults, those fixed by the entry and the
-        spec applied; ``None`` when it takes any keyword."""
+        Raises:
+            ConfigError: a malformed spec, or an unknown name (the message lists the known ones).
+        """
+        if isinstance(spec, Spec):
+            return spec
         name, raw = _split_spec(spec)
         entry = self.entry(name)
         defaults = option_defaults(entry.load())
-        if defaults is None:
-            return None
-        given = {k: _coerce(v, defaults.get(k, _MISSING)) for k, v in raw.items()}
-        return {**defaults, **entry.options, **given}
+        given = {k: _coerce(v, (defaults or {}).get(k, _MISSING)) for k, v in raw.items()}
+        return Spec(text=spec, entry=entry, given=given, defaults=defaults)
 
-    def make(self, spec: str, **options: Any) -> T:
+    def factory(self, spec: str | Spec) -> Callable[..., Any]:
+        """The callable (usually a class) behind a spec's name."""
+        if isinstance(spec, Spec):
+            return spec.entry.load()
+        return self.entry(parse_spec(spec)[0]).load()
+
+    def options(self, spec: str | Spec) -> dict[str, Any] | None:
+        """Options a spec's object takes and their defaults, those fixed by the entry and the
+        spec applied; ``None`` when it takes any keyword."""
+        return self.spec(spec).values()
+
+    def make(self, spec: str | Spec, **options: Any) -> T:
         """Build the object a spec names; it carries the spec as its ``name``.
 
         Keyword ``options`` add to the spec's; those that are ``None`` are dropped (the object's
@@ -281,11 +330,9 @@ class Registry(Generic[T]):
                 the valid ones), an option fixed by an alias or given twice with two values, or a
                 value the object rejects.
         """
-        name, raw = _split_spec(spec)
-        entry = self.entry(name)
+        parsed = self.spec(spec)
+        name, entry, given, defaults = parsed.name, parsed.entry, parsed.given, parsed.defaults
         factory = entry.load()
-        defaults = option_defaults(factory)
-        given = {k: _coerce(v, (defaults or {}).get(k, _MISSING)) for k, v in raw.items()}
         extra = {k: v for k, v in options.items() if v is not None}
         fixed = [k for k in (*given, *extra) if k in entry.options]
         if fixed:
@@ -305,15 +352,15 @@ class Registry(Generic[T]):
         clash = [k for k in extra if k in given and extra[k] != given[k]]
         if clash:
             raise ConfigError(
-                f"{self.kind} spec {spec!r} sets {', '.join(clash)}, and so do the keyword options "
-                "with other values; give each option once"
+                f"{self.kind} spec {parsed.text!r} sets {', '.join(clash)}, and so do the keyword "
+                "options with other values; give each option once"
             )
         try:
             obj = factory(**{**entry.options, **given, **extra})
         except ConfigError:
             raise
         except (TypeError, ValueError) as exc:
-            raise ConfigError(f"{self.kind} {spec!r}: {exc}") from None
+            raise ConfigError(f"{self.kind} {parsed.text!r}: {exc}") from None
         stamped = dict(given)
         for k, v in extra.items():
             if k not in stamped and (defaults is None or not _same(defaults.get(k, _MISSING), v)):

@@ -41,9 +41,9 @@ from imipath.evaluation.report import Summary, summarize_records, write_summary
 from imipath.evaluation.suites import Suite, SuiteInstance
 from imipath.files import atomic_write, write_json
 from imipath.parallel import Executor, run_unordered
-from imipath.planners import Planner, make_planner, planner_options
+from imipath.planners import Planner, make_planner, planner_spec
 from imipath.planners.base import warm_up
-from imipath.registry import parse_spec
+from imipath.registry import Spec
 
 logger = logging.getLogger(__name__)
 
@@ -61,7 +61,7 @@ RESULT_FILES = ("instances.csv", "summary.csv", "summary.md", "config.json")
 # --- planners and options ----------------------------------------------------------------------
 
 
-def shared_options(planners: Sequence[str], **options: Any) -> dict[str, dict[str, Any]]:
+def shared_options(planners: Sequence[str | Spec], **options: Any) -> dict[str, dict[str, Any]]:
     """Per-planner options from options meant for all: each planner gets those it has.
 
     ``None`` values are dropped, and so is an option the planner's spec sets itself (the spec
@@ -72,20 +72,20 @@ def shared_options(planners: Sequence[str], **options: Any) -> dict[str, dict[st
         ConfigError: an unknown planner name or a malformed spec.
     """
     out: dict[str, dict[str, Any]] = {}
-    for spec in planners:
-        known = planner_options(spec)
-        _, given = parse_spec(spec)
-        out[spec] = {
+    for spec in map(planner_spec, planners):
+        known = spec.values()
+        out[spec.text] = {
             k: v
             for k, v in options.items()
-            if v is not None and (known is None or k in known) and k not in given
+            if v is not None and (known is None or k in known) and k not in spec.given
         }
     return out
 
 
 def _build_planners(
-    names: Sequence[str], options: Mapping[str, Mapping[str, Any]] | None
+    specs: Sequence[str | Spec], options: Mapping[str, Mapping[str, Any]] | None
 ) -> dict[str, Planner]:
+    names = [str(s) for s in specs]
     if not names:
         raise ConfigError("give at least one planner")
     dupes = sorted({n for n in names if list(names).count(n) > 1})
@@ -95,7 +95,7 @@ def _build_planners(
     stray = sorted(set(options) - set(names))
     if stray:
         raise ConfigError(f"options given for planner(s) not run: {', '.join(stray)}")
-    return {n: make_planner(n, **dict(options.get(n, {}))) for n in names}
+    return {str(s): make_planner(s, **dict(options.get(str(s), {}))) for s in specs}
 
 
 def _describe(planner: Planner) -> dict[str, Any]:
@@ -261,7 +261,7 @@ def _run_task(task: tuple[int, str]) -> InstanceRecord:
 
 def run_bench(
     suite: Suite | str,
-    planners: Sequence[str],
+    planners: Sequence[str | Spec],
     out_dir: str | Path,
     *,
     workers: int = 1,
@@ -276,7 +276,8 @@ def run_bench(
 
     Args:
         suite: a :class:`Suite` (e.g. ``load_suite("large").head(10)``) or a suite name.
-        planners: registry names, in table order.
+        planners: specs (text, or parsed by :func:`~imipath.planners.planner_spec`), in table
+            order.
         out_dir: the output folder (created when missing); see the module docstring.
         workers: processes; 1 runs in this process.
         reference: the planner the others are marked against (APL_p), or None.

@@ -1,6 +1,18 @@
-"""Planners: A*, the online loop under a partial view, D* Lite, the ant-colony family.
+"""Planners, each family in one place, all made by spec from one registry.
 
-Importing this package never imports torch.
+- A*_Global (:mod:`~imipath.planners.astar`) and A*_Local (:mod:`~imipath.planners.astar_local`);
+- the online loop under the ``fov x fov`` view (:mod:`~imipath.planners.online`) and the recovery
+  rules (:mod:`~imipath.planners.recovery`);
+- ImiPath_A* (:mod:`~imipath.planners.imipath_astar`) and STAPNet alone
+  (:mod:`~imipath.planners.stapnet`), guided by a decision prior (:mod:`imipath.prior`);
+- D* Lite (:mod:`~imipath.planners.dstar_lite`);
+- the ant-colony family, classical and ImiPath (:mod:`~imipath.planners.aco`);
+- the TransPath baselines WA*+CF and FS+PPM (:mod:`~imipath.planners.transpath`);
+- the planners of dynamic scenes and the space-time oracle (:mod:`~imipath.planners.dynamic`);
+- the navigator that runs one of them in a live loop (:mod:`~imipath.planners.navigator`).
+
+The search engines they run are in :mod:`imipath.search`. Importing this package never imports
+torch.
 """
 
 from imipath.planners.base import Planner
@@ -10,6 +22,7 @@ from imipath.planners.registry import (
     options_help,
     planner_class,
     planner_options,
+    planner_spec,
     register,
 )
 from imipath.planners.result import PlanResult, Status
@@ -23,5 +36,6 @@ __all__ = [
     "options_help",
     "planner_class",
     "planner_options",
+    "planner_spec",
     "register",
 ]

@@ -16,7 +16,7 @@ from typing import Any
 
 from imipath.options import describe
 from imipath.planners.base import Planner
-from imipath.registry import Registry, format_value, parse_spec
+from imipath.registry import Registry, Spec, format_value
 
 PLANNERS: Registry[Planner] = Registry("planner", group="imipath.planners")
 """Every planner by name."""
@@ -42,7 +42,16 @@ def available_planners() -> list[str]:
     return PLANNERS.names()
 
 
-def planner_class(spec: str) -> Callable[..., Planner]:
+def planner_spec(spec: str | Spec) -> Spec:
+    """Parse a planner spec once, against its entry; the other functions here take the result.
+
+    Raises:
+        ConfigError: a malformed spec or an unknown name.
+    """
+    return PLANNERS.spec(spec)
+
+
+def planner_class(spec: str | Spec) -> Callable[..., Planner]:
     """The class (or factory) behind a spec's name.
 
     Raises:
@@ -51,14 +60,14 @@ def planner_class(spec: str) -> Callable[..., Planner]:
     return PLANNERS.factory(spec)
 
 
-def planner_options(spec: str) -> dict[str, Any] | None:
+def planner_options(spec: str | Spec) -> dict[str, Any] | None:
     """The options of the planner a spec names, with their values under that spec (the class
     defaults, then the alias's fixed options, then the spec's); ``None`` for a factory that takes
     any keyword."""
     return PLANNERS.options(spec)
 
 
-def options_help(spec: str) -> str:
+def options_help(spec: str | Spec) -> str:
     """The options of the planner a spec names, one per line: name, type, value under the spec,
     declared range or choices, and help (from the class docstring); the alias's fixed options
     are marked ``fixed``.
@@ -66,11 +75,12 @@ def options_help(spec: str) -> str:
     Raises:
         ConfigError: an unknown name or option.
     """
-    factory = PLANNERS.factory(spec)
-    values = PLANNERS.options(spec)
+    parsed = PLANNERS.spec(spec)
+    factory = parsed.entry.load()
+    values = parsed.values()
     if values is None or not (dataclasses.is_dataclass(factory) and isinstance(factory, type)):
         return f"{spec}: options are not declared (a factory that takes any keyword)"
-    fixed = PLANNERS.entry(parse_spec(spec)[0]).options
+    fixed = parsed.entry.options
     rows = [
         (
             doc.name,
@@ -82,15 +92,15 @@ def options_help(spec: str) -> str:
         for doc in describe(factory)
     ]
     widths = [max(len(r[i]) for r in rows) for i in range(4)]
-    lines = [f"{spec} options (set them as {parse_spec(spec)[0]}@key=value):"]
+    lines = [f"{spec} options (set them as {parsed.name}@key=value):"]
     for row in rows:
         head = "  ".join(cell.ljust(w) for cell, w in zip(row[:4], widths, strict=True))
         lines.append(f"  {head}  {row[4]}".rstrip())
     return "\n".join(lines)
 
 
-def make_planner(spec: str, **options: Any) -> Planner:
-    """Build the planner a spec names: ``NAME`` or ``NAME@key=value@...``.
+def make_planner(spec: str | Spec, **options: Any) -> Planner:
+    """Build the planner a spec names: ``NAME`` or ``NAME@key=value@...``, or its :class:`Spec`.
 
     Keyword options add to the spec's; ``None`` values are dropped (the planner's default
     stays). The planner's ``name`` is the spec, with the keyword options that differ from the
