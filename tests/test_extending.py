@@ -2,7 +2,8 @@
 
 The example planner and prior are registered from outside the package (at run time, and through
 the entry points of the example plugin package), made by spec, pass the planner contract (path
-checker, no peeking, fuzz) and run in ``run_bench`` and ``imipath bench``.
+checker, no peeking, fuzz) and run in ``run_bench`` and ``imipath bench``; the example map format
+registers and is read by ``load_map`` and ``imipath plan``.
 """
 
 from __future__ import annotations
@@ -23,7 +24,9 @@ import pytest
 from test_no_peeking import check_no_peeking
 
 import imipath
+from imipath.cli.main import main
 from imipath.errors import ConfigError
+from imipath.grid import formats
 from imipath.grid.formats import parse_ascii
 from imipath.grid.moves import MOVES
 from imipath.grid.paths import check_path
@@ -207,3 +210,20 @@ def test_more_components_register_a_family_a_suite_and_a_config(
     grid = generate_map("corridors", 20, rng=np.random.default_rng(0), walls=4)
     assert grid.shape == (20, 20) and grid.sum() == 4 * 19  # four walls, one door each
     assert named_config("tiny").d_model == 16
+
+
+def test_a_map_format_registers_from_outside(
+    monkeypatch: pytest.MonkeyPatch, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    monkeypatch.setattr(formats, "FORMATS", dict(formats.FORMATS))
+    monkeypatch.syspath_prepend(str(EXAMPLES))
+    monkeypatch.delitem(sys.modules, "csv_format", raising=False)
+    import csv_format  # registers "csv"
+
+    assert formats.FORMATS["csv"].read is csv_format.read_csv
+    path = formats.save_map(tmp_path / "m.csv", GRID)
+    assert formats.detect_format(path) == "csv"
+    np.testing.assert_array_equal(formats.load_map(path), GRID)
+    assert "csv (.csv)" in formats.map_help()
+    assert main(["plan", "--map", str(path), "--start", "0,0", "--goal", "2,8"]) == 0
+    assert "solved" in capsys.readouterr().out

@@ -13,7 +13,7 @@ from PIL import Image
 
 from imipath.errors import MapError, MapFormatError
 from imipath.grid.formats import (
-    MAP_FORMATS,
+    FORMATS,
     MPD_SPLITS,
     detect_format,
     load_map,
@@ -338,7 +338,7 @@ def test_unknown_extension_lists_formats(tmp_path: Path) -> None:
     path = _write(tmp_path, "m.xyz", "..\n")
     with pytest.raises(MapFormatError, match="unknown map extension '.xyz'") as info:
         load_map(path)
-    for name in MAP_FORMATS:
+    for name in FORMATS:
         assert name in str(info.value)
 
 
@@ -357,8 +357,8 @@ def test_directory_and_binary_text(tmp_path: Path) -> None:
 
 
 def test_map_formats_describe_every_format() -> None:
-    assert set(MAP_FORMATS) == {"ascii", "movingai", "imipath", "mpd", "png", "npy", "npz"}
-    assert all(isinstance(v, str) and v for v in MAP_FORMATS.values())
+    assert set(FORMATS) == {"ascii", "movingai", "imipath", "mpd", "png", "npy", "npz"}
+    assert all(f.description and f.extensions for f in FORMATS.values())
 
 
 # ---------------------------------------------------------------------------------------------

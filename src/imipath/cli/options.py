@@ -55,13 +55,20 @@ def parse_cell(text: str) -> Cell:
 
 
 def add_map_options(parser: argparse.ArgumentParser, *, required: bool = True) -> None:
-    """``--map`` and the reader options of :func:`imipath.grid.formats.load_map`."""
+    """``--map``, ``--format`` and the reader options of :func:`imipath.grid.formats.load_map`."""
+    from imipath.grid.formats import FORMATS, map_help
+
     parser.add_argument(
         "--map",
         required=required,
         metavar="PATH",
-        help="map file: ASCII (.txt with ./#), MovingAI .map, the ImiPath authors' 0/1 .txt, "
-        "MP dataset .npz, PNG, or .npy",
+        help=f"map file, its format told by the extension (and content): {map_help()}",
+    )
+    parser.add_argument(
+        "--format",
+        choices=list(FORMATS),
+        default=None,
+        help="the map's format where the extension is ambiguous (.txt, .npz); default: detected",
     )
     parser.add_argument(
         "--split",
@@ -84,6 +91,7 @@ def load_map_arg(args: argparse.Namespace, path: str | None = None) -> np.ndarra
 
     return load_map(
         path if path is not None else args.map,
+        format=args.format,
         split=args.split,
         index=args.index,
         threshold=args.threshold,

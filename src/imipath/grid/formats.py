@@ -3,7 +3,8 @@
 Every reader returns a validated occupancy grid: a C-contiguous ``bool`` array ``(H, W)``,
 ``True`` = blocked, row 0 at the top. Sources that store ``1 = free`` are inverted here, once.
 
-Supported formats (the keys of :data:`MAP_FORMATS`):
+Supported formats (the keys of :data:`FORMATS`, a registry: :func:`register_format` adds one with
+its reader, writer, extensions and help text, and every command then reads it):
 
 - ``ascii``: one text row per map row, ``.`` free, ``#`` or ``@`` blocked.
 - ``movingai``: MovingAI ``.map`` files: a header ``type octile`` / ``height H`` / ``width W`` /
@@ -33,6 +34,7 @@ import os
 import warnings
 import zipfile
 from collections.abc import Callable, Sequence
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -45,31 +47,8 @@ logger = logging.getLogger(__name__)
 
 PathLike = str | os.PathLike[str]
 
-MAP_FORMATS: dict[str, str] = {
-    "ascii": "text grid (.txt), '.' free, '#' or '@' blocked",
-    "movingai": "MovingAI .map ('type octile' header); '.' 'G' 'S' free, '@' 'O' 'T' 'W' blocked",
-    "imipath": "ImiPath authors' text maps (.txt): rows of space-separated 1/0, 1 = free",
-    "mpd": "MP dataset .npz (arr_0 train, arr_4 validation, arr_8 test; 1 = free); "
-    "pick a map with split and index",
-    "png": "image (.png), pixel >= threshold is free; RGBA: luminance over black, transparent = "
-    "blocked",
-    "npy": ".npy 2-D array, bool or 0/1, 1 = blocked",
-    "npz": ".npz holding a single array or an array named 'map', 1 = blocked",
-}
-"""Format name -> one-line description (used for CLI help and error messages)."""
-
 MPD_SPLITS: dict[str, str] = {"train": "arr_0", "validation": "arr_4", "test": "arr_8"}
 """MP dataset split name -> the ``.npz`` key holding its maps ``(N, H, W)``, ``1 = free``."""
-
-_EXTENSIONS: dict[str, str] = {
-    ".map": "movingai",
-    ".txt": "text",
-    ".ascii": "ascii",
-    ".npy": "npy",
-    ".npz": "npz-any",
-    ".png": "png",
-}
-"""Extension -> format, or a pseudo-format (``text``, ``npz-any``) resolved by sniffing."""
 
 _INVALID = 2
 """Lookup-table value of a character that is not a cell."""
@@ -87,10 +66,6 @@ _ASCII_LUT = _lut(free=".", blocked="#@")
 _MOVINGAI_LUT = _lut(free=".GS", blocked="@OTW")
 
 
-def _supported() -> str:
-    return ", ".join(MAP_FORMATS)
-
-
 # --------------------------------------------------------------------------------------------
 # Shared text helpers
 # --------------------------------------------------------------------------------------------
@@ -103,7 +78,7 @@ def _read_text(path: Path) -> str:
     except UnicodeDecodeError as err:
         raise MapFormatError(
             f"{path}: not a text file (byte {err.start} is not UTF-8); "
-            f"supported formats: {_supported()}"
+            f"supported formats: {', '.join(FORMATS)}"
         ) from None
 
 
@@ -330,14 +305,20 @@ def read_imipath_txt(path: PathLike) -> np.ndarray:
     return parse_imipath_txt(_read_text(path), source=str(path))
 
 
-def _sniff_text(text: str) -> str:
-    """Which text format ``text`` is in: ``movingai``, ``imipath`` or ``ascii``."""
-    first = next((line.strip() for line in text.split("\n") if line.strip()), "")
-    if first.lower().startswith("type "):
-        return "movingai"
-    if first and set(first) <= set("01 \t"):
-        return "imipath"
-    return "ascii"
+def _first_line(path: Path) -> str:
+    """The first non-blank line of a text file, stripped."""
+    return next((line.strip() for line in _read_text(path).split("\n") if line.strip()), "")
+
+
+def _is_movingai_text(path: Path) -> bool:
+    """A MovingAI header (``type ...``) on the first line."""
+    return _first_line(path).lower().startswith("type ")
+
+
+def _is_imipath_text(path: Path) -> bool:
+    """A first line of 0/1 tokens (the ImiPath authors' maps)."""
+    first = _first_line(path)
+    return bool(first) and set(first) <= set("01 \t")
 
 
 # --------------------------------------------------------------------------------------------
@@ -368,6 +349,12 @@ def _npz_array(archive: np.lib.npyio.NpzFile, key: str, path: Path) -> np.ndarra
         return np.asarray(archive[key])
     except (OSError, ValueError, EOFError, zipfile.BadZipFile) as err:
         raise MapFormatError(f"{path}[{key}]: cannot read the array ({err})") from None
+
+
+def _is_mpd_file(path: Path) -> bool:
+    """An ``.npz`` archive with the MP dataset's split keys."""
+    with _open_npz(path) as archive:
+        return _is_mpd(archive.files)
 
 
 def _is_mpd(keys: Sequence[str]) -> bool:
@@ -595,29 +582,80 @@ def _existing(path: PathLike) -> Path:
     return p
 
 
-def detect_format(path: PathLike) -> str:
-    """The format :func:`load_map` would use for ``path`` (a key of :data:`MAP_FORMATS`).
+@dataclass(frozen=True, kw_only=True)
+class MapFormat:
+    """One map file format: how it is read, written and recognised.
 
-    The extension picks the family; ``.txt`` files are sniffed (a ``type`` header is MovingAI,
-    rows of 0/1 are the ImiPath authors' maps, anything else ASCII) and ``.npz`` files holding
-    ``arr_0``, ``arr_4`` and ``arr_8`` are the MP dataset.
+    Attributes:
+        name: the format's key (``format=NAME``, ``--format NAME``).
+        description: one line for help texts and error messages.
+        extensions: the file extensions it reads, lower case with the dot. Formats that share
+            an extension are told apart by their ``sniff``, in registration order; one without
+            ``sniff`` takes the files no other claims.
+        read: ``read(path, **options) -> (H, W) bool``, True = blocked.
+        options: the reader options of :func:`load_map` that ``read`` takes.
+        write: ``write(path, grid) -> path``, or None for a format that is only read.
+        sniff: ``sniff(path) -> bool``, whether a file of a shared extension is in this format.
+    """
+
+    name: str
+    description: str
+    extensions: tuple[str, ...]
+    read: Callable[..., np.ndarray]
+    options: tuple[str, ...] = ()
+    write: Callable[[PathLike, np.ndarray], Path] | None = None
+    sniff: Callable[[Path], bool] | None = None
+
+
+FORMATS: dict[str, MapFormat] = {}
+"""Every map format by name, in registration order."""
+
+
+def register_format(fmt: MapFormat) -> None:
+    """Add (or replace) a map format; :func:`load_map`, :func:`save_map` and the CLI read it."""
+    FORMATS[fmt.name] = fmt
+
+
+def map_help() -> str:
+    """One line per format for a ``--map`` or ``--format`` help text: name, extensions, what."""
+    return "; ".join(
+        f"{f.name} ({' '.join(f.extensions)}): {f.description}" for f in FORMATS.values()
+    )
+
+
+def _unknown_format(name: str) -> MapFormatError:
+    return MapFormatError(f"unknown map format {name!r}; supported formats: {', '.join(FORMATS)}")
+
+
+def detect_format(path: PathLike) -> str:
+    """The format :func:`load_map` would use for ``path`` (a key of :data:`FORMATS`).
+
+    The extension picks the candidates; when several share it, their sniffers decide (``.txt``:
+    a ``type`` header is MovingAI, rows of 0/1 are the ImiPath authors' maps, anything else
+    ASCII; ``.npz`` holding ``arr_0``, ``arr_4`` and ``arr_8`` is the MP dataset).
 
     Raises:
         MapFormatError: missing file or unknown extension (listing the supported formats).
     """
     p = _existing(path)
-    kind = _EXTENSIONS.get(p.suffix.lower())
-    if kind is None:
+    found = [f for f in FORMATS.values() if p.suffix.lower() in f.extensions]
+    if not found:
+        known = dict.fromkeys(e for f in FORMATS.values() for e in f.extensions)
         raise MapFormatError(
             f"{p}: unknown map extension {p.suffix or '(none)'!r}; known extensions: "
-            f"{', '.join(_EXTENSIONS)}; or pass format= one of: {_supported()}"
+            f"{', '.join(known)}; or pass format= one of: {', '.join(FORMATS)}"
         )
-    if kind == "text":
-        return _sniff_text(_read_text(p))
-    if kind == "npz-any":
-        with _open_npz(p) as archive:
-            return "mpd" if _is_mpd(archive.files) else "npz"
-    return kind
+    if len(found) == 1:
+        return found[0].name
+    for fmt in found:
+        if fmt.sniff is not None and fmt.sniff(p):
+            return fmt.name
+    rest = [f for f in found if f.sniff is None]
+    if not rest:
+        raise MapFormatError(
+            f"{p}: cannot tell its format; pass format= one of: {', '.join(FORMATS)}"
+        )
+    return rest[0].name
 
 
 def load_map(
@@ -628,11 +666,11 @@ def load_map(
     index: int = 0,
     threshold: int = 128,
 ) -> np.ndarray:
-    """Load a map from any supported file.
+    """Load a map from any registered format.
 
     Args:
         path: the map file.
-        format: a key of :data:`MAP_FORMATS`; ``None`` picks it from the extension and content
+        format: a key of :data:`FORMATS`; ``None`` picks it from the extension and content
             (see :func:`detect_format`).
         split: MP dataset split (``"train"``, ``"validation"``, ``"test"``); ``mpd`` only.
         index: which map of the split, ``0 .. N-1``; ``mpd`` only.
@@ -644,20 +682,72 @@ def load_map(
     Raises:
         MapFormatError: missing file, unknown extension or format name, or a malformed file.
     """
-    if format is None:
-        format = detect_format(path)
-    readers: dict[str, Callable[[], np.ndarray]] = {
-        "ascii": lambda: read_ascii(path),
-        "movingai": lambda: read_movingai_map(path),
-        "imipath": lambda: read_imipath_txt(path),
-        "mpd": lambda: read_mpd_npz(path, split=split, index=index),
-        "png": lambda: read_png(path, threshold=threshold),
-        "npy": lambda: read_npy(path),
-        "npz": lambda: read_npz(path),
-    }
-    reader = readers.get(format)
-    if reader is None:
-        raise MapFormatError(f"unknown map format {format!r}; supported formats: {_supported()}")
-    grid = reader()
-    logger.debug("loaded %s as %s: shape %s", path, format, grid.shape)
+    name = detect_format(path) if format is None else format
+    fmt = FORMATS.get(name)
+    if fmt is None:
+        raise _unknown_format(name)
+    given = {"split": split, "index": index, "threshold": threshold}
+    grid = fmt.read(path, **{k: given[k] for k in fmt.options})
+    logger.debug("loaded %s as %s: shape %s", path, name, grid.shape)
     return grid
+
+
+def save_map(path: PathLike, grid: np.ndarray, *, format: str | None = None) -> Path:
+    """Write ``grid`` ``(H, W)`` bool in ``format`` (default: the first writable format of the
+    path's extension), atomically; the path written.
+
+    Raises:
+        MapFormatError: an unknown format, one that is only read, or no writer for the extension.
+    """
+    suffix = Path(path).suffix.lower()
+    if format is None:
+        writers = [f for f in FORMATS.values() if suffix in f.extensions and f.write is not None]
+        if not writers:
+            raise MapFormatError(f"{path}: no map format writes {suffix or '(none)'!r} files")
+        fmt = writers[0]
+    elif format not in FORMATS:
+        raise _unknown_format(format)
+    else:
+        fmt = FORMATS[format]
+    if fmt.write is None:
+        raise MapFormatError(f"map format {fmt.name!r} is read only")
+    return fmt.write(path, grid)
+
+
+for _fmt in (
+    MapFormat(
+        name="ascii", description="text grid, '.' free, '#' or '@' blocked",
+        extensions=(".txt", ".ascii"), read=read_ascii, write=write_ascii,
+    ),
+    MapFormat(
+        name="movingai",
+        description="MovingAI map ('type octile' header); '.' 'G' 'S' free, '@' 'O' 'T' 'W' "
+        "blocked",
+        extensions=(".map", ".txt"), read=read_movingai_map, write=write_movingai_map,
+        sniff=_is_movingai_text,
+    ),
+    MapFormat(
+        name="imipath",
+        description="ImiPath authors' text maps: rows of space-separated 1/0, 1 = free",
+        extensions=(".txt",), read=read_imipath_txt, sniff=_is_imipath_text,
+    ),
+    MapFormat(
+        name="mpd", description="MP dataset (arr_0 train, arr_4 validation, arr_8 test; 1 = free); "
+        "pick a map with split and index",
+        extensions=(".npz",), read=read_mpd_npz, options=("split", "index"), sniff=_is_mpd_file,
+    ),
+    MapFormat(
+        name="png", description="image, pixel >= threshold is free; RGBA: luminance over black, "
+        "transparent = blocked",
+        extensions=(".png",), read=read_png, options=("threshold",),
+    ),
+    MapFormat(
+        name="npy", description="2-D array, bool or 0/1, 1 = blocked", extensions=(".npy",),
+        read=read_npy,
+    ),
+    MapFormat(
+        name="npz", description="a single array or an array named 'map', 1 = blocked",
+        extensions=(".npz",), read=read_npz,
+    ),
+):  # fmt: skip
+    register_format(_fmt)
