@@ -66,16 +66,22 @@ def dump(limit: int, planners: list[str] | None) -> dict[str, dict[str, Any]]:
     return rows
 
 
-def compare(a: dict[str, Any], b: dict[str, Any]) -> int:
-    """Print the rows that differ or exist on one side only; the exit code (0: all identical)."""
+def compare(a: dict[str, Any], b: dict[str, Any], *, subset: bool = False) -> int:
+    """Print the rows that differ or exist on one side only; the exit code (0: all identical).
+
+    With ``subset``, B may hold fewer instances (a smaller ``--limit``): A's rows missing from B
+    are counted, not failed.
+    """
     differ = [k for k in sorted(a.keys() & b.keys()) if a[k] != b[k]]
-    only = sorted(a.keys() ^ b.keys())
+    skipped = len(a.keys() - b.keys()) if subset else 0
+    only = sorted(b.keys() - a.keys()) if subset else sorted(a.keys() ^ b.keys())
     for k in differ:
         print(f"differs {k}:\n  A {a[k]}\n  B {b[k]}")
     for k in only:
         print(f"only in {'A' if k in a else 'B'}: {k}")
     same = len(a.keys() & b.keys()) - len(differ)
-    print(f"{same} rows identical, {len(differ)} differ, {len(only)} on one side only")
+    print(f"{same} rows identical, {len(differ)} differ, {len(only)} on one side only", end="")
+    print(f", {skipped} of A not run in B" if subset else "")
     return 0 if not differ and not only else 1
 
 
@@ -85,10 +91,11 @@ def main() -> int:
     parser.add_argument("--limit", type=int, default=20, help="instances per suite (default 20)")
     parser.add_argument("--planners", help="comma-separated names (default: every registered)")
     parser.add_argument("--compare", nargs=2, type=Path, metavar=("A", "B"), help="two dumps")
+    parser.add_argument("--subset", action="store_true", help="B ran fewer instances than A")
     args = parser.parse_args()
     if args.compare:
         a, b = (json.loads(p.read_text()) for p in args.compare)
-        return compare(a, b)
+        return compare(a, b, subset=args.subset)
     if args.out is None:
         parser.error("give --out FILE or --compare A B")
     planners = args.planners.split(",") if args.planners else None

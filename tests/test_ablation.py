@@ -13,7 +13,7 @@ import pytest
 from scipy import stats
 
 from imipath.cli.main import main
-from imipath.errors import ConfigError
+from imipath.errors import ConfigError, DatasetError
 from imipath.evaluation import ablation
 from imipath.evaluation.ablation import Outcome, Protocol, is_win, t_interval, win_ratio
 from imipath.evaluation.ablation_report import page_markdown
@@ -186,7 +186,7 @@ def test_demonstrations_are_the_first_training_maps(finished: Path) -> None:
     ds = open_dataset(data, "train")
     ids = from_dataset(ds, limit=n).map_ids
     assert np.array_equal(np.unique(ids), np.sort(ds.maps[:10, 0]))
-    with pytest.raises(ablation.DatasetError):
+    with pytest.raises(DatasetError):
         ablation.samples_for_demonstrations(data, len(ds.maps) + 1)
 
 
@@ -208,7 +208,7 @@ def test_an_interrupted_study_resumes_where_it_stopped(
     finished: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
     out = tmp_path / "killed"
-    real_save = ablation._save_epoch
+    real_save = ablation.runs._save_epoch
     calls = {"n": 0}
 
     def kill_on_third_epoch(*args: object, **kwargs: object) -> None:
@@ -217,10 +217,10 @@ def test_an_interrupted_study_resumes_where_it_stopped(
             raise KeyboardInterrupt
         real_save(*args, **kwargs)  # type: ignore[arg-type]
 
-    monkeypatch.setattr(ablation, "_save_epoch", kill_on_third_epoch)
+    monkeypatch.setattr(ablation.runs, "_save_epoch", kill_on_third_epoch)
     with pytest.raises(KeyboardInterrupt):
         ablation.run_study("data-scale", out, TINY)
-    monkeypatch.setattr(ablation, "_save_epoch", real_save)
+    monkeypatch.setattr(ablation.runs, "_save_epoch", real_save)
     first = ablation.run_dir(out, ablation.study_settings("data-scale", TINY)[0], 0)
     second = ablation.run_dir(out, ablation.study_settings("data-scale", TINY)[0], 1)
     assert not (second / "epochs").exists()

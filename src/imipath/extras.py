@@ -7,13 +7,17 @@ A module that needs one of them imports it under :func:`needs`, so a missing pac
 
     with needs("train"):
         import torch
+
+A package whose public names need an extra imports them on first use: :func:`lazy_exports`.
 """
 
 from __future__ import annotations
 
+import importlib
 import importlib.util
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator, Mapping
 from contextlib import contextmanager
+from typing import Any
 
 from imipath.errors import MissingExtraError
 
@@ -69,3 +73,20 @@ def needs(extra: str) -> Iterator[None]:
         if top not in EXTRAS[extra]:
             raise
         raise missing_extra(extra, top) from exc
+
+
+def lazy_exports(package: str, exports: Mapping[str, str]) -> Callable[[str], Any]:
+    """A package's ``__getattr__`` (PEP 562) that imports a public name's submodule on first use.
+
+    Args:
+        package: the package's dotted name.
+        exports: public name -> the submodule of ``package`` that defines it.
+    """
+
+    def __getattr__(name: str) -> Any:
+        module = exports.get(name)
+        if module is None:
+            raise AttributeError(f"module {package!r} has no attribute {name!r}")
+        return getattr(importlib.import_module(f"{package}.{module}"), name)
+
+    return __getattr__

@@ -1,4 +1,10 @@
-"""``imipath ablate``: the ablation studies (data scale, architecture, expert) as WR curves."""
+"""ablation studies: win ratio vs epoch for data scale, architecture, expert
+
+Train the study's settings with --seeds seeds each (imipath train machinery), measure the win ratio
+against A*_Local on fixed validation instances after every epoch, and write per-run folders,
+curves.csv, summary.csv, the figure (PNG, PDF) and ablations.md into --out. Studies of one --out
+share datasets and runs. Rerunning into the same --out resumes.
+"""
 
 from __future__ import annotations
 
@@ -16,16 +22,8 @@ STUDY_NAMES = ("data-scale", "architecture", "expert")
 builds without importing the study code)."""
 
 
-def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
-    p = sub.add_parser(
-        "ablate",
-        help="ablation studies: win ratio vs epoch for data scale, architecture, expert",
-        description="Train the study's settings with --seeds seeds each (imipath train "
-        "machinery), measure the win ratio against A*_Local on fixed validation instances after "
-        "every epoch, and write per-run folders, curves.csv, summary.csv, the figure (PNG, PDF) "
-        "and ablations.md into --out. Studies of one --out share datasets and runs. Rerunning "
-        "into the same --out resumes.",
-    )
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    """The options of ``imipath ablate``; its help and description are the module docstring."""
     p.add_argument("--study", required=True, choices=STUDY_NAMES, help="which study")
     p.add_argument("--out", required=True, metavar="DIR", help="output folder")
     p.add_argument("--seeds", type=POSITIVE, default=None, help="seeds per setting (default 3)")
@@ -54,7 +52,6 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
         "PAGE_plots/ beside it",
     )
     add_progress_option(p)
-    p.set_defaults(run=run)
 
 
 def run(args: argparse.Namespace) -> int:

@@ -1,4 +1,9 @@
-"""``imipath bench``: run planners on a benchmark suite and print the paper's table."""
+"""run planners on a benchmark suite and print the results table
+
+Run every planner on every instance of --suite, writing instances.csv, summary.csv, summary.md and
+config.json into --out. Rerunning into the same --out resumes: finished rows are kept. The table
+(APL ± SD, Time(s), SR(%), Explored Nodes, APL_p) is printed at the end.
+"""
 
 from __future__ import annotations
 
@@ -15,16 +20,8 @@ from imipath.cli.options import (
 )
 
 
-def add_parser(sub: argparse._SubParsersAction) -> None:
-    """Register ``imipath bench`` and its options on the subcommand parsers."""
-    p = sub.add_parser(
-        "bench",
-        help="run planners on a benchmark suite and print the results table",
-        description="Run every planner on every instance of --suite, writing instances.csv, "
-        "summary.csv, summary.md and config.json into --out. Rerunning into the same --out "
-        "resumes: finished rows are kept. The table (APL ± SD, Time(s), SR(%), Explored Nodes, "
-        "APL_p) is printed at the end.",
-    )
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    """The options of ``imipath bench``; its help and description are the module docstring."""
     p.add_argument("--list", action="store_true", help="list the suites and exit")
     p.add_argument("--suite", metavar="NAME", help="suite name (see --list)")
     p.add_argument(
@@ -46,7 +43,6 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         help="external data folder for the data suites (default ../shared/data)",
     )
     add_progress_option(p)
-    p.set_defaults(run=run)
 
 
 def _list() -> str:
@@ -72,6 +68,7 @@ def run(args: argparse.Namespace) -> int:
     from imipath.cli.exit_codes import EXIT_OK
     from imipath.evaluation.builders import load_suite
     from imipath.evaluation.runner import run_bench, shared_options
+    from imipath.planners import planner_spec
 
     if args.list:
         print(_list())
@@ -81,7 +78,7 @@ def run(args: argparse.Namespace) -> int:
         from imipath.cli.dynamic import run_bench_dynamic
 
         return run_bench_dynamic(args)
-    planners = [p.strip() for p in args.planners.split(",") if p.strip()]
+    planners = [planner_spec(p.strip()) for p in args.planners.split(",") if p.strip()]
     suite = load_suite(args.suite, data_dir=args.data_dir)
     if args.limit is not None:
         suite = suite.head(args.limit)

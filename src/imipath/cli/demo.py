@@ -1,4 +1,10 @@
-"""``imipath demo``: ImiPath_A*_Local against A*_Local on a generated map, with a picture."""
+"""ImiPath_A*_Local against A*_Local on a generated map, with a picture
+
+Generate a map, run ImiPath_A*_Local (with the shipped STAPNet model) and A*_Local under an 11x11
+view, and A*_Global with the whole map for reference; print their results side by side and write a
+PNG of the map, the executed paths, the windows along the ImiPath path and heat maps of the prior
+phi at a few steps.
+"""
 
 from __future__ import annotations
 
@@ -19,15 +25,8 @@ PRIOR_PANELS = 5
 """How many steps of the ImiPath path get a heat map of phi."""
 
 
-def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
-    p = sub.add_parser(
-        "demo",
-        help="ImiPath_A*_Local against A*_Local on a generated map, with a picture",
-        description="Generate a map, run ImiPath_A*_Local (with the shipped STAPNet model) and "
-        "A*_Local under an 11x11 view, and A*_Global with the whole map for reference; print "
-        "their results side by side and write a PNG of the map, the executed paths, the windows "
-        "along the ImiPath path and heat maps of the prior phi at a few steps.",
-    )
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    """The options of ``imipath demo``; its help and description are the module docstring."""
     p.add_argument("--family", default="forest", help="map family (default forest)")
     p.add_argument(
         "--size",
@@ -38,7 +37,6 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
     p.add_argument("--seed", type=SEED, default=3, help="seed of the map and the query")
     p.add_argument("--model", default=None, help="checkpoint of the prior (default: shipped)")
     p.add_argument("--out", default="imipath_demo.png", help="PNG to write")
-    p.set_defaults(run=run)
 
 
 def _table(results: list[PlanResult]) -> str:

@@ -1,4 +1,9 @@
-"""``imipath generate``: expert demonstrations -> a sharded (observation, target) dataset."""
+"""generate expert demonstrations for training STAPNet
+
+Run the expert on seeded training maps and store (observation, expert move, optimal-move mask)
+samples in memory-mappable shards under --out, with a manifest. Rerunning the same command into the
+same --out resumes an interrupted run.
+"""
 
 from __future__ import annotations
 
@@ -52,15 +57,8 @@ def parse_families(text: str, source: str = "procedural") -> tuple[str, ...]:
     return names
 
 
-def add_parser(sub: argparse._SubParsersAction) -> None:
-    """Register ``imipath generate`` and its options on the subcommand parsers."""
-    p = sub.add_parser(
-        "generate",
-        help="generate expert demonstrations for training STAPNet",
-        description="Run the expert on seeded training maps and store (observation, expert move, "
-        "optimal-move mask) samples in memory-mappable shards under --out, with a manifest. "
-        "Rerunning the same command into the same --out resumes an interrupted run.",
-    )
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    """The options of ``imipath generate``; its help and description are the module docstring."""
     p.add_argument("--out", metavar="DIR", help="dataset folder")
     p.add_argument("--samples", type=int, help="total samples over all splits")
     p.add_argument("--expert", default="astar", help="expert planner (default astar)")
@@ -120,7 +118,6 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     )
     p.add_argument("--list-experts", action="store_true", help="list the experts and exit")
     add_progress_option(p)
-    p.set_defaults(run=run)
 
 
 def run(args: argparse.Namespace) -> int:

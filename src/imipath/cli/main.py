@@ -1,6 +1,7 @@
 """Entry point of the ``imipath`` command.
 
-Subcommands live in sibling modules, each with ``add_parser(subparsers)`` and ``run(args) -> int``.
+Subcommands live in sibling modules, each with ``add_arguments(parser)`` and ``run(args) -> int``;
+the module's docstring is the subcommand's help (its first paragraph) and description (the rest).
 Exit codes: 0 success (a solved query), 2 bad input or a file that cannot be read or written,
 3 a query that was not solved, 130 interrupted, 141 stdout closed early (``imipath ... | head``:
 nothing more is printed, like other Unix tools killed by SIGPIPE). Every error is one line on
@@ -12,6 +13,7 @@ from __future__ import annotations
 import argparse
 import contextlib
 import importlib
+import inspect
 import logging
 import os
 import re
@@ -64,7 +66,10 @@ def build_parser() -> argparse.ArgumentParser:
             if exc.name != f"imipath.cli.{name}":
                 raise
             continue
-        module.add_parser(sub)
+        help_, _, description = inspect.cleandoc(module.__doc__ or "").partition("\n\n")
+        p = sub.add_parser(name, help=" ".join(help_.split()), description=description)
+        module.add_arguments(p)
+        p.set_defaults(run=module.run)
     return parser
 
 

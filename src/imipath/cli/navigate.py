@@ -1,4 +1,11 @@
-"""``imipath navigate``: the camera-to-grid closed loop on a top-down image (the paper's Fig. 7)."""
+"""drive a simulated robot through a top-down image, one window at a time
+
+Threshold a top-down image (Otsu, or --threshold), cut it into cells of --cell-mm, and run the
+closed loop: a simulated robot senses the --fov-mm window at its cell, the navigator picks the move,
+the robot executes it (with --slip) and is re-localised from the image. Writes the composite of the
+local windows along the path (the paper's Fig. 7a) with --out. Exit 0 when the goal is reached, 3
+when not, 2 on bad input.
+"""
 
 from __future__ import annotations
 
@@ -11,18 +18,8 @@ import numpy as np
 from imipath.cli.options import add_online_options, parse_cell, planner_options
 
 
-def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
-    """Register ``imipath navigate`` and its options on the subcommand parsers."""
-    p = sub.add_parser(
-        "navigate",
-        help="drive a simulated robot through a top-down image, one window at a time",
-        description="Threshold a top-down image (Otsu, or --threshold), cut it into cells of "
-        "--cell-mm, and run the closed loop: a simulated robot senses the --fov-mm window at its "
-        "cell, the navigator picks the move, the robot executes it (with --slip) and is "
-        "re-localised from the image. Writes the composite of the local windows along the path "
-        "(the paper's Fig. 7a) with --out. Exit 0 when the goal is reached, 3 when not, 2 on "
-        "bad input.",
-    )
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    """The options of ``imipath navigate``; its help and description are the module docstring."""
     p.add_argument("--image", required=True, metavar="PHOTO.png", help="top-down grey/RGB image")
     p.add_argument(
         "--width-mm",
@@ -77,7 +74,7 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
     p.add_argument("--out", metavar="FIGURE.png", help="write the composite figure (Fig. 7)")
     p.add_argument("--animate", metavar="RUN.gif", help="write the episode's animation")
     p.add_argument("--json", action="store_true", help="print the run's summary as JSON")
-    p.set_defaults(run=run, fov=None, corner_cutting=False)
+    p.set_defaults(fov=None, corner_cutting=False)
 
 
 def run(args: argparse.Namespace) -> int:

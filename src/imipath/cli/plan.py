@@ -1,4 +1,7 @@
-"""``imipath plan``: answer one start/goal query on a map file."""
+"""plan one query on a map
+
+Plan from --start to --goal on --map. Exit 0 when solved, 3 when not, 2 on bad input.
+"""
 
 from __future__ import annotations
 
@@ -20,14 +23,8 @@ from imipath.planners import available_planners, make_planner, options_help
 from imipath.planners.base import warm_up
 
 
-def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
-    """Register ``imipath plan`` and its options on the subcommand parsers."""
-    p = sub.add_parser(
-        "plan",
-        help="plan one query on a map",
-        description="Plan from --start to --goal on --map. Exit 0 when solved, 3 when not, "
-        "2 on bad input.",
-    )
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    """The options of ``imipath plan``; its help and description are the module docstring."""
     add_map_options(p, required=False)
     p.add_argument("--start", type=parse_cell, metavar="R,C", help="start cell (row,col)")
     p.add_argument("--goal", type=parse_cell, metavar="R,C", help="goal cell (row,col)")
@@ -47,7 +44,6 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
         "in the spec, NAME@key=value",
     )
     p.add_argument("--scene", metavar="F.json", help="plan in a dynamic scene file instead")
-    p.set_defaults(run=run)
 
 
 def run(args: argparse.Namespace) -> int:

@@ -1,4 +1,11 @@
-"""``imipath reproduce``: the paper's tables, run and set next to the published numbers."""
+"""run the paper's tables and compare with the published numbers
+
+Run every method of the paper's Tables 1, 2, 3, 5 and 6 under the paper's protocol (the paper_*
+suites, cut from the public datasets' test maps, with the paper-size models) through the benchmark
+runner, then write per-table CSV, Markdown and LaTeX, a side-by-side comparison with the paper, the
+like-for-like table fair.csv/fair.md, plots and results.md into --out. Rerunning into the same --out
+resumes.
+"""
 
 from __future__ import annotations
 
@@ -14,17 +21,8 @@ if TYPE_CHECKING:
     from imipath.evaluation.experiments import TableSpec
 
 
-def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
-    p = sub.add_parser(
-        "reproduce",
-        help="run the paper's tables and compare with the published numbers",
-        description="Run every method of the paper's Tables 1, 2, 3, 5 and 6 under the paper's "
-        "protocol (the paper_* suites, cut from the public datasets' test maps, with the "
-        "paper-size models) through the benchmark runner, then write per-table CSV, Markdown "
-        "and LaTeX, a side-by-side comparison with the paper, the like-for-like table "
-        "fair.csv/fair.md, plots and results.md into --out. Rerunning into the same --out "
-        "resumes.",
-    )
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    """The options of ``imipath reproduce``; its help and description are the module docstring."""
     p.add_argument("--out", required=True, metavar="DIR", help="output folder")
     p.add_argument("--quick", action="store_true", help="10 instances per suite (a smoke run)")
     p.add_argument("--workers", type=POSITIVE, default=2, help="worker processes (default 2)")
@@ -52,7 +50,6 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
         help="also copy results.md to PAGE.md, with its plots in PAGE_plots/ beside it",
     )
     p.add_argument("--no-progress", action="store_true", help="hide progress bars")
-    p.set_defaults(run=run)
 
 
 def select_tables(spec: str) -> tuple[TableSpec, ...]:

@@ -1,4 +1,9 @@
-"""``imipath scen``: run every row of a MovingAI scenario file and compare with its optimum."""
+"""run a MovingAI .scen file and count rows matching the optimal length
+
+Run every scenario row, write one CSV row each, and print `matched X/Y`. A row matches when |length
+- optimal| <= max(1e-4, 1e-5 * optimal); rows of optimal length 0 with start != goal are unreachable
+pairs and match when the planner reports no_path.
+"""
 
 from __future__ import annotations
 
@@ -35,23 +40,14 @@ COLUMNS = (
 )
 
 
-def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
-    """Register ``imipath scen`` and its options on the subcommand parsers."""
-    p = sub.add_parser(
-        "scen",
-        help="run a MovingAI .scen file and count rows matching the optimal length",
-        description="Run every scenario row, write one CSV row each, and print `matched X/Y`. "
-        "A row matches when |length - optimal| <= max(1e-4, 1e-5 * optimal); rows of optimal "
-        "length 0 with start != goal are unreachable pairs and match when the planner reports "
-        "no_path.",
-    )
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    """The options of ``imipath scen``; its help and description are the module docstring."""
     p.add_argument("scen", metavar="PATH.scen", help="MovingAI scenario file")
     p.add_argument("--map", metavar="PATH", help="map file (default: the map named in the rows)")
     add_planner_options(p, default="astar_global")
     p.add_argument("--limit", type=POSITIVE, default=None, help="run only the first N rows")
     p.add_argument("--out", metavar="FILE.csv", help="write per-row results here (atomically)")
     add_progress_option(p)
-    p.set_defaults(run=run)
 
 
 def row_matches(optimal: float, length: float, status: Status, unreachable: bool) -> bool:

@@ -1,4 +1,10 @@
-"""``imipath train``: train STAPNet (or an ablation variant) on a demonstration dataset."""
+"""train STAPNet on a demonstration dataset (optionally with DAgger)
+
+Train a decision prior on the dataset in --data (made by imipath generate) and write the run folder
+--out: config.json, model.safetensors (the trained model), state.safetensors (for resuming),
+metrics.json and dagger/. Options come from the defaults, then --config FILE.json, then the flags.
+Rerunning the same command resumes an interrupted run.
+"""
 
 from __future__ import annotations
 
@@ -39,22 +45,13 @@ _FLAGS: tuple[str, ...] = (
 )
 
 
-def add_parser(sub: argparse._SubParsersAction) -> None:
-    """Register ``imipath train`` and its options on the subcommand parsers."""
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    """The options of ``imipath train``; its help and description are the module docstring."""
     from imipath.options import field_docs, plain_text
     from imipath.training.config import TrainConfig
 
     defaults = TrainConfig()
     docs = {k: plain_text(v).replace("%", "%%") for k, v in field_docs(TrainConfig).items()}
-    p = sub.add_parser(
-        "train",
-        help="train STAPNet on a demonstration dataset (optionally with DAgger)",
-        description="Train a decision prior on the dataset in --data (made by imipath generate) "
-        "and write the run folder --out: config.json, model.safetensors (the trained model), "
-        "state.safetensors (for resuming), metrics.json and dagger/. Options come from the "
-        "defaults, then --config FILE.json, then the flags. Rerunning the same command resumes "
-        "an interrupted run.",
-    )
     p.add_argument("--data", metavar="DIR", help="dataset folder (imipath generate --out)")
     p.add_argument("--out", metavar="RUN", help="run folder")
     p.add_argument("--config", metavar="FILE.json", help="JSON object of training options")
@@ -97,7 +94,6 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.add_argument(
         "--print-config", action="store_true", help="print the resolved config as JSON and exit"
     )
-    p.set_defaults(run=run)
 
 
 def resolve_config(args: argparse.Namespace) -> Any:

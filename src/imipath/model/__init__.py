@@ -12,8 +12,9 @@ Typical use::
     phi = net.predict_one(obs)  # obs: (4, 11, 11) float32 -> (8,) probabilities
 """
 
-import importlib
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
+
+from imipath.extras import lazy_exports
 
 if TYPE_CHECKING:
     from imipath.model.checkpoint import CheckpointMeta, load_model, save_model, weights_sha256
@@ -62,9 +63,4 @@ __all__ = [
 ]
 
 
-def __getattr__(name: str) -> Any:
-    """Import a public name's submodule on first use (PEP 562)."""
-    module = _EXPORTS.get(name)
-    if module is None:
-        raise AttributeError(f"module 'imipath.model' has no attribute {name!r}")
-    return getattr(importlib.import_module(f"imipath.model.{module}"), name)
+__getattr__ = lazy_exports(__name__, _EXPORTS)

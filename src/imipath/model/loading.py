@@ -9,10 +9,16 @@ path run through ONNX Runtime (no torch); a ``.safetensors`` path needs torch
 from __future__ import annotations
 
 import os
+from collections.abc import Callable
+from pathlib import Path
 
-from imipath.extras import require_extra
 from imipath.model.onnx import OnnxPrior
-from imipath.model.shipped import is_shipped_name, pretrained_folder, resolve_checkpoint
+from imipath.model.shipped import (
+    is_shipped_name,
+    load_model_file,
+    pretrained_folder,
+    resolve_checkpoint,
+)
 from imipath.prior import Prior
 
 
@@ -28,13 +34,13 @@ def load_prior(name_or_path: str) -> Prior:
     text = os.fspath(name_or_path)
     if is_shipped_name(text) and (pretrained_folder() / f"{text}.onnx").is_file():
         return OnnxPrior.load(pretrained_folder() / f"{text}.onnx")
-    path = resolve_checkpoint(text)
-    if path.suffix == ".onnx":
-        return OnnxPrior.load(path)
-    require_extra("train")
+    return load_model_file(resolve_checkpoint(text), OnnxPrior.load, _torch_prior)
+
+
+def _torch_prior() -> Callable[[Path], Prior]:
     from imipath.model.prior import NetworkPrior
 
-    return NetworkPrior.load(path)
+    return NetworkPrior.load
 
 
 __all__ = ["load_prior"]

@@ -1,4 +1,4 @@
-"""The models shipped inside the package, found by name (no torch).
+"""The models shipped inside the package, found by name, and model files by suffix (no torch).
 
 ``imipath/model/pretrained/`` holds ``NAME.safetensors`` (the checkpoint,
 :mod:`imipath.model.checkpoint`) and its export ``NAME.onnx`` (:mod:`imipath.model.onnx`, written
@@ -8,10 +8,15 @@ by ``scripts/export_onnx.py``), with ``NAME.json``, the record of how it was tra
 from __future__ import annotations
 
 import os
+from collections.abc import Callable
 from importlib import resources
 from pathlib import Path
+from typing import TypeVar
 
 from imipath.errors import CheckpointError
+from imipath.extras import require_extra
+
+T = TypeVar("T")
 
 PRETRAINED_PACKAGE = "imipath.model"
 PRETRAINED_FOLDER = "pretrained"
@@ -64,3 +69,18 @@ def resolve_checkpoint(name_or_path: str | os.PathLike[str]) -> Path:
 
 
 __all__ = ["is_shipped_name", "pretrained_folder", "pretrained_names", "resolve_checkpoint"]
+
+
+def load_model_file(
+    path: Path, onnx_load: Callable[[Path], T], torch_load: Callable[[], Callable[[Path], T]]
+) -> T:
+    """``onnx_load(path)`` for an ``.onnx`` file; else the loader ``torch_load()`` returns (it
+    imports torch, so it needs ``imipath[train]``).
+
+    Raises:
+        MissingExtraError: a checkpoint without torch installed.
+    """
+    if path.suffix == ".onnx":
+        return onnx_load(path)
+    require_extra("train")
+    return torch_load()(path)

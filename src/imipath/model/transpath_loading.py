@@ -7,12 +7,12 @@ importing :mod:`imipath.model`.
 from __future__ import annotations
 
 import os
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
 from imipath.errors import CheckpointError
-from imipath.extras import require_extra
-from imipath.model.shipped import is_shipped_name
+from imipath.model.shipped import is_shipped_name, load_model_file
 from imipath.model.transpath_onnx import OnnxGuidance, shipped_path
 
 
@@ -32,13 +32,13 @@ def load_guidance(name_or_path: str) -> Any:
                 f"no shipped TransPath model named {text!r} (looked for {onnx_file})"
             )
         return OnnxGuidance.load(onnx_file)
-    path = Path(text)
-    if path.suffix == ".onnx":
-        return OnnxGuidance.load(path)
-    require_extra("train")
+    return load_model_file(Path(text), OnnxGuidance.load, _torch_guidance)
+
+
+def _torch_guidance() -> Callable[[Path], Any]:
     from imipath.model.transpath import TorchGuidance
 
-    return TorchGuidance.load(path)
+    return TorchGuidance.load
 
 
 __all__ = ["load_guidance"]

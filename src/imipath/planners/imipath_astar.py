@@ -71,19 +71,19 @@ import numpy as np
 
 from imipath.errors import ConfigError
 from imipath.grid.core import Cell, move_allowed, validate_grid, validate_query
-from imipath.grid.moves import MOVES, octile
+from imipath.grid.moves import MOVES, NUM_MOVES, octile
 from imipath.grid.paths import path_length
 from imipath.observe.window import WindowView, check_fov
 from imipath.options import option, validate
 from imipath.planners.astar_local import ESCAPES, make_recovery
-from imipath.planners.online import (
+from imipath.planners.online.context import (
     LocalContext,
     LocalDecision,
     LocalPlanner,
-    OnlinePlanner,
     first_move_decision,
-    nearest_unvisited,
 )
+from imipath.planners.online.local_goal import nearest_unvisited
+from imipath.planners.online.planner import OnlinePlanner
 from imipath.planners.recovery import cue_stale
 from imipath.planners.result import PlanResult, Status
 from imipath.prior import CacheStats, Prior, PriorCache, check_model, resolve
@@ -238,7 +238,7 @@ class ImiPathAStarLocalPlanner:
         src = ctx.center
         legal = [
             k
-            for k in range(8)
+            for k in range(NUM_MOVES)
             if move_allowed(ctx.window, src, k, corner_cutting=ctx.corner_cutting)
         ]
         if not legal:

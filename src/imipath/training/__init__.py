@@ -12,8 +12,9 @@ of the shipped model. Training needs torch (``imipath[train]``); the names below
 on first use, so :mod:`imipath.training.config` reads without it.
 """
 
-import importlib
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
+
+from imipath.extras import lazy_exports
 
 if TYPE_CHECKING:
     from imipath.training.config import TrainConfig
@@ -35,9 +36,4 @@ __all__ = [
 ]
 
 
-def __getattr__(name: str) -> Any:
-    """Import a public name's submodule on first use (PEP 562)."""
-    module = _EXPORTS.get(name)
-    if module is None:
-        raise AttributeError(f"module 'imipath.training' has no attribute {name!r}")
-    return getattr(importlib.import_module(f"imipath.training.{module}"), name)
+__getattr__ = lazy_exports(__name__, _EXPORTS)

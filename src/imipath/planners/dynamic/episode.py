@@ -34,7 +34,7 @@ from __future__ import annotations
 import time
 from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Any, ClassVar, Protocol, runtime_checkable
+from typing import Any, ClassVar
 
 import numpy as np
 
@@ -96,19 +96,8 @@ class DynamicStep:
     time_s: float
 
 
-@runtime_checkable
-class DynamicLocalPlanner(Protocol):
-    """Decides one action (a move index, or STOP) per step from a :class:`DynamicContext`."""
-
-    def reset(
-        self, shape: tuple[int, int], start: Cell, goal: Cell, *, rng: np.random.Generator
-    ) -> None:
-        """Start a new episode."""
-        ...
-
-    def decide(self, ctx: DynamicContext) -> LocalDecision:
-        """The action now: a move index, :data:`STOP`, or ``None`` (read as STOP)."""
-        ...
+DynamicLocalPlanner = LocalPlanner[DynamicContext]
+"""Decides one action (a move index, or STOP; ``None`` reads as STOP) per step."""
 
 
 class StaticAssumption:

@@ -1,0 +1,58 @@
+"""The receding-horizon loop every planner under partial observability runs (spec §7).
+
+One episode: observe the ``fov x fov`` window at the agent's cell, choose the local goal
+``g_local``, let a :class:`LocalPlanner` decide a move from what the agent knows, execute it, and
+repeat until the goal is reached or ``max_steps`` (default ``H * W``) moves are spent.
+
+The true map is read only through :class:`~imipath.observe.window.WindowView` at the agent's
+current cell; the local planner gets a :class:`LocalContext` (the current window and the agent's
+:class:`~imipath.observe.window.Knowledge`), never the map. That is the no-peeking rule of
+spec §3, and ``tests/test_no_peeking.py`` checks it for every online planner.
+
+``g_local`` (spec §7): the goal when it lies inside the window, else the goal's projection P'_g
+on the window (spec §4, polar). When that cell is blocked or cannot be reached from the agent by
+moves inside the window, it is replaced by the reachable free window cell with the smallest octile
+distance to it; ties go to the cell closer (octile) to the true goal, then to the first cell in
+row-major order. The same fallback applies to a visible goal that cannot be reached inside the
+window (the agent then heads for the closest reachable cell instead of giving up).
+
+One job per module: :mod:`~.context` (what a local planner sees and answers), :mod:`~.local_goal`
+(``g_local`` and its fallbacks), :mod:`~.loop` (the episode) and :mod:`~.planner` (the options of
+the view, the base of the online planners).
+"""
+
+from imipath.planners.online.context import (
+    LocalContext,
+    LocalDecision,
+    LocalPlanner,
+    first_move_decision,
+)
+from imipath.planners.online.local_goal import (
+    local_goal,
+    nearest_reachable,
+    nearest_unvisited,
+    window_reachable,
+)
+from imipath.planners.online.loop import (
+    observe_step,
+    run_episode,
+)
+from imipath.planners.online.planner import (
+    OnlinePlanner,
+    ViewOptions,
+)
+
+__all__ = [
+    "LocalContext",
+    "LocalDecision",
+    "LocalPlanner",
+    "OnlinePlanner",
+    "ViewOptions",
+    "first_move_decision",
+    "local_goal",
+    "nearest_reachable",
+    "nearest_unvisited",
+    "observe_step",
+    "run_episode",
+    "window_reachable",
+]

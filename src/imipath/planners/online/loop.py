@@ -1,0 +1,180 @@
+"""One episode: observe the window, choose ``g_local``, let the local planner move, repeat."""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+import numpy as np
+
+from imipath.errors import ConfigError
+from imipath.grid.core import Cell, move_allowed, validate_grid, validate_query
+from imipath.grid.moves import MOVES, NUM_MOVES
+from imipath.grid.paths import path_length
+from imipath.observe.encode import check_projection
+from imipath.observe.window import Knowledge, WindowView, check_fov, check_memory
+from imipath.planners.online.context import LocalContext, LocalPlanner
+from imipath.planners.online.local_goal import local_goal, window_reachable
+from imipath.planners.result import PlanResult, Status
+
+
+def observe_step(
+    knowledge: Knowledge,
+    window: np.ndarray,
+    start: Cell,
+    goal: Cell,
+    trajectory: Sequence[Cell],
+    *,
+    corner_cutting: bool = False,
+    projection: str = "polar",
+) -> LocalContext:
+    """Take in one step's window and build the :class:`LocalContext` the local planner decides on.
+
+    Args:
+        knowledge: the agent's knowledge; it observes ``window`` at ``trajectory[-1]``.
+        window: ``(fov, fov)`` bool, True = blocked, centred at the agent (out-of-map blocked).
+        start: episode start, map coords.
+        goal: episode goal, map coords.
+        trajectory: executed cells ``p_0..p_t``; the agent stands at ``p_t``.
+        corner_cutting: the diagonal-move rule.
+        projection: how an outside goal becomes ``g_local`` (``"polar"``, the paper).
+
+    Raises:
+        ConfigError: a window of the wrong shape, or an agent cell off the map.
+    """
+    pos = trajectory[-1]
+    knowledge.observe(window, pos)
+    r = knowledge.radius
+    reachable = window_reachable(window, corner_cutting=corner_cutting)
+    g_local = local_goal(
+        window, pos, goal, reachable=reachable, corner_cutting=corner_cutting, projection=projection
+    )
+    return LocalContext(
+        position=pos,
+        start=start,
+        goal=goal,
+        step=len(trajectory) - 1,
+        window=window,
+        origin=(pos[0] - r, pos[1] - r),
+        reachable=reachable,
+        g_local=g_local,
+        knowledge=knowledge,
+        trajectory=tuple(trajectory),
+        corner_cutting=corner_cutting,
+    )
+
+
+def run_episode(
+    grid: np.ndarray,
+    start: Cell,
+    goal: Cell,
+    local: LocalPlanner,
+    *,
+    name: str,
+    fov: int = 11,
+    memory: str = "none",
+    max_steps: int | None = None,
+    corner_cutting: bool = False,
+    projection: str = "polar",
+    rng: np.random.Generator | None = None,
+    info: Mapping[str, Any] | None = None,
+) -> PlanResult:
+    """Run one online episode under the ``fov x fov`` view.
+
+    Args:
+        grid: the true map ``(H, W)`` bool, True = blocked (read only through the window).
+        start: start cell ``(row, col)``.
+        goal: goal cell ``(row, col)``.
+        local: the local planner (its :meth:`LocalPlanner.reset` is called first).
+        name: planner name recorded in the result.
+        fov: odd window size >= 3.
+        memory: knowledge mode, ``"none"`` (the paper) or ``"seen"``.
+        max_steps: move budget; ``None`` = ``H * W``.
+        corner_cutting: the diagonal-move rule.
+        projection: how an outside goal becomes ``g_local`` (``"polar"``, the paper).
+        rng: a Generator or a seed (``default_rng(rng)``), passed to ``local.reset``; seed 0 when
+            ``None``.
+        info: extras to record in ``PlanResult.info``.
+
+    Returns:
+        ``PlanResult`` with ``path`` = the executed trajectory, ``replans`` = decisions taken,
+        ``expansions`` summed over them. Status ``SOLVED`` (goal reached), ``NO_PATH`` (the
+        local planner found no move), ``MAX_STEPS`` (budget spent), ``COLLISION`` (a chosen move
+        is illegal or enters a blocked cell; the path stops before it).
+
+    Raises:
+        MapError, QueryError: bad map or query.
+        ConfigError: bad ``fov``, ``memory``, ``max_steps`` or ``projection``.
+    """
+    grid = validate_grid(grid)
+    start, goal = validate_query(grid, start, goal)
+    fov = check_fov(fov)
+    memory = check_memory(memory)
+    check_projection(projection)
+    h, w = grid.shape
+    budget = h * w if max_steps is None else _check_max_steps(max_steps)
+    t0 = time.perf_counter()
+    view = WindowView(grid, fov)
+    knowledge = Knowledge(grid.shape, fov, memory)
+    local.reset(grid.shape, start, goal, rng=np.random.default_rng(0 if rng is None else rng))
+    path: list[Cell] = [start]
+    expansions = replans = 0
+    extra: dict[str, Any] = {"fov": fov, "memory": memory, "max_steps": budget}
+    pos = start
+    while True:
+        if pos == goal:
+            status = Status.SOLVED
+            break
+        if len(path) - 1 >= budget:
+            status = Status.MAX_STEPS
+            break
+        ctx = observe_step(
+            knowledge,
+            view.crop(pos),
+            start,
+            goal,
+            path,
+            corner_cutting=corner_cutting,
+            projection=projection,
+        )
+        decision = local.decide(ctx)
+        replans += 1
+        expansions += int(decision.expansions)
+        if decision.move is None:
+            status = Status.NO_PATH
+            break
+        k = int(decision.move)
+        if not (
+            0 <= k < NUM_MOVES
+            and move_allowed(ctx.window, ctx.center, k, corner_cutting=corner_cutting)
+        ):
+            status = Status.COLLISION
+            extra["collision_move"] = k
+            break
+        pos = (pos[0] + int(MOVES[k, 0]), pos[1] + int(MOVES[k, 1]))
+        path.append(pos)
+    if info:
+        extra.update(info)
+    return PlanResult(
+        status=status,
+        path=tuple(path),
+        length=path_length(path),
+        expansions=expansions,
+        steps=len(path) - 1,
+        time_s=time.perf_counter() - t0,
+        planner=name,
+        replans=replans,
+        info=extra,
+    )
+
+
+def _check_max_steps(max_steps: object) -> int:
+    """``max_steps`` as an int, checked.
+
+    Raises:
+        ConfigError: not a non-negative integer.
+    """
+    if isinstance(max_steps, bool) or not isinstance(max_steps, int | np.integer) or max_steps < 0:
+        raise ConfigError(f"max_steps must be a non-negative integer or None, got {max_steps!r}")
+    return int(max_steps)

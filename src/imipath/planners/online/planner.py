@@ -1,0 +1,99 @@
+"""The options of every planner under the view, and the base of the static online planners."""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+from typing import Any, ClassVar
+
+import numpy as np
+
+from imipath.grid.core import Cell
+from imipath.observe.window import MEMORY_MODES, check_fov
+from imipath.options import option, validate
+from imipath.planners.online.context import LocalPlanner
+from imipath.planners.online.loop import run_episode
+from imipath.planners.result import PlanResult
+from imipath.registry import registered_name
+
+
+@dataclass(frozen=True, kw_only=True)
+class ViewOptions:
+    """The options of every planner under the ``fov x fov`` view, static or dynamic scenes.
+
+    Attributes:
+        fov: window size, odd, >= 3 (the paper: 11).
+        memory: knowledge mode, ``"none"`` (the paper: current window + own trajectory) or
+            ``"seen"`` (every cell ever seen; unknown = free).
+        max_steps: step budget per episode; ``None`` = ``H * W``.
+    """
+
+    fov: int = 11
+    memory: str = option("none", choices=MEMORY_MODES)
+    max_steps: int | None = option(None, ge=0)
+
+    registry_name: ClassVar[str] = "online"
+
+    def __post_init__(self) -> None:
+        validate(self)
+        check_fov(self.fov)
+
+    @property
+    def name(self) -> str:
+        """The spec this planner was made from (default: its registry name)."""
+        return registered_name(self, self.registry_name)
+
+    def options(self) -> dict[str, Any]:
+        """This planner's options as a JSON-ready dict (recorded in ``PlanResult.info``)."""
+        return {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
+
+
+@dataclass(frozen=True, kw_only=True)
+class OnlinePlanner(ViewOptions):
+    """Base of every registered planner under partial observability.
+
+    Subclasses add their own option fields, set :attr:`registry_name`, and implement
+    :meth:`make_local`; :meth:`plan` runs :func:`run_episode` with a fresh local planner.
+
+    Attributes:
+        corner_cutting: allow diagonal moves past one blocked corner (default off).
+    """
+
+    corner_cutting: bool = False
+
+    def make_local(self) -> LocalPlanner:
+        """A fresh local planner for one episode."""
+        raise NotImplementedError
+
+    def plan(
+        self, grid: np.ndarray, start: Cell, goal: Cell, *, rng: np.random.Generator | None = None
+    ) -> PlanResult:
+        """Run one episode from ``start`` to ``goal`` under the view (see :func:`run_episode`)."""
+        return self.run_local(self.make_local(), grid, start, goal, rng=rng)
+
+    def run_local(
+        self,
+        local: LocalPlanner,
+        grid: np.ndarray,
+        start: Cell,
+        goal: Cell,
+        *,
+        rng: np.random.Generator | None = None,
+    ) -> PlanResult:
+        """:func:`run_episode` with ``local`` and this planner's options (name, view, budget).
+
+        For subclasses that read the local planner's state after the episode.
+        """
+        return run_episode(
+            grid,
+            start,
+            goal,
+            local,
+            name=self.name,
+            fov=self.fov,
+            memory=self.memory,
+            max_steps=self.max_steps,
+            corner_cutting=self.corner_cutting,
+            rng=rng,
+            info={"options": self.options()},
+        )
