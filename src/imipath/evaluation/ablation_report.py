@@ -12,13 +12,13 @@ import math
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 
-from imipath.data.shards import read_json
 from imipath.evaluation.ablation import (
     FOV_SUITE,
     IMIPATH,
     STUDIES,
     Protocol,
     read_csv,
+    read_study_json,
     run_dir,
     state_info,
     study_settings,
@@ -42,7 +42,7 @@ def _cell(value: str | float, digits: int = 3) -> str:
 
 def _outcome_epochs(run: Path, planner: str) -> int:
     path = run / "outcomes.json"
-    return len(read_json(path).get(planner, {})) if path.is_file() else 0
+    return len(read_study_json(path).get(planner, {})) if path.is_file() else 0
 
 
 def progress_lines(out: Path, study: str, protocol: Protocol) -> list[str]:
@@ -76,7 +76,7 @@ def cost_line(out: Path, study: str, protocol: Protocol) -> str:
         if info is not None:
             train_s += sum(h["seconds"] for h in info["history"])
         if (run / "outcomes.json").is_file():
-            eval_s += sum(read_json(run / "outcomes.json").get("seconds", {}).values())
+            eval_s += sum(read_study_json(run / "outcomes.json").get("seconds", {}).values())
     return (
         f"Wall time so far: {train_s / 60:.1f} min of training epochs (validation loss "
         f"included) and {eval_s / 60:.1f} min of WR rollouts, one torch thread per run, in "

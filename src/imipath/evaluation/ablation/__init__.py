@@ -55,6 +55,7 @@ from imipath.evaluation.ablation.protocol import (
     Protocol,
     data_dir,
     quick_protocol,
+    read_study_json,
     study_settings,
 )
 from imipath.evaluation.ablation.runs import (
@@ -88,6 +89,7 @@ __all__ = [
     "quick_protocol",
     "read_csv",
     "read_protocol",
+    "read_study_json",
     "reference_outcomes",
     "run_dir",
     "run_study",
