@@ -182,9 +182,7 @@ def test_expert_registry() -> None:
     assert "astar" in available_experts()
     assert make_expert("astar").name == "astar"
     with pytest.raises(
-        ConfigError,
-        match=r"unknown expert 'pfaco_missing'; did you mean pfaco\? choose one of: as, astar, "
-        "pfaco",
+        ConfigError, match="unknown expert 'pfaco_missing'; choose one of: as, astar, pfaco"
     ):
         make_expert("pfaco_missing")
     with pytest.raises(ConfigError, match="expert 'astar' has no option budget"):
