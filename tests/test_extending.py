@@ -2,7 +2,8 @@
 
 The example planner and prior are registered from outside the package (at run time, and through
 the entry points of the example plugin package), made by spec, pass the planner contract (path
-checker, no peeking, fuzz) and run in ``run_bench`` and ``imipath bench``.
+checker, no peeking, fuzz) and run in ``run_bench`` and ``imipath bench``; the example map format
+registers and is read by ``load_map`` and ``imipath plan``.
 """
 
 from __future__ import annotations
@@ -23,14 +24,16 @@ import pytest
 from test_no_peeking import check_no_peeking
 
 import imipath
+from imipath.cli.main import main
 from imipath.errors import ConfigError
+from imipath.grid import formats
 from imipath.grid.formats import parse_ascii
 from imipath.grid.moves import MOVES
 from imipath.grid.paths import check_path
 from imipath.planners import make_planner, register
-from imipath.planners import prior as prior_module
-from imipath.planners.prior import PRIORS, resolve_prior
 from imipath.planners.registry import PLANNERS
+from imipath.prior import PRIORS, resolve
+from imipath.prior import registry as prior_registry
 
 ROOT = Path(__file__).resolve().parents[1]
 EXAMPLES = ROOT / "examples" / "extending"
@@ -51,14 +54,14 @@ def examples(monkeypatch: pytest.MonkeyPatch) -> Iterator[tuple[ModuleType, Modu
     for registry in (PLANNERS, PRIORS):
         monkeypatch.setattr(registry, "_entries", dict(registry._entries))
         monkeypatch.setattr(registry, "_plugins_loaded", registry._plugins_loaded)
-    prior_module._load.cache_clear()
+    prior_registry._named.cache_clear()
     import direction_prior
     import greedy_planner
 
     register("greedy_local", greedy_planner.GreedyLocal)
     PRIORS.register("goal_direction", direction_prior.GoalDirectionPrior)
     yield greedy_planner, direction_prior
-    prior_module._load.cache_clear()
+    prior_registry._named.cache_clear()
 
 
 def test_the_guide_shows_the_example_files() -> None:
@@ -111,9 +114,9 @@ def test_the_prior_points_at_the_goal_cue(examples: tuple[ModuleType, ModuleType
     assert tuple(MOVES[phi[0].argmax()]) == (0, 1)
     assert tuple(MOVES[phi[1].argmax()]) == (-1, -1)
     np.testing.assert_allclose(phi[2], 1 / 8, rtol=1e-6)
-    assert isinstance(resolve_prior("goal_direction@kappa=4"), direction_prior.GoalDirectionPrior)
+    assert isinstance(resolve("goal_direction@kappa=4"), direction_prior.GoalDirectionPrior)
     with pytest.raises(ConfigError, match="kappa"):
-        resolve_prior("goal_direction@kappa=-1")
+        resolve("goal_direction@kappa=-1")
 
 
 @pytest.mark.parametrize(
@@ -207,3 +210,20 @@ def test_more_components_register_a_family_a_suite_and_a_config(
     grid = generate_map("corridors", 20, rng=np.random.default_rng(0), walls=4)
     assert grid.shape == (20, 20) and grid.sum() == 4 * 19  # four walls, one door each
     assert named_config("tiny").d_model == 16
+
+
+def test_a_map_format_registers_from_outside(
+    monkeypatch: pytest.MonkeyPatch, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    monkeypatch.setattr(formats, "FORMATS", dict(formats.FORMATS))
+    monkeypatch.syspath_prepend(str(EXAMPLES))
+    monkeypatch.delitem(sys.modules, "csv_format", raising=False)
+    import csv_format  # registers "csv"
+
+    assert formats.FORMATS["csv"].read is csv_format.read_csv
+    path = formats.save_map(tmp_path / "m.csv", GRID)
+    assert formats.detect_format(path) == "csv"
+    np.testing.assert_array_equal(formats.load_map(path), GRID)
+    assert "csv (.csv)" in formats.map_help()
+    assert main(["plan", "--map", str(path), "--start", "0,0", "--goal", "2,8"]) == 0
+    assert "solved" in capsys.readouterr().out

@@ -1,4 +1,10 @@
-"""``imipath demo``: ImiPath_A*_Local against A*_Local on a generated map, with a picture."""
+"""ImiPath_A*_Local against A*_Local on a generated map, with a picture
+
+Generate a map, run ImiPath_A*_Local (with the shipped STAPNet model) and A*_Local under an 11x11
+view, and A*_Global with the whole map for reference; print their results side by side and write a
+figure (PNG by default) of the map, the executed paths, the windows along the ImiPath path and heat
+maps of the prior phi at a few steps.
+"""
 
 from __future__ import annotations
 
@@ -20,15 +26,8 @@ PRIOR_PANELS = 5
 """How many steps of the ImiPath path get a heat map of phi."""
 
 
-def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
-    p = sub.add_parser(
-        "demo",
-        help="ImiPath_A*_Local against A*_Local on a generated map, with a picture",
-        description="Generate a map, run ImiPath_A*_Local (with the shipped STAPNet model) and "
-        "A*_Local under an 11x11 view, and A*_Global with the whole map for reference; print "
-        "their results side by side and write a PNG of the map, the executed paths, the windows "
-        "along the ImiPath path and heat maps of the prior phi at a few steps.",
-    )
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    """The options of ``imipath demo``; its help and description are the module docstring."""
     p.add_argument("--family", default="forest", help="map family (default forest)")
     p.add_argument(
         "--size",
@@ -43,7 +42,6 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
         default="imipath_demo.png",
         help="figure to write (.png, .pdf, .svg or .jpg; default imipath_demo.png)",
     )
-    p.set_defaults(run=run)
 
 
 def _table(results: list[PlanResult]) -> str:
@@ -81,7 +79,7 @@ def run(args: argparse.Namespace) -> int:
     from imipath.cli.exit_codes import EXIT_OK
     from imipath.extras import require_extra
     from imipath.grid.sampling import generate_instance
-    from imipath.planners.prior import resolve_prior
+    from imipath.prior import resolve
     from imipath.viz.plot import figure_format, plot_with_prior
     from imipath.viz.prior import prior_along_path
 
@@ -89,7 +87,7 @@ def run(args: argparse.Namespace) -> int:
     figure_format(args.out)
     rng = np.random.default_rng(args.seed)
     inst = generate_instance(args.family, args.size, rng=rng, min_distance=args.size / 2)
-    prior = resolve_prior(args.model)
+    prior = resolve(args.model)
     planners = [
         make_planner(name, model=args.model if name.startswith("imipath") else None)
         for name in DEMO_PLANNERS

@@ -35,7 +35,7 @@ from __future__ import annotations
 import time
 from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Any, ClassVar, Protocol, runtime_checkable
+from typing import Any, ClassVar
 
 import numpy as np
 
@@ -45,15 +45,15 @@ from imipath.grid.moves import MOVES, NUM_MOVES, STOP
 from imipath.grid.scene import Scene, collision
 from imipath.observe.window import Knowledge, WindowView, check_fov, check_memory
 from imipath.options import WEIGHT_MAX, option, validate
-from imipath.planners.dynamic.spacetime import (
+from imipath.planners.online import LocalContext, LocalDecision, LocalPlanner, observe_step
+from imipath.planners.result import PlanResult, Status, gave_up
+from imipath.registry import registered_name
+from imipath.search.spacetime import (
     DEFAULT_WAIT_COST,
     MoveTable,
     spacetime_astar,
     timed_length,
 )
-from imipath.planners.online import LocalContext, LocalDecision, LocalPlanner, observe_step
-from imipath.planners.result import PlanResult, Status, gave_up
-from imipath.registry import registered_name
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -97,19 +97,8 @@ class DynamicStep:
     time_s: float
 
 
-@runtime_checkable
-class DynamicLocalPlanner(Protocol):
-    """Decides one action (a move index, or STOP) per step from a :class:`DynamicContext`."""
-
-    def reset(
-        self, shape: tuple[int, int], start: Cell, goal: Cell, *, rng: np.random.Generator
-    ) -> None:
-        """Start a new episode."""
-        ...
-
-    def decide(self, ctx: DynamicContext) -> LocalDecision:
-        """The action now: a move index, :data:`STOP`, or ``None`` (read as STOP)."""
-        ...
+DynamicLocalPlanner = LocalPlanner[DynamicContext]
+"""Decides one action (a move index, or STOP; ``None`` reads as STOP) per step."""
 
 
 class StaticAssumption:
