@@ -213,7 +213,7 @@ def test_instances_are_reproducible_and_mix_families_and_sizes() -> None:
     np.testing.assert_array_equal(a.grid, b.grid)
     assert (a.start, a.goal) == (b.start, b.goal)
     drawn = [draw_instance(cfg, "train", 0, j)[0] for j in range(20)]
-    assert [d.family for d in drawn[:10]] == list(cfg.families)
+    assert [d.family for d in drawn[: len(cfg.families)]] == list(cfg.families)
     sides = {d.shape[0] for d in drawn}
     assert len(sides) > 5 and min(sides) >= 12 and max(sides) <= 30
 
