@@ -85,7 +85,8 @@ def test_end_to_end_resume_and_worker_independence(tmp_path: Path, counting: Non
     assert tuple(summary_rows[0]) == SUMMARY_COLUMNS
     assert [r["apl_p"] for r in summary_rows] == ["", "≈"]  # same paths as the reference
     config = json.loads((out / "config.json").read_text())
-    assert config["suite"] == {"name": "small", "version": 1, "checksum": SUITE.checksum}
+    suite = {"name": "small", "version": SUITE.version, "checksum": SUITE.checksum}
+    assert config["suite"] == suite
     assert config["n"] == 5 and config["limit"] == 5
     assert len(_calls(log)) == 5
 
