@@ -28,6 +28,7 @@ os.environ.setdefault("NUMBA_NUM_THREADS", "1")
 os.environ.setdefault("OMP_NUM_THREADS", "1")
 
 import numpy as np  # noqa: E402
+from requires import require  # noqa: E402
 
 from imipath.evaluation.builders import load_suite  # noqa: E402
 from imipath.observe.window import crop_window  # noqa: E402
@@ -45,7 +46,7 @@ from imipath.planners.aco.rules import (  # noqa: E402
     variant_rules,
 )
 from imipath.planners.online import local_goal, window_reachable  # noqa: E402
-from imipath.planners.search.astar import pad_grid  # noqa: E402
+from imipath.search.astar import pad_grid  # noqa: E402
 
 
 def windows(fov: int = 11) -> list[tuple[np.ndarray, tuple[int, int], tuple[int, int]]]:
@@ -64,14 +65,15 @@ def windows(fov: int = 11) -> list[tuple[np.ndarray, tuple[int, int], tuple[int,
 
 def prior_cost(n: int) -> None:
     """Print the window prior's cost per replan and per episode on ``large[:n]``."""
+    require("train")
     import torch
 
     from imipath.planners import make_planner
     from imipath.planners.aco import fusion, planners
-    from imipath.planners.prior import resolve_prior
+    from imipath.prior import resolve
 
     torch.set_num_threads(1)
-    resolve_prior(None)  # load the network once, under one thread
+    resolve(None)  # load the network once, under one thread
     instances = load_suite("large").head(n).instances
     print(f"first {n} instances of large, one thread, ONNX Runtime: seconds per episode (mean)")
     names = ("pfaco", "imipath_pfaco", "imipath_pfaco_agent")

@@ -20,7 +20,7 @@ import numpy as np
 import pytest
 
 from imipath.cli.main import main
-from imipath.errors import CheckpointError, MapFormatError
+from imipath.errors import CheckpointError, ConfigError, MapFormatError
 from imipath.files import atomic_write
 from imipath.grid.formats import load_map, parse_ascii, write_ascii, write_movingai_map
 from imipath.planners import make_planner
@@ -598,3 +598,484 @@ def test_manifest_of_wrong_types_is_a_dataset_error(
     with pytest.raises(DatasetError):
         open_dataset(copy)
     assert open_dataset(dataset).split == "train"
+
+
+# --- numbers in options: huge integers, view widths, weights ------------------------------------
+
+HUGE = "9" * 400
+
+
+@pytest.mark.parametrize(
+    "extra",
+    [
+        ["--planner", f"astar_local@max_steps={HUGE}"],
+        ["--planner", "astar_local", "--max-steps", HUGE],
+        ["--planner", f"imipath_astar_local@lookahead={HUGE}"],
+        ["--planner", f"imipath_astar_local@mu={HUGE}"],
+        ["--planner", f"astar_local@max_steps=-{HUGE}"],
+    ],
+)
+def test_huge_integer_option_is_one_line(
+    capsys: pytest.CaptureFixture[str], open_map: Path, extra: list[str]
+) -> None:
+    code, _, err = run_cli(capsys, *plan_args(open_map, *extra))
+    assert code == 2
+    assert len(one_error_line(err)) < 200
+
+
+def test_huge_integer_option_is_a_config_error() -> None:
+    with pytest.raises(ConfigError, match="max_steps"):
+        make_planner("astar_local", max_steps=10**400)
+
+
+def test_spec_fov_has_the_cli_bound(capsys: pytest.CaptureFixture[str], open_map: Path) -> None:
+    code, _, err = run_cli(capsys, *plan_args(open_map, "--planner", "dstar_lite@fov=99999"))
+    assert code == 2
+    assert "3..2047" in one_error_line(err)
+
+
+def _numeric_options() -> list[tuple[str, str, object]]:
+    """(planner, option, extreme value) for every int and float option of every planner."""
+    from imipath.planners import available_planners, planner_options
+
+    cases = []
+    for name in available_planners():
+        for key, value in (planner_options(name) or {}).items():
+            if isinstance(value, bool):
+                continue
+            if key == "max_steps" or isinstance(value, int):
+                cases += [(name, key, 10**400), (name, key, 2**63 - 1)]
+            elif isinstance(value, float):
+                cases += [(name, key, 1e308), (name, key, 10**400)]
+    return cases
+
+
+def test_every_extreme_number_is_refused_or_planned_cleanly() -> None:
+    """Each option at an extreme: a ConfigError, or a legal result without a numpy warning."""
+    import warnings
+
+    from imipath.grid.paths import check_path
+    from imipath.planners.result import PlanResult
+
+    grid = np.zeros((5, 5), dtype=bool)
+    planned = 0
+    for name, key, value in _numeric_options():
+        try:
+            planner = make_planner(name, **{key: value})
+        except ConfigError:
+            continue
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")
+            result = planner.plan(grid, (0, 0), (4, 4), rng=np.random.default_rng(0))
+        assert isinstance(result, PlanResult), (name, key)
+        check_path(grid, result.path, (0, 0), (4, 4) if result.solved else None)
+        planned += 1
+    assert planned > 0  # max_steps = 2**63 - 1 is a legal, finite budget
+
+
+# --- scene files: nesting, sizes and counts, JSON types ----------------------------------------
+
+SCENES = Path(__file__).resolve().parents[1] / "examples" / "scenes"
+
+
+def scene_with(tmp_path: Path, **fields: object) -> Path:
+    """The crossing scene with ``fields`` replaced, written to ``tmp_path/scene.json``."""
+    data = json.loads((SCENES / "crossing.json").read_text())
+    data.update(fields)
+    path = tmp_path / "scene.json"
+    path.write_text(json.dumps(data))
+    return path
+
+
+def test_deeply_nested_scene_is_one_line(
+    capsys: pytest.CaptureFixture[str], tmp_path: Path
+) -> None:
+    from imipath.grid.scene import SceneError, read_scene
+
+    path = scene_with(tmp_path)
+    text = path.read_text().replace('"map": [', '"map": ' + "[" * 100_000, 1)
+    path.write_text(text)
+    with pytest.raises(SceneError, match="not valid JSON"):
+        read_scene(path)
+    code, _, err = run_cli(capsys, "plan", "--scene", str(path), "--planner", "dynamic_oracle")
+    assert code == 2
+    assert "not valid JSON" in one_error_line(err)
+
+
+@pytest.mark.parametrize(
+    ("obstacles", "match"),
+    [
+        ([{"mode": "random_walk", "start": [5, 2], "steps": 10**9, "seed": 0}], "steps in 0.."),
+        ([{"mode": "once", "cells": [[5, 2]] * 100_001}], "at most 100000 cells"),
+        ([{"mode": "once", "cells": [[5, 2]]}] * 1001, "at most 1000 obstacles"),
+    ],
+)
+def test_scene_sizes_and_counts_are_bounded(tmp_path: Path, obstacles: list, match: str) -> None:
+    from imipath.grid.scene import SceneError, read_scene
+
+    with pytest.raises(SceneError, match=match):
+        read_scene(scene_with(tmp_path, obstacles=obstacles))
+
+
+def test_too_large_a_scene_file_is_refused_unread(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    import imipath.grid.scene as scene
+
+    monkeypatch.setattr(scene, "MAX_SCENE_BYTES", 100)
+    with pytest.raises(scene.SceneError, match="at most 100 bytes"):
+        scene.read_scene(scene_with(tmp_path))
+
+
+@pytest.mark.parametrize(
+    "fields",
+    [{"version": True}, {"start": [True, 5]}, {"goal": [5, 1e400]}],
+    ids=["version-true", "cell-true", "cell-infinite"],
+)
+def test_scene_json_types_are_strict(tmp_path: Path, fields: dict) -> None:
+    from imipath.grid.scene import SceneError, read_scene
+
+    with pytest.raises(SceneError):
+        read_scene(scene_with(tmp_path, **fields))
+
+
+# --- animations and figures: the destination and the format ------------------------------------
+
+
+def animate_args(open_map: Path, out: Path) -> list[str]:
+    return plan_args(open_map, "--planner", "astar_local", "--animate", str(out), "--json")
+
+
+def test_animation_follows_a_symlink(
+    capsys: pytest.CaptureFixture[str], open_map: Path, tmp_path: Path
+) -> None:
+    target = tmp_path / "real.gif"
+    target.write_bytes(b"old")
+    link = tmp_path / "run.gif"
+    link.symlink_to(target)
+    code, _, _ = run_cli(capsys, *animate_args(open_map, link))
+    assert code == 0
+    assert link.is_symlink() and target.read_bytes()[:6] == b"GIF89a"
+
+
+def test_animation_streams_into_a_fifo(
+    capsys: pytest.CaptureFixture[str], open_map: Path, tmp_path: Path
+) -> None:
+    fifo = tmp_path / "run.gif"
+    os.mkfifo(fifo)
+    got: list[bytes] = []
+    reader = threading.Thread(target=lambda: got.append(fifo.read_bytes()), daemon=True)
+    reader.start()
+    code, _, _ = run_cli(capsys, *animate_args(open_map, fifo))
+    reader.join(timeout=30)
+    assert code == 0 and stat.S_ISFIFO(os.stat(fifo).st_mode)
+    assert got and got[0][:6] == b"GIF89a"
+
+
+def test_new_animation_respects_the_umask(
+    capsys: pytest.CaptureFixture[str], open_map: Path, tmp_path: Path
+) -> None:
+    old = os.umask(0o022)
+    try:
+        code, _, _ = run_cli(capsys, *animate_args(open_map, tmp_path / "run.gif"))
+    finally:
+        os.umask(old)
+    assert code == 0
+    assert stat.S_IMODE((tmp_path / "run.gif").stat().st_mode) == 0o644
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["open.txt", "run.gif"]
+
+
+def test_animation_shows_its_frames(
+    capsys: pytest.CaptureFixture[str], open_map: Path, tmp_path: Path
+) -> None:
+    code, _, err = run_cli(capsys, *animate_args(open_map, tmp_path / "run.gif"))
+    assert code == 0 and "frames" in err
+    code, _, err = run_cli(capsys, *animate_args(open_map, tmp_path / "quiet.gif"), "--no-progress")
+    assert code == 0 and "frames" not in err
+
+
+@pytest.mark.parametrize(("name", "magic"), [("fig.jpg", b"\xff\xd8"), ("fig.png", b"\x89PNG")])
+def test_plot_is_written_in_the_format_its_name_says(
+    capsys: pytest.CaptureFixture[str], open_map: Path, tmp_path: Path, name: str, magic: bytes
+) -> None:
+    code, _, _ = run_cli(capsys, *plan_args(open_map, "--plot", str(tmp_path / name)))
+    assert code == 0
+    assert (tmp_path / name).read_bytes().startswith(magic)
+
+
+def test_plot_of_an_unknown_format_is_refused_before_planning(
+    capsys: pytest.CaptureFixture[str], open_map: Path, tmp_path: Path
+) -> None:
+    code, out, err = run_cli(capsys, *plan_args(open_map, "--plot", str(tmp_path / "fig.bmp")))
+    assert code == 2 and out == ""
+    assert "figures are .png, .pdf, .svg, .jpg, .jpeg files" in one_error_line(err)
+    assert not (tmp_path / "fig.bmp").exists()
+
+
+# --- bench resume: rows it cannot trust, two runs at once, weak messages ------------------------
+
+
+@pytest.fixture()
+def bench_run(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> Path:
+    """A finished one-row bench run folder."""
+    assert run_cli(capsys, *bench_one(tmp_path / "run"))[0] == 0
+    return tmp_path / "run"
+
+
+def _rows(text: str) -> tuple[str, str]:
+    header, row = text.strip().splitlines()
+    return header, row
+
+
+def _set(row: str, column: str, value: str) -> str:
+    from imipath.evaluation.metrics import INSTANCE_COLUMNS
+
+    cells = row.split(",")
+    cells[INSTANCE_COLUMNS.index(column)] = value
+    return ",".join(cells)
+
+
+INSTANCES_EDITS = {
+    "non-utf8": (lambda h, r: f"{h}\n{r}\n".encode() + b"small,\xff\xfe,x\n", "not UTF-8"),
+    "duplicate": (lambda h, r: f"{h}\n{r}\n{r}\n".encode(), "repeats the row of line 2"),
+    "length-nan": (lambda h, r: f"{h}\n{_set(r, 'length', 'nan')}\n".encode(), "length nan"),
+    "length-negative": (lambda h, r: f"{h}\n{_set(r, 'length', '-5')}\n".encode(), "length -5"),
+    "instance-negative": (
+        lambda h, r: f"{h}\n{_set(r, 'instance', '-1')}\n".encode(),
+        "instance -1 is not a count",
+    ),
+    "other-suite": (
+        lambda h, r: f"{h}\n{r}\n{_set(r, 'suite', 'large')}\n".encode(),
+        "of suite 'large'",
+    ),
+    "other-planner": (
+        lambda h, r: f"{h}\n{r}\n{_set(r, 'planner', 'dstar_lite')}\n".encode(),
+        "of planner 'dstar_lite'",
+    ),
+    "empty": (lambda h, r: b"", "is empty"),
+    "torn": (lambda h, r: f"{h}\n{r[:20]}\n".encode(), "line 2 is torn: 3 of 10 columns"),
+    "nul": (lambda h, r: f"{h}\n{r}\n\0\n".encode(), "line 3 is torn"),
+}
+
+
+@pytest.mark.parametrize("case", sorted(INSTANCES_EDITS))
+def test_bench_resume_refuses_rows_it_cannot_trust(
+    capsys: pytest.CaptureFixture[str], bench_run: Path, case: str
+) -> None:
+    edit, message = INSTANCES_EDITS[case]
+    csv_path = bench_run / "instances.csv"
+    csv_path.write_bytes(edit(*_rows(csv_path.read_text())))
+    before = {p.name: p.read_bytes() for p in bench_run.iterdir()}
+    code, _, err = run_cli(capsys, *bench_one(bench_run))
+    assert code == 2
+    line = one_error_line(err)
+    assert message in line and f"delete {bench_run} or pass a new --out" in line
+    assert len(line) < 300
+    assert {p.name: p.read_bytes() for p in bench_run.iterdir()} == before
+
+
+def test_bench_resume_reads_a_byte_order_mark(
+    capsys: pytest.CaptureFixture[str], bench_run: Path
+) -> None:
+    csv_path = bench_run / "instances.csv"
+    row = _rows(csv_path.read_text())[1]
+    csv_path.write_bytes(b"\xef\xbb\xbf" + csv_path.read_bytes())
+    code, _, _ = run_cli(capsys, *bench_one(bench_run))
+    assert code == 0
+    assert _rows(csv_path.read_text())[1] == row  # resumed: the row kept, not rerun
+
+
+def test_two_runs_into_one_folder_are_refused(
+    capsys: pytest.CaptureFixture[str], bench_run: Path
+) -> None:
+    from imipath.files import folder_lock
+
+    before = (bench_run / "instances.csv").read_bytes()
+    with folder_lock(bench_run):
+        code, _, err = run_cli(capsys, *bench_one(bench_run), "--restart")
+    assert code == 2
+    assert "in use by another run" in one_error_line(err)
+    assert (bench_run / "instances.csv").read_bytes() == before
+    assert run_cli(capsys, *bench_one(bench_run))[0] == 0  # the lock goes with its holder
+
+
+def test_out_onto_a_regular_file_says_so(
+    capsys: pytest.CaptureFixture[str], tmp_path: Path
+) -> None:
+    blocker = tmp_path / "file"
+    blocker.write_text("keep")
+    code, _, err = run_cli(capsys, *bench_one(blocker))
+    assert code == 2
+    assert f"{blocker} is a file, not a folder" in one_error_line(err)
+
+
+# --- the dynamic suite's rows and summary -------------------------------------------------------
+
+
+@pytest.fixture()
+def dynamic_run(tmp_path: Path) -> tuple[Path, list]:
+    """One oracle row on the crossing scene, in ``tmp_path/dyn``."""
+    from imipath.evaluation.dynamic import run_dynamic
+    from imipath.grid.scene import read_scene
+
+    scenes = [read_scene(SCENES / "crossing.json")]
+    run_dynamic(scenes, ["dynamic_oracle"], tmp_path / "dyn")
+    return tmp_path / "dyn", scenes
+
+
+JSONL_EDITS = {
+    "duplicate": (lambda line: f"{line}\n{line}\n", "repeats an earlier row"),
+    "negative": (lambda line: line.replace('"steps": ', '"steps": -') + "\n", "not a finite"),
+    "other-planner": (
+        lambda line: line.replace("dynamic_oracle", "dynamic_stapnet") + "\n",
+        "is not run here",
+    ),
+    "non-utf8": (lambda line: f"{line}\n\udcff\n", "not UTF-8"),
+    "not-a-row": (lambda line: "[1, 2]\n", "not a row"),
+}
+
+
+@pytest.mark.parametrize("case", sorted(JSONL_EDITS))
+def test_dynamic_resume_refuses_rows_it_cannot_trust(
+    dynamic_run: tuple[Path, list], case: str
+) -> None:
+    from imipath.evaluation.dynamic import run_dynamic
+
+    out, scenes = dynamic_run
+    log = out / "instances.jsonl"
+    edit, message = JSONL_EDITS[case]
+    log.write_bytes(edit(log.read_text().strip()).encode("utf-8", "surrogateescape"))
+    before = log.read_bytes()
+    with pytest.raises(ConfigError, match=message) as caught:
+        run_dynamic(scenes, ["dynamic_oracle"], out)
+    assert f"delete {out} or pass a new --out" in str(caught.value)
+    assert log.read_bytes() == before
+
+
+def test_dynamic_resume_drops_a_torn_last_line(dynamic_run: tuple[Path, list]) -> None:
+    from imipath.evaluation.dynamic import run_dynamic
+
+    out, scenes = dynamic_run
+    log = out / "instances.jsonl"
+    row = log.read_text().strip()
+    log.write_text(row[:25])
+    rows = run_dynamic(scenes, ["dynamic_oracle"], out)
+    assert log.read_text() == json.dumps(rows[0]) + "\n"
+
+
+def test_dynamic_summary_json_holds_null_not_nan(
+    dynamic_run: tuple[Path, list], tmp_path: Path
+) -> None:
+    from imipath.evaluation.dynamic import run_dynamic, summarize_dynamic, write_rows
+
+    out, scenes = dynamic_run
+    summary = summarize_dynamic(run_dynamic(scenes, ["dynamic_oracle"], out))
+    assert np.isnan(summary[0]["apl_sd"])  # one solved scene: no SD
+    write_rows(tmp_path, "summary", summary)
+
+    def refuse(token: str) -> None:
+        raise AssertionError(f"{token} is not JSON")
+
+    rows = json.loads((tmp_path / "summary.json").read_text(), parse_constant=refuse)
+    assert rows[0]["apl_sd"] is None and rows[0]["apl_mean"] == summary[0]["apl_mean"]
+
+
+# --- ablation run folders: a damaged training state ---------------------------------------------
+
+
+@pytest.mark.parametrize("cut", [0.5, 0.99])
+def test_truncated_training_state_is_a_checkpoint_error(tmp_path: Path, cut: float) -> None:
+    torch = pytest.importorskip("torch")
+    from imipath.evaluation.ablation import state_info
+    from imipath.training.state import STATE_FILE, save_state
+
+    model = torch.nn.Linear(4, 2)
+    optimizer = torch.optim.Adam(model.parameters())
+    info = {"stage": 0, "epoch": 1}
+    save_state(tmp_path / STATE_FILE, model=model, best={}, optimizer=optimizer, info=info)
+    assert state_info(tmp_path)["epoch"] == 1
+    data = (tmp_path / STATE_FILE).read_bytes()
+    (tmp_path / STATE_FILE).write_bytes(data[: int(len(data) * cut)])
+    with pytest.raises(CheckpointError, match=f"delete {tmp_path} to train that run again"):
+        state_info(tmp_path)
+
+
+def test_training_state_without_its_epoch_is_a_checkpoint_error(tmp_path: Path) -> None:
+    from imipath.evaluation.ablation import state_info
+    from imipath.training.state import STATE_FILE
+
+    (tmp_path / STATE_FILE).write_bytes(shipped_checkpoint())  # a model, not a training state
+    with pytest.raises(CheckpointError, match="corrupt training state"):
+        state_info(tmp_path)
+
+
+# --- a missing extra: one line naming what to install ------------------------------------------
+
+BENCHMARKS = Path(__file__).resolve().parents[1] / "benchmarks"
+
+
+def test_benchmark_without_its_extra_names_it(
+    capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    import importlib.util
+
+    monkeypatch.syspath_prepend(str(BENCHMARKS))
+    from requires import require
+
+    real = importlib.util.find_spec
+    monkeypatch.setattr(
+        importlib.util, "find_spec", lambda name, *a: None if name == "torch" else real(name, *a)
+    )
+    with pytest.raises(SystemExit) as stop:
+        require("viz", "train")
+    assert stop.value.code == 2
+    line = one_error_line(capsys.readouterr().err)
+    assert "torch is not installed" in line and 'pip install "imipath[train]"' in line
+
+
+@pytest.mark.parametrize("script", sorted(p.name for p in BENCHMARKS.glob("*.py")))
+def test_benchmark_scripts_check_their_extras_first(script: str) -> None:
+    """A script that imports an optional package checks its extra before the import (an import
+    under ``try:`` is optional there)."""
+    from imipath.extras import EXTRAS
+
+    optional = {pkg: extra for extra, pkgs in EXTRAS.items() for pkg in pkgs}
+    lines = (BENCHMARKS / script).read_text().splitlines()
+    for i, line in enumerate(lines):
+        words = line.split()
+        optional_here = i > 0 and lines[i - 1].strip() == "try:"
+        if len(words) >= 2 and words[0] in ("import", "from") and words[1] in optional:
+            if optional_here:
+                continue
+            before = "\n".join(lines[:i])
+            assert f'require("{optional[words[1]]}"' in before, (script, line)
+
+
+def test_missing_torch_hint_names_the_cpu_wheel() -> None:
+    from imipath.extras import TORCH_CPU, missing_extra
+
+    readme = (Path(__file__).resolve().parents[1] / "README.md").read_text()
+    assert TORCH_CPU in readme
+    assert f"{TORCH_CPU}, then " in str(missing_extra("train", "torch"))
+
+
+# --- bench: what its listing and its table say --------------------------------------------------
+
+
+def test_bench_list_says_whether_the_data_folder_is_there(
+    capsys: pytest.CaptureFixture[str], tmp_path: Path
+) -> None:
+    code, out, _ = run_cli(capsys, "bench", "--list", "--data-dir", str(tmp_path))
+    assert code == 0
+    assert "paper_large" in out and "data found" in out and "needs ../shared/data" not in out
+    code, out, _ = run_cli(capsys, "bench", "--list", "--data-dir", str(tmp_path / "none"))
+    assert "data missing" in out and "not found: pass --data-dir DIR" in out
+
+
+def test_bench_without_a_reference_says_why_apl_p_is_empty(
+    capsys: pytest.CaptureFixture[str], tmp_path: Path
+) -> None:
+    code, out, _ = run_cli(capsys, *bench_one(tmp_path / "a"))
+    assert code == 0 and "APL_p is empty" in out and "--reference" in out
+    code, out, _ = run_cli(capsys, *bench_one(tmp_path / "b"), "--reference", "astar_global")
+    assert code == 0 and "APL_p is empty" not in out

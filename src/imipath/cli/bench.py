@@ -1,4 +1,9 @@
-"""``imipath bench``: run planners on a benchmark suite and print the paper's table."""
+"""run planners on a benchmark suite and print the results table
+
+Run every planner on every instance of --suite, writing instances.csv, summary.csv, summary.md and
+config.json into --out. Rerunning into the same --out resumes: finished rows are kept. The table
+(APL ± SD, Time(s), SR(%), Explored Nodes, APL_p) is printed at the end.
+"""
 
 from __future__ import annotations
 
@@ -15,16 +20,8 @@ from imipath.cli.options import (
 )
 
 
-def add_parser(sub: argparse._SubParsersAction) -> None:
-    """Register ``imipath bench`` and its options on the subcommand parsers."""
-    p = sub.add_parser(
-        "bench",
-        help="run planners on a benchmark suite and print the results table",
-        description="Run every planner on every instance of --suite, writing instances.csv, "
-        "summary.csv, summary.md and config.json into --out. Rerunning into the same --out "
-        "resumes: finished rows are kept. The table (APL ± SD, Time(s), SR(%), Explored Nodes, "
-        "APL_p) is printed at the end.",
-    )
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    """The options of ``imipath bench``; its help and description are the module docstring."""
     p.add_argument("--list", action="store_true", help="list the suites and exit")
     p.add_argument("--suite", metavar="NAME", help="suite name (see --list)")
     p.add_argument(
@@ -46,24 +43,31 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         help="external data folder for the data suites (default ../shared/data)",
     )
     add_progress_option(p)
-    p.set_defaults(run=run)
 
 
-def _list() -> str:
+def _list(data_dir: str | None) -> str:
+    """The suites, one line each; the data suites say whether their data folder is there."""
+    from pathlib import Path
+
+    from imipath.data.sources import default_data_dir
     from imipath.evaluation.suites import list_suites, suite_spec
 
+    folder = Path(data_dir) if data_dir is not None else default_data_dir()
+    data = "data found" if folder.is_dir() else "data missing"
     names = list_suites()
     width = max(len(n) for n in names)
     lines = []
     for name in names:
         spec = suite_spec(name)
-        where = "needs ../shared/data" if spec.needs_data else "stored"
-        lines.append(f"{name:<{width}}  v{spec.version}  {where:<20}  {spec.description}")
+        where = data if spec.needs_data else "stored"
+        lines.append(f"{name:<{width}}  v{spec.version}  {where:<12}  {spec.description}")
     from imipath.evaluation.dynamic import DYNAMIC_SUITE, DYNAMIC_SUITE_VERSION, SUITE_DESCRIPTION
 
     lines.append(
-        f"{DYNAMIC_SUITE:<{width}}  v{DYNAMIC_SUITE_VERSION}  {'stored':<20}  {SUITE_DESCRIPTION}"
+        f"{DYNAMIC_SUITE:<{width}}  v{DYNAMIC_SUITE_VERSION}  {'stored':<12}  {SUITE_DESCRIPTION}"
     )
+    state = "found" if folder.is_dir() else "not found: pass --data-dir DIR"
+    lines.append(f"(data suites are built from the data folder {folder}: {state})")
     return "\n".join(lines)
 
 
@@ -72,16 +76,17 @@ def run(args: argparse.Namespace) -> int:
     from imipath.cli.exit_codes import EXIT_OK
     from imipath.evaluation.builders import load_suite
     from imipath.evaluation.runner import run_bench, shared_options
+    from imipath.planners import planner_spec
 
     if args.list:
-        print(_list())
+        print(_list(args.data_dir))
         return EXIT_OK
     require_options(args, "bench", ("suite", "planners", "out"), " (or --list to see the suites)")
     if args.suite == "dynamic":
         from imipath.cli.dynamic import run_bench_dynamic
 
         return run_bench_dynamic(args)
-    planners = [p.strip() for p in args.planners.split(",") if p.strip()]
+    planners = [planner_spec(p.strip()) for p in args.planners.split(",") if p.strip()]
     suite = load_suite(args.suite, data_dir=args.data_dir)
     if args.limit is not None:
         suite = suite.head(args.limit)
@@ -100,4 +105,9 @@ def run(args: argparse.Namespace) -> int:
         executor=executor_arg(args),
     )
     print(summary.to_markdown(), end="")
+    if args.reference is None:
+        print(
+            "(APL_p is empty: it marks each planner against the one --reference names; "
+            "pass --reference NAME to fill it)"
+        )
     return EXIT_OK

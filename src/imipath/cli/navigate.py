@@ -1,4 +1,11 @@
-"""``imipath navigate``: the camera-to-grid closed loop on a top-down image (the paper's Fig. 7)."""
+"""drive a simulated robot through a top-down image, one window at a time
+
+Threshold a top-down image (Otsu, or --threshold), cut it into cells of --cell-mm, and run the
+closed loop: a simulated robot senses the --fov-mm window at its cell, the navigator picks the move,
+the robot executes it (with --slip) and is re-localised from the image. Writes the composite of the
+local windows along the path (the paper's Fig. 7a) with --out. Exit 0 when the goal is reached, 3
+when not, 2 on bad input.
+"""
 
 from __future__ import annotations
 
@@ -8,21 +15,19 @@ from typing import Any
 
 import numpy as np
 
-from imipath.cli.options import add_online_options, parse_cell, planner_options
+from imipath.cli.options import (
+    SEED,
+    add_online_options,
+    add_progress_option,
+    frame_progress,
+    int_in,
+    parse_cell,
+    planner_options,
+)
 
 
-def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
-    """Register ``imipath navigate`` and its options on the subcommand parsers."""
-    p = sub.add_parser(
-        "navigate",
-        help="drive a simulated robot through a top-down image, one window at a time",
-        description="Threshold a top-down image (Otsu, or --threshold), cut it into cells of "
-        "--cell-mm, and run the closed loop: a simulated robot senses the --fov-mm window at its "
-        "cell, the navigator picks the move, the robot executes it (with --slip) and is "
-        "re-localised from the image. Writes the composite of the local windows along the path "
-        "(the paper's Fig. 7a) with --out. Exit 0 when the goal is reached, 3 when not, 2 on "
-        "bad input.",
-    )
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    """The options of ``imipath navigate``; its help and description are the module docstring."""
     p.add_argument("--image", required=True, metavar="PHOTO.png", help="top-down grey/RGB image")
     p.add_argument(
         "--width-mm",
@@ -72,12 +77,19 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
         metavar="P",
         help="probability that a move turns 45 degrees (default 0)",
     )
-    p.add_argument("--seed", type=int, default=0, help="seed of the slip and of the planner")
-    p.add_argument("--windows", type=int, default=8, help="windows drawn in the figure (8)")
-    p.add_argument("--out", metavar="FIGURE.png", help="write the composite figure (Fig. 7)")
+    p.add_argument("--seed", type=SEED, default=0, help="seed of the slip and of the planner")
+    p.add_argument(
+        "--windows", type=int_in(0, 100), default=8, help="windows drawn in the figure (8)"
+    )
+    p.add_argument(
+        "--out",
+        metavar="FIGURE.png",
+        help="write the composite figure (Fig. 7; .png, .pdf, .svg or .jpg, by the suffix)",
+    )
     p.add_argument("--animate", metavar="RUN.gif", help="write the episode's animation")
+    add_progress_option(p, " of --animate")
     p.add_argument("--json", action="store_true", help="print the run's summary as JSON")
-    p.set_defaults(run=run, fov=None, corner_cutting=False)
+    p.set_defaults(fov=None, corner_cutting=False)
 
 
 def run(args: argparse.Namespace) -> int:
@@ -106,6 +118,10 @@ def run(args: argparse.Namespace) -> int:
         start, goal = img.cell_of_pixel(start), img.cell_of_pixel(goal)
     start, goal = validate_query(img.grid, start, goal)
     options = {**planner_options(args), "fov": fov}
+    if args.out:
+        from imipath.viz.plot import figure_format
+
+        figure_format(args.out)
     nav = Navigator(args.planner, img.grid.shape, record=bool(args.animate), **options)
     if args.animate:
         from imipath.viz.animate import check_animation
@@ -146,6 +162,7 @@ def run(args: argparse.Namespace) -> int:
             phis=phis,
             phi_label=label,
             title=f"{result.planner}: {result.status.value}",
+            progress=frame_progress(args),
         )
     if args.json:
         print(json.dumps(summary))
@@ -181,7 +198,7 @@ def _summary(
         "decisions": result.replans,
         "length_cells": result.length,
         "length_mm": result.length * args.cell_mm,
-        "expansions": result.expansions,
+        "explored": result.expansions,
         "slips": slips,
         "slip": args.slip,
         "seed": args.seed,

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import logging
+import sys
 from collections.abc import Callable
 from typing import Any
 
@@ -11,11 +12,10 @@ import numpy as np
 
 from imipath.errors import ConfigError
 from imipath.grid.core import Cell
+from imipath.observe.window import FOV_MAX
+from imipath.options import INT_MAX, short_repr
 
 logger = logging.getLogger(__name__)
-
-FOV_MAX = 2047
-"""Largest ``--fov``: a 2047-wide view sees a whole 1024x1024 map from any cell (4 MiB a window)."""
 
 
 def int_in(low: int, high: int | None = None) -> Callable[[str], int]:
@@ -25,10 +25,12 @@ def int_in(low: int, high: int | None = None) -> Callable[[str], int]:
         try:
             value = int(text)
         except ValueError:
-            raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
+            raise argparse.ArgumentTypeError(
+                f"expected an integer, got {short_repr(text)}"
+            ) from None
         if value < low or (high is not None and value > high):
             allowed = f"{low}..{high}" if high is not None else f"at least {low}"
-            raise argparse.ArgumentTypeError(f"must be {allowed}, got {value}")
+            raise argparse.ArgumentTypeError(f"must be {allowed}, got {short_repr(value)}")
         return value
 
     return parse
@@ -55,13 +57,20 @@ def parse_cell(text: str) -> Cell:
 
 
 def add_map_options(parser: argparse.ArgumentParser, *, required: bool = True) -> None:
-    """``--map`` and the reader options of :func:`imipath.grid.formats.load_map`."""
+    """``--map``, ``--format`` and the reader options of :func:`imipath.grid.formats.load_map`."""
+    from imipath.grid.formats import FORMATS, map_help
+
     parser.add_argument(
         "--map",
         required=required,
         metavar="PATH",
-        help="map file: ASCII (.txt with ./#), MovingAI .map, the ImiPath authors' 0/1 .txt, "
-        "MP dataset .npz, PNG, or .npy",
+        help=f"map file, its format told by the extension (and content): {map_help()}",
+    )
+    parser.add_argument(
+        "--format",
+        choices=list(FORMATS),
+        default=None,
+        help="the map's format where the extension is ambiguous (.txt, .npz); default: detected",
     )
     parser.add_argument(
         "--split",
@@ -84,6 +93,7 @@ def load_map_arg(args: argparse.Namespace, path: str | None = None) -> np.ndarra
 
     return load_map(
         path if path is not None else args.map,
+        format=args.format,
         split=args.split,
         index=args.index,
         threshold=args.threshold,
@@ -128,19 +138,47 @@ def add_online_options(parser: argparse.ArgumentParser) -> None:
         "default: each planner's own",
     )
     parser.add_argument(
-        "--max-steps", type=int, default=None, help="step budget of online planners (default H*W)"
-    )
-    parser.add_argument(
-        "--model",
-        metavar="PATH",
+        "--max-steps",
+        type=int_in(0, INT_MAX),
         default=None,
-        help="decision prior of learned planners: default (shipped) or a .safetensors checkpoint",
+        help="step budget of online planners (default H*W)",
+    )
+    parser.add_argument("--model", metavar="NAME|PATH", default=None, help=model_help())
+
+
+def model_help() -> str:
+    """Help of every ``--model``: the shipped model names, and the model files it takes."""
+    from imipath.model.shipped import pretrained_names
+
+    names = ", ".join(pretrained_names()) or "none installed"
+    return (
+        f"decision prior of learned planners: a shipped model ({names}; default: default), "
+        "uniform (phi = 1/8), or a model file: .onnx, or .safetensors with imipath[train]"
     )
 
 
-def add_progress_option(parser: argparse.ArgumentParser) -> None:
-    """``--no-progress``: hide the progress bars."""
-    parser.add_argument("--no-progress", action="store_true", help="hide the progress bar")
+def add_progress_option(parser: argparse.ArgumentParser, what: str = "") -> None:
+    """``--no-progress``: hide the progress bars (``what``: of what, in the help)."""
+    parser.add_argument("--no-progress", action="store_true", help=f"hide the progress bar{what}")
+
+
+def frame_progress(args: argparse.Namespace) -> Callable[[int, int], None] | None:
+    """A ``progress(done, total)`` that draws the frames of an animation as a bar on stderr;
+    ``None`` with ``--no-progress``."""
+    if args.no_progress:
+        return None
+    from tqdm import tqdm
+
+    bars: list[Any] = []
+
+    def update(done: int, total: int) -> None:
+        if not bars:
+            bars.append(tqdm(total=total, desc="frames", unit="frame", file=sys.stderr))
+        bars[0].update(done - bars[0].n)
+        if done >= total:
+            bars[0].close()
+
+    return update
 
 
 def require_options(

@@ -1,4 +1,7 @@
-"""``imipath plan``: answer one start/goal query on a map file."""
+"""plan one query on a map
+
+Plan from --start to --goal on --map. Exit 0 when solved, 3 when not, 2 on bad input.
+"""
 
 from __future__ import annotations
 
@@ -11,35 +14,41 @@ import numpy as np
 from imipath.cli.options import (
     add_map_options,
     add_planner_options,
+    add_progress_option,
+    frame_progress,
     load_map_arg,
     parse_cell,
     planner_options,
 )
 from imipath.grid.core import validate_query
-from imipath.planners import available_planners, make_planner, options_help
+from imipath.planners import make_planner, options_help
 from imipath.planners.base import warm_up
+from imipath.planners.registry import planner_listing
 
 
-def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
-    """Register ``imipath plan`` and its options on the subcommand parsers."""
-    p = sub.add_parser(
-        "plan",
-        help="plan one query on a map",
-        description="Plan from --start to --goal on --map. Exit 0 when solved, 3 when not, "
-        "2 on bad input.",
-    )
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    """The options of ``imipath plan``; its help and description are the module docstring."""
     add_map_options(p, required=False)
     p.add_argument("--start", type=parse_cell, metavar="R,C", help="start cell (row,col)")
     p.add_argument("--goal", type=parse_cell, metavar="R,C", help="goal cell (row,col)")
     add_planner_options(p, default="astar_global")
     p.add_argument("--json", action="store_true", help="print the result as one JSON object")
-    p.add_argument("--plot", metavar="OUT.png", help="draw the map and the path to a PNG")
+    p.add_argument(
+        "--plot",
+        metavar="OUT.png",
+        help="draw the map and the path (.png, .pdf, .svg or .jpg, by the suffix)",
+    )
     p.add_argument(
         "--animate",
         metavar="RUN.gif",
         help="animate an online planner's episode (.gif; .mp4 when ffmpeg is installed)",
     )
-    p.add_argument("--list-planners", action="store_true", help="list planner names and exit")
+    add_progress_option(p, " of --animate")
+    p.add_argument(
+        "--list-planners",
+        action="store_true",
+        help="list the planners, grouped, with one line each, and exit",
+    )
     p.add_argument(
         "--list-options",
         action="store_true",
@@ -47,7 +56,18 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
         "in the spec, NAME@key=value",
     )
     p.add_argument("--scene", metavar="F.json", help="plan in a dynamic scene file instead")
-    p.set_defaults(run=run)
+
+
+def _planner_list() -> str:
+    """The planners by group, one line each, then how to see one planner's options."""
+    groups = planner_listing()
+    width = max(len(name) for _, rows in groups for name, _ in rows)
+    lines: list[str] = []
+    for heading, rows in groups:
+        lines += ["", f"{heading}:"] if lines else [f"{heading}:"]
+        lines += [f"  {name:<{width}}  {text}".rstrip() for name, text in rows]
+    lines += ["", "Options of one planner: imipath plan --planner NAME --list-options"]
+    return "\n".join(lines)
 
 
 def run(args: argparse.Namespace) -> int:
@@ -62,7 +82,7 @@ def run(args: argparse.Namespace) -> int:
     from imipath.extras import require_extra
 
     if args.list_planners:
-        print("\n".join(available_planners()))
+        print(_planner_list())
         return EXIT_OK
     if args.list_options:
         print(options_help(args.planner))
@@ -75,6 +95,9 @@ def run(args: argparse.Namespace) -> int:
         raise QueryError("plan needs --map PATH, --start R,C and --goal R,C")
     if args.plot:
         require_extra("viz")  # before planning, not after
+        from imipath.viz.plot import figure_format
+
+        figure_format(args.plot)
     grid = load_map_arg(args)
     start, goal = validate_query(grid, args.start, args.goal)
     planner = make_planner(args.planner, **planner_options(args))
@@ -83,7 +106,9 @@ def run(args: argparse.Namespace) -> int:
         from imipath.viz.animate import animate_plan
 
         rng = np.random.default_rng(args.seed)
-        result = animate_plan(planner, grid, start, goal, args.animate, rng=rng)
+        result = animate_plan(
+            planner, grid, start, goal, args.animate, rng=rng, progress=frame_progress(args)
+        )
     else:
         result = planner.plan(grid, start, goal, rng=np.random.default_rng(args.seed))
     if args.json:
@@ -91,7 +116,7 @@ def run(args: argparse.Namespace) -> int:
     else:
         print(
             f"{result.planner}: {result.status.value}  length {result.length:.4f}  "
-            f"steps {result.steps}  expansions {result.expansions}  "
+            f"steps {result.steps}  explored {result.expansions}  "
             f"replans {result.replans}  time {result.time_s * 1e3:.3f} ms"
         )
     if args.plot:

@@ -16,7 +16,7 @@ from typing import Any
 
 from imipath.options import describe
 from imipath.planners.base import Planner
-from imipath.registry import Registry, format_value, parse_spec
+from imipath.registry import Registry, Spec, format_value
 
 PLANNERS: Registry[Planner] = Registry("planner", group="imipath.planners")
 """Every planner by name."""
@@ -42,7 +42,16 @@ def available_planners() -> list[str]:
     return PLANNERS.names()
 
 
-def planner_class(spec: str) -> Callable[..., Planner]:
+def planner_spec(spec: str | Spec) -> Spec:
+    """Parse a planner spec once, against its entry; the other functions here take the result.
+
+    Raises:
+        ConfigError: a malformed spec or an unknown name.
+    """
+    return PLANNERS.spec(spec)
+
+
+def planner_class(spec: str | Spec) -> Callable[..., Planner]:
     """The class (or factory) behind a spec's name.
 
     Raises:
@@ -51,14 +60,14 @@ def planner_class(spec: str) -> Callable[..., Planner]:
     return PLANNERS.factory(spec)
 
 
-def planner_options(spec: str) -> dict[str, Any] | None:
+def planner_options(spec: str | Spec) -> dict[str, Any] | None:
     """The options of the planner a spec names, with their values under that spec (the class
     defaults, then the alias's fixed options, then the spec's); ``None`` for a factory that takes
     any keyword."""
     return PLANNERS.options(spec)
 
 
-def options_help(spec: str) -> str:
+def options_help(spec: str | Spec) -> str:
     """The options of the planner a spec names, one per line: name, type, value under the spec,
     declared range or choices, and help (from the class docstring); the alias's fixed options
     are marked ``fixed``.
@@ -66,11 +75,12 @@ def options_help(spec: str) -> str:
     Raises:
         ConfigError: an unknown name or option.
     """
-    factory = PLANNERS.factory(spec)
-    values = PLANNERS.options(spec)
+    parsed = PLANNERS.spec(spec)
+    factory = parsed.entry.load()
+    values = parsed.values()
     if values is None or not (dataclasses.is_dataclass(factory) and isinstance(factory, type)):
         return f"{spec}: options are not declared (a factory that takes any keyword)"
-    fixed = PLANNERS.entry(parse_spec(spec)[0]).options
+    fixed = parsed.entry.options
     rows = [
         (
             doc.name,
@@ -82,15 +92,15 @@ def options_help(spec: str) -> str:
         for doc in describe(factory)
     ]
     widths = [max(len(r[i]) for r in rows) for i in range(4)]
-    lines = [f"{spec} options (set them as {parse_spec(spec)[0]}@key=value):"]
+    lines = [f"{spec} options (set them as {parsed.name}@key=value):"]
     for row in rows:
         head = "  ".join(cell.ljust(w) for cell, w in zip(row[:4], widths, strict=True))
         lines.append(f"  {head}  {row[4]}".rstrip())
     return "\n".join(lines)
 
 
-def make_planner(spec: str, **options: Any) -> Planner:
-    """Build the planner a spec names: ``NAME`` or ``NAME@key=value@...``.
+def make_planner(spec: str | Spec, **options: Any) -> Planner:
+    """Build the planner a spec names: ``NAME`` or ``NAME@key=value@...``, or its :class:`Spec`.
 
     Keyword options add to the spec's; ``None`` values are dropped (the planner's default
     stays). The planner's ``name`` is the spec, with the keyword options that differ from the
@@ -103,51 +113,134 @@ def make_planner(spec: str, **options: Any) -> Planner:
     return PLANNERS.make(spec, **options)
 
 
-register("astar_global", "imipath.planners.astar:AStarGlobal")
-register("astar_local", "imipath.planners.astar_local:AStarLocal")
-register("dstar_lite", "imipath.planners.dstar_lite:DStarLite")
+GROUPS: dict[str, str] = {}
+"""Planner name -> the heading ``imipath plan --list-planners`` lists it under."""
+
+GLOBAL, ONLINE, LEARNED, COLONY, DYNAMIC = (
+    "Global: the whole map is known",
+    "Online: the agent sees a fov x fov window (the paper's setting)",
+    "ImiPath: the online search with the learned decision prior",
+    "Ant colonies under the window (imipath_*: with the prior; *_light: the small budget)",
+    "Dynamic scenes: moving obstacles (plan --scene)",
+)
+
+
+def _add(group: str, name: str, entry_point: str, description: str, **options: Any) -> None:
+    register(name, entry_point, description=description, **options)
+    GROUPS[name] = group
+
+
+def planner_listing() -> list[tuple[str, list[tuple[str, str]]]]:
+    """Every registered planner as ``(heading, [(name, description), ...])``, the headings in
+    a fixed order; planners added by other packages come last, under ``"Other"``."""
+    groups: dict[str, list[tuple[str, str]]] = {
+        g: [] for g in (GLOBAL, ONLINE, LEARNED, COLONY, DYNAMIC)
+    }
+    for name in available_planners():
+        groups.setdefault(GROUPS.get(name, "Other"), []).append(
+            (name, PLANNERS.entry(name).description)
+        )
+    return [(g, rows) for g, rows in groups.items() if rows]
+
+
 _IMIPATH_ASTAR = "imipath.planners.imipath_astar"
-register("imipath_astar_global", f"{_IMIPATH_ASTAR}:ImiPathAStarGlobal")
-register("imipath_astar_local", f"{_IMIPATH_ASTAR}:ImiPathAStarLocal")
+_add(
+    GLOBAL, "astar_global", "imipath.planners.astar:AStarGlobal", "A* on the whole map: the optimum"
+)
+_add(
+    GLOBAL,
+    "imipath_astar_global",
+    f"{_IMIPATH_ASTAR}:ImiPathAStarGlobal",
+    "A* on the whole map with the prior term in its cost (f3)",
+)
+_add(ONLINE, "astar_local", "imipath.planners.astar_local:AStarLocal", "A* inside the window")
+_add(ONLINE, "dstar_lite", "imipath.planners.dstar_lite:DStarLite", "D* Lite on the seen map")
+_add(
+    ONLINE,
+    "stapnet",
+    "imipath.planners.stapnet:STAPNetPlanner",
+    "STAPNet alone: its most likely legal move, no search",
+)
+_add(
+    LEARNED,
+    "imipath_astar_local",
+    f"{_IMIPATH_ASTAR}:ImiPathAStarLocal",
+    "ImiPath_A*_Local (f3) with the recovery of astar_local",
+)
+_add(
+    LEARNED,
+    "imipath_astar_local_paper",
+    f"{_IMIPATH_ASTAR}:ImiPathAStarLocal",
+    "ImiPath_A*_Local as the paper writes it: no recovery (may stall)",
+    escape="none",
+)
 for _fusion in ("f1", "f2"):
-    register(
-        f"imipath_astar_global_{_fusion}", f"{_IMIPATH_ASTAR}:ImiPathAStarGlobal", fusion=_fusion
+    _add(
+        GLOBAL,
+        f"imipath_astar_global_{_fusion}",
+        f"{_IMIPATH_ASTAR}:ImiPathAStarGlobal",
+        f"imipath_astar_global with the fusion {_fusion}",
+        fusion=_fusion,
     )
-    register(
-        f"imipath_astar_local_{_fusion}", f"{_IMIPATH_ASTAR}:ImiPathAStarLocal", fusion=_fusion
+    _add(
+        LEARNED,
+        f"imipath_astar_local_{_fusion}",
+        f"{_IMIPATH_ASTAR}:ImiPathAStarLocal",
+        f"imipath_astar_local with the fusion {_fusion}",
+        fusion=_fusion,
     )
-register("imipath_astar_local_paper", f"{_IMIPATH_ASTAR}:ImiPathAStarLocal", escape="none")
-register("stapnet", "imipath.planners.stapnet:STAPNetPlanner")
 
 # The ant-colony family (imipath.planners.aco): six variants x two budgets, classical (``pfaco``),
 # ImiPath Hybrid v2 (``imipath_pfaco``) and Hybrid v1 for the ablation (``imipath_pfaco_v1``).
 _ACO = "imipath.planners.aco.planners"
-for _variant in ("as", "eas", "mmas", "mmas2020", "ihmaco", "pfaco"):
+_VARIANT_NAMES = {
+    "as": "Ant System",
+    "eas": "Elitist Ant System",
+    "mmas": "MAX-MIN Ant System",
+    "mmas2020": "MAX-MIN Ant System as in Skinderowicz (2020)",
+    "ihmaco": "IHMACO",
+    "pfaco": "PFACO",
+}
+for _variant, _title in _VARIANT_NAMES.items():
     for _budget, _light in (("full", ""), ("light", "_light")):
-        for _prefix, _fusion, _tag in (
-            ("", "none", ""),
-            ("imipath_", "v2", ""),
-            ("imipath_", "v1", "_v1"),
+        for _prefix, _fusion, _tag, _how in (
+            ("", "none", "", ""),
+            ("imipath_", "v2", "", " with the prior (Hybrid v2)"),
+            ("imipath_", "v1", "_v1", " with the prior (Hybrid v1)"),
         ):
-            register(
+            _add(
+                COLONY,
                 f"{_prefix}{_variant}{_tag}{_light}",
                 f"{_ACO}:ACOOnline",
+                f"{_title}{_how}, {_budget} budget",
                 variant=_variant,
                 budget=_budget,
                 fusion=_fusion,
             )
-register("pfaco_global", f"{_ACO}:ACOGlobal", variant="pfaco", budget="full")
-register("pfaco_global_light", f"{_ACO}:ACOGlobal", variant="pfaco", budget="light")
+for _budget, _light in (("full", ""), ("light", "_light")):
+    _add(
+        GLOBAL,
+        f"pfaco_global{_light}",
+        f"{_ACO}:ACOGlobal",
+        f"one PFACO colony on the whole map, {_budget} budget",
+        variant="pfaco",
+        budget=_budget,
+    )
 # phi where it is evaluated: the defaults above follow the paper (every window cell an ant can
 # reach); ``_window`` names the same thing explicitly (kept for earlier runs); ``_agent`` evaluates
 # the network at the agent's cell only (``prior_radius=0``, beyond the paper: faster, and Hybrid v2
 # then weights only an ant's first step).
 for _fusion, _tag in (("v2", ""), ("v1", "_v1")):
     for _budget, _light in (("full", ""), ("light", "_light")):
-        for _where, _radius in (("_window", None), ("_agent", 0)):
-            register(
+        for _where, _radius, _at in (
+            ("_window", None, "every reachable window cell"),
+            ("_agent", 0, "the agent's cell only"),
+        ):
+            _add(
+                COLONY,
                 f"imipath_pfaco{_tag}{_where}{_light}",
                 f"{_ACO}:ACOOnline",
+                f"PFACO with the prior ({_fusion}) at {_at}, {_budget} budget",
                 variant="pfaco",
                 budget=_budget,
                 fusion=_fusion,
@@ -155,14 +248,34 @@ for _fusion, _tag in (("v2", ""), ("v1", "_v1")):
             )
 # Dynamic scenes (imipath.planners.dynamic): the same view, moving obstacles, STOP.
 _DYNAMIC = "imipath.planners.dynamic"
-register("dynamic_oracle", f"{_DYNAMIC}.episode:SpaceTimeOracle")
+_add(
+    DYNAMIC,
+    "dynamic_oracle",
+    f"{_DYNAMIC}.episode:SpaceTimeOracle",
+    "space-time A* knowing every trajectory: the optimum",
+)
 for _name, _cls in (
     ("astar_local", "DynamicAStarLocal"),
     ("dstar_lite", "DynamicDStarLite"),
     ("imipath_astar_local", "DynamicImiPathAStarLocal"),
     ("stapnet", "DynamicSTAPNet"),
 ):
-    register(f"dynamic_{_name}", f"{_DYNAMIC}.planners:{_cls}")
+    _add(
+        DYNAMIC,
+        f"dynamic_{_name}",
+        f"{_DYNAMIC}.planners:{_cls}",
+        f"{_name} among moving obstacles",
+    )
 # The TransPath baselines (spec §9): global planners guided by a CF or PPM map, one call per query.
-register("wastar_cf", "imipath.planners.transpath:WAStarCF")
-register("fs_ppm", "imipath.planners.transpath:FocalPPM")
+_add(
+    GLOBAL,
+    "wastar_cf",
+    "imipath.planners.transpath:WAStarCF",
+    "TransPath: weighted A* on a predicted correction factor",
+)
+_add(
+    GLOBAL,
+    "fs_ppm",
+    "imipath.planners.transpath:FocalPPM",
+    "TransPath: focal search on a predicted path-probability map",
+)

@@ -52,6 +52,7 @@ import numpy as np
 from imipath.errors import ConfigError
 from imipath.grid.core import Cell, move_allowed, validate_grid, validate_query
 from imipath.grid.moves import MOVES, octile
+from imipath.observe.window import FOV_MAX
 from imipath.options import option, validate
 from imipath.planners.aco.engine import run_colony
 from imipath.planners.aco.fusion import FUSIONS, agent_phi, window_phi
@@ -73,10 +74,10 @@ from imipath.planners.online import (
     first_move_decision,
     nearest_unvisited,
 )
-from imipath.planners.prior import Prior, resolve_prior
-from imipath.planners.result import PlanResult, Status
-from imipath.planners.search.dijkstra import distance_field
+from imipath.planners.result import PlanResult, Status, gave_up
+from imipath.prior import Prior, model_label, resolve
 from imipath.registry import registered_name
+from imipath.search.dijkstra import distance_field
 
 ESCAPES: tuple[str, ...] = ("auto", "unvisited", "prior", "learn", "none")
 """What an ant-colony agent does when ``g_local`` was already visited (see the module docstring)."""
@@ -302,7 +303,7 @@ class ACOOnline(OnlinePlanner):
     """An ant-colony planner under the ``fov x fov`` view (spec §7 and §8).
 
     Attributes:
-        fov: window size, odd, >= 3 (the paper: 11).
+        fov: window size, odd, 3..2047 (the paper: 11).
         memory: knowledge mode, ``"none"`` (the paper) or ``"seen"``; the colony searches the
             current window only, the prior's observations use the agent's belief.
         max_steps: move budget per episode; ``None`` = ``H * W``.
@@ -311,13 +312,13 @@ class ACOOnline(OnlinePlanner):
         budget: ``"full"`` (30 ants x 20 iterations per replan) or ``"light"`` (15 x 10).
         fusion: ``"none"`` (classical), ``"v2"`` (ImiPath Hybrid v2) or ``"v1"`` (Hybrid v1).
         model: the prior of the fused planners: ``None`` = the shipped default model,
-            ``"uniform"``, the path of a checkpoint, or a :class:`~imipath.planners.prior.Prior`
+            ``"uniform"``, the path of a checkpoint, or a :class:`~imipath.prior.Prior`
             object; ignored when ``fusion == "none"``.
         heuristic: ``"step"`` (default, the paper: ``eta_ij = 1 / d_ij``) or ``"goal"``
             (``eta = 1 / (octile(j, g_local) + 1)``).
         escape: ``"auto"`` (default: :data:`SHARED_ESCAPE`, the same prior-free rule for the
             classical and the fused planners), ``"unvisited"``, ``"prior"`` (beyond the paper),
-            ``"learn"`` or ``"none"`` (see the module docstring).
+            ``"learn"`` or ``"none"`` (docs/aco.md).
         prior_radius: Chebyshev radius around the agent of the window cells whose phi is
             evaluated per replan; ``None`` (default, the paper) = every cell an ant can reach,
             0 = the agent's cell only (beyond the paper).
@@ -331,7 +332,7 @@ class ACOOnline(OnlinePlanner):
     model: str | Prior | None = None
     heuristic: str = option(DEFAULT_HEURISTIC, choices=HEURISTIC_MODES)
     escape: str = option("auto", choices=ESCAPES)
-    prior_radius: int | None = option(None, ge=0)
+    prior_radius: int | None = option(None, ge=0, le=FOV_MAX)
     rho: float | None = option(None, gt=0, lt=1)
 
     registry_name: ClassVar[str] = "pfaco"
@@ -359,7 +360,7 @@ class ACOOnline(OnlinePlanner):
         ants, iterations = budget_size(self.budget)
         prior: Prior | None = None
         if self.fusion != "none":
-            prior = self.model if isinstance(self.model, Prior) else resolve_prior(self.model)
+            prior = resolve(self.model)
         return ACOLocalPlanner(
             with_rho(variant_rules(self.variant), self.rho),
             ants=ants,
@@ -372,9 +373,12 @@ class ACOOnline(OnlinePlanner):
         )
 
     def options(self) -> dict[str, Any]:
-        """Options, plus the colony size (recorded in ``PlanResult.info``)."""
+        """Options, plus the colony size (recorded in ``PlanResult.info``); the model by name
+        when the colony fuses the prior (:func:`model_label`)."""
         out = super().options()
         out["ants"], out["iterations"] = budget_size(self.budget)
+        if self.fusion != "none":
+            out["model"] = model_label(self.model)
         return out
 
     def plan(
@@ -423,7 +427,8 @@ class ACOGlobal:
     def plan(
         self, grid: np.ndarray, start: Cell, goal: Cell, *, rng: np.random.Generator | None = None
     ) -> PlanResult:
-        """One colony on the whole map; ``NO_PATH`` when no ant reached the goal.
+        """One colony on the whole map; when no ant reached the goal, ``STALLED`` (a path exists)
+        or ``NO_PATH``.
 
         Raises:
             MapError, QueryError: bad map or query.
@@ -445,7 +450,7 @@ class ACOGlobal:
         )
         path = res.path if res.found else (start,)
         return PlanResult(
-            status=Status.SOLVED if res.found else Status.NO_PATH,
+            status=Status.SOLVED if res.found else gave_up(arr, start, goal),
             path=path,
             length=res.length if res.found else 0.0,
             expansions=res.ant_steps,

@@ -17,8 +17,9 @@ static-assumption view (the static planners need a free goal); an obstacle stand
 still in ``obstacles``.
 
 A planner with no move (``move=None``) waits while an obstacle is in view (it may clear the
-way); with none in view the static map alone stops it and the episode ends with
-``Status.NO_PATH``, as a static planner's would.
+way); with none in view the static map alone stops it and the episode ends, as a static
+planner's would: ``Status.STALLED`` where the static map has a path to the goal, else
+``Status.NO_PATH``.
 
 The result's ``path`` has one cell per time step (a wait repeats the cell); ``length`` is its
 geometric length (waits add 0); ``steps`` the time steps; ``info`` holds ``waits``,
@@ -34,7 +35,7 @@ from __future__ import annotations
 import time
 from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Any, ClassVar, Protocol, runtime_checkable
+from typing import Any, ClassVar
 
 import numpy as np
 
@@ -43,16 +44,16 @@ from imipath.grid.core import Cell, move_allowed
 from imipath.grid.moves import MOVES, NUM_MOVES, STOP
 from imipath.grid.scene import Scene, collision
 from imipath.observe.window import Knowledge, WindowView, check_fov, check_memory
-from imipath.options import option, validate
-from imipath.planners.dynamic.spacetime import (
+from imipath.options import WEIGHT_MAX, option, validate
+from imipath.planners.online import LocalContext, LocalDecision, LocalPlanner, observe_step
+from imipath.planners.result import PlanResult, Status, gave_up
+from imipath.registry import registered_name
+from imipath.search.spacetime import (
     DEFAULT_WAIT_COST,
     MoveTable,
     spacetime_astar,
     timed_length,
 )
-from imipath.planners.online import LocalContext, LocalDecision, LocalPlanner, observe_step
-from imipath.planners.result import PlanResult, Status
-from imipath.registry import registered_name
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -96,19 +97,8 @@ class DynamicStep:
     time_s: float
 
 
-@runtime_checkable
-class DynamicLocalPlanner(Protocol):
-    """Decides one action (a move index, or STOP) per step from a :class:`DynamicContext`."""
-
-    def reset(
-        self, shape: tuple[int, int], start: Cell, goal: Cell, *, rng: np.random.Generator
-    ) -> None:
-        """Start a new episode."""
-        ...
-
-    def decide(self, ctx: DynamicContext) -> LocalDecision:
-        """The action now: a move index, :data:`STOP`, or ``None`` (read as STOP)."""
-        ...
+DynamicLocalPlanner = LocalPlanner[DynamicContext]
+"""Decides one action (a move index, or STOP; ``None`` reads as STOP) per step."""
 
 
 class StaticAssumption:
@@ -220,7 +210,7 @@ def run_dynamic_episode(
         plan_time += spent
         expansions += int(decision.expansions)
         if decision.move is None and not seen:
-            status = Status.NO_PATH  # no move, and nothing in view that could clear the way
+            status = gave_up(scene.grid, pos, scene.goal)  # nothing in view could clear the way
             break
         k = STOP if decision.move is None else int(decision.move)
         if record is not None:
@@ -301,7 +291,7 @@ class SpaceTimeOracle:
         max_steps: the time horizon; ``None`` = ``H * W``.
     """
 
-    wait_cost: float = option(DEFAULT_WAIT_COST, gt=0)
+    wait_cost: float = option(DEFAULT_WAIT_COST, gt=0, le=WEIGHT_MAX)
     max_steps: int | None = option(None, ge=0)
 
     registry_name: ClassVar[str] = "dynamic_oracle"
