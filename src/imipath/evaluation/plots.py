@@ -45,7 +45,7 @@ def plot_scales(rep: Reproduction, out_dir: Path) -> list[Path]:
         ("sr_pct", "success rate (%)", False),
     ):
         fig, ax = plt.subplots(figsize=(9.0, 4.8))
-        ax.set_prop_cycle(color=plt.get_cmap("tab20").colors)
+        ax.set_prop_cycle(color=[plt.get_cmap("tab20")(i) for i in range(20)])
         for (planner, bench), by_scale in sorted(per.items()):
             xs = [i for i, x in enumerate(order) if x in by_scale]
             ys = [getattr(by_scale[order[i]], attr) for i in xs]
