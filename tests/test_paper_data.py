@@ -159,3 +159,4 @@ def test_cli_generate_from_the_datasets(shared_data: Path, tmp_path: Path) -> No
     config = GenerateConfig.from_dict(json.loads((out / "manifest.json").read_text())["config"])
     assert config.source == "datasets" and config.families == ("city",)
     assert main([*args[:-2], "forest", "--no-progress"]) == 2
+    assert main([*args[:-2], "mpd32/shifting_gaps", "--no-progress"]) == 2

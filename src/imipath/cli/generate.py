@@ -41,7 +41,7 @@ def parse_families(text: str, source: str = "procedural") -> tuple[str, ...]:
     list."""
     from imipath.data.generate import training_families
     from imipath.data.holdout import HELDOUT_FAMILIES
-    from imipath.data.sources import TRAINING_GROUPS
+    from imipath.data.sources import HELDOUT_GROUPS, TRAINING_GROUPS
     from imipath.grid.generators import DATASET_FAMILIES
 
     if text == "all":
@@ -50,6 +50,12 @@ def parse_families(text: str, source: str = "procedural") -> tuple[str, ...]:
     if text == "dataset" and source != "datasets":
         return tuple(f for f in DATASET_FAMILIES if f not in HELDOUT_FAMILIES)
     names = tuple(name.strip() for name in text.split(",") if name.strip())
+    held = [n for n in names if n in HELDOUT_GROUPS or n in HELDOUT_FAMILIES]
+    if held:
+        raise ConfigError(
+            f"{', '.join(held)}: held out of training (too few distinct maps to split by "
+            f"content, see docs/data.md); use all, or names from: {', '.join(known)}"
+        )
     unknown = [n for n in names if n not in known]
     if unknown or not names:
         extra = "" if source == "datasets" else "dataset or "
