@@ -39,6 +39,9 @@ CONTENT_BUCKETS = 20
 
 _SPLIT_OF_BUCKET = {0: "val", 1: "test"}
 
+MAX_WINDOW_SIDE = 64
+"""Largest window side :func:`window_hashes` hashes exactly (a window row is one uint64)."""
+
 _ROW_MULT = np.uint64(0x9E3779B97F4A7C15)
 """Odd multiplier of the polynomial that combines a window's row values (mod 2**64)."""
 
@@ -126,15 +129,16 @@ def window_hashes(maps: np.ndarray, side: int) -> np.ndarray:
 
     Args:
         maps: ``(N, H, W)`` bool.
-        side: window side, ``1 <= side <= min(H, W, 64)``.
+        side: window side, ``1 <= side <= min(H, W, MAX_WINDOW_SIDE)``.
 
     Returns:
         ``(N, H - side + 1, W - side + 1)`` uint64; entry ``[n, r, c]`` is the window of map ``n``
         with top-left cell ``(r, c)``.
     """
     n, h, w = maps.shape
-    if not 1 <= side <= min(h, w, 64):
-        raise ConfigError(f"window side must be in 1..{min(h, w, 64)}, got {side}")
+    top = min(h, w, MAX_WINDOW_SIDE)
+    if not 1 <= side <= top:
+        raise ConfigError(f"window side must be in 1..{top}, got {side}")
     weights = np.left_shift(np.uint64(1), np.arange(side, dtype=np.uint64))
     powers = np.ones(side, dtype=np.uint64)
     with np.errstate(over="ignore"):
@@ -225,6 +229,7 @@ __all__ = [
     "CONTENT_BUCKETS",
     "HELDOUT_FAMILIES",
     "MAX_SPLIT_DRAWS",
+    "MAX_WINDOW_SIDE",
     "WindowIndex",
     "check_trainable",
     "content_bucket",

@@ -78,8 +78,9 @@ HELDOUT_GROUPS: tuple[str, ...] = (
     "mpd32/single_bugtrap",
 )
 """Groups no training or validation crop comes from: the gap families, and the groups whose
-maps repeat one another (96-100% of their test crops of side 20-30 are windows of training
-maps; 59-69 of 100 ``single_bugtrap`` test maps equal training maps)."""
+maps repeat one another (96-100% of the pooled ``mazes`` and ``single_bugtrap`` test crops of
+side 20 and 30 are windows of training maps, 87% of the MP dataset's ``single_bugtrap`` ones at
+20; 59-69 of 100 ``single_bugtrap`` test maps equal training maps)."""
 
 TRAINING_GROUPS: tuple[str, ...] = tuple(g for g in DATASET_GROUPS if g not in HELDOUT_GROUPS)
 """The 10 groups that training and validation crops come from (the default of ``generate``)."""
@@ -280,6 +281,7 @@ class DatasetMaps:
         self.split = split
         self._png: dict[str, list[Path]] = {}
         self._kept: dict[str, list[int]] = {}
+        self._banned: frozenset[bytes] | None = None
 
     def count(self, group: str) -> int:
         """Number of maps of ``group`` this split keeps."""
@@ -305,11 +307,14 @@ class DatasetMaps:
 
     def _kept_of(self, group: str) -> list[int]:
         if group not in self._kept:
-            n = self.raw_count(group)
-            higher = SPLITS[SPLITS.index(self.split) + 1 :]
-            banned = frozenset().union(*(content_keys(str(self.root), q) for q in higher))
+            if self._banned is None:
+                higher = SPLITS[SPLITS.index(self.split) + 1 :]
+                self._banned = frozenset().union(*(content_keys(str(self.root), q) for q in higher))
+            banned = self._banned
             self._kept[group] = [
-                i for i in range(n) if map_key(self.raw_map(group, i).grid) not in banned
+                i
+                for i in range(self.raw_count(group))
+                if map_key(self.raw_map(group, i).grid) not in banned
             ]
         return self._kept[group]
 
@@ -346,10 +351,10 @@ def content_keys(data_dir: str, split: str) -> frozenset[bytes]:
     )
 
 
-def training_maps(data_dir: str | Path) -> list[SourceMap]:
-    """Every map the train split keeps, over :data:`TRAINING_GROUPS` (what crops for training
-    come from)."""
-    maps = dataset_maps(str(data_dir), "train")
+def training_maps(data_dir: str | Path, split: str = "train") -> list[SourceMap]:
+    """Every map ``split`` (``"train"`` or ``"val"``) keeps, over :data:`TRAINING_GROUPS` (what
+    crops for training and validation come from)."""
+    maps = dataset_maps(str(data_dir), split)
     return [maps.get(g, i) for g in TRAINING_GROUPS for i in range(maps.count(g))]
 
 

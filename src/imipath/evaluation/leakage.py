@@ -21,23 +21,23 @@ from __future__ import annotations
 import re
 from collections import defaultdict
 from dataclasses import dataclass
+from functools import lru_cache
 from pathlib import Path
 
-import numpy as np
-
-from imipath.data.holdout import HELDOUT_FAMILIES, content_split, keys_of, map_key
+from imipath.data.holdout import (
+    HELDOUT_FAMILIES,
+    MAX_WINDOW_SIDE,
+    content_split,
+    keys_of,
+    map_key,
+)
 from imipath.data.sources import (
     HELDOUT_GROUPS,
-    TRAINING_GROUPS,
-    dataset_maps,
     train_windows,
     training_maps,
 )
 from imipath.evaluation.builders import load_suite
 from imipath.evaluation.suites import suite_spec
-
-MAX_WINDOW_SIDE = 64
-"""Largest window side :class:`~imipath.data.holdout.WindowIndex` hashes exactly."""
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -61,9 +61,10 @@ class LeakRow:
     heldout: bool
 
 
-def _validation_maps(data_dir: str) -> list[np.ndarray]:
-    maps = dataset_maps(data_dir, "val")
-    return [maps.get(g, i).grid for g in TRAINING_GROUPS for i in range(maps.count(g))]
+@lru_cache(maxsize=2)
+def _training_keys(data_dir: str) -> frozenset[bytes]:
+    """The keys of every map the train and val splits keep (what training can draw)."""
+    return keys_of(m.grid for split in ("train", "val") for m in training_maps(data_dir, split))
 
 
 def family_label(kind: str, family: str) -> str:
@@ -88,8 +89,6 @@ def suite_leakage(name: str, data_dir: str | Path) -> list[LeakRow]:
     suite = load_suite(name, data_dir=root)
     kind = suite_spec(name).kind
     generated = kind == "generated"
-    if not generated:
-        training = keys_of([m.grid for m in training_maps(root)] + _validation_maps(root))
     counts: dict[str, list[int]] = defaultdict(lambda: [0, 0, 0])
     checked: set[str] = set()
     for inst in suite.instances:
@@ -100,7 +99,7 @@ def suite_leakage(name: str, data_dir: str | Path) -> list[LeakRow]:
         if generated:
             row[1] += not is_heldout(family) and content_split(key) != "test"
         else:
-            row[1] += key in training
+            row[1] += key in _training_keys(root)
         side = inst.grid.shape[0]
         if inst.grid.shape[0] == inst.grid.shape[1] and side <= MAX_WINDOW_SIDE:
             row[2] += inst.grid in train_windows(root, side)
@@ -118,4 +117,4 @@ def suite_leakage(name: str, data_dir: str | Path) -> list[LeakRow]:
     ]
 
 
-__all__ = ["MAX_WINDOW_SIDE", "LeakRow", "family_label", "is_heldout", "suite_leakage"]
+__all__ = ["LeakRow", "family_label", "is_heldout", "suite_leakage"]
