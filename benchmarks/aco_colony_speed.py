@@ -7,14 +7,10 @@ percentile per variant, for the compiled core alone and for :func:`run_colony` (
 per-replan set-up in numpy: padding, initial pheromone, heuristic field).
 
 ``--prior N``: instead, what the window prior of ImiPath_PFACO costs on the first ``N`` instances
-of suite ``large`` (shipped ``default`` model, one thread): per replan, the batched observations
-built cell by cell with ``ObservationEncoder.encode`` (the former path) and in one compiled pass
-(``window_observations``), the network call, and per episode the time of ``pfaco``,
-``imipath_pfaco`` (window prior) and ``imipath_pfaco_agent`` (agent's cell only), interleaved
-instance by instance.
+of ``paper_large`` (``--model``, default ``paper_pfaco``; :func:`prior_cost`).
 
     python benchmarks/aco_colony_speed.py [--budget full] [--repeat 5]
-    python benchmarks/aco_colony_speed.py --prior 30
+    python benchmarks/aco_colony_speed.py --prior 30 [--model paper_pfaco]
 """
 
 from __future__ import annotations
@@ -28,7 +24,6 @@ os.environ.setdefault("NUMBA_NUM_THREADS", "1")
 os.environ.setdefault("OMP_NUM_THREADS", "1")
 
 import numpy as np  # noqa: E402
-from requires import require  # noqa: E402
 
 from imipath.evaluation.builders import load_suite  # noqa: E402
 from imipath.observe.window import crop_window  # noqa: E402
@@ -63,77 +58,69 @@ def windows(fov: int = 11) -> list[tuple[np.ndarray, tuple[int, int], tuple[int,
     return out
 
 
-def prior_cost(n: int) -> None:
-    """Print the window prior's cost per replan and per episode on ``large[:n]``."""
-    require("train")
-    import torch
+def prior_cost(n: int, model: str) -> None:
+    """Print what the window prior of ImiPath_PFACO costs on ``paper_large[:n]`` (one thread).
 
+    Side by side, instance by instance: ``pfaco``, ``imipath_pfaco`` (phi evaluated where the
+    ants stand, :class:`~imipath.planners.aco.fusion.LazyWindowPhi`), the same with every wanted
+    cell evaluated up front (the former path), and ``imipath_pfaco_agent`` (the agent's cell
+    only); then per replan the cells evaluated and the network calls.
+    """
     from imipath.planners import make_planner
     from imipath.planners.aco import fusion, planners
-    from imipath.prior import resolve
 
-    torch.set_num_threads(1)
-    resolve(None)  # load the network once, under one thread
-    instances = load_suite("large").head(n).instances
-    print(f"first {n} instances of large, one thread, ONNX Runtime: seconds per episode (mean)")
-    names = ("pfaco", "imipath_pfaco", "imipath_pfaco_agent")
-    planners_by_name = {name: make_planner(name) for name in names}
-    for planner in planners_by_name.values():  # warm: compile, load the network
-        planner.plan(instances[0].grid, instances[0].start, instances[0].goal)
-    seconds = dict.fromkeys(names, 0.0)
-    replans = dict.fromkeys(names, 0)
-    for inst in instances:  # interleaved: every instance by the three planners back to back
-        for name, planner in planners_by_name.items():
-            t0 = time.perf_counter()
-            replans[name] += planner.plan(inst.grid, inst.start, inst.goal, rng=inst.rng()).replans
-            seconds[name] += time.perf_counter() - t0
-    for name in names:
-        per, steps = seconds[name] / n, replans[name] / n
-        print(f"  {name:<22} {per:.4f} s/episode  {steps:.1f} replans/episode")
-    timings: list[tuple[int, float, float, float]] = []
-    real_window_phi = fusion.window_phi
+    instances = load_suite("paper_large").head(n).instances
+    print(f"first {n} instances of paper_large, model {model}, one thread: s per episode (mean)")
+    made: list[fusion.LazyWindowPhi] = []
 
-    def measured(ctx, prior, *, radius=None, target=None):  # type: ignore[no-untyped-def]
-        timings.append(_replan_costs(ctx, prior, target))
-        return real_window_phi(ctx, prior, radius=radius, target=target)
+    class Counted(fusion.LazyWindowPhi):
+        def __init__(self, *args, **kwargs):  # type: ignore[no-untyped-def]
+            super().__init__(*args, **kwargs)
+            made.append(self)
 
-    planners.window_phi = measured
+    class UpFront(Counted):
+        def __init__(self, *args, **kwargs):  # type: ignore[no-untyped-def]
+            super().__init__(*args, **kwargs)
+            if hasattr(self, "_wanted"):
+                self._evaluate(np.ones_like(self.known))
+
+    rows = {
+        "pfaco": ("pfaco", Counted),
+        "imipath_pfaco (lazy)": (f"imipath_pfaco@model={model}", Counted),
+        "imipath_pfaco (up front)": (f"imipath_pfaco@model={model}", UpFront),
+        "imipath_pfaco_agent": (f"imipath_pfaco_agent@model={model}", Counted),
+    }
+    seconds = dict.fromkeys(rows, 0.0)
+    paths: dict[str, list[tuple[tuple[int, int], ...]]] = {name: [] for name in rows}
+    cells: dict[str, list[int]] = {name: [] for name in rows}
+    calls: dict[str, list[int]] = {name: [] for name in rows}
+    real = planners.LazyWindowPhi
     try:
-        planner = make_planner("imipath_pfaco")
-        for inst in instances:
-            planner.plan(inst.grid, inst.start, inst.goal, rng=inst.rng())
+        for k, inst in enumerate([instances[0], *instances]):  # the first run warms up
+            for name, (spec, source) in rows.items():
+                planners.LazyWindowPhi = source  # type: ignore[misc]
+                made.clear()
+                planner = make_planner(spec)
+                t0 = time.perf_counter()
+                result = planner.plan(inst.grid, inst.start, inst.goal, rng=inst.rng())
+                if k == 0:
+                    continue
+                seconds[name] += time.perf_counter() - t0
+                paths[name].append(result.path)
+                cells[name] += [
+                    int((m.known & m._wanted).sum()) for m in made if hasattr(m, "_wanted")
+                ]
+                calls[name] += [m.calls for m in made]
     finally:
-        planners.window_phi = real_window_phi
-    arr = np.array(timings)
-    print(f"per replan of imipath_pfaco ({len(arr)} replans, {arr[:, 0].mean():.1f} cells):")
-    for col, label in ((1, "encode, cell by cell"), (2, "encode, one compiled pass"),
-                       (3, "network (one batched call)")):  # fmt: skip
-        print(f"  {label:<28} {arr[:, col].mean() * 1e3:.3f} ms mean")
-
-
-def _replan_costs(ctx, prior, target) -> tuple[int, float, float, float]:  # type: ignore[no-untyped-def]
-    """(cells, seconds: per-cell encode, compiled encode, network) of one replan's window prior."""
-    from imipath.planners.aco.fusion import window_observations
-
-    mask = ctx.reachable.copy()
-    mask[target] = False
-    cells = np.argwhere(mask)
-    encoder = prior.encoder
-    history = np.asarray(ctx.trajectory, dtype=np.int64)
-    t0 = time.perf_counter()
-    slow = np.empty((len(cells), 4, ctx.fov, ctx.fov), dtype=np.float32)
-    for b, (i, j) in enumerate(cells):
-        cell = ctx.to_map((int(i), int(j)))
-        hist = history if cell == ctx.position else np.vstack([history, [cell]])
-        encoder.encode(ctx.knowledge.window_at(cell), cell, ctx.start, ctx.goal, hist,
-                       out=slow[b])  # fmt: skip
-    t1 = time.perf_counter()
-    fast = window_observations(ctx, encoder, cells)
-    t2 = time.perf_counter()
-    prior.probs(fast)
-    t3 = time.perf_counter()
-    assert np.array_equal(slow, fast), "the compiled encoder must match the encoder"
-    return len(cells), t1 - t0, t2 - t1, t3 - t2
+        planners.LazyWindowPhi = real  # type: ignore[misc]
+    base = seconds["pfaco"]
+    for name in rows:
+        c = np.mean(cells[name]) if cells[name] else 0.0
+        q = np.mean(calls[name]) if calls[name] else 0.0
+        print(f"  {name:<26} {seconds[name] / n:8.4f} s  x{seconds[name] / base:6.1f} pfaco  "
+              f"{c:5.1f} cells {q:5.1f} calls per colony replan")  # fmt: skip
+    same = paths["imipath_pfaco (lazy)"] == paths["imipath_pfaco (up front)"]
+    print(f"lazy and up-front paths identical on all {n} instances: {same}")
 
 
 def main() -> None:
@@ -141,9 +128,10 @@ def main() -> None:
     parser.add_argument("--budget", default="full", choices=sorted(BUDGETS))
     parser.add_argument("--repeat", type=int, default=5)
     parser.add_argument("--prior", type=int, default=0, metavar="N")
+    parser.add_argument("--model", default="paper_pfaco", help="the prior of --prior")
     args = parser.parse_args()
     if args.prior:
-        prior_cost(args.prior)
+        prior_cost(args.prior, args.model)
         return
     ants, iterations = BUDGETS[args.budget]
     cases = windows()
@@ -177,10 +165,11 @@ def main() -> None:
                 rules.smooth,
                 False,
             )
-            core(0)  # compile / warm
+            known = np.ones(blocked.shape[0], dtype=np.bool_)
+            core(0, known)  # compile / warm
             for rep in range(args.repeat):
                 t0 = time.perf_counter()
-                core(rep)
+                core(rep, known)
                 core_t.append(time.perf_counter() - t0)
                 rng = np.random.default_rng(rep)
                 t0 = time.perf_counter()

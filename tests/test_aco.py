@@ -25,6 +25,7 @@ from imipath.planners.aco import (
     window_phi,
 )
 from imipath.planners.aco.engine import initial_pheromone
+from imipath.planners.aco.fusion import LazyWindowPhi
 from imipath.planners.online import LocalContext, run_episode
 from imipath.prior import UniformPrior
 
@@ -190,16 +191,60 @@ def test_a_prior_steers_the_colony() -> None:
         check_path(grid, res.path, (0, 0), (0, 8))
 
 
-def test_one_batched_prior_call_per_replan() -> None:
+class _UpFront(LazyWindowPhi):
+    """Every wanted cell evaluated at creation, in one call (the paper's batched rule)."""
+
+    def __init__(self, *args, **kwargs) -> None:  # type: ignore[no-untyped-def]
+        super().__init__(*args, **kwargs)
+        self.known[:] = True
+        self.values = window_phi(self._ctx, self._prior, radius=kwargs.get("radius"),
+                                 target=kwargs.get("target"))  # fmt: skip
+
+
+@pytest.mark.parametrize("fusion", ["v2", "v1"])
+def test_the_lazy_window_prior_gives_the_batched_result(
+    fusion: str, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    from imipath.planners.aco import planners
+
+    class Counted(LazyWindowPhi):
+        evaluated_total = 0
+
+        def _evaluate(self, region: np.ndarray) -> None:
+            before = self.evaluated
+            super()._evaluate(region)
+            Counted.evaluated_total += self.evaluated - before
+
+    grid = np.zeros((25, 25), dtype=bool)
+    grid[5:20, 12] = True
+    runs = {}
+    for name, source in (("lazy", Counted), ("up front", _UpFront)):
+        monkeypatch.setattr(planners, "LazyWindowPhi", source)
+        prior = TowardGoalPrior(fov=11)
+        runs[name] = (make_planner("imipath_pfaco" + ("_v1" if fusion == "v1" else "") + "_light",
+                                   model=prior, escape="unvisited")
+                      .plan(grid, (12, 2), (12, 22), rng=np.random.default_rng(5)))  # fmt: skip
+    lazy, up_front = runs["lazy"], runs["up front"]
+    assert lazy.solved and lazy.path == up_front.path and lazy.expansions == up_front.expansions
+    assert 0 < Counted.evaluated_total < 60 * lazy.replans  # far fewer than the ~110 wanted
+
+
+def test_lazy_window_phi_fills_what_the_colony_reads() -> None:
+    ctx = _context(fov=7)
     prior = TowardGoalPrior(fov=7)
-    res = _episode(prior, "v2")
-    assert res.solved and prior.calls == res.replans
-    check_path(MAZE, res.path, (0, 0), (9, 9))
-    other = TowardGoalPrior(fov=7)  # a Prior object as the planner's model option
-    same = make_planner("imipath_pfaco_light", fov=7, model=other).plan(
-        MAZE, (0, 0), (9, 9), rng=np.random.default_rng(1)
-    )
-    assert same.solved and other.calls == same.replans
+    dst = ctx.to_window(ctx.g_local)
+    eager = window_phi(ctx, prior, target=dst)
+    lazy = LazyWindowPhi(ctx, prior, target=dst)
+    assert lazy.known[ctx.center] and lazy.calls == 1 and not lazy.known[ctx.reachable].all()
+    rules = variant_rules("pfaco")
+    colony = {"ants": 10, "iterations": 5, "fusion": "v2"}
+    a = run_colony(ctx.window, ctx.center, dst, rules, rng=np.random.default_rng(2), phi=eager,
+                   **colony)  # type: ignore[arg-type]  # fmt: skip
+    b = run_colony(ctx.window, ctx.center, dst, rules, rng=np.random.default_rng(2), phi=lazy,
+                   **colony)  # type: ignore[arg-type]  # fmt: skip
+    assert a == b
+    np.testing.assert_array_equal(lazy.values[lazy.known], eager[lazy.known])
+    assert lazy.evaluated <= int(ctx.reachable.sum()) - 1  # never the colony's goal
 
 
 def test_window_phi_observation_of_a_cell() -> None:
@@ -511,13 +556,50 @@ def test_window_observations_equal_the_encoder() -> None:
 
 def test_like_for_like_default_escape() -> None:
     from imipath.planners.aco.planners import SHARED_ESCAPE
+    from imipath.planners.recovery import SeenRecovery
 
-    assert SHARED_ESCAPE == "unvisited"
+    assert SHARED_ESCAPE == "seen"
     for variant in VARIANTS:
         for light in ("", "_light"):
             plain = make_planner(f"{variant}{light}")
             fused = make_planner(f"imipath_{variant}{light}")
             assert isinstance(plain, ACOOnline) and isinstance(fused, ACOOnline)
-            assert plain.make_local().escape == fused.make_local().escape == SHARED_ESCAPE
+            lp, lf = plain.make_local(), fused.make_local()
+            assert lp.escape == lf.escape == SHARED_ESCAPE
+            assert isinstance(lp.recovery, SeenRecovery) and isinstance(lf.recovery, SeenRecovery)
     prior = make_planner("imipath_pfaco", escape="prior")
     assert isinstance(prior, ACOOnline) and prior.make_local().escape == "prior"
+    assert prior.make_local().recovery is None
+    assert make_planner("pfaco", escape="unvisited").make_local().recovery is None  # type: ignore[attr-defined]
+
+
+WALL = np.zeros((25, 25), dtype=bool)
+WALL[3:22, 12] = True  # wider than the 11x11 view, across the goal direction
+
+
+@pytest.mark.parametrize("variant", ["as_light", "pfaco_light", "imipath_pfaco_light"])
+def test_the_seen_recovery_walks_a_colony_around_a_wall_wider_than_the_view(variant: str) -> None:
+    start, goal = (12, 2), (12, 22)
+    planner = (
+        make_planner(variant, model="uniform") if "imipath" in variant else make_planner(variant)
+    )
+    res = planner.plan(WALL, start, goal, rng=np.random.default_rng(3))
+    assert res.solved
+    check_path(WALL, res.path, start, goal)
+    optimum = make_planner("astar_global").plan(WALL, start, goal).length
+    assert res.length < 1.45 * optimum  # A*_Local: 1.18; a wander: 2x and more
+    literal = make_planner(variant.replace("imipath_", ""), escape="none")
+    assert not literal.plan(WALL, start, goal, rng=np.random.default_rng(3)).solved
+
+
+def test_an_active_recovery_runs_no_colony(monkeypatch: pytest.MonkeyPatch) -> None:
+    from imipath.planners.aco import planners
+
+    colonies = []
+    real = planners.run_colony
+    monkeypatch.setattr(planners, "run_colony", lambda *a, **k: colonies.append(1) or real(*a, **k))
+    start, goal = (12, 2), (12, 22)
+    local = ACOOnline(budget="light", fusion="v2", model=TowardGoalPrior()).make_local()
+    res = run_episode(WALL, start, goal, local, rng=np.random.default_rng(0), name="x")
+    assert res.solved and local.recovery is not None and local.recovery.entries >= 1
+    assert 0 < len(colonies) < res.steps  # the recovery's steps run no colony

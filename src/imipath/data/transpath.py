@@ -6,13 +6,17 @@ pads at plan time): the map, start and goal, and the targets :func:`~imipath.pri
 cf_target` and :func:`~imipath.prior.guidance.ppm_target` computed on it (exact Dijkstra
 fields, 8-connected, no corner cutting).
 
-Maps (drawn per sample from its own seed): with probability 1/2 a 64x64 map of one of the ten
-generated families (:data:`FAMILIES`), 3/10 a 64x64
-crop of the public datasets' split (:mod:`imipath.data.sources`; generated maps when the data
-folder is absent), 1/5 a generated map of side 11-40 (so the FoV-scale maps are in the training
-distribution). Start and goal lie in one component at octile distance at least a third of the
-side. Seeds are ``SeedSequence([DATA_SEED_TAG, seed, split_index, i])``: never the evaluation
-tag, so no benchmark map is drawn.
+Maps (drawn per sample from its own seed), held out by content like every training set
+(:mod:`imipath.data.holdout`): with probability 1/2 a 64x64 map of one of the eight generated
+training families (:data:`FAMILIES`; the two held-out gap families are never drawn), 3/10 a
+64x64 crop of a map of the public datasets' split in a training group
+(:data:`~imipath.data.sources.TRAINING_GROUPS`, maps equal to a test or validation map dropped;
+generated maps when the data folder is absent), 1/5 a generated map of side 11-40 (so the
+FoV-scale maps are in the training distribution). A generated map is drawn until its content
+belongs to the split (:func:`~imipath.data.holdout.generate_in_split`). Start and goal lie in
+one component at octile distance at least a third of the side. Seeds are
+``SeedSequence([DATA_SEED_TAG, seed, split_index, i])``: never the evaluation tag, so no
+benchmark map is drawn.
 
 On disk: ``OUT/manifest.json`` and ``OUT/SPLIT-NNNN.npz`` shards of :data:`SHARD_SIZE` samples
 (``grids`` packed bits ``(N, CANVAS * CANVAS / 8)``, ``starts`` / ``goals`` ``(N, 2)`` int16,
@@ -30,10 +34,10 @@ from typing import Any
 
 import numpy as np
 
+from imipath.data.holdout import HELDOUT_FAMILIES, generate_in_split
 from imipath.errors import ConfigError, DatasetError, QueryError
 from imipath.files import atomic_write, read_json, write_json
 from imipath.grid.generators import FAMILIES as GENERATOR_FAMILIES
-from imipath.grid.sampling import generate_instance
 
 CANVAS = 64
 """Side of every sample's map."""
@@ -47,8 +51,8 @@ DATA_SEED_TAG = 0x7A45
 SPLIT_INDEX: dict[str, int] = {"train": 0, "val": 1}
 """Seed word and dataset split of each split (the public datasets' ``train`` / ``val``)."""
 
-FAMILIES: tuple[str, ...] = tuple(GENERATOR_FAMILIES)
-"""The ten generated families (those of the generated benchmark suites)."""
+FAMILIES: tuple[str, ...] = tuple(f for f in GENERATOR_FAMILIES if f not in HELDOUT_FAMILIES)
+"""The generated training families: every family of the generated suites but the held-out ones."""
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -59,6 +63,8 @@ class TransPathDataConfig:
     val: int = 500
     seed: int = 0
     data_dir: str | None = None
+    version: int = 2
+    """2: maps held out by content (1, by file name, is refused on resume)."""
 
     def to_dict(self) -> dict[str, Any]:
         """A JSON-ready dict."""
@@ -69,18 +75,18 @@ def draw_sample(
     rng: np.random.Generator, split: str, data_dir: str | None
 ) -> tuple[np.ndarray, tuple[int, int], tuple[int, int], str]:
     """One query on a ``CANVAS`` map: ``(grid (CANVAS, CANVAS) bool, start, goal, source)``."""
-    from imipath.data.sources import DATASET_GROUPS, dataset_maps, draw_crop_instance
+    from imipath.data.sources import TRAINING_GROUPS, dataset_maps, draw_crop_instance
 
     u = rng.random()
     if u < 0.3 and data_dir is not None:
-        group = DATASET_GROUPS[int(rng.integers(len(DATASET_GROUPS)))]
+        group = TRAINING_GROUPS[int(rng.integers(len(TRAINING_GROUPS)))]
         maps = dataset_maps(data_dir, split)
         inst, crop = draw_crop_instance(maps, group, CANVAS, rng=rng, min_distance=CANVAS / 3)
         source = crop.source
     else:
         side = CANVAS if u < 0.8 else int(rng.integers(11, 41))
         family = FAMILIES[int(rng.integers(len(FAMILIES)))]
-        inst = generate_instance(family, side, rng=rng, min_distance=side / 3)
+        inst = generate_in_split(family, side, split, rng=rng, min_distance=side / 3)
         source = f"{family}/{side}"
     grid = np.ones((CANVAS, CANVAS), dtype=bool)
     h, w = inst.grid.shape

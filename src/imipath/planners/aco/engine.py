@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Protocol
 
 import numpy as np
 from numba import njit
@@ -70,6 +71,24 @@ class ColonyResult:
     ant_steps: int
     deposits: int
     rho: float
+
+
+class PhiSource(Protocol):
+    """A decision prior evaluated on demand over a colony's grid (``fusion.LazyWindowPhi``).
+
+    The colony reads phi only at the cells its ants stand on; :func:`run_colony` runs the colony,
+    and when an ant stands on a cell whose phi is not known yet it calls :meth:`fill` and runs the
+    colony again from the same seed. The last run reads known values only, so its result equals
+    that of a colony given every value up front.
+    """
+
+    values: np.ndarray
+    """``(H, W, 8)`` float64: phi where :attr:`known`, anything elsewhere."""
+    known: np.ndarray
+    """``(H, W)`` bool: where :attr:`values` is final."""
+
+    def fill(self, cell: Cell) -> None:
+        """Evaluate phi at ``cell`` (and at any other cells worth the same network call)."""
 
 
 @njit(cache=True, inline="always")
@@ -186,7 +205,8 @@ def colony_core(
     smooth: bool,
     corner_cutting: bool,
     seed: int,
-) -> tuple[bool, np.ndarray, float, int, int]:
+    known: np.ndarray,
+) -> tuple[bool, np.ndarray, float, int, int, int]:
     """Run one colony on a padded flat grid.
 
     Args:
@@ -203,9 +223,13 @@ def colony_core(
         smooth: shorten every ant's path by removing zig-zag corners (PFACO).
         corner_cutting: the corner rule.
         seed: seed of numba's generator.
+        known: ``(N,)`` bool, False where ``static`` and ``tau0`` are not final yet (a prior
+            evaluated lazily): the run stops when an ant stands on such a cell.
 
     Returns:
-        ``(found, best path (L,) padded indices, its length, ant steps, path deposits)``.
+        ``(found, best path (L,) padded indices, its length, ant steps, path deposits,
+        missing)``; ``missing`` is the first cell met whose ``known`` is False (the run stopped
+        there, the other outputs are void), else -1.
     """
     np.random.seed(seed)  # noqa: NPY002 (numba's per-thread generator, seeded per colony)
     alpha = params[0]
@@ -256,6 +280,8 @@ def colony_core(
             reached = start == goal
             while not reached:
                 cur = path[n - 1]
+                if not known[cur]:
+                    return False, best[:0].copy(), np.inf, ant_steps, deposits, cur
                 total = 0.0
                 heaviest = -1
                 for k in range(8):
@@ -381,7 +407,7 @@ def colony_core(
             for k in range(8):
                 if tau[i, k] < _TAU_FLOOR:
                     tau[i, k] = _TAU_FLOOR
-    return best_n > 0, best[:best_n].copy(), best_cost, ant_steps, deposits
+    return best_n > 0, best[:best_n].copy(), best_cost, ant_steps, deposits, -1
 
 
 def _padded_coords(shape: tuple[int, int]) -> tuple[np.ndarray, np.ndarray, int]:
@@ -482,7 +508,7 @@ def run_colony(
     rng: np.random.Generator,
     heuristic: str = DEFAULT_HEURISTIC,
     corner_cutting: bool = False,
-    phi: np.ndarray | None = None,
+    phi: np.ndarray | PhiSource | None = None,
     fusion: str = "none",
 ) -> ColonyResult:
     """Run one colony from ``start`` to ``goal`` on ``grid``.
@@ -497,7 +523,8 @@ def run_colony(
         rng: the colony's seed is one ``uint32`` drawn from it.
         heuristic: ``"step"`` (default) or ``"goal"`` (see :func:`heuristic_field`).
         corner_cutting: the corner rule.
-        phi: ``(H, W, 8)`` prior move probabilities per cell, or None (no prior).
+        phi: ``(H, W, 8)`` prior move probabilities per cell, a :class:`PhiSource` that
+            evaluates them where the ants go (same result), or None (no prior).
         fusion: ``"none"``, ``"v2"`` (``phi`` multiplies every transition weight) or ``"v1"``
             (``phi`` multiplies the initial pheromone, scaled by 8 so that a uniform prior leaves
             it unchanged).
@@ -507,6 +534,8 @@ def run_colony(
     """
     if ants < 1 or iterations < 1:
         raise ConfigError(f"ants and iterations must be >= 1, got {ants} and {iterations}")
+    if fusion not in ("none", "v1", "v2"):
+        raise ConfigError(f"fusion must be one of none, v1, v2; got {fusion!r}")
     rules = draw_rho(rules, rng)
     if tuple(start) == tuple(goal):  # no ant needs to move (the compiled core divides by 0)
         return ColonyResult(
@@ -522,32 +551,45 @@ def run_colony(
     blocked = pad_grid(np.ascontiguousarray(grid, dtype=np.bool_))
     tau0 = initial_pheromone(rules, shape, start, goal)
     eta_beta, static = heuristic_field(rules, shape, goal, heuristic)
-    if phi is not None and fusion != "none":
-        padded = np.ones((shape[0] + 2, shape[1] + 2, 8))
-        padded[1:-1, 1:-1] = np.maximum(phi, PHI_FLOOR)
-        flat = padded.reshape(-1, 8)
-        if fusion == "v2":
-            static *= flat
-        elif fusion == "v1":
-            tau0 *= 8.0 * flat
-        else:
-            raise ConfigError(f"fusion must be one of none, v1, v2; got {fusion!r}")
+    lazy = None if phi is None or isinstance(phi, np.ndarray) or fusion == "none" else phi
+    known = np.ones(blocked.shape[0], dtype=np.bool_)
     seed = int(rng.integers(0, 2**32))
-    found, best, length, steps, deposits = colony_core(
-        blocked,
-        wp,
-        (start[0] + 1) * wp + start[1] + 1,
-        (goal[0] + 1) * wp + goal[1] + 1,
-        int(ants),
-        int(iterations),
-        rules.packed(),
-        tau0,
-        static,
-        eta_beta,
-        bool(rules.smooth),
-        bool(corner_cutting),
-        seed,
-    )
+    while True:
+        values = lazy.values if lazy is not None else phi
+        fused_static, fused_tau0 = static, tau0
+        if isinstance(values, np.ndarray) and fusion != "none":
+            padded = np.ones((shape[0] + 2, shape[1] + 2, 8))
+            padded[1:-1, 1:-1] = np.maximum(values, PHI_FLOOR)
+            flat = padded.reshape(-1, 8)
+            if fusion == "v2":
+                fused_static = static * flat
+            else:
+                fused_tau0 = tau0 * (8.0 * flat)
+        if lazy is not None:
+            known[:] = True
+            known.reshape(shape[0] + 2, wp)[1:-1, 1:-1] = lazy.known
+        found, best, length, steps, deposits, missing = colony_core(
+            blocked,
+            wp,
+            (start[0] + 1) * wp + start[1] + 1,
+            (goal[0] + 1) * wp + goal[1] + 1,
+            int(ants),
+            int(iterations),
+            rules.packed(),
+            fused_tau0,
+            fused_static,
+            eta_beta,
+            bool(rules.smooth),
+            bool(corner_cutting),
+            seed,
+            known,
+        )
+        if missing < 0 or lazy is None:
+            break
+        cell = (int(missing // wp) - 1, int(missing % wp) - 1)
+        lazy.fill(cell)
+        if not lazy.known[cell]:
+            raise RuntimeError(f"the prior source left cell {cell} unknown after fill()")
     path = tuple((int(i // wp) - 1, int(i % wp) - 1) for i in best)
     return ColonyResult(
         found=bool(found),
@@ -566,6 +608,7 @@ PHI_FLOOR = 1e-6
 __all__ = [
     "PHI_FLOOR",
     "ColonyResult",
+    "PhiSource",
     "colony_core",
     "heuristic_field",
     "initial_pheromone",

@@ -43,7 +43,8 @@ def window_phi(
 
     Evaluated, in one batched call: the reachable window cells within Chebyshev distance
     ``radius`` of the agent (``None`` = all), except ``target`` (the colony's goal, where ants
-    stop and never choose).
+    stop and never choose). :class:`LazyWindowPhi` gives the colony the same values, evaluated
+    only where its ants go.
 
     Args:
         ctx: the replan's context (window, knowledge, trajectory, start, goal).
@@ -65,20 +66,84 @@ def window_phi(
     if radius == 0:
         phi[ctx.center] = agent_phi(ctx, prior)
         return phi
-    mask = ctx.reachable.copy()
-    if radius is not None:
-        c = (fov - 1) // 2
-        near = np.zeros_like(mask)
-        near[max(c - radius, 0) : c + radius + 1, max(c - radius, 0) : c + radius + 1] = True
-        mask &= near
-    if target is not None:
-        mask[target] = False
-    cells = np.argwhere(mask)
+    cells = np.argwhere(evaluated_cells(ctx, radius, target))
     if cells.shape[0] == 0:
         return phi
     obs = window_observations(ctx, _checked_encoder(ctx, prior), cells)
     phi[cells[:, 0], cells[:, 1]] = np.asarray(prior.probs(obs), dtype=np.float64)
     return phi
+
+
+def evaluated_cells(ctx: LocalContext, radius: int | None, target: Cell | None) -> np.ndarray:
+    """``(fov, fov)`` bool: the window cells whose phi the paper's rule evaluates (see
+    :func:`window_phi`; ``radius=0``: the agent's cell)."""
+    mask = ctx.reachable.copy()
+    if radius is not None:
+        c = ctx.center[0]
+        near = np.zeros_like(mask)
+        near[max(c - radius, 0) : c + radius + 1, max(c - radius, 0) : c + radius + 1] = True
+        mask &= near
+    if target is not None:
+        mask[target] = False
+    return mask
+
+
+FILL_RADIUS = 1
+""":meth:`LazyWindowPhi.fill` evaluates the unknown cells within this Chebyshev radius of the
+cell an ant stands on, in one call (measured on paper_large in docs/aco.md)."""
+
+
+class LazyWindowPhi:
+    """:func:`window_phi` evaluated where the colony's ants stand (an engine ``PhiSource``).
+
+    The colony reads phi only at the cells its ants stand on: with ``paper_pfaco`` on
+    paper_large, 36 of the 83 cells :func:`window_phi` evaluates (docs/aco.md). At creation the
+    agent's cell is evaluated; :func:`~imipath.planners.aco.engine.run_colony` calls :meth:`fill`
+    when an ant stands on a cell not evaluated yet and reruns the colony from the same seed.
+    Each value is the one :func:`window_phi` gives, so the colony's result is the same (tested).
+
+    Attributes:
+        values: ``(fov, fov, 8)`` float64, phi where :attr:`known`.
+        known: ``(fov, fov)`` bool.
+        calls: network calls made.
+        evaluated: cells evaluated by them.
+    """
+
+    def __init__(
+        self, ctx: LocalContext, prior: Prior, *, radius: int | None = None, target: Cell | None
+    ) -> None:
+        fov = ctx.fov
+        self.values = np.full((fov, fov, NUM_MOVES), 1.0 / NUM_MOVES)
+        self.calls = self.evaluated = 0
+        self._ctx, self._prior = ctx, prior
+        if isinstance(prior, UniformPrior):  # exact: the uniform prior needs no observations
+            self.known = np.ones((fov, fov), dtype=np.bool_)
+            return
+        self._encoder = _checked_encoder(ctx, prior)
+        self._wanted = evaluated_cells(ctx, radius, target)
+        self.known = ~self._wanted
+        self.fill(ctx.center)
+
+    def fill(self, cell: Cell) -> None:
+        """Evaluate, in one call, the cells not known yet within :data:`FILL_RADIUS` of ``cell``
+        (``cell`` is known afterwards; one no rule evaluates keeps ``1/8``)."""
+        i, j = cell
+        r = FILL_RADIUS
+        region = np.zeros_like(self.known)
+        region[max(i - r, 0) : i + r + 1, max(j - r, 0) : j + r + 1] = True
+        self._evaluate(region)
+        self.known[i, j] = True
+
+    def _evaluate(self, region: np.ndarray) -> None:
+        cells = np.argwhere(region & self._wanted & ~self.known)
+        if cells.shape[0] == 0:
+            return
+        obs = window_observations(self._ctx, self._encoder, cells)
+        probs = np.asarray(self._prior.probs(obs), dtype=np.float64)
+        self.values[cells[:, 0], cells[:, 1]] = probs
+        self.known[cells[:, 0], cells[:, 1]] = True
+        self.calls += 1
+        self.evaluated += cells.shape[0]
 
 
 def window_observations(
@@ -182,4 +247,12 @@ def _checked_encoder(ctx: LocalContext, prior: Prior) -> ObservationEncoder:
     return encoder
 
 
-__all__ = ["FUSIONS", "agent_phi", "window_observations", "window_phi"]
+__all__ = [
+    "FILL_RADIUS",
+    "FUSIONS",
+    "LazyWindowPhi",
+    "agent_phi",
+    "evaluated_cells",
+    "window_observations",
+    "window_phi",
+]

@@ -7,18 +7,23 @@ colony's best path. The replan's colony is seeded by one ``uint32`` drawn from t
 generator, so an episode is a function of its ``rng``. The ``imipath_*`` names fuse the decision
 prior (:mod:`imipath.planners.aco.fusion`).
 
-``escape`` (beyond the paper, which is silent) says what the agent does when ``g_local`` is a
-cell it has already visited (its own cell included: a wall across the goal direction). The default
-``"auto"`` is :data:`SHARED_ESCAPE`, one prior-free rule for a classical colony and its
-``imipath_*`` variant alike (like for like):
+``escape`` (beyond the paper, which is silent) says what the agent does when the goal cue is
+stale (``g_local`` already visited, its own cell included: a wall across the goal direction; or
+the agent back on a cell it had left). The default ``"auto"`` is :data:`SHARED_ESCAPE`, one
+prior-free rule for a classical colony and its ``imipath_*`` variant alike (like for like):
 
-- ``"unvisited"`` (:data:`SHARED_ESCAPE`): the colony heads for the reachable unvisited window
-  cell closest (octile) to P'_g instead (ties: closer to the goal, then row-major), the rule of
-  ``astar_local``'s option of the same name;
-- ``"prior"`` (fused planners, beyond the paper: STAPNet steers the agent): while that rule would
-  escape, the agent takes the prior's most likely legal move at its own cell instead of running a
-  colony, provided that move enters a cell not visited yet and the agent stands on a cell visited
-  at most :data:`PRIOR_ESCAPE_VISITS` times before; otherwise the ``"unvisited"`` rule decides;
+- ``"seen"`` (:data:`SHARED_ESCAPE`, our reading of the paper's 100% SR): A*_Local's complete
+  recovery (:mod:`imipath.planners.recovery`): while the cue is stale the agent follows an A*
+  plan to the goal over every cell seen so far (unknown = free), no colony runs; it hands back to
+  the colony when the agent is closer to the goal than ever before;
+- ``"unvisited"``: the colony heads for the reachable unvisited window cell closest (octile) to
+  P'_g instead (ties: closer to the goal, then row-major), the rule of ``astar_local``'s option
+  of the same name;
+- ``"prior"`` (fused planners, beyond the paper: STAPNet steers the agent): while the
+  ``"unvisited"`` rule would escape, the agent takes the prior's most likely legal move at its
+  own cell instead of running a colony, provided that move enters a cell not visited yet and the
+  agent stands on a cell visited at most :data:`PRIOR_ESCAPE_VISITS` times before; otherwise the
+  ``"unvisited"`` rule decides;
 - ``"none"``: the paper's loop as written; ``"learn"``: an LRTA*-style learned cost-to-go.
 
 ``prior_radius`` (fused planners): ``None`` (default, the paper's rule) = phi at every window cell
@@ -55,7 +60,7 @@ from imipath.grid.moves import MOVES, octile
 from imipath.observe.window import FOV_MAX
 from imipath.options import option, validate
 from imipath.planners.aco.engine import run_colony
-from imipath.planners.aco.fusion import FUSIONS, agent_phi, window_phi
+from imipath.planners.aco.fusion import FUSIONS, LazyWindowPhi, agent_phi
 from imipath.planners.aco.rules import (
     BUDGETS,
     DEFAULT_HEURISTIC,
@@ -74,15 +79,16 @@ from imipath.planners.online import (
     first_move_decision,
     nearest_unvisited,
 )
+from imipath.planners.recovery import SeenRecovery
 from imipath.planners.result import PlanResult, Status, gave_up
 from imipath.prior import Prior, model_label, resolve
 from imipath.registry import registered_name
 from imipath.search.dijkstra import distance_field
 
-ESCAPES: tuple[str, ...] = ("auto", "unvisited", "prior", "learn", "none")
-"""What an ant-colony agent does when ``g_local`` was already visited (see the module docstring)."""
+ESCAPES: tuple[str, ...] = ("auto", "seen", "unvisited", "prior", "learn", "none")
+"""What an ant-colony agent does when the goal cue is stale (see the module docstring)."""
 
-SHARED_ESCAPE = "unvisited"
+SHARED_ESCAPE = "seen"
 """What ``escape="auto"`` means for every colony, classical or fused: a prior-free rule."""
 
 PRIOR_ESCAPE_VISITS = 1
@@ -138,6 +144,7 @@ class ACOLocalPlanner:
         self.fusion = fusion
         self.prior = prior
         self.escape = SHARED_ESCAPE if escape == "auto" else escape
+        self.recovery = SeenRecovery() if self.escape == "seen" else None
         self._rng = np.random.default_rng(0)
         self._target: Cell | None = None
         self._h: dict[Cell, float] = {}
@@ -150,15 +157,21 @@ class ACOLocalPlanner:
 
         Every replan's colony seed comes from the same generator afterwards.
         """
-        del shape, start
+        del start
         self._rng = rng
+        if self.recovery is not None:
+            self.recovery.reset(shape, goal)
         self.episode_rules = draw_rho(self.rules, rng)
         self._target = None
         self._h = {}
         self._goal = goal
 
     def decide(self, ctx: LocalContext) -> LocalDecision:
-        """Run the colony from the agent to ``g_local``; take the first move of its best path."""
+        """Run the colony from the agent to ``g_local``; take the first move of its best path.
+
+        Under ``escape="seen"`` an active recovery decides instead (no colony runs)."""
+        if self.recovery is not None and (rec := self.recovery.step(ctx)) is not None:
+            return rec.as_local()
         src = ctx.center
         dst = ctx.to_window(ctx.g_local)
         own: np.ndarray | None = None  # phi at the agent's cell, once computed this replan
@@ -176,13 +189,13 @@ class ACOLocalPlanner:
             dst = _TARGETS[self.escape](self, ctx, dst)
         if dst == src:
             return LocalDecision(move=None)
-        phi = None
+        phi: np.ndarray | LazyWindowPhi | None = None
         if self.fusion != "none" and self.prior is not None:
             if own is not None and self.prior_radius == 0:  # reuse the escape's network call
                 phi = np.full((ctx.fov, ctx.fov, own.shape[0]), 1.0 / own.shape[0])
                 phi[src] = own
             else:
-                phi = window_phi(ctx, self.prior, radius=self.prior_radius, target=dst)
+                phi = LazyWindowPhi(ctx, self.prior, radius=self.prior_radius, target=dst)
         found = run_colony(
             ctx.window,
             src,
@@ -317,8 +330,8 @@ class ACOOnline(OnlinePlanner):
         heuristic: ``"step"`` (default, the paper: ``eta_ij = 1 / d_ij``) or ``"goal"``
             (``eta = 1 / (octile(j, g_local) + 1)``).
         escape: ``"auto"`` (default: :data:`SHARED_ESCAPE`, the same prior-free rule for the
-            classical and the fused planners), ``"unvisited"``, ``"prior"`` (beyond the paper),
-            ``"learn"`` or ``"none"`` (docs/aco.md).
+            classical and the fused planners: ``"seen"``), ``"unvisited"``, ``"prior"`` (beyond
+            the paper), ``"learn"`` or ``"none"`` (the paper's loop; docs/aco.md).
         prior_radius: Chebyshev radius around the agent of the window cells whose phi is
             evaluated per replan; ``None`` (default, the paper) = every cell an ant can reach,
             0 = the agent's cell only (beyond the paper).
