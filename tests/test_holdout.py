@@ -16,7 +16,7 @@ from imipath.data.holdout import (
     map_key,
     window_hashes,
 )
-from imipath.errors import ConfigError
+from imipath.errors import ConfigError, QueryError
 
 
 def _brute_force(maps: list[np.ndarray], grid: np.ndarray) -> bool:
@@ -101,3 +101,22 @@ def test_procedural_training_maps_are_train_maps_by_content() -> None:
         for j in range(30):
             inst, _ = draw_instance(config, split, 0, j)
             assert content_split(map_key(inst.grid)) == split
+
+
+def test_transpath_samples_come_from_training_content() -> None:
+    from imipath.data import transpath
+    from imipath.data.sources import HELDOUT_GROUPS
+
+    assert training_families() == transpath.FAMILIES
+    held_out = set(HELDOUT_FAMILIES) | set(HELDOUT_GROUPS)
+    for split in ("train", "val"):
+        for i in range(40):
+            rng = np.random.default_rng([transpath.DATA_SEED_TAG, 0, i])
+            try:
+                grid, _, _, source = transpath.draw_sample(rng, split, None)
+            except QueryError:  # no query placed on this map: the dataset draws again
+                continue
+            family, side = source.split("/")
+            assert family not in held_out
+            n = int(side)
+            assert content_split(map_key(grid[:n, :n])) == split
