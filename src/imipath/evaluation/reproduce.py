@@ -14,6 +14,7 @@ Output folder ``DIR``:
   memory, cadence and recovery rule), paired per instance (:mod:`imipath.evaluation.fair`).
 - ``plots/*.png``: APL, time, explored nodes and SR per scale for the main methods.
 - ``results.md``: all of it in one page, with the command, commit, model checksum and wall time.
+- ``wall.json``: the wall time of every call into the folder (a resumed run reports the sum).
 """
 
 from __future__ import annotations
@@ -28,7 +29,7 @@ from importlib import resources
 from pathlib import Path
 
 from imipath import __version__
-from imipath.errors import ConfigError
+from imipath.errors import ConfigError, ImipathError
 from imipath.evaluation.builders import load_suite
 from imipath.evaluation.experiments import (
     PAPER_TABLES,
@@ -51,7 +52,7 @@ from imipath.evaluation.tables import (
     table_rows,
 )
 from imipath.extras import require_extra
-from imipath.files import atomic_write
+from imipath.files import atomic_write, read_json, write_json
 from imipath.parallel import Executor, session
 from imipath.planners import available_planners
 from imipath.registry import parse_spec
@@ -154,7 +155,36 @@ def run_all(
             if suites[b.suite].params.get("seen")
         ]
     rep.wall_s = time.perf_counter() - t0
+    rep.walls = _record_wall(out, rep.wall_s)
     return rep
+
+
+WALL_FILE = "wall.json"
+"""Per output folder: the wall time of every reproduction call that wrote it (resumes add)."""
+
+
+def _record_wall(out: Path, wall_s: float) -> list[float]:
+    """Append ``wall_s`` to ``out/wall.json``; every call's wall time so far, in order."""
+    path = out / WALL_FILE
+    walls: list[float] = []
+    if path.is_file():
+        try:
+            walls = [float(w) for w in read_json(path).get("walls_s", [])]
+        except (ImipathError, TypeError, ValueError):
+            walls = []  # an unreadable record starts again; the rows themselves are kept
+    walls.append(round(wall_s, 1))
+    out.mkdir(parents=True, exist_ok=True)
+    write_json(path, {"walls_s": walls})
+    return walls
+
+
+def _wall_line(rep: Reproduction) -> str:
+    """``wall time 24.8 min``; after resumes, the sum over the calls and this call's share."""
+    walls = rep.walls or [rep.wall_s]
+    line = f"wall time {sum(walls) / 60:.1f} min"
+    if len(walls) > 1:
+        line += f" over {len(walls)} calls into this folder (this one: {walls[-1] / 60:.1f} min)"
+    return line
 
 
 def _read(path: Path, suite: Suite) -> list[InstanceRecord]:
@@ -242,7 +272,7 @@ def write_outputs(
         f"- Command: `{command}`",
         f"- imipath {__version__}, commit `{git_commit() or 'unknown'}`",
         f"- Models: {models}",
-        f"- Instances per suite: {n}; wall time {rep.wall_s / 60:.1f} min",
+        f"- Instances per suite: {n}; {_wall_line(rep)}",
         "",
     ]
     if rep.skipped:

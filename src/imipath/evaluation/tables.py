@@ -34,7 +34,9 @@ class Reproduction:
             a training map (``params["seen"]``), summarised over the other instances only.
         records: per suite, every instance record that ran (for paired comparisons).
         skipped: human-readable reasons for every block or planner that did not run.
-        wall_s: wall time of the whole reproduction (s).
+        wall_s: wall time of this call (s).
+        walls: wall time (s) of every call that wrote the folder, this one last (a call killed
+            before its end leaves its rows, which the next call keeps, but not its time).
         out_dir: the output folder.
     """
 
@@ -43,6 +45,7 @@ class Reproduction:
     records: dict[str, list[InstanceRecord]] = field(default_factory=dict)
     skipped: list[str] = field(default_factory=list)
     wall_s: float = 0.0
+    walls: list[float] = field(default_factory=list)
     out_dir: Path = Path(".")
 
 
