@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import csv
+import json
 from pathlib import Path
 
 import pytest
@@ -145,8 +146,12 @@ def test_reproduce_end_to_end_quick(tmp_path: Path) -> None:
     ]
     # A rerun resumes: nothing is recomputed, so the rows stay identical.
     before = (tmp_path / "runs" / "small" / "astar_local" / "instances.csv").read_text()
-    reproduce(tmp_path, quick=True, workers=1, tables=(table,), command="test")
+    again, page = reproduce(tmp_path, quick=True, workers=1, tables=(table,), command="test")
     assert (tmp_path / "runs" / "small" / "astar_local" / "instances.csv").read_text() == before
+    # the wall time of a resumed folder is the sum over its calls, this call's share named
+    walls = json.loads((tmp_path / "wall.json").read_text())["walls_s"]
+    assert len(walls) == 2 and walls[-1] == round(again.wall_s, 1)
+    assert f"over 2 calls into this folder (this one: {walls[-1] / 60:.1f} min)" in page.read_text()
     assert "astar_local" in table_markdown(table, rep.tables["tab_astar"])
     assert table_latex(table, rep.tables["tab_astar"]).count(r"\\") >= 3
 

@@ -184,3 +184,17 @@ def test_cli_bench(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["bench", "--suite", "nope", "--planners", "astar_global", "--out", "x"]) == 2
     assert "unknown suite" in capsys.readouterr().err
     assert main(["bench", "--suite", "fov"]) == 2
+
+
+def test_a_small_run_stays_in_this_process(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    from imipath.evaluation import runner
+
+    def no_pool(*args: object, **kwargs: object) -> None:
+        raise AssertionError("a run of at most IN_PROCESS_ROWS rows started worker processes")
+
+    monkeypatch.setattr(runner, "run_unordered", no_pool)
+    small, pair = load_suite("small"), ["astar_global", "astar_local"]
+    run_bench(small.head(runner.IN_PROCESS_ROWS // 2), pair, tmp_path / "small", workers=2)
+    assert len(read_instances(tmp_path / "small" / "instances.csv")) == runner.IN_PROCESS_ROWS
+    with pytest.raises(AssertionError, match="worker processes"):
+        run_bench(small.head(runner.IN_PROCESS_ROWS // 2 + 1), pair, tmp_path / "big", workers=2)

@@ -55,6 +55,11 @@ FLUSH_EVERY_S = 3.0
 FLUSH_EVERY_ROWS = 200
 """... and after this many new rows."""
 
+IN_PROCESS_ROWS = 12
+"""A local run of at most this many rows runs in this process whatever ``workers`` says:
+starting worker processes (imports, compiled kernels, the network) costs more than they save
+(``imipath reproduce --quick``: 10 rows per run, 2.3x faster in process)."""
+
 RESULT_FILES = ("instances.csv", "summary.csv", "summary.md", "config.json")
 """The files a run writes (and ``restart`` removes)."""
 
@@ -325,7 +330,8 @@ def run_bench(
         planners: specs (text, or parsed by :func:`~imipath.planners.planner_spec`), in table
             order.
         out_dir: the output folder (created when missing); see the module docstring.
-        workers: processes; 1 runs in this process.
+        workers: processes; 1 (or a run of at most :data:`IN_PROCESS_ROWS` rows) runs in this
+            process.
         reference: the planner the others are marked against (APL_p), or None.
         planner_options: per-planner options, ``{name: {option: value}}``
             (see :func:`shared_options`).
@@ -424,7 +430,8 @@ def _execute(
     try:
         if not todo:
             return
-        if workers == 1 and (executor is None or executor.kind == "local"):
+        local = executor is None or executor.kind == "local"
+        if local and (workers == 1 or len(todo) <= IN_PROCESS_ROWS):
             previous = _torch_one_thread()
             try:
                 _init_worker(suite.name, suite.instances, planners, warmup)
