@@ -5,6 +5,10 @@ Static planners run on the stored suites ``fov`` and ``large``, the dynamic plan
 first ``--limit`` instances (default 20). A row keeps every field but the wall times, so two
 dumps of the same code are equal; a refactor that changes no behaviour leaves them equal.
 
+A dump made before the scene suites ran through the benchmark runner holds the dynamic rows in
+their old form (``apl``, ``explored``, ``collisions``, ...) and the static rows without ``waits``;
+:func:`compare` reads such rows in the runner's form and compares the fields both forms have.
+
     python benchmarks/rows_identical.py --out /tmp/rows_before.json
     python benchmarks/rows_identical.py --compare /tmp/rows_before.json /tmp/rows_after.json
 """
@@ -27,7 +31,7 @@ TIME_FIELDS = frozenset({"time_s", "time_per_step_s"})
 """Row fields left out: wall-clock times differ between any two runs."""
 
 
-def _static_rows(suite_name: str, planners: list[str], limit: int, out: Path) -> list[dict]:
+def _rows(suite_name: str, planners: list[str], limit: int, out: Path) -> list[dict]:
     from imipath.evaluation.builders import load_suite
     from imipath.evaluation.runner import read_instances, run_bench
 
@@ -35,10 +39,23 @@ def _static_rows(suite_name: str, planners: list[str], limit: int, out: Path) ->
     return [r.to_row() for r in read_instances(out / "instances.csv")]
 
 
-def _dynamic_rows(planners: list[str], limit: int, out: Path) -> list[dict]:
-    from imipath.evaluation.dynamic import load_dynamic_suite, run_dynamic
-
-    return run_dynamic(load_dynamic_suite()[:limit], planners, out, restart=True)
+def _runner_form(row: dict[str, Any]) -> dict[str, Any]:
+    """A row of an older dump in the runner's form (cells as ``instances.csv`` writes them)."""
+    if "apl" not in row:
+        return row if "waits" in row else {**row, "waits": "0"}
+    cells = {
+        "suite": row["suite"],
+        "instance": str(row["index"]),
+        "planner": row["planner"],
+        "status": row["status"],
+        "length": repr(float(row["apl"])),
+        "expansions": str(row["explored"]),
+        "steps": str(row["steps"]),
+        "waits": str(row["waits"]),
+    }
+    if (row["status"] == "collision") != bool(row["collisions"]):
+        cells["status"] += " (collisions disagree)"
+    return cells
 
 
 def _key(row: dict[str, Any]) -> str:
@@ -52,27 +69,31 @@ def dump(limit: int, planners: list[str] | None) -> dict[str, dict[str, Any]]:
     dynamic = [n for n in names if n.startswith("dynamic_")]
     rows: dict[str, dict[str, Any]] = {}
     with tempfile.TemporaryDirectory() as tmp:
-        for suite in STATIC_SUITES if static else ():
+        runs = [(suite, static) for suite in STATIC_SUITES if static]
+        runs += [(DYNAMIC_SUITE, dynamic)] if dynamic else []
+        for suite, names in runs:
             t0 = time.perf_counter()
-            for row in _static_rows(suite, static, limit, Path(tmp) / suite):
+            for row in _rows(suite, names, limit, Path(tmp) / suite):
                 rows[_key(row)] = {k: v for k, v in row.items() if k not in TIME_FIELDS}
             print(f"{suite}: {time.perf_counter() - t0:.0f} s", file=sys.stderr)
-        if dynamic:
-            t0 = time.perf_counter()
-            for row in _dynamic_rows(dynamic, limit, Path(tmp) / DYNAMIC_SUITE):
-                row = {"suite": DYNAMIC_SUITE, "instance": row["index"], **row}
-                rows[_key(row)] = {k: v for k, v in row.items() if k not in TIME_FIELDS}
-            print(f"{DYNAMIC_SUITE}: {time.perf_counter() - t0:.0f} s", file=sys.stderr)
     return rows
 
 
 def compare(a: dict[str, Any], b: dict[str, Any], *, subset: bool = False) -> int:
     """Print the rows that differ or exist on one side only; the exit code (0: all identical).
 
+    Rows are compared on the fields both have (see the module docstring).
     With ``subset``, B may hold fewer instances (a smaller ``--limit``): A's rows missing from B
     are counted, not failed.
     """
-    differ = [k for k in sorted(a.keys() & b.keys()) if a[k] != b[k]]
+    a = {k: _runner_form(v) for k, v in a.items()}
+    b = {k: _runner_form(v) for k, v in b.items()}
+    differ = [
+        k
+        for k in sorted(a.keys() & b.keys())
+        if any(a[k][f] != b[k][f] for f in a[k].keys() & b[k].keys())
+        or not ({"suite", "planner", "status", "length"} <= a[k].keys() & b[k].keys())
+    ]
     skipped = len(a.keys() - b.keys()) if subset else 0
     only = sorted(b.keys() - a.keys()) if subset else sorted(a.keys() ^ b.keys())
     for k in differ:

@@ -13,7 +13,6 @@ from imipath.evaluation.dynamic import (
     SCENARIOS,
     build_dynamic_suite,
     load_dynamic_suite,
-    reproduce_dynamic,
     scenes_checksum,
 )
 from imipath.grid.scene import read_scene, scene_to_dict
@@ -82,14 +81,16 @@ def test_bench_dynamic_writes_the_table_and_resumes(
 ) -> None:
     argv = ["bench", "--suite", "dynamic", "--planners", f"{UNIFORM},dynamic_oracle",
             "--out", str(tmp_path), "--limit", "3"]  # fmt: skip
-    code, out, _ = run_cli(capsys, *argv)
-    assert code == 0 and "dynamic_oracle" in out and "SR(%)" in out
-    rows = (tmp_path / "instances.jsonl").read_text().splitlines()
-    assert len(rows) == 6
-    summary = json.loads((tmp_path / "summary.json").read_text())
-    assert [s["n"] for s in summary] == [3, 3] and summary[1]["apl_ratio"] == 1.0
-    code, out2, _ = run_cli(capsys, *argv)  # resumes: the rows are kept, not run again
-    assert code == 0 and (tmp_path / "instances.jsonl").read_text().splitlines() == rows
+    code, out, _ = run_cli(capsys, *argv, "--reference", "dynamic_oracle")
+    assert code == 0 and "dynamic_oracle" in out and "SR(%)" in out and "Collisions" in out
+    rows = (tmp_path / "instances.csv").read_text().splitlines()
+    assert len(rows) == 7 and rows[0].endswith(",waits")
+    summary = (tmp_path / "summary.csv").read_text().splitlines()
+    assert len(summary) == 3 and summary[0].endswith(",collisions,waits_mean")
+    code, out2, _ = run_cli(capsys, *argv, "--reference", "dynamic_oracle")  # resumes
+    assert code == 0 and (tmp_path / "instances.csv").read_text().splitlines() == rows
+    code, out, _ = run_cli(capsys, "bench", "--list")
+    assert code == 0 and "dynamic" in out and "crossing" in out
 
 
 def test_shipped_scenarios_are_the_examples() -> None:
@@ -123,10 +124,18 @@ def test_a_modified_suite_is_refused(tmp_path: Path) -> None:
 
 
 def test_reproduce_writes_table4_next_to_the_paper(tmp_path: Path) -> None:
-    page = reproduce_dynamic(
-        tmp_path, planners=("dynamic_imipath_astar_local", "dynamic_oracle"), limit=2
-    )
+    import dataclasses
+
+    pytest.importorskip("matplotlib")
+    from imipath.evaluation.experiments import DYNAMIC_TABLE
+    from imipath.evaluation.reproduce import reproduce
+
+    planners = ("dynamic_imipath_astar_local", "dynamic_oracle")
+    blocks = tuple(dataclasses.replace(b, planners=planners) for b in DYNAMIC_TABLE.blocks[:3])
+    table = dataclasses.replace(DYNAMIC_TABLE, blocks=blocks)
+    _, page = reproduce(tmp_path, quick=True, workers=1, tables=(table,))
     text = page.read_text()
     assert "Scenario3" in text and "14.828" in text and "13.071" in text
+    assert "| Collisions | Waits |" in (tmp_path / "tables" / "tab_dynamic.md").read_text()
     assert read_scene(SCENES / "crossing.json").name == "crossing"
-    shutil.rmtree(tmp_path / "suite")
+    shutil.rmtree(tmp_path / "runs")

@@ -909,75 +909,28 @@ def test_out_onto_a_regular_file_says_so(
     assert f"{blocker} is a file, not a folder" in one_error_line(err)
 
 
-# --- the dynamic suite's rows and summary -------------------------------------------------------
+# --- a scene suite's rows: the runner's rows, resumable ------------------------------------------
 
 
-@pytest.fixture()
-def dynamic_run(tmp_path: Path) -> tuple[Path, list]:
-    """One oracle row on the crossing scene, in ``tmp_path/dyn``."""
-    from imipath.evaluation.dynamic import run_dynamic
-    from imipath.grid.scene import read_scene
+def test_scene_suite_rows_are_the_runners_and_resume(tmp_path: Path) -> None:
+    from imipath.evaluation.runner import read_instances, run_bench
 
-    scenes = [read_scene(SCENES / "crossing.json")]
-    run_dynamic(scenes, ["dynamic_oracle"], tmp_path / "dyn")
-    return tmp_path / "dyn", scenes
-
-
-JSONL_EDITS = {
-    "duplicate": (lambda line: f"{line}\n{line}\n", "repeats an earlier row"),
-    "negative": (lambda line: line.replace('"steps": ', '"steps": -') + "\n", "not a finite"),
-    "other-planner": (
-        lambda line: line.replace("dynamic_oracle", "dynamic_stapnet") + "\n",
-        "is not run here",
-    ),
-    "non-utf8": (lambda line: f"{line}\n\udcff\n", "not UTF-8"),
-    "not-a-row": (lambda line: "[1, 2]\n", "not a row"),
-}
-
-
-@pytest.mark.parametrize("case", sorted(JSONL_EDITS))
-def test_dynamic_resume_refuses_rows_it_cannot_trust(
-    dynamic_run: tuple[Path, list], case: str
-) -> None:
-    from imipath.evaluation.dynamic import run_dynamic
-
-    out, scenes = dynamic_run
-    log = out / "instances.jsonl"
-    edit, message = JSONL_EDITS[case]
-    log.write_bytes(edit(log.read_text().strip()).encode("utf-8", "surrogateescape"))
-    before = log.read_bytes()
-    with pytest.raises(ConfigError, match=message) as caught:
-        run_dynamic(scenes, ["dynamic_oracle"], out)
-    assert f"delete {out} or pass a new --out" in str(caught.value)
-    assert log.read_bytes() == before
-
-
-def test_dynamic_resume_drops_a_torn_last_line(dynamic_run: tuple[Path, list]) -> None:
-    from imipath.evaluation.dynamic import run_dynamic
-
-    out, scenes = dynamic_run
-    log = out / "instances.jsonl"
-    row = log.read_text().strip()
-    log.write_text(row[:25])
-    rows = run_dynamic(scenes, ["dynamic_oracle"], out)
-    assert log.read_text() == json.dumps(rows[0]) + "\n"
-
-
-def test_dynamic_summary_json_holds_null_not_nan(
-    dynamic_run: tuple[Path, list], tmp_path: Path
-) -> None:
-    from imipath.evaluation.dynamic import run_dynamic, summarize_dynamic, write_rows
-
-    out, scenes = dynamic_run
-    summary = summarize_dynamic(run_dynamic(scenes, ["dynamic_oracle"], out))
-    assert np.isnan(summary[0]["apl_sd"])  # one solved scene: no SD
-    write_rows(tmp_path, "summary", summary)
-
-    def refuse(token: str) -> None:
-        raise AssertionError(f"{token} is not JSON")
-
-    rows = json.loads((tmp_path / "summary.json").read_text(), parse_constant=refuse)
-    assert rows[0]["apl_sd"] is None and rows[0]["apl_mean"] == summary[0]["apl_mean"]
+    out = tmp_path / "dyn"
+    planners = ["imipath_astar_local@model=uniform", "dynamic_oracle"]
+    summary = run_bench("crossing", planners, out, reference="dynamic_oracle")
+    rows = read_instances(out / "instances.csv")
+    assert [r.planner for r in rows] == [
+        "dynamic_imipath_astar_local@model=uniform",
+        "dynamic_oracle",
+    ]
+    assert rows[0].solved and rows[0].waits >= 1 and rows[1].waits == 1
+    assert summary.scenes and "| Collisions | Waits |" in (out / "summary.md").read_text()
+    assert np.isnan(summary.rows[0].apl_sd)  # one solved scene: no SD
+    before = (out / "instances.csv").read_bytes()
+    run_bench("crossing", planners, out, reference="dynamic_oracle")  # resumes: nothing reruns
+    assert (out / "instances.csv").read_bytes() == before
+    with pytest.raises(ConfigError, match="not a planner of dynamic scenes"):
+        run_bench("crossing", ["dynamic_oracle", "wastar_cf"], tmp_path / "bad")
 
 
 # --- ablation run folders: a damaged training state ---------------------------------------------

@@ -11,6 +11,7 @@ from imipath.evaluation.experiments import (
     BENCHMARKS,
     BEYOND_PAPER,
     DETERMINISTIC_MODEL,
+    DYNAMIC_TABLE,
     GENERATED_TABLES,
     PAPER_TABLES,
     SCALES,
@@ -40,13 +41,11 @@ def test_every_paper_row_has_a_counterpart_or_a_reason(tables: tuple[TableSpec, 
     published = paper_results()
     ours = {
         (t.key, SCALES[b.suite], paper_method(t.key, p))
-        for t in tables
+        for t in (*tables, DYNAMIC_TABLE)
         for b in t.blocks
         for p in b.planners
     }
     for table, scale, method in published:
-        if table == "tab:dynamic":
-            continue  # dynamic scenes come with the STOP action
         assert (table, scale, method) in ours, (table, scale, method)
 
 

@@ -61,11 +61,6 @@ def _list(data_dir: str | None) -> str:
         spec = suite_spec(name)
         where = data if spec.needs_data else "stored"
         lines.append(f"{name:<{width}}  v{spec.version}  {where:<12}  {spec.description}")
-    from imipath.evaluation.dynamic import DYNAMIC_SUITE, DYNAMIC_SUITE_VERSION, SUITE_DESCRIPTION
-
-    lines.append(
-        f"{DYNAMIC_SUITE:<{width}}  v{DYNAMIC_SUITE_VERSION}  {'stored':<12}  {SUITE_DESCRIPTION}"
-    )
     state = "found" if folder.is_dir() else "not found: pass --data-dir DIR"
     lines.append(f"(data suites are built from the data folder {folder}: {state})")
     return "\n".join(lines)
@@ -82,10 +77,6 @@ def run(args: argparse.Namespace) -> int:
         print(_list(args.data_dir))
         return EXIT_OK
     require_options(args, "bench", ("suite", "planners", "out"), " (or --list to see the suites)")
-    if args.suite == "dynamic":
-        from imipath.cli.dynamic import run_bench_dynamic
-
-        return run_bench_dynamic(args)
     planners = [planner_spec(p.strip()) for p in args.planners.split(",") if p.strip()]
     suite = load_suite(args.suite, data_dir=args.data_dir)
     if args.limit is not None:

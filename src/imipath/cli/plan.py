@@ -88,9 +88,7 @@ def run(args: argparse.Namespace) -> int:
         print(options_help(args.planner))
         return EXIT_OK
     if args.scene:
-        from imipath.cli.dynamic import run_scene_plan
-
-        return run_scene_plan(args)
+        return _run_scene(args)
     if args.map is None or args.start is None or args.goal is None:
         raise QueryError("plan needs --map PATH, --start R,C and --goal R,C")
     if args.plot:
@@ -135,4 +133,46 @@ def run(args: argparse.Namespace) -> int:
         for path in (args.plot, args.animate):
             if path:
                 print(f"wrote {path}")
+    return EXIT_OK if result.solved else EXIT_NOT_SOLVED
+
+
+def _dynamic_options(args: argparse.Namespace) -> dict[str, object]:
+    """The command line's planner options that dynamic planners take (the scene sets the
+    corner rule)."""
+    opts = planner_options(args)
+    del opts["corner_cutting"]
+    return opts
+
+
+def _run_scene(args: argparse.Namespace) -> int:
+    """``imipath plan --scene F``: one episode in a scene file (exit 0 solved, 3 not, 2 bad)."""
+    from imipath.cli.exit_codes import EXIT_NOT_SOLVED, EXIT_OK
+    from imipath.grid.scene import read_scene
+    from imipath.planners import make_planner
+    from imipath.planners.base import warm_up
+    from imipath.planners.dynamic.planners import scene_planner_spec
+
+    scene = read_scene(args.scene)
+    planner = make_planner(scene_planner_spec(args.planner), **_dynamic_options(args))
+    warm_up(planner)
+    if args.animate:
+        from imipath.viz.dynamic import animate_scene
+
+        result = animate_scene(
+            planner, scene, args.animate, rng=args.seed, progress=frame_progress(args)
+        )
+    else:
+        result = planner.plan_scene(scene, rng=args.seed)  # type: ignore[attr-defined]
+    if args.json:
+        print(json.dumps(result.to_dict()))
+    else:
+        info = result.info
+        print(
+            f"{result.planner}: {result.status.value}  length {result.length:.4f}  "
+            f"steps {result.steps}  waits {info.get('waits', 0)}  "
+            f"collisions {info.get('collisions', 0)}  expansions {result.expansions}  "
+            f"time {result.time_s * 1e3:.3f} ms"
+        )
+        if args.animate:
+            print(f"wrote {args.animate}")
     return EXIT_OK if result.solved else EXIT_NOT_SOLVED

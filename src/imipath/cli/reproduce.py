@@ -56,13 +56,19 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 def select_tables(spec: str) -> tuple[TableSpec, ...]:
     """The tables named by ``--tables``."""
     from imipath.errors import ConfigError
-    from imipath.evaluation.experiments import CLASSICAL_TABLE, GENERATED_TABLES, PAPER_TABLES
+    from imipath.evaluation.experiments import (
+        CLASSICAL_TABLE,
+        DYNAMIC_TABLE,
+        GENERATED_TABLES,
+        PAPER_TABLES,
+    )
 
     sets = {
         "paper": PAPER_TABLES,
         "generated": GENERATED_TABLES,
         "classical": (CLASSICAL_TABLE,),
-        "all": (*PAPER_TABLES, *GENERATED_TABLES, CLASSICAL_TABLE),
+        "dynamic": (DYNAMIC_TABLE,),
+        "all": (*PAPER_TABLES, *GENERATED_TABLES, CLASSICAL_TABLE, DYNAMIC_TABLE),
     }
     if spec in sets:
         return tuple(sets[spec])
@@ -106,10 +112,6 @@ def run(args: argparse.Namespace) -> int:
     from imipath.cli.exit_codes import EXIT_OK
     from imipath.evaluation.reproduce import reproduce
 
-    if args.tables == "dynamic":
-        from imipath.cli.dynamic import run_reproduce_dynamic
-
-        return run_reproduce_dynamic(args)
     tables = select_tables(args.tables)
     if args.suites:
         tables = only_suites(tables, [n.strip() for n in args.suites.split(",") if n.strip()])

@@ -39,9 +39,17 @@ BENCHMARKS: dict[str, dict[str, str]] = {
 """Benchmark -> scale key -> suite. ``paper``: the paper's protocol, maps cut from the public
 datasets' test splits; ``generated``: our procedural families (a second benchmark, with 64x64)."""
 
+SCENARIO_LABELS: dict[str, str] = {
+    "congestion_low": "Scenario1",
+    "congestion_high": "Scenario2",
+    "crossing": "Scenario3",
+    "dynamic": "dynamic suite",
+}
+"""Scene suite -> its label in Table 4 (the paper's three scenarios, and our suite)."""
+
 SCALES: dict[str, str] = {
     suite: SCALE_LABELS[scale] for scales in BENCHMARKS.values() for scale, suite in scales.items()
-}
+} | SCENARIO_LABELS
 """Suite name -> scale label of the paper's tables."""
 
 DETERMINISTIC_MODEL = "paper_astar"
@@ -95,8 +103,10 @@ ABLATION_METHODS: dict[str, dict[str, str]] = {
         with_model("imipath_pfaco_v1", _P): "ImiPath_PFACO_HybridV1",
         with_model("imipath_pfaco", _P): "ImiPath_PFACO_HybridV2",
     },
+    "tab:dynamic": {"dynamic_imipath_astar_local": "ImiPath"},
 }
-"""Per ablation table: our planner spec -> the paper's row name (tables 5 and 6)."""
+"""Per table with its own row names: our planner spec -> the paper's row name (tables 5 and 6,
+and Table 4, where only ImiPath has published numbers)."""
 
 NOT_REPRODUCED: dict[str, str] = {}
 """Paper rows without a counterpart here, with the reason."""
@@ -153,13 +163,14 @@ class TableSpec:
     ratios: tuple[tuple[str, str], ...] = ()
     """(ImiPath planner, baseline) pairs whose ratios the side-by-side table reports."""
     benchmark: str = "paper"
-    """The suites it runs on (a key of :data:`BENCHMARKS`, or ``"classical"``)."""
+    """The suites it runs on (a key of :data:`BENCHMARKS`, ``"classical"`` or ``"dynamic"``)."""
 
     @property
     def slug(self) -> str:
         """File-name stem of its outputs: ``tab_astar``, ``tab_astar__generated``."""
         stem = self.key.replace(":", "_")
-        return stem if self.benchmark in ("paper", "classical") else f"{stem}__{self.benchmark}"
+        own = ("paper", "classical", "dynamic")
+        return stem if self.benchmark in own else f"{stem}__{self.benchmark}"
 
 
 def _blocks(
@@ -298,6 +309,29 @@ CLASSICAL_TABLE = TableSpec(
     benchmark="classical",
 )
 """Our table of the classical planners on every generated suite and the MovingAI suites."""
+
+
+DYNAMIC_ORACLE = "dynamic_oracle"
+DYNAMIC_PLANNERS: tuple[str, ...] = (
+    "dynamic_imipath_astar_local",
+    "dynamic_imipath_astar_local@model=uniform",
+    "dynamic_astar_local",
+    "dynamic_dstar_lite",
+    "dynamic_stapnet",
+    DYNAMIC_ORACLE,
+)
+"""The planners of Table 4, ImiPath first, the oracle (full knowledge) last. The second row is
+ImiPath's search, escape rule and prediction with a uniform prior (the prior term is then 0):
+the like-for-like baseline of the prior, beyond the paper."""
+
+DYNAMIC_TABLE = TableSpec(
+    key="tab:dynamic",
+    caption="Table 4: dynamic scenes, the paper's three scenarios (one episode each) and the "
+    "dynamic suite; marks against the oracle (full knowledge)",
+    blocks=_blocks(tuple(SCENARIO_LABELS), DYNAMIC_PLANNERS, DYNAMIC_ORACLE, True),
+    benchmark="dynamic",
+)
+"""Table 4 on the scene suites, run by the same runner as every other table."""
 
 
 def paper_method(table: str, planner: str) -> str | None:

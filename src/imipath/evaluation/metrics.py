@@ -8,6 +8,7 @@ Aggregation rules:
   summed over every replan) over all instances, solved or not: effort spent on a failure counts.
 - SR: solved instances / instances, in percent.
 - Steps and turns (direction changes along the path) over the solved instances.
+- Collisions (episodes that ended in one) and waits (STOP actions, mean) over all instances.
 """
 
 from __future__ import annotations
@@ -36,17 +37,31 @@ INSTANCE_COLUMNS: tuple[str, ...] = (
     "steps",
     "turns",
     "replans",
+    "waits",
 )
 """Columns of ``instances.csv``, in order."""
+
+LEGACY_COLUMNS: tuple[str, ...] = INSTANCE_COLUMNS[:-1]
+"""The columns before ``waits`` (a file with this header reads with ``waits`` 0)."""
 
 
 def count_turns(path: Sequence[Cell]) -> int:
     """Direction changes along a path: consecutive moves with different move indices.
 
-    A straight path has 0 turns; a path of fewer than three cells has 0 turns.
+    A straight path has 0 turns; a path of fewer than three cells has 0 turns. Waits (a cell
+    repeated, in a timed path) are no move and are skipped.
     """
-    moves = [move_index(b[0] - a[0], b[1] - a[1]) for a, b in zip(path[:-1], path[1:], strict=True)]
+    moves = [
+        move_index(b[0] - a[0], b[1] - a[1])
+        for a, b in zip(path[:-1], path[1:], strict=True)
+        if a != b
+    ]
     return sum(1 for m0, m1 in zip(moves[:-1], moves[1:], strict=True) if m0 != m1)
+
+
+def count_waits(path: Sequence[Cell]) -> int:
+    """Waits along a timed path: steps that stay in their cell (0 for a path of moves)."""
+    return sum(1 for a, b in zip(path[:-1], path[1:], strict=True) if a == b)
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -58,12 +73,14 @@ class InstanceRecord:
         instance: instance index in the suite.
         planner: planner name.
         status: a :class:`~imipath.planners.result.Status` value (``"solved"``, ...).
-        length: length of the returned path or executed trajectory (cells).
-        time_s: wall time of the query (s).
+        length: length of the returned path or executed trajectory (cells; waits add 0).
+        time_s: wall time of the query (s); for an episode in a scene, the planning time
+            (the planner's decisions, the simulation aside).
         expansions: node expansions, summed over replans.
         steps: moves executed.
         turns: direction changes along the path.
         replans: local searches run (0 for a global search).
+        waits: STOP actions taken (episodes in scenes; 0 elsewhere).
     """
 
     suite: str
@@ -76,6 +93,7 @@ class InstanceRecord:
     steps: int
     turns: int
     replans: int
+    waits: int = 0
 
     @property
     def key(self) -> tuple[str, int, str]:
@@ -98,11 +116,12 @@ class InstanceRecord:
             planner=planner,
             status=Status(result.status).value,
             length=float(result.length),
-            time_s=float(result.time_s),
+            time_s=float(result.info.get("plan_time_s", result.time_s)),
             expansions=int(result.expansions),
             steps=int(result.steps),
             turns=count_turns(result.path),
             replans=int(result.replans),
+            waits=count_waits(result.path),
         )
 
     def to_row(self) -> dict[str, str]:
@@ -125,6 +144,8 @@ class InstanceRecord:
                 :meth:`problem`).
         """
         cells = {name: row.get(name) for name in INSTANCE_COLUMNS}
+        if "waits" not in row:  # a file of the columns before waits
+            cells["waits"] = "0"
         extra = row.get(None) or ()  # type: ignore[call-overload]
         if extra or None in cells.values():
             given = sum(cell is not None for cell in cells.values()) + len(extra)
@@ -141,7 +162,7 @@ class InstanceRecord:
     def problem(self) -> str:
         """What makes this record impossible (``""``: nothing): a negative instance or count,
         or a length or time that is not a finite number >= 0."""
-        for name in ("instance", "expansions", "steps", "turns", "replans"):
+        for name in ("instance", "expansions", "steps", "turns", "replans", "waits"):
             if not 0 <= getattr(self, name) <= INT_MAX:
                 return f"{name} {short_repr(getattr(self, name))} is not a count >= 0"
         for name in ("length", "time_s"):
@@ -165,6 +186,7 @@ _PARSE: dict[str, Any] = {
     "steps": int,
     "turns": int,
     "replans": int,
+    "waits": int,
 }
 """How each column of ``instances.csv`` is read."""
 
@@ -186,6 +208,8 @@ class PlannerMetrics:
         explored_sd: SD of node expansions, ``ddof = 1``.
         steps_mean: mean executed moves over successes.
         turns_mean: mean direction changes over successes.
+        collisions: instances that ended in a collision (scenes).
+        waits_mean: mean STOP actions per instance (scenes).
         apl_p: significance mark against the reference (see :mod:`imipath.evaluation.stats`).
     """
 
@@ -201,6 +225,8 @@ class PlannerMetrics:
     explored_sd: float
     steps_mean: float
     turns_mean: float
+    collisions: int = 0
+    waits_mean: float = 0.0
     apl_p: str = ""
 
 
@@ -243,4 +269,6 @@ def summarize(records: Sequence[InstanceRecord]) -> PlannerMetrics:
         explored_sd=_sd(explored),
         steps_mean=_mean([float(r.steps) for r in wins]),
         turns_mean=_mean([float(r.turns) for r in wins]),
+        collisions=sum(r.status == Status.COLLISION.value for r in records),
+        waits_mean=_mean([float(r.waits) for r in records]),
     )

@@ -31,10 +31,12 @@ def plot_scales(rep: Reproduction, out_dir: Path) -> list[Path]:
     per: dict[tuple[str, str], dict[str, PlannerMetrics]] = {}
     for summaries in rep.tables.values():
         for s in summaries:
-            if s.suite not in SCALES:
+            if SCALES.get(s.suite) not in SCALE_LABELS.values():
                 continue
             for m in s.rows:
                 per.setdefault((m.planner, _benchmark(s.suite)), {})[SCALES[s.suite]] = m
+    if not per:  # no table at the map scales (Table 4 alone)
+        return []
     labels = list(dict.fromkeys(SCALE_LABELS.values()))
     order = [x for x in labels if any(x in v for v in per.values())]
     paths = []

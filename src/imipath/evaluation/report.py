@@ -30,6 +30,8 @@ SUMMARY_COLUMNS: tuple[str, ...] = (
     "solved",
     "steps_mean",
     "turns_mean",
+    "collisions",
+    "waits_mean",
 )
 """Columns of ``summary.csv``: the paper's table, then counts and the extra metrics."""
 
@@ -44,6 +46,7 @@ class Summary:
         checksum: suite checksum.
         reference: the planner the marks compare against, or None (no marks).
         rows: per-planner metrics.
+        scenes: a scene suite's table (it shows collisions and waits too).
     """
 
     suite: str
@@ -51,6 +54,7 @@ class Summary:
     checksum: str
     reference: str | None
     rows: tuple[PlannerMetrics, ...]
+    scenes: bool = False
 
     def row(self, planner: str) -> PlannerMetrics:
         """The metrics of ``planner``.
@@ -67,17 +71,19 @@ class Summary:
         """The table in the paper's layout, with a heading line naming the suite."""
         n = max((r.n for r in self.rows), default=0)
         ref = f"; marks against {self.reference}" if self.reference else ""
+        extra = " Collisions | Waits |" if self.scenes else ""
         lines = [
             f"Suite `{self.suite}` v{self.version} ({n} instances, checksum "
             f"{self.checksum[:12]}){ref}",
             "",
-            "| Method | APL ± SD | Time(s) | SR(%) | Explored Nodes | APL_p |",
-            "|---|---|---|---|---|---|",
+            f"| Method | APL ± SD | Time(s) | SR(%) | Explored Nodes |{extra} APL_p |",
+            "|---|---|---|---|---|---|" + ("---|---|" if self.scenes else ""),
         ]
         for r in self.rows:
+            cells = f" {r.collisions} | {_num(r.waits_mean, '.1f')} |" if self.scenes else ""
             lines.append(
                 f"| {r.planner} | {_pm(r.apl_mean, r.apl_sd, 3)} | {_num(r.time_s, 'g')} | "
-                f"{_num(r.sr_pct, '.1f')} | {_pm(r.explored_mean, r.explored_sd, 2)} | "
+                f"{_num(r.sr_pct, '.1f')} | {_pm(r.explored_mean, r.explored_sd, 2)} |{cells} "
                 f"{r.apl_p} |"
             )
         return "\n".join(lines) + "\n"
@@ -109,6 +115,7 @@ def summarize_records(
     version: int,
     checksum: str,
     reference: str | None = None,
+    scenes: bool = False,
 ) -> Summary:
     """Aggregate records per planner and mark each against ``reference``.
 
@@ -117,6 +124,7 @@ def summarize_records(
         planners: table order; each must have at least one record.
         suite: suite name; version, checksum: the suite's identity.
         reference: the planner the others are tested against, or None for no marks.
+        scenes: a scene suite's records (the table shows collisions and waits).
 
     Raises:
         ConfigError: a planner without records, or a reference not among ``planners``.
@@ -149,7 +157,12 @@ def summarize_records(
             marked.append(replace(m, apl_p=mark.value))
         rows = marked
     return Summary(
-        suite=suite, version=version, checksum=checksum, reference=reference, rows=tuple(rows)
+        suite=suite,
+        version=version,
+        checksum=checksum,
+        reference=reference,
+        rows=tuple(rows),
+        scenes=scenes,
     )
 
 

@@ -176,6 +176,7 @@ def _summarize(
         version=suite.version,
         checksum=suite.checksum,
         reference=reference,
+        scenes=suite.scenes,
     )
 
 

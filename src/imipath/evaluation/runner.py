@@ -36,7 +36,7 @@ from typing import Any
 from imipath import __version__
 from imipath.errors import ConfigError
 from imipath.evaluation.builders import load_suite
-from imipath.evaluation.metrics import INSTANCE_COLUMNS, InstanceRecord
+from imipath.evaluation.metrics import INSTANCE_COLUMNS, LEGACY_COLUMNS, InstanceRecord
 from imipath.evaluation.report import Summary, summarize_records, write_summary
 from imipath.evaluation.suites import Suite, SuiteInstance
 from imipath.files import atomic_write, folder_lock, write_json
@@ -84,8 +84,29 @@ def shared_options(planners: Sequence[str | Spec], **options: Any) -> dict[str, 
 
 
 def _build_planners(
-    specs: Sequence[str | Spec], options: Mapping[str, Mapping[str, Any]] | None
+    specs: Sequence[str | Spec],
+    options: Mapping[str, Mapping[str, Any]] | None,
+    *,
+    scenes: bool = False,
 ) -> dict[str, Planner]:
+    """The planners by name; for a scene suite, each spec's dynamic counterpart
+    (:func:`~imipath.planners.dynamic.planners.scene_planner_spec`), given the options it has.
+
+    Raises:
+        ConfigError: no planner, one listed twice, options for a planner not run, an unknown
+            spec, or (scenes) a planner that cannot play a scene.
+    """
+    if scenes:
+        from imipath.planners.dynamic.planners import scene_planner_spec
+
+        renamed = {str(s): scene_planner_spec(str(s)) for s in specs}
+        specs = list(renamed.values())
+        moved: dict[str, Mapping[str, Any]] = {}
+        for key, opts in (options or {}).items():  # each keeps the options its counterpart has
+            name = renamed.get(key, key)
+            known = planner_spec(name).values() if key in renamed else None
+            moved[name] = {o: v for o, v in opts.items() if known is None or o in known}
+        options = moved
     names = [str(s) for s in specs]
     if not names:
         raise ConfigError("give at least one planner")
@@ -96,7 +117,12 @@ def _build_planners(
     stray = sorted(set(options) - set(names))
     if stray:
         raise ConfigError(f"options given for planner(s) not run: {', '.join(stray)}")
-    return {str(s): make_planner(s, **dict(options.get(str(s), {}))) for s in specs}
+    built = {str(s): make_planner(s, **dict(options.get(str(s), {}))) for s in specs}
+    if scenes:
+        bad = [n for n, p in built.items() if not callable(getattr(p, "plan_scene", None))]
+        if bad:
+            raise ConfigError(f"{', '.join(bad)}: not a planner of dynamic scenes")
+    return built
 
 
 def _describe(planner: Planner) -> dict[str, Any]:
@@ -229,7 +255,7 @@ def _trusted_rows(
 ) -> list[InstanceRecord]:
     if reader.fieldnames is None:
         raise ConfigError(f"{name} is empty: not even the header row")
-    if tuple(reader.fieldnames) != INSTANCE_COLUMNS:
+    if tuple(reader.fieldnames) not in (INSTANCE_COLUMNS, LEGACY_COLUMNS):
         raise ConfigError(
             f"{name}: the header {short_repr(','.join(reader.fieldnames))} is not "
             f"{','.join(INSTANCE_COLUMNS)}"
@@ -298,7 +324,10 @@ def _run_task(task: tuple[int, str]) -> InstanceRecord:
     index, planner_name = task
     inst: SuiteInstance = _WORKER["instances"][index]
     planner: Planner = _WORKER["planners"][planner_name]
-    result = planner.plan(inst.grid, inst.start, inst.goal, rng=inst.rng())
+    if inst.scene is not None:  # an episode in a scene suite
+        result = planner.plan_scene(inst.scene, rng=inst.rng())  # type: ignore[attr-defined]
+    else:
+        result = planner.plan(inst.grid, inst.start, inst.goal, rng=inst.rng())
     return InstanceRecord.from_result(_WORKER["suite"], inst.index, planner_name, result)
 
 
@@ -321,9 +350,11 @@ def run_bench(
     """Run ``planners`` on every instance of ``suite`` and write the result files to ``out_dir``.
 
     Args:
-        suite: a :class:`Suite` (e.g. ``load_suite("large").head(10)``) or a suite name.
+        suite: a :class:`Suite` (e.g. ``load_suite("large").head(10)``) or a suite name. The
+            instances of a scene suite (``dynamic``) are played as episodes.
         planners: specs (text, or parsed by :func:`~imipath.planners.planner_spec`), in table
-            order.
+            order; on a scene suite a static name runs as its dynamic counterpart
+            (``astar_local`` as ``dynamic_astar_local``, ``astar_global`` as ``dynamic_oracle``).
         out_dir: the output folder (created when missing); see the module docstring.
         workers: processes; 1 runs in this process.
         reference: the planner the others are marked against (APL_p), or None.
@@ -345,7 +376,7 @@ def run_bench(
         suite = load_suite(suite)
     if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
         raise ConfigError(f"workers must be a positive integer, got {workers!r}")
-    built = _build_planners(planners, planner_options)
+    built = _build_planners(planners, planner_options, scenes=suite.scenes)
     if reference is not None and reference not in built:
         raise ConfigError(f"reference {reference!r} is not one of the planners: {', '.join(built)}")
     out = Path(out_dir)
@@ -389,6 +420,7 @@ def run_bench(
             version=suite.version,
             checksum=suite.checksum,
             reference=reference,
+            scenes=suite.scenes,
         )
         write_summary(summary, out)
     return summary

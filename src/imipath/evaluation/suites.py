@@ -52,6 +52,7 @@ import numpy as np
 from imipath.errors import ConfigError, MapFormatError
 from imipath.grid.core import Cell
 from imipath.grid.generators import DATASET_FAMILIES
+from imipath.grid.scene import Scene, scene_to_dict
 from imipath.registry import Registry
 
 logger = logging.getLogger(__name__)
@@ -84,6 +85,9 @@ class SuiteInstance:
         seed: the instance's planner seed (seeds stochastic planners; ``0 .. 2**63 - 1``).
         family: the map family (generated suites) or the map's name (data suites).
         optimal: the known optimal length, where the source gives one (MovingAI rows), else None.
+        scene: the dynamic scene of a scene suite (its static map is ``grid``, its start and
+            goal are ``start`` and ``goal``), or None: the runner plays it as an episode
+            (``planner.plan_scene``) instead of a query.
     """
 
     index: int
@@ -93,6 +97,7 @@ class SuiteInstance:
     seed: int
     family: str
     optimal: float | None = None
+    scene: Scene | None = None
 
     def rng(self) -> np.random.Generator:
         """A fresh generator from the instance seed (the same in every process)."""
@@ -124,6 +129,11 @@ class Suite:
 
     def __len__(self) -> int:
         return len(self.instances)
+
+    @property
+    def scenes(self) -> bool:
+        """True for a scene suite: its instances are dynamic scenes, played as episodes."""
+        return any(inst.scene is not None for inst in self.instances)
 
     def head(self, n: int) -> Suite:
         """The suite's first ``n`` instances (same name, version and checksum).
@@ -230,6 +240,27 @@ for _row in (
         description=_spec_of_row.description,
     )  # fmt: skip
 
+SCENE_SUITES: tuple[tuple[str, int, int, float, str], ...] = (
+    ("dynamic", 40, 30, 15.0,
+     f"{SUITE_SIZE} scenes, 30x30, 2-10 moving obstacles (docs/dynamic.md)"),
+    ("congestion_low", 41, 11, 0.0, "Table 4 Scenario1: one scene, 11x11, 1 moving obstacle"),
+    ("congestion_high", 42, 11, 0.0, "Table 4 Scenario2: one scene, 11x11, 4 moving obstacles"),
+    ("crossing", 43, 11, 0.0, "Table 4 Scenario3: a patrol crosses the agent's corridor"),
+)  # fmt: skip
+"""The scene suites (name, seed index, side, start-goal distance, description): the stored
+``dynamic`` suite and Table 4's three scenarios, built by
+:func:`imipath.evaluation.dynamic.scene_suite` and run like every other suite."""
+for _name, _index, _size, _distance, _text in SCENE_SUITES:
+    SUITES.register(
+        _name,
+        partial(
+            SuiteSpec, name=_name, index=_index, kind="custom", size=_size,
+            min_distance=_distance, description=_text,
+            builder="imipath.evaluation.dynamic:scene_suite",
+        ),
+        description=_text,
+    )  # fmt: skip
+
 
 def list_suites() -> list[str]:
     """Names of all suites (stored ones first, then those built from the external data)."""
@@ -274,7 +305,8 @@ def _instance_arrays(instances: tuple[SuiteInstance, ...]) -> dict[str, np.ndarr
 
 
 def suite_checksum(instances: tuple[SuiteInstance, ...]) -> str:
-    """SHA-256 (hex) over the maps, queries, seeds and families of ``instances``, in order.
+    """SHA-256 (hex) over the maps, queries, seeds, families and scenes of ``instances``, in
+    order.
 
     Maps of different shapes are hashed with their shapes, so any suite has a checksum.
     """
@@ -285,6 +317,9 @@ def suite_checksum(instances: tuple[SuiteInstance, ...]) -> str:
         digest.update(np.packbits(grid.ravel()).tobytes())
         digest.update(np.array([*inst.start, *inst.goal, inst.seed], dtype=np.int64).tobytes())
         digest.update(inst.family.encode() + b"\0")
+        if inst.scene is not None:
+            text = json.dumps(scene_to_dict(inst.scene), sort_keys=True, separators=(",", ":"))
+            digest.update(text.encode() + b"\0")
     return digest.hexdigest()
 
 

@@ -96,16 +96,20 @@ def table_rows(table: TableSpec, summaries: Sequence[Summary]) -> list[dict[str,
             }
             if _explored(table):
                 row["explored"] = _pm(m.explored_mean, m.explored_sd, 2)
+            if s.scenes:
+                row["collisions"] = str(m.collisions)
+                row["waits"] = f"{m.waits_mean:.1f}"
             rows.append(row)
     return rows
 
 
 def table_markdown(table: TableSpec, summaries: Sequence[Summary]) -> str:
     """The table in the paper's layout, one block per scale."""
-    cols = ["APL ± SD", "Time(s)", "SR(%)"] + (["Explored Nodes"] if _explored(table) else [])
-    head = "| Method | " + " | ".join(cols) + " | APL_p |"
     out = [f"### {table.caption}", ""]
     for s in summaries:
+        cols = ["APL ± SD", "Time(s)", "SR(%)"] + (["Explored Nodes"] if _explored(table) else [])
+        cols += ["Collisions", "Waits"] if s.scenes else []
+        head = "| Method | " + " | ".join(cols) + " | APL_p |"
         n = max((m.n for m in s.rows), default=0)
         ref = f", marks against `{s.reference}`" if s.reference else ""
         out += [f"**{SCALES.get(s.suite, s.suite)}** (suite `{s.suite}`, {n} instances{ref})", ""]
@@ -113,6 +117,7 @@ def table_markdown(table: TableSpec, summaries: Sequence[Summary]) -> str:
         for row in table_rows(table, [s]):
             cells = [row["apl"], row["time_s"], row["sr_pct"]]
             cells += [row["explored"]] if "explored" in row else []
+            cells += [row["collisions"], row["waits"]] if s.scenes else []
             out.append(f"| {row['method']} | " + " | ".join(cells) + f" | {row['apl_p']} |")
         out.append("")
     return "\n".join(out)
