@@ -6,8 +6,10 @@ an f-string whose literal prefix names a package (an edge to every module under 
 string entry point ``"imipath.module:Name"`` (a loader a registry imports on first use). The
 layers, lowest first, are :data:`LAYERS`; a module may import its own subpackage and any lower
 one, and the top-level modules (``errors``, ``files``, ``extras``, ``options``, ``registry``)
-import only each other. The one upward edge is :data:`LOADER_TABLE`: the prior layer names the
-model layer's loaders there, as strings, so nothing below the model imports torch.
+import only each other. No string entry point names a higher layer. The one upward edge is
+:data:`LOADER_HOOK`: the prior registry imports the model package (no module of it, no function)
+on the first network loader it lacks, and the model package registers its loaders on import, so
+nothing below the model imports torch.
 """
 
 from __future__ import annotations
@@ -26,8 +28,9 @@ LAYERS = (
     "viz", "envs", "cli",
 )  # fmt: skip
 """Subpackages in import order: each may import those before it, never those after."""
-LOADER_TABLE = ("imipath.prior.registry", "model")
-"""The module allowed to name a higher layer in string entry points, and that layer."""
+LOADER_HOOK = ("imipath.prior.registry", "imipath.model")
+"""The one upward edge: the module that imports the package registering the network loaders, and
+that package (the package itself, by ``importlib.import_module``; never a string loader)."""
 NO_PLANNERS = ("model",)
 """Layers above ``planners`` that use ``search`` and ``prior`` only, never a planner."""
 PLANNER_USERS = {
@@ -128,7 +131,7 @@ def upward_imports(graph: dict[str, set[str]], package: str) -> list[str]:
             if la is None:
                 if a not in ENTRY_POINTS and a != package:
                     bad.setdefault((a, lb), f"{a} -> {b} (a top-level module imports a layer)")
-            elif LAYERS.index(lb) > LAYERS.index(la) and (a, lb) != LOADER_TABLE:
+            elif LAYERS.index(lb) > LAYERS.index(la) and (a, b) != LOADER_HOOK:
                 bad.setdefault((a, lb), f"{a} -> {b} ({la} may not import {lb})")
     return list(bad.values())
 
@@ -205,16 +208,19 @@ def test_model_data_and_training_use_search_and_prior_not_planners() -> None:
 
 
 def test_string_loaders_are_edges() -> None:
-    assert "imipath.model.loading" in GRAPH["imipath.prior.registry"]
+    assert "imipath.model.loading" in GRAPH["imipath.model"]
     assert "imipath.planners.astar" in GRAPH["imipath.planners.registry"]
 
 
+def test_the_prior_layer_names_no_model_loader() -> None:
+    a, package = LOADER_HOOK
+    up = {b for b in GRAPH[a] if layer_of(b, PACKAGE) == layer_of(package, PACKAGE)}
+    assert up == {package}  # the package alone: its loaders register themselves
+
+
 def _bound_at_import(graph: dict[str, set[str]]) -> dict[str, set[str]]:
-    """The graph without the loader table's late-bound edges (imported on first use only)."""
-    return {
-        a: {b for b in targets if (a, layer_of(b, PACKAGE)) != LOADER_TABLE}
-        for a, targets in graph.items()
-    }
+    """The graph without the loader hook's late-bound edge (imported on first use only)."""
+    return {a: {b for b in targets if (a, b) != LOADER_HOOK} for a, targets in graph.items()}
 
 
 def test_no_cycle_between_modules_or_subpackages() -> None:

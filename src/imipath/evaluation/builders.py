@@ -300,6 +300,10 @@ def load_suite(name: str, data_dir: str | Path | None = None) -> Suite:
         build = Entry(name, spec.builder).load()
         suite: Suite = build(spec, None if data_dir is None else Path(data_dir))
         return suite
+    if spec.kind == "scenes":
+        from imipath.evaluation.dynamic import scene_suite
+
+        return scene_suite(spec)
     if not spec.needs_data:
         return read_stored_suite(name)
     folder = Path(data_dir) if data_dir is not None else default_data_dir()

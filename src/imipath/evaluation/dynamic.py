@@ -154,15 +154,14 @@ def suite_of_scenes(
     )
 
 
-def scene_suite(spec: SuiteSpec, data_dir: Path | None = None) -> Suite:
-    """The scene suite ``spec`` names (the builder of every entry of
-    :data:`~imipath.evaluation.suites.SCENE_SUITES`): the stored ``dynamic`` suite, or one of
-    Table 4's scenarios.
+def scene_suite(spec: SuiteSpec) -> Suite:
+    """The scene suite ``spec`` names (every entry of
+    :data:`~imipath.evaluation.suites.SCENE_SUITES`, kind ``"scenes"``): the stored ``dynamic``
+    suite, or one of Table 4's scenarios.
 
     Raises:
         MapFormatError: a missing, corrupt or modified suite file.
     """
-    del data_dir
     if spec.name == DYNAMIC_SUITE:
         scenes = load_dynamic_suite()
         source = f"suite_data/{DYNAMIC_SUITE}.json"

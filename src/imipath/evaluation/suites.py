@@ -157,7 +157,8 @@ class SuiteSpec:
         index: the suite's index in its evaluation seed ``[EVAL_SEED_TAG, index]``.
         kind: ``"generated"`` (stored package data), a data source key (``"movingai"``,
             ``"mp_test"``, ``"authors10"``, ``"paper"``), built from the external data folder,
-            or ``"custom"``: built by ``builder``.
+            ``"scenes"`` (stored dynamic scenes, :mod:`imipath.evaluation.dynamic`), or
+            ``"custom"``: built by ``builder``.
         size: map side in cells (generated, ``movingai``, ``mp_test``, ``authors10``).
         min_distance: smallest octile start-goal distance of sampled queries (cells).
         version: suite version.
@@ -179,7 +180,7 @@ class SuiteSpec:
     @property
     def needs_data(self) -> bool:
         """True when the suite is built from the external data folder."""
-        return self.kind not in ("generated", "custom")
+        return self.kind not in ("generated", "custom", "scenes")
 
     def seed_sequence(self) -> np.random.SeedSequence:
         """The suite's root seed ``SeedSequence([EVAL_SEED_TAG, index])``."""
@@ -249,14 +250,14 @@ SCENE_SUITES: tuple[tuple[str, int, int, float, str], ...] = (
 )  # fmt: skip
 """The scene suites (name, seed index, side, start-goal distance, description): the stored
 ``dynamic`` suite and Table 4's three scenarios, built by
-:func:`imipath.evaluation.dynamic.scene_suite` and run like every other suite."""
+:func:`imipath.evaluation.dynamic.scene_suite` (kind ``"scenes"``) and run like every other
+suite."""
 for _name, _index, _size, _distance, _text in SCENE_SUITES:
     SUITES.register(
         _name,
         partial(
-            SuiteSpec, name=_name, index=_index, kind="custom", size=_size,
+            SuiteSpec, name=_name, index=_index, kind="scenes", size=_size,
             min_distance=_distance, description=_text,
-            builder="imipath.evaluation.dynamic:scene_suite",
         ),
         description=_text,
     )  # fmt: skip

@@ -490,11 +490,8 @@ def gaps_and_forest(
     Trees may land on a gap and close it; as in the dataset, some maps are split in two.
 
     Args:
-        shape: map size, ``int`` or ``(H, W)``, sides >= 11.
-        rng: the random source.
+        shape, rng, tree_size, tree_shape: as in :func:`forest`.
         n_trees: number of trees (default: ~11% of the map before overlaps).
-        tree_size: tree side in cells (default 0.06 of the shorter side, >= 2).
-        tree_shape: ``"square"``, ``"circle"`` or ``"mixed"``.
         wall_width: wall thickness in cells (default 0.155 of the width).
         gap: gap height in cells (default ~1/10 of the height, at least 2).
 

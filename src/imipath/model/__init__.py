@@ -5,6 +5,10 @@ names below are imported on first use, so ``import imipath.model`` alone, the co
 (:mod:`imipath.model.config`), the checkpoint metadata (:mod:`imipath.model.meta`) and ONNX Runtime
 inference (:mod:`imipath.model.onnx`, what the light install plans with) need no torch.
 
+Importing the package registers the model layer's network loaders into
+:data:`imipath.prior.LOADERS` (``network``, ``action_network``, ``guidance``; each module imported
+on first use), which is how :func:`imipath.prior.resolve` reaches a network by name or path.
+
 Typical use::
 
     from imipath.model import PolicyNet
@@ -15,6 +19,7 @@ Typical use::
 from typing import TYPE_CHECKING
 
 from imipath.extras import lazy_exports
+from imipath.prior.registry import LOADERS
 
 if TYPE_CHECKING:
     from imipath.model.checkpoint import CheckpointMeta, load_model, save_model, weights_sha256
@@ -64,3 +69,12 @@ __all__ = [
 
 
 __getattr__ = lazy_exports(__name__, _EXPORTS)
+
+_FILES = "a model file (.onnx, .safetensors)"
+for _name, _loader, _what in (
+    ("network", "imipath.model.loading:load_prior", "a shipped model by name"),
+    ("action_network", "imipath.model.dynamic:load_action_prior", "a shipped 9-action model"),
+    ("guidance", "imipath.model.transpath_loading:load_guidance", "a shipped TransPath model"),
+):
+    if _name not in LOADERS:
+        LOADERS.register(_name, _loader, description=f"{_what}, or {_FILES}")

@@ -6,15 +6,18 @@ third-party package registers, also through the entry-point group ``imipath.prio
 from its entry; any other name or path goes to the kind's network loader in :data:`LOADERS`.
 Each name is loaded once per process; the prior's window must be the planner's ``fov``.
 
-The loaders are the model layer's entry points, named as ``"module:function"`` strings and
-imported on first use, so the layers below :mod:`imipath.model` never import it (nor torch):
-``network`` (move priors: shipped models through ONNX Runtime, checkpoints through torch),
-``action_network`` (the 9-action priors of dynamic scenes) and ``guidance`` (TransPath's maps).
+The loaders are the model layer's: :mod:`imipath.model` registers them into :data:`LOADERS` when
+it is imported (``network``: move priors, shipped models through ONNX Runtime, checkpoints through
+torch; ``action_network``: the 9-action priors of dynamic scenes; ``guidance``: TransPath's maps).
+This layer names none of them: :func:`network_loader` imports :data:`LOADER_PROVIDER` on the first
+loader it does not hold, so nothing below the model imports it (nor torch) until a network is
+asked for. Another package may register a loader of its own the same way.
 """
 
 from __future__ import annotations
 
 import functools
+import importlib
 import logging
 from dataclasses import dataclass
 from pathlib import Path
@@ -47,22 +50,22 @@ PRIORS: Registry[Prior] = Registry("prior", group="imipath.priors")
 PRIORS.register(UNIFORM, uniform_prior, description="phi = 1/8 for every move")
 
 LOADERS: Registry[Any] = Registry("prior loader")
-"""Network loaders by name: ``loader(name_or_path) -> prior``."""
-LOADERS.register(
-    "network",
-    "imipath.model.loading:load_prior",
-    description="a shipped model by name, or a model file (.onnx, .safetensors)",
-)
-LOADERS.register(
-    "action_network",
-    "imipath.model.dynamic:load_action_prior",
-    description="a shipped 9-action model by name, or a model file (.onnx, .safetensors)",
-)
-LOADERS.register(
-    "guidance",
-    "imipath.model.transpath_loading:load_guidance",
-    description="a shipped TransPath model by name, or a model file (.onnx, .safetensors)",
-)
+"""Network loaders by name: ``loader(name_or_path) -> prior`` (registered by the model layer)."""
+
+LOADER_PROVIDER = "imipath.model"
+"""The package whose import registers the network loaders."""
+
+
+def network_loader(name: str) -> Any:
+    """The loader ``name`` of :data:`LOADERS`; the first miss imports :data:`LOADER_PROVIDER`,
+    which registers its loaders.
+
+    Raises:
+        ConfigError: no such loader, even after the model layer registered its own.
+    """
+    if name not in LOADERS:
+        importlib.import_module("imipath.model")
+    return LOADERS[name]
 
 
 @dataclass(frozen=True)
@@ -95,7 +98,7 @@ def load_network(loader: str, model: str) -> Any:
     """The network ``model`` through :data:`LOADERS` ``[loader]``, once per process (a failed load
     raises and is not cached)."""
     logger.debug("%s %s", loader, model)
-    return LOADERS[loader](model)
+    return network_loader(loader)(model)
 
 
 @functools.lru_cache(maxsize=16)
