@@ -34,7 +34,6 @@ that package (the package itself, by ``importlib.import_module``; never a string
 NO_PLANNERS = ("model",)
 """Layers above ``planners`` that use ``search`` and ``prior`` only, never a planner."""
 PLANNER_USERS = {
-    "imipath.data.dynamic",
     "imipath.data.experts",
     "imipath.training.dagger",
     "imipath.training.validate",

@@ -1,12 +1,13 @@
 """Demonstrations in dynamic scenes: the space-time expert's actions, STOP included.
 
-A demonstration is the timed path ``p_0..p_n`` of :class:`~imipath.planners.dynamic.episode.
-SpaceTimeOracle` (full knowledge of the obstacles' motion, waiting allowed) in one scene. Sample
-``k`` (``0 <= k < n``) is what the online agent would have at ``p_k`` at time ``k``:
+A demonstration is the timed path ``p_0..p_n`` of the oracle's search
+(:func:`~imipath.search.spacetime.scene_search`: full knowledge of the obstacles' motion, waiting
+allowed) in one scene. Sample ``k`` (``0 <= k < n``) is what the online agent would have at
+``p_k`` at time ``k``:
 
 - the observation ``(4, W, W)`` float32 of :class:`~imipath.observe.encode.ObservationEncoder`,
   with ``M_O`` = the static window at ``p_k`` with the obstacles' cells at time ``k`` that lie
-  inside it blocked (:func:`~imipath.planners.dynamic.episode.agent_window`: what the agent
+  inside it blocked (:func:`~imipath.observe.window.agent_window`: what the agent
   sees at run time; nothing of their future), and the history
   ``p_0..p_k`` (a wait repeats a cell, which ``M_T`` counts again);
 - the expert action ``p_k -> p_{k+1}``: a move index, or :data:`~imipath.grid.moves.STOP` (8).
@@ -35,9 +36,13 @@ from imipath.grid.moves import MOVES
 from imipath.grid.sampling import generate_instance
 from imipath.grid.scene import Obstacle, Scene, SceneError, generate_obstacles
 from imipath.observe.encode import ObservationEncoder
-from imipath.observe.window import WindowView
-from imipath.planners.dynamic.episode import SpaceTimeOracle, agent_window, seen_obstacles
-from imipath.search.spacetime import action_between
+from imipath.observe.window import WindowView, agent_window, seen_obstacles
+from imipath.search.spacetime import (
+    DEFAULT_WAIT_COST,
+    SpaceTimeResult,
+    action_between,
+    scene_search,
+)
 
 DEMO_FORMAT = "imipath-dynamic-demos"
 """The ``format`` field of a demonstrations file's metadata."""
@@ -99,26 +104,27 @@ def solvable_scenes(
     seed: int | Sequence[int],
     n: int,
     *,
-    oracle: SpaceTimeOracle | None = None,
+    wait_cost: float = DEFAULT_WAIT_COST,
     crossings: int = 0,
-) -> list[tuple[Scene, Any]]:
-    """``n`` scenes the oracle solves, with its result; scene ``i`` draws from child ``i`` of
-    ``SeedSequence(seed)`` (the same whatever ``n``) until one is solvable. ``crossings``: up to
-    that many :func:`crossing_obstacle` walkers added to each scene (training data)."""
-    oracle = oracle or SpaceTimeOracle()
+) -> list[tuple[Scene, SpaceTimeResult]]:
+    """``n`` scenes the oracle's search solves (:func:`~imipath.search.spacetime.scene_search`),
+    with its result; scene ``i`` draws from child ``i`` of ``SeedSequence(seed)`` (the same
+    whatever ``n``) until one is solvable. ``crossings``: up to that many
+    :func:`crossing_obstacle` walkers added to each scene (training data)."""
     out = []
     children = np.random.SeedSequence(seed).spawn(n)
     for i, rng in enumerate(np.random.default_rng(c) for c in children):
         while True:
             scene = draw_scene(config, rng, f"{i:03d}")
             if crossings:
-                static = oracle.plan(scene.grid, scene.start, scene.goal).path
+                bare = Scene(grid=scene.grid, start=scene.start, goal=scene.goal)
+                static = scene_search(bare, wait_cost=wait_cost).path or (scene.start,)
                 extra = [crossing_obstacle(scene, static, rng) for _ in range(crossings)]
                 scene = replace(
                     scene, obstacles=scene.obstacles + tuple(o for o in extra if o is not None)
                 )
-            res = oracle.plan_scene(scene)
-            if res.solved:
+            res = scene_search(scene, wait_cost=wait_cost)
+            if res.found:
                 out.append((scene, res))
                 break
     return out

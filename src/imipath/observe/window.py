@@ -17,6 +17,8 @@ Two pieces:
 
 from __future__ import annotations
 
+from collections.abc import Mapping
+
 import numpy as np
 
 from imipath.errors import ConfigError
@@ -250,3 +252,28 @@ class Knowledge:
         if not (0 <= r < self.shape[0] and 0 <= c < self.shape[1]):
             raise ConfigError(f"window centre {center} is outside the {self.shape} map")
         return self._belief_p[r : r + self.fov, c : c + self.fov].copy()
+
+
+def seen_obstacles(positions: list[Cell], center: Cell, fov: int) -> dict[int, Cell]:
+    """``id -> window cell`` of the obstacles inside the window centred at ``center``."""
+    r = (fov - 1) // 2
+    out = {}
+    for i, (orow, ocol) in enumerate(positions):
+        dr, dc = orow - center[0], ocol - center[1]
+        if abs(dr) <= r and abs(dc) <= r:
+            out[i] = (dr + r, dc + r)
+    return out
+
+
+def agent_window(static: np.ndarray, seen: Mapping[int, Cell], pos: Cell, goal: Cell) -> np.ndarray:
+    """The static-assumption window: ``static`` with the ``seen`` obstacles' window cells blocked,
+    except the goal's (the goal is never a wall of this view; static planners need it free)."""
+    out = static.copy()
+    for i, j in seen.values():
+        out[i, j] = True
+    fov = static.shape[0]
+    r = (fov - 1) // 2
+    gi, gj = goal[0] - pos[0] + r, goal[1] - pos[1] + r
+    if 0 <= gi < fov and 0 <= gj < fov:
+        out[gi, gj] = False
+    return out

@@ -32,6 +32,7 @@ import numpy as np
 
 from imipath.grid.core import Cell, move_allowed
 from imipath.grid.moves import MOVE_COST, MOVES, NUM_MOVES, STOP
+from imipath.grid.scene import Scene
 from imipath.search.dijkstra import distance_field
 
 ACTIONS = NUM_MOVES + 1
@@ -214,3 +215,41 @@ __all__ = [
     "spacetime_astar",
     "timed_length",
 ]
+
+
+class SceneConflict:
+    """The true obstacle test of a scene, ``conflict(k, a, b)``, with per-time caches."""
+
+    def __init__(self, scene: Scene) -> None:
+        self.scene = scene
+        self._cells: list[frozenset[Cell]] = []
+        self._steps: list[frozenset[tuple[Cell, Cell]]] = []
+
+    def _extend(self, t: int) -> None:
+        while len(self._cells) <= t:
+            now = len(self._cells)
+            cur, nxt = self.scene.positions(now), self.scene.positions(now + 1)
+            self._cells.append(frozenset(cur))
+            self._steps.append(frozenset(zip(cur, nxt, strict=True)))
+
+    def __call__(self, k: int, a: Cell, b: Cell) -> bool:
+        """True when the step ``a`` (time ``k``) -> ``b`` (time ``k + 1``) collides."""
+        self._extend(k + 1)
+        return b in self._cells[k + 1] or (a != b and (b, a) in self._steps[k])
+
+
+def scene_search(
+    scene: Scene, *, wait_cost: float = DEFAULT_WAIT_COST, max_steps: int | None = None
+) -> SpaceTimeResult:
+    """Space-time A* on the whole of ``scene`` against its true obstacle motion (the oracle's
+    search, and the expert's): the plans that arrive within ``max_steps`` (``None``: ``H * W``)."""
+    h, w = scene.shape
+    horizon = h * w if max_steps is None else int(max_steps)
+    return spacetime_astar(
+        MoveTable(scene.grid, corner_cutting=scene.corner_cutting),
+        scene.start,
+        scene.goal,
+        SceneConflict(scene),
+        horizon=max(horizon, 1),
+        wait_cost=float(wait_cost),
+    )

@@ -43,17 +43,19 @@ from imipath.errors import ConfigError
 from imipath.grid.core import Cell, move_allowed
 from imipath.grid.moves import MOVES, NUM_MOVES, STOP
 from imipath.grid.scene import Scene, collision
-from imipath.observe.window import Knowledge, WindowView, check_fov, check_memory
+from imipath.observe.window import (
+    Knowledge,
+    WindowView,
+    agent_window,
+    check_fov,
+    check_memory,
+    seen_obstacles,
+)
 from imipath.options import WEIGHT_MAX, option, validate
 from imipath.planners.online import LocalContext, LocalDecision, LocalPlanner, observe_step
 from imipath.planners.result import PlanResult, Status, gave_up
 from imipath.registry import registered_name
-from imipath.search.spacetime import (
-    DEFAULT_WAIT_COST,
-    MoveTable,
-    spacetime_astar,
-    timed_length,
-)
+from imipath.search.spacetime import DEFAULT_WAIT_COST, scene_search, timed_length
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -117,31 +119,6 @@ class StaticAssumption:
     def decide(self, ctx: DynamicContext) -> LocalDecision:
         """The wrapped planner's move on the static-assumption view."""
         return self.inner.decide(ctx.local)
-
-
-def seen_obstacles(positions: list[Cell], center: Cell, fov: int) -> dict[int, Cell]:
-    """``id -> window cell`` of the obstacles inside the window centred at ``center``."""
-    r = (fov - 1) // 2
-    out = {}
-    for i, (orow, ocol) in enumerate(positions):
-        dr, dc = orow - center[0], ocol - center[1]
-        if abs(dr) <= r and abs(dc) <= r:
-            out[i] = (dr + r, dc + r)
-    return out
-
-
-def agent_window(static: np.ndarray, seen: Mapping[int, Cell], pos: Cell, goal: Cell) -> np.ndarray:
-    """The static-assumption window: ``static`` with the ``seen`` obstacles' window cells blocked,
-    except the goal's (the goal is never a wall of this view; static planners need it free)."""
-    out = static.copy()
-    for i, j in seen.values():
-        out[i, j] = True
-    fov = static.shape[0]
-    r = (fov - 1) // 2
-    gi, gj = goal[0] - pos[0] + r, goal[1] - pos[1] + r
-    if 0 <= gi < fov and 0 <= gj < fov:
-        out[gi, gj] = False
-    return out
 
 
 def run_dynamic_episode(
@@ -259,27 +236,6 @@ def run_dynamic_episode(
     )
 
 
-class SceneConflict:
-    """The true obstacle test of a scene, ``conflict(k, a, b)``, with per-time caches."""
-
-    def __init__(self, scene: Scene) -> None:
-        self.scene = scene
-        self._cells: list[frozenset[Cell]] = []
-        self._steps: list[frozenset[tuple[Cell, Cell]]] = []
-
-    def _extend(self, t: int) -> None:
-        while len(self._cells) <= t:
-            now = len(self._cells)
-            cur, nxt = self.scene.positions(now), self.scene.positions(now + 1)
-            self._cells.append(frozenset(cur))
-            self._steps.append(frozenset(zip(cur, nxt, strict=True)))
-
-    def __call__(self, k: int, a: Cell, b: Cell) -> bool:
-        """True when the step ``a`` (time ``k``) -> ``b`` (time ``k + 1``) collides."""
-        self._extend(k + 1)
-        return b in self._cells[k + 1] or (a != b and (b, a) in self._steps[k])
-
-
 @dataclass(frozen=True, kw_only=True)
 class SpaceTimeOracle:
     """Space-time A* with full knowledge of the obstacles' motion (the reference; not a
@@ -310,17 +266,7 @@ class SpaceTimeOracle:
         """The optimal timed path of ``scene`` (``Status.NO_PATH`` when none within the horizon)."""
         del rng
         t0 = time.perf_counter()
-        h, w = scene.shape
-        horizon = h * w if self.max_steps is None else int(self.max_steps)
-        table = MoveTable(scene.grid, corner_cutting=scene.corner_cutting)
-        found = spacetime_astar(
-            table,
-            scene.start,
-            scene.goal,
-            SceneConflict(scene),
-            horizon=max(horizon, 1),
-            wait_cost=float(self.wait_cost),
-        )
+        found = scene_search(scene, wait_cost=float(self.wait_cost), max_steps=self.max_steps)
         path = found.path if found.found else (scene.start,)
         waits = sum(a == b for a, b in zip(path[:-1], path[1:], strict=True))
         return PlanResult(
