@@ -177,3 +177,20 @@ def test_cli_bench_carries_specs(tmp_path) -> None:  # noqa: ANN001
     with open(out / "instances.csv") as fh:
         planners = {row["planner"] for row in csv.DictReader(fh)}
     assert planners == set(specs.split(","))
+
+
+def test_colony_names_are_the_named_presets() -> None:
+    from imipath.planners.presets import COLONY_PRESETS
+    from imipath.planners.registry import PLANNERS
+
+    colonies = {n for n in available_planners() if PLANNERS.entry(n).entry_point in {
+        p.entry_point for p in COLONY_PRESETS.values()}}  # fmt: skip
+    assert colonies == set(COLONY_PRESETS)
+    for name in ("pfaco_light", "imipath_pfaco_v1_agent_light", "pfaco_global"):
+        preset = COLONY_PRESETS[name]
+        assert dict(PLANNERS.entry(name).options) == preset.options
+        assert make_planner(name).name == name
+    assert COLONY_PRESETS["imipath_mmas2020_v1_light"].options == {
+        "variant": "mmas2020", "budget": "light", "fusion": "v1"}  # fmt: skip
+    with pytest.raises(ConfigError, match="did you mean pfaco_light"):
+        make_planner("pfaco_lite")

@@ -4,7 +4,8 @@ Entries are ``"module:Class"`` strings, imported on first use, so ``import imipa
 stays light (no torch) and a learned planner pulls in its dependencies only when asked for. A
 planner is made from a spec, ``NAME`` or ``NAME@key=value@...`` (``astar_local@escape=none``), and
 its ``name`` (and so ``PlanResult.planner``) is that spec. The paper's variant names are aliases
-that fix options (``imipath_astar_local_f1`` = ``imipath_astar_local@fusion=f1``). Other packages
+that fix options (``imipath_astar_local_f1`` = ``imipath_astar_local@fusion=f1``); the colony
+planners are the named presets of :mod:`imipath.planners.presets`. Other packages
 add planners with :func:`register` or through the ``imipath.planners`` entry-point group.
 """
 
@@ -16,6 +17,7 @@ from typing import Any
 
 from imipath.options import describe
 from imipath.planners.base import Planner
+from imipath.planners.presets import COLONY_PRESETS
 from imipath.registry import Registry, Spec, format_value
 
 PLANNERS: Registry[Planner] = Registry("planner", group="imipath.planners")
@@ -190,62 +192,16 @@ for _fusion in ("f1", "f2"):
         fusion=_fusion,
     )
 
-# The ant-colony family (imipath.planners.aco): six variants x two budgets, classical (``pfaco``),
-# ImiPath Hybrid v2 (``imipath_pfaco``) and Hybrid v1 for the ablation (``imipath_pfaco_v1``).
-_ACO = "imipath.planners.aco.planners"
-_VARIANT_NAMES = {
-    "as": "Ant System",
-    "eas": "Elitist Ant System",
-    "mmas": "MAX-MIN Ant System",
-    "mmas2020": "MAX-MIN Ant System as in Skinderowicz (2020)",
-    "ihmaco": "IHMACO",
-    "pfaco": "PFACO",
-}
-for _variant, _title in _VARIANT_NAMES.items():
-    for _budget, _light in (("full", ""), ("light", "_light")):
-        for _prefix, _fusion, _tag, _how in (
-            ("", "none", "", ""),
-            ("imipath_", "v2", "", " with the prior (Hybrid v2)"),
-            ("imipath_", "v1", "_v1", " with the prior (Hybrid v1)"),
-        ):
-            _add(
-                COLONY,
-                f"{_prefix}{_variant}{_tag}{_light}",
-                f"{_ACO}:ACOOnline",
-                f"{_title}{_how}, {_budget} budget",
-                variant=_variant,
-                budget=_budget,
-                fusion=_fusion,
-            )
-for _budget, _light in (("full", ""), ("light", "_light")):
+# The ant-colony family (imipath.planners.aco): named presets, one per registered name, with
+# the paper's defaults for where phi is evaluated (:mod:`imipath.planners.presets`).
+for _preset in COLONY_PRESETS.values():
     _add(
-        GLOBAL,
-        f"pfaco_global{_light}",
-        f"{_ACO}:ACOGlobal",
-        f"one PFACO colony on the whole map, {_budget} budget",
-        variant="pfaco",
-        budget=_budget,
+        GLOBAL if _preset.planner == "ACOGlobal" else COLONY,
+        _preset.name,
+        _preset.entry_point,
+        _preset.description,
+        **_preset.options,
     )
-# phi where it is evaluated: the defaults above follow the paper (every window cell an ant can
-# reach); ``_window`` names the same thing explicitly (kept for earlier runs); ``_agent`` evaluates
-# the network at the agent's cell only (``prior_radius=0``, beyond the paper: faster, and Hybrid v2
-# then weights only an ant's first step).
-for _fusion, _tag in (("v2", ""), ("v1", "_v1")):
-    for _budget, _light in (("full", ""), ("light", "_light")):
-        for _where, _radius, _at in (
-            ("_window", None, "every reachable window cell"),
-            ("_agent", 0, "the agent's cell only"),
-        ):
-            _add(
-                COLONY,
-                f"imipath_pfaco{_tag}{_where}{_light}",
-                f"{_ACO}:ACOOnline",
-                f"PFACO with the prior ({_fusion}) at {_at}, {_budget} budget",
-                variant="pfaco",
-                budget=_budget,
-                fusion=_fusion,
-                prior_radius=_radius,
-            )
 # Dynamic scenes (imipath.planners.dynamic): the same view, moving obstacles, STOP.
 _DYNAMIC = "imipath.planners.dynamic"
 _add(
