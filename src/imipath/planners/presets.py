@@ -101,33 +101,45 @@ def _light(preset: ColonyPreset) -> ColonyPreset:
     )
 
 
-_WINDOW, _AGENT = "every reachable window cell", "the agent's cell only"
-_FULL: tuple[ColonyPreset, ...] = (
-    ColonyPreset("as", "as"),
-    ColonyPreset("imipath_as", "as", fusion="v2"),
-    ColonyPreset("imipath_as_v1", "as", fusion="v1"),
-    ColonyPreset("eas", "eas"),
-    ColonyPreset("imipath_eas", "eas", fusion="v2"),
-    ColonyPreset("imipath_eas_v1", "eas", fusion="v1"),
-    ColonyPreset("mmas", "mmas"),
-    ColonyPreset("imipath_mmas", "mmas", fusion="v2"),
-    ColonyPreset("imipath_mmas_v1", "mmas", fusion="v1"),
-    ColonyPreset("mmas2020", "mmas2020"),
-    ColonyPreset("imipath_mmas2020", "mmas2020", fusion="v2"),
-    ColonyPreset("imipath_mmas2020_v1", "mmas2020", fusion="v1"),
-    ColonyPreset("ihmaco", "ihmaco"),
-    ColonyPreset("imipath_ihmaco", "ihmaco", fusion="v2"),
-    ColonyPreset("imipath_ihmaco_v1", "ihmaco", fusion="v1"),
-    ColonyPreset("pfaco", "pfaco"),
-    ColonyPreset("imipath_pfaco", "pfaco", fusion="v2"),
-    ColonyPreset("imipath_pfaco_v1", "pfaco", fusion="v1"),
-    ColonyPreset("pfaco_global", "pfaco", planner="ACOGlobal"),
-    ColonyPreset("imipath_pfaco_window", "pfaco", fusion="v2", where=_WINDOW),
-    ColonyPreset("imipath_pfaco_agent", "pfaco", fusion="v2", prior_radius=0, where=_AGENT),
-    ColonyPreset("imipath_pfaco_v1_window", "pfaco", fusion="v1", where=_WINDOW),
-    ColonyPreset("imipath_pfaco_v1_agent", "pfaco", fusion="v1", prior_radius=0, where=_AGENT),
-)
-"""The full-budget presets; each has a ``_light`` twin."""
+_WHERE = {"window": (None, "every reachable window cell"), "agent": (0, "the agent's cell only")}
+
+TABLE = """
+name                      variant   fusion  where   planner
+as                        as        none    -       ACOOnline
+imipath_as                as        v2      -       ACOOnline
+imipath_as_v1             as        v1      -       ACOOnline
+eas                       eas       none    -       ACOOnline
+imipath_eas               eas       v2      -       ACOOnline
+imipath_eas_v1            eas       v1      -       ACOOnline
+mmas                      mmas      none    -       ACOOnline
+imipath_mmas              mmas      v2      -       ACOOnline
+imipath_mmas_v1           mmas      v1      -       ACOOnline
+mmas2020                  mmas2020  none    -       ACOOnline
+imipath_mmas2020          mmas2020  v2      -       ACOOnline
+imipath_mmas2020_v1       mmas2020  v1      -       ACOOnline
+ihmaco                    ihmaco    none    -       ACOOnline
+imipath_ihmaco            ihmaco    v2      -       ACOOnline
+imipath_ihmaco_v1         ihmaco    v1      -       ACOOnline
+pfaco                     pfaco     none    -       ACOOnline
+imipath_pfaco             pfaco     v2      -       ACOOnline
+imipath_pfaco_v1          pfaco     v1      -       ACOOnline
+pfaco_global              pfaco     none    -       ACOGlobal
+imipath_pfaco_window      pfaco     v2      window  ACOOnline
+imipath_pfaco_agent       pfaco     v2      agent   ACOOnline
+imipath_pfaco_v1_window   pfaco     v1      window  ACOOnline
+imipath_pfaco_v1_agent    pfaco     v1      agent   ACOOnline
+"""
+"""The full-budget presets, one a line (``where``: ``-`` leaves ``prior_radius`` at its
+default); each has a ``_light`` twin on the light budget."""
+
+
+def _row(line: str) -> ColonyPreset:
+    name, variant, fusion, where, planner = line.split()
+    radius, at = _WHERE.get(where, (None, ""))
+    return ColonyPreset(name, variant, "full", fusion, radius, at, planner)
+
+
+_FULL = tuple(_row(line) for line in TABLE.strip().splitlines()[1:])
 
 COLONY_PRESETS: dict[str, ColonyPreset] = {
     p.name: p for full in _FULL for p in (full, _light(full))
