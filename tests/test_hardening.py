@@ -853,7 +853,7 @@ INSTANCES_EDITS = {
         "of planner 'dstar_lite'",
     ),
     "empty": (lambda h, r: b"", "is empty"),
-    "torn": (lambda h, r: f"{h}\n{r[:20]}\n".encode(), "line 2 is torn: 3 of 10 columns"),
+    "torn": (lambda h, r: f"{h}\n{r[:20]}\n".encode(), "line 2 is torn: 3 of 11 columns"),
     "nul": (lambda h, r: f"{h}\n{r}\n\0\n".encode(), "line 3 is torn"),
 }
 
