@@ -24,7 +24,7 @@ FOLDER = Path(__file__).resolve().parents[1] / "src" / "imipath" / "evaluation" 
 
 
 def main(argv: list[str] | None = None) -> int:
-    stored = [n for n, s in ((n, suite_spec(n)) for n in SUITES) if not s.needs_data]
+    stored = [n for n, s in ((n, suite_spec(n)) for n in SUITES) if s.kind == "generated"]
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("names", nargs="*", choices=[[], *stored], help="suites (default: all)")
     parser.add_argument("--check", action="store_true", help="only compare with a fresh build")

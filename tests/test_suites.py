@@ -31,7 +31,7 @@ from imipath.evaluation.suites import (
 )
 from imipath.grid.moves import octile
 
-STORED = [n for n, s in ((n, suite_spec(n)) for n in SUITES) if not s.needs_data]
+STORED = [n for n, s in ((n, suite_spec(n)) for n in SUITES) if s.kind == "generated"]
 DATA = [n for n, s in ((n, suite_spec(n)) for n in SUITES) if s.needs_data]
 
 

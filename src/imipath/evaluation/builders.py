@@ -300,7 +300,7 @@ def load_suite(name: str, data_dir: str | Path | None = None) -> Suite:
         build = Entry(name, spec.builder).load()
         suite: Suite = build(spec, None if data_dir is None else Path(data_dir))
         return suite
-    if spec.kind == "scenes":
+    if spec.kind == "dynamic":
         from imipath.evaluation.dynamic import scene_suite
 
         return scene_suite(spec)

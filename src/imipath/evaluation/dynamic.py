@@ -156,7 +156,7 @@ def suite_of_scenes(
 
 def scene_suite(spec: SuiteSpec) -> Suite:
     """The scene suite ``spec`` names (every entry of
-    :data:`~imipath.evaluation.suites.SCENE_SUITES`, kind ``"scenes"``): the stored ``dynamic``
+    :data:`~imipath.evaluation.suites.SCENE_SUITES`, kind ``"dynamic"``): the stored ``dynamic``
     suite, or one of Table 4's scenarios.
 
     Raises:

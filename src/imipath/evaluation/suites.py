@@ -157,7 +157,7 @@ class SuiteSpec:
         index: the suite's index in its evaluation seed ``[EVAL_SEED_TAG, index]``.
         kind: ``"generated"`` (stored package data), a data source key (``"movingai"``,
             ``"mp_test"``, ``"authors10"``, ``"paper"``), built from the external data folder,
-            ``"scenes"`` (stored dynamic scenes, :mod:`imipath.evaluation.dynamic`), or
+            ``"dynamic"`` (stored dynamic scenes, :mod:`imipath.evaluation.dynamic`), or
             ``"custom"``: built by ``builder``.
         size: map side in cells (generated, ``movingai``, ``mp_test``, ``authors10``).
         min_distance: smallest octile start-goal distance of sampled queries (cells).
@@ -180,7 +180,7 @@ class SuiteSpec:
     @property
     def needs_data(self) -> bool:
         """True when the suite is built from the external data folder."""
-        return self.kind not in ("generated", "custom", "scenes")
+        return self.kind not in ("generated", "custom", "dynamic")
 
     def seed_sequence(self) -> np.random.SeedSequence:
         """The suite's root seed ``SeedSequence([EVAL_SEED_TAG, index])``."""
@@ -250,13 +250,13 @@ SCENE_SUITES: tuple[tuple[str, int, int, float, str], ...] = (
 )  # fmt: skip
 """The scene suites (name, seed index, side, start-goal distance, description): the stored
 ``dynamic`` suite and Table 4's three scenarios, built by
-:func:`imipath.evaluation.dynamic.scene_suite` (kind ``"scenes"``) and run like every other
+:func:`imipath.evaluation.dynamic.scene_suite` (kind ``"dynamic"``) and run like every other
 suite."""
 for _name, _index, _size, _distance, _text in SCENE_SUITES:
     SUITES.register(
         _name,
         partial(
-            SuiteSpec, name=_name, index=_index, kind="scenes", size=_size,
+            SuiteSpec, name=_name, index=_index, kind="dynamic", size=_size,
             min_distance=_distance, description=_text,
         ),
         description=_text,
