@@ -929,8 +929,8 @@ def test_scene_suite_rows_are_the_runners_and_resume(tmp_path: Path) -> None:
     before = (out / "instances.csv").read_bytes()
     run_bench("crossing", planners, out, reference="dynamic_oracle")  # resumes: nothing reruns
     assert (out / "instances.csv").read_bytes() == before
-    with pytest.raises(ConfigError, match="not a planner of dynamic scenes"):
-        run_bench("crossing", ["dynamic_oracle", "wastar_cf"], tmp_path / "bad")
+    with pytest.raises(ConfigError, match="unknown planner 'dynamic_wastar_cf'"):
+        run_bench("crossing", ["dynamic_oracle", "wastar_cf"], tmp_path / "bad")  # no counterpart
 
 
 # --- ablation run folders: a damaged training state ---------------------------------------------
