@@ -52,6 +52,7 @@ import numpy as np
 from imipath.errors import ConfigError, MapFormatError
 from imipath.grid.core import Cell
 from imipath.grid.generators import DATASET_FAMILIES
+from imipath.grid.scene import Scene, scene_to_dict
 from imipath.registry import Registry
 
 logger = logging.getLogger(__name__)
@@ -84,6 +85,9 @@ class SuiteInstance:
         seed: the instance's planner seed (seeds stochastic planners; ``0 .. 2**63 - 1``).
         family: the map family (generated suites) or the map's name (data suites).
         optimal: the known optimal length, where the source gives one (MovingAI rows), else None.
+        scene: the dynamic scene of a scene suite (its static map is ``grid``, its start and
+            goal are ``start`` and ``goal``), or None: the runner plays it as an episode
+            (``planner.plan_scene``) instead of a query.
     """
 
     index: int
@@ -93,6 +97,7 @@ class SuiteInstance:
     seed: int
     family: str
     optimal: float | None = None
+    scene: Scene | None = None
 
     def rng(self) -> np.random.Generator:
         """A fresh generator from the instance seed (the same in every process)."""
@@ -125,6 +130,11 @@ class Suite:
     def __len__(self) -> int:
         return len(self.instances)
 
+    @property
+    def scenes(self) -> bool:
+        """True for a scene suite: its instances are dynamic scenes, played as episodes."""
+        return any(inst.scene is not None for inst in self.instances)
+
     def head(self, n: int) -> Suite:
         """The suite's first ``n`` instances (same name, version and checksum).
 
@@ -147,7 +157,8 @@ class SuiteSpec:
         index: the suite's index in its evaluation seed ``[EVAL_SEED_TAG, index]``.
         kind: ``"generated"`` (stored package data), a data source key (``"movingai"``,
             ``"mp_test"``, ``"authors10"``, ``"paper"``), built from the external data folder,
-            or ``"custom"``: built by ``builder``.
+            ``"dynamic"`` (stored dynamic scenes, :mod:`imipath.evaluation.dynamic`), or
+            ``"custom"``: built by ``builder``.
         size: map side in cells (generated, ``movingai``, ``mp_test``, ``authors10``).
         min_distance: smallest octile start-goal distance of sampled queries (cells).
         version: suite version.
@@ -169,7 +180,7 @@ class SuiteSpec:
     @property
     def needs_data(self) -> bool:
         """True when the suite is built from the external data folder."""
-        return self.kind not in ("generated", "custom")
+        return self.kind not in ("generated", "custom", "dynamic")
 
     def seed_sequence(self) -> np.random.SeedSequence:
         """The suite's root seed ``SeedSequence([EVAL_SEED_TAG, index])``."""
@@ -230,6 +241,27 @@ for _row in (
         description=_spec_of_row.description,
     )  # fmt: skip
 
+SCENE_SUITES: tuple[tuple[str, int, int, float, str], ...] = (
+    ("dynamic", 40, 30, 15.0,
+     f"{SUITE_SIZE} scenes, 30x30, 2-10 moving obstacles (docs/dynamic.md)"),
+    ("congestion_low", 41, 11, 0.0, "Table 4 Scenario1: one scene, 11x11, 1 moving obstacle"),
+    ("congestion_high", 42, 11, 0.0, "Table 4 Scenario2: one scene, 11x11, 4 moving obstacles"),
+    ("crossing", 43, 11, 0.0, "Table 4 Scenario3: a patrol crosses the agent's corridor"),
+)  # fmt: skip
+"""The scene suites (name, seed index, side, start-goal distance, description): the stored
+``dynamic`` suite and Table 4's three scenarios, built by
+:func:`imipath.evaluation.dynamic.scene_suite` (kind ``"dynamic"``) and run like every other
+suite."""
+for _name, _index, _size, _distance, _text in SCENE_SUITES:
+    SUITES.register(
+        _name,
+        partial(
+            SuiteSpec, name=_name, index=_index, kind="dynamic", size=_size,
+            min_distance=_distance, description=_text,
+        ),
+        description=_text,
+    )  # fmt: skip
+
 
 def list_suites() -> list[str]:
     """Names of all suites (stored ones first, then those built from the external data)."""
@@ -274,7 +306,8 @@ def _instance_arrays(instances: tuple[SuiteInstance, ...]) -> dict[str, np.ndarr
 
 
 def suite_checksum(instances: tuple[SuiteInstance, ...]) -> str:
-    """SHA-256 (hex) over the maps, queries, seeds and families of ``instances``, in order.
+    """SHA-256 (hex) over the maps, queries, seeds, families and scenes of ``instances``, in
+    order.
 
     Maps of different shapes are hashed with their shapes, so any suite has a checksum.
     """
@@ -285,6 +318,9 @@ def suite_checksum(instances: tuple[SuiteInstance, ...]) -> str:
         digest.update(np.packbits(grid.ravel()).tobytes())
         digest.update(np.array([*inst.start, *inst.goal, inst.seed], dtype=np.int64).tobytes())
         digest.update(inst.family.encode() + b"\0")
+        if inst.scene is not None:
+            text = json.dumps(scene_to_dict(inst.scene), sort_keys=True, separators=(",", ":"))
+            digest.update(text.encode() + b"\0")
     return digest.hexdigest()
 
 
