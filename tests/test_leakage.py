@@ -82,3 +82,15 @@ def test_a_leaked_grid_is_caught(shared_data: Path) -> None:
     for k in (10, 2000, len(maps) - 1):
         window = np.ascontiguousarray(maps[k].grid[5:25, 7:27])
         assert window in index
+
+
+def test_scene_suites_share_no_map_shape_with_the_dynamic_training_scenes() -> None:
+    """The shipped ``dynamic`` model trained on square scenes of one side; a scene suite's map of
+    another shape cannot equal one of them."""
+    from imipath.files import read_json
+    from imipath.model.shipped import pretrained_folder
+
+    trained = read_json(pretrained_folder() / "dynamic.json")["data"]["size"]
+    for name in (n for n in list_suites() if suite_spec(n).kind == "dynamic"):
+        shapes = {inst.grid.shape for inst in load_suite(name).instances}
+        assert (trained, trained) not in shapes, name
