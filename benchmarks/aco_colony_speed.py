@@ -27,21 +27,21 @@ import numpy as np  # noqa: E402
 
 from imipath.evaluation.builders import load_suite  # noqa: E402
 from imipath.observe.window import crop_window  # noqa: E402
-from imipath.planners.aco.engine import (  # noqa: E402
+from imipath.planners.online import local_goal, window_reachable  # noqa: E402
+from imipath.search.astar import pad_grid  # noqa: E402
+from imipath.search.colony import (  # noqa: E402
     colony_core,
     heuristic_field,
     initial_pheromone,
     run_colony,
 )
-from imipath.planners.aco.rules import (  # noqa: E402
+from imipath.search.colony_rules import (  # noqa: E402
     BUDGETS,
     DEFAULT_HEURISTIC,
     VARIANTS,
     draw_rho,
     variant_rules,
 )
-from imipath.planners.online import local_goal, window_reachable  # noqa: E402
-from imipath.search.astar import pad_grid  # noqa: E402
 
 
 def windows(fov: int = 11) -> list[tuple[np.ndarray, tuple[int, int], tuple[int, int]]]:

@@ -10,6 +10,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from scipy import ndimage
 
+from imipath.data.experts import ColonyExpert
 from imipath.errors import ConfigError
 from imipath.grid.moves import MOVES, NUM_MOVES
 from imipath.grid.paths import check_path, path_length
@@ -17,17 +18,17 @@ from imipath.observe.encode import ObservationEncoder
 from imipath.planners import available_planners, make_planner
 from imipath.planners.aco import (
     VARIANTS,
+    ACOGlobal,
     ACOOnline,
-    ColonyExpert,
     planner_name,
     run_colony,
     variant_rules,
     window_phi,
 )
-from imipath.planners.aco.engine import initial_pheromone
 from imipath.planners.aco.fusion import LazyWindowPhi
 from imipath.planners.online import LocalContext, run_episode
 from imipath.prior import UniformPrior
+from imipath.search.colony import initial_pheromone
 
 MAZE = np.array(
     [list(row) for row in ["..........", ".####.###.", ".#......#.", ".#.####.#.", "...#..#...",
@@ -383,6 +384,18 @@ def test_pfaco_expert_trajectories_feed_the_data_package() -> None:
     assert glob.solved and list(glob.path) == traj and glob.expansions > 0
 
 
+@pytest.mark.parametrize(("spec", "corner_cutting"), [("as", False), ("pfaco", True)])
+def test_a_colony_expert_walks_the_global_planners_path(spec: str, corner_cutting: bool) -> None:
+    from imipath.data.experts import make_expert
+
+    expert = make_expert(spec, corner_cutting=corner_cutting)
+    assert isinstance(expert, ColonyExpert) and expert.corner_cutting is corner_cutting
+    traj = expert.trajectory(MAZE, (0, 0), (9, 9), rng=np.random.default_rng(5))
+    planner = ACOGlobal(variant=expert.variant, corner_cutting=corner_cutting)
+    glob = planner.plan(MAZE, (0, 0), (9, 9), rng=np.random.default_rng(5))
+    assert traj is not None and glob.solved and list(glob.path) == traj
+
+
 def test_registry_names_and_options() -> None:
     names = set(available_planners())
     for variant in VARIANTS:
@@ -414,8 +427,8 @@ def test_registry_names_and_options() -> None:
 
 
 def test_eta_is_the_step_length_by_default() -> None:
-    from imipath.planners.aco.engine import heuristic_field
-    from imipath.planners.aco.rules import DEFAULT_HEURISTIC
+    from imipath.search.colony import heuristic_field
+    from imipath.search.colony_rules import DEFAULT_HEURISTIC
 
     assert DEFAULT_HEURISTIC == "step"
     rules = variant_rules("pfaco")
@@ -449,7 +462,7 @@ def test_eta_is_the_step_length_by_default() -> None:
 
 
 def test_supplement_parameters() -> None:
-    from imipath.planners.aco.rules import RULES
+    from imipath.search.colony_rules import RULES
 
     for variant in ("as", "eas", "mmas"):
         rules = RULES[variant]
@@ -507,7 +520,7 @@ def test_deposits_per_iteration() -> None:
 
 
 def test_pfaco_elite_list_keeps_the_best_paths() -> None:
-    from imipath.planners.aco.engine import _elite_insert
+    from imipath.search.colony import _elite_insert
 
     n = 6
     paths = np.zeros((3, n), dtype=np.int64)

@@ -31,15 +31,9 @@ LAYERS = (
 LOADER_HOOK = ("imipath.prior.registry", "imipath.model")
 """The one upward edge: the module that imports the package registering the network loaders, and
 that package (the package itself, by ``importlib.import_module``; never a string loader)."""
-NO_PLANNERS = ("model",)
-"""Layers above ``planners`` that use ``search`` and ``prior`` only, never a planner."""
-PLANNER_USERS = {
-    "imipath.data.experts",
-    "imipath.training.dagger",
-    "imipath.training.validate",
-}
-"""Modules of ``data`` and ``training`` that still run a planner (the expert's or the learner's
-episode loop); the list may only shrink."""
+NO_PLANNERS = ("model", "data", "training")
+"""Layers above ``planners`` that use ``search`` and ``prior`` only, never a planner: the experts
+run the search-layer engines, and training takes the learner's planner from its caller."""
 _ENTRY_POINT = re.compile(rf"^({PACKAGE}(?:\.\w+)+):[\w.]+$")
 ENTRY_POINTS = (f"{PACKAGE}.__main__",)
 """Top-level modules that are entry points, allowed to import any layer."""
@@ -196,14 +190,14 @@ def test_no_upward_import() -> None:
 
 
 def test_model_data_and_training_use_search_and_prior_not_planners() -> None:
-    users = {
-        a
+    users = sorted(
+        f"{a} -> {b}"
         for a, targets in GRAPH.items()
-        if layer_of(a, PACKAGE) in (*NO_PLANNERS, "data", "training")
-        and any(layer_of(b, PACKAGE) == "planners" for b in targets)
-    }
-    assert not any(layer_of(a, PACKAGE) in NO_PLANNERS for a in users)
-    assert users <= PLANNER_USERS
+        if layer_of(a, PACKAGE) in NO_PLANNERS
+        for b in targets
+        if layer_of(b, PACKAGE) == "planners"
+    )
+    assert users == []
 
 
 def test_string_loaders_are_edges() -> None:

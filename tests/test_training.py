@@ -16,6 +16,7 @@ from imipath.data.generate import GenerateConfig, generate_dataset
 from imipath.errors import ConfigError
 from imipath.evaluation.suites import EVAL_SEED_TAG
 from imipath.model import load_model
+from imipath.planners.stapnet import learner_episode
 from imipath.training import TrainConfig, train
 from imipath.training.dagger import DAGGER_FOLDER, DAGGER_SEED_TAG, rollout_seed
 from imipath.training.samples import held_out_maps, load_training_data
@@ -108,7 +109,7 @@ def test_resume_equals_uninterrupted(dataset: Path, tmp_path: Path) -> None:
         dagger_epochs=2,
         dagger_sizes=(11, 14),
     )
-    straight = train(dataset, tmp_path / "a", cfg)
+    straight = train(dataset, tmp_path / "a", cfg, episode=learner_episode)
 
     class Stop(Exception):
         pass
@@ -122,8 +123,8 @@ def test_resume_equals_uninterrupted(dataset: Path, tmp_path: Path) -> None:
 
     for _ in range(2):
         with pytest.raises(Stop):
-            train(dataset, tmp_path / "b", cfg, on_epoch=interrupt)
-    resumed = train(dataset, tmp_path / "b", cfg, on_epoch=interrupt)
+            train(dataset, tmp_path / "b", cfg, on_epoch=interrupt, episode=learner_episode)
+    resumed = train(dataset, tmp_path / "b", cfg, on_epoch=interrupt, episode=learner_episode)
     assert seen == [(0, 0), (0, 1), (0, 2), (1, 0), (1, 1)]
     a, b = _weights(straight.model_path), _weights(resumed.model_path)
     assert a.keys() == b.keys()
@@ -142,7 +143,11 @@ def test_resume_refuses_another_config(dataset: Path, tmp_path: Path) -> None:
 
 def test_dagger_labels_visited_states(dataset: Path, tmp_path: Path) -> None:
     cfg = _quick(epochs=1, dagger_rounds=1, dagger_episodes=6, dagger_epochs=1)
-    result = train(dataset, tmp_path / "d", cfg)
+    with pytest.raises(ConfigError, match="DAgger runs the learner in closed loop"):
+        train(dataset, tmp_path / "d", cfg)  # the planner is the caller's to pass
+    with pytest.raises(ConfigError, match="closed-loop validation runs the learner"):
+        train(dataset, tmp_path / "d", _quick(epochs=1, val_rollouts=2))
+    result = train(dataset, tmp_path / "d", cfg, episode=learner_episode)
     rounds = result.metrics["dagger"]
     assert len(rounds) == 1 and rounds[0]["samples"] > 0
     ds = open_dataset(tmp_path / "d" / DAGGER_FOLDER, "train")

@@ -125,6 +125,7 @@ def resolve_config(args: argparse.Namespace) -> Any:
 def run(args: argparse.Namespace) -> int:
     """Run ``imipath train`` on the parsed ``args``; return the exit code."""
     from imipath.cli.exit_codes import EXIT_OK
+    from imipath.planners.stapnet import learner_episode
     from imipath.training.trainer import train
 
     config = resolve_config(args)
@@ -149,6 +150,7 @@ def run(args: argparse.Namespace) -> int:
         resume=not args.restart,
         progress=not args.no_progress and sys.stderr.isatty(),
         on_epoch=report,
+        episode=learner_episode,
     )
     m = result.metrics
     for d in m.get("dagger", []):

@@ -17,8 +17,10 @@ from typing import Protocol, runtime_checkable
 import numpy as np
 
 from imipath.errors import ConfigError
-from imipath.grid.core import Cell
+from imipath.grid.core import Cell, validate_grid, validate_query
+from imipath.options import option, validate
 from imipath.registry import Registry, parse_spec, registered_name
+from imipath.search.colony_rules import DEFAULT_HEURISTIC, VARIANTS, budget_size, variant_rules
 
 
 @runtime_checkable
@@ -74,12 +76,66 @@ class AStarExpert:
         return list(result.path) if result.found else None
 
 
+@dataclass(frozen=True, kw_only=True)
+class ColonyExpert:
+    """An ant colony (full budget) on the full map as a demonstration expert: ``--expert pfaco``
+    (the paper's), ``--expert as`` (Ant System, the weak expert of the expert-quality ablation).
+
+    The colony is the one the planner ``pfaco_global`` runs
+    (:func:`imipath.search.colony.run_colony` with the variant's own rules, the default heuristic
+    and the full budget), so the same ``rng`` gives the same path.
+
+    Attributes:
+        variant: the colony, one of :data:`~imipath.search.colony_rules.VARIANTS`.
+        corner_cutting: the diagonal-move rule (default False: no corner cutting).
+    """
+
+    variant: str = option("pfaco", choices=VARIANTS)
+    corner_cutting: bool = False
+
+    def __post_init__(self) -> None:
+        validate(self)
+
+    @property
+    def name(self) -> str:
+        """The spec this expert was made from (default: the variant)."""
+        return registered_name(self, self.variant)
+
+    def trajectory(
+        self, grid: np.ndarray, start: Cell, goal: Cell, *, rng: np.random.Generator
+    ) -> list[Cell] | None:
+        """The colony's best path from ``start`` to ``goal`` (its evaporation drawn from ``rng``
+        where the variant draws it), or None when no ant got there.
+
+        Raises:
+            MapError, QueryError: bad map or query.
+        """
+        from imipath.search.colony import run_colony
+
+        arr = validate_grid(grid)
+        start, goal = validate_query(arr, start, goal)
+        ants, iterations = budget_size("full")
+        result = run_colony(
+            arr,
+            start,
+            goal,
+            variant_rules(self.variant),
+            ants=ants,
+            iterations=iterations,
+            rng=np.random.default_rng(0 if rng is None else rng),
+            heuristic=DEFAULT_HEURISTIC,
+            corner_cutting=self.corner_cutting,
+        )
+        return list(result.path) if result.found else None
+
+
 EXPERTS: Registry[Expert] = Registry("expert", group="imipath.experts")
 """Every expert by name."""
-_COLONY = "imipath.planners.aco.planners:ColonyExpert"
-EXPERTS.register("as", _COLONY, description="Ant System colony (the weak expert)", variant="as")
+EXPERTS.register(
+    "as", ColonyExpert, description="Ant System colony (the weak expert)", variant="as"
+)
 EXPERTS.register("astar", AStarExpert, description="A*_Global, optimal")
-EXPERTS.register("pfaco", _COLONY, description="PFACO colony")
+EXPERTS.register("pfaco", ColonyExpert, description="PFACO colony")
 
 
 def available_experts() -> list[str]:
@@ -111,6 +167,7 @@ def make_expert(name: str, *, corner_cutting: bool = False) -> Expert:
 __all__ = [
     "EXPERTS",
     "AStarExpert",
+    "ColonyExpert",
     "Expert",
     "available_experts",
     "check_expert",

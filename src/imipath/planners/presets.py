@@ -1,7 +1,7 @@
 """The ant-colony planners as named presets: one frozen config per registered name.
 
 A :class:`ColonyPreset` is a name and the options it fixes on the colony planner (as POGEMA names
-its grid configs): the variant (:data:`~imipath.planners.aco.rules.VARIANTS`), the budget
+its grid configs): the variant (:data:`~imipath.search.colony_rules.VARIANTS`), the budget
 (``full`` or ``light``), the fusion with the prior (``none``: the classical colony; ``v2``:
 ImiPath Hybrid v2; ``v1``: Hybrid v1, for the ablation) and where phi is evaluated
 (``prior_radius``: ``None`` every window cell an ant can reach, as the paper; ``0`` the agent's

@@ -22,7 +22,14 @@ from imipath.errors import ConfigError
 from imipath.grid.core import Cell, move_allowed
 from imipath.grid.moves import MOVES, NUM_MOVES
 from imipath.observe.window import crop_window
-from imipath.planners.online import LocalContext, LocalDecision, LocalPlanner, OnlinePlanner
+from imipath.planners.online import (
+    LocalContext,
+    LocalDecision,
+    LocalPlanner,
+    OnlinePlanner,
+    run_episode,
+)
+from imipath.planners.result import PlanResult
 from imipath.prior import Prior, model_label, resolve
 
 
@@ -153,4 +160,42 @@ class STAPNetPlanner(OnlinePlanner):
         return STAPNetLocalPlanner(self.prior())
 
 
-__all__ = ["STAPNetLocalPlanner", "STAPNetPlanner"]
+def learner_episode(
+    prior: Prior,
+    grid: np.ndarray,
+    start: Cell,
+    goal: Cell,
+    *,
+    memory: str = "none",
+    max_steps: int | None = None,
+    corner_cutting: bool = False,
+    record: list[np.ndarray] | None = None,
+) -> PlanResult:
+    """One episode of the ``stapnet`` decision rule under the prior's own view (``fov`` of its
+    encoder): what training runs in closed loop (DAgger rollouts, closed-loop validation; a
+    :class:`~imipath.training.episodes.LearnerEpisode`).
+
+    Args:
+        prior: the learner.
+        grid: ``(H, W)`` bool, True = blocked.
+        start: the start cell.
+        goal: the goal cell.
+        memory: the knowledge mode of :func:`~imipath.planners.online.run_episode`.
+        max_steps: move budget (``None``: the loop's default).
+        corner_cutting: the diagonal-move rule.
+        record: when given, every encoded observation ``(4, W, W)`` is appended to it.
+    """
+    return run_episode(
+        grid,
+        start,
+        goal,
+        STAPNetLocalPlanner(prior, record=record),
+        name="stapnet",
+        fov=prior.encoder.fov,
+        memory=memory,
+        max_steps=max_steps,
+        corner_cutting=corner_cutting,
+    )
+
+
+__all__ = ["STAPNetLocalPlanner", "STAPNetPlanner", "learner_episode"]

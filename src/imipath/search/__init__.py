@@ -6,8 +6,10 @@
 - :mod:`~imipath.search.dijkstra`: exact cost-to-go fields and the optimal moves they imply
   (the expert's labels, the oracles of the tests);
 - :mod:`~imipath.search.spacetime`: space-time A* over ``(cell, time)`` with waiting, against
-  moving obstacles.
+  moving obstacles;
+- :mod:`~imipath.search.colony`: the compiled ant colony (one per replan, or on a full map), with
+  each variant's rules and the budgets in :mod:`~imipath.search.colony_rules` (the planners of
+  :mod:`imipath.planners.aco` and the colony experts of :mod:`imipath.data.experts` run it).
 
-The ant-colony engine lives with its planners in :mod:`imipath.planners.aco.engine`, TransPath's
-focal search with its planners in :mod:`imipath.planners.transpath`.
+TransPath's focal search lives with its planners in :mod:`imipath.planners.transpath`.
 """

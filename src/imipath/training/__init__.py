@@ -2,12 +2,16 @@
 
 Typical use::
 
+    from imipath.planners.stapnet import learner_episode
     from imipath.training import TrainConfig, train
 
-    result = train("runs/data", "runs/stapnet", TrainConfig(epochs=10, dagger_rounds=2))
+    config = TrainConfig(epochs=10, dagger_rounds=2)
+    result = train("runs/data", "runs/stapnet", config, episode=learner_episode)
     print(result.model_path, result.metrics["val_accuracy"])
 
-The command line is ``imipath train --data DIR --out RUN``; ``docs/training.md`` has the recipe
+``episode`` is the learner's planner in closed loop (the DAgger rollouts and the closed-loop
+validation run it); this package takes it from the caller and imports no planner. The command
+line is ``imipath train --data DIR --out RUN``; ``docs/training.md`` has the recipe
 of the shipped model. Training needs torch (``imipath[train]``); the names below are imported
 on first use, so :mod:`imipath.training.config` reads without it.
 """

@@ -2,9 +2,11 @@
 
 One round: roll the current learner out exactly as it is evaluated (the ``stapnet`` planner's
 decision rule through :func:`~imipath.planners.online.run_episode`, the network's encoder, memory
-``"none"``, the 11x11 view) on fresh training maps, and label every state it visited with the
-optimal moves of the exact cost-to-go field of the goal (Dijkstra on the full map). The states
-show the learner its own mistakes (loops, dead ends) with the move an oracle would make there.
+``"none"``, the 11x11 view; the caller passes that episode as a
+:class:`~imipath.training.episodes.LearnerEpisode`) on fresh training maps, and label every state
+it visited with the optimal moves of the exact cost-to-go field of the goal (Dijkstra on the full
+map). The states show the learner its own mistakes (loops, dead ends) with the move an oracle
+would make there.
 The labelled states are stored as one more shard and aggregated with the demonstrations for the
 warm-started retraining (:mod:`imipath.training.trainer`).
 
@@ -45,11 +47,9 @@ from imipath.data.shards import (
 from imipath.errors import DatasetError, QueryError
 from imipath.files import file_sha256, write_json
 from imipath.grid.sampling import Instance, generate_instance
-from imipath.planners.online import run_episode
-from imipath.planners.result import PlanResult, Status
-from imipath.planners.stapnet import STAPNetLocalPlanner
 from imipath.prior import Prior
 from imipath.search.dijkstra import distance_field
+from imipath.training.episodes import EpisodeResult, LearnerEpisode
 
 logger = logging.getLogger(__name__)
 
@@ -107,6 +107,7 @@ def collect_round(
     episodes: int,
     sizes: tuple[int, int],
     families: Sequence[str],
+    episode: LearnerEpisode,
     max_steps_factor: float = 4.0,
     min_distance: float = 1.0 / 3.0,
     corner_cutting: bool = False,
@@ -121,6 +122,8 @@ def collect_round(
         episodes: number of rollouts.
         sizes: ``(low, high)`` map sides, inclusive.
         families: map families, cycled (``families[j % len]``).
+        episode: runs the learner's planner in closed loop (e.g.
+            :func:`imipath.planners.stapnet.learner_episode`).
         max_steps_factor: a rollout stops after ``factor * side`` moves.
         min_distance: smallest start-goal octile distance as a fraction of the side.
         corner_cutting: the diagonal-move rule.
@@ -139,18 +142,19 @@ def collect_round(
         rng = np.random.default_rng(rollout_seed(seed, round_index, j))
         family = families[j % len(families)]
         side = int(rng.integers(sizes[0], sizes[1] + 1))
-        episode = _rollout(
+        rollout = _rollout(
             prior,
             family,
             side,
+            episode=episode,
             rng=rng,
             min_distance=min_distance * side,
             max_steps=max(1, int(max_steps_factor * side)),
             corner_cutting=corner_cutting,
         )
-        if episode is None:
+        if rollout is None:
             continue
-        inst, result, record = episode
+        inst, result, record = rollout
         if progress is not None:
             progress(1)
         if not record:
@@ -161,7 +165,7 @@ def collect_round(
         bad_moves += _suboptimal_moves(field, result.path)
         keep = masks > 0
         n = int(keep.sum())
-        solved += int(result.status == Status.SOLVED)
+        solved += int(result.solved)
         steps_total += result.steps
         if n == 0:
             continue
@@ -205,11 +209,12 @@ def _rollout(
     family: str,
     side: int,
     *,
+    episode: LearnerEpisode,
     rng: np.random.Generator,
     min_distance: float,
     max_steps: int,
     corner_cutting: bool,
-) -> tuple[Instance, PlanResult, list[np.ndarray]] | None:
+) -> tuple[Instance, EpisodeResult, list[np.ndarray]] | None:
     """One closed-loop episode of the learner on a fresh ``side x side`` map of ``family``.
 
     Returns:
@@ -223,16 +228,15 @@ def _rollout(
     except QueryError:
         return None
     record: list[np.ndarray] = []
-    result = run_episode(
+    result = episode(
+        prior,
         inst.grid,
         inst.start,
         inst.goal,
-        STAPNetLocalPlanner(prior, record=record),
-        name="stapnet",
-        fov=prior.encoder.fov,
         memory=MEMORY,
         max_steps=max_steps,
         corner_cutting=corner_cutting,
+        record=record,
     )
     return inst, result, record
 

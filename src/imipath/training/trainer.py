@@ -19,6 +19,10 @@ Run folder (``out``)::
     metrics.json         per-epoch history, per-stage results, DAgger statistics, wall times
     dagger/              the DAgger rounds, a dataset folder (open_dataset(dagger, "train"))
 
+The closed-loop parts (DAgger rollouts, closed-loop validation) run the learner's planner, which
+the caller passes as ``episode`` (:class:`~imipath.training.episodes.LearnerEpisode`; the command
+line passes :func:`imipath.planners.stapnet.learner_episode`).
+
 Rerunning :func:`train` on the same folder resumes from ``state.safetensors``; the result is the
 same as an uninterrupted run's (same weights, bit for bit, under the same thread count).
 """
@@ -53,6 +57,7 @@ from imipath.training.dagger import (
     store_round,
     verify_rounds,
 )
+from imipath.training.episodes import LearnerEpisode, require_episode
 from imipath.training.samples import SampleArrays, TrainingData, concat, load_training_data
 from imipath.training.state import STATE_FILE, load_state, save_state
 from imipath.training.validate import (
@@ -176,10 +181,17 @@ def _check_run_dir(run: Path, resolved: dict[str, Any], resume: bool) -> None:
 class _Run:
     """The mutable state of one run (kept out of the public API)."""
 
-    def __init__(self, config: TrainConfig, run: Path, data: TrainingData) -> None:
+    def __init__(
+        self,
+        config: TrainConfig,
+        run: Path,
+        data: TrainingData,
+        episode: LearnerEpisode | None = None,
+    ) -> None:
         self.config = config
         self.run = run
         self.data = data
+        self.episode = episode
         self.target = resolve_target(
             config, str(data.manifest.get("config", {}).get("expert", "astar"))
         )
@@ -373,6 +385,7 @@ def _collect(r: _Run, progress: bool) -> None:
         episodes=config.dagger_episodes,
         sizes=config.dagger_sizes,
         families=families,
+        episode=require_episode(r.episode, "DAgger"),
         max_steps_factor=config.dagger_max_steps_factor,
         corner_cutting=bool(r.data.manifest.get("config", {}).get("corner_cutting", False)),
         progress=bar.update if bar is not None else None,
@@ -413,7 +426,13 @@ def _finish_stage(r: _Run) -> None:
     """Best weights -> model, closed-loop validation, model.safetensors, next stage."""
     r.model.load_state_dict(r.best)
     instances = validation_instances(r.data.manifest, r.data.val_maps, r.config.val_rollouts)
-    rollout = closed_loop(_prior(r), instances) if instances else {}
+    rollout = (
+        closed_loop(
+            _prior(r), instances, episode=require_episode(r.episode, "closed-loop validation")
+        )
+        if instances
+        else {}
+    )
     r.model.train()
     summary = {"stage": r.stage, "best_epoch": r.best_epoch, **r.best_metrics, **rollout}
     r.stages = [s for s in r.stages if s["stage"] != r.stage] + [summary]
@@ -454,6 +473,7 @@ def train(
     resume: bool = True,
     progress: bool = False,
     on_epoch: Callable[[EpochMetrics], None] | None = None,
+    episode: LearnerEpisode | None = None,
 ) -> TrainResult:
     """Train (or resume training) a decision prior.
 
@@ -466,13 +486,18 @@ def train(
         progress: show tqdm progress bars on stderr.
         on_epoch: called after every epoch (after the state is saved); an exception raised
             there stops the run, which can then be resumed.
+        episode: runs the learner's planner in closed loop, for the DAgger rounds and the
+            closed-loop validation (e.g. :func:`imipath.planners.stapnet.learner_episode`);
+            needed when ``config.dagger_rounds > 0`` or when ``config.val_rollouts > 0`` on a
+            generated dataset.
 
     Returns:
         The :class:`TrainResult`.
 
     Raises:
         DatasetError: a missing or corrupt dataset.
-        ConfigError: ``out`` holds a run with another config.
+        ConfigError: ``out`` holds a run with another config; no ``episode`` for a run that
+            needs one.
         CheckpointError: a corrupt state file.
     """
     t0 = time.perf_counter()
@@ -484,12 +509,16 @@ def train(
         seed=config.seed,
         max_train_samples=config.max_train_samples,
     )
+    if config.dagger_rounds > 0:
+        require_episode(episode, "DAgger")
+    elif validation_instances(training.manifest, training.val_maps, min(config.val_rollouts, 1)):
+        require_episode(episode, "closed-loop validation")
     _check_run_dir(run, _resolved(config, data_dir, training), resume)
     previous_threads = torch.get_num_threads()
     if config.num_threads:
         torch.set_num_threads(config.num_threads)
     try:
-        r = _Run(config, run, training)
+        r = _Run(config, run, training, episode)
         if resume and (run / STATE_FILE).is_file():
             r.restore()
             logger.info("resuming %s at stage %d epoch %d", run, r.stage, r.epoch)

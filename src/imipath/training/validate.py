@@ -9,6 +9,7 @@ Metrics:
 - ``rollout_sr`` (closed loop): share of held-out validation maps on which the ``stapnet``
   decision rule, run under the same view and memory as the benchmark, reaches the goal within
   ``H * W`` moves; ``rollout_ratio``: mean path length over the optimal length on those solved.
+  The caller passes that episode (a :class:`~imipath.training.episodes.LearnerEpisode`).
 """
 
 from __future__ import annotations
@@ -19,10 +20,9 @@ from typing import Any
 import numpy as np
 
 from imipath.extras import needs
-from imipath.planners.online import run_episode
-from imipath.planners.result import Status
 from imipath.prior import Prior
 from imipath.search.dijkstra import distance_field
+from imipath.training.episodes import LearnerEpisode
 from imipath.training.samples import SampleArrays
 
 with needs("train"):
@@ -71,28 +71,26 @@ def closed_loop(
     prior: Prior,
     instances: list[tuple[np.ndarray, tuple[int, int], tuple[int, int]]],
     *,
+    episode: LearnerEpisode,
     memory: str = "none",
 ) -> dict[str, Any]:
-    """Run the ``stapnet`` decision rule on ``instances`` ``(grid, start, goal)``.
+    """Run the learner's planner on ``instances`` ``(grid, start, goal)``.
+
+    Args:
+        prior: the learner.
+        instances: the held-out queries.
+        episode: runs one closed-loop episode (e.g.
+            :func:`imipath.planners.stapnet.learner_episode`, the ``stapnet`` decision rule).
+        memory: the knowledge mode.
 
     Returns:
         ``{"rollout_sr", "rollout_ratio", "rollouts"}``.
     """
-    from imipath.planners.stapnet import STAPNetLocalPlanner
-
     solved = 0
     ratios = []
     for grid, start, goal in instances:
-        result = run_episode(
-            grid,
-            start,
-            goal,
-            STAPNetLocalPlanner(prior),
-            name="stapnet",
-            fov=prior.encoder.fov,
-            memory=memory,
-        )
-        if result.status == Status.SOLVED:
+        result = episode(prior, grid, start, goal, memory=memory)
+        if result.solved:
             solved += 1
             best = float(distance_field(grid, goal)[start])
             ratios.append(result.length / best if best > 0 else 1.0)

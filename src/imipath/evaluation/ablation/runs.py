@@ -139,6 +139,7 @@ def _train_run(
     """Train (or resume) a run until every epoch's weights are in ``epochs/``, calling
     ``evaluate`` after each epoch (so a study's partial curves grow while a run trains)."""
     from imipath.data import open_dataset
+    from imipath.planners.stapnet import learner_episode
     from imipath.training.trainer import train
 
     if all(epoch_file(run, e).is_file() for e in range(epochs)):
@@ -154,7 +155,15 @@ def _train_run(
         _save_epoch(run, config, encoding, m.epoch, m.to_dict())
         evaluate()
 
-    train(data, run, config, resume=True, progress=progress, on_epoch=keep)
+    train(
+        data,
+        run,
+        config,
+        resume=True,
+        progress=progress,
+        on_epoch=keep,
+        episode=learner_episode,
+    )
 
 
 def epoch_planner(name: str, checkpoint: Path, threads: int) -> Any:

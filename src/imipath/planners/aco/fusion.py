@@ -98,7 +98,7 @@ class LazyWindowPhi:
 
     The colony reads phi only at the cells its ants stand on: with ``paper_pfaco`` on
     paper_large, 36 of the 83 cells :func:`window_phi` evaluates (docs/aco.md). At creation the
-    agent's cell is evaluated; :func:`~imipath.planners.aco.engine.run_colony` calls :meth:`fill`
+    agent's cell is evaluated; :func:`~imipath.search.colony.run_colony` calls :meth:`fill`
     when an ant stands on a cell not evaluated yet and reruns the colony from the same seed.
     Each value is the one :func:`window_phi` gives, so the colony's result is the same (tested).
 

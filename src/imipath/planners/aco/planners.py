@@ -32,13 +32,14 @@ an ant can reach, one batched network call per replan
 distance ``k`` of the agent; 0 = the agent's own cell (one observation per replan, a labelled
 option beyond the paper: Hybrid v2 then weights only an ant's first step).
 
-Parameters: each variant's rules (:data:`~imipath.planners.aco.rules.RULES`); ``rho=None`` (default)
-keeps the variant's own evaporation rule, where AS, EAS and MMAS draw ``rho`` from
-:data:`~imipath.planners.aco.rules.RHO_RANGE` once per episode with the episode's generator (the
+Parameters: each variant's rules (:data:`~imipath.search.colony_rules.RULES`); ``rho=None``
+(default) keeps the variant's own evaporation rule, where AS, EAS and MMAS draw ``rho`` from
+:data:`~imipath.search.colony_rules.RHO_RANGE` once per episode with the episode's generator (the
 same for every replan); a number fixes it.
 
-Full map (:class:`ACOGlobal`, registry ``pfaco_global``; and :class:`ColonyExpert` for
-demonstrations): one colony from start to goal on the whole true map.
+Full map (:class:`ACOGlobal`, registry ``pfaco_global``): one colony from start to goal on the
+whole true map (the demonstration experts run the same colony:
+:class:`imipath.data.experts.ColonyExpert`).
 
 Effort: ``PlanResult.expansions`` = ant steps (forward and backtrack steps of all ants of all
 iterations of all replans); ``info["ant_steps"]`` repeats it. ``info["heuristic"]`` records the
@@ -59,19 +60,7 @@ from imipath.grid.core import Cell, move_allowed, validate_grid, validate_query
 from imipath.grid.moves import MOVES, octile
 from imipath.observe.window import FOV_MAX
 from imipath.options import option, validate
-from imipath.planners.aco.engine import run_colony
 from imipath.planners.aco.fusion import FUSIONS, LazyWindowPhi, agent_phi
-from imipath.planners.aco.rules import (
-    BUDGETS,
-    DEFAULT_HEURISTIC,
-    HEURISTIC_MODES,
-    VARIANTS,
-    VariantRules,
-    budget_size,
-    draw_rho,
-    variant_rules,
-    with_rho,
-)
 from imipath.planners.online import (
     LocalContext,
     LocalDecision,
@@ -83,6 +72,18 @@ from imipath.planners.recovery import SeenRecovery
 from imipath.planners.result import PlanResult, Status, gave_up
 from imipath.prior import Prior, model_label, resolve
 from imipath.registry import registered_name
+from imipath.search.colony import run_colony
+from imipath.search.colony_rules import (
+    BUDGETS,
+    DEFAULT_HEURISTIC,
+    HEURISTIC_MODES,
+    VARIANTS,
+    VariantRules,
+    budget_size,
+    draw_rho,
+    variant_rules,
+    with_rho,
+)
 from imipath.search.dijkstra import distance_field
 
 ESCAPES: tuple[str, ...] = ("auto", "seen", "unvisited", "prior", "learn", "none")
@@ -110,7 +111,7 @@ class ACOLocalPlanner:
         rules: the variant; a ``rho`` of ``None`` is drawn at every :meth:`reset`.
         ants: ants per iteration.
         iterations: iterations per colony.
-        heuristic: ``eta`` mode, one of :data:`~imipath.planners.aco.rules.HEURISTIC_MODES`.
+        heuristic: ``eta`` mode, one of :data:`~imipath.search.colony_rules.HEURISTIC_MODES`.
         fusion: one of :data:`~imipath.planners.aco.fusion.FUSIONS`.
         prior: the decision prior (used when ``fusion != "none"``).
         escape: one of :data:`ESCAPES` (``"auto"`` = :data:`SHARED_ESCAPE`).
@@ -321,7 +322,7 @@ class ACOOnline(OnlinePlanner):
             current window only, the prior's observations use the agent's belief.
         max_steps: move budget per episode; ``None`` = ``H * W``.
         corner_cutting: allow diagonal moves past one blocked corner (default off).
-        variant: one of :data:`~imipath.planners.aco.rules.VARIANTS`.
+        variant: one of :data:`~imipath.search.colony_rules.VARIANTS`.
         budget: ``"full"`` (30 ants x 20 iterations per replan) or ``"light"`` (15 x 10).
         fusion: ``"none"`` (classical), ``"v2"`` (ImiPath Hybrid v2) or ``"v1"`` (Hybrid v1).
         model: the prior of the fused planners: ``None`` = the shipped default model,
@@ -413,7 +414,7 @@ class ACOGlobal:
     """An ant colony on the full true map, start to goal (registry ``pfaco_global``).
 
     Attributes:
-        variant: one of :data:`~imipath.planners.aco.rules.VARIANTS`.
+        variant: one of :data:`~imipath.search.colony_rules.VARIANTS`.
         budget: ``"full"`` or ``"light"``.
         heuristic: ``"step"`` (default) or ``"goal"``.
         corner_cutting: the corner rule.
@@ -480,39 +481,6 @@ class ACOGlobal:
         )
 
 
-@dataclass(frozen=True, kw_only=True)
-class ColonyExpert:
-    """An ant colony (full budget) on the full map as a demonstration expert: ``--expert pfaco``
-    (the paper's), ``--expert as`` (Ant System, the weak expert of the expert-quality ablation).
-
-    Attributes:
-        variant: the colony, one of :data:`~imipath.planners.aco.rules.VARIANTS`.
-        corner_cutting: the diagonal-move rule (default False: no corner cutting).
-    """
-
-    variant: str = option("pfaco", choices=VARIANTS)
-    corner_cutting: bool = False
-
-    def __post_init__(self) -> None:
-        validate(self)
-
-    @property
-    def name(self) -> str:
-        """The spec this expert was made from (default: the variant)."""
-        return registered_name(self, self.variant)
-
-    def trajectory(
-        self, grid: np.ndarray, start: Cell, goal: Cell, *, rng: np.random.Generator
-    ) -> list[Cell] | None:
-        """The colony's best path from ``start`` to ``goal`` (:class:`ACOGlobal`, its
-        evaporation drawn from ``rng`` where the variant draws it), or None when no ant got
-        there."""
-        result = ACOGlobal(variant=self.variant, corner_cutting=self.corner_cutting).plan(
-            grid, start, goal, rng=rng
-        )
-        return list(result.path) if result.solved else None
-
-
 __all__ = [
     "ESCAPES",
     "PRIOR_ESCAPE_VISITS",
@@ -520,6 +488,5 @@ __all__ = [
     "ACOGlobal",
     "ACOLocalPlanner",
     "ACOOnline",
-    "ColonyExpert",
     "planner_name",
 ]

@@ -1,6 +1,6 @@
 """The six ant-colony variants as rule sets, and the colony budgets (spec §8).
 
-Every variant runs the same construction loop (:mod:`imipath.planners.aco.engine`); a variant
+Every variant runs the same construction loop (:mod:`imipath.search.colony`); a variant
 is a :class:`VariantRules`: its parameters, its initial pheromone, its choice rule, its deposit
 rule and whether ants' paths are smoothed. The rules and where each one comes from are listed in
 ``docs/aco.md``. Symbols: ``alpha`` weighs the pheromone ``tau``, ``beta`` the heuristic ``eta``,
@@ -47,7 +47,7 @@ DEPOSITS: dict[str, int] = {"all": 0, "elitist": 1, "mmas": 2, "ihmaco": 3, "pfa
 """Who deposits how much, mapped to the engine's integer codes."""
 
 INITS: tuple[str, ...] = ("uniform", "tau_max", "ellipse", "pfaco")
-"""Initial pheromone rules (see :func:`imipath.planners.aco.engine.initial_pheromone`)."""
+"""Initial pheromone rules (see :func:`imipath.search.colony.initial_pheromone`)."""
 
 
 @dataclass(frozen=True, kw_only=True)

@@ -34,13 +34,13 @@ from numba import njit
 from imipath.errors import ConfigError
 from imipath.grid.core import Cell
 from imipath.grid.moves import DIAGONAL, MOVE_COST, MOVES
-from imipath.planners.aco.rules import (
+from imipath.search.astar import pad_grid
+from imipath.search.colony_rules import (
     DEFAULT_HEURISTIC,
     HEURISTIC_MODES,
     VariantRules,
     draw_rho,
 )
-from imipath.search.astar import pad_grid
 
 _DR = np.ascontiguousarray(MOVES[:, 0])
 _DC = np.ascontiguousarray(MOVES[:, 1])
@@ -216,7 +216,7 @@ def colony_core(
         goal: padded index of the goal cell.
         n_ants: ants per iteration ``m``.
         n_iter: iterations ``NC``.
-        params: ``(12,)`` from :meth:`~imipath.planners.aco.rules.VariantRules.packed`.
+        params: ``(12,)`` from :meth:`~imipath.search.colony_rules.VariantRules.packed`.
         tau0: ``(N, 8)`` float64 initial pheromone (not modified).
         static: ``(N, 8)`` float64 constant factor of every weight (prior, direction, step eta).
         eta_beta: ``(N,)`` float64, ``eta(j)^beta`` of every cell.
