@@ -173,7 +173,7 @@ def learner_episode(
 ) -> PlanResult:
     """One episode of the ``stapnet`` decision rule under the prior's own view (``fov`` of its
     encoder): what training runs in closed loop (DAgger rollouts, closed-loop validation; a
-    :class:`~imipath.training.episodes.LearnerEpisode`).
+    :data:`~imipath.training.episodes.LearnerEpisode`).
 
     Args:
         prior: the learner.

@@ -3,7 +3,7 @@
 DAgger (:mod:`imipath.training.dagger`) rolls the learner out on fresh training maps, and the
 closed-loop validation (:func:`imipath.training.validate.closed_loop`) runs it on held-out maps.
 Both run the learner's planner, which lives in a lower layer this package does not import: the
-caller (the command line, the ablation runs) passes a :class:`LearnerEpisode`, a function that
+caller (the command line, the ablation runs) passes a :data:`LearnerEpisode`, a function that
 runs one episode of a prior under the benchmark's view, and the training code reads the result
 through :class:`EpisodeResult`. :func:`imipath.planners.stapnet.learner_episode` (the ``stapnet``
 planner's decision rule through :func:`imipath.planners.online.run_episode`) is the one the
@@ -12,14 +12,11 @@ command line uses.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from typing import Protocol
-
-import numpy as np
 
 from imipath.errors import ConfigError
 from imipath.grid.core import Cell
-from imipath.prior import Prior
 
 
 class EpisodeResult(Protocol):
@@ -47,35 +44,18 @@ class EpisodeResult(Protocol):
         ...
 
 
-class LearnerEpisode(Protocol):
-    """One closed-loop episode of the learner ``prior`` from ``start`` to ``goal`` on ``grid``."""
+LearnerEpisode = Callable[..., EpisodeResult]
+"""One closed-loop episode of a learner: ``episode(prior, grid, start, goal, *, memory="none",
+max_steps=None, corner_cutting=False, record=None) -> EpisodeResult``.
 
-    def __call__(
-        self,
-        prior: Prior,
-        grid: np.ndarray,
-        start: Cell,
-        goal: Cell,
-        *,
-        memory: str = "none",
-        max_steps: int | None = None,
-        corner_cutting: bool = False,
-        record: list[np.ndarray] | None = None,
-    ) -> EpisodeResult:
-        """Run the episode.
+- ``prior``: the learner; its encoder builds the observations, its ``fov`` is the view.
+- ``grid``: ``(H, W)`` bool, True = blocked (the true map); ``start``, ``goal``: cells.
+- ``memory``: the knowledge mode of the online loop; ``max_steps``: move budget (``None``: the
+  loop's default); ``corner_cutting``: the diagonal-move rule.
+- ``record``: when given, every observation ``(4, W, W)`` the learner decided on is appended to
+  it, in order.
 
-        Args:
-            prior: the learner; its encoder builds the observations, its ``fov`` is the view.
-            grid: ``(H, W)`` bool, True = blocked (the true map).
-            start: the start cell.
-            goal: the goal cell.
-            memory: the knowledge mode of the online loop.
-            max_steps: move budget (``None``: the loop's default).
-            corner_cutting: the diagonal-move rule.
-            record: when given, every observation ``(4, W, W)`` the learner decided on is
-                appended to it, in order.
-        """
-        ...
+:func:`imipath.planners.stapnet.learner_episode` is the one the command line passes."""
 
 
 def require_episode(episode: LearnerEpisode | None, what: str) -> LearnerEpisode:

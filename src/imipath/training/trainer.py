@@ -20,7 +20,7 @@ Run folder (``out``)::
     dagger/              the DAgger rounds, a dataset folder (open_dataset(dagger, "train"))
 
 The closed-loop parts (DAgger rollouts, closed-loop validation) run the learner's planner, which
-the caller passes as ``episode`` (:class:`~imipath.training.episodes.LearnerEpisode`; the command
+the caller passes as ``episode`` (:data:`~imipath.training.episodes.LearnerEpisode`; the command
 line passes :func:`imipath.planners.stapnet.learner_episode`).
 
 Rerunning :func:`train` on the same folder resumes from ``state.safetensors``; the result is the

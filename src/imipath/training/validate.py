@@ -9,7 +9,7 @@ Metrics:
 - ``rollout_sr`` (closed loop): share of held-out validation maps on which the ``stapnet``
   decision rule, run under the same view and memory as the benchmark, reaches the goal within
   ``H * W`` moves; ``rollout_ratio``: mean path length over the optimal length on those solved.
-  The caller passes that episode (a :class:`~imipath.training.episodes.LearnerEpisode`).
+  The caller passes that episode (a :data:`~imipath.training.episodes.LearnerEpisode`).
 """
 
 from __future__ import annotations
