@@ -81,8 +81,7 @@ def prior_cost(n: int, model: str) -> None:
     class UpFront(Counted):
         def __init__(self, *args, **kwargs):  # type: ignore[no-untyped-def]
             super().__init__(*args, **kwargs)
-            if hasattr(self, "_wanted"):
-                self._evaluate(np.ones_like(self.known))
+            self.fill_all()
 
     rows = {
         "pfaco": ("pfaco", Counted),
@@ -107,9 +106,7 @@ def prior_cost(n: int, model: str) -> None:
                     continue
                 seconds[name] += time.perf_counter() - t0
                 paths[name].append(result.path)
-                cells[name] += [
-                    int((m.known & m._wanted).sum()) for m in made if hasattr(m, "_wanted")
-                ]
+                cells[name] += [m.evaluated for m in made]
                 calls[name] += [m.calls for m in made]
     finally:
         planners.LazyWindowPhi = real  # type: ignore[misc]

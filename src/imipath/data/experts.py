@@ -20,7 +20,7 @@ from imipath.errors import ConfigError
 from imipath.grid.core import Cell, validate_grid, validate_query
 from imipath.options import option, validate
 from imipath.registry import Registry, parse_spec, registered_name
-from imipath.search.colony_rules import DEFAULT_HEURISTIC, VARIANTS, budget_size, variant_rules
+from imipath.search.colony_rules import VARIANTS
 
 
 @runtime_checkable
@@ -81,9 +81,9 @@ class ColonyExpert:
     """An ant colony (full budget) on the full map as a demonstration expert: ``--expert pfaco``
     (the paper's), ``--expert as`` (Ant System, the weak expert of the expert-quality ablation).
 
-    The colony is the one the planner ``pfaco_global`` runs
-    (:func:`imipath.search.colony.run_colony` with the variant's own rules, the default heuristic
-    and the full budget), so the same ``rng`` gives the same path.
+    The colony is the one the planner ``pfaco_global`` runs (:func:`imipath.search.colony.
+    map_colony`: the variant's own rules, the default heuristic, the full budget), so the same
+    ``rng`` gives the same path.
 
     Attributes:
         variant: the colony, one of :data:`~imipath.search.colony_rules.VARIANTS`.
@@ -110,21 +110,12 @@ class ColonyExpert:
         Raises:
             MapError, QueryError: bad map or query.
         """
-        from imipath.search.colony import run_colony
+        from imipath.search.colony import map_colony
 
         arr = validate_grid(grid)
         start, goal = validate_query(arr, start, goal)
-        ants, iterations = budget_size("full")
-        result = run_colony(
-            arr,
-            start,
-            goal,
-            variant_rules(self.variant),
-            ants=ants,
-            iterations=iterations,
-            rng=np.random.default_rng(0 if rng is None else rng),
-            heuristic=DEFAULT_HEURISTIC,
-            corner_cutting=self.corner_cutting,
+        result = map_colony(
+            arr, start, goal, variant=self.variant, corner_cutting=self.corner_cutting, rng=rng
         )
         return list(result.path) if result.found else None
 

@@ -39,7 +39,10 @@ from imipath.search.colony_rules import (
     DEFAULT_HEURISTIC,
     HEURISTIC_MODES,
     VariantRules,
+    budget_size,
     draw_rho,
+    variant_rules,
+    with_rho,
 )
 
 _DR = np.ascontiguousarray(MOVES[:, 0])
@@ -534,8 +537,8 @@ def run_colony(
     """
     if ants < 1 or iterations < 1:
         raise ConfigError(f"ants and iterations must be >= 1, got {ants} and {iterations}")
-    if fusion not in ("none", "v1", "v2"):
-        raise ConfigError(f"fusion must be one of none, v1, v2; got {fusion!r}")
+    if fusion not in COLONY_FUSIONS:
+        raise ConfigError(f"fusion must be one of {', '.join(COLONY_FUSIONS)}; got {fusion!r}")
     rules = draw_rho(rules, rng)
     if tuple(start) == tuple(goal):  # no ant needs to move (the compiled core divides by 0)
         return ColonyResult(
@@ -601,16 +604,51 @@ def run_colony(
     )
 
 
+def map_colony(
+    grid: np.ndarray,
+    start: Cell,
+    goal: Cell,
+    *,
+    variant: str,
+    budget: str = "full",
+    heuristic: str = DEFAULT_HEURISTIC,
+    corner_cutting: bool = False,
+    rho: float | None = None,
+    rng: np.random.Generator | None = None,
+) -> ColonyResult:
+    """One colony of ``variant`` (its own rules, ``rho`` fixed when given) from ``start`` to
+    ``goal`` on a whole map already validated by the caller: what the planner ``pfaco_global``
+    and the colony experts run, so the same ``rng`` gives the same path (``None``: seed 0)."""
+    ants, iterations = budget_size(budget)
+    return run_colony(
+        grid,
+        start,
+        goal,
+        with_rho(variant_rules(variant), rho),
+        ants=ants,
+        iterations=iterations,
+        rng=np.random.default_rng(0 if rng is None else rng),
+        heuristic=heuristic,
+        corner_cutting=corner_cutting,
+    )
+
+
 PHI_FLOOR = 1e-6
 """Smallest prior probability used in a weight, so a legal move never gets weight 0."""
 
+COLONY_FUSIONS: tuple[str, ...] = ("none", "v2", "v1")
+"""How :func:`run_colony` uses ``phi``: ``"none"`` (not at all), ``"v2"`` (Hybrid v2: every
+transition weight) or ``"v1"`` (Hybrid v1: the initial pheromone)."""
+
 
 __all__ = [
+    "COLONY_FUSIONS",
     "PHI_FLOOR",
     "ColonyResult",
     "PhiSource",
     "colony_core",
     "heuristic_field",
     "initial_pheromone",
+    "map_colony",
     "run_colony",
 ]

@@ -31,8 +31,9 @@ from imipath.observe.encode import (
 )
 from imipath.planners.online import LocalContext
 from imipath.prior import Prior, UniformPrior
+from imipath.search.colony import COLONY_FUSIONS
 
-FUSIONS: tuple[str, ...] = ("none", "v2", "v1")
+FUSIONS: tuple[str, ...] = COLONY_FUSIONS
 """``"none"``: the classical variant; ``"v2"``: Hybrid v2 (default of ``imipath_*``); ``"v1"``."""
 
 
@@ -79,13 +80,18 @@ def evaluated_cells(ctx: LocalContext, radius: int | None, target: Cell | None) 
     :func:`window_phi`; ``radius=0``: the agent's cell)."""
     mask = ctx.reachable.copy()
     if radius is not None:
-        c = ctx.center[0]
-        near = np.zeros_like(mask)
-        near[max(c - radius, 0) : c + radius + 1, max(c - radius, 0) : c + radius + 1] = True
-        mask &= near
+        mask &= _box(mask.shape, ctx.center, radius)
     if target is not None:
         mask[target] = False
     return mask
+
+
+def _box(shape: tuple[int, ...], cell: Cell, radius: int) -> np.ndarray:
+    """``shape`` bool, True within Chebyshev distance ``radius`` of ``cell``."""
+    (i, j), r = cell, radius
+    box = np.zeros(shape, dtype=np.bool_)
+    box[max(i - r, 0) : i + r + 1, max(j - r, 0) : j + r + 1] = True
+    return box
 
 
 FILL_RADIUS = 1
@@ -97,9 +103,10 @@ class LazyWindowPhi:
     """:func:`window_phi` evaluated where the colony's ants stand (an engine ``PhiSource``).
 
     The colony reads phi only at the cells its ants stand on: with ``paper_pfaco`` on
-    paper_large, 36 of the 83 cells :func:`window_phi` evaluates (docs/aco.md). At creation the
-    agent's cell is evaluated; :func:`~imipath.search.colony.run_colony` calls :meth:`fill`
-    when an ant stands on a cell not evaluated yet and reruns the colony from the same seed.
+    paper_large this evaluates 39 of the 84 cells :func:`window_phi` does (docs/aco.md). At
+    creation the agent's cell is evaluated; :func:`~imipath.search.colony.run_colony` calls
+    :meth:`fill` when an ant stands on a cell not evaluated yet and reruns the colony from the
+    same seed.
     Each value is the one :func:`window_phi` gives, so the colony's result is the same (tested).
 
     Attributes:
@@ -120,22 +127,21 @@ class LazyWindowPhi:
             self.known = np.ones((fov, fov), dtype=np.bool_)
             return
         self._encoder = _checked_encoder(ctx, prior)
-        self._wanted = evaluated_cells(ctx, radius, target)
-        self.known = ~self._wanted
+        self.known = ~evaluated_cells(ctx, radius, target)
         self.fill(ctx.center)
 
     def fill(self, cell: Cell) -> None:
         """Evaluate, in one call, the cells not known yet within :data:`FILL_RADIUS` of ``cell``
         (``cell`` is known afterwards; one no rule evaluates keeps ``1/8``)."""
-        i, j = cell
-        r = FILL_RADIUS
-        region = np.zeros_like(self.known)
-        region[max(i - r, 0) : i + r + 1, max(j - r, 0) : j + r + 1] = True
-        self._evaluate(region)
-        self.known[i, j] = True
+        self._evaluate(_box(self.known.shape, cell, FILL_RADIUS))
+        self.known[cell] = True
+
+    def fill_all(self) -> None:
+        """Evaluate every wanted cell not known yet, in one call (what :func:`window_phi` does)."""
+        self._evaluate(np.ones_like(self.known))
 
     def _evaluate(self, region: np.ndarray) -> None:
-        cells = np.argwhere(region & self._wanted & ~self.known)
+        cells = np.argwhere(region & ~self.known)  # known already holds every unwanted cell
         if cells.shape[0] == 0:
             return
         obs = window_observations(self._ctx, self._encoder, cells)

@@ -72,7 +72,7 @@ from imipath.planners.recovery import SeenRecovery
 from imipath.planners.result import PlanResult, Status, gave_up
 from imipath.prior import Prior, model_label, resolve
 from imipath.registry import registered_name
-from imipath.search.colony import run_colony
+from imipath.search.colony import map_colony, run_colony
 from imipath.search.colony_rules import (
     BUDGETS,
     DEFAULT_HEURISTIC,
@@ -450,18 +450,18 @@ class ACOGlobal:
         t0 = time.perf_counter()
         arr = validate_grid(grid)
         start, goal = validate_query(arr, start, goal)
-        ants, iterations = budget_size(self.budget)
-        res = run_colony(
+        res = map_colony(
             arr,
             start,
             goal,
-            with_rho(variant_rules(self.variant), self.rho),
-            ants=ants,
-            iterations=iterations,
-            rng=np.random.default_rng(0 if rng is None else rng),
+            variant=self.variant,
+            budget=self.budget,
             heuristic=self.heuristic,
             corner_cutting=self.corner_cutting,
+            rho=self.rho,
+            rng=rng,
         )
+        ants, iterations = budget_size(self.budget)
         path = res.path if res.found else (start,)
         return PlanResult(
             status=Status.SOLVED if res.found else gave_up(arr, start, goal),
