@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 import math
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -122,6 +123,7 @@ def test_settings_of_every_study() -> None:
     full = Protocol()
     scale = ablation.study_settings("data-scale", full)
     assert [s.demonstrations for s in scale] == [10_000, 20_000, 100_000, 200_000, 300_000]
+    assert full.unit == "sample" and scale[0].label == "1e4 demos"
     arch = ablation.study_settings("architecture", full)
     assert [s.arch for s in arch] == ["mlp", "policy_head", "cnn", "fcn", "stapnet", "stapnet"]
     assert arch[-1].planner == ablation.IMIPATH and arch[-1].run_name == arch[-2].run_name
@@ -177,17 +179,32 @@ def test_tiny_study_writes_every_curve_point(finished: Path) -> None:
     assert expected == [p[3] for p in points if p[1] == 0 and p[2] == 2][0]
 
 
-def test_demonstrations_are_the_first_training_maps(finished: Path) -> None:
+def test_demonstrations_are_the_first_training_samples(finished: Path) -> None:
+    from imipath.data import open_dataset
+
+    data = ablation.data_dir(finished, "astar", 10)
+    assert len(open_dataset(data, "train")) == 10  # the paper's unit: one sample each
+    assert ablation.samples_for_demonstrations(data, 10, "sample") == 10
+    with pytest.raises(DatasetError):
+        ablation.samples_for_demonstrations(data, 11, "sample")
+
+
+def test_demonstrations_counted_as_trajectories(tmp_path: Path) -> None:
     from imipath.data import open_dataset
     from imipath.training.samples import from_dataset
 
-    data = ablation.data_dir(finished, "astar", 10)
-    n = ablation.samples_for_demonstrations(data, 10)
+    protocol = replace(TINY, unit="trajectory")
+    assert ablation.study_settings("data-scale", protocol)[0].label.startswith("1e4 trajectories")
+    data = ablation.prepare_data(tmp_path, "astar", 10, protocol)
+    n = ablation.samples_for_demonstrations(data, 10, "trajectory")
     ds = open_dataset(data, "train")
+    assert n > 10 and len(ds) >= n
     ids = from_dataset(ds, limit=n).map_ids
     assert np.array_equal(np.unique(ids), np.sort(ds.maps[:10, 0]))
     with pytest.raises(DatasetError):
-        ablation.samples_for_demonstrations(data, len(ds.maps) + 1)
+        ablation.samples_for_demonstrations(data, len(ds.maps) + 1, "trajectory")
+    with pytest.raises(ConfigError):
+        replace(TINY, unit="map")
 
 
 def test_datasets_of_one_expert_are_nested(finished: Path, tmp_path: Path) -> None:
@@ -196,10 +213,9 @@ def test_datasets_of_one_expert_are_nested(finished: Path, tmp_path: Path) -> No
 
     small = ablation.data_dir(finished, "astar", 10)
     large = ablation.prepare_data(tmp_path, "astar", 30, TINY)
-    n = ablation.samples_for_demonstrations(small, 10)
     a, b = open_dataset(small, "train"), open_dataset(large, "train")
-    assert np.array_equal(a.maps[:10], b.maps[:10])
-    sa, sb = from_dataset(a, limit=n), from_dataset(b, limit=n)
+    assert len(b) == 30
+    sa, sb = from_dataset(a, limit=10), from_dataset(b, limit=10)
     assert np.array_equal(sa.bits, sb.bits) and np.array_equal(sa.moves, sb.moves)
     assert np.array_equal(open_dataset(small, "val").maps, open_dataset(large, "val").maps)
 
@@ -304,6 +320,7 @@ def test_bad_arguments_exit_with_code_2(tmp_path: Path, capsys: pytest.CaptureFi
         ["ablate", "--study", "expert", "--out", out, "--seeds", "0"],
         ["ablate", "--study", "expert", "--out", out, "--epochs", "x"],
         ["ablate", "--study", "expert", "--out", out, "--executor", "dask"],
+        ["ablate", "--study", "expert", "--out", out, "--unit", "map"],
     ]
     for argv in assert_exit_2:
         with pytest.raises(SystemExit) as exc:

@@ -21,6 +21,9 @@ STUDY_NAMES = ("data-scale", "architecture", "expert")
 """``--study`` choices (:data:`imipath.evaluation.ablation.STUDIES`, kept here so that the parser
 builds without importing the study code)."""
 
+UNIT_NAMES = ("sample", "trajectory")
+"""``--unit`` choices (:data:`imipath.evaluation.ablation.protocol.UNITS`)."""
+
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     """The options of ``imipath ablate``; its help and description are the module docstring."""
@@ -33,8 +36,15 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--quick",
         action="store_true",
-        help="a tiny version (demonstrations / 500, maps of side 11..20, 20 instances, "
+        help="a tiny version (demonstrations / 50, maps of side 11..20, 20 instances, "
         "2 epochs, 2 seeds)",
+    )
+    p.add_argument(
+        "--unit",
+        choices=UNIT_NAMES,
+        default=None,
+        help="what one demonstration counts: sample (default, the paper's dataset D) or "
+        "trajectory (one whole expert path, a labelled variant with about 20-40x the data)",
     )
     p.add_argument("--workers", type=POSITIVE, default=1, help="runs trained at once (default 1)")
     p.add_argument("--threads", type=POSITIVE, default=1, help="torch threads per run (default 1)")
@@ -70,7 +80,8 @@ def run(args: argparse.Namespace) -> int:
         result = ablation.collect(out, args.study, protocol)
     else:
         protocol = ablation.quick_protocol() if args.quick else ablation.Protocol()
-        changes = {k: getattr(args, k) for k in ("seeds", "epochs") if getattr(args, k) is not None}
+        names = ("seeds", "epochs", "unit")
+        changes = {k: getattr(args, k) for k in names if getattr(args, k) is not None}
         protocol = replace(protocol, **changes)
         result = ablation.run_study(
             args.study,

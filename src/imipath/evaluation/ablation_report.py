@@ -31,6 +31,14 @@ STUDY_TITLES: dict[str, str] = {
 }
 """Section and figure titles."""
 
+UNIT_TEXT: dict[str, str] = {
+    "sample": "A demonstration is one sample (an observation and its expert move; the paper's "
+    "dataset D, indexed by sample)",
+    "trajectory": "A demonstration is one whole expert trajectory (one per map; a labelled "
+    "variant, not the paper's unit)",
+}
+"""The protocol's unit in words (keys: :data:`imipath.evaluation.ablation.protocol.UNITS`)."""
+
 
 def _cell(value: str | float, digits: int = 3) -> str:
     try:
@@ -234,8 +242,9 @@ def page_markdown(
         f"- Training: the `imipath train` loop, `{protocol.model_config}` network config, "
         "one-hot targets of the expert's own moves, no augmentation, AdamW 1e-3 / 1e-4, "
         f"batch {protocol.batch_size}, cosine schedule, {protocol.epochs} epochs, no early "
-        "stopping. A demonstration is one expert trajectory (one per map); a run trains on the "
-        "first N of its expert's dataset"
+        "stopping. "
+        + UNIT_TEXT[protocol.unit]
+        + "; a run trains on the first N of its expert's dataset"
         + (f" (every count divided by {protocol.demo_scale})" if protocol.demo_scale > 1 else "")
         + ".",
         "",

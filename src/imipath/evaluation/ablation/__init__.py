@@ -12,7 +12,8 @@ the end-to-end "ImiPath" curve is ``imipath_astar_local`` with the same checkpoi
 Studies (:func:`study_settings`), each setting trained with ``seeds`` seeds:
 
 - ``data-scale``: STAPNet on 1e4, 2e4, 1e5, 2e5, 3e5 A*_Global demonstrations (a demonstration
-  is one expert trajectory, spec §6; the datasets are nested, see :func:`dataset_config`);
+  is one sample, the paper's unit and spec §6; ``Protocol(unit="trajectory")`` counts whole
+  expert trajectories instead; the datasets are nested, see :func:`dataset_config`);
 - ``architecture``: MLP, PolicyHead, CNN+PolicyHead, FCN+PolicyHead, STAPNet on the first 1e5,
   plus the ImiPath curve (the STAPNet runs' checkpoints);
 - ``expert``: STAPNet on 1e5 demonstrations of AS, PFACO and A*_Global, and a table of the

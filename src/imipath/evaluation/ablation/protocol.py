@@ -37,6 +37,11 @@ IMIPATH = "imipath_astar_local"
 DATA_SCALES: tuple[int, ...] = (10_000, 20_000, 100_000, 200_000, 300_000)
 """Demonstrations of the data-scale study (the paper's five training sets)."""
 
+UNITS: dict[str, str] = {"sample": "demos", "trajectory": "trajectories"}
+"""What one demonstration counts -> its word in the labels. ``sample`` (the paper's dataset D,
+indexed by sample, and spec §6): one observation and its expert move. ``trajectory`` (a labelled
+variant, about 20-40x the data on maps of side 11..40): one whole expert trajectory."""
+
 STUDY_DEMONSTRATIONS = 100_000
 """Demonstrations of the architecture and expert studies (the paper does not say; its middle
 scale)."""
@@ -53,14 +58,15 @@ ARCHITECTURES: dict[str, str] = {
 EXPERTS: dict[str, str] = {"as": "AS", "pfaco": "PFACO", "astar": "A*_Global"}
 """Expert name -> label, weakest first."""
 
-SAMPLES_PER_DEMONSTRATION: dict[str, float] = {"astar": 19.1, "pfaco": 20.0, "as": 41.9}
-"""Mean samples per demonstration on square maps of side 11..40 (measured on 2e4-sample
-datasets); a dataset is generated with :data:`DATASET_MARGIN` times this per demonstration."""
+SAMPLES_PER_TRAJECTORY: dict[str, float] = {"astar": 19.1, "pfaco": 20.0, "as": 41.9}
+"""Mean samples per expert trajectory on square maps of side 11..40 (measured on 2e4-sample
+datasets); a dataset counted in trajectories is generated with :data:`DATASET_MARGIN` times this
+per trajectory."""
 
 DATASET_MARGIN = 1.1
-"""Headroom of the dataset size over the expected samples of the demonstrations needed."""
+"""Headroom of a trajectory-counted dataset over the expected samples of the trajectories."""
 
-QUICK_FACTOR = 500
+QUICK_FACTOR = 50
 """``--quick`` divides every demonstration count by this."""
 
 TIE_TOL = 1e-9
@@ -78,13 +84,14 @@ class Protocol:
         instances: validation instances of the WR (the paper: 100).
         epochs: training epochs per run (WR after each).
         seeds: training seeds per setting (>= 3 for a confidence band).
-        demo_scale: divisor of every demonstration count (1: the paper's; ``--quick``: 500).
+        demo_scale: divisor of every demonstration count (1: the paper's; ``--quick``: 50).
         sizes: ``(low, high)`` sides of the square training and validation maps.
         data_seed: dataset seed of :mod:`imipath.data.generate` (also the validation maps').
         val_samples: samples of each dataset's val split (validation loss).
         batch_size: training batch size.
         fov_instances: instances of the FoV suite in the expert table.
         model_config: named network configuration of every run.
+        unit: what one demonstration counts, a key of :data:`UNITS` (the paper: ``sample``).
     """
 
     instances: int = 100
@@ -97,8 +104,11 @@ class Protocol:
     batch_size: int = 256
     fov_instances: int = 100
     model_config: str = "default"
+    unit: str = "sample"
 
     def __post_init__(self) -> None:
+        if self.unit not in UNITS:
+            raise ConfigError(f"unit must be one of {', '.join(UNITS)}, got {self.unit!r}")
         for name in ("instances", "epochs", "seeds", "demo_scale", "val_samples", "batch_size"):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, int) or value < 1:
@@ -117,8 +127,8 @@ class Protocol:
 
 
 def quick_protocol() -> Protocol:
-    """The ``--quick`` protocol: tiny datasets on maps of side 11..20, 20 instances, 2 epochs,
-    2 seeds."""
+    """The ``--quick`` protocol: datasets / :data:`QUICK_FACTOR` on maps of side 11..20, 20
+    instances, 2 epochs, 2 seeds."""
     return Protocol(
         instances=20,
         epochs=2,
@@ -172,9 +182,10 @@ def study_settings(study: str, protocol: Protocol) -> tuple[Setting, ...]:
     mid = protocol.demonstrations(STUDY_DEMONSTRATIONS)
     if study == "data-scale":
         scale = f" / {protocol.demo_scale}" if protocol.demo_scale > 1 else ""
+        word = UNITS[protocol.unit]
         return tuple(
             Setting(
-                label=f"{_demo_label(n)} demos{scale}", demonstrations=protocol.demonstrations(n)
+                label=f"{_demo_label(n)} {word}{scale}", demonstrations=protocol.demonstrations(n)
             )
             for n in DATA_SCALES
         )
@@ -190,16 +201,18 @@ def study_settings(study: str, protocol: Protocol) -> tuple[Setting, ...]:
 
 
 def dataset_config(expert: str, demonstrations: int, protocol: Protocol) -> GenerateConfig:
-    """The generation config of the dataset of a setting: enough training samples for
-    ``demonstrations`` of ``expert`` (with :data:`DATASET_MARGIN`) and ``val_samples`` for
-    validation.
+    """The generation config of the dataset of a setting: ``demonstrations`` training samples
+    (counted in trajectories: enough samples for that many, with :data:`DATASET_MARGIN`) and
+    ``val_samples`` for validation.
 
     The datasets of one expert are nested: a shard's maps are seeded by ``(seed, split, shard,
     j)`` alone and the shards have a fixed size, so the first demonstrations of a smaller
     dataset are the first demonstrations of a larger one (its last shard is the other's
     corresponding shard cut short), and the validation split is the same.
     """
-    train = math.ceil(demonstrations * SAMPLES_PER_DEMONSTRATION[expert] * DATASET_MARGIN)
+    train = demonstrations
+    if protocol.unit == "trajectory":
+        train = math.ceil(demonstrations * SAMPLES_PER_TRAJECTORY[expert] * DATASET_MARGIN)
     total = train + protocol.val_samples
     return GenerateConfig(
         samples=total,

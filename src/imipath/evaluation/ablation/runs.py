@@ -43,22 +43,26 @@ def epoch_file(run: Path, epoch: int) -> Path:
     return run / EPOCHS_FOLDER / f"epoch-{epoch:03d}.safetensors"
 
 
-def samples_for_demonstrations(data: Path, demonstrations: int) -> int:
-    """Training samples of the first ``demonstrations`` demonstrations of a dataset (its train
-    maps in storage order; the trainer's ``max_train_samples`` takes samples in that order).
+def samples_for_demonstrations(data: Path, demonstrations: int, unit: str) -> int:
+    """Training samples of the first ``demonstrations`` demonstrations of a dataset, counted in
+    ``unit`` (a sample is one; a trajectory is the samples of one train map, in storage order:
+    the trainer's ``max_train_samples`` takes samples in that order).
 
     Raises:
         DatasetError: the dataset holds fewer demonstrations.
     """
     from imipath.data import open_dataset
 
-    maps = open_dataset(data, "train", verify=False).maps
-    if len(maps) < demonstrations:
+    split = open_dataset(data, "train", verify=False)
+    held = len(split) if unit == "sample" else len(split.maps)
+    if held < demonstrations:
         raise DatasetError(
-            f"{data} holds {len(maps)} demonstrations, fewer than the {demonstrations} needed; "
-            "raise DATASET_MARGIN and use a new output folder"
+            f"{data} holds {held} demonstrations ({unit}s), fewer than the {demonstrations} "
+            "needed; delete it (or raise DATASET_MARGIN) and run again"
         )
-    return int(maps[:demonstrations, -1].sum())
+    if unit == "sample":
+        return demonstrations
+    return int(split.maps[:demonstrations, -1].sum())
 
 
 def train_config(
@@ -246,7 +250,7 @@ def run_task(task: RunTask) -> str:
         setting,
         task.seed,
         protocol,
-        samples_for_demonstrations(data, setting.demonstrations),
+        samples_for_demonstrations(data, setting.demonstrations, protocol.unit),
         task.threads,
     )
     queries = validation_queries(protocol)
