@@ -33,6 +33,7 @@ from pathlib import Path
 import numpy as np
 
 from imipath.data.generate import training_families
+from imipath.grid.core import Cell
 from imipath.grid.generators import FAMILIES
 from imipath.grid.sampling import generate_instance
 
@@ -76,15 +77,32 @@ def with_model(spec: str, ckpt: Path) -> str:
     return f"{spec}@model={ckpt}"
 
 
-def evaluate(family: str, ckpt: Path, specs: list[str], n: int, size: int) -> None:
-    """Print the paired table of ``specs`` on ``n`` maps of ``family``."""
+def family_instances(family: str, n: int, size: int) -> list[tuple[np.ndarray, Cell, Cell]]:
+    """The ``n`` test maps of a left-out ``family`` (seed tag :data:`LOFO_TAG`)."""
     instances = []
     for i in range(n):
         rng = np.random.default_rng(np.random.SeedSequence([LOFO_TAG, size], spawn_key=(i,)))
         x = generate_instance(family, size, rng=rng, min_distance=size / 3)
         instances.append((x.grid, x.start, x.goal))
-    print(f"\nleft out: {family} ({n} maps {size}x{size}), model {ckpt}\n")
-    table([with_model(spec, ckpt) for spec in specs], instances, labels=specs)
+    return instances
+
+
+def evaluate_instances(
+    family: str,
+    ckpt: Path,
+    specs: list[str],
+    labels: list[str],
+    instances: list[tuple[np.ndarray, Cell, Cell]],
+) -> None:
+    """Print the paired table of ``specs`` (shown as ``labels``) on a left-out family's maps."""
+    print(f"\nleft out: {family} ({len(instances)} maps), model {ckpt}\n")
+    table(specs, instances, labels=labels)
+
+
+def evaluate(family: str, ckpt: Path, specs: list[str], n: int, size: int) -> None:
+    """Print the paired table of ``specs`` on ``n`` maps of ``family``."""
+    instances = family_instances(family, n, size)
+    evaluate_instances(family, ckpt, [with_model(s, ckpt) for s in specs], specs, instances)
 
 
 def main() -> None:

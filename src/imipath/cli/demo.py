@@ -1,9 +1,10 @@
-"""ImiPath_A*_Local against A*_Local on a generated map, with a picture
+"""ImiPath_A*_Local and ImiPath+ against A*_Local on a generated map, with a picture
 
-Generate a map, run ImiPath_A*_Local (with the shipped STAPNet model) and A*_Local under an 11x11
-view, and A*_Global with the whole map for reference; print their results side by side and write a
-figure (PNG by default) of the map, the executed paths, the windows along the ImiPath path and heat
-maps of the prior phi at a few steps.
+Generate a map, run ImiPath_A*_Local (with the shipped STAPNet model), ImiPath+
+(imipath_astar_local_plus, the shipped field prior; beyond the paper) and A*_Local under an 11x11
+view, and A*_Global with the whole map for reference; print their results side by side with the
+measured gain of each over A*_Local, and write a figure (PNG by default) of the map, the executed
+paths, the windows along the ImiPath path and heat maps of the prior phi at a few steps.
 """
 
 from __future__ import annotations
@@ -16,8 +17,9 @@ from imipath.cli.options import SEED, int_in, model_help
 from imipath.planners import PlanResult, make_planner
 from imipath.planners.base import warm_up
 
-DEMO_PLANNERS = ("imipath_astar_local", "astar_local", "astar_global")
-"""Planners the demo runs: ImiPath and its baseline under the 11x11 view, and the optimum."""
+DEMO_PLANNERS = ("imipath_astar_local", "astar_local", "imipath_astar_local_plus", "astar_global")
+"""Planners the demo runs: ImiPath, its baseline and ImiPath+ under the 11x11 view, and the
+optimum."""
 
 DEMO_SIZE_MAX = 512
 """Largest ``--size``: the picture of a bigger map is unreadable anyway."""
@@ -54,7 +56,7 @@ def _table(results: list[PlanResult]) -> str:
     return "\n".join([head, *rows])
 
 
-def gain_line(imipath: PlanResult, baseline: PlanResult) -> str:
+def gain_line(imipath: PlanResult, baseline: PlanResult, page: str = "docs/results.md") -> str:
     """One line: what the prior changed against its baseline on this map, as measured
     (a negative change is a gain)."""
     if not (imipath.solved and baseline.solved):
@@ -66,8 +68,7 @@ def gain_line(imipath: PlanResult, baseline: PlanResult) -> str:
         f"gain of {imipath.planner} over {baseline.planner} here: path length "
         f"{imipath.length:.3f} vs {baseline.length:.3f} ({_change(imipath.length, baseline.length)}"
         f"), explored nodes {imipath.expansions} vs {baseline.expansions} "
-        f"({_change(imipath.expansions, baseline.expansions)}); over the paper suites: "
-        "docs/results.md"
+        f"({_change(imipath.expansions, baseline.expansions)}); over the suites: {page}"
     )
 
 
@@ -89,7 +90,7 @@ def run(args: argparse.Namespace) -> int:
     inst = generate_instance(args.family, args.size, rng=rng, min_distance=args.size / 2)
     prior = resolve(args.model)
     planners = [
-        make_planner(name, model=args.model if name.startswith("imipath") else None)
+        make_planner(name, model=args.model if name == "imipath_astar_local" else None)
         for name in DEMO_PLANNERS
     ]
     for planner in planners:  # compiles once, so the times below are the searches' own
@@ -99,6 +100,7 @@ def run(args: argparse.Namespace) -> int:
     print(_table(results))
     print("(times exclude the one-off compilation: each planner ran once on a 5x5 map first)")
     print(gain_line(results[0], results[1]))
+    print(gain_line(results[2], results[1], "docs/imipath_astar.md#imipath"))
     imipath = results[0]
     steps = sorted({int(k) for k in np.linspace(0, max(imipath.steps - 1, 0), PRIOR_PANELS)})
     phis = prior_along_path(inst.grid, inst.start, inst.goal, imipath.path, prior, steps)

@@ -75,6 +75,7 @@ for _name, _loader, _what in (
     ("network", "imipath.model.loading:load_prior", "a shipped model by name"),
     ("action_network", "imipath.model.dynamic:load_action_prior", "a shipped 9-action model"),
     ("guidance", "imipath.model.transpath_loading:load_guidance", "a shipped TransPath model"),
+    ("field_network", "imipath.model.field_onnx:load_field_prior", "a shipped field prior"),
 ):
     if _name not in LOADERS:
         LOADERS.register(_name, _loader, description=f"{_what}, or {_FILES}")

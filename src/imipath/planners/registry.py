@@ -176,6 +176,18 @@ _add(
     "ImiPath_A*_Local as the paper writes it: no recovery (may stall)",
     escape="none",
 )
+_add(
+    LEARNED,
+    "imipath_astar_local_plus",
+    "imipath.planners.imipath_plus:ImiPathAStarLocalPlus",
+    "ImiPath+ (beyond the paper): a field prior over the seen map, the accumulated rule",
+)
+_add(
+    LEARNED,
+    "imipath_pfaco_plus",
+    "imipath.planners.imipath_plus:ImiPathPFACOPlus",
+    "ImiPath+ PFACO (beyond the paper): the field prior in the colony and the recovery",
+)
 for _fusion in ("f1", "f2"):
     _add(
         GLOBAL,

@@ -26,6 +26,7 @@ from typing import Any
 from imipath.errors import ConfigError
 from imipath.observe.encode import ObservationEncoder
 from imipath.prior.base import Prior, UniformActionPrior, UniformPrior
+from imipath.prior.field import UniformFieldPrior
 from imipath.registry import SPEC_SEPARATOR, Registry, parse_spec
 
 logger = logging.getLogger(__name__)
@@ -38,6 +39,9 @@ DYNAMIC_MODEL = "dynamic"
 
 UNIFORM = "uniform"
 """The prior of no preference, in every kind."""
+
+FIELD_MODEL = "plus"
+"""Name of the shipped field prior (ImiPath+, :mod:`imipath.prior.field`)."""
 
 
 def uniform_prior(fov: int = 11) -> UniformPrior:
@@ -84,8 +88,10 @@ class Kind:
 KINDS: dict[str, Kind] = {
     "move": Kind(DEFAULT_MODEL, "network"),
     "action": Kind(DYNAMIC_MODEL, "action_network"),
+    "field": Kind(FIELD_MODEL, "field_network"),
 }
-"""Prior kinds by name: ``move`` (``(B, 8)`` move probabilities) and ``action`` (``(B, 9)``)."""
+"""Prior kinds by name: ``move`` (``(B, 8)`` move probabilities), ``action`` (``(B, 9)``) and
+``field`` (``(H, W, 8)``: phi at every cell of a seen map)."""
 
 
 def is_registered_prior(model: str) -> bool:
@@ -105,6 +111,8 @@ def load_network(loader: str, model: str) -> Any:
 def _named(kind: str, model: str, fov: int | None) -> Any:
     if kind == "action" and model == UNIFORM:
         return UniformActionPrior(ObservationEncoder(fov=11 if fov is None else fov))
+    if kind == "field" and model == UNIFORM:
+        return UniformFieldPrior()
     if kind == "move" and is_registered_prior(model):
         pass_fov = "fov" in (PRIORS.options(model) or {}) and "fov" not in parse_spec(model)[1]
         return PRIORS.make(model, fov=fov if pass_fov else None)
@@ -115,7 +123,8 @@ def resolve(spec: str | Any | None = None, fov: int | None = None, *, kind: str 
     """The prior a planner's ``model`` option names, checked against the planner's window.
 
     Args:
-        spec: a prior object (used as is); ``None`` for the kind's shipped model; a spec of
+        spec: a prior object (used as is); ``None`` for the kind's shipped model (for a field
+            prior ``"default"`` too, which names the move prior elsewhere); a spec of
             :data:`PRIORS` (``"uniform"``, ...); another shipped name; or the path of a model
             file (``.onnx``, or ``.safetensors`` with ``imipath[train]``).
         fov: the planner's window size; the prior's encoder must have the same (``None``: no
@@ -131,9 +140,12 @@ def resolve(spec: str | Any | None = None, fov: int | None = None, *, kind: str 
     if kind not in KINDS:
         raise ConfigError(f"unknown prior kind {kind!r}; choose one of: {', '.join(KINDS)}")
     if spec is None or isinstance(spec, str):
-        prior = _named(kind, KINDS[kind].default if spec is None else spec, fov)
+        default = spec is None or (spec == DEFAULT_MODEL and kind == "field")
+        prior = _named(kind, KINDS[kind].default if default else spec, fov)
     else:
         prior = spec
+    if kind == "field":
+        return prior
     enc_fov = int(prior.encoder.fov)
     if fov is not None and enc_fov != fov:
         raise ConfigError(
@@ -164,9 +176,10 @@ def check_model(model: object) -> None:
                 f"({', '.join(PRIORS.names())}) nor an existing model file"
             )
         return
-    if not (hasattr(model, "probs") and hasattr(model, "encoder")):
+    if not (hasattr(model, "probs") and hasattr(model, "encoder") or hasattr(model, "field")):
         raise ConfigError(
-            f"model must be None, 'uniform', 'default', a checkpoint path or a Prior; got {model!r}"
+            f"model must be None, 'uniform', 'default', a checkpoint path, a Prior or a "
+            f"FieldPrior; got {model!r}"
         )
 
 

@@ -190,13 +190,6 @@ class ACOLocalPlanner:
             dst = _TARGETS[self.escape](self, ctx, dst)
         if dst == src:
             return LocalDecision(move=None)
-        phi: np.ndarray | LazyWindowPhi | None = None
-        if self.fusion != "none" and self.prior is not None:
-            if own is not None and self.prior_radius == 0:  # reuse the escape's network call
-                phi = np.full((ctx.fov, ctx.fov, own.shape[0]), 1.0 / own.shape[0])
-                phi[src] = own
-            else:
-                phi = LazyWindowPhi(ctx, self.prior, radius=self.prior_radius, target=dst)
         found = run_colony(
             ctx.window,
             src,
@@ -207,10 +200,24 @@ class ACOLocalPlanner:
             rng=self._rng,
             heuristic=self.heuristic,
             corner_cutting=ctx.corner_cutting,
-            phi=phi,
+            phi=self.window_phi(ctx, dst, own),
             fusion=self.fusion,
         )
         return first_move_decision(ctx, found.found, found.path, found.ant_steps)
+
+    def window_phi(
+        self, ctx: LocalContext, dst: Cell, own: np.ndarray | None
+    ) -> np.ndarray | LazyWindowPhi | None:
+        """The colony's phi over the window (None for a classical colony): evaluated lazily
+        where the ants go, or only at the agent's cell with ``prior_radius=0`` (``own``: the
+        escape's phi there, when it asked already)."""
+        if self.fusion == "none" or self.prior is None:
+            return None
+        if own is not None and self.prior_radius == 0:  # reuse the escape's network call
+            phi = np.full((ctx.fov, ctx.fov, own.shape[0]), 1.0 / own.shape[0])
+            phi[ctx.center] = own
+            return phi
+        return LazyWindowPhi(ctx, self.prior, radius=self.prior_radius, target=dst)
 
     @staticmethod
     def _prior_move(ctx: LocalContext, phi: np.ndarray) -> LocalDecision:

@@ -1,0 +1,339 @@
+"""ImiPath+: the paper's planners with a field prior and rules of our choosing (beyond the paper).
+
+``imipath_astar_local_plus`` is ImiPath_A*_Local with
+
+- a **field prior** (:mod:`imipath.prior.field`; the shipped ``plus`` FieldNet): one forward
+  pass per step scores every cell of the map from the agent's seen map (every cell inside a
+  window it observed), instead of one network call per search node on a belief window;
+- the rule the oracle bound picked (docs/notes/imipath_astar.md, "Does the prior pay?"): the
+  terms accumulated along the tree path (``accumulate``), the true goal as the window target
+  (``local_goal="exit"``) and the prior in the shared recovery's search (``recovery_prior``),
+  with ``rho = 1``.
+
+The episode loop, the view, the cadence (one window search per executed move) and the ``seen``
+recovery's rule (when to enter, follow, re-search and leave) are A*_Local's, so ``astar_local``
+is its like-for-like baseline, and the same planner with ``model="uniform"`` is its prior-free
+twin. The field is computed again only when the seen map has changed since the last step.
+
+``imipath_pfaco_plus`` is ImiPath_PFACO with the same field prior as its window prior phi
+(:class:`FieldPhi`, one forward per replan instead of one network call per cell) and the shared
+``seen`` recovery; ``pfaco`` is its baseline.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any, ClassVar
+
+import numpy as np
+
+from imipath.grid.core import Cell
+from imipath.observe.encode import ObservationEncoder
+from imipath.options import WEIGHT_MAX, option
+from imipath.planners.aco.planners import ACOLocalPlanner, ACOOnline
+from imipath.planners.imipath_astar import LOCAL_GOALS, ImiPathAStarLocalPlanner
+from imipath.planners.online.context import LocalContext, LocalDecision
+from imipath.planners.online.planner import OnlinePlanner
+from imipath.planners.result import PlanResult
+from imipath.prior import PriorCache, check_model, model_label, resolve
+from imipath.prior.field import FieldPrior, field_features
+from imipath.search.colony_rules import budget_size, variant_rules, with_rho
+from imipath.search.prior_astar import StateFn, prior_astar
+
+PLUS_MODEL = "plus"
+"""The shipped field prior (``imipath/model/pretrained/plus.safetensors``)."""
+
+
+class SeenField:
+    """The agent's seen map and the field prior's phi over it, kept up to date step by step.
+
+    Args:
+        prior: the field prior.
+        shape: the map's ``(H, W)``.
+        goal: the episode's goal.
+
+    Attributes:
+        phi: ``(H, W, 8)`` float32, the field of the current seen map.
+        calls: forward passes so far.
+    """
+
+    def __init__(self, prior: FieldPrior, shape: tuple[int, int], goal: Cell) -> None:
+        self.prior = prior
+        self.goal = goal
+        self.known = np.zeros(shape, dtype=np.bool_)
+        self.blocked = np.zeros(shape, dtype=np.bool_)
+        self.phi = np.zeros((*shape, 8), dtype=np.float32)
+        self.calls = 0
+        self._stale = True
+
+    def observe(self, window: np.ndarray, origin: Cell) -> bool:
+        """Fold the window ``(fov, fov)`` seen at ``origin`` (its cell ``(0, 0)``, map coords) in;
+        recompute phi when something new was seen. Returns whether phi changed."""
+        (h, w), fov = self.known.shape, window.shape[0]
+        r0, c0 = origin
+        rs, cs, re, ce = max(r0, 0), max(c0, 0), min(r0 + fov, h), min(c0 + fov, w)
+        part = window[rs - r0 : re - r0, cs - c0 : ce - c0]
+        if not self._stale and self.known[rs:re, cs:ce].all():
+            return False
+        self.known[rs:re, cs:ce] = True
+        self.blocked[rs:re, cs:ce] = part
+        self.phi = self.prior.field(field_features(self.blocked, self.known, self.goal))
+        self.calls += 1
+        self._stale = False
+        return True
+
+
+class _CellPrior:
+    """The current field read at map cells: a move prior whose observations are ``(B, 2)``
+    map cells (what the plus planner's ``state_m`` is)."""
+
+    def __init__(self, seen: Callable[[], SeenField], fov: int) -> None:
+        self._seen = seen
+        self.encoder = ObservationEncoder(fov=fov)
+
+    def probs(self, obs: np.ndarray) -> np.ndarray:
+        cells = np.asarray(obs, dtype=np.int64).reshape(-1, 2)
+        return self._seen().phi[cells[:, 0], cells[:, 1]]
+
+
+def relative_term(mu: float, eps: float) -> Callable[[np.ndarray], np.ndarray]:
+    """The plus rule's per-move cost, a cache transform: ``-mu log((phi + eps) / (max phi +
+    eps))``, ``(B, 8)`` -> ``(B, 8)`` float64 >= 0. The prior's favourite move costs nothing
+    extra and a uniform prior adds nothing at all, so the prior-free twin's searches are plain
+    A* (the paper's term, accumulated, adds a constant per move instead, which bends the
+    search toward fewer moves)."""
+
+    def term(phi: np.ndarray) -> np.ndarray:
+        p = np.asarray(phi, dtype=np.float64) + eps
+        return -mu * np.log(p / p.max(axis=1, keepdims=True))
+
+    return term
+
+
+class ImiPathPlusLocalPlanner(ImiPathAStarLocalPlanner):
+    """ImiPath_A*_Local's decision maker reading a field prior (module docstring), each move's
+    :func:`relative_term` added to the path cost."""
+
+    def __init__(self, field_prior: FieldPrior, fov: int, **opts: Any) -> None:
+        self.field_prior = field_prior
+        self.seen = SeenField(field_prior, (1, 1), (0, 0))
+        super().__init__(_CellPrior(lambda: self.seen, fov), cache=False, **opts)
+        self._accumulate = 0.0  # the relative term is >= 0 already
+
+    def _new_cache(self) -> PriorCache:
+        return PriorCache(self.prior, relative_term(self.mu, self.eps), enabled=False)
+
+    def reset(
+        self, shape: tuple[int, int], start: Cell, goal: Cell, *, rng: np.random.Generator
+    ) -> None:
+        """New episode: an empty seen map."""
+        super().reset(shape, start, goal, rng=rng)
+        self.seen = SeenField(self.field_prior, shape, goal)
+
+    def decide(self, ctx: LocalContext) -> LocalDecision:
+        """Fold the window into the seen map (phi again if it changed), then decide."""
+        self.seen.observe(ctx.window, ctx.origin)
+        return super().decide(ctx)
+
+    def _state_fn(
+        self,
+        ctx: LocalContext,
+        origin: Cell | None = None,
+        cells: int | None = None,
+        window_at: Callable[[Cell], np.ndarray] | None = None,
+    ) -> StateFn:
+        """``state_m`` is the map cell ``m``: the field already holds phi there."""
+        del cells, window_at
+        oi, oj = ctx.origin if origin is None else origin
+        return lambda cell, path: np.array([cell[0] + oi, cell[1] + oj], dtype=np.int64)
+
+
+@dataclass(frozen=True, kw_only=True)
+class ImiPathAStarLocalPlus(OnlinePlanner):
+    """ImiPath+ A*_Local (registry ``imipath_astar_local_plus``; module docstring).
+
+    Attributes:
+        fov: window size (11).
+        memory, max_steps, corner_cutting: as for A*_Local.
+        model: the field prior: ``None`` (the shipped ``plus``), ``"uniform"`` (the prior-free
+            twin), a FieldNet checkpoint path, or a :class:`~imipath.prior.field.FieldPrior`.
+        rho: weight on the octile heuristic (1).
+        mu: weight on the accumulated prior terms ``-mu log(phi + eps)`` (0.5).
+        eps: inside the log (1e-3).
+        local_goal: the window search's target, as for ImiPath_A*_Local (``"exit"``).
+        recovery_prior: the shared recovery's search reads the prior too (True).
+    """
+
+    model: str | FieldPrior | None = None
+    rho: float = option(1.0, ge=0, le=WEIGHT_MAX)
+    mu: float = option(0.5, ge=0, le=WEIGHT_MAX)
+    eps: float = option(1e-3, gt=0, lt=1)
+    local_goal: str = option("exit", choices=LOCAL_GOALS)
+    recovery_prior: bool = True
+
+    registry_name: ClassVar[str] = "imipath_astar_local_plus"
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        check_model(self.model)
+
+    def field_prior(self) -> FieldPrior:
+        """The field prior (loaded once per process)."""
+        prior: FieldPrior = resolve(self.model, kind="field")
+        return prior
+
+    def make_local(self) -> ImiPathPlusLocalPlanner:
+        """A fresh per-step decision maker."""
+        return ImiPathPlusLocalPlanner(
+            self.field_prior(),
+            self.fov,
+            rho=self.rho,
+            mu=self.mu,
+            eps=self.eps,
+            escape="seen",
+            recovery_prior=self.recovery_prior,
+            local_goal=self.local_goal,
+            accumulate=True,
+        )
+
+    def options(self) -> dict[str, Any]:
+        """Options as a JSON-ready dict, the model by name."""
+        return {**super().options(), "model": model_label(self.model)}
+
+    def plan(
+        self, grid: np.ndarray, start: Cell, goal: Cell, *, rng: np.random.Generator | None = None
+    ) -> PlanResult:
+        """One episode; ``info["prior"]["network_calls"]`` counts the field's forward passes."""
+        local = self.make_local()
+        result = self.run_local(local, grid, start, goal, rng=rng)
+        info = {**result.info, "prior": {"network_calls": local.seen.calls}}
+        return dataclasses.replace(result, info=info)
+
+
+class PlusColonyPlanner(ACOLocalPlanner):
+    """ImiPath_PFACO's colony reading the field prior in its window, and the shared ``seen``
+    recovery planning with the same accumulated rule as :class:`ImiPathAStarLocalPlus`.
+
+    Args:
+        field_prior: the field prior.
+        rho, mu, eps: the recovery search's weights (as in :class:`ImiPathAStarLocalPlus`).
+        **colony: :class:`~imipath.planners.aco.planners.ACOLocalPlanner`'s arguments.
+    """
+
+    def __init__(
+        self, field_prior: FieldPrior, *, rho: float, mu: float, eps: float, **colony: Any
+    ) -> None:
+        super().__init__(escape="seen", **colony)
+        self.field_prior = field_prior
+        self.seen = SeenField(field_prior, (1, 1), (0, 0))
+        self._weights = (rho, mu, eps)
+        assert self.recovery is not None
+        self.recovery.search = self._belief_search
+
+    def reset(
+        self, shape: tuple[int, int], start: Cell, goal: Cell, *, rng: np.random.Generator
+    ) -> None:
+        """New episode: an empty seen map."""
+        super().reset(shape, start, goal, rng=rng)
+        self.seen = SeenField(self.field_prior, shape, goal)
+
+    def decide(self, ctx: LocalContext) -> LocalDecision:
+        """Fold the window into the seen map (phi again if it changed), then decide."""
+        self.seen.observe(ctx.window, ctx.origin)
+        return super().decide(ctx)
+
+    def window_phi(self, ctx: LocalContext, dst: Cell, own: np.ndarray | None) -> np.ndarray:
+        """The field inside the window, ``(fov, fov, 8)`` (1/8 off the map)."""
+        del dst, own
+        fov, (h, w) = ctx.fov, self.seen.known.shape
+        r0, c0 = ctx.origin
+        phi = np.full((fov, fov, 8), 1.0 / 8)
+        rs, cs, re, ce = max(r0, 0), max(c0, 0), min(r0 + fov, h), min(c0 + fov, w)
+        phi[rs - r0 : re - r0, cs - c0 : ce - c0] = self.seen.phi[rs:re, cs:ce]
+        return phi
+
+    def _belief_search(self, belief: np.ndarray, ctx: LocalContext) -> tuple[tuple[Cell, ...], int]:
+        rho, mu, eps = self._weights
+        found = prior_astar(
+            belief,
+            ctx.position,
+            ctx.goal,
+            state=lambda cell, path: np.array(cell, dtype=np.int64),
+            cache=PriorCache(
+                _CellPrior(lambda: self.seen, ctx.fov), relative_term(mu, eps), enabled=False
+            ),
+            heuristic="octile",
+            weight=rho,
+            corner_cutting=ctx.corner_cutting,
+            accumulate=0.0,
+        )
+        return found.path, found.expansions
+
+
+@dataclass(frozen=True, kw_only=True)
+class ImiPathPFACOPlus(ACOOnline):
+    """ImiPath+ PFACO (registry ``imipath_pfaco_plus``; module docstring): PFACO's colony
+    (Hybrid v2, the full budget) with the field prior, and the shared ``seen`` recovery.
+
+    Attributes:
+        model: the field prior, as for :class:`ImiPathAStarLocalPlus`.
+        plus_rho: weight on the octile heuristic of the recovery's search (1).
+        plus_mu: weight on the recovery search's accumulated prior terms (0.5).
+        plus_eps: inside their log (1e-3).
+    """
+
+    fusion: str = "v2"
+    model: str | FieldPrior | None = None  # type: ignore[assignment]
+    plus_rho: float = option(1.0, ge=0, le=WEIGHT_MAX)
+    plus_mu: float = option(0.5, ge=0, le=WEIGHT_MAX)
+    plus_eps: float = option(1e-3, gt=0, lt=1)
+
+    registry_name: ClassVar[str] = "imipath_pfaco_plus"
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        check_model(self.model)
+
+    @property
+    def name(self) -> str:
+        """The spec this planner was made from (default ``imipath_pfaco_plus``)."""
+        from imipath.registry import registered_name
+
+        return registered_name(self, "imipath_pfaco_plus")
+
+    def make_local(self) -> PlusColonyPlanner:
+        """A fresh per-step colony runner."""
+        ants, iterations = budget_size(self.budget)
+        return PlusColonyPlanner(
+            resolve(self.model, kind="field"),
+            rho=self.plus_rho,
+            mu=self.plus_mu,
+            eps=self.plus_eps,
+            rules=with_rho(variant_rules(self.variant), self.rho),
+            ants=ants,
+            iterations=iterations,
+            heuristic=self.heuristic,
+            fusion=self.fusion,
+            prior=None,
+        )
+
+    def plan(
+        self, grid: np.ndarray, start: Cell, goal: Cell, *, rng: np.random.Generator | None = None
+    ) -> PlanResult:
+        """One episode; ``info["prior"]["network_calls"]`` counts the field's forward passes."""
+        local = self.make_local()
+        result = self.run_local(local, grid, start, goal, rng=rng)
+        info = {**result.info, "prior": {"network_calls": local.seen.calls}}
+        return dataclasses.replace(result, info=info)
+
+
+__all__ = [
+    "PLUS_MODEL",
+    "ImiPathAStarLocalPlus",
+    "ImiPathPFACOPlus",
+    "ImiPathPlusLocalPlanner",
+    "PlusColonyPlanner",
+    "SeenField",
+]

@@ -1,0 +1,105 @@
+"""Dense decision priors: the agent's seen map in, phi at every cell of the map out.
+
+A :class:`FieldPrior` answers in one call what a move prior (:class:`~imipath.prior.Prior`)
+answers one state at a time: ``phi(a | m)`` for every cell ``m`` of the map, given what the agent
+has seen so far (ImiPath+, beyond the paper; docs/imipath_astar.md). Its input
+(:func:`field_features`) is built from the seen map alone, so it never peeks:
+
+- channel 0: on the map (1 everywhere; a network's zero padding then marks the off-map cells);
+- channel 1: seen blocked;
+- channel 2: unknown (never inside any window the agent observed);
+- channel 3: the optimistic cost-to-go to the goal over the seen map with unknown cells free
+  (what A*_Local's recovery plans with), divided by ``H + W``, 0 on blocked and unreachable cells;
+- channel 4: the goal cell.
+
+Its target (:func:`optimal_move_masks`) is the oracle's: the moves that keep a shortest path to
+the goal on the TRUE map, so a perfect field prior is the oracle of ``benchmarks/oracle_prior.py``.
+"""
+
+from __future__ import annotations
+
+from typing import Protocol, runtime_checkable
+
+import numpy as np
+
+from imipath.grid.core import Cell
+from imipath.grid.moves import DIAGONAL, MOVE_COST, MOVES, NUM_MOVES
+from imipath.search.dijkstra import distance_field
+
+FIELD_CHANNELS = 5
+"""Input channels of a field prior (the module docstring)."""
+
+FIELD_VERSION = 1
+"""Version of :func:`field_features`; stored in every field-prior checkpoint."""
+
+
+@runtime_checkable
+class FieldPrior(Protocol):
+    """phi at every cell from the seen map (module docstring)."""
+
+    def field(self, features: np.ndarray) -> np.ndarray:
+        """``(H, W, 8)`` float32 move probabilities, rows summing to 1, for ``(5, H, W)``
+        features of :func:`field_features`."""
+        ...
+
+
+def field_features(blocked: np.ndarray, known: np.ndarray, goal: Cell) -> np.ndarray:
+    """The input of a field prior, ``(5, H, W)`` float32 (module docstring).
+
+    Args:
+        blocked: ``(H, W)`` bool, cells seen blocked.
+        known: ``(H, W)`` bool, cells seen (blocked or free).
+        goal: the goal cell (free in the belief: unknown or seen free).
+    """
+    h, w = blocked.shape
+    out = np.zeros((FIELD_CHANNELS, h, w), dtype=np.float32)
+    belief = blocked & known
+    out[0] = 1.0
+    out[1] = belief
+    out[2] = ~known
+    dist = distance_field(belief, goal)
+    finite = np.isfinite(dist)
+    out[3][finite] = dist[finite] / (h + w)
+    out[4][goal] = 1.0
+    return out
+
+
+def optimal_move_masks(grid: np.ndarray, goal: Cell, *, corner_cutting: bool = False) -> np.ndarray:
+    """``(H, W, 8)`` bool: the moves from each cell that keep a shortest path to ``goal`` on
+    ``grid`` (all False on blocked cells, at the goal and where the goal is unreachable)."""
+    field = distance_field(grid, goal, corner_cutting=corner_cutting)
+    h, w = grid.shape
+    pad_f = np.pad(field, 1, constant_values=np.inf)
+    pad_g = np.pad(grid, 1, constant_values=True)
+    here = field
+    slack = 1e-9 * np.maximum(1.0, np.where(np.isfinite(here), here, 1.0))
+    out = np.zeros((h, w, NUM_MOVES), dtype=np.bool_)
+    for k, (dr, dc) in enumerate(MOVES.tolist()):
+        there = pad_f[1 + dr : 1 + dr + h, 1 + dc : 1 + dc + w]
+        legal = ~pad_g[1 + dr : 1 + dr + h, 1 + dc : 1 + dc + w]
+        if DIAGONAL[k]:
+            side_a = pad_g[1 + dr : 1 + dr + h, 1 : 1 + w]
+            side_b = pad_g[1 : 1 + h, 1 + dc : 1 + dc + w]
+            legal &= ~(side_a & side_b) if corner_cutting else ~(side_a | side_b)
+        with np.errstate(invalid="ignore"):
+            out[..., k] = legal & (np.abs(MOVE_COST[k] + there - here) <= slack)
+    out &= np.isfinite(here)[..., None]
+    return out
+
+
+class UniformFieldPrior:
+    """phi = 1/8 at every cell: the prior-free field."""
+
+    def field(self, features: np.ndarray) -> np.ndarray:
+        """``(H, W, 8)`` float32 of 1/8 for ``(5, H, W)`` features."""
+        return np.full((*features.shape[1:], NUM_MOVES), 1.0 / NUM_MOVES, dtype=np.float32)
+
+
+__all__ = [
+    "FIELD_CHANNELS",
+    "FIELD_VERSION",
+    "FieldPrior",
+    "field_features",
+    "optimal_move_masks",
+    "UniformFieldPrior",
+]
