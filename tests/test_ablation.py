@@ -331,3 +331,40 @@ def test_bad_arguments_exit_with_code_2(tmp_path: Path, capsys: pytest.CaptureFi
     assert main(["ablate", "--study", "expert", "--out", out, "--quick"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert err[-1].startswith("imipath: error:") and "another protocol" in err[-1]
+
+
+def test_reading_gives_a_verdict_with_the_bands() -> None:
+    from imipath.evaluation.ablation_report import reading_lines
+
+    protocol = Protocol()
+
+    def rows(values: dict[str, tuple[float, float, float]]) -> dict[str, dict[str, str]]:
+        return {
+            k: {"epoch": "10", "wr_mean": str(m), "ci_low": str(lo), "ci_high": str(hi)}
+            for k, (m, lo, hi) in values.items()
+        }
+
+    labels = [s.label for s in ablation.study_settings("data-scale", protocol)]
+    bands = [
+        (0.2, 0.1, 0.3),
+        (0.3, 0.2, 0.4),
+        (0.5, 0.45, 0.55),
+        (0.6, 0.55, 0.65),
+        (0.61, 0.56, 0.66),
+    ]
+    text = "\n".join(
+        reading_lines("data-scale", rows(dict(zip(labels, bands, strict=True))), protocol)
+    )
+    assert "**agrees**" in text and "bands overlap" in text and "bands apart" in text
+    bands[4] = (0.9, 0.85, 0.95)  # still growing past 2e5: no saturation
+    text = "\n".join(
+        reading_lines("data-scale", rows(dict(zip(labels, bands, strict=True))), protocol)
+    )
+    assert "**disagrees**" in text
+    experts = [s.label for s in ablation.study_settings("expert", protocol)]
+    good = rows(
+        dict(zip(experts, [(0.2, 0.1, 0.3), (0.4, 0.3, 0.5), (0.5, 0.4, 0.6)], strict=True))
+    )
+    assert "**agrees**" in "\n".join(reading_lines("expert", good, protocol))
+    bad = rows(dict(zip(experts, [(0.6, 0.5, 0.7), (0.4, 0.3, 0.5), (0.5, 0.4, 0.6)], strict=True)))
+    assert "**disagrees**" in "\n".join(reading_lines("expert", bad, protocol))

@@ -170,3 +170,25 @@ def test_shipped_plus_planner_walks_legal_paths(instances: list) -> None:
         assert result.solved
         check_path(grid, result.path, start, goal)
         assert 1 <= result.info["prior"]["network_calls"] <= result.steps + 1
+
+
+def test_uniform_pfaco_plus_is_pfaco(instances: list) -> None:
+    """A uniform field leaves PFACO's colony as it is (Hybrid v2 with phi = 1/8), and the
+    recovery's search with a zero term is an optimal A* on the seen map."""
+    from imipath.planners.registry import make_planner
+
+    plus, pfaco = make_planner("imipath_pfaco_plus@model=uniform"), make_planner("pfaco")
+    for grid, start, goal in instances:
+        a = plus.plan(grid, start, goal, rng=np.random.default_rng(0))
+        b = pfaco.plan(grid, start, goal, rng=np.random.default_rng(0))
+        assert a.length == pytest.approx(b.length) and a.status == b.status
+
+
+def test_shipped_pfaco_plus_walks_legal_paths(instances: list) -> None:
+    from imipath.planners.registry import make_planner
+
+    plus = make_planner("imipath_pfaco_plus")
+    for grid, start, goal in instances:
+        result = plus.plan(grid, start, goal, rng=np.random.default_rng(1))
+        assert result.solved
+        check_path(grid, result.path, start, goal)

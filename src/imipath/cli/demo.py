@@ -100,7 +100,7 @@ def run(args: argparse.Namespace) -> int:
     print(_table(results))
     print("(times exclude the one-off compilation: each planner ran once on a 5x5 map first)")
     print(gain_line(results[0], results[1]))
-    print(gain_line(results[2], results[1], "docs/imipath_astar.md#imipath"))
+    print(gain_line(results[2], results[1], "docs/imipath_astar.md#imipath-beyond-the-paper"))
     imipath = results[0]
     steps = sorted({int(k) for k in np.linspace(0, max(imipath.steps - 1, 0), PRIOR_PANELS)})
     phis = prior_along_path(inst.grid, inst.start, inst.goal, imipath.path, prior, steps)

@@ -126,11 +126,33 @@ def epoch_table(summary: Sequence[Mapping[str, str]]) -> list[str]:
     return lines
 
 
+def _band(row: Mapping[str, str]) -> tuple[float, float, float]:
+    """``(mean, low, high)`` of a summary row (the band is the mean itself with one seed)."""
+    mean = float(row["wr_mean"])
+    low, high = float(row["ci_low"]), float(row["ci_high"])
+    return (mean, mean, mean) if math.isnan(low) else (mean, low, high)
+
+
+def _versus(a: str, b: str, last: Mapping[str, Mapping[str, str]]) -> str:
+    """``a`` against ``b`` in words: the difference of the means and whether the bands overlap."""
+    (ma, la, ha), (mb, lb, hb) = _band(last[a]), _band(last[b])
+    overlap = la <= hb and lb <= ha
+    return (
+        f"{a} {ma:.3f} [{la:.3f}, {ha:.3f}] vs {b} {mb:.3f} [{lb:.3f}, {hb:.3f}]: "
+        f"{ma - mb:+.3f}, bands {'overlap' if overlap else 'apart'}"
+    )
+
+
+def _apart_above(a: str, b: str, last: Mapping[str, Mapping[str, str]]) -> bool:
+    """Whether ``a``'s band lies wholly above ``b``'s."""
+    return _band(last[a])[1] > _band(last[b])[2]
+
+
 def reading_lines(
     study: str, last: Mapping[str, Mapping[str, str]], protocol: Protocol
 ) -> list[str]:
-    """What the last epoch's mean WR says about the paper's claim for ``study`` (numbers only;
-    nothing when settings are missing or stopped at different epochs)."""
+    """The verdict on the paper's claim for ``study`` from the last epoch's mean WR and its 95%
+    band (nothing when settings are missing or stopped at different epochs)."""
     settings = study_settings(study, protocol)
     if any(s.label not in last for s in settings):
         return []
@@ -140,30 +162,42 @@ def reading_lines(
     epoch = last[settings[0].label]["epoch"]
     order = " > ".join(f"{k} {v:.3f}" for k, v in sorted(wr.items(), key=lambda kv: -kv[1]))
     lines = [f"- Mean WR at epoch {epoch}, highest first: {order}."]
+    labels = [s.label for s in settings]
     if study == "data-scale":
-        values = [wr[s.label] for s in settings]
-        rising = all(b >= a for a, b in zip(values, values[1:], strict=False))
-        lines.append(
-            f"- The paper: WR grows with the data and saturates at 2e5-3e5. Here it "
-            f"{'grows' if rising else 'does not grow'} monotonically; 1e5 -> 2e5: "
-            f"{values[3] - values[2]:+.3f}, 2e5 -> 3e5: {values[4] - values[3]:+.3f}."
-        )
+        small, mid, big = labels[0], labels[3], labels[4]
+        saturates = not _apart_above(big, mid, last) and not _apart_above(mid, big, last)
+        grows = _apart_above(mid, small, last)
+        verdict = "agrees" if saturates and grows else "disagrees"
+        lines += [
+            f"- The paper: WR grows with the data and saturates at 2e5-3e5 demonstrations. "
+            f"Verdict: **{verdict}**.",
+            f"  - growth, {_versus(mid, small, last)};",
+            f"  - saturation, {_versus(big, mid, last)}.",
+        ]
     elif study == "architecture":
         nets = [s.label for s in settings if s.planner != IMIPATH]
-        best = max(nets, key=lambda k: wr[k])
-        worst = min(nets, key=lambda k: wr[k])
+        stapnet = next(s.label for s in settings if s.planner != IMIPATH and s.arch == "stapnet")
         imipath = next(s.label for s in settings if s.planner == IMIPATH)
-        lines.append(
-            f"- The paper: STAPNet highest and MLP lowest of the networks, ImiPath above all. "
-            f"Here the highest network is {best}, the lowest {worst}; ImiPath is "
-            f"{wr[imipath] - wr[best]:+.3f} from the best network."
-        )
+        rival = max((n for n in nets if n != stapnet), key=lambda k: wr[k])
+        first = wr[stapnet] >= wr[rival]
+        lines += [
+            f"- The paper: STAPNet above the other networks. Verdict: "
+            f"**{'agrees' if first else 'disagrees'}**"
+            f"{'' if first or not _apart_above(rival, stapnet, last) else ' (bands apart)'}; "
+            f"against the best other network, {_versus(stapnet, rival, last)}.",
+            f"- The paper: the ImiPath curve above STAPNet alone. Verdict: "
+            f"**{'agrees' if wr[imipath] > wr[stapnet] else 'disagrees'}**; "
+            f"{_versus(imipath, stapnet, last)}.",
+        ]
     else:
-        lines.append(
-            "- Expected from expert quality: A*_Global >= PFACO > AS. Here: "
-            + ", ".join(f"{s.label} {wr[s.label]:.3f}" for s in settings)
-            + "."
-        )
+        weak, pfaco, best = labels
+        ordered = wr[best] >= wr[pfaco] > wr[weak]
+        lines += [
+            f"- Expected from expert quality: A*_Global >= PFACO > AS. Verdict: "
+            f"**{'agrees' if ordered else 'disagrees'}**;",
+            f"  - {_versus(best, pfaco, last)};",
+            f"  - {_versus(pfaco, weak, last)}.",
+        ]
     return lines
 
 

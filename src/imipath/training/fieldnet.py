@@ -116,31 +116,29 @@ def train_fieldnet(
     torch.set_num_threads(config.num_threads)
     net = FieldNet(net_config)
     opt = torch.optim.AdamW(net.parameters(), lr=config.lr, weight_decay=config.weight_decay)
-    steps = config.epochs * -(-len(train.features) // config.batch_size)
-    sched = torch.optim.lr_scheduler.LambdaLR(
-        opt, lambda s: 0.5 * (1 + np.cos(np.pi * min(s, steps) / steps))
-    )
+    per_epoch = -(-len(train.features) // config.batch_size)
+    steps = config.epochs * per_epoch
     history: list[dict[str, float]] = []
     state = root / STATE_FILE
-    if state.is_file():
+    if state.is_file():  # the last epoch's weights; AdamW's moments start again
         tensors = load_file(str(state))
         net.load_state_dict({k[4:]: v for k, v in tensors.items() if k.startswith("net.")})
         history = json.loads((root / "history.json").read_text())
-        for _ in range(len(history) * -(-len(train.features) // config.batch_size)):
-            sched.step()
     rng = np.random.default_rng(config.seed)
     orders = [rng.permutation(len(train.features)) for _ in range(config.epochs)]
     for epoch in range(len(history), config.epochs):
         t0 = time.perf_counter()
         net.train()
         losses = []
-        for x, y in _batches(train, orders[epoch], config.batch_size):
+        for i, (x, y) in enumerate(_batches(train, orders[epoch], config.batch_size)):
+            step = epoch * per_epoch + i
+            for group in opt.param_groups:  # cosine from lr to 0 over the run
+                group["lr"] = config.lr * 0.5 * (1 + np.cos(np.pi * step / steps))
             loss, _ = soft_loss(net(x), y)
             opt.zero_grad()
             loss.backward()
             opt.step()
-            sched.step()
-            losses.append(float(loss))
+            losses.append(loss.item())
         metrics = evaluate(net, val)
         row = {
             "epoch": epoch + 1,
@@ -155,7 +153,9 @@ def train_fieldnet(
         info = {**(record or {}), "train": asdict(config), "history": history}
         if row["val_loss"] <= best:
             save_fieldnet(root / "model.safetensors", net, info)
-        save_file({f"net.{k}": v for k, v in net.state_dict().items()}, str(state))
+        tmp = state.with_suffix(".tmp")
+        save_file({f"net.{k}": v for k, v in net.state_dict().items()}, str(tmp))
+        tmp.replace(state)
         with atomic_write(root / "history.json", "w") as fh:
             fh.write(json.dumps(history, indent=1))
     return root / "model.safetensors"
