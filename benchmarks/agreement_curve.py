@@ -30,11 +30,10 @@ of a given agreement can give under each rule, never a planner.
 Usage (from ``benchmarks/``, one thread)::
 
     OMP_NUM_THREADS=1 nice -n 19 python agreement_curve.py --sizes 30 --per-size 50 \\
-        --csv /tmp/agreement/curve.csv --plot /tmp/agreement/curve.png
+        --csv curve.csv --plot curve.png
     # the plus curve with a network on it (rules plus,B are the default; paper also runs)
     OMP_NUM_THREADS=1 nice -n 19 python agreement_curve.py --sizes 30 --per-size 50 \\
-        --rules plus,B --network /work/plus/e3.safetensors \\
-        --csv /tmp/agreement/curve_plus.csv --plot /tmp/agreement/curve_plus.png
+        --rules plus,B --network plus --csv curve_plus.csv --plot curve_plus.png
     # or on a suite: --suite NAME --limit N [--data-dir ../shared/data]
 """
 

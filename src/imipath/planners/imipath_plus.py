@@ -42,8 +42,10 @@ from imipath.prior.field import FieldPrior, field_features
 from imipath.search.colony_rules import budget_size, variant_rules, with_rho
 from imipath.search.prior_astar import StateFn, prior_astar
 
-PLUS_MODEL = "plus"
-"""The shipped field prior (``imipath/model/pretrained/plus.safetensors``)."""
+REFRESH: tuple[str, ...] = ("seen", "obstacle")
+"""When the field is computed again: after any newly seen cell (``"seen"``, the default), or
+only after a newly seen blocked cell (``"obstacle"``, fewer forward passes: the field then lags
+behind the free cells seen since)."""
 
 
 class SeenField:
@@ -53,35 +55,41 @@ class SeenField:
         prior: the field prior.
         shape: the map's ``(H, W)``.
         goal: the episode's goal.
+        refresh: one of :data:`REFRESH`.
 
     Attributes:
         phi: ``(H, W, 8)`` float32, the field of the current seen map.
         calls: forward passes so far.
     """
 
-    def __init__(self, prior: FieldPrior, shape: tuple[int, int], goal: Cell) -> None:
+    def __init__(
+        self, prior: FieldPrior, shape: tuple[int, int], goal: Cell, refresh: str = "seen"
+    ) -> None:
         self.prior = prior
         self.goal = goal
+        self.refresh = refresh
         self.known = np.zeros(shape, dtype=np.bool_)
         self.blocked = np.zeros(shape, dtype=np.bool_)
         self.phi = np.zeros((*shape, 8), dtype=np.float32)
         self.calls = 0
-        self._stale = True
 
     def observe(self, window: np.ndarray, origin: Cell) -> bool:
         """Fold the window ``(fov, fov)`` seen at ``origin`` (its cell ``(0, 0)``, map coords) in;
-        recompute phi when something new was seen. Returns whether phi changed."""
+        compute phi again as :attr:`refresh` says. Returns whether phi changed."""
         (h, w), fov = self.known.shape, window.shape[0]
         r0, c0 = origin
         rs, cs, re, ce = max(r0, 0), max(c0, 0), min(r0 + fov, h), min(c0 + fov, w)
         part = window[rs - r0 : re - r0, cs - c0 : ce - c0]
-        if not self._stale and self.known[rs:re, cs:ce].all():
+        new = ~self.known[rs:re, cs:ce]
+        first = self.calls == 0
+        if not (first or new.any()):
             return False
         self.known[rs:re, cs:ce] = True
         self.blocked[rs:re, cs:ce] = part
+        if not (first or self.refresh == "seen" or (part & new).any()):
+            return False
         self.phi = self.prior.field(field_features(self.blocked, self.known, self.goal))
         self.calls += 1
-        self._stale = False
         return True
 
 
@@ -116,8 +124,11 @@ class ImiPathPlusLocalPlanner(ImiPathAStarLocalPlanner):
     """ImiPath_A*_Local's decision maker reading a field prior (module docstring), each move's
     :func:`relative_term` added to the path cost."""
 
-    def __init__(self, field_prior: FieldPrior, fov: int, **opts: Any) -> None:
+    def __init__(
+        self, field_prior: FieldPrior, fov: int, *, refresh: str = "seen", **opts: Any
+    ) -> None:
         self.field_prior = field_prior
+        self.refresh = refresh
         self.seen = SeenField(field_prior, (1, 1), (0, 0))
         super().__init__(_CellPrior(lambda: self.seen, fov), cache=False, **opts)
         self._accumulate = 0.0  # the relative term is >= 0 already
@@ -130,7 +141,7 @@ class ImiPathPlusLocalPlanner(ImiPathAStarLocalPlanner):
     ) -> None:
         """New episode: an empty seen map."""
         super().reset(shape, start, goal, rng=rng)
-        self.seen = SeenField(self.field_prior, shape, goal)
+        self.seen = SeenField(self.field_prior, shape, goal, self.refresh)
 
     def decide(self, ctx: LocalContext) -> LocalDecision:
         """Fold the window into the seen map (phi again if it changed), then decide."""
@@ -164,6 +175,7 @@ class ImiPathAStarLocalPlus(OnlinePlanner):
         eps: inside the log (1e-3).
         local_goal: the window search's target, as for ImiPath_A*_Local (``"exit"``).
         recovery_prior: the shared recovery's search reads the prior too (True).
+        refresh: when the field is computed again, one of :data:`REFRESH` (``"seen"``).
     """
 
     model: str | FieldPrior | None = None
@@ -172,6 +184,7 @@ class ImiPathAStarLocalPlus(OnlinePlanner):
     eps: float = option(1e-3, gt=0, lt=1)
     local_goal: str = option("exit", choices=LOCAL_GOALS)
     recovery_prior: bool = True
+    refresh: str = option("seen", choices=REFRESH)
 
     registry_name: ClassVar[str] = "imipath_astar_local_plus"
 
@@ -189,6 +202,7 @@ class ImiPathAStarLocalPlus(OnlinePlanner):
         return ImiPathPlusLocalPlanner(
             self.field_prior(),
             self.fov,
+            refresh=self.refresh,
             rho=self.rho,
             mu=self.mu,
             eps=self.eps,
@@ -223,10 +237,18 @@ class PlusColonyPlanner(ACOLocalPlanner):
     """
 
     def __init__(
-        self, field_prior: FieldPrior, *, rho: float, mu: float, eps: float, **colony: Any
+        self,
+        field_prior: FieldPrior,
+        *,
+        rho: float,
+        mu: float,
+        eps: float,
+        refresh: str = "seen",
+        **colony: Any,
     ) -> None:
         super().__init__(escape="seen", **colony)
         self.field_prior = field_prior
+        self.refresh = refresh
         self.seen = SeenField(field_prior, (1, 1), (0, 0))
         self._weights = (rho, mu, eps)
         assert self.recovery is not None
@@ -237,7 +259,7 @@ class PlusColonyPlanner(ACOLocalPlanner):
     ) -> None:
         """New episode: an empty seen map."""
         super().reset(shape, start, goal, rng=rng)
-        self.seen = SeenField(self.field_prior, shape, goal)
+        self.seen = SeenField(self.field_prior, shape, goal, self.refresh)
 
     def decide(self, ctx: LocalContext) -> LocalDecision:
         """Fold the window into the seen map (phi again if it changed), then decide."""
@@ -282,6 +304,7 @@ class ImiPathPFACOPlus(ACOOnline):
         plus_rho: weight on the octile heuristic of the recovery's search (1).
         plus_mu: weight on the recovery search's accumulated prior terms (0.5).
         plus_eps: inside their log (1e-3).
+        refresh: when the field is computed again, one of :data:`REFRESH` (``"seen"``).
     """
 
     fusion: str = "v2"
@@ -289,6 +312,7 @@ class ImiPathPFACOPlus(ACOOnline):
     plus_rho: float = option(1.0, ge=0, le=WEIGHT_MAX)
     plus_mu: float = option(0.5, ge=0, le=WEIGHT_MAX)
     plus_eps: float = option(1e-3, gt=0, lt=1)
+    refresh: str = option("seen", choices=REFRESH)
 
     registry_name: ClassVar[str] = "imipath_pfaco_plus"
 
@@ -311,6 +335,7 @@ class ImiPathPFACOPlus(ACOOnline):
             rho=self.plus_rho,
             mu=self.plus_mu,
             eps=self.plus_eps,
+            refresh=self.refresh,
             rules=with_rho(variant_rules(self.variant), self.rho),
             ants=ants,
             iterations=iterations,
@@ -330,7 +355,7 @@ class ImiPathPFACOPlus(ACOOnline):
 
 
 __all__ = [
-    "PLUS_MODEL",
+    "REFRESH",
     "ImiPathAStarLocalPlus",
     "ImiPathPFACOPlus",
     "ImiPathPlusLocalPlanner",
