@@ -1,4 +1,4 @@
-"""Train the ImiPath+ field prior (FieldNet), shipped as ``imipath/model/pretrained/plus.*``.
+"""Train the ImiPath+ field prior (FieldNet), shipped as ``imipath/model/pretrained/field/plus.*``.
 
 1. Field samples (:mod:`imipath.data.fields`): ``--episodes`` episodes of ``astar_local`` on
    training maps of side ``--side`` (generated training families and, with ``--data-dir``, crops
@@ -6,8 +6,10 @@
    moves; ``--val-episodes`` more from another seed for validation. Cached in ``WORK/*.npz``
    (chunks of 1,500 episodes, so a larger ``--episodes`` reuses the smaller run's files).
 2. :func:`imipath.training.fieldnet.train_fieldnet` into ``WORK/run`` (resumes).
-3. ``--ship`` copies the best model to the package with its ONNX export (``plus.onnx``, what
-   the light install reads) and its record (``plus.json``).
+3. ``--ship`` copies a model to the package with its ONNX export (``plus.onnx``, what the
+   light install reads) and its record (``plus.json``): the best validation loss, or with
+   ``--ship-epoch E`` the model after epoch ``E`` (chosen on the validation maps by planning,
+   ``benchmarks/prior_levers.py``: the loss does not rank the models' paths).
 
 Usage (from the repository root)::
 
@@ -34,7 +36,7 @@ from imipath.planners.registry import make_planner
 from imipath.training.fieldnet import FieldTrainConfig, train_fieldnet
 
 ROOT = Path(__file__).resolve().parents[1]
-SHIPPED = ROOT / "src" / "imipath" / "model" / "pretrained" / "plus.safetensors"
+SHIPPED = ROOT / "src" / "imipath" / "model" / "pretrained" / "field" / "plus.safetensors"
 
 
 CHUNK = 1500
@@ -101,6 +103,7 @@ def main() -> None:
     parser.add_argument("--epochs", type=int, default=8)
     parser.add_argument("--threads", type=int, default=2)
     parser.add_argument("--ship", action="store_true")
+    parser.add_argument("--ship-epoch", type=int, default=None)
     args = parser.parse_args()
     work: Path = args.work
     kw = {"side": args.side, "stride": args.stride, "data_dir": args.data_dir}
@@ -115,10 +118,17 @@ def main() -> None:
     config = FieldTrainConfig(epochs=args.epochs, num_threads=args.threads)
     model = train_fieldnet(train, val, work / "run", config, record=record)
     if args.ship:
+        if args.ship_epoch is not None:
+            model = work / "run" / "epochs" / f"epoch-{args.ship_epoch:03d}.safetensors"
         shutil.copyfile(model, SHIPPED)
         export_fieldnet(SHIPPED)
         _, meta = load_fieldnet(SHIPPED)
-        record = {"sha256": file_sha256(SHIPPED), "config": meta.config, **meta.training}
+        record = {
+            "sha256": file_sha256(SHIPPED),
+            "shipped": model.name,
+            "config": meta.config,
+            **meta.training,
+        }
         SHIPPED.with_suffix(".json").write_text(json.dumps(record, indent=1) + "\n")
         print(f"shipped {SHIPPED} and its .onnx, .json")
 

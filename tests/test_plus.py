@@ -192,3 +192,25 @@ def test_shipped_pfaco_plus_walks_legal_paths(instances: list) -> None:
         result = plus.plan(grid, start, goal, rng=np.random.default_rng(1))
         assert result.solved
         check_path(grid, result.path, start, goal)
+
+
+def test_shipped_field_prior_export_matches_its_checkpoint() -> None:
+    import hashlib
+    import json
+
+    from imipath.model.field_onnx import FieldOnnxPrior, field_folder
+    from imipath.model.fieldnet import FieldNetPrior
+    from imipath.prior import resolve
+
+    ckpt = field_folder() / "plus.safetensors"
+    exported = resolve("plus", kind="field")
+    assert isinstance(exported, FieldOnnxPrior) and resolve("default", kind="field") is exported
+    rng = np.random.default_rng(3)
+    features = field_features(rng.random((30, 27)) < 0.3, rng.random((30, 27)) < 0.5, (4, 5))
+    want = FieldNetPrior.load(ckpt).field(features)
+    got = exported.field(features)
+    assert got.shape == (30, 27, 8)
+    np.testing.assert_allclose(got, want, atol=2e-6)
+    np.testing.assert_allclose(got.sum(axis=-1), 1.0, rtol=1e-5)
+    record = json.loads(ckpt.with_suffix(".json").read_text())
+    assert record["sha256"] == hashlib.sha256(ckpt.read_bytes()).hexdigest()

@@ -58,24 +58,32 @@ class FieldOnnxPrior:
         return np.ascontiguousarray((e / e.sum(axis=0, keepdims=True)).transpose(1, 2, 0))
 
 
+FIELD_FOLDER = "field"
+"""Where shipped field priors live, under the shipped models' folder: ``field/NAME.*``."""
+
+
+def field_folder() -> Path:
+    """The folder of the shipped field priors (``imipath/model/pretrained/field``)."""
+    from imipath.model.shipped import pretrained_folder
+
+    return pretrained_folder() / FIELD_FOLDER
+
+
 def load_field_prior(model: str) -> object:
-    """The ``field_network`` loader of :data:`imipath.prior.LOADERS`: a shipped name (``plus``:
-    its ONNX export, no torch needed) or a file (``.onnx`` here; ``.safetensors`` through torch,
-    :class:`~imipath.model.fieldnet.FieldNetPrior`).
+    """The ``field_network`` loader of :data:`imipath.prior.LOADERS`: a shipped name (``plus``,
+    in :func:`field_folder`: its ONNX export, no torch needed) or a file (``.onnx`` here;
+    ``.safetensors`` through torch, :class:`~imipath.model.fieldnet.FieldNetPrior`).
 
     Raises:
         CheckpointError: no such shipped name or file, or not a field prior.
         MissingExtraError: a ``.safetensors`` file without torch installed.
     """
-    from imipath.model.shipped import pretrained_folder, pretrained_names
-
     path = Path(model)
     if path.name == model and "." not in model:
-        path = pretrained_folder() / f"{model}.onnx"
+        path = field_folder() / f"{model}.onnx"
         if not path.is_file():
-            raise CheckpointError(
-                f"no shipped field prior {model!r}; shipped models: {', '.join(pretrained_names())}"
-            )
+            names = ", ".join(sorted(p.stem for p in field_folder().glob("*.onnx")))
+            raise CheckpointError(f"no shipped field prior {model!r}; shipped: {names or 'none'}")
     if path.suffix == ".onnx":
         return FieldOnnxPrior(path)
     from imipath.extras import require_extra
@@ -86,4 +94,4 @@ def load_field_prior(model: str) -> object:
     return FieldNetPrior.load(path)
 
 
-__all__ = ["FieldOnnxPrior", "load_field_prior"]
+__all__ = ["FIELD_FOLDER", "FieldOnnxPrior", "field_folder", "load_field_prior"]

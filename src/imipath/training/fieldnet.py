@@ -24,7 +24,10 @@ from imipath.files import atomic_write
 from imipath.model.fieldnet import FieldNet, FieldNetConfig, save_fieldnet
 
 STATE_FILE = "state.pt.safetensors"
-"""The resumable training state of a run folder (weights, optimizer, epoch)."""
+"""The resumable training state of a run folder (the last epoch's weights)."""
+
+EPOCHS_FOLDER = "epochs"
+"""Every epoch's model, ``epochs/epoch-EEE.safetensors`` (from 1), to choose one by planning."""
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -104,14 +107,14 @@ def train_fieldnet(
     log: Callable[[str], None] = print,
 ) -> Path:
     """Train (or resume) a FieldNet into ``out/``; the best-validation model is
-    ``out/model.safetensors``. Returns its path.
+    ``out/model.safetensors`` and every epoch's is in ``out/epochs/``. Returns the first's path.
 
     ``out/history.json`` holds every epoch's losses; ``record`` joins the model's header.
     """
     from safetensors.torch import load_file, save_file
 
     root = Path(out)
-    root.mkdir(parents=True, exist_ok=True)
+    (root / EPOCHS_FOLDER).mkdir(parents=True, exist_ok=True)
     torch.manual_seed(config.seed)
     torch.set_num_threads(config.num_threads)
     net = FieldNet(net_config)
@@ -151,6 +154,7 @@ def train_fieldnet(
         log(json.dumps(row))
         best = min(h["val_loss"] for h in history)
         info = {**(record or {}), "train": asdict(config), "history": history}
+        save_fieldnet(root / EPOCHS_FOLDER / f"epoch-{epoch + 1:03d}.safetensors", net, info)
         if row["val_loss"] <= best:
             save_fieldnet(root / "model.safetensors", net, info)
         tmp = state.with_suffix(".tmp")
