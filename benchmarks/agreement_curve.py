@@ -33,7 +33,8 @@ Usage (from ``benchmarks/``, one thread)::
         --csv curve.csv --plot curve.png
     # the plus curve with a network on it (rules plus,B are the default; paper also runs)
     OMP_NUM_THREADS=1 nice -n 19 python agreement_curve.py --sizes 30 --per-size 50 \\
-        --rules plus,B --network plus --csv curve_plus.csv --plot curve_plus.png
+        --rules plus,B --network ../src/imipath/model/pretrained/field/plus.safetensors \\
+        --csv curve_plus.csv --plot curve_plus.png
     # or on a suite: --suite NAME --limit N [--data-dir ../shared/data]
 """
 
@@ -508,7 +509,8 @@ def thresholds(table: list[dict[str, Any]], rules: list[str]) -> None:
         mine = [t for t in table if t["rule"] == rule]
         twin = next(t["APL ratio"] for t in mine if t["level"] == "uniform")
         noisy = sorted(
-            (t for t in mine if t["level"] != "uniform"), key=lambda t: -float(t["level"])
+            (t for t in mine if t["level"] not in ("uniform", "network")),
+            key=lambda t: -float(t["level"]),
         )
         bars = [(f"APL ratio <= {TARGET}", TARGET + 1e-12), (f"APL ratio < twin {twin:.3f}", twin)]
         for what, bar in bars:

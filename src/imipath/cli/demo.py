@@ -47,9 +47,10 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def _table(results: list[PlanResult]) -> str:
-    head = f"{'planner':<20} {'status':<10} {'length':>8} {'explored':>9} {'steps':>6} {'ms':>9}"
+    w = max(20, *(len(r.planner) for r in results))
+    head = f"{'planner':<{w}} {'status':<10} {'length':>8} {'explored':>9} {'steps':>6} {'ms':>9}"
     rows = [
-        f"{r.planner:<20} {r.status.value:<10} {r.length:>8.3f} {r.expansions:>9d} "
+        f"{r.planner:<{w}} {r.status.value:<10} {r.length:>8.3f} {r.expansions:>9d} "
         f"{r.steps:>6d} {r.time_s * 1e3:>9.2f}"
         for r in results
     ]
