@@ -294,6 +294,8 @@ def test_report_redraws_and_publishes_without_training(finished: Path, tmp_path:
     assert (tmp_path / "docs" / "ablations_plots" / "data-scale.pdf").is_file()
     curves = tmp_path / "docs" / "ablations_plots" / "data-scale_curves.csv"
     assert curves.read_text() == (finished / "data-scale" / "curves.csv").read_text()
+    summary = curves.with_name("data-scale_summary.csv")
+    assert summary.read_text() == (finished / "data-scale" / "summary.csv").read_text()
     assert "| 2 | " in page and "Mean WR [95% CI] per epoch" in page
     assert "| 1e4 demos / 1000000 | 2 | 2 |" in page
     assert "Partial results" not in page

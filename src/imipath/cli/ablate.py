@@ -58,8 +58,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--publish",
         metavar="PAGE.md",
-        help="also copy ablations.md to PAGE.md, with its figures and curves.csv files in "
-        "PAGE_plots/ beside it",
+        help="also copy ablations.md to PAGE.md, with its figures and CSV files (curves, summary, "
+        "and the expert table) in PAGE_plots/ beside it",
     )
     add_progress_option(p)
 
@@ -104,7 +104,9 @@ def run(args: argparse.Namespace) -> int:
         for study, paths in figures.items():
             for path in paths:
                 shutil.copyfile(path, plots / f"{study}{path.suffix}")
-            shutil.copyfile(out / study / "curves.csv", plots / f"{study}_curves.csv")
+            for table in ("curves", "summary", "table"):
+                if (out / study / f"{table}.csv").is_file():
+                    shutil.copyfile(out / study / f"{table}.csv", plots / f"{study}_{table}.csv")
         links = {s: f"{plots.name}/{s}.png" for s in figures}
         with atomic_write(target, "w") as fh:
             fh.write(page_markdown(out, protocol, links, command=command) + "\n")
