@@ -47,13 +47,16 @@ def _cli(*args: str) -> subprocess.CompletedProcess[str]:
     return _python(f"from imipath.cli.main import main\nsys.exit(main({list(args)!r}))")
 
 
-@pytest.mark.parametrize("planner", ["imipath_astar_local", "stapnet", "imipath_pfaco_light"])
+@pytest.mark.parametrize(
+    "planner",
+    ["imipath_astar_local", "stapnet", "imipath_pfaco_light", "imipath_astar_local_plus"],
+)
 def test_learned_planners_run_without_torch(planner: str) -> None:
     run = _cli(*PLAN, "--planner", planner, "--json")
     assert run.returncode in (0, 3), run.stderr
     result = json.loads(run.stdout)
     assert result["planner"].startswith(planner.removesuffix("_light"))
-    if planner == "imipath_astar_local":
+    if planner in ("imipath_astar_local", "imipath_astar_local_plus"):
         assert run.returncode == 0 and result["status"] == "solved"
 
 
