@@ -42,10 +42,11 @@ from imipath.prior.field import FieldPrior, field_features
 from imipath.search.colony_rules import budget_size, variant_rules, with_rho
 from imipath.search.prior_astar import StateFn, prior_astar
 
-REFRESH: tuple[str, ...] = ("seen", "obstacle")
-"""When the field is computed again: after any newly seen cell (``"seen"``, the default), or
-only after a newly seen blocked cell (``"obstacle"``, fewer forward passes: the field then lags
-behind the free cells seen since)."""
+REFRESH: tuple[str, ...] = ("obstacle", "seen")
+"""When the field is computed again: only after a newly seen blocked cell (``"obstacle"``, the
+planners' default: the field then lags behind the free cells seen since, which changed no path
+on the validation maps and halves the forward passes), or after any newly seen cell
+(``"seen"``)."""
 
 
 class SeenField:
@@ -63,7 +64,7 @@ class SeenField:
     """
 
     def __init__(
-        self, prior: FieldPrior, shape: tuple[int, int], goal: Cell, refresh: str = "seen"
+        self, prior: FieldPrior, shape: tuple[int, int], goal: Cell, refresh: str = "obstacle"
     ) -> None:
         self.prior = prior
         self.goal = goal
@@ -125,7 +126,7 @@ class ImiPathPlusLocalPlanner(ImiPathAStarLocalPlanner):
     :func:`relative_term` added to the path cost."""
 
     def __init__(
-        self, field_prior: FieldPrior, fov: int, *, refresh: str = "seen", **opts: Any
+        self, field_prior: FieldPrior, fov: int, *, refresh: str = "obstacle", **opts: Any
     ) -> None:
         self.field_prior = field_prior
         self.refresh = refresh
@@ -175,7 +176,7 @@ class ImiPathAStarLocalPlus(OnlinePlanner):
         eps: inside the log (1e-3).
         local_goal: the window search's target, as for ImiPath_A*_Local (``"exit"``).
         recovery_prior: the shared recovery's search reads the prior too (True).
-        refresh: when the field is computed again, one of :data:`REFRESH` (``"seen"``).
+        refresh: when the field is computed again, one of :data:`REFRESH` (``"obstacle"``).
     """
 
     model: str | FieldPrior | None = None
@@ -184,13 +185,18 @@ class ImiPathAStarLocalPlus(OnlinePlanner):
     eps: float = option(1e-3, gt=0, lt=1)
     local_goal: str = option("exit", choices=LOCAL_GOALS)
     recovery_prior: bool = True
-    refresh: str = option("seen", choices=REFRESH)
+    refresh: str = option("obstacle", choices=REFRESH)
 
     registry_name: ClassVar[str] = "imipath_astar_local_plus"
 
     def __post_init__(self) -> None:
         super().__post_init__()
         check_model(self.model)
+
+    @property
+    def recovery(self) -> str:
+        """The recovery rule in force when the goal cue is stale: A*_Local's ``seen``."""
+        return "seen"
 
     def field_prior(self) -> FieldPrior:
         """The field prior (loaded once per process)."""
@@ -243,7 +249,7 @@ class PlusColonyPlanner(ACOLocalPlanner):
         rho: float,
         mu: float,
         eps: float,
-        refresh: str = "seen",
+        refresh: str = "obstacle",
         **colony: Any,
     ) -> None:
         super().__init__(escape="seen", **colony)
@@ -304,7 +310,7 @@ class ImiPathPFACOPlus(ACOOnline):
         plus_rho: weight on the octile heuristic of the recovery's search (1).
         plus_mu: weight on the recovery search's accumulated prior terms (0.5).
         plus_eps: inside their log (1e-3).
-        refresh: when the field is computed again, one of :data:`REFRESH` (``"seen"``).
+        refresh: when the field is computed again, one of :data:`REFRESH` (``"obstacle"``).
     """
 
     fusion: str = "v2"
@@ -312,7 +318,7 @@ class ImiPathPFACOPlus(ACOOnline):
     plus_rho: float = option(1.0, ge=0, le=WEIGHT_MAX)
     plus_mu: float = option(0.5, ge=0, le=WEIGHT_MAX)
     plus_eps: float = option(1e-3, gt=0, lt=1)
-    refresh: str = option("seen", choices=REFRESH)
+    refresh: str = option("obstacle", choices=REFRESH)
 
     registry_name: ClassVar[str] = "imipath_pfaco_plus"
 
