@@ -5,7 +5,8 @@ instances both solve: the mean and the median of the per-instance length ratios
 ``other / baseline`` (the measure the ImiPath+ targets are set in), the ratio of the summed
 lengths (the ratio of the APLs, what the paper's tables compare), the two-sided Wilcoxon
 signed-rank p of the paired lengths with the sign of the mean difference, and the explored and
-time ratios (ratios of sums), with both SRs (:func:`imipath.evaluation.fair.fair_row`).
+time ratios (ratios of sums), with both SRs and both recovery rules (a like-for-like pair shares
+its rule; ``astar_local:astar_global`` is the optimum's row, a reference).
 
 Usage (from the repository root)::
 
@@ -23,9 +24,11 @@ import argparse
 from pathlib import Path
 
 import numpy as np
+from scipy import stats
 
-from imipath.evaluation.fair import fair_row
+from imipath.evaluation.fair import recovery_rule
 from imipath.evaluation.runner import read_instances
+from imipath.evaluation.stats import paired_differences
 
 
 def main() -> None:
@@ -38,26 +41,34 @@ def main() -> None:
     suite = records[0].suite if records else "?"
     print(f"suite {suite}, {args.out}\n")
     print(
-        "| pair | paired | SR base / other | APL ratio (mean of ratios) | median | ratio of APLs "
-        "| Wilcoxon p | explored ratio | time ratio |"
+        "| pair | recovery | paired | SR base / other | APL ratio (mean of ratios) | median "
+        "| ratio of APLs | Wilcoxon p | explored ratio | time ratio |"
     )
-    print("|---|---:|---|---:|---:|---:|---:|---:|---:|")
+    print("|---|---|---:|---|---:|---:|---:|---:|---:|---:|")
     for pair in args.pairs.split(","):
         baseline, other = pair.split(":", 1)
-        row = fair_row(suite, baseline, other, records)
-        if row is None:
-            print(f"| {other} / {baseline} | not run | | | | | | | |")
+        base = {r.instance: r for r in records if r.planner == baseline}
+        mine = {r.instance: r for r in records if r.planner == other}
+        common = sorted(i for i in base.keys() & mine.keys() if base[i].solved and mine[i].solved)
+        if not common:
+            print(f"| {other} / {baseline} | | 0 | | | | | | | |")
             continue
-        base = {r.instance: r for r in records if r.planner == baseline and r.solved}
-        mine = {r.instance: r for r in records if r.planner == other and r.solved}
-        common = sorted(base.keys() & mine.keys())
-        ratios = np.array([mine[i].length / base[i].length for i in common if base[i].length])
+        lb = {i: base[i].length for i in common}
+        lo = {i: mine[i].length for i in common}
+        d = paired_differences(lb, lo)
+        p = float(stats.wilcoxon(d, zero_method="wilcox").pvalue) if np.any(d != 0) else 1.0
+        ratios = np.array([lo[i] / lb[i] for i in common if lb[i] > 0])
         sign = "-" if ratios.mean() < 1 else ("+" if ratios.mean() > 1 else "=")
+        sr_b = 100 * sum(r.solved for r in base.values()) / len(base)
+        sr_o = 100 * sum(r.solved for r in mine.values()) / len(mine)
+        explored = sum(mine[i].expansions for i in common) / sum(base[i].expansions for i in common)
+        time = sum(mine[i].time_s for i in common) / sum(base[i].time_s for i in common)
+        rules = f"{recovery_rule(baseline)} / {recovery_rule(other)}"
         print(
-            f"| {other} / {baseline} | {row.n_paired} | {row.sr_baseline:.0f}% / "
-            f"{row.sr_imipath:.0f}% | {ratios.mean():.3f} | {row.apl_median_ratio:.3f} | "
-            f"{row.apl_ratio:.3f} | {row.wilcoxon_p:.2g} ({sign}) | {row.explored_ratio:.2f} | "
-            f"{row.time_ratio:.1f} |"
+            f"| {other} / {baseline} | {rules} | {len(common)} | {sr_b:.0f}% / {sr_o:.0f}% | "
+            f"{ratios.mean():.3f} | {np.median(ratios):.3f} | "
+            f"{sum(lo.values()) / sum(lb.values()):.3f} | {p:.2g} ({sign}) | {explored:.2f} | "
+            f"{time:.1f} |"
         )
 
 
