@@ -214,3 +214,29 @@ def test_shipped_field_prior_export_matches_its_checkpoint() -> None:
     np.testing.assert_allclose(got.sum(axis=-1), 1.0, rtol=1e-5)
     record = json.loads(ckpt.with_suffix(".json").read_text())
     assert record["sha256"] == hashlib.sha256(ckpt.read_bytes()).hexdigest()
+
+
+def test_relative_term_is_zero_at_the_favourite_and_for_a_uniform_prior() -> None:
+    from imipath.planners.imipath_plus import relative_term
+
+    term = relative_term(0.5, 1e-3)
+    phi = np.array([[0.5, 0.3, 0.2, 0, 0, 0, 0, 0], [1 / 8] * 8])
+    rows = term(phi)
+    assert rows[0, 0] == 0.0 and (rows >= 0).all() and np.allclose(rows[1], 0.0)
+    assert rows[0, 1] == pytest.approx(-0.5 * np.log(0.301 / 0.501))
+
+
+def test_seen_field_refreshes_on_a_new_obstacle_only() -> None:
+    from imipath.planners.imipath_plus import SeenField
+    from imipath.prior.field import UniformFieldPrior
+
+    free, wall = np.zeros((3, 3), dtype=bool), np.zeros((3, 3), dtype=bool)
+    wall[0, 2] = True
+    for refresh, calls in (("obstacle", [1, 1, 1, 2]), ("seen", [1, 1, 2, 3])):
+        field = SeenField(UniformFieldPrior(), (8, 8), (7, 7), refresh)
+        got = []
+        for window, origin in ((free, (0, 0)), (free, (0, 0)), (free, (0, 1)), (wall, (0, 2))):
+            field.observe(window, origin)  # the same window again: nothing new
+            got.append(field.calls)
+        assert got == calls, refresh
+        assert field.known[:3, :5].all() and field.blocked[0, 4]

@@ -3,21 +3,21 @@
 ``imipath_astar_local_plus`` is ImiPath_A*_Local with
 
 - a **field prior** (:mod:`imipath.prior.field`; the shipped ``plus`` FieldNet): one forward
-  pass per step scores every cell of the map from the agent's seen map (every cell inside a
-  window it observed), instead of one network call per search node on a belief window;
-- the rule the oracle bound picked (docs/notes/imipath_astar.md, "Does the prior pay?"): the
-  terms accumulated along the tree path (``accumulate``), the true goal as the window target
-  (``local_goal="exit"``) and the prior in the shared recovery's search (``recovery_prior``),
-  with ``rho = 1``.
+  pass scores every cell of the map from the agent's seen map (every cell inside a window it
+  observed), instead of one network call per search node on a belief window;
+- the rule the oracle bound picked (docs/notes/imipath_astar.md, "Does the prior pay?"): each
+  move's :func:`relative_term` accumulated along the tree path, the true goal as the window
+  target (``local_goal="exit"``) and the prior in the shared recovery's search
+  (``recovery_prior``), with ``rho = 1``.
 
 The episode loop, the view, the cadence (one window search per executed move) and the ``seen``
 recovery's rule (when to enter, follow, re-search and leave) are A*_Local's, so ``astar_local``
 is its like-for-like baseline, and the same planner with ``model="uniform"`` is its prior-free
-twin. The field is computed again only when the seen map has changed since the last step.
+twin (plain A* searches). The field is computed again as :data:`REFRESH` says.
 
-``imipath_pfaco_plus`` is ImiPath_PFACO with the same field prior as its window prior phi
-(:class:`FieldPhi`, one forward per replan instead of one network call per cell) and the shared
-``seen`` recovery; ``pfaco`` is its baseline.
+``imipath_pfaco_plus`` is ImiPath_PFACO with the same field as its window phi
+(:meth:`PlusColonyPlanner.window_phi`, no network call per cell) and the shared ``seen``
+recovery searching with the same rule; ``pfaco`` is its baseline.
 """
 
 from __future__ import annotations
@@ -44,8 +44,8 @@ from imipath.search.prior_astar import StateFn, prior_astar
 
 REFRESH: tuple[str, ...] = ("obstacle", "seen")
 """When the field is computed again: only after a newly seen blocked cell (``"obstacle"``, the
-planners' default: the field then lags behind the free cells seen since, which changed no path
-on the validation maps and halves the forward passes), or after any newly seen cell
+planners' default: the field then lags behind the free cells seen since; on the validation maps
+the same lengths within 0.01 with half the forward passes), or after any newly seen cell
 (``"seen"``)."""
 
 
