@@ -370,3 +370,18 @@ def test_reading_gives_a_verdict_with_the_bands() -> None:
     assert "**agrees**" in "\n".join(reading_lines("expert", good, protocol))
     bad = rows(dict(zip(experts, [(0.6, 0.5, 0.7), (0.4, 0.3, 0.5), (0.5, 0.4, 0.6)], strict=True)))
     assert "**disagrees**" in "\n".join(reading_lines("expert", bad, protocol))
+
+
+def test_cpu_time_is_summed_over_calls_and_shown(finished: Path, tmp_path: Path) -> None:
+    import shutil
+
+    from imipath.evaluation.ablation_report import CPU_FILE, record_cpu
+
+    out = tmp_path / "copy"
+    shutil.copytree(finished, out)
+    record_cpu(out / "data-scale", 1800.0)
+    record_cpu(out / "data-scale", 1800.0)
+    assert json.loads((out / "data-scale" / CPU_FILE).read_text()) == {"cpu_s": 3600.0, "calls": 2}
+    page = page_markdown(out, TINY, {})
+    assert "2 call(s)): 1.00 CPU-hours" in page
+    assert "Total CPU time of the 1 studies here: 1.00 CPU-hours" in page

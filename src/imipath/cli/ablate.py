@@ -70,7 +70,7 @@ def run(args: argparse.Namespace) -> int:
 
     from imipath.cli.exit_codes import EXIT_OK
     from imipath.evaluation import ablation
-    from imipath.evaluation.ablation_report import page_markdown
+    from imipath.evaluation.ablation_report import page_markdown, record_cpu
     from imipath.files import atomic_write
 
     out = Path(args.out)
@@ -83,6 +83,7 @@ def run(args: argparse.Namespace) -> int:
         names = ("seeds", "epochs", "unit")
         changes = {k: getattr(args, k) for k in names if getattr(args, k) is not None}
         protocol = replace(protocol, **changes)
+        cpu0 = _cpu_seconds()
         result = ablation.run_study(
             args.study,
             out,
@@ -92,6 +93,7 @@ def run(args: argparse.Namespace) -> int:
             executor=executor_arg(args),
             progress=not args.no_progress and sys.stderr.isatty(),
         )
+        record_cpu(result.folder, _cpu_seconds() - cpu0)
     command = "imipath " + shlex.join(sys.argv[1:]) if sys.argv[1:] else ""
     figures = _figures(out, protocol.epochs)
     page = page_markdown(out, protocol, {s: f"{s}/figure.png" for s in figures}, command=command)
@@ -120,6 +122,18 @@ def run(args: argparse.Namespace) -> int:
         f"({time.perf_counter() - t0:.0f} s)"
     )
     return EXIT_OK
+
+
+def _cpu_seconds() -> float:
+    """User + system CPU seconds of this process and its finished child processes (the local
+    pool's workers; Ray's are not children)."""
+    import resource
+
+    own, kids = (
+        resource.getrusage(resource.RUSAGE_SELF),
+        resource.getrusage(resource.RUSAGE_CHILDREN),
+    )
+    return own.ru_utime + own.ru_stime + kids.ru_utime + kids.ru_stime
 
 
 def _figures(out: Path, epochs: int) -> dict[str, list[Path]]:

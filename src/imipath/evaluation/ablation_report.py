@@ -24,6 +24,20 @@ from imipath.evaluation.ablation import (
     study_settings,
 )
 
+CPU_FILE = "cpu.json"
+"""A study's CPU time, ``{"cpu_s": seconds, "calls": n}``, summed over the ``imipath ablate``
+calls that trained it (written by the command, :func:`record_cpu`)."""
+
+
+def record_cpu(folder: Path, cpu_s: float) -> None:
+    """Add one call's CPU seconds to ``folder/cpu.json``."""
+    from imipath.files import write_json
+
+    path = folder / CPU_FILE
+    old = read_study_json(path) if path.is_file() else {"cpu_s": 0.0, "calls": 0}
+    write_json(path, {"cpu_s": float(old["cpu_s"]) + cpu_s, "calls": int(old["calls"]) + 1})
+
+
 STUDY_TITLES: dict[str, str] = {
     "data-scale": "Data scale (STAPNet, A*_Global demonstrations)",
     "architecture": "Architecture (same data, same budget) and the ImiPath curve",
@@ -85,11 +99,32 @@ def cost_line(out: Path, study: str, protocol: Protocol) -> str:
             train_s += sum(h["seconds"] for h in info["history"])
         if (run / "outcomes.json").is_file():
             eval_s += sum(read_study_json(run / "outcomes.json").get("seconds", {}).values())
-    return (
+    line = (
         f"Wall time so far: {train_s / 60:.1f} min of training epochs (validation loss "
         f"included) and {eval_s / 60:.1f} min of WR rollouts, one torch thread per run, in "
         f"{len(found)} run folders (a run shared by settings counted once)."
     )
+    cpu = out / study / CPU_FILE
+    if cpu.is_file():
+        record = read_study_json(cpu)
+        line += (
+            f" CPU time of the study's `imipath ablate` calls (user + system, every worker "
+            f"included; {record['calls']} call(s)): {record['cpu_s'] / 3600:.2f} CPU-hours."
+        )
+    return line
+
+
+def total_cpu_line(out: Path) -> str:
+    """The summed CPU time of every study in ``out`` that recorded one (empty when none)."""
+    records = [
+        read_study_json(out / study / CPU_FILE)
+        for study in STUDIES
+        if (out / study / CPU_FILE).is_file()
+    ]
+    if not records:
+        return ""
+    hours = sum(r["cpu_s"] for r in records) / 3600
+    return f"- Total CPU time of the {len(records)} studies here: {hours:.2f} CPU-hours."
 
 
 def last_epoch_rows(summary: Sequence[Mapping[str, str]]) -> dict[str, Mapping[str, str]]:
@@ -281,8 +316,9 @@ def page_markdown(
         + "; a run trains on the first N of its expert's dataset"
         + (f" (every count divided by {protocol.demo_scale})" if protocol.demo_scale > 1 else "")
         + ".",
-        "",
     ]
+    total = total_cpu_line(out)
+    lines += [total, ""] if total else [""]
     for study in STUDIES:
         if (out / study).is_dir():
             lines += study_section(out, study, protocol, figures.get(study, ""))
@@ -290,10 +326,12 @@ def page_markdown(
 
 
 __all__ = [
+    "CPU_FILE",
     "STUDY_TITLES",
     "epoch_table",
     "page_markdown",
     "progress_lines",
     "reading_lines",
+    "record_cpu",
     "study_section",
 ]
