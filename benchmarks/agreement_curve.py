@@ -52,7 +52,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from oracle_prior import OracleLocalPlanner, OraclePrior
+from oracle_prior import OracleLocalPlanner
 from prior_levers import Row, episode_fn
 from recovery_validation import Instance, generated
 from scipy import stats
@@ -60,13 +60,13 @@ from scipy import stats
 from imipath.evaluation.builders import load_suite
 from imipath.grid.core import Cell, legal_moves
 from imipath.grid.moves import NUM_MOVES
+from imipath.observe.encode import ObservationEncoder
 from imipath.planners import make_planner
 from imipath.planners.imipath_astar import ImiPathAStarLocal, ImiPathAStarLocalPlanner
 from imipath.planners.imipath_plus import ImiPathAStarLocalPlus
 from imipath.planners.result import PlanResult, Status
 from imipath.prior.field import optimal_move_masks
 from imipath.search.astar import astar
-from imipath.search.dijkstra import optimal_moves
 
 BASELINE = "astar_local"
 RULES: dict[str, str] = {
@@ -118,77 +118,6 @@ def wrong_row(
     row = np.full(NUM_MOVES, WRONG_MASS / (NUM_MOVES - 1), dtype=np.float32)
     row[k] = 1.0 - WRONG_MASS
     return row
-
-
-class NoisyOracle:
-    """The oracle prior with agreement ``level`` (a :class:`~imipath.prior.Prior` by shape).
-
-    Args:
-        grid: ``(H, W)`` bool, the true map.
-        goal: the episode's goal.
-        level: agreement in ``[0, 1]``.
-        seed: the episode seed of the hash (the same over levels and rules, so runs pair up).
-        mode: ``"confident"`` (wrong cells put ``1 - 1e-3`` on a legal non-optimal move) or
-            ``"soft"`` (``level * oracle + (1 - level) * uniform`` on every cell).
-        corner_cutting: the corner rule of the episode.
-        fov: the encoder's window (the planner checks it).
-
-    Attributes:
-        asked: rows asked for on cells with at least one optimal move.
-        agreed: those of them whose top move is optimal.
-    """
-
-    def __init__(
-        self,
-        grid: np.ndarray,
-        goal: Cell,
-        level: float,
-        *,
-        seed: int,
-        mode: str = "confident",
-        corner_cutting: bool = False,
-        fov: int = 11,
-    ) -> None:
-        if not 0.0 <= level <= 1.0 or mode not in MODES:
-            raise ValueError(f"level {level} must be in [0, 1] and mode one of {MODES}")
-        self.oracle = OraclePrior(grid, goal, corner_cutting=corner_cutting, fov=fov)
-        self.encoder = self.oracle.encoder
-        self.level, self.seed, self.mode = float(level), int(seed), mode
-        self.asked = self.agreed = 0
-
-    def _best(self, cell: Cell) -> np.ndarray:
-        """``(8,)`` bool: the optimal moves at ``cell`` (all False at the goal or unreachable)."""
-        r, c = cell
-        field = self.oracle.field
-        if not np.isfinite(field[r, c]) or field[r, c] == 0:
-            return np.zeros(NUM_MOVES, dtype=np.bool_)
-        return optimal_moves(
-            self.oracle.grid, field, cell, corner_cutting=self.oracle.corner_cutting
-        )
-
-    def _wrong(self, cell: Cell, best: np.ndarray) -> np.ndarray | None:
-        """``(8,)`` confident row on a hashed legal non-optimal move, ``None`` if there is none."""
-        return wrong_row(
-            self.oracle.grid, cell, best, seed=self.seed, corner_cutting=self.oracle.corner_cutting
-        )
-
-    def probs(self, obs: np.ndarray) -> np.ndarray:
-        """``(B, 8)`` float32 for ``obs`` = ``(B, 2)`` map cells; counts the agreement."""
-        out = self.oracle.probs(obs)
-        uniform = np.float32(1.0 / NUM_MOVES)
-        for b, (r, c) in enumerate(np.asarray(obs, dtype=np.int64).tolist()):
-            best = self._best((r, c))
-            if not best.any():
-                continue  # goal or unreachable: the oracle's uniform row stays
-            if self.mode == "soft":
-                out[b] = self.level * out[b] + (1.0 - self.level) * uniform
-            elif is_wrong(self.seed, (r, c), self.level):
-                row = self._wrong((r, c), best)
-                if row is not None:
-                    out[b] = row
-            self.asked += 1
-            self.agreed += bool(best[int(np.argmax(out[b]))])
-        return out
 
 
 class NoisyOracleField:
@@ -275,6 +204,52 @@ class CountingCellPrior:
         return rows
 
 
+class _FieldRows:
+    """A field read at ``(B, 2)`` map cells: a move prior by shape (``probs``, ``encoder``)."""
+
+    def __init__(self, phi: np.ndarray, fov: int) -> None:
+        self.phi = phi
+        self.encoder = ObservationEncoder(fov=fov)
+
+    def probs(self, obs: np.ndarray) -> np.ndarray:
+        cells = np.asarray(obs, dtype=np.int64).reshape(-1, 2)
+        return self.phi[cells[:, 0], cells[:, 1]]
+
+
+class NoisyOracle(CountingCellPrior):
+    """The oracle prior with agreement ``level``, one state at a time (a
+    :class:`~imipath.prior.Prior` by shape, for the ``paper`` and ``B`` rules): the rows of
+    :class:`NoisyOracleField` read at the ``(B, 2)`` map cells asked for, the agreement counted
+    (:class:`CountingCellPrior`).
+
+    Args:
+        grid: ``(H, W)`` bool, the true map.
+        goal: the episode's goal.
+        level: agreement in ``[0, 1]``.
+        seed: the episode seed of the hash (the same over levels and rules, so runs pair up).
+        mode: ``"confident"`` (wrong cells put ``1 - 1e-3`` on a legal non-optimal move) or
+            ``"soft"`` (``level * oracle + (1 - level) * uniform`` on every cell).
+        corner_cutting: the corner rule of the episode.
+        fov: the encoder's window (the planner checks it).
+    """
+
+    def __init__(
+        self,
+        grid: np.ndarray,
+        goal: Cell,
+        level: float,
+        *,
+        seed: int,
+        mode: str = "confident",
+        corner_cutting: bool = False,
+        fov: int = 11,
+    ) -> None:
+        field = NoisyOracleField(
+            grid, goal, level, seed=seed, mode=mode, corner_cutting=corner_cutting
+        )
+        super().__init__(_FieldRows(field.phi, fov), field.best)
+
+
 def plus_plan(
     planner: ImiPathAStarLocalPlus,
     grid: np.ndarray,
@@ -287,8 +262,7 @@ def plus_plan(
     cells its searches looked phi up at, against the true map's optimal moves.
 
     The field goes in through the local planner (``field_prior``, read when the episode resets
-    the seen map), not through ``make_planner(model=...)``: the registry's model check takes
-    move priors only (``probs`` and ``encoder``)."""
+    the seen map), so one planner built from the spec serves every instance and level."""
     local = planner.make_local()
     if field is None:
         best = optimal_move_masks(grid, goal, corner_cutting=planner.corner_cutting)

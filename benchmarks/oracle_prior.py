@@ -22,6 +22,7 @@ import numpy as np
 from imipath.grid.core import Cell
 from imipath.observe.encode import ObservationEncoder
 from imipath.planners.imipath_astar import ImiPathAStarLocal, ImiPathAStarLocalPlanner
+from imipath.planners.imipath_plus import cell_state
 from imipath.planners.online import LocalContext
 from imipath.planners.result import PlanResult
 from imipath.search.dijkstra import distance_field, optimal_moves
@@ -69,8 +70,7 @@ class OracleLocalPlanner(ImiPathAStarLocalPlanner):
         window_at: Callable[[Cell], np.ndarray] | None = None,
     ) -> StateFn:
         del cells, window_at
-        oi, oj = ctx.origin if origin is None else origin
-        return lambda cell, path: np.array([cell[0] + oi, cell[1] + oj], dtype=np.int64)
+        return cell_state(ctx.origin if origin is None else origin)
 
 
 def oracle_plan(

@@ -49,6 +49,21 @@ the same lengths within 0.01 with half the forward passes), or after any newly s
 (``"seen"``)."""
 
 
+def in_map(origin: Cell, fov: int, shape: tuple[int, int]) -> tuple[slice, slice, slice, slice]:
+    """The part of the ``fov x fov`` window at ``origin`` (its cell ``(0, 0)``, map coords) that
+    lies on a map of ``shape``: ``(map rows, map cols, window rows, window cols)``."""
+    (r0, c0), (h, w) = origin, shape
+    rs, cs, re, ce = max(r0, 0), max(c0, 0), min(r0 + fov, h), min(c0 + fov, w)
+    return slice(rs, re), slice(cs, ce), slice(rs - r0, re - r0), slice(cs - c0, ce - c0)
+
+
+def cell_state(origin: Cell) -> StateFn:
+    """``state_m`` as the map cell ``m`` itself, ``(2,)`` int64, for a search whose grid cell
+    ``(0, 0)`` is map cell ``origin`` (what a prior that reads phi by cell needs)."""
+    oi, oj = origin
+    return lambda cell, path: np.array([cell[0] + oi, cell[1] + oj], dtype=np.int64)
+
+
 class SeenField:
     """The agent's seen map and the field prior's phi over it, kept up to date step by step.
 
@@ -77,16 +92,14 @@ class SeenField:
     def observe(self, window: np.ndarray, origin: Cell) -> bool:
         """Fold the window ``(fov, fov)`` seen at ``origin`` (its cell ``(0, 0)``, map coords) in;
         compute phi again as :attr:`refresh` says. Returns whether phi changed."""
-        (h, w), fov = self.known.shape, window.shape[0]
-        r0, c0 = origin
-        rs, cs, re, ce = max(r0, 0), max(c0, 0), min(r0 + fov, h), min(c0 + fov, w)
-        part = window[rs - r0 : re - r0, cs - c0 : ce - c0]
-        new = ~self.known[rs:re, cs:ce]
+        rows, cols, wr, wc = in_map(origin, window.shape[0], self.known.shape)
+        part = window[wr, wc]
+        new = ~self.known[rows, cols]
         first = self.calls == 0
         if not (first or new.any()):
             return False
-        self.known[rs:re, cs:ce] = True
-        self.blocked[rs:re, cs:ce] = part
+        self.known[rows, cols] = True
+        self.blocked[rows, cols] = part
         if not (first or self.refresh == "seen" or (part & new).any()):
             return False
         self.phi = self.prior.field(field_features(self.blocked, self.known, self.goal))
@@ -121,7 +134,28 @@ def relative_term(mu: float, eps: float) -> Callable[[np.ndarray], np.ndarray]:
     return term
 
 
-class ImiPathPlusLocalPlanner(ImiPathAStarLocalPlanner):
+class _FollowsSeenField:
+    """The episode's :class:`SeenField`, fed the window before every decision: the part the two
+    plus decision makers share (first in their bases, so ``super()`` is the planner's own)."""
+
+    field_prior: FieldPrior
+    refresh: str
+    seen: SeenField
+
+    def reset(
+        self, shape: tuple[int, int], start: Cell, goal: Cell, *, rng: np.random.Generator
+    ) -> None:
+        """New episode: an empty seen map."""
+        super().reset(shape, start, goal, rng=rng)  # type: ignore[misc]
+        self.seen = SeenField(self.field_prior, shape, goal, self.refresh)
+
+    def decide(self, ctx: LocalContext) -> LocalDecision:
+        """Fold the window into the seen map (phi again if it changed), then decide."""
+        self.seen.observe(ctx.window, ctx.origin)
+        return super().decide(ctx)  # type: ignore[misc]
+
+
+class ImiPathPlusLocalPlanner(_FollowsSeenField, ImiPathAStarLocalPlanner):
     """ImiPath_A*_Local's decision maker reading a field prior (module docstring), each move's
     :func:`relative_term` added to the path cost."""
 
@@ -137,18 +171,6 @@ class ImiPathPlusLocalPlanner(ImiPathAStarLocalPlanner):
     def _new_cache(self) -> PriorCache:
         return PriorCache(self.prior, relative_term(self.mu, self.eps), enabled=False)
 
-    def reset(
-        self, shape: tuple[int, int], start: Cell, goal: Cell, *, rng: np.random.Generator
-    ) -> None:
-        """New episode: an empty seen map."""
-        super().reset(shape, start, goal, rng=rng)
-        self.seen = SeenField(self.field_prior, shape, goal, self.refresh)
-
-    def decide(self, ctx: LocalContext) -> LocalDecision:
-        """Fold the window into the seen map (phi again if it changed), then decide."""
-        self.seen.observe(ctx.window, ctx.origin)
-        return super().decide(ctx)
-
     def _state_fn(
         self,
         ctx: LocalContext,
@@ -158,8 +180,7 @@ class ImiPathPlusLocalPlanner(ImiPathAStarLocalPlanner):
     ) -> StateFn:
         """``state_m`` is the map cell ``m``: the field already holds phi there."""
         del cells, window_at
-        oi, oj = ctx.origin if origin is None else origin
-        return lambda cell, path: np.array([cell[0] + oi, cell[1] + oj], dtype=np.int64)
+        return cell_state(ctx.origin if origin is None else origin)
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -232,7 +253,7 @@ class ImiPathAStarLocalPlus(OnlinePlanner):
         return dataclasses.replace(result, info=info)
 
 
-class PlusColonyPlanner(ACOLocalPlanner):
+class PlusColonyPlanner(_FollowsSeenField, ACOLocalPlanner):
     """ImiPath_PFACO's colony reading the field prior in its window, and the shared ``seen``
     recovery planning with the same accumulated rule as :class:`ImiPathAStarLocalPlus`.
 
@@ -260,26 +281,12 @@ class PlusColonyPlanner(ACOLocalPlanner):
         assert self.recovery is not None
         self.recovery.search = self._belief_search
 
-    def reset(
-        self, shape: tuple[int, int], start: Cell, goal: Cell, *, rng: np.random.Generator
-    ) -> None:
-        """New episode: an empty seen map."""
-        super().reset(shape, start, goal, rng=rng)
-        self.seen = SeenField(self.field_prior, shape, goal, self.refresh)
-
-    def decide(self, ctx: LocalContext) -> LocalDecision:
-        """Fold the window into the seen map (phi again if it changed), then decide."""
-        self.seen.observe(ctx.window, ctx.origin)
-        return super().decide(ctx)
-
     def window_phi(self, ctx: LocalContext, dst: Cell, own: np.ndarray | None) -> np.ndarray:
         """The field inside the window, ``(fov, fov, 8)`` (1/8 off the map)."""
         del dst, own
-        fov, (h, w) = ctx.fov, self.seen.known.shape
-        r0, c0 = ctx.origin
-        phi = np.full((fov, fov, 8), 1.0 / 8)
-        rs, cs, re, ce = max(r0, 0), max(c0, 0), min(r0 + fov, h), min(c0 + fov, w)
-        phi[rs - r0 : re - r0, cs - c0 : ce - c0] = self.seen.phi[rs:re, cs:ce]
+        rows, cols, wr, wc = in_map(ctx.origin, ctx.fov, self.seen.known.shape)
+        phi = np.full((ctx.fov, ctx.fov, 8), 1.0 / 8)
+        phi[wr, wc] = self.seen.phi[rows, cols]
         return phi
 
     def _belief_search(self, belief: np.ndarray, ctx: LocalContext) -> tuple[tuple[Cell, ...], int]:
@@ -288,7 +295,7 @@ class PlusColonyPlanner(ACOLocalPlanner):
             belief,
             ctx.position,
             ctx.goal,
-            state=lambda cell, path: np.array(cell, dtype=np.int64),
+            state=cell_state((0, 0)),
             cache=PriorCache(
                 _CellPrior(lambda: self.seen, ctx.fov), relative_term(mu, eps), enabled=False
             ),
@@ -362,6 +369,8 @@ class ImiPathPFACOPlus(ACOOnline):
 
 __all__ = [
     "REFRESH",
+    "cell_state",
+    "in_map",
     "ImiPathAStarLocalPlus",
     "ImiPathPFACOPlus",
     "ImiPathPlusLocalPlanner",
