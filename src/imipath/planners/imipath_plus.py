@@ -39,6 +39,7 @@ from imipath.planners.online.planner import OnlinePlanner
 from imipath.planners.result import PlanResult
 from imipath.prior import PriorCache, check_model, model_label, resolve
 from imipath.prior.field import FieldPrior, field_features
+from imipath.registry import registered_name
 from imipath.search.colony_rules import budget_size, variant_rules, with_rho
 from imipath.search.prior_astar import StateFn, prior_astar
 
@@ -193,7 +194,7 @@ class ImiPathAStarLocalPlus(OnlinePlanner):
         model: the field prior: ``None`` (the shipped ``plus``), ``"uniform"`` (the prior-free
             twin), a FieldNet checkpoint path, or a :class:`~imipath.prior.field.FieldPrior`.
         rho: weight on the octile heuristic (1).
-        mu: weight on the accumulated prior terms ``-mu log(phi + eps)`` (0.5).
+        mu: weight on the accumulated :func:`relative_term` of each move (0.5).
         eps: inside the log (1e-3).
         local_goal: the window search's target, as for ImiPath_A*_Local (``"exit"``).
         recovery_prior: the shared recovery's search reads the prior too (True).
@@ -336,8 +337,6 @@ class ImiPathPFACOPlus(ACOOnline):
     @property
     def name(self) -> str:
         """The spec this planner was made from (default ``imipath_pfaco_plus``)."""
-        from imipath.registry import registered_name
-
         return registered_name(self, "imipath_pfaco_plus")
 
     def make_local(self) -> PlusColonyPlanner:
