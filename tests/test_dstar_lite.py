@@ -231,3 +231,119 @@ def test_max_steps_is_a_truncation() -> None:
     result = DStarLite(max_steps=3).plan(grid, (0, 0), (9, 9))
     assert result.status is Status.MAX_STEPS
     assert result.steps == 3
+
+
+def _walk(search: object, truth: np.ndarray, start: Cell, fov: int) -> list[tuple]:
+    """Run one partial-view episode with a D* Lite search object; the trace of every step:
+    ``(move, expanded, changed cells, g, rhs)``."""
+    r = fov // 2
+    belief = np.zeros_like(truth)
+    pos, trace = start, []
+    for _ in range(truth.size):
+        rows = slice(max(pos[0] - r, 0), pos[0] + r + 1)
+        cols = slice(max(pos[1] - r, 0), pos[1] + r + 1)
+        belief[rows, cols] = truth[rows, cols]
+        search.move_to(pos)  # type: ignore[attr-defined]
+        changed = search.update_belief(belief)  # type: ignore[attr-defined]
+        expanded = search.compute_shortest_path()  # type: ignore[attr-defined]
+        move = search.next_move()  # type: ignore[attr-defined]
+        trace.append((move, expanded, changed, search.g.copy(), search.rhs.copy()))  # type: ignore[attr-defined]
+        if move is None or pos == search._cell(search.s_goal):  # type: ignore[attr-defined]
+            break
+        pos = (pos[0] + int(MOVES[move, 0]), pos[1] + int(MOVES[move, 1]))
+    return trace
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    seed=st.integers(0, 2**32 - 1),
+    size=st.integers(2, 24),
+    density=st.floats(0.0, 0.45),
+    fov=st.sampled_from([3, 5, 11]),
+    corner_cutting=st.booleans(),
+)
+def test_compiled_search_matches_the_reference_step_for_step(
+    seed: int, size: int, density: float, fov: int, corner_cutting: bool
+) -> None:
+    """The compiled search and the pure-Python reference make the same moves, expand the same
+    number of vertices and hold bit-identical ``g`` and ``rhs`` after every step."""
+    from dstar_lite_reference import ReferenceDStarLite
+
+    rng = np.random.default_rng(seed)
+    truth = rng.random((size, size)) < density
+    start, goal = (0, 0), (size - 1, size - 1)
+    truth[start] = truth[goal] = False
+    blank = np.zeros_like(truth)
+    ours = DStarLiteSearch(blank, start, goal, corner_cutting=corner_cutting)
+    ref = ReferenceDStarLite(blank, start, goal, corner_cutting=corner_cutting)
+    assert ours.compute_shortest_path() == ref.compute_shortest_path()
+    a, b = _walk(ours, truth, start, fov), _walk(ref, truth, start, fov)
+    assert len(a) == len(b)
+    for x, y in zip(a, b, strict=True):
+        assert x[:3] == y[:3]
+        np.testing.assert_array_equal(x[3], y[3])
+        np.testing.assert_array_equal(x[4], y[4])
+
+
+def test_planner_paths_match_the_reference_on_30x30_maps() -> None:
+    """Whole episodes through the planner, against the reference search swapped in."""
+    import dstar_lite_reference
+
+    from imipath.planners import dstar_lite as module
+
+    for seed in range(8):
+        instance = _random_instance(100 + seed, 30, 30, 0.3)
+        assert instance is not None
+        ours = DStarLite().plan(*instance)
+        saved = module.DStarLiteSearch
+        module.DStarLiteSearch = dstar_lite_reference.ReferenceDStarLite  # type: ignore[misc]
+        try:
+            ref = DStarLite().plan(*instance)
+        finally:
+            module.DStarLiteSearch = saved  # type: ignore[misc]
+        assert (ours.path, ours.status, ours.expansions) == (ref.path, ref.status, ref.expansions)
+
+
+def _weighted_distances(grid: np.ndarray, cost: np.ndarray, goal: Cell) -> np.ndarray:
+    """Exact cost-to-goal with ``MOVE_COST[k] * cost[v]`` for entering ``v`` (Dijkstra on the
+    reversed graph)."""
+    h, w = grid.shape
+    rows, cols, weights = [], [], []
+    for r in range(h):
+        for c in range(w):
+            for k in range(NUM_MOVES):
+                if not grid[r, c] and move_allowed(grid, (r, c), k, corner_cutting=False):
+                    v = (r + int(MOVES[k, 0]), c + int(MOVES[k, 1]))
+                    rows.append(v[0] * w + v[1])  # reversed edge v -> u
+                    cols.append(r * w + c)
+                    weights.append(float(MOVE_COST[k]) * float(cost[v]))
+    graph = coo_matrix((weights, (rows, cols)), shape=(h * w, h * w)).tocsr()
+    return np.asarray(dijkstra(graph, indices=goal[0] * w + goal[1])).reshape(h, w)
+
+
+@settings(max_examples=40, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), size=st.integers(2, 14))
+def test_cell_costs_give_exact_weighted_costs_to_goal(seed: int, size: int) -> None:
+    """Dense per-cell costs (>= 1), changed along with the belief, keep ``rhs`` exact."""
+    rng = np.random.default_rng(seed)
+    truth = rng.random((size, size)) < 0.3
+    start, goal = (0, 0), (size - 1, size - 1)
+    truth[start] = truth[goal] = False
+    cost = 1.0 + 3.0 * rng.random((size, size))
+    search = DStarLiteSearch(np.zeros_like(truth), start, goal, cell_cost=cost)
+    search.compute_shortest_path()
+    exact = _weighted_distances(np.zeros_like(truth), cost, goal)
+    assert search.cost_to_goal(start) == pytest.approx(exact[start], rel=1e-12)
+    cost2 = np.where(rng.random((size, size)) < 0.5, cost, 1.0 + 5.0 * rng.random((size, size)))
+    changed = search.update_belief(truth, cost2)
+    assert len(changed) == int(((truth) | (cost2 != cost)).sum())
+    search.compute_shortest_path()
+    exact = _weighted_distances(truth, cost2, goal)
+    assert search.cost_to_goal(start) == pytest.approx(exact[start], rel=1e-12)
+    assert search.update_belief(truth) == []  # None keeps the current costs
+
+
+@pytest.mark.parametrize("bad", [np.zeros((3, 3)), np.full((3, 3), np.nan), np.ones((2, 3))])
+def test_bad_cell_costs_are_refused(bad: np.ndarray) -> None:
+    with pytest.raises(ConfigError, match="cell_cost"):
+        DStarLiteSearch(np.zeros((3, 3), dtype=bool), (0, 0), (2, 2), cell_cost=bad)

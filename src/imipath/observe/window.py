@@ -181,7 +181,7 @@ class Knowledge:
         self._known = np.zeros((h, w), dtype=np.bool_)
         self._visited = np.zeros((h, w), dtype=np.bool_)
         self._last: Cell | None = None
-        self.changed: list[Cell] = []
+        self._before: tuple[np.ndarray, int, int] | None = None
 
     @property
     def belief(self) -> np.ndarray:
@@ -239,8 +239,19 @@ class Knowledge:
         self._visited[pr, pc] = True
         self._known[max(pr - r, 0) : min(pr + r + 1, h), max(pc - r, 0) : min(pc + r + 1, w)] = True
         self._last = (pr, pc)
-        diff = np.argwhere(before != self._belief_p[r0:r1, c0:c1])
-        self.changed = [(int(i) + r0 - r, int(j) + c0 - r) for i, j in diff]
+        self._before = (before, r0, c0)
+
+    @property
+    def changed(self) -> list[Cell]:
+        """Map cells whose ``belief`` changed at the last :meth:`observe`, row-major (computed on
+        first use: most planners never ask)."""
+        if self._before is None:
+            return []
+        before, r0, c0 = self._before
+        h, w = before.shape
+        diff = np.argwhere(before != self._belief_p[r0 : r0 + h, c0 : c0 + w])
+        r = self.radius
+        return [(int(i) + r0 - r, int(j) + c0 - r) for i, j in diff]
 
     def window_at(self, center: Cell) -> np.ndarray:
         """The belief inside the window centred at ``center``: a new ``(fov, fov)`` bool array.

@@ -81,8 +81,8 @@ from imipath.planners.online.context import (
     LocalDecision,
     LocalPlanner,
     first_move_decision,
+    nearest_unvisited,
 )
-from imipath.planners.online.local_goal import nearest_unvisited
 from imipath.planners.online.planner import OnlinePlanner
 from imipath.planners.recovery import cue_stale
 from imipath.planners.result import PlanResult, Status

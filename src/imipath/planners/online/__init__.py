@@ -26,11 +26,11 @@ from imipath.planners.online.context import (
     LocalDecision,
     LocalPlanner,
     first_move_decision,
+    nearest_unvisited,
 )
 from imipath.planners.online.local_goal import (
     local_goal,
     nearest_reachable,
-    nearest_unvisited,
     window_reachable,
 )
 from imipath.planners.online.loop import (

@@ -3,13 +3,16 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 from typing import Protocol, TypeVar, runtime_checkable
 
 import numpy as np
 
 from imipath.grid.core import Cell
 from imipath.grid.moves import move_index
+from imipath.observe.encode import cue_cell
 from imipath.observe.window import Knowledge
+from imipath.planners.online.local_goal import local_goal, nearest_reachable, window_reachable
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -24,12 +27,14 @@ class LocalContext:
         window: ``(fov, fov)`` bool, True = blocked, the true map around ``position``
             (out-of-map cells blocked). Window cell ``(i, j)`` is map cell ``origin + (i, j)``.
         origin: map cell of ``window[0, 0]`` (may lie off the map).
-        reachable: ``(fov, fov)`` bool, window cells reachable from the centre by legal moves
-            that stay inside the window.
-        g_local: the local goal, map coords (spec §7 rule; always a reachable window cell).
         knowledge: the agent's belief and known maps; read it, never modify it.
         trajectory: executed cells ``p_0..p_t`` (``p_t == position``).
         corner_cutting: the diagonal-move rule in force.
+        projection: how an outside goal becomes ``g_local`` (``"polar"``, the paper).
+        reachable: ``(fov, fov)`` bool, window cells reachable from the centre by legal moves
+            that stay inside the window (computed on first use).
+        g_local: the local goal, map coords (spec §7 rule; always a reachable window cell;
+            computed on first use, so planners that never read it do not pay for it).
     """
 
     position: Cell
@@ -38,11 +43,27 @@ class LocalContext:
     step: int
     window: np.ndarray
     origin: Cell
-    reachable: np.ndarray
-    g_local: Cell
     knowledge: Knowledge
     trajectory: tuple[Cell, ...]
     corner_cutting: bool
+    projection: str = "polar"
+
+    @cached_property
+    def reachable(self) -> np.ndarray:
+        """``(fov, fov)`` bool: the window cells reachable from the centre."""
+        return window_reachable(self.window, corner_cutting=self.corner_cutting)
+
+    @cached_property
+    def g_local(self) -> Cell:
+        """The local goal ``g_local``, map coords."""
+        return local_goal(
+            self.window,
+            self.position,
+            self.goal,
+            reachable=self.reachable,
+            corner_cutting=self.corner_cutting,
+            projection=self.projection,
+        )
 
     @property
     def fov(self) -> int:
@@ -124,3 +145,20 @@ class LocalPlanner(Protocol[ContextT]):
     def decide(self, ctx: ContextT) -> LocalDecision:
         """The move to execute now (in dynamic scenes: a move index, STOP, or ``None``)."""
         ...
+
+
+def nearest_unvisited(ctx: LocalContext) -> Cell | None:
+    """The reachable window cell not on the trajectory closest (octile) to P'_g, window coords.
+
+    Ties as in :func:`nearest_reachable` (closer to the goal, then row-major); ``None`` when every
+    reachable window cell was visited.
+    """
+    free = ctx.reachable.copy()
+    fov = ctx.fov
+    for cell in ctx.trajectory:
+        i, j = ctx.to_window(cell)
+        if 0 <= i < fov and 0 <= j < fov:
+            free[i, j] = False
+    if not free.any():
+        return None
+    return nearest_reachable(free, cue_cell(ctx.position, ctx.goal, fov), ctx.to_window(ctx.goal))

@@ -9,7 +9,6 @@ from scipy import ndimage
 
 from imipath.grid.core import Cell
 from imipath.observe.encode import cue_cell
-from imipath.planners.online.context import LocalContext
 
 _SQRT2_M1 = math.sqrt(2.0) - 1.0
 _FOUR = ndimage.generate_binary_structure(2, 1)
@@ -98,20 +97,3 @@ def nearest_reachable(allowed: np.ndarray, target: Cell, goal: Cell) -> Cell:
     best = int(cand[np.lexsort((cand, d_goal, d_target))[0]])
     i, j = divmod(best, fov)
     return i, j
-
-
-def nearest_unvisited(ctx: LocalContext) -> Cell | None:
-    """The reachable window cell not on the trajectory closest (octile) to P'_g, window coords.
-
-    Ties as in :func:`nearest_reachable` (closer to the goal, then row-major); ``None`` when every
-    reachable window cell was visited.
-    """
-    free = ctx.reachable.copy()
-    fov = ctx.fov
-    for cell in ctx.trajectory:
-        i, j = ctx.to_window(cell)
-        if 0 <= i < fov and 0 <= j < fov:
-            free[i, j] = False
-    if not free.any():
-        return None
-    return nearest_reachable(free, cue_cell(ctx.position, ctx.goal, fov), ctx.to_window(ctx.goal))

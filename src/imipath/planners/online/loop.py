@@ -15,7 +15,6 @@ from imipath.grid.paths import path_length
 from imipath.observe.encode import check_projection
 from imipath.observe.window import Knowledge, WindowView, check_fov, check_memory
 from imipath.planners.online.context import LocalContext, LocalPlanner
-from imipath.planners.online.local_goal import local_goal, window_reachable
 from imipath.planners.result import PlanResult, Status, gave_up
 
 
@@ -46,10 +45,6 @@ def observe_step(
     pos = trajectory[-1]
     knowledge.observe(window, pos)
     r = knowledge.radius
-    reachable = window_reachable(window, corner_cutting=corner_cutting)
-    g_local = local_goal(
-        window, pos, goal, reachable=reachable, corner_cutting=corner_cutting, projection=projection
-    )
     return LocalContext(
         position=pos,
         start=start,
@@ -57,11 +52,10 @@ def observe_step(
         step=len(trajectory) - 1,
         window=window,
         origin=(pos[0] - r, pos[1] - r),
-        reachable=reachable,
-        g_local=g_local,
         knowledge=knowledge,
         trajectory=tuple(trajectory),
         corner_cutting=corner_cutting,
+        projection=projection,
     )
 
 
