@@ -17,7 +17,9 @@ from imipath.planners import Planner, Status, make_planner
 FOV = 7
 
 
-ONLINE_PLANNERS: list[str] = ["astar_local", "dstar_lite", "imipath_astar_local", "stapnet"]
+ONLINE_PLANNERS: list[str] = [
+    "astar_local", "astar_replan", "dstar_lite", "imipath_astar_local", "stapnet",
+]  # fmt: skip
 """Registry names of the planners under partial observability."""
 ONLINE_PLANNERS += [  # the ant-colony family (light budgets keep the test short)
     f"{prefix}{variant}_light"
@@ -49,7 +51,7 @@ EXTRA_OPTIONS.update(  # fused ant colonies with the uniform prior: no torch nee
     }
 )
 
-MEMORIES: dict[str, tuple[str, ...]] = {"dstar_lite": ("seen",)}
+MEMORIES: dict[str, tuple[str, ...]] = {"dstar_lite": ("seen",), "astar_replan": ("seen",)}
 """Knowledge modes a planner accepts, where it does not take both."""
 
 

@@ -32,7 +32,9 @@ from imipath.evaluation.suites import (
 from imipath.grid.moves import octile
 
 STORED = [n for n, s in ((n, suite_spec(n)) for n in SUITES) if s.kind == "generated"]
-DATA = [n for n, s in ((n, suite_spec(n)) for n in SUITES) if s.needs_data]
+DATA = [
+    n for n, s in ((n, suite_spec(n)) for n in SUITES) if s.needs_data and n != "movingai_long"
+]  # fmt: skip
 
 
 def _check_solvable(suite: Suite, min_distance: float) -> None:
@@ -50,7 +52,7 @@ def test_catalogue_names_every_scale() -> None:
     names = list_suites()
     for n in ("fov", "small", "medium", "medium_large", "large", "x64", "x128"):
         assert n in names and not suite_spec(n).needs_data
-    for n in ("movingai32", "movingai64", "movingai256", "mp_test", "authors10"):
+    for n in ("movingai32", "movingai64", "movingai256", "movingai_long", "mp_test", "authors10"):
         assert n in names and suite_spec(n).needs_data
     assert len({s.index for s in (suite_spec(n) for n in SUITES)}) == len(SUITES)  # distinct seeds
 
@@ -143,6 +145,29 @@ def test_data_suites_build_deterministically(name: str, shared_data: Path) -> No
     if name == "mp_test":
         fams = Counter(f.split("/")[0] for f in families)
         assert len(fams) == 8 and max(fams.values()) - min(fams.values()) <= 1
+
+
+def test_long_queries_are_the_top_rows_of_every_large_map(shared_data: Path) -> None:
+    from imipath.grid.scenarios import read_scen
+    from imipath.planners.astar import AStarGlobal
+
+    suite = load_suite("movingai_long", data_dir=shared_data)
+    assert suite.checksum == load_suite("movingai_long", data_dir=shared_data).checksum
+    families = Counter(inst.family for inst in suite.instances)
+    assert families == {"AR0011SR": 20, "Boston_2_256": 20, "maze512-32-9": 20}  # no Berlin
+    _check_solvable(suite, 0.0)
+    for name in families:
+        rows = [
+            sc.optimal
+            for sc in read_scen(next((shared_data / "movingai").glob(f"{name}*.scen")))
+            if not sc.is_unreachable and sc.start != sc.goal
+        ]
+        picked = sorted((i.optimal for i in suite.instances if i.family == name), reverse=True)
+        assert picked == sorted(rows, reverse=True)[:20]  # the 20 longest rows of the map
+    first = suite.instances[2]  # one maze512 row: its optimum is A*_Global's length
+    assert first.family == "maze512-32-9" and first.optimal is not None
+    length = AStarGlobal().plan(first.grid, first.start, first.goal).length
+    assert length == pytest.approx(first.optimal, rel=1e-5)
 
 
 def toy_suite(spec: SuiteSpec, data_dir: object) -> Suite:

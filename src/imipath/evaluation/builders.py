@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import logging
 from collections import defaultdict
+from collections.abc import Callable
 from dataclasses import replace
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -126,6 +127,7 @@ def build_data_suite(spec: SuiteSpec, data_dir: Path) -> Suite:
     """
     builders = {
         "movingai": _movingai,
+        "movingai_long": _movingai_long,
         "mp_test": _mp_test,
         "authors10": _authors10,
         "paper": _paper,
@@ -151,17 +153,18 @@ def _quotas(n_groups: int, total: int) -> list[int]:
     return [base + (1 if g < extra else 0) for g in range(n_groups)]
 
 
-def _movingai(spec: SuiteSpec, data_dir: Path) -> Suite:
-    """Scenario rows of the maps of side ``spec.size``, spread over maps and buckets.
+def _scenario_rows(
+    spec: SuiteSpec, data_dir: Path, side: Callable[[int], bool]
+) -> dict[Path, list[tuple[int, int, Scenario]]]:
+    """The usable scenario rows of every MovingAI map whose longer side passes ``side``, by map:
+    ``{map path: [(bucket, row, Scenario), ...]}``. Rows of unreachable pairs and with
+    ``start == goal`` are left out, and so are the maps that training crops come from (Berlin, the
+    city of the datasets' train and val splits).
 
-    Each map gets an equal share of the 100 rows; inside a map the rows, sorted by (bucket, row),
-    are taken at evenly spaced positions, so every difficulty bucket is represented. Rows of
-    unreachable pairs and with ``start == goal`` are left out, and so are the maps that training
-    crops come from (Berlin, the city of the datasets' train and val splits). Instances
-    interleave the maps.
+    Raises:
+        ConfigError: the data folder is missing or holds no such row.
     """
     from imipath.data.sources import CITY_FILES
-    from imipath.grid.formats import load_map
     from imipath.grid.scenarios import read_scen, resolve_scen_map
 
     folder = _need(data_dir / "movingai", spec)
@@ -169,23 +172,25 @@ def _movingai(spec: SuiteSpec, data_dir: Path) -> Suite:
     rows: dict[Path, list[tuple[int, int, Scenario]]] = defaultdict(list)
     for scen_path in sorted(folder.glob("*.scen")):
         for sc in read_scen(scen_path):
-            if max(sc.width, sc.height) != spec.size or sc.is_unreachable or sc.start == sc.goal:
+            if not side(max(sc.width, sc.height)) or sc.is_unreachable or sc.start == sc.goal:
                 continue
             map_path = resolve_scen_map(scen_path, sc)
             if map_path.stem.removesuffix("_crlf") in training:
                 continue
             rows[map_path].append((sc.bucket, sc.index, sc))
     if not rows:
-        raise ConfigError(f"no MovingAI scenario rows for {spec.size}x{spec.size} maps in {folder}")
-    maps = sorted(rows, key=lambda p: p.name)
-    picked: list[list[Scenario]] = []
-    for map_path, quota in zip(maps, _quotas(len(maps), SUITE_SIZE), strict=True):
-        ordered = sorted(rows[map_path], key=lambda t: (t[0], t[1]))
-        picked.append([ordered[j][2] for j in _spread(len(ordered), quota)])
-    grids = {p: _frozen(load_map(p)) for p in maps}
+        raise ConfigError(f"no MovingAI scenario rows for suite {spec.name!r} in {folder}")
+    return dict(sorted(rows.items(), key=lambda item: item[0].name))
+
+
+def _interleaved(spec: SuiteSpec, picked: dict[Path, list[Scenario]]) -> Suite:
+    """The suite of the rows picked per map, interleaving the maps (rank by rank)."""
+    from imipath.grid.formats import load_map
+
+    grids = {p: _frozen(load_map(p)) for p in picked}
     instances: list[SuiteInstance] = []
-    for rank in range(max(len(p) for p in picked)):
-        for map_path, chosen in zip(maps, picked, strict=True):
+    for rank in range(max(len(chosen) for chosen in picked.values())):
+        for map_path, chosen in picked.items():
             if rank >= len(chosen):
                 continue
             sc = chosen[rank]
@@ -201,11 +206,48 @@ def _movingai(spec: SuiteSpec, data_dir: Path) -> Suite:
                     optimal=float(sc.optimal),
                 )
             )
+    rule = _movingai.__doc__ if spec.kind == "movingai" else _movingai_long.__doc__
     return make_suite(
-        spec,
-        instances,
-        {"source": "movingai", "maps": [p.name for p in maps], "rule": _movingai.__doc__},
+        spec, instances, {"source": "movingai", "maps": [p.name for p in picked], "rule": rule}
     )
+
+
+def _movingai(spec: SuiteSpec, data_dir: Path) -> Suite:
+    """Scenario rows of the maps of side ``spec.size``, spread over maps and buckets.
+
+    Each map gets an equal share of the 100 rows; inside a map the rows, sorted by (bucket, row),
+    are taken at evenly spaced positions, so every difficulty bucket is represented. Rows of
+    unreachable pairs and with ``start == goal`` are left out, and so are the maps that training
+    crops come from (Berlin, the city of the datasets' train and val splits). Instances
+    interleave the maps.
+    """
+    rows = _scenario_rows(spec, data_dir, lambda side: side == spec.size)
+    picked: dict[Path, list[Scenario]] = {}
+    for map_path, quota in zip(rows, _quotas(len(rows), SUITE_SIZE), strict=True):
+        ordered = sorted(rows[map_path], key=lambda t: (t[0], t[1]))
+        picked[map_path] = [ordered[j][2] for j in _spread(len(ordered), quota)]
+    return _interleaved(spec, picked)
+
+
+LONG_ROWS_PER_MAP = 20
+"""Rows per map of the long-query suite."""
+
+
+def _movingai_long(spec: SuiteSpec, data_dir: Path) -> Suite:
+    """The longest queries: on every map whose longer side is at least ``spec.size``, the 20
+    scenario rows with the longest optimal lengths (the top buckets; ties by row order).
+
+    Unreachable rows, ``start == goal`` and the training city (Berlin) are left out; instances
+    interleave the maps, and the optimum of each row is its reference.
+    """
+    rows = _scenario_rows(spec, data_dir, lambda side: side >= spec.size)
+    picked = {
+        map_path: [
+            t[2] for t in sorted(found, key=lambda t: (-t[2].optimal, t[1]))[:LONG_ROWS_PER_MAP]
+        ]
+        for map_path, found in rows.items()
+    }
+    return _interleaved(spec, picked)
 
 
 def _sampled(spec: SuiteSpec, i: int, grid: np.ndarray, family: str) -> SuiteInstance | None:

@@ -9,7 +9,8 @@ every method. Two kinds exist:
   with the manifest: name, version, seed, generator parameters, families and checksum).
   ``scripts/build_suites.py`` regenerates them; a golden test checks that the stored files equal a
   fresh build.
-- **Data suites** (``movingai32``, ``movingai64``, ``movingai256``, ``mp_test``, ``authors10``,
+- **Data suites** (``movingai32``, ``movingai64``, ``movingai256``, ``movingai_long`` (the 20
+  longest scenario rows of every map of side >= 256), ``mp_test``, ``authors10``,
   and the paper's benchmark maps ``paper_fov``, ``paper_small``, ``paper_medium``,
   ``paper_medium_large``, ``paper_large``): built at load time from the external data folder
   (``../shared/data`` next to the repository, or ``data_dir``); never stored in the repository.
@@ -195,10 +196,11 @@ class SuiteSpec:
 
 def _spec(name: str, index: int, kind: str, size: int, label: str, version: int) -> SuiteSpec:
     """A built-in suite: its query distance and description follow from its kind."""
-    min_distance = 0.0 if kind == "movingai" else 3.0 if size <= 11 else size / 3.0
+    min_distance = 0.0 if kind.startswith("movingai") else 3.0 if size <= 11 else size / 3.0
     description = {
         "generated": f"{label}: {SUITE_SIZE} generated {size}x{size} maps, 10 families",
         "movingai": f"MovingAI {label}: scenario rows spread over maps and buckets",
+        "movingai_long": f"MovingAI {label}: the 20 longest scenario rows of every map",
         "paper": f"paper {label}: {SUITE_SIZE} {size}x{size} crops of the datasets' test "
         "splits (motion planning, MP dataset, Boston)",
     }.get(kind, label)
@@ -225,6 +227,7 @@ for _row in (
     ("movingai32", 16, "movingai", 32, "32x32 maps", 1),
     ("movingai64", 17, "movingai", 64, "64x64 maps", 1),
     ("movingai256", 18, "movingai", 256, "256x256 city maps", 2),
+    ("movingai_long", 26, "movingai_long", 256, "long queries on maps of side >= 256", 1),
     ("mp_test", 19, "mp_test", 32,
      "MP dataset 32x32 test split: 100 maps over 8 families, sampled queries", 1),
     ("authors10", 20, "authors10", 10,

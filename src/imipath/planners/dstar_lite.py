@@ -15,9 +15,14 @@ from typing import ClassVar
 
 import numpy as np
 
-from imipath.errors import ConfigError
 from imipath.grid.core import Cell
-from imipath.planners.online import LocalContext, LocalDecision, LocalPlanner, OnlinePlanner
+from imipath.planners.online import (
+    LocalContext,
+    LocalDecision,
+    LocalPlanner,
+    SeenMapPlanner,
+    require_seen,
+)
 from imipath.search.dstar_lite import DStarLiteSearch
 
 __all__ = ["DStarLite", "DStarLitePlanner", "DStarLiteSearch"]
@@ -50,10 +55,7 @@ class DStarLitePlanner:
         Raises:
             ConfigError: when the agent's knowledge does not keep every seen cell.
         """
-        if ctx.knowledge.memory != "seen":
-            raise ConfigError(
-                f"D* Lite needs memory='seen' (a persistent belief), got {ctx.knowledge.memory!r}"
-            )
+        require_seen(ctx.knowledge, "D* Lite")
         belief = ctx.knowledge.belief
         if self.search is None:
             goal = ctx.goal if self._goal is None else self._goal
@@ -71,7 +73,7 @@ class DStarLitePlanner:
 
 
 @dataclass(frozen=True, kw_only=True)
-class DStarLite(OnlinePlanner):
+class DStarLite(SeenMapPlanner):
     """D* Lite under the ``fov x fov`` view (registry name ``dstar_lite``; beyond the paper).
 
     Attributes:
@@ -85,16 +87,7 @@ class DStarLite(OnlinePlanner):
         ConfigError: for a bad ``fov`` or ``max_steps``, or ``memory`` other than ``"seen"``.
     """
 
-    memory: str = "seen"
-
     registry_name: ClassVar[str] = "dstar_lite"
-
-    def __post_init__(self) -> None:
-        super().__post_init__()
-        if self.memory != "seen":
-            raise ConfigError(
-                f"dstar_lite always uses memory='seen' (a persistent belief), got {self.memory!r}"
-            )
 
     def make_local(self) -> LocalPlanner:
         """A fresh :class:`DStarLitePlanner`."""

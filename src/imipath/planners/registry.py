@@ -159,6 +159,12 @@ _add(ONLINE, "astar_local", "imipath.planners.astar_local:AStarLocal", "A* insid
 _add(ONLINE, "dstar_lite", "imipath.planners.dstar_lite:DStarLite", "D* Lite on the seen map")
 _add(
     ONLINE,
+    "astar_replan",
+    "imipath.planners.astar_replan:AStarReplan",
+    "A* on the seen map, replanned when the view changes it",
+)
+_add(
+    ONLINE,
     "stapnet",
     "imipath.planners.stapnet:STAPNetPlanner",
     "STAPNet alone: its most likely legal move, no search",

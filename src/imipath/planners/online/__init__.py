@@ -39,7 +39,9 @@ from imipath.planners.online.loop import (
 )
 from imipath.planners.online.planner import (
     OnlinePlanner,
+    SeenMapPlanner,
     ViewOptions,
+    require_seen,
 )
 
 __all__ = [
@@ -47,12 +49,14 @@ __all__ = [
     "LocalDecision",
     "LocalPlanner",
     "OnlinePlanner",
+    "SeenMapPlanner",
     "ViewOptions",
     "first_move_decision",
     "local_goal",
     "nearest_reachable",
     "nearest_unvisited",
     "observe_step",
+    "require_seen",
     "run_episode",
     "window_reachable",
 ]

@@ -8,8 +8,9 @@ from typing import Any, ClassVar
 
 import numpy as np
 
+from imipath.errors import ConfigError
 from imipath.grid.core import Cell
-from imipath.observe.window import MEMORY_MODES, check_fov
+from imipath.observe.window import MEMORY_MODES, Knowledge, check_fov
 from imipath.options import option, validate
 from imipath.planners.online.context import LocalPlanner
 from imipath.planners.online.loop import run_episode
@@ -97,3 +98,35 @@ class OnlinePlanner(ViewOptions):
             rng=rng,
             info={"options": self.options()},
         )
+
+
+def require_seen(knowledge: Knowledge, name: str) -> None:
+    """Refuse a knowledge that forgets cells: ``name`` plans on a persistent belief.
+
+    Raises:
+        ConfigError: when ``knowledge.memory`` is not ``"seen"``.
+    """
+    if knowledge.memory != "seen":
+        raise ConfigError(
+            f"{name} needs memory='seen' (a persistent belief), got {knowledge.memory!r}"
+        )
+
+
+@dataclass(frozen=True, kw_only=True)
+class SeenMapPlanner(OnlinePlanner):
+    """Base of the online planners that plan on the belief of every cell ever seen (unknown =
+    free): their ``memory`` is always ``"seen"``.
+
+    Raises:
+        ConfigError: for ``memory`` other than ``"seen"``.
+    """
+
+    memory: str = "seen"
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        if self.memory != "seen":
+            raise ConfigError(
+                f"{self.registry_name} always uses memory='seen' (a persistent belief), got "
+                f"{self.memory!r}"
+            )
