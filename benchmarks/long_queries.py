@@ -18,8 +18,8 @@ whole episode and, side by side on the first ``--anchor-moves`` moves of the sam
 two anchors that replan from scratch every move on the same seen map: ``pyastar2d`` (C++ A* on
 a weight grid; its diagonal moves squeeze between blocked cells, so it runs 4-connected, with
 half the neighbours per node: a cheaper search than ours) and ``pathfinding`` (pure Python A*,
-8-connected without corner cutting as ours; sides up to ``--pathfinding-max-side`` only). Every episode runs in a fresh process
-(one at a time, one thread) so its peak memory is its own.
+8-connected without corner cutting as ours; sides up to ``--pathfinding-max-side`` only). Every
+episode runs in a fresh process (one at a time, one thread) so its peak memory is its own.
 """
 
 from __future__ import annotations

@@ -2,8 +2,8 @@
 
 Run an episode, take the union of the windows along the executed path (every cell the agent
 could have seen), flip cells outside it at random (start and goal stay free), run again with the
-same seed: the result must be identical. Add every planner that runs under partial observability
-to :data:`ONLINE_PLANNERS`.
+same seed: the result must be identical. :data:`ONLINE_PLANNERS` comes from the registry, so a
+newly registered online planner is checked without editing this file.
 """
 
 from __future__ import annotations
@@ -12,22 +12,31 @@ import numpy as np
 import pytest
 from oracle import LinearPrior, solvable_instance
 
-from imipath.planners import Planner, Status, make_planner
+from imipath.planners import Planner, Status, available_planners, make_planner
+from imipath.planners.online import OnlinePlanner, SeenMapPlanner
+from imipath.planners.registry import PLANNERS, planner_class
 
 FOV = 7
 
 
-ONLINE_PLANNERS: list[str] = [
-    "astar_local", "astar_replan", "dstar_lite", "imipath_astar_local", "stapnet",
-]  # fmt: skip
-"""Registry names of the planners under partial observability."""
-ONLINE_PLANNERS += [  # the ant-colony family (light budgets keep the test short)
-    f"{prefix}{variant}_light"
-    for variant in ("as", "eas", "mmas", "mmas2020", "ihmaco", "pfaco")
-    for prefix in ("", "imipath_")
-]
+def _online_planners() -> list[str]:
+    """Every registered planner under partial observability, from the registry: each planner
+    class by its own name, and the colonies once per variant, with and without the prior
+    (Hybrid v2), at the light budget that keeps the test short."""
+    names = []
+    for name in available_planners():
+        cls = planner_class(name)
+        if not (isinstance(cls, type) and issubclass(cls, OnlinePlanner)):
+            continue
+        fixed = dict(PLANNERS.entry(name).options)
+        colony = fixed.get("budget") == "light" and "prior_radius" not in fixed
+        if not fixed or (colony and fixed.get("fusion") in ("none", "v2")):
+            names.append(name)
+    return names
 
-ONLINE_PLANNERS += ["imipath_astar_local_plus", "imipath_pfaco_plus"]  # ImiPath+: field priors
+
+ONLINE_PLANNERS = _online_planners()
+"""Registry names of the planners under partial observability."""
 
 EXTRA_OPTIONS: dict[str, list[dict[str, object]]] = {
     "imipath_astar_local_plus": [{}, {"model": "uniform"}, {"local_goal": "paper"}],
@@ -51,8 +60,14 @@ EXTRA_OPTIONS.update(  # fused ant colonies with the uniform prior: no torch nee
     }
 )
 
-MEMORIES: dict[str, tuple[str, ...]] = {"dstar_lite": ("seen",), "astar_replan": ("seen",)}
-"""Knowledge modes a planner accepts, where it does not take both."""
+
+def _memories(name: str) -> tuple[str, ...]:
+    """The knowledge modes a planner accepts: planners on the seen map take ``"seen"`` only."""
+    cls = planner_class(name)
+    return ("seen",) if isinstance(cls, type) and issubclass(cls, SeenMapPlanner) else MODES
+
+
+MODES = ("none", "seen")
 
 
 def _instance(seed: int) -> tuple[np.ndarray, tuple[int, int], tuple[int, int]]:
@@ -91,15 +106,17 @@ def check_no_peeking(planner: Planner, seed: int) -> None:
     assert second.length == first.length
 
 
-CASES = [(name, options) for name in ONLINE_PLANNERS for options in EXTRA_OPTIONS.get(name, [{}])]
+CASES = [
+    (name, options, memory)
+    for name in ONLINE_PLANNERS
+    for options in EXTRA_OPTIONS.get(name, [{}])
+    for memory in _memories(name)
+]
 
 
-@pytest.mark.parametrize("memory", ["none", "seen"])
-@pytest.mark.parametrize(("name", "options"), CASES)
+@pytest.mark.parametrize(("name", "options", "memory"), CASES)
 @pytest.mark.parametrize("seed", range(3))
 def test_unobserved_cells_do_not_matter(
     name: str, options: dict[str, object], memory: str, seed: int
 ) -> None:
-    if memory not in MEMORIES.get(name, (memory,)):
-        pytest.skip(f"{name} runs only with memory in {MEMORIES[name]}")
     check_no_peeking(make_planner(name, fov=FOV, memory=memory, **options), seed)

@@ -302,7 +302,7 @@ CLASSICAL_TABLE = TableSpec(
             "movingai64",
             "movingai256",
         ),
-        ("astar_global", "astar_local", "dstar_lite"),
+        ("astar_global", "astar_local", "dstar_lite", "astar_replan"),
         None,
         True,
     ),  # fmt: skip

@@ -758,7 +758,7 @@ FAMILIES: Registry[np.ndarray] = Registry("map family", group="imipath.families"
 """Every map family by name; each is called as ``family(shape, *, rng, **params)``. Other
 packages add families with ``FAMILIES.register(name, generator)`` or through the
 ``imipath.families`` entry-point group."""
-for _generator in (
+_DATASET_GENERATORS = (
     alternating_gaps,
     shifting_gaps,
     single_bugtrap,
@@ -767,13 +767,13 @@ for _generator in (
     bugtrap_forest,
     gaps_and_forest,
     mazes,
-    random_obstacles,
-    rooms,
-):
+)
+for _generator in (*_DATASET_GENERATORS, random_obstacles, rooms):
     FAMILIES.register(_generator.__name__, _generator)
 
-DATASET_FAMILIES: tuple[str, ...] = tuple(FAMILIES)[:8]
-"""The eight families of the motion planning dataset (Bhardwaj et al. 2017)."""
+DATASET_FAMILIES: tuple[str, ...] = tuple(g.__name__ for g in _DATASET_GENERATORS)
+"""The eight families of the motion planning dataset (Bhardwaj et al. 2017), named by their
+generators (not by registration order, which plugins may extend)."""
 
 
 def family_params(family: str) -> tuple[str, ...]:
