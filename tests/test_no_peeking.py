@@ -28,7 +28,12 @@ ONLINE_PLANNERS += [  # the ant-colony family (light budgets keep the test short
 ONLINE_PLANNERS += ["imipath_astar_local_plus", "imipath_pfaco_plus"]  # ImiPath+: field priors
 
 EXTRA_OPTIONS: dict[str, list[dict[str, object]]] = {
-    "imipath_astar_local_plus": [{}, {"model": "uniform"}, {"local_goal": "paper"}],
+    "imipath_astar_local_plus": [
+        {},
+        {"model": "uniform"},
+        {"local_goal": "paper"},
+        {"prior": "occupancy", "model": "uniform"},  # the occupancy rule's prior-free twin
+    ],
     "imipath_pfaco_plus": [{"budget": "light"}],
     "astar_local": [{}, {"escape": "none"}, {"escape": "unvisited"}],  # default: "seen"
     "imipath_astar_local": [

@@ -76,6 +76,11 @@ for _name, _loader, _what in (
     ("action_network", "imipath.model.dynamic:load_action_prior", "a shipped 9-action model"),
     ("guidance", "imipath.model.transpath_loading:load_guidance", "a shipped TransPath model"),
     ("field_network", "imipath.model.field_onnx:load_field_prior", "a shipped field prior"),
+    (
+        "occupancy_network",
+        "imipath.model.occupancy_onnx:load_occupancy_prior",
+        "a shipped occupancy prior",
+    ),
 ):
     if _name not in LOADERS:
         LOADERS.register(_name, _loader, description=f"{_what}, or {_FILES}")

@@ -34,14 +34,22 @@ from imipath.observe.encode import ObservationEncoder
 from imipath.options import WEIGHT_MAX, option
 from imipath.planners.aco.planners import ACOLocalPlanner, ACOOnline
 from imipath.planners.imipath_astar import LOCAL_GOALS, ImiPathAStarLocalPlanner
+from imipath.planners.occupancy import OccupancyLocalPlanner
 from imipath.planners.online.context import LocalContext, LocalDecision
 from imipath.planners.online.planner import OnlinePlanner
 from imipath.planners.result import PlanResult
 from imipath.prior import PriorCache, check_model, model_label, resolve
 from imipath.prior.field import FieldPrior, field_features
+from imipath.prior.occupancy import OccupancyPrior
 from imipath.registry import registered_name
 from imipath.search.colony_rules import budget_size, variant_rules, with_rho
+from imipath.search.expected_cost import RISKS
 from imipath.search.prior_astar import StateFn, prior_astar
+
+PRIOR_KINDS: tuple[str, ...] = ("moves", "occupancy")
+"""What the plus A*_Local plans with: the move field and its accumulated rule (``"moves"``, the
+default) or an occupancy prior and the expected-cost search (``"occupancy"``,
+:mod:`imipath.planners.occupancy`)."""
 
 REFRESH: tuple[str, ...] = ("obstacle", "seen")
 """When the field is computed again: only after a newly seen blocked cell (``"obstacle"``, the
@@ -199,15 +207,26 @@ class ImiPathAStarLocalPlus(OnlinePlanner):
         local_goal: the window search's target, as for ImiPath_A*_Local (``"exit"``).
         recovery_prior: the shared recovery's search reads the prior too (True).
         refresh: when the field is computed again, one of :data:`REFRESH` (``"obstacle"``).
+        prior: one of :data:`PRIOR_KINDS` (``"moves"``). With ``"occupancy"``, ``model`` names
+            an occupancy prior (``None``: the shipped ``occupancy``; ``"uniform"``: ``p = 0``,
+            the prior-free twin), ``rho``, ``mu``, ``eps``, ``local_goal`` and
+            ``recovery_prior`` do not apply, and ``refresh`` says when the prior is computed
+            again (:mod:`imipath.planners.occupancy`).
+        lam: ``prior="occupancy"``: weight of the risk of an unknown cell.
+        risk: ``prior="occupancy"``: the risk function, one of
+            :data:`~imipath.search.expected_cost.RISKS`.
     """
 
-    model: str | FieldPrior | None = None
+    model: str | FieldPrior | OccupancyPrior | None = None
     rho: float = option(1.0, ge=0, le=WEIGHT_MAX)
     mu: float = option(0.5, ge=0, le=WEIGHT_MAX)
     eps: float = option(1e-3, gt=0, lt=1)
     local_goal: str = option("exit", choices=LOCAL_GOALS)
     recovery_prior: bool = True
     refresh: str = option("obstacle", choices=REFRESH)
+    prior: str = option("moves", choices=PRIOR_KINDS)
+    lam: float = option(1.0, ge=0, le=WEIGHT_MAX)
+    risk: str = option("odds", choices=RISKS)
 
     registry_name: ClassVar[str] = "imipath_astar_local_plus"
 
@@ -225,8 +244,15 @@ class ImiPathAStarLocalPlus(OnlinePlanner):
         prior: FieldPrior = resolve(self.model, kind="field")
         return prior
 
-    def make_local(self) -> ImiPathPlusLocalPlanner:
+    def make_local(self) -> ImiPathPlusLocalPlanner | OccupancyLocalPlanner:
         """A fresh per-step decision maker."""
+        if self.prior == "occupancy":
+            return OccupancyLocalPlanner(
+                resolve(self.model, kind="occupancy"),
+                lam=self.lam,
+                risk=self.risk,
+                refresh=self.refresh,
+            )
         return ImiPathPlusLocalPlanner(
             self.field_prior(),
             self.fov,
@@ -247,10 +273,14 @@ class ImiPathAStarLocalPlus(OnlinePlanner):
     def plan(
         self, grid: np.ndarray, start: Cell, goal: Cell, *, rng: np.random.Generator | None = None
     ) -> PlanResult:
-        """One episode; ``info["prior"]["network_calls"]`` counts the field's forward passes."""
+        """One episode; ``info["prior"]["network_calls"]`` counts the prior's forward passes."""
         local = self.make_local()
         result = self.run_local(local, grid, start, goal, rng=rng)
-        info = {**result.info, "prior": {"network_calls": local.seen.calls}}
+        if isinstance(local, OccupancyLocalPlanner):
+            prior = {"network_calls": local.calls, "searches": local.searches}
+        else:
+            prior = {"network_calls": local.seen.calls}
+        info = {**result.info, "prior": prior}
         return dataclasses.replace(result, info=info)
 
 
@@ -367,6 +397,7 @@ class ImiPathPFACOPlus(ACOOnline):
 
 
 __all__ = [
+    "PRIOR_KINDS",
     "REFRESH",
     "cell_state",
     "in_map",

@@ -27,6 +27,7 @@ from imipath.errors import ConfigError
 from imipath.observe.encode import ObservationEncoder
 from imipath.prior.base import Prior, UniformActionPrior, UniformPrior
 from imipath.prior.field import UniformFieldPrior
+from imipath.prior.occupancy import OCCUPANCY_MODEL, FreespaceOccupancy
 from imipath.registry import SPEC_SEPARATOR, Registry, parse_spec
 
 logger = logging.getLogger(__name__)
@@ -89,9 +90,11 @@ KINDS: dict[str, Kind] = {
     "move": Kind(DEFAULT_MODEL, "network"),
     "action": Kind(DYNAMIC_MODEL, "action_network"),
     "field": Kind(FIELD_MODEL, "field_network"),
+    "occupancy": Kind(OCCUPANCY_MODEL, "occupancy_network"),
 }
-"""Prior kinds by name: ``move`` (``(B, 8)`` move probabilities), ``action`` (``(B, 9)``) and
-``field`` (``(H, W, 8)``: phi at every cell of a seen map)."""
+"""Prior kinds by name: ``move`` (``(B, 8)`` move probabilities), ``action`` (``(B, 9)``),
+``field`` (``(H, W, 8)``: phi at every cell of a seen map) and ``occupancy`` (``(H, W)``:
+P(blocked) at every cell of a seen map)."""
 
 
 def is_registered_prior(model: str) -> bool:
@@ -113,6 +116,8 @@ def _named(kind: str, model: str, fov: int | None) -> Any:
         return UniformActionPrior(ObservationEncoder(fov=11 if fov is None else fov))
     if kind == "field" and model == UNIFORM:
         return UniformFieldPrior()
+    if kind == "occupancy" and model == UNIFORM:
+        return FreespaceOccupancy()
     if kind == "move" and is_registered_prior(model):
         pass_fov = "fov" in (PRIORS.options(model) or {}) and "fov" not in parse_spec(model)[1]
         return PRIORS.make(model, fov=fov if pass_fov else None)
@@ -140,11 +145,11 @@ def resolve(spec: str | Any | None = None, fov: int | None = None, *, kind: str 
     if kind not in KINDS:
         raise ConfigError(f"unknown prior kind {kind!r}; choose one of: {', '.join(KINDS)}")
     if spec is None or isinstance(spec, str):
-        default = spec is None or (spec == DEFAULT_MODEL and kind == "field")
+        default = spec is None or (spec == DEFAULT_MODEL and kind in ("field", "occupancy"))
         prior = _named(kind, KINDS[kind].default if default else spec, fov)
     else:
         prior = spec
-    if kind == "field":
+    if kind in ("field", "occupancy"):
         return prior
     enc_fov = int(prior.encoder.fov)
     if fov is not None and enc_fov != fov:
@@ -176,7 +181,12 @@ def check_model(model: object) -> None:
                 f"({', '.join(PRIORS.names())}) nor an existing model file"
             )
         return
-    if not (hasattr(model, "probs") and hasattr(model, "encoder") or hasattr(model, "field")):
+    if not (
+        hasattr(model, "probs")
+        and hasattr(model, "encoder")
+        or hasattr(model, "field")
+        or hasattr(model, "occupancy")
+    ):
         raise ConfigError(
             f"model must be None, 'uniform', 'default', a checkpoint path, a Prior or a "
             f"FieldPrior; got {model!r}"

@@ -1,0 +1,135 @@
+"""The occupancy rule of ImiPath+: expected-cost search, its ends, and the planner."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from oracle import ascii_map, solvable_instance
+
+from imipath.errors import ConfigError
+from imipath.grid.paths import check_path
+from imipath.planners import Status, make_planner
+from imipath.planners.imipath_plus import ImiPathAStarLocalPlus
+from imipath.prior.occupancy import FreespaceOccupancy, NoisyOracleOccupancy, OracleOccupancy
+from imipath.search.astar import astar
+from imipath.search.expected_cost import RISK_CAP, cell_costs, expected_astar, risk
+
+TWIN = "imipath_astar_local_plus@prior=occupancy@model=uniform"
+
+
+def test_risk_functions() -> None:
+    p = np.array([0.0, 0.5, 0.9, 1.0])
+    assert risk(p, "odds").tolist()[:3] == pytest.approx([0.0, 1.0, 9.0])
+    assert risk(p, "log")[1] == pytest.approx(np.log(2.0))
+    assert np.isinf(risk(p, "odds")[3]) and np.isinf(risk(p, "log")[3])
+    assert risk(np.array([1 - 1e-12]), "odds")[0] == RISK_CAP
+    with pytest.raises(ConfigError, match="risk"):
+        risk(p, "square")
+
+
+def test_cell_costs_follow_the_seen_map() -> None:
+    known = np.array([[True, True, False, False]])
+    blocked = np.array([[False, True, True, False]])  # blocked is read only where known
+    c = cell_costs(known, blocked, np.array([[0.3, 0.3, 0.5, 1.0]]), lam=2.0, tie=0.0)
+    assert c[0, 0] == 1.0 and np.isinf(c[0, 1])
+    assert c[0, 2] == pytest.approx(3.0) and np.isinf(c[0, 3])
+
+
+def test_expected_cost_avoids_a_likely_wall() -> None:
+    # unknown middle row: the direct route crosses cells of p = 0.9, the detour cells of p = 0
+    known = np.zeros((5, 5), dtype=bool)
+    known[0] = known[4] = True
+    p = np.zeros((5, 5))
+    p[1:4, 1:4] = 0.9
+    path, _, _ = expected_astar(cell_costs(known, known & False, p), (0, 2), (4, 2))
+    assert not any(1 <= r <= 3 and 1 <= c <= 3 for r, c in path)  # around the risky block
+    free, _, _ = expected_astar(cell_costs(known, known & False, None), (0, 2), (4, 2))
+    assert len(free) == 5  # p = 0: straight through
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_search_ends_freespace_and_oracle(seed: int) -> None:
+    grid, start, goal = solvable_instance(np.random.default_rng(seed), (20, 20), 0.3, 30)
+    known = np.random.default_rng(50 + seed).random(grid.shape) < 0.4
+    known[start] = known[goal] = True
+    belief = grid & known
+    _, cost0, _ = expected_astar(cell_costs(known, grid, None, tie=0.0), start, goal)
+    assert cost0 == pytest.approx(astar(belief, start, goal).length)
+    oracle = cell_costs(known, grid, grid.astype(float), tie=0.0)
+    path, cost1, _ = expected_astar(oracle, start, goal)
+    assert cost1 == pytest.approx(astar(grid, start, goal).length)
+    check_path(grid, path, start, goal)
+
+
+@pytest.mark.parametrize("seed", range(8))
+def test_oracle_prior_walks_the_full_map_optimum(seed: int) -> None:
+    grid, start, goal = solvable_instance(np.random.default_rng(seed), (24, 24), 0.3, 40)
+    result = ImiPathAStarLocalPlus(prior="occupancy", model=OracleOccupancy(grid)).plan(
+        grid, start, goal
+    )
+    assert result.status == Status.SOLVED
+    check_path(grid, result.path, start, goal)
+    assert result.length == pytest.approx(
+        make_planner("astar_global").plan(grid, start, goal).length
+    )
+
+
+def test_the_twin_is_the_freespace_planner() -> None:
+    """``model="uniform"`` is ``p = 0``, the same moves as an explicit freespace prior; it is
+    complete and within a few percent of A*_Local on random maps (the suites: docs/occupancy.md)."""
+    twin = make_planner(TWIN)
+    explicit = ImiPathAStarLocalPlus(prior="occupancy", model=FreespaceOccupancy())
+    al = make_planner("astar_local")
+    ours, base = [], []
+    for seed in range(12):
+        grid, start, goal = solvable_instance(np.random.default_rng(seed), (30, 30), 0.25, 60)
+        a = twin.plan(grid, start, goal)
+        assert a.path == explicit.plan(grid, start, goal).path
+        assert a.status == Status.SOLVED
+        check_path(grid, a.path, start, goal)
+        ours.append(a.length)
+        base.append(al.plan(grid, start, goal).length)
+    assert 0.9 < sum(ours) / sum(base) < 1.05  # 0.969 on these noise maps
+
+
+def test_the_prior_changes_the_route() -> None:
+    # a wall with a gap on the left, the goal straight below: the oracle goes for the gap at once
+    grid = ascii_map(
+        """
+        ...............
+        ...............
+        ...............
+        ...............
+        ...............
+        ...............
+        ...............
+        ..#############
+        ...............
+        ...............
+        ...............
+        ...............
+        ...............
+        .......G.......
+        """
+    )
+    grid[13, 7] = False
+    start, goal = (0, 10), (13, 7)
+    twin = make_planner(TWIN, fov=3).plan(grid, start, goal)
+    oracle = ImiPathAStarLocalPlus(prior="occupancy", model=OracleOccupancy(grid), fov=3)
+    seen = oracle.plan(grid, start, goal)
+    assert seen.length < twin.length
+    assert seen.length == pytest.approx(astar(grid, start, goal).length)
+
+
+def test_noisy_oracle_is_calibrated_and_spans_its_ends() -> None:
+    rng = np.random.default_rng(0)
+    grid = rng.random((200, 200)) < 0.3
+    exact = NoisyOracleOccupancy(grid, 1.0, 0.3, rng=rng).p
+    assert np.array_equal(exact, grid.astype(np.float32))
+    flat = NoisyOracleOccupancy(grid, 0.5, 0.3, rng=rng).p
+    assert np.allclose(flat, 0.3)
+    noisy = NoisyOracleOccupancy(grid, 0.8, 0.3, rng=rng).p
+    for level in np.unique(noisy):
+        assert grid[noisy == level].mean() == pytest.approx(level, abs=0.02)
+    with pytest.raises(ConfigError):
+        NoisyOracleOccupancy(grid, 0.4, 0.3, rng=rng)
