@@ -9,8 +9,10 @@
    ``benchmarks/recovery_validation.py``; instances 0..49 are the planner's tuning set).
    Cached in ``WORK/*.npz``.
 2. :func:`imipath.training.occupancy.train_occnet` into ``WORK/run`` (resumes).
-3. Calibration: a temperature fitted on the calibration samples; ECE, Brier and a reliability
-   diagram (``WORK/reliability.png``; ``--ship`` copies it to ``docs/images``).
+3. Calibration: a temperature and a bias (Platt scaling) fitted on the calibration samples'
+   unknown cells near the seen ones (the band of the loss: where the search asks);
+   ECE, Brier and a reliability diagram (``WORK/reliability.png``; ``--ship`` copies it to
+   ``docs/images``).
 4. ``--ship``: the model with its temperature, ONNX export and record (``occupancy.json``:
    command, config, losses, calibration, sha256) into the package.
 
@@ -44,6 +46,7 @@ from imipath.planners.registry import make_planner
 from imipath.training.occupancy import (
     OccTrainConfig,
     calibration,
+    fit_affine,
     fit_temperature,
     logits_at_unknown,
     reliability_png,
@@ -115,23 +118,27 @@ def main() -> None:
     }
     net = train_occnet(train, cal, work / "run", cfg, record=record)
     z, y, near = logits_at_unknown(net, cal, cfg.band)
-    temperature = fit_temperature(z, y)
+    t_only = fit_temperature(z, y)
+    temperature, bias = fit_affine(z[near], y[near])  # where the search asks
     sig = lambda v: 1.0 / (1.0 + np.exp(-v))  # noqa: E731
+    cal_z = z / temperature + bias
     tables = {
         "raw, near": calibration(sig(z[near]), y[near]),
-        f"T={temperature:.2f}, near": calibration(sig(z[near] / temperature), y[near]),
-        f"T={temperature:.2f}, all unknown": calibration(sig(z / temperature), y),
+        f"T={t_only:.2f}, near": calibration(sig(z[near] / t_only), y[near]),
+        f"T={temperature:.2f} b={bias:+.2f}, near": calibration(sig(cal_z[near]), y[near]),
+        f"T={temperature:.2f} b={bias:+.2f}, all": calibration(sig(cal_z), y),
     }
     reliability_png(work / "reliability.png", tables)
     cal_record = {
         "temperature": temperature,
+        "bias": bias,
         **{k: {m: t[m] for m in ("ece", "brier", "cells")} for k, t in tables.items()},
     }
     print(json.dumps(cal_record, indent=1), flush=True)
     history = json.loads((work / "run" / "history.json").read_text())
     training = {**record, "config": asdict(cfg), "history": history, "calibration": cal_record}
     final = work / "occupancy.safetensors"
-    save_occnet(final, net, training, temperature=temperature)
+    save_occnet(final, net, training, temperature=temperature, bias=bias)
     if args.ship:
         SHIPPED.mkdir(parents=True, exist_ok=True)
         shutil.copyfile(final, SHIPPED / "occupancy.safetensors")

@@ -32,6 +32,7 @@ EXTRA_OPTIONS: dict[str, list[dict[str, object]]] = {
         {},
         {"model": "uniform"},
         {"local_goal": "paper"},
+        {"prior": "occupancy"},  # the shipped occupancy prior, expected-cost search
         {"prior": "occupancy", "model": "uniform"},  # the occupancy rule's prior-free twin
     ],
     "imipath_pfaco_plus": [{"budget": "light"}],

@@ -133,3 +133,21 @@ def test_noisy_oracle_is_calibrated_and_spans_its_ends() -> None:
         assert grid[noisy == level].mean() == pytest.approx(level, abs=0.02)
     with pytest.raises(ConfigError):
         NoisyOracleOccupancy(grid, 0.4, 0.3, rng=rng)
+
+
+def test_the_spec_and_the_default_rows() -> None:
+    occ = make_planner("imipath_astar_local_plus@prior=occupancy")
+    assert isinstance(occ, ImiPathAStarLocalPlus)
+    assert (occ.prior, occ.lam, occ.risk, occ.recovery) == ("occupancy", 0.5, "odds", "plan")
+    plus = make_planner("imipath_astar_local_plus")
+    assert (plus.prior, plus.recovery) == ("moves", "seen")  # the move field stays the default
+    grid, start, goal = solvable_instance(np.random.default_rng(3), (20, 20), 0.25, 40)
+    explicit = make_planner("imipath_astar_local_plus@prior=moves").plan(grid, start, goal)
+    assert explicit.path == plus.plan(grid, start, goal).path
+    result = occ.plan(grid, start, goal)
+    assert result.status == Status.SOLVED
+    check_path(grid, result.path, start, goal)
+    calls = result.info["prior"]["network_calls"]
+    assert 1 <= calls <= result.info["prior"]["searches"] <= result.steps
+    with pytest.raises(ConfigError):
+        make_planner("imipath_astar_local_plus@prior=occupancy@risk=square")

@@ -5,7 +5,7 @@ Architecture: FieldNet's (:mod:`imipath.model.fieldnet`): a 3x3 stem from the 5 
 of :func:`~imipath.prior.field.field_features` to ``width`` channels, residual blocks of dilated
 3x3 convolutions (receptive field 45 cells with the default dilations: every cell of a 32x32 map
 sees the whole map; any map size, no resampling) and a 1x1 head to one logit per cell. The
-calibrated probability is ``sigmoid(logit / temperature)``, the temperature fitted on validation
+calibrated probability is ``sigmoid(logit / temperature + bias)``, both fitted on validation
 episodes and stored in the header.
 
 A checkpoint is one safetensors file (weights and a JSON header; no pickle).
@@ -73,23 +73,32 @@ class OccNetMeta:
     Attributes:
         config: the network's :class:`OccNetConfig` as a dict.
         temperature: the calibration's logit divisor (1: uncalibrated).
+        bias: the calibration's logit offset (0: uncalibrated).
         training: how it was trained and calibrated (command, data, losses, ECE).
         field_version: :data:`~imipath.prior.field.FIELD_VERSION` of its features.
     """
 
     config: dict[str, Any]
     temperature: float = 1.0
+    bias: float = 0.0
     training: dict[str, Any] = field(default_factory=dict)
     field_version: int = FIELD_VERSION
 
 
 def save_occnet(
-    path: str | Path, net: OccNet, training: dict[str, Any], *, temperature: float = 1.0
+    path: str | Path,
+    net: OccNet,
+    training: dict[str, Any],
+    *,
+    temperature: float = 1.0,
+    bias: float = 0.0,
 ) -> None:
     """Write ``net`` and its header to ``path`` (safetensors, atomically)."""
     from safetensors.torch import save
 
-    meta = OccNetMeta(config=asdict(net.config), temperature=temperature, training=training)
+    meta = OccNetMeta(
+        config=asdict(net.config), temperature=temperature, bias=bias, training=training
+    )
     header = {"kind": KIND, "meta": json.dumps(asdict(meta))}
     tensors = {k: v.detach().contiguous().cpu() for k, v in net.state_dict().items()}
     with atomic_write(Path(path), "wb") as fh:
@@ -139,29 +148,31 @@ class OccNetPrior:
     Args:
         net: the network (put in eval mode).
         temperature: the logit divisor.
+        bias: the logit offset.
     """
 
-    def __init__(self, net: OccNet, *, temperature: float = 1.0) -> None:
+    def __init__(self, net: OccNet, *, temperature: float = 1.0, bias: float = 0.0) -> None:
         self.net = net.eval()
         self.temperature = float(temperature)
+        self.bias = float(bias)
 
     @classmethod
     def load(cls, path: str | Path) -> OccNetPrior:
         """The prior of a checkpoint file (:func:`load_occnet`)."""
         net, meta = load_occnet(path)
-        return cls(net, temperature=meta.temperature)
+        return cls(net, temperature=meta.temperature, bias=meta.bias)
 
     def occupancy(self, features: np.ndarray) -> np.ndarray:
         """``(H, W)`` float32 ``P(blocked)`` for ``(5, H, W)`` features."""
         with torch.inference_mode():
             x = torch.from_numpy(np.ascontiguousarray(features, np.float32))[None]
-            p = torch.sigmoid(self.net(x)[0, 0] / self.temperature)
+            p = torch.sigmoid(self.net(x)[0, 0] / self.temperature + self.bias)
         return p.numpy()
 
 
 def export_occnet(checkpoint: str | Path, out: str | Path | None = None) -> Path:
     """Write the ONNX export of an OccNet checkpoint (spatial axes dynamic; output the raw
-    logits, the temperature in the header) next to it."""
+    logits, the calibration in the header) next to it."""
     import io
     import warnings
 

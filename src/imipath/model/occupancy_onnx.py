@@ -2,7 +2,7 @@
 
 An exported occupancy prior is one ``.onnx`` file (input ``features`` ``(1, 5, H, W)`` float32,
 output ``logits`` ``(1, 1, H, W)``, spatial axes dynamic) whose ``imipath`` metadata entry is the
-OccNet header (with the calibration's temperature). Written by
+OccNet header (with the calibration's temperature and bias). Written by
 :func:`imipath.model.occupancy.export_occnet`.
 """
 
@@ -39,6 +39,7 @@ class OccupancyOnnxPrior:
             meta = json.loads(header["meta"])
             version = int(meta["field_version"])
             self.temperature = float(meta["temperature"])
+            self.bias = float(meta.get("bias", 0.0))
         except (KeyError, ValueError, TypeError):
             raise CheckpointError(f"{p}: an ONNX file, but not an OccNet export") from None
         if header.get("kind") != "occnet" or version != FIELD_VERSION:
@@ -52,7 +53,7 @@ class OccupancyOnnxPrior:
     def occupancy(self, features: np.ndarray) -> np.ndarray:
         """``(H, W)`` float32 ``P(blocked)`` for ``(5, H, W)`` features."""
         x = np.ascontiguousarray(features, dtype=np.float32)[None]
-        z = self.session.run(None, {"features": x})[0][0, 0] / self.temperature
+        z = self.session.run(None, {"features": x})[0][0, 0] / self.temperature + self.bias
         return (1.0 / (1.0 + np.exp(-z))).astype(np.float32)
 
 

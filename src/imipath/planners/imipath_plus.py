@@ -212,7 +212,8 @@ class ImiPathAStarLocalPlus(OnlinePlanner):
             the prior-free twin), ``rho``, ``mu``, ``eps``, ``local_goal`` and
             ``recovery_prior`` do not apply, and ``refresh`` says when the prior is computed
             again (:mod:`imipath.planners.occupancy`).
-        lam: ``prior="occupancy"``: weight of the risk of an unknown cell.
+        lam: ``prior="occupancy"``: weight of the risk of an unknown cell (0.5, chosen on the
+            validation instances with the shipped model: docs/occupancy.md).
         risk: ``prior="occupancy"``: the risk function, one of
             :data:`~imipath.search.expected_cost.RISKS`.
     """
@@ -225,7 +226,7 @@ class ImiPathAStarLocalPlus(OnlinePlanner):
     recovery_prior: bool = True
     refresh: str = option("obstacle", choices=REFRESH)
     prior: str = option("moves", choices=PRIOR_KINDS)
-    lam: float = option(1.0, ge=0, le=WEIGHT_MAX)
+    lam: float = option(0.5, ge=0, le=WEIGHT_MAX)
     risk: str = option("odds", choices=RISKS)
 
     registry_name: ClassVar[str] = "imipath_astar_local_plus"
@@ -236,8 +237,10 @@ class ImiPathAStarLocalPlus(OnlinePlanner):
 
     @property
     def recovery(self) -> str:
-        """The recovery rule in force when the goal cue is stale: A*_Local's ``seen``."""
-        return "seen"
+        """The recovery rule in force when the goal cue is stale: A*_Local's ``seen``; with
+        ``prior="occupancy"`` ``"plan"`` (every step plans to the goal over the seen map, what
+        the ``seen`` recovery does while it is active: :mod:`imipath.planners.occupancy`)."""
+        return "plan" if self.prior == "occupancy" else "seen"
 
     def field_prior(self) -> FieldPrior:
         """The field prior (loaded once per process)."""

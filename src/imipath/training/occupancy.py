@@ -5,9 +5,10 @@ The loss is a weighted per-cell binary cross-entropy against the true map at the
 of each seen map: weight 1 within ``band`` cells (Chebyshev) of a seen cell, where the search
 asks first, and ``far_weight`` beyond. AdamW, cosine schedule, resumable epoch by epoch.
 
-Calibration: one temperature ``T`` (``p = sigmoid(logit / T)``) fitted by likelihood on
-validation samples, then the expected calibration error (:func:`calibration`) and a reliability
-diagram on the same cells.
+Calibration: a temperature ``T`` and a bias ``b`` (``p = sigmoid(logit / T + b)``, Platt
+scaling; :func:`fit_temperature` alone left ECE 0.025 on the shipped model's calibration cells)
+fitted by likelihood on validation samples, then the expected calibration error
+(:func:`calibration`) and a reliability diagram on the same cells.
 """
 
 from __future__ import annotations
@@ -176,6 +177,25 @@ def fit_temperature(logits: np.ndarray, truth: np.ndarray) -> float:
     return float(min(fine, key=nll))
 
 
+def fit_affine(logits: np.ndarray, truth: np.ndarray) -> tuple[float, float]:
+    """Platt scaling: the ``(T, b)`` of least BCE of ``sigmoid(logits / T + b)`` (L-BFGS from
+    ``T = 1, b = 0``)."""
+    z = torch.from_numpy(logits.astype(np.float64))
+    y = torch.from_numpy(truth.astype(np.float64))
+    a = torch.ones((), dtype=torch.float64, requires_grad=True)
+    b = torch.zeros((), dtype=torch.float64, requires_grad=True)
+    opt = torch.optim.LBFGS([a, b], lr=0.5, max_iter=100)
+
+    def closure() -> torch.Tensor:
+        opt.zero_grad()
+        loss = F.binary_cross_entropy_with_logits(a * z + b, y)
+        loss.backward()
+        return loss
+
+    opt.step(closure)
+    return 1.0 / float(a.detach()), float(b.detach())
+
+
 def calibration(p: np.ndarray, truth: np.ndarray, bins: int = 15) -> dict[str, Any]:
     """Expected calibration error (equal-width bins, weighted by count), Brier score and the
     reliability table ``(mean p, frequency, count)`` per non-empty bin."""
@@ -225,6 +245,7 @@ __all__ = [
     "calibration",
     "cell_weights",
     "evaluate",
+    "fit_affine",
     "fit_temperature",
     "logits_at_unknown",
     "reliability_png",
