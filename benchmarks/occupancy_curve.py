@@ -2,7 +2,8 @@
 
 On VALIDATION instances only (``--per-size`` generated maps of ``--side``, seed tag 7_000_000 as
 ``benchmarks/recovery_validation.py``; never a benchmark suite), the occupancy rule of
-``imipath_astar_local_plus@prior=occupancy`` runs with
+``imipath_astar_local_plus@prior=occupancy`` runs (or, with ``--mpd N``, on ``N`` maps of the
+MP dataset's validation split, queries as ``recovery_validation.py --mpd``) with
 
 - the calibrated noisy oracle (:class:`~imipath.prior.occupancy.NoisyOracleOccupancy`) at
   channel accuracies ``--q`` (1 = the true map, 0.5 = only the map's density, a constant
@@ -30,7 +31,7 @@ from collections.abc import Callable
 from typing import Any
 
 import numpy as np
-from recovery_validation import Instance, generated
+from recovery_validation import Instance, generated, mpd_validation
 
 from imipath.planners.imipath_plus import ImiPathAStarLocalPlus
 from imipath.planners.occupancy import OccupancyLocalPlanner
@@ -116,8 +117,18 @@ def main() -> None:
     parser.add_argument("--risk", nargs="+", default=["odds"])
     parser.add_argument("--model", default=None, help="an occupancy prior (name or file)")
     parser.add_argument("--json", default=None, help="write the rows here")
+    parser.add_argument(
+        "--mpd", type=int, default=0, help="instead: N maps of the MP dataset's validation split"
+    )
+    parser.add_argument("--data-dir", default="../shared/data")
     args = parser.parse_args()
-    instances = list(generated(args.side, args.per_size))
+    if args.mpd:
+        from pathlib import Path
+
+        instances = list(mpd_validation(args.mpd, Path(args.data_dir)))
+        args.side = 32
+    else:
+        instances = list(generated(args.side, args.per_size))
     al = make_planner("astar_local")
     base = np.array([al.plan(g, s, t).length for g, s, t in instances])
 
