@@ -151,3 +151,23 @@ def test_the_spec_and_the_default_rows() -> None:
     assert 1 <= calls <= result.info["prior"]["searches"] <= result.steps
     with pytest.raises(ConfigError):
         make_planner("imipath_astar_local_plus@prior=occupancy@risk=square")
+
+
+def test_refresh_cadence() -> None:
+    """``refresh=obstacle`` computes the prior again only on newly seen blocked cells,
+    ``refresh=seen`` on any newly seen cell: never fewer calls, and on an open map just one."""
+    counted: list[int] = []
+
+    class Counting(FreespaceOccupancy):
+        def occupancy(self, features: np.ndarray) -> np.ndarray:
+            counted.append(1)
+            return super().occupancy(features)
+
+    open_map = np.zeros((20, 20), dtype=bool)
+    for refresh, most in (("obstacle", 1), ("seen", 20)):
+        counted.clear()
+        planner = ImiPathAStarLocalPlus(prior="occupancy", model=Counting(), refresh=refresh)
+        result = planner.plan(open_map, (0, 0), (19, 19))
+        assert result.info["prior"]["network_calls"] == len(counted)
+        assert 1 <= len(counted) <= most
+    assert len(counted) > 1  # "seen" refreshed as the view moved
