@@ -13,6 +13,10 @@
    unknown cells near the seen ones (the band of the loss: where the search asks);
    ECE, Brier and a reliability diagram (``WORK/reliability.png``; ``--ship`` copies it to
    ``docs/images``).
+   With ``--dagger N``: then ``N`` more episodes, of the occupancy rule itself with that model
+   (``imipath_astar_local_plus@prior=occupancy``), on the next training maps of the stream
+   (the seen maps its own plans reach), and ``--dagger-epochs`` more epochs on all samples from
+   the model's weights into ``WORK/run-dagger``, calibrated the same way.
 4. ``--ship``: the model with its temperature, ONNX export and record (``occupancy.json``:
    command, config, losses, calibration, sha256) into the package.
 
@@ -32,6 +36,7 @@ import sys
 import time
 from dataclasses import asdict
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import torch
@@ -65,12 +70,15 @@ def validation_instance(i: int, side: int = 30) -> Instance:
     return generate_instance(family, side, rng=rng, min_distance=side / 3)
 
 
-def samples(path: Path, instances: list[Instance], stride: int) -> OccupancySamples:
-    """Cached samples of ``path``, or those of ``instances``' episodes, written there."""
+def samples(
+    path: Path, instances: list[Instance], stride: int, behaviour: Any = "astar_local"
+) -> OccupancySamples:
+    """Cached samples of ``path``, or those of ``instances``' episodes of ``behaviour`` (a
+    planner spec or planner), written there."""
     if path.is_file():
         with np.load(path) as z:
             return OccupancySamples(features=z["features"], truth=z["truth"])
-    planner = make_planner("astar_local")
+    planner = make_planner(behaviour) if isinstance(behaviour, str) else behaviour
     feats, truth = [], []
     t0 = time.perf_counter()
     for inst in instances:
@@ -87,6 +95,36 @@ def samples(path: Path, instances: list[Instance], stride: int) -> OccupancySamp
     return out
 
 
+def calibrate(
+    net: Any, cal: OccupancySamples, cfg: OccTrainConfig, work: Path, run: Path, record: dict
+) -> tuple[Path, dict[str, Any]]:
+    """Fit the calibration on ``cal``, write ``WORK/reliability.png`` and the calibrated model
+    ``WORK/occupancy.safetensors``; returns its path and its training record."""
+    z, y, near = logits_at_unknown(net, cal, cfg.band)
+    t_only = fit_temperature(z, y)
+    temperature, bias = fit_affine(z[near], y[near])  # where the search asks
+    sig = lambda v: 1.0 / (1.0 + np.exp(-v))  # noqa: E731
+    cal_z = z / temperature + bias
+    tables = {
+        "raw, near": calibration(sig(z[near]), y[near]),
+        f"T={t_only:.2f}, near": calibration(sig(z[near] / t_only), y[near]),
+        f"T={temperature:.2f} b={bias:+.2f}, near": calibration(sig(cal_z[near]), y[near]),
+        f"T={temperature:.2f} b={bias:+.2f}, all": calibration(sig(cal_z), y),
+    }
+    reliability_png(work / "reliability.png", tables)
+    cal_record = {
+        "temperature": temperature,
+        "bias": bias,
+        **{k: {m: t[m] for m in ("ece", "brier", "cells")} for k, t in tables.items()},
+    }
+    print(json.dumps(cal_record, indent=1), flush=True)
+    history = json.loads((run / "history.json").read_text())
+    training = {**record, "config": asdict(cfg), "history": history, "calibration": cal_record}
+    final = work / "occupancy.safetensors"
+    save_occnet(final, net, training, temperature=temperature, bias=bias)
+    return final, training
+
+
 def main() -> None:
     """Parse the arguments; samples, training, calibration, shipping."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -98,6 +136,8 @@ def main() -> None:
     parser.add_argument("--stride", type=int, default=3)
     parser.add_argument("--epochs", type=int, default=4)
     parser.add_argument("--width", type=int, default=32)
+    parser.add_argument("--dagger", type=int, default=0)
+    parser.add_argument("--dagger-epochs", type=int, default=1)
     parser.add_argument("--ship", action="store_true")
     args = parser.parse_args()
     torch.set_num_threads(1)
@@ -117,28 +157,26 @@ def main() -> None:
         "samples": {"train": len(train), "calibration": len(cal)},
     }
     net = train_occnet(train, cal, work / "run", cfg, record=record)
-    z, y, near = logits_at_unknown(net, cal, cfg.band)
-    t_only = fit_temperature(z, y)
-    temperature, bias = fit_affine(z[near], y[near])  # where the search asks
-    sig = lambda v: 1.0 / (1.0 + np.exp(-v))  # noqa: E731
-    cal_z = z / temperature + bias
-    tables = {
-        "raw, near": calibration(sig(z[near]), y[near]),
-        f"T={t_only:.2f}, near": calibration(sig(z[near] / t_only), y[near]),
-        f"T={temperature:.2f} b={bias:+.2f}, near": calibration(sig(cal_z[near]), y[near]),
-        f"T={temperature:.2f} b={bias:+.2f}, all": calibration(sig(cal_z), y),
-    }
-    reliability_png(work / "reliability.png", tables)
-    cal_record = {
-        "temperature": temperature,
-        "bias": bias,
-        **{k: {m: t[m] for m in ("ece", "brier", "cells")} for k, t in tables.items()},
-    }
-    print(json.dumps(cal_record, indent=1), flush=True)
-    history = json.loads((work / "run" / "history.json").read_text())
-    training = {**record, "config": asdict(cfg), "history": history, "calibration": cal_record}
-    final = work / "occupancy.safetensors"
-    save_occnet(final, net, training, temperature=temperature, bias=bias)
+    final, training = calibrate(net, cal, cfg, work, work / "run", record)
+    if args.dagger:
+        from imipath.model.occupancy import OccNetPrior
+        from imipath.planners.imipath_plus import ImiPathAStarLocalPlus
+
+        learner = ImiPathAStarLocalPlus(prior="occupancy", model=OccNetPrior.load(final))
+        more = [
+            inst
+            for i in range(args.episodes, args.episodes + args.dagger)
+            if (inst := training_instance(i, args.side, seed=0, data_dir=args.data_dir))
+        ]
+        extra = samples(work / "dagger.npz", more, args.stride, learner)
+        both = OccupancySamples(
+            features=np.concatenate([train.features, extra.features]),
+            truth=np.concatenate([train.truth, extra.truth]),
+        )
+        record = {**record, "dagger": {"episodes": args.dagger, "samples": len(extra)}}
+        dcfg = OccTrainConfig(epochs=args.dagger_epochs, width=args.width, lr=5e-4)
+        net = train_occnet(both, cal, work / "run-dagger", dcfg, record=record, init=net)
+        final, training = calibrate(net, cal, dcfg, work, work / "run-dagger", record)
     if args.ship:
         SHIPPED.mkdir(parents=True, exist_ok=True)
         shutil.copyfile(final, SHIPPED / "occupancy.safetensors")

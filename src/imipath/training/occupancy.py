@@ -94,12 +94,16 @@ def train_occnet(
     *,
     record: dict[str, Any],
     log: Any = print,
+    init: OccNet | None = None,
 ) -> OccNet:
-    """Train (resuming from ``run/STATE_FILE``); returns the last epoch's network."""
+    """Train (resuming from ``run/STATE_FILE``; a fresh run starts from ``init``'s weights when
+    given); returns the last epoch's network."""
     torch.set_num_threads(cfg.num_threads)
     torch.manual_seed(cfg.seed)
     run.mkdir(parents=True, exist_ok=True)
     net = OccNet(OccNetConfig(width=cfg.width))
+    if init is not None:
+        net.load_state_dict(init.state_dict())
     opt = torch.optim.AdamW(net.parameters(), lr=cfg.lr, weight_decay=cfg.weight_decay)
     steps = cfg.epochs * ((len(train) + cfg.batch_size - 1) // cfg.batch_size)
     sched = torch.optim.lr_scheduler.CosineAnnealingLR(opt, T_max=max(steps, 1))
