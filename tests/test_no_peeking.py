@@ -39,7 +39,13 @@ ONLINE_PLANNERS = _online_planners()
 """Registry names of the planners under partial observability."""
 
 EXTRA_OPTIONS: dict[str, list[dict[str, object]]] = {
-    "imipath_astar_local_plus": [{}, {"model": "uniform"}, {"local_goal": "paper"}],
+    "imipath_astar_local_plus": [
+        {},
+        {"model": "uniform"},
+        {"local_goal": "paper"},
+        {"prior": "occupancy"},  # the shipped occupancy prior, expected-cost search
+        {"prior": "occupancy", "model": "uniform"},  # the occupancy rule's prior-free twin
+    ],
     "imipath_pfaco_plus": [{"budget": "light"}],
     "astar_local": [{}, {"escape": "none"}, {"escape": "unvisited"}],  # default: "seen"
     "imipath_astar_local": [
