@@ -83,7 +83,9 @@ def main() -> int:
     parser.add_argument("--out", type=Path, help="write the markdown table here")
     parser.add_argument("--no-reference", action="store_true", help="skip the Python reference")
     args = parser.parse_args()
-    run(np.zeros((5, 5), dtype=bool), (0, 0), (4, 4))  # compile outside the timings
+    warm = np.zeros((12, 24), dtype=bool)
+    warm[2:10, 16] = True  # a wall seen late: every compiled function runs once, untimed
+    run(warm, (6, 0), (6, 23))
     lines = [
         "| query | optimum | length | x optimum | steps | expanded | compiled s | reference s "
         "| speed-up | ms/move p50 | p99 | max |",

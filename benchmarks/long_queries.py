@@ -146,8 +146,7 @@ def run_episode(
     max_steps: int | None,
 ) -> Episode:  # fmt: skip
     """One episode of planner ``name`` (a spec, or an anchor name), in this process."""
-    make_planner("astar_local").plan(np.zeros((12, 12), dtype=bool), (0, 0), (11, 11))  # compile
-    make_planner("dstar_lite").plan(np.zeros((12, 12), dtype=bool), (0, 0), (11, 11))
+    _warm_up()
     if name in ANCHORS:
         base = make_planner("astar_replan", max_steps=max_steps)
         local: LocalPlanner = FromScratch(ANCHORS[name])
@@ -179,8 +178,17 @@ def _baseline_mb() -> float:
         return pool.submit(_idle_peak).result()
 
 
+def _warm_up() -> None:
+    """Load every compiled function the timed episodes call (a wall the view reveals late makes
+    the incremental planners repair), so no timing includes numba's cache loading."""
+    grid = np.zeros((12, 24), dtype=bool)
+    grid[2:10, 16] = True
+    for name in OURS:
+        make_planner(name).plan(grid, (6, 0), (6, 23))
+
+
 def _idle_peak() -> float:
-    make_planner("dstar_lite").plan(np.zeros((12, 12), dtype=bool), (0, 0), (11, 11))
+    _warm_up()
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
 
 
