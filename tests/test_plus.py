@@ -1,14 +1,11 @@
-"""ImiPath+: the field prior's features and labels, FieldNet files, training, and the plus
-planners against their prior-free twins and the path checker."""
+"""ImiPath+: the field prior's features and labels, and the plus planners against their
+prior-free twins and the path checker; none needs torch (FieldNet: ``test_fieldnet.py``)."""
 
 from __future__ import annotations
-
-from pathlib import Path
 
 import numpy as np
 import pytest
 
-from imipath.errors import CheckpointError
 from imipath.grid.paths import check_path
 from imipath.prior.field import field_features, optimal_move_masks
 from imipath.search.dijkstra import distance_field, optimal_moves
@@ -46,8 +43,22 @@ def test_features_read_the_seen_map_only() -> None:
     b = field_features(other & known, known, goal)
     assert np.array_equal(a, b)
     assert a.shape == (5, *grid.shape) and a[0].all() and a[4][goal] == 1
-    # unknown cells are free in the optimistic cost-to-go
-    assert a[3][~known].min() > 0 or np.isclose(a[3][~known], 0).sum() < known.size
+
+
+def test_cost_to_go_channel_treats_unknown_cells_as_free() -> None:
+    """Channel 3 by hand on a 2x4 map, goal (0, 0), H + W = 6: the agent has seen the
+    left two columns (a wall at (1, 0)); the unknown right half is free in the optimistic
+    cost-to-go, so (1, 3) is two straight steps and one diagonal away."""
+    known = np.zeros((2, 4), dtype=bool)
+    known[:, :2] = True
+    blocked = np.zeros((2, 4), dtype=bool)
+    blocked[1, 0] = True
+    f = field_features(blocked, known, (0, 0))
+    s2 = np.sqrt(2.0)
+    # (1, 1) cannot cut the corner of the wall at (1, 0): N then W
+    want = np.array([[0.0, 1.0, 2.0, 3.0], [0.0, 2.0, 1.0 + s2, 2.0 + s2]]) / 6.0
+    np.testing.assert_allclose(f[3], want, rtol=1e-6)
+    assert np.array_equal(f[2], ~known) and np.array_equal(f[1], blocked)
 
 
 def test_seen_maps_are_unions_of_windows() -> None:
@@ -66,69 +77,6 @@ def test_packed_masks_round_trip() -> None:
     rng = np.random.default_rng(2)
     masks = rng.random((3, 4, 8)) < 0.4
     assert np.array_equal(unpack_masks(pack_masks(masks)), masks)
-
-
-torch = pytest.importorskip("torch")
-
-
-def test_fieldnet_file_round_trip_and_bad_files(tmp_path: Path) -> None:
-    from imipath.model.fieldnet import FieldNet, FieldNetConfig, load_fieldnet, save_fieldnet
-
-    net = FieldNet(FieldNetConfig(width=8, dilations=(1, 2)))
-    path = tmp_path / "f.safetensors"
-    save_fieldnet(path, net, {"note": "test"})
-    loaded, meta = load_fieldnet(path)
-    x = torch.rand(1, 5, 9, 13)
-    with torch.no_grad():
-        assert torch.allclose(net.eval()(x), loaded(x))
-    assert meta.training == {"note": "test"} and meta.config["width"] == 8
-    bad = tmp_path / "bad.safetensors"
-    bad.write_bytes(b"not a checkpoint")
-    with pytest.raises(CheckpointError):
-        load_fieldnet(bad)
-    with pytest.raises(CheckpointError):
-        load_fieldnet(tmp_path / "missing.safetensors")
-
-
-def _samples(episodes: int, seed: int) -> object:
-    from imipath.data.fields import FieldSamples, episode_samples, training_instance
-    from imipath.planners.registry import make_planner
-
-    planner = make_planner("astar_local")
-    feats: list[np.ndarray] = []
-    masks: list[np.ndarray] = []
-    for i in range(episodes):
-        inst = training_instance(i, 14, seed=seed, data_dir=None)
-        if inst is None:
-            continue
-        f, m = episode_samples(inst, lambda x: planner.plan(x.grid, x.start, x.goal).path)
-        feats += f
-        masks += m
-    return FieldSamples(features=np.stack(feats), masks=np.stack(masks))
-
-
-def test_training_lowers_the_loss_and_resumes(tmp_path: Path) -> None:
-    from imipath.model.fieldnet import FieldNetConfig, load_fieldnet
-    from imipath.training.fieldnet import FieldTrainConfig, evaluate, train_fieldnet
-
-    train, val = _samples(12, 0), _samples(4, 1)
-    small = FieldNetConfig(width=8, dilations=(1, 2, 1))
-    config = FieldTrainConfig(epochs=3, batch_size=8, lr=5e-3, num_threads=1)
-    first = train_fieldnet(
-        train,
-        val,
-        tmp_path,
-        FieldTrainConfig(**{**config.__dict__, "epochs": 1}),
-        small,
-        log=lambda s: None,
-    )
-    history = train_fieldnet(train, val, tmp_path, config, small, log=lambda s: None)
-    assert first == history
-    net, meta = load_fieldnet(history)
-    rows = meta.training["history"]
-    assert [r["epoch"] for r in rows][: len(rows)] == list(range(1, len(rows) + 1))
-    assert rows[-1]["train_loss"] < rows[0]["train_loss"]
-    assert 0.0 <= evaluate(net, val)["agreement"] <= 1.0
 
 
 @pytest.fixture(scope="module")
@@ -181,7 +129,7 @@ def test_uniform_pfaco_plus_is_pfaco(instances: list) -> None:
     for grid, start, goal in instances:
         a = plus.plan(grid, start, goal, rng=np.random.default_rng(0))
         b = pfaco.plan(grid, start, goal, rng=np.random.default_rng(0))
-        assert a.length == pytest.approx(b.length) and a.status == b.status
+        assert a.path == b.path and a.status == b.status
 
 
 def test_shipped_pfaco_plus_walks_legal_paths(instances: list) -> None:
@@ -192,28 +140,6 @@ def test_shipped_pfaco_plus_walks_legal_paths(instances: list) -> None:
         result = plus.plan(grid, start, goal, rng=np.random.default_rng(1))
         assert result.solved
         check_path(grid, result.path, start, goal)
-
-
-def test_shipped_field_prior_export_matches_its_checkpoint() -> None:
-    import hashlib
-    import json
-
-    from imipath.model.field_onnx import FieldOnnxPrior, field_folder
-    from imipath.model.fieldnet import FieldNetPrior
-    from imipath.prior import resolve
-
-    ckpt = field_folder() / "plus.safetensors"
-    exported = resolve("plus", kind="field")
-    assert isinstance(exported, FieldOnnxPrior) and resolve("default", kind="field") is exported
-    rng = np.random.default_rng(3)
-    features = field_features(rng.random((30, 27)) < 0.3, rng.random((30, 27)) < 0.5, (4, 5))
-    want = FieldNetPrior.load(ckpt).field(features)
-    got = exported.field(features)
-    assert got.shape == (30, 27, 8)
-    np.testing.assert_allclose(got, want, atol=2e-6)
-    np.testing.assert_allclose(got.sum(axis=-1), 1.0, rtol=1e-5)
-    record = json.loads(ckpt.with_suffix(".json").read_text())
-    assert record["sha256"] == hashlib.sha256(ckpt.read_bytes()).hexdigest()
 
 
 def test_relative_term_is_zero_at_the_favourite_and_for_a_uniform_prior() -> None:
