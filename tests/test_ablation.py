@@ -172,11 +172,32 @@ def test_tiny_study_writes_every_curve_point(finished: Path) -> None:
     ]
     summary = ablation.read_csv(finished / "data-scale" / "summary.csv")
     assert {r["seeds"] for r in summary} == {"2"}
-    # The WR of a point is the rule applied to the stored outcomes and the reference.
-    reference = ablation.reference_outcomes(finished, TINY)
-    stored = json.loads((run / "outcomes.json").read_text())["stapnet"]["1"]
-    expected = win_ratio([Outcome(bool(s), float(n)) for s, n in stored], reference)
-    assert expected == [p[3] for p in points if p[1] == 0 and p[2] == 2][0]
+
+
+def test_curve_point_counts_by_hand(finished: Path, tmp_path: Path) -> None:
+    """Against the reference's 4 paths (all reached), one run's epoch 2 is rewritten as: an
+    equal path, one a cell shorter, one a cell longer, a failure. By hand: WR 2/4 (the tie
+    is a win), and wins / ties / losses 1 / 1 / 2."""
+    import shutil
+
+    out = tmp_path / "copy"
+    shutil.copytree(finished, out)
+    reference = json.loads((out / "validation.json").read_text())["outcomes"]
+    assert all(solved for solved, _ in reference)
+    (r0, _), (r1, _), (r2, _) = ((n, s) for s, n in reference[:3])
+    setting = ablation.study_settings("data-scale", TINY)[0]
+    path = ablation.run_dir(out, setting, 0) / "outcomes.json"
+    stored = json.loads(path.read_text())
+    stored["stapnet"]["1"] = [[True, r0], [True, r1 - 1.0], [True, r2 + 1.0], [False, 3.0]]
+    path.write_text(json.dumps(stored))
+    ablation.collect(out, "data-scale", TINY)
+    row = next(
+        r
+        for r in ablation.read_csv(out / "data-scale" / "curves.csv")
+        if r["setting"] == setting.label and r["seed"] == "0" and r["epoch"] == "2"
+    )
+    assert float(row["wr"]) == 0.5
+    assert [row[k] for k in ("wins", "ties", "losses", "solved")] == ["1", "1", "2", "3"]
 
 
 def test_demonstrations_are_the_first_training_samples(finished: Path) -> None:
@@ -297,7 +318,13 @@ def test_report_redraws_and_publishes_without_training(finished: Path, tmp_path:
     summary = curves.with_name("data-scale_summary.csv")
     assert summary.read_text() == (finished / "data-scale" / "summary.csv").read_text()
     assert "| 2 | " in page and "Mean WR [95% CI] per epoch" in page
-    assert "| 1e4 demos / 1000000 | 2 | 2 |" in page
+    assert "| 1e4 demos / 1000000 | 2 | 2 |" in page and "W / T / L vs A*_Local" in page
+    instances = curves.with_name("data-scale_instances.csv")
+    rows = ablation.read_csv(instances)
+    assert instances.read_text() == (finished / "data-scale" / "instances.csv").read_text()
+    assert len(rows) == TINY.instances * (2 + 5 * TINY.seeds)  # reference, twin, every run
+    assert {r["planner"] for r in rows if r["seed"] == ""} == {"astar_local", ablation.TWIN}
+    assert "Verdict: **" in page and "sign test p = " in page
     assert "Partial results" not in page
     assert (finished / "ablations.md").read_text().count(
         "![data-scale](data-scale/figure.png)"
@@ -335,41 +362,77 @@ def test_bad_arguments_exit_with_code_2(tmp_path: Path, capsys: pytest.CaptureFi
     assert err[-1].startswith("imipath: error:") and "another protocol" in err[-1]
 
 
-def test_reading_gives_a_verdict_with_the_bands() -> None:
+def test_paired_counts_and_sign_test_by_hand() -> None:
+    """9 wins (6 shorter, 3 where only ``a`` reaches the goal), 5 ties (3 equal paths, 2 both
+    failed), 1 loss: the two-sided sign test on 9 of 10 is 2 * (1 + 10) / 2**10."""
+    a = [Outcome(True, 10.0)] * 6 + [Outcome(True, 30.0)] * 3
+    b = [Outcome(True, 11.0)] * 6 + [Outcome(False, 0.0)] * 3
+    a += [Outcome(True, 1.0 + 2 * SQRT2)] * 3 + [Outcome(False, 0.0)] * 2 + [Outcome(True, 9.0)]
+    b += [Outcome(True, SQRT2 + 1.0 + SQRT2)] * 3 + [Outcome(False, 5.0)] * 2 + [Outcome(True, 8.0)]
+    got = ablation.paired(a, b)
+    assert (got.wins, got.ties, got.losses) == (9, 5, 1)
+    assert got.p == pytest.approx(22 / 1024, rel=1e-12) and got.significant() == 1
+    back = ablation.paired(b, a)
+    assert (back.wins, back.losses, back.significant()) == (1, 9, -1)
+    assert ablation.paired(a[:3], a[:3]).p == 1.0  # only ties: nothing to test
+    assert ablation.paired(a[:2] + a[-1:], b[:2] + b[-1:]).significant() == 0  # 2 vs 1
+    with pytest.raises(ConfigError):
+        ablation.paired(a, b[:3])
+
+
+def _outcomes(wins: int, ties: int, losses: int) -> tuple[list[Outcome], list[Outcome]]:
+    """Outcomes of ``a`` and ``b`` on ``wins + ties + losses`` instances with those counts."""
+    a = [Outcome(True, 5.0)] * wins + [Outcome(True, 6.0)] * ties + [Outcome(True, 7.0)] * losses
+    return a, [Outcome(True, 6.0)] * len(a)
+
+
+def test_reading_decides_by_the_paired_test() -> None:
+    """WR bands cannot decide a verdict any more: two settings with equal WR but 30 wins and
+    no loss on the same instances are apart; 12 wins and 8 losses are not."""
     from imipath.evaluation.ablation_report import reading_lines
 
-    protocol = Protocol()
-
-    def rows(values: dict[str, tuple[float, float, float]]) -> dict[str, dict[str, str]]:
-        return {
-            k: {"epoch": "10", "wr_mean": str(m), "ci_low": str(lo), "ci_high": str(hi)}
-            for k, (m, lo, hi) in values.items()
-        }
-
+    protocol = Protocol(seeds=1)
     labels = [s.label for s in ablation.study_settings("data-scale", protocol)]
-    bands = [
-        (0.2, 0.1, 0.3),
-        (0.3, 0.2, 0.4),
-        (0.5, 0.45, 0.55),
-        (0.6, 0.55, 0.65),
-        (0.61, 0.56, 0.66),
+    base = [Outcome(True, 6.0)] * 40
+    better, _ = _outcomes(30, 10, 0)
+    mixed, _ = _outcomes(12, 20, 8)
+    outs = {labels[0]: base, labels[1]: base, labels[2]: base, labels[3]: better}
+    outs[labels[4]] = [  # 3e5 against 2e5: 12 shorter, 8 longer
+        Outcome(True, b.length + (-1.0 if i < 12 else 1.0 if i >= 32 else 0.0))
+        for i, b in enumerate(better)
     ]
-    text = "\n".join(
-        reading_lines("data-scale", rows(dict(zip(labels, bands, strict=True))), protocol)
-    )
-    assert "**agrees**" in text and "bands overlap" in text and "bands apart" in text
-    bands[4] = (0.9, 0.85, 0.95)  # still growing past 2e5: no saturation
-    text = "\n".join(
-        reading_lines("data-scale", rows(dict(zip(labels, bands, strict=True))), protocol)
-    )
-    assert "**disagrees**" in text
+    grow = {k: {"0": v} for k, v in outs.items()}
+    text = "\n".join(reading_lines("data-scale", grow, protocol))
+    assert "Verdict: **agrees**" in text and "W/T/L 30/10/0" in text and "W/T/L 12/20/8" in text
+    grow[labels[4]] = {"0": [Outcome(True, 1.0)] * 40}  # still growing past 2e5
+    assert "Verdict: **disagrees**" in "\n".join(reading_lines("data-scale", grow, protocol))
+    grow[labels[3]] = {"0": mixed}  # 2e5 against 1e4: 12 wins, 8 losses, not significant
+    grow[labels[4]] = {"0": mixed}
+    assert "Verdict: **not shown**" in "\n".join(reading_lines("data-scale", grow, protocol))
     experts = [s.label for s in ablation.study_settings("expert", protocol)]
-    good = rows(
-        dict(zip(experts, [(0.2, 0.1, 0.3), (0.4, 0.3, 0.5), (0.5, 0.4, 0.6)], strict=True))
-    )
-    assert "**agrees**" in "\n".join(reading_lines("expert", good, protocol))
-    bad = rows(dict(zip(experts, [(0.6, 0.5, 0.7), (0.4, 0.3, 0.5), (0.5, 0.4, 0.6)], strict=True)))
-    assert "**disagrees**" in "\n".join(reading_lines("expert", bad, protocol))
+    good = {experts[0]: base, experts[1]: better, experts[2]: better}
+    ordered = {k: {"0": v} for k, v in good.items()}
+    assert "**agrees**" in "\n".join(reading_lines("expert", ordered, protocol))
+    ordered[experts[0]] = {"0": [Outcome(True, 1.0)] * 40}
+    assert "**disagrees**" in "\n".join(reading_lines("expert", ordered, protocol))
+
+
+def test_reading_pools_seeds_and_tests_the_twin() -> None:
+    """The ImiPath curve against its twin (one untrained rollout, paired with every seed): 2
+    seeds of 16 wins, 72 ties, 12 losses pool to 32/144/24, which is no significant gain."""
+    from imipath.evaluation.ablation.study import TWIN_LABEL
+    from imipath.evaluation.ablation_report import pooled, reading_lines
+
+    protocol = Protocol(seeds=2)
+    settings = ablation.study_settings("architecture", protocol)
+    imipath, twin = _outcomes(16, 72, 12)
+    outs = {s.label: {"0": twin, "1": twin} for s in settings}
+    outs[settings[-1].label] = {"0": imipath, "1": imipath}
+    outs[TWIN_LABEL] = {"": twin}
+    got = pooled(settings[-1].label, TWIN_LABEL, outs)
+    assert (got.wins, got.ties, got.losses) == (32, 144, 24) and got.significant() == 0
+    text = "\n".join(reading_lines("architecture", outs, protocol))
+    assert "above its prior-free twin" in text and "W/T/L 32/144/24" in text
 
 
 def test_cpu_time_is_summed_over_calls_and_shown(finished: Path, tmp_path: Path) -> None:

@@ -59,7 +59,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         "--publish",
         metavar="PAGE.md",
         help="also copy ablations.md to PAGE.md, with its figures and CSV files (curves, summary, "
-        "and the expert table) in PAGE_plots/ beside it",
+        "per-instance outcomes and the expert table) in PAGE_plots/ beside it",
     )
     add_progress_option(p)
 
@@ -106,7 +106,7 @@ def run(args: argparse.Namespace) -> int:
         for study, paths in figures.items():
             for path in paths:
                 shutil.copyfile(path, plots / f"{study}{path.suffix}")
-            for table in ("curves", "summary", "table"):
+            for table in ("curves", "summary", "instances", "table"):
                 if (out / study / f"{table}.csv").is_file():
                     shutil.copyfile(out / study / f"{table}.csv", plots / f"{study}_{table}.csv")
         links = {s: f"{plots.name}/{s}.png" for s in figures}

@@ -2,8 +2,8 @@
 
 Everything here reads the CSV and JSON files of :mod:`imipath.evaluation.ablation`; nothing
 trains or evaluates. A study still running (or stopped) is marked *partial*, with the runs and
-epochs done so far, and the "Reading" lines compare the last epoch's mean WR of the settings with
-the paper's claims, in numbers, whatever they show.
+epochs done so far, and the "Reading" lines test the paper's claims on the last epoch's
+per-instance outcomes (``instances.csv``) with paired sign tests, whatever they show.
 """
 
 from __future__ import annotations
@@ -16,13 +16,20 @@ from imipath.evaluation.ablation import (
     FOV_SUITE,
     IMIPATH,
     STUDIES,
+    TWIN,
+    Outcome,
+    Paired,
     Protocol,
+    paired,
     read_csv,
     read_study_json,
     run_dir,
     state_info,
     study_settings,
+    win_ratio,
 )
+from imipath.evaluation.ablation.protocol import ALPHA
+from imipath.evaluation.ablation.study import REFERENCE_LABEL, TWIN_LABEL
 
 CPU_FILE = "cpu.json"
 """A study's CPU time, ``{"cpu_s": seconds, "calls": n}``, summed over the ``imipath ablate``
@@ -161,78 +168,140 @@ def epoch_table(summary: Sequence[Mapping[str, str]]) -> list[str]:
     return lines
 
 
-def _band(row: Mapping[str, str]) -> tuple[float, float, float]:
-    """``(mean, low, high)`` of a summary row (the band is the mean itself with one seed)."""
-    mean = float(row["wr_mean"])
-    low, high = float(row["ci_low"]), float(row["ci_high"])
-    return (mean, mean, mean) if math.isnan(low) else (mean, low, high)
+Outcomes = dict[str, dict[str, list[Outcome]]]
+"""Setting -> seed (``""`` for an untrained planner) -> its outcome per validation instance."""
 
 
-def _versus(a: str, b: str, last: Mapping[str, Mapping[str, str]]) -> str:
-    """``a`` against ``b`` in words: the difference of the means and whether the bands overlap."""
-    (ma, la, ha), (mb, lb, hb) = _band(last[a]), _band(last[b])
-    overlap = la <= hb and lb <= ha
-    return (
-        f"{a} {ma:.3f} [{la:.3f}, {ha:.3f}] vs {b} {mb:.3f} [{lb:.3f}, {hb:.3f}]: "
-        f"{ma - mb:+.3f}, bands {'overlap' if overlap else 'apart'}"
-    )
+def instance_outcomes(rows: Sequence[Mapping[str, str]]) -> Outcomes:
+    """The outcomes of ``instances.csv`` (:func:`~imipath.evaluation.ablation.study.
+    instance_rows`), in instance order."""
+    out: Outcomes = {}
+    for r in sorted(rows, key=lambda r: int(r["instance"])):
+        seeds = out.setdefault(r["setting"], {})
+        seeds.setdefault(r["seed"], []).append(Outcome(r["solved"] == "1", float(r["length"])))
+    return out
 
 
-def _apart_above(a: str, b: str, last: Mapping[str, Mapping[str, str]]) -> bool:
-    """Whether ``a``'s band lies wholly above ``b``'s."""
-    return _band(last[a])[1] > _band(last[b])[2]
+def pooled(a: str, b: str, outcomes: Outcomes) -> Paired:
+    """``a`` against ``b`` on every (seed, instance) pair, pooled over the seeds both have
+    (an untrained planner, seed ``""``, pairs with every seed of the other)."""
+    sa, sb = outcomes[a], outcomes[b]
+    seeds = sorted(set(sa) & set(sb)) or sorted(set(sa) | set(sb) - {""})
+    xs = [o for seed in seeds for o in sa.get(seed, sa.get("", []))]
+    ys = [o for seed in seeds for o in sb.get(seed, sb.get("", []))]
+    return paired(xs, ys)
 
 
-def reading_lines(
-    study: str, last: Mapping[str, Mapping[str, str]], protocol: Protocol
-) -> list[str]:
-    """The verdict on the paper's claim for ``study`` from the last epoch's mean WR and its 95%
-    band (nothing when settings are missing or stopped at different epochs)."""
+VERDICTS = {1: "agrees", -1: "disagrees", 0: "not shown"}
+"""A claim that ``a`` is above ``b`` against the sign test's answer (+1: ``a`` significantly
+above; -1: significantly below; 0: no significant difference at :data:`ALPHA`)."""
+
+
+def _versus(a: str, b: str, outcomes: Outcomes) -> str:
+    """``a`` against ``b`` in words: wins, ties, losses and the sign test."""
+    return f"{a} vs {b}: {pooled(a, b, outcomes).text()}"
+
+
+def _above(a: str, b: str, outcomes: Outcomes) -> int:
+    """+1, -1 or 0: ``a`` significantly above ``b``, below it, or neither."""
+    return pooled(a, b, outcomes).significant()
+
+
+def _all_of(signs: Sequence[int]) -> int:
+    """One verdict for a claim made of parts: -1 when a part is contradicted, +1 when every
+    part holds, else 0."""
+    return -1 if -1 in signs else (1 if all(v == 1 for v in signs) else 0)
+
+
+def reading_lines(study: str, outcomes: Outcomes, protocol: Protocol) -> list[str]:
+    """The verdict on the paper's claims for ``study``, each decided by a paired sign test
+    (:func:`pooled`, level :data:`ALPHA`) at the last epoch (nothing when a setting is
+    missing)."""
     settings = study_settings(study, protocol)
-    if any(s.label not in last for s in settings):
-        return []
-    if len({last[s.label]["epoch"] for s in settings}) != 1:
-        return []
-    wr = {s.label: float(last[s.label]["wr_mean"]) for s in settings}
-    epoch = last[settings[0].label]["epoch"]
-    order = " > ".join(f"{k} {v:.3f}" for k, v in sorted(wr.items(), key=lambda kv: -kv[1]))
-    lines = [f"- Mean WR at epoch {epoch}, highest first: {order}."]
     labels = [s.label for s in settings]
+    if any(label not in outcomes for label in labels):
+        return []
+    lines = [
+        f"- Each claim below is tested on paired outcomes at the last epoch, pooled over the "
+        f"seeds: a (seed, instance) pair is a win when only the first reaches the goal or its "
+        f"path is shorter, a tie when the paths are equal or both fail; ties are counted and "
+        f"left out of a two-sided exact sign test on wins against losses, alpha = {ALPHA}."
+    ]
     if study == "data-scale":
         small, mid, big = labels[0], labels[3], labels[4]
-        saturates = not _apart_above(big, mid, last) and not _apart_above(mid, big, last)
-        grows = _apart_above(mid, small, last)
-        verdict = "agrees" if saturates and grows else "disagrees"
+        grows = _above(mid, small, outcomes)
+        gain = _above(big, mid, outcomes)
+        saturates = -1 if gain == 1 else 1
         lines += [
             f"- The paper: WR grows with the data and saturates at 2e5-3e5 demonstrations. "
-            f"Verdict: **{verdict}**.",
-            f"  - growth, {_versus(mid, small, last)};",
-            f"  - saturation, {_versus(big, mid, last)}.",
+            f"Verdict: **{VERDICTS[_all_of([grows, saturates])]}**.",
+            f"  - growth ({VERDICTS[grows]}), {_versus(mid, small, outcomes)};",
+            f"  - saturation ({VERDICTS[saturates]}: no significant gain), "
+            f"{_versus(big, mid, outcomes)}.",
         ]
     elif study == "architecture":
-        nets = [s.label for s in settings if s.planner != IMIPATH]
         stapnet = next(s.label for s in settings if s.planner != IMIPATH and s.arch == "stapnet")
         imipath = next(s.label for s in settings if s.planner == IMIPATH)
-        rival = max((n for n in nets if n != stapnet), key=lambda k: wr[k])
-        first = wr[stapnet] >= wr[rival]
+        rivals = [s.label for s in settings if s.planner != IMIPATH and s.label != stapnet]
+        first = _all_of([_above(stapnet, r, outcomes) for r in rivals])
         lines += [
-            f"- The paper: STAPNet above the other networks. Verdict: "
-            f"**{'agrees' if first else 'disagrees'}**"
-            f"{'' if first or not _apart_above(rival, stapnet, last) else ' (bands apart)'}; "
-            f"against the best other network, {_versus(stapnet, rival, last)}.",
+            f"- The paper: STAPNet above the other networks. Verdict: **{VERDICTS[first]}**;",
+            *(f"  - {_versus(stapnet, r, outcomes)};" for r in rivals),
             f"- The paper: the ImiPath curve above STAPNet alone. Verdict: "
-            f"**{'agrees' if wr[imipath] > wr[stapnet] else 'disagrees'}**; "
-            f"{_versus(imipath, stapnet, last)}.",
+            f"**{VERDICTS[_above(imipath, stapnet, outcomes)]}**; "
+            f"{_versus(imipath, stapnet, outcomes)}.",
         ]
+        if TWIN_LABEL in outcomes:
+            lines.append(
+                f"- Ours: the prior pays, the ImiPath curve above its prior-free twin (the same "
+                f"planner with a uniform prior). Verdict: "
+                f"**{VERDICTS[_above(imipath, TWIN_LABEL, outcomes)]}**; "
+                f"{_versus(imipath, TWIN_LABEL, outcomes)}."
+            )
     else:
         weak, pfaco, best = labels
-        ordered = wr[best] >= wr[pfaco] > wr[weak]
+        not_below = -1 if _above(best, pfaco, outcomes) == -1 else 1
+        ordered = _all_of([not_below, _above(pfaco, weak, outcomes)])
         lines += [
             f"- Expected from expert quality: A*_Global >= PFACO > AS. Verdict: "
-            f"**{'agrees' if ordered else 'disagrees'}**;",
-            f"  - {_versus(best, pfaco, last)};",
-            f"  - {_versus(pfaco, weak, last)}.",
+            f"**{VERDICTS[ordered]}**;",
+            f"  - {_versus(best, pfaco, outcomes)} (agrees unless significantly below);",
+            f"  - {_versus(pfaco, weak, outcomes)}.",
         ]
+    return lines
+
+
+def summary_table(
+    last: Mapping[str, Mapping[str, str]], outcomes: Outcomes, study: str
+) -> list[str]:
+    """The last epoch of every setting: mean WR over seeds with its band, and the wins, ties
+    and losses against the reference pooled over the seeds with the sign test; the
+    architecture study adds the prior-free twin's row."""
+    lines = [
+        "| setting | last epoch | seeds | WR mean | 95% CI | SD | W / T / L vs A*_Local | "
+        "sign test p |",
+        "|---|---:|---:|---:|---|---:|---:|---:|",
+    ]
+
+    def versus_reference(label: str) -> str:
+        if label not in outcomes or REFERENCE_LABEL not in outcomes:
+            return "n/a | n/a"
+        v = pooled(label, REFERENCE_LABEL, outcomes)
+        return f"{v.wins} / {v.ties} / {v.losses} | {v.p:.3g}"
+
+    for row in last.values():
+        ci = f"[{_cell(row['ci_low'])}, {_cell(row['ci_high'])}]"
+        lines.append(
+            f"| {row['setting']} | {row['epoch']} | {row['seeds']} | {_cell(row['wr_mean'])} | "
+            f"{ci} | {_cell(row['wr_sd'])} | {versus_reference(row['setting'])} |"
+        )
+    if study == "architecture" and TWIN_LABEL in outcomes:
+        twin = outcomes[TWIN_LABEL][""]
+        wr = win_ratio(twin, outcomes[REFERENCE_LABEL][""])
+        lines.append(
+            f"| {TWIN_LABEL} | - | untrained | {wr:.3f} | n/a | n/a | "
+            f"{versus_reference(TWIN_LABEL)} |"
+        )
     return lines
 
 
@@ -249,20 +318,13 @@ def study_section(out: Path, study: str, protocol: Protocol, figure: str) -> lis
     if figure:
         lines += [f"![{study}]({figure})", ""]
     last = last_epoch_rows(summary)
-    lines += [
-        "| setting | last epoch | seeds | WR mean | 95% CI | SD |",
-        "|---|---:|---:|---:|---|---:|",
-    ]
-    for row in last.values():
-        ci = f"[{_cell(row['ci_low'])}, {_cell(row['ci_high'])}]"
-        lines.append(
-            f"| {row['setting']} | {row['epoch']} | {row['seeds']} | {_cell(row['wr_mean'])} | "
-            f"{ci} | {_cell(row['wr_sd'])} |"
-        )
-    lines += ["", *epoch_table(summary)]
-    reading = reading_lines(study, last, protocol)
+    outcomes = instance_outcomes(read_csv(out / study / "instances.csv"))
+    lines += [*summary_table(last, outcomes, study), "", *epoch_table(summary)]
+    reading = reading_lines(study, outcomes, protocol)
     if reading:
         lines += ["", "Reading:", "", *reading]
+    elif not outcomes:
+        lines += ["", "No per-instance outcomes (`instances.csv`): the verdicts need a rerun."]
     table = read_csv(out / study / "table.csv")
     if table:
         lines += [
@@ -303,9 +365,14 @@ def page_markdown(
         f"- WR on {protocol.instances} fixed validation instances (the first maps of the "
         f"validation seed stream, square sides {protocol.sizes[0]}..{protocol.sizes[1]}, never a "
         "test suite): a win when the policy reaches the goal and the reference fails, or both "
-        "do and the policy's path is no longer (ties win). Reference: `astar_local` under its "
-        "default recovery rule; policy: `stapnet` (closed-loop argmax) with each epoch's "
-        "checkpoint; the ImiPath curve: `imipath_astar_local` with the same checkpoints.",
+        "do and the policy's path is no longer (ties win, as in the paper). Reference: "
+        "`astar_local` under its default recovery rule; policy: `stapnet` (closed-loop argmax) "
+        "with each epoch's checkpoint; the ImiPath curve: `imipath_astar_local` with the same "
+        f"checkpoints, and its prior-free twin `{TWIN}` (no training).",
+        "- Because ties count as wins, a planner that mostly repeats the reference's paths "
+        "scores a high WR: the tables also give the wins (shorter, or the reference fails), "
+        "ties (equal paths, or both fail) and losses against the reference, and every verdict "
+        "is a paired sign test, not a comparison of WR bands.",
         f"- {protocol.seeds} seeds per setting; the band is the 95% t interval of the mean WR "
         "over seeds (none with one seed).",
         f"- Training: the `imipath train` loop, `{protocol.model_config}` network config, "
@@ -329,9 +396,12 @@ __all__ = [
     "CPU_FILE",
     "STUDY_TITLES",
     "epoch_table",
+    "instance_outcomes",
     "page_markdown",
+    "pooled",
     "progress_lines",
     "reading_lines",
     "record_cpu",
     "study_section",
+    "summary_table",
 ]

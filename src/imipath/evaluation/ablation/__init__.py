@@ -7,7 +7,11 @@ when the policy's closed-loop rollout reaches the goal and the reference fails, 
 and the policy's path is no longer than the reference's (ties are wins, as in the authors'
 ``train_multi.py``); :func:`is_win`. The reference is ``astar_local`` under its default recovery
 rule. The policy is ``stapnet`` (argmax of phi, closed loop) with the checkpoint of each epoch;
-the end-to-end "ImiPath" curve is ``imipath_astar_local`` with the same checkpoints.
+the end-to-end "ImiPath" curve is ``imipath_astar_local`` with the same checkpoints, and its
+prior-free twin :data:`TWIN` (the same planner with a uniform prior, untrained) is rolled out
+once. Ties are wins in the WR, so beside it every point counts wins, ties and losses against the
+reference (:func:`paired`), and the page's verdicts are paired sign tests on per-instance
+outcomes pooled over seeds (:mod:`imipath.evaluation.ablation_report`).
 
 Studies (:func:`study_settings`), each setting trained with ``seeds`` seeds:
 
@@ -28,14 +32,17 @@ ImiPath curve, and the expert study's A*_Global row).
 Output folder (``out``)::
 
     protocol.json          what every study of the folder shares (refused when it changes)
-    validation.json        the reference's outcomes on the instances (rebuilt from the protocol)
+    validation.json        the reference's and the twin's outcomes on the instances (rebuilt
+                           from the protocol)
     data/EXPERT-DEMOS/     one dataset per expert and demonstration count (imipath generate
                            format; nested, see dataset_config), reused by every study
     runs/EXPERT-ARCH-DEMOS/seed-S/
                            the trainer's run folder, plus epochs/epoch-EEE.safetensors (each
                            epoch's weights), outcomes.json (per planner and epoch, per
                            instance: solved and path length) and fov.json (expert study)
-    STUDY/curves.csv       every curve point: setting, seed, epoch, WR, wins, ...
+    STUDY/curves.csv       every curve point: setting, seed, epoch, WR, wins, ties, losses, ...
+    STUDY/instances.csv    per instance: every run's last-epoch outcome (solved, length), the
+                           reference's and the twin's (what the verdicts are tested on)
     STUDY/summary.csv      per setting and epoch: mean WR over seeds, SD, 95% t interval
     STUDY/table.csv        expert study: the FoV-suite table
     STUDY/figure.png|pdf   and ablations.md: drawn by ``imipath ablate``
@@ -53,6 +60,7 @@ evaluate one run; the expert table's rows) and :mod:`~.study` (run a study, coll
 from imipath.evaluation.ablation.protocol import (
     IMIPATH,
     STUDIES,
+    TWIN,
     Protocol,
     data_dir,
     quick_protocol,
@@ -74,18 +82,34 @@ from imipath.evaluation.ablation.study import (
     run_study,
     summarize_points,
 )
-from imipath.evaluation.ablation.validation import reference_outcomes, validation_queries
-from imipath.evaluation.ablation.win_ratio import Outcome, is_win, t_interval, win_ratio
+from imipath.evaluation.ablation.validation import (
+    reference_outcomes,
+    twin_outcomes,
+    validation_queries,
+)
+from imipath.evaluation.ablation.win_ratio import (
+    Outcome,
+    Paired,
+    compare,
+    is_win,
+    paired,
+    t_interval,
+    win_ratio,
+)
 
 __all__ = [
     "FOV_SUITE",
     "IMIPATH",
     "Outcome",
+    "Paired",
     "Protocol",
     "STUDIES",
+    "TWIN",
     "collect",
+    "compare",
     "data_dir",
     "is_win",
+    "paired",
     "prepare_data",
     "quick_protocol",
     "read_csv",
@@ -100,6 +124,7 @@ __all__ = [
     "summarize_points",
     "t_interval",
     "train_config",
+    "twin_outcomes",
     "validation_queries",
     "win_ratio",
 ]

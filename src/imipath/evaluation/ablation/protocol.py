@@ -75,6 +75,13 @@ TIE_TOL = 1e-9
 CONFIDENCE = 0.95
 """Level of the t interval of the mean WR over seeds."""
 
+ALPHA = 0.05
+"""Level of the paired sign tests behind the verdicts (:func:`~.win_ratio.paired`)."""
+
+TWIN = f"{IMIPATH}@model=uniform"
+"""The ImiPath curve's prior-free twin: the same planner with a uniform prior (no training;
+its outcomes are kept in ``validation.json`` with the reference's)."""
+
 
 @dataclass(frozen=True, kw_only=True)
 class Protocol:

@@ -23,6 +23,7 @@ from imipath.evaluation.ablation.protocol import (
     POLICY,
     REFERENCE,
     STUDIES,
+    TWIN,
     Protocol,
     Setting,
     data_dir,
@@ -40,8 +41,8 @@ from imipath.evaluation.ablation.runs import (
     run_task,
     state_info,
 )
-from imipath.evaluation.ablation.validation import _outcomes_of, reference_outcomes
-from imipath.evaluation.ablation.win_ratio import Outcome, is_win, t_interval, win_ratio
+from imipath.evaluation.ablation.validation import _outcomes_of, reference_outcomes, twin_outcomes
+from imipath.evaluation.ablation.win_ratio import Outcome, is_win, paired, t_interval, win_ratio
 from imipath.files import atomic_write, write_json
 from imipath.parallel import Executor, run_unordered, session
 
@@ -54,7 +55,8 @@ class StudyResult:
         study: the study name.
         folder: ``out / study``.
         points: every curve point (rows of ``curves.csv``).
-        summary: per setting and epoch (rows of ``summary.csv``).
+        summary: per setting and epoch (rows of ``summary.csv``); ``instances.csv`` beside
+            them holds every run's last-epoch outcome per instance (:func:`instance_rows`).
         table: the expert table's rows (expert study; else empty).
         wall_s: wall time of this call.
     """
@@ -158,14 +160,16 @@ def study_tasks(
 def curve_points(
     out: Path, study: str, protocol: Protocol, reference: Sequence[Outcome]
 ) -> list[dict[str, Any]]:
-    """Every evaluated (setting, seed, epoch) of ``study`` found in ``out``: WR and counts."""
+    """Every evaluated (setting, seed, epoch) of ``study`` found in ``out``: the WR (ties
+    count as wins, :func:`win_ratio`), and the wins, ties and losses against the reference
+    (:func:`paired`: a tie is an equal path or two failures, not a win)."""
     points = []
     for s in study_settings(study, protocol):
         for seed in range(protocol.seeds):
             per_epoch = _read_outcomes(run_dir(out, s, seed)).get(s.planner, {})
             for key in sorted(per_epoch, key=int):
                 outcomes = _outcomes_of(per_epoch[key])
-                wins = sum(is_win(p, r) for p, r in zip(outcomes, reference, strict=True))
+                versus = paired(outcomes, reference)
                 points.append(
                     {
                         "study": study,
@@ -176,13 +180,55 @@ def curve_points(
                         "planner": s.planner,
                         "seed": seed,
                         "epoch": int(key) + 1,
-                        "wr": wins / len(outcomes),
-                        "wins": wins,
+                        "wr": win_ratio(outcomes, reference),
+                        "wins": versus.wins,
+                        "ties": versus.ties,
+                        "losses": versus.losses,
                         "solved": sum(o.solved for o in outcomes),
                         "instances": len(outcomes),
                     }
                 )
     return points
+
+
+REFERENCE_LABEL = "A*_Local (reference)"
+"""The reference's setting label in ``instances.csv``."""
+
+TWIN_LABEL = "ImiPath, uniform prior (twin)"
+"""The prior-free twin's setting label in ``instances.csv`` and the tables."""
+
+
+def instance_rows(
+    out: Path, study: str, protocol: Protocol, baselines: Mapping[str, Sequence[Outcome]]
+) -> list[dict[str, Any]]:
+    """Per instance, the outcome of every run of ``study`` at its last evaluated epoch, and
+    of the untrained ``baselines`` (label -> outcomes; no seed, no epoch): the rows of
+    ``instances.csv``, from which the paired verdicts are computed."""
+    rows: list[dict[str, Any]] = []
+
+    def add(label: str, planner: str, seed: int | str, epoch: int | str, outs: Any) -> None:
+        rows.extend(
+            {
+                "setting": label,
+                "planner": planner,
+                "seed": seed,
+                "epoch": epoch,
+                "instance": i,
+                "solved": int(o.solved),
+                "length": o.length,
+            }
+            for i, o in enumerate(outs)
+        )
+
+    for label, outcomes in baselines.items():
+        add(label, {REFERENCE_LABEL: REFERENCE, TWIN_LABEL: TWIN}[label], "", "", outcomes)
+    for s in study_settings(study, protocol):
+        for seed in range(protocol.seeds):
+            per_epoch = _read_outcomes(run_dir(out, s, seed)).get(s.planner, {})
+            if per_epoch:
+                last = max(per_epoch, key=int)
+                add(s.label, s.planner, seed, int(last) + 1, _outcomes_of(per_epoch[last]))
+    return rows
 
 
 def summarize_points(points: Sequence[Mapping[str, Any]]) -> list[dict[str, Any]]:
@@ -265,7 +311,8 @@ def read_csv(path: Path) -> list[dict[str, str]]:
 
 
 def collect(out: Path, study: str, protocol: Protocol) -> StudyResult:
-    """Write ``STUDY/curves.csv``, ``summary.csv`` (and ``table.csv``) from what ``out`` holds."""
+    """Write ``STUDY/curves.csv``, ``summary.csv``, ``instances.csv`` (and ``table.csv``) from
+    what ``out`` holds."""
     reference = reference_outcomes(out, protocol)
     points = curve_points(out, study, protocol, reference)
     summary = summarize_points(points)
@@ -273,6 +320,8 @@ def collect(out: Path, study: str, protocol: Protocol) -> StudyResult:
     folder.mkdir(parents=True, exist_ok=True)
     write_csv(folder / "curves.csv", points)
     write_csv(folder / "summary.csv", summary)
+    baselines = {REFERENCE_LABEL: reference, TWIN_LABEL: twin_outcomes(out, protocol)}
+    write_csv(folder / "instances.csv", instance_rows(out, study, protocol, baselines))
     table = expert_table(out, protocol) if study == "expert" else []
     write_csv(folder / "table.csv", table)
     return StudyResult(study=study, folder=folder, points=points, summary=summary, table=table)
@@ -355,8 +404,11 @@ __all__ = [
     "Protocol",
     "RunTask",
     "Setting",
+    "REFERENCE_LABEL",
     "StudyResult",
+    "TWIN_LABEL",
     "collect",
+    "instance_rows",
     "is_win",
     "read_csv",
     "read_protocol",

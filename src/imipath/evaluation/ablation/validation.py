@@ -1,4 +1,5 @@
-"""The validation instances and the reference's outcomes on them (kept in ``validation.json``)."""
+"""The validation instances, and the outcomes on them of the reference and of the ImiPath
+curve's prior-free twin (kept in ``validation.json``)."""
 
 from __future__ import annotations
 
@@ -10,7 +11,7 @@ import numpy as np
 
 from imipath.data.generate import GenerateConfig, draw_instance
 from imipath.errors import QueryError
-from imipath.evaluation.ablation.protocol import REFERENCE, Protocol, read_study_json
+from imipath.evaluation.ablation.protocol import REFERENCE, TWIN, Protocol, read_study_json
 from imipath.evaluation.ablation.win_ratio import Outcome
 from imipath.files import write_json
 from imipath.grid.core import Cell
@@ -55,21 +56,45 @@ def _outcomes_of(rows: Iterable[Sequence[Any]]) -> list[Outcome]:
     return [Outcome(bool(s), float(n)) for s, n in rows]
 
 
+BASELINES: dict[str, str] = {"reference": REFERENCE, "twin": TWIN}
+"""The untrained planners of ``validation.json``: role -> planner (their outcomes are kept
+under ``outcomes`` and ``twin_outcomes``)."""
+
+_OUTCOME_KEYS = {"reference": "outcomes", "twin": "twin_outcomes"}
+
+
+def _baselines(out: Path, protocol: Protocol) -> dict[str, Any]:
+    """``validation.json``, with the outcomes of every :data:`BASELINES` planner (those
+    missing, or from another protocol, are rolled out and written)."""
+    path = out / "validation.json"
+    data: dict[str, Any] = {}
+    if path.is_file():
+        data = read_study_json(path)
+        if data.get("protocol") != protocol.to_dict():
+            data = {}
+    missing = [
+        role
+        for role, planner in BASELINES.items()
+        if data.get(role) != planner or _OUTCOME_KEYS[role] not in data
+    ]
+    if missing:
+        queries = validation_queries(protocol)
+        data["protocol"] = protocol.to_dict()
+        for role in missing:
+            data[role] = BASELINES[role]
+            outcomes = rollouts(make_planner(BASELINES[role]), queries)
+            data[_OUTCOME_KEYS[role]] = _outcomes_json(outcomes)
+        write_json(path, data)
+    return data
+
+
 def reference_outcomes(out: Path, protocol: Protocol) -> list[Outcome]:
     """The reference's outcomes on the validation instances (computed once, kept in
     ``validation.json``)."""
-    path = out / "validation.json"
-    if path.is_file():
-        data = read_study_json(path)
-        if data.get("protocol") == protocol.to_dict() and data.get("reference") == REFERENCE:
-            return _outcomes_of(data["outcomes"])
-    outcomes = rollouts(make_planner(REFERENCE), validation_queries(protocol))
-    write_json(
-        path,
-        {
-            "protocol": protocol.to_dict(),
-            "reference": REFERENCE,
-            "outcomes": _outcomes_json(outcomes),
-        },
-    )
-    return outcomes
+    return _outcomes_of(_baselines(out, protocol)["outcomes"])
+
+
+def twin_outcomes(out: Path, protocol: Protocol) -> list[Outcome]:
+    """The prior-free twin's (:data:`TWIN`) outcomes on the validation instances (computed
+    once, kept in ``validation.json``; a file written before the twin was kept gains them)."""
+    return _outcomes_of(_baselines(out, protocol)["twin_outcomes"])
