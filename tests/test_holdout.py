@@ -67,6 +67,44 @@ def test_window_index_agrees_with_brute_force(side: int) -> None:
     assert index.find(np.zeros((side + 1, side + 1), dtype=bool)) is None
 
 
+def test_rotated_and_reflected_windows_are_found_with_dihedral() -> None:
+    """Every one of the 8 transforms of a window of a map is found with ``dihedral=True``; a
+    transformed window that equals no window as it stands is found only then."""
+    from imipath.data.augment import transform_array
+
+    rng = np.random.default_rng(7)
+    maps = [rng.random((12, 15)) < 0.3 for _ in range(6)]
+    index = WindowIndex(maps, 5)
+    window = maps[4][3:8, 6:11]
+    plain_misses = 0
+    for g in range(8):
+        turned = transform_array(window, g)
+        where = index.find(turned, dihedral=True)
+        assert where is not None
+        k, r, c = where
+        found = maps[k][r : r + 5, c : c + 5]
+        assert any(np.array_equal(transform_array(found, h), turned) for h in range(8))
+        plain_misses += index.find(turned) is None
+    assert plain_misses >= 6  # a random 5x5 window rarely equals its own transforms
+
+
+def test_content_index_holds_maps_and_windows_up_to_d4() -> None:
+    from imipath.data.augment import transform_array
+    from imipath.data.holdout import ContentIndex, dihedral_key
+
+    rng = np.random.default_rng(8)
+    maps = [rng.random((10, 10)) < 0.3 for _ in range(4)] + [rng.random((70, 9)) < 0.3]
+    index = ContentIndex(maps)
+    assert index.holds(transform_array(maps[1], 5))  # a reflected map
+    assert index.holds(transform_array(maps[2][2:8, 1:7], 3))  # a rotated window
+    assert index.holds(maps[4].T)  # a non-square map, turned: equal maps are still compared
+    assert index.holds(rng.random((6, 6)) < 0.3) is False
+    assert index.holds(rng.random((6, 8)) < 0.3) is None  # windows are square only
+    key = dihedral_key(maps[0])
+    assert all(dihedral_key(transform_array(maps[0], g)) == key for g in range(8))
+    assert dihedral_key(maps[1]) != key
+
+
 def test_window_hashes_of_equal_windows_are_equal() -> None:
     rng = np.random.default_rng(1)
     a = rng.random((1, 20, 20)) < 0.4

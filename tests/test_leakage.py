@@ -11,6 +11,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from numpy.lib.stride_tricks import sliding_window_view
 
 from imipath.data.holdout import content_split, keys_of, map_key
 from imipath.data.sources import (
@@ -55,6 +56,39 @@ def test_no_suite_map_equals_a_training_map(name: str, shared_data: Path) -> Non
     assert [r.family for r in rows if r.equal_map] == []
 
 
+def _scanned_windows(maps: list[np.ndarray], grids: list[np.ndarray], side: int) -> list[int]:
+    """The positions of ``grids`` that equal a ``side x side`` window of ``maps``, by direct
+    comparison of every window's cells (no hashing: independent of the index)."""
+    packed = np.packbits(np.stack(grids).reshape(len(grids), -1), axis=1)
+    targets = np.ascontiguousarray(packed).view(f"V{packed.shape[1]}").ravel()
+    found = np.zeros(len(grids), dtype=bool)
+    by_shape: dict[tuple[int, ...], list[np.ndarray]] = {}
+    for m in maps:
+        if min(m.shape) >= side:
+            by_shape.setdefault(m.shape, []).append(m)
+    for group in by_shape.values():
+        for lo in range(0, len(group), 64):
+            stack = np.stack(group[lo : lo + 64])
+            cells = sliding_window_view(stack, (side, side), axis=(1, 2)).reshape(-1, side * side)
+            rows = np.ascontiguousarray(np.packbits(cells, axis=1))
+            found |= np.isin(targets, rows.view(f"V{rows.shape[1]}").ravel())
+    return np.flatnonzero(found).tolist()
+
+
+@pytest.mark.parametrize("name", ["paper_fov", "paper_medium"])
+def test_seen_windows_agree_with_a_scan_of_every_window(name: str, shared_data: Path) -> None:
+    """The windows a suite lists as seen are those a direct scan of every window of every
+    training map finds (at 11, where 86 are kept, and at 20, where none may be; a scan takes
+    seconds per suite, so the other sides trust the index, checked against brute force in
+    ``test_holdout.py``)."""
+    suite = load_suite(name, data_dir=shared_data)
+    maps = [m.grid for m in training_maps(str(shared_data))]
+    grids = [inst.grid for inst in suite.instances]
+    scanned = _scanned_windows(maps, grids, suite_spec(name).size)
+    assert [suite.instances[i].index for i in scanned] == suite.params["seen"]
+    assert (scanned == []) == (suite_spec(name).size >= HOLDOUT_MIN_SIDE)
+
+
 @pytest.mark.parametrize("name", PAPER_SUITES)
 def test_paper_suites_hold_no_training_window_from_side_20(name: str, shared_data: Path) -> None:
     suite = load_suite(name, data_dir=shared_data)
@@ -84,13 +118,18 @@ def test_a_leaked_grid_is_caught(shared_data: Path) -> None:
         assert window in index
 
 
-def test_scene_suites_share_no_map_shape_with_the_dynamic_training_scenes() -> None:
-    """The shipped ``dynamic`` model trained on square scenes of one side; a scene suite's map of
-    another shape cannot equal one of them."""
-    from imipath.files import read_json
-    from imipath.model.shipped import pretrained_folder
+def test_scene_suites_lie_outside_the_dynamic_training_scenes(shared_data: Path) -> None:
+    """No scene suite's map lies inside (equal to, or a window of, rotated or reflected) the
+    shipped ``dynamic`` model's first training scenes, rebuilt from its record (a space-time
+    search per scene: a sample; ``benchmarks/model_leakage.py`` counts more). The same index
+    finds a rotated window of one of those scenes."""
+    from imipath.data.augment import transform_array
+    from imipath.data.holdout import ContentIndex
+    from imipath.evaluation.provenance import model_maps
 
-    trained = read_json(pretrained_folder() / "dynamic.json")["data"]["size"]
+    scenes = model_maps("dynamic", "train", shared_data, limit=8)
+    index = ContentIndex(scenes)
     for name in (n for n in list_suites() if suite_spec(n).kind == "dynamic"):
-        shapes = {inst.grid.shape for inst in load_suite(name).instances}
-        assert (trained, trained) not in shapes, name
+        for inst in load_suite(name).instances:
+            assert index.holds(inst.grid) is False, name
+    assert index.holds(transform_array(scenes[5][4:15, 9:20], 1))

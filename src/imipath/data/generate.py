@@ -33,7 +33,7 @@ import logging
 import math
 import multiprocessing
 import os
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
@@ -368,6 +368,43 @@ def _demonstration(
     return inst, path
 
 
+def shard_demonstrations(
+    config: GenerateConfig, split: str, shard: int
+) -> Iterator[tuple[int, tuple[Instance, list[Cell]] | None, int]]:
+    """The maps of one shard in order: ``(j, (instance, expert path) or None, limit)``, where
+    ``limit`` is the samples the shard still needs (a demonstration keeps at most that many)
+    and None marks a map that gives no demonstration (skipped). Ends when the shard is full.
+
+    Raises:
+        DatasetError: :data:`MAX_FAILED_MAPS` maps in a row without a demonstration.
+    """
+    target = config.shard_targets(split)[shard]
+    expert = make_expert(config.expert, corner_cutting=config.corner_cutting)
+    total, j, failed = 0, 0, 0
+    while total < target:
+        if failed >= MAX_FAILED_MAPS:
+            raise DatasetError(
+                f"{failed} maps in a row gave no demonstration in {split} shard {shard}; "
+                "check the expert, the families and min_distance"
+            )
+        demo = _demonstration(config, expert, split, shard, j)
+        failed = failed + 1 if demo is None else 0
+        yield j, demo, target - total
+        if demo is not None:
+            total += min(len(demo[1]) - 1, target - total)
+        j += 1
+
+
+def split_instances(config: GenerateConfig, split: str) -> Iterator[Instance]:
+    """Every map (with its query) a dataset of ``config`` holds in ``split``, in storage
+    order, without building its samples (the expert still runs: it decides how many maps a
+    shard takes)."""
+    for shard in range(len(config.shard_targets(split))):
+        for _, demo, _ in shard_demonstrations(config, split, shard):
+            if demo is not None:
+                yield demo[0]
+
+
 def build_shard(
     config: GenerateConfig,
     split: str,
@@ -390,34 +427,22 @@ def build_shard(
     Raises:
         DatasetError: :data:`MAX_FAILED_MAPS` maps in a row without a demonstration.
     """
-    target = config.shard_targets(split)[shard]
     q = SPLITS.index(split)
-    expert = make_expert(config.expert, corner_cutting=config.corner_cutting)
     encoder = config.encoder()
     columns: dict[str, list[np.ndarray]] = {name: [] for name in _SAMPLE_FIELDS}
     rows: list[list[int]] = []
     stats = _ShardStats()
-    total, j, failed = 0, 0, 0
-    while total < target:
-        if failed >= MAX_FAILED_MAPS:
-            raise DatasetError(
-                f"{failed} maps in a row gave no demonstration in {split} shard {shard}; "
-                "check the expert, the families and min_distance"
-            )
-        demo = _demonstration(config, expert, split, shard, j)
+    for j, demo, limit in shard_demonstrations(config, split, shard):
         if demo is None:
             stats.skipped_maps += 1
-            failed += 1
-            j += 1
             continue
         inst, path = demo
-        failed = 0
         samples = demonstration_samples(
             inst.grid,
             path,
             encoder=encoder,
             corner_cutting=config.corner_cutting,
-            limit=target - total,
+            limit=limit,
         )
         n = len(samples)
         ident = map_id(q, shard, j)
@@ -432,8 +457,6 @@ def build_shard(
             [ident, config.families.index(inst.family), *inst.shape, *inst.start, *inst.goal, n]
         )
         stats.add(inst.family, n, int(((samples.masks >> samples.moves) & 1).sum()))
-        total += n
-        j += 1
         if progress is not None:
             progress(n)
     if not rows:  # a split with no samples never builds a shard; kept for completeness
@@ -703,4 +726,6 @@ __all__ = [
     "instance_of_map",
     "map_id",
     "map_seed",
+    "shard_demonstrations",
+    "split_instances",
 ]

@@ -12,7 +12,10 @@ This module is what the splits are built and checked with (``docs/data.md``):
   (:func:`generate_in_split`).
 - :data:`HELDOUT_FAMILIES`: the families no training split ever holds.
 - :class:`WindowIndex`: every ``side x side`` window of a set of maps, hashed, with an exact
-  comparison behind every hit; ``index.find(grid)`` says where a grid occurs, if it does.
+  comparison behind every hit; ``index.find(grid)`` says where a grid occurs, if it does, and
+  ``index.find(grid, dihedral=True)`` also finds it rotated or reflected (the 8 elements of D4,
+  :mod:`imipath.data.augment`: a model trained with augmentation has seen all 8).
+- :func:`dihedral_key`: the content of a map up to rotation and reflection.
 """
 
 from __future__ import annotations
@@ -23,6 +26,7 @@ from collections.abc import Iterable, Sequence
 import numpy as np
 from numpy.lib.stride_tricks import sliding_window_view
 
+from imipath.data.augment import D4_SIZE, transform_array
 from imipath.errors import ConfigError, QueryError
 from imipath.grid.sampling import Instance, generate_instance
 
@@ -56,6 +60,12 @@ def map_key(grid: np.ndarray) -> bytes:
         raise ConfigError(f"a map key needs a 2-D map, got shape {cells.shape}")
     h, w = cells.shape
     return h.to_bytes(4, "little") + w.to_bytes(4, "little") + np.packbits(cells).tobytes()
+
+
+def dihedral_key(grid: np.ndarray) -> bytes:
+    """The smallest :func:`map_key` of the 8 rotations and reflections of ``grid``: two maps
+    share it if and only if one is a rotation or reflection of the other."""
+    return min(map_key(transform_array(np.asarray(grid, dtype=bool), g)) for g in range(D4_SIZE))
 
 
 def content_bucket(key: bytes) -> int:
@@ -201,12 +211,21 @@ class WindowIndex:
             self._hashes = np.empty(0, dtype=np.uint64)
             self._where = np.empty((0, 3), dtype=np.int32)
 
-    def find(self, grid: np.ndarray) -> tuple[int, int, int] | None:
+    def find(self, grid: np.ndarray, *, dihedral: bool = False) -> tuple[int, int, int] | None:
         """Where ``grid`` (``side x side``) occurs: ``(map index, row, col)`` of its top-left
-        cell, or None when no indexed window equals it."""
+        cell, or None when no indexed window equals it. With ``dihedral``, a window equal to
+        any rotation or reflection of ``grid`` counts (a window of a transformed map is the
+        transformed window of the map)."""
         cells = np.asarray(grid, dtype=bool)
         if cells.shape != (self.side, self.side):
             return None
+        for g in range(D4_SIZE if dihedral else 1):
+            where = self._find(transform_array(cells, g))
+            if where is not None:
+                return where
+        return None
+
+    def _find(self, cells: np.ndarray) -> tuple[int, int, int] | None:
         h = window_hashes(cells[None], self.side).ravel()[0]
         lo = int(np.searchsorted(self._hashes, h, side="left"))
         hi = int(np.searchsorted(self._hashes, h, side="right"))
@@ -220,6 +239,38 @@ class WindowIndex:
         return isinstance(grid, np.ndarray) and self.find(grid) is not None
 
 
+class ContentIndex:
+    """A set of maps, for the question "is this grid inside them?": equal to one of them or
+    to a window of one, rotated, reflected or not (:func:`dihedral_key`,
+    ``WindowIndex.find(..., dihedral=True)``). Window indexes are built per side on first use.
+
+    Args:
+        maps: the maps, bool ``(H, W)`` each.
+    """
+
+    def __init__(self, maps: Sequence[np.ndarray]) -> None:
+        self._maps = [np.asarray(m, dtype=bool) for m in maps]
+        self._keys = frozenset(dihedral_key(m) for m in self._maps)
+        self._windows: dict[int, WindowIndex] = {}
+
+    def __len__(self) -> int:
+        return len(self._maps)
+
+    def holds(self, grid: np.ndarray) -> bool | None:
+        """True when ``grid`` or one of its 8 transforms equals an indexed map or a window of
+        one; False when not; None when only whole maps could be compared (a grid that is not
+        square, or of side above :data:`MAX_WINDOW_SIDE`, equal to no map)."""
+        cells = np.asarray(grid, dtype=bool)
+        if dihedral_key(cells) in self._keys:
+            return True
+        side = cells.shape[0]
+        if cells.shape != (side, side) or side > MAX_WINDOW_SIDE:
+            return None
+        if side not in self._windows:
+            self._windows[side] = WindowIndex(self._maps, side)
+        return self._windows[side].find(cells, dihedral=True) is not None
+
+
 def keys_of(maps: Iterable[np.ndarray]) -> frozenset[bytes]:
     """The :func:`map_key` of every map."""
     return frozenset(map_key(m) for m in maps)
@@ -227,6 +278,7 @@ def keys_of(maps: Iterable[np.ndarray]) -> frozenset[bytes]:
 
 __all__ = [
     "CONTENT_BUCKETS",
+    "ContentIndex",
     "HELDOUT_FAMILIES",
     "MAX_SPLIT_DRAWS",
     "MAX_WINDOW_SIDE",
@@ -234,6 +286,7 @@ __all__ = [
     "check_trainable",
     "content_bucket",
     "content_split",
+    "dihedral_key",
     "generate_in_split",
     "keys_of",
     "map_key",

@@ -94,19 +94,26 @@ def draw_sample(
     return grid, inst.start, inst.goal, source
 
 
+def sample_of(
+    config: TransPathDataConfig, split: str, i: int
+) -> tuple[np.ndarray, tuple[int, int], tuple[int, int], str]:
+    """Sample ``i`` of ``split`` (:func:`draw_sample` from its own seed, drawn again while
+    the map admits no query)."""
+    seq = np.random.SeedSequence([DATA_SEED_TAG, config.seed, SPLIT_INDEX[split], i])
+    rng = np.random.default_rng(seq)
+    while True:
+        try:
+            return draw_sample(rng, split, config.data_dir)
+        except QueryError:
+            continue
+
+
 def _shard(config: TransPathDataConfig, split: str, index: int, count: int) -> dict[str, Any]:
     from imipath.prior.guidance import cf_target, ppm_target
 
     grids, starts, goals, cfs, ppms, sources = [], [], [], [], [], []
     for i in range(index * SHARD_SIZE, index * SHARD_SIZE + count):
-        seq = np.random.SeedSequence([DATA_SEED_TAG, config.seed, SPLIT_INDEX[split], i])
-        rng = np.random.default_rng(seq)
-        while True:
-            try:
-                grid, start, goal, source = draw_sample(rng, split, config.data_dir)
-                break
-            except QueryError:
-                continue
+        grid, start, goal, source = sample_of(config, split, i)
         grids.append(np.packbits(grid.ravel()))
         starts.append(start)
         goals.append(goal)
@@ -195,6 +202,7 @@ __all__ = [
     "SHARD_SIZE",
     "TransPathDataConfig",
     "draw_sample",
+    "sample_of",
     "generate",
     "load_split",
 ]
