@@ -287,12 +287,16 @@ def _plot(points: dict[str, list[tuple[int, float]]], out: Path, moves: int) -> 
     import matplotlib.pyplot as plt
 
     fig, ax = plt.subplots(figsize=(6.4, 4.2))
+    names = list(dict.fromkeys(label.removesuffix("@first") for label in points))
+    colour = {name: f"C{i}" for i, name in enumerate(names)}  # one colour per planner
     for label, pts in points.items():
         first = label.endswith("@first") or label in ANCHORS
         xs, ys = zip(*pts, strict=True)
         name = label.removesuffix("@first")
         text = f"{name} (first {moves} moves)" if first else f"{name} (whole episode)"
-        ax.plot(xs, ys, marker="o", linestyle="--" if first else "-", label=text)
+        ax.plot(
+            xs, ys, marker="o", color=colour[name], linestyle="--" if first else "-", label=text
+        )
     ax.set_xscale("log", base=2)
     ax.set_yscale("log")
     ax.set_xlabel("map side (cells)")
