@@ -89,15 +89,18 @@ def check_no_peeking(planner: Planner, seed: int) -> None:
     assert second.length == first.length
 
 
-CASES = [(name, options) for name in ONLINE_PLANNERS for options in EXTRA_OPTIONS.get(name, [{}])]
+CASES = [
+    (name, options, memory)
+    for name in ONLINE_PLANNERS
+    for options in EXTRA_OPTIONS.get(name, [{}])
+    for memory in MEMORIES.get(name, ("none", "seen"))
+]
+"""Every planner, option set and knowledge mode it accepts (no case is skipped)."""
 
 
-@pytest.mark.parametrize("memory", ["none", "seen"])
-@pytest.mark.parametrize(("name", "options"), CASES)
+@pytest.mark.parametrize(("name", "options", "memory"), CASES)
 @pytest.mark.parametrize("seed", range(3))
 def test_unobserved_cells_do_not_matter(
     name: str, options: dict[str, object], memory: str, seed: int
 ) -> None:
-    if memory not in MEMORIES.get(name, (memory,)):
-        pytest.skip(f"{name} runs only with memory in {MEMORIES[name]}")
     check_no_peeking(make_planner(name, fov=FOV, memory=memory, **options), seed)

@@ -24,6 +24,7 @@ from imipath.errors import MissingExtraError
 EXTRAS: dict[str, tuple[str, ...]] = {
     "train": ("torch", "safetensors", "onnx"),
     "viz": ("matplotlib",),
+    "gym": ("gymnasium",),
     "test": ("pytest", "hypothesis", "networkx", "pathfinding"),
 }
 """extra -> the top-level packages it installs (those imported under :func:`needs`)."""
@@ -31,6 +32,7 @@ EXTRAS: dict[str, tuple[str, ...]] = {
 PURPOSE: dict[str, str] = {
     "train": "training, .safetensors checkpoints and ONNX export",
     "viz": "plots",
+    "gym": "the Gymnasium environment imipath/GridNav-v0",
     "test": "the test suite and the comparisons with other libraries",
 }
 """extra -> what it is needed for (used in the error message)."""

@@ -4,10 +4,13 @@ Importing this package registers ``imipath/GridNav-v0`` (:class:`~imipath.envs.g
 GridNavEnv`), so ``gymnasium.make("imipath/GridNav-v0")`` finds it; without the import,
 ``gymnasium.make("imipath.envs:imipath/GridNav-v0")`` imports it on the way. The package also
 declares :func:`register_envs` in Gymnasium's ``gymnasium.envs`` entry-point group, which
-Gymnasium versions before 1.0 load by themselves.
+Gymnasium versions before 1.0 load by themselves. Without Gymnasium, importing it raises a
+:class:`~imipath.errors.MissingExtraError` naming ``imipath[gym]``.
 """
 
 from __future__ import annotations
+
+from imipath.extras import needs
 
 ENV_ID = "imipath/GridNav-v0"
 """The registered id of :class:`~imipath.envs.grid_nav.GridNavEnv`."""
@@ -17,9 +20,10 @@ def register_envs() -> None:
     """Register ``imipath/GridNav-v0`` with Gymnasium (once; later calls do nothing).
 
     Raises:
-        ModuleNotFoundError: Gymnasium is not installed (``pip install 'imipath[gym]'``).
+        MissingExtraError: Gymnasium is not installed (``pip install "imipath[gym]"``).
     """
-    import gymnasium
+    with needs("gym"):
+        import gymnasium
 
     if ENV_ID not in gymnasium.registry:
         gymnasium.register(id=ENV_ID, entry_point="imipath.envs.grid_nav:GridNavEnv")

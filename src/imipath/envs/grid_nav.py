@@ -9,7 +9,8 @@ The environment is the closed loop of the online planners (spec §7) for learnin
   gamma 0.9, polar projection, the defaults).
 - **Actions**: ``Discrete(8)``, the moves of :data:`~imipath.grid.moves.MOVES` (``0 N .. 7 NW``);
   ``Discrete(9)`` with ``allow_stop=True``, where action 8 is STOP (stay). ``info["action_mask"]``
-  marks the actions legal now (int8, 1 = legal).
+  marks the actions legal now (int8, 1 = legal); :meth:`~GridNavEnv.action_masks` returns the
+  same as bools, the method sb3-contrib's ``MaskablePPO`` calls.
 - **Reward**: each legal move costs ``step_cost`` times its length (1 straight, sqrt 2
   diagonal); STOP costs ``step_cost``; an illegal move (into a blocked or off-map cell, or a
   forbidden corner cut) costs ``collision_penalty`` and leaves the agent where it is; reaching
@@ -29,11 +30,10 @@ from __future__ import annotations
 
 from typing import Any, SupportsFloat
 
-import gymnasium
 import numpy as np
-from gymnasium import spaces
 
 from imipath.errors import ConfigError, EpisodeError
+from imipath.extras import needs
 from imipath.grid.core import Cell, legal_moves, validate_grid, validate_query
 from imipath.grid.generators import DATASET_FAMILIES, FAMILIES
 from imipath.grid.moves import MOVE_COST, MOVES, NUM_MOVES, STOP
@@ -41,6 +41,10 @@ from imipath.grid.sampling import generate_instance
 from imipath.observe.encode import ObservationEncoder
 from imipath.observe.window import WindowView
 from imipath.options import Bounds, check_value, short_repr
+
+with needs("gym"):
+    import gymnasium
+    from gymnasium import spaces
 
 COLOURS: dict[str, tuple[int, int, int]] = {
     "free": (255, 255, 255),
@@ -245,6 +249,11 @@ class GridNavEnv(gymnasium.Env[np.ndarray, np.int64]):
         )
         return inst.grid, inst.start, inst.goal
 
+    def action_masks(self) -> np.ndarray:
+        """``(num_actions,)`` bool: the actions legal now (STOP always is); sb3-contrib's
+        ``MaskablePPO`` reads it before each step."""
+        return self._mask().astype(bool)
+
     def _suite_instance(self, name: str, index: object) -> Any:
         from imipath.evaluation.builders import load_suite
 
@@ -275,14 +284,17 @@ class GridNavEnv(gymnasium.Env[np.ndarray, np.int64]):
         window = self.view.crop(self.position)
         return self.encoder.encode(window, self.position, self.start, self.goal, self.trajectory)
 
-    def _info(self) -> dict[str, Any]:
+    def _mask(self) -> np.ndarray:
         mask = np.ones(self.num_actions, dtype=np.int8)
         mask[:NUM_MOVES] = self._legal()
+        return mask
+
+    def _info(self) -> dict[str, Any]:
         return {
             "position": self.position,
             "goal": self.goal,
             "steps": self.steps,
-            "action_mask": mask,
+            "action_mask": self._mask(),
         }
 
 
