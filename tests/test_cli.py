@@ -12,6 +12,7 @@ import pytest
 
 from imipath.cli.main import main
 from imipath.grid.formats import parse_ascii, write_ascii
+from imipath.planners.result import PlanResult, Status
 
 OPEN_MAP = """
 .......
@@ -180,10 +181,11 @@ def test_demo_prints_both_planners_and_writes_png(
     assert "imipath_astar_local" in stdout and "astar_local" in stdout
     assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     rows = {line.split()[0]: line.split() for line in stdout.splitlines()[2:5]}
-    gain = next(line for line in stdout.splitlines() if line.startswith("gain of"))
+    change = next(line for line in stdout.splitlines() if line.startswith("change of"))
     ours, base = rows["imipath_astar_local"], rows["astar_local"]
-    assert f"explored nodes {ours[3]} vs {base[3]}" in gain  # the table's own numbers
-    assert f"path length {ours[2]} vs {base[2]}" in gain
+    assert f"explored nodes {ours[3]} vs {base[3]}" in change  # the table's own numbers
+    assert f"path length {ours[2]} vs {base[2]}" in change
+    assert sum(line.startswith("which planner to use") for line in stdout.splitlines()) == 1
 
 
 def test_demo_times_exclude_compilation(
@@ -198,22 +200,50 @@ def test_demo_times_exclude_compilation(
     assert "times exclude the one-off compilation" in stdout
 
 
-def test_demo_gain_line_says_what_was_measured() -> None:
-    from imipath.cli.demo import gain_line
-    from imipath.planners.result import PlanResult, Status
+def _result(
+    name: str, length: float, explored: int, status: Status, time_s: float = 0.0
+) -> PlanResult:
+    return PlanResult(
+        status=status, path=((0, 0),), length=length, expansions=explored, steps=0,
+        time_s=time_s, planner=name,
+    )  # fmt: skip
 
-    def result(name: str, length: float, explored: int, status: Status) -> PlanResult:
-        return PlanResult(
-            status=status, path=((0, 0),), length=length, expansions=explored, steps=0,
-            time_s=0.0, planner=name,
-        )  # fmt: skip
 
-    worse = gain_line(result("a", 10.0, 300, Status.SOLVED), result("b", 10.0, 200, Status.SOLVED))
-    assert "(+0.0%)" in worse and "300 vs 200 (+50.0%)" in worse
-    better = gain_line(result("a", 9.0, 100, Status.SOLVED), result("b", 10.0, 200, Status.SOLVED))
-    assert "(-10.0%)" in better and "(-50.0%)" in better
-    stalled = gain_line(result("a", 3.0, 9, Status.STALLED), result("b", 10.0, 200, Status.SOLVED))
-    assert stalled == "gain not measured here: a stalled, b solved"
+def test_demo_change_line_spells_out_the_direction() -> None:
+    from imipath.cli.demo import change_line
+
+    solved = Status.SOLVED
+    worse = change_line(_result("a", 10.0, 300, solved, 0.3), _result("b", 10.0, 200, solved, 0.1))
+    assert worse.startswith("change of a against b here:")
+    assert "(+0.0%, the same)" in worse and "300 vs 200 (+50.0%, 50.0% more)" in worse
+    assert "300.00 vs 100.00 ms (3.0x)" in worse
+    better = change_line(_result("a", 9.0, 100, solved), _result("b", 10.0, 200, solved))
+    assert "(-10.0%, 10.0% shorter)" in better and "(-50.0%, 50.0% fewer)" in better
+    longer = change_line(_result("a", 10.21, 200, solved), _result("b", 10.0, 200, solved))
+    assert "(+2.1%, 2.1% longer)" in longer and "gain of" not in longer
+    stalled = change_line(_result("a", 3.0, 9, Status.STALLED), _result("b", 10.0, 200, solved))
+    assert stalled == "change not measured here: a stalled, b solved"
+
+
+def test_demo_advice_names_the_best_planner_per_measure() -> None:
+    from imipath.cli.demo import advice_line
+
+    solved = Status.SOLVED
+    line = advice_line(
+        [
+            _result("slow", 10.0, 300, solved, 0.3),
+            _result("fast", 10.0, 200, solved, 0.1),
+            _result("short", 9.5, 250, solved, 0.2),
+            _result("astar_global", 9.0, 50, solved, 0.01),  # sees the whole map: left out
+            _result("lost", 1.0, 1, Status.STALLED),
+        ]
+    )
+    assert line == (
+        "which planner to use, as measured here: for the shortest path: short; "
+        "for the fewest explored nodes: fast; for the least time: fast"
+    )
+    tie = advice_line([_result("a", 9.0, 5, solved), _result("b", 9.0, 6, solved)])
+    assert "for the shortest path: a or b;" in tie
 
 
 @pytest.mark.parametrize(
