@@ -113,3 +113,73 @@ def test_maskable_ppo_learns_and_respects_the_masks() -> None:
         if terminated or truncated:
             break
     assert CountCollisions.collisions == 0
+
+
+# --- Project hygiene --------------------------------------------------------------------------
+
+
+def test_a_mistyped_planner_lists_the_close_matches_only() -> None:
+    from imipath.errors import ConfigError
+    from imipath.planners import make_planner
+    from imipath.planners.registry import PLANNERS
+
+    with pytest.raises(ConfigError) as close:
+        make_planner("dstar_lit")
+    message = str(close.value)
+    assert "did you mean dstar_lite" in message
+    assert "pfaco_light" not in message  # not every name
+    assert message.endswith(f"imipath plan --list-planners lists all {len(PLANNERS.names())}")
+    with pytest.raises(ConfigError) as far:
+        make_planner("zzzz")
+    assert str(far.value) == (
+        f"unknown planner 'zzzz'; imipath plan --list-planners lists all {len(PLANNERS.names())}"
+    )
+
+
+def test_a_short_registry_still_lists_its_names() -> None:
+    from imipath.errors import ConfigError
+    from imipath.registry import Registry
+
+    small: Registry[object] = Registry("colour")
+    for name in ("red", "green"):
+        small.register(name, object)
+    with pytest.raises(ConfigError, match=r"^unknown colour 'blue'; choose one of: green, red$"):
+        small.entry("blue")
+
+
+def test_bench_list_explains_its_columns(capsys: pytest.CaptureFixture[str]) -> None:
+    from imipath.cli.main import main
+
+    assert main(["bench", "--list"]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert lines[0].split() == ["suite", "ver", "instances", "description"]
+    assert lines[1].split()[:3] == ["fov", "v2", "stored"]
+    legend = next(line for line in lines if line.startswith("(ver:"))
+    assert "'stored'" in legend and "'data found'" in legend
+    column = lines[0].index("instances")
+    assert lines[1][column:].startswith("stored")  # the header sits over its column
+
+
+def test_demo_figure_goes_where_asked_and_is_ignored_by_git() -> None:
+    import argparse
+
+    from imipath.cli.demo import add_arguments
+
+    parser = argparse.ArgumentParser()
+    add_arguments(parser)
+    assert parser.parse_args([]).out == "imipath_demo.png"
+    assert parser.parse_args(["--out", "x/y.png"]).out == "x/y.png"
+    assert "current folder" in parser.format_help()
+    assert "/imipath_demo.png" in (ROOT / ".gitignore").read_text().splitlines()
+
+
+def test_changelog_and_citation() -> None:
+    import tomllib
+
+    version = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]["version"]
+    changelog = (ROOT / "CHANGELOG.md").read_text()
+    assert "## Unreleased" in changelog and f"## {version}" in changelog
+    assert changelog.index("## Unreleased") < changelog.index(f"## {version}")
+    citation = (ROOT / "CITATION.cff").read_text()
+    assert "doi:" not in citation  # the paper's text gives none: not invented
+    assert citation.count("affiliation:") == 10

@@ -218,6 +218,10 @@ def option_defaults(factory: Callable[..., Any]) -> dict[str, Any] | None:
     return out
 
 
+LIST_AT_MOST = 12
+"""An unknown name's message lists the known names only up to this many."""
+
+
 class Registry(Generic[T]):
     """Names -> entry points of one kind of component (planners, priors, ...).
 
@@ -225,11 +229,14 @@ class Registry(Generic[T]):
         kind: what the entries are, for messages (``"planner"``).
         group: the entry-point group third-party packages register into (``"imipath.planners"``),
             read once, on the first lookup; ``None`` for none.
+        listing: where a user sees every name (``"imipath plan --list-planners"``); an unknown
+            name's message points there instead of listing more than :data:`LIST_AT_MOST` names.
     """
 
-    def __init__(self, kind: str, group: str | None = None) -> None:
+    def __init__(self, kind: str, group: str | None = None, *, listing: str | None = None) -> None:
         self.kind = kind
         self.group = group
+        self.listing = listing
         self._entries: dict[str, Entry] = {}
         self._plugins_loaded = group is None
 
@@ -280,18 +287,26 @@ class Registry(Generic[T]):
         """The entry registered as ``name`` (a bare name, no options).
 
         Raises:
-            ConfigError: an unknown name; the message names the close matches (difflib) and
-                lists the known ones.
+            ConfigError: an unknown name; the message names the close matches (difflib), and
+                the known names where they are few (else where to see them).
         """
         self._load_plugins()
         try:
             return self._entries[name]
         except KeyError:
-            close = difflib.get_close_matches(name, self._entries, n=3)
-            hint = f"did you mean {' or '.join(close)}? " if close else ""
-            raise ConfigError(
-                f"unknown {self.kind} {name!r}; {hint}choose one of: {', '.join(self.names())}"
-            ) from None
+            raise ConfigError(self._unknown(name)) from None
+
+    def _unknown(self, name: str) -> str:
+        close = difflib.get_close_matches(name, self._entries, n=3)
+        names = self.names()
+        parts = [f"unknown {self.kind} {name!r};"]
+        if close:
+            parts.append(f"did you mean {' or '.join(close)}?")
+        elif len(names) <= LIST_AT_MOST or not self.listing:
+            parts.append(f"choose one of: {', '.join(names)}")
+        if self.listing:
+            parts.append(f"{self.listing} lists all {len(names)}")
+        return " ".join(parts)
 
     def spec(self, spec: str | Spec) -> Spec:
         """Parse ``spec`` against its entry (a :class:`Spec` is returned as is).

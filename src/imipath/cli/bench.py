@@ -46,7 +46,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def _list(data_dir: str | None) -> str:
-    """The suites, one line each; the data suites say whether their data folder is there."""
+    """The suites, one line each under a header and a line explaining the columns; the data
+    suites say whether their data folder is there."""
     from pathlib import Path
 
     from imipath.data.sources import default_data_dir
@@ -56,12 +57,18 @@ def _list(data_dir: str | None) -> str:
     data = "data found" if folder.is_dir() else "data missing"
     names = list_suites()
     width = max(len(n) for n in names)
-    lines = []
+    lines = [f"{'suite':<{width}}  {'ver':<4}{'instances':<12}  description"]
     for name in names:
         spec = suite_spec(name)
         where = data if spec.needs_data else "stored"
-        lines.append(f"{name:<{width}}  v{spec.version}  {where:<12}  {spec.description}")
+        lines.append(
+            f"{name:<{width}}  {'v' + str(spec.version):<4}{where:<12}  {spec.description}"
+        )
     state = "found" if folder.is_dir() else "not found: pass --data-dir DIR"
+    lines.append(
+        "(ver: the suite's version, bumped whenever its instances change; instances: 'stored' "
+        "= shipped in the package, 'data found' or 'data missing' = built from the data folder)"
+    )
     lines.append(f"(data suites are built from the data folder {folder}: {state})")
     return "\n".join(lines)
 

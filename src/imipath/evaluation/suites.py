@@ -208,7 +208,9 @@ def _spec(name: str, index: int, kind: str, size: int, label: str, version: int)
     )  # fmt: skip
 
 
-SUITES: Registry[SuiteSpec] = Registry("suite", group="imipath.suites")
+SUITES: Registry[SuiteSpec] = Registry(
+    "suite", group="imipath.suites", listing="imipath bench --list"
+)
 """Every suite by name, as Gymnasium registers environments: the entry point builds the
 :class:`SuiteSpec` (here :class:`SuiteSpec` with the spec's fields bound). Other packages add a
 suite with ``SUITES.register(name, partial(SuiteSpec, name=name, index=..., kind="custom",

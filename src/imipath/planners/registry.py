@@ -20,7 +20,9 @@ from imipath.planners.base import Planner
 from imipath.planners.presets import COLONY_PRESETS
 from imipath.registry import Registry, Spec, format_value
 
-PLANNERS: Registry[Planner] = Registry("planner", group="imipath.planners")
+PLANNERS: Registry[Planner] = Registry(
+    "planner", group="imipath.planners", listing="imipath plan --list-planners"
+)
 """Every planner by name."""
 
 
