@@ -115,7 +115,7 @@ def test_plan_unknown_planner_exits_2(capsys: pytest.CaptureFixture[str], open_m
         capsys, "plan", "--map", str(open_map), "--start", "0,0", "--goal", "0,1", "--planner", "x"
     )
     assert code == 2
-    assert "astar_global" in err
+    assert "imipath plan --list-planners lists all" in err and "astar_global" not in err
 
 
 def test_plan_malformed_cell_exits_2(open_map: Path) -> None:

@@ -183,3 +183,46 @@ def test_changelog_and_citation() -> None:
     citation = (ROOT / "CITATION.cff").read_text()
     assert "doi:" not in citation  # the paper's text gives none: not invented
     assert citation.count("affiliation:") == 10
+
+
+# --- Which models fit which planner -----------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    ("planner", "model", "fits", "owner"),
+    [
+        ("stapnet", "plus", "default, paper_astar, paper_pfaco, uniform", "field prior of the"),
+        ("imipath_astar_local_plus", "paper_astar", "take plus, uniform", "move prior of imipath_"),
+        ("dynamic_stapnet", "transpath_cf", "take dynamic, uniform", "TransPath model of fs_ppm"),
+        ("fs_ppm", "default", "transpath_cf, transpath_ppm, oracle", "move prior of"),
+        ("imipath_pfaco_light", "no_such_model", "take default, paper_astar", None),
+    ],
+)  # fmt: skip
+def test_a_model_of_another_kind_says_which_models_fit(
+    planner: str, model: str, fits: str, owner: str | None
+) -> None:
+    from imipath.errors import CheckpointError
+    from imipath.grid.formats import parse_ascii
+    from imipath.planners import make_planner
+
+    grid = parse_ascii("....\n....\n....")
+    with pytest.raises(CheckpointError) as error:
+        make_planner(planner, model=model).plan(grid, (0, 0), (2, 3))
+    message = str(error.value)
+    assert planner.removesuffix("_light").split("_")[0] in message  # the planners it is about
+    assert fits in message
+    assert (owner in message) if owner else "is the" not in message
+
+
+def test_model_help_lists_every_shipped_model_per_planner_kind() -> None:
+    from imipath.cli.options import model_help
+    from imipath.model.shipped import MODEL_KINDS, pretrained_folder, shipped_models
+
+    text = model_help()
+    shipped = {p.stem for p in pretrained_folder().rglob("*.onnx")}
+    assert shipped == {name for kind in MODEL_KINDS for name in shipped_models(kind)}
+    assert {"plus", "dynamic", "default", "paper_astar"} <= shipped
+    for kind in MODEL_KINDS.values():
+        assert kind.planners in text
+    assert "stapnet: default, paper_astar, paper_pfaco, uniform (default: default)" in text
+    assert "(*_plus): plus, uniform (default: plus)" in text

@@ -58,7 +58,7 @@ def test_uniform_and_string_entry_points() -> None:
 
 
 def test_other_names_go_to_the_network_loader() -> None:
-    with pytest.raises(CheckpointError, match="no shipped model named 'no_such_model'"):
+    with pytest.raises(CheckpointError, match="no shipped move prior named 'no_such_model'"):
         resolve("no_such_model")
     check_model("no_such_model")  # a bare name is checked when loaded
     with pytest.raises(ConfigError, match="neither"):

@@ -124,7 +124,7 @@ def test_bad_checkpoints_are_checkpoint_errors(tmp_path: Path) -> None:
         STAPNetPlanner(model=str(bad))
     with pytest.raises(CheckpointError, match="not found"):
         NetworkPrior.load(tmp_path / "missing.safetensors")
-    with pytest.raises(CheckpointError, match="no shipped model"):
+    with pytest.raises(CheckpointError, match="no shipped move prior"):
         NetworkPrior.load("nonexistent_name")
     good = _checkpoint(tmp_path / "good.safetensors")
     data = bytearray(good.read_bytes())

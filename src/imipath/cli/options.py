@@ -147,13 +147,17 @@ def add_online_options(parser: argparse.ArgumentParser) -> None:
 
 
 def model_help() -> str:
-    """Help of every ``--model``: the shipped model names, and the model files it takes."""
-    from imipath.model.shipped import pretrained_names
+    """Help of every ``--model``: the shipped models per kind of planner, and the model files."""
+    from imipath.model.shipped import MODEL_KINDS, shipped_models
 
-    names = ", ".join(pretrained_names()) or "none installed"
+    kinds = "; ".join(
+        f"{kind.planners}: {', '.join(shipped_models(key)) or 'none installed'}, {kind.builtin} "
+        f"(default: {kind.default})"
+        for key, kind in MODEL_KINDS.items()
+    )
     return (
-        f"decision prior of learned planners: a shipped model ({names}; default: default), "
-        "uniform (phi = 1/8), or a model file: .onnx, or .safetensors with imipath[train]"
+        f"decision prior of learned planners, by planner: {kinds}; uniform is phi = 1/8; or a "
+        "model file: .onnx, or .safetensors with imipath[train]"
     )
 
 

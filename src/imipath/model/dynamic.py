@@ -55,7 +55,7 @@ def load_action_prior(name_or_path: str | os.PathLike[str]) -> NetworkActionPrio
     Raises:
         CheckpointError: a missing or corrupt file, or a network without a STOP output.
     """
-    prior = load_prior(os.fspath(name_or_path))
+    prior = load_prior(os.fspath(name_or_path), kind="action")
     meta = getattr(prior, "meta", None)
     actions = getattr(meta, "actions", ())
     if len(actions) != STOP + 1:

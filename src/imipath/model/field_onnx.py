@@ -82,8 +82,9 @@ def load_field_prior(model: str) -> object:
     if path.name == model and "." not in model:
         path = field_folder() / f"{model}.onnx"
         if not path.is_file():
-            names = ", ".join(sorted(p.stem for p in field_folder().glob("*.onnx")))
-            raise CheckpointError(f"no shipped field prior {model!r}; shipped: {names or 'none'}")
+            from imipath.model.shipped import unknown_model
+
+            raise unknown_model(model, "field")
     if path.suffix == ".onnx":
         return FieldOnnxPrior(path)
     from imipath.extras import require_extra

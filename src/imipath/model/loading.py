@@ -22,10 +22,11 @@ from imipath.model.shipped import (
 from imipath.prior import Prior
 
 
-def load_prior(name_or_path: str) -> Prior:
+def load_prior(name_or_path: str, kind: str = "move") -> Prior:
     """The network prior of a shipped name, an ``.onnx`` file or a ``.safetensors`` checkpoint.
 
-    A shipped name loads its ONNX export when one is shipped, the checkpoint otherwise.
+    A shipped name loads its ONNX export when one is shipped, the checkpoint otherwise; ``kind``
+    (``"move"`` or ``"action"``) is what the caller needs, for the error of an unknown name.
 
     Raises:
         CheckpointError: a missing, corrupt, stale or mismatched model file.
@@ -34,7 +35,7 @@ def load_prior(name_or_path: str) -> Prior:
     text = os.fspath(name_or_path)
     if is_shipped_name(text) and (pretrained_folder() / f"{text}.onnx").is_file():
         return OnnxPrior.load(pretrained_folder() / f"{text}.onnx")
-    return load_model_file(resolve_checkpoint(text), OnnxPrior.load, _torch_prior)
+    return load_model_file(resolve_checkpoint(text, kind), OnnxPrior.load, _torch_prior)
 
 
 def _torch_prior() -> Callable[[Path], Prior]:

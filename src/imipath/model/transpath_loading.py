@@ -11,8 +11,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-from imipath.errors import CheckpointError
-from imipath.model.shipped import is_shipped_name, load_model_file
+from imipath.model.shipped import is_shipped_name, load_model_file, unknown_model
 from imipath.model.transpath_onnx import OnnxGuidance, shipped_path
 
 
@@ -28,9 +27,7 @@ def load_guidance(name_or_path: str) -> Any:
     if is_shipped_name(text):
         onnx_file = shipped_path(text, ".onnx")
         if not onnx_file.is_file():
-            raise CheckpointError(
-                f"no shipped TransPath model named {text!r} (looked for {onnx_file})"
-            )
+            raise unknown_model(text, "guidance")
         return OnnxGuidance.load(onnx_file)
     return load_model_file(Path(text), OnnxGuidance.load, _torch_guidance)
 
