@@ -15,7 +15,13 @@ import sys
 import time
 from pathlib import Path
 
-from imipath.cli.options import POSITIVE, add_executor_options, add_progress_option, executor_arg
+from imipath.cli.options import (
+    POSITIVE,
+    add_executor_options,
+    add_progress_option,
+    executor_arg,
+    show_progress,
+)
 
 STUDY_NAMES = ("data-scale", "architecture", "expert")
 """``--study`` choices (:data:`imipath.evaluation.ablation.STUDIES`, kept here so that the parser
@@ -91,7 +97,7 @@ def run(args: argparse.Namespace) -> int:
             workers=args.workers,
             threads=args.threads,
             executor=executor_arg(args),
-            progress=not args.no_progress and sys.stderr.isatty(),
+            progress=show_progress(args),
         )
         record_cpu(result.folder, _cpu_seconds() - cpu0)
     command = "imipath " + shlex.join(sys.argv[1:]) if sys.argv[1:] else ""

@@ -8,7 +8,7 @@ config.json into --out. Rerunning into the same --out resumes: finished rows are
 from __future__ import annotations
 
 import argparse
-import sys
+import functools
 
 from imipath.cli.options import (
     POSITIVE,
@@ -17,6 +17,8 @@ from imipath.cli.options import (
     add_progress_option,
     executor_arg,
     require_options,
+    resume_note,
+    show_progress,
 )
 
 
@@ -98,7 +100,8 @@ def run(args: argparse.Namespace) -> int:
         workers=args.workers,
         reference=args.reference,
         planner_options=options,
-        progress=not args.no_progress and sys.stderr.isatty(),
+        progress=show_progress(args),
+        on_resume=functools.partial(resume_note, str(args.out)),
         restart=args.restart,
         executor=executor_arg(args),
     )

@@ -17,6 +17,7 @@ from imipath.cli.options import (
     add_progress_option,
     executor_arg,
     require_options,
+    show_progress,
 )
 from imipath.errors import ConfigError
 
@@ -160,7 +161,7 @@ def run(args: argparse.Namespace) -> int:
     built: list[ShardRecord] = []
     executor = executor_arg(args)
     t0 = time.perf_counter()
-    if args.no_progress:
+    if not show_progress(args):
         manifest = generate_dataset(
             args.out, config, workers=args.workers, on_shard=built.append, executor=executor
         )

@@ -163,13 +163,28 @@ def model_help() -> str:
 
 def add_progress_option(parser: argparse.ArgumentParser, what: str = "") -> None:
     """``--no-progress``: hide the progress bars (``what``: of what, in the help)."""
-    parser.add_argument("--no-progress", action="store_true", help=f"hide the progress bar{what}")
+    parser.add_argument(
+        "--no-progress",
+        action="store_true",
+        help=f"hide the progress bar{what} (shown only when stderr is a terminal)",
+    )
+
+
+def show_progress(args: argparse.Namespace) -> bool:
+    """The progress policy of every command (docs/conventions.md#progress): bars on stderr when
+    it is a terminal, unless ``--no-progress``; never in a log file or a pipe."""
+    return not args.no_progress and sys.stderr.isatty()
+
+
+def resume_note(where: str, kept: int, to_run: int) -> None:
+    """What a resumed run keeps and runs, one line on stderr (``where``: the run, for the line)."""
+    print(f"{where}: kept {kept} rows, running {to_run}", file=sys.stderr, flush=True)
 
 
 def frame_progress(args: argparse.Namespace) -> Callable[[int, int], None] | None:
     """A ``progress(done, total)`` that draws the frames of an animation as a bar on stderr;
-    ``None`` with ``--no-progress``."""
-    if args.no_progress:
+    ``None`` where :func:`show_progress` says no."""
+    if not show_progress(args):
         return None
     from tqdm import tqdm
 

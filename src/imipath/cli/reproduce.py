@@ -15,7 +15,14 @@ import sys
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from imipath.cli.options import POSITIVE, add_executor_options, executor_arg
+from imipath.cli.options import (
+    POSITIVE,
+    add_executor_options,
+    add_progress_option,
+    executor_arg,
+    resume_note,
+    show_progress,
+)
 
 if TYPE_CHECKING:
     from imipath.evaluation.experiments import TableSpec
@@ -50,7 +57,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         help="also copy results.md to PAGE.md, with its plots in PAGE_plots/ beside it and, "
         "before the first table, the reading written in PAGE_reading.md (when that file exists)",
     )
-    p.add_argument("--no-progress", action="store_true", help="hide progress bars")
+    add_progress_option(p, "s")
 
 
 def select_tables(spec: str) -> tuple[TableSpec, ...]:
@@ -121,12 +128,16 @@ def run(args: argparse.Namespace) -> int:
     def announce(suite: str, planner: str) -> None:
         print(f"running {planner} on {suite}", file=sys.stderr, flush=True)
 
+    def resumed(suite: str, planner: str, kept: int, to_run: int) -> None:
+        resume_note(f"{planner} on {suite}", kept, to_run)
+
     rep, page = reproduce(
         args.out,
         quick=args.quick,
         workers=args.workers,
         data_dir=args.data_dir,
-        progress=not args.no_progress,
+        progress=show_progress(args),
+        on_resume=resumed,
         tables=tables,
         command=command,
         title="Results: the paper's tables, reproduced"

@@ -20,6 +20,7 @@ from imipath.cli.options import (
     add_planner_options,
     add_progress_option,
     planner_options,
+    show_progress,
 )
 from imipath.errors import MapFormatError
 from imipath.files import atomic_write
@@ -76,7 +77,8 @@ def run(args: argparse.Namespace) -> int:
     grids: dict[Path, np.ndarray] = {}
     records = []
     matched = 0
-    for sc in tqdm(rows, desc="scenarios", unit="row", disable=args.no_progress, file=sys.stderr):
+    bar = tqdm(rows, desc="scenarios", unit="row", disable=not show_progress(args), file=sys.stderr)
+    for sc in bar:
         map_path = Path(args.map) if args.map else resolve_scen_map(args.scen, sc)
         if map_path not in grids:
             grids[map_path] = load_map(map_path)

@@ -10,11 +10,10 @@ from __future__ import annotations
 
 import argparse
 import json
-import sys
 import time
 from typing import Any
 
-from imipath.cli.options import require_options
+from imipath.cli.options import add_progress_option, require_options, show_progress
 from imipath.errors import ConfigError
 
 # Flags that map one-to-one onto TrainConfig fields (flag name = field name with dashes).
@@ -90,7 +89,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         f"{defaults.dagger_sizes[1]})",
     )
     p.add_argument("--restart", action="store_true", help="discard an earlier run in --out")
-    p.add_argument("--no-progress", action="store_true", help="hide the progress bars")
+    add_progress_option(p, "s")
     p.add_argument(
         "--print-config", action="store_true", help="print the resolved config as JSON and exit"
     )
@@ -148,7 +147,7 @@ def run(args: argparse.Namespace) -> int:
         args.out,
         config,
         resume=not args.restart,
-        progress=not args.no_progress and sys.stderr.isatty(),
+        progress=show_progress(args),
         on_epoch=report,
         episode=learner_episode,
     )

@@ -20,6 +20,7 @@ Output folder ``DIR``:
 from __future__ import annotations
 
 import csv
+import functools
 import hashlib
 import logging
 import time
@@ -108,6 +109,7 @@ def run_all(
     progress: bool = False,
     on_run: Callable[[str, str], None] | None = None,
     executor: Executor | None = None,
+    on_resume: Callable[[str, str, int, int], None] | None = None,
 ) -> Reproduction:
     """Run every (suite, planner) the tables need and summarise each block.
 
@@ -120,6 +122,7 @@ def run_all(
         progress: progress bars on stderr.
         on_run: called with (suite, planner) before each run (for CLI messages).
         executor: where the rows run (:class:`~imipath.parallel.Executor`; default local).
+        on_resume: called with (suite, planner, kept rows, rows to run) for a run that resumes.
     """
     t0 = time.perf_counter()
     out = Path(out_dir)
@@ -140,8 +143,17 @@ def run_all(
                 if on_run is not None:
                     on_run(suite_name, planner)
                 run_dir = out / "runs" / suite_name / planner
+                resumed = None
+                if on_resume is not None:
+                    resumed = functools.partial(on_resume, suite_name, planner)
                 run_bench(
-                    suite, [planner], run_dir, workers=workers, progress=progress, executor=executor
+                    suite,
+                    [planner],
+                    run_dir,
+                    workers=workers,
+                    progress=progress,
+                    executor=executor,
+                    on_resume=resumed,
                 )
                 records.setdefault(suite_name, []).extend(_read(run_dir / "instances.csv", suite))
     for table in tables:
@@ -304,6 +316,7 @@ def reproduce(
     title: str = "Results: the paper's tables, reproduced",
     on_run: Callable[[str, str], None] | None = None,
     executor: Executor | None = None,
+    on_resume: Callable[[str, str, int, int], None] | None = None,
 ) -> tuple[Reproduction, Path]:
     """Run the tables and write every output; returns the reproduction and ``results.md``.
 
@@ -320,5 +333,6 @@ def reproduce(
         progress=progress,
         on_run=on_run,
         executor=executor,
+        on_resume=on_resume,
     )
     return rep, write_outputs(rep, tables, command=command, quick=quick, title=title)

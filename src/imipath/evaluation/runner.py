@@ -29,7 +29,7 @@ import logging
 import subprocess
 import sys
 import time
-from collections.abc import Collection, Mapping, Sequence
+from collections.abc import Callable, Collection, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -351,6 +351,7 @@ def run_bench(
     restart: bool = False,
     warmup: bool = True,
     executor: Executor | None = None,
+    on_resume: Callable[[int, int], None] | None = None,
 ) -> Summary:
     """Run ``planners`` on every instance of ``suite`` and write the result files to ``out_dir``.
 
@@ -371,6 +372,8 @@ def run_bench(
         warmup: run each planner once on a tiny map before timing (per worker).
         executor: where the rows run (:class:`~imipath.parallel.Executor`; default the local
             pool). The rows do not depend on it: a run resumes under another executor.
+        on_resume: called with ``(kept, to_run)`` before running when ``out_dir`` already holds
+            rows of this run (the CLI prints "kept N rows, running M").
 
     Returns:
         The summary of all rows of this suite and these planners.
@@ -412,6 +415,8 @@ def run_bench(
             if (suite.name, i, name) not in records
         ]
         logger.info("%s: %d rows done, %d to run", out, len(records), len(todo))
+        if records and on_resume is not None:
+            on_resume(len(records), len(todo))
         _execute(
             suite, built, todo, records, out / "instances.csv", workers, progress, warmup, executor
         )
