@@ -142,10 +142,10 @@ def test_summary_table_layout_and_reference_mark() -> None:
     s = summarize_records(
         rows, ["base", "weak", "ref"], suite="s", version=1, checksum="ab" * 32, reference="ref"
     )
-    assert [r.apl_p for r in s.rows] == ["-", "×", ""]
+    assert [r.apl_p for r in s.rows] == ["▲", "×", ""]
     md = s.to_markdown().splitlines()
     assert md[2] == "| Method | APL ± SD | Time(s) | SR(%) | Explored Nodes | APL_p |"
-    assert md[4].startswith("| base | ") and md[4].endswith(" | - |")
+    assert md[4].startswith("| base | ") and md[4].endswith(" | ▲ |")
     ref_row = s.row("ref")
     assert md[6] == (
         f"| ref | {ref_row.apl_mean:.3f} ± {ref_row.apl_sd:.3f} | 0.5 | 100.0 | 10.00 ± 0.00 |  |"

@@ -5,6 +5,7 @@ from __future__ import annotations
 import os
 import subprocess
 import sys
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -267,3 +268,74 @@ def test_one_progress_rule(monkeypatch: pytest.MonkeyPatch) -> None:
     for command in ("bench", "reproduce", "scen", "generate", "train", "ablate", "plan"):
         sub = parser._subparsers._group_actions[0].choices[command]  # type: ignore[union-attr]
         assert "stderr is a terminal" in " ".join(sub.format_help().split()), command
+
+
+# --- Significance marks: one set of glyphs, a legend under every table -------------------------
+
+
+GLYPHS = {"▼", "▲", "≈", "×", ""}
+
+
+def _records() -> list:  # type: ignore[type-arg]
+    from imipath.evaluation.metrics import InstanceRecord
+
+    def rec(planner: str, i: int, length: float) -> InstanceRecord:
+        return InstanceRecord(
+            suite="s", instance=i, planner=planner, status="solved", length=length,
+            expansions=10, time_s=0.01, steps=5, replans=0, turns=0,
+        )  # fmt: skip
+
+    rows = [rec("ref", i, 10.0 + i) for i in range(20)]
+    rows += [rec("longer", i, 12.0 + i) for i in range(20)]
+    rows += [rec("shorter", i, 9.0 + i) for i in range(20)]
+    return rows
+
+
+def test_marks_read_naturally_and_come_with_their_legend() -> None:
+    from imipath.evaluation.report import summarize_records
+
+    summary = summarize_records(
+        _records(), ["ref", "longer", "shorter"], suite="s", version=1, checksum="c",
+        reference="ref",
+    )  # fmt: skip
+    assert [r.apl_p for r in summary.rows] == ["", "▲", "▼"]
+    text = summary.to_markdown()
+    legend = text.strip().splitlines()[-1]
+    assert legend.startswith("APL_p: the row's paths against those of `ref`, paired Wilcoxon")
+    assert "▼ significantly shorter" in legend and "▲ significantly longer" in legend
+    assert "≈ no significant difference" in legend and "× not tested" in legend
+    unmarked = summarize_records(_records(), ["ref", "longer"], suite="s", version=1, checksum="c")
+    assert "APL_p:" not in unmarked.to_markdown()  # no marks, no legend
+
+
+def test_the_papers_marks_are_read_into_the_same_glyphs() -> None:
+    from imipath.errors import ConfigError
+    from imipath.evaluation.experiments import paper_results
+    from imipath.evaluation.stats import paper_mark
+
+    rows = paper_results()
+    assert {r.apl_p for r in rows.values()} <= GLYPHS
+    assert rows[("tab:astar", "Large", "A*_Local")].apl_p == "▲"  # the paper's "-": ImiPath better
+    assert paper_mark("+").value == "▼" and paper_mark("approx").value == "≈"
+    with pytest.raises(ConfigError, match="unknown paper mark"):
+        paper_mark("?")
+
+
+def test_every_table_with_marks_has_the_legend() -> None:
+    from imipath.evaluation.experiments import PAPER_TABLES
+    from imipath.evaluation.fair import fair_markdown, fair_row
+    from imipath.evaluation.report import summarize_records
+    from imipath.evaluation.tables import Reproduction, side_by_side_markdown, table_markdown
+
+    table = PAPER_TABLES[0]
+    summary = summarize_records(
+        _records(), ["ref", "longer"], suite="s", version=1, checksum="c", reference="ref"
+    )
+    assert "APL_p: the row's paths against those of `ref`" in table_markdown(table, [summary])
+    rep = Reproduction(tables={table.slug: [summary]})
+    assert "APL_p paper: the paper's marks" in side_by_side_markdown(rep, [table])
+    names = {"ref": "imipath_astar_local", "longer": "astar_local"}
+    records = [replace(r, planner=names[r.planner]) for r in _records() if r.planner in names]
+    row = fair_row("s", "astar_local", "imipath_astar_local", records)
+    assert row is not None and row.mark == "▲"
+    assert "mark: the baseline's paths against those of the ImiPath variant" in fair_markdown([row])

@@ -240,7 +240,7 @@ def test_fair_row_pairs_ratios_and_marks() -> None:
     assert row.mark == "×"  # 95% is not enough: the paper's rule
     records[-1] = _rec(imi, 19, "solved", 28.0, 5, 3.0)
     row = fair_row("s", base, imi, records)
-    assert row is not None and row.mark == "-" and row.n_paired == 20
+    assert row is not None and row.mark == "▲" and row.n_paired == 20  # the baseline longer
     assert fair_row("s", base, "stapnet", records) is None  # did not run
 
 

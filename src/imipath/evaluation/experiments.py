@@ -22,6 +22,8 @@ from collections.abc import Iterable
 from dataclasses import dataclass
 from importlib import resources
 
+from imipath.evaluation.stats import paper_mark
+
 SCALE_LABELS: dict[str, str] = {
     "fov": "FoV Scale",
     "small": "Small",
@@ -366,7 +368,8 @@ def paper_results() -> dict[tuple[str, str, str], PaperRow]:
 
     Source: Tables 1, 2, 3, 5 and 6 of Liu et al., "Learning Spatiotemporal Decision Priors for
     Efficient Path Planning under Partial Observability" (transcribed into
-    ``imipath/evaluation/paper_results.csv``; marks: ``-``, ``+``, ``approx``, ``x``).
+    ``imipath/evaluation/paper_results.csv``; its marks ``-``, ``+``, ``approx``, ``x`` are
+    read into ours, :func:`~imipath.evaluation.stats.paper_mark`).
     """
     text = resources.files("imipath.evaluation").joinpath("paper_results.csv").read_text()
     rows = {}
@@ -381,7 +384,7 @@ def paper_results() -> dict[tuple[str, str, str], PaperRow]:
             sr_pct=_float(r["sr_pct"]),
             explored_mean=_float(r["explored_mean"]),
             explored_sd=_float(r["explored_sd"]),
-            apl_p=r["apl_p"],
+            apl_p=paper_mark(r["apl_p"]).value,
         )
         rows[(row.table, row.scale, row.method)] = row
     return rows

@@ -9,7 +9,8 @@ column names it); only the prior differs. Every ratio is over the instances both
   times, in the same ratio;
 - ``wilcoxon_p``: the two-sided Wilcoxon signed-rank p-value on the paired lengths (1 when every
   pair ties), and ``mark`` the table mark of the baseline against the variant
-  (:func:`~imipath.evaluation.stats.significance_mark`: ``×`` when either SR is at most 95%).
+  (:func:`~imipath.evaluation.stats.significance_mark`: ``▼`` the baseline significantly shorter,
+  ``▲`` longer, ``≈`` neither, ``×`` when either SR is at most 95%).
 """
 
 from __future__ import annotations
@@ -23,7 +24,7 @@ from scipy import stats
 
 from imipath.errors import ConfigError, ImipathError
 from imipath.evaluation.metrics import InstanceRecord
-from imipath.evaluation.stats import paired_differences, significance_mark
+from imipath.evaluation.stats import mark_legend, paired_differences, significance_mark
 
 FAIR_COLUMNS: tuple[str, ...] = (
     "suite",
@@ -168,9 +169,7 @@ def fair_markdown(rows: Sequence[FairRow]) -> str:
         "### Like for like: each ImiPath variant against its own baseline",
         "",
         "Same view, memory, replan cadence and recovery rule; ratios = ImiPath / baseline over "
-        "the instances both solved (APL: summed lengths; median: of per-instance ratios). Mark: "
-        "`-` ImiPath significantly shorter, `+` the baseline, `≈` no significant difference, `×` "
-        "either SR at most 95%.",
+        "the instances both solved (APL: summed lengths; median: of per-instance ratios).",
         "",
         "| " + " | ".join(FAIR_COLUMNS) + " |",
         "|---" * len(FAIR_COLUMNS) + "|",
@@ -178,4 +177,5 @@ def fair_markdown(rows: Sequence[FairRow]) -> str:
     for row in rows:
         cells = row.to_row()
         lines.append("| " + " | ".join(cells[c] for c in FAIR_COLUMNS) + " |")
+    lines += ["", mark_legend("the ImiPath variant", column="mark", row="baseline")]
     return "\n".join(lines) + "\n"

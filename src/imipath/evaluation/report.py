@@ -13,7 +13,7 @@ import numpy as np
 
 from imipath.errors import ConfigError
 from imipath.evaluation.metrics import InstanceRecord, PlannerMetrics, summarize
-from imipath.evaluation.stats import Mark, significance_mark
+from imipath.evaluation.stats import Mark, mark_legend, significance_mark
 from imipath.files import atomic_write
 
 SUMMARY_COLUMNS: tuple[str, ...] = (
@@ -68,7 +68,8 @@ class Summary:
         raise ConfigError(f"planner {planner!r} is not in the summary")
 
     def to_markdown(self) -> str:
-        """The table in the paper's layout, with a heading line naming the suite."""
+        """The table in the paper's layout, with a heading line naming the suite and, when it has
+        marks, their legend under it."""
         n = max((r.n for r in self.rows), default=0)
         ref = f"; marks against {self.reference}" if self.reference else ""
         extra = " Collisions | Waits |" if self.scenes else ""
@@ -86,6 +87,8 @@ class Summary:
                 f"{_num(r.sr_pct, '.1f')} | {_pm(r.explored_mean, r.explored_sd, 2)} |{cells} "
                 f"{r.apl_p} |"
             )
+        if self.reference:
+            lines += ["", mark_legend(f"`{self.reference}`")]
         return "\n".join(lines) + "\n"
 
 

@@ -1,17 +1,23 @@
 """Significance marks of the paper's tables: Wilcoxon signed-rank on paired path lengths.
 
-Rule: pair the path lengths of the instances that both the baseline and the reference
-(ImiPath) solved, and test them with :func:`scipy.stats.wilcoxon` (two-sided, ``alpha = 0.05``).
+Rule: pair the path lengths of the instances that both the row's method (the baseline) and the
+reference (ImiPath) solved, and test them with :func:`scipy.stats.wilcoxon` (two-sided,
+``alpha = 0.05``). The mark says how the row's paths compare with the reference's, so it reads
+like the number beside it:
 
-- ``×`` when either method's success rate is at most 95% (the paper marks its STAPNet row at
-  95% ``×``: the comparison is not meaningful);
+- ``▼`` when the row's paths are significantly shorter (the paper's ``+``: baseline better);
+- ``▲`` when they are significantly longer (the paper's ``-``: ImiPath better);
 - ``≈`` when the difference is not significant, and also when every paired difference is zero
   (or there are no pairs);
-- ``+`` when the baseline is significantly shorter, ``-`` when the reference is;
+- ``×`` when either method's success rate is at most 95% (not tested; the paper marks its
+  STAPNet row at 95% ``×``);
 - the reference's own row has an empty mark.
 
-The direction of a significant result is read from the signed ranks: the side with the larger
-rank sum is the longer one. Differences below ``1e-9`` cells are float noise and count as zero.
+The paper's own marks (``+``, ``-``, ``approx``, ``x``) are read into the same glyphs
+(:func:`paper_mark`), so every table shows one set, and :func:`mark_legend` is the line printed
+under each of them. The direction of a significant result is read from the signed ranks: the
+side with the larger rank sum is the longer one. Differences below ``1e-9`` cells are float noise
+and count as zero.
 """
 
 from __future__ import annotations
@@ -21,6 +27,8 @@ from collections.abc import Mapping
 
 import numpy as np
 from scipy import stats
+
+from imipath.errors import ConfigError
 
 ALPHA = 0.05
 """Significance level of the test."""
@@ -33,13 +41,56 @@ ZERO_TOL = 1e-9
 
 
 class Mark(enum.StrEnum):
-    """The APL_p column of the paper's tables."""
+    """The APL_p column of the tables: the row's paths against the reference's."""
 
-    BASELINE_SHORTER = "+"
-    REFERENCE_SHORTER = "-"
+    BASELINE_SHORTER = "▼"
+    REFERENCE_SHORTER = "▲"
     NO_DIFFERENCE = "≈"
     UNRELIABLE = "×"
     REFERENCE = ""
+
+
+PAPER_MARKS: dict[str, Mark] = {
+    "+": Mark.BASELINE_SHORTER,
+    "-": Mark.REFERENCE_SHORTER,
+    "approx": Mark.NO_DIFFERENCE,
+    "x": Mark.UNRELIABLE,
+    "": Mark.REFERENCE,
+}
+"""The paper's marks (as transcribed in ``paper_results.csv``) -> ours."""
+
+
+def paper_mark(text: str) -> Mark:
+    """The paper's APL_p mark ``text`` as a :class:`Mark`.
+
+    Raises:
+        ConfigError: a mark the paper does not use.
+    """
+    try:
+        return PAPER_MARKS[text.strip()]
+    except KeyError:
+        raise ConfigError(
+            f"unknown paper mark {text!r}; one of {', '.join(map(repr, PAPER_MARKS))}"
+        ) from None
+
+
+def mark_legend(against: str = "the reference", *, column: str = "APL_p", row: str = "row") -> str:
+    """The line under every table with a mark column: what each glyph means.
+
+    Args:
+        against: whom the marks compare with (``"`imipath_astar_local`"``).
+        column: the column's name.
+        row: whose paths the mark describes.
+    """
+    return (
+        f"{column}: the {row}'s paths against those of {against}, paired Wilcoxon test at "
+        f"{ALPHA:g}: "
+        f"{Mark.BASELINE_SHORTER.value} significantly shorter, "
+        f"{Mark.REFERENCE_SHORTER.value} significantly longer, "
+        f"{Mark.NO_DIFFERENCE.value} no significant difference, "
+        f"{Mark.UNRELIABLE.value} not tested (a success rate at most "
+        f"{MAX_UNRELIABLE_SR_PCT:g}%); blank: the reference itself."
+    )
 
 
 def paired_differences(baseline: Mapping[int, float], reference: Mapping[int, float]) -> np.ndarray:

@@ -22,6 +22,10 @@ from imipath.evaluation.experiments import (
 )
 from imipath.evaluation.metrics import InstanceRecord, PlannerMetrics
 from imipath.evaluation.report import Summary
+from imipath.evaluation.stats import Mark, mark_legend
+
+PAPER_MARKS_NOTE = "APL_p paper: the paper's marks (+, -, approx, x) in the same glyphs."
+"""The line under the side-by-side table that says the paper's marks were translated."""
 
 
 @dataclass(kw_only=True)
@@ -123,10 +127,19 @@ def table_markdown(table: TableSpec, summaries: Sequence[Summary]) -> str:
             cells += [row["collisions"], row["waits"]] if s.scenes else []
             out.append(f"| {row['method']} | " + " | ".join(cells) + f" | {row['apl_p']} |")
         out.append("")
+        if s.reference:
+            out += [mark_legend(f"`{s.reference}`"), ""]
     return "\n".join(out)
 
 
-_TEX_MARK = {"-": "$-$", "+": "$+$", "≈": r"$\approx$", "×": r"$\times$", "": ""}
+_TEX_MARK = {
+    Mark.BASELINE_SHORTER: r"$\blacktriangledown$",
+    Mark.REFERENCE_SHORTER: r"$\blacktriangle$",
+    Mark.NO_DIFFERENCE: r"$\approx$",
+    Mark.UNRELIABLE: r"$\times$",
+    Mark.REFERENCE: "",
+}
+"""LaTeX of each mark (the triangles need ``amssymb``)."""
 
 
 def table_latex(table: TableSpec, summaries: Sequence[Summary]) -> str:
@@ -242,6 +255,10 @@ def side_by_side_markdown(rep: Reproduction, tables: Sequence[TableSpec]) -> str
             f"{_pm(p.explored_mean, p.explored_sd, 1) if p else 'n/a'} | {r.ours.apl_p} | "
             f"{p.apl_p if p else 'n/a'} |"
         )
+    lines += [
+        "",
+        mark_legend("the table's reference") + " " + PAPER_MARKS_NOTE,
+    ]
     lines += [
         "",
         "### Key ratios (ImiPath / its baseline), ours next to the paper's",
