@@ -339,3 +339,54 @@ def test_every_table_with_marks_has_the_legend() -> None:
     row = fair_row("s", "astar_local", "imipath_astar_local", records)
     assert row is not None and row.mark == "▲"
     assert "mark: the baseline's paths against those of the ImiPath variant" in fair_markdown([row])
+
+
+# --- reproduce ends with a verdict ------------------------------------------------------------
+
+
+def _astar_large(longer: float, imipath_nodes: int) -> tuple:  # type: ignore[type-arg]
+    """The paper's Table 3 cut to its Large block, and a reproduction of it in which A*_Local's
+    paths are ``longer`` than ImiPath's and ImiPath explores ``imipath_nodes`` (A*_Local 100)."""
+    import dataclasses
+
+    from imipath.evaluation.experiments import PAPER_TABLES
+    from imipath.evaluation.metrics import InstanceRecord
+    from imipath.evaluation.report import summarize_records
+    from imipath.evaluation.tables import Reproduction
+
+    (table,) = [t for t in PAPER_TABLES if t.key == "tab:astar"]
+    (block,) = [b for b in table.blocks if b.suite == "paper_large"]
+    imi, base = block.reference, "astar_local"
+    table = dataclasses.replace(table, blocks=(block,), ratios=((imi, base),))
+    records = [
+        InstanceRecord(
+            suite="paper_large", instance=i, planner=p, status="solved", length=length + i,
+            time_s=0.01, expansions=nodes, steps=5, replans=1, turns=0,
+        )
+        for i in range(20)
+        for p, length, nodes in ((imi, 10.0, imipath_nodes), (base, 10.0 + longer, 100))
+    ]  # fmt: skip
+    summary = summarize_records(
+        records, [base, imi], suite="paper_large", version=1, checksum="c", reference=imi
+    )
+    rep = Reproduction(tables={table.slug: [summary]}, records={"paper_large": records})
+    return rep, table
+
+
+def test_the_verdict_counts_the_papers_findings_that_hold() -> None:
+    from imipath.evaluation.tables import verdict
+
+    rep, table = _astar_large(longer=1.0, imipath_nodes=40)  # what the paper found
+    assert verdict(rep, [table]) == (
+        "reproduced: 2 of the paper's 2 findings here (1 of 1 APL_p marks, 1 of 1 explored-node "
+        "ratios on the paper's side of 1)",
+        "not reproduced: 0",
+    )
+    rep, table = _astar_large(longer=0.0, imipath_nodes=150)  # what this reproduction finds
+    first, second = verdict(rep, [table])
+    assert first.startswith("reproduced: 0 of the paper's 2 findings here")
+    assert second == (
+        "not reproduced: 2, e.g. tab_astar Large imipath_astar_local@model=paper_astar / "
+        "astar_local: explored 1.500x (paper 0.371x)"
+        "; and 1 more"
+    )

@@ -119,6 +119,9 @@ def test_reproduce_end_to_end_quick(tmp_path: Path) -> None:
     assert summary.row("astar_global").n == 10
     text = page.read_text()
     assert "Command: `test`" in text and "| astar_local |" in text
+    verdict = text.split("### Verdict\n\n", 1)[1].splitlines()
+    assert verdict[0].startswith("- reproduced: ") and verdict[1].startswith("- not reproduced: ")
+    assert " 0 instances" not in text  # no empty table
     for ext in ("csv", "md", "tex"):
         assert (tmp_path / "tables" / f"tab_astar.{ext}").is_file()
     tex = (tmp_path / "tables" / "tab_astar.tex").read_text()
@@ -155,13 +158,17 @@ def test_reproduce_end_to_end_quick(tmp_path: Path) -> None:
     assert table_latex(table, rep.tables["tab_astar"]).count(r"\\") >= 3
 
 
-def test_reproduce_quick_cli_smoke(tmp_path: Path) -> None:
-    """`imipath reproduce --quick` over the paper's tables: every table and output is written."""
+def test_reproduce_quick_cli_smoke(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """`imipath reproduce --quick` over the paper's tables: every table and output is written,
+    and the command ends with its verdict: what reproduced, what did not, where to read."""
     from imipath.cli.main import main
 
     out = tmp_path / "rq"
     code = main(["reproduce", "--out", str(out), "--quick", "--workers", "1", "--no-progress"])
     assert code == 0
+    last = capsys.readouterr().out.splitlines()[-3:]
+    assert last[0].startswith("reproduced: ") and last[1].startswith("not reproduced: ")
+    assert last[2].startswith(f"read: {out / 'results.md'}")
     with open(out / "fair.csv") as fh:
         rows = list(csv.DictReader(fh))
     assert rows and tuple(rows[0]) == FAIR_COLUMNS

@@ -3,8 +3,9 @@
 Run every method of the paper's Tables 1, 2, 3, 5 and 6 under the paper's protocol (the paper_*
 suites, cut from the public datasets' test maps, with the paper-size models) through the benchmark
 runner, then write per-table CSV, Markdown and LaTeX, a side-by-side comparison with the paper, the
-like-for-like table fair.csv/fair.md, plots and results.md into --out. Rerunning into the same --out
-resumes.
+like-for-like table fair.csv/fair.md, plots and results.md into --out, and end with three lines:
+which of the paper's findings reproduced, which did not, and where to read. Rerunning into the
+same --out resumes.
 """
 
 from __future__ import annotations
@@ -118,6 +119,7 @@ def only_suites(tables: tuple[TableSpec, ...], suites: list[str]) -> tuple[Table
 def run(args: argparse.Namespace) -> int:
     from imipath.cli.exit_codes import EXIT_OK
     from imipath.evaluation.reproduce import reproduce
+    from imipath.evaluation.tables import verdict
 
     tables = select_tables(args.tables)
     if args.suites:
@@ -148,7 +150,12 @@ def run(args: argparse.Namespace) -> int:
     )
     for note in rep.skipped:
         print(f"skipped: {note}", file=sys.stderr)
-    print(f"wrote {page} ({rep.wall_s / 60:.1f} min)")
+    for line in verdict(rep, tables):
+        print(line)
+    print(
+        f"read: {page} (the tables, the like-for-like comparison and the side by side; "
+        f"{rep.wall_s / 60:.1f} min)"
+    )
     if args.publish:
         print(f"published {publish(page, Path(args.publish))}")
     return EXIT_OK

@@ -51,6 +51,7 @@ from imipath.evaluation.tables import (
     table_latex,
     table_markdown,
     table_rows,
+    verdict,
 )
 from imipath.extras import require_extra
 from imipath.files import atomic_write, read_json, write_json
@@ -158,14 +159,15 @@ def run_all(
                 records.setdefault(suite_name, []).extend(_read(run_dir / "instances.csv", suite))
     for table in tables:
         blocks = [b for b in table.blocks if b.suite in suites]
-        rep.tables[table.slug] = [
-            _summarize(b, suites[b.suite], records.get(b.suite, [])) for b in blocks
-        ]
-        rep.unseen[table.slug] = [
+        every = [_summarize(b, suites[b.suite], records.get(b.suite, [])) for b in blocks]
+        unseen = [
             _summarize_unseen(b, suites[b.suite], records.get(b.suite, []))
             for b in blocks
             if suites[b.suite].params.get("seen")
         ]
+        # a block without a row (no unseen grid among a quick run's instances) is left out
+        rep.tables[table.slug] = [s for s in every if s.rows]
+        rep.unseen[table.slug] = [s for s in unseen if s.rows]
     rep.wall_s = time.perf_counter() - t0
     rep.walls = _record_wall(out, rep.wall_s)
     return rep
@@ -288,6 +290,7 @@ def write_outputs(
         f"- Instances per suite: {n}; {_wall_line(rep)}",
         "",
     ]
+    head += ["### Verdict", "", *(f"- {line}" for line in verdict(rep, tables)), ""]
     if rep.skipped:
         head += ["Not run:", ""] + [f"- {s}" for s in rep.skipped] + [""]
     body = [table_markdown(t, rep.tables[t.slug]) for t in tables if rep.tables.get(t.slug)]

@@ -281,3 +281,48 @@ def side_by_side_markdown(rep: Reproduction, tables: Sequence[TableSpec]) -> str
         lines += ["", "Paper rows without a counterpart here:", ""]
         lines += [f"- {name}: {why}" for name, why in NOT_REPRODUCED.items()]
     return "\n".join(lines) + "\n"
+
+
+VERDICT_EXAMPLES = 3
+"""How many findings that did not reproduce the verdict names (one per table)."""
+
+
+def verdict(rep: Reproduction, tables: Sequence[TableSpec]) -> tuple[str, str]:
+    """Two lines: which of the paper's findings reproduced here and which did not.
+
+    A finding is a baseline's APL_p mark against ImiPath (ours must be the paper's), or an
+    ImiPath / baseline explored-nodes ratio (ours on the same side of 1 as the paper's).
+    """
+    held: list[str] = []
+    failed: list[str] = []  # the node ratios first (the paper's headline), then the marks
+    for q in ratio_rows(rep, tables):
+        ours, paper = q["explored_ours"], q["explored_paper"]
+        if "n/a" in (ours, paper):
+            continue
+        (held if (float(ours) < 1) == (float(paper) < 1) else failed).append(
+            f"{q['table']} {q['scale']} {q['pair']}: explored {ours}x (paper {paper}x)"
+        )
+    for r in side_by_side(rep, tables):
+        if r.paper is None or not r.paper.apl_p or not r.ours.apl_p:
+            continue
+        (held if r.ours.apl_p == r.paper.apl_p else failed).append(
+            f"{r.table} {r.scale} {r.method}: APL_p {r.ours.apl_p} (paper {r.paper.apl_p})"
+        )
+    marks = sum("APL_p" in f for f in held), sum("APL_p" in f for f in held + failed)
+    nodes = len(held) - marks[0], len(held) + len(failed) - marks[1]
+    if not held and not failed:
+        return (
+            "reproduced: nothing to compare (no published row matches the rows that ran)",
+            "not reproduced: nothing to compare",
+        )
+    first = (
+        f"reproduced: {len(held)} of the paper's {len(held) + len(failed)} findings here "
+        f"({marks[0]} of {marks[1]} APL_p marks, {nodes[0]} of {nodes[1]} explored-node ratios "
+        "on the paper's side of 1)"
+    )
+    per_table = {f.split(" ", 1)[0]: f for f in reversed(failed)}  # each table's first
+    examples = [f for f in failed if f in per_table.values()][:VERDICT_EXAMPLES]
+    shown = "; ".join(examples)
+    more = f"; and {len(failed) - len(examples)} more" if len(failed) > len(examples) else ""
+    second = f"not reproduced: {len(failed)}" + (f", e.g. {shown}{more}" if failed else "")
+    return first, second
