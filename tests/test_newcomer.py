@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import re
 import subprocess
 import sys
 from dataclasses import replace
@@ -390,3 +391,115 @@ def test_the_verdict_counts_the_papers_findings_that_hold() -> None:
         "astar_local: explored 1.500x (paper 0.371x)"
         "; and 1 more"
     )
+
+
+# --- The Python API: getting started, __all__, the API reference ------------------------------
+
+GETTING_STARTED = ROOT / "docs" / "getting_started.md"
+
+
+def test_getting_started_runs_as_written(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    import re
+
+    blocks = re.findall(r"```python\n(.*?)```", GETTING_STARTED.read_text(), flags=re.S)
+    assert len(blocks) >= 5
+    monkeypatch.chdir(tmp_path)
+    namespace: dict[str, object] = {}
+    for block in blocks:
+        exec(compile(block, str(GETTING_STARTED), "exec"), namespace)
+    out = capsys.readouterr().out
+    assert "refused: a numeric map must hold only 0 (free) and 1 (blocked)" in out
+    assert "0 (0, 0) (2, 0) 23.41421356 23.41421356" in out  # the scenario's optimum, found
+
+
+PUBLIC_MODULES = (
+    "imipath.grid.formats",
+    "imipath.grid.scenarios",
+    "imipath.grid.core",
+    "imipath.grid.moves",
+    "imipath.planners",
+    "imipath.planners.result",
+    "imipath.prior",
+    "imipath.envs",
+    "imipath.evaluation",
+    "imipath.errors",
+)
+
+
+@pytest.mark.parametrize("name", PUBLIC_MODULES)
+def test_public_modules_declare_all(name: str) -> None:
+    import ast
+    import importlib
+    import inspect
+
+    module = importlib.import_module(name)
+    exported = set(module.__all__)
+    assert all(hasattr(module, n) for n in exported), name
+    defined = {
+        node.name
+        for node in ast.parse(inspect.getsource(module)).body
+        if isinstance(node, ast.FunctionDef | ast.ClassDef) and not node.name.startswith("_")
+    }
+    assert defined <= exported, defined - exported
+
+
+@pytest.mark.parametrize(
+    "grid",
+    [
+        [[0, 0, 0], [1, 1, 0], [0, 0, 0]],
+        np.array([[0, 0, 0], [1, 1, 0], [0, 0, 0]], dtype=np.int64),
+        np.array([[0.0, 0.0, 0.0], [1.0, 1.0, 0.0], [0.0, 0.0, 0.0]]),
+    ],
+)
+def test_plan_converts_lists_and_0_1_numbers_as_documented(grid: object) -> None:
+    from imipath.planners import make_planner
+
+    as_bool = np.array([[0, 0, 0], [1, 1, 0], [0, 0, 0]], dtype=bool)
+    for name in ("astar_global", "astar_local", "dstar_lite"):
+        planner = make_planner(name)
+        assert planner.plan(grid, (0, 0), (2, 0)).path == planner.plan(as_bool, (0, 0), (2, 0)).path
+
+
+@pytest.mark.parametrize(
+    ("grid", "message"),
+    [
+        (np.array([[0, 2], [0, 0]]), "only 0 (free) and 1 (blocked)"),
+        (np.array([[0.0, 0.5], [0.0, 0.0]]), "only 0 (free) and 1 (blocked)"),
+        ([["."]], "booleans or 0/1 numbers"),
+        (np.zeros(4, dtype=bool), "2-D array"),
+    ],
+)
+def test_plan_refuses_other_grids_with_a_clear_error(grid: object, message: str) -> None:
+    from imipath.errors import MapError
+    from imipath.planners import make_planner
+
+    with pytest.raises(MapError, match=re.escape(message)):
+        make_planner("astar_global").plan(grid, (0, 0), (1, 1))
+
+
+@pytest.mark.slow
+def test_the_api_reference_builds_with_the_key_names(tmp_path: Path) -> None:
+    pytest.importorskip("pdoc")
+    text = GETTING_STARTED.read_text()
+    command = text.split("<!-- api-command -->\n```bash\n", 1)[1].split("\n", 1)[0]
+    args = command.split()
+    assert args[0] == "pdoc" and args[-2:] == ["-o", "docs/api"]
+    env = dict(os.environ, PYTHONPATH=str(ROOT / "src"))
+    run = subprocess.run(
+        [sys.executable, "-m", "pdoc", *args[1:-2], "-o", str(tmp_path)],
+        capture_output=True, text=True, env=env, check=False,
+    )  # fmt: skip
+    assert run.returncode == 0, run.stderr[-2000:]
+    pages = {
+        "grid/scenarios.html": ("read_scen", "resolve_scen_map", "Scenario"),
+        "grid/formats.html": ("load_map", "parse_ascii", "read_movingai_map"),
+        "grid/core.html": ("validate_grid", "True = blocked"),
+        "planners.html": ("make_planner", "PlanResult"),
+        "envs.html": ("ENV_ID", "register_envs"),
+    }
+    for page, names in pages.items():
+        html = (tmp_path / "imipath" / page).read_text()
+        for name in names:
+            assert name in html, (page, name)

@@ -49,3 +49,17 @@ class MissingExtraError(ImipathError, ImportError):
     Also an :class:`ImportError`, so code that guards an import with ``except ImportError`` keeps
     working.
     """
+
+
+__all__ = [
+    "CheckpointError",
+    "ConfigError",
+    "DatasetError",
+    "EpisodeError",
+    "ImipathError",
+    "MapError",
+    "MapFormatError",
+    "MissingExtraError",
+    "PathError",
+    "QueryError",
+]

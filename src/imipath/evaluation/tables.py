@@ -132,7 +132,7 @@ def table_markdown(table: TableSpec, summaries: Sequence[Summary]) -> str:
     return "\n".join(out)
 
 
-_TEX_MARK = {
+_TEX_MARK: dict[str, str] = {
     Mark.BASELINE_SHORTER: r"$\blacktriangledown$",
     Mark.REFERENCE_SHORTER: r"$\blacktriangle$",
     Mark.NO_DIFFERENCE: r"$\approx$",

@@ -140,3 +140,17 @@ def validate_query(grid: np.ndarray, start: object, goal: object) -> tuple[Cell,
         QueryError: naming which of the two is out of bounds or blocked.
     """
     return free_cell(grid, start, "start"), free_cell(grid, goal, "goal")
+
+
+__all__ = [
+    "Cell",
+    "as_cell",
+    "free_cell",
+    "in_bounds",
+    "is_free",
+    "legal_moves",
+    "move_allowed",
+    "neighbors",
+    "validate_grid",
+    "validate_query",
+]

@@ -751,3 +751,30 @@ for _fmt in (
     ),
 ):  # fmt: skip
     register_format(_fmt)
+
+
+__all__ = [
+    "FORMATS",
+    "MAX_IMAGE_PIXELS",
+    "MPD_SPLITS",
+    "MapFormat",
+    "detect_format",
+    "load_map",
+    "map_help",
+    "parse_ascii",
+    "parse_imipath_txt",
+    "parse_movingai_map",
+    "read_ascii",
+    "read_imipath_txt",
+    "read_movingai_map",
+    "read_mpd_npz",
+    "read_mpd_split",
+    "read_npy",
+    "read_npz",
+    "read_png",
+    "register_format",
+    "save_map",
+    "to_ascii",
+    "write_ascii",
+    "write_movingai_map",
+]

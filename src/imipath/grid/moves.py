@@ -52,3 +52,17 @@ def octile(a: tuple[int, int], b: tuple[int, int]) -> float:
     dr = abs(a[0] - b[0])
     dc = abs(a[1] - b[1])
     return (SQRT2 - 1.0) * min(dr, dc) + max(dr, dc)
+
+
+__all__ = [
+    "DIAGONAL",
+    "MOVES",
+    "MOVES_VERSION",
+    "MOVE_COST",
+    "MOVE_NAMES",
+    "NUM_MOVES",
+    "SQRT2",
+    "STOP",
+    "move_index",
+    "octile",
+]

@@ -189,3 +189,12 @@ def check_scenario(grid: np.ndarray, scenario: Scenario) -> None:
             raise MapFormatError(
                 f"scenario {scenario.index}: {which} {cell} (row, col) is a blocked cell"
             )
+
+
+__all__ = [
+    "SCEN_VERSIONS",
+    "Scenario",
+    "check_scenario",
+    "read_scen",
+    "resolve_scen_map",
+]

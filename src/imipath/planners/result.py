@@ -85,3 +85,10 @@ def gave_up(grid: np.ndarray, cell: Cell, goal: Cell) -> Status:
 
     labels = connected_components(grid)
     return Status.STALLED if labels[cell] == labels[goal] else Status.NO_PATH
+
+
+__all__ = [
+    "PlanResult",
+    "Status",
+    "gave_up",
+]
