@@ -499,9 +499,32 @@ def thresholds(table: list[dict[str, Any]], rules: list[str]) -> None:
             print(f"- {rule}: {what} down to level {got}")
 
 
+RULE_WORDS: dict[str, str] = {
+    "paper": "ImiPath_A*_Local",
+    "B": "ImiPath+ rule, the paper's unshifted term",
+    "plus": "ImiPath+",
+}
+"""How the plot names each rule of :data:`RULES`."""
+
+MODE_WORDS = {
+    "confident": "a wrong cell puts all its weight on a non-optimal move",
+    "soft": "the prior mixes the optimal moves with the uniform one",
+}
+"""How the plot's title says what ``--mode`` does."""
+
+
+def plot_title(maps: str, mode: str) -> str:
+    """The plot's title: what the curve measures, on which maps, under which noise."""
+    return (
+        f"ImiPath+ with a prior read from the true map, right at a given share of cells ({maps})"
+        f"\nwhere it is wrong, {MODE_WORDS[mode]}"
+    )
+
+
 def plot(table: list[dict[str, Any]], rules: list[str], path: Path, title: str) -> None:
-    """APL ratio (left) and explored ratio (right) against measured agreement, per rule; each
-    ``--network`` row as a labelled marker at its measured agreement."""
+    """Path length (left) and explored nodes (right), each over A*_Local's, against the share of
+    looked-up cells where the prior's top move is optimal, one line per rule, the rule without a
+    prior dotted; each ``--network`` row a labelled star at its measured agreement."""
     from requires import require
 
     require("viz")
@@ -510,50 +533,31 @@ def plot(table: list[dict[str, Any]], rules: list[str], path: Path, title: str) 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, left = plt.subplots(figsize=(8, 5))
-    right = left.twinx()
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.6), sharex=True)
     colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
-    for rule, color in zip(rules, colors, strict=False):
-        mine = [t for t in table if t["rule"] == rule]
-        twin = next(t for t in mine if t["level"] == "uniform")
-        pts = sorted((t["agreement"], t) for t in mine if t["level"] != "uniform")
-        x = [a for a, _ in pts]
-        left.plot(x, [t["APL ratio"] for _, t in pts], "o-", color=color, label=f"{rule} APL")
-        right.plot(
-            x,
-            [t["explored ratio"] for _, t in pts],
-            "s--",
-            color=color,
-            alpha=0.6,
-            label=f"{rule} explored",
-        )
-        left.axhline(twin["APL ratio"], color=color, ls=":", label=f"{rule} uniform twin APL")
-        right.axhline(
-            twin["explored ratio"],
-            color=color,
-            ls="-.",
-            lw=0.8,
-            alpha=0.6,
-            label=f"{rule} uniform twin explored",
-        )
     nets = [t for t in table if t["level"] == NETWORK and np.isfinite(t["agreement"])]
-    for t, color in zip(nets, colors[len(rules) :] + colors, strict=False):
-        x = t["agreement"]
-        left.plot(x, t["APL ratio"], "*", ms=15, mec="k", color=color, label=f"{t['rule']} APL")
-        right.plot(
-            x, t["explored ratio"], "P", ms=10, mec="k", color=color, label=f"{t['rule']} explored"
-        )
-        left.annotate(
-            t["rule"], (x, t["APL ratio"]), xytext=(6, 6), textcoords="offset points", fontsize=8
-        )
-    left.axhline(TARGET, color="gray", ls="-", lw=0.8, label=f"target {TARGET}")
-    left.set_xlabel("measured agreement (top move optimal)")
-    left.set_ylabel("APL ratio vs astar_local (mean of per-instance ratios)")
-    right.set_ylabel("explored ratio vs astar_local (ratio of sums)")
-    handles = left.get_legend_handles_labels()
-    more = right.get_legend_handles_labels()
-    left.legend(handles[0] + more[0], handles[1] + more[1], fontsize=7, loc="best")
-    left.set_title(title)
+    for ax, key, name in zip(
+        axes, ("APL ratio", "explored ratio"), ("path length", "explored nodes"), strict=True
+    ):
+        ax.axhline(1.0, color="0.2", lw=1.0, label="A*_Local")
+        for rule, color in zip(rules, colors, strict=False):
+            mine = [t for t in table if t["rule"] == rule]
+            words = RULE_WORDS.get(rule, rule)
+            pts = sorted((t["agreement"], t[key]) for t in mine if t["level"] != "uniform")
+            ax.plot([a for a, _ in pts], [v for _, v in pts], "o-", color=color, label=words)
+            twin = next((t for t in mine if t["level"] == "uniform"), None)
+            if twin is not None:
+                ax.axhline(twin[key], color=color, ls=":", label=f"{words} without a prior")
+        for t, color in zip(nets, colors[len(rules) :] + colors, strict=False):
+            if np.isfinite(t[key]):
+                ax.plot(t["agreement"], t[key], "*", ms=15, mec="k", color=color, label=t["rule"])
+        if key == "APL ratio":
+            ax.axhline(TARGET, color="gray", ls="--", lw=0.8, label=f"goal: {TARGET:g} of A*_Local")
+        ax.set_xlabel("share of the looked-up cells where the prior's top move is optimal")
+        ax.set_ylabel(f"{name}, over A*_Local's")
+        ax.grid(alpha=0.3)
+    axes[0].legend(fontsize=7, loc="upper right")
+    fig.suptitle(title, fontsize=10)
     fig.tight_layout()
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=120)
@@ -571,7 +575,7 @@ def parse_rules(text: str) -> dict[str, str]:
 
 def parse_networks(items: list[str]) -> dict[str, str]:
     """``[LABEL=]PATH[,...]`` (repeatable) -> label -> checkpoint path. The label defaults to
-    ``net FILE-STEM`` (``net DIR/.../model`` for a generic ``model`` stem)."""
+    ``trained network FILE-STEM`` (``DIR/.../model`` for a generic ``model`` stem)."""
     out: dict[str, str] = {}
     for item in ",".join(items).split(","):
         if not item:
@@ -580,7 +584,7 @@ def parse_networks(items: list[str]) -> dict[str, str]:
         if not sep:
             path, name = label, Path(label)
             stem = name.stem if name.stem != "model" else "/".join((*name.parts[-3:-1], name.stem))
-            label = f"net {stem}"
+            label = f"trained network {stem}"
         if label in out:
             raise SystemExit(f"--network: label {label!r} twice (name them LABEL=PATH)")
         if not Path(path).is_file():
@@ -633,7 +637,7 @@ def main() -> None:
         thresholds(table, list(rules))
         out += [{"set": label, **t} for t in table]
         if args.plot:
-            plot(table, list(rules), args.plot, f"{label}, {args.mode} noisy oracle")
+            plot(table, list(rules), args.plot, plot_title(label, args.mode))
     if args.csv:
         args.csv.parent.mkdir(parents=True, exist_ok=True)
         with args.csv.open("w", newline="") as f:

@@ -503,3 +503,63 @@ def test_the_api_reference_builds_with_the_key_names(tmp_path: Path) -> None:
         html = (tmp_path / "imipath" / page).read_text()
         for name in names:
             assert name in html, (page, name)
+
+
+# --- Plots: the ratio per scale, ours beside the paper's, with bands ---------------------------
+
+
+def test_ratio_band_brackets_the_ratio_and_narrows_with_more_instances() -> None:
+    from imipath.evaluation.stats import ratio_band
+
+    rng = np.random.default_rng(3)
+    den = rng.uniform(10, 30, size=400)
+    num = den * rng.normal(0.9, 0.05, size=400)
+    low, high = ratio_band(num, den, np.random.default_rng(0))
+    assert low < num.sum() / den.sum() < high and high - low < 0.02
+    few_low, few_high = ratio_band(num[:20], den[:20], np.random.default_rng(0))
+    assert few_high - few_low > high - low
+    assert all(np.isnan(ratio_band(num[:0], den[:0], np.random.default_rng(0))))
+
+
+def test_ratio_points_pair_ours_with_the_paper(tmp_path: Path) -> None:
+    from imipath.evaluation.plots import plot_ratios, ratio_points
+
+    rep, table = _astar_large(longer=1.0, imipath_nodes=40)
+    points = {p.measure: p for p in ratio_points(rep, [table])}
+    assert set(points) == {"apl", "explored", "time"}
+    apl = points["apl"]
+    assert apl.pair == "imipath_astar_local / astar_local" and apl.scale == "Large"
+    assert apl.ours == pytest.approx(
+        sum(10.0 + i for i in range(20)) / sum(11.0 + i for i in range(20))
+    )
+    assert apl.low <= apl.ours <= apl.high
+    assert apl.paper == pytest.approx(0.844, abs=1e-3)  # the paper's Table 3, Large
+    assert points["explored"].ours == pytest.approx(0.4) and points["explored"].paper < 1
+    paths = plot_ratios(list(points.values()), tmp_path)
+    assert sorted(p.name for p in paths) == [
+        "apl_ratio.png",
+        "explored_ratio.png",
+        "time_ratio.png",
+    ]
+    assert all(p.read_bytes()[:4] == b"\x89PNG" for p in paths)
+
+
+def test_the_published_page_redraws_its_plots_from_its_table(tmp_path: Path) -> None:
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location(
+        "plot_page", ROOT / "scripts" / "plot_results_page.py"
+    )
+    assert spec is not None and spec.loader is not None
+    script = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(script)
+    points = script.read_points(ROOT / "docs" / "results.md")
+    pairs = {p.pair for p in points}
+    assert "imipath_astar_local / astar_local" in pairs
+    assert not any(p.pair.split(" / ")[1].startswith("imipath_") for p in points)
+    large = next(
+        p
+        for p in points
+        if p.pair.startswith("imipath_astar_local") and p.scale == "Large" and p.measure == "apl"
+    )
+    assert large.paper == pytest.approx(0.844) and np.isnan(large.low)

@@ -141,10 +141,9 @@ def test_reproduce_end_to_end_quick(tmp_path: Path) -> None:
     assert fair["recovery"] == "unvisited"
     assert "Like for like" in text
     assert sorted(p.name for p in (tmp_path / "plots").iterdir()) == [
-        "apl_per_scale.png",
-        "explored_per_scale.png",
-        "sr_per_scale.png",
-        "time_per_scale.png",
+        "apl_ratio.png",
+        "explored_ratio.png",
+        "time_ratio.png",
     ]
     # A rerun resumes: nothing is recomputed, so the rows stay identical.
     before = (tmp_path / "runs" / "small" / "astar_local" / "instances.csv").read_text()

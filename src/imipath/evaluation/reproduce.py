@@ -12,7 +12,9 @@ Output folder ``DIR``:
   baseline, per scale) next to the paper's ratios.
 - ``fair.{csv,md}``: each ImiPath variant against its own baseline, like for like (same view,
   memory, cadence and recovery rule), paired per instance (:mod:`imipath.evaluation.fair`).
-- ``plots/*.png``: APL, time, explored nodes and SR per scale for the main methods.
+- ``plots/MEASURE_ratio.png``: path length, explored nodes and time of each ImiPath variant over
+  its baseline per scale, ours with its 95% band beside the paper's
+  (:mod:`~imipath.evaluation.plots`).
 - ``results.md``: all of it in one page, with the command, commit, model checksum and wall time.
 - ``wall.json``: the wall time of every call into the folder (a resumed run reports the sum).
 """
@@ -40,7 +42,7 @@ from imipath.evaluation.experiments import (
 )
 from imipath.evaluation.fair import FAIR_COLUMNS, fair_markdown, fair_rows
 from imipath.evaluation.metrics import InstanceRecord
-from imipath.evaluation.plots import plot_scales
+from imipath.evaluation.plots import plot_ratios, ratio_points
 from imipath.evaluation.report import Summary, summarize_records
 from imipath.evaluation.runner import git_commit, run_bench
 from imipath.evaluation.suites import Suite
@@ -275,7 +277,7 @@ def write_outputs(
             writer = csv.DictWriter(fh, fieldnames=list(ratio[0]))
             writer.writeheader()
             writer.writerows(ratio)
-    plots = plot_scales(rep, out / "plots")
+    plots = plot_ratios(ratio_points(rep, tables), out / "plots")
     models = ", ".join(
         f"`{name}` (sha256 `{digest or 'not a shipped model'}`)"
         for name, digest in model_checksums(tables).items()

@@ -138,3 +138,32 @@ def significance_mark(
     if longer_baseline < longer_reference:
         return Mark.BASELINE_SHORTER
     return Mark.REFERENCE_SHORTER
+
+
+BOOTSTRAP_SAMPLES = 2000
+"""Resamples of :func:`ratio_band`."""
+
+
+def ratio_band(
+    num: np.ndarray, den: np.ndarray, rng: np.random.Generator, *, level: float = 0.95
+) -> tuple[float, float]:
+    """The ``level`` percentile bootstrap band of ``sum(num) / sum(den)`` over paired instances.
+
+    Args:
+        num: ``(n,)`` the ImiPath side's values (path lengths, nodes, seconds) per instance.
+        den: ``(n,)`` the baseline's, on the same instances.
+        rng: the resampling's generator.
+        level: the band's coverage.
+
+    Returns:
+        ``(low, high)``; NaNs when there are no instances.
+    """
+    n = len(num)
+    if n == 0:
+        return float("nan"), float("nan")
+    picks = rng.integers(0, n, size=(BOOTSTRAP_SAMPLES, n))
+    sums = np.asarray(den, dtype=np.float64)[picks].sum(axis=1)
+    ratios = np.asarray(num, dtype=np.float64)[picks].sum(axis=1) / np.where(sums > 0, sums, np.nan)
+    tail = 100.0 * (1.0 - level) / 2.0
+    low, high = np.nanpercentile(ratios, [tail, 100.0 - tail])
+    return float(low), float(high)
