@@ -233,17 +233,16 @@ def test_model_help_lists_every_shipped_model_per_planner_kind() -> None:
 # --- Progress and resume ----------------------------------------------------------------------
 
 
-def test_bench_says_what_a_resume_keeps_and_draws_no_bar_off_a_terminal(
-    tmp_path: Path, capsys: pytest.CaptureFixture[str]
-) -> None:
+def test_bench_says_what_a_resume_keeps(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     from imipath.cli.main import main
 
     argv = ["bench", "--suite", "fov", "--planners", "astar_global", "--out", str(tmp_path)]
     assert main([*argv, "--limit", "2"]) == 0
     first = capsys.readouterr().err
-    assert "kept" not in first and "%|" not in first  # a fresh run; stderr is no terminal here
-    assert main([*argv, "--limit", "3"]) == 0
-    assert f"{tmp_path}: kept 2 rows, running 1" in capsys.readouterr().err
+    assert "kept" not in first and "%|" in first  # a fresh run; the bar, though no terminal
+    assert main([*argv, "--limit", "3", "--no-progress"]) == 0
+    resumed = capsys.readouterr().err
+    assert f"{tmp_path}: kept 2 rows, running 1" in resumed and "%|" not in resumed
     assert main([*argv, "--limit", "3"]) == 0
     assert f"{tmp_path}: kept 3 rows, running 0" in capsys.readouterr().err
 
@@ -255,20 +254,14 @@ def test_one_progress_rule(monkeypatch: pytest.MonkeyPatch) -> None:
     from imipath.cli.main import build_parser
     from imipath.cli.options import frame_progress, show_progress
 
-    class Terminal(io.StringIO):
-        def isatty(self) -> bool:
-            return True
-
     on, off = argparse.Namespace(no_progress=False), argparse.Namespace(no_progress=True)
-    monkeypatch.setattr(sys, "stderr", io.StringIO())
-    assert not show_progress(on) and frame_progress(on) is None
-    monkeypatch.setattr(sys, "stderr", Terminal())
+    monkeypatch.setattr(sys, "stderr", io.StringIO())  # not a terminal: the bar all the same
     assert show_progress(on) and frame_progress(on) is not None
-    assert not show_progress(off)
+    assert not show_progress(off) and frame_progress(off) is None
     parser = build_parser()
     for command in ("bench", "reproduce", "scen", "generate", "train", "ablate", "plan"):
         sub = parser._subparsers._group_actions[0].choices[command]  # type: ignore[union-attr]
-        assert "stderr is a terminal" in " ".join(sub.format_help().split()), command
+        assert "terminal or not" in " ".join(sub.format_help().split()), command
 
 
 # --- Significance marks: one set of glyphs, a legend under every table -------------------------

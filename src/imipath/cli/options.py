@@ -166,14 +166,14 @@ def add_progress_option(parser: argparse.ArgumentParser, what: str = "") -> None
     parser.add_argument(
         "--no-progress",
         action="store_true",
-        help=f"hide the progress bar{what} (shown only when stderr is a terminal)",
+        help=f"hide the progress bar{what} (drawn on stderr otherwise, terminal or not)",
     )
 
 
 def show_progress(args: argparse.Namespace) -> bool:
-    """The progress policy of every command (docs/conventions.md#progress): bars on stderr when
-    it is a terminal, unless ``--no-progress``; never in a log file or a pipe."""
-    return not args.no_progress and sys.stderr.isatty()
+    """The progress policy of every command (docs/conventions.md#progress-and-resume): a bar on
+    stderr unless ``--no-progress``, whether stderr is a terminal, a pipe or a log file."""
+    return not args.no_progress
 
 
 def resume_note(where: str, kept: int, to_run: int) -> None:
