@@ -102,7 +102,7 @@ def plot_ratios(points: Sequence[RatioPoint], out_dir: Path) -> list[Path]:
 
         matplotlib.use("Agg")
         import matplotlib.pyplot as plt
-        from matplotlib.ticker import FuncFormatter
+        from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter
 
     scales = [s for s in dict.fromkeys(SCALE_LABELS.values()) if any(p.scale == s for p in points)]
     pairs = list(dict.fromkeys(p.pair for p in points))
@@ -136,9 +136,9 @@ def plot_ratios(points: Sequence[RatioPoint], out_dir: Path) -> list[Path]:
         ax.set_ylabel(f"{name}, ImiPath / baseline")
         if measure != "apl":
             ax.set_yscale("log")
-            plain = FuncFormatter(lambda value, _: f"{value:g}")
-            ax.yaxis.set_major_formatter(plain)
-            ax.yaxis.set_minor_formatter(plain)
+            ax.yaxis.set_major_locator(LogLocator(subs=(1.0, 2.0, 5.0)))
+            ax.yaxis.set_major_formatter(FuncFormatter(lambda value, _: f"{value:g}"))
+            ax.yaxis.set_minor_formatter(NullFormatter())
         banded = any(not math.isnan(p.low) for p in mine)
         band = "shaded: 95% bootstrap band" if banded else "no band: redrawn from the page's table"
         title = f"{name.capitalize()}: ImiPath / its baseline (below 1: ImiPath lower; {band})"
