@@ -118,6 +118,7 @@ CASES = [
     for options in EXTRA_OPTIONS.get(name, [{}])
     for memory in _memories(name)
 ]
+"""Every planner, option set and knowledge mode it accepts (no case is skipped)."""
 
 
 @pytest.mark.parametrize(("name", "options", "memory"), CASES)

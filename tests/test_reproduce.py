@@ -119,6 +119,9 @@ def test_reproduce_end_to_end_quick(tmp_path: Path) -> None:
     assert summary.row("astar_global").n == 10
     text = page.read_text()
     assert "Command: `test`" in text and "| astar_local |" in text
+    verdict = text.split("### Verdict\n\n", 1)[1].splitlines()
+    assert verdict[0].startswith("- reproduced: ") and verdict[1].startswith("- not reproduced: ")
+    assert " 0 instances" not in text  # no empty table
     for ext in ("csv", "md", "tex"):
         assert (tmp_path / "tables" / f"tab_astar.{ext}").is_file()
     tex = (tmp_path / "tables" / "tab_astar.tex").read_text()
@@ -138,10 +141,9 @@ def test_reproduce_end_to_end_quick(tmp_path: Path) -> None:
     assert fair["recovery"] == "unvisited"
     assert "Like for like" in text
     assert sorted(p.name for p in (tmp_path / "plots").iterdir()) == [
-        "apl_per_scale.png",
-        "explored_per_scale.png",
-        "sr_per_scale.png",
-        "time_per_scale.png",
+        "apl_ratio.png",
+        "explored_ratio.png",
+        "time_ratio.png",
     ]
     # A rerun resumes: nothing is recomputed, so the rows stay identical.
     before = (tmp_path / "runs" / "small" / "astar_local" / "instances.csv").read_text()
@@ -155,13 +157,17 @@ def test_reproduce_end_to_end_quick(tmp_path: Path) -> None:
     assert table_latex(table, rep.tables["tab_astar"]).count(r"\\") >= 3
 
 
-def test_reproduce_quick_cli_smoke(tmp_path: Path) -> None:
-    """`imipath reproduce --quick` over the paper's tables: every table and output is written."""
+def test_reproduce_quick_cli_smoke(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """`imipath reproduce --quick` over the paper's tables: every table and output is written,
+    and the command ends with its verdict: what reproduced, what did not, where to read."""
     from imipath.cli.main import main
 
     out = tmp_path / "rq"
     code = main(["reproduce", "--out", str(out), "--quick", "--workers", "1", "--no-progress"])
     assert code == 0
+    last = capsys.readouterr().out.splitlines()[-3:]
+    assert last[0].startswith("reproduced: ") and last[1].startswith("not reproduced: ")
+    assert last[2].startswith(f"read: {out / 'results.md'}")
     with open(out / "fair.csv") as fh:
         rows = list(csv.DictReader(fh))
     assert rows and tuple(rows[0]) == FAIR_COLUMNS
@@ -240,7 +246,7 @@ def test_fair_row_pairs_ratios_and_marks() -> None:
     assert row.mark == "×"  # 95% is not enough: the paper's rule
     records[-1] = _rec(imi, 19, "solved", 28.0, 5, 3.0)
     row = fair_row("s", base, imi, records)
-    assert row is not None and row.mark == "-" and row.n_paired == 20
+    assert row is not None and row.mark == "▲" and row.n_paired == 20  # the baseline longer
     assert fair_row("s", base, "stapnet", records) is None  # did not run
 
 

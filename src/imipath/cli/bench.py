@@ -8,7 +8,7 @@ config.json into --out. Rerunning into the same --out resumes: finished rows are
 from __future__ import annotations
 
 import argparse
-import sys
+import functools
 
 from imipath.cli.options import (
     POSITIVE,
@@ -17,6 +17,8 @@ from imipath.cli.options import (
     add_progress_option,
     executor_arg,
     require_options,
+    resume_note,
+    show_progress,
 )
 
 
@@ -46,7 +48,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def _list(data_dir: str | None) -> str:
-    """The suites, one line each; the data suites say whether their data folder is there."""
+    """The suites, one line each under a header and a line explaining the columns; the data
+    suites say whether their data folder is there."""
     from pathlib import Path
 
     from imipath.data.sources import default_data_dir
@@ -56,12 +59,18 @@ def _list(data_dir: str | None) -> str:
     data = "data found" if folder.is_dir() else "data missing"
     names = list_suites()
     width = max(len(n) for n in names)
-    lines = []
+    lines = [f"{'suite':<{width}}  {'ver':<4}{'instances':<12}  description"]
     for name in names:
         spec = suite_spec(name)
         where = data if spec.needs_data else "stored"
-        lines.append(f"{name:<{width}}  v{spec.version}  {where:<12}  {spec.description}")
+        lines.append(
+            f"{name:<{width}}  {'v' + str(spec.version):<4}{where:<12}  {spec.description}"
+        )
     state = "found" if folder.is_dir() else "not found: pass --data-dir DIR"
+    lines.append(
+        "(ver: the suite's version, bumped whenever its instances change; instances: 'stored' "
+        "= shipped in the package, 'data found' or 'data missing' = built from the data folder)"
+    )
     lines.append(f"(data suites are built from the data folder {folder}: {state})")
     return "\n".join(lines)
 
@@ -91,7 +100,8 @@ def run(args: argparse.Namespace) -> int:
         workers=args.workers,
         reference=args.reference,
         planner_options=options,
-        progress=not args.no_progress and sys.stderr.isatty(),
+        progress=show_progress(args),
+        on_resume=functools.partial(resume_note, str(args.out)),
         restart=args.restart,
         executor=executor_arg(args),
     )

@@ -147,25 +147,44 @@ def add_online_options(parser: argparse.ArgumentParser) -> None:
 
 
 def model_help() -> str:
-    """Help of every ``--model``: the shipped model names, and the model files it takes."""
-    from imipath.model.shipped import pretrained_names
+    """Help of every ``--model``: the shipped models per kind of planner, and the model files."""
+    from imipath.model.shipped import MODEL_KINDS, shipped_models
 
-    names = ", ".join(pretrained_names()) or "none installed"
+    kinds = "; ".join(
+        f"{kind.planners}: {', '.join(shipped_models(key)) or 'none installed'}, {kind.builtin} "
+        f"(default: {kind.default})"
+        for key, kind in MODEL_KINDS.items()
+    )
     return (
-        f"decision prior of learned planners: a shipped model ({names}; default: default), "
-        "uniform (phi = 1/8), or a model file: .onnx, or .safetensors with imipath[train]"
+        f"decision prior of learned planners, by planner: {kinds}; uniform is phi = 1/8; or a "
+        "model file: .onnx, or .safetensors with imipath[train]"
     )
 
 
 def add_progress_option(parser: argparse.ArgumentParser, what: str = "") -> None:
     """``--no-progress``: hide the progress bars (``what``: of what, in the help)."""
-    parser.add_argument("--no-progress", action="store_true", help=f"hide the progress bar{what}")
+    parser.add_argument(
+        "--no-progress",
+        action="store_true",
+        help=f"hide the progress bar{what} (drawn on stderr otherwise, terminal or not)",
+    )
+
+
+def show_progress(args: argparse.Namespace) -> bool:
+    """The progress policy of every command (docs/conventions.md#progress-and-resume): a bar on
+    stderr unless ``--no-progress``, whether stderr is a terminal, a pipe or a log file."""
+    return not args.no_progress
+
+
+def resume_note(where: str, kept: int, to_run: int) -> None:
+    """What a resumed run keeps and runs, one line on stderr (``where``: the run, for the line)."""
+    print(f"{where}: kept {kept} rows, running {to_run}", file=sys.stderr, flush=True)
 
 
 def frame_progress(args: argparse.Namespace) -> Callable[[int, int], None] | None:
     """A ``progress(done, total)`` that draws the frames of an animation as a bar on stderr;
-    ``None`` with ``--no-progress``."""
-    if args.no_progress:
+    ``None`` where :func:`show_progress` says no."""
+    if not show_progress(args):
         return None
     from tqdm import tqdm
 

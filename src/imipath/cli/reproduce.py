@@ -3,8 +3,9 @@
 Run every method of the paper's Tables 1, 2, 3, 5 and 6 under the paper's protocol (the paper_*
 suites, cut from the public datasets' test maps, with the paper-size models) through the benchmark
 runner, then write per-table CSV, Markdown and LaTeX, a side-by-side comparison with the paper, the
-like-for-like table fair.csv/fair.md, plots and results.md into --out. Rerunning into the same --out
-resumes.
+like-for-like table fair.csv/fair.md, plots and results.md into --out, and end with three lines:
+which of the paper's findings reproduced, which did not, and where to read. Rerunning into the
+same --out resumes.
 """
 
 from __future__ import annotations
@@ -15,7 +16,14 @@ import sys
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from imipath.cli.options import POSITIVE, add_executor_options, executor_arg
+from imipath.cli.options import (
+    POSITIVE,
+    add_executor_options,
+    add_progress_option,
+    executor_arg,
+    resume_note,
+    show_progress,
+)
 
 if TYPE_CHECKING:
     from imipath.evaluation.experiments import TableSpec
@@ -50,7 +58,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         help="also copy results.md to PAGE.md, with its plots in PAGE_plots/ beside it and, "
         "before the first table, the reading written in PAGE_reading.md (when that file exists)",
     )
-    p.add_argument("--no-progress", action="store_true", help="hide progress bars")
+    add_progress_option(p, "s")
 
 
 def select_tables(spec: str) -> tuple[TableSpec, ...]:
@@ -111,6 +119,7 @@ def only_suites(tables: tuple[TableSpec, ...], suites: list[str]) -> tuple[Table
 def run(args: argparse.Namespace) -> int:
     from imipath.cli.exit_codes import EXIT_OK
     from imipath.evaluation.reproduce import reproduce
+    from imipath.evaluation.tables import verdict
 
     tables = select_tables(args.tables)
     if args.suites:
@@ -121,12 +130,16 @@ def run(args: argparse.Namespace) -> int:
     def announce(suite: str, planner: str) -> None:
         print(f"running {planner} on {suite}", file=sys.stderr, flush=True)
 
+    def resumed(suite: str, planner: str, kept: int, to_run: int) -> None:
+        resume_note(f"{planner} on {suite}", kept, to_run)
+
     rep, page = reproduce(
         args.out,
         quick=args.quick,
         workers=args.workers,
         data_dir=args.data_dir,
-        progress=not args.no_progress,
+        progress=show_progress(args),
+        on_resume=resumed,
         tables=tables,
         command=command,
         title="Results: the paper's tables, reproduced"
@@ -137,7 +150,12 @@ def run(args: argparse.Namespace) -> int:
     )
     for note in rep.skipped:
         print(f"skipped: {note}", file=sys.stderr)
-    print(f"wrote {page} ({rep.wall_s / 60:.1f} min)")
+    for line in verdict(rep, tables):
+        print(line)
+    print(
+        f"read: {page} (the tables, the like-for-like comparison and the side by side; "
+        f"{rep.wall_s / 60:.1f} min)"
+    )
     if args.publish:
         print(f"published {publish(page, Path(args.publish))}")
     return EXIT_OK

@@ -12,7 +12,9 @@ Output folder ``DIR``:
   baseline, per scale) next to the paper's ratios.
 - ``fair.{csv,md}``: each ImiPath variant against its own baseline, like for like (same view,
   memory, cadence and recovery rule), paired per instance (:mod:`imipath.evaluation.fair`).
-- ``plots/*.png``: APL, time, explored nodes and SR per scale for the main methods.
+- ``plots/MEASURE_ratio.png``: path length, explored nodes and time of each ImiPath variant over
+  its baseline per scale, ours with its 95% band beside the paper's
+  (:mod:`~imipath.evaluation.plots`).
 - ``results.md``: all of it in one page, with the command, commit, model checksum and wall time.
 - ``wall.json``: the wall time of every call into the folder (a resumed run reports the sum).
 """
@@ -20,6 +22,7 @@ Output folder ``DIR``:
 from __future__ import annotations
 
 import csv
+import functools
 import hashlib
 import logging
 import time
@@ -39,7 +42,7 @@ from imipath.evaluation.experiments import (
 )
 from imipath.evaluation.fair import FAIR_COLUMNS, fair_markdown, fair_rows
 from imipath.evaluation.metrics import InstanceRecord
-from imipath.evaluation.plots import plot_scales
+from imipath.evaluation.plots import plot_ratios, ratio_points
 from imipath.evaluation.report import Summary, summarize_records
 from imipath.evaluation.runner import git_commit, run_bench
 from imipath.evaluation.suites import Suite
@@ -50,6 +53,7 @@ from imipath.evaluation.tables import (
     table_latex,
     table_markdown,
     table_rows,
+    verdict,
 )
 from imipath.extras import require_extra
 from imipath.files import atomic_write, read_json, write_json
@@ -108,6 +112,7 @@ def run_all(
     progress: bool = False,
     on_run: Callable[[str, str], None] | None = None,
     executor: Executor | None = None,
+    on_resume: Callable[[str, str, int, int], None] | None = None,
 ) -> Reproduction:
     """Run every (suite, planner) the tables need and summarise each block.
 
@@ -120,6 +125,7 @@ def run_all(
         progress: progress bars on stderr.
         on_run: called with (suite, planner) before each run (for CLI messages).
         executor: where the rows run (:class:`~imipath.parallel.Executor`; default local).
+        on_resume: called with (suite, planner, kept rows, rows to run) for a run that resumes.
     """
     t0 = time.perf_counter()
     out = Path(out_dir)
@@ -140,20 +146,30 @@ def run_all(
                 if on_run is not None:
                     on_run(suite_name, planner)
                 run_dir = out / "runs" / suite_name / planner
+                resumed = None
+                if on_resume is not None:
+                    resumed = functools.partial(on_resume, suite_name, planner)
                 run_bench(
-                    suite, [planner], run_dir, workers=workers, progress=progress, executor=executor
+                    suite,
+                    [planner],
+                    run_dir,
+                    workers=workers,
+                    progress=progress,
+                    executor=executor,
+                    on_resume=resumed,
                 )
                 records.setdefault(suite_name, []).extend(_read(run_dir / "instances.csv", suite))
     for table in tables:
         blocks = [b for b in table.blocks if b.suite in suites]
-        rep.tables[table.slug] = [
-            _summarize(b, suites[b.suite], records.get(b.suite, [])) for b in blocks
-        ]
-        rep.unseen[table.slug] = [
+        every = [_summarize(b, suites[b.suite], records.get(b.suite, [])) for b in blocks]
+        unseen = [
             _summarize_unseen(b, suites[b.suite], records.get(b.suite, []))
             for b in blocks
             if suites[b.suite].params.get("seen")
         ]
+        # a block without a row (no unseen grid among a quick run's instances) is left out
+        rep.tables[table.slug] = [s for s in every if s.rows]
+        rep.unseen[table.slug] = [s for s in unseen if s.rows]
     rep.wall_s = time.perf_counter() - t0
     rep.walls = _record_wall(out, rep.wall_s)
     return rep
@@ -261,7 +277,7 @@ def write_outputs(
             writer = csv.DictWriter(fh, fieldnames=list(ratio[0]))
             writer.writeheader()
             writer.writerows(ratio)
-    plots = plot_scales(rep, out / "plots")
+    plots = plot_ratios(ratio_points(rep, tables), out / "plots")
     models = ", ".join(
         f"`{name}` (sha256 `{digest or 'not a shipped model'}`)"
         for name, digest in model_checksums(tables).items()
@@ -276,6 +292,7 @@ def write_outputs(
         f"- Instances per suite: {n}; {_wall_line(rep)}",
         "",
     ]
+    head += ["### Verdict", "", *(f"- {line}" for line in verdict(rep, tables)), ""]
     if rep.skipped:
         head += ["Not run:", ""] + [f"- {s}" for s in rep.skipped] + [""]
     body = [table_markdown(t, rep.tables[t.slug]) for t in tables if rep.tables.get(t.slug)]
@@ -304,6 +321,7 @@ def reproduce(
     title: str = "Results: the paper's tables, reproduced",
     on_run: Callable[[str, str], None] | None = None,
     executor: Executor | None = None,
+    on_resume: Callable[[str, str, int, int], None] | None = None,
 ) -> tuple[Reproduction, Path]:
     """Run the tables and write every output; returns the reproduction and ``results.md``.
 
@@ -320,5 +338,6 @@ def reproduce(
         progress=progress,
         on_run=on_run,
         executor=executor,
+        on_resume=on_resume,
     )
     return rep, write_outputs(rep, tables, command=command, quick=quick, title=title)
