@@ -9,8 +9,9 @@ Run from the repository root (maps are read from ``../shared/data``)::
 ``suite`` runs every planner of ``--planners`` on the first ``--rows`` rows per map of the
 ``movingai_long`` suite (the 20 longest scenario rows of every MovingAI map of side >= 256) and
 reports, against each row's optimum: success rate, path length over the optimum (mean over
-rows), steps, explored nodes, ms per executed move (p50, p99 of the planner's decisions) and the
-peak resident memory of the process that ran the episode.
+rows), steps, explored nodes, ms per executed move (the mean over rows of each episode's mean,
+the median of their p50 and the largest p99 of the planner's decisions) and the peak resident
+memory of the process that ran the episode.
 
 ``sides`` runs one long query per map side (32 to 1024, one ``random_obstacles`` map each, from
 near one corner to near the other) and reports ms per executed move for our planners over the
@@ -207,8 +208,9 @@ def suite(args: argparse.Namespace) -> list[str]:
         f"{len(rows)} rows of movingai_long ({args.rows} per map); idle process "
         f"{_baseline_mb():.0f} MB",
         "",
-        "| planner | map | SR | x optimum | steps | explored | ms/move p50 | p99 | peak MB | s |",
-        "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|",
+        "| planner | map | SR | x optimum | steps | explored | ms/move mean | p50 | p99 | peak MB "
+        "| s/episode |",
+        "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
     ]
     for name in args.planners.split(","):
         for family in per_map:
@@ -228,7 +230,8 @@ def _row(name: str, label: str, eps: list[Episode]) -> str:
     return (
         f"| `{name}` | {label} | {len(solved)}/{len(eps)} | {ratio:.3f} "
         f"| {np.mean([e.steps for e in eps]):,.0f} | {np.mean([e.explored for e in eps]):,.0f} "
-        f"| {np.median([e.ms_p50 for e in eps]):.3f} | {max(e.ms_p99 for e in eps):.2f} "
+        f"| {np.mean([e.ms_mean for e in eps]):.3f} | {np.median([e.ms_p50 for e in eps]):.3f} "
+        f"| {max(e.ms_p99 for e in eps):.2f} "
         f"| {max(e.peak_mb for e in eps):.0f} | {np.mean([e.wall_s for e in eps]):.2f} |"
     )
 
