@@ -20,14 +20,17 @@ import errno
 import fcntl
 import hashlib
 import json
+import logging
 import os
 import stat
 import tempfile
-from collections.abc import Iterator
+from collections.abc import Collection, Iterable, Iterator
 from pathlib import Path
 from typing import IO, Any
 
 from imipath.errors import ConfigError, ImipathError
+
+logger = logging.getLogger(__name__)
 
 _TMP_SUFFIX = ".tmp"
 _TMP_RANDOM = 8
@@ -105,21 +108,46 @@ LOCK_FILE = ".lock"
 """The file inside a run folder that :func:`folder_lock` locks."""
 
 
+_HELD: dict[str, int] = {}
+"""Folders this process holds the lock of (real path -> nesting depth)."""
+
+
+def check_out_path(path: str | os.PathLike[str]) -> Path:
+    """``path`` as a :class:`Path`; an empty name (which would mean the current folder) is
+    refused.
+
+    Raises:
+        ConfigError: ``path`` is empty or only white space.
+    """
+    if not os.fspath(path).strip():
+        raise ConfigError("an empty path names no folder: give a folder name (--out DIR)")
+    return Path(path)
+
+
 @contextlib.contextmanager
 def folder_lock(folder: str | os.PathLike[str]) -> Iterator[Path]:
     """Hold an exclusive lock on a run folder (created when missing) while the block runs, so
     two runs never write into one folder at once.
 
     The lock is ``fcntl.flock`` on ``FOLDER/.lock``: the system releases it when the process
-    ends, so a killed run leaves no stale lock.
+    ends, so a killed run leaves no stale lock. A block of this process that already holds the
+    folder's lock (a command around a library call) enters at once.
 
     Raises:
-        ConfigError: ``folder`` is a file, or another process holds the lock.
+        ConfigError: ``folder`` is empty or a file, or another process holds the lock.
     """
-    path = Path(folder)
+    path = check_out_path(folder)
     if path.exists() and not path.is_dir():
         raise ConfigError(f"{path} is a file, not a folder: pick a new --out")
     path.mkdir(parents=True, exist_ok=True)
+    key = os.path.realpath(path)
+    if key in _HELD:
+        _HELD[key] += 1
+        try:
+            yield path
+        finally:
+            _HELD[key] -= 1
+        return
     fd = os.open(path / LOCK_FILE, os.O_RDWR | os.O_CREAT, 0o666)
     try:
         try:
@@ -128,9 +156,52 @@ def folder_lock(folder: str | os.PathLike[str]) -> Iterator[Path]:
             raise ConfigError(
                 f"{path} is in use by another run: wait for it to end or pick a new --out"
             ) from None
-        yield path
+        _HELD[key] = 1
+        try:
+            yield path
+        finally:
+            del _HELD[key]
     finally:
         os.close(fd)
+
+
+def inside(folder: str | os.PathLike[str], name: str | os.PathLike[str]) -> Path | None:
+    """``folder / name`` when it lies inside ``folder`` once links and ``..`` are resolved (the
+    last part itself may be a link: removing it removes the link), else None."""
+    root = os.path.realpath(folder)
+    path = Path(folder) / name
+    where = os.path.join(os.path.realpath(path.parent), path.name)
+    if path.name in ("", ".", "..") or os.path.commonpath([root, where]) != root or where == root:
+        return None
+    return path
+
+
+def remove_inside(folder: str | os.PathLike[str], names: Iterable[str | os.PathLike[str]]) -> None:
+    """Delete the files ``names`` of ``folder`` (missing ones are fine); a name that resolves
+    outside the folder (absolute, ``../x``, through a link) is left alone, with a warning."""
+    for name in names:
+        path = inside(folder, name)
+        if path is None:
+            logger.warning("not deleting %s: it is not inside %s", name, folder)
+            continue
+        path.unlink(missing_ok=True)
+
+
+def is_folder_of(
+    folder: str | os.PathLike[str], keys: Collection[str], files: Collection[str]
+) -> bool:
+    """True when ``FOLDER/config.json`` is absent or a JSON object with every one of ``keys``
+    (the folder is a run of that kind); a config that is not JSON counts only when the folder
+    holds nothing but ``files`` (hidden names aside)."""
+    root = Path(folder)
+    path = root / "config.json"
+    if not path.exists():
+        return True
+    try:
+        config = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, ValueError, RecursionError):
+        return {p.name for p in root.iterdir() if not p.name.startswith(".")} <= set(files)
+    return isinstance(config, dict) and set(keys) <= set(config)
 
 
 def write_json(path: str | os.PathLike[str], data: dict[str, Any], *, indent: int = 2) -> None:

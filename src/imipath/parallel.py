@@ -120,13 +120,8 @@ def _local(
     initializer: Callable[..., None] | None,
     initargs: tuple[Any, ...],
 ) -> Iterator[tuple[T, R]]:
-    with one_thread_env(), workers_ignore_ctrl_c():  # every worker starts at a submit, in here
-        pool = ProcessPoolExecutor(
-            max_workers=min(workers, len(todo)),
-            mp_context=get_context("spawn"),
-            initializer=initializer,
-            initargs=initargs,
-        )
+    with spawning():  # every worker starts at a submit, in here
+        pool = local_pool(min(workers, len(todo)), initializer, initargs)
         futures: dict[Future[R], T] = {pool.submit(fn, item): item for item in todo}
     pending = set(futures)
     try:
@@ -135,10 +130,49 @@ def _local(
             for fut in done:
                 yield futures[fut], fut.result()
     except (KeyboardInterrupt, GeneratorExit):
-        _stop_workers(pool)  # results already handed out stay with the caller
+        stop_workers(pool)  # results already handed out stay with the caller
         raise
     finally:
         pool.shutdown(wait=True, cancel_futures=True)
+
+
+@contextlib.contextmanager
+def spawning() -> Iterator[None]:
+    """Where local workers start (at the pool's first submits): one thread each, Ctrl-C
+    ignored (:func:`one_thread_env`, :func:`workers_ignore_ctrl_c`)."""
+    with one_thread_env(), workers_ignore_ctrl_c():
+        yield
+
+
+def local_pool(
+    workers: int, initializer: Callable[..., None] | None = None, initargs: tuple[Any, ...] = ()
+) -> ProcessPoolExecutor:
+    """A pool of ``workers`` spawned processes that die with this one (submit inside
+    :func:`spawning`); each calls ``initializer(*initargs)`` first."""
+    return ProcessPoolExecutor(
+        max_workers=workers,
+        mp_context=get_context("spawn"),
+        initializer=_start_worker,
+        initargs=(os.getpid(), initializer, initargs),
+    )
+
+
+PR_SET_PDEATHSIG = 1
+"""The ``prctl`` option that sends a signal to a process when its parent ends (Linux)."""
+
+
+def _start_worker(
+    parent: int, initializer: Callable[..., None] | None, initargs: tuple[Any, ...]
+) -> None:
+    """Ask the system to end this worker with SIGTERM when its parent ends, killed or not."""
+    with contextlib.suppress(OSError, AttributeError):
+        import ctypes
+
+        ctypes.CDLL(None, use_errno=True).prctl(PR_SET_PDEATHSIG, signal.SIGTERM)
+    if os.getppid() != parent:  # the parent ended before the request was made
+        os._exit(1)
+    if initializer is not None:
+        initializer(*initargs)
 
 
 @contextlib.contextmanager
@@ -156,7 +190,7 @@ def workers_ignore_ctrl_c() -> Iterator[None]:
         signal.signal(signal.SIGINT, previous)
 
 
-def _stop_workers(pool: ProcessPoolExecutor) -> None:
+def stop_workers(pool: ProcessPoolExecutor) -> None:
     """Terminate the workers now rather than wait for their running items."""
     processes = getattr(pool, "_processes", None) or {}
     for process in list(processes.values()):

@@ -15,7 +15,13 @@ import sys
 import time
 from pathlib import Path
 
-from imipath.cli.options import POSITIVE, add_executor_options, add_progress_option, executor_arg
+from imipath.cli.options import (
+    PATH,
+    POSITIVE,
+    add_executor_options,
+    add_progress_option,
+    executor_arg,
+)
 
 STUDY_NAMES = ("data-scale", "architecture", "expert")
 """``--study`` choices (:data:`imipath.evaluation.ablation.STUDIES`, kept here so that the parser
@@ -28,7 +34,7 @@ UNIT_NAMES = ("sample", "trajectory")
 def add_arguments(p: argparse.ArgumentParser) -> None:
     """The options of ``imipath ablate``; its help and description are the module docstring."""
     p.add_argument("--study", required=True, choices=STUDY_NAMES, help="which study")
-    p.add_argument("--out", required=True, metavar="DIR", help="output folder")
+    p.add_argument("--out", required=True, type=PATH, metavar="DIR", help="output folder")
     p.add_argument("--seeds", type=POSITIVE, default=None, help="seeds per setting (default 3)")
     p.add_argument(
         "--epochs", type=POSITIVE, default=None, help="epochs per run (default 10; quick 2)"
@@ -57,6 +63,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument(
         "--publish",
+        type=PATH,
         metavar="PAGE.md",
         help="also copy ablations.md to PAGE.md, with its figures and CSV files (curves, summary, "
         "and the expert table) in PAGE_plots/ beside it",
@@ -66,6 +73,18 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Run ``imipath ablate``; return the exit code."""
+    from imipath.evaluation import ablation
+    from imipath.files import folder_lock
+
+    out = Path(args.out)
+    if args.report:  # a folder without a study is refused before the lock creates it
+        ablation.read_protocol(out)
+    with folder_lock(out):
+        return _run(args, out)
+
+
+def _run(args: argparse.Namespace, out: Path) -> int:
+    """``imipath ablate`` with ``out`` locked."""
     from dataclasses import replace
 
     from imipath.cli.exit_codes import EXIT_OK
@@ -73,7 +92,6 @@ def run(args: argparse.Namespace) -> int:
     from imipath.evaluation.ablation_report import page_markdown, record_cpu
     from imipath.files import atomic_write
 
-    out = Path(args.out)
     t0 = time.perf_counter()
     if args.report:
         protocol = ablation.read_protocol(out)

@@ -11,12 +11,14 @@ import argparse
 import sys
 
 from imipath.cli.options import (
+    PATH,
     POSITIVE,
     add_executor_options,
     add_online_options,
     add_progress_option,
     executor_arg,
     require_options,
+    split_names,
 )
 
 
@@ -27,7 +29,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--planners", metavar="A,B,...", help="comma-separated planner names, in table order"
     )
-    p.add_argument("--out", metavar="DIR", help="output folder")
+    p.add_argument("--out", type=PATH, metavar="DIR", help="output folder")
     p.add_argument("--workers", type=POSITIVE, default=1, help="worker processes (default 1)")
     add_executor_options(p)
     p.add_argument(
@@ -77,7 +79,7 @@ def run(args: argparse.Namespace) -> int:
         print(_list(args.data_dir))
         return EXIT_OK
     require_options(args, "bench", ("suite", "planners", "out"), " (or --list to see the suites)")
-    planners = [planner_spec(p.strip()) for p in args.planners.split(",") if p.strip()]
+    planners = [planner_spec(p) for p in split_names(args.planners, "--planners")]
     suite = load_suite(args.suite, data_dir=args.data_dir)
     if args.limit is not None:
         suite = suite.head(args.limit)

@@ -13,7 +13,7 @@ import argparse
 
 import numpy as np
 
-from imipath.cli.options import SEED, int_in, model_help
+from imipath.cli.options import PATH, SEED, int_in, model_help
 from imipath.planners import PlanResult, make_planner
 from imipath.planners.base import warm_up
 
@@ -41,6 +41,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--model", metavar="NAME|PATH", default=None, help=model_help())
     p.add_argument(
         "--out",
+        type=PATH,
         default="imipath_demo.png",
         help="figure to write (.png, .pdf, .svg or .jpg; default imipath_demo.png)",
     )

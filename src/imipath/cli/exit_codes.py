@@ -13,8 +13,16 @@ EXIT_NOT_SOLVED = 3
 EXIT_INTERRUPTED = 130
 """Interrupted (Ctrl-C)."""
 
+EXIT_TERMINATED = 143
+"""Stopped by SIGTERM (what ``timeout`` and ``kill`` send): 128 + 15, as the shell reports it."""
+
 EXIT_BROKEN_PIPE = 141
 """Stdout closed early (``imipath ... | head``): nothing more is printed, as SIGPIPE would."""
+
+
+class Terminated(KeyboardInterrupt):
+    """SIGTERM, raised where Python runs next: every cleanup that Ctrl-C runs (rows flushed,
+    workers stopped, temporary folders removed) runs for it too."""
 
 
 def describe_os_error(exc: OSError, path: object = None) -> str:

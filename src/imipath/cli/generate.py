@@ -11,12 +11,14 @@ import argparse
 import time
 
 from imipath.cli.options import (
+    PATH,
     POSITIVE,
     SEED,
     add_executor_options,
     add_progress_option,
     executor_arg,
     require_options,
+    split_names,
 )
 from imipath.errors import ConfigError
 
@@ -49,7 +51,7 @@ def parse_families(text: str, source: str = "procedural") -> tuple[str, ...]:
     known = tuple(TRAINING_GROUPS) if source == "datasets" else training_families()
     if text == "dataset" and source != "datasets":
         return tuple(f for f in DATASET_FAMILIES if f not in HELDOUT_FAMILIES)
-    names = tuple(name.strip() for name in text.split(",") if name.strip())
+    names = tuple(split_names(text, "--families"))
     held = [n for n in names if n in HELDOUT_GROUPS or n in HELDOUT_FAMILIES]
     if held:
         raise ConfigError(
@@ -68,7 +70,7 @@ def parse_families(text: str, source: str = "procedural") -> tuple[str, ...]:
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     """The options of ``imipath generate``; its help and description are the module docstring."""
-    p.add_argument("--out", metavar="DIR", help="dataset folder")
+    p.add_argument("--out", type=PATH, metavar="DIR", help="dataset folder")
     p.add_argument("--samples", type=int, help="total samples over all splits")
     p.add_argument("--expert", default="astar", help="expert planner (default astar)")
     p.add_argument("--workers", type=POSITIVE, default=1, help="worker processes (default 1)")

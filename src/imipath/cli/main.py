@@ -3,7 +3,8 @@
 Subcommands live in sibling modules, each with ``add_arguments(parser)`` and ``run(args) -> int``;
 the module's docstring is the subcommand's help (its first paragraph) and description (the rest).
 Exit codes: 0 success (a solved query), 2 bad input or a file that cannot be read or written,
-3 a query that was not solved, 130 interrupted, 141 stdout closed early (``imipath ... | head``:
+3 a query that was not solved, 130 interrupted (Ctrl-C), 143 terminated (SIGTERM: the same
+cleanup as Ctrl-C), 141 stdout closed early (``imipath ... | head``:
 nothing more is printed, like other Unix tools killed by SIGPIPE). Every error is one line on
 stderr.
 """
@@ -17,8 +18,9 @@ import inspect
 import logging
 import os
 import re
+import signal
 import sys
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from typing import NoReturn
 
 from imipath import __version__
@@ -26,6 +28,8 @@ from imipath.cli.exit_codes import (
     EXIT_BAD_INPUT,
     EXIT_BROKEN_PIPE,
     EXIT_INTERRUPTED,
+    EXIT_TERMINATED,
+    Terminated,
     describe_os_error,
 )
 from imipath.errors import ImipathError
@@ -76,13 +80,14 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the CLI and return its exit code (argparse errors exit with code 2 from inside)."""
     try:
-        args = build_parser().parse_args(argv)  # Ctrl-C while the imports load is caught too
-        logging.basicConfig(
-            level=logging.INFO if args.verbose else logging.WARNING,
-            format="%(levelname)s %(name)s: %(message)s",
-        )
-        code: int = args.run(args)
-        sys.stdout.flush()
+        with _sigterm_as_interrupt():
+            args = build_parser().parse_args(argv)  # Ctrl-C while the imports load is caught
+            logging.basicConfig(
+                level=logging.INFO if args.verbose else logging.WARNING,
+                format="%(levelname)s %(name)s: %(message)s",
+            )
+            code: int = args.run(args)
+            sys.stdout.flush()
     except ImipathError as exc:
         _say(f"imipath: error: {exc}")
         return EXIT_BAD_INPUT
@@ -95,27 +100,55 @@ def main(argv: Sequence[str] | None = None) -> int:
     except MemoryError:
         _say("imipath: error: out of memory (a map, a view or a budget too large for this machine)")
         return EXIT_BAD_INPUT
-    except KeyboardInterrupt:
-        _say("imipath: interrupted")
-        return EXIT_INTERRUPTED
+    except KeyboardInterrupt as exc:
+        return _interrupted(exc)
     except SystemError as exc:  # compiled code can wrap a Ctrl-C in a SystemError
-        if not _caused_by_interrupt(exc):
+        interrupt = _interrupt_cause(exc)
+        if interrupt is None:
             raise
-        _say("imipath: interrupted")
-        return EXIT_INTERRUPTED
+        return _interrupted(interrupt)
     return code
 
 
-def _caused_by_interrupt(exc: BaseException) -> bool:
-    """True when a KeyboardInterrupt is in the chain of causes of ``exc``."""
+def _interrupted(exc: KeyboardInterrupt) -> int:
+    """One line and the exit code of Ctrl-C (130) or SIGTERM (143)."""
+    if isinstance(exc, Terminated):
+        _say("imipath: terminated")
+        return EXIT_TERMINATED
+    _say("imipath: interrupted")
+    return EXIT_INTERRUPTED
+
+
+@contextlib.contextmanager
+def _sigterm_as_interrupt() -> Iterator[None]:
+    """Raise :class:`Terminated` on the first SIGTERM while the block runs (a second one ends
+    the process at once, as SIGTERM does by default)."""
+
+    def terminate(signum: int, frame: object) -> None:
+        signal.signal(signal.SIGTERM, signal.SIG_DFL)
+        raise Terminated
+
+    try:
+        previous = signal.signal(signal.SIGTERM, terminate)
+    except ValueError:  # not the main thread: leave the signals alone
+        yield
+        return
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
+
+def _interrupt_cause(exc: BaseException) -> KeyboardInterrupt | None:
+    """The KeyboardInterrupt in the chain of causes of ``exc``, if any."""
     seen: set[int] = set()
     current: BaseException | None = exc
     while current is not None and id(current) not in seen:
         if isinstance(current, KeyboardInterrupt):
-            return True
+            return current
         seen.add(id(current))
         current = current.__cause__ or current.__context__
-    return False
+    return None
 
 
 def _say(line: str) -> None:

@@ -16,6 +16,7 @@ from typing import Any
 import numpy as np
 
 from imipath.cli.options import (
+    PATH,
     SEED,
     add_online_options,
     add_progress_option,
@@ -83,10 +84,11 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument(
         "--out",
+        type=PATH,
         metavar="FIGURE.png",
         help="write the composite figure (Fig. 7; .png, .pdf, .svg or .jpg, by the suffix)",
     )
-    p.add_argument("--animate", metavar="RUN.gif", help="write the episode's animation")
+    p.add_argument("--animate", type=PATH, metavar="RUN.gif", help="write the episode's animation")
     add_progress_option(p, " of --animate")
     p.add_argument("--json", action="store_true", help="print the run's summary as JSON")
     p.set_defaults(fov=None, corner_cutting=False)

@@ -43,6 +43,33 @@ POSITIVE = int_in(1)
 """``type=`` of counts such as ``--workers`` and ``--limit``."""
 
 
+def path_arg(text: str) -> str:
+    """An argparse ``type=`` of every file and folder option: an empty name (which would mean
+    the current folder) is refused."""
+    if not text.strip():
+        raise argparse.ArgumentTypeError("an empty path names no file or folder")
+    return text
+
+
+PATH = path_arg
+"""``type=`` of every ``--out``, ``--publish``, ``--plot``, ``--animate``, ``--data``..."""
+
+
+def split_names(text: str, option: str) -> list[str]:
+    """The names of a comma-separated list (``A,B,...``), white space stripped.
+
+    Raises:
+        ConfigError: the list is empty or one of its names is (``a,,b``, ``''``).
+    """
+    names = [name.strip() for name in text.split(",")]
+    if not all(names):
+        raise ConfigError(
+            f"{option} {short_repr(text)}: an empty name in the list; give NAME,NAME,... "
+            "with no empty item"
+        )
+    return names
+
+
 def parse_cell(text: str) -> Cell:
     """Parse ``"R,C"`` into a ``(row, col)`` cell (argparse ``type=``)."""
     parts = text.replace(" ", "").split(",")

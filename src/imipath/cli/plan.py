@@ -12,6 +12,7 @@ import sys
 import numpy as np
 
 from imipath.cli.options import (
+    PATH,
     add_map_options,
     add_planner_options,
     add_progress_option,
@@ -35,11 +36,13 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--json", action="store_true", help="print the result as one JSON object")
     p.add_argument(
         "--plot",
+        type=PATH,
         metavar="OUT.png",
         help="draw the map and the path (.png, .pdf, .svg or .jpg, by the suffix)",
     )
     p.add_argument(
         "--animate",
+        type=PATH,
         metavar="RUN.gif",
         help="animate an online planner's episode (.gif; .mp4 when ffmpeg is installed)",
     )

@@ -15,7 +15,7 @@ import sys
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from imipath.cli.options import POSITIVE, add_executor_options, executor_arg
+from imipath.cli.options import PATH, POSITIVE, add_executor_options, executor_arg, split_names
 
 if TYPE_CHECKING:
     from imipath.evaluation.experiments import TableSpec
@@ -23,7 +23,7 @@ if TYPE_CHECKING:
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     """The options of ``imipath reproduce``; its help and description are the module docstring."""
-    p.add_argument("--out", required=True, metavar="DIR", help="output folder")
+    p.add_argument("--out", required=True, type=PATH, metavar="DIR", help="output folder")
     p.add_argument("--quick", action="store_true", help="10 instances per suite (a smoke run)")
     p.add_argument("--workers", type=POSITIVE, default=2, help="worker processes (default 2)")
     add_executor_options(p)
@@ -46,6 +46,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument(
         "--publish",
+        type=PATH,
         metavar="PAGE.md",
         help="also copy results.md to PAGE.md, with its plots in PAGE_plots/ beside it and, "
         "before the first table, the reading written in PAGE_reading.md (when that file exists)",
@@ -74,7 +75,7 @@ def select_tables(spec: str) -> tuple[TableSpec, ...]:
         return tuple(sets[spec])
     every = {t.slug: t for t in sets["all"]}
     every.update({t.key: t for t in PAPER_TABLES})  # the paper's labels name its protocol's tables
-    keys = [k.strip() for k in spec.split(",") if k.strip()]
+    keys = split_names(spec, "--tables")
     unknown = [k for k in keys if k not in every]
     if unknown or not keys:
         raise ConfigError(
@@ -113,8 +114,8 @@ def run(args: argparse.Namespace) -> int:
     from imipath.evaluation.reproduce import reproduce
 
     tables = select_tables(args.tables)
-    if args.suites:
-        tables = only_suites(tables, [n.strip() for n in args.suites.split(",") if n.strip()])
+    if args.suites is not None:
+        tables = only_suites(tables, split_names(args.suites, "--suites"))
     argv = sys.argv[sys.argv.index("reproduce") + 1 :] if "reproduce" in sys.argv else []
     command = " ".join(["imipath reproduce", *(shlex.quote(a) for a in argv)])
 

@@ -16,6 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from imipath.cli.options import (
+    PATH,
     POSITIVE,
     add_planner_options,
     add_progress_option,
@@ -46,7 +47,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--map", metavar="PATH", help="map file (default: the map named in the rows)")
     add_planner_options(p, default="astar_global")
     p.add_argument("--limit", type=POSITIVE, default=None, help="run only the first N rows")
-    p.add_argument("--out", metavar="FILE.csv", help="write per-row results here (atomically)")
+    p.add_argument(
+        "--out", type=PATH, metavar="FILE.csv", help="write per-row results here (atomically)"
+    )
     add_progress_option(p)
 
 

@@ -14,7 +14,7 @@ import sys
 import time
 from typing import Any
 
-from imipath.cli.options import require_options
+from imipath.cli.options import PATH, require_options
 from imipath.errors import ConfigError
 
 # Flags that map one-to-one onto TrainConfig fields (flag name = field name with dashes).
@@ -52,9 +52,13 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
     defaults = TrainConfig()
     docs = {k: v.replace("%", "%%") for k, v in field_help(TrainConfig).items()}
-    p.add_argument("--data", metavar="DIR", help="dataset folder (imipath generate --out)")
-    p.add_argument("--out", metavar="RUN", help="run folder")
-    p.add_argument("--config", metavar="FILE.json", help="JSON object of training options")
+    p.add_argument(
+        "--data", type=PATH, metavar="DIR", help="dataset folder (imipath generate --out)"
+    )
+    p.add_argument("--out", type=PATH, metavar="RUN", help="run folder")
+    p.add_argument(
+        "--config", type=PATH, metavar="FILE.json", help="JSON object of training options"
+    )
     for name in _FLAGS:
         default = getattr(defaults, name)
         kind = type(default)

@@ -34,7 +34,7 @@ import math
 import multiprocessing
 import os
 from collections.abc import Callable, Sequence
-from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
+from concurrent.futures import FIRST_COMPLETED, Future, wait
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from queue import Empty
@@ -62,13 +62,14 @@ from imipath.data.shards import (
 )
 from imipath.data.sources import TRAINING_GROUPS, check_groups, dataset_maps, draw_crop_instance
 from imipath.errors import ConfigError, DatasetError, QueryError
-from imipath.files import file_sha256, write_json
+from imipath.files import check_out_path, file_sha256, folder_lock, write_json
 from imipath.grid.core import Cell
 from imipath.grid.generators import FAMILIES, MIN_SIZE
 from imipath.grid.sampling import Instance
 from imipath.observe.encode import ObservationEncoder, check_gamma, check_projection
 from imipath.observe.window import check_fov
-from imipath.parallel import Executor, run_unordered
+from imipath.options import short_repr
+from imipath.parallel import Executor, local_pool, run_unordered, spawning, stop_workers
 
 logger = logging.getLogger(__name__)
 
@@ -111,9 +112,18 @@ def training_families() -> tuple[str, ...]:
     return tuple(f for f in FAMILIES if f not in HELDOUT_FAMILIES)
 
 
-def _int(name: str, value: object, low: int) -> int:
+MAX_SAMPLES = 10**9
+"""Most samples of one dataset (about 300 bytes each: 300 GB)."""
+
+MAX_SHARDS = 100_000
+"""Most shards of one dataset (``samples / shard_size``, rounded up)."""
+
+
+def _int(name: str, value: object, low: int, high: int | None = None) -> int:
     if not isinstance(value, (int, np.integer)) or isinstance(value, bool) or value < low:
-        raise ConfigError(f"{name} must be an integer >= {low}, got {value!r}")
+        raise ConfigError(f"{name} must be an integer >= {low}, got {short_repr(value)}")
+    if high is not None and value > high:
+        raise ConfigError(f"{name} must be at most {high:,}, got {short_repr(value)}")
     return int(value)
 
 
@@ -128,7 +138,8 @@ class GenerateConfig:
     """Everything that determines a dataset (its fingerprint is a hash of these fields).
 
     Attributes:
-        samples: total samples over all splits, >= 1.
+        samples: total samples over all splits, in 1..MAX_SAMPLES (10**9), in at most
+            MAX_SHARDS (100,000) shards.
         expert: expert name (:func:`~imipath.data.experts.available_experts`).
         seed: dataset seed ``S`` of the seed rule, >= 0.
         sizes: ``(low, high)`` map sides, inclusive, ``11 <= low <= high``; each map is square
@@ -171,7 +182,7 @@ class GenerateConfig:
     data_dir: str = ""
 
     def __post_init__(self) -> None:
-        _int("samples", self.samples, 1)
+        _int("samples", self.samples, 1, MAX_SAMPLES)
         if self.source not in MAP_SOURCES:
             raise ConfigError(
                 f"source must be one of {', '.join(MAP_SOURCES)}, got {self.source!r}"
@@ -211,6 +222,11 @@ class GenerateConfig:
         if self.val_fraction + self.test_fraction >= 1.0:
             raise ConfigError("val_fraction + test_fraction must be below 1")
         _int("shard_size", self.shard_size, 1)
+        if math.ceil(self.samples / self.shard_size) > MAX_SHARDS:
+            raise ConfigError(
+                f"{self.samples} samples in shards of {self.shard_size} make more than "
+                f"{MAX_SHARDS:,} shards: raise shard_size"
+            )
         if not 0.0 <= float(self.min_distance) <= 1.0:
             raise ConfigError(
                 f"min_distance must be in [0, 1] (a fraction of the map side), "
@@ -589,15 +605,28 @@ def generate_dataset(
         The manifest (also written to ``out/manifest.json``).
 
     Raises:
-        ConfigError: ``workers < 1`` or a folder holding another dataset.
+        ConfigError: ``workers < 1``, an empty ``out``, a folder in use by another run or
+            holding another dataset.
         DatasetError: a shard could not be generated.
     """
-    global _PROGRESS
     workers = _int("workers", workers, 1)
-    root = Path(out)
-    root.mkdir(parents=True, exist_ok=True)
+    root = check_out_path(out)
     fp = fingerprint(config)
-    _check_plan(root, config, fp)
+    with folder_lock(root):
+        _check_plan(root, config, fp)
+        return _generate(root, config, fp, workers, progress, on_shard, executor)
+
+
+def _generate(
+    root: Path,
+    config: GenerateConfig,
+    fp: str,
+    workers: int,
+    progress: Callable[[int], None] | None,
+    on_shard: Callable[[ShardRecord], None] | None,
+    executor: Executor | None,
+) -> dict[str, Any]:
+    global _PROGRESS
     infos: dict[tuple[str, int], dict[str, Any]] = {}
     todo: list[tuple[str, int]] = []
     for split in SPLITS:
@@ -652,14 +681,13 @@ def _run_pool(
     finished: Callable[[tuple[str, int], dict[str, Any]], None],
 ) -> None:
     """Build ``todo`` on ``workers`` spawned processes, draining their progress queue."""
-    ctx = multiprocessing.get_context("spawn")
-    queue = ctx.Queue()
-    with ProcessPoolExecutor(
-        max_workers=workers, mp_context=ctx, initializer=_worker_init, initargs=(queue,)
-    ) as pool:
+    queue = multiprocessing.get_context("spawn").Queue()
+    with spawning():
+        pool = local_pool(workers, _worker_init, (queue,))
         futures: dict[Future[dict[str, Any]], tuple[str, int]] = {
             pool.submit(_make_shard, str(root), cfg, split, s, fp): (split, s) for split, s in todo
         }
+    with pool:
         pending = set(futures)
         try:
             while pending:
@@ -670,6 +698,7 @@ def _run_pool(
         except BaseException:
             for fut in pending:
                 fut.cancel()
+            stop_workers(pool)  # a shard being built is not waited for
             raise
         finally:
             _drain(queue, progress)

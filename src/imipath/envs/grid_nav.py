@@ -119,6 +119,8 @@ class GridNavEnv(gymnasium.Env[np.ndarray, np.int64]):
             check_value(name, value, float, Bounds(ge=0))
         check_value("gamma", gamma, float, Bounds(gt=0, lt=1))
         check_value("cell_px", cell_px, int, Bounds(ge=1, le=MAX_CELL_PX))
+        check_value("allow_stop", allow_stop, bool)
+        check_value("corner_cutting", corner_cutting, bool)
         self.encoder = ObservationEncoder(fov=fov, gamma=gamma, projection=projection)
         self.size, self.family, self.fov = size, family, self.encoder.fov
         self.max_steps, self.allow_stop = max_steps, bool(allow_stop)

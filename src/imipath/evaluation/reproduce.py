@@ -52,7 +52,7 @@ from imipath.evaluation.tables import (
     table_rows,
 )
 from imipath.extras import require_extra
-from imipath.files import atomic_write, read_json, write_json
+from imipath.files import atomic_write, folder_lock, read_json, write_json
 from imipath.parallel import Executor, session
 from imipath.planners import available_planners
 from imipath.registry import parse_spec
@@ -309,16 +309,18 @@ def reproduce(
 
     Raises:
         MissingExtraError: matplotlib (``imipath[viz]``) is missing; checked before running.
+        ConfigError: ``out_dir`` is empty, a file, or in use by another run.
     """
     require_extra("viz")
-    rep = run_all(
-        tables,
-        out_dir,
-        quick=quick,
-        workers=workers,
-        data_dir=data_dir,
-        progress=progress,
-        on_run=on_run,
-        executor=executor,
-    )
-    return rep, write_outputs(rep, tables, command=command, quick=quick, title=title)
+    with folder_lock(out_dir):
+        rep = run_all(
+            tables,
+            out_dir,
+            quick=quick,
+            workers=workers,
+            data_dir=data_dir,
+            progress=progress,
+            on_run=on_run,
+            executor=executor,
+        )
+        return rep, write_outputs(rep, tables, command=command, quick=quick, title=title)

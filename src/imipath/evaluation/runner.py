@@ -39,7 +39,14 @@ from imipath.evaluation.builders import load_suite
 from imipath.evaluation.metrics import INSTANCE_COLUMNS, LEGACY_COLUMNS, InstanceRecord
 from imipath.evaluation.report import Summary, summarize_records, write_summary
 from imipath.evaluation.suites import Suite, SuiteInstance
-from imipath.files import atomic_write, folder_lock, write_json
+from imipath.files import (
+    atomic_write,
+    file_sha256,
+    folder_lock,
+    is_folder_of,
+    remove_inside,
+    write_json,
+)
 from imipath.options import short_repr
 from imipath.parallel import Executor, run_unordered
 from imipath.planners import Planner, make_planner, planner_spec
@@ -159,10 +166,24 @@ def git_commit() -> str | None:
 
 
 def _identity(suite: Suite, planners: Mapping[str, Planner]) -> dict[str, Any]:
-    """What must match for a rerun to reuse rows."""
-    return {
+    """What must match for a rerun to reuse rows (with ``models`` where a planner reads a
+    model file)."""
+    identity: dict[str, Any] = {
         "suite": {"name": suite.name, "version": suite.version, "checksum": suite.checksum},
         "planners": [[n, _describe(p)] for n, p in planners.items()],
+    }
+    models = _model_files(planners)
+    if models:
+        identity["models"] = models
+    return identity
+
+
+def _model_files(planners: Mapping[str, Planner]) -> dict[str, str]:
+    """The SHA-256 of every model file the planners read, by the path given."""
+    paths = {getattr(p, "model", None) for p in planners.values()}
+    return {
+        path: file_sha256(path)
+        for path in sorted(p for p in paths if isinstance(p, str) and Path(p).is_file())
     }
 
 
@@ -170,16 +191,8 @@ def _is_bench_folder(out: Path) -> bool:
     """True when ``out/config.json`` is absent or a benchmark run's (it names a suite).
 
     ``restart`` removes only such folders' files: a training run's ``config.json`` is kept.
-    A config that is not JSON counts as a benchmark's only when the folder holds nothing else.
     """
-    config_path = out / "config.json"
-    if not config_path.exists():
-        return True
-    try:
-        config = json.loads(config_path.read_text(encoding="utf-8"))
-    except (OSError, ValueError, RecursionError):
-        return {p.name for p in out.iterdir() if not p.name.startswith(".")} <= set(RESULT_FILES)
-    return isinstance(config, dict) and {"suite", "planners"} <= set(config)
+    return is_folder_of(out, ("suite", "planners"), RESULT_FILES)
 
 
 def _prepare_dir(out: Path, identity: dict[str, Any], *, restart: bool) -> None:
@@ -190,8 +203,7 @@ def _prepare_dir(out: Path, identity: dict[str, Any], *, restart: bool) -> None:
                 f"{config_path} is not a benchmark run's config; --restart discards only "
                 f"benchmark results: pick another --out"
             )
-        for name in RESULT_FILES:
-            (out / name).unlink(missing_ok=True)
+        remove_inside(out, RESULT_FILES)
         return
     if not config_path.is_file():
         if (out / "instances.csv").is_file():
@@ -205,7 +217,17 @@ def _prepare_dir(out: Path, identity: dict[str, Any], *, restart: bool) -> None:
         raise ConfigError(f"{config_path} is not valid JSON ({exc}); pass --restart") from None
     if not isinstance(old, dict):
         raise ConfigError(f"{config_path} is not a JSON object; pick a new --out")
-    mismatch = [k for k in identity if old.get(k) != identity[k]]
+    before = old.get("models")
+    before = before if isinstance(before, dict) else {}
+    changed = [
+        p for p, digest in identity.get("models", {}).items() if before.get(p, digest) != digest
+    ]
+    if changed:
+        raise ConfigError(
+            f"the model file {', '.join(changed)} changed since {out} was run (its sha256 "
+            f"differs): pass --restart to discard the old rows or pick another --out"
+        )
+    mismatch = [k for k in ("suite", "planners", "models") if old.get(k) != identity.get(k)]
     if mismatch:
         raise ConfigError(
             f"{out} holds results of a different run ({' and '.join(mismatch)} differ); "

@@ -63,6 +63,10 @@ MAX_CELLS = 100_000
 MAX_OBSTACLES = 1_000
 """Most obstacles in one scene."""
 
+MAX_SCENE_CELLS = 100_000
+"""Most trajectory cells of all the obstacles of one scene together (a scene is checked and
+played cell by cell: 50 walks of 100,000 steps took 89 s for a 5-step episode)."""
+
 MAX_SCENE_BYTES = 64 * 2**20
 """Largest scene file :func:`read_scene` reads (64 MiB)."""
 
@@ -191,6 +195,7 @@ class Scene:
         object.__setattr__(self, "start", start)
         object.__setattr__(self, "goal", goal)
         object.__setattr__(self, "obstacles", tuple(self.obstacles))
+        _check_total_cells(sum(len(ob.cells) for ob in self.obstacles), f"scene {self.name!r}")
         for i, ob in enumerate(self.obstacles):
             ob.check(grid, self.corner_cutting, f"scene {self.name!r}, obstacle {i}")
             if ob.cell_at(0) == start:
@@ -314,6 +319,25 @@ def _obstacle(entry: object, grid: np.ndarray, corner_cutting: bool, where: str)
     return Obstacle(tuple(_cell(c, f"{where} cell {i}") for i, c in enumerate(cells)), mode)
 
 
+def _declared_cells(entry: object) -> int:
+    """The cells an obstacle entry asks for, read before any walk is drawn (0 when malformed:
+    the entry's own check refuses it)."""
+    if not isinstance(entry, Mapping):
+        return 0
+    steps, cells = entry.get("steps"), entry.get("cells")
+    if entry.get("mode") == "random_walk":
+        return steps + 1 if isinstance(steps, int) and not isinstance(steps, bool) else 0
+    return len(cells) if isinstance(cells, list) else 0
+
+
+def _check_total_cells(total: int, where: str) -> None:
+    if total > MAX_SCENE_CELLS:
+        raise SceneError(
+            f"{where}: the obstacles of a scene have at most {MAX_SCENE_CELLS:,} trajectory cells "
+            f"together, got {short_repr(total)}"
+        )
+
+
 def scene_from_dict(data: object, *, source: str = "<scene>") -> Scene:
     """Build a :class:`Scene` from the parsed JSON of a scene file.
 
@@ -343,6 +367,7 @@ def scene_from_dict(data: object, *, source: str = "<scene>") -> Scene:
         raise SceneError(f"{source}: 'obstacles' must be a list")
     if len(entries) > MAX_OBSTACLES:
         raise SceneError(f"{source}: at most {MAX_OBSTACLES} obstacles, got {len(entries)}")
+    _check_total_cells(sum(_declared_cells(e) for e in entries), source)
     obstacles = tuple(
         _obstacle(e, grid, corner_cutting, f"{source}: obstacle {i}") for i, e in enumerate(entries)
     )

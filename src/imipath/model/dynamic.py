@@ -44,7 +44,7 @@ class NetworkActionPrior:
         """
         arr = check_obs(obs, len(CHANNELS), self.encoder.fov)
         if isinstance(self.prior, OnnxPrior):
-            return softmax(self.prior.session.run(None, {"obs": arr})[0])
+            return softmax(self.prior.session.run(None, {"obs": arr})[0], self.prior.source)
         net = self.prior.net  # type: ignore[attr-defined]  # a NetworkPrior
         return np.asarray(net.predict_proba(arr), dtype=np.float32)
 

@@ -28,6 +28,7 @@ from imipath.files import file_sha256
 from imipath.grid.moves import NUM_MOVES
 from imipath.model.meta import CheckpointMeta, decode_meta, encoder_of, parse_meta
 from imipath.observe.encode import CHANNELS, ObservationEncoder
+from imipath.options import short_repr
 
 logger = logging.getLogger(__name__)
 
@@ -37,8 +38,18 @@ SOURCE_SHA256_KEY = "imipath_source_sha256"
 """Metadata keys of an exported ONNX file (see the module docstring)."""
 
 
-def softmax(logits: np.ndarray) -> np.ndarray:
-    """Row-wise softmax of ``(B, A)`` logits, float32, numerically stable."""
+def softmax(logits: np.ndarray, source: str = "the network") -> np.ndarray:
+    """Row-wise softmax of ``(B, A)`` logits, float32, numerically stable: phi as every
+    network prior gives it.
+
+    Raises:
+        CheckpointError: a logit is NaN or infinite (``source`` names the model).
+    """
+    if not np.isfinite(logits).all():
+        raise CheckpointError(
+            f"{source} gave non-finite logits (NaN or infinite): a broken or diverged model; "
+            "use another model"
+        )
     z = logits - logits.max(axis=-1, keepdims=True)
     e = np.exp(z, dtype=np.float32)
     return e / e.sum(axis=-1, keepdims=True)
@@ -128,6 +139,11 @@ def check_source(path: Path, props: dict[str, str]) -> None:
     name = props.get(SOURCE_KEY)
     if not name:
         return
+    if name in (".", "..") or Path(name).name != name:
+        raise CheckpointError(
+            f"{path}: its {SOURCE_KEY!r} metadata must be a file name beside it, got "
+            f"{short_repr(name)}; export it again: python scripts/export_onnx.py"
+        )
     source = path.with_name(name)
     if source.is_file() and file_sha256(source) != props.get(SOURCE_SHA256_KEY):
         raise CheckpointError(
@@ -177,7 +193,7 @@ class OnnxPrior:
         if arr.shape[0] == 0:
             return np.zeros((0, NUM_MOVES), dtype=np.float32)
         logits = self.session.run(None, {"obs": arr})[0]
-        return move_probs(softmax(logits))
+        return move_probs(softmax(logits, self.source))
 
 
 __all__ = ["OnnxPrior", "check_obs", "move_probs", "onnx_session", "open_session", "softmax"]

@@ -29,7 +29,6 @@ same as an uninterrupted run's (same weights, bit for bit, under the same thread
 
 from __future__ import annotations
 
-import json
 import logging
 import math
 import os
@@ -42,10 +41,19 @@ from typing import Any
 import numpy as np
 
 import imipath
-from imipath.errors import ConfigError
+from imipath.data.shards import MANIFEST
+from imipath.errors import ConfigError, DatasetError
 from imipath.extras import needs
-from imipath.files import write_json
+from imipath.files import (
+    check_out_path,
+    folder_lock,
+    is_folder_of,
+    read_json,
+    remove_inside,
+    write_json,
+)
 from imipath.grid.generators import FAMILIES
+from imipath.grid.moves import NUM_MOVES
 from imipath.model.checkpoint import CheckpointMeta, save_model
 from imipath.model.prior import NetworkPrior
 from imipath.model.variants import build_model
@@ -157,10 +165,24 @@ def _resolved(config: TrainConfig, data: Path, training: TrainingData) -> dict[s
     }
 
 
+def _run_files(run: Path) -> set[str]:
+    """The names a training run writes into its folder."""
+    stages = {p.name for p in run.glob(STAGE_FILE.format(stage="*"))}
+    return {CONFIG_FILE, STATE_FILE, MODEL_FILE, METRICS_FILE, DAGGER_FOLDER, *stages}
+
+
 def _check_run_dir(run: Path, resolved: dict[str, Any], resume: bool) -> None:
     path = run / CONFIG_FILE
+    if not is_folder_of(run, ("train_config", "data"), _run_files(run)):
+        raise ConfigError(
+            f"{path} is not a training run's config; train writes only into training runs "
+            "(--restart too): pick another --out"
+        )
     if path.is_file() and resume:
-        old = json.loads(path.read_text(encoding="utf-8"))
+        try:
+            old = read_json(path, error=ConfigError)
+        except ConfigError as exc:
+            raise ConfigError(f"{exc}; pass --restart to discard the run") from None
         if (
             old.get("train_config") != resolved["train_config"]
             or old.get("data") != resolved["data"]
@@ -170,12 +192,35 @@ def _check_run_dir(run: Path, resolved: dict[str, Any], resume: bool) -> None:
                 "or --restart to discard it"
             )
     if not resume:
-        for name in (STATE_FILE, MODEL_FILE, METRICS_FILE):
-            (run / name).unlink(missing_ok=True)
-        for rec in existing_rounds(run / DAGGER_FOLDER):
-            (run / DAGGER_FOLDER / rec["file"]).unlink(missing_ok=True)
-        (run / DAGGER_FOLDER / "manifest.json").unlink(missing_ok=True)
+        remove_inside(run, (STATE_FILE, MODEL_FILE, METRICS_FILE))
+        dagger = run / DAGGER_FOLDER
+        try:
+            rounds = [str(rec.get("file")) for rec in existing_rounds(dagger)]
+        except (DatasetError, AttributeError):  # a corrupt manifest: only the manifest goes
+            rounds = []
+        remove_inside(dagger, [*rounds, MANIFEST])
     write_json(path, resolved)
+
+
+def _check_network(config: TrainConfig, encoding: dict[str, Any]) -> None:
+    """The network must read the dataset's windows and give one logit per move.
+
+    Raises:
+        ConfigError: another ``fov`` or ``num_actions`` than the dataset's (``--model-overrides``).
+    """
+    network = config.network_config()
+    fov = encoding.get("fov")
+    if network.fov != fov:
+        raise ConfigError(
+            f"the network reads {network.fov}x{network.fov} windows but the dataset holds "
+            f"{fov}x{fov} ones: drop fov from the model overrides"
+        )
+    if network.num_actions != NUM_MOVES:
+        raise ConfigError(
+            f"num_actions {network.num_actions}: a dataset of moves trains {NUM_MOVES} logits "
+            "(the 9-action models of dynamic scenes have their own training); drop num_actions "
+            "from the model overrides"
+        )
 
 
 class _Run:
@@ -496,13 +541,26 @@ def train(
 
     Raises:
         DatasetError: a missing or corrupt dataset.
-        ConfigError: ``out`` holds a run with another config; no ``episode`` for a run that
-            needs one.
+        ConfigError: ``out`` is empty, in use by another run, not a training run's folder or
+            holds a run with another config; a network that does not fit the dataset; no
+            ``episode`` for a run that needs one.
         CheckpointError: a corrupt state file.
     """
+    data_dir, run = Path(data), check_out_path(out)
+    with folder_lock(run):
+        return _train(data_dir, run, config, resume, progress, on_epoch, episode)
+
+
+def _train(
+    data_dir: Path,
+    run: Path,
+    config: TrainConfig,
+    resume: bool,
+    progress: bool,
+    on_epoch: Callable[[EpochMetrics], None] | None,
+    episode: LearnerEpisode | None,
+) -> TrainResult:
     t0 = time.perf_counter()
-    data_dir, run = Path(data), Path(out)
-    run.mkdir(parents=True, exist_ok=True)
     training = load_training_data(
         data_dir,
         val_fraction=config.val_fraction,
@@ -513,6 +571,7 @@ def train(
         require_episode(episode, "DAgger")
     elif validation_instances(training.manifest, training.val_maps, min(config.val_rollouts, 1)):
         require_episode(episode, "closed-loop validation")
+    _check_network(config, training.encoding)
     _check_run_dir(run, _resolved(config, data_dir, training), resume)
     previous_threads = torch.get_num_threads()
     if config.num_threads:

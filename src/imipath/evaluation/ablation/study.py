@@ -7,7 +7,7 @@ import io
 import math
 import time
 from collections.abc import Iterable, Mapping, Sequence
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field, fields, replace
 from pathlib import Path
 from typing import Any
 
@@ -42,7 +42,7 @@ from imipath.evaluation.ablation.runs import (
 )
 from imipath.evaluation.ablation.validation import _outcomes_of, reference_outcomes
 from imipath.evaluation.ablation.win_ratio import Outcome, is_win, t_interval, win_ratio
-from imipath.files import atomic_write, write_json
+from imipath.files import atomic_write, folder_lock, write_json
 from imipath.parallel import Executor, run_unordered, session
 
 
@@ -76,8 +76,12 @@ def read_protocol(out: Path) -> Protocol:
     path = out / "protocol.json"
     if not path.is_file():
         raise ConfigError(f"{out} holds no ablation study (no protocol.json)")
+    data = read_study_json(path)
+    missing = sorted({f.name for f in fields(Protocol)} - set(data))
+    if missing:
+        raise ConfigError(f"{path}: not an ablation protocol (no {', '.join(missing)})")
     try:
-        return Protocol(**read_study_json(path))
+        return Protocol(**data)
     except TypeError as exc:
         raise ConfigError(f"{path}: not an ablation protocol ({exc})") from None
 
@@ -301,12 +305,26 @@ def run_study(
         progress: progress bars on stderr.
 
     Raises:
-        ConfigError: an unknown study, a folder of another protocol, bad counts.
+        ConfigError: an unknown study, a folder in use by another run or of another protocol,
+            bad counts.
         DatasetError: a dataset with too few demonstrations.
     """
-    t0 = time.perf_counter()
     root = Path(out)
     study_settings(study, protocol)  # an unknown study fails before anything is written
+    with folder_lock(root):
+        return _run_study(study, root, protocol, workers, threads, executor, progress)
+
+
+def _run_study(
+    study: str,
+    root: Path,
+    protocol: Protocol,
+    workers: int,
+    threads: int,
+    executor: Executor | None,
+    progress: bool,
+) -> StudyResult:
+    t0 = time.perf_counter()
     _check_protocol(root, protocol)
     with session(executor, workers):
         reference_outcomes(root, protocol)
