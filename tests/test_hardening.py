@@ -888,11 +888,15 @@ def test_bench_resume_reads_a_byte_order_mark(
 def test_two_runs_into_one_folder_are_refused(
     capsys: pytest.CaptureFixture[str], bench_run: Path
 ) -> None:
-    from imipath.files import folder_lock
+    import fcntl
 
     before = (bench_run / "instances.csv").read_bytes()
-    with folder_lock(bench_run):
+    fd = os.open(bench_run / ".lock", os.O_RDWR)  # another run's lock: an open file of its own
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
         code, _, err = run_cli(capsys, *bench_one(bench_run), "--restart")
+    finally:
+        os.close(fd)
     assert code == 2
     assert "in use by another run" in one_error_line(err)
     assert (bench_run / "instances.csv").read_bytes() == before

@@ -88,26 +88,34 @@ def main(argv: Sequence[str] | None = None) -> int:
             )
             code: int = args.run(args)
             sys.stdout.flush()
-    except ImipathError as exc:
-        _say(f"imipath: error: {exc}")
-        return EXIT_BAD_INPUT
-    except BrokenPipeError:
-        _silence_stdout()
-        return EXIT_BROKEN_PIPE
-    except OSError as exc:
-        _say(f"imipath: error: {describe_os_error(exc)}")
-        return EXIT_BAD_INPUT
-    except MemoryError:
-        _say("imipath: error: out of memory (a map, a view or a budget too large for this machine)")
-        return EXIT_BAD_INPUT
     except KeyboardInterrupt as exc:
         return _interrupted(exc)
-    except SystemError as exc:  # compiled code can wrap a Ctrl-C in a SystemError
-        interrupt = _interrupt_cause(exc)
-        if interrupt is None:
-            raise
-        return _interrupted(interrupt)
+    except Exception as exc:
+        return _failed(exc)
     return code
+
+
+def _failed(exc: Exception) -> int:
+    """One line and the exit code of an error; anything unexpected is raised again.
+
+    An error raised while an interrupt unwinds (compiled code wrapping Ctrl-C in a
+    ``SystemError``, a writer failing as its block is left) counts as that interrupt.
+    """
+    interrupt = _interrupt_cause(exc)
+    if interrupt is not None:
+        return _interrupted(interrupt)
+    if isinstance(exc, ImipathError):
+        _say(f"imipath: error: {exc}")
+    elif isinstance(exc, BrokenPipeError):
+        _silence_stdout()
+        return EXIT_BROKEN_PIPE
+    elif isinstance(exc, OSError):
+        _say(f"imipath: error: {describe_os_error(exc)}")
+    elif isinstance(exc, MemoryError):
+        _say("imipath: error: out of memory (a map, a view or a budget too large for this machine)")
+    else:
+        raise exc
+    return EXIT_BAD_INPUT
 
 
 def _interrupted(exc: KeyboardInterrupt) -> int:

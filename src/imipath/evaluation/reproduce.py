@@ -52,7 +52,7 @@ from imipath.evaluation.tables import (
     table_rows,
 )
 from imipath.extras import require_extra
-from imipath.files import atomic_write, folder_lock, read_json, write_json
+from imipath.files import atomic_write, check_out_path, folder_lock, read_json, write_json
 from imipath.parallel import Executor, session
 from imipath.planners import available_planners
 from imipath.registry import parse_spec
@@ -312,7 +312,7 @@ def reproduce(
         ConfigError: ``out_dir`` is empty, a file, or in use by another run.
     """
     require_extra("viz")
-    with folder_lock(out_dir):
+    with folder_lock(check_out_path(out_dir)):
         rep = run_all(
             tables,
             out_dir,

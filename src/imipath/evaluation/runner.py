@@ -41,6 +41,7 @@ from imipath.evaluation.report import Summary, summarize_records, write_summary
 from imipath.evaluation.suites import Suite, SuiteInstance
 from imipath.files import (
     atomic_write,
+    check_out_path,
     file_sha256,
     folder_lock,
     is_folder_of,
@@ -400,6 +401,7 @@ def run_bench(
     Raises:
         ConfigError: bad arguments, or ``out_dir`` holding results of another configuration.
     """
+    out = check_out_path(out_dir)
     if isinstance(suite, str):
         suite = load_suite(suite)
     if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
@@ -407,7 +409,6 @@ def run_bench(
     built = _build_planners(planners, planner_options, scenes=suite.scenes)
     if reference is not None and reference not in built:
         raise ConfigError(f"reference {reference!r} is not one of the planners: {', '.join(built)}")
-    out = Path(out_dir)
     identity = _identity(suite, built)
     with folder_lock(out):
         _prepare_dir(out, identity, restart=restart)

@@ -196,9 +196,13 @@ def _check_run_dir(run: Path, resolved: dict[str, Any], resume: bool) -> None:
         dagger = run / DAGGER_FOLDER
         try:
             rounds = [str(rec.get("file")) for rec in existing_rounds(dagger)]
-        except (DatasetError, AttributeError):  # a corrupt manifest: only the manifest goes
+        except (
+            DatasetError,
+            AttributeError,
+            TypeError,
+        ):  # a corrupt manifest: only the manifest goes
             rounds = []
-        remove_inside(dagger, [*rounds, MANIFEST])
+        remove_inside(run, [f"{DAGGER_FOLDER}/{name}" for name in (*rounds, MANIFEST)])
     write_json(path, resolved)
 
 

@@ -42,7 +42,7 @@ from imipath.evaluation.ablation.runs import (
 )
 from imipath.evaluation.ablation.validation import _outcomes_of, reference_outcomes
 from imipath.evaluation.ablation.win_ratio import Outcome, is_win, t_interval, win_ratio
-from imipath.files import atomic_write, folder_lock, write_json
+from imipath.files import atomic_write, check_out_path, folder_lock, write_json
 from imipath.parallel import Executor, run_unordered, session
 
 
@@ -309,7 +309,7 @@ def run_study(
             bad counts.
         DatasetError: a dataset with too few demonstrations.
     """
-    root = Path(out)
+    root = check_out_path(out)
     study_settings(study, protocol)  # an unknown study fails before anything is written
     with folder_lock(root):
         return _run_study(study, root, protocol, workers, threads, executor, progress)
