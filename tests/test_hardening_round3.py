@@ -22,11 +22,13 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+import imipath
 from imipath.cli.main import main
 from imipath.errors import CheckpointError, ConfigError
 from imipath.grid.formats import parse_ascii, write_ascii
 
-SRC = Path(__file__).resolve().parents[1] / "src"
+SRC = Path(imipath.__file__).resolve().parents[1]
+"""The source the tests import (and run in their subprocesses)."""
 PRETRAINED = SRC / "imipath" / "model" / "pretrained"
 OPEN_MAP = "\n".join(["." * 9] * 9)
 
@@ -129,11 +131,16 @@ def test_bench_resume_refuses_a_replaced_model(
     model = tmp_path / "m.onnx"
     shutil.copyfile(PRETRAINED / "default.onnx", model)
     argv = [
-        *["bench", "--suite", "small", "--limit", "1", "--no-progress", "--planners"],
-        f"imipath_astar_local@model={model}",
+        "bench",
+        "--suite",
+        "small",
+        "--limit",
+        "1",
+        "--no-progress",
         "--out",
         str(tmp_path / "b"),
     ]
+    argv += ["--planners", f"imipath_astar_local@model={model}"]
     assert run_cli(capsys, *argv)[0] == 0
     assert run_cli(capsys, *argv)[0] == 0  # the same model resumes
     before = (tmp_path / "b" / "instances.csv").read_bytes()
@@ -566,3 +573,97 @@ def test_ablate_report_of_an_empty_protocol_is_refused(
     )
     assert code == 2
     assert "not an ablation protocol" in one_error_line(err)
+
+
+@pytest.mark.parametrize(
+    ("row", "value"), [({"steps": "0", "length": "0.0"}, 0), ({"length": "0.5"}, 0.5)]
+)
+def test_bench_resume_refuses_a_solved_row_shorter_than_its_query(
+    capsys: pytest.CaptureFixture[str], tmp_path: Path, row: dict, value: float
+) -> None:
+    import csv
+
+    out = tmp_path / "b"
+    argv = ["bench", "--suite", "small", "--planners", "astar_global", "--limit", "1"]
+    argv += ["--no-progress", "--out", str(out)]
+    assert run_cli(capsys, *argv)[0] == 0
+    path = out / "instances.csv"
+    rows = list(csv.DictReader(path.open()))
+    assert rows[0]["status"] == "solved" and float(rows[0]["length"]) > 1
+    rows[0].update(row)
+    with path.open("w", newline="") as fh:
+        writer = csv.DictWriter(fh, fieldnames=list(rows[0]))
+        writer.writeheader()
+        writer.writerows(rows)
+    code, _, err = run_cli(capsys, *argv)
+    assert code == 2
+    line = one_error_line(err)
+    assert "line 2: solved in" in line and f"length {value:g}" in line and "--restart" in line
+
+
+def test_a_bar_in_a_model_path_keeps_the_summary_columns(
+    capsys: pytest.CaptureFixture[str], tmp_path: Path
+) -> None:
+    model = tmp_path / "a|b.onnx"
+    shutil.copyfile(PRETRAINED / "default.onnx", model)
+    argv = ["bench", "--suite", "small", "--limit", "1", "--no-progress", "--planners"]
+    spec = f"imipath_astar_local@model={model}"
+    assert run_cli(capsys, *argv, f"astar_global,{spec}", "--out", str(tmp_path / "b"))[0] == 0
+    rows = [ln for ln in (tmp_path / "b" / "summary.md").read_text().splitlines() if ln[:1] == "|"]
+    columns = {len(ln.replace("\\|", "").split("|")) for ln in rows}
+    assert len(rows) == 4 and len(columns) == 1, rows
+
+
+@pytest.mark.parametrize("name", ["astar_local", "astar_global", "dynamic_oracle"])
+@pytest.mark.parametrize("rng", ["x", 1.5, -1, True])
+def test_rng_that_is_no_generator_or_seed_is_a_config_error(name: str, rng: object) -> None:
+    from imipath.planners import make_planner
+
+    planner = make_planner(name)
+    grid = np.zeros((5, 5), dtype=bool)
+    with pytest.raises(ConfigError, match="rng must be"):
+        planner.plan(grid, (0, 0), (4, 4), rng=rng)  # type: ignore[arg-type]
+    for good in (None, 3, np.random.SeedSequence(1), np.random.default_rng(2)):
+        assert planner.plan(grid, (0, 0), (4, 4), rng=good).solved  # type: ignore[arg-type]
+
+
+def test_a_full_disk_names_the_file(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    import errno
+
+    import imipath.files as files
+    from imipath.cli.exit_codes import describe_os_error
+
+    def full(fd: int) -> None:
+        raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
+
+    monkeypatch.setattr(files.os, "fsync", full)
+    target = tmp_path / "out.csv"
+    with pytest.raises(OSError) as info, files.atomic_write(target) as fh:
+        fh.write("x")
+    assert describe_os_error(info.value) == f"{target}: No space left on device"
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_npy_format_on_a_text_file_says_so(open_map: Path) -> None:
+    from imipath.errors import MapFormatError
+    from imipath.grid.formats import load_map
+
+    with pytest.raises(MapFormatError, match="not a .npy file") as info:
+        load_map(open_map, format="npy")
+    assert "pickle" not in str(info.value)
+
+
+@pytest.mark.parametrize("text", ["..\x00..\n....\n....", "....\n..\x00..\n....", "....\n...\x00"])
+def test_nul_byte_in_an_ascii_map_is_named_where_it_is(text: str) -> None:
+    from imipath.errors import MapFormatError
+
+    line = 1 + text.split("\x00")[0].count("\n")
+    with pytest.raises(MapFormatError, match=rf"<string>:{line}: unknown character '\\x00'"):
+        parse_ascii(text)
+
+
+def test_navigator_of_a_global_planner_says_it_needs_an_online_one() -> None:
+    from imipath.planners.navigator import Navigator
+
+    with pytest.raises(ConfigError, match="needs an online planner"):
+        Navigator("astar_global", (11, 11), fov=11)

@@ -320,11 +320,32 @@ def _type_text(hint: Any) -> str:
     return re.sub(r"\b(?:\w+\.)+(\w+)", r"\1", str(hint)).replace("NoneType", "None")
 
 
+def as_generator(rng: object) -> np.random.Generator:
+    """The ``rng=`` of every planner as a Generator: a Generator as is, ``None`` as seed 0, an
+    integer seed >= 0, a ``SeedSequence`` or a ``BitGenerator`` through ``default_rng``.
+
+    Raises:
+        ConfigError: anything else (``"x"``, ``1.5``, ``-1``, ``True``).
+    """
+    if isinstance(rng, np.random.Generator):
+        return rng
+    if rng is None:
+        return np.random.default_rng(0)
+    seed = isinstance(rng, int | np.integer) and not isinstance(rng, bool | np.bool_) and rng >= 0
+    if seed or isinstance(rng, np.random.SeedSequence | np.random.BitGenerator):
+        return np.random.default_rng(rng)  # type: ignore[arg-type]
+    raise ConfigError(
+        f"rng must be a numpy.random.Generator, an integer seed >= 0 or a SeedSequence, "
+        f"got {short_repr(rng)}"
+    )
+
+
 __all__ = [
     "INT_MAX",
     "WEIGHT_MAX",
     "Bounds",
     "OptionDoc",
+    "as_generator",
     "check_value",
     "describe",
     "field_docs",

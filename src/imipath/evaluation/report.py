@@ -81,12 +81,18 @@ class Summary:
         ]
         for r in self.rows:
             cells = f" {r.collisions} | {_num(r.waits_mean, '.1f')} |" if self.scenes else ""
+            name = md_cell(r.planner)
             lines.append(
-                f"| {r.planner} | {_pm(r.apl_mean, r.apl_sd, 3)} | {_num(r.time_s, 'g')} | "
+                f"| {name} | {_pm(r.apl_mean, r.apl_sd, 3)} | {_num(r.time_s, 'g')} | "
                 f"{_num(r.sr_pct, '.1f')} | {_pm(r.explored_mean, r.explored_sd, 2)} |{cells} "
                 f"{r.apl_p} |"
             )
         return "\n".join(lines) + "\n"
+
+
+def md_cell(text: str) -> str:
+    """``text`` as one Markdown table cell: a ``|`` in it (a model path, say) escaped."""
+    return text.replace("|", "\\|")
 
 
 def _num(value: float, fmt: str) -> str:

@@ -26,6 +26,7 @@ import csv
 import dataclasses
 import json
 import logging
+import math
 import subprocess
 import sys
 import time
@@ -245,6 +246,7 @@ def read_instances(
     *,
     suite: str | None = None,
     planners: Collection[str] | None = None,
+    instances: Sequence[SuiteInstance] | None = None,
 ) -> list[InstanceRecord]:
     """Read ``instances.csv`` back (an absent file reads as no rows); a resume trusts only
     rows that a run could have written.
@@ -253,11 +255,14 @@ def read_instances(
         path: the file (UTF-8, a byte order mark allowed).
         suite: when given, every row must be of this suite.
         planners: when given, every row must be of one of these planners.
+        instances: when given, the suite's instances: a solved row must have gone at least
+            the octile distance (and the king-move count) from its start to its goal.
 
     Raises:
         ConfigError: an empty file, text that is not UTF-8 or not CSV, a header other than
             :data:`INSTANCE_COLUMNS`, a torn or impossible row (see
-            :meth:`InstanceRecord.from_row`), a row of another suite or planner, or a
+            :meth:`InstanceRecord.from_row`), a row of another suite or planner, a solved row
+            shorter than its query allows, or a
             (suite, instance, planner) key written twice. The message ends with the fix.
     """
     p = Path(path)
@@ -266,7 +271,7 @@ def read_instances(
     fix = f"delete {p.parent} or pass a new --out (or --restart to discard its rows)"
     try:
         with p.open(newline="", encoding="utf-8-sig") as fh:
-            return _trusted_rows(csv.DictReader(fh), str(p), suite, planners)
+            return _trusted_rows(csv.DictReader(fh), str(p), suite, planners, instances)
     except UnicodeDecodeError as exc:
         raise ConfigError(f"{p}: byte {exc.start} is not UTF-8 text; {fix}") from None
     except csv.Error as exc:
@@ -280,6 +285,7 @@ def _trusted_rows(
     name: str,
     suite: str | None,
     planners: Collection[str] | None,
+    instances: Sequence[SuiteInstance] | None,
 ) -> list[InstanceRecord]:
     if reader.fieldnames is None:
         raise ConfigError(f"{name} is empty: not even the header row")
@@ -299,9 +305,27 @@ def _trusted_rows(
             raise ConfigError(f"{where} is of planner {short_repr(record.planner)}, not run here")
         if record.key in lines:
             raise ConfigError(f"{where} repeats the row of line {lines[record.key]}")
+        if instances is not None and record.instance < len(instances):
+            problem = _too_short(record, instances[record.instance])
+            if problem:
+                raise ConfigError(f"{where}: {problem}")
         lines[record.key] = reader.line_num
         records.append(record)
     return records
+
+
+def _too_short(record: InstanceRecord, inst: SuiteInstance) -> str:
+    """What makes a solved row impossible for its query (``""``: nothing)."""
+    if not record.solved:
+        return ""
+    dr, dc = abs(inst.start[0] - inst.goal[0]), abs(inst.start[1] - inst.goal[1])
+    moves, octile = max(dr, dc), abs(dr - dc) + math.sqrt(2.0) * min(dr, dc)
+    if record.steps < moves or record.length < octile - 1e-6:
+        return (
+            f"solved in {record.steps} steps of length {record.length:g}, but its start and goal "
+            f"are {moves} moves (length {octile:.3f}) apart"
+        )
+    return ""
 
 
 def _write_instances(
@@ -414,7 +438,12 @@ def run_bench(
         _prepare_dir(out, identity, restart=restart)
         records = {
             r.key: r
-            for r in read_instances(out / "instances.csv", suite=suite.name, planners=built)
+            for r in read_instances(
+                out / "instances.csv",
+                suite=suite.name,
+                planners=built,
+                instances=suite.instances,
+            )
         }
         _write_config(
             out,

@@ -111,19 +111,26 @@ def _check_widths(rows: list[tuple[int, str]], source: str, width: int | None = 
 
 
 def _rows_to_grid(
-    rows: list[tuple[int, str]], table: np.ndarray, source: str, what: str
+    rows: list[tuple[int, str]],
+    table: np.ndarray,
+    source: str,
+    what: str,
+    width: int | None = None,
 ) -> np.ndarray:
-    """Turn equal-width character rows into a bool grid through a lookup ``table``."""
-    width = len(rows[0][1])
+    """Turn character rows into a bool grid through a lookup ``table``: an unknown character
+    (a NUL byte, say) is named first, then rows of unequal width (or not ``width`` wide)."""
     codes = np.frombuffer("".join(row for _, row in rows).encode("utf-32-le"), dtype="<u4")
     values = np.where(codes < 128, table[np.minimum(codes, 127)], _INVALID)
     bad = np.flatnonzero(values == _INVALID)
     if bad.size:
-        r, c = divmod(int(bad[0]), width)
+        ends = np.cumsum([len(row) for _, row in rows])
+        r = int(np.searchsorted(ends, bad[0], side="right"))
         line_no, row = rows[r]
+        c = int(bad[0]) - (int(ends[r - 1]) if r else 0)
         raise MapFormatError(
             f"{source}:{line_no}: unknown character {row[c]!r} in column {c + 1}; {what}"
         )
+    width = _check_widths(rows, source, width)
     return np.ascontiguousarray(values.reshape(len(rows), width).astype(np.bool_))
 
 
@@ -153,7 +160,6 @@ def parse_ascii(text: str, *, source: str = "<string>") -> np.ndarray:
         raise MapFormatError(f"{source}: empty map; expected rows of '.' (free) and '#' (blocked)")
     indent = min(len(row) - len(row.lstrip()) for _, row in rows if row)
     rows = [(n, row[indent:]) for n, row in rows]
-    _check_widths(rows, source)
     return _rows_to_grid(
         rows, _ASCII_LUT, source, "ASCII maps use '.' (free) and '#' or '@' (blocked)"
     )
@@ -250,12 +256,12 @@ def parse_movingai_map(text: str, *, source: str = "<string>") -> np.ndarray:
             f"{source}:{where}: expected {height} rows after 'map' (the header's height), "
             f"found {len(rows)}"
         )
-    _check_widths(rows, source, width)
     return _rows_to_grid(
         rows,
         _MOVINGAI_LUT,
         source,
         "MovingAI terrain is '.' 'G' 'S' (free), '@' 'O' 'T' 'W' (blocked)",
+        width,
     )
 
 
@@ -361,6 +367,10 @@ def _is_mpd(keys: Sequence[str]) -> bool:
     return set(MPD_SPLITS.values()) <= set(keys)
 
 
+NPY_MAGIC = b"\x93NUMPY"
+"""The first bytes of every ``.npy`` file."""
+
+
 def read_npy(path: PathLike) -> np.ndarray:
     """Read a ``.npy`` map: a 2-D bool or 0/1 array, ``True``/``1`` = blocked.
 
@@ -368,6 +378,10 @@ def read_npy(path: PathLike) -> np.ndarray:
         MapFormatError: unreadable file, not 2-D, or values other than 0/1.
     """
     path = _existing(path)
+    with open(path, "rb") as fh:
+        magic = fh.read(len(NPY_MAGIC))
+    if magic != NPY_MAGIC:
+        raise MapFormatError(f"{path}: not a .npy file (no numpy header); check --format")
     try:
         array = np.load(path, allow_pickle=False)
     except (OSError, ValueError, EOFError) as err:

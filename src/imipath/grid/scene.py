@@ -320,14 +320,16 @@ def _obstacle(entry: object, grid: np.ndarray, corner_cutting: bool, where: str)
 
 
 def _declared_cells(entry: object) -> int:
-    """The cells an obstacle entry asks for, read before any walk is drawn (0 when malformed:
-    the entry's own check refuses it)."""
+    """The cells an obstacle entry asks for, read before any walk is drawn; 0 when malformed
+    and at most :data:`MAX_CELLS` (the entry's own check refuses those)."""
     if not isinstance(entry, Mapping):
         return 0
     steps, cells = entry.get("steps"), entry.get("cells")
     if entry.get("mode") == "random_walk":
-        return steps + 1 if isinstance(steps, int) and not isinstance(steps, bool) else 0
-    return len(cells) if isinstance(cells, list) else 0
+        n = steps + 1 if isinstance(steps, int) and not isinstance(steps, bool) else 0
+    else:
+        n = len(cells) if isinstance(cells, list) else 0
+    return min(n, MAX_CELLS)
 
 
 def _check_total_cells(total: int, where: str) -> None:

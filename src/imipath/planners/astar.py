@@ -11,7 +11,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from imipath.grid.core import Cell, validate_grid, validate_query
-from imipath.options import validate
+from imipath.options import as_generator, validate
 from imipath.planners.result import PlanResult, Status
 from imipath.registry import registered_name
 from imipath.search.astar import astar_core
@@ -66,6 +66,7 @@ class AStarGlobal:
         t0 = time.perf_counter()
         arr = validate_grid(grid)
         start, goal = validate_query(arr, start, goal)
+        as_generator(rng)  # checked, unused
         found, path, length, expansions = astar_core(
             arr, start[0], start[1], goal[0], goal[1], 0, 1.0, bool(self.corner_cutting)
         )

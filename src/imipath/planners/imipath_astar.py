@@ -74,7 +74,7 @@ from imipath.grid.core import Cell, move_allowed, validate_grid, validate_query
 from imipath.grid.moves import MOVES, NUM_MOVES, octile
 from imipath.grid.paths import path_length
 from imipath.observe.window import WindowView, check_fov
-from imipath.options import WEIGHT_MAX, option, validate
+from imipath.options import WEIGHT_MAX, as_generator, option, validate
 from imipath.planners.astar_local import ESCAPES, make_recovery
 from imipath.planners.online.context import (
     LocalContext,
@@ -472,10 +472,10 @@ class ImiPathAStarGlobal:
             MapError, QueryError: bad map or query.
             ConfigError: the model cannot be loaded or does not fit ``fov``.
         """
-        del rng
         t0 = time.perf_counter()
         arr = validate_grid(grid)
         start, goal = validate_query(arr, start, goal)
+        as_generator(rng)  # checked, unused
         prior = resolve(self.model, self.fov)
         cache = PriorCache(prior, shifted_term(self.fusion, float(self.mu), float(self.eps)))
         view = WindowView(arr, self.fov)

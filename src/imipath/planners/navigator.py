@@ -63,6 +63,12 @@ class NavStep:
     belief: np.ndarray | None = None
 
 
+def _not_online(planner: object) -> ConfigError:
+    return ConfigError(
+        f"the navigator needs an online planner (one under the fov view), got {planner!r}"
+    )
+
+
 class Navigator:
     """Closed-loop decisions of an online planner from the robot's own windows.
 
@@ -91,16 +97,16 @@ class Navigator:
         **options: Any,
     ) -> None:
         if isinstance(planner, str):
-            from imipath.planners.registry import make_planner
+            from imipath.planners.registry import make_planner, planner_spec
 
+            known = planner_spec(planner).values()
+            if known is not None and "fov" not in known:  # a planner that sees the whole map
+                raise _not_online(planner)
             planner = make_planner(planner, model=model, **options)  # type: ignore[assignment]
         elif model is not None or options:
             raise ConfigError("model and planner options go with a spec, not a planner object")
         if not isinstance(planner, OnlinePlanner):
-            raise ConfigError(
-                f"the navigator needs an online planner (one under the fov view), got "
-                f"{getattr(planner, 'name', planner)!r}"
-            )
+            raise _not_online(getattr(planner, "name", planner))
         self.planner: OnlinePlanner = planner
         self.unknown = check_choice("unknown", unknown, UNKNOWN_RULES)
         self.record = bool(record)

@@ -36,7 +36,7 @@ from numba import njit
 from imipath.errors import ConfigError, QueryError
 from imipath.grid.core import Cell, validate_grid, validate_query
 from imipath.grid.moves import DIAGONAL, MOVE_COST, MOVES
-from imipath.options import WEIGHT_MAX
+from imipath.options import WEIGHT_MAX, as_generator
 from imipath.planners.result import PlanResult, Status
 from imipath.prior.guidance import octile_field, resolve_guidance
 from imipath.registry import registered_name
@@ -266,6 +266,7 @@ class _TransPathPlanner:
         t0 = time.perf_counter()
         arr = validate_grid(grid)
         start, goal = validate_query(arr, start, goal)
+        as_generator(rng)  # checked, unused
         guidance = resolve_guidance(self.model, self.kind, corner_cutting=bool(self.corner_cutting))
         t1 = time.perf_counter()
         try:

@@ -59,7 +59,7 @@ from imipath.errors import ConfigError
 from imipath.grid.core import Cell, move_allowed, validate_grid, validate_query
 from imipath.grid.moves import MOVES, octile
 from imipath.observe.window import FOV_MAX
-from imipath.options import option, validate
+from imipath.options import as_generator, option, validate
 from imipath.planners.aco.fusion import FUSIONS, LazyWindowPhi, agent_phi
 from imipath.planners.online import (
     LocalContext,
@@ -457,6 +457,7 @@ class ACOGlobal:
         t0 = time.perf_counter()
         arr = validate_grid(grid)
         start, goal = validate_query(arr, start, goal)
+        rng = as_generator(rng)
         res = map_colony(
             arr,
             start,

@@ -51,7 +51,7 @@ from imipath.observe.window import (
     check_memory,
     seen_obstacles,
 )
-from imipath.options import WEIGHT_MAX, option, validate
+from imipath.options import WEIGHT_MAX, as_generator, option, validate
 from imipath.planners.online import LocalContext, LocalDecision, LocalPlanner, observe_step
 from imipath.planners.result import PlanResult, Status, gave_up
 from imipath.registry import registered_name
@@ -159,7 +159,7 @@ def run_dynamic_episode(
     t0 = time.perf_counter()
     view = WindowView(scene.grid, fov)
     knowledge = Knowledge(scene.shape, fov, memory)
-    local.reset(scene.shape, scene.start, scene.goal, rng=np.random.default_rng(rng or 0))
+    local.reset(scene.shape, scene.start, scene.goal, rng=as_generator(rng))
     path: list[Cell] = [scene.start]
     extra: dict[str, Any] = {"fov": fov, "memory": memory, "max_steps": budget, "collisions": 0}
     expansions = waits = 0
@@ -264,7 +264,7 @@ class SpaceTimeOracle:
         self, scene: Scene, *, rng: np.random.Generator | int | None = None
     ) -> PlanResult:
         """The optimal timed path of ``scene`` (``Status.NO_PATH`` when none within the horizon)."""
-        del rng
+        as_generator(rng)  # checked, unused: the search has no randomness
         t0 = time.perf_counter()
         found = scene_search(scene, wait_cost=float(self.wait_cost), max_steps=self.max_steps)
         path = found.path if found.found else (scene.start,)

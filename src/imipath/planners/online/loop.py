@@ -14,6 +14,7 @@ from imipath.grid.moves import MOVES, NUM_MOVES
 from imipath.grid.paths import path_length
 from imipath.observe.encode import check_projection
 from imipath.observe.window import Knowledge, WindowView, check_fov, check_memory
+from imipath.options import as_generator
 from imipath.planners.online.context import LocalContext, LocalPlanner
 from imipath.planners.online.local_goal import local_goal, window_reachable
 from imipath.planners.result import PlanResult, Status, gave_up
@@ -118,7 +119,7 @@ def run_episode(
     t0 = time.perf_counter()
     view = WindowView(grid, fov)
     knowledge = Knowledge(grid.shape, fov, memory)
-    local.reset(grid.shape, start, goal, rng=np.random.default_rng(0 if rng is None else rng))
+    local.reset(grid.shape, start, goal, rng=as_generator(rng))
     path: list[Cell] = [start]
     expansions = replans = 0
     extra: dict[str, Any] = {"fov": fov, "memory": memory, "max_steps": budget}
