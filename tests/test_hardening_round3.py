@@ -667,3 +667,16 @@ def test_navigator_of_a_global_planner_says_it_needs_an_online_one() -> None:
 
     with pytest.raises(ConfigError, match="needs an online planner"):
         Navigator("astar_global", (11, 11), fov=11)
+
+
+def test_grid_nav_render_of_too_many_pixels_is_a_config_error() -> None:
+    from imipath.envs.grid_nav import GridNavEnv
+
+    env = GridNavEnv(render_mode="rgb_array", cell_px=64)
+    grid = np.zeros((1024, 1024), dtype=bool)
+    env.reset(options={"grid": grid, "start": (0, 0), "goal": (1023, 1023)})
+    with pytest.raises(ConfigError, match="use cell_px 4 or less"):
+        env.render()
+    env.cell_px = 4
+    frame = env.render()
+    assert frame is not None and frame.shape == (4096, 4096, 3)

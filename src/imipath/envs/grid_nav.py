@@ -27,6 +27,7 @@ instance ``options={"suite": "small", "index": 3}``. ``render()`` returns an ``r
 
 from __future__ import annotations
 
+import math
 from typing import Any, SupportsFloat
 
 import gymnasium
@@ -59,6 +60,9 @@ MAX_SIZE = 512
 
 MAX_CELL_PX = 64
 """Largest ``cell_px`` of :meth:`GridNavEnv.render`."""
+
+MAX_RENDER_PIXELS = 4096 * 4096
+"""Most pixels of one :meth:`GridNavEnv.render` frame (48 MiB of RGB)."""
 
 
 class GridNavEnv(gymnasium.Env[np.ndarray, np.int64]):
@@ -199,10 +203,21 @@ class GridNavEnv(gymnasium.Env[np.ndarray, np.int64]):
         """``(H * cell_px, W * cell_px, 3)`` uint8: the map, the window, the trajectory, the agent.
 
         Cells outside the current window are drawn dimmer (the agent does not see them now).
+
+        Raises:
+            ConfigError: a frame of more than :data:`MAX_RENDER_PIXELS` pixels.
         """
         if self.render_mode != "rgb_array":
             return None
         h, w = self.grid.shape
+        pixels = h * w * self.cell_px**2
+        if pixels > MAX_RENDER_PIXELS:
+            fit = math.isqrt(MAX_RENDER_PIXELS // (h * w))
+            hint = f"use cell_px {fit} or less" if fit else "the map is too large to draw"
+            raise ConfigError(
+                f"a {h}x{w} map at cell_px {self.cell_px} is {pixels:,} pixels, more than "
+                f"{MAX_RENDER_PIXELS:,}: {hint}"
+            )
         img = np.empty((h, w, 3), dtype=np.uint8)
         seen = np.zeros((h, w), dtype=bool)
         rad = (self.fov - 1) // 2
@@ -288,4 +303,4 @@ class GridNavEnv(gymnasium.Env[np.ndarray, np.int64]):
         }
 
 
-__all__ = ["COLOURS", "MAX_CELL_PX", "MAX_SIZE", "GridNavEnv"]
+__all__ = ["COLOURS", "MAX_CELL_PX", "MAX_RENDER_PIXELS", "MAX_SIZE", "GridNavEnv"]
