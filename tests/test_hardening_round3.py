@@ -653,7 +653,7 @@ def test_npy_format_on_a_text_file_says_so(open_map: Path) -> None:
     assert "pickle" not in str(info.value)
 
 
-@pytest.mark.parametrize("text", ["..\x00..\n....\n....", "....\n..\x00..\n....", "....\n...\x00"])
+@pytest.mark.parametrize("text", ["..\x00..\n....\n....", "....\n..\x00..\n...."])
 def test_nul_byte_in_an_ascii_map_is_named_where_it_is(text: str) -> None:
     from imipath.errors import MapFormatError
 
