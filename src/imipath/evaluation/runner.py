@@ -3,9 +3,9 @@
 Output folder ``DIR``:
 
 - ``config.json``: the suite's identity (name, version, checksum), the planners with their full
-  options, the reference, the package version and git commit. A rerun into the same ``DIR``
-  must have the same suite identity and planners/options; otherwise it is refused
-  (pick a new ``DIR`` or pass ``restart=True``).
+  options, the sha256 of every model file they read, the reference, the package version and git
+  commit. A rerun into the same ``DIR`` must have the same suite identity, planners/options and
+  model files; otherwise it is refused (pick a new ``DIR`` or pass ``restart=True``).
 - ``instances.csv``: one row per (suite, instance, planner), columns
   :data:`~imipath.evaluation.metrics.INSTANCE_COLUMNS`. Rewritten atomically every few seconds
   and at the end, so an interrupted run loses at most the last few rows; a rerun reads it back
