@@ -3,9 +3,9 @@
 Output folder ``DIR``:
 
 - ``config.json``: the suite's identity (name, version, checksum), the planners with their full
-  options, the reference, the package version and git commit. A rerun into the same ``DIR``
-  must have the same suite identity and planners/options; otherwise it is refused
-  (pick a new ``DIR`` or pass ``restart=True``).
+  options, the sha256 of every model file they read, the reference, the package version and git
+  commit. A rerun into the same ``DIR`` must have the same suite identity, planners/options and
+  model files; otherwise it is refused (pick a new ``DIR`` or pass ``restart=True``).
 - ``instances.csv``: one row per (suite, instance, planner), columns
   :data:`~imipath.evaluation.metrics.INSTANCE_COLUMNS`. Rewritten atomically every few seconds
   and at the end, so an interrupted run loses at most the last few rows; a rerun reads it back
@@ -26,6 +26,7 @@ import csv
 import dataclasses
 import json
 import logging
+import math
 import subprocess
 import sys
 import time
@@ -39,7 +40,15 @@ from imipath.evaluation.builders import load_suite
 from imipath.evaluation.metrics import INSTANCE_COLUMNS, LEGACY_COLUMNS, InstanceRecord
 from imipath.evaluation.report import Summary, summarize_records, write_summary
 from imipath.evaluation.suites import Suite, SuiteInstance
-from imipath.files import atomic_write, folder_lock, write_json
+from imipath.files import (
+    atomic_write,
+    check_out_path,
+    file_sha256,
+    folder_lock,
+    is_folder_of,
+    remove_inside,
+    write_json,
+)
 from imipath.options import short_repr
 from imipath.parallel import Executor, run_unordered
 from imipath.planners import Planner, make_planner, planner_spec
@@ -159,10 +168,24 @@ def git_commit() -> str | None:
 
 
 def _identity(suite: Suite, planners: Mapping[str, Planner]) -> dict[str, Any]:
-    """What must match for a rerun to reuse rows."""
-    return {
+    """What must match for a rerun to reuse rows (with ``models`` where a planner reads a
+    model file)."""
+    identity: dict[str, Any] = {
         "suite": {"name": suite.name, "version": suite.version, "checksum": suite.checksum},
         "planners": [[n, _describe(p)] for n, p in planners.items()],
+    }
+    models = _model_files(planners)
+    if models:
+        identity["models"] = models
+    return identity
+
+
+def _model_files(planners: Mapping[str, Planner]) -> dict[str, str]:
+    """The SHA-256 of every model file the planners read, by the path given."""
+    paths = {getattr(p, "model", None) for p in planners.values()}
+    return {
+        path: file_sha256(path)
+        for path in sorted(p for p in paths if isinstance(p, str) and Path(p).is_file())
     }
 
 
@@ -170,16 +193,8 @@ def _is_bench_folder(out: Path) -> bool:
     """True when ``out/config.json`` is absent or a benchmark run's (it names a suite).
 
     ``restart`` removes only such folders' files: a training run's ``config.json`` is kept.
-    A config that is not JSON counts as a benchmark's only when the folder holds nothing else.
     """
-    config_path = out / "config.json"
-    if not config_path.exists():
-        return True
-    try:
-        config = json.loads(config_path.read_text(encoding="utf-8"))
-    except (OSError, ValueError, RecursionError):
-        return {p.name for p in out.iterdir() if not p.name.startswith(".")} <= set(RESULT_FILES)
-    return isinstance(config, dict) and {"suite", "planners"} <= set(config)
+    return is_folder_of(out, ("suite", "planners"), RESULT_FILES)
 
 
 def _prepare_dir(out: Path, identity: dict[str, Any], *, restart: bool) -> None:
@@ -190,8 +205,7 @@ def _prepare_dir(out: Path, identity: dict[str, Any], *, restart: bool) -> None:
                 f"{config_path} is not a benchmark run's config; --restart discards only "
                 f"benchmark results: pick another --out"
             )
-        for name in RESULT_FILES:
-            (out / name).unlink(missing_ok=True)
+        remove_inside(out, RESULT_FILES)
         return
     if not config_path.is_file():
         if (out / "instances.csv").is_file():
@@ -205,7 +219,17 @@ def _prepare_dir(out: Path, identity: dict[str, Any], *, restart: bool) -> None:
         raise ConfigError(f"{config_path} is not valid JSON ({exc}); pass --restart") from None
     if not isinstance(old, dict):
         raise ConfigError(f"{config_path} is not a JSON object; pick a new --out")
-    mismatch = [k for k in identity if old.get(k) != identity[k]]
+    before = old.get("models")
+    before = before if isinstance(before, dict) else {}
+    changed = [
+        p for p, digest in identity.get("models", {}).items() if before.get(p, digest) != digest
+    ]
+    if changed:
+        raise ConfigError(
+            f"the model file {', '.join(changed)} changed since {out} was run (its sha256 "
+            f"differs): pass --restart to discard the old rows or pick another --out"
+        )
+    mismatch = [k for k in ("suite", "planners", "models") if old.get(k) != identity.get(k)]
     if mismatch:
         raise ConfigError(
             f"{out} holds results of a different run ({' and '.join(mismatch)} differ); "
@@ -222,6 +246,7 @@ def read_instances(
     *,
     suite: str | None = None,
     planners: Collection[str] | None = None,
+    instances: Sequence[SuiteInstance] | None = None,
 ) -> list[InstanceRecord]:
     """Read ``instances.csv`` back (an absent file reads as no rows); a resume trusts only
     rows that a run could have written.
@@ -230,11 +255,14 @@ def read_instances(
         path: the file (UTF-8, a byte order mark allowed).
         suite: when given, every row must be of this suite.
         planners: when given, every row must be of one of these planners.
+        instances: when given, the suite's instances: a solved row must have gone at least
+            the octile distance (and the king-move count) from its start to its goal.
 
     Raises:
         ConfigError: an empty file, text that is not UTF-8 or not CSV, a header other than
             :data:`INSTANCE_COLUMNS`, a torn or impossible row (see
-            :meth:`InstanceRecord.from_row`), a row of another suite or planner, or a
+            :meth:`InstanceRecord.from_row`), a row of another suite or planner, a solved row
+            shorter than its query allows, or a
             (suite, instance, planner) key written twice. The message ends with the fix.
     """
     p = Path(path)
@@ -243,7 +271,7 @@ def read_instances(
     fix = f"delete {p.parent} or pass a new --out (or --restart to discard its rows)"
     try:
         with p.open(newline="", encoding="utf-8-sig") as fh:
-            return _trusted_rows(csv.DictReader(fh), str(p), suite, planners)
+            return _trusted_rows(csv.DictReader(fh), str(p), suite, planners, instances)
     except UnicodeDecodeError as exc:
         raise ConfigError(f"{p}: byte {exc.start} is not UTF-8 text; {fix}") from None
     except csv.Error as exc:
@@ -257,6 +285,7 @@ def _trusted_rows(
     name: str,
     suite: str | None,
     planners: Collection[str] | None,
+    instances: Sequence[SuiteInstance] | None,
 ) -> list[InstanceRecord]:
     if reader.fieldnames is None:
         raise ConfigError(f"{name} is empty: not even the header row")
@@ -276,9 +305,27 @@ def _trusted_rows(
             raise ConfigError(f"{where} is of planner {short_repr(record.planner)}, not run here")
         if record.key in lines:
             raise ConfigError(f"{where} repeats the row of line {lines[record.key]}")
+        if instances is not None and record.instance < len(instances):
+            problem = _too_short(record, instances[record.instance])
+            if problem:
+                raise ConfigError(f"{where}: {problem}")
         lines[record.key] = reader.line_num
         records.append(record)
     return records
+
+
+def _too_short(record: InstanceRecord, inst: SuiteInstance) -> str:
+    """What makes a solved row impossible for its query (``""``: nothing)."""
+    if not record.solved:
+        return ""
+    dr, dc = abs(inst.start[0] - inst.goal[0]), abs(inst.start[1] - inst.goal[1])
+    moves, octile = max(dr, dc), abs(dr - dc) + math.sqrt(2.0) * min(dr, dc)
+    if record.steps < moves or record.length < octile - 1e-6:
+        return (
+            f"solved in {record.steps} steps of length {record.length:g}, but its start and goal "
+            f"are {moves} moves (length {octile:.3f}) apart"
+        )
+    return ""
 
 
 def _write_instances(
@@ -381,6 +428,7 @@ def run_bench(
     Raises:
         ConfigError: bad arguments, or ``out_dir`` holding results of another configuration.
     """
+    out = check_out_path(out_dir)
     if isinstance(suite, str):
         suite = load_suite(suite)
     if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
@@ -388,13 +436,17 @@ def run_bench(
     built = _build_planners(planners, planner_options, scenes=suite.scenes)
     if reference is not None and reference not in built:
         raise ConfigError(f"reference {reference!r} is not one of the planners: {', '.join(built)}")
-    out = Path(out_dir)
     identity = _identity(suite, built)
     with folder_lock(out):
         _prepare_dir(out, identity, restart=restart)
         records = {
             r.key: r
-            for r in read_instances(out / "instances.csv", suite=suite.name, planners=built)
+            for r in read_instances(
+                out / "instances.csv",
+                suite=suite.name,
+                planners=built,
+                instances=suite.instances,
+            )
         }
         _write_config(
             out,
