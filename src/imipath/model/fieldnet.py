@@ -48,24 +48,37 @@ class FieldNetConfig:
         object.__setattr__(self, "dilations", tuple(int(d) for d in self.dilations))
 
 
-class FieldNet(nn.Module):
-    """``(B, 5, H, W)`` features -> ``(B, 8, H, W)`` move logits (module docstring)."""
+class DilatedResNet(nn.Module):
+    """``(B, 5, H, W)`` seen-map features -> ``(B, outputs, H, W)`` logits, at any map size.
 
-    def __init__(self, config: FieldNetConfig | None = None) -> None:
+    A 3x3 stem, one residual 3x3 convolution per dilation of ``config`` and a 1x1 head: the
+    body of the seen-map networks (FieldNet's move logits, OccNet's blocked logit).
+    """
+
+    def __init__(self, config: FieldNetConfig, outputs: int) -> None:
         super().__init__()
-        self.config = config or FieldNetConfig()
-        w = self.config.width
+        self.config = config
+        w = config.width
         self.stem = nn.Conv2d(FIELD_CHANNELS, w, 3, padding=1)
         self.blocks = nn.ModuleList(
-            nn.Conv2d(w, w, 3, padding=d, dilation=d) for d in self.config.dilations
+            nn.Conv2d(w, w, 3, padding=d, dilation=d) for d in config.dilations
         )
-        self.head = nn.Conv2d(w, NUM_MOVES, 1)
+        self.head = nn.Conv2d(w, outputs, 1)
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
         h = torch.relu(self.stem(x))
         for conv in self.blocks:
             h = h + torch.relu(conv(h))
         return self.head(h)
+
+
+class FieldNet(DilatedResNet):
+    """``(B, 5, H, W)`` features -> ``(B, 8, H, W)`` move logits (module docstring)."""
+
+    config: FieldNetConfig
+
+    def __init__(self, config: FieldNetConfig | None = None) -> None:
+        super().__init__(config or FieldNetConfig(), NUM_MOVES)
 
 
 @dataclass(frozen=True, kw_only=True)

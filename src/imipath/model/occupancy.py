@@ -20,10 +20,10 @@ from typing import Any
 
 import numpy as np
 import torch
-from torch import nn
 
 from imipath.errors import CheckpointError
 from imipath.files import atomic_write
+from imipath.model.fieldnet import DilatedResNet, FieldNetConfig
 from imipath.prior.field import FIELD_CHANNELS, FIELD_VERSION
 
 KIND = "occnet"
@@ -31,39 +31,19 @@ KIND = "occnet"
 
 
 @dataclass(frozen=True, kw_only=True)
-class OccNetConfig:
-    """Shape of an OccNet.
-
-    Attributes:
-        width: channels of every hidden layer.
-        dilations: dilation of each residual block's 3x3 convolution.
-    """
+class OccNetConfig(FieldNetConfig):
+    """Shape of an OccNet: FieldNet's body (``width``, ``dilations``), wider by default."""
 
     width: int = 32
-    dilations: tuple[int, ...] = (1, 2, 4, 8, 4, 2, 1)
-
-    def __post_init__(self) -> None:
-        object.__setattr__(self, "dilations", tuple(int(d) for d in self.dilations))
 
 
-class OccNet(nn.Module):
+class OccNet(DilatedResNet):
     """``(B, 5, H, W)`` features -> ``(B, 1, H, W)`` blocked logits (module docstring)."""
 
-    def __init__(self, config: OccNetConfig | None = None) -> None:
-        super().__init__()
-        self.config = config or OccNetConfig()
-        w = self.config.width
-        self.stem = nn.Conv2d(FIELD_CHANNELS, w, 3, padding=1)
-        self.blocks = nn.ModuleList(
-            nn.Conv2d(w, w, 3, padding=d, dilation=d) for d in self.config.dilations
-        )
-        self.head = nn.Conv2d(w, 1, 1)
+    config: OccNetConfig
 
-    def forward(self, x: torch.Tensor) -> torch.Tensor:
-        h = torch.relu(self.stem(x))
-        for conv in self.blocks:
-            h = h + torch.relu(conv(h))
-        return self.head(h)
+    def __init__(self, config: OccNetConfig | None = None) -> None:
+        super().__init__(config or OccNetConfig(), 1)
 
 
 @dataclass(frozen=True, kw_only=True)
