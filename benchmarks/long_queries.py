@@ -31,6 +31,7 @@ os.environ.setdefault("NUMBA_NUM_THREADS", "1")
 os.environ.setdefault("OMP_NUM_THREADS", "1")
 
 import argparse  # noqa: E402
+import importlib.util  # noqa: E402
 import math  # noqa: E402
 import resource  # noqa: E402
 import sys  # noqa: E402
@@ -41,6 +42,7 @@ from dataclasses import dataclass  # noqa: E402
 from pathlib import Path  # noqa: E402
 
 import numpy as np  # noqa: E402
+from requires import require  # noqa: E402
 
 from imipath.files import atomic_write  # noqa: E402
 from imipath.grid.core import Cell  # noqa: E402
@@ -123,6 +125,7 @@ def _pyastar2d(belief: np.ndarray, start: Cell, goal: Cell) -> list[Cell] | None
 
 
 def _pathfinding(belief: np.ndarray, start: Cell, goal: Cell) -> list[Cell] | None:
+    require("test")  # pathfinding
     from pathfinding.core.diagonal_movement import DiagonalMovement
     from pathfinding.core.grid import Grid
     from pathfinding.core.heuristic import octile
@@ -284,6 +287,7 @@ def sides(args: argparse.Namespace) -> list[str]:
 
 
 def _plot(points: dict[str, list[tuple[int, float]]], out: Path, moves: int) -> None:
+    require("viz")
     import matplotlib
 
     matplotlib.use("Agg")
@@ -325,6 +329,10 @@ def main() -> int:
     for p in (p_suite, p_sides):
         p.add_argument("--out", type=Path, help="write the markdown table here")
     args = parser.parse_args()
+    if args.what == "sides" and importlib.util.find_spec("pyastar2d") is None:
+        print("long_queries.py: the pyastar2d anchor is not installed: pip install pyastar2d",
+              file=sys.stderr)  # fmt: skip
+        return 2
     lines = suite(args) if args.what == "suite" else sides(args)
     text = "\n".join(lines) + "\n"
     print(text, end="")

@@ -250,7 +250,7 @@ def test_lazy_window_phi_fills_what_the_colony_reads() -> None:
 
 def test_window_phi_observation_of_a_cell() -> None:
     from imipath.observe.window import Knowledge, WindowView
-    from imipath.planners.online import local_goal, window_reachable
+    from imipath.planners.online import window_reachable
 
     class Recorder(TowardGoalPrior):
         def probs(self, obs: np.ndarray) -> np.ndarray:
@@ -265,9 +265,9 @@ def test_window_phi_observation_of_a_cell() -> None:
     reach = window_reachable(window)
     traj = ((0, 0), (1, 0), (2, 1), (2, 2))
     ctx = LocalContext(position=pos, start=start, goal=goal, step=3, window=window,
-                       origin=(pos[0] - 3, pos[1] - 3), reachable=reach,
-                       g_local=local_goal(window, pos, goal, reachable=reach),
-                       knowledge=knowledge, trajectory=traj, corner_cutting=False)  # fmt: skip
+                       origin=(pos[0] - 3, pos[1] - 3), knowledge=knowledge, trajectory=traj,
+                       corner_cutting=False)  # fmt: skip
+    assert (ctx.reachable == reach).all()
     prior = Recorder(fov=7)
     phi = window_phi(ctx, prior)
     cells = np.argwhere(reach)
@@ -292,10 +292,11 @@ def _context(pos=(2, 2), traj=((0, 0), (1, 0), (2, 1), (2, 2)), fov=7) -> LocalC
     knowledge.observe(window, pos)
     reach = window_reachable(window)
     r = (fov - 1) // 2
-    return LocalContext(position=pos, start=(0, 0), goal=(9, 9), step=len(traj) - 1,
-                        window=window, origin=(pos[0] - r, pos[1] - r), reachable=reach,
-                        g_local=local_goal(window, pos, (9, 9), reachable=reach),
-                        knowledge=knowledge, trajectory=traj, corner_cutting=False)  # fmt: skip
+    ctx = LocalContext(position=pos, start=(0, 0), goal=(9, 9), step=len(traj) - 1,
+                       window=window, origin=(pos[0] - r, pos[1] - r), knowledge=knowledge,
+                       trajectory=traj, corner_cutting=False)  # fmt: skip
+    assert ctx.g_local == local_goal(window, pos, (9, 9), reachable=reach)  # computed on use
+    return ctx
 
 
 def test_prior_radius_limits_the_evaluated_cells() -> None:

@@ -330,12 +330,11 @@ def test_visit_weight_steers_the_prior_mode_off_visited_cells() -> None:
         step=3,
         window=window,
         origin=(2, 2),
-        reachable=np.ones_like(window),
-        g_local=(7, 12),
         knowledge=Knowledge(grid.shape, 11, "none"),
         trajectory=trajectory,
         corner_cutting=False,
     )
+    assert ctx.reachable.all() and ctx.g_local == (7, 12)
     ctx.knowledge.observe(window, here)
     moves = {}
     for weight in (0.0, 0.5):

@@ -52,7 +52,7 @@ def test_the_held_out_groups_never_train(shared_data: Path) -> None:
 @pytest.mark.parametrize("name", STATIC_SUITES)
 def test_no_suite_map_equals_a_training_map(name: str, shared_data: Path) -> None:
     rows = suite_leakage(name, shared_data)
-    assert sum(r.instances for r in rows) == 100
+    assert sum(r.instances for r in rows) == len(load_suite(name, data_dir=shared_data))
     assert [r.family for r in rows if r.equal_map] == []
 
 

@@ -20,6 +20,7 @@ from typing import TypeVar
 from imipath.errors import CheckpointError
 from imipath.extras import require_extra
 from imipath.prior.guidance import DEFAULT_MODELS
+from imipath.prior.occupancy import OCCUPANCY_MODEL
 from imipath.prior.registry import DEFAULT_MODEL, DYNAMIC_MODEL, FIELD_MODEL
 
 T = TypeVar("T")
@@ -81,6 +82,12 @@ MODEL_KINDS: dict[str, ModelKind] = {
     ),
     "field": ModelKind(
         "field prior", "the ImiPath+ planners (*_plus)", FIELD_MODEL, folder="field"
+    ),
+    "occupancy": ModelKind(
+        "occupancy prior",
+        "imipath_astar_local_plus@prior=occupancy",
+        OCCUPANCY_MODEL,
+        folder="occupancy",
     ),
     "guidance": ModelKind(
         "TransPath model",
