@@ -21,6 +21,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from test_hardening import run_cli
 
 import imipath
 from imipath.cli.main import main
@@ -31,15 +32,6 @@ SRC = Path(imipath.__file__).resolve().parents[1]
 """The source the tests import (and run in their subprocesses)."""
 PRETRAINED = SRC / "imipath" / "model" / "pretrained"
 OPEN_MAP = "\n".join(["." * 9] * 9)
-
-
-def run_cli(capsys: pytest.CaptureFixture[str], *argv: str) -> tuple[int, str, str]:
-    try:
-        code = main(list(argv))
-    except SystemExit as exc:  # argparse errors exit from inside parse_args
-        code = int(exc.code or 0)
-    out, err = capsys.readouterr()
-    return code, out, err
 
 
 def one_error_line(err: str) -> str:

@@ -183,8 +183,9 @@ def _scenario_rows(
     return dict(sorted(rows.items(), key=lambda item: item[0].name))
 
 
-def _interleaved(spec: SuiteSpec, picked: dict[Path, list[Scenario]]) -> Suite:
-    """The suite of the rows picked per map, interleaving the maps (rank by rank)."""
+def _interleaved(spec: SuiteSpec, picked: dict[Path, list[Scenario]], rule: str | None) -> Suite:
+    """The suite of the rows picked per map, interleaving the maps (rank by rank); ``rule`` (how
+    the rows were picked) is recorded in its params."""
     from imipath.grid.formats import load_map
 
     grids = {p: _frozen(load_map(p)) for p in picked}
@@ -206,7 +207,6 @@ def _interleaved(spec: SuiteSpec, picked: dict[Path, list[Scenario]]) -> Suite:
                     optimal=float(sc.optimal),
                 )
             )
-    rule = _movingai.__doc__ if spec.kind == "movingai" else _movingai_long.__doc__
     return make_suite(
         spec, instances, {"source": "movingai", "maps": [p.name for p in picked], "rule": rule}
     )
@@ -226,7 +226,7 @@ def _movingai(spec: SuiteSpec, data_dir: Path) -> Suite:
     for map_path, quota in zip(rows, _quotas(len(rows), SUITE_SIZE), strict=True):
         ordered = sorted(rows[map_path], key=lambda t: (t[0], t[1]))
         picked[map_path] = [ordered[j][2] for j in _spread(len(ordered), quota)]
-    return _interleaved(spec, picked)
+    return _interleaved(spec, picked, _movingai.__doc__)
 
 
 LONG_ROWS_PER_MAP = 20
@@ -247,7 +247,7 @@ def _movingai_long(spec: SuiteSpec, data_dir: Path) -> Suite:
         ]
         for map_path, found in rows.items()
     }
-    return _interleaved(spec, picked)
+    return _interleaved(spec, picked, _movingai_long.__doc__)
 
 
 def _sampled(spec: SuiteSpec, i: int, grid: np.ndarray, family: str) -> SuiteInstance | None:
