@@ -400,7 +400,7 @@ def run(
             agree[j][0] += asked
             agree[j][1] += agreed
             solved = res.status == Status.SOLVED
-            rows[j].append(Row(solved, res.length, res.expansions, dt, 0, res.steps))
+            rows[j].append(Row(solved, res.length, res.explored, dt, 0, res.steps))
     return rows, [(a, b) for a, b in agree]
 
 

@@ -47,7 +47,7 @@ def run(planner: Planner, instances: list[Any]) -> list[tuple[bool, float, int, 
         t0 = time.perf_counter()
         res = planner.plan(inst.grid, inst.start, inst.goal, rng=np.random.default_rng(inst.index))
         rows.append(
-            (res.status == Status.SOLVED, res.length, res.expansions, time.perf_counter() - t0)
+            (res.status == Status.SOLVED, res.length, res.explored, time.perf_counter() - t0)
         )
     return rows
 

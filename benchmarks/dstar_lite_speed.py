@@ -102,13 +102,13 @@ def main() -> int:
         if not args.no_reference:
             with reference_search():
                 ref = run(grid, start, goal)
-            if (ref.path, ref.expansions) != (ours.path, ours.expansions):
+            if (ref.path, ref.explored) != (ours.path, ours.explored):
                 print(f"{name}: the compiled and reference paths differ", file=sys.stderr)
                 return 1
             ref_s, speedup = f"{ref.time_s:.2f}", f"{ref.time_s / ours.time_s:.0f}x"
         lines.append(
             f"| {name} {start}->{goal} | {optimum:,.1f} | {ours.length:,.1f} "
-            f"| {ours.length / optimum:.2f} | {ours.steps:,} | {ours.expansions:,} "
+            f"| {ours.length / optimum:.2f} | {ours.steps:,} | {ours.explored:,} "
             f"| {ours.time_s:.3f} | {ref_s} | {speedup} | {np.median(ms):.3f} "
             f"| {np.percentile(ms, 99):.3f} | {ms.max():.2f} |"
         )

@@ -271,8 +271,8 @@ def check_result(
     expected = path_length(result.path)
     if not math.isclose(result.length, expected, rel_tol=1e-9, abs_tol=1e-9):
         return f"length {result.length} but the path measures {expected}"
-    if result.expansions < 0 or not (math.isfinite(result.time_s) and result.time_s >= 0):
-        return f"expansions {result.expansions}, time_s {result.time_s}"
+    if result.explored < 0 or not (math.isfinite(result.time_s) and result.time_s >= 0):
+        return f"explored {result.explored}, time_s {result.time_s}"
     if complete and reachable and not result.solved:
         return f"a complete planner answered {result.status.value} on a reachable goal"
     if result.status is Status.NO_PATH and reachable:

@@ -165,7 +165,7 @@ def run_episode(
     ms = np.asarray(timed.ms) if timed.ms else np.zeros(1)
     return Episode(
         planner=name, label=label, solved=result.solved, length=result.length, optimum=optimum,
-        steps=result.steps, explored=result.expansions, ms_p50=float(np.median(ms)),
+        steps=result.steps, explored=result.explored, ms_p50=float(np.median(ms)),
         ms_p99=float(np.percentile(ms, 99)), ms_mean=float(ms.mean()),
         peak_mb=resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0, wall_s=wall,
     )  # fmt: skip

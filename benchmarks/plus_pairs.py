@@ -61,7 +61,7 @@ def main() -> None:
         sign = "-" if ratios.mean() < 1 else ("+" if ratios.mean() > 1 else "=")
         sr_b = 100 * sum(r.solved for r in base.values()) / len(base)
         sr_o = 100 * sum(r.solved for r in mine.values()) / len(mine)
-        explored = sum(mine[i].expansions for i in common) / sum(base[i].expansions for i in common)
+        explored = sum(mine[i].explored for i in common) / sum(base[i].explored for i in common)
         time = sum(mine[i].time_s for i in common) / sum(base[i].time_s for i in common)
         rules = f"{recovery_rule(baseline)} / {recovery_rule(other)}"
         print(

@@ -82,7 +82,7 @@ def run(specs: list[str], instances: list[Instance]) -> dict[str, list[Row]]:
             dt = time.perf_counter() - t0
             calls = int(res.info.get("prior", {}).get("network_calls", 0))
             solved = res.status == Status.SOLVED
-            rows[spec].append(Row(solved, res.length, res.expansions, dt, calls, res.steps))
+            rows[spec].append(Row(solved, res.length, res.explored, dt, calls, res.steps))
     return rows
 
 

@@ -101,7 +101,7 @@ def evaluate(name: str, instances: list[Instance], optimum: list[float]) -> str:
         t0 = time.perf_counter()
         res = run_episode(grid, start, goal, RULES[name](), name=name)
         ms.append(1000 * (time.perf_counter() - t0))
-        explored.append(res.expansions)
+        explored.append(res.explored)
         if res.status == Status.SOLVED:
             solved += 1
             ratios.append(res.length / best)

@@ -49,7 +49,7 @@ def _runner_form(row: dict[str, Any]) -> dict[str, Any]:
         "planner": row["planner"],
         "status": row["status"],
         "length": repr(float(row["apl"])),
-        "expansions": str(row["explored"]),
+        "explored": str(row["explored"]),
         "steps": str(row["steps"]),
         "waits": str(row["waits"]),
     }

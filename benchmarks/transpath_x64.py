@@ -13,7 +13,7 @@ Two steps, each one command:
 
 Per planner, over the queries (A*_Global solves all of them; every ratio is paired per query):
 cost ratio to the optimum (mean, max), optimal-found rate (cost within 1e-9 relative of A*'s),
-explored-nodes ratio (mean of per-query ``expansions / A* expansions``, and the ratio of the
+explored-nodes ratio (mean of per-query ``explored / A* explored``, and the ratio of the
 totals), time per query in ms with the network inference (mean, median) and the inference alone,
 each query's time the fastest of ``--repeat`` runs (5; the searches are deterministic).
 
@@ -78,7 +78,7 @@ def _metrics(
 ) -> dict[str, Any]:
     pairs = [(r, a) for r, a in zip(results, reference, strict=True) if r.solved and a.solved]
     cost = [r.length / a.length if a.length > 0 else 1.0 for r, a in pairs]
-    explored = [r.expansions / max(1, a.expansions) for r, a in pairs]
+    explored = [r.explored / max(1, a.explored) for r, a in pairs]
     ms = [1e3 * t for t, _ in times]
     return {
         "queries": len(results),
@@ -87,9 +87,9 @@ def _metrics(
         "cost_ratio_max": float(np.max(cost)),
         "optimal_pct": 100.0 * float(np.mean([c <= 1.0 + 1e-9 for c in cost])),
         "explored_ratio_mean": float(np.mean(explored)),
-        "explored_ratio_total": sum(r.expansions for r, _ in pairs)
-        / max(1, sum(a.expansions for _, a in pairs)),
-        "expansions_mean": float(np.mean([r.expansions for r in results])),
+        "explored_ratio_total": sum(r.explored for r, _ in pairs)
+        / max(1, sum(a.explored for _, a in pairs)),
+        "explored_mean": float(np.mean([r.explored for r in results])),
         "time_ms_mean": float(np.mean(ms)),
         "time_ms_median": float(statistics.median(ms)),
         "inference_ms_mean": float(np.mean([1e3 * i for _, i in times])),

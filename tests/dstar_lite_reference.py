@@ -42,7 +42,7 @@ class ReferenceDStarLite:
         km: the key modifier (sum of the heuristic distances moved between replans).
         U: the priority queue, a heap of ``(k1, k2, s)`` with lazy deletion.
         s_start: the agent's vertex; ``s_last``: the vertex at the last edge-cost change.
-        expansions: vertices expanded so far, over all calls.
+        explored: vertices expanded so far, over all calls.
     """
 
     def __init__(
@@ -72,7 +72,7 @@ class ReferenceDStarLite:
         self.s_start = self._index(start)
         self.s_last = self.s_start
         self.s_goal = self._index(goal)
-        self.expansions = 0
+        self.explored = 0
         self.rhs[self.s_goal] = 0.0
         self._insert(self.s_goal, self.calculate_key(self.s_goal))
 
@@ -187,7 +187,7 @@ class ReferenceDStarLite:
                             rhs[s] = self._best_rhs(s)
                         self.update_vertex(s)
                 self.update_vertex(u)  # the "{u}" of Pred(u) + {u}; rhs(u) is unchanged
-        self.expansions += expanded
+        self.explored += expanded
         return expanded
 
     # --- the agent's side ------------------------------------------------------------------

@@ -117,7 +117,7 @@ def test_every_variant_online_on_fuzzed_maps(seed: int, density: float) -> None:
     for variant in VARIANTS:
         res = make_planner(f"{variant}_light", fov=7).plan(grid, start, goal, rng=rng)
         check_path(grid, res.path, start, goal if res.solved else None)
-        assert res.expansions > 0 and res.info["options"]["variant"] == variant
+        assert res.explored > 0 and res.info["options"]["variant"] == variant
         glob = run_colony(grid, start, goal, variant_rules(variant), ants=4, iterations=2, rng=rng)
         assert glob.found  # one component: tabu + backtracking always gets there
         check_path(grid, glob.path, start, goal)
@@ -127,13 +127,13 @@ def test_online_episode_is_deterministic_and_records_info() -> None:
     planner = make_planner("pfaco_light")
     a = planner.plan(MAZE, (0, 0), (9, 9), rng=np.random.default_rng(7))
     b = planner.plan(MAZE, (0, 0), (9, 9), rng=np.random.default_rng(7))
-    assert a.solved and a.path == b.path and a.expansions == b.expansions > 0
+    assert a.solved and a.path == b.path and a.explored == b.explored > 0
     assert a.info["heuristic"] == "step" and a.info["rho"] == 0.2
     assert a.info["options"]["ants"] == 15 and a.info["options"]["iterations"] == 10
     goal = make_planner("pfaco_light", heuristic="goal").plan(
         MAZE, (0, 0), (9, 9), rng=np.random.default_rng(7)
     )
-    assert goal.info["heuristic"] == "goal" and goal.expansions != a.expansions
+    assert goal.info["heuristic"] == "goal" and goal.explored != a.explored
 
 
 @pytest.mark.parametrize("suite_name", ["small", "large"])
@@ -226,7 +226,7 @@ def test_the_lazy_window_prior_gives_the_batched_result(
                                    model=prior, escape="unvisited")
                       .plan(grid, (12, 2), (12, 22), rng=np.random.default_rng(5)))  # fmt: skip
     lazy, up_front = runs["lazy"], runs["up front"]
-    assert lazy.solved and lazy.path == up_front.path and lazy.expansions == up_front.expansions
+    assert lazy.solved and lazy.path == up_front.path and lazy.explored == up_front.explored
     assert 0 < Counted.evaluated_total < 60 * lazy.replans  # far fewer than the ~110 wanted
 
 
@@ -365,7 +365,7 @@ def test_fused_colony_does_not_peek(fusion: str) -> None:
         other[start] = other[goal] = False
         second = _episode(TowardGoalPrior(7), fusion, other, start, goal, 2, memory,
                           escape=escape)  # fmt: skip
-        assert (second.path, second.expansions) == (first.path, first.expansions)
+        assert (second.path, second.explored) == (first.path, first.explored)
 
 
 def test_pfaco_expert_trajectories_feed_the_data_package() -> None:
@@ -382,7 +382,7 @@ def test_pfaco_expert_trajectories_feed_the_data_package() -> None:
     samples = demonstration_samples(MAZE, traj, encoder=ObservationEncoder())
     assert len(samples) == len(traj) - 1
     glob = make_planner("pfaco_global").plan(MAZE, (0, 0), (9, 9), rng=np.random.default_rng(0))
-    assert glob.solved and list(glob.path) == traj and glob.expansions > 0
+    assert glob.solved and list(glob.path) == traj and glob.explored > 0
 
 
 @pytest.mark.parametrize(("spec", "corner_cutting"), [("as", False), ("pfaco", True)])
@@ -543,11 +543,11 @@ def test_window_prior_separates_hybrid_v1_and_v2() -> None:
     v2 = _episode(TowardGoalPrior(fov=7), "v2")
     v1 = _episode(TowardGoalPrior(fov=7), "v1")
     assert v1.solved and v2.solved
-    assert (v1.path, v1.expansions) != (v2.path, v2.expansions)
+    assert (v1.path, v1.explored) != (v2.path, v2.explored)
     plain = _episode(None, "none")
     for fusion in ("v2", "v1"):
         uniform = _episode(UniformPrior(ObservationEncoder(fov=7)), fusion)
-        assert (uniform.path, uniform.expansions) == (plain.path, plain.expansions)
+        assert (uniform.path, uniform.explored) == (plain.path, plain.explored)
     assert ACOOnline().prior_radius is None  # the paper's rule by default
 
 

@@ -39,7 +39,7 @@ def test_octile_astar_is_optimal(
         check_path(grid, result.path, start, goal, corner_cutting=corner_cutting)
         assert result.length == path_length(result.path)
         # Every cell of the path but the goal had to be expanded.
-        assert result.expansions >= len(result.path) - 1
+        assert result.explored >= len(result.path) - 1
     else:
         assert result.path == ()
         assert result.length == math.inf
@@ -92,11 +92,11 @@ def test_astar_global_plan_matches_oracle(
         assert result.path == (start,)
         assert result.length == 0.0
     again = planner.plan(grid, start, goal, rng=np.random.default_rng(0))
-    assert (again.status, again.path, again.length, again.expansions) == (
+    assert (again.status, again.path, again.length, again.explored) == (
         result.status,
         result.path,
         result.length,
-        result.expansions,
+        result.explored,
     )
 
 
@@ -121,7 +121,7 @@ def test_hand_made_corridor() -> None:
     assert result.path == tuple(expected)
     assert result.length == 14.0
     # A corridor leaves no choice: every cell of it but the goal is expanded once.
-    assert result.expansions == 14
+    assert result.explored == 14
     # Cutting the two corners at the bend saves 2 * (2 - sqrt 2).
     cut = astar(grid, start, goal, corner_cutting=True)
     assert cut.length == pytest.approx(10 + 2 * math.sqrt(2.0))
@@ -132,20 +132,20 @@ def test_straight_line_expands_only_the_path() -> None:
     grid = np.zeros((3, 5), dtype=bool)
     result = astar(grid, (1, 0), (1, 4))
     assert result.path == ((1, 0), (1, 1), (1, 2), (1, 3), (1, 4))
-    assert result.expansions == 4
+    assert result.explored == 4
 
 
 def test_start_equals_goal_and_unreachable_goal() -> None:
     grid = _parse(CORRIDOR)
     same = astar(grid, (1, 3), (1, 3))
-    assert same == SearchResult(found=True, path=((1, 3),), length=0.0, expansions=0)
+    assert same == SearchResult(found=True, path=((1, 3),), length=0.0, explored=0)
     walled = grid.copy()
     walled[2, 7] = True
     none = astar(walled, (1, 1), (3, 1))
     assert not none.found and none.path == () and none.length == math.inf
-    assert none.expansions == 7  # the seven free cells of the top corridor
+    assert none.explored == 7  # the seven free cells of the top corridor
     plan = AStarGlobal().plan(walled, (1, 1), (3, 1))
-    assert plan.status is Status.NO_PATH and plan.steps == 0 and plan.expansions == 7
+    assert plan.status is Status.NO_PATH and plan.steps == 0 and plan.explored == 7
 
 
 def test_inputs_are_normalised() -> None:

@@ -31,7 +31,7 @@ def test_straight_line_on_an_empty_map() -> None:
     res = make_planner("astar_local").plan(grid, (15, 0), (15, 29))
     assert res.status is Status.SOLVED
     assert res.steps == 29 and res.length == pytest.approx(29.0)
-    assert res.replans == 29 and res.expansions > 0
+    assert res.replans == 29 and res.explored > 0
     assert res.info["fov"] == 11 and res.info["options"]["memory"] == "none"
 
 
@@ -103,7 +103,7 @@ def test_every_executed_path_is_legal_and_runs_are_deterministic() -> None:
                 assert res.path[-1] == goal
             statuses.add(res.status)
             again = planner.plan(grid, start, goal)
-            assert again.path == res.path and again.expansions == res.expansions
+            assert again.path == res.path and again.explored == res.explored
     assert Status.SOLVED in statuses
     assert Status.COLLISION not in statuses
 
@@ -113,4 +113,4 @@ def test_memory_mode_does_not_change_its_moves() -> None:
     grid, start, goal = solvable_instance(rng, (30, 30), density=0.2)
     a = AStarLocal(memory="none").plan(grid, start, goal)
     b = AStarLocal(memory="seen").plan(grid, start, goal)
-    assert a.path == b.path and a.expansions == b.expansions
+    assert a.path == b.path and a.explored == b.explored

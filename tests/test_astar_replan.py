@@ -23,7 +23,7 @@ def test_full_view_walks_the_optimum(seed: int) -> None:
     assert result.status is Status.SOLVED
     check_path(grid, result.path, start, goal)
     assert result.length == pytest.approx(AStarGlobal().plan(grid, start, goal).length)
-    assert result.expansions > 0
+    assert result.explored > 0
 
 
 @pytest.mark.parametrize("seed", range(8))

@@ -157,7 +157,7 @@ def test_scen_on_movingai(
     assert len(rows) == 20
     assert set(rows[0]) == {
         "index", "start_row", "start_col", "goal_row", "goal_col",
-        "optimal", "length", "status", "expansions", "time_s",
+        "optimal", "length", "status", "explored", "time_s",
     }  # fmt: skip
 
 
@@ -204,7 +204,7 @@ def _result(
     name: str, length: float, explored: int, status: Status, time_s: float = 0.0
 ) -> PlanResult:
     return PlanResult(
-        status=status, path=((0, 0),), length=length, expansions=explored, steps=0,
+        status=status, path=((0, 0),), length=length, explored=explored, steps=0,
         time_s=time_s, planner=name,
     )  # fmt: skip
 

@@ -84,7 +84,7 @@ def test_full_knowledge_gives_the_optimal_length(instance: Instance, corner_cutt
     assert result.length == pytest.approx(path_length(result.path), abs=1e-12)
     # Nothing new is ever seen, so only the first decision searches.
     assert result.replans == result.steps
-    assert (result.expansions > 0) == (start != goal)
+    assert (result.explored > 0) == (start != goal)
 
 
 def _check_partial_view(grid: np.ndarray, start: Cell, goal: Cell, corner_cutting: bool) -> None:
@@ -206,7 +206,7 @@ def test_deterministic() -> None:
     second = planner.plan(*instance, rng=np.random.default_rng(2))
     assert first.path == second.path
     assert first.status is second.status
-    assert first.expansions == second.expansions
+    assert first.explored == second.explored
     assert first.replans == second.replans
 
 
@@ -301,7 +301,7 @@ def test_planner_paths_match_the_reference_on_30x30_maps() -> None:
             ref = DStarLite().plan(*instance)
         finally:
             module.DStarLiteSearch = saved  # type: ignore[misc]
-        assert (ours.path, ours.status, ours.expansions) == (ref.path, ref.status, ref.expansions)
+        assert (ours.path, ours.status, ours.explored) == (ref.path, ref.status, ref.explored)
 
 
 def _weighted_distances(grid: np.ndarray, cost: np.ndarray, goal: Cell) -> np.ndarray:

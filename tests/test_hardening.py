@@ -855,6 +855,14 @@ INSTANCES_EDITS = {
     "empty": (lambda h, r: b"", "is empty"),
     "torn": (lambda h, r: f"{h}\n{r[:20]}\n".encode(), "line 2 is torn: 3 of 11 columns"),
     "nul": (lambda h, r: f"{h}\n{r}\n\0\n".encode(), "line 3 is torn"),
+    "no-path-connected": (
+        lambda h, r: f"{h}\n{_set(r, 'status', 'no_path')}\n".encode(),
+        "no_path, but a path joins its start and goal",
+    ),
+    "length-unwalkable": (
+        lambda h, r: f"{h}\n{_set(r, 'steps', '1')}\n".encode(),
+        "cannot be walked in 1 steps",
+    ),
 }
 
 

@@ -568,7 +568,7 @@ def test_ablate_report_of_an_empty_protocol_is_refused(
 
 
 @pytest.mark.parametrize(
-    ("row", "value"), [({"steps": "0", "length": "0.0"}, 0), ({"length": "0.5"}, 0.5)]
+    ("row", "value"), [({"steps": "0", "length": "0.0"}, 0), ({"steps": "1", "length": "1.0"}, 1)]
 )
 def test_bench_resume_refuses_a_solved_row_shorter_than_its_query(
     capsys: pytest.CaptureFixture[str], tmp_path: Path, row: dict, value: float
@@ -634,6 +634,56 @@ def test_a_full_disk_names_the_file(tmp_path: Path, monkeypatch: pytest.MonkeyPa
         fh.write("x")
     assert describe_os_error(info.value) == f"{target}: No space left on device"
     assert list(tmp_path.iterdir()) == []
+
+
+def test_a_read_only_folder_names_the_file_not_its_temporary(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    import errno
+    import tempfile
+
+    import imipath.files as files
+    from imipath.cli.exit_codes import describe_os_error
+
+    def read_only(*, dir: str, prefix: str, suffix: str) -> tuple[int, str]:  # noqa: A002
+        name = os.path.join(dir, prefix + "k2j4x9" + suffix)
+        raise OSError(errno.EROFS, os.strerror(errno.EROFS), name)
+
+    monkeypatch.setattr(tempfile, "mkstemp", read_only)
+    target = tmp_path / "out.csv"
+    with pytest.raises(OSError) as info, files.atomic_write(target) as fh:
+        fh.write("x")
+    assert describe_os_error(info.value) == f"{target}: Read-only file system"
+
+
+def test_a_ray_runtime_that_does_not_start_is_one_line(
+    capsys: pytest.CaptureFixture[str], tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    import imipath.parallel as parallel
+
+    class NoRay:  # what Ray does under ``ulimit -v``: a bare Exception after its startup wait
+        shut = False
+
+        def is_initialized(self) -> bool:
+            return False
+
+        def init(self, **kwargs: object) -> None:
+            raise Exception(  # noqa: TRY002
+                "The current node timed out during startup. This could happen because ..."
+            )
+
+        def shutdown(self) -> None:
+            NoRay.shut = True
+
+    monkeypatch.setattr(parallel, "_import_ray", NoRay)
+    argv = ["bench", "--suite", "small", "--planners", "astar_global", "--limit", "2"]
+    argv += ["--executor", "ray", "--workers", "2", "--no-progress", "--out", str(tmp_path / "r")]
+    code, _, err = run_cli(capsys, *argv)
+    assert code == 2 and NoRay.shut
+    assert one_error_line(err) == (
+        "imipath: error: could not start a local Ray runtime (The current node timed out during "
+        "startup); check the memory limit (ulimit -v) and free memory, or use --executor local"
+    )
 
 
 def test_npy_format_on_a_text_file_says_so(open_map: Path) -> None:

@@ -104,7 +104,7 @@ def test_uniform_prior_rho_one_reproduces_astar_local_exactly(seed: int) -> None
         )
         assert ours.status == base.status
         assert ours.path == base.path
-        assert ours.expansions == base.expansions
+        assert ours.explored == base.explored
         assert ours.replans == base.replans
 
 
@@ -121,11 +121,11 @@ def test_uniform_prior_rho_one_reproduces_astar_global_exactly(seed: int) -> Non
         ).plan(grid, start, goal)
         assert ours.status == base.status == Status.SOLVED
         assert ours.path == base.path
-        assert ours.expansions == base.expansions
+        assert ours.explored == base.explored
 
 
 def test_default_rho_changes_the_search() -> None:
-    """rho = 0.5 with a uniform prior is a different (less greedy) search: more expansions."""
+    """rho = 0.5 with a uniform prior is a different (less greedy) search: more explored."""
     rng = np.random.default_rng(7)
     total = {0.5: 0, 1.0: 0}
     for _ in range(10):
@@ -134,7 +134,7 @@ def test_default_rho_changes_the_search() -> None:
             r = make_planner("imipath_astar_local", model="uniform", rho=rho).plan(
                 grid, start, goal
             )
-            total[rho] += r.expansions
+            total[rho] += r.explored
     assert total[0.5] > total[1.0]
 
 
@@ -152,8 +152,8 @@ def test_oracle_prior_cuts_expansions_local() -> None:
         ours = run_episode(grid, start, goal, local, name="oracle")
         if ours.status == Status.SOLVED:
             check_path(grid, ours.path, start, goal)
-        ours_total += ours.expansions
-        base_total += base.expansions
+        ours_total += ours.explored
+        base_total += base.explored
     assert ours_total < 0.8 * base_total
 
 
@@ -177,8 +177,8 @@ def test_oracle_prior_cuts_expansions_global_and_keeps_paths_optimal() -> None:
             assert ours.status == Status.SOLVED
             check_path(grid, ours.path, start, goal)
             assert ours.length == pytest.approx(distance_field(grid, goal)[start])
-            totals[ours_key] += ours.expansions
-            totals[base_key] += base.expansions
+            totals[ours_key] += ours.explored
+            totals[base_key] += base.explored
     assert totals["ours"] < 0.8 * totals["astar_global"]
     assert totals["ours_big"] < 0.7 * totals["uniform_big"]
 
@@ -225,7 +225,7 @@ def test_cache_hits_across_replans_and_changes_nothing() -> None:
     plain = ImiPathAStarLocalPlanner(_OraclePrior(grid, goal), cache=False)
     a = run_episode(grid, start, goal, cached, name="a")
     b = run_episode(grid, start, goal, plain, name="b")
-    assert (a.path, a.expansions, a.status) == (b.path, b.expansions, b.status)
+    assert (a.path, a.explored, a.status) == (b.path, b.explored, b.status)
     sa, sb = cached.cache.stats(), plain.cache.stats()
     assert sa.lookups == sb.lookups > 0
     assert sa.hits > 0 and sb.hits == 0
@@ -251,7 +251,7 @@ def test_lookahead_batches_without_changing_the_result() -> None:
     four = ImiPathAStarLocalPlanner(_OraclePrior(grid, goal), lookahead=4)
     a = run_episode(grid, start, goal, one, name="a")
     b = run_episode(grid, start, goal, four, name="b")
-    assert (a.path, a.expansions) == (b.path, b.expansions)
+    assert (a.path, a.explored) == (b.path, b.explored)
     assert four.cache.stats().evaluated >= four.cache.stats().network_calls
 
 
@@ -293,7 +293,7 @@ def test_prior_escape_breaks_a_cycle() -> None:
 
         def decide(self, ctx: LocalContext) -> LocalDecision:
             if ctx.step < 2:
-                return LocalDecision(move=2 if ctx.step == 0 else 6, expansions=0)
+                return LocalDecision(move=2 if ctx.step == 0 else 6, explored=0)
             d = inner.decide(ctx)
             modes.append(inner._hit is not None)
             return d

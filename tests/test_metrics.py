@@ -19,7 +19,7 @@ def rec(
     *,
     planner: str = "p",
     solved: bool = True,
-    expansions: int = 10,
+    explored: int = 10,
     time_s: float = 0.5,
     steps: int = 4,
     turns: int = 1,
@@ -31,7 +31,7 @@ def rec(
         status="solved" if solved else "max_steps",
         length=length,
         time_s=time_s,
-        expansions=expansions,
+        explored=explored,
         steps=steps,
         turns=turns,
         replans=0,
@@ -47,10 +47,10 @@ def test_count_turns() -> None:
 
 def test_summarize_sd_ddof1_and_sr() -> None:
     rows = [
-        rec(0, 1.0, expansions=10, time_s=1.0, steps=1, turns=0),
-        rec(1, 2.0, expansions=20, time_s=2.0, steps=2, turns=2),
-        rec(2, 3.0, expansions=30, time_s=3.0, steps=3, turns=4),
-        rec(3, 99.0, solved=False, expansions=40, time_s=6.0, steps=50, turns=9),
+        rec(0, 1.0, explored=10, time_s=1.0, steps=1, turns=0),
+        rec(1, 2.0, explored=20, time_s=2.0, steps=2, turns=2),
+        rec(2, 3.0, explored=30, time_s=3.0, steps=3, turns=4),
+        rec(3, 99.0, solved=False, explored=40, time_s=6.0, steps=50, turns=9),
     ]
     m = summarize(rows)
     assert (m.n, m.solved, m.sr_pct) == (4, 3, 75.0)
@@ -74,10 +74,13 @@ def test_summarize_edge_cases() -> None:
 
 
 def test_record_round_trips_through_csv_row() -> None:
-    r = rec(7, 10.242640687119286, time_s=2.066599995487195e-05)
+    r = rec(7, 10.242640687119286, time_s=2.066599995487195e-05, steps=9)
     assert InstanceRecord.from_row(r.to_row()) == r
     with pytest.raises(ConfigError):
         InstanceRecord.from_row({**r.to_row(), "status": "maybe"})
+    for steps in (7, 11):  # 10.24 is at least 8 moves and at most 10
+        with pytest.raises(ConfigError, match="cannot be walked"):
+            InstanceRecord.from_row({**r.to_row(), "steps": str(steps)})
 
 
 def _lengths(values: list[float]) -> dict[int, float]:

@@ -5,7 +5,7 @@ Every row of every ``.scen`` file is checked: the length matches within
 pairs (length 0, start != goal) give ``no_path``.
 
 By default every row runs, CI included. Two 512x512 files dominate the time (A* expands most of
-the map on their long rows: maze512-32-9 alone is about 1.1e9 expansions, a few minutes of CPU);
+the map on their long rows: maze512-32-9 alone is about 1.1e9 explored, a few minutes of CPU);
 for a quick local run set ``IMIPATH_QUICK_ORACLE=1`` to check only every ``stride``-th row of
 those two (401 of 8010 rows of maze512-32-9; 545 of 2180 of AR0011SR).
 """

@@ -47,7 +47,7 @@ def test_navigator_equals_plan(name: str, model: str | None) -> None:
         got = drive(nav, robot, goal, rng=np.random.default_rng(seed))
         assert got.status == expected.status
         assert got.path == expected.path
-        assert got.expansions == expected.expansions
+        assert got.explored == expected.explored
         assert got.replans == expected.replans
         assert got.planner == expected.planner
 

@@ -230,6 +230,68 @@ def test_model_help_lists_every_shipped_model_per_planner_kind() -> None:
     assert "(*_plus): plus, uniform (default: plus)" in text
 
 
+# --- One name for the explored nodes ----------------------------------------------------------
+
+
+def test_explored_is_the_one_name_of_the_explored_nodes(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    import csv
+    import json
+
+    from imipath.cli.main import main
+    from imipath.planners import make_planner
+
+    result = make_planner("astar_local").plan(np.zeros((6, 6), dtype=bool), (0, 0), (5, 5))
+    assert result.explored > 0 and result.to_dict()["explored"] == result.explored
+    out = tmp_path / "run"
+    argv = ["bench", "--suite", "fov", "--planners", "astar_local", "--limit", "2"]
+    assert main([*argv, "--no-progress", "--out", str(out)]) == 0
+    with (out / "instances.csv").open() as fh:
+        rows = list(csv.DictReader(fh))
+    assert "explored" in rows[0] and "expansions" not in rows[0]
+    assert all(int(r["explored"]) > 0 for r in rows)
+    mapfile = tmp_path / "open.map"
+    mapfile.write_text("type octile\nheight 2\nwidth 3\nmap\n...\n...\n")
+    capsys.readouterr()
+    assert main(["plan", "--map", str(mapfile), "--start", "0,0", "--goal", "1,2", "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["explored"] > 0
+
+
+def test_the_old_name_expansions_still_works_and_warns(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from imipath.cli.main import main
+    from imipath.planners.result import PlanResult, Status
+
+    with pytest.warns(DeprecationWarning, match="now called `explored`"):
+        old = PlanResult(
+            status=Status.SOLVED,
+            path=((0, 0),),
+            length=0.0,
+            expansions=4,
+            steps=0,
+            time_s=0.0,
+            planner="mine",
+        )
+    assert old.explored == 4
+    with pytest.warns(DeprecationWarning, match="now called `explored`"):
+        assert old.expansions == 4
+    with pytest.raises(TypeError, match="needs explored="):
+        PlanResult(status=Status.SOLVED, path=(), length=0.0, steps=0, time_s=0.0, planner="x")
+    argv = ["bench", "--suite", "fov", "--planners", "astar_global", "--no-progress"]
+    out = tmp_path / "old"
+    assert main([*argv, "--limit", "1", "--out", str(out)]) == 0
+    csv_path = out / "instances.csv"
+    header, row = csv_path.read_text().strip().splitlines()
+    csv_path.write_text(f"{header.replace('explored', 'expansions')}\n{row}\n")
+    capsys.readouterr()
+    assert main([*argv, "--limit", "2", "--out", str(out)]) == 0  # a file of the old name
+    assert f"{out}: kept 1 rows, running 1" in capsys.readouterr().err
+    header, kept, _ = csv_path.read_text().strip().splitlines()
+    assert "explored" in header.split(",") and kept == row
+
+
 # --- Progress and resume ----------------------------------------------------------------------
 
 
@@ -276,7 +338,7 @@ def _records() -> list:  # type: ignore[type-arg]
     def rec(planner: str, i: int, length: float) -> InstanceRecord:
         return InstanceRecord(
             suite="s", instance=i, planner=planner, status="solved", length=length,
-            expansions=10, time_s=0.01, steps=5, replans=0, turns=0,
+            explored=10, time_s=0.01, steps=5, replans=0, turns=0,
         )  # fmt: skip
 
     rows = [rec("ref", i, 10.0 + i) for i in range(20)]
@@ -355,7 +417,7 @@ def _astar_large(longer: float, imipath_nodes: int) -> tuple:  # type: ignore[ty
     records = [
         InstanceRecord(
             suite="paper_large", instance=i, planner=p, status="solved", length=length + i,
-            time_s=0.01, expansions=nodes, steps=5, replans=1, turns=0,
+            time_s=0.01, explored=nodes, steps=5, replans=1, turns=0,
         )
         for i in range(20)
         for p, length, nodes in ((imi, 10.0, imipath_nodes), (base, 10.0 + longer, 100))

@@ -107,7 +107,7 @@ def check_no_peeking(planner: Planner, seed: int) -> None:
     gave_up = {Status.STALLED, Status.NO_PATH}
     assert second.status == first.status or {first.status, second.status} <= gave_up
     assert second.path == first.path
-    assert second.expansions == first.expansions
+    assert second.explored == first.explored
     assert second.replans == first.replans
     assert second.length == first.length
 

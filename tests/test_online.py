@@ -46,8 +46,8 @@ class Greedy:
                 if d < best_d:
                     best, best_d = (dr, dc), d
         if best is None or ctx.g_local == ctx.position:
-            return LocalDecision(move=None, expansions=1)
-        return LocalDecision(move=move_index(*best), expansions=2)
+            return LocalDecision(move=None, explored=1)
+        return LocalDecision(move=move_index(*best), explored=2)
 
 
 class Fixed:
@@ -60,7 +60,7 @@ class Fixed:
         pass
 
     def decide(self, ctx: LocalContext) -> LocalDecision:
-        return LocalDecision(move=self.move, expansions=3)
+        return LocalDecision(move=self.move, explored=3)
 
 
 def test_solved_on_an_empty_map_records_the_trajectory() -> None:
@@ -70,7 +70,7 @@ def test_solved_on_an_empty_map_records_the_trajectory() -> None:
     assert res.status is Status.SOLVED
     check_path(grid, res.path, (0, 0), (19, 12))
     assert res.steps == len(res.path) - 1 == res.replans == 19
-    assert res.expansions == 2 * res.replans
+    assert res.explored == 2 * res.replans
     assert res.length == pytest.approx(12 * np.sqrt(2) + 7)
     assert res.planner == "greedy" and res.info["fov"] == 5 and res.info["memory"] == "none"
     assert local.resets == 1

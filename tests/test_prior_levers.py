@@ -44,7 +44,7 @@ def test_prior_in_the_recovery_with_a_uniform_prior_is_astar_local(seed: int) ->
     for _ in range(25):
         grid, start, goal = solvable_instance(rng, (int(rng.integers(15, 30)),) * 2, 0.3)
         rb, ro = base.plan(grid, start, goal), ours.plan(grid, start, goal)
-        assert ro.path == rb.path and ro.expansions == rb.expansions and ro.status == rb.status
+        assert ro.path == rb.path and ro.explored == rb.explored and ro.status == rb.status
         recovered += rb.steps > 0 and len(set(rb.path)) < len(rb.path)
     assert recovered > 0  # some episodes revisit cells, i.e. the recovery ran
 
@@ -71,7 +71,7 @@ def test_the_oracle_prior_beats_the_baseline_on_validation_maps() -> None:
     o = [oracle_plan(spec, g, s, t) for g, s, t in instances]
     assert all(r.status == Status.SOLVED for r in b + o)
     assert sum(r.length for r in o) < 0.97 * sum(r.length for r in b)
-    assert sum(r.expansions for r in o) < sum(r.expansions for r in b)
+    assert sum(r.explored for r in o) < sum(r.explored for r in b)
 
 
 def test_with_the_oracle_the_accumulated_exit_rule_walks_optimal_paths() -> None:

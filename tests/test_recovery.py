@@ -141,10 +141,10 @@ def test_the_recovery_reads_only_observed_cells() -> None:
         other = grid ^ (~seen & (rng.random(grid.shape) < 0.5))
         other[START] = other[GOAL] = False
         second = run_episode(other, START, GOAL, AStarLocalPlanner("seen"), name="a", fov=7)
-        assert (second.status, second.path, second.expansions) == (
+        assert (second.status, second.path, second.explored) == (
             first.status,
             first.path,
-            first.expansions,
+            first.explored,
         )
 
 
@@ -155,10 +155,10 @@ def test_uniform_prior_rho_one_reproduces_astar_local_under_the_default() -> Non
         base = run_episode(grid, start, goal, base_local, name="a", fov=fov, corner_cutting=cut)
         ours = ImiPathAStarLocal(fov=fov, corner_cutting=cut, model="uniform", rho=1.0)
         res = ours.plan(grid, start, goal)
-        assert (res.status, res.path, res.expansions, res.replans) == (
+        assert (res.status, res.path, res.explored, res.replans) == (
             base.status,
             base.path,
-            base.expansions,
+            base.explored,
             base.replans,
         )
         assert base_local.recovery is not None

@@ -208,7 +208,7 @@ def test_paired_apl_ratio_uses_only_instances_both_solved() -> None:
 
     def rec(planner: str, i: int, status: str, length: float) -> InstanceRecord:
         return InstanceRecord(suite="s", instance=i, planner=planner, status=status,
-                              length=length, time_s=0.0, expansions=0, steps=0, turns=0,
+                              length=length, time_s=0.0, explored=0, steps=0, turns=0,
                               replans=0)  # fmt: skip
 
     records = [
@@ -220,13 +220,11 @@ def test_paired_apl_ratio_uses_only_instances_both_solved() -> None:
     assert paired_apl_ratio(records[:1], "imi", "base")[1] == 0
 
 
-def _rec(
-    planner: str, i: int, status: str, length: float, expansions: int = 10, time_s: float = 1.0
-):
+def _rec(planner: str, i: int, status: str, length: float, explored: int = 10, time_s: float = 1.0):
     from imipath.evaluation.metrics import InstanceRecord
 
     return InstanceRecord(suite="s", instance=i, planner=planner, status=status, length=length,
-                          time_s=time_s, expansions=expansions, steps=0, turns=0,
+                          time_s=time_s, explored=explored, steps=0, turns=0,
                           replans=1)  # fmt: skip
 
 

@@ -62,7 +62,7 @@ def test_paths_are_valid_and_mostly_solved(suite: str) -> None:
     for inst in load_suite(suite).head(10).instances:
         result = planner.plan(inst.grid, inst.start, inst.goal)
         check_path(inst.grid, result.path, start=inst.start)
-        assert result.expansions == result.replans == result.steps
+        assert result.explored == result.replans == result.steps
         assert result.status in (Status.SOLVED, Status.MAX_STEPS, Status.NO_PATH)
         if result.solved:
             assert result.path[-1] == inst.goal

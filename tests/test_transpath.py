@@ -91,7 +91,7 @@ def test_planners_with_the_exact_maps_keep_their_bounds(seed: int, w: float) -> 
     # and expands no more than A* with the octile heuristic
     res = make_planner("wastar_cf", model="oracle").plan(grid, start, goal)
     assert res.length == pytest.approx(reference.length)
-    assert len(res.path) - 1 <= res.expansions <= reference.expansions
+    assert len(res.path) - 1 <= res.explored <= reference.explored
 
 
 def test_no_path_and_bad_options() -> None:

@@ -31,7 +31,7 @@ class GreedyStep:
         if src == dst:  # the agent is the reachable cell closest to the goal cue: stuck
             return LocalDecision(move=None)
         found = astar(ctx.window, src, dst, weight=self.weight, corner_cutting=ctx.corner_cutting)
-        return first_move_decision(ctx, found.found, found.path, found.expansions)
+        return first_move_decision(ctx, found.found, found.path, found.explored)
 
 
 @dataclass(frozen=True, kw_only=True)

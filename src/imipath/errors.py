@@ -43,6 +43,11 @@ class EpisodeError(ImipathError, RuntimeError):
     """An environment step out of turn: before ``reset()``, or after the episode ended."""
 
 
+class ExecutorError(ImipathError, RuntimeError):
+    """The executor that runs work in parallel could not start (a Ray runtime that did not
+    come up under the machine's memory limit, an unreachable cluster address)."""
+
+
 class MissingExtraError(ImipathError, ImportError):
     """An optional dependency is not installed; the message names the extra that provides it.
 
@@ -56,6 +61,7 @@ __all__ = [
     "ConfigError",
     "DatasetError",
     "EpisodeError",
+    "ExecutorError",
     "ImipathError",
     "MapError",
     "MapFormatError",

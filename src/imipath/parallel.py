@@ -27,7 +27,7 @@ from dataclasses import dataclass
 from multiprocessing import get_context
 from typing import Any, TypeVar
 
-from imipath.errors import ConfigError
+from imipath.errors import ConfigError, ExecutorError
 
 T = TypeVar("T")
 R = TypeVar("R")
@@ -209,11 +209,29 @@ def _import_ray() -> Any:
 
 
 def _ray_init(ray: Any, workers: int, address: str | None) -> None:
+    """Start (``address=None``) or join a Ray runtime.
+
+    Raises:
+        ExecutorError: Ray did not come up (Ray raises a bare ``Exception`` when its node
+            times out during startup, e.g. under a memory limit such as ``ulimit -v``).
+    """
     env = {"env_vars": dict.fromkeys(THREAD_ENV, "1")}
-    if address is None:
-        ray.init(num_cpus=workers, include_dashboard=False, log_to_driver=False, runtime_env=env)
-    else:
-        ray.init(address=address, log_to_driver=False, runtime_env=env)
+    where = "a local Ray runtime" if address is None else f"Ray at {address}"
+    try:
+        if address is None:
+            ray.init(
+                num_cpus=workers, include_dashboard=False, log_to_driver=False, runtime_env=env
+            )
+        else:
+            ray.init(address=address, log_to_driver=False, runtime_env=env)
+    except Exception as exc:  # noqa: BLE001 - Ray's startup failures are bare Exceptions
+        with contextlib.suppress(Exception):
+            ray.shutdown()
+        reason = str(exc).split(". ")[0].strip(" .")[:120] or type(exc).__name__
+        raise ExecutorError(
+            f"could not start {where} ({reason}); check the memory limit (ulimit -v) and free "
+            "memory, or use --executor local"
+        ) from None
 
 
 @contextlib.contextmanager

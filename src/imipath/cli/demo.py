@@ -60,7 +60,7 @@ def _table(results: list[PlanResult]) -> str:
     w = max(20, *(len(r.planner) for r in results))
     head = f"{'planner':<{w}} {'status':<10} {'length':>8} {'explored':>9} {'steps':>6} {'ms':>9}"
     rows = [
-        f"{r.planner:<{w}} {r.status.value:<10} {r.length:>8.3f} {r.expansions:>9d} "
+        f"{r.planner:<{w}} {r.status.value:<10} {r.length:>8.3f} {r.explored:>9d} "
         f"{r.steps:>6d} {r.time_s * 1e3:>9.2f}"
         for r in results
     ]
@@ -76,12 +76,12 @@ def change_line(imipath: PlanResult, baseline: PlanResult, page: str = "docs/res
             f"{baseline.planner} {baseline.status.value}"
         )
     length = _change(imipath.length, baseline.length, ("shorter", "longer"))
-    explored = _change(imipath.expansions, baseline.expansions, ("fewer", "more"))
+    explored = _change(imipath.explored, baseline.explored, ("fewer", "more"))
     time = f"{imipath.time_s / baseline.time_s:.1f}x" if baseline.time_s else "n/a"
     return (
         f"change of {imipath.planner} against {baseline.planner} here: path length "
         f"{imipath.length:.3f} vs {baseline.length:.3f} ({length}), explored nodes "
-        f"{imipath.expansions} vs {baseline.expansions} ({explored}), time "
+        f"{imipath.explored} vs {baseline.explored} ({explored}), time "
         f"{imipath.time_s * 1e3:.2f} vs {baseline.time_s * 1e3:.2f} ms ({time}); "
         f"over the suites: {page}"
     )
@@ -113,7 +113,7 @@ def advice_line(results: list[PlanResult]) -> str:
     return "which planner to use, as measured here: " + "; ".join(
         (
             best("for the shortest path", [round(r.length, 3) for r in local]),
-            best("for the fewest explored nodes", [float(r.expansions) for r in local]),
+            best("for the fewest explored nodes", [float(r.explored) for r in local]),
             best("for the least time", [r.time_s for r in local]),
         )
     )

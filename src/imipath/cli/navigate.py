@@ -200,7 +200,7 @@ def _summary(
         "decisions": result.replans,
         "length_cells": result.length,
         "length_mm": result.length * args.cell_mm,
-        "explored": result.expansions,
+        "explored": result.explored,
         "slips": slips,
         "slip": args.slip,
         "seed": args.seed,

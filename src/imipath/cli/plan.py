@@ -117,7 +117,7 @@ def run(args: argparse.Namespace) -> int:
     else:
         print(
             f"{result.planner}: {result.status.value}  length {result.length:.4f}  "
-            f"steps {result.steps}  explored {result.expansions}  "
+            f"steps {result.steps}  explored {result.explored}  "
             f"replans {result.replans}  time {result.time_s * 1e3:.3f} ms"
         )
     if args.plot:
@@ -173,7 +173,7 @@ def _run_scene(args: argparse.Namespace) -> int:
         print(
             f"{result.planner}: {result.status.value}  length {result.length:.4f}  "
             f"steps {result.steps}  waits {info.get('waits', 0)}  "
-            f"collisions {info.get('collisions', 0)}  expansions {result.expansions}  "
+            f"collisions {info.get('collisions', 0)}  explored {result.explored}  "
             f"time {result.time_s * 1e3:.3f} ms"
         )
         if args.animate:

@@ -37,7 +37,7 @@ COLUMNS = (
     "optimal",
     "length",
     "status",
-    "expansions",
+    "explored",
     "time_s",
 )
 
@@ -98,7 +98,7 @@ def run(args: argparse.Namespace) -> int:
                 sc.optimal,
                 result.length if result.solved else math.nan,
                 result.status.value,
-                result.expansions,
+                result.explored,
                 result.time_s,
             )
         )

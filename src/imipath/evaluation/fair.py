@@ -137,7 +137,7 @@ def fair_row(
         apl_ratio=_ratio(sum(li.values()), sum(lb.values())),
         apl_median_ratio=float(np.median(per)) if per else math.nan,
         explored_ratio=_ratio(
-            sum(imi[i].expansions for i in common), sum(base[i].expansions for i in common)
+            sum(imi[i].explored for i in common), sum(base[i].explored for i in common)
         ),
         time_ratio=_ratio(sum(imi[i].time_s for i in common), sum(base[i].time_s for i in common)),
         wilcoxon_p=p_value if common else math.nan,

@@ -22,9 +22,9 @@ import numpy as np
 
 from imipath.errors import ConfigError
 from imipath.grid.core import Cell
-from imipath.grid.moves import move_index
+from imipath.grid.moves import SQRT2, move_index
 from imipath.options import INT_MAX, short_repr
-from imipath.planners.result import PlanResult, Status
+from imipath.planners.result import ExploredAlias, PlanResult, Status
 
 INSTANCE_COLUMNS: tuple[str, ...] = (
     "suite",
@@ -33,7 +33,7 @@ INSTANCE_COLUMNS: tuple[str, ...] = (
     "status",
     "length",
     "time_s",
-    "expansions",
+    "explored",
     "steps",
     "turns",
     "replans",
@@ -43,6 +43,14 @@ INSTANCE_COLUMNS: tuple[str, ...] = (
 
 LEGACY_COLUMNS: tuple[str, ...] = INSTANCE_COLUMNS[:-1]
 """The columns before ``waits`` (a file with this header reads with ``waits`` 0)."""
+
+RENAMED_COLUMNS: dict[str, str] = {"expansions": "explored"}
+"""Old column name -> new: files written before the rename still read (until 0.2)."""
+
+
+def current_names(header: Sequence[str]) -> tuple[str, ...]:
+    """``header`` with every renamed column under its new name."""
+    return tuple(RENAMED_COLUMNS.get(name, name) for name in header)
 
 
 def count_turns(path: Sequence[Cell]) -> int:
@@ -65,7 +73,7 @@ def count_waits(path: Sequence[Cell]) -> int:
 
 
 @dataclass(frozen=True, kw_only=True)
-class InstanceRecord:
+class InstanceRecord(ExploredAlias):
     """One row of ``instances.csv``: a planner's outcome on one suite instance.
 
     Attributes:
@@ -76,7 +84,7 @@ class InstanceRecord:
         length: length of the returned path or executed trajectory (cells; waits add 0).
         time_s: wall time of the query (s); for an episode in a scene, the planning time
             (the planner's decisions, the simulation aside).
-        expansions: node expansions, summed over replans.
+        explored: node expansions, summed over replans.
         steps: moves executed.
         turns: direction changes along the path.
         replans: local searches run (0 for a global search).
@@ -89,7 +97,7 @@ class InstanceRecord:
     status: str
     length: float
     time_s: float
-    expansions: int
+    explored: int
     steps: int
     turns: int
     replans: int
@@ -117,7 +125,7 @@ class InstanceRecord:
             status=Status(result.status).value,
             length=float(result.length),
             time_s=float(result.info.get("plan_time_s", result.time_s)),
-            expansions=int(result.expansions),
+            explored=int(result.explored),
             steps=int(result.steps),
             turns=count_turns(result.path),
             replans=int(result.replans),
@@ -143,7 +151,8 @@ class InstanceRecord:
             ConfigError: a missing or unparsable cell, or a value no run writes (see
                 :meth:`problem`).
         """
-        cells = {name: row.get(name) for name in INSTANCE_COLUMNS}
+        old = {new: name for name, new in RENAMED_COLUMNS.items()}
+        cells = {name: row.get(name, row.get(old.get(name, name))) for name in INSTANCE_COLUMNS}
         if "waits" not in row:  # a file of the columns before waits
             cells["waits"] = "0"
         extra = row.get(None) or ()  # type: ignore[call-overload]
@@ -161,13 +170,18 @@ class InstanceRecord:
 
     def problem(self) -> str:
         """What makes this record impossible (``""``: nothing): a negative instance or count,
-        or a length or time that is not a finite number >= 0."""
-        for name in ("instance", "expansions", "steps", "turns", "replans", "waits"):
+        a length or time that is not a finite number >= 0, or a length that its steps cannot
+        walk (each move costs 1 to sqrt(2), a wait 0: ``steps - waits <= length <= sqrt(2)
+        steps``)."""
+        for name in ("instance", "explored", "steps", "turns", "replans", "waits"):
             if not 0 <= getattr(self, name) <= INT_MAX:
                 return f"{name} {short_repr(getattr(self, name))} is not a count >= 0"
         for name in ("length", "time_s"):
             if not 0 <= getattr(self, name) < math.inf:
                 return f"{name} {getattr(self, name)!r} is not a finite number >= 0"
+        moves = max(0, self.steps - self.waits)
+        if not moves - 1e-6 <= self.length <= SQRT2 * self.steps + 1e-6:
+            return f"length {self.length:g} cannot be walked in {self.steps} steps"
         return ""
 
 
@@ -182,7 +196,7 @@ _PARSE: dict[str, Any] = {
     "status": _status,
     "length": float,
     "time_s": float,
-    "expansions": int,
+    "explored": int,
     "steps": int,
     "turns": int,
     "replans": int,
@@ -255,7 +269,7 @@ def summarize(records: Sequence[InstanceRecord]) -> PlannerMetrics:
         )
     wins = [r for r in records if r.solved]
     lengths = [r.length for r in wins]
-    explored = [float(r.expansions) for r in records]
+    explored = [float(r.explored) for r in records]
     return PlannerMetrics(
         planner=records[0].planner,
         suite=records[0].suite,

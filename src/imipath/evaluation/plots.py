@@ -30,7 +30,7 @@ MEASURES: dict[str, str] = {
 }
 """The measures plotted, each in one figure ``MEASURE_ratio.png``: key -> its name."""
 
-RECORD_FIELD = {"apl": "length", "explored": "expansions", "time": "time_s"}
+RECORD_FIELD = {"apl": "length", "explored": "explored", "time": "time_s"}
 """The instance record's field behind each measure."""
 
 BAND_SEED = 0xBA2D

@@ -37,7 +37,12 @@ from typing import Any
 from imipath import __version__
 from imipath.errors import ConfigError
 from imipath.evaluation.builders import load_suite
-from imipath.evaluation.metrics import INSTANCE_COLUMNS, LEGACY_COLUMNS, InstanceRecord
+from imipath.evaluation.metrics import (
+    INSTANCE_COLUMNS,
+    LEGACY_COLUMNS,
+    InstanceRecord,
+    current_names,
+)
 from imipath.evaluation.report import Summary, summarize_records, write_summary
 from imipath.evaluation.suites import Suite, SuiteInstance
 from imipath.files import (
@@ -49,10 +54,12 @@ from imipath.files import (
     remove_inside,
     write_json,
 )
+from imipath.grid.sampling import connected_components
 from imipath.options import short_repr
 from imipath.parallel import Executor, run_unordered
 from imipath.planners import Planner, make_planner, planner_spec
 from imipath.planners.base import warm_up
+from imipath.planners.result import Status
 from imipath.registry import Spec
 
 logger = logging.getLogger(__name__)
@@ -262,7 +269,7 @@ def read_instances(
         ConfigError: an empty file, text that is not UTF-8 or not CSV, a header other than
             :data:`INSTANCE_COLUMNS`, a torn or impossible row (see
             :meth:`InstanceRecord.from_row`), a row of another suite or planner, a solved row
-            shorter than its query allows, or a
+            shorter than its query allows, a ``no_path`` row of a connected query, or a
             (suite, instance, planner) key written twice. The message ends with the fix.
     """
     p = Path(path)
@@ -289,7 +296,7 @@ def _trusted_rows(
 ) -> list[InstanceRecord]:
     if reader.fieldnames is None:
         raise ConfigError(f"{name} is empty: not even the header row")
-    if tuple(reader.fieldnames) not in (INSTANCE_COLUMNS, LEGACY_COLUMNS):
+    if current_names(reader.fieldnames) not in (INSTANCE_COLUMNS, LEGACY_COLUMNS):
         raise ConfigError(
             f"{name}: the header {short_repr(','.join(reader.fieldnames))} is not "
             f"{','.join(INSTANCE_COLUMNS)}"
@@ -306,7 +313,7 @@ def _trusted_rows(
         if record.key in lines:
             raise ConfigError(f"{where} repeats the row of line {lines[record.key]}")
         if instances is not None and record.instance < len(instances):
-            problem = _too_short(record, instances[record.instance])
+            problem = _impossible(record, instances[record.instance])
             if problem:
                 raise ConfigError(f"{where}: {problem}")
         lines[record.key] = reader.line_num
@@ -314,8 +321,14 @@ def _trusted_rows(
     return records
 
 
-def _too_short(record: InstanceRecord, inst: SuiteInstance) -> str:
-    """What makes a solved row impossible for its query (``""``: nothing)."""
+def _impossible(record: InstanceRecord, inst: SuiteInstance) -> str:
+    """What makes a row impossible for its query (``""``: nothing): solved in fewer moves or
+    a shorter length than its start and goal are apart, or ``no_path`` where a path joins
+    them on the true map (static queries; a scene's moving obstacles can close its paths)."""
+    if record.status == Status.NO_PATH.value and inst.scene is None:
+        labels = connected_components(inst.grid)
+        if labels[inst.start] == labels[inst.goal]:
+            return "no_path, but a path joins its start and goal on the map"
     if not record.solved:
         return ""
     dr, dc = abs(inst.start[0] - inst.goal[0]), abs(inst.start[1] - inst.goal[1])

@@ -67,7 +67,7 @@ class AStarGlobal:
         arr = validate_grid(grid)
         start, goal = validate_query(arr, start, goal)
         as_generator(rng)  # checked, unused
-        found, path, length, expansions = astar_core(
+        found, path, length, explored = astar_core(
             arr, start[0], start[1], goal[0], goal[1], 0, 1.0, bool(self.corner_cutting)
         )
         cells: tuple[Cell, ...] = tuple(map(tuple, path.tolist())) if found else (start,)
@@ -76,7 +76,7 @@ class AStarGlobal:
             status=Status.SOLVED if found else Status.NO_PATH,
             path=cells,
             length=float(length) if found else 0.0,
-            expansions=int(expansions),
+            explored=int(explored),
             steps=len(cells) - 1,
             time_s=elapsed,
             planner=self.name,

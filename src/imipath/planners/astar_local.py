@@ -80,11 +80,11 @@ class AStarLocalPlanner:
         if self.escape == "unvisited" and ctx.g_local in set(ctx.trajectory):
             dst = nearest_unvisited(ctx) or dst
         if dst == src:
-            return LocalDecision(move=None, expansions=0)
+            return LocalDecision(move=None, explored=0)
         found = astar(
             ctx.window, src, dst, heuristic="manhattan", corner_cutting=ctx.corner_cutting
         )
-        return first_move_decision(ctx, found.found, found.path, found.expansions)
+        return first_move_decision(ctx, found.found, found.path, found.explored)
 
 
 @dataclass(frozen=True, kw_only=True)

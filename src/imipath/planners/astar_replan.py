@@ -51,19 +51,19 @@ class AStarReplanPlanner:
             ConfigError: when the agent's knowledge does not keep every seen cell.
         """
         require_seen(ctx.knowledge, "astar_replan")
-        expansions = 0
+        explored = 0
         on_plan = len(self._plan) > 1 and self._plan[0] == ctx.position
         if not on_plan or ctx.knowledge.changed:
             found = astar(
                 ctx.knowledge.belief, ctx.position, ctx.goal, corner_cutting=ctx.corner_cutting
             )
-            expansions = found.expansions
+            explored = found.explored
             self._plan = found.path
         if len(self._plan) < 2:
-            return LocalDecision(move=None, expansions=expansions)
+            return LocalDecision(move=None, explored=explored)
         (r0, c0), (r1, c1) = self._plan[0], self._plan[1]
         plan, self._plan = self._plan, self._plan[1:]
-        return LocalDecision(move=move_index(r1 - r0, c1 - c0), expansions=expansions, plan=plan)
+        return LocalDecision(move=move_index(r1 - r0, c1 - c0), explored=explored, plan=plan)
 
 
 @dataclass(frozen=True, kw_only=True)

@@ -69,7 +69,7 @@ class DStarLitePlanner:
             (r0, c0), fov = ctx.origin, ctx.fov
             changed = self.search.update_belief(belief, region=(r0, r0 + fov, c0, c0 + fov))
             expanded = self.search.compute_shortest_path() if changed else 0
-        return LocalDecision(move=self.search.next_move(), expansions=expanded)
+        return LocalDecision(move=self.search.next_move(), explored=expanded)
 
 
 @dataclass(frozen=True, kw_only=True)

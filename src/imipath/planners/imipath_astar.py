@@ -202,12 +202,12 @@ class ImiPathAStarLocalPlanner:
             outside = not (0 <= goal_w[0] < ctx.fov and 0 <= goal_w[1] < ctx.fov)
             found = self._search(ctx, state, goal_w, "octile", border_exit=outside)
             if found.found:
-                return first_move_decision(ctx, True, found.path, found.expansions)
-            spent = found.expansions  # neither the goal nor a border cell reachable: g_local
+                return first_move_decision(ctx, True, found.path, found.explored)
+            spent = found.explored  # neither the goal nor a border cell reachable: g_local
         if dst == src:
-            return LocalDecision(move=None, expansions=spent)
+            return LocalDecision(move=None, explored=spent)
         found = self._search(ctx, state, dst, "manhattan")
-        return first_move_decision(ctx, found.found, found.path, spent + found.expansions)
+        return first_move_decision(ctx, found.found, found.path, spent + found.explored)
 
     def _search(
         self,
@@ -242,7 +242,7 @@ class ImiPathAStarLocalPlanner:
             if move_allowed(ctx.window, src, k, corner_cutting=ctx.corner_cutting)
         ]
         if not legal:
-            return LocalDecision(move=None, expansions=1)
+            return LocalDecision(move=None, explored=1)
         obs = state(src, [src])
         term = self.cache.get(obs)
         if term is None:
@@ -256,7 +256,7 @@ class ImiPathAStarLocalPlanner:
 
         move = min(legal, key=score)
         nxt = (ctx.position[0] + _DR[move], ctx.position[1] + _DC[move])
-        return LocalDecision(move=move, expansions=1, plan=(ctx.position, nxt))
+        return LocalDecision(move=move, explored=1, plan=(ctx.position, nxt))
 
     def _belief_search(self, belief: np.ndarray, ctx: LocalContext) -> tuple[tuple[Cell, ...], int]:
         """The recovery's plan with the prior in ``f'``: :func:`prior_astar` over the belief map
@@ -281,7 +281,7 @@ class ImiPathAStarLocalPlanner:
             lookahead=self.lookahead,
             accumulate=self._accumulate,
         )
-        return found.path, found.expansions
+        return found.path, found.explored
 
     def _state_fn(
         self,
@@ -500,7 +500,7 @@ class ImiPathAStarGlobal:
             status=Status.SOLVED if found.found else Status.NO_PATH,
             path=cells,
             length=path_length(cells) if found.found else 0.0,
-            expansions=found.expansions,
+            explored=found.explored,
             steps=len(cells) - 1,
             time_s=time.perf_counter() - t0,
             planner=self.name,

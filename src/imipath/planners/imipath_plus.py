@@ -338,7 +338,7 @@ class PlusColonyPlanner(_FollowsSeenField, ACOLocalPlanner):
             corner_cutting=ctx.corner_cutting,
             accumulate=0.0,
         )
-        return found.path, found.expansions
+        return found.path, found.explored
 
 
 @dataclass(frozen=True, kw_only=True)

@@ -48,7 +48,7 @@ class NavStep:
         g_local: the local goal of this step, map coords.
         move: the move chosen (``None``: the planner had none, or an illegal one, see ``status``).
         plan: the local plan from ``position``, map coords (may be empty).
-        expansions: node expansions spent on this decision.
+        explored: node expansions spent on this decision.
         known: ``(H, W)`` bool, cells the robot knew after observing (``record=True`` only).
         belief: ``(H, W)`` bool, known blocked cells after observing (``record=True`` only).
     """
@@ -58,7 +58,7 @@ class NavStep:
     g_local: Cell
     move: int | None
     plan: tuple[Cell, ...]
-    expansions: int
+    explored: int
     known: np.ndarray | None = None
     belief: np.ndarray | None = None
 
@@ -163,7 +163,7 @@ class Navigator:
         self._trajectory = []
         self.history = []
         self.status = None
-        self.expansions = 0
+        self.explored = 0
         self.decisions = 0
         self.time_s = 0.0
         self.collision_move: int | None = None
@@ -216,7 +216,7 @@ class Navigator:
         )
         decision = self._local.decide(ctx)
         self.decisions += 1
-        self.expansions += int(decision.expansions)
+        self.explored += int(decision.explored)
         move = None if decision.move is None else int(decision.move)
         self.history.append(
             NavStep(
@@ -225,7 +225,7 @@ class Navigator:
                 g_local=ctx.g_local,
                 move=move,
                 plan=tuple(decision.plan),
-                expansions=int(decision.expansions),
+                explored=int(decision.explored),
                 known=self.knowledge.known.copy() if self.record else None,
                 belief=self.knowledge.belief.copy() if self.record else None,
             )
@@ -262,7 +262,7 @@ class Navigator:
             status=self.status,
             path=path,
             length=float(sum(octile(a, b) for a, b in zip(path, path[1:], strict=False))),
-            expansions=self.expansions,
+            explored=self.explored,
             steps=len(path) - 1,
             time_s=self.time_s,
             planner=p.name,

@@ -127,11 +127,11 @@ class OccupancyLocalPlanner:
             self._plan = list(path)
         if len(self._plan) < 2:
             self._plan = []
-            return LocalDecision(move=None, expansions=spent)
+            return LocalDecision(move=None, explored=spent)
         plan = tuple(self._plan)
         (r0, c0), (r1, c1) = plan[0], plan[1]
         self._plan.pop(0)
-        return LocalDecision(move=move_index(r1 - r0, c1 - c0), expansions=spent, plan=plan)
+        return LocalDecision(move=move_index(r1 - r0, c1 - c0), explored=spent, plan=plan)
 
 
 __all__ = ["OCCUPANCY_REFRESH", "OccupancyLocalPlanner"]

@@ -78,7 +78,7 @@ or ``"never"`` (follow the plan to the goal)."""
 
 BeliefSearch = Callable[[np.ndarray, LocalContext], tuple[tuple[Cell, ...], int]]
 """``search(belief, ctx)`` -> (path from ``ctx.position`` to ``ctx.goal`` on the ``(H, W)`` bool
-belief, map coords, empty when none; expansions)."""
+belief, map coords, empty when none; node expansions)."""
 
 
 def astar_belief(belief: np.ndarray, ctx: LocalContext) -> tuple[tuple[Cell, ...], int]:
@@ -86,7 +86,7 @@ def astar_belief(belief: np.ndarray, ctx: LocalContext) -> tuple[tuple[Cell, ...
     found = astar(
         belief, ctx.position, ctx.goal, heuristic="octile", corner_cutting=ctx.corner_cutting
     )
-    return tuple(found.path), found.expansions
+    return tuple(found.path), found.explored
 
 
 def cue_stale(ctx: LocalContext) -> bool:
@@ -107,18 +107,18 @@ class RecoveryDecision:
             when the belief map admits no path to the goal (the goal is then unreachable).
         target: window coords of the last plan cell before the plan first leaves the window
             (reachable inside the window); ``None`` with ``move``.
-        expansions: A* expansions spent this step (0 while an earlier plan is followed).
+        explored: A* expansions spent this step (0 while an earlier plan is followed).
         plan: the remaining plan in map coords, from the agent to the goal.
     """
 
     move: int | None
     target: Cell | None
-    expansions: int
+    explored: int
     plan: tuple[Cell, ...]
 
     def as_local(self) -> LocalDecision:
         """The :class:`LocalDecision` that executes :attr:`move`."""
-        return LocalDecision(move=self.move, expansions=self.expansions, plan=self.plan)
+        return LocalDecision(move=self.move, explored=self.explored, plan=self.plan)
 
 
 class SeenRecovery:
@@ -185,20 +185,20 @@ class SeenRecovery:
 
     def _follow(self, ctx: LocalContext) -> RecoveryDecision:
         """The next move of a valid belief plan to the goal, searching a new one when needed."""
-        expansions = 0
+        explored = 0
         if not self._valid(ctx.position, ctx.corner_cutting):
-            path, expansions = self.search(self.belief, ctx)
+            path, explored = self.search(self.belief, ctx)
             self._plan = list(path)
         if len(self._plan) < 2:
             self._plan = []
-            return RecoveryDecision(move=None, target=None, expansions=expansions, plan=())
+            return RecoveryDecision(move=None, target=None, explored=explored, plan=())
         (r0, c0), (r1, c1) = self._plan[0], self._plan[1]
         plan = tuple(self._plan)
         self._plan.pop(0)  # the agent executes the move; plan[0] is then its cell again
         return RecoveryDecision(
             move=move_index(r1 - r0, c1 - c0),
             target=self._window_target(ctx, plan),
-            expansions=expansions,
+            explored=explored,
             plan=plan,
         )
 

@@ -3,7 +3,8 @@
 from __future__ import annotations
 
 import enum
-from dataclasses import dataclass, field
+import warnings
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -28,15 +29,32 @@ class Status(enum.StrEnum):
     """The agent moved into an obstacle (possible only in dynamic scenes or with bad policies)."""
 
 
-@dataclass(frozen=True, kw_only=True)
-class PlanResult:
+EXPANSIONS_RENAMED = "`expansions` is now called `explored` (the paper's explored nodes)"
+
+
+class ExploredAlias:
+    """The attribute ``expansions``, the old name of ``explored``, kept for one release (0.2)
+    with a :class:`DeprecationWarning`."""
+
+    explored: int
+
+    @property
+    def expansions(self) -> int:
+        """Deprecated: read :attr:`explored`."""
+        warnings.warn(EXPANSIONS_RENAMED, DeprecationWarning, stacklevel=2)
+        return self.explored
+
+
+@dataclass(frozen=True, init=False)
+class PlanResult(ExploredAlias):
     """The outcome of one query.
 
     Attributes:
         status: how it ended.
         path: cells ``(row, col)`` from the start; for online planners the executed trajectory.
         length: sum of step costs along ``path`` (1 straight, sqrt(2) diagonal).
-        expansions: node expansions (pops that are expanded), summed over every replan.
+        explored: the explored nodes: node expansions (pops that are expanded), summed over
+            every replan. ``expansions=``, its old name, is still accepted (deprecated).
         steps: moves executed (``len(path) - 1``).
         replans: local searches run (0 for a global search).
         time_s: wall time of the query in seconds (network inference included).
@@ -47,12 +65,38 @@ class PlanResult:
     status: Status
     path: tuple[Cell, ...]
     length: float
-    expansions: int
+    explored: int
     steps: int
     time_s: float
     planner: str
-    replans: int = 0
-    info: dict[str, Any] = field(default_factory=dict)
+    replans: int
+    info: dict[str, Any]
+
+    def __init__(
+        self,
+        *,
+        status: Status,
+        path: tuple[Cell, ...],
+        length: float,
+        steps: int,
+        time_s: float,
+        planner: str,
+        explored: int | None = None,
+        replans: int = 0,
+        info: dict[str, Any] | None = None,
+        expansions: int | None = None,
+    ) -> None:
+        if expansions is not None:
+            warnings.warn(EXPANSIONS_RENAMED, DeprecationWarning, stacklevel=2)
+            explored = expansions if explored is None else explored
+        if explored is None:
+            raise TypeError("PlanResult() needs explored=, the number of explored nodes")
+        values = dict(status=status, path=path, length=length, explored=explored, steps=steps)
+        values.update(
+            time_s=time_s, planner=planner, replans=replans, info={} if info is None else info
+        )
+        for name, value in values.items():
+            object.__setattr__(self, name, value)
 
     @property
     def solved(self) -> bool:
@@ -60,13 +104,12 @@ class PlanResult:
         return self.status is Status.SOLVED
 
     def to_dict(self) -> dict[str, Any]:
-        """A JSON-ready dict (the CLI's ``--json`` output; ``explored`` holds
-        :attr:`expansions`, the explored nodes)."""
+        """A JSON-ready dict (the CLI's ``--json`` output)."""
         return {
             "status": self.status.value,
             "path": [[r, c] for r, c in self.path],
             "length": self.length,
-            "explored": self.expansions,
+            "explored": self.explored,
             "steps": self.steps,
             "replans": self.replans,
             "time_s": self.time_s,
@@ -88,6 +131,7 @@ def gave_up(grid: np.ndarray, cell: Cell, goal: Cell) -> Status:
 
 
 __all__ = [
+    "ExploredAlias",
     "PlanResult",
     "Status",
     "gave_up",

@@ -4,7 +4,7 @@ At every step the agent encodes its observation (the ``fov x fov`` window it see
 goal cues and its own trajectory) with the prior's encoder, asks the network for phi and
 executes the most probable move among those legal now (moves into blocked or off-map cells, and
 forbidden corner cuts, are masked). There is no search: each decision evaluates one node, so an
-episode's ``expansions`` equals its number of decisions. Time includes the network inference.
+episode's ``explored`` equals its number of decisions. Time includes the network inference.
 
 When the planner's ``fov`` differs from the network's, the network still gets its own window
 size, cropped from what the agent knows (``Knowledge.belief``: unknown cells free, outside the map
@@ -98,10 +98,10 @@ class STAPNetLocalPlanner:
             ]
         )
         if not legal.any():
-            return LocalDecision(move=None, expansions=1)
+            return LocalDecision(move=None, explored=1)
         move = int(np.argmax(np.where(legal, phi[:NUM_MOVES], -np.inf)))
         nxt = (ctx.position[0] + int(MOVES[move, 0]), ctx.position[1] + int(MOVES[move, 1]))
-        return LocalDecision(move=move, expansions=1, plan=(ctx.position, nxt))
+        return LocalDecision(move=move, explored=1, plan=(ctx.position, nxt))
 
 
 @dataclass(frozen=True, kw_only=True)

@@ -85,7 +85,7 @@ def _guided_core(
     higher ``g``, lower cell) and never reopens; with ``focal`` it pops, among open cells with
     ``f <= focal_w * f_min``, the highest ``priority`` (ties: lower ``f``, higher ``g``, lower
     cell) and reopens closed cells whose ``g`` improves. Fills ``g`` (inf where unreached) and
-    ``parent`` (the move that reached each cell); returns ``(found, expansions)``.
+    ``parent`` (the move that reached each cell); returns ``(found, explored)``.
     """
     state = blocked.astype(np.uint8)  # 0 = free, 1 = blocked, 2 = closed
     n = blocked.shape[0]
@@ -93,7 +93,7 @@ def _guided_core(
     g[start] = 0.0
     open_cells[0] = start
     size = 1
-    expansions = 0
+    explored = 0
     while size > 0:
         f_min = np.inf
         for i in range(size):
@@ -116,8 +116,8 @@ def _guided_core(
         open_cells[pick] = open_cells[size]
         state[node] = 2
         if node == goal:
-            return True, expansions
-        expansions += 1
+            return True, explored
+        explored += 1
         for k in range(8):
             nb = node + _DR[k] * wp + _DC[k]
             if state[nb] == 1:
@@ -137,7 +137,7 @@ def _guided_core(
                 state[nb] = 0
                 open_cells[size] = nb
                 size += 1
-    return False, expansions
+    return False, explored
 
 
 def _trace(parent: np.ndarray, wp: int, start: int, goal: int) -> tuple[list[Cell], float]:
@@ -179,7 +179,7 @@ def guided_search(
         corner_cutting: the corner rule.
 
     Returns:
-        ``(path or None, length, expansions)``.
+        ``(path or None, length, explored)``.
     """
     height, width = grid.shape
     wp = width + 2
@@ -193,7 +193,7 @@ def guided_search(
     parent = np.zeros(blocked.shape[0], dtype=np.int8)
     s = (start[0] + 1) * wp + start[1] + 1
     t = (goal[0] + 1) * wp + goal[1] + 1
-    found, expansions = _guided_core(
+    found, explored = _guided_core(
         blocked,
         wp,
         s,
@@ -207,9 +207,9 @@ def guided_search(
         parent,
     )
     if not found:
-        return None, math.inf, int(expansions)
+        return None, math.inf, int(explored)
     path, length = _trace(parent, wp, s, t)
-    return path, length, int(expansions)
+    return path, length, int(explored)
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -275,7 +275,7 @@ class _TransPathPlanner:
             guide = np.zeros(arr.shape)
         t2 = time.perf_counter()
         h, priority, focal_w = self._rule(arr.shape, goal, guide)
-        path, length, expansions = guided_search(
+        path, length, explored = guided_search(
             arr,
             start,
             goal,
@@ -289,7 +289,7 @@ class _TransPathPlanner:
             status=Status.SOLVED if path is not None else Status.NO_PATH,
             path=cells,
             length=float(length) if path is not None else 0.0,
-            expansions=expansions,
+            explored=explored,
             steps=len(cells) - 1,
             time_s=time.perf_counter() - t0,
             planner=self.name,

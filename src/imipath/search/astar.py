@@ -12,7 +12,7 @@ Ordering of the open list, fixed and deterministic: lower ``f = g + weight * h``
 higher ``g`` (deeper nodes first, the usual grid tie-break), then first-in-first-out by an
 insertion counter given to every push.
 
-Counting: ``expansions`` is the number of cells popped and expanded (their neighbours generated).
+Counting: ``explored`` is the number of cells popped and expanded (their neighbours generated).
 Popping the goal ends the search and is not counted, so a query with ``start == goal`` has zero
 expansions. Closed cells are never reopened; with the octile heuristic and ``weight = 1`` (the
 default) this is optimal, with Manhattan or ``weight > 1`` the path may be longer than optimal.
@@ -56,13 +56,13 @@ class SearchResult:
         path: cells ``(row, col)`` from start to goal inclusive; empty when not found.
         length: sum of step costs along ``path`` (1 straight, sqrt(2) diagonal); ``inf`` when not
             found.
-        expansions: cells popped and expanded (the goal pop is not counted).
+        explored: cells popped and expanded (the goal pop is not counted).
     """
 
     found: bool
     path: tuple[Cell, ...]
     length: float
-    expansions: int
+    explored: int
 
 
 @njit(cache=True, inline="always")
@@ -103,7 +103,7 @@ expanded node whose children wait for their prior term."""
 
 RUN_FIELDS = 5
 """Length of the ``run`` array of :func:`best_first`: open-list size, insertion counter,
-expansions, the last node popped (the target, or the node waiting for its term), and how many of
+explored, the last node popped (the target, or the node waiting for its term), and how many of
 its children wait in ``kids``."""
 
 
@@ -209,7 +209,7 @@ def best_first(
     off = np.empty(8, dtype=np.int64)
     for k in range(8):
         off[k] = _DR[k] * wp + _DC[k]
-    size, counter, expansions = run[0], float(run[1]), run[2]
+    size, counter, explored = run[0], float(run[1]), run[2]
     waiting = run[4]  # children of the node the hook stopped at, to enter with its term
     status = EXHAUSTED
     node = -1
@@ -249,7 +249,7 @@ def best_first(
         if node == target or (border_exit and (r == 1 or r == h or c == 1 or c == w)):
             status = FOUND
             break
-        expansions += 1
+        explored += 1
         g_node = g[node]
         for k in range(8):
             nb = node + off[k]
@@ -269,7 +269,7 @@ def best_first(
         if hook and waiting > 0:
             status = NEEDS_TERM
             break
-    run[0], run[1], run[2], run[3], run[4] = size, int(counter), expansions, node, waiting
+    run[0], run[1], run[2], run[3], run[4] = size, int(counter), explored, node, waiting
     return heap, status
 
 
@@ -322,7 +322,7 @@ def search_core(
             of the move that reached it.
 
     Returns:
-        ``(found, expansions)``.
+        ``(found, explored)``.
     """
     gr = goal // wp if goal >= 0 else 0
     gc = goal - gr * wp if goal >= 0 else 0
@@ -369,7 +369,7 @@ def astar_core(
     weight: float,
     corner_cutting: bool,
 ) -> tuple[bool, np.ndarray, float, int]:
-    """A* on a 2-D bool grid; returns ``(found, path (L, 2) int64, length, expansions)``."""
+    """A* on a 2-D bool grid; returns ``(found, path (L, 2) int64, length, explored)``."""
     wp = grid.shape[1] + 2
     blocked = pad_grid(grid)
     n = blocked.shape[0]
@@ -377,16 +377,14 @@ def astar_core(
     parent = np.empty(n, dtype=np.int8)
     start = (start_row + 1) * wp + start_col + 1
     goal = (goal_row + 1) * wp + goal_col + 1
-    found, expansions = search_core(
-        blocked, wp, start, goal, kind, weight, corner_cutting, g, parent
-    )
+    found, explored = search_core(blocked, wp, start, goal, kind, weight, corner_cutting, g, parent)
     if not found:
-        return False, np.empty((0, 2), dtype=np.int64), np.inf, expansions
+        return False, np.empty((0, 2), dtype=np.int64), np.inf, explored
     path = trace(parent, wp, start, goal)
     length = 0.0
     for i in range(1, path.shape[0]):
         length += _COST[parent[(path[i, 0] + 1) * wp + path[i, 1] + 1]]
-    return True, path, length, expansions
+    return True, path, length, explored
 
 
 def _checked_grid(grid: object) -> np.ndarray:
@@ -459,14 +457,14 @@ def astar(
         raise ConfigError(f"weight must be a finite number >= 0, got {weight!r}")
     arr = _checked_grid(grid)
     (sr, sc), (gr, gc) = _checked_query(arr, start, goal)
-    found, path, length, expansions = astar_core(
+    found, path, length, explored = astar_core(
         arr, sr, sc, gr, gc, kind, float(weight), bool(corner_cutting)
     )
     return SearchResult(
         found=found,
         path=tuple(map(tuple, path.tolist())),
         length=length,
-        expansions=expansions,
+        explored=explored,
     )
 
 

@@ -15,7 +15,7 @@ backtracks to the start has failed. Backtracking pops the dead end off the path,
 loop deletion: the path an ant reports is always simple.
 
 Counting: ``ant_steps`` counts every forward step and every backtrack step of every ant; the
-planners report it as their ``expansions`` (each forward step generates the neighbours of one
+planners report it as their ``explored`` (each forward step generates the neighbours of one
 cell).
 
 Randomness: the engine seeds numba's generator with the ``seed`` argument at entry, so the same

@@ -340,7 +340,7 @@ class DStarLiteSearch:
         rhs: same shape, the one-step lookahead values ``min_s' c(s, s') + g(s')``.
         km: the key modifier (sum of the heuristic distances moved between replans).
         s_start: the agent's vertex; ``s_last``: the vertex at the last edge-cost change.
-        expansions: vertices expanded so far, over all calls.
+        explored: vertices expanded so far, over all calls.
 
     Raises:
         ConfigError: when ``cell_cost`` has the wrong shape or a value below 1 or not finite.
@@ -382,7 +382,7 @@ class DStarLiteSearch:
         self.s_start = self._index(start)
         self.s_last = self.s_start
         self.s_goal = self._index(goal)
-        self.expansions = 0
+        self.explored = 0
         self.rhs[self.s_goal] = 0.0
         self._pending = np.array([self.s_goal], dtype=np.int64)  # UpdateVertex still to run
 
@@ -417,7 +417,7 @@ class DStarLiteSearch:
             KEY_TOLERANCE,
         )  # fmt: skip
         self._pending = _NONE_PENDING
-        self.expansions += int(expanded)
+        self.explored += int(expanded)
         return int(expanded)
 
     def move_to(self, cell: Cell) -> None:

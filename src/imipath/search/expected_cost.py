@@ -117,7 +117,7 @@ def _octile(r: int, c: int, gr: int, gc: int) -> float:
 def expected_astar_core(
     cost: np.ndarray, start: int, goal: int, corner_cutting: bool
 ) -> tuple[bool, np.ndarray, float, int]:
-    """A* over a cost field: ``(found, path (L, 2) int64, cost, expansions)``.
+    """A* over a cost field: ``(found, path (L, 2) int64, cost, explored)``.
 
     Args:
         cost: ``(H, W)`` float64 cell factors ``c`` (``inf`` = impassable).
@@ -150,7 +150,7 @@ def expected_astar_core(
     heap[0, 1] = 0.0
     heap[0, 2] = 0.0
     heap[0, 3] = s
-    expansions = 0
+    explored = 0
     while size > 0:
         node = _pop(heap, size)
         size -= 1
@@ -159,8 +159,8 @@ def expected_astar_core(
         closed[node] = True
         if node == t:
             path = trace(parent, wp, s, t)
-            return True, path, g[t], expansions
-        expansions += 1
+            return True, path, g[t], explored
+        explored += 1
         for k in range(8):
             nb = node + off[k]
             if closed[nb] or c[nb] == np.inf:
@@ -182,7 +182,7 @@ def expected_astar_core(
             _push(heap, size, g_new + _octile(nr, nb - nr * wp, tr, tc), g_new, counter, nb)
             size += 1
             counter += 1.0
-    return False, np.empty((0, 2), dtype=np.int64), np.inf, expansions
+    return False, np.empty((0, 2), dtype=np.int64), np.inf, explored
 
 
 def expected_astar(
@@ -191,17 +191,17 @@ def expected_astar(
     """The least expected-cost path from ``start`` to ``goal`` over ``cost`` (:func:`cell_costs`).
 
     Returns:
-        ``(path, cost, expansions)``: map cells from ``start`` to ``goal`` inclusive (empty when
+        ``(path, cost, explored)``: map cells from ``start`` to ``goal`` inclusive (empty when
         every route is impassable), its summed ``d * c``, and the cells expanded.
     """
     arr = np.ascontiguousarray(cost, dtype=np.float64)
     w = arr.shape[1]
-    found, path, total, expansions = expected_astar_core(
+    found, path, total, explored = expected_astar_core(
         arr, start[0] * w + start[1], goal[0] * w + goal[1], bool(corner_cutting)
     )
     if not found:
-        return (), math.inf, int(expansions)
-    return tuple(map(tuple, path.tolist())), float(total), int(expansions)
+        return (), math.inf, int(explored)
+    return tuple(map(tuple, path.tolist())), float(total), int(explored)
 
 
 __all__ = [

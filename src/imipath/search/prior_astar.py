@@ -60,12 +60,12 @@ class PriorSearchResult:
         found: the goal was reached.
         path: cells from start to goal inclusive, coordinates of the searched grid; empty when
             not found.
-        expansions: cells popped and expanded (the goal pop is not counted).
+        explored: cells popped and expanded (the goal pop is not counted).
     """
 
     found: bool
     path: tuple[Cell, ...]
-    expansions: int
+    explored: int
 
 
 def prior_astar(
@@ -141,7 +141,7 @@ def prior_astar(
         term[:] = row
     found = status == FOUND
     path = tree(int(run[3])) if found else []
-    return PriorSearchResult(found=found, path=tuple(path), expansions=int(run[2]))
+    return PriorSearchResult(found=found, path=tuple(path), explored=int(run[2]))
 
 
 def _best_open(open_list: np.ndarray, st: np.ndarray, g: np.ndarray, count: int) -> list[int]:

@@ -12,7 +12,7 @@ whether the path has left the start.
 
 Ordering and counting follow the static core (:mod:`imipath.search.astar`): lower
 ``f = g + h`` first, then higher ``g``, then first in, first
-out; closed states are never reopened; ``expansions`` counts popped and expanded states (not the
+out; closed states are never reopened; ``explored`` counts popped and expanded states (not the
 goal pop). ``h`` is the static map's exact cost-to-go to the goal (a Dijkstra field, moving
 obstacles ignored): admissible and consistent, since obstacles and waits only add cost and
 ``first_cost`` >= 0; cells that cannot reach the goal are never entered. Times run up to
@@ -80,14 +80,14 @@ class SpaceTimeResult:
         found: a goal state was popped (the goal, or a horizon state when terminal).
         path: one cell per time step from the start (waits repeat a cell); empty if not found.
         cost: the popped goal's ``g`` (plus ``h`` at a horizon state); ``inf`` if not found.
-        expansions: states popped and expanded.
+        explored: states popped and expanded.
         reached_goal: the path ends on the goal (not on a horizon state).
     """
 
     found: bool
     path: tuple[Cell, ...]
     cost: float
-    expansions: int
+    explored: int
     reached_goal: bool
 
 
@@ -153,9 +153,7 @@ def spacetime_astar(
     field = table.field(goal)
     h0 = float(field[start])
     if math.isinf(h0):
-        return SpaceTimeResult(
-            found=False, path=(), cost=math.inf, expansions=0, reached_goal=False
-        )
+        return SpaceTimeResult(found=False, path=(), cost=math.inf, explored=0, reached_goal=False)
     counter = 0
     # A state is (cell, k, left): ``left`` once the path has moved off the start (the prior term
     # of ``first_cost`` is charged on every action until then: the waits, and the move out).
@@ -164,7 +162,7 @@ def spacetime_astar(
     best_g: dict[tuple[Cell, int, bool], float] = {root: 0.0}
     parent: dict[tuple[Cell, int, bool], tuple[Cell, int, bool]] = {}
     closed: set[tuple[Cell, int, bool]] = set()
-    expansions = 0
+    explored = 0
     while heap:
         f, neg_g, _, state = heapq.heappop(heap)
         if state in closed:
@@ -181,12 +179,12 @@ def spacetime_astar(
                 found=True,
                 path=tuple(reversed(path)),
                 cost=f if not at_goal else -neg_g,
-                expansions=expansions,
+                explored=explored,
                 reached_goal=at_goal,
             )
         if k >= horizon:
             continue
-        expansions += 1
+        explored += 1
         g = -neg_g
         for action, nxt, cost in (*table.moves(cell), (STOP, cell, wait_cost)):
             if conflict(k, cell, nxt):
@@ -202,7 +200,7 @@ def spacetime_astar(
             counter += 1
             heapq.heappush(heap, (g_new + float(field[nxt]), -g_new, counter, key))
     return SpaceTimeResult(
-        found=False, path=(), cost=math.inf, expansions=expansions, reached_goal=False
+        found=False, path=(), cost=math.inf, explored=explored, reached_goal=False
     )
 
 

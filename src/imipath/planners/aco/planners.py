@@ -41,7 +41,7 @@ Full map (:class:`ACOGlobal`, registry ``pfaco_global``): one colony from start 
 whole true map (the demonstration experts run the same colony:
 :class:`imipath.data.experts.ColonyExpert`).
 
-Effort: ``PlanResult.expansions`` = ant steps (forward and backtrack steps of all ants of all
+Effort: ``PlanResult.explored`` = ant steps (forward and backtrack steps of all ants of all
 iterations of all replans); ``info["ant_steps"]`` repeats it. ``info["heuristic"]`` records the
 ``eta`` mode and ``info["rho"]`` the evaporation rate used.
 """
@@ -228,9 +228,9 @@ class ACOLocalPlanner:
                 best = int(k)
                 break
         if best is None:
-            return LocalDecision(move=None, expansions=1)
+            return LocalDecision(move=None, explored=1)
         nxt = (ctx.position[0] + int(MOVES[best, 0]), ctx.position[1] + int(MOVES[best, 1]))
-        return LocalDecision(move=best, expansions=1, plan=(ctx.position, nxt))
+        return LocalDecision(move=best, explored=1, plan=(ctx.position, nxt))
 
     def _learned_target(self, ctx: LocalContext, default: Cell) -> Cell:
         """Window target under ``escape="learn"`` (``default`` = ``g_local``, window coords).
@@ -475,7 +475,7 @@ class ACOGlobal:
             status=Status.SOLVED if res.found else gave_up(arr, start, goal),
             path=path,
             length=res.length if res.found else 0.0,
-            expansions=res.ant_steps,
+            explored=res.ant_steps,
             steps=len(path) - 1,
             time_s=time.perf_counter() - t0,
             planner=self.name,

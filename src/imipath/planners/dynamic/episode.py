@@ -24,7 +24,7 @@ planner's would: ``Status.STALLED`` where the static map has a path to the goal,
 The result's ``path`` has one cell per time step (a wait repeats the cell); ``length`` is its
 geometric length (waits add 0); ``steps`` the time steps; ``info`` holds ``waits``,
 ``collisions`` (0 or 1), the collision's ``kind``/``obstacle``/``time`` when there was one,
-``plan_time_s`` (time spent in the planner's decisions) and ``explored`` (expansions).
+``plan_time_s`` (time spent in the planner's decisions) and ``explored`` (node expansions).
 
 :class:`SpaceTimeOracle` is the reference with full knowledge: space-time A* on the whole map
 against the true obstacle trajectories (waiting allowed, STOP costs ``wait_cost`` = 0.25).
@@ -162,7 +162,7 @@ def run_dynamic_episode(
     local.reset(scene.shape, scene.start, scene.goal, rng=as_generator(rng))
     path: list[Cell] = [scene.start]
     extra: dict[str, Any] = {"fov": fov, "memory": memory, "max_steps": budget, "collisions": 0}
-    expansions = waits = 0
+    explored = waits = 0
     plan_time = 0.0
     pos = scene.start
     status = Status.MAX_STEPS
@@ -185,7 +185,7 @@ def run_dynamic_episode(
         )
         spent = time.perf_counter() - tic
         plan_time += spent
-        expansions += int(decision.expansions)
+        explored += int(decision.explored)
         if decision.move is None and not seen:
             status = gave_up(scene.grid, pos, scene.goal)  # nothing in view could clear the way
             break
@@ -220,14 +220,14 @@ def run_dynamic_episode(
             status = Status.COLLISION
             extra.update(collisions=1, kind=hit[0], obstacle=hit[1], time=t + 1)
             break
-    extra.update(waits=waits, plan_time_s=plan_time, explored=expansions)
+    extra.update(waits=waits, plan_time_s=plan_time, explored=explored)
     if info:
         extra.update(info)
     return PlanResult(
         status=status,
         path=tuple(path),
         length=timed_length(path),
-        expansions=expansions,
+        explored=explored,
         steps=len(path) - 1,
         time_s=time.perf_counter() - t0,
         planner=name,
@@ -273,7 +273,7 @@ class SpaceTimeOracle:
             status=Status.SOLVED if found.found else Status.NO_PATH,
             path=path,
             length=timed_length(path),
-            expansions=found.expansions,
+            explored=found.explored,
             steps=len(path) - 1,
             time_s=time.perf_counter() - t0,
             planner=self.name,

@@ -381,7 +381,7 @@ class SpaceTimeLocalPlanner:
         static = dataclasses.replace(loc, window=ctx.static_window)
         rec = self.recovery.step(static) if self.recovery is not None else None
         if rec is not None and rec.target is not None:
-            return rec.target, rec.expansions
+            return rec.target, rec.explored
         return loc.to_window(loc.g_local), 0
 
     def decide(self, ctx: DynamicContext) -> LocalDecision:
@@ -425,16 +425,16 @@ class SpaceTimeLocalPlanner:
             first_cost=first,
             terminal_at_horizon=True,
         )
-        spent += found.expansions
+        spent += found.explored
         if found.found and len(found.path) >= 2:
             return LocalDecision(
                 move=action_between(found.path[0], found.path[1]),
-                expansions=spent,
+                explored=spent,
                 plan=tuple(loc.to_map(c) for c in found.path),
             )
         if not ctx.obstacles:
-            return LocalDecision(move=None, expansions=spent)  # the static map stops it
-        return LocalDecision(move=self._least_risk(ctx, table, target, survived), expansions=spent)
+            return LocalDecision(move=None, explored=spent)  # the static map stops it
+        return LocalDecision(move=self._least_risk(ctx, table, target, survived), explored=spent)
 
     def _near_unpredictable(self, ctx: DynamicContext) -> np.ndarray:
         """``(9,)``: 1 where the action's cell lies within two steps (Chebyshev 2) of an obstacle
@@ -537,7 +537,7 @@ class STAPNetDynamicStep:
         legal[STOP] = bool(ctx.obstacles)  # waiting helps only when something moves in view
         for k in range(NUM_MOVES):
             legal[k] = move_allowed(loc.window, loc.center, k, corner_cutting=loc.corner_cutting)
-        return LocalDecision(move=int(np.argmax(np.where(legal, phi, -1.0))), expansions=1)
+        return LocalDecision(move=int(np.argmax(np.where(legal, phi, -1.0))), explored=1)
 
 
 @dataclass(frozen=True, kw_only=True)

@@ -93,17 +93,17 @@ class LocalDecision:
         move: index into :data:`~imipath.grid.moves.MOVES` of the move to execute; ``None``
             when no move exists (the episode ends: ``Status.STALLED``, or ``Status.NO_PATH``
             where no path to the goal exists).
-        expansions: node expansions spent on this decision.
+        explored: node expansions spent on this decision.
         plan: the planned cells, map coords, from the agent (optional; for plots).
     """
 
     move: int | None
-    expansions: int = 0
+    explored: int = 0
     plan: tuple[Cell, ...] = ()
 
 
 def first_move_decision(
-    ctx: LocalContext, found: bool, path: tuple[Cell, ...], expansions: int
+    ctx: LocalContext, found: bool, path: tuple[Cell, ...], explored: int
 ) -> LocalDecision:
     """The decision that executes the first move of a window path (or stops when there is none).
 
@@ -111,18 +111,18 @@ def first_move_decision(
         ctx: the step's context (for the window -> map conversion).
         found: whether the local search reached its target.
         path: the window path from the agent (window coords), start included.
-        expansions: the search's cost, recorded in the decision.
+        explored: the search's cost, recorded in the decision.
 
     Returns:
         A :class:`LocalDecision` with the move ``path[0] -> path[1]`` and the plan in map coords,
         or ``move=None`` when nothing was found or the path has no move.
     """
     if not found or len(path) < 2:
-        return LocalDecision(move=None, expansions=expansions)
+        return LocalDecision(move=None, explored=explored)
     (r0, c0), (r1, c1) = path[0], path[1]
     return LocalDecision(
         move=move_index(r1 - r0, c1 - c0),
-        expansions=expansions,
+        explored=explored,
         plan=tuple(ctx.to_map(c) for c in path),
     )
 

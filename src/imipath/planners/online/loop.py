@@ -94,7 +94,7 @@ def run_episode(
 
     Returns:
         ``PlanResult`` with ``path`` = the executed trajectory, ``replans`` = decisions taken,
-        ``expansions`` summed over them. Status ``SOLVED`` (goal reached), ``STALLED`` (the
+        ``explored`` summed over them. Status ``SOLVED`` (goal reached), ``STALLED`` (the
         local planner found no move while a path to the goal exists), ``NO_PATH`` (it found none
         and none exists), ``MAX_STEPS`` (budget spent), ``COLLISION`` (a chosen move is illegal
         or enters a blocked cell; the path stops before it).
@@ -115,7 +115,7 @@ def run_episode(
     knowledge = Knowledge(grid.shape, fov, memory)
     local.reset(grid.shape, start, goal, rng=as_generator(rng))
     path: list[Cell] = [start]
-    expansions = replans = 0
+    explored = replans = 0
     extra: dict[str, Any] = {"fov": fov, "memory": memory, "max_steps": budget}
     pos = start
     while True:
@@ -136,7 +136,7 @@ def run_episode(
         )
         decision = local.decide(ctx)
         replans += 1
-        expansions += int(decision.expansions)
+        explored += int(decision.explored)
         if decision.move is None:
             status = gave_up(grid, pos, goal)
             break
@@ -156,7 +156,7 @@ def run_episode(
         status=status,
         path=tuple(path),
         length=path_length(path),
-        expansions=expansions,
+        explored=explored,
         steps=len(path) - 1,
         time_s=time.perf_counter() - t0,
         planner=name,
