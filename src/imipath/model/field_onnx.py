@@ -9,14 +9,14 @@ Written by :func:`imipath.model.fieldnet.export_fieldnet`.
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 import numpy as np
 
-from imipath.errors import CheckpointError
-from imipath.model.onnx import META_KEY, check_source, open_session
-from imipath.prior.field import FIELD_VERSION
+from imipath.model.dense_onnx import FIELDNET, family_folder, load_prior, open_export
+
+FIELD_FOLDER = FIELDNET.folder
+"""Where shipped field priors live, under the shipped models' folder: ``field/NAME.*``."""
 
 
 class FieldOnnxPrior:
@@ -31,21 +31,8 @@ class FieldOnnxPrior:
     """
 
     def __init__(self, path: str | Path, *, num_threads: int = 1) -> None:
-        p = Path(path)
-        self.session = open_session(p, num_threads)
-        props = dict(self.session.get_modelmeta().custom_metadata_map)
-        try:
-            header = json.loads(props[META_KEY])
-            version = int(json.loads(header["meta"])["field_version"])
-        except (KeyError, ValueError, TypeError):
-            raise CheckpointError(f"{p}: an ONNX file, but not a FieldNet export") from None
-        if header.get("kind") != "fieldnet" or version != FIELD_VERSION:
-            raise CheckpointError(
-                f"{p}: not a FieldNet export of features v{FIELD_VERSION}; export it again "
-                "with scripts/train_plus.py --ship"
-            )
-        check_source(p, props)
-        self.source = str(p)
+        self.session, _ = open_export(path, FIELDNET, num_threads)
+        self.source = str(path)
         self.calls = 0
 
     def field(self, features: np.ndarray) -> np.ndarray:
@@ -58,15 +45,9 @@ class FieldOnnxPrior:
         return np.ascontiguousarray((e / e.sum(axis=0, keepdims=True)).transpose(1, 2, 0))
 
 
-FIELD_FOLDER = "field"
-"""Where shipped field priors live, under the shipped models' folder: ``field/NAME.*``."""
-
-
 def field_folder() -> Path:
     """The folder of the shipped field priors (``imipath/model/pretrained/field``)."""
-    from imipath.model.shipped import pretrained_folder
-
-    return pretrained_folder() / FIELD_FOLDER
+    return family_folder(FIELDNET)
 
 
 def load_field_prior(model: str) -> object:
@@ -78,21 +59,13 @@ def load_field_prior(model: str) -> object:
         CheckpointError: no such shipped name or file, or not a field prior.
         MissingExtraError: a ``.safetensors`` file without torch installed.
     """
-    path = Path(model)
-    if path.name == model and "." not in model:
-        path = field_folder() / f"{model}.onnx"
-        if not path.is_file():
-            from imipath.model.shipped import unknown_model
 
-            raise unknown_model(model, "field")
-    if path.suffix == ".onnx":
-        return FieldOnnxPrior(path)
-    from imipath.extras import require_extra
+    def from_checkpoint(path: Path) -> object:
+        from imipath.model.fieldnet import FieldNetPrior
 
-    require_extra("train")
-    from imipath.model.fieldnet import FieldNetPrior
+        return FieldNetPrior.load(path)
 
-    return FieldNetPrior.load(path)
+    return load_prior(model, FIELDNET, FieldOnnxPrior, from_checkpoint)
 
 
-__all__ = ["FIELD_FOLDER", "FieldOnnxPrior", "field_folder", "load_field_prior"]
+__all__ = ["FIELDNET", "FIELD_FOLDER", "FieldOnnxPrior", "field_folder", "load_field_prior"]

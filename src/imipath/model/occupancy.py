@@ -8,12 +8,12 @@ sees the whole map; any map size, no resampling) and a 1x1 head to one logit per
 calibrated probability is ``sigmoid(logit / temperature + bias)``, both fitted on validation
 episodes and stored in the header.
 
-A checkpoint is one safetensors file (weights and a JSON header; no pickle).
+A checkpoint is one safetensors file (weights and a JSON header; no pickle; the format of
+:mod:`imipath.model.dense`).
 """
 
 from __future__ import annotations
 
-import json
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
@@ -21,17 +21,16 @@ from typing import Any
 import numpy as np
 import torch
 
-from imipath.errors import CheckpointError
-from imipath.files import atomic_write
-from imipath.model.fieldnet import DilatedResNet, FieldNetConfig
-from imipath.prior.field import FIELD_CHANNELS, FIELD_VERSION
+from imipath.model.dense import DilatedConfig, DilatedResNet, export_dense, load_dense, save_dense
+from imipath.model.dense_onnx import OCCNET
+from imipath.prior.field import FIELD_VERSION
 
-KIND = "occnet"
+KIND = OCCNET.kind
 """The ``kind`` of an OccNet checkpoint's header."""
 
 
 @dataclass(frozen=True, kw_only=True)
-class OccNetConfig(FieldNetConfig):
+class OccNetConfig(DilatedConfig):
     """Shape of an OccNet: FieldNet's body (``width``, ``dilations``), wider by default."""
 
     width: int = 32
@@ -74,15 +73,10 @@ def save_occnet(
     bias: float = 0.0,
 ) -> None:
     """Write ``net`` and its header to ``path`` (safetensors, atomically)."""
-    from safetensors.torch import save
-
     meta = OccNetMeta(
         config=asdict(net.config), temperature=temperature, bias=bias, training=training
     )
-    header = {"kind": KIND, "meta": json.dumps(asdict(meta))}
-    tensors = {k: v.detach().contiguous().cpu() for k, v in net.state_dict().items()}
-    with atomic_write(Path(path), "wb") as fh:
-        fh.write(save(tensors, metadata=header))
+    save_dense(path, OCCNET, net, meta)
 
 
 def load_occnet(path: str | Path) -> tuple[OccNet, OccNetMeta]:
@@ -92,34 +86,7 @@ def load_occnet(path: str | Path) -> tuple[OccNet, OccNetMeta]:
         CheckpointError: a missing, corrupt or foreign file, or other features than this
             version's.
     """
-    from safetensors import safe_open
-
-    p = Path(path)
-    if not p.is_file():
-        raise CheckpointError(f"{p}: no such OccNet checkpoint")
-    try:
-        with safe_open(str(p), framework="pt") as fh:
-            header = fh.metadata() or {}
-            tensors = {k: fh.get_tensor(k) for k in fh.keys()}  # noqa: SIM118 (not a dict)
-        if header.get("kind") != KIND:
-            raise CheckpointError(f"{p}: not an OccNet checkpoint (kind {header.get('kind')!r})")
-        meta = OccNetMeta(**json.loads(header["meta"]))
-    except CheckpointError:
-        raise
-    except Exception as exc:  # safetensors' own errors on bad bytes; bad JSON; bad fields
-        raise CheckpointError(f"{p}: unreadable OccNet checkpoint ({type(exc).__name__})") from None
-    if meta.field_version != FIELD_VERSION:
-        raise CheckpointError(
-            f"{p}: features v{meta.field_version}, this version reads v{FIELD_VERSION}; retrain "
-            "it with scripts/train_occupancy.py"
-        )
-    net = OccNet(OccNetConfig(**meta.config))
-    try:
-        net.load_state_dict(tensors, strict=True)
-    except RuntimeError as exc:
-        raise CheckpointError(f"{p}: weights do not fit the header's config ({exc})") from None
-    net.eval()
-    return net, meta
+    return load_dense(path, OCCNET, OccNetMeta, lambda m: OccNet(OccNetConfig(**m.config)))
 
 
 class OccNetPrior:
@@ -151,37 +118,9 @@ class OccNetPrior:
 
 
 def export_occnet(checkpoint: str | Path, out: str | Path | None = None) -> Path:
-    """Write the ONNX export of an OccNet checkpoint (spatial axes dynamic; output the raw
-    logits, the calibration in the header) next to it."""
-    import io
-    import warnings
-
-    import onnx
-    from safetensors import safe_open
-
-    from imipath.model.export import OPSET, write_export
-    from imipath.model.onnx import META_KEY
-
-    src = Path(checkpoint)
-    net, _ = load_occnet(src)
-    buffer = io.BytesIO()
-    with warnings.catch_warnings(), torch.no_grad():
-        warnings.simplefilter("ignore")
-        torch.onnx.export(
-            net,
-            (torch.zeros(1, FIELD_CHANNELS, 16, 16),),
-            buffer,  # type: ignore[arg-type]
-            input_names=["features"],
-            output_names=["logits"],
-            dynamic_axes={"features": {2: "h", 3: "w"}, "logits": {2: "h", 3: "w"}},
-            opset_version=OPSET,
-            dynamo=False,
-        )
-    with safe_open(str(src), framework="pt") as fh:
-        header = json.dumps(fh.metadata())
-    graph = onnx.load_from_string(buffer.getvalue())
-    graph.doc_string = f"imipath occupancy prior exported from {src.name}"
-    return write_export(graph, src, META_KEY, header, out)
+    """Write the ONNX export of an OccNet checkpoint next to it (or to ``out``); its output is
+    the raw logits, the calibration is in the header (:func:`imipath.model.dense.export_dense`)."""
+    return export_dense(checkpoint, OCCNET, load_occnet(checkpoint)[0], out)
 
 
 __all__ = [

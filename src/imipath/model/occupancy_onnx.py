@@ -8,15 +8,15 @@ OccNet header (with the calibration's temperature and bias). Written by
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 import numpy as np
 
 from imipath.errors import CheckpointError
-from imipath.model.onnx import META_KEY, check_source, open_session
-from imipath.prior.field import FIELD_VERSION
-from imipath.prior.occupancy import OCCUPANCY_MODEL
+from imipath.model.dense_onnx import OCCNET, family_folder, load_prior, open_export
+
+OCCUPANCY_FOLDER = OCCNET.folder
+"""Where shipped occupancy priors live, under the shipped models' folder."""
 
 
 class OccupancyOnnxPrior:
@@ -27,28 +27,18 @@ class OccupancyOnnxPrior:
         num_threads: ONNX Runtime intra-op threads.
 
     Raises:
-        CheckpointError: a missing, unreadable, foreign or stale file.
+        CheckpointError: a missing, unreadable, foreign or stale file, or one without its
+            calibration.
     """
 
     def __init__(self, path: str | Path, *, num_threads: int = 1) -> None:
-        p = Path(path)
-        self.session = open_session(p, num_threads)
-        props = dict(self.session.get_modelmeta().custom_metadata_map)
+        self.session, meta = open_export(path, OCCNET, num_threads)
         try:
-            header = json.loads(props[META_KEY])
-            meta = json.loads(header["meta"])
-            version = int(meta["field_version"])
             self.temperature = float(meta["temperature"])
             self.bias = float(meta.get("bias", 0.0))
         except (KeyError, ValueError, TypeError):
-            raise CheckpointError(f"{p}: an ONNX file, but not an OccNet export") from None
-        if header.get("kind") != "occnet" or version != FIELD_VERSION:
-            raise CheckpointError(
-                f"{p}: not an OccNet export of features v{FIELD_VERSION}; export it again with "
-                "scripts/train_occupancy.py --ship"
-            )
-        check_source(p, props)
-        self.source = str(p)
+            raise CheckpointError(f"{path}: an OccNet export without its calibration") from None
+        self.source = str(path)
 
     def occupancy(self, features: np.ndarray) -> np.ndarray:
         """``(H, W)`` float32 ``P(blocked)`` for ``(5, H, W)`` features."""
@@ -57,15 +47,9 @@ class OccupancyOnnxPrior:
         return (1.0 / (1.0 + np.exp(-z))).astype(np.float32)
 
 
-OCCUPANCY_FOLDER = "occupancy"
-"""Where shipped occupancy priors live, under the shipped models' folder."""
-
-
 def occupancy_folder() -> Path:
     """The folder of the shipped occupancy priors (``imipath/model/pretrained/occupancy``)."""
-    from imipath.model.shipped import pretrained_folder
-
-    return pretrained_folder() / OCCUPANCY_FOLDER
+    return family_folder(OCCNET)
 
 
 def load_occupancy_prior(model: str) -> object:
@@ -74,24 +58,21 @@ def load_occupancy_prior(model: str) -> object:
 
     Raises:
         CheckpointError: no such shipped name or file, or not an occupancy prior.
+        MissingExtraError: a ``.safetensors`` file without torch installed.
     """
-    path = Path(model)
-    if path.name == model and "." not in model:
-        path = occupancy_folder() / f"{model}.onnx"
-        if not path.is_file():
-            names = ", ".join(sorted(p.stem for p in occupancy_folder().glob("*.onnx")))
-            raise CheckpointError(
-                f"no shipped occupancy prior {model!r}; shipped: {names or 'none'} "
-                f"(default {OCCUPANCY_MODEL!r})"
-            )
-    if path.suffix == ".onnx":
-        return OccupancyOnnxPrior(path)
-    from imipath.extras import require_extra
 
-    require_extra("train")
-    from imipath.model.occupancy import OccNetPrior
+    def from_checkpoint(path: Path) -> object:
+        from imipath.model.occupancy import OccNetPrior
 
-    return OccNetPrior.load(path)
+        return OccNetPrior.load(path)
+
+    return load_prior(model, OCCNET, OccupancyOnnxPrior, from_checkpoint)
 
 
-__all__ = ["OCCUPANCY_FOLDER", "OccupancyOnnxPrior", "load_occupancy_prior", "occupancy_folder"]
+__all__ = [
+    "OCCNET",
+    "OCCUPANCY_FOLDER",
+    "OccupancyOnnxPrior",
+    "load_occupancy_prior",
+    "occupancy_folder",
+]
