@@ -166,3 +166,69 @@ def test_seen_field_refreshes_on_a_new_obstacle_only() -> None:
             got.append(field.calls)
         assert got == calls, refresh
         assert field.known[:3, :5].all() and field.blocked[0, 4]
+
+
+# --- phi tile by tile on large maps -----------------------------------------------------------
+
+
+def _seen_features(shape: tuple[int, int], seed: int) -> np.ndarray:
+    rng = np.random.default_rng(seed)
+    blocked, known = rng.random(shape) < 0.25, rng.random(shape) < 0.5
+    goal = (shape[0] - 3, shape[1] - 5)
+    return field_features(blocked & (np.arange(shape[1]) != goal[1]), known, goal)
+
+
+def test_the_shipped_field_reaches_exactly_its_stated_radius() -> None:
+    from imipath.prior import resolve
+    from imipath.prior.field import field_radius
+
+    prior = resolve(None, kind="field")
+    radius = field_radius(prior)
+    assert radius == 23  # 1 for the stem, 1 + 2 + 4 + 8 + 4 + 2 + 1 for the blocks
+    features = _seen_features((61, 67), 0)
+    base = prior.field(features)
+    changed = features.copy()
+    changed[1:3, 30, 33] = 1 - changed[1:3, 30, 33]  # one cell seen blocked <-> unknown
+    reach = np.nonzero(np.abs(prior.field(changed) - base).max(axis=2) > 0)
+    assert reach[0].min() == 30 - radius and reach[0].max() == 30 + radius
+    assert reach[1].min() == 33 - radius and reach[1].max() == 33 + radius
+
+
+@pytest.mark.parametrize("shape", [(150, 170), (70, 33)])
+def test_tiles_give_the_whole_maps_phi(shape: tuple[int, int]) -> None:
+    from imipath.prior import resolve
+    from imipath.prior.field import TiledField, field_radius
+
+    prior = resolve(None, kind="field")
+    features = _seen_features(shape, 1)
+    whole = prior.field(features)
+    tiles = TiledField(prior, features, int(field_radius(prior) or 0), tile=32)
+    rows, cols = np.array([0, 149 % shape[0], 40]), np.array([5, 7, 169 % shape[1]])
+    np.testing.assert_allclose(tiles.at(rows, cols), whole[rows, cols], atol=1e-6)
+    assert tiles.passes == len({(r // 32, c // 32) for r, c in zip(rows, cols, strict=True)})
+    got = tiles.region(slice(0, shape[0]), slice(0, shape[1]))
+    np.testing.assert_allclose(got, whole, atol=1e-6)
+    assert tiles.passes == tiles.done.size and tiles.done.all()
+
+
+def test_the_plus_planner_walks_the_same_path_tile_by_tile(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    """On a 160x160 map the tiles give the episode that the whole-map passes give, with
+    fewer cells put through the network."""
+    import imipath.planners.imipath_plus as plus
+    from imipath.grid.generators import generate_map
+    from imipath.grid.sampling import sample_query
+
+    rng = np.random.default_rng(7)
+    grid = generate_map("forest", (160, 160), rng=rng)
+    start, goal = sample_query(grid, rng=rng, min_distance=60)
+    results = {}
+    for side in (10**6, 128):
+        monkeypatch.setattr(plus, "WHOLE_MAP_SIDE", side)
+        results[side] = plus.ImiPathAStarLocalPlus().plan(grid, start, goal)
+    whole, tiled = results[10**6], results[128]
+    assert whole.solved and tiled.path == whole.path and tiled.explored == whole.explored
+    check_path(grid, tiled.path, start, goal)
+    passes = whole.info["prior"]["network_calls"], tiled.info["prior"]["network_calls"]
+    assert passes[1] * (32 + 2 * 23) ** 2 < passes[0] * 160 * 160

@@ -50,8 +50,8 @@ class DilatedResNet(nn.Module):
     """``(B, 5, H, W)`` seen-map features -> ``(B, outputs, H, W)`` logits, at any map size.
 
     A 3x3 stem, one residual 3x3 convolution per dilation of ``config`` and a 1x1 head. With the
-    default dilations (1, 2, 4, 8, 4, 2, 1) the receptive field is 45 cells. Zero padding marks
-    the off-map cells (feature channel 0 is 1 on the map).
+    default dilations (1, 2, 4, 8, 4, 2, 1) the receptive field is 47 cells (radius 23, tested).
+    Zero padding marks the off-map cells (feature channel 0 is 1 on the map).
     """
 
     def __init__(self, config: DilatedConfig, outputs: int) -> None:

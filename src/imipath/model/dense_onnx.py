@@ -87,6 +87,17 @@ OCCNET = DenseFamily(
 """OccNet, the occupancy prior (:mod:`imipath.model.occupancy`)."""
 
 
+def receptive_radius(dilations: object) -> int | None:
+    """How far one input cell reaches the output of a :class:`~imipath.model.dense.DilatedResNet`
+    with these ``dilations``: 1 (the 3x3 stem) plus each block's dilation (the 1x1 head adds
+    none); ``None`` when ``dilations`` is not a list of positive integers."""
+    if not isinstance(dilations, list | tuple) or not all(
+        isinstance(d, int) and d > 0 for d in dilations
+    ):
+        return None
+    return 1 + sum(dilations)
+
+
 def open_export(path: str | Path, family: DenseFamily, num_threads: int = 1) -> tuple[Any, dict]:
     """An ONNX Runtime session of an export of ``family`` and its header's ``meta`` dict.
 
@@ -150,4 +161,12 @@ def load_prior(
     return torch_prior(path)
 
 
-__all__ = ["FIELDNET", "OCCNET", "DenseFamily", "family_folder", "load_prior", "open_export"]
+__all__ = [
+    "FIELDNET",
+    "OCCNET",
+    "DenseFamily",
+    "family_folder",
+    "load_prior",
+    "open_export",
+    "receptive_radius",
+]

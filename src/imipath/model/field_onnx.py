@@ -13,7 +13,13 @@ from pathlib import Path
 
 import numpy as np
 
-from imipath.model.dense_onnx import FIELDNET, family_folder, load_prior, open_export
+from imipath.model.dense_onnx import (
+    FIELDNET,
+    family_folder,
+    load_prior,
+    open_export,
+    receptive_radius,
+)
 
 FIELD_FOLDER = FIELDNET.folder
 """Where shipped field priors live, under the shipped models' folder: ``field/NAME.*``."""
@@ -26,12 +32,17 @@ class FieldOnnxPrior:
         path: the ``.onnx`` file.
         num_threads: ONNX Runtime intra-op threads.
 
+    Attributes:
+        radius: the network's receptive radius, from its header's config
+            (:func:`~imipath.prior.field.field_radius`).
+
     Raises:
         CheckpointError: a missing, unreadable, foreign or stale file.
     """
 
     def __init__(self, path: str | Path, *, num_threads: int = 1) -> None:
-        self.session, _ = open_export(path, FIELDNET, num_threads)
+        self.session, meta = open_export(path, FIELDNET, num_threads)
+        self.radius = receptive_radius(meta.get("config", {}).get("dilations"))
         self.source = str(path)
         self.calls = 0
 

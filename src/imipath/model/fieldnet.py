@@ -3,7 +3,7 @@ of the map in one forward pass (ImiPath+, beyond the paper).
 
 Architecture: a 3x3 stem from the 5 feature channels to ``width`` channels, ``len(dilations)``
 residual blocks (3x3 convolution with the block's dilation, ReLU), and a 1x1 head to 8 move
-logits per cell. With the default dilations (1, 2, 4, 8, 4, 2, 1) the receptive field is 45
+logits per cell. With the default dilations (1, 2, 4, 8, 4, 2, 1) the receptive field is 47
 cells: every cell of a 32x32 map sees the whole map. Zero padding marks the off-map cells
 (feature channel 0 is 1 on the map).
 
@@ -23,7 +23,7 @@ import torch
 
 from imipath.grid.moves import MOVES_VERSION, NUM_MOVES
 from imipath.model.dense import DilatedConfig, DilatedResNet, export_dense, load_dense, save_dense
-from imipath.model.dense_onnx import FIELDNET
+from imipath.model.dense_onnx import FIELDNET, receptive_radius
 from imipath.prior.field import FIELD_VERSION
 
 KIND = FIELDNET.kind
@@ -87,6 +87,7 @@ class FieldNetPrior:
     def __init__(self, net: FieldNet, *, num_threads: int | None = 1) -> None:
         self.net = net.eval()
         self.num_threads = num_threads
+        self.radius = receptive_radius(net.config.dilations)
         self.calls = 0
 
     @classmethod

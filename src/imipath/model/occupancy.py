@@ -3,10 +3,10 @@ the map in one forward pass (ImiPath+, beyond the paper; docs/occupancy.md).
 
 Architecture: FieldNet's (:mod:`imipath.model.fieldnet`): a 3x3 stem from the 5 feature channels
 of :func:`~imipath.prior.field.field_features` to ``width`` channels, residual blocks of dilated
-3x3 convolutions (receptive field 45 cells with the default dilations: every cell of a 32x32 map
-sees the whole map; any map size, no resampling) and a 1x1 head to one logit per cell. The
-calibrated probability is ``sigmoid(logit / temperature + bias)``, both fitted on validation
-episodes and stored in the header.
+3x3 convolutions (receptive field 47 cells, radius 23, with the default dilations: every cell of
+a 32x32 map sees the whole map; any map size, no resampling) and a 1x1 head to one logit per
+cell. The calibrated probability is ``sigmoid(logit / temperature + bias)``, both fitted on
+validation episodes and stored in the header.
 
 A checkpoint is one safetensors file (weights and a JSON header; no pickle; the format of
 :mod:`imipath.model.dense`).

@@ -39,7 +39,14 @@ from imipath.planners.online.context import LocalContext, LocalDecision
 from imipath.planners.online.planner import OnlinePlanner
 from imipath.planners.result import PlanResult
 from imipath.prior import PriorCache, check_model, model_label, resolve
-from imipath.prior.field import FieldPrior, field_features
+from imipath.prior.field import (
+    FIELD_CHANNELS,
+    TILE,
+    FieldPrior,
+    TiledField,
+    field_features,
+    field_radius,
+)
 from imipath.prior.occupancy import OccupancyPrior
 from imipath.registry import registered_name
 from imipath.search.colony_rules import budget_size, variant_rules, with_rho
@@ -73,6 +80,11 @@ def cell_state(origin: Cell) -> StateFn:
     return lambda cell, path: np.array([cell[0] + oi, cell[1] + oj], dtype=np.int64)
 
 
+WHOLE_MAP_SIDE = 128
+"""Maps up to this side get phi in one pass over the whole map at every refresh, as the field
+prior was trained; larger ones tile by tile where the search reads it (:class:`TiledField`)."""
+
+
 class SeenField:
     """The agent's seen map and the field prior's phi over it, kept up to date step by step.
 
@@ -81,22 +93,39 @@ class SeenField:
         shape: the map's ``(H, W)``.
         goal: the episode's goal.
         refresh: one of :data:`REFRESH`.
+        tile: the tile side of :class:`TiledField` on maps larger than :data:`WHOLE_MAP_SIDE`
+            (``TILE``; ``0``: always the whole map). A prior without a stated receptive radius
+            (:func:`~imipath.prior.field.field_radius`) is always run on the whole map.
 
     Attributes:
-        phi: ``(H, W, 8)`` float32, the field of the current seen map.
-        calls: forward passes so far.
+        field: phi of the seen map as of the last refresh.
+        refreshes: fields computed so far (one per refresh).
     """
 
     def __init__(
-        self, prior: FieldPrior, shape: tuple[int, int], goal: Cell, refresh: str = "obstacle"
+        self,
+        prior: FieldPrior,
+        shape: tuple[int, int],
+        goal: Cell,
+        refresh: str = "obstacle",
+        *,
+        tile: int = TILE,
     ) -> None:
         self.prior = prior
         self.goal = goal
         self.refresh = refresh
         self.known = np.zeros(shape, dtype=np.bool_)
         self.blocked = np.zeros(shape, dtype=np.bool_)
-        self.phi = np.zeros((*shape, 8), dtype=np.float32)
-        self.calls = 0
+        self.radius = field_radius(prior)
+        self.tile = tile if self.radius is not None and max(shape) > WHOLE_MAP_SIDE else 0
+        self.field = TiledField(prior, np.zeros((FIELD_CHANNELS, *shape), np.float32), 0, 1)
+        self.refreshes = 0
+        self._passes = 0  # forward passes of the fields before the current one
+
+    @property
+    def calls(self) -> int:
+        """Forward passes so far: one per refresh on the whole map, one per tile read."""
+        return self._passes + self.field.passes
 
     def observe(self, window: np.ndarray, origin: Cell) -> bool:
         """Fold the window ``(fov, fov)`` seen at ``origin`` (its cell ``(0, 0)``, map coords) in;
@@ -104,15 +133,22 @@ class SeenField:
         rows, cols, wr, wc = in_map(origin, window.shape[0], self.known.shape)
         part = window[wr, wc]
         new = ~self.known[rows, cols]
-        first = self.calls == 0
+        first = self.refreshes == 0
         if not (first or new.any()):
             return False
         self.known[rows, cols] = True
         self.blocked[rows, cols] = part
         if not (first or self.refresh == "seen" or (part & new).any()):
             return False
-        self.phi = self.prior.field(field_features(self.blocked, self.known, self.goal))
-        self.calls += 1
+        features = field_features(self.blocked, self.known, self.goal)
+        self._passes = self.calls
+        self.refreshes += 1
+        h, w = self.known.shape
+        if self.tile:
+            self.field = TiledField(self.prior, features, int(self.radius or 0), self.tile)
+        else:  # one tile, the whole map, now
+            self.field = TiledField(self.prior, features, 0, max(h, w))
+            self.field.region(slice(0, h), slice(0, w))
         return True
 
 
@@ -126,7 +162,7 @@ class _CellPrior:
 
     def probs(self, obs: np.ndarray) -> np.ndarray:
         cells = np.asarray(obs, dtype=np.int64).reshape(-1, 2)
-        return self._seen().phi[cells[:, 0], cells[:, 1]]
+        return self._seen().field.at(cells[:, 0], cells[:, 1])
 
 
 def relative_term(mu: float, eps: float) -> Callable[[np.ndarray], np.ndarray]:
@@ -320,7 +356,7 @@ class PlusColonyPlanner(_FollowsSeenField, ACOLocalPlanner):
         del dst, own
         rows, cols, wr, wc = in_map(ctx.origin, ctx.fov, self.seen.known.shape)
         phi = np.full((ctx.fov, ctx.fov, 8), 1.0 / 8)
-        phi[wr, wc] = self.seen.phi[rows, cols]
+        phi[wr, wc] = self.seen.field.region(rows, cols)
         return phi
 
     def _belief_search(self, belief: np.ndarray, ctx: LocalContext) -> tuple[tuple[Cell, ...], int]:

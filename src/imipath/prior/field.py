@@ -87,8 +87,84 @@ def optimal_move_masks(grid: np.ndarray, goal: Cell, *, corner_cutting: bool = F
     return out
 
 
+def field_radius(prior: FieldPrior) -> int | None:
+    """How far, in cells (Chebyshev), one input cell reaches into ``prior``'s output: its
+    ``radius`` attribute where it states one (a network's receptive field), else ``None``
+    (then only the whole map is exact)."""
+    radius = getattr(prior, "radius", None)
+    return radius if isinstance(radius, int) and radius >= 0 else None
+
+
+TILE = 32
+"""Output side of one tile of a :class:`TiledField` (cells)."""
+
+
+class TiledField:
+    """phi of one seen map, evaluated tile by tile where it is read (never the whole map).
+
+    A ``TILE x TILE`` tile is the prior's output on its input crop, the tile grown by the
+    prior's radius on every side (clipped to the map, where the network's zero padding is the
+    full map's own): the same phi as one pass over the whole map, up to float rounding
+    (tested). The cost of a read is one pass over ``(TILE + 2 radius)^2`` cells for each tile
+    not read before.
+
+    Args:
+        prior: the field prior.
+        features: ``(5, H, W)`` of :func:`field_features` (kept, not copied).
+        radius: :func:`field_radius` of ``prior``.
+        tile: the tile side.
+
+    Attributes:
+        passes: forward passes so far (tiles evaluated).
+    """
+
+    def __init__(
+        self, prior: FieldPrior, features: np.ndarray, radius: int, tile: int = TILE
+    ) -> None:
+        self.prior = prior
+        self.features = features
+        self.radius = radius
+        self.tile = tile
+        h, w = features.shape[1:]
+        self.phi = np.zeros((h, w, NUM_MOVES), dtype=np.float32)
+        self.done = np.zeros((-(-h // tile), -(-w // tile)), dtype=np.bool_)
+        self.passes = 0
+
+    def at(self, rows: np.ndarray, cols: np.ndarray) -> np.ndarray:
+        """``(N, 8)`` phi at the map cells ``(rows[i], cols[i])``."""
+        t = self.tile
+        self._fill(set(zip((rows // t).tolist(), (cols // t).tolist(), strict=True)))
+        return self.phi[rows, cols]
+
+    def region(self, rows: slice, cols: slice) -> np.ndarray:
+        """``(h, w, 8)`` phi over the map block ``[rows, cols]`` (non-empty, step 1)."""
+        t = self.tile
+        ti = range(rows.start // t, (rows.stop - 1) // t + 1)
+        tj = range(cols.start // t, (cols.stop - 1) // t + 1)
+        self._fill({(i, j) for i in ti for j in tj})
+        return self.phi[rows, cols]
+
+    def _fill(self, tiles: set[tuple[int, int]]) -> None:
+        for i, j in sorted(tiles):
+            if not self.done[i, j]:
+                self._evaluate(i, j)
+
+    def _evaluate(self, i: int, j: int) -> None:
+        h, w = self.features.shape[1:]
+        t, r = self.tile, self.radius
+        r0, c0, r1, c1 = i * t, j * t, min((i + 1) * t, h), min((j + 1) * t, w)
+        a0, b0, a1, b1 = max(r0 - r, 0), max(c0 - r, 0), min(r1 + r, h), min(c1 + r, w)
+        out = self.prior.field(np.ascontiguousarray(self.features[:, a0:a1, b0:b1]))
+        self.phi[r0:r1, c0:c1] = out[r0 - a0 : r1 - a0, c0 - b0 : c1 - b0]
+        self.done[i, j] = True
+        self.passes += 1
+
+
 class UniformFieldPrior:
     """phi = 1/8 at every cell: the prior-free field."""
+
+    radius = 0
+    """An input cell reaches no other cell's output (phi does not read the map)."""
 
     def field(self, features: np.ndarray) -> np.ndarray:
         """``(H, W, 8)`` float32 of 1/8 for ``(5, H, W)`` features."""
@@ -99,7 +175,10 @@ __all__ = [
     "FIELD_CHANNELS",
     "FIELD_VERSION",
     "FieldPrior",
+    "TILE",
+    "TiledField",
     "field_features",
+    "field_radius",
     "optimal_move_masks",
     "UniformFieldPrior",
 ]
