@@ -309,6 +309,23 @@ def test_bench_says_what_a_resume_keeps(tmp_path: Path, capsys: pytest.CaptureFi
     assert f"{tmp_path}: kept 3 rows, running 0" in capsys.readouterr().err
 
 
+def test_a_long_episode_draws_its_moves(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    from imipath.cli.main import main
+
+    mapfile = tmp_path / "open.map"
+    for side, drawn in ((128, True), (60, False)):
+        rows = "\n".join("." * side for _ in range(side))
+        mapfile.write_text(f"type octile\nheight {side}\nwidth {side}\nmap\n{rows}\n")
+        argv = ["plan", "--map", str(mapfile), "--start", "0,0", "--goal", f"{side - 1},{side - 2}"]
+        assert main([*argv, "--planner", "astar_local"]) == 0
+        err = capsys.readouterr().err
+        assert (
+            "episode: " in err and f"{side - 1} moves" in err and "0 to the goal" in err
+        ) is drawn
+        assert main([*argv, "--planner", "astar_local", "--no-progress"]) == 0
+        assert "episode" not in capsys.readouterr().err
+
+
 def test_one_progress_rule(monkeypatch: pytest.MonkeyPatch) -> None:
     import argparse
     import io

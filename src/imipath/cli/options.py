@@ -3,9 +3,10 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
 import logging
 import sys
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from typing import Any
 
 import numpy as np
@@ -225,6 +226,37 @@ def frame_progress(args: argparse.Namespace) -> Callable[[int, int], None] | Non
             bars[0].close()
 
     return update
+
+
+LONG_EPISODE_CELLS = 128 * 128
+"""Maps of at least this many cells get a progress bar over their episode's moves."""
+
+
+def step_progress(
+    args: argparse.Namespace, grid: np.ndarray, goal: Cell
+) -> contextlib.AbstractContextManager[None]:
+    """A block in which an online episode on a large map draws its moves as a bar on stderr,
+    with the octile distance left to the goal; a no-op on small maps and where
+    :func:`show_progress` says no."""
+    if not show_progress(args) or grid.size < LONG_EPISODE_CELLS:
+        return contextlib.nullcontext()
+    from tqdm import tqdm
+
+    from imipath.grid.moves import octile
+    from imipath.planners.online import observing_steps
+
+    @contextlib.contextmanager
+    def bar() -> Iterator[None]:
+        with tqdm(desc="episode", unit=" moves", file=sys.stderr, mininterval=0.5) as moves:
+
+            def observe(steps: int, cell: Cell) -> None:
+                moves.set_postfix_str(f"{octile(cell, goal):.0f} to the goal", refresh=False)
+                moves.update(steps - moves.n)
+
+            with observing_steps(observe):
+                yield
+
+    return bar()
 
 
 def require_options(

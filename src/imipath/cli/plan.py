@@ -20,6 +20,7 @@ from imipath.cli.options import (
     load_map_arg,
     parse_cell,
     planner_options,
+    step_progress,
 )
 from imipath.grid.core import validate_query
 from imipath.planners import make_planner, options_help
@@ -46,7 +47,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         metavar="RUN.gif",
         help="animate an online planner's episode (.gif; .mp4 when ffmpeg is installed)",
     )
-    add_progress_option(p, " of --animate")
+    add_progress_option(p, " of --animate and of an episode on a map of 128x128 cells or more")
     p.add_argument(
         "--list-planners",
         action="store_true",
@@ -111,7 +112,8 @@ def run(args: argparse.Namespace) -> int:
             planner, grid, start, goal, args.animate, rng=rng, progress=frame_progress(args)
         )
     else:
-        result = planner.plan(grid, start, goal, rng=np.random.default_rng(args.seed))
+        with step_progress(args, grid, goal):
+            result = planner.plan(grid, start, goal, rng=np.random.default_rng(args.seed))
     if args.json:
         print(json.dumps(result.to_dict()))
     else:

@@ -34,7 +34,9 @@ from imipath.planners.online.local_goal import (
     window_reachable,
 )
 from imipath.planners.online.loop import (
+    StepObserver,
     observe_step,
+    observing_steps,
     run_episode,
 )
 from imipath.planners.online.planner import (
@@ -50,12 +52,14 @@ __all__ = [
     "LocalPlanner",
     "OnlinePlanner",
     "SeenMapPlanner",
+    "StepObserver",
     "ViewOptions",
     "first_move_decision",
     "local_goal",
     "nearest_reachable",
     "nearest_unvisited",
     "observe_step",
+    "observing_steps",
     "require_seen",
     "run_episode",
     "window_reachable",

@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+import contextlib
 import time
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
+from contextvars import ContextVar
 from typing import Any
 
 import numpy as np
@@ -17,6 +19,23 @@ from imipath.observe.window import Knowledge, WindowView, check_fov, check_memor
 from imipath.options import as_generator
 from imipath.planners.online.context import LocalContext, LocalPlanner
 from imipath.planners.result import PlanResult, Status, gave_up
+
+StepObserver = Callable[[int, Cell], None]
+"""``observer(steps, cell)``: called after each executed move with the moves so far and the
+agent's new cell."""
+
+_STEP_OBSERVER: ContextVar[StepObserver | None] = ContextVar("step_observer", default=None)
+
+
+@contextlib.contextmanager
+def observing_steps(observer: StepObserver) -> Iterator[None]:
+    """Call ``observer`` after every executed move of the episodes run inside the block (in
+    this thread or task): what the CLI's progress bar on long episodes reads."""
+    token = _STEP_OBSERVER.set(observer)
+    try:
+        yield
+    finally:
+        _STEP_OBSERVER.reset(token)
 
 
 def observe_step(
@@ -118,6 +137,7 @@ def run_episode(
     explored = replans = 0
     extra: dict[str, Any] = {"fov": fov, "memory": memory, "max_steps": budget}
     pos = start
+    observer = _STEP_OBSERVER.get()
     while True:
         if pos == goal:
             status = Status.SOLVED
@@ -150,6 +170,8 @@ def run_episode(
             break
         pos = (pos[0] + int(MOVES[k, 0]), pos[1] + int(MOVES[k, 1]))
         path.append(pos)
+        if observer is not None:
+            observer(len(path) - 1, pos)
     if info:
         extra.update(info)
     return PlanResult(
