@@ -1,0 +1,123 @@
+"""Training that rebuilds: every trainer, run twice from scratch on one tiny configuration, writes
+the same weights, bit for bit (their ``weights_sha256``; headers hold wall times and differ).
+
+What makes it so: each trainer seeds torch and numpy from its config, fixes torch's thread count,
+and draws its batches from seeded generators; torch's CPU kernels are deterministic at a fixed
+thread count. docs/training.md gives, for every shipped model, the command that rebuilt it.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+torch = pytest.importorskip("torch")
+
+from safetensors.torch import load_file  # noqa: E402
+
+from imipath.model.checkpoint import weights_sha256  # noqa: E402
+
+
+def _twice(tmp_path: Path, train_once: Callable[[Path], Path]) -> tuple[str, str]:
+    """The weights' sha256 of two fresh runs, into ``tmp_path/a`` and ``tmp_path/b``."""
+    hashes = []
+    for name in ("a", "b"):
+        model = train_once(tmp_path / name)
+        hashes.append(weights_sha256(load_file(str(model))))
+    return hashes[0], hashes[1]
+
+
+def test_stapnet_training_rebuilds_bit_for_bit(tmp_path: Path) -> None:
+    from imipath.data.generate import GenerateConfig, generate_dataset
+    from imipath.training import TrainConfig, train
+
+    data = tmp_path / "data"
+    generate_dataset(data, GenerateConfig(samples=200, sizes=(11, 14), shard_size=100))
+    config = TrainConfig(
+        epochs=2, batch_size=32, val_rollouts=0, num_threads=1, patience=0, augment=True
+    ).replace(model_overrides={"dropout": 0.1})
+
+    def once(run: Path) -> Path:
+        return train(data, run, config).model_path
+
+    a, b = _twice(tmp_path, once)
+    assert a == b
+
+
+def test_fieldnet_training_rebuilds_bit_for_bit(tmp_path: Path) -> None:
+    from test_fieldnet import _samples
+
+    from imipath.model.fieldnet import FieldNetConfig
+    from imipath.training.fieldnet import FieldTrainConfig, train_fieldnet
+
+    train_set, val = _samples(6, 0), _samples(2, 1)
+    config = FieldTrainConfig(epochs=2, batch_size=4, num_threads=1)
+    small = FieldNetConfig(width=8, dilations=(1, 2, 1))
+
+    def once(run: Path) -> Path:
+        return train_fieldnet(train_set, val, run, config, small, log=lambda _: None)
+
+    a, b = _twice(tmp_path, once)
+    assert a == b
+
+
+def test_occnet_training_rebuilds_bit_for_bit(tmp_path: Path) -> None:
+    from imipath.data.occupancy import OccupancySamples, occupancy_episode
+    from imipath.grid.sampling import Instance
+    from imipath.training.occupancy import STATE_FILE, OccTrainConfig, train_occnet
+
+    grid = np.zeros((16, 16), dtype=bool)
+    grid[8, 2:14] = True
+    inst = Instance(grid=grid, start=(1, 8), goal=(14, 8), family="wall")
+    path = [(1, 8), (2, 8), (3, 8), (4, 8), (5, 8), (6, 8), (7, 7)]
+    features, truth = occupancy_episode(inst, lambda _: path, stride=1)
+    samples = OccupancySamples(features=np.stack(features), truth=np.stack(truth))
+    config = OccTrainConfig(epochs=2, batch_size=2, width=8)
+
+    def once(run: Path) -> Path:
+        train_occnet(samples, samples, run, config, record={}, log=lambda _: None)
+        return run / STATE_FILE
+
+    a, b = _twice(tmp_path, once)
+    assert a == b
+
+
+def test_transpath_training_rebuilds_bit_for_bit(tmp_path: Path) -> None:
+    from imipath.data.transpath import TransPathDataConfig, generate
+    from imipath.model.transpath import TransPathConfig
+    from imipath.training.transpath import TransPathTrainConfig, train
+
+    data = tmp_path / "data"
+    generate(TransPathDataConfig(train=8, val=4, seed=3), data, progress=False)
+    small = TransPathConfig(kind="cf", channels=(4, 8, 8), dim=16, depth=1)
+    config = TransPathTrainConfig(steps=3, batch=4, val_every=3, warmup=1)
+
+    def once(run: Path) -> Path:
+        out = train(data, run, small, config, out=run / "cf.safetensors", progress=False)
+        assert out is not None
+        return out
+
+    a, b = _twice(tmp_path, once)
+    assert a == b
+
+
+def test_dynamic_training_rebuilds_bit_for_bit(tmp_path: Path) -> None:
+    from imipath.data.dynamic import SceneConfig, collect
+    from imipath.training.dynamic import DynamicTrainConfig, train_dynamic
+
+    demos = collect(
+        tmp_path / "d.npz",
+        scenes=6,
+        seed=3,
+        config=SceneConfig(size=12, families=("random_obstacles",), obstacles=(2, 4)),
+        crossings=2,
+    )
+
+    def once(run: Path) -> Path:
+        return train_dynamic(demos, run, DynamicTrainConfig(epochs=2, batch_size=32))
+
+    a, b = _twice(tmp_path, once)
+    assert a == b
