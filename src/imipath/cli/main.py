@@ -35,7 +35,8 @@ from imipath.cli.exit_codes import (
 from imipath.errors import ImipathError
 
 SUBCOMMANDS = (
-    "plan", "navigate", "scen", "bench", "demo", "generate", "reproduce", "train", "ablate"
+    "plan", "navigate", "scen", "bench", "demo", "generate", "reproduce", "train", "ablate",
+    "docs",
 )  # fmt: skip
 """Modules of :mod:`imipath.cli` that define a subcommand, in help order."""
 

@@ -1,0 +1,195 @@
+"""The named figures of the pages (:mod:`imipath.evaluation.pages`), each read from the
+committed results file that holds it.
+
+The results files:
+
+- ``docs/results.md``: the tables ``imipath reproduce --publish docs/results.md`` writes (the
+  like-for-like comparison of each ImiPath variant with its baseline);
+- ``src/imipath/evaluation/paper_results.csv``: the paper's published numbers;
+- ``docs/closed_loop_plots/gym_stapnet.txt``: what ``python examples/gym_stapnet.py`` prints;
+- ``docs/imipath_astar_plots/plus_SUITE.md``: what ``benchmarks/plus_pairs.py`` prints for a
+  ``imipath bench`` folder of the ImiPath+ planners (the commands are in docs/imipath_astar.md).
+"""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Callable, Iterable
+
+from imipath.errors import ImipathError
+from imipath.evaluation.pages import Figure, Results
+
+__all__ = ["FIGURES"]
+
+FIGURES: dict[str, Figure] = {}
+"""Figure name (the marker's NAME) -> the function that writes its text."""
+
+RESULTS_PAGE = "docs/results.md"
+LIKE_FOR_LIKE = "### Like for like"
+PAPER_RESULTS = "src/imipath/evaluation/paper_results.csv"
+GYM_STAPNET = "docs/closed_loop_plots/gym_stapnet.txt"
+PLUS_SUITES = ("large", "paper_large", "mp_test")
+
+
+def figure(name: str) -> Callable[[Figure], Figure]:
+    """Register a figure under ``name``."""
+
+    def register(fn: Figure) -> Figure:
+        FIGURES[name] = fn
+        return fn
+
+    return register
+
+
+def span(values: Iterable[float], digits: int) -> str:
+    """``LOW-HIGH`` at ``digits`` decimals (one value when they agree)."""
+    vals = sorted(values)
+    if not vals:
+        raise ImipathError("no rows to span")
+    lo, hi = f"{vals[0]:.{digits}f}", f"{vals[-1]:.{digits}f}"
+    return lo if lo == hi else f"{lo}-{hi}"
+
+
+def _pairs(results: Results, baseline: str) -> list[dict[str, str]]:
+    """The like-for-like rows of ``baseline`` (its shared recovery rule, every scale)."""
+    rows = [r for r in results.rows(RESULTS_PAGE, LIKE_FOR_LIKE) if r["baseline"] == baseline]
+    if not rows:
+        raise ImipathError(f"{RESULTS_PAGE}: no like-for-like row of {baseline}")
+    return rows
+
+
+@figure("like_for_like")
+def _like_for_like(
+    results: Results, baseline: str, column: str, digits: str, of: str = "span"
+) -> str:
+    """A like-for-like ratio of ``baseline`` (``apl_ratio``, ``explored_ratio``,
+    ``time_ratio``, ``wilcoxon_p``...) over the scales: its span, ``min`` or ``max``."""
+    values = [float(r[column]) for r in _pairs(results, baseline)]
+    if of == "span":
+        return span(values, int(digits))
+    if of not in ("min", "max"):
+        raise ImipathError(f"{of!r} is not span, min or max")
+    return f"{min(values) if of == 'min' else max(values):.{int(digits)}f}"
+
+
+@figure("paper_local")
+def _paper_local(results: Results, column: str, digits: str) -> str:
+    """The span over the scales of the paper's ImiPath_A*_Local / A*_Local (Table 3) in a column
+    of ``paper_results.csv`` (``apl_mean``, ``explored_mean``, ``time_s``)."""
+    rows = [r for r in results.rows(PAPER_RESULTS) if r["table"] == "tab:astar"]
+    mine = {r["scale"]: float(r[column]) for r in rows if r["method"] == "ImiPath_A*_Local"}
+    base = {r["scale"]: float(r[column]) for r in rows if r["method"] == "A*_Local"}
+    return span((mine[s] / base[s] for s in mine.keys() & base.keys()), int(digits))
+
+
+_EPISODE = re.compile(r"seed (\d+): (goal reached|truncated) in (\d+) steps")
+
+
+def _episodes(results: Results) -> list[tuple[int, bool, int]]:
+    """(seed, goal reached, steps) per line of the example's output."""
+    out = []
+    for line in results.lines(GYM_STAPNET):
+        m = _EPISODE.match(line)
+        if m:
+            out.append((int(m[1]), m[2] == "goal reached", int(m[3])))
+    if not out:
+        raise ImipathError(f"{GYM_STAPNET}: no episode lines")
+    return out
+
+
+@figure("gym_stapnet.reached")
+def _gym_reached(results: Results) -> str:
+    eps = _episodes(results)
+    reached = sum(ok for _, ok, _ in eps)
+    return f"all {reached}" if reached == len(eps) else f"{reached} of {len(eps)}"
+
+
+@figure("gym_stapnet.steps")
+def _gym_steps(results: Results) -> str:
+    eps = sorted((e for e in _episodes(results) if e[1]), key=lambda e: -e[2])
+    text = f"{eps[-1][2]} to {eps[0][2]} steps; seed {eps[0][0]} is the longest"
+    return text + (f", seed {eps[1][0]} the next at {eps[1][2]}" if len(eps) > 1 else "")
+
+
+PLUS_PLANNERS = (("imipath_astar_local_plus", "astar_local"), ("imipath_pfaco_plus", "pfaco"))
+"""The ImiPath+ planners and their baselines; each has a prior-free twin, ``@model=uniform``."""
+PLUS_NOT_TARGETS = {("imipath_pfaco_plus", "mp_test")}
+"""(planner, suite) rows the ImiPath+ targets do not cover."""
+PLUS_HEADER = (
+    "| pair | suite | APL ratio, mean of ratios (target <= 0.96, `-`) | prior-free twin, mean "
+    "of ratios | Wilcoxon p | ratio of APLs | prior-free twin, ratio of APLs | explored ratio "
+    "(<= 0.6) | time ratio (<= 3) | ms / episode (baseline) | SR (100%) |\n"
+    "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|"
+)
+
+
+def _plus_file(suite: str, kind: str) -> str:
+    return f"docs/imipath_astar_plots/plus_{suite}_{kind}"
+
+
+def _plus_pair(results: Results, suite: str, other: str, baseline: str) -> dict[str, str]:
+    """The ``benchmarks/plus_pairs.py`` row of ``other / baseline`` on ``suite``."""
+    path = _plus_file(suite, "pairs.md")
+    for row in results.rows(path):
+        if row["pair"] == f"{other} / {baseline}":
+            return row
+    raise ImipathError(f"{path}: no pair {other} / {baseline}")
+
+
+def _plus_apl(results: Results, suite: str, planner: str) -> tuple[float, float]:
+    """(mean APL, seconds per episode) of ``planner`` in the suite's ``summary.csv``."""
+    path = _plus_file(suite, "summary.csv")
+    for row in results.rows(path):
+        if row["planner"] == planner:
+            return float(row["apl_mean"]), float(row["time_s"])
+    raise ImipathError(f"{path}: no planner {planner}")
+
+
+def _met(value: str, target: float) -> str:
+    """``value`` in bold where it meets its target (at most ``target``)."""
+    return f"**{value}**" if float(value) <= target else value
+
+
+@figure("plus.table")
+def _plus_table(results: Results) -> str:
+    lines = [PLUS_HEADER]
+    for planner, baseline in PLUS_PLANNERS:
+        for k, suite in enumerate(PLUS_SUITES):
+            row = _plus_pair(results, suite, planner, baseline)
+            twin = _plus_pair(results, suite, f"{planner}@model=uniform", baseline)
+            (apl, t), (apl_base, t_base) = (
+                _plus_apl(results, suite, p) for p in (planner, baseline)
+            )
+            sr = row["SR base / other"].split(" / ")[1]
+            pair = f"`{planner}` / `{baseline}`" if k == 0 else ""
+            note = " (not a target)" if (planner, suite) in PLUS_NOT_TARGETS else ""
+            lines.append(
+                f"| {pair} | {suite}{note} | "
+                f"{_met(row['APL ratio (mean of ratios)'], 0.96)} | "
+                f"{twin['APL ratio (mean of ratios)']} | {row['Wilcoxon p']} | "
+                f"{_met(row['ratio of APLs'], 0.96)} ({apl:.2f} / {apl_base:.2f}) | "
+                f"{twin['ratio of APLs']} | {_met(row['explored ratio'], 0.6)} | "
+                f"{_met(row['time ratio'], 3)} | {1000 * t:.1f} ({1000 * t_base:.1f}) | {sr} |"
+            )
+    return "\n".join(lines)
+
+
+PLUS_COLUMNS = {
+    "mean": ("APL ratio (mean of ratios)", 3),
+    "apls": ("ratio of APLs", 3),
+    "explored": ("explored ratio", 2),
+    "time": ("time ratio", 1),
+}
+"""A short name of each ``benchmarks/plus_pairs.py`` column: (its header, decimals)."""
+
+
+@figure("plus")
+def _plus_span(results: Results, planner: str, column: str, *suites: str) -> str:
+    """The span over ``suites`` of a column (:data:`PLUS_COLUMNS`) of ``planner`` against its
+    baseline (a twin, ``PLANNER@model=uniform``, against its planner's)."""
+    if column not in PLUS_COLUMNS:
+        raise ImipathError(f"no column {column!r} (one of {', '.join(PLUS_COLUMNS)})")
+    header, digits = PLUS_COLUMNS[column]
+    baseline = {**dict(PLUS_PLANNERS), "astar_global": "astar_local"}[planner.split("@")[0]]
+    rows = (_plus_pair(results, s, planner, baseline) for s in suites or PLUS_SUITES)
+    return span((float(r[header]) for r in rows), digits)
