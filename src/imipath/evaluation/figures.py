@@ -7,8 +7,9 @@ The results files:
   like-for-like comparison of each ImiPath variant with its baseline);
 - ``src/imipath/evaluation/paper_results.csv``: the paper's published numbers;
 - ``docs/closed_loop_plots/gym_stapnet.txt``: what ``python examples/gym_stapnet.py`` prints;
-- ``docs/imipath_astar_plots/plus_SUITE.md``: what ``benchmarks/plus_pairs.py`` prints for a
-  ``imipath bench`` folder of the ImiPath+ planners (the commands are in docs/imipath_astar.md).
+- ``docs/imipath_astar_plots/plus_SUITE_pairs.txt``: what ``benchmarks/plus_pairs.py`` prints
+  for an ``imipath bench`` folder of the ImiPath+ planners, and ``plus_SUITE_summary.csv``: that
+  folder's ``summary.csv`` (the commands are in docs/imipath_astar.md).
 """
 
 from __future__ import annotations
@@ -129,7 +130,7 @@ def _plus_file(suite: str, kind: str) -> str:
 
 def _plus_pair(results: Results, suite: str, other: str, baseline: str) -> dict[str, str]:
     """The ``benchmarks/plus_pairs.py`` row of ``other / baseline`` on ``suite``."""
-    path = _plus_file(suite, "pairs.md")
+    path = _plus_file(suite, "pairs.txt")
     for row in results.rows(path):
         if row["pair"] == f"{other} / {baseline}":
             return row
