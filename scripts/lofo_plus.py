@@ -11,12 +11,14 @@ For each left-out family F (``--families``; ``mp`` = the MP dataset's maps):
    ``--instances`` of the ``mp_test`` suite), ``--planners`` with
    ``@model=WORK/F/run/model.safetensors`` appended to every ``imipath_astar_local_plus`` /
    ``imipath_pfaco_plus`` spec that names no model (``shipped:SPEC`` keeps the shipped model,
-   trained with F).
+   trained with F); ``--refresh R`` appends ``@refresh=R`` to every plus spec that names none
+   (the table of docs/imipath_astar.md was measured with ``seen``).
 
 Usage (from the repository root)::
 
     OMP_NUM_THREADS=1 python scripts/lofo_plus.py --families mazes,single_bugtrap,rooms,mp \\
-        [--episodes 1500] [--epochs 4] [--instances 30] [--data-dir ../shared/data]
+        [--episodes 1500] [--epochs 4] [--instances 30] [--data-dir ../shared/data] \\
+        [--refresh seen]
 """
 
 from __future__ import annotations
@@ -28,6 +30,7 @@ from pathlib import Path
 
 from imipath.data.generate import training_families
 from imipath.evaluation.builders import load_suite
+from imipath.planners.imipath_plus import REFRESH
 from imipath.training.fieldnet import FieldTrainConfig, train_fieldnet
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -61,6 +64,14 @@ def with_model(spec: str, ckpt: Path) -> str:
     return spec
 
 
+def with_refresh(spec: str, refresh: str | None) -> str:
+    """``spec`` with ``@refresh=REFRESH`` for plus planners that name none (``None``: as is)."""
+    base = spec.removeprefix(SHIPPED).split("@")[0]
+    if refresh is None or base not in PLUS or "@refresh=" in spec:
+        return spec
+    return f"{spec}@refresh={refresh}"
+
+
 def main() -> None:
     """Parse the arguments; train and evaluate per left-out family."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -71,6 +82,12 @@ def main() -> None:
     parser.add_argument("--instances", type=int, default=30)
     parser.add_argument("--data-dir", default=None)
     parser.add_argument(
+        "--refresh",
+        choices=REFRESH,
+        default=None,
+        help="the plus planners' refresh option (default: theirs)",
+    )
+    parser.add_argument(
         "--planners",
         default="astar_local,imipath_astar_local_plus,imipath_astar_local_plus@model=uniform,"
         "shipped:imipath_astar_local_plus",
@@ -80,7 +97,7 @@ def main() -> None:
         t0 = time.perf_counter()
         ckpt = train(family, args.work / family, args.episodes, args.epochs)
         print(f"{family}: model ready in {time.perf_counter() - t0:.0f} s", flush=True)
-        specs = args.planners.split(",")
+        specs = [with_refresh(s, args.refresh) for s in args.planners.split(",")]
         if family == MP:
             suite = load_suite("mp_test", data_dir=args.data_dir).head(args.instances)
             instances = [(i.grid, i.start, i.goal) for i in suite.instances]
