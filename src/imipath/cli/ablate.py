@@ -91,6 +91,7 @@ def _run(args: argparse.Namespace, out: Path) -> int:
     from imipath.cli.exit_codes import EXIT_OK
     from imipath.evaluation import ablation
     from imipath.evaluation.ablation_report import page_markdown, record_cpu
+    from imipath.evaluation.pages import fill
     from imipath.files import atomic_write
 
     t0 = time.perf_counter()
@@ -129,8 +130,10 @@ def _run(args: argparse.Namespace, out: Path) -> int:
                 if (out / study / f"{table}.csv").is_file():
                     shutil.copyfile(out / study / f"{table}.csv", plots / f"{study}_{table}.csv")
         links = {s: f"{plots.name}/{s}.png" for s in figures}
+        summaries = {s: str(plots / f"{s}_summary.csv") for s in figures}
         with atomic_write(target, "w") as fh:
-            fh.write(page_markdown(out, protocol, links, command=command) + "\n")
+            fh.write(page_markdown(out, protocol, links, command, summaries) + "\n")
+        fill(target, Path.cwd())
     for row in _last_epoch(result.summary):
         print(
             f"{row['setting']}: epoch {row['epoch']}, seeds {row['seeds']}, "

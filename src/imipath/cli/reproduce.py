@@ -167,7 +167,9 @@ def run(args: argparse.Namespace) -> int:
 def publish(page: Path, dest: Path) -> Path:
     """Copy ``page`` and its ``plots/`` to ``dest`` and ``DEST_plots/``, links rewritten; the
     reading in ``DEST_reading.md`` (its own source file, never edited in ``dest``) goes before
-    the first table."""
+    the first table, its marked figures written from the new tables (``imipath docs``, run
+    from the checkout's root)."""
+    from imipath.evaluation.pages import fill
     from imipath.files import atomic_write
 
     plots = dest.parent / f"{dest.stem}_plots"
@@ -182,4 +184,5 @@ def publish(page: Path, dest: Path) -> Path:
         text = f"{head}\n{reading.read_text().strip()}\n{sep}{body}"
     with atomic_write(dest) as fh:
         fh.write(text)
+    fill(dest, Path.cwd())
     return dest

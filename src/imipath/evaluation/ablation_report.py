@@ -305,8 +305,12 @@ def summary_table(
     return lines
 
 
-def study_section(out: Path, study: str, protocol: Protocol, figure: str) -> list[str]:
-    """The Markdown section of ``study`` from its CSV files (``figure``: the image link)."""
+def study_section(
+    out: Path, study: str, protocol: Protocol, figure: str, summary_file: str = ""
+) -> list[str]:
+    """The Markdown section of ``study`` from its CSV files (``figure``: the image link;
+    ``summary_file``: the published copy of its ``summary.csv`` that the per-epoch table is
+    generated from, between ``imipath docs`` markers)."""
     summary = read_csv(out / study / "summary.csv")
     lines = [f"## {STUDY_TITLES[study]}", ""]
     if not summary:
@@ -319,7 +323,11 @@ def study_section(out: Path, study: str, protocol: Protocol, figure: str) -> lis
         lines += [f"![{study}]({figure})", ""]
     last = last_epoch_rows(summary)
     outcomes = instance_outcomes(read_csv(out / study / "instances.csv"))
-    lines += [*summary_table(last, outcomes, study), "", *epoch_table(summary)]
+    epochs = epoch_table(summary)
+    if summary_file:
+        epochs = [f"<!-- generated: ablation.epochs {summary_file} -->", *epochs]
+        epochs.append("<!-- /generated -->")
+    lines += [*summary_table(last, outcomes, study), "", *epochs]
     reading = reading_lines(study, outcomes, protocol)
     if reading:
         lines += ["", "Reading:", "", *reading]
@@ -348,10 +356,15 @@ def study_section(out: Path, study: str, protocol: Protocol, figure: str) -> lis
 
 
 def page_markdown(
-    out: Path, protocol: Protocol, figures: Mapping[str, str], command: str = ""
+    out: Path,
+    protocol: Protocol,
+    figures: Mapping[str, str],
+    command: str = "",
+    summaries: Mapping[str, str] | None = None,
 ) -> str:
     """The ablation page: protocol, definitions, one section per study found in ``out``
-    (``figures``: study -> image link)."""
+    (``figures``: study -> image link; ``summaries``: study -> the published ``summary.csv``,
+    see :func:`study_section`)."""
     lines = [
         "# Ablations: data scale, architecture, expert quality",
         "",
@@ -388,7 +401,8 @@ def page_markdown(
     lines += [total, ""] if total else [""]
     for study in STUDIES:
         if (out / study).is_dir():
-            lines += study_section(out, study, protocol, figures.get(study, ""))
+            summary = (summaries or {}).get(study, "")
+            lines += study_section(out, study, protocol, figures.get(study, ""), summary)
     return "\n".join(lines)
 
 

@@ -6,6 +6,7 @@ The results files:
 - ``docs/results.md``: the tables ``imipath reproduce --publish docs/results.md`` writes (the
   like-for-like comparison of each ImiPath variant with its baseline);
 - ``src/imipath/evaluation/paper_results.csv``: the paper's published numbers;
+- ``docs/ablations_plots/STUDY_summary.csv``: what ``imipath ablate --publish`` copies there;
 - ``docs/closed_loop_plots/gym_stapnet.txt``: what ``python examples/gym_stapnet.py`` prints;
 - ``docs/imipath_astar_plots/plus_SUITE_pairs.txt``: what ``benchmarks/plus_pairs.py`` prints
   for an ``imipath bench`` folder of the ImiPath+ planners, and ``plus_SUITE_summary.csv``: that
@@ -18,6 +19,7 @@ import re
 from collections.abc import Callable, Iterable
 
 from imipath.errors import ImipathError
+from imipath.evaluation.ablation_report import epoch_table
 from imipath.evaluation.pages import Figure, Results
 
 __all__ = ["FIGURES"]
@@ -81,6 +83,12 @@ def _paper_local(results: Results, column: str, digits: str) -> str:
     mine = {r["scale"]: float(r[column]) for r in rows if r["method"] == "ImiPath_A*_Local"}
     base = {r["scale"]: float(r[column]) for r in rows if r["method"] == "A*_Local"}
     return span((mine[s] / base[s] for s in mine.keys() & base.keys()), int(digits))
+
+
+@figure("ablation.epochs")
+def _ablation_epochs(results: Results, summary: str) -> str:
+    """The per-epoch WR table of an ablation study from its published ``summary.csv``."""
+    return "\n".join(epoch_table(results.rows(summary)))
 
 
 _EPISODE = re.compile(r"seed (\d+): (goal reached|truncated) in (\d+) steps")
