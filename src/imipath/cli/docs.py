@@ -30,7 +30,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--root",
         type=PATH,
-        default=Path("."),
+        default=".",
         metavar="DIR",
         help="the checkout whose README.md and docs/ to read (default: the current folder)",
     )
@@ -38,14 +38,15 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Check or write the pages; print what differed, or what was rewritten."""
+    root = Path(args.root)
     if args.check:
-        stale = pages.check(args.root)
+        stale = pages.check(root)
         for s in stale:
             print(s, file=sys.stderr)
         return EXIT_STALE if stale else EXIT_OK
-    errors, written = pages.write(args.root)
+    errors, written = pages.write(root)
     for s in errors:
         print(s, file=sys.stderr)
     for path in written:
-        print(f"wrote {path}")
+        print(f"wrote {path.relative_to(root)}")
     return EXIT_STALE if errors else EXIT_OK

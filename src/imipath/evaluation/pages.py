@@ -107,9 +107,16 @@ Figure = Callable[..., str]
 
 
 def pages(root: Path) -> list[Path]:
-    """README.md and every Markdown page under docs/, in a fixed order."""
+    """README.md and every Markdown page under docs/, in a fixed order.
+
+    Raises:
+        ImipathError: ``root`` has neither (not a checkout).
+    """
     found = [root / "README.md"] if (root / "README.md").is_file() else []
-    return found + sorted((root / "docs").rglob("*.md"))
+    found += sorted((root / "docs").rglob("*.md"))
+    if not found:
+        raise ImipathError(f"{root}: no README.md and no docs/*.md (not the checkout's root)")
+    return found
 
 
 def _render(
