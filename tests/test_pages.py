@@ -37,6 +37,7 @@ def run_cli(capsys: pytest.CaptureFixture[str], *argv: str) -> tuple[int, str, s
 def test_the_check_passes_on_the_repository(capsys: pytest.CaptureFixture[str]) -> None:
     assert [str(s) for s in pages.check(ROOT)] == []
     assert run_cli(capsys, "docs", "--check", "--root", str(ROOT)) == (0, "", "")
+    assert "imipath docs --check" in (ROOT / ".ci" / "run").read_text()
 
 
 def test_every_page_marks_known_figures() -> None:
