@@ -35,7 +35,7 @@ def run_cli(capsys: pytest.CaptureFixture[str], *argv: str) -> tuple[int, str, s
 
 
 def test_the_check_passes_on_the_repository(capsys: pytest.CaptureFixture[str]) -> None:
-    assert [str(s) for s in pages.check(ROOT)] == []
+    assert [str(s) for s in pages.check(ROOT, FIGURES)] == []
     assert run_cli(capsys, "docs", "--check", "--root", str(ROOT)) == (0, "", "")
     assert "imipath docs --check" in (ROOT / ".ci" / "run").read_text()
 
@@ -71,7 +71,7 @@ def test_a_changed_digit_in_a_generated_table_fails_the_check(checkout: Path) ->
     text = page.read_text()
     row = next(ln for ln in text.splitlines() if ln.startswith("| `imipath_pfaco_plus`"))
     page.write_text(text.replace(row, row.replace("| 1.013 |", "| 1.012 |", 1)))
-    stale = pages.check(checkout)
+    stale = pages.check(checkout, FIGURES)
     assert len(stale) == 1
     assert (stale[0].page, stale[0].name, stale[0].expected) == (
         "docs/imipath_astar.md",
@@ -86,24 +86,24 @@ def test_a_results_file_edit_reaches_the_page(checkout: Path) -> None:
     lines = results.read_text().splitlines()
     lines[1] = "seed 1: truncated in 1024 steps, return -10.240"
     results.write_text("\n".join(lines) + "\n")
-    stale = {s.name: s for s in pages.check(checkout)}
+    stale = {s.name: s for s in pages.check(checkout, FIGURES)}
     assert stale["gym_stapnet.reached"].page == "docs/closed_loop.md"
     assert (stale["gym_stapnet.reached"].expected, stale["gym_stapnet.reached"].found) == (
         "9 of 10",
         "all 10",
     )
-    errors, written = pages.write(checkout)
+    errors, written = pages.write(checkout, FIGURES)
     assert (errors, written) == ([], [checkout / "docs" / "closed_loop.md"])
     assert (
         "reaches the goal on <!-- n: gym_stapnet.reached -->9 of 10<!-- /n -->"
         in (checkout / "docs" / "closed_loop.md").read_text()
     )
-    assert pages.check(checkout) == []
+    assert pages.check(checkout, FIGURES) == []
 
 
 def test_a_missing_results_file_is_one_line(checkout: Path) -> None:
     (checkout / GYM).unlink()
-    stale = [s for s in pages.check(checkout) if s.found is None]
+    stale = [s for s in pages.check(checkout, FIGURES) if s.found is None]
     assert [str(s).split(": ", 1)[1] for s in stale] == [
         f"gym_stapnet.reached: cannot compute it: {GYM}: cannot read the results file "
         "(No such file or directory)",
@@ -117,11 +117,11 @@ def test_unknown_figures_and_open_markers_are_reported(tmp_path: Path) -> None:
     (tmp_path / "docs" / "a.md").write_text(
         "x <!-- n: nope -->1<!-- /n --> y\n<!-- generated: plus.table -->\n| a |\n"
     )
-    assert [str(s) for s in pages.check(tmp_path)] == [
+    assert [str(s) for s in pages.check(tmp_path, FIGURES)] == [
         "docs/a.md:1: nope: no such figure",
         "docs/a.md:0: markers: 1 marker(s) not closed",
     ]
-    assert pages.write(tmp_path)[1] == []
+    assert pages.write(tmp_path, FIGURES)[1] == []
 
 
 def test_span() -> None:

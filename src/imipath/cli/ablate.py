@@ -91,6 +91,7 @@ def _run(args: argparse.Namespace, out: Path) -> int:
     from imipath.cli.exit_codes import EXIT_OK
     from imipath.evaluation import ablation
     from imipath.evaluation.ablation_report import page_markdown, record_cpu
+    from imipath.evaluation.figures import FIGURES
     from imipath.evaluation.pages import fill
     from imipath.files import atomic_write
 
@@ -133,7 +134,7 @@ def _run(args: argparse.Namespace, out: Path) -> int:
         summaries = {s: str(plots / f"{s}_summary.csv") for s in figures}
         with atomic_write(target, "w") as fh:
             fh.write(page_markdown(out, protocol, links, command, summaries) + "\n")
-        fill(target, Path.cwd())
+        fill(target, Path.cwd(), FIGURES)
     for row in _last_epoch(result.summary):
         print(
             f"{row['setting']}: epoch {row['epoch']}, seeds {row['seeds']}, "

@@ -15,6 +15,7 @@ from pathlib import Path
 from imipath.cli.exit_codes import EXIT_OK
 from imipath.cli.options import PATH
 from imipath.evaluation import pages
+from imipath.evaluation.figures import FIGURES
 
 EXIT_STALE = 1
 """``--check``: a page differs from its results files."""
@@ -40,11 +41,11 @@ def run(args: argparse.Namespace) -> int:
     """Check or write the pages; print what differed, or what was rewritten."""
     root = Path(args.root)
     if args.check:
-        stale = pages.check(root)
+        stale = pages.check(root, FIGURES)
         for s in stale:
             print(s, file=sys.stderr)
         return EXIT_STALE if stale else EXIT_OK
-    errors, written = pages.write(root)
+    errors, written = pages.write(root, FIGURES)
     for s in errors:
         print(s, file=sys.stderr)
     for path in written:

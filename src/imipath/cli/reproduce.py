@@ -169,6 +169,7 @@ def publish(page: Path, dest: Path) -> Path:
     reading in ``DEST_reading.md`` (its own source file, never edited in ``dest``) goes before
     the first table, its marked figures written from the new tables (``imipath docs``, run
     from the checkout's root)."""
+    from imipath.evaluation.figures import FIGURES
     from imipath.evaluation.pages import fill
     from imipath.files import atomic_write
 
@@ -184,5 +185,5 @@ def publish(page: Path, dest: Path) -> Path:
         text = f"{head}\n{reading.read_text().strip()}\n{sep}{body}"
     with atomic_write(dest) as fh:
         fh.write(text)
-    fill(dest, Path.cwd())
+    fill(dest, Path.cwd(), FIGURES)
     return dest

@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import csv
 import re
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from functools import cache
 from pathlib import Path
@@ -120,7 +120,7 @@ def pages(root: Path) -> list[Path]:
 
 
 def _render(
-    text: str, page: str, figures: dict[str, Figure], results: Results
+    text: str, page: str, figures: Mapping[str, Figure], results: Results
 ) -> tuple[str, list[Stale]]:
     """The page with every marker's figure in place, and the markers that differed."""
     matches = sorted([*_BLOCK.finditer(text), *_INLINE.finditer(text)], key=lambda m: m.start())
@@ -164,13 +164,11 @@ def _block_diff(page: str, line: int, name: str, new: str, old: str) -> list[Sta
     ]
 
 
-def _run(root: Path, save: bool) -> tuple[list[Stale], list[Path]]:
-    from imipath.evaluation.figures import FIGURES
-
+def _run(root: Path, figures: Mapping[str, Figure], save: bool) -> tuple[list[Stale], list[Path]]:
     results, stale, written = Results(root), [], []
     for path in pages(root):
         text = path.read_text()
-        new, diff = _render(text, str(path.relative_to(root)), FIGURES, results)
+        new, diff = _render(text, str(path.relative_to(root)), figures, results)
         stale += diff
         if save and new != text:
             with atomic_write(path) as fh:
@@ -179,34 +177,33 @@ def _run(root: Path, save: bool) -> tuple[list[Stale], list[Path]]:
     return stale, written
 
 
-def check(root: Path) -> list[Stale]:
+def check(root: Path, figures: Mapping[str, Figure]) -> list[Stale]:
     """Every marker of the pages under ``root`` whose text is not what its figure computes
-    (one per differing line of a block)."""
-    return _run(root, save=False)[0]
+    (one per differing line of a block); ``figures``: name -> figure (the shipped ones are
+    :data:`imipath.evaluation.figures.FIGURES`)."""
+    return _run(root, figures, save=False)[0]
 
 
-def write(root: Path) -> tuple[list[Stale], list[Path]]:
+def write(root: Path, figures: Mapping[str, Figure]) -> tuple[list[Stale], list[Path]]:
     """Write every figure between its markers (atomically, changed pages only).
 
     Returns:
         The figures that could not be computed (their markers keep the old text), and the pages
         rewritten.
     """
-    stale, written = _run(root, save=True)
+    stale, written = _run(root, figures, save=True)
     return [s for s in stale if s.found is None], written
 
 
-def fill(page: Path, root: Path) -> None:
+def fill(page: Path, root: Path, figures: Mapping[str, Figure]) -> None:
     """Write the figures of one page (what ``imipath reproduce --publish`` and
     ``imipath ablate --publish`` call after writing it).
 
     Raises:
         ImipathError: a figure of the page cannot be computed.
     """
-    from imipath.evaluation.figures import FIGURES
-
     text = page.read_text()
-    new, stale = _render(text, str(page), FIGURES, Results(root))
+    new, stale = _render(text, str(page), figures, Results(root))
     errors = [s for s in stale if s.found is None]
     if errors:
         raise ImipathError(str(errors[0]))
