@@ -128,3 +128,24 @@ def test_span() -> None:
     assert span([1.5330, 1.188, 1.2948], 2) == "1.19-1.53"
     assert span([1.0, 1.0004], 3) == "1.000"
     assert span([37.77, 64.91], 0) == "38-65"
+
+
+def test_publish_writes_the_figures_of_the_reading_from_the_new_tables(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    from imipath.cli.reproduce import publish
+
+    monkeypatch.chdir(tmp_path)
+    run = tmp_path / "run" / "results.md"
+    run.parent.mkdir()
+    run.write_text(
+        "# R\n\n### Like for like\n\n| suite | baseline | explored_ratio |\n|---|---|---|\n"
+        "| s | astar_local | 1.5 |\n| t | astar_local | 1.204 |\n"
+    )
+    reading = tmp_path / "docs" / "results_reading.md"
+    reading.parent.mkdir()
+    marker = "<!-- n: like_for_like astar_local explored_ratio 2 -->"
+    reading.write_text(f"## Reading\n\nExplored {marker}?<!-- /n -->x.\n")
+    publish(run, Path("docs/results.md"))
+    assert "-->1.20-1.50<!-- /n -->x." in (tmp_path / "docs" / "results.md").read_text()
+    assert pages.check(tmp_path, FIGURES)[0].page == "docs/results_reading.md"  # its own source

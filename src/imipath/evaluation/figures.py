@@ -66,13 +66,18 @@ def _like_for_like(
     results: Results, baseline: str, column: str, digits: str, of: str = "span"
 ) -> str:
     """A like-for-like ratio of ``baseline`` (``apl_ratio``, ``explored_ratio``,
-    ``time_ratio``, ``wilcoxon_p``...) over the scales: its span, ``min`` or ``max``."""
-    values = [float(r[column]) for r in _pairs(results, baseline)]
+    ``time_ratio``, ``wilcoxon_p``, ``sr_imipath``...): its span over the scales, their ``min``
+    or ``max``, or its value on one suite (``of``: the suite's name)."""
+    rows = _pairs(results, baseline)
     if of == "span":
-        return span(values, int(digits))
-    if of not in ("min", "max"):
-        raise ImipathError(f"{of!r} is not span, min or max")
-    return f"{min(values) if of == 'min' else max(values):.{int(digits)}f}"
+        return span((float(r[column]) for r in rows), int(digits))
+    if of in ("min", "max"):
+        values = [float(r[column]) for r in rows]
+        return f"{min(values) if of == 'min' else max(values):.{int(digits)}f}"
+    row = next((r for r in rows if r["suite"] == of), None)
+    if row is None:
+        raise ImipathError(f"{of!r} is not span, min, max or a suite of {baseline}'s rows")
+    return f"{float(row[column]):.{int(digits)}f}"
 
 
 @figure("paper_local")
