@@ -113,6 +113,7 @@ def _episodes(results: Results) -> list[tuple[int, bool, int]]:
 
 @figure("gym_stapnet.reached")
 def _gym_reached(results: Results) -> str:
+    """How many of the example's episodes reach the goal (``all N`` or ``K of N``)."""
     eps = _episodes(results)
     reached = sum(ok for _, ok, _ in eps)
     return f"all {reached}" if reached == len(eps) else f"{reached} of {len(eps)}"
@@ -120,6 +121,7 @@ def _gym_reached(results: Results) -> str:
 
 @figure("gym_stapnet.steps")
 def _gym_steps(results: Results) -> str:
+    """The steps of the episodes that reach the goal: the range, the longest and the next."""
     eps = sorted((e for e in _episodes(results) if e[1]), key=lambda e: -e[2])
     text = f"{eps[-1][2]} to {eps[0][2]} steps; seed {eps[0][0]} is the longest"
     return text + (f", seed {eps[1][0]} the next at {eps[1][2]}" if len(eps) > 1 else "")
@@ -127,6 +129,8 @@ def _gym_steps(results: Results) -> str:
 
 PLUS_PLANNERS = (("imipath_astar_local_plus", "astar_local"), ("imipath_pfaco_plus", "pfaco"))
 """The ImiPath+ planners and their baselines; each has a prior-free twin, ``@model=uniform``."""
+PLUS_BASELINES = {**dict(PLUS_PLANNERS), "astar_global": "astar_local"}
+"""The baseline of each planner of the pairs files (A*_Global: the optimum's reference row)."""
 PLUS_NOT_TARGETS = {("imipath_pfaco_plus", "mp_test")}
 """(planner, suite) rows the ImiPath+ targets do not cover."""
 PLUS_HEADER = (
@@ -138,6 +142,7 @@ PLUS_HEADER = (
 
 
 def _plus_file(suite: str, kind: str) -> str:
+    """The committed results file ``kind`` (``pairs.txt``, ``summary.csv``) of ``suite``."""
     return f"docs/imipath_astar_plots/plus_{suite}_{kind}"
 
 
@@ -166,6 +171,8 @@ def _met(value: str, target: float) -> str:
 
 @figure("plus.table")
 def _plus_table(results: Results) -> str:
+    """Each ImiPath+ planner against its baseline and its prior-free twin's ratios, per suite;
+    a value that meets its target in bold."""
     lines = [PLUS_HEADER]
     for planner, baseline in PLUS_PLANNERS:
         for k, suite in enumerate(PLUS_SUITES):
@@ -189,8 +196,8 @@ def _plus_table(results: Results) -> str:
 
 
 PLUS_COLUMNS = {
-    "mean": ("APL ratio (mean of ratios)", 3),
-    "apls": ("ratio of APLs", 3),
+    "mean_ratio": ("APL ratio (mean of ratios)", 3),
+    "apl_ratio": ("ratio of APLs", 3),
     "explored": ("explored ratio", 2),
     "time": ("time ratio", 1),
 }
@@ -199,11 +206,12 @@ PLUS_COLUMNS = {
 
 @figure("plus")
 def _plus_span(results: Results, planner: str, column: str, *suites: str) -> str:
-    """The span over ``suites`` of a column (:data:`PLUS_COLUMNS`) of ``planner`` against its
-    baseline (a twin, ``PLANNER@model=uniform``, against its planner's)."""
+    """The span over ``suites`` (none: all three) of a column (:data:`PLUS_COLUMNS`) of
+    ``planner`` against its baseline (a twin, ``PLANNER@model=uniform``, against its
+    planner's)."""
     if column not in PLUS_COLUMNS:
         raise ImipathError(f"no column {column!r} (one of {', '.join(PLUS_COLUMNS)})")
     header, digits = PLUS_COLUMNS[column]
-    baseline = {**dict(PLUS_PLANNERS), "astar_global": "astar_local"}[planner.split("@")[0]]
+    baseline = PLUS_BASELINES[planner.split("@")[0]]
     rows = (_plus_pair(results, s, planner, baseline) for s in suites or PLUS_SUITES)
     return span((float(r[header]) for r in rows), digits)

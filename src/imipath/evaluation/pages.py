@@ -7,10 +7,10 @@ A page marks what is generated, and the rest of it is prose:
 
 NAME is a figure of :data:`imipath.evaluation.figures.FIGURES`: a function that reads results
 files (CSV, a benchmark's printed table, a table of a page written by ``imipath reproduce``)
-through :class:`Results` and returns the text; ARGS (none or more words, split at spaces) are
-its arguments. :func:`write` puts every figure's text between
-its markers; :func:`check` reads the same files and reports each marker whose text differs (a
-hand-edited or stale number), running no benchmark. The command is ``imipath docs [--check]``.
+through :class:`Results` and returns the text; ARGS (zero or more words, split at spaces) are
+its arguments. :func:`write` puts every figure's text between its markers; :func:`check` reads
+the same files and reports each marker whose text differs (a hand-edited or stale number),
+running no benchmark. The command is ``imipath docs [--check]``.
 """
 
 from __future__ import annotations
@@ -165,6 +165,7 @@ def _block_diff(page: str, line: int, name: str, new: str, old: str) -> list[Sta
 
 
 def _run(root: Path, figures: Mapping[str, Figure], save: bool) -> tuple[list[Stale], list[Path]]:
+    """Render every page of ``root``; write the changed ones when ``save``."""
     results, stale, written = Results(root), [], []
     for path in pages(root):
         text = path.read_text()
