@@ -7,7 +7,8 @@ The results files:
   like-for-like comparison of each ImiPath variant with its baseline);
 - ``src/imipath/evaluation/paper_results.csv``: the paper's published numbers;
 - ``docs/ablations_plots/STUDY_summary.csv``: what ``imipath ablate --publish`` copies there;
-- ``docs/closed_loop_plots/gym_stapnet.txt``: what ``python examples/gym_stapnet.py`` prints;
+- ``docs/closed_loop_plots/gym_stapnet.txt``: what ``python examples/gym_stapnet.py`` prints,
+  ``channels_navigate.txt`` what the page's ``imipath navigate`` command prints;
 - ``docs/imipath_astar_plots/plus_SUITE_pairs.txt``: what ``benchmarks/plus_pairs.py`` prints
   for an ``imipath bench`` folder of the ImiPath+ planners, and ``plus_SUITE_summary.csv``: that
   folder's ``summary.csv`` (the commands are in docs/imipath_astar.md).
@@ -94,6 +95,15 @@ def _paper_local(results: Results, column: str, digits: str) -> str:
 def _ablation_epochs(results: Results, summary: str) -> str:
     """The per-epoch WR table of an ablation study from its published ``summary.csv``."""
     return "\n".join(epoch_table(results.rows(summary)))
+
+
+@figure("output")
+def _output(results: Results, path: str) -> str:
+    """The first line a command printed (its committed output ``path``), as code."""
+    lines = results.lines(path)
+    if not lines:
+        raise ImipathError(f"{path}: empty")
+    return f"`{lines[0]}`"
 
 
 _EPISODE = re.compile(r"seed (\d+): (goal reached|truncated) in (\d+) steps")
