@@ -81,6 +81,59 @@ def _like_for_like(
     return f"{float(row[column]):.{int(digits)}f}"
 
 
+SIDE_BY_SIDE = "### Our numbers next to the paper's"
+SIDE_COLUMNS = {
+    "apl": "APL ours",
+    "apl_paper": "APL paper",
+    "sr": "SR ours",
+    "sr_paper": "SR paper",
+}
+"""A short name of each column of the side-by-side table that figures read."""
+COLONIES = ("as", "eas", "mmas", "mmas2020", "ihmaco", "pfaco")
+"""The classical colonies (each also ``_light``), in the paper's names upper-cased."""
+
+
+def _side_by_side(results: Results, table: str, scale: str) -> dict[str, dict[str, str]]:
+    """Method -> its row of the side-by-side table at ``table`` and ``scale`` (``_`` for a
+    space: ``FoV_Scale``)."""
+    scale = scale.replace("_", " ")
+    rows = results.rows(RESULTS_PAGE, SIDE_BY_SIDE)
+    found = {r["Method"]: r for r in rows if r["Table"] == table and r["Scale"] == scale}
+    if not found:
+        raise ImipathError(f"{RESULTS_PAGE}: no side-by-side rows of {table} at {scale}")
+    return found
+
+
+def _mean(cell: str) -> float:
+    """The mean of a ``MEAN ± SD`` cell."""
+    return float(cell.split(" ± ")[0])
+
+
+@figure("side_by_side")
+def _side_by_side_cell(
+    results: Results, table: str, scale: str, method: str, column: str, digits: str
+) -> str:
+    """A mean (``apl``, ``apl_paper``) or a rate (``sr``, ``sr_paper``) of the side-by-side
+    table."""
+    row = _side_by_side(results, table, scale).get(method)
+    if row is None:
+        raise ImipathError(f"{RESULTS_PAGE}: no side-by-side row of {method}")
+    return f"{_mean(row[SIDE_COLUMNS[column]]):.{int(digits)}f}"
+
+
+@figure("colony_order")
+def _colony_order(results: Results, table: str, scale: str, column: str) -> str:
+    """The classical colonies of a table and scale by mean APL (``apl`` or ``apl_paper``),
+    shortest first: ``PFACO 26.09, PFACO_light 26.12, ...``."""
+    rows = _side_by_side(results, table, scale)
+    names = [m for m in rows if m.removesuffix("_light") in COLONIES]
+    means = sorted((_mean(rows[m][SIDE_COLUMNS[column]]), m) for m in names)
+    shown = (
+        m.removesuffix("_light").upper() + m[len(m.removesuffix("_light")) :] for _, m in means
+    )
+    return ", ".join(f"{name} {apl:.2f}" for name, (apl, _) in zip(shown, means, strict=True))
+
+
 @figure("paper_local")
 def _paper_local(results: Results, column: str, digits: str) -> str:
     """The span over the scales of the paper's ImiPath_A*_Local / A*_Local (Table 3) in a column
