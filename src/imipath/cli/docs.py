@@ -14,8 +14,6 @@ from pathlib import Path
 
 from imipath.cli.exit_codes import EXIT_OK
 from imipath.cli.options import PATH
-from imipath.evaluation import pages
-from imipath.evaluation.figures import FIGURES
 
 EXIT_STALE = 1
 """``--check``: a page differs from its results files."""
@@ -39,6 +37,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Check or write the pages; print what differed, or what was rewritten."""
+    from imipath.evaluation import pages
+    from imipath.evaluation.figures import FIGURES
+
     root = Path(args.root)
     if args.check:
         stale = pages.check(root, FIGURES)
