@@ -124,6 +124,15 @@ def test_unknown_figures_and_open_markers_are_reported(tmp_path: Path) -> None:
     assert pages.write(tmp_path, FIGURES)[1] == []
 
 
+def test_an_inline_marker_may_not_open_a_line(tmp_path: Path) -> None:
+    (tmp_path / "docs").mkdir()
+    (tmp_path / "docs" / "a.md").write_text("Ours:\n  <!-- n: nope -->1<!-- /n -->x.\n")
+    assert [str(s) for s in pages.check(tmp_path, FIGURES)] == [
+        "docs/a.md:2: nope: an inline marker opens the line (Markdown reads it as an HTML "
+        "block): move a word before it"
+    ]
+
+
 def test_span() -> None:
     assert span([1.5330, 1.188, 1.2948], 2) == "1.19-1.53"
     assert span([1.0, 1.0004], 3) == "1.000"

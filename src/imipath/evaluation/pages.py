@@ -130,6 +130,17 @@ def _render(
             continue  # inside a block: the block's figure writes it
         line = text.count("\n", 0, m.start()) + 1
         name, args, old = m["name"], m["args"].split(), m["text"]
+        if m.re is _INLINE and not text[text.rfind("\n", 0, m.start()) + 1 : m.start()].strip():
+            stale.append(
+                Stale(
+                    page,
+                    line,
+                    name,
+                    "an inline marker opens the line (Markdown "
+                    "reads it as an HTML block): move a word before it",
+                )
+            )
+            continue
         if name not in figures:
             stale.append(Stale(page, line, name, "no such figure"))
             continue
