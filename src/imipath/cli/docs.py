@@ -12,11 +12,8 @@ import argparse
 import sys
 from pathlib import Path
 
-from imipath.cli.exit_codes import EXIT_OK
+from imipath.cli.exit_codes import EXIT_OK, EXIT_STALE
 from imipath.cli.options import PATH
-
-EXIT_STALE = 1
-"""``--check``: a page differs from its results files."""
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:

@@ -4,6 +4,9 @@
 EXIT_OK = 0
 """Success (for ``plan`` and ``scen``: the query was solved)."""
 
+EXIT_STALE = 1
+"""``docs --check``: a page's figure differs from its results file (one line each on stderr)."""
+
 EXIT_BAD_INPUT = 2
 """Bad input: one line on stderr says what is wrong."""
 

@@ -2,11 +2,11 @@
 
 Subcommands live in sibling modules, each with ``add_arguments(parser)`` and ``run(args) -> int``;
 the module's docstring is the subcommand's help (its first paragraph) and description (the rest).
-Exit codes: 0 success (a solved query), 2 bad input or a file that cannot be read or written,
-3 a query that was not solved, 130 interrupted (Ctrl-C), 143 terminated (SIGTERM: the same
-cleanup as Ctrl-C), 141 stdout closed early (``imipath ... | head``:
-nothing more is printed, like other Unix tools killed by SIGPIPE). Every error is one line on
-stderr.
+Exit codes: 0 success (a solved query), 1 a stale figure (``docs --check``), 2 bad input or a
+file that cannot be read or written, 3 a query that was not solved, 130 interrupted (Ctrl-C),
+143 terminated (SIGTERM: the same cleanup as Ctrl-C), 141 stdout closed early (``imipath ... |
+head``: nothing more is printed, like other Unix tools killed by SIGPIPE). Every error is one
+line on stderr.
 """
 
 from __future__ import annotations
