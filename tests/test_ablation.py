@@ -318,6 +318,7 @@ def test_report_redraws_and_publishes_without_training(finished: Path, tmp_path:
     summary = curves.with_name("data-scale_summary.csv")
     assert summary.read_text() == (finished / "data-scale" / "summary.csv").read_text()
     assert "| 2 | " in page and "Mean WR [95% CI] per epoch" in page
+    assert f"<!-- generated: ablation.epochs {summary} -->\nMean WR" in page  # imipath docs
     assert "| 1e4 demos / 1000000 | 2 | 2 |" in page and "W / T / L vs A*_Local" in page
     instances = curves.with_name("data-scale_instances.csv")
     rows = ablation.read_csv(instances)
