@@ -9,6 +9,8 @@ The results files:
 - ``docs/ablations_plots/STUDY_summary.csv``: what ``imipath ablate --publish`` copies there;
 - ``docs/closed_loop_plots/gym_stapnet.txt``: what ``python examples/gym_stapnet.py`` prints,
   ``channels_navigate.txt`` what the page's ``imipath navigate`` command prints;
+- ``docs/imipath_astar_plots/recovery_validation.txt``: what the page's
+  ``benchmarks/recovery_validation.py`` command prints;
 - ``docs/imipath_astar_plots/plus_SUITE_pairs.txt``: what ``benchmarks/plus_pairs.py`` prints
   for an ``imipath bench`` folder of the ImiPath+ planners, and ``plus_SUITE_summary.csv``: that
   folder's ``summary.csv`` (the commands are in docs/imipath_astar.md).
@@ -188,6 +190,49 @@ def _gym_steps(results: Results) -> str:
     eps = sorted((e for e in _episodes(results) if e[1]), key=lambda e: -e[2])
     text = f"{eps[-1][2]} to {eps[0][2]} steps; seed {eps[0][0]} is the longest"
     return text + (f", seed {eps[1][0]} the next at {eps[1][2]}" if len(eps) > 1 else "")
+
+
+RECOVERY = "docs/imipath_astar_plots/recovery_validation.txt"
+RECOVERY_RULES = {
+    "none": "`none` (paper)",
+    "unvisited": "`unvisited`",
+    "seen": "`seen`, leave on record (default)",
+    "seen_never": "`seen`, never leave",
+}
+"""The rules ``benchmarks/recovery_validation.py`` compares, and their columns' headers."""
+_SET = re.compile(r"^(.+) \(\d+ instances\)$")
+
+
+@figure("recovery.table")
+def _recovery_table(results: Results) -> str:
+    """SR and APL / optimum of each recovery rule per validation set, the default in bold."""
+    lines = [
+        "| validation set | " + " | ".join(RECOVERY_RULES.values()) + " |",
+        "|---|" + "---|" * len(RECOVERY_RULES),
+    ]
+    for line in results.lines(RECOVERY):
+        found = _SET.match(line)
+        if found is None:
+            continue
+        rows = {r["rule"]: r for r in results.rows(RECOVERY, line)}
+        cells = []
+        for rule in RECOVERY_RULES:
+            cell = f"{rows[rule]['SR']}, {rows[rule]['APL / optimum']}"
+            cells.append(f"**{cell}**" if rule == "seen" else cell)
+        lines.append(f"| {found[1]} | " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
+@figure("recovery")
+def _recovery_span(results: Results, rule: str, column: str) -> str:
+    """The span over the validation sets of a rule's column (``SR``: percent, or ``APL``)."""
+    header = {"SR": "SR", "APL": "APL / optimum"}[column]
+    headings = [ln for ln in results.lines(RECOVERY) if _SET.match(ln)]
+    rows = [r for h in headings for r in results.rows(RECOVERY, h) if r["rule"] == rule]
+    if not rows:
+        raise ImipathError(f"{RECOVERY}: no rows of the rule {rule!r}")
+    values = [float(r[header].rstrip("%")) for r in rows]
+    return span(values, 0) + "%" if column == "SR" else span(values, 3)
 
 
 PLUS_PLANNERS = (("imipath_astar_local_plus", "astar_local"), ("imipath_pfaco_plus", "pfaco"))
