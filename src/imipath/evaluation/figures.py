@@ -242,8 +242,9 @@ PLUS_BASELINES = {**dict(PLUS_PLANNERS), "astar_global": "astar_local"}
 PLUS_NOT_TARGETS = {("imipath_pfaco_plus", "mp_test")}
 """(planner, suite) rows the ImiPath+ targets do not cover."""
 PLUS_HEADER = (
-    "| pair | suite | APL ratio, mean of ratios (target <= 0.96, `-`) | prior-free twin, mean "
-    "of ratios | Wilcoxon p | ratio of APLs | prior-free twin, ratio of APLs | explored ratio "
+    "| pair | suite | APL ratio, mean of ratios (target <= 0.96, `-`) | prior-free twin / "
+    "baseline, mean of ratios | Wilcoxon p | ratio of APLs | prior-free twin / baseline, ratio "
+    "of APLs | explored ratio "
     "(<= 0.6) | time ratio (<= 3) | ms / episode (baseline) | SR (100%) |\n"
     "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|"
 )
