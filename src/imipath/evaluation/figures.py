@@ -7,6 +7,7 @@ The results files:
   like-for-like comparison of each ImiPath variant with its baseline);
 - ``src/imipath/evaluation/paper_results.csv``: the paper's published numbers;
 - ``docs/ablations_plots/STUDY_summary.csv``: what ``imipath ablate --publish`` copies there;
+- ``docs/images/demo_output.txt``: what ``imipath demo`` prints;
 - ``docs/closed_loop_plots/gym_stapnet.txt``: what ``python examples/gym_stapnet.py`` prints,
   ``channels_navigate.txt`` what the page's ``imipath navigate`` command prints;
 - ``docs/imipath_astar_plots/recovery_validation.txt``: what the page's
@@ -159,6 +160,25 @@ def _output(results: Results, path: str) -> str:
     if not lines:
         raise ImipathError(f"{path}: empty")
     return f"`{lines[0]}`"
+
+
+DEMO = "docs/images/demo_output.txt"
+DEMO_QUANTITIES = {"length": "path length", "explored": "explored nodes"}
+
+
+@figure("demo")
+def _demo(results: Results, planner: str, quantity: str) -> str:
+    """What ``imipath demo`` says a learned planner changed against A*_Local (``length`` or
+    ``explored``): ``1.8% shorter``."""
+    change = re.compile(
+        rf"change of {re.escape(planner)} against astar_local here: .*?"
+        rf"{DEMO_QUANTITIES[quantity]} [^(]*\([^,]+, ([^)]+)\)"
+    )
+    for line in results.lines(DEMO):
+        found = change.match(line)
+        if found:
+            return found[1]
+    raise ImipathError(f"{DEMO}: no change line of {planner}")
 
 
 _EPISODE = re.compile(r"seed (\d+): (goal reached|truncated) in (\d+) steps")
