@@ -157,4 +157,5 @@ def test_publish_writes_the_figures_of_the_reading_from_the_new_tables(
     reading.write_text(f"## Reading\n\nExplored {marker}?<!-- /n -->x.\n")
     publish(run, Path("docs/results.md"))
     assert "-->1.20-1.50<!-- /n -->x." in (tmp_path / "docs" / "results.md").read_text()
-    assert pages.check(tmp_path, FIGURES)[0].page == "docs/results_reading.md"  # its own source
+    assert "-->1.20-1.50<!-- /n -->x." in reading.read_text()
+    assert pages.check(tmp_path, FIGURES) == []

@@ -167,8 +167,8 @@ def run(args: argparse.Namespace) -> int:
 def publish(page: Path, dest: Path) -> Path:
     """Copy ``page`` and its ``plots/`` to ``dest`` and ``DEST_plots/``, links rewritten; the
     reading in ``DEST_reading.md`` (its own source file, never edited in ``dest``) goes before
-    the first table, its marked figures written from the new tables (``imipath docs``, run
-    from the checkout's root)."""
+    the first table; the marked figures of both are written from the new tables (``imipath
+    docs``, run from the checkout's root)."""
     from imipath.evaluation.figures import FIGURES
     from imipath.evaluation.pages import fill
     from imipath.files import atomic_write
@@ -185,5 +185,6 @@ def publish(page: Path, dest: Path) -> Path:
         text = f"{head}\n{reading.read_text().strip()}\n{sep}{body}"
     with atomic_write(dest) as fh:
         fh.write(text)
-    fill(dest, Path.cwd(), FIGURES)
+    for marked in (dest, reading) if reading.is_file() else (dest,):
+        fill(marked, Path.cwd(), FIGURES)
     return dest
