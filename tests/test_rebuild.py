@@ -121,3 +121,25 @@ def test_dynamic_training_rebuilds_bit_for_bit(tmp_path: Path) -> None:
 
     a, b = _twice(tmp_path, once)
     assert a == b
+
+
+def test_the_training_page_lists_every_shipped_model_with_its_command_and_hash() -> None:
+    import json
+    import re
+
+    from imipath.model.shipped import pretrained_folder
+
+    page = (Path(__file__).resolve().parents[1] / "docs" / "training.md").read_text()
+    listed = {
+        name: (command, digest)
+        for name, command, digest in re.findall(
+            r"^\| `([\w/]+)` \| `([^`]+)` \| `(\w+)` \|", page, re.M
+        )
+    }
+    folder = pretrained_folder()
+    shipped = sorted(folder.glob("**/*.safetensors"))
+    assert sorted(listed) == sorted(str(p.relative_to(folder).with_suffix("")) for p in shipped)
+    for path in shipped:
+        command, digest = listed[str(path.relative_to(folder).with_suffix(""))]
+        assert command == json.loads(path.with_suffix(".json").read_text())["command"]
+        assert weights_sha256(load_file(str(path))).startswith(digest) and len(digest) == 16
