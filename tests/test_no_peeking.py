@@ -47,7 +47,9 @@ EXTRA_OPTIONS: dict[str, list[dict[str, object]]] = {
         {"prior": "occupancy", "model": "uniform"},  # the occupancy rule's prior-free twin
     ],
     "imipath_pfaco_plus": [{"budget": "light"}],
-    "astar_local": [{}, {"escape": "none"}, {"escape": "unvisited"}],  # default: "seen"
+    "astar_local": [{}, {"escape": "none"}, {"escape": "unvisited"}, {"connectivity": 4}],
+    "astar_replan": [{}, {"connectivity": 4}],
+    "dstar_lite": [{}, {"connectivity": 4}],
     "imipath_astar_local": [
         {"model": "uniform"},
         {"model": "uniform", "escape": "none"},

@@ -9,10 +9,12 @@ from __future__ import annotations
 
 import argparse
 import functools
+from typing import TYPE_CHECKING
 
 from imipath.cli.options import (
     PATH,
     POSITIVE,
+    add_connectivity_option,
     add_executor_options,
     add_online_options,
     add_progress_option,
@@ -22,6 +24,9 @@ from imipath.cli.options import (
     show_progress,
     split_names,
 )
+
+if TYPE_CHECKING:
+    from imipath.registry import Spec
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
@@ -40,6 +45,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--limit", type=POSITIVE, default=None, help="run only the first N instances")
     p.add_argument("--restart", action="store_true", help="discard earlier results in --out")
     add_online_options(p)
+    add_connectivity_option(p)
     p.add_argument(
         "--data-dir",
         metavar="DIR",
@@ -77,6 +83,23 @@ def _list(data_dir: str | None) -> str:
     return "\n".join(lines)
 
 
+def _check_connectivity(planners: list[Spec], options: dict[str, dict[str, object]]) -> None:
+    """Every planner takes ``--connectivity`` (none may silently keep 8 moves).
+
+    Raises:
+        ConfigError: naming the planners without the option.
+    """
+    from imipath.errors import ConfigError
+
+    bad = [
+        p.text
+        for p in planners
+        if "connectivity" not in options[p.text] and "connectivity" not in p.given
+    ]
+    if bad:
+        raise ConfigError(f"--connectivity: {', '.join(bad)} take no connectivity option")
+
+
 def run(args: argparse.Namespace) -> int:
     """Run ``imipath bench`` on the parsed ``args``; return the exit code."""
     from imipath.cli.exit_codes import EXIT_OK
@@ -93,8 +116,15 @@ def run(args: argparse.Namespace) -> int:
     if args.limit is not None:
         suite = suite.head(args.limit)
     options = shared_options(
-        planners, fov=args.fov, memory=args.memory, max_steps=args.max_steps, model=args.model
+        planners,
+        fov=args.fov,
+        memory=args.memory,
+        max_steps=args.max_steps,
+        model=args.model,
+        connectivity=args.connectivity,
     )
+    if args.connectivity is not None:
+        _check_connectivity(planners, options)
     summary = run_bench(
         suite,
         planners,

@@ -143,7 +143,20 @@ def add_planner_options(parser: argparse.ArgumentParser, *, default: str | None 
         action="store_true",
         help="allow diagonal moves past one blocked corner (default: never cut corners)",
     )
+    add_connectivity_option(parser)
     parser.add_argument("--seed", type=SEED, default=0, help="seed of stochastic planners")
+
+
+def add_connectivity_option(parser: argparse.ArgumentParser) -> None:
+    """``--connectivity 4|8``: the world's moves (default: each planner's own, 8)."""
+    parser.add_argument(
+        "--connectivity",
+        type=int,
+        choices=(4, 8),
+        default=None,
+        help="the world's moves: 8 (default) or 4 (straight moves only, POGEMA's world; "
+        "planners with an 8-move prior refuse it)",
+    )
 
 
 def add_online_options(parser: argparse.ArgumentParser) -> None:
@@ -254,6 +267,7 @@ def planner_options(args: argparse.Namespace) -> dict[str, Any]:
         "memory": args.memory,
         "max_steps": args.max_steps,
         "corner_cutting": True if args.corner_cutting else None,
+        "connectivity": getattr(args, "connectivity", None),
         "model": getattr(args, "model", None),
     }
 

@@ -143,7 +143,7 @@ def _dynamic_options(args: argparse.Namespace) -> dict[str, object]:
     """The command line's planner options that dynamic planners take (the scene sets the
     corner rule)."""
     opts = planner_options(args)
-    del opts["corner_cutting"]
+    del opts["corner_cutting"], opts["connectivity"]
     return opts
 
 

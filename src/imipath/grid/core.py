@@ -7,6 +7,11 @@ Corner cutting: with ``corner_cutting=False`` (the default, the MovingAI rule) a
 allowed only when both orthogonal neighbours it passes are free. With ``corner_cutting=True`` a
 diagonal move needs at least one of them free: the agent may clip one corner but never squeezes
 between two diagonally touching obstacles.
+
+Connectivity: ``connectivity=8`` (the default) allows all eight moves of
+:data:`~imipath.grid.moves.MOVES` under the corner rule; ``connectivity=4`` (POGEMA's world)
+forbids the diagonals and keeps the four straight moves, with the same move indices, so every
+model and file that stores the 8-move order stays valid. Corner cutting has no effect at 4.
 """
 
 from __future__ import annotations
@@ -15,7 +20,7 @@ from collections.abc import Iterator
 
 import numpy as np
 
-from imipath.errors import MapError, QueryError
+from imipath.errors import ConfigError, MapError, QueryError
 from imipath.grid.moves import DIAGONAL, MOVES, NUM_MOVES
 
 Cell = tuple[int, int]
@@ -58,7 +63,41 @@ def is_free(grid: np.ndarray, cell: Cell) -> bool:
     return in_bounds(grid, cell) and not grid[cell[0], cell[1]]
 
 
-def move_allowed(grid: np.ndarray, cell: Cell, k: int, *, corner_cutting: bool = False) -> bool:
+CONNECTIVITIES: tuple[int, ...] = (4, 8)
+"""The move sets a world may use: 4 (straight moves only) or 8 (the default)."""
+
+
+def check_connectivity(value: object) -> int:
+    """``value`` as a connectivity, checked.
+
+    Raises:
+        ConfigError: when it is not 4 or 8.
+    """
+    if isinstance(value, bool) or value not in CONNECTIVITIES:
+        raise ConfigError(f"connectivity must be 4 or 8, got {value!r}")
+    return int(value)
+
+
+def diagonal_need(corner_cutting: bool, connectivity: int = 8) -> int:
+    """Blocked orthogonal sides that refuse a diagonal move: 0 refuses every diagonal
+    (``connectivity=4``), 1 is the MovingAI rule, 2 allows cutting one corner.
+
+    This is the ``need`` code of the compiled searches (a diagonal is skipped when its blocked
+    sides are ``>= need``)."""
+    if check_connectivity(connectivity) == 4:
+        return 0
+    return 2 if corner_cutting else 1
+
+
+def grid_heuristic(connectivity: int = 8) -> str:
+    """The exact distance on an empty grid of this connectivity, as a heuristic name of
+    :func:`imipath.search.astar.astar`: ``"octile"`` at 8, ``"manhattan"`` at 4."""
+    return "manhattan" if check_connectivity(connectivity) == 4 else "octile"
+
+
+def move_allowed(
+    grid: np.ndarray, cell: Cell, k: int, *, corner_cutting: bool = False, connectivity: int = 8
+) -> bool:
     """Whether move ``k`` (index into :data:`~imipath.grid.moves.MOVES`) is legal from ``cell``."""
     dr, dc = int(MOVES[k, 0]), int(MOVES[k, 1])
     r, c = cell
@@ -66,22 +105,31 @@ def move_allowed(grid: np.ndarray, cell: Cell, k: int, *, corner_cutting: bool =
         return False
     if not DIAGONAL[k]:
         return True
+    if connectivity == 4:
+        return False
     side_a = is_free(grid, (r + dr, c))
     side_b = is_free(grid, (r, c + dc))
     return (side_a or side_b) if corner_cutting else (side_a and side_b)
 
 
-def legal_moves(grid: np.ndarray, cell: Cell, *, corner_cutting: bool = False) -> np.ndarray:
+def legal_moves(
+    grid: np.ndarray, cell: Cell, *, corner_cutting: bool = False, connectivity: int = 8
+) -> np.ndarray:
     """Mask of the legal moves from ``cell``, shape ``(8,)`` bool, in move order."""
     return np.array(
-        [move_allowed(grid, cell, k, corner_cutting=corner_cutting) for k in range(NUM_MOVES)]
+        [
+            move_allowed(grid, cell, k, corner_cutting=corner_cutting, connectivity=connectivity)
+            for k in range(NUM_MOVES)
+        ]
     )
 
 
-def neighbors(grid: np.ndarray, cell: Cell, *, corner_cutting: bool = False) -> Iterator[int]:
+def neighbors(
+    grid: np.ndarray, cell: Cell, *, corner_cutting: bool = False, connectivity: int = 8
+) -> Iterator[int]:
     """Indices of the legal moves from ``cell``, in move order."""
     for k in range(NUM_MOVES):
-        if move_allowed(grid, cell, k, corner_cutting=corner_cutting):
+        if move_allowed(grid, cell, k, corner_cutting=corner_cutting, connectivity=connectivity):
             yield k
 
 
@@ -143,9 +191,13 @@ def validate_query(grid: np.ndarray, start: object, goal: object) -> tuple[Cell,
 
 
 __all__ = [
+    "CONNECTIVITIES",
     "Cell",
     "as_cell",
+    "check_connectivity",
+    "diagonal_need",
     "free_cell",
+    "grid_heuristic",
     "in_bounds",
     "is_free",
     "legal_moves",

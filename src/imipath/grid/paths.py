@@ -33,12 +33,13 @@ def check_path(
     goal: Cell | None = None,
     *,
     corner_cutting: bool = False,
+    connectivity: int = 8,
 ) -> None:
     """Check that ``path`` is a legal walk on ``grid``.
 
     A legal walk is non-empty, starts at ``start`` and ends at ``goal`` (when given), stays in
     bounds, never enters a blocked cell, and every step is one of the 8 moves allowed by the
-    corner rule.
+    corner rule (one of the 4 straight moves at ``connectivity=4``).
 
     Raises:
         PathError: describing the first violation (with its index along the path).
@@ -60,5 +61,6 @@ def check_path(
             k = move_index(b[0] - a[0], b[1] - a[1])
         except ValueError:
             raise PathError(f"path[{i}] = {a} -> {b} is not a single move") from None
-        if not move_allowed(grid, a, k, corner_cutting=corner_cutting):
-            raise PathError(f"path[{i}] = {a} -> {b} cuts a corner")
+        if not move_allowed(grid, a, k, corner_cutting=corner_cutting, connectivity=connectivity):
+            what = "is diagonal at connectivity=4" if connectivity == 4 else "cuts a corner"
+            raise PathError(f"path[{i}] = {a} -> {b} {what}")

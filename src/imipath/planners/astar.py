@@ -1,4 +1,5 @@
-"""A*_Global: A* with the octile heuristic on the full map (spec §7).
+"""A*_Global: A* with the octile heuristic on the full map (spec §7); Manhattan at
+``connectivity=4``.
 
 The search itself is the compiled core of :mod:`imipath.search.astar`.
 """
@@ -10,11 +11,18 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from imipath.grid.core import Cell, validate_grid, validate_query
-from imipath.options import as_generator, validate
+from imipath.grid.core import (
+    CONNECTIVITIES,
+    Cell,
+    diagonal_need,
+    grid_heuristic,
+    validate_grid,
+    validate_query,
+)
+from imipath.options import as_generator, option, validate
 from imipath.planners.result import PlanResult, Status
 from imipath.registry import registered_name
-from imipath.search.astar import astar_core
+from imipath.search.astar import HEURISTICS, astar_core
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -27,9 +35,11 @@ class AStarGlobal:
     Attributes:
         corner_cutting: the corner rule; False (default) is the MovingAI rule, under which the
             ``.scen`` optimal lengths hold.
+        connectivity: 8 (default) or 4 (straight moves only, POGEMA's world).
     """
 
     corner_cutting: bool = False
+    connectivity: int = option(8, choices=CONNECTIVITIES)
 
     def __post_init__(self) -> None:
         validate(self)
@@ -67,8 +77,10 @@ class AStarGlobal:
         arr = validate_grid(grid)
         start, goal = validate_query(arr, start, goal)
         as_generator(rng)  # checked, unused
+        kind = HEURISTICS[grid_heuristic(self.connectivity)]
+        need = diagonal_need(self.corner_cutting, self.connectivity)
         found, path, length, expansions = astar_core(
-            arr, start[0], start[1], goal[0], goal[1], 0, 1.0, bool(self.corner_cutting)
+            arr, start[0], start[1], goal[0], goal[1], kind, 1.0, need
         )
         cells: tuple[Cell, ...] = tuple(map(tuple, path.tolist())) if found else (start,)
         elapsed = time.perf_counter() - t0

@@ -82,7 +82,12 @@ class AStarLocalPlanner:
         if dst == src:
             return LocalDecision(move=None, expansions=0)
         found = astar(
-            ctx.window, src, dst, heuristic="manhattan", corner_cutting=ctx.corner_cutting
+            ctx.window,
+            src,
+            dst,
+            heuristic="manhattan",
+            corner_cutting=ctx.corner_cutting,
+            connectivity=ctx.connectivity,
         )
         return first_move_decision(ctx, found.found, found.path, found.expansions)
 
@@ -97,6 +102,8 @@ class AStarLocal(OnlinePlanner):
             change its moves (it is recorded, and the loop keeps the knowledge either way).
         max_steps: move budget per episode; ``None`` = ``H * W``.
         corner_cutting: allow diagonal moves past one blocked corner (default off).
+        connectivity: 8 (default) or 4 (straight moves only; Manhattan is then exact on an empty
+            window, so the window path is a shortest one).
         escape: ``"seen"`` (default: plan over every seen cell while the goal cue is stale,
             :mod:`imipath.planners.recovery`), ``"none"`` (the paper) or ``"unvisited"`` (head
             for the reachable unvisited window cell closest to P'_g).
@@ -105,6 +112,7 @@ class AStarLocal(OnlinePlanner):
     escape: str = option("seen", choices=ESCAPES)
 
     registry_name: ClassVar[str] = "astar_local"
+    connectivities: ClassVar[tuple[int, ...]] = (4, 8)
 
     def make_local(self) -> LocalPlanner:
         """A fresh per-step decision maker."""

@@ -17,7 +17,7 @@ from typing import ClassVar
 
 import numpy as np
 
-from imipath.grid.core import Cell
+from imipath.grid.core import Cell, grid_heuristic
 from imipath.grid.moves import move_index
 from imipath.planners.online import (
     LocalContext,
@@ -55,7 +55,12 @@ class AStarReplanPlanner:
         on_plan = len(self._plan) > 1 and self._plan[0] == ctx.position
         if not on_plan or ctx.knowledge.changed:
             found = astar(
-                ctx.knowledge.belief, ctx.position, ctx.goal, corner_cutting=ctx.corner_cutting
+                ctx.knowledge.belief,
+                ctx.position,
+                ctx.goal,
+                heuristic=grid_heuristic(ctx.connectivity),
+                corner_cutting=ctx.corner_cutting,
+                connectivity=ctx.connectivity,
             )
             expansions = found.expansions
             self._plan = found.path
@@ -82,6 +87,7 @@ class AStarReplan(SeenMapPlanner):
     """
 
     registry_name: ClassVar[str] = "astar_replan"
+    connectivities: ClassVar[tuple[int, ...]] = (4, 8)
 
     def make_local(self) -> LocalPlanner:
         """A fresh :class:`AStarReplanPlanner`."""

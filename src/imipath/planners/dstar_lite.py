@@ -60,7 +60,11 @@ class DStarLitePlanner:
         if self.search is None:
             goal = ctx.goal if self._goal is None else self._goal
             self.search = DStarLiteSearch(
-                belief, ctx.position, goal, corner_cutting=ctx.corner_cutting
+                belief,
+                ctx.position,
+                goal,
+                corner_cutting=ctx.corner_cutting,
+                connectivity=ctx.connectivity,
             )
             expanded = self.search.compute_shortest_path()
         else:
@@ -88,6 +92,7 @@ class DStarLite(SeenMapPlanner):
     """
 
     registry_name: ClassVar[str] = "dstar_lite"
+    connectivities: ClassVar[tuple[int, ...]] = (4, 8)
 
     def make_local(self) -> LocalPlanner:
         """A fresh :class:`DStarLitePlanner`."""

@@ -65,7 +65,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from imipath.grid.core import Cell
+from imipath.grid.core import Cell, grid_heuristic
 from imipath.grid.moves import move_index, octile
 from imipath.observe.window import check_choice
 from imipath.planners.online import LocalContext, LocalDecision
@@ -82,9 +82,15 @@ belief, map coords, empty when none; expansions)."""
 
 
 def astar_belief(belief: np.ndarray, ctx: LocalContext) -> tuple[tuple[Cell, ...], int]:
-    """The default :data:`BeliefSearch`: the compiled A*, octile (optimal on the belief)."""
+    """The default :data:`BeliefSearch`: the compiled A* with the grid's exact heuristic
+    (octile, Manhattan at 4-connectivity: optimal on the belief)."""
     found = astar(
-        belief, ctx.position, ctx.goal, heuristic="octile", corner_cutting=ctx.corner_cutting
+        belief,
+        ctx.position,
+        ctx.goal,
+        heuristic=grid_heuristic(ctx.connectivity),
+        corner_cutting=ctx.corner_cutting,
+        connectivity=ctx.connectivity,
     )
     return tuple(found.path), found.expansions
 

@@ -34,7 +34,7 @@ import numpy as np
 from numba import njit
 
 from imipath.errors import ConfigError
-from imipath.grid.core import Cell, validate_grid, validate_query
+from imipath.grid.core import Cell, diagonal_need, validate_grid, validate_query
 from imipath.grid.moves import DIAGONAL, MOVE_COST, MOVES
 
 HEURISTICS: dict[str, int] = {"octile": 0, "manhattan": 1, "zero": 2}
@@ -196,7 +196,8 @@ def best_first(
         ints: int64 ``(wp, H, W, target, goal row, goal col, heuristic code, need, border_exit,
             hook)``: padded width, map shape, the target cell (``-1``: none), the goal in padded
             coordinates (it may lie off the map), :data:`HEURISTICS` code, blocked sides that
-            refuse a diagonal (1, or 2 with corner cutting), end at a border cell, use the hook.
+            refuse a diagonal (:func:`~imipath.grid.core.diagonal_need`: 0 at 4-connectivity, 1,
+            or 2 with corner cutting), end at a border cell, use the hook.
         floats: float64 ``(weight, accumulate)``; ``accumulate`` NaN for the paper's rule.
 
     Returns:
@@ -302,7 +303,7 @@ def search_core(
     goal: int,
     kind: int,
     weight: float,
-    corner_cutting: bool,
+    need: int,
     g: np.ndarray,
     parent: np.ndarray,
 ) -> tuple[bool, int]:
@@ -315,7 +316,8 @@ def search_core(
         goal: padded index of the goal cell, or ``-1`` to search until the open list is empty.
         kind: heuristic code from :data:`HEURISTICS`.
         weight: factor on the heuristic.
-        corner_cutting: the corner rule of :mod:`imipath.grid.core`.
+        need: the move rule, :func:`~imipath.grid.core.diagonal_need` of the corner rule and the
+            connectivity.
         g: like ``blocked``, float64, must hold ``inf`` everywhere; receives the cost from the start
             of every cell reached (exact for closed cells when the heuristic is consistent).
         parent: like ``blocked``, int8; receives, for every reached cell but the start, the index
@@ -327,7 +329,6 @@ def search_core(
     gr = goal // wp if goal >= 0 else 0
     gc = goal - gr * wp if goal >= 0 else 0
     h = blocked.shape[0] // wp - 2
-    need = 2 if corner_cutting else 1
     ints = np.array([wp, h, wp - 2, goal, gr, gc, kind, need, 0, 0], dtype=np.int64)
     floats = np.array([weight, np.nan])
     state, heap, run = start_search(blocked, start, ints, floats, g)
@@ -367,9 +368,11 @@ def astar_core(
     goal_col: int,
     kind: int,
     weight: float,
-    corner_cutting: bool,
+    need: int,
 ) -> tuple[bool, np.ndarray, float, int]:
-    """A* on a 2-D bool grid; returns ``(found, path (L, 2) int64, length, expansions)``."""
+    """A* on a 2-D bool grid; returns ``(found, path (L, 2) int64, length, expansions)``.
+
+    ``need`` is the move rule (:func:`~imipath.grid.core.diagonal_need`)."""
     wp = grid.shape[1] + 2
     blocked = pad_grid(grid)
     n = blocked.shape[0]
@@ -377,9 +380,7 @@ def astar_core(
     parent = np.empty(n, dtype=np.int8)
     start = (start_row + 1) * wp + start_col + 1
     goal = (goal_row + 1) * wp + goal_col + 1
-    found, expansions = search_core(
-        blocked, wp, start, goal, kind, weight, corner_cutting, g, parent
-    )
+    found, expansions = search_core(blocked, wp, start, goal, kind, weight, need, g, parent)
     if not found:
         return False, np.empty((0, 2), dtype=np.int64), np.inf, expansions
     path = trace(parent, wp, start, goal)
@@ -429,18 +430,20 @@ def astar(
     heuristic: str = "octile",
     weight: float = 1.0,
     corner_cutting: bool = False,
+    connectivity: int = 8,
 ) -> SearchResult:
-    """A* from ``start`` to ``goal`` on an 8-connected grid.
+    """A* from ``start`` to ``goal`` on an 8- (default) or 4-connected grid.
 
     Args:
         grid: ``(H, W)`` bool, True = blocked (0/1 arrays are accepted and converted).
         start: ``(row, col)`` of a free cell.
         goal: ``(row, col)`` of a free cell.
         heuristic: ``"octile"`` (admissible and consistent: optimal paths), ``"manhattan"``
-            (the paper's local heuristic; not admissible with diagonal moves) or ``"zero"``
-            (Dijkstra).
+            (the paper's local heuristic; not admissible with diagonal moves, exact on an empty
+            4-connected grid) or ``"zero"`` (Dijkstra).
         weight: factor on the heuristic, ``>= 0``; 1 keeps octile A* optimal.
         corner_cutting: the corner rule (see :mod:`imipath.grid.core`); default no cutting.
+        connectivity: 8 (default) or 4 (straight moves only).
 
     Returns:
         A :class:`SearchResult`; ``found`` is False when the goal is unreachable.
@@ -448,7 +451,8 @@ def astar(
     Raises:
         MapError: the grid is not a valid occupancy grid.
         QueryError: start or goal is out of bounds or blocked.
-        ConfigError: unknown heuristic or a negative / non-finite weight.
+        ConfigError: unknown heuristic, a negative / non-finite weight, or a connectivity other
+            than 4 or 8.
     """
     kind = HEURISTICS.get(heuristic)
     if kind is None:
@@ -457,11 +461,10 @@ def astar(
         )
     if not (weight >= 0.0 and math.isfinite(weight)):
         raise ConfigError(f"weight must be a finite number >= 0, got {weight!r}")
+    need = diagonal_need(bool(corner_cutting), connectivity)
     arr = _checked_grid(grid)
     (sr, sc), (gr, gc) = _checked_query(arr, start, goal)
-    found, path, length, expansions = astar_core(
-        arr, sr, sc, gr, gc, kind, float(weight), bool(corner_cutting)
-    )
+    found, path, length, expansions = astar_core(arr, sr, sc, gr, gc, kind, float(weight), need)
     return SearchResult(
         found=found,
         path=tuple(map(tuple, path.tolist())),

@@ -14,7 +14,7 @@ import numpy as np
 from numba import njit
 
 from imipath.errors import MapError
-from imipath.grid.core import Cell, free_cell, validate_grid
+from imipath.grid.core import Cell, diagonal_need, free_cell, validate_grid
 from imipath.grid.moves import DIAGONAL, MOVE_COST, MOVES
 from imipath.search.astar import HEURISTICS, pad_grid, search_core
 
@@ -49,7 +49,7 @@ def distance_field(grid: np.ndarray, goal: Cell, *, corner_cutting: bool = False
     g = np.full(blocked.shape[0], np.inf)
     parent = np.empty(blocked.shape[0], dtype=np.int8)
     source = (goal[0] + 1) * wp + goal[1] + 1
-    search_core(blocked, wp, source, -1, _ZERO, 0.0, bool(corner_cutting), g, parent)
+    search_core(blocked, wp, source, -1, _ZERO, 0.0, diagonal_need(corner_cutting), g, parent)
     return g.reshape(height + 2, wp)[1:-1, 1:-1].copy()
 
 

@@ -8,9 +8,10 @@ hold the cost-to-goal estimates, ``U`` is the priority queue keyed by ``calculat
 The graph is a belief map (True = blocked; unknown cells count as free). Edges follow the grid
 move rules (:func:`imipath.grid.core.move_allowed`): entering cell ``v`` by move ``k`` costs
 ``MOVE_COST[k] * cell_cost[v]`` (1 straight and sqrt(2) diagonal when ``cell_cost`` is all ones,
-the default), no corner cutting by default. ``cell_cost`` is the dense per-cell cost the A* core
+the default), no corner cutting by default; at ``connectivity=4`` every diagonal edge is absent
+(infinite). ``cell_cost`` is the dense per-cell cost the A* core
 reads too, so expected costs and priors plug in; it must be >= 1 so that the octile heuristic
-stays consistent.
+stays consistent (octile is also consistent on a 4-connected grid, only less tight there).
 
 When the belief or the cost of a cell ``x`` changes, the edges whose cost changes are every edge
 into or out of ``x`` and, without corner cutting, the diagonal edges that pass beside ``x``; all of
@@ -35,7 +36,7 @@ import numpy as np
 from numba import njit
 
 from imipath.errors import ConfigError
-from imipath.grid.core import Cell
+from imipath.grid.core import Cell, diagonal_need
 from imipath.grid.moves import DIAGONAL, MOVE_COST, MOVES, NUM_MOVES
 
 __all__ = ["KEY_TOLERANCE", "DStarLiteSearch"]
@@ -43,6 +44,7 @@ __all__ = ["KEY_TOLERANCE", "DStarLiteSearch"]
 INF = math.inf
 _SQRT2_M1 = math.sqrt(2.0) - 1.0
 _COST = np.ascontiguousarray(MOVE_COST, dtype=np.float64)
+_DIAG = np.ascontiguousarray(DIAGONAL)
 _NO_COST = np.ones((1, 1))
 _NONE_PENDING = np.empty(0, dtype=np.int64)
 _OPPOSITE = np.array(
@@ -217,19 +219,19 @@ def _compute_shortest_path(
 @njit(cache=True)
 def _row_costs(
     cost: np.ndarray, u: int, blocked: np.ndarray, weight: np.ndarray, off: np.ndarray,
-    side_a: np.ndarray, side_b: np.ndarray, corner_cutting: bool,
+    side_a: np.ndarray, side_b: np.ndarray, need: int,
 ) -> None:  # fmt: skip
     """Write ``cost[u, k] = c(u, u + move k)`` for every move (inf = not allowed on the belief).
 
-    A straight move's side offsets are 0 (the cell ``u`` itself), so only diagonals really test
-    their sides. One call per vertex: a call per edge costs more than the edge."""
+    A diagonal is refused when ``need`` or more of its sides are blocked
+    (:func:`~imipath.grid.core.diagonal_need`; 0 refuses all). One call per vertex: a call per
+    edge costs more than the edge."""
     for k in range(off.shape[0]):
         v = u + off[k]
         out = INF
         if not (blocked[u] or blocked[v]):
-            a = not blocked[u + side_a[k]]
-            b = not blocked[u + side_b[k]]
-            if (a or b) if corner_cutting else (a and b):
+            sides = int(blocked[u + side_a[k]]) + int(blocked[u + side_b[k]])
+            if not _DIAG[k] or sides < need:
                 out = _COST[k] * weight[v]
         cost[u, k] = out
 
@@ -237,13 +239,13 @@ def _row_costs(
 @njit(cache=True)
 def _fill_costs(
     cost: np.ndarray, blocked: np.ndarray, weight: np.ndarray, off: np.ndarray,
-    side_a: np.ndarray, side_b: np.ndarray, corner_cutting: bool, h: int, w: int,
+    side_a: np.ndarray, side_b: np.ndarray, need: int, h: int, w: int,
 ) -> None:  # fmt: skip
     """Every interior vertex's out-edge costs (the padding keeps its inf rows)."""
     wp = w + 2
     for r in range(1, h + 1):
         for c in range(1, w + 1):
-            _row_costs(cost, r * wp + c, blocked, weight, off, side_a, side_b, corner_cutting)
+            _row_costs(cost, r * wp + c, blocked, weight, off, side_a, side_b, need)
 
 
 @njit(cache=True)
@@ -271,7 +273,7 @@ def _changed_cells(
 @njit(cache=True)
 def _repair(
     changed: np.ndarray, cost: np.ndarray, blocked: np.ndarray, weight: np.ndarray,
-    off: np.ndarray, side_a: np.ndarray, side_b: np.ndarray, corner_cutting: bool,
+    off: np.ndarray, side_a: np.ndarray, side_b: np.ndarray, need: int,
     g: np.ndarray, rhs: np.ndarray, s_goal: int, h: int, w: int, mark: np.ndarray,
 ) -> np.ndarray:  # fmt: skip
     """Re-read the out-edges of the 3x3 blocks around ``changed`` and repair ``rhs`` of every
@@ -297,7 +299,7 @@ def _repair(
     n_dirty = 0
     for u in area:
         old[:] = cost[u]
-        _row_costs(cost, u, blocked, weight, off, side_a, side_b, corner_cutting)
+        _row_costs(cost, u, blocked, weight, off, side_a, side_b, need)
         new = cost[u]
         differs = False
         for k in range(off.shape[0]):
@@ -332,6 +334,7 @@ class DStarLiteSearch:
         start: the agent's cell ``(row, col)``; must be free in ``belief``.
         goal: the goal cell ``(row, col)``; must be free in ``belief``.
         corner_cutting: the grid's corner rule (see :mod:`imipath.grid.core`).
+        connectivity: 8 (default) or 4 (no diagonal edges).
         cell_cost: ``(H, W)`` float, the cost factor of entering each cell (finite, >= 1);
             ``None`` = all ones (the grid's own step costs).
 
@@ -353,11 +356,13 @@ class DStarLiteSearch:
         goal: Cell,
         *,
         corner_cutting: bool = False,
+        connectivity: int = 8,
         cell_cost: np.ndarray | None = None,
     ) -> None:
         h, w = belief.shape
         self.shape = (int(h), int(w))
         self.corner_cutting = bool(corner_cutting)
+        self._need = diagonal_need(self.corner_cutting, connectivity)
         self._wp = wp = w + 2
         n = (h + 2) * wp
         padded = np.ones((h + 2, wp), dtype=np.bool_)
@@ -396,8 +401,8 @@ class DStarLiteSearch:
             raise ConfigError("cell_cost must be finite and >= 1 (the octile heuristic's bound)")
         return cost
 
-    def _edges(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, bool]:
-        return self._off, self._side_a, self._side_b, self.corner_cutting
+    def _edges(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, int]:
+        return self._off, self._side_a, self._side_b, self._need
 
     def _index(self, cell: Cell) -> int:
         return (int(cell[0]) + 1) * self._wp + int(cell[1]) + 1

@@ -19,7 +19,7 @@ from typing import Protocol
 
 import numpy as np
 
-from imipath.grid.core import Cell
+from imipath.grid.core import Cell, diagonal_need
 from imipath.grid.moves import NUM_MOVES
 from imipath.search.astar import (
     FOUND,
@@ -111,7 +111,7 @@ def prior_astar(
     gr, gc = goal[0] + 1, goal[1] + 1
     root = (start[0] + 1) * wp + start[1] + 1
     target = gr * wp + gc if 0 <= goal[0] < h and 0 <= goal[1] < w else -1
-    need = 2 if corner_cutting else 1
+    need = diagonal_need(corner_cutting)
     ints = np.array(
         [wp, h, w, target, gr, gc, HEURISTICS[heuristic], need, border_exit, 1], dtype=np.int64
     )

@@ -30,6 +30,7 @@ class LocalContext:
         knowledge: the agent's belief and known maps; read it, never modify it.
         trajectory: executed cells ``p_0..p_t`` (``p_t == position``).
         corner_cutting: the diagonal-move rule in force.
+        connectivity: the world's moves, 8 or 4 (straight moves only).
         projection: how an outside goal becomes ``g_local`` (``"polar"``, the paper).
         reachable: ``(fov, fov)`` bool, window cells reachable from the centre by legal moves
             that stay inside the window (computed on first use).
@@ -46,6 +47,7 @@ class LocalContext:
     knowledge: Knowledge
     trajectory: tuple[Cell, ...]
     corner_cutting: bool
+    connectivity: int = 8
     projection: str = "polar"
 
     @cached_property

@@ -9,7 +9,13 @@ from typing import Any
 import numpy as np
 
 from imipath.errors import ConfigError
-from imipath.grid.core import Cell, move_allowed, validate_grid, validate_query
+from imipath.grid.core import (
+    Cell,
+    check_connectivity,
+    move_allowed,
+    validate_grid,
+    validate_query,
+)
 from imipath.grid.moves import MOVES, NUM_MOVES
 from imipath.grid.paths import path_length
 from imipath.observe.encode import check_projection
@@ -27,6 +33,7 @@ def observe_step(
     trajectory: Sequence[Cell],
     *,
     corner_cutting: bool = False,
+    connectivity: int = 8,
     projection: str = "polar",
 ) -> LocalContext:
     """Take in one step's window and build the :class:`LocalContext` the local planner decides on.
@@ -38,6 +45,7 @@ def observe_step(
         goal: episode goal, map coords.
         trajectory: executed cells ``p_0..p_t``; the agent stands at ``p_t``.
         corner_cutting: the diagonal-move rule.
+        connectivity: the world's moves, 8 or 4.
         projection: how an outside goal becomes ``g_local`` (``"polar"``, the paper).
 
     Raises:
@@ -56,6 +64,7 @@ def observe_step(
         knowledge=knowledge,
         trajectory=tuple(trajectory),
         corner_cutting=corner_cutting,
+        connectivity=connectivity,
         projection=projection,
     )
 
@@ -71,6 +80,7 @@ def run_episode(
     memory: str = "none",
     max_steps: int | None = None,
     corner_cutting: bool = False,
+    connectivity: int = 8,
     projection: str = "polar",
     rng: np.random.Generator | None = None,
     info: Mapping[str, Any] | None = None,
@@ -87,6 +97,8 @@ def run_episode(
         memory: knowledge mode, ``"none"`` (the paper) or ``"seen"``.
         max_steps: move budget; ``None`` = ``H * W``.
         corner_cutting: the diagonal-move rule.
+        connectivity: the world's moves, 8 (default) or 4; a diagonal chosen at 4 is a
+            ``COLLISION``.
         projection: how an outside goal becomes ``g_local`` (``"polar"``, the paper).
         rng: a Generator or a seed (``default_rng(rng)``), passed to ``local.reset``; seed 0 when
             ``None``.
@@ -101,13 +113,14 @@ def run_episode(
 
     Raises:
         MapError, QueryError: bad map or query.
-        ConfigError: bad ``fov``, ``memory``, ``max_steps`` or ``projection``.
+        ConfigError: bad ``fov``, ``memory``, ``max_steps``, ``connectivity`` or ``projection``.
     """
     grid = validate_grid(grid)
     start, goal = validate_query(grid, start, goal)
     fov = check_fov(fov)
     memory = check_memory(memory)
     check_projection(projection)
+    connectivity = check_connectivity(connectivity)
     h, w = grid.shape
     budget = h * w if max_steps is None else _check_max_steps(max_steps)
     t0 = time.perf_counter()
@@ -132,6 +145,7 @@ def run_episode(
             goal,
             path,
             corner_cutting=corner_cutting,
+            connectivity=connectivity,
             projection=projection,
         )
         decision = local.decide(ctx)
@@ -143,7 +157,9 @@ def run_episode(
         k = int(decision.move)
         if not (
             0 <= k < NUM_MOVES
-            and move_allowed(ctx.window, ctx.center, k, corner_cutting=corner_cutting)
+            and move_allowed(
+                ctx.window, ctx.center, k, corner_cutting=corner_cutting, connectivity=connectivity
+            )
         ):
             status = Status.COLLISION
             extra["collision_move"] = k

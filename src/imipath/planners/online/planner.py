@@ -9,13 +9,21 @@ from typing import Any, ClassVar
 import numpy as np
 
 from imipath.errors import ConfigError
-from imipath.grid.core import Cell
+from imipath.grid.core import CONNECTIVITIES, Cell
 from imipath.observe.window import MEMORY_MODES, Knowledge, check_fov
 from imipath.options import option, validate
 from imipath.planners.online.context import LocalPlanner
 from imipath.planners.online.loop import run_episode
 from imipath.planners.result import PlanResult
 from imipath.registry import registered_name
+
+FOUR_CONNECTED: tuple[str, ...] = (
+    "astar_global",
+    "astar_local",
+    "astar_replan",
+    "dstar_lite",
+)
+"""The planners that run at ``connectivity=4`` (named in the refusal of the others)."""
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -54,13 +62,31 @@ class OnlinePlanner(ViewOptions):
     """Base of every registered planner under partial observability.
 
     Subclasses add their own option fields, set :attr:`registry_name`, and implement
-    :meth:`make_local`; :meth:`plan` runs :func:`run_episode` with a fresh local planner.
+    :meth:`make_local`; :meth:`plan` runs :func:`run_episode` with a fresh local planner. A
+    subclass whose decisions hold at 4-connectivity lists 4 in :attr:`connectivities`; the others
+    (move priors with 8 outputs, colonies over 8 moves) refuse ``connectivity=4``.
 
     Attributes:
         corner_cutting: allow diagonal moves past one blocked corner (default off).
+        connectivity: the world's moves, 8 (default) or 4 (straight moves only, POGEMA's world).
+
+    Raises:
+        ConfigError: ``connectivity=4`` for a planner that cannot run there.
     """
 
     corner_cutting: bool = False
+    connectivity: int = option(8, choices=CONNECTIVITIES)
+
+    connectivities: ClassVar[tuple[int, ...]] = (8,)
+    """The connectivities this planner runs at."""
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        if self.connectivity not in self.connectivities:
+            raise ConfigError(
+                f"{self.registry_name} runs at connectivity=8 only (its decision rule or move "
+                f"prior has 8 moves); at connectivity=4 use one of: {', '.join(FOUR_CONNECTED)}"
+            )
 
     def make_local(self) -> LocalPlanner:
         """A fresh local planner for one episode."""
@@ -95,6 +121,7 @@ class OnlinePlanner(ViewOptions):
             memory=self.memory,
             max_steps=self.max_steps,
             corner_cutting=self.corner_cutting,
+            connectivity=self.connectivity,
             rng=rng,
             info={"options": self.options()},
         )
