@@ -35,6 +35,7 @@ class ReferenceDStarLite:
         start: the agent's cell ``(row, col)``; must be free in ``belief``.
         goal: the goal cell ``(row, col)``; must be free in ``belief``.
         corner_cutting: the grid's corner rule (see :mod:`imipath.grid.core`).
+        connectivity: 8, or 4 (no diagonal edges).
 
     Attributes:
         g: ``((H + 2) * (W + 2),)`` float64, the cost-to-goal estimates (padded flat layout).
@@ -46,11 +47,18 @@ class ReferenceDStarLite:
     """
 
     def __init__(
-        self, belief: np.ndarray, start: Cell, goal: Cell, *, corner_cutting: bool = False
+        self,
+        belief: np.ndarray,
+        start: Cell,
+        goal: Cell,
+        *,
+        corner_cutting: bool = False,
+        connectivity: int = 8,
     ) -> None:
         h, w = belief.shape
         self.shape = (int(h), int(w))
         self.corner_cutting = corner_cutting
+        self.connectivity = connectivity
         self._wp = wp = w + 2
         padded = np.ones((h + 2, wp), dtype=np.bool_)
         padded[1:-1, 1:-1] = belief
@@ -92,7 +100,7 @@ class ReferenceDStarLite:
         side_a = ~b[col + self._side_a]
         side_b = ~b[col + self._side_b]
         beside = (side_a | side_b) if self.corner_cutting else (side_a & side_b)
-        ok &= beside | ~DIAGONAL
+        ok &= (beside & (self.connectivity == 8)) | ~DIAGONAL
         return np.where(ok, MOVE_COST, INF)
 
     def _h(self, a: int, b: int) -> float:

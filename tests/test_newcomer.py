@@ -25,15 +25,12 @@ import pytest
 def test_missing_dependency():
     pytest.importorskip("no_such_package_anywhere")
 
-def test_pogema_comparison():
-    pytest.skip("pogema is not installed")
-
 def test_runs():
     assert True
 """
 
 
-@pytest.mark.parametrize(("ci", "failed", "skipped"), [("true", 1, 1), ("", 0, 2)])
+@pytest.mark.parametrize(("ci", "failed", "skipped"), [("true", 1, 0), ("", 0, 1)])
 def test_ci_fails_on_a_skip_outside_the_allowed_list(
     pytester: pytest.Pytester, monkeypatch: pytest.MonkeyPatch, ci: str, failed: int, skipped: int
 ) -> None:
@@ -44,6 +41,23 @@ def test_ci_fails_on_a_skip_outside_the_allowed_list(
     result.assert_outcomes(passed=1, failed=failed, skipped=skipped)
     if failed:
         result.stdout.fnmatch_lines(["*skipped in CI*no_such_package_anywhere*ALLOWED_SKIPS*"])
+
+
+@pytest.mark.parametrize(
+    ("required", "outcome"), [("", {"skipped": 1}), ("1", {"errors": 1})]
+)
+def test_pogema_tests_skip_only_outside_their_environment(
+    pytester: pytest.Pytester, monkeypatch: pytest.MonkeyPatch, required: str, outcome: dict
+) -> None:
+    """tests/test_pogema.py without POGEMA: under CI=true it skips with the allowed reason, and
+    with IMIPATH_REQUIRE_POGEMA=1 (what .ci/run sets in POGEMA's environment) it cannot skip."""
+    monkeypatch.setenv("CI", "true")
+    monkeypatch.setenv("IMIPATH_REQUIRE_POGEMA", required)
+    conftest = (ROOT / "tests" / "conftest.py").read_text()
+    pytester.makeconftest(conftest + '\nimport sys\nsys.modules["pogema"] = None\n')
+    pytester.makepyfile(test_pogema=(ROOT / "tests" / "test_pogema.py").read_text())
+    result = pytester.runpytest("-p", "no:cacheprovider")
+    result.assert_outcomes(**outcome)
 
 
 # --- Gymnasium: the light install and sb3-contrib --------------------------------------------

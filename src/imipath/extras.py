@@ -25,6 +25,7 @@ EXTRAS: dict[str, tuple[str, ...]] = {
     "train": ("torch", "safetensors", "onnx"),
     "viz": ("matplotlib",),
     "gym": ("gymnasium",),
+    "pogema": ("pogema",),
     "test": ("pytest", "hypothesis", "networkx", "pathfinding"),
 }
 """extra -> the top-level packages it installs (those imported under :func:`needs`)."""
@@ -33,6 +34,8 @@ PURPOSE: dict[str, str] = {
     "train": "training, .safetensors checkpoints and ONNX export",
     "viz": "plots",
     "gym": "the Gymnasium environment imipath/GridNav-v0",
+    "pogema": "the POGEMA adapter; POGEMA pins gymnasium 0.28.1, so give it its own virtual "
+    "environment",
     "test": "the test suite and the comparisons with other libraries",
 }
 """extra -> what it is needed for (used in the error message)."""

@@ -22,11 +22,12 @@ def register_envs() -> None:
     Raises:
         MissingExtraError: Gymnasium is not installed (``pip install "imipath[gym]"``).
     """
-    with needs("gym"):
-        import gymnasium
+    with needs("gym"):  # from the registration module: before 1.0 Gymnasium calls this while
+        # its own package is still being imported (the entry point), with the module loaded
+        from gymnasium.envs.registration import register, registry
 
-    if ENV_ID not in gymnasium.registry:
-        gymnasium.register(id=ENV_ID, entry_point="imipath.envs.grid_nav:GridNavEnv")
+    if ENV_ID not in registry:
+        register(id=ENV_ID, entry_point="imipath.envs.grid_nav:GridNavEnv")
 
 
 register_envs()

@@ -1,0 +1,1 @@
+"""imipath inside other environments (each behind its own extra): :mod:`.pogema`."""

@@ -1,0 +1,236 @@
+"""imipath planners as POGEMA policies (the extra ``imipath[pogema]``, in its own environment).
+
+POGEMA (``pogema`` 1.4.0) is a 4-connected world: actions ``0 stay, 1 up, 2 down, 3 left,
+4 right`` (its ``GridConfig.MOVES``, ``(dx, dy)`` with ``x`` the row and ``y`` the column, the
+same ``(row, col)`` convention as imipath). Its POMAPF observations give each agent an
+``(2r + 1, 2r + 1)`` window of ``obstacles`` and ``agents`` around it (out of the map reads
+blocked) and its ``xy`` and ``target_xy`` relative to the cell it started on; it never tells the
+agent the map. :class:`ImipathPolicy` plays an imipath planner at ``connectivity=4`` from those
+observations alone: each agent keeps its own knowledge in a frame centred on its start, large
+enough for any map of the configured size, and decides one move per step.
+
+Several agents: each plans alone. The others it sees are blocked cells of this step's window (not
+of its memory: they move), the goal excepted; a move into a cell another agent occupies becomes
+``stay``, and after :data:`BLOCKED_PATIENCE` steps in a row without moving the agent takes a
+random free straight move (POGEMA's ``AStarAgent`` moves at random whenever it did not move).
+
+Example::
+
+    from pogema import GridConfig, pogema_v0
+    from imipath.integrations.pogema import ImipathPolicy, play
+
+    config = GridConfig(size=32, density=0.3, num_agents=8, seed=0, obs_radius=5,
+                        observation_type="POMAPF", on_target="nothing", max_episode_steps=256)
+    metrics = play(pogema_v0(config), ImipathPolicy(config, "astar_local@connectivity=4"))
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import time
+from collections.abc import Callable, Mapping, Sequence
+from typing import Any
+
+import numpy as np
+
+from imipath.errors import ConfigError
+from imipath.extras import needs
+from imipath.grid.core import Cell
+from imipath.grid.moves import MOVES
+from imipath.observe.window import Knowledge
+from imipath.planners import make_planner, planner_spec
+from imipath.planners.online import LocalPlanner, OnlinePlanner
+from imipath.planners.online.loop import observe_step
+
+with needs("pogema"):
+    import pogema  # noqa: F401  (the extra's check: the adapter is useless without it)
+
+STAY = 0
+"""POGEMA's action that keeps the agent in place."""
+
+POGEMA_ACTIONS: dict[int, int] = {0: 1, 4: 2, 6: 3, 2: 4}
+"""imipath move index (:data:`~imipath.grid.moves.MOVES`: 0 N, 2 E, 4 S, 6 W) -> POGEMA action
+(1 up ``(-1, 0)``, 2 down ``(1, 0)``, 3 left ``(0, -1)``, 4 right ``(0, 1)``)."""
+
+BLOCKED_PATIENCE = 3
+"""Steps in a row without moving (another agent in the way) before a random free move."""
+
+
+def pogema_action(move: int | None) -> int:
+    """The POGEMA action of an imipath move (``None``: no move, :data:`STAY`).
+
+    Raises:
+        ConfigError: a diagonal move (POGEMA has none).
+    """
+    if move is None:
+        return STAY
+    if move not in POGEMA_ACTIONS:
+        raise ConfigError(f"move {move} is diagonal; POGEMA's world is 4-connected")
+    return POGEMA_ACTIONS[move]
+
+
+class _Agent:
+    """One agent's frame, knowledge and local planner."""
+
+    def __init__(self, planner: OnlinePlanner, size: tuple[int, int], fov: int, seed: int):
+        r = (fov - 1) // 2
+        # relative coordinates lie in [-(H - 1), H - 1] x [-(W - 1), W - 1]; the window adds r
+        self.offset = (size[0] - 1 + r, size[1] - 1 + r)
+        self.shape = (2 * self.offset[0] + 1, 2 * self.offset[1] + 1)
+        self.planner = planner
+        self.knowledge = Knowledge(self.shape, fov, planner.memory)
+        self.local: LocalPlanner = planner.make_local()
+        self.trajectory: list[Cell] = []
+        self.goal: Cell | None = None
+        self.still = 0
+        self.rng = np.random.default_rng(seed)
+
+    def cell(self, xy: Sequence[int]) -> Cell:
+        return int(xy[0]) + self.offset[0], int(xy[1]) + self.offset[1]
+
+    def act(self, obs: Mapping[str, Any], others: bool) -> int:
+        pos, goal = self.cell(obs["xy"]), self.cell(obs["target_xy"])
+        if goal != self.goal:  # a new episode (or a new target): start afresh
+            self.knowledge = Knowledge(self.shape, self.knowledge.fov, self.knowledge.memory)
+            self.local.reset(self.shape, pos, goal, rng=self.rng)
+            self.trajectory, self.goal, self.still = [], goal, 0
+        if self.trajectory and self.trajectory[-1] == pos:
+            self.still += 1
+        else:
+            self.trajectory.append(pos)
+            self.still = 0
+        if pos == goal:
+            return STAY
+        window = np.asarray(obs["obstacles"]) > 0
+        ctx = observe_step(
+            self.knowledge,
+            window,
+            self.trajectory[0],
+            goal,
+            self.trajectory,
+            corner_cutting=self.planner.corner_cutting,
+            connectivity=4,
+        )
+        agents = np.zeros_like(window)
+        if others:
+            agents = np.asarray(obs["agents"]) > 0
+            c = ctx.center
+            agents[c] = False
+            gi, gj = ctx.to_window(goal)
+            if 0 <= gi < ctx.fov and 0 <= gj < ctx.fov:
+                agents[gi, gj] = False
+            ctx = dataclasses.replace(ctx, window=window | agents)
+        if self.still >= BLOCKED_PATIENCE:
+            return self._random_free(window | agents)
+        move = self.local.decide(ctx).move
+        if (
+            move is not None
+            and agents[ctx.center[0] + MOVES[move, 0], ctx.center[1] + MOVES[move, 1]]
+        ):
+            return STAY
+        return pogema_action(move)
+
+    def _random_free(self, blocked: np.ndarray) -> int:
+        c = (blocked.shape[0] - 1) // 2
+        free = [k for k in POGEMA_ACTIONS if not blocked[c + MOVES[k, 0], c + MOVES[k, 1]]]
+        return POGEMA_ACTIONS[int(self.rng.choice(free))] if free else STAY
+
+
+class ImipathPolicy:
+    """An imipath planner as a POGEMA policy: ``act(observations) -> actions``.
+
+    Args:
+        grid_config: the episode's ``pogema.GridConfig`` (POMAPF or MAPF observations; its
+            ``obs_radius`` gives the view ``fov = 2 * obs_radius + 1``, its ``width`` and
+            ``height`` the frame; nothing else of it is read).
+        planner: an imipath planner spec (``NAME@key=value...``) or an online planner; it runs
+            at ``connectivity=4`` (a spec without it gets it).
+        seed: seed of each agent's generator (agent ``i`` uses ``seed + i``).
+
+    Raises:
+        ConfigError: a planner that cannot run at ``connectivity=4``, a planner not under the
+            view, default observations (no coordinates), or lifelong targets.
+    """
+
+    def __init__(
+        self, grid_config: Any, planner: str | OnlinePlanner = "astar_local", *, seed: int = 0
+    ):
+        if grid_config.observation_type not in ("POMAPF", "MAPF"):
+            raise ConfigError(
+                "ImipathPolicy needs observation_type='POMAPF' (or 'MAPF'): the coordinates, "
+                f"got {grid_config.observation_type!r}"
+            )
+        if grid_config.on_target == "restart":
+            raise ConfigError("ImipathPolicy plays one target per agent, not on_target='restart'")
+        fov = 2 * grid_config.obs_radius + 1
+        if isinstance(planner, str):
+            given = planner_spec(planner).given  # the spec's own values win, then are checked
+            defaults = {"connectivity": 4, "fov": fov}
+            built = make_planner(planner, **{k: v for k, v in defaults.items() if k not in given})
+        else:
+            built = planner
+        if not isinstance(built, OnlinePlanner) or built.connectivity != 4:
+            raise ConfigError(
+                f"{getattr(built, 'name', planner)}: give an online planner at connectivity=4"
+            )
+        if built.fov != fov:
+            raise ConfigError(
+                f"{built.name}: fov {built.fov} differs from POGEMA's view {fov} "
+                f"(obs_radius={grid_config.obs_radius})"
+            )
+        self.planner = built
+        self.size = (int(grid_config.height), int(grid_config.width))
+        self.seed = seed
+        self._agents: dict[int, _Agent] = {}
+
+    def act(self, observations: Sequence[Mapping[str, Any]]) -> list[int]:
+        """One POGEMA action per agent from its observation."""
+        others = len(observations) > 1
+        actions = []
+        for i, obs in enumerate(observations):
+            if i not in self._agents:
+                self._agents[i] = _Agent(self.planner, self.size, self.planner.fov, self.seed + i)
+            actions.append(self._agents[i].act(obs, others))
+        return actions
+
+    def reset_states(self) -> None:
+        """Forget every agent (call it between episodes, as with POGEMA's ``BatchAStarAgent``)."""
+        self._agents = {}
+
+
+def play(
+    env: Any, policy: Any, *, seed: int | None = None, on_step: Callable[[], None] | None = None
+) -> dict[str, float]:
+    """Play one POGEMA episode with ``policy`` (``act(observations) -> actions``).
+
+    Args:
+        env: a POGEMA environment (``pogema_v0(config)``).
+        policy: an :class:`ImipathPolicy`, POGEMA's ``BatchAStarAgent``, or any object with
+            ``act``; its ``reset_states`` is called first when it has one.
+        seed: passed to ``env.reset``.
+        on_step: called after every environment step (tests, animations).
+
+    Returns:
+        POGEMA's metrics of the episode (``ISR``, ``CSR``, ``ep_length``, and with
+        ``on_target='nothing'`` ``SoC`` and ``makespan``) plus ``steps`` (environment steps)
+        and ``act_s`` (seconds spent in ``policy.act``, summed over the steps).
+    """
+    if hasattr(policy, "reset_states"):
+        policy.reset_states()
+    observations, _ = env.reset(seed=seed)
+    act_s, steps = 0.0, 0
+    while True:
+        t0 = time.perf_counter()
+        actions = policy.act(observations)
+        act_s += time.perf_counter() - t0
+        observations, _, terminated, truncated, infos = env.step(actions)
+        steps += 1
+        if on_step is not None:
+            on_step()
+        if all(terminated) or all(truncated):
+            break
+    metrics = {k: float(v) for k, v in infos[0].get("metrics", {}).items()}
+    return {**metrics, "steps": float(steps), "act_s": act_s}
+
+
+__all__ = ["BLOCKED_PATIENCE", "POGEMA_ACTIONS", "STAY", "ImipathPolicy", "play", "pogema_action"]

@@ -1,0 +1,165 @@
+"""The POGEMA adapter (:mod:`imipath.integrations.pogema`), played by POGEMA's own engine.
+
+POGEMA pins gymnasium 0.28.1, so these tests run in its own virtual environment (``.ci/run``
+builds it and sets ``IMIPATH_REQUIRE_POGEMA=1``, under which a missing POGEMA fails instead of
+skipping). Elsewhere the module skips with a reason naming POGEMA (tests/conftest.py allows it).
+"""
+
+from __future__ import annotations
+
+import os
+import re
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+if os.environ.get("IMIPATH_REQUIRE_POGEMA") != "1":
+    pytest.importorskip(
+        "pogema", reason="pogema is not installed here: it runs in its own virtual environment"
+    )
+
+from pogema import AStarAgent, BatchAStarAgent, GridConfig, pogema_v0  # noqa: E402
+
+from imipath.errors import ConfigError  # noqa: E402
+from imipath.grid.moves import MOVES  # noqa: E402
+from imipath.integrations.pogema import (  # noqa: E402
+    POGEMA_ACTIONS,
+    STAY,
+    ImipathPolicy,
+    play,
+    pogema_action,
+)
+
+DOC = Path(__file__).resolve().parents[1] / "docs" / "pogema.md"
+
+
+def config(**kwargs: object) -> GridConfig:
+    """A POMAPF episode with the view of the paper (11x11), agents staying on their targets."""
+    base: dict[str, object] = {
+        "size": 16,
+        "density": 0.3,
+        "num_agents": 1,
+        "seed": 0,
+        "obs_radius": 5,
+        "observation_type": "POMAPF",
+        "on_target": "nothing",
+        "max_episode_steps": 256,
+    }
+    return GridConfig(**{**base, **kwargs})
+
+
+def trajectory(cfg: GridConfig, policy: object) -> list[tuple[int, int]]:
+    """The map cells agent 0 stands on, step by step (read from the engine, for the test only)."""
+    env = pogema_v0(cfg)
+    cells: list[tuple[int, int]] = []
+    play(env, policy, on_step=lambda: cells.append(tuple(env.unwrapped.grid.positions_xy[0])))
+    return cells
+
+
+def test_action_order_and_coordinates_follow_pogema() -> None:
+    moves = GridConfig().MOVES  # POGEMA's (dx, dy), x the row: the imipath (drow, dcol) order
+    assert tuple(moves[STAY]) == (0, 0) and pogema_action(None) == STAY
+    for k, action in POGEMA_ACTIONS.items():
+        assert tuple(moves[action]) == tuple(MOVES[k])
+    with pytest.raises(ConfigError, match="diagonal"):
+        pogema_action(1)
+
+
+def test_the_agent_walks_a_corridor_the_right_way() -> None:
+    """Start at the left end of a corridor, target at the right end: the first move is POGEMA's
+    action 4 (right), then the agent reaches the target in the corridor's length."""
+    grid = "#######\n#a...A#\n#######"
+    cfg = GridConfig(map=grid, obs_radius=5, observation_type="POMAPF", on_target="nothing")
+    env = pogema_v0(cfg)
+    observations, _ = env.reset()
+    policy = ImipathPolicy(cfg, "astar_local")
+    assert policy.act(observations) == [4]
+    assert play(pogema_v0(cfg), policy)["SoC"] == 4
+
+
+@pytest.mark.parametrize("planner", ["astar_local", "astar_replan", "dstar_lite"])
+def test_single_agent_solves_what_astar_agent_solves(planner: str) -> None:
+    for seed in range(6):
+        cfg = config(seed=seed)
+        theirs = play(pogema_v0(cfg), BatchAStarAgent())
+        ours = play(pogema_v0(cfg), ImipathPolicy(cfg, planner))
+        assert ours["ISR"] >= theirs["ISR"]
+
+
+def test_astar_agent_is_pogemas_own() -> None:
+    """The baseline is imported from POGEMA, not copied: its module lives in the package."""
+    assert AStarAgent.__module__ == "pogema.a_star_policy"
+
+
+def test_no_peeking_through_pogema() -> None:
+    """Flip every cell no window along the episode covered: the agent walks the same cells."""
+    cfg = config(size=32, seed=3)
+    first = trajectory(cfg, ImipathPolicy(cfg, "astar_local"))
+    env = pogema_v0(cfg)
+    env.reset()
+    grid = env.unwrapped.grid
+    r = cfg.obs_radius
+    obstacles = np.array(grid.obstacles, dtype=bool)  # padded by r on each side
+    seen = np.zeros_like(obstacles)
+    for x, y in [tuple(grid.positions_xy[0]), *first]:
+        seen[x - r : x + r + 1, y - r : y + r + 1] = True
+    start, target = tuple(grid.positions_xy[0]), tuple(grid.finishes_xy[0])
+    flip = ~seen & (np.random.default_rng(0).random(obstacles.shape) < 0.5)
+    other = (obstacles ^ flip)[r:-r, r:-r]
+    assert flip[r:-r, r:-r].any()
+    inner = [[int(v) for v in row] for row in other]
+    same = GridConfig(
+        map=inner,
+        agents_xy=[[start[0] - r, start[1] - r]],
+        targets_xy=[[target[0] - r, target[1] - r]],
+        obs_radius=r,
+        observation_type="POMAPF",
+        on_target="nothing",
+        max_episode_steps=cfg.max_episode_steps,
+    )
+    assert trajectory(same, ImipathPolicy(same, "astar_local")) == first
+
+
+def test_many_agents_play_legal_moves() -> None:
+    cfg = config(size=24, num_agents=8, seed=1)
+    policy = ImipathPolicy(cfg, "astar_local")
+    env = pogema_v0(cfg)
+    observations, _ = env.reset()
+    for _ in range(30):
+        actions = policy.act(observations)
+        assert all(a in (STAY, *POGEMA_ACTIONS.values()) for a in actions)
+        observations, *_ = env.step(actions)
+    result = play(pogema_v0(cfg), ImipathPolicy(cfg, "astar_local"))
+    assert 0.0 <= result["ISR"] <= 1.0 and result["SoC"] > 0
+
+
+@pytest.mark.parametrize(
+    ("planner", "options", "match"),
+    [
+        ("pfaco", {}, "connectivity=8 only"),
+        ("astar_local@fov=7", {}, "fov 7 differs from POGEMA's view 11"),
+        ("astar_local", {"observation_type": "default"}, "POMAPF"),
+        ("astar_local", {"on_target": "restart"}, "restart"),
+    ],
+)
+def test_bad_setups_are_one_clear_error(
+    planner: str, options: dict[str, object], match: str
+) -> None:
+    cfg = config(**options) if "on_target" not in options else None
+    if cfg is None:
+        cfg = GridConfig(
+            size=8, observation_type="POMAPF", on_target="restart", targets_xy=None, seed=0
+        )
+    with pytest.raises(ConfigError, match=match):
+        ImipathPolicy(cfg, planner)
+
+
+def test_docs_example_runs(capsys: pytest.CaptureFixture[str]) -> None:
+    """The example of docs/pogema.md runs as written and prints POGEMA's metrics."""
+    blocks = re.findall(r"```python\n(.*?)```", DOC.read_text(), flags=re.S)
+    assert blocks
+    for code in blocks:
+        exec(compile(code, str(DOC), "exec"), {})
+    out = capsys.readouterr().out
+    assert "ISR" in out and "SoC" in out
