@@ -30,7 +30,13 @@ Cell = tuple[int, int]
 STRAIGHT: list[Cell] = [(-1, 0), (0, 1), (1, 0), (0, -1)]
 """The four moves of the oracle, written out here."""
 
-FOUR_CONNECTED = ("astar_local", "astar_replan", "dstar_lite")
+FOUR_CONNECTED = (
+    "astar_local",
+    "astar_replan",
+    "dstar_lite",
+    "imipath_astar_local_plus@prior=occupancy",
+    "imipath_astar_local_plus@prior=occupancy@model=uniform",
+)
 """The planners under the view that run at connectivity=4 (besides A*_Global)."""
 
 
@@ -126,7 +132,7 @@ def test_path_checker_refuses_a_diagonal_at_4() -> None:
 @pytest.mark.parametrize("seed", range(4))
 def test_online_planners_at_4_move_straight_and_solve(name: str, seed: int) -> None:
     grid, start, goal = solvable_instance(np.random.default_rng(seed), (24, 24), 0.3, 30)
-    memory = "none" if name == "astar_local" else "seen"
+    memory = "seen" if name in ("astar_replan", "dstar_lite") else "none"
     result = make_planner(f"{name}@connectivity=4", memory=memory).plan(grid, start, goal)
     assert result.status == Status.SOLVED
     check_path(grid, result.path, start, goal, connectivity=4)
@@ -144,7 +150,9 @@ def test_seen_map_planners_at_4_are_optimal_on_a_known_map() -> None:
         assert result.status == Status.SOLVED and result.length == want
 
 
-@pytest.mark.parametrize("name", ["pfaco", "imipath_astar_local", "stapnet"])
+@pytest.mark.parametrize(
+    "name", ["pfaco", "imipath_astar_local", "stapnet", "imipath_astar_local_plus"]
+)
 def test_move_prior_planners_refuse_4(name: str) -> None:
     with pytest.raises(ConfigError, match=r"runs at connectivity=8 only .* use one of: astar_"):
         make_planner(f"{name}@connectivity=4")

@@ -43,9 +43,7 @@ def test_ci_fails_on_a_skip_outside_the_allowed_list(
         result.stdout.fnmatch_lines(["*skipped in CI*no_such_package_anywhere*ALLOWED_SKIPS*"])
 
 
-@pytest.mark.parametrize(
-    ("required", "outcome"), [("", {"skipped": 1}), ("1", {"errors": 1})]
-)
+@pytest.mark.parametrize(("required", "outcome"), [("", {"skipped": 1}), ("1", {"errors": 1})])
 def test_pogema_tests_skip_only_outside_their_environment(
     pytester: pytest.Pytester, monkeypatch: pytest.MonkeyPatch, required: str, outcome: dict
 ) -> None:

@@ -45,6 +45,7 @@ EXTRA_OPTIONS: dict[str, list[dict[str, object]]] = {
         {"local_goal": "paper"},
         {"prior": "occupancy"},  # the shipped occupancy prior, expected-cost search
         {"prior": "occupancy", "model": "uniform"},  # the occupancy rule's prior-free twin
+        {"prior": "occupancy", "connectivity": 4},
     ],
     "imipath_pfaco_plus": [{"budget": "light"}],
     "astar_local": [{}, {"escape": "none"}, {"escape": "unvisited"}, {"connectivity": 4}],

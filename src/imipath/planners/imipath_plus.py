@@ -235,6 +235,11 @@ class ImiPathAStarLocalPlus(OnlinePlanner):
         super().__post_init__()
         check_model(self.model)
 
+    def runs_at(self, connectivity: int) -> bool:
+        """The occupancy prior predicts cells, so ``prior="occupancy"`` runs at 4 as well; the
+        move field has 8 outputs and runs at 8 only."""
+        return connectivity == 8 or self.prior == "occupancy"
+
     @property
     def recovery(self) -> str:
         """The recovery rule in force when the goal cue is stale: A*_Local's ``seen``; with

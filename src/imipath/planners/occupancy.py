@@ -122,6 +122,7 @@ class OccupancyLocalPlanner:
                 ctx.position,
                 ctx.goal,
                 corner_cutting=ctx.corner_cutting,
+                connectivity=ctx.connectivity,
             )
             self.searches += 1
             self._plan = list(path)

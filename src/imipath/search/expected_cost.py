@@ -29,7 +29,7 @@ import numpy as np
 from numba import njit
 
 from imipath.errors import ConfigError
-from imipath.grid.core import Cell
+from imipath.grid.core import Cell, diagonal_need
 from imipath.grid.moves import DIAGONAL, MOVE_COST, MOVES
 from imipath.search.astar import _pop, _push, trace
 
@@ -115,7 +115,7 @@ def _octile(r: int, c: int, gr: int, gc: int) -> float:
 
 @njit(cache=True)
 def expected_astar_core(
-    cost: np.ndarray, start: int, goal: int, corner_cutting: bool
+    cost: np.ndarray, start: int, goal: int, need: int
 ) -> tuple[bool, np.ndarray, float, int]:
     """A* over a cost field: ``(found, path (L, 2) int64, cost, expansions)``.
 
@@ -123,7 +123,9 @@ def expected_astar_core(
         cost: ``(H, W)`` float64 cell factors ``c`` (``inf`` = impassable).
         start: flat index ``row * W + col`` of the start.
         goal: flat index of the goal.
-        corner_cutting: the corner rule (a diagonal past two impassable sides is always refused).
+        need: the move rule, :func:`~imipath.grid.core.diagonal_need` (0: 4-connected; a
+            diagonal past two impassable sides is always refused). The octile heuristic stays
+            admissible at 4-connectivity.
     """
     h, w = cost.shape
     wp = w + 2
@@ -132,7 +134,6 @@ def expected_astar_core(
     for r in range(h):
         for col in range(w):
             c[(r + 1) * wp + col + 1] = cost[r, col]
-    need = 2 if corner_cutting else 1
     off = np.empty(8, dtype=np.int64)
     for k in range(8):
         off[k] = _DR[k] * wp + _DC[k]
@@ -186,7 +187,12 @@ def expected_astar_core(
 
 
 def expected_astar(
-    cost: np.ndarray, start: Cell, goal: Cell, *, corner_cutting: bool = False
+    cost: np.ndarray,
+    start: Cell,
+    goal: Cell,
+    *,
+    corner_cutting: bool = False,
+    connectivity: int = 8,
 ) -> tuple[tuple[Cell, ...], float, int]:
     """The least expected-cost path from ``start`` to ``goal`` over ``cost`` (:func:`cell_costs`).
 
@@ -197,7 +203,10 @@ def expected_astar(
     arr = np.ascontiguousarray(cost, dtype=np.float64)
     w = arr.shape[1]
     found, path, total, expansions = expected_astar_core(
-        arr, start[0] * w + start[1], goal[0] * w + goal[1], bool(corner_cutting)
+        arr,
+        start[0] * w + start[1],
+        goal[0] * w + goal[1],
+        diagonal_need(corner_cutting, connectivity),
     )
     if not found:
         return (), math.inf, int(expansions)

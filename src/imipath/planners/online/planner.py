@@ -22,6 +22,7 @@ FOUR_CONNECTED: tuple[str, ...] = (
     "astar_local",
     "astar_replan",
     "dstar_lite",
+    "imipath_astar_local_plus@prior=occupancy",
 )
 """The planners that run at ``connectivity=4`` (named in the refusal of the others)."""
 
@@ -82,11 +83,15 @@ class OnlinePlanner(ViewOptions):
 
     def __post_init__(self) -> None:
         super().__post_init__()
-        if self.connectivity not in self.connectivities:
+        if not self.runs_at(self.connectivity):
             raise ConfigError(
                 f"{self.registry_name} runs at connectivity=8 only (its decision rule or move "
                 f"prior has 8 moves); at connectivity=4 use one of: {', '.join(FOUR_CONNECTED)}"
             )
+
+    def runs_at(self, connectivity: int) -> bool:
+        """Whether this planner, with its options, runs at ``connectivity``."""
+        return connectivity in self.connectivities
 
     def make_local(self) -> LocalPlanner:
         """A fresh local planner for one episode."""
