@@ -22,14 +22,20 @@ if os.environ.get("IMIPATH_REQUIRE_POGEMA") != "1":
 from pogema import AStarAgent, BatchAStarAgent, GridConfig, pogema_v0  # noqa: E402
 
 from imipath.errors import ConfigError  # noqa: E402
+from imipath.evaluation.builders import load_suite  # noqa: E402
+from imipath.evaluation.runner import run_bench  # noqa: E402
 from imipath.grid.moves import MOVES  # noqa: E402
+from imipath.grid.paths import check_path  # noqa: E402
 from imipath.integrations.pogema import (  # noqa: E402
     POGEMA_ACTIONS,
     STAY,
     ImipathPolicy,
+    map_config,
     play,
     pogema_action,
+    pogema_grid,
 )
+from imipath.planners import make_planner  # noqa: E402
 
 DOC = Path(__file__).resolve().parents[1] / "docs" / "pogema.md"
 
@@ -163,3 +169,27 @@ def test_docs_example_runs(capsys: pytest.CaptureFixture[str]) -> None:
         exec(compile(code, str(DOC), "exec"), {})
     out = capsys.readouterr().out
     assert "ISR" in out and "SoC" in out
+
+
+def test_pogema_grid_is_the_episode_pogema_plays() -> None:
+    """POGEMA's generated map and task, borderless, replayed through ``map_config``: the same
+    SoC for the same policy."""
+    cfg = config(size=24, seed=5)
+    grid, starts, targets = pogema_grid(cfg)
+    assert grid.shape == (24, 24) and not grid[starts[0]] and not grid[targets[0]]
+    again = map_config(grid, starts, targets, cfg.max_episode_steps)
+    first = play(pogema_v0(cfg), ImipathPolicy(cfg, "astar_local"))
+    second = play(pogema_v0(again), ImipathPolicy(again, "astar_local"))
+    assert first["SoC"] == second["SoC"]
+
+
+@pytest.mark.parametrize("name", ["pogema-random16", "pogema-maze16"])
+def test_pogema_suites_run_at_4(name: str, tmp_path: Path) -> None:
+    suite = load_suite(name).head(5)
+    planner = make_planner("astar_global@connectivity=4")
+    for inst in suite.instances:
+        result = planner.plan(inst.grid, inst.start, inst.goal)
+        assert result.solved
+        check_path(inst.grid, result.path, inst.start, inst.goal, connectivity=4)
+    summary = run_bench(suite, ["astar_local@connectivity=4"], tmp_path)
+    assert summary.rows[0].sr_pct == 100.0

@@ -246,6 +246,31 @@ for _row in (
         description=_spec_of_row.description,
     )  # fmt: skip
 
+POGEMA_SUITES: tuple[tuple[str, int, int, str], ...] = tuple(
+    (f"pogema-{kind}{side}", 50 + 2 * i + (kind == "maze"), side, kind)
+    for i, side in enumerate((16, 32, 64))
+    for kind in ("random", "maze")
+)
+"""The POGEMA suites (name, seed index, side, kind), built by
+:mod:`imipath.integrations.pogema` (needs ``imipath[pogema]`` in its own environment): POGEMA's
+random grids (density 0.3, its start and target) or our maze-like maps, single agent; run them
+at ``--connectivity 4`` (docs/pogema.md)."""
+for _name, _index, _size, _kind in POGEMA_SUITES:
+    _text = (
+        f"{SUITE_SIZE} POGEMA random grids {_size}x{_size}, density 0.3 (imipath[pogema])"
+        if _kind == "random"
+        else f"{SUITE_SIZE} maze-like maps {_size}x{_size} of the POGEMA comparison "
+        "(imipath[pogema])"
+    )
+    SUITES.register(
+        _name,
+        partial(
+            SuiteSpec, name=_name, index=_index, kind="custom", size=_size, min_distance=0.0,
+            description=_text, builder=f"imipath.integrations.pogema:{_kind}_suite",
+        ),
+        description=_text,
+    )  # fmt: skip
+
 SCENE_SUITES: tuple[tuple[str, int, int, float, str], ...] = (
     ("dynamic", 40, 30, 15.0,
      f"{SUITE_SIZE} scenes, 30x30, 2-10 moving obstacles (docs/dynamic.md)"),

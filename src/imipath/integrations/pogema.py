@@ -34,8 +34,10 @@ from typing import Any
 import numpy as np
 
 from imipath.errors import ConfigError
+from imipath.evaluation.suites import SUITE_SIZE, Suite, SuiteInstance, SuiteSpec
 from imipath.extras import needs
 from imipath.grid.core import Cell
+from imipath.grid.generators import mazes
 from imipath.grid.moves import MOVES
 from imipath.observe.window import Knowledge
 from imipath.planners import make_planner, planner_spec
@@ -43,7 +45,8 @@ from imipath.planners.online import LocalPlanner, OnlinePlanner
 from imipath.planners.online.loop import observe_step
 
 with needs("pogema"):
-    import pogema  # noqa: F401  (the extra's check: the adapter is useless without it)
+    from pogema import GridConfig
+    from pogema.grid import Grid
 
 STAY = 0
 """POGEMA's action that keeps the agent in place."""
@@ -233,4 +236,103 @@ def play(
     return {**metrics, "steps": float(steps), "act_s": act_s}
 
 
-__all__ = ["BLOCKED_PATIENCE", "POGEMA_ACTIONS", "STAY", "ImipathPolicy", "play", "pogema_action"]
+def episode_options(max_episode_steps: int) -> dict[str, Any]:
+    """The ``GridConfig`` options of every episode here: POGEMA's 11x11 view
+    (``obs_radius=5``), POMAPF observations, agents staying on their targets (POGEMA then
+    reports SoC and makespan)."""
+    return {
+        "obs_radius": 5,
+        "observation_type": "POMAPF",
+        "on_target": "nothing",
+        "max_episode_steps": max_episode_steps,
+    }
+
+
+def pogema_grid(grid_config: Any) -> tuple[np.ndarray, list[Cell], list[Cell]]:
+    """The map and tasks POGEMA builds for ``grid_config`` (its generator, its seed), without
+    its border: ``(grid (H, W) bool True = blocked, starts, targets)``, ``(row, col)`` cells."""
+    built = Grid(grid_config)
+    r = grid_config.obs_radius
+    grid = np.asarray(built.obstacles, dtype=np.bool_)[r:-r, r:-r]
+
+    def cells(xys: Sequence[Sequence[int]]) -> list[Cell]:
+        return [(int(x) - r, int(y) - r) for x, y in xys]
+
+    return np.ascontiguousarray(grid), cells(built.positions_xy), cells(built.finishes_xy)
+
+
+def map_config(
+    grid: np.ndarray, starts: Sequence[Cell], targets: Sequence[Cell], max_episode_steps: int
+) -> Any:
+    """A POGEMA episode on an imipath map (``(H, W)`` bool, True = blocked) with these tasks."""
+    return GridConfig(
+        map=np.asarray(grid, dtype=int).tolist(),
+        agents_xy=[[int(r), int(c)] for r, c in starts],
+        targets_xy=[[int(r), int(c)] for r, c in targets],
+        **episode_options(max_episode_steps),
+    )
+
+
+def maze_query(size: int, rng: np.random.Generator) -> tuple[np.ndarray, Cell, Cell]:
+    """A maze-like map of our ``mazes`` family (``size // 4`` maze cells per axis: corridors about
+    3 cells wide) and a start and goal at least ``size`` apart (Manhattan), 4-connected."""
+    from imipath.search.astar import astar
+
+    while True:
+        grid = mazes(size, rng=rng, cells=size // 4)
+        free = np.argwhere(~grid)
+        a, b = free[rng.choice(len(free), size=2, replace=False)]
+        start, goal = (int(a[0]), int(a[1])), (int(b[0]), int(b[1]))
+        far = abs(start[0] - goal[0]) + abs(start[1] - goal[1]) >= size
+        if far and astar(grid, start, goal, heuristic="manhattan", connectivity=4).found:
+            return grid, start, goal
+
+
+def random_suite(spec: SuiteSpec, data_dir: object) -> Suite:
+    """POGEMA's random grids (density 0.3) with its own start and target, single agent:
+    instance ``i`` is ``GridConfig(size=spec.size, density=0.3, seed=s_i)``, ``s_i`` the
+    instance's seed (the builder of the ``pogema-random*`` suites)."""
+    from imipath.evaluation.builders import make_suite
+
+    del data_dir
+    instances = []
+    for i in range(SUITE_SIZE):
+        _, seed = spec.instance_seeds(i)
+        config = GridConfig(size=spec.size, density=0.3, seed=seed, **episode_options(64))
+        grid, (start,), (goal,) = pogema_grid(config)
+        instances.append(
+            SuiteInstance(index=i, grid=grid, start=start, goal=goal, seed=seed, family="random")
+        )
+    return make_suite(spec, instances, {"source": "pogema 1.4.0 random grids, density 0.3"})
+
+
+def maze_suite(spec: SuiteSpec, data_dir: object) -> Suite:
+    """:func:`maze_query` maps, instance ``i`` from its own seed (the builder of the
+    ``pogema-maze*`` suites, the maze-like episodes of the side-by-side benchmark)."""
+    from imipath.evaluation.builders import make_suite
+
+    del data_dir
+    instances = []
+    for i in range(SUITE_SIZE):
+        draw, seed = spec.instance_seeds(i)
+        grid, start, goal = maze_query(spec.size, np.random.default_rng(draw))
+        instances.append(
+            SuiteInstance(index=i, grid=grid, start=start, goal=goal, seed=seed, family="mazes")
+        )
+    return make_suite(spec, instances, {"source": "imipath mazes, size // 4 cells per axis"})
+
+
+__all__ = [
+    "BLOCKED_PATIENCE",
+    "POGEMA_ACTIONS",
+    "STAY",
+    "ImipathPolicy",
+    "episode_options",
+    "map_config",
+    "maze_query",
+    "maze_suite",
+    "play",
+    "pogema_action",
+    "pogema_grid",
+    "random_suite",
+]
