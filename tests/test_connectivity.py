@@ -8,6 +8,7 @@ optimal lengths are 8-connected and therefore not used).
 
 from __future__ import annotations
 
+import json
 from collections import deque
 from pathlib import Path
 
@@ -16,6 +17,7 @@ import pytest
 from hypothesis import given, settings
 from oracle import queries, solvable_instance
 
+from imipath.cli.main import main
 from imipath.errors import ConfigError, PathError
 from imipath.grid.core import diagonal_need, legal_moves, move_allowed
 from imipath.grid.formats import load_map
@@ -26,6 +28,8 @@ from imipath.search.astar import astar
 from imipath.search.dstar_lite import DStarLiteSearch
 
 Cell = tuple[int, int]
+
+EXAMPLE_MAP = Path(__file__).resolve().parents[1] / "examples" / "maps" / "bugtrap_forest_32.txt"
 
 STRAIGHT: list[Cell] = [(-1, 0), (0, 1), (1, 0), (0, -1)]
 """The four moves of the oracle, written out here."""
@@ -156,3 +160,48 @@ def test_seen_map_planners_at_4_are_optimal_on_a_known_map() -> None:
 def test_move_prior_planners_refuse_4(name: str) -> None:
     with pytest.raises(ConfigError, match=r"runs at connectivity=8 only .* use one of: astar_"):
         make_planner(f"{name}@connectivity=4")
+
+
+def _cli(capsys: pytest.CaptureFixture[str], *argv: str) -> tuple[int, str, str]:
+    try:
+        code = main(list(argv))
+    except SystemExit as exc:  # argparse errors exit from inside parse_args
+        code = int(exc.code or 0)
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+PLAN = ["plan", "--map", str(EXAMPLE_MAP), "--start", "6,23", "--goal", "28,5", "--json"]
+
+
+def test_cli_plan_at_4(capsys: pytest.CaptureFixture[str]) -> None:
+    code, out, _ = _cli(capsys, *PLAN, "--planner", "astar_local", "--connectivity", "4")
+    assert code == 0
+    path = [tuple(c) for c in json.loads(out)["path"]]
+    check_path(load_map(EXAMPLE_MAP), path, connectivity=4)
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        [*PLAN, "--planner", "pfaco", "--connectivity", "4"],
+        ["bench", "--suite", "small", "--planners", "astar_local,pfaco", "--connectivity", "4"],
+    ],
+)
+def test_cli_refusals_at_4_are_one_line(
+    capsys: pytest.CaptureFixture[str], tmp_path: Path, argv: list[str]
+) -> None:
+    out_dir = ["--out", str(tmp_path / "b")] if argv[0] == "bench" else []
+    code, _, err = _cli(capsys, *argv, *out_dir)
+    assert code == 2
+    assert err.count("\n") == 1 and "pfaco runs at connectivity=8 only" in err
+
+
+def test_bench_resume_cannot_mix_connectivities(
+    capsys: pytest.CaptureFixture[str], tmp_path: Path
+) -> None:
+    bench = ["bench", "--suite", "small", "--planners", "astar_local", "--limit", "1"]
+    bench += ["--no-progress", "--out", str(tmp_path)]
+    assert _cli(capsys, *bench, "--connectivity", "4")[0] == 0
+    code, _, err = _cli(capsys, *bench)
+    assert code == 2 and "different run" in err
