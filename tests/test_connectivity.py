@@ -40,6 +40,8 @@ FOUR_CONNECTED = (
     "dstar_lite",
     "imipath_astar_local_plus@prior=occupancy",
     "imipath_astar_local_plus@prior=occupancy@model=uniform",
+    "pfaco_light",
+    "mmas_light",
 )
 """The planners under the view that run at connectivity=4 (besides A*_Global)."""
 
@@ -155,7 +157,15 @@ def test_seen_map_planners_at_4_are_optimal_on_a_known_map() -> None:
 
 
 @pytest.mark.parametrize(
-    "name", ["pfaco", "imipath_astar_local", "stapnet", "imipath_astar_local_plus"]
+    "name",
+    [
+        "imipath_pfaco",
+        "imipath_pfaco_plus",
+        "pfaco@escape=prior",
+        "imipath_astar_local",
+        "stapnet",
+        "imipath_astar_local_plus",
+    ],
 )
 def test_move_prior_planners_refuse_4(name: str) -> None:
     with pytest.raises(ConfigError, match=r"runs at connectivity=8 only .* use one of: astar_"):
@@ -184,8 +194,16 @@ def test_cli_plan_at_4(capsys: pytest.CaptureFixture[str]) -> None:
 @pytest.mark.parametrize(
     "argv",
     [
-        [*PLAN, "--planner", "pfaco", "--connectivity", "4"],
-        ["bench", "--suite", "small", "--planners", "astar_local,pfaco", "--connectivity", "4"],
+        [*PLAN, "--planner", "imipath_pfaco", "--connectivity", "4"],
+        [
+            "bench",
+            "--suite",
+            "small",
+            "--planners",
+            "astar_local,imipath_pfaco",
+            "--connectivity",
+            "4",
+        ],
     ],
 )
 def test_cli_refusals_at_4_are_one_line(
@@ -194,7 +212,7 @@ def test_cli_refusals_at_4_are_one_line(
     out_dir = ["--out", str(tmp_path / "b")] if argv[0] == "bench" else []
     code, _, err = _cli(capsys, *argv, *out_dir)
     assert code == 2
-    assert err.count("\n") == 1 and "pfaco runs at connectivity=8 only" in err
+    assert err.count("\n") == 1 and "imipath_pfaco runs at connectivity=8 only" in err
 
 
 def test_bench_resume_cannot_mix_connectivities(

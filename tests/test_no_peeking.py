@@ -51,6 +51,7 @@ EXTRA_OPTIONS: dict[str, list[dict[str, object]]] = {
     "astar_local": [{}, {"escape": "none"}, {"escape": "unvisited"}, {"connectivity": 4}],
     "astar_replan": [{}, {"connectivity": 4}],
     "dstar_lite": [{}, {"connectivity": 4}],
+    "pfaco_light": [{}, {"connectivity": 4}],
     "imipath_astar_local": [
         {"model": "uniform"},
         {"model": "uniform", "escape": "none"},

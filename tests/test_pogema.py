@@ -143,7 +143,7 @@ def test_many_agents_play_legal_moves() -> None:
 @pytest.mark.parametrize(
     ("planner", "options", "match"),
     [
-        ("pfaco", {}, "connectivity=8 only"),
+        ("imipath_astar_local", {}, "connectivity=8 only"),
         ("astar_local@fov=7", {}, "fov 7 differs from POGEMA's view 11"),
         ("astar_local", {"observation_type": "default"}, "POMAPF"),
         ("astar_local", {"on_target": "restart"}, "restart"),

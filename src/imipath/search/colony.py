@@ -32,7 +32,7 @@ import numpy as np
 from numba import njit
 
 from imipath.errors import ConfigError
-from imipath.grid.core import Cell
+from imipath.grid.core import Cell, diagonal_need
 from imipath.grid.moves import DIAGONAL, MOVE_COST, MOVES
 from imipath.search.astar import pad_grid
 from imipath.search.colony_rules import (
@@ -95,16 +95,13 @@ class PhiSource(Protocol):
 
 
 @njit(cache=True, inline="always")
-def _legal(blocked: np.ndarray, wp: int, cur: int, k: int, corner_cutting: bool) -> bool:
-    """Is move ``k`` from padded cell ``cur`` legal (target free, corner rule)?"""
+def _legal(blocked: np.ndarray, wp: int, cur: int, k: int, need: int) -> bool:
+    """Is move ``k`` from padded cell ``cur`` legal (target free, the move rule ``need`` of
+    :func:`~imipath.grid.core.diagonal_need`)?"""
     if blocked[cur + _DR[k] * wp + _DC[k]]:
         return False
     if _DIAG[k]:
-        side_a = blocked[cur + _DR[k] * wp]
-        side_b = blocked[cur + _DC[k]]
-        if corner_cutting:
-            return not (side_a and side_b)
-        return not (side_a or side_b)
+        return int(blocked[cur + _DR[k] * wp]) + int(blocked[cur + _DC[k]]) < need
     return True
 
 
@@ -119,7 +116,7 @@ def _move_of(wp: int, a: int, b: int) -> int:
 
 
 @njit(cache=True)
-def _smooth(blocked: np.ndarray, wp: int, path: np.ndarray, n: int, corner_cutting: bool) -> int:
+def _smooth(blocked: np.ndarray, wp: int, path: np.ndarray, n: int, need: int) -> int:
     """Drop every middle cell ``b`` of ``a, b, c`` when ``a -> c`` is one legal move; new length."""
     changed = True
     while changed:
@@ -127,7 +124,7 @@ def _smooth(blocked: np.ndarray, wp: int, path: np.ndarray, n: int, corner_cutti
         i = 0
         while i + 2 < n:
             k = _move_of(wp, path[i], path[i + 2])
-            if k >= 0 and _legal(blocked, wp, path[i], k, corner_cutting):
+            if k >= 0 and _legal(blocked, wp, path[i], k, need):
                 for t in range(i + 1, n - 1):
                     path[t] = path[t + 1]
                 n -= 1
@@ -206,7 +203,7 @@ def colony_core(
     static: np.ndarray,
     eta_beta: np.ndarray,
     smooth: bool,
-    corner_cutting: bool,
+    need: int,
     seed: int,
     known: np.ndarray,
 ) -> tuple[bool, np.ndarray, float, int, int, int]:
@@ -224,7 +221,7 @@ def colony_core(
         static: ``(N, 8)`` float64 constant factor of every weight (prior, direction, step eta).
         eta_beta: ``(N,)`` float64, ``eta(j)^beta`` of every cell.
         smooth: shorten every ant's path by removing zig-zag corners (PFACO).
-        corner_cutting: the corner rule.
+        need: the move rule, :func:`~imipath.grid.core.diagonal_need` (0: 4-connected).
         seed: seed of numba's generator.
         known: ``(N,)`` bool, False where ``static`` and ``tau0`` are not final yet (a prior
             evaluated lazily): the run stops when an ant stands on such a cell.
@@ -290,7 +287,7 @@ def colony_core(
                 for k in range(8):
                     weights[k] = 0.0
                     nb = cur + _DR[k] * wp + _DC[k]
-                    if stamp[nb] == tag or not _legal(blocked, wp, cur, k, corner_cutting):
+                    if stamp[nb] == tag or not _legal(blocked, wp, cur, k, need):
                         continue
                     t = tau[cur, k]
                     w = static[cur, k] * eta_beta[nb] * (t if alpha == 1.0 else t**alpha)
@@ -339,7 +336,7 @@ def colony_core(
                 plen[a] = 0
                 continue
             if smooth:
-                n = _smooth(blocked, wp, path, n, corner_cutting)
+                n = _smooth(blocked, wp, path, n, need)
             plen[a] = n
             pcost[a], pturns[a] = _cost_and_turns(wp, path, n)
         # The iteration-best ant, then the best so far.
@@ -511,6 +508,7 @@ def run_colony(
     rng: np.random.Generator,
     heuristic: str = DEFAULT_HEURISTIC,
     corner_cutting: bool = False,
+    connectivity: int = 8,
     phi: np.ndarray | PhiSource | None = None,
     fusion: str = "none",
 ) -> ColonyResult:
@@ -526,6 +524,7 @@ def run_colony(
         rng: the colony's seed is one ``uint32`` drawn from it.
         heuristic: ``"step"`` (default) or ``"goal"`` (see :func:`heuristic_field`).
         corner_cutting: the corner rule.
+        connectivity: 8 (default) or 4 (the ants take straight moves only).
         phi: ``(H, W, 8)`` prior move probabilities per cell, a :class:`PhiSource` that
             evaluates them where the ants go (same result), or None (no prior).
         fusion: ``"none"``, ``"v2"`` (``phi`` multiplies every transition weight) or ``"v1"``
@@ -539,6 +538,7 @@ def run_colony(
         raise ConfigError(f"ants and iterations must be >= 1, got {ants} and {iterations}")
     if fusion not in COLONY_FUSIONS:
         raise ConfigError(f"fusion must be one of {', '.join(COLONY_FUSIONS)}; got {fusion!r}")
+    need = diagonal_need(corner_cutting, connectivity)
     rules = draw_rho(rules, rng)
     if tuple(start) == tuple(goal):  # no ant needs to move (the compiled core divides by 0)
         return ColonyResult(
@@ -583,7 +583,7 @@ def run_colony(
             fused_static,
             eta_beta,
             bool(rules.smooth),
-            bool(corner_cutting),
+            need,
             seed,
             known,
         )

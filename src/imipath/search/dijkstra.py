@@ -25,13 +25,16 @@ _DIAG = np.ascontiguousarray(DIAGONAL)
 _ZERO = HEURISTICS["zero"]
 
 
-def distance_field(grid: np.ndarray, goal: Cell, *, corner_cutting: bool = False) -> np.ndarray:
+def distance_field(
+    grid: np.ndarray, goal: Cell, *, corner_cutting: bool = False, connectivity: int = 8
+) -> np.ndarray:
     """Exact cost-to-go to ``goal`` from every cell.
 
     Args:
         grid: ``(H, W)`` bool, True = blocked.
         goal: ``(row, col)`` of a free cell.
         corner_cutting: the corner rule (see :mod:`imipath.grid.core`).
+        connectivity: 8 (default) or 4.
 
     Returns:
         ``(H, W)`` float64: the length of a shortest path from each cell to ``goal`` (1 straight,
@@ -49,7 +52,8 @@ def distance_field(grid: np.ndarray, goal: Cell, *, corner_cutting: bool = False
     g = np.full(blocked.shape[0], np.inf)
     parent = np.empty(blocked.shape[0], dtype=np.int8)
     source = (goal[0] + 1) * wp + goal[1] + 1
-    search_core(blocked, wp, source, -1, _ZERO, 0.0, diagonal_need(corner_cutting), g, parent)
+    need = diagonal_need(corner_cutting, connectivity)
+    search_core(blocked, wp, source, -1, _ZERO, 0.0, need, g, parent)
     return g.reshape(height + 2, wp)[1:-1, 1:-1].copy()
 
 

@@ -200,6 +200,7 @@ class ACOLocalPlanner:
             rng=self._rng,
             heuristic=self.heuristic,
             corner_cutting=ctx.corner_cutting,
+            connectivity=ctx.connectivity,
             phi=self.window_phi(ctx, dst, own),
             fusion=self.fusion,
         )
@@ -242,7 +243,12 @@ class ACOLocalPlanner:
         stands on a cell it visited before, the target is the cell of that minimum (ties: the
         farther cell, then row-major) instead of ``g_local``.
         """
-        d = distance_field(ctx.window, ctx.center, corner_cutting=ctx.corner_cutting)
+        d = distance_field(
+            ctx.window,
+            ctx.center,
+            corner_cutting=ctx.corner_cutting,
+            connectivity=ctx.connectivity,
+        )
         cells = np.argwhere(np.isfinite(d) & ctx.reachable)
         gr, gc = self._goal
         best_value = np.inf
@@ -357,6 +363,11 @@ class ACOOnline(OnlinePlanner):
     rho: float | None = option(None, gt=0, lt=1)
 
     registry_name: ClassVar[str] = "pfaco"
+
+    def runs_at(self, connectivity: int) -> bool:
+        """The classical colonies (``fusion="none"``, no ``"prior"`` escape) run at 4 too; a
+        fused colony's prior has 8 moves."""
+        return connectivity == 8 or (self.fusion == "none" and self.recovery != "prior")
 
     def __post_init__(self) -> None:
         super().__post_init__()

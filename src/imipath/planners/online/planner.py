@@ -23,6 +23,7 @@ FOUR_CONNECTED: tuple[str, ...] = (
     "astar_replan",
     "dstar_lite",
     "imipath_astar_local_plus@prior=occupancy",
+    "pfaco and the other classical colonies",
 )
 """The planners that run at ``connectivity=4`` (named in the refusal of the others)."""
 
@@ -85,7 +86,7 @@ class OnlinePlanner(ViewOptions):
         super().__post_init__()
         if not self.runs_at(self.connectivity):
             raise ConfigError(
-                f"{self.registry_name} runs at connectivity=8 only (its decision rule or move "
+                f"{self.name} runs at connectivity=8 only (its decision rule or move "
                 f"prior has 8 moves); at connectivity=4 use one of: {', '.join(FOUR_CONNECTED)}"
             )
 
