@@ -97,16 +97,25 @@ def run_one(task: tuple[str, int, int, int, str]) -> dict[str, Any]:
     return row
 
 
-def tasks(episodes: int, many_episodes: int) -> list[tuple[str, int, int, int, str]]:
+def tasks(
+    episodes: int,
+    many_episodes: int,
+    *,
+    kinds: tuple[str, ...] = ("random", "maze"),
+    sides: tuple[int, ...] = SIDES,
+    agents: tuple[int, ...] = AGENTS,
+    planners: tuple[str, ...] = PLANNERS,
+    many: tuple[str, ...] = MANY,
+) -> list[tuple[str, int, int, int, str]]:
     """Every (episode, policy) pair, the baseline included."""
     out = []
-    for kind in ("random", "maze"):
-        for size in SIDES:
+    for kind in kinds:
+        for size in sides:
             for seed in range(episodes):
-                out += [(kind, size, 1, seed, p) for p in (BASELINE, *PLANNERS)]
-    for agents in AGENTS:
+                out += [(kind, size, 1, seed, p) for p in (BASELINE, *planners)]
+    for n in agents:
         for seed in range(many_episodes):
-            out += [("random", MANY_SIDE, agents, seed, p) for p in (BASELINE, *MANY)]
+            out += [("random", MANY_SIDE, n, seed, p) for p in (BASELINE, *many)]
     return out
 
 
@@ -187,6 +196,10 @@ def write_svg(path: Path) -> None:
     env.save_animation(str(path))
 
 
+def _names(text: str) -> tuple[str, ...]:
+    return tuple(t for t in text.split(",") if t)
+
+
 def main() -> None:
     """Parse the command line, run every pair, write the rows and the summary."""
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -195,9 +208,22 @@ def main() -> None:
     p.add_argument("--many-episodes", type=int, default=5, help="episodes per agent count")
     p.add_argument("--workers", type=int, default=1, help="processes")
     p.add_argument("--svg", type=Path, default=None, help="also write one episode's SVG here")
+    p.add_argument("--kinds", default="random,maze", help="single-agent map kinds")
+    p.add_argument("--sides", default=",".join(map(str, SIDES)), help="single-agent sides")
+    p.add_argument("--agents", default=",".join(map(str, AGENTS)), help="many-agent counts")
+    p.add_argument("--planners", default=",".join(PLANNERS), help="single-agent planners")
+    p.add_argument("--many-planners", default=",".join(MANY), help="many-agent planners")
     args = p.parse_args()
     args.out.mkdir(parents=True, exist_ok=True)
-    todo = tasks(args.episodes, args.many_episodes)
+    todo = tasks(
+        args.episodes,
+        args.many_episodes,
+        kinds=_names(args.kinds),
+        sides=tuple(map(int, _names(args.sides))),
+        agents=tuple(map(int, _names(args.agents))),
+        planners=_names(args.planners),
+        many=_names(args.many_planners),
+    )
     os.environ.setdefault("OMP_NUM_THREADS", "1")
     if args.workers > 1:
         with ProcessPoolExecutor(args.workers) as pool:
