@@ -123,9 +123,9 @@ class _Agent:
             if 0 <= gi < ctx.fov and 0 <= gj < ctx.fov:
                 agents[gi, gj] = False
             ctx = dataclasses.replace(ctx, window=window | agents)
+        move = self.local.decide(ctx).move  # every step, so incremental planners see it
         if self.still >= BLOCKED_PATIENCE:
             return self._random_free(window | agents)
-        move = self.local.decide(ctx).move
         if (
             move is not None
             and agents[ctx.center[0] + MOVES[move, 0], ctx.center[1] + MOVES[move, 1]]
