@@ -31,10 +31,20 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from pogema import AnimationConfig, AnimationMonitor, BatchAStarAgent, GridConfig, pogema_v0
-from scipy.stats import wilcoxon
+from requires import require
 
-from imipath.integrations.pogema import (
+require("pogema")
+
+from pogema import (  # noqa: E402
+    AnimationConfig,
+    AnimationMonitor,
+    BatchAStarAgent,
+    GridConfig,
+    pogema_v0,
+)
+from scipy.stats import wilcoxon  # noqa: E402
+
+from imipath.integrations.pogema import (  # noqa: E402
     ImipathPolicy,
     episode_options,
     map_config,

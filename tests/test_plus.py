@@ -232,3 +232,23 @@ def test_the_plus_planner_walks_the_same_path_tile_by_tile(
     check_path(grid, tiled.path, start, goal)
     passes = whole.info["prior"]["network_calls"], tiled.info["prior"]["network_calls"]
     assert passes[1] * (32 + 2 * 23) ** 2 < passes[0] * 160 * 160
+
+
+def test_field_terms_are_the_relative_term_of_the_field_at_each_cell() -> None:
+    """The rows the plus searches read, a tile at a time, are bit for bit the relative term
+    of phi at the cell, and follow the field when it is computed again."""
+    from imipath.planners.imipath_plus import FieldTerms, SeenField, relative_term
+    from imipath.prior import resolve
+
+    field = SeenField(resolve(None, kind="field"), (150, 140), (140, 130))
+    terms = FieldTerms(lambda: field, relative_term(0.5, 1e-3))
+    wall = np.zeros((11, 11), dtype=bool)
+    wall[2, :] = True
+    field.observe(wall, (60, 60))
+    cells = [(0, 0), (61, 65), (149, 139), (95, 31)]
+    for r, c in cells:
+        want = relative_term(0.5, 1e-3)(field.field.at(np.array([r]), np.array([c])))[0]
+        assert terms.get(np.array([r, c])) == tuple(want.tolist())
+    before = terms.get(np.array([61, 65]))
+    assert field.observe(wall, (60, 66))  # new cells, some blocked: the field is computed again
+    assert terms.get(np.array([61, 65])) != before

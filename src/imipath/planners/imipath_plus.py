@@ -23,13 +23,14 @@ recovery searching with the same rule; ``pfaco`` is its baseline.
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any, ClassVar
 
 import numpy as np
 
 from imipath.grid.core import Cell
+from imipath.grid.moves import NUM_MOVES
 from imipath.observe.encode import ObservationEncoder
 from imipath.options import WEIGHT_MAX, option
 from imipath.planners.aco.planners import ACOLocalPlanner, ACOOnline
@@ -38,7 +39,7 @@ from imipath.planners.occupancy import OccupancyLocalPlanner
 from imipath.planners.online.context import LocalContext, LocalDecision
 from imipath.planners.online.planner import OnlinePlanner
 from imipath.planners.result import PlanResult
-from imipath.prior import PriorCache, check_model, model_label, resolve
+from imipath.prior import check_model, model_label, resolve
 from imipath.prior.field import (
     FIELD_CHANNELS,
     TILE,
@@ -51,7 +52,7 @@ from imipath.prior.occupancy import OccupancyPrior
 from imipath.registry import registered_name
 from imipath.search.colony_rules import budget_size, variant_rules, with_rho
 from imipath.search.expected_cost import RISKS
-from imipath.search.prior_astar import StateFn, prior_astar
+from imipath.search.prior_astar import CellState, StateFn, prior_astar
 
 PRIOR_KINDS: tuple[str, ...] = ("moves", "occupancy")
 """What the plus A*_Local plans with: the move field and its accumulated rule (``"moves"``, the
@@ -73,11 +74,10 @@ def in_map(origin: Cell, fov: int, shape: tuple[int, int]) -> tuple[slice, slice
     return slice(rs, re), slice(cs, ce), slice(rs - r0, re - r0), slice(cs - c0, ce - c0)
 
 
-def cell_state(origin: Cell) -> StateFn:
+def cell_state(origin: Cell) -> CellState:
     """``state_m`` as the map cell ``m`` itself, ``(2,)`` int64, for a search whose grid cell
     ``(0, 0)`` is map cell ``origin`` (what a prior that reads phi by cell needs)."""
-    oi, oj = origin
-    return lambda cell, path: np.array([cell[0] + oi, cell[1] + oj], dtype=np.int64)
+    return CellState(origin)
 
 
 WHOLE_MAP_SIDE = 128
@@ -165,6 +165,57 @@ class _CellPrior:
         return self._seen().field.at(cells[:, 0], cells[:, 1])
 
 
+class FieldTerms:
+    """The plus rule's per-move rows at map cells, a :class:`~imipath.search.prior_astar.PriorTerms`
+    whose lookups never miss: ``transform(phi)`` of the current field, computed one tile of
+    the field at a time (a whole-map field is one tile) and kept until the field is computed
+    again. Its observations are ``(2,)`` map cells (:func:`cell_state`).
+
+    Args:
+        seen: the episode's :class:`SeenField` (a callable: the planner replaces it per episode).
+        transform: ``(B, 8)`` phi -> ``(B, 8)`` float64 rows (:func:`relative_term`).
+    """
+
+    def __init__(
+        self, seen: Callable[[], SeenField], transform: Callable[[np.ndarray], np.ndarray]
+    ) -> None:
+        self._seen = seen
+        self.transform = transform
+        self._field: TiledField | None = None
+        self._tiles: dict[tuple[int, int], tuple[int, list[tuple[float, ...]]]] = {}
+
+    def get(self, obs: np.ndarray) -> tuple[float, ...]:
+        """The row at the map cell ``obs``."""
+        field = self._seen().field
+        if field is not self._field:
+            self._field, self._tiles = field, {}
+        r, c, t = int(obs[0]), int(obs[1]), field.tile
+        key = (r // t, c // t)
+        tile = self._tiles.get(key)
+        if tile is None:
+            tile = self._tiles[key] = self._rows(field, key)
+        width, rows = tile
+        return rows[(r - key[0] * t) * width + c - key[1] * t]
+
+    def peek(self, obs: np.ndarray) -> bool:
+        """Always True: every row can be read without a batch."""
+        del obs
+        return True
+
+    def evaluate(self, batch: Sequence[np.ndarray]) -> list[tuple[float, ...]]:
+        """The rows of ``batch``."""
+        return [self.get(obs) for obs in batch]
+
+    def _rows(self, field: TiledField, key: tuple[int, int]) -> tuple[int, list[tuple[float, ...]]]:
+        """``(tile width, its rows in row-major order)``."""
+        (h, w), t = field.phi.shape[:2], field.tile
+        rows = slice(key[0] * t, min((key[0] + 1) * t, h))
+        cols = slice(key[1] * t, min((key[1] + 1) * t, w))
+        phi = field.region(rows, cols)
+        terms = np.asarray(self.transform(phi.reshape(-1, NUM_MOVES)), dtype=np.float64)
+        return phi.shape[1], [tuple(row) for row in terms.tolist()]
+
+
 def relative_term(mu: float, eps: float) -> Callable[[np.ndarray], np.ndarray]:
     """The plus rule's per-move cost, a cache transform: ``-mu log((phi + eps) / (max phi +
     eps))``, ``(B, 8)`` -> ``(B, 8)`` float64 >= 0. The prior's favourite move costs nothing
@@ -213,8 +264,8 @@ class ImiPathPlusLocalPlanner(_FollowsSeenField, ImiPathAStarLocalPlanner):
         super().__init__(_CellPrior(lambda: self.seen, fov), cache=False, **opts)
         self._accumulate = 0.0  # the relative term is >= 0 already
 
-    def _new_cache(self) -> PriorCache:
-        return PriorCache(self.prior, relative_term(self.mu, self.eps), enabled=False)
+    def _new_cache(self) -> FieldTerms:  # type: ignore[override]
+        return FieldTerms(lambda: self.seen, relative_term(self.mu, self.eps))
 
     def _state_fn(
         self,
@@ -371,9 +422,7 @@ class PlusColonyPlanner(_FollowsSeenField, ACOLocalPlanner):
             ctx.position,
             ctx.goal,
             state=cell_state((0, 0)),
-            cache=PriorCache(
-                _CellPrior(lambda: self.seen, ctx.fov), relative_term(mu, eps), enabled=False
-            ),
+            cache=FieldTerms(lambda: self.seen, relative_term(mu, eps)),
             heuristic="octile",
             weight=rho,
             corner_cutting=ctx.corner_cutting,

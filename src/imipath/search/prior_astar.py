@@ -36,6 +36,23 @@ StateFn = Callable[[Cell, list[Cell]], np.ndarray]
 the root to ``m`` inclusive, in the coordinates of the searched grid."""
 
 
+class CellState:
+    """``state_m`` as the cell ``m`` itself, ``(2,)`` int64, shifted by ``origin`` (the map
+    cell of the searched grid's ``(0, 0)``): what a prior that reads phi by cell needs. It
+    reads no tree path, so the search builds it without tracing one.
+
+    Args:
+        origin: the map cell ``(row, col)`` of the searched grid's cell ``(0, 0)``.
+    """
+
+    def __init__(self, origin: Cell) -> None:
+        self.origin = origin
+
+    def __call__(self, cell: Cell, path: list[Cell]) -> np.ndarray:
+        del path
+        return np.array([cell[0] + self.origin[0], cell[1] + self.origin[1]], dtype=np.int64)
+
+
 class PriorTerms(Protocol):
     """The search's hook for the prior term: per-move rows ``(8,)`` of an observation's term."""
 
@@ -125,18 +142,23 @@ def prior_astar(
     def tree(node: int) -> list[Cell]:
         return [(r, c) for r, c in trace(parent, wp, root, node).tolist()]
 
+    def observe(node: int) -> np.ndarray:
+        if isinstance(state, CellState):  # no tree path to trace
+            return state((node // wp - 1, node % wp - 1), [])
+        path = tree(node)
+        return state(path[-1], path)
+
     while True:
         heap, status = best_first(st, g, parent, heap, run, kids, term, ints, floats)
         if status != NEEDS_TERM:
             break
-        path = tree(int(run[3]))
-        obs = state(path[-1], path)
+        obs = observe(int(run[3]))
         row = cache.get(obs)
         if row is None:
             batch = [obs]
             if lookahead > 1:
                 live = _best_open(heap[: run[0]], st, g, lookahead - 1)
-                batch += _new_states(live, lookahead - 1, cache, tree, state)
+                batch += _new_states(live, lookahead - 1, cache, observe)
             row = cache.evaluate(batch)[0]
         term[:] = row
     found = status == FOUND
@@ -158,14 +180,12 @@ def _new_states(
     cells: list[int],
     count: int,
     cache: PriorTerms,
-    tree: Callable[[int], list[Cell]],
-    state: StateFn,
+    observe: Callable[[int], np.ndarray],
 ) -> list[np.ndarray]:
     """Observations at up to ``count`` of ``cells``, in order, not in the cache yet."""
     out: list[np.ndarray] = []
     for nb in cells:
-        path = tree(nb)
-        obs = state(path[-1], path)
+        obs = observe(nb)
         if not cache.peek(obs):
             out.append(obs)
             if len(out) == count:
