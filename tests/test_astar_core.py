@@ -1,0 +1,213 @@
+"""The pieces of the compiled search core (imipath.search.astar) against oracles written here: the
+heap against a sort by (f, -g, insertion), the padding against numpy's, the prior-term hook and
+its ``accumulate`` rule against scipy's Dijkstra on the term-shifted move costs, and a border
+exit and explored counts worked by hand."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from oracle import OFFSETS, oracle_distances
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import dijkstra
+
+from imipath.search.astar import (
+    EXHAUSTED,
+    FOUND,
+    NEEDS_TERM,
+    RUN_FIELDS,
+    _pop,
+    _push,
+    astar,
+    best_first,
+    pad_grid,
+    search_core,
+    start_search,
+    trace,
+)
+
+SQRT2 = math.sqrt(2.0)
+
+
+def test_the_heap_pops_by_lower_f_then_higher_g_then_earlier_insertion() -> None:
+    rng = np.random.default_rng(7)
+    entries = [
+        (float(rng.integers(0, 4)), float(rng.integers(0, 3)), float(i), float(100 + i))
+        for i in range(40)
+    ]
+    heap = np.empty((len(entries), 4), dtype=np.float64)
+    for size, (f, g, counter, node) in enumerate(entries):
+        _push(heap, size, f, g, counter, int(node))
+    popped = [_pop(heap, size) for size in range(len(entries), 0, -1)]
+    expected = [int(e[3]) for e in sorted(entries, key=lambda e: (e[0], -e[1], e[2]))]
+    assert popped == expected
+
+
+def test_padding_adds_a_blocked_border() -> None:
+    grid = np.random.default_rng(1).random((3, 5)) < 0.4
+    np.testing.assert_array_equal(pad_grid(grid), np.pad(grid, 1, constant_values=True).ravel())
+
+
+def test_trace_walks_the_parent_moves_back() -> None:
+    wp = 6  # a 4x4 map padded
+    cells = [(0, 0), (0, 1), (1, 2), (2, 2), (3, 1)]
+    parent = np.zeros(36, dtype=np.int8)
+    for a, b in zip(cells[:-1], cells[1:], strict=True):
+        parent[(b[0] + 1) * wp + b[1] + 1] = OFFSETS.index((b[0] - a[0], b[1] - a[1]))
+    path = trace(parent, wp, 1 * wp + 1, 4 * wp + 2)
+    assert path.tolist() == [list(c) for c in cells]
+    assert trace(parent, wp, 7, 7).tolist() == [[0, 0]]
+
+
+def test_explored_counts_by_hand() -> None:
+    # open 3x3, corner to corner: the start and the centre are expanded, the goal is popped
+    result = astar(np.zeros((3, 3), dtype=bool), (0, 0), (2, 2))
+    assert result.path == ((0, 0), (1, 1), (2, 2)) and result.explored == 2
+    assert result.length == pytest.approx(2 * SQRT2)
+    # zero heuristic: every cell nearer than the goal, and the goal's tie that came first
+    result = astar(np.zeros((1, 4), dtype=bool), (0, 0), (0, 3), heuristic="zero")
+    assert result.explored == 3 and result.length == 3.0
+    result = astar(np.zeros((1, 4), dtype=bool), (0, 0), (0, 3), heuristic="manhattan")
+    assert result.explored == 3 and result.length == 3.0
+    # weighted octile on an open 2x5 map runs straight along its row
+    result = astar(np.zeros((2, 5), dtype=bool), (0, 0), (0, 4), weight=2.0)
+    assert result.path == tuple((0, c) for c in range(5)) and result.explored == 4
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_search_core_matches_the_oracle_on_small_maps(seed: int) -> None:
+    rng = np.random.default_rng(seed)
+    grid = rng.random((6, 7)) < 0.3
+    free = np.argwhere(~grid)
+    for corner_cutting in (False, True):
+        start = tuple(int(v) for v in free[0])
+        best = oracle_distances(grid, start, corner_cutting=corner_cutting)
+        for goal_arr in free[1::5]:
+            goal = (int(goal_arr[0]), int(goal_arr[1]))
+            for heuristic in ("octile", "zero"):
+                result = astar(
+                    grid, start, goal, heuristic=heuristic, corner_cutting=corner_cutting
+                )
+                assert result.found == math.isfinite(best[goal])
+                if result.found:
+                    assert result.length == pytest.approx(best[goal], abs=1e-9)
+                    assert result.path[0] == start and result.path[-1] == goal
+
+
+def _ints(
+    grid: np.ndarray, goal: tuple[int, int] | None, *, kind: int, border_exit: int, hook: int
+) -> np.ndarray:
+    h, w = grid.shape
+    wp = w + 2
+    target = -1 if goal is None else (goal[0] + 1) * wp + goal[1] + 1
+    gr, gc = (0, 0) if goal is None else (goal[0] + 1, goal[1] + 1)
+    return np.array([wp, h, w, target, gr, gc, kind, 1, border_exit, hook], dtype=np.int64)
+
+
+def _run_hook(
+    grid: np.ndarray,
+    start: tuple[int, int],
+    goal: tuple[int, int] | None,
+    move_term: np.ndarray,
+    *,
+    accumulate: float,
+    kind: int = 2,
+    border_exit: int = 0,
+) -> tuple[int, np.ndarray, np.ndarray, int]:
+    """Run best_first with the hook, answering every stop with ``move_term``."""
+    ints = _ints(grid, goal, kind=kind, border_exit=border_exit, hook=1)
+    floats = np.array([1.0, accumulate])
+    blocked = pad_grid(grid)
+    g = np.full(blocked.shape[0], np.inf)
+    parent = np.zeros(blocked.shape[0], dtype=np.int8)
+    wp = grid.shape[1] + 2
+    state, heap, run = start_search(blocked, (start[0] + 1) * wp + start[1] + 1, ints, floats, g)
+    assert run.shape == (RUN_FIELDS,) and list(run[:3]) == [1, 1, 0]
+    kids = np.empty((8, 3), dtype=np.float64)
+    term = np.zeros(8, dtype=np.float64)
+    stops = 0
+    while True:
+        heap, status = best_first(state, g, parent, heap, run, kids, term, ints, floats)
+        if status != NEEDS_TERM:
+            return status, g, run, stops
+        stops += 1
+        assert 0 < run[4] <= 8
+        term[:] = move_term
+
+
+def _shifted_dijkstra(grid: np.ndarray, start: tuple[int, int], add: np.ndarray) -> np.ndarray:
+    """scipy's Dijkstra with move k costing its length + add[k] (no corner cutting)."""
+    h, w = grid.shape
+    rows, cols, cost = [], [], []
+    for r in range(h):
+        for c in range(w):
+            if grid[r, c]:
+                continue
+            for k, (dr, dc) in enumerate(OFFSETS):
+                rr, cc = r + dr, c + dc
+                if not (0 <= rr < h and 0 <= cc < w) or grid[rr, cc]:
+                    continue
+                if dr and dc and (grid[r + dr, c] or grid[r, c + dc]):
+                    continue
+                rows.append(r * w + c)
+                cols.append(rr * w + cc)
+                cost.append((SQRT2 if dr and dc else 1.0) + add[k])
+    graph = coo_matrix((cost, (rows, cols)), shape=(h * w, h * w)).tocsr()
+    return dijkstra(graph, indices=start[0] * w + start[1]).reshape(h, w)
+
+
+@pytest.mark.parametrize("accumulate", [0.0, 0.5])
+def test_accumulated_terms_are_path_costs(accumulate: float) -> None:
+    grid = np.random.default_rng(3).random((5, 6)) < 0.25
+    grid[0, 0] = False
+    term = np.array([0.0, 3.0, 0.25, 3.0, 0.0, 3.0, 0.5, 3.0])  # diagonals dear
+    status, g, run, stops = _run_hook(grid, (0, 0), None, term, accumulate=accumulate)
+    assert status == EXHAUSTED and stops > 0
+    expected = _shifted_dijkstra(grid, (0, 0), term + accumulate)
+    expected[0, 0] = 0.0
+    np.testing.assert_allclose(g.reshape(7, 8)[1:-1, 1:-1], expected)
+
+
+def test_a_zero_term_hook_search_is_the_plain_search() -> None:
+    grid = np.random.default_rng(4).random((6, 6)) < 0.3
+    grid[0, 0] = grid[5, 5] = False
+    status, g, run, stops = _run_hook(
+        grid, (0, 0), (5, 5), np.zeros(8), accumulate=math.nan, kind=0
+    )
+    blocked = pad_grid(grid)
+    g_plain = np.full(blocked.shape[0], np.inf)
+    parent = np.zeros(blocked.shape[0], dtype=np.int8)
+    found, explored = search_core(blocked, 8, 9, 6 * 8 + 6, 0, 1.0, False, g_plain, parent)
+    assert (status == FOUND) == found
+    assert run[2] == explored and stops > 0
+    np.testing.assert_array_equal(g, g_plain)
+
+
+def test_a_paper_rule_term_shifts_the_order_but_not_the_cost() -> None:
+    # open 3x3 from a corner, no target: with the paper's rule g stays the true cost...
+    grid = np.zeros((3, 3), dtype=bool)
+    term = np.array([0.0, 10.0, 0.0, 10.0, 0.0, 10.0, 0.0, 10.0])
+    status, g, run, _ = _run_hook(grid, (0, 0), None, term, accumulate=math.nan)
+    assert status == EXHAUSTED
+    np.testing.assert_allclose(
+        g.reshape(5, 5)[1:-1, 1:-1], oracle_distances(grid, (0, 0), corner_cutting=False)
+    )
+    # ...while with the term as a cost the diagonals are never worth it
+    _, g_acc, _, _ = _run_hook(grid, (0, 0), None, term, accumulate=0.0)
+    assert g_acc.reshape(5, 5)[3, 3] == 4.0
+
+
+def test_the_border_exit_stops_at_the_first_border_cell_popped() -> None:
+    # zero heuristic from the centre of an open 5x5: the start, 4 straight and 4 diagonal
+    # neighbours are expanded; then (0, 2), the first cell at cost 2 inserted, is popped
+    grid = np.zeros((5, 5), dtype=bool)
+    status, g, run, _ = _run_hook(
+        grid, (2, 2), None, np.zeros(8), accumulate=math.nan, border_exit=1
+    )
+    assert status == FOUND
+    assert run[2] == 9 and run[3] == 1 * 7 + 3 and g[run[3]] == 2.0
+    # without the exit, the whole map is searched
+    status, _, run, _ = _run_hook(grid, (2, 2), None, np.zeros(8), accumulate=math.nan)
+    assert status == EXHAUSTED and run[2] == 25 and run[0] == 0
