@@ -256,7 +256,8 @@ def best_first(
             if state[nb] != 0:
                 continue
             if _DIAG[k]:
-                sides = (state[node + _DR[k] * wp] == 1) + (state[node + _DC[k]] == 1)
+                # int(): numpy adds two bools as a logical or (uncompiled, NUMBA_DISABLE_JIT=1)
+                sides = int(state[node + _DR[k] * wp] == 1) + int(state[node + _DC[k]] == 1)
                 if sides >= need:
                     continue
             g_new = g_node + _COST[k]
