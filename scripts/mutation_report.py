@@ -41,7 +41,9 @@ def main() -> None:
     args = parser.parse_args()
     total: Counter[str] = Counter()
     survivors: list[str] = []
-    print(f"{'module':<34} {'mutants':>7} {'killed':>6} {'survived':>8} {'no tests':>8} {'rate':>7}")
+    print(
+        f"{'module':<36} {'mutants':>7} {'killed':>6} {'survived':>8} {'no tests':>8} {'rate':>7}"
+    )
     for meta in sorted(args.mutants.rglob("*.py.meta")):
         codes = json.loads(meta.read_text(encoding="utf-8"))["exit_code_by_key"]
         if not codes:
@@ -52,7 +54,7 @@ def main() -> None:
         module = meta.relative_to(args.mutants).as_posix().removesuffix(".meta")
         n = len(codes)
         print(
-            f"{module:<34} {n:>7} {counts['killed']:>6} {counts['survived']:>8} "
+            f"{module:<36} {n:>7} {counts['killed']:>6} {counts['survived']:>8} "
             f"{counts['no tests']:>8} {100.0 * counts['killed'] / n:>6.1f}%"
         )
         for status in ("not checked", "other"):
@@ -61,7 +63,7 @@ def main() -> None:
     n = sum(total.values())
     if n:
         print(
-            f"{'all':<34} {n:>7} {total['killed']:>6} {total['survived']:>8} "
+            f"{'all':<36} {n:>7} {total['killed']:>6} {total['survived']:>8} "
             f"{total['no tests']:>8} {100.0 * total['killed'] / n:>6.1f}%"
         )
     if args.survivors:
