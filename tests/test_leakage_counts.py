@@ -65,9 +65,11 @@ def _patch(
     test_maps: Sequence[np.ndarray] = (),
 ) -> list[tuple[str, object]]:
     calls: list[tuple[str, object]] = []
+    names: list[str] = []
 
     def load_suite(name: str, data_dir: str) -> SimpleNamespace:
         calls.append(("load_suite", (name, data_dir)))
+        names.append(name)
         return SimpleNamespace(instances=[SimpleNamespace(family=f, grid=g) for f, g in instances])
 
     def training_keys(data_dir: str) -> frozenset[bytes]:
@@ -80,7 +82,12 @@ def _patch(
 
     test_keys = {map_key(g) for g in test_maps}
     monkeypatch.setattr(leakage, "load_suite", load_suite)
-    monkeypatch.setattr(leakage, "suite_spec", lambda name: SimpleNamespace(kind=kind))
+
+    def suite_spec(name: str) -> SimpleNamespace:
+        assert name == names[-1]  # the suite loaded
+        return SimpleNamespace(kind=kind)
+
+    monkeypatch.setattr(leakage, "suite_spec", suite_spec)
     monkeypatch.setattr(leakage, "_training_keys", training_keys)
     monkeypatch.setattr(leakage, "train_windows", train_windows)
     monkeypatch.setattr(leakage, "content_split", lambda k: "test" if k in test_keys else "train")

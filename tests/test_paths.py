@@ -81,8 +81,8 @@ def test_each_violation_is_named_with_its_index() -> None:
     assert _reason(GRID, [(0, 0), (0, 1)], start=(0, 1)) == (
         "the path starts at (0, 0), not at the start (0, 1)"
     )
-    assert _reason(GRID, [(0, 0), (0, 1)], goal=(0, 0)) == (
-        "the path ends at (0, 1), not at the goal (0, 0)"
+    assert _reason(GRID, [(0, 0), (0, 1), (0, 2)], goal=(0, 0)) == (
+        "the path ends at (0, 2), not at the goal (0, 0)"
     )
     assert _reason(GRID, [(0, 0), (-1, 0)]) == "path[1] = (-1, 0) is outside the (3, 4) map"
     assert _reason(GRID, [(2, 3), (3, 3)]) == "path[1] = (3, 3) is outside the (3, 4) map"

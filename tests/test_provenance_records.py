@@ -99,11 +99,14 @@ def test_dataset_sources_walk_every_family_in_order(monkeypatch: pytest.MonkeyPa
         return Maps()
 
     monkeypatch.setattr(sources, "dataset_maps", dataset_maps)
-    monkeypatch.setattr(
-        provenance, "_generate_config", lambda m, d: SimpleNamespace(families=("g1", "g2", "g3"))
-    )
+
+    def generate_config(model: str, data_dir: object) -> SimpleNamespace:
+        asked.append((model, str(data_dir)))
+        return SimpleNamespace(families=("g1", "g2", "g3"))
+
+    monkeypatch.setattr(provenance, "_generate_config", generate_config)
     assert list(provenance._dataset_sources("paper_astar", Path("/d"))) == ["g1:0", "g1:1", "g3:0"]
-    assert asked == [("/d", "train")]
+    assert asked == [("/d", "train"), ("paper_astar", "/d")]
 
 
 def test_first_crops_take_the_recorded_count_and_skip_queryless_maps(
@@ -121,7 +124,11 @@ def test_first_crops_take_the_recorded_count_and_skip_queryless_maps(
         return SimpleNamespace(grid=j), None
 
     monkeypatch.setattr(generate, "draw_instance", draw_instance)
-    monkeypatch.setattr(provenance, "_generate_config", lambda m, d: config)
+    monkeypatch.setattr(
+        provenance,
+        "_generate_config",
+        lambda m, d: config if (m, d) == ("paper_pfaco", "/d") else None,
+    )
     monkeypatch.setattr(
         provenance, "_record", _record_of({"paper_pfaco": {"data": {"maps": {"val": "3"}}}})
     )

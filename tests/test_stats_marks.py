@@ -5,6 +5,7 @@ bootstrap bands whose resampled ratios take a few values that can be listed by h
 from __future__ import annotations
 
 import math
+import warnings
 
 import numpy as np
 import pytest
@@ -51,6 +52,8 @@ def test_paired_differences_keep_the_common_instances_in_order() -> None:
     np.testing.assert_array_equal(d, [0.5, -1.0])  # instances 1 and 3, baseline - reference
     assert d.dtype == np.float64
     assert paired_differences({}, {1: 1.0}).shape == (0,)
+    ints = paired_differences({0: 3, 1: 2}, {0: 1, 1: 2})  # integer lengths still give floats
+    assert ints.dtype == np.float64 and ints.tolist() == [2.0, 0.0]
     # float noise below 1e-9 is a tie; 1e-9 itself is not
     d = paired_differences({0: 1e-9, 1: 5e-10, 2: -5e-10, 3: -1e-9}, {i: 0.0 for i in range(4)})
     np.testing.assert_array_equal(d, [1e-9, 0.0, 0.0, -1e-9])
@@ -70,8 +73,12 @@ def test_exact_p_values_decide_the_mark() -> None:
         significance_mark(_shifted([*six, 0.0, 0.0]), REF, alpha=0.0313, **SURE)
         is Mark.REFERENCE_SHORTER
     )
-    assert significance_mark(REF, REF, **SURE) is Mark.NO_DIFFERENCE  # every difference zero
-    assert significance_mark({}, {}, **SURE) is Mark.NO_DIFFERENCE  # no pairs
+    # six equal differences of one cell are six nonzero pairs
+    assert significance_mark(_shifted([1.0] * 6), REF, **SURE) is Mark.REFERENCE_SHORTER
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # decided before any test runs: no warning from scipy
+        assert significance_mark(REF, REF, **SURE) is Mark.NO_DIFFERENCE  # every difference 0
+        assert significance_mark({}, {}, **SURE) is Mark.NO_DIFFERENCE  # no pairs
 
 
 def test_the_direction_follows_the_larger_rank_sum() -> None:
@@ -81,6 +88,10 @@ def test_the_direction_follows_the_larger_rank_sum() -> None:
     assert significance_mark(_shifted(deltas), REF, **SURE) is Mark.BASELINE_SHORTER
     flipped = [-x for x in deltas]
     assert significance_mark(_shifted(flipped), REF, **SURE) is Mark.REFERENCE_SHORTER
+    # the same with differences below one cell: 7 positive (ranks 2..8) against one negative
+    small = [0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, -0.1]
+    assert significance_mark(_shifted(small), REF, **SURE) is Mark.REFERENCE_SHORTER
+    assert significance_mark(_shifted([-x for x in small]), REF, **SURE) is Mark.BASELINE_SHORTER
 
 
 def test_a_success_rate_at_most_95_is_not_tested() -> None:
@@ -107,6 +118,17 @@ def test_ratio_band_of_two_instances_lists_its_three_ratios() -> None:
     assert ratio_band(np.array([3.0]), np.array([4.0]), np.random.default_rng(2)) == (0.75, 0.75)
     low, high = ratio_band(num[:0], den[:0], np.random.default_rng(0))
     assert math.isnan(low) and math.isnan(high)
+    # level 1: the band runs from the smallest to the largest resampled ratio
+    assert ratio_band(num, den, np.random.default_rng(0), level=1.0) == (0.0, 1.0)
+
+
+def test_a_zero_level_band_is_the_bootstrap_median() -> None:
+    rng = np.random.default_rng(5)
+    num, den = rng.random(30) + 0.5, rng.random(30) + 0.5  # nearly every resample distinct
+    low, high = ratio_band(num, den, np.random.default_rng(0), level=0.0)
+    assert low == high
+    wide = ratio_band(num, den, np.random.default_rng(0), level=0.9)
+    assert wide[0] < low < wide[1]
 
 
 def test_ratio_band_skips_resamples_whose_denominator_is_zero() -> None:
