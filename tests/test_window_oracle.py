@@ -86,12 +86,21 @@ def test_crops_agree_with_brute_force_everywhere(fov: int) -> None:
     for r in range(-fov, h + fov):
         for c in range(-fov, w + fov):
             expected = _brute_window(GRID, (r, c), fov)
-            np.testing.assert_array_equal(crop_window(GRID, (r, c), fov), expected)
+            crop = crop_window(GRID, (r, c), fov)
+            assert crop.dtype == np.bool_
+            np.testing.assert_array_equal(crop, expected)
             if 0 <= r < h and 0 <= c < w:
                 np.testing.assert_array_equal(view.crop((r, c)), expected)
             else:
                 with pytest.raises(ConfigError, match="outside the"):
                     view.crop((r, c))
+
+
+def test_a_window_view_of_a_0_1_map_crops_bools() -> None:
+    view = WindowView(GRID.astype(np.uint8), 3)
+    crop = view.crop((0, 0))
+    assert crop.dtype == np.bool_
+    np.testing.assert_array_equal(crop, _brute_window(GRID, (0, 0), 3))
 
 
 def _replay(
@@ -171,6 +180,9 @@ def test_seen_obstacles_and_the_agent_window_by_hand() -> None:
     assert seen_obstacles(positions, (5, 5), 5) == {0: (2, 2), 1: (0, 4), 2: (4, 0)}
     assert seen_obstacles(positions, (5, 5), 3) == {0: (1, 1)}
     assert seen_obstacles(positions, (6, 7), 5) == {0: (1, 0), 4: (1, 3), 5: (4, 3)}
+    assert all(
+        type(v) is int for cell in seen_obstacles(positions, (5, 5), 5).values() for v in cell
+    )
     static = np.zeros((5, 5), dtype=bool)
     static[0, 0] = True
     seen = {0: (2, 3), 1: (4, 4), 2: (1, 1)}
@@ -182,6 +194,10 @@ def test_seen_obstacles_and_the_agent_window_by_hand() -> None:
     # the goal's cell stays free even when an obstacle is seen there
     out = agent_window(static, {0: (3, 3)}, (10, 10), (11, 11))
     assert not out[3, 3]
+    # rows and columns are not mixed up: the goal one row down and two columns left
+    blocked = np.ones((5, 5), dtype=bool)
+    out = agent_window(blocked, {}, (10, 14), (11, 12))
+    assert out.sum() == 24 and not out[3, 0]
     # a goal on the window's last row and column, and one just outside it
     blocked = np.ones((5, 5), dtype=bool)
     assert not agent_window(blocked, {}, (10, 10), (12, 12))[4, 4]
