@@ -211,3 +211,54 @@ def test_the_border_exit_stops_at_the_first_border_cell_popped() -> None:
     # without the exit, the whole map is searched
     status, _, run, _ = _run_hook(grid, (2, 2), None, np.zeros(8), accumulate=math.nan)
     assert status == EXHAUSTED and run[2] == 25 and run[0] == 0
+
+
+CORRIDOR = np.array(
+    [[ch == "#" for ch in row] for row in ["#########", "#.......#", "#######.#", "#.......#"]]
+)
+
+
+@pytest.mark.parametrize(
+    ("start", "goal"),
+    [
+        ((0, 0), (0, 1)),  # both blocked
+        ((4, 1), (4, 2)),  # one row below the map
+        ((1, 9), (3, 9)),  # one column right of it
+        ((1.5, 1), (3.5, 1)),
+        ((1, 1.5), (3, 1.5)),
+        ([1, 1, 1], [3, 1]),
+        ((1, 1, 1), (3, 1)),
+        (None, None),
+        ("ab", "cd"),
+        ([0, 0], [0, 1]),
+    ],
+)
+def test_the_query_fast_path_refuses_what_the_full_check_refuses(
+    start: object, goal: object
+) -> None:
+    from imipath.errors import QueryError
+
+    with pytest.raises(QueryError):
+        astar(CORRIDOR, start, goal)  # type: ignore[arg-type]
+
+
+def test_the_wrapper_checks_its_options_and_grid() -> None:
+    from imipath.errors import ConfigError, MapError
+    from imipath.search.astar import astar_core
+
+    with pytest.raises(MapError):
+        astar(np.zeros((0, 3), dtype=bool), (0, 0), (0, 0))
+    with pytest.raises(ConfigError) as err:
+        astar(CORRIDOR, (1, 1), (3, 1), heuristic="euclid")
+    assert str(err.value) == "unknown heuristic 'euclid'; choose one of: manhattan, octile, zero"
+    with pytest.raises(ConfigError) as err:
+        astar(CORRIDOR, (1, 1), (3, 1), weight=-0.5)
+    assert str(err.value) == "weight must be a finite number >= 0, got -0.5"
+    for weight in (0.0, 0.5):  # a weight below 1, down to 0, is accepted
+        assert astar(CORRIDOR, (1, 1), (3, 1), weight=weight).length == 14.0
+    assert astar(np.zeros((1, 1), dtype=bool), (0, 0), (0, 0)).path == ((0, 0),)
+    walled = CORRIDOR.copy()
+    walled[2, 7] = True
+    found, path, length, explored = astar_core(walled, 1, 1, 3, 1, 0, 1.0, False)
+    assert not found and length == math.inf and explored == 7
+    assert path.shape == (0, 2) and path.dtype == np.int64
