@@ -262,3 +262,91 @@ def test_the_wrapper_checks_its_options_and_grid() -> None:
     found, path, length, explored = astar_core(walled, 1, 1, 3, 1, 0, 1.0, False)
     assert not found and length == math.inf and explored == 7
     assert path.shape == (0, 2) and path.dtype == np.int64
+
+
+def _reference_astar(
+    grid: np.ndarray,
+    start: tuple[int, int],
+    goal: tuple[int, int],
+    heuristic: str,
+    weight: float,
+    corner_cutting: bool,
+) -> tuple[bool, tuple[tuple[int, int], ...], float, int]:
+    """A* written out with heapq: entries ordered by (f, -g, insertion), the corner rule of
+    tests/oracle.py, ``explored`` = cells expanded before the goal is popped."""
+    import heapq
+
+    h, w = grid.shape
+
+    def blocked(r: int, c: int) -> bool:
+        return not (0 <= r < h and 0 <= c < w) or bool(grid[r, c])
+
+    def heur(cell: tuple[int, int]) -> float:
+        if heuristic == "zero":
+            return 0.0
+        dr, dc = abs(cell[0] - goal[0]), abs(cell[1] - goal[1])
+        if heuristic == "manhattan":
+            return weight * (dr + dc)
+        return weight * (max(dr, dc) + (math.sqrt(2.0) - 1.0) * min(dr, dc))
+
+    g = {start: 0.0}
+    parent: dict[tuple[int, int], tuple[int, int]] = {}
+    closed: set[tuple[int, int]] = set()
+    heap = [(heur(start), -0.0, 0, start)]
+    counter, explored = 1, 0
+    while heap:
+        _, _, _, node = heapq.heappop(heap)
+        if node in closed:
+            continue
+        closed.add(node)
+        if node == goal:
+            path = [node]
+            while path[-1] != start:
+                path.append(parent[path[-1]])
+            return True, tuple(reversed(path)), g[goal], explored
+        explored += 1
+        for dr, dc in OFFSETS:
+            nb = (node[0] + dr, node[1] + dc)
+            if blocked(*nb) or nb in closed:
+                continue
+            if dr and dc:
+                sides = blocked(node[0] + dr, node[1]) + blocked(node[0], node[1] + dc)
+                if sides >= (2 if corner_cutting else 1):
+                    continue
+            g_new = g[node] + (SQRT2 if dr and dc else 1.0)
+            if g_new >= g.get(nb, math.inf):
+                continue
+            g[nb], parent[nb] = g_new, node
+            heapq.heappush(heap, (g_new + heur(nb), -g_new, counter, nb))
+            counter += 1
+    return False, (), math.inf, explored
+
+
+@pytest.mark.parametrize("heuristic", ["octile", "manhattan", "zero"])
+def test_astar_expands_exactly_what_a_written_out_astar_expands(heuristic: str) -> None:
+    rng = np.random.default_rng(11)
+    maps = [rng.random((8, 8)) < 0.25 for _ in range(4)] + [np.zeros((20, 20), dtype=bool)]
+    for grid in maps:
+        free = [tuple(int(v) for v in cell) for cell in np.argwhere(~grid)]
+        pairs = [(free[0], free[-1]), (free[len(free) // 2], free[1]), (free[-1], free[3])]
+        for start, goal in pairs:
+            for weight in (0.5, 1.0, 2.0):
+                for corner_cutting in (False, True):
+                    expected = _reference_astar(
+                        grid, start, goal, heuristic, weight, corner_cutting
+                    )
+                    got = astar(
+                        grid,
+                        start,
+                        goal,
+                        heuristic=heuristic,
+                        weight=weight,
+                        corner_cutting=corner_cutting,
+                    )
+                    case = (start, goal, weight, corner_cutting)
+                    assert (got.found, got.path, got.explored) == (
+                        expected[0],
+                        expected[1],
+                        expected[3],
+                    ), case
+                    assert got.length == pytest.approx(expected[2], abs=1e-12), case
