@@ -47,7 +47,9 @@ def test_the_heap_pops_by_lower_f_then_higher_g_then_earlier_insertion() -> None
 
 def test_padding_adds_a_blocked_border() -> None:
     grid = np.random.default_rng(1).random((3, 5)) < 0.4
-    np.testing.assert_array_equal(pad_grid(grid), np.pad(grid, 1, constant_values=True).ravel())
+    padded = pad_grid(grid)
+    assert padded.dtype == np.bool_
+    np.testing.assert_array_equal(padded, np.pad(grid, 1, constant_values=True).ravel())
 
 
 def test_trace_walks_the_parent_moves_back() -> None:
@@ -56,6 +58,7 @@ def test_trace_walks_the_parent_moves_back() -> None:
     parent = np.zeros(36, dtype=np.int8)
     for a, b in zip(cells[:-1], cells[1:], strict=True):
         parent[(b[0] + 1) * wp + b[1] + 1] = OFFSETS.index((b[0] - a[0], b[1] - a[1]))
+    parent[1 * wp + 1] = 127  # the start's own entry is never read
     path = trace(parent, wp, 1 * wp + 1, 4 * wp + 2)
     assert path.tolist() == [list(c) for c in cells]
     assert trace(parent, wp, 7, 7).tolist() == [[0, 0]]
