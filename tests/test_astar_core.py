@@ -161,12 +161,15 @@ def _shifted_dijkstra(grid: np.ndarray, start: tuple[int, int], add: np.ndarray)
     return dijkstra(graph, indices=start[0] * w + start[1]).reshape(h, w)
 
 
+@pytest.mark.parametrize("kind", [0, 2])
 @pytest.mark.parametrize("accumulate", [0.0, 0.5])
-def test_accumulated_terms_are_path_costs(accumulate: float) -> None:
+def test_accumulated_terms_are_path_costs(accumulate: float, kind: int) -> None:
+    """With the octile heuristic (towards the padded corner: no target) or none, every cell
+    ends closed at its cheapest cost, the terms being non-negative."""
     grid = np.random.default_rng(3).random((5, 6)) < 0.25
     grid[0, 0] = False
     term = np.array([0.0, 3.0, 0.25, 3.0, 0.0, 3.0, 0.5, 3.0])  # diagonals dear
-    status, g, run, stops = _run_hook(grid, (0, 0), None, term, accumulate=accumulate)
+    status, g, run, stops = _run_hook(grid, (0, 0), None, term, accumulate=accumulate, kind=kind)
     assert status == EXHAUSTED and stops > 0
     expected = _shifted_dijkstra(grid, (0, 0), term + accumulate)
     expected[0, 0] = 0.0
@@ -211,6 +214,17 @@ def test_the_border_exit_stops_at_the_first_border_cell_popped() -> None:
     )
     assert status == FOUND
     assert run[2] == 9 and run[3] == 1 * 7 + 3 and g[run[3]] == 2.0
+    # on a 5x7 map (wp 9): from (2, 5) the first border cell popped is (2, 6), a column's,
+    # after the start and (1, 5); from (3, 2) it is (4, 2), the last row's, after 3 cells
+    wide = np.zeros((5, 7), dtype=bool)
+    status, _, run, _ = _run_hook(
+        wide, (2, 5), None, np.zeros(8), accumulate=math.nan, border_exit=1
+    )
+    assert status == FOUND and run[2] == 2 and run[3] == 3 * 9 + 7
+    status, _, run, _ = _run_hook(
+        wide, (3, 2), None, np.zeros(8), accumulate=math.nan, border_exit=1
+    )
+    assert status == FOUND and run[2] == 3 and run[3] == 5 * 9 + 3
     # without the exit, the whole map is searched
     status, _, run, _ = _run_hook(grid, (2, 2), None, np.zeros(8), accumulate=math.nan)
     assert status == EXHAUSTED and run[2] == 25 and run[0] == 0
