@@ -13,6 +13,7 @@ from oracle import OFFSETS, oracle_distances
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import dijkstra
 
+from imipath.grid.core import diagonal_need
 from imipath.search.astar import (
     EXHAUSTED,
     FOUND,
@@ -185,7 +186,8 @@ def test_a_zero_term_hook_search_is_the_plain_search() -> None:
     blocked = pad_grid(grid)
     g_plain = np.full(blocked.shape[0], np.inf)
     parent = np.zeros(blocked.shape[0], dtype=np.int8)
-    found, explored = search_core(blocked, 8, 9, 6 * 8 + 6, 0, 1.0, False, g_plain, parent)
+    need = diagonal_need(corner_cutting=False)  # the MovingAI rule, as _ints gives the hook
+    found, explored = search_core(blocked, 8, 9, 6 * 8 + 6, 0, 1.0, need, g_plain, parent)
     assert (status == FOUND) == found
     assert run[2] == explored and stops > 0
     np.testing.assert_array_equal(g, g_plain)

@@ -167,7 +167,7 @@ def expected_astar_core(
             if closed[nb] or c[nb] == np.inf:
                 continue
             if _DIAG[k]:
-                sides = (c[node + _DR[k] * wp] == np.inf) + (c[node + _DC[k]] == np.inf)
+                sides = int(c[node + _DR[k] * wp] == np.inf) + int(c[node + _DC[k]] == np.inf)
                 if sides >= need:
                     continue
             g_new = g[node] + _COST[k] * c[nb]
