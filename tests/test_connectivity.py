@@ -16,8 +16,8 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from oracle import queries, solvable_instance
+from test_hardening import run_cli
 
-from imipath.cli.main import main
 from imipath.errors import ConfigError, PathError
 from imipath.grid.core import diagonal_need, legal_moves, move_allowed
 from imipath.grid.formats import load_map
@@ -172,20 +172,11 @@ def test_move_prior_planners_refuse_4(name: str) -> None:
         make_planner(f"{name}@connectivity=4")
 
 
-def _cli(capsys: pytest.CaptureFixture[str], *argv: str) -> tuple[int, str, str]:
-    try:
-        code = main(list(argv))
-    except SystemExit as exc:  # argparse errors exit from inside parse_args
-        code = int(exc.code or 0)
-    out, err = capsys.readouterr()
-    return code, out, err
-
-
 PLAN = ["plan", "--map", str(EXAMPLE_MAP), "--start", "6,23", "--goal", "28,5", "--json"]
 
 
 def test_cli_plan_at_4(capsys: pytest.CaptureFixture[str]) -> None:
-    code, out, _ = _cli(capsys, *PLAN, "--planner", "astar_local", "--connectivity", "4")
+    code, out, _ = run_cli(capsys, *PLAN, "--planner", "astar_local", "--connectivity", "4")
     assert code == 0
     path = [tuple(c) for c in json.loads(out)["path"]]
     check_path(load_map(EXAMPLE_MAP), path, connectivity=4)
@@ -210,7 +201,7 @@ def test_cli_refusals_at_4_are_one_line(
     capsys: pytest.CaptureFixture[str], tmp_path: Path, argv: list[str]
 ) -> None:
     out_dir = ["--out", str(tmp_path / "b")] if argv[0] == "bench" else []
-    code, _, err = _cli(capsys, *argv, *out_dir)
+    code, _, err = run_cli(capsys, *argv, *out_dir)
     assert code == 2
     assert err.count("\n") == 1 and "imipath_pfaco runs at connectivity=8 only" in err
 
@@ -220,6 +211,6 @@ def test_bench_resume_cannot_mix_connectivities(
 ) -> None:
     bench = ["bench", "--suite", "small", "--planners", "astar_local", "--limit", "1"]
     bench += ["--no-progress", "--out", str(tmp_path)]
-    assert _cli(capsys, *bench, "--connectivity", "4")[0] == 0
-    code, _, err = _cli(capsys, *bench)
+    assert run_cli(capsys, *bench, "--connectivity", "4")[0] == 0
+    code, _, err = run_cli(capsys, *bench)
     assert code == 2 and "different run" in err
