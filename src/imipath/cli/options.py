@@ -197,7 +197,8 @@ def model_help() -> str:
         for key, kind in MODEL_KINDS.items()
     )
     return (
-        f"decision prior of learned planners, by planner: {kinds}; uniform is phi = 1/8; or a "
+        f"decision prior of learned planners, by planner: {kinds}; uniform is the prior-free "
+        "twin (phi = 1/8 for a move prior, P(blocked) = 0 for the occupancy rule); or a "
         "model file: .onnx, or .safetensors with imipath[train]"
     )
 
