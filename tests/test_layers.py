@@ -25,7 +25,7 @@ SRC = Path(__file__).resolve().parents[1] / "src"
 PACKAGE = "imipath"
 LAYERS = (
     "grid", "observe", "search", "prior", "planners", "model", "data", "training", "evaluation",
-    "viz", "envs", "cli",
+    "integrations", "viz", "envs", "cli",
 )  # fmt: skip
 """Subpackages in import order: each may import those before it, never those after."""
 LOADER_HOOK = ("imipath.prior.registry", "imipath.model")

@@ -3,8 +3,8 @@
 The package follows the ImiPath paper (Liu et al., "Learning Spatiotemporal Decision Priors for
 Efficient Path Planning under Partial Observability"). Subpackages import in one direction:
 ``grid`` -> ``observe`` -> ``search`` -> ``prior`` -> ``planners`` -> ``model`` -> ``data`` ->
-``training`` -> ``evaluation`` -> ``viz`` -> ``envs`` -> ``cli`` (``tests/test_layers.py`` holds
-the order and checks every import against it).
+``training`` -> ``evaluation`` -> ``integrations`` -> ``viz`` -> ``envs`` -> ``cli``
+(``tests/test_layers.py`` holds the order and checks every import against it).
 """
 
 from imipath.errors import (
