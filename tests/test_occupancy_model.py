@@ -117,13 +117,18 @@ def test_cell_weights_band() -> None:
     assert w[9, 5] == 1.0 and w[15, 20] == pytest.approx(0.1)
 
 
-def test_tiny_training_run(tmp_path: Path) -> None:
+def tiny_samples() -> OccupancySamples:
+    """The samples of one short walk toward a wall on a 16x16 map (a few training steps)."""
     grid = np.zeros((16, 16), dtype=bool)
     grid[8, 2:14] = True
     inst = Instance(grid=grid, start=(1, 8), goal=(14, 8), family="wall")
     path = [(1, 8), (2, 8), (3, 8), (4, 8), (5, 8), (6, 8), (7, 7)]
     f, t = occupancy_episode(inst, lambda _: path, stride=1)
-    s = OccupancySamples(features=np.stack(f), truth=np.stack(t))
+    return OccupancySamples(features=np.stack(f), truth=np.stack(t))
+
+
+def test_tiny_training_run(tmp_path: Path) -> None:
+    s = tiny_samples()
     cfg = OccTrainConfig(epochs=2, batch_size=4, width=8)
     train_occnet(s, s, tmp_path / "run", cfg, record={}, log=lambda _: None)
     history = json.loads((tmp_path / "run" / "history.json").read_text())

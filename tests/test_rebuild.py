@@ -11,7 +11,6 @@ from __future__ import annotations
 from collections.abc import Callable
 from pathlib import Path
 
-import numpy as np
 import pytest
 
 torch = pytest.importorskip("torch")
@@ -65,16 +64,11 @@ def test_fieldnet_training_rebuilds_bit_for_bit(tmp_path: Path) -> None:
 
 
 def test_occnet_training_rebuilds_bit_for_bit(tmp_path: Path) -> None:
-    from imipath.data.occupancy import OccupancySamples, occupancy_episode
-    from imipath.grid.sampling import Instance
+    from test_occupancy_model import tiny_samples
+
     from imipath.training.occupancy import STATE_FILE, OccTrainConfig, train_occnet
 
-    grid = np.zeros((16, 16), dtype=bool)
-    grid[8, 2:14] = True
-    inst = Instance(grid=grid, start=(1, 8), goal=(14, 8), family="wall")
-    path = [(1, 8), (2, 8), (3, 8), (4, 8), (5, 8), (6, 8), (7, 7)]
-    features, truth = occupancy_episode(inst, lambda _: path, stride=1)
-    samples = OccupancySamples(features=np.stack(features), truth=np.stack(truth))
+    samples = tiny_samples()
     config = OccTrainConfig(epochs=2, batch_size=2, width=8)
 
     def once(run: Path) -> Path:
