@@ -4,9 +4,11 @@ Reads ``OUT/instances.csv`` and prints, per pair ``BASELINE:OTHER`` (``--pairs``
 instances both solve: the mean and the median of the per-instance length ratios
 ``other / baseline`` (the measure the ImiPath+ targets are set in), the ratio of the summed
 lengths (the ratio of the APLs, what the paper's tables compare), the two-sided Wilcoxon
-signed-rank p of the paired lengths with the sign of the mean difference, and the explored and
-time ratios (ratios of sums), with both SRs and both recovery rules (a like-for-like pair shares
-its rule; ``astar_local:astar_global`` is the optimum's row, a reference).
+signed-rank p of the paired lengths with the sign of the mean difference, the instances where
+OTHER is shorter / longer, and the explored and time ratios (ratios of sums), with both SRs and
+both recovery rules (a like-for-like pair shares its rule; ``astar_local:astar_global`` is the
+optimum's row, a reference). ``--split`` repeats the table for each half of the instances and
+for each map family.
 
 Usage (from the repository root)::
 
@@ -15,7 +17,7 @@ Usage (from the repository root)::
 pfaco,imipath_pfaco_plus,imipath_pfaco_plus@model=uniform
     python benchmarks/plus_pairs.py runs/plus_large --pairs astar_local:imipath_astar_local_plus,\\
 astar_local:imipath_astar_local_plus@model=uniform,pfaco:imipath_pfaco_plus,\\
-pfaco:imipath_pfaco_plus@model=uniform
+pfaco:imipath_pfaco_plus@model=uniform [--split halves|family|both]
 """
 
 from __future__ import annotations
@@ -27,49 +29,81 @@ import numpy as np
 from scipy import stats
 
 from imipath.evaluation.fair import recovery_rule
+from imipath.evaluation.metrics import InstanceRecord
 from imipath.evaluation.runner import read_instances
 from imipath.evaluation.stats import paired_differences
 
 
+def pair_row(records: list[InstanceRecord], baseline: str, other: str, keep: set[int]) -> str:
+    """One table row: ``other`` against ``baseline`` over the instances in ``keep`` both solve."""
+    base = {r.instance: r for r in records if r.planner == baseline and r.instance in keep}
+    mine = {r.instance: r for r in records if r.planner == other and r.instance in keep}
+    common = sorted(i for i in base.keys() & mine.keys() if base[i].solved and mine[i].solved)
+    if not common:
+        return f"| {other} / {baseline} | | 0 | | | | | | | | |"
+    lb = {i: base[i].length for i in common}
+    lo = {i: mine[i].length for i in common}
+    d = paired_differences(lb, lo)
+    p = float(stats.wilcoxon(d, zero_method="wilcox").pvalue) if np.any(d != 0) else 1.0
+    ratios = np.array([lo[i] / lb[i] for i in common if lb[i] > 0])
+    sign = "-" if ratios.mean() < 1 else ("+" if ratios.mean() > 1 else "=")
+    shorter, longer = int((d > 0).sum()), int((d < 0).sum())  # d = baseline - other
+    sr_b = 100 * sum(r.solved for r in base.values()) / len(base)
+    sr_o = 100 * sum(r.solved for r in mine.values()) / len(mine)
+    explored = sum(mine[i].explored for i in common) / max(sum(base[i].explored for i in common), 1)
+    time = sum(mine[i].time_s for i in common) / sum(base[i].time_s for i in common)
+    rules = f"{recovery_rule(baseline)} / {recovery_rule(other)}"
+    return (
+        f"| {other} / {baseline} | {rules} | {len(common)} | {sr_b:.0f}% / {sr_o:.0f}% | "
+        f"{ratios.mean():.3f} | {np.median(ratios):.3f} | "
+        f"{sum(lo.values()) / sum(lb.values()):.3f} | {p:.2g} ({sign}) | {shorter} / {longer} | "
+        f"{explored:.2f} | {time:.1f} |"
+    )
+
+
+def groups(records: list[InstanceRecord], split: str, data_dir: Path | None) -> dict[str, set[int]]:
+    """The instance sets to report: ``all``; ``halves`` adds the first and the last half;
+    ``family`` adds one set per map family (read from the suite)."""
+    ids = sorted({r.instance for r in records})
+    out = {"all": set(ids)}
+    if split in ("halves", "both"):
+        half = len(ids) // 2
+        out[f"first {half}"] = set(ids[:half])
+        out[f"last {len(ids) - half}"] = set(ids[half:])
+    if split in ("family", "both"):
+        from imipath.evaluation.builders import load_suite
+
+        suite = load_suite(records[0].suite, data_dir)
+        for i in ids:
+            out.setdefault(f"family {suite.instances[i].family}", set()).add(i)
+    return out
+
+
 def main() -> None:
-    """Parse the arguments; print one table row per pair."""
+    """Parse the arguments; print one table row per pair (and group)."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("out", type=Path, help="an imipath bench output folder")
     parser.add_argument("--pairs", required=True, help="BASELINE:OTHER,...")
+    parser.add_argument(
+        "--split", choices=("none", "halves", "family", "both"), default="none",
+        help="also report the first and last half of the instances, or each map family",
+    )  # fmt: skip
+    parser.add_argument("--data-dir", type=Path, default=None, help="for --split family")
     args = parser.parse_args()
     records = read_instances(args.out / "instances.csv")
     suite = records[0].suite if records else "?"
     print(f"suite {suite}, {args.out}\n")
-    print(
-        "| pair | recovery | paired | SR base / other | APL ratio (mean of ratios) | median "
-        "| ratio of APLs | Wilcoxon p | explored ratio | time ratio |"
-    )
-    print("|---|---|---:|---|---:|---:|---:|---:|---:|---:|")
-    for pair in args.pairs.split(","):
-        baseline, other = pair.split(":", 1)
-        base = {r.instance: r for r in records if r.planner == baseline}
-        mine = {r.instance: r for r in records if r.planner == other}
-        common = sorted(i for i in base.keys() & mine.keys() if base[i].solved and mine[i].solved)
-        if not common:
-            print(f"| {other} / {baseline} | | 0 | | | | | | | |")
-            continue
-        lb = {i: base[i].length for i in common}
-        lo = {i: mine[i].length for i in common}
-        d = paired_differences(lb, lo)
-        p = float(stats.wilcoxon(d, zero_method="wilcox").pvalue) if np.any(d != 0) else 1.0
-        ratios = np.array([lo[i] / lb[i] for i in common if lb[i] > 0])
-        sign = "-" if ratios.mean() < 1 else ("+" if ratios.mean() > 1 else "=")
-        sr_b = 100 * sum(r.solved for r in base.values()) / len(base)
-        sr_o = 100 * sum(r.solved for r in mine.values()) / len(mine)
-        explored = sum(mine[i].explored for i in common) / sum(base[i].explored for i in common)
-        time = sum(mine[i].time_s for i in common) / sum(base[i].time_s for i in common)
-        rules = f"{recovery_rule(baseline)} / {recovery_rule(other)}"
+    for name, keep in groups(records, args.split, args.data_dir).items():
+        if args.split != "none":
+            print(f"\n{name} ({len(keep)} instances)\n")
         print(
-            f"| {other} / {baseline} | {rules} | {len(common)} | {sr_b:.0f}% / {sr_o:.0f}% | "
-            f"{ratios.mean():.3f} | {np.median(ratios):.3f} | "
-            f"{sum(lo.values()) / sum(lb.values()):.3f} | {p:.2g} ({sign}) | {explored:.2f} | "
-            f"{time:.1f} |"
+            "| pair | recovery | paired | SR base / other | APL ratio (mean of ratios) | median "
+            "| ratio of APLs | Wilcoxon p | shorter / longer | explored ratio | time ratio |"
         )
+        print("|---|---|---:|---|---:|---:|---:|---:|---:|---:|---:|")
+        for pair in args.pairs.split(","):
+            baseline, other = pair.split(":", 1)
+            print(pair_row(records, baseline, other, keep))
 
 
 if __name__ == "__main__":

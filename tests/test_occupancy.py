@@ -10,6 +10,7 @@ from imipath.errors import ConfigError
 from imipath.grid.paths import check_path
 from imipath.planners import Status, make_planner
 from imipath.planners.imipath_plus import ImiPathAStarLocalPlus
+from imipath.planners.occupancy import OccupancyLocalPlanner
 from imipath.prior.occupancy import FreespaceOccupancy, NoisyOracleOccupancy, OracleOccupancy
 from imipath.search.astar import astar
 from imipath.search.expected_cost import RISK_CAP, cell_costs, expected_astar, risk
@@ -138,7 +139,8 @@ def test_noisy_oracle_is_calibrated_and_spans_its_ends() -> None:
 def test_the_spec_and_the_default_rows() -> None:
     occ = make_planner("imipath_astar_local_plus@prior=occupancy")
     assert isinstance(occ, ImiPathAStarLocalPlus)
-    assert (occ.prior, occ.lam, occ.risk, occ.recovery) == ("occupancy", 0.5, "odds", "plan")
+    assert (occ.prior, occ.lam, occ.risk, occ.recovery) == ("occupancy", 1.0, "odds", "plan")
+    assert occ.check == 50.0  # the self-check, chosen on validation
     plus = make_planner("imipath_astar_local_plus")
     assert (plus.prior, plus.recovery) == ("moves", "seen")  # the move field stays the default
     grid, start, goal = solvable_instance(np.random.default_rng(3), (20, 20), 0.25, 40)
@@ -171,3 +173,64 @@ def test_refresh_cadence() -> None:
         assert result.info["prior"]["network_calls"] == len(counted)
         assert 1 <= len(counted) <= most
     assert len(counted) > 1  # "seen" refreshed as the view moved
+
+
+class _Inverted(OracleOccupancy):
+    """The true map's complement: confidently wrong at every cell."""
+
+    def occupancy(self, features: np.ndarray) -> np.ndarray:
+        return 1.0 - super().occupancy(features)
+
+
+def test_self_check_scores_what_the_prior_said_before_the_cells_were_seen() -> None:
+    """The self-check's sums by hand: the base rate is the Laplace density of the cells seen
+    before, and the trust moves from 1 to the Brier skill over it as cells are checked."""
+    local = OccupancyLocalPlanner(FreespaceOccupancy(), lam=1.0, risk="odds", check=2.0)
+    local.reset((4, 4), (0, 0), (3, 3), rng=np.random.default_rng(0))
+    assert local.trust == 1.0  # no evidence yet: full trust
+    local.known[0, :2] = True
+    local.blocked[0, 1] = True  # seen before: 2 cells, 1 blocked -> base (1 + 1) / (2 + 2)
+    local._score(np.array([0.9, 0.2], dtype=np.float32), np.array([True, False]))
+    assert local.checked == 2
+    assert local.error_prior == pytest.approx(0.1**2 + 0.2**2)
+    assert local.error_base == pytest.approx(2 * 0.5**2)
+    skill = 1 - (0.01 + 0.04) / 0.5
+    assert local.trust == pytest.approx((2 + 2 * skill) / (2 + 2))
+    local._score(np.array([1.0, 1.0]), np.array([False, False]))  # two confident misses
+    assert local.trust == pytest.approx(2 / (2 + 4))  # worse than the density: skill 0
+    assert OccupancyLocalPlanner(FreespaceOccupancy(), lam=1.0, risk="odds").trust == 1.0
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_self_check_keeps_the_oracle_and_drops_a_wrong_prior(seed: int) -> None:
+    """With the self-check (the default), the true map keeps full trust and still walks the
+    full map's optimum; a prior that says the opposite of the map at every cell loses its
+    weight as the cells come into view (without the self-check it keeps it, and the rule still
+    reaches the goal: where the prior's certain walls cut the goal off it plans on the seen map
+    alone)."""
+    grid, start, goal = solvable_instance(np.random.default_rng(seed), (24, 24), 0.3, 40)
+    oracle = make_planner("imipath_astar_local_plus@prior=occupancy", model=OracleOccupancy(grid))
+    sure = oracle.plan(grid, start, goal)
+    assert sure.info["prior"]["trust"] == 1.0
+    assert sure.length == pytest.approx(astar(grid, start, goal).length)
+    wrong = ImiPathAStarLocalPlus(prior="occupancy", model=_Inverted(grid), check=0)
+    result = wrong.plan(grid, start, goal)
+    assert result.status == Status.SOLVED
+    check_path(grid, result.path, start, goal)
+    assert result.info["prior"]["checked"] > 0
+    assert result.info["prior"]["trust"] == 0.0
+    unchecked = ImiPathAStarLocalPlus(prior="occupancy", model=_Inverted(grid), check=None)
+    kept = unchecked.plan(grid, start, goal)
+    assert kept.info["prior"]["trust"] == 1.0
+    # its p = 1 on every free cell cuts the goal off; the seen map alone still gets there
+    assert kept.status == Status.SOLVED
+    check_path(grid, kept.path, start, goal)
+
+
+def test_self_check_spec() -> None:
+    plain = make_planner("imipath_astar_local_plus@prior=occupancy@check=none@lam=0.5")
+    assert isinstance(plain, ImiPathAStarLocalPlus) and plain.check is None
+    spec = make_planner("imipath_astar_local_plus@prior=occupancy@check=10")
+    assert isinstance(spec, ImiPathAStarLocalPlus) and (spec.check, spec.lam) == (10.0, 1.0)
+    with pytest.raises(ConfigError):
+        make_planner("imipath_astar_local_plus@prior=occupancy@check=-1")

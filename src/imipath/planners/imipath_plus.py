@@ -299,10 +299,14 @@ class ImiPathAStarLocalPlus(OnlinePlanner):
             the prior-free twin), ``rho``, ``mu``, ``eps``, ``local_goal`` and
             ``recovery_prior`` do not apply, and ``refresh`` says when the prior is computed
             again (:mod:`imipath.planners.occupancy`).
-        lam: ``prior="occupancy"``: weight of the risk of an unknown cell (0.5, chosen on the
-            validation instances with the shipped model: docs/occupancy.md).
+        lam: ``prior="occupancy"``: weight of the risk of an unknown cell, at full trust (1,
+            chosen with ``check`` on the validation instances: docs/occupancy.md).
         risk: ``prior="occupancy"``: the risk function, one of
             :data:`~imipath.search.expected_cost.RISKS`.
+        check: ``prior="occupancy"``: the self-check's pseudo-cells (50; the risk's weight
+            follows the prior's Brier skill at the cells that came into view,
+            :mod:`imipath.planners.occupancy`); ``None``: no self-check, the weight is ``lam``
+            (the rule before the self-check was ``check=None, lam=0.5``).
     """
 
     model: str | FieldPrior | OccupancyPrior | None = None
@@ -313,8 +317,9 @@ class ImiPathAStarLocalPlus(OnlinePlanner):
     recovery_prior: bool = True
     refresh: str = option("obstacle", choices=REFRESH)
     prior: str = option("moves", choices=PRIOR_KINDS)
-    lam: float = option(0.5, ge=0, le=WEIGHT_MAX)
+    lam: float = option(1.0, ge=0, le=WEIGHT_MAX)
     risk: str = option("odds", choices=RISKS)
+    check: float | None = option(50.0, ge=0, le=WEIGHT_MAX)
 
     registry_name: ClassVar[str] = "imipath_astar_local_plus"
 
@@ -347,6 +352,7 @@ class ImiPathAStarLocalPlus(OnlinePlanner):
                 lam=self.lam,
                 risk=self.risk,
                 refresh=self.refresh,
+                check=self.check,
             )
         return ImiPathPlusLocalPlanner(
             self.field_prior(),
@@ -372,7 +378,12 @@ class ImiPathAStarLocalPlus(OnlinePlanner):
         local = self.make_local()
         result = self.run_local(local, grid, start, goal, rng=rng)
         if isinstance(local, OccupancyLocalPlanner):
-            prior = {"network_calls": local.calls, "searches": local.searches}
+            prior = {
+                "network_calls": local.calls,
+                "searches": local.searches,
+                "checked": local.checked,
+                "trust": local.trust,
+            }
         else:
             prior = {"network_calls": local.seen.calls}
         info = {**result.info, "prior": prior}

@@ -10,6 +10,19 @@ unknown) and plans to the TRUE goal over the whole map on expected costs
   ``"obstacle"`` (when a newly seen cell is blocked, and at the first step) or ``"seen"`` (when
   any new cell is seen). Between refreshes the seen cells still enter the costs at once (free 1,
   blocked impassable): only the predictions of the unknown cells wait.
+- **Self-check** (``check`` not ``None``; DESIGN §13): every cell that comes into view tests
+  what the prior said about it before it was seen. The rule keeps, on this map, the squared
+  error of those predictions and of the map's running density (the base rate of the cells seen
+  before them, Laplace-smoothed: the prediction of a prior that knows nothing but the density),
+  and weighs the risk by the prior's Brier skill over that base rate, ``s = max(0, 1 - E_prior /
+  E_base)``, starting from full trust and moving to ``s`` as evidence comes in: ``lam_eff = lam
+  * (check + n * s) / (check + n)`` over the ``n`` cells checked (``n = 0``: ``lam``). A prior
+  that predicts no better than the density (an unfamiliar family) drifts to ``lam_eff = 0``,
+  the prior-free twin; the true map keeps ``lam`` throughout, so both ends below hold with
+  the self-check too.
+- **Completeness.** Where the prior calls cells certainly blocked (``p = 1``, impassable) and
+  they cut the goal off, the step searches again on the seen map alone (the twin's costs), so
+  no prior can stall the rule on a solvable map.
 - The plan is searched again whenever the costs changed, i.e. whenever a new cell is seen (for
   ``p = 0`` too: the tie-break of :data:`~imipath.search.expected_cost.UNKNOWN_TIE` then prefers
   the newly seen cells; keeping the plan until a new blocked cell is seen measured 1.009x
@@ -51,18 +64,29 @@ class OccupancyLocalPlanner:
         lam: weight of the risk in the unknown cells' cost.
         risk: one of :data:`~imipath.search.expected_cost.RISKS`.
         refresh: one of :data:`OCCUPANCY_REFRESH`.
+        check: the self-check's pseudo-cells (module docstring); ``None``: no self-check, the
+            risk keeps ``lam``.
 
     Attributes:
-        p: ``(H, W)`` float32, the last prediction with the seen cells overwritten.
+        p: ``(H, W)`` float32, the last prediction (raw at the unknown cells).
+        checked: cells whose prediction was tested when they came into view.
+        error_prior, error_base: summed squared errors at those cells of the prior and of the
+            running density.
         calls: forward passes of the prior this episode.
         searches: expected-cost searches this episode.
     """
 
     def __init__(
-        self, prior: OccupancyPrior, *, lam: float, risk: str, refresh: str = "obstacle"
+        self,
+        prior: OccupancyPrior,
+        *,
+        lam: float,
+        risk: str,
+        refresh: str = "obstacle",
+        check: float | None = None,
     ) -> None:
         self.prior = prior
-        self.lam, self.risk, self.refresh = float(lam), risk, refresh
+        self.lam, self.risk, self.refresh, self.check = float(lam), risk, refresh, check
         self.reset((1, 1), (0, 0), (0, 0), rng=np.random.default_rng(0))
 
     def reset(
@@ -77,6 +101,8 @@ class OccupancyLocalPlanner:
         self.cost = np.ones(shape, dtype=np.float64)
         self.calls = 0
         self.searches = 0
+        self.checked = 0
+        self.error_prior = self.error_base = 0.0
         self._plan: list[Cell] = []
 
     def _fold(self, ctx: LocalContext) -> tuple[np.ndarray, bool]:
@@ -88,10 +114,33 @@ class OccupancyLocalPlanner:
         rows, cols = slice(rs, re), slice(cs, ce)
         part = ctx.window[rs - r0 : re - r0, cs - c0 : ce - c0]
         new = ~self.known[rows, cols]
+        if self.calls:
+            self._score(self.p[rows, cols][new], part[new])
         self.known[rows, cols] = True
         self.blocked[rows, cols] = part
         self._rows, self._cols = rows, cols
         return new, bool((part & new).any())
+
+    def _score(self, predicted: np.ndarray, truth: np.ndarray) -> None:
+        """Add the newly seen cells' squared errors: the prior's ``predicted`` and the running
+        density of the cells seen so far (Laplace), against ``truth`` (bool)."""
+        if not truth.size:
+            return
+        seen = int(self.known.sum())
+        base = (int((self.blocked & self.known).sum()) + 1) / (seen + 2)
+        y = truth.astype(np.float64)
+        self.error_prior += float(((predicted - y) ** 2).sum())
+        self.error_base += float(((base - y) ** 2).sum())
+        self.checked += int(truth.size)
+
+    @property
+    def trust(self) -> float:
+        """The risk's weight relative to ``lam``, in ``[0, 1]``: 1 without the self-check, else
+        the Brier skill shrunk toward 1 by ``check`` pseudo-cells (module docstring)."""
+        if self.check is None or self.checked == 0:
+            return 1.0
+        skill = max(0.0, 1.0 - self.error_prior / self.error_base) if self.error_base else 1.0
+        return (self.check + self.checked * skill) / (self.check + self.checked)
 
     def _predict(self) -> None:
         """One forward pass of the prior over the seen map."""
@@ -103,7 +152,19 @@ class OccupancyLocalPlanner:
         p = self.p.copy()
         p[self.known] = self.blocked[self.known]
         p[self.goal] = 0.0  # the goal is free
-        return cell_costs(self.known, self.blocked, p, lam=self.lam, kind=self.risk)
+        return cell_costs(self.known, self.blocked, p, lam=self.lam * self.trust, kind=self.risk)
+
+    def _search(self, cost: np.ndarray, ctx: LocalContext) -> tuple[tuple[Cell, ...], int]:
+        """One expected-cost search from the agent to the goal: (path, explored)."""
+        path, _, spent = expected_astar(
+            cost,
+            ctx.position,
+            ctx.goal,
+            corner_cutting=ctx.corner_cutting,
+            connectivity=ctx.connectivity,
+        )
+        self.searches += 1
+        return path, spent
 
     def decide(self, ctx: LocalContext) -> LocalDecision:
         """Fold the window in; refresh the prior and search again as the rules say; the plan's
@@ -117,14 +178,12 @@ class OccupancyLocalPlanner:
         changed = first or not np.array_equal(cost, self.cost)
         self.cost = cost
         if changed or not self._plan or self._plan[0] != ctx.position:
-            path, _, spent = expected_astar(
-                cost,
-                ctx.position,
-                ctx.goal,
-                corner_cutting=ctx.corner_cutting,
-                connectivity=ctx.connectivity,
-            )
-            self.searches += 1
+            path, spent = self._search(cost, ctx)
+            if not path and self.lam * self.trust > 0.0:
+                # the prior's impassable cells (p = 1) cut the goal off: the seen map alone
+                twin = cell_costs(self.known, self.blocked, None)
+                path, more = self._search(twin, ctx)
+                spent += more
             self._plan = list(path)
         if len(self._plan) < 2:
             self._plan = []
