@@ -8,7 +8,13 @@ import numpy as np
 import pytest
 
 from imipath.errors import ConfigError
-from imipath.evaluation.metrics import InstanceRecord, count_turns, summarize
+from imipath.evaluation.metrics import (
+    InstanceRecord,
+    count_turns,
+    pogema_metrics,
+    pogema_soc,
+    summarize,
+)
 from imipath.evaluation.report import summarize_records
 from imipath.evaluation.stats import Mark, significance_mark
 
@@ -23,6 +29,7 @@ def rec(
     time_s: float = 0.5,
     steps: int = 4,
     turns: int = 1,
+    waits: int = 0,
 ) -> InstanceRecord:
     return InstanceRecord(
         suite="s",
@@ -35,6 +42,7 @@ def rec(
         steps=steps,
         turns=turns,
         replans=0,
+        waits=waits,
     )
 
 
@@ -157,3 +165,41 @@ def test_summary_table_layout_and_reference_mark() -> None:
         summarize_records(rows, ["base"], suite="s", version=1, checksum="", reference="ref")
     no_ref = summarize_records(rows, ["base", "ref"], suite="s", version=1, checksum="")
     assert [r.apl_p for r in no_ref.rows] == ["", ""]
+
+
+def test_pogema_soc_counts_waits_and_the_budget_of_a_failure() -> None:
+    """POGEMA's SoC of one agent: its actions (waits included) when it arrives, the whole step
+    budget when it does not; ISR = CSR = the success rate; makespan = SoC."""
+    assert pogema_soc(rec(0, 4.0, steps=6, waits=2), 50) == 6.0
+    assert pogema_soc(rec(0, 3.0, solved=False, steps=3), 50) == 50.0
+    assert math.isnan(pogema_soc(rec(0, 3.0, solved=False, steps=3), None))
+    assert pogema_soc(rec(0, 4.0, steps=4), None) == 4.0
+    rows = [rec(0, 4.0, steps=6, waits=2), rec(1, 5.0, steps=5), rec(2, 3.0, solved=False)]
+    m = pogema_metrics(rows, 50)
+    assert (m.isr, m.csr, m.n, m.step_budget) == (2 / 3, 2 / 3, 3, 50)
+    assert m.soc_mean == m.makespan_mean == pytest.approx((6 + 5 + 50) / 3)
+    assert math.isnan(pogema_metrics(rows, None).soc_mean)
+    with pytest.raises(ConfigError, match="one planner"):
+        pogema_metrics([rec(0, 4.0), rec(0, 4.0, planner="q")], 50)
+
+
+def test_pogema_columns_only_where_the_suite_asks() -> None:
+    rows = [rec(i, 4.0 + i, steps=4 + i) for i in range(3)]
+    rows += [rec(i, 4.0, planner="q", steps=4, solved=i != 1) for i in range(3)]
+    args = {"suite": "s", "version": 1, "checksum": "ab" * 32}
+    plain = summarize_records(rows, ["p", "q"], **args)
+    same = summarize_records(rows, ["p", "q"], **args, step_budgets={"p": 9, "q": 9})
+    assert plain.to_markdown() == same.to_markdown() and not same.pogema
+    assert "ISR" not in plain.to_markdown() and "SoC" not in plain.to_markdown()
+    s = summarize_records(rows, ["p", "q"], **args, metrics="pogema", step_budgets={"q": 9})
+    md = s.to_markdown().splitlines()
+    assert md[2] == (
+        "| Method | APL ± SD | Time(s) | SR(%) | Explored Nodes | ISR | CSR | SoC | makespan "
+        "| APL_p |"
+    )
+    assert md[3] == "|---" * 10 + "|"
+    assert md[4].endswith(" | 1.000 | 1.000 | 5.0 | 5.0 |  |")  # p: 4, 5, 6 steps
+    assert md[5].endswith(" | 0.667 | 0.667 | 5.7 | 5.7 |  |")  # q: 4, budget 9, 4
+    assert "ISR = CSR = SR / 100" in md[7] and "p none, q 9" in md[7]
+    with pytest.raises(ConfigError, match="unknown metric columns"):
+        summarize_records(rows, ["p"], **args, metrics="mapf")

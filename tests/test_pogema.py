@@ -7,6 +7,7 @@ skipping). Elsewhere the module skips with a reason naming POGEMA (tests/conftes
 
 from __future__ import annotations
 
+import csv
 import os
 import re
 from pathlib import Path
@@ -21,9 +22,10 @@ if os.environ.get("IMIPATH_REQUIRE_POGEMA") != "1":
 
 from pogema import AStarAgent, BatchAStarAgent, GridConfig, pogema_v0  # noqa: E402
 
+from imipath.cli.main import main  # noqa: E402
 from imipath.errors import ConfigError  # noqa: E402
 from imipath.evaluation.builders import load_suite  # noqa: E402
-from imipath.evaluation.runner import run_bench  # noqa: E402
+from imipath.evaluation.runner import read_instances, run_bench  # noqa: E402
 from imipath.grid.moves import MOVES  # noqa: E402
 from imipath.grid.paths import check_path  # noqa: E402
 from imipath.integrations.pogema import (  # noqa: E402
@@ -193,3 +195,38 @@ def test_pogema_suites_run_at_4(name: str, tmp_path: Path) -> None:
         check_path(inst.grid, result.path, inst.start, inst.goal, connectivity=4)
     summary = run_bench(suite, ["astar_local@connectivity=4"], tmp_path)
     assert summary.rows[0].sr_pct == 100.0
+
+
+@pytest.mark.parametrize("max_steps", [None, 10])
+def test_bench_on_a_pogema_suite_reports_pogemas_soc(
+    max_steps: int | None, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """``imipath bench --suite pogema-random16`` prints and writes POGEMA's columns, and its SoC
+    is the one POGEMA's engine reports for the same episodes (``map_config`` + ``play``, the
+    same step budget: H x W, or 10 steps, which one of the three episodes overruns): per
+    episode from instances.csv, and the table's mean."""
+    out = tmp_path / "run"
+    argv = ["bench", "--suite", "pogema-random16", "--limit", "3", "--connectivity", "4",
+            "--planners", "astar_local", "--out", str(out)]  # fmt: skip
+    argv += ["--max-steps", str(max_steps)] if max_steps is not None else []
+    assert main(argv) == 0
+    printed = capsys.readouterr().out
+    assert "| ISR | CSR | SoC | makespan | APL_p |" in printed and "makespan = SoC" in printed
+    with (out / "summary.csv").open(encoding="utf-8") as fh:
+        (row,) = csv.DictReader(fh)
+    budget = 16 * 16 if max_steps is None else max_steps
+    assert row["step_budget"] == str(budget)
+    suite = load_suite("pogema-random16").head(3)
+    records = sorted(read_instances(out / "instances.csv"), key=lambda r: r.instance)
+    engine = []
+    for inst, record in zip(suite.instances, records, strict=True):
+        cfg = map_config(inst.grid, [inst.start], [inst.goal], budget)
+        metrics = play(pogema_v0(cfg), ImipathPolicy(cfg, "astar_local"))
+        ours = record.steps if record.solved else budget
+        assert ours == metrics["SoC"] == metrics["makespan"], inst.index
+        assert float(record.solved) == metrics["ISR"] == metrics["CSR"]
+        engine.append(metrics["SoC"])
+    assert float(row["soc_mean"]) == pytest.approx(sum(engine) / len(engine))
+    assert float(row["makespan_mean"]) == float(row["soc_mean"])
+    assert float(row["isr"]) == float(row["csr"]) == pytest.approx(float(row["sr_pct"]) / 100)
+    assert (float(row["isr"]) < 1) == (max_steps is not None)

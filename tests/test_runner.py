@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import csv
 import json
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -13,7 +13,7 @@ import pytest
 from imipath.cli.main import main
 from imipath.errors import ConfigError
 from imipath.evaluation.builders import load_suite
-from imipath.evaluation.metrics import INSTANCE_COLUMNS
+from imipath.evaluation.metrics import INSTANCE_COLUMNS, POGEMA_COLUMNS
 from imipath.evaluation.report import SUMMARY_COLUMNS
 from imipath.evaluation.runner import read_instances, run_bench, shared_options
 from imipath.planners import PlanResult, make_planner
@@ -198,3 +198,37 @@ def test_a_small_run_stays_in_this_process(tmp_path: Path, monkeypatch: pytest.M
     assert len(read_instances(tmp_path / "small" / "instances.csv")) == runner.IN_PROCESS_ROWS
     with pytest.raises(AssertionError, match="worker processes"):
         run_bench(small.head(runner.IN_PROCESS_ROWS // 2 + 1), pair, tmp_path / "big", workers=2)
+
+
+def test_a_pogema_suite_adds_pogemas_columns_from_the_records(tmp_path: Path) -> None:
+    """A suite with ``metrics="pogema"`` (here ``small``'s maps, no POGEMA needed): summary.csv
+    and summary.md carry ISR, CSR, SoC and makespan, SoC read from instances.csv (steps when
+    solved, the planner's step budget when not: ``max_steps``, default H * W)."""
+    suite = replace(SUITE, metrics="pogema")
+    planners = ["astar_global", "astar_local@max_steps=6", "astar_local"]
+    summary = run_bench(suite, planners, tmp_path)
+    with (tmp_path / "summary.csv").open(encoding="utf-8") as fh:
+        table = {r["planner"]: r for r in csv.DictReader(fh)}
+    assert tuple(next(iter(table.values()))) == SUMMARY_COLUMNS + POGEMA_COLUMNS
+    budgets = {"astar_global": "", "astar_local@max_steps=6": "6", "astar_local": str(15 * 15)}
+    assert {p: r["step_budget"] for p, r in table.items()} == budgets
+    rows = read_instances(tmp_path / "instances.csv")
+    for planner in planners:
+        mine = [r for r in rows if r.planner == planner]
+        budget = int(budgets[planner] or 0)
+        soc = [r.steps if r.solved else budget for r in mine]
+        assert float(table[planner]["soc_mean"]) == pytest.approx(sum(soc) / len(soc))
+        assert table[planner]["makespan_mean"] == table[planner]["soc_mean"]
+        sr = sum(r.solved for r in mine) / len(mine)
+        assert float(table[planner]["isr"]) == float(table[planner]["csr"]) == pytest.approx(sr)
+    assert float(table["astar_local@max_steps=6"]["isr"]) < 1.0  # 6 steps cannot solve all
+    md = (tmp_path / "summary.md").read_text(encoding="utf-8")
+    assert md == summary.to_markdown()
+    assert "| ISR | CSR | SoC | makespan | APL_p |" in md and "makespan = SoC" in md
+    plain = run_bench(SUITE, planners, tmp_path / "plain")
+    assert "ISR" not in plain.to_markdown()
+    with (tmp_path / "plain" / "summary.csv").open(encoding="utf-8") as fh:
+        assert tuple(next(csv.DictReader(fh))) == SUMMARY_COLUMNS
+    with pytest.raises(ConfigError, match="unknown metric columns"):
+        run_bench(replace(SUITE, metrics="mapf"), planners, tmp_path / "bad")
+    assert not (tmp_path / "bad").exists()

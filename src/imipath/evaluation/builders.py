@@ -53,8 +53,9 @@ def _frozen(grid: np.ndarray) -> np.ndarray:
 
 
 def make_suite(spec: SuiteSpec, instances: list[SuiteInstance], params: dict[str, Any]) -> Suite:
-    """A :class:`Suite` of ``spec`` from its instances (maps made read-only), with its checksum and
-    ``params`` (how it was built) next to the suite's seed; for suite builders, custom ones too."""
+    """A :class:`Suite` of ``spec`` from its instances (maps made read-only), with its checksum,
+    ``params`` (how it was built) next to the suite's seed and the spec's extra table columns
+    (``metrics``); for suite builders, custom ones too."""
     done = tuple(replace(inst, grid=_frozen(inst.grid)) for inst in instances)
     return Suite(
         name=spec.name,
@@ -63,6 +64,7 @@ def make_suite(spec: SuiteSpec, instances: list[SuiteInstance], params: dict[str
         instances=done,
         description=spec.description,
         params={"seed": spec.seed_sequence().entropy, "min_distance": spec.min_distance, **params},
+        metrics=spec.metrics,
     )
 
 

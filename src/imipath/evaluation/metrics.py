@@ -9,6 +9,8 @@ Aggregation rules:
 - SR: solved instances / instances, in percent.
 - Steps and turns (direction changes along the path) over the solved instances.
 - Collisions (episodes that ended in one) and waits (STOP actions, mean) over all instances.
+- POGEMA's ISR, CSR, SoC and makespan (suites with ``metrics="pogema"``, one agent) over all
+  instances, from the same records: see :func:`pogema_soc`.
 """
 
 from __future__ import annotations
@@ -285,4 +287,101 @@ def summarize(records: Sequence[InstanceRecord]) -> PlannerMetrics:
         turns_mean=_mean([float(r.turns) for r in wins]),
         collisions=sum(r.status == Status.COLLISION.value for r in records),
         waits_mean=_mean([float(r.waits) for r in records]),
+    )
+
+
+# --- POGEMA's metrics (the pogema-* suites) ----------------------------------------------------
+
+POGEMA_METRICS = "pogema"
+"""The column set of a suite whose tables carry POGEMA's metrics (``SuiteSpec.metrics``)."""
+
+METRIC_SETS: tuple[str, ...] = ("", POGEMA_METRICS)
+"""Every column set a suite may name (``""``: the paper's columns only)."""
+
+POGEMA_COLUMNS: tuple[str, ...] = ("isr", "csr", "soc_mean", "makespan_mean", "step_budget")
+"""The columns ``summary.csv`` adds for a POGEMA suite, after :data:`SUMMARY_COLUMNS
+<imipath.evaluation.report.SUMMARY_COLUMNS>`."""
+
+
+def check_metric_set(name: str) -> str:
+    """``name`` if it is one of :data:`METRIC_SETS`.
+
+    Raises:
+        ConfigError: any other name.
+    """
+    if name not in METRIC_SETS:
+        raise ConfigError(
+            f"unknown metric columns {name!r}; known: {', '.join(repr(m) for m in METRIC_SETS)}"
+        )
+    return name
+
+
+def pogema_soc(record: InstanceRecord, step_budget: int | None) -> float:
+    """POGEMA's sum of costs of a one-agent episode, from its record (actions).
+
+    pogema 1.4.0 ``SumOfCostsAndMakespanMetric._compute_stats`` (``pogema/wrappers/metrics.py``)
+    keeps, per agent, the 0-based index of the step from which it stays on its target (the
+    last step when the episode ends first) and reports ``SoC = sum(index) + num_agents``:
+    for one agent, the actions taken until it reaches its target, waits included
+    (``record.steps``), or the whole budget (``max_episode_steps``) when it never does. With
+    one agent, its ``makespan = max(index) + 1`` is the same number.
+
+    Args:
+        record: one episode's row.
+        step_budget: the episode's step budget (the planner's ``max_steps``), or None when the
+            planner runs no episode (an offline search).
+
+    Returns:
+        The SoC; NaN for a failure without a budget.
+    """
+    if record.solved:
+        return float(record.steps)
+    return math.nan if step_budget is None else float(step_budget)
+
+
+@dataclass(frozen=True, kw_only=True)
+class PogemaMetrics:
+    """One planner's POGEMA metrics over a single-agent suite (means over episodes).
+
+    Attributes:
+        planner: planner name.
+        n: episodes.
+        isr: POGEMA's ISR (agents on target / agents, mean over episodes, in [0, 1]); with one
+            agent, the success rate.
+        csr: POGEMA's CSR (episodes where every agent is on target); with one agent, = ISR.
+        soc_mean: mean :func:`pogema_soc` (actions; NaN when a failure has no budget).
+        makespan_mean: mean makespan; with one agent, = ``soc_mean``.
+        step_budget: the budget a failed episode counts (actions), or None.
+    """
+
+    planner: str
+    n: int
+    isr: float
+    csr: float
+    soc_mean: float
+    makespan_mean: float
+    step_budget: int | None
+
+
+def pogema_metrics(records: Sequence[InstanceRecord], step_budget: int | None) -> PogemaMetrics:
+    """POGEMA's metrics of one planner's single-agent episodes, from their records.
+
+    Raises:
+        ConfigError: no records, or records of several planners.
+    """
+    if not records:
+        raise ConfigError("cannot summarise an empty list of records")
+    planners = {r.planner for r in records}
+    if len(planners) != 1:
+        raise ConfigError(f"pogema_metrics takes one planner's records, got {sorted(planners)}")
+    isr = sum(r.solved for r in records) / len(records)
+    soc = _mean([pogema_soc(r, step_budget) for r in records])
+    return PogemaMetrics(
+        planner=records[0].planner,
+        n=len(records),
+        isr=isr,
+        csr=isr,
+        soc_mean=soc,
+        makespan_mean=soc,
+        step_budget=step_budget,
     )

@@ -41,6 +41,7 @@ from imipath.evaluation.metrics import (
     INSTANCE_COLUMNS,
     LEGACY_COLUMNS,
     InstanceRecord,
+    check_metric_set,
     current_names,
 )
 from imipath.evaluation.report import Summary, summarize_records, write_summary
@@ -144,6 +145,21 @@ def _build_planners(
         if bad:
             raise ConfigError(f"{', '.join(bad)}: not a planner of dynamic scenes")
     return built
+
+
+def step_budget(planner: Planner, suite: Suite) -> int | None:
+    """The step budget of ``planner``'s episodes on ``suite`` (actions): its ``max_steps``, or
+    ``H * W`` (the default) when the suite's maps share one shape; None for a planner without
+    ``max_steps`` (an offline search) or a default budget that differs between maps."""
+    if not hasattr(planner, "max_steps"):
+        return None
+    if planner.max_steps is not None:
+        return int(planner.max_steps)
+    shapes = {inst.grid.shape for inst in suite.instances}
+    if len(shapes) != 1:
+        return None
+    ((h, w),) = shapes
+    return int(h * w)
 
 
 def _describe(planner: Planner) -> dict[str, Any]:
@@ -439,13 +455,15 @@ def run_bench(
         The summary of all rows of this suite and these planners.
 
     Raises:
-        ConfigError: bad arguments, or ``out_dir`` holding results of another configuration.
+        ConfigError: bad arguments (an unknown ``suite.metrics`` too), or ``out_dir`` holding
+            results of another configuration.
     """
     out = check_out_path(out_dir)
     if isinstance(suite, str):
         suite = load_suite(suite)
     if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
         raise ConfigError(f"workers must be a positive integer, got {workers!r}")
+    check_metric_set(suite.metrics)  # before any row runs
     built = _build_planners(planners, planner_options, scenes=suite.scenes)
     if reference is not None and reference not in built:
         raise ConfigError(f"reference {reference!r} is not one of the planners: {', '.join(built)}")
@@ -497,6 +515,8 @@ def run_bench(
             checksum=suite.checksum,
             reference=reference,
             scenes=suite.scenes,
+            metrics=suite.metrics,
+            step_budgets={name: step_budget(p, suite) for name, p in built.items()},
         )
         write_summary(summary, out)
     return summary

@@ -118,6 +118,7 @@ class Suite:
         description: one line for ``imipath bench --list``.
         params: how the suite was built (seed, generator parameters, sources).
         limit: the number of leading instances kept by :meth:`head`, or None for all.
+        metrics: the extra columns of its tables (:attr:`SuiteSpec.metrics`; ``""``: none).
     """
 
     name: str
@@ -127,6 +128,7 @@ class Suite:
     description: str = ""
     params: dict[str, Any] = field(default_factory=dict)
     limit: int | None = None
+    metrics: str = ""
 
     def __len__(self) -> int:
         return len(self.instances)
@@ -167,6 +169,8 @@ class SuiteSpec:
         builder: with ``kind="custom"``, ``"package.module:function"``, called as
             ``function(spec, data_dir)`` (``data_dir`` may be None) to return the
             :class:`Suite`.
+        metrics: extra columns of the suite's tables: ``""`` (none) or ``"pogema"`` (POGEMA's
+            ISR, CSR, SoC and makespan, :data:`imipath.evaluation.metrics.POGEMA_COLUMNS`).
     """
 
     name: str
@@ -177,6 +181,7 @@ class SuiteSpec:
     version: int = 1
     description: str = ""
     builder: str = ""
+    metrics: str = ""
 
     @property
     def needs_data(self) -> bool:
@@ -254,7 +259,8 @@ POGEMA_SUITES: tuple[tuple[str, int, int, str], ...] = tuple(
 """The POGEMA suites (name, seed index, side, kind), built by
 :mod:`imipath.integrations.pogema` (needs ``imipath[pogema]`` in its own environment): POGEMA's
 random grids (density 0.3, its start and target) or our maze-like maps, single agent; run them
-at ``--connectivity 4`` (docs/pogema.md)."""
+at ``--connectivity 4`` (docs/pogema.md). Their tables carry POGEMA's metrics too
+(``metrics="pogema"``)."""
 for _name, _index, _size, _kind in POGEMA_SUITES:
     _text = (
         f"{SUITE_SIZE} POGEMA random grids {_size}x{_size}, density 0.3 (imipath[pogema])"
@@ -267,6 +273,7 @@ for _name, _index, _size, _kind in POGEMA_SUITES:
         partial(
             SuiteSpec, name=_name, index=_index, kind="custom", size=_size, min_distance=0.0,
             description=_text, builder=f"imipath.integrations.pogema:{_kind}_suite",
+            metrics="pogema",
         ),
         description=_text,
     )  # fmt: skip
