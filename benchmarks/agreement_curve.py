@@ -15,14 +15,15 @@ per-instance ratios, and ratio of means), the Wilcoxon signed-rank p with the si
 difference, explored-nodes ratio (ratio of sums); the measured agreement (share of the rows the
 prior is asked for whose top move is optimal, over cells with an optimal move); ms per episode.
 
-Rule ``plus`` is ImiPath+ (``imipath_astar_local_plus``), which reads a *field* prior (phi at
-every map cell at once): its noisy oracle is :class:`NoisyOracleField`, the same rows for all
-cells, and its agreement is counted at the cells the planner looks phi up at
-(:class:`CountingCellPrior`); its twin is ``imipath_astar_local_plus@model=uniform``.
-``--network PATH[,PATH...]`` adds per FieldNet checkpoint a row of ``imipath_astar_local_plus``
-with that model (level ``network``), paired with ``astar_local`` on the same instances, its
-agreement at the looked-up cells counted against the true map, and draws it as a labelled
-marker on the plot, so it sits on the plus curve at its measured agreement.
+Rule ``plus`` is ImiPath+ with the move field (``imipath_astar_local_plus@prior=moves``), which
+reads a *field* prior (phi at every map cell at once): its noisy oracle is
+:class:`NoisyOracleField`, the same rows for all cells, and its agreement is counted at the cells
+the planner looks phi up at (:class:`CountingCellPrior`); its twin is
+``imipath_astar_local_plus@prior=moves@model=uniform``. ``--network PATH[,PATH...]`` adds per
+FieldNet checkpoint a row of that planner with that model (level ``network``), paired with
+``astar_local`` on the same instances, its agreement at the looked-up cells counted against the true
+map, and draws it as a labelled marker on the plot, so it sits on the plus curve at its measured
+agreement.
 
 The oracle reads the TRUE map, which the agent cannot see: the curve is a bound on what a prior
 of a given agreement can give under each rule, never a planner.
@@ -72,11 +73,11 @@ BASELINE = "astar_local"
 RULES: dict[str, str] = {
     "paper": "imipath_astar_local",
     "B": "imipath_astar_local@accumulate=true@local_goal=exit@recovery_prior=true@rho=1",
-    "plus": "imipath_astar_local_plus",
+    "plus": "imipath_astar_local_plus@prior=moves",
 }
 """Named rules (``--rules`` also takes ``NAME=SPEC``); ``plus`` runs a field prior."""
 DEFAULT_RULES = "plus,B"
-PLUS = "imipath_astar_local_plus"
+PLUS = "imipath_astar_local_plus@prior=moves"
 """The planner ``--network`` checkpoints run in."""
 LEVELS = "1,0.95,0.9,0.85,0.8,0.7,0.6,0.5"
 TARGET = 0.96

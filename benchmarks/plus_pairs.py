@@ -1,14 +1,13 @@
 """Like-for-like pairs from an ``imipath bench`` folder: each plus planner against its baseline.
 
 Reads ``OUT/instances.csv`` and prints, per pair ``BASELINE:OTHER`` (``--pairs``), over the
-instances both solve: the mean and the median of the per-instance length ratios
-``other / baseline`` (the measure the ImiPath+ targets are set in), the ratio of the summed
-lengths (the ratio of the APLs, what the paper's tables compare), the two-sided Wilcoxon
-signed-rank p of the paired lengths with the sign of the mean difference, the instances where
-OTHER is shorter / longer, and the explored and time ratios (ratios of sums), with both SRs and
-both recovery rules (a like-for-like pair shares its rule; ``astar_local:astar_global`` is the
-optimum's row, a reference). ``--split`` repeats the table for each half of the instances and
-for each map family.
+instances both solve: the mean and the median of the per-instance length ratios ``other / baseline``
+(the measure the ImiPath+ targets are set in), the ratio of the summed lengths (the ratio of the
+APLs, what the paper's tables compare), the two-sided Wilcoxon signed-rank p of the paired lengths
+with the side its ranks lean to (``-``: OTHER shorter), the instances where OTHER is shorter /
+longer, and the explored and time ratios (ratios of sums), with both SRs and both recovery rules (a
+like-for-like pair shares its rule; ``astar_local:astar_global`` is the optimum's row, a reference).
+``--split`` repeats the table for each half of the instances and for each map family.
 
 Usage (from the repository root)::
 
@@ -34,6 +33,16 @@ from imipath.evaluation.runner import read_instances
 from imipath.evaluation.stats import paired_differences
 
 
+def rank_direction(d: np.ndarray) -> str:
+    """The direction of the signed ranks of ``d = baseline - other``: ``-`` where the ranks of
+    the instances OTHER is shorter on outweigh the others (the side the Wilcoxon test leans
+    to), ``+`` the other way, ``=`` on a tie or no difference."""
+    nonzero = d[d != 0]
+    ranks = stats.rankdata(np.abs(nonzero))
+    shorter, longer = ranks[nonzero > 0].sum(), ranks[nonzero < 0].sum()
+    return "-" if shorter > longer else ("+" if shorter < longer else "=")
+
+
 def pair_row(records: list[InstanceRecord], baseline: str, other: str, keep: set[int]) -> str:
     """One table row: ``other`` against ``baseline`` over the instances in ``keep`` both solve."""
     base = {r.instance: r for r in records if r.planner == baseline and r.instance in keep}
@@ -46,7 +55,7 @@ def pair_row(records: list[InstanceRecord], baseline: str, other: str, keep: set
     d = paired_differences(lb, lo)
     p = float(stats.wilcoxon(d, zero_method="wilcox").pvalue) if np.any(d != 0) else 1.0
     ratios = np.array([lo[i] / lb[i] for i in common if lb[i] > 0])
-    sign = "-" if ratios.mean() < 1 else ("+" if ratios.mean() > 1 else "=")
+    sign = rank_direction(d)
     shorter, longer = int((d > 0).sum()), int((d < 0).sum())  # d = baseline - other
     sr_b = 100 * sum(r.solved for r in base.values()) / len(base)
     sr_o = 100 * sum(r.solved for r in mine.values()) / len(mine)

@@ -57,7 +57,7 @@ PLANNERS = (
     "astar_local",
     "astar_replan",
     "dstar_lite",
-    "imipath_astar_local_plus@prior=occupancy",
+    "imipath_astar_local_plus",
 )
 """imipath planners compared (each at connectivity=4, the view of POGEMA)."""
 MANY = ("astar_local", "astar_replan", "dstar_lite")

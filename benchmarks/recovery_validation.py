@@ -71,18 +71,54 @@ def generated(size: int, n: int) -> Iterator[Instance]:
         yield inst.grid, inst.start, inst.goal
 
 
-def mpd_validation(n: int, data_dir: Path) -> Iterator[Instance]:
-    """``n`` instances from the MP dataset's validation split, families in turn."""
+def generated_val(size: int, n: int) -> Iterator[Instance]:
+    """``n`` generated validation instances of ``size`` held out by content: as
+    :func:`generated` (another seed tag), but every map of a training family redrawn until its
+    content is a ``val`` map (:func:`~imipath.data.holdout.generate_in_split`), as the test
+    suites' maps are ``test`` maps; the held-out families, never trained on, drawn as they come."""
+    from imipath.data.holdout import HELDOUT_FAMILIES, generate_in_split
+
+    for i in range(n):
+        rng = np.random.default_rng(
+            np.random.SeedSequence([VALIDATION_TAG + 10, size], spawn_key=(i,))
+        )
+        family = GENERATED_FAMILIES[i % len(GENERATED_FAMILIES)]
+        if family in HELDOUT_FAMILIES:
+            inst = generate_instance(family, size, rng=rng, min_distance=size / 3)
+        else:
+            inst = generate_in_split(family, size, "val", rng=rng, min_distance=size / 3)
+        yield inst.grid, inst.start, inst.goal
+
+
+def mpd_validation(n: int, data_dir: Path, *, held_out: bool = False) -> Iterator[Instance]:
+    """``n`` instances from the MP dataset's validation split, families in turn; ``held_out``
+    drops every map equal to a map of the train split (rotations and reflections included: the
+    dataset repeats maps across its splits; every validation map of ``alternating_gaps`` and
+    ``shifting_gaps``, 74 of 100 of ``single_bugtrap`` and 15 of ``mazes`` are train maps), and
+    the families left without maps."""
+    from imipath.data.holdout import dihedral_key
     from imipath.grid.formats import read_mpd_split
 
-    splits = {
-        f: read_mpd_split(data_dir / "mpd32" / f"{f}_032_moore_c8.npz", "validation")
-        for f in MP_FAMILIES
-    }
-    cursor = dict.fromkeys(MP_FAMILIES, 0)
+    def split(name: str) -> dict[str, np.ndarray]:
+        return {
+            f: read_mpd_split(data_dir / "mpd32" / f"{f}_032_moore_c8.npz", name)
+            for f in MP_FAMILIES
+        }
+
+    splits = split("validation")
+    if held_out:
+        trained = {dihedral_key(g) for maps in split("train").values() for g in maps}
+        kept = {
+            f: [g for g in maps if dihedral_key(g) not in trained] for f, maps in splits.items()
+        }
+        splits = {f: np.asarray(maps) for f, maps in kept.items() if maps}
+    families = list(splits)
+    cursor = dict.fromkeys(families, 0)
     made = 0
     while made < n:
-        fam = MP_FAMILIES[made % len(MP_FAMILIES)]
+        fam = families[made % len(families)]
+        if cursor[fam] >= len(splits[fam]):
+            raise ValueError(f"the MP {fam} validation maps are used up at {made} instances")
         grid = splits[fam][cursor[fam]]
         cursor[fam] += 1
         rng = np.random.default_rng(np.random.SeedSequence([VALIDATION_TAG + 1, made]))

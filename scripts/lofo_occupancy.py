@@ -11,10 +11,9 @@ For each left-out family F (``--families``; ``mp`` = the MP dataset's maps):
    one (``WORK/F/occupancy.safetensors``);
 3. the like-for-like table of ``benchmarks/prior_levers.py`` on ``--instances`` maps of F
    (generated: 30x30, seed tag 7_000_002 as ``scripts/lofo.py``; ``mp``: the first
-   ``--instances`` of ``mp_test``): ``astar_local``, the occupancy rule with the left-out model
-   without its self-check (``@check=none@lam=0.5``, the rule before it) and with it (the
-   default, chosen on validation: ``benchmarks/occupancy_selfcheck.py``), the prior-free twin,
-   and the shipped model (trained with F) both ways.
+   ``--instances`` of ``mp_test``): ``astar_local``, the occupancy rule (the default of
+   ``imipath_astar_local_plus``) with the left-out model, without and with its self-check
+   (``@check=50``), the prior-free twin, and the shipped model (trained with F) both ways.
 
 Usage (from the repository root)::
 
@@ -45,8 +44,8 @@ from prior_levers import table  # noqa: E402
 from train_occupancy import calibrate, samples, validation_instance  # noqa: E402
 
 MP = "mp"
-RULE = "imipath_astar_local_plus@prior=occupancy"
-UNCHECKED = "@check=none@lam=0.5"
+RULE = "imipath_astar_local_plus"
+CHECKED = "@check=50"
 
 
 def train(family: str, work: Path, episodes: int, epochs: int) -> Path:
@@ -88,26 +87,27 @@ def main() -> None:
         print(f"{family}: model ready in {time.perf_counter() - t0:.0f} s", flush=True)
         specs = [
             "astar_local",
-            f"{RULE}@model={model}{UNCHECKED}",
             f"{RULE}@model={model}",
+            f"{RULE}@model={model}{CHECKED}",
             f"{RULE}@model=uniform",
-            f"{RULE}{UNCHECKED}",
             RULE,
+            f"{RULE}{CHECKED}",
         ]
         labels = [
             "astar_local",
-            f"occupancy, model without F, {UNCHECKED[1:]}",
-            "occupancy, model without F (self-check)",
+            "occupancy, model without F",
+            f"occupancy, model without F, {CHECKED[1:]}",
             "prior-free twin",
-            f"occupancy, shipped model (saw F), {UNCHECKED[1:]}",
-            "occupancy, shipped model (self-check)",
+            "occupancy, shipped model (saw F)",
+            f"occupancy, shipped model (saw F), {CHECKED[1:]}",
         ]
         if family == MP:
             suite = load_suite("mp_test", data_dir=args.data_dir).head(args.instances)
             instances = [(i.grid, i.start, i.goal) for i in suite.instances]
         else:
             instances = family_instances(family, args.instances, 30)
-        print(f"\nleft out: {family} ({len(instances)} maps), model {model}\n")
+        shown = model.relative_to(ROOT) if model.is_relative_to(ROOT) else model
+        print(f"\nleft out: {family} ({len(instances)} maps), model {shown}\n")
         table(specs, instances, labels=labels)
 
 

@@ -9,10 +9,11 @@ For each left-out family F (``--families``; ``mp`` = the MP dataset's maps):
 3. the like-for-like table of ``benchmarks/prior_levers.py`` on ``--instances`` maps of F
    (generated: 30x30, seed tag 7_000_002 as in ``scripts/lofo.py``; ``mp``: the first
    ``--instances`` of the ``mp_test`` suite), ``--planners`` with
-   ``@model=WORK/F/run/model.safetensors`` appended to every ``imipath_astar_local_plus`` /
-   ``imipath_pfaco_plus`` spec that names no model (``shipped:SPEC`` keeps the shipped model,
-   trained with F); ``--refresh R`` appends ``@refresh=R`` to every plus spec that names none
-   (the table of docs/imipath_astar.md was measured with ``seen``).
+   ``@model=WORK/F/run/model.safetensors`` appended to every
+   ``imipath_astar_local_plus@prior=moves`` / ``imipath_pfaco_plus`` spec that names no model
+   (``shipped:SPEC`` keeps the shipped model, trained with F); ``--refresh R`` appends
+   ``@refresh=R`` to every plus spec that names none (the table of docs/imipath_astar.md was
+   measured with ``seen``).
 
 Usage (from the repository root)::
 
@@ -40,8 +41,15 @@ from lofo import SHIPPED, evaluate_instances, family_instances  # noqa: E402
 from prior_levers import table  # noqa: E402
 from train_plus import samples  # noqa: E402
 
-PLUS = ("imipath_astar_local_plus", "imipath_pfaco_plus")
+PLUS = ("imipath_astar_local_plus@prior=moves", "imipath_pfaco_plus")
+"""The planners that read a field prior (the A* one with its ``prior=moves`` option)."""
 MP = "mp"
+
+
+def reads_field(spec: str) -> bool:
+    """Whether ``spec`` (``shipped:`` stripped) names one of :data:`PLUS`."""
+    spec = spec.removeprefix(SHIPPED)
+    return any(spec == p or spec.startswith(f"{p}@") for p in PLUS)
 
 
 def train(family: str, work: Path, episodes: int, epochs: int) -> Path:
@@ -59,15 +67,14 @@ def with_model(spec: str, ckpt: Path) -> str:
     """``spec`` with the left-out model for plus planners that name none."""
     if spec.startswith(SHIPPED):
         return spec.removeprefix(SHIPPED)
-    if spec.split("@")[0] in PLUS and "@model=" not in spec:
+    if reads_field(spec) and "@model=" not in spec:
         return f"{spec}@model={ckpt}"
     return spec
 
 
 def with_refresh(spec: str, refresh: str | None) -> str:
     """``spec`` with ``@refresh=REFRESH`` for plus planners that name none (``None``: as is)."""
-    base = spec.removeprefix(SHIPPED).split("@")[0]
-    if refresh is None or base not in PLUS or "@refresh=" in spec:
+    if refresh is None or not reads_field(spec) or "@refresh=" in spec:
         return spec
     return f"{spec}@refresh={refresh}"
 
@@ -89,8 +96,9 @@ def main() -> None:
     )
     parser.add_argument(
         "--planners",
-        default="astar_local,imipath_astar_local_plus,imipath_astar_local_plus@model=uniform,"
-        "shipped:imipath_astar_local_plus",
+        default="astar_local,imipath_astar_local_plus@prior=moves,"
+        "imipath_astar_local_plus@prior=moves@model=uniform,"
+        "shipped:imipath_astar_local_plus@prior=moves",
     )
     args = parser.parse_args()
     for family in args.families.split(","):

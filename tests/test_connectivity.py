@@ -164,7 +164,7 @@ def test_seen_map_planners_at_4_are_optimal_on_a_known_map() -> None:
         "pfaco@escape=prior",
         "imipath_astar_local",
         "stapnet",
-        "imipath_astar_local_plus",
+        "imipath_astar_local_plus@prior=moves",
     ],
 )
 def test_move_prior_planners_refuse_4(name: str) -> None:

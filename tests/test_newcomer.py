@@ -205,8 +205,9 @@ def test_changelog_and_citation() -> None:
 @pytest.mark.parametrize(
     ("planner", "model", "fits", "owner"),
     [
-        ("stapnet", "plus", "default, paper_astar, paper_pfaco, uniform", "field prior of the"),
-        ("imipath_astar_local_plus", "paper_astar", "take plus, uniform", "move prior of imipath_"),
+        ("stapnet", "plus", "default, paper_astar, paper_pfaco, uniform", "field prior of imipath_"),
+        ("imipath_astar_local_plus", "paper_astar", "take occupancy, uniform", "move prior of "),
+        ("imipath_astar_local_plus@prior=moves", "occupancy", "take plus, uniform", "occupancy"),
         ("dynamic_stapnet", "transpath_cf", "take dynamic, uniform", "TransPath model of fs_ppm"),
         ("fs_ppm", "default", "transpath_cf, transpath_ppm, oracle", "move prior of"),
         ("imipath_pfaco_light", "no_such_model", "take default, paper_astar", None),
@@ -239,7 +240,8 @@ def test_model_help_lists_every_shipped_model_per_planner_kind() -> None:
     for kind in MODEL_KINDS.values():
         assert kind.planners in text
     assert "stapnet: default, paper_astar, paper_pfaco, uniform (default: default)" in text
-    assert "(*_plus): plus, uniform (default: plus)" in text
+    assert "imipath_pfaco_plus: plus, uniform (default: plus)" in text
+    assert "prior=occupancy): occupancy, uniform (default: occupancy)" in text
 
 
 # --- One name for the explored nodes ----------------------------------------------------------

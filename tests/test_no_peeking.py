@@ -40,12 +40,13 @@ ONLINE_PLANNERS = _online_planners()
 
 EXTRA_OPTIONS: dict[str, list[dict[str, object]]] = {
     "imipath_astar_local_plus": [
-        {},
-        {"model": "uniform"},
-        {"local_goal": "paper"},
-        {"prior": "occupancy"},  # the shipped occupancy prior, expected-cost search
-        {"prior": "occupancy", "model": "uniform"},  # the occupancy rule's prior-free twin
-        {"prior": "occupancy", "connectivity": 4},
+        {},  # the shipped occupancy prior, expected-cost search
+        {"model": "uniform"},  # the occupancy rule's prior-free twin
+        {"connectivity": 4},
+        {"check": 50},  # the self-check
+        {"prior": "moves"},
+        {"prior": "moves", "model": "uniform"},
+        {"prior": "moves", "local_goal": "paper"},
     ],
     "imipath_pfaco_plus": [{"budget": "light"}],
     "astar_local": [{}, {"escape": "none"}, {"escape": "unvisited"}, {"connectivity": 4}],

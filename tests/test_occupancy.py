@@ -137,15 +137,18 @@ def test_noisy_oracle_is_calibrated_and_spans_its_ends() -> None:
 
 
 def test_the_spec_and_the_default_rows() -> None:
-    occ = make_planner("imipath_astar_local_plus@prior=occupancy")
+    """The occupancy rule is the plus planner's default (chosen on validation maps held out by
+    content), without the self-check; the move field is ``@prior=moves``."""
+    occ = make_planner("imipath_astar_local_plus")
     assert isinstance(occ, ImiPathAStarLocalPlus)
     assert (occ.prior, occ.lam, occ.risk, occ.recovery) == ("occupancy", 1.0, "odds", "plan")
-    assert occ.check == 50.0  # the self-check, chosen on validation
-    plus = make_planner("imipath_astar_local_plus")
-    assert (plus.prior, plus.recovery) == ("moves", "seen")  # the move field stays the default
+    assert occ.check is None
+    moves = make_planner("imipath_astar_local_plus@prior=moves")
+    assert isinstance(moves, ImiPathAStarLocalPlus)
+    assert (moves.prior, moves.recovery) == ("moves", "seen")
     grid, start, goal = solvable_instance(np.random.default_rng(3), (20, 20), 0.25, 40)
-    explicit = make_planner("imipath_astar_local_plus@prior=moves").plan(grid, start, goal)
-    assert explicit.path == plus.plan(grid, start, goal).path
+    explicit = make_planner("imipath_astar_local_plus@prior=occupancy").plan(grid, start, goal)
+    assert explicit.path == occ.plan(grid, start, goal).path
     result = occ.plan(grid, start, goal)
     assert result.status == Status.SOLVED
     check_path(grid, result.path, start, goal)
@@ -203,13 +206,13 @@ def test_self_check_scores_what_the_prior_said_before_the_cells_were_seen() -> N
 
 @pytest.mark.parametrize("seed", range(4))
 def test_self_check_keeps_the_oracle_and_drops_a_wrong_prior(seed: int) -> None:
-    """With the self-check (the default), the true map keeps full trust and still walks the
+    """With the self-check, the true map keeps full trust and still walks the
     full map's optimum; a prior that says the opposite of the map at every cell loses its
     weight as the cells come into view (without the self-check it keeps it, and the rule still
     reaches the goal: where the prior's certain walls cut the goal off it plans on the seen map
     alone)."""
     grid, start, goal = solvable_instance(np.random.default_rng(seed), (24, 24), 0.3, 40)
-    oracle = make_planner("imipath_astar_local_plus@prior=occupancy", model=OracleOccupancy(grid))
+    oracle = make_planner("imipath_astar_local_plus@check=50", model=OracleOccupancy(grid))
     sure = oracle.plan(grid, start, goal)
     assert sure.info["prior"]["trust"] == 1.0
     assert sure.length == pytest.approx(astar(grid, start, goal).length)
@@ -228,8 +231,8 @@ def test_self_check_keeps_the_oracle_and_drops_a_wrong_prior(seed: int) -> None:
 
 
 def test_self_check_spec() -> None:
-    plain = make_planner("imipath_astar_local_plus@prior=occupancy@check=none@lam=0.5")
-    assert isinstance(plain, ImiPathAStarLocalPlus) and plain.check is None
+    plain = make_planner("imipath_astar_local_plus@check=none@lam=0.5")
+    assert isinstance(plain, ImiPathAStarLocalPlus) and (plain.check, plain.lam) == (None, 0.5)
     spec = make_planner("imipath_astar_local_plus@prior=occupancy@check=10")
     assert isinstance(spec, ImiPathAStarLocalPlus) and (spec.check, spec.lam) == (10.0, 1.0)
     with pytest.raises(ConfigError):

@@ -97,10 +97,10 @@ def test_uniform_plus_is_its_prior_free_twin(instances: list) -> None:
 
     pairs = [
         (
-            "imipath_astar_local_plus@model=uniform",
+            "imipath_astar_local_plus@prior=moves@model=uniform",
             "imipath_astar_local@model=uniform@local_goal=exit@rho=1@recovery_prior=true",
         ),
-        ("imipath_astar_local_plus@model=uniform@local_goal=paper", "astar_local"),
+        ("imipath_astar_local_plus@prior=moves@model=uniform@local_goal=paper", "astar_local"),
     ]
     for plus_spec, twin_spec in pairs:
         plus, twin = make_planner(plus_spec), make_planner(twin_spec)
@@ -112,7 +112,7 @@ def test_uniform_plus_is_its_prior_free_twin(instances: list) -> None:
 def test_shipped_plus_planner_walks_legal_paths(instances: list) -> None:
     from imipath.planners.registry import make_planner
 
-    plus = make_planner("imipath_astar_local_plus")
+    plus = make_planner("imipath_astar_local_plus@prior=moves")
     for grid, start, goal in instances:
         result = plus.plan(grid, start, goal)
         assert result.solved
@@ -226,7 +226,7 @@ def test_the_plus_planner_walks_the_same_path_tile_by_tile(
     results = {}
     for side in (10**6, 128):
         monkeypatch.setattr(plus, "WHOLE_MAP_SIDE", side)
-        results[side] = plus.ImiPathAStarLocalPlus().plan(grid, start, goal)
+        results[side] = plus.ImiPathAStarLocalPlus(prior="moves").plan(grid, start, goal)
     whole, tiled = results[10**6], results[128]
     assert whole.solved and tiled.path == whole.path and tiled.explored == whole.explored
     check_path(grid, tiled.path, start, goal)

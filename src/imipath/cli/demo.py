@@ -1,7 +1,7 @@
 """ImiPath_A*_Local and ImiPath+ against A*_Local on a generated map, with a picture
 
 Generate a map, run ImiPath_A*_Local (with the shipped STAPNet model), ImiPath+
-(imipath_astar_local_plus, the shipped field prior; beyond the paper) and A*_Local under an 11x11
+(imipath_astar_local_plus, the shipped occupancy prior; beyond the paper) and A*_Local under an 11x11
 view, and A*_Global with the whole map for reference; print their results side by side, the
 measured change of each learned planner against A*_Local (signed, with its direction in words),
 one line saying which planner gave the shortest path, the fewest explored nodes and the least
@@ -143,7 +143,7 @@ def run(args: argparse.Namespace) -> int:
     print(_table(results))
     print("(times exclude the one-off compilation: each planner ran once on a 5x5 map first)")
     print(change_line(results[0], results[1]))
-    print(change_line(results[2], results[1], "docs/imipath_astar.md#imipath-beyond-the-paper"))
+    print(change_line(results[2], results[1], "docs/occupancy.md"))
     print(advice_line(results))
     imipath = results[0]
     steps = sorted({int(k) for k in np.linspace(0, max(imipath.steps - 1, 0), PRIOR_PANELS)})

@@ -14,7 +14,8 @@ The results files:
   ``benchmarks/recovery_validation.py`` command prints;
 - ``docs/imipath_astar_plots/plus_SUITE_pairs.txt``: what ``benchmarks/plus_pairs.py`` prints
   for an ``imipath bench`` folder of the ImiPath+ planners, and ``plus_SUITE_summary.csv``: that
-  folder's ``summary.csv`` (the commands are in docs/imipath_astar.md).
+  folder's ``summary.csv`` (the commands are in docs/imipath_astar.md);
+- ``docs/occupancy_plots/lofo_occupancy.txt``: what ``scripts/lofo_occupancy.py`` prints.
 """
 
 from __future__ import annotations
@@ -255,8 +256,13 @@ def _recovery_span(results: Results, rule: str, column: str) -> str:
     return span(values, 0) + "%" if column == "SR" else span(values, 3)
 
 
-PLUS_PLANNERS = (("imipath_astar_local_plus", "astar_local"), ("imipath_pfaco_plus", "pfaco"))
-"""The ImiPath+ planners and their baselines; each has a prior-free twin, ``@model=uniform``."""
+PLUS_PLANNERS = (
+    ("imipath_astar_local_plus", "astar_local"),
+    ("imipath_astar_local_plus@prior=moves", "astar_local"),
+    ("imipath_pfaco_plus", "pfaco"),
+)
+"""The ImiPath+ planners (the A* one with each of its priors) and their baselines; each has a
+prior-free twin, ``@model=uniform``."""
 PLUS_BASELINES = {**dict(PLUS_PLANNERS), "astar_global": "astar_local"}
 """The baseline of each planner of the pairs files (A*_Global: the optimum's reference row)."""
 PLUS_NOT_TARGETS = {("imipath_pfaco_plus", "mp_test")}
@@ -331,6 +337,78 @@ PLUS_COLUMNS = {
     "time": ("time ratio", 1),
 }
 """A short name of each ``benchmarks/plus_pairs.py`` column: (its header, decimals)."""
+
+
+@figure("plus_vs")
+def _plus_versus(results: Results, other: str, baseline: str, column: str, *suites: str) -> str:
+    """A column of the pair ``other / baseline`` (any pair of the pairs files): the span over
+    ``suites`` (none: all three) of a :data:`PLUS_COLUMNS` column, or with ``p`` the Wilcoxon
+    p of one suite, with ``counts`` its instances shorter / longer."""
+    if column in ("p", "counts"):
+        if len(suites) != 1:
+            raise ImipathError(f"plus_vs ... {column} takes one suite")
+        row = _plus_pair(results, suites[0], other, baseline)
+        return row["Wilcoxon p"].split(" ")[0] if column == "p" else row["shorter / longer"]
+    if column not in PLUS_COLUMNS:
+        raise ImipathError(f"no column {column!r} (one of p, counts, {', '.join(PLUS_COLUMNS)})")
+    header, digits = PLUS_COLUMNS[column]
+    rows = (_plus_pair(results, s, other, baseline) for s in suites or PLUS_SUITES)
+    return span((float(r[header]) for r in rows), digits)
+
+
+@figure("plus_half")
+def _plus_half(
+    results: Results, other: str, baseline: str, column: str, suite: str, half: str
+) -> str:
+    """A column (:data:`PLUS_COLUMNS`, or ``p``, or ``counts``: shorter / longer) of the pair
+    ``other / baseline`` on one half (``first`` or ``last``) of a suite, from
+    ``plus_SUITE_halves.txt`` (``benchmarks/plus_pairs.py --split halves``)."""
+    path = _plus_file(suite, "halves.txt")
+    heading = next((ln for ln in results.lines(path) if ln.startswith(f"{half} ")), None)
+    if heading is None:
+        raise ImipathError(f"{path}: no {half!r} half")
+    row = next(
+        (r for r in results.rows(path, heading) if r["pair"] == f"{other} / {baseline}"), None
+    )
+    if row is None:
+        raise ImipathError(f"{path}: no pair {other} / {baseline} in the {half} half")
+    if column == "p":
+        return row["Wilcoxon p"].split(" ")[0]
+    if column == "counts":
+        return row["shorter / longer"]
+    header, digits = PLUS_COLUMNS[column]
+    return f"{float(row[header]):.{digits}f}"
+
+
+@figure("printed")
+def _printed(results: Results, path: str) -> str:
+    """A command's whole committed output ``path``: as it is when it is a Markdown table, else
+    as a code block."""
+    text = "\n".join(results.lines(path)).rstrip()
+    return text if text.startswith("|") else f"```text\n{text}\n```"
+
+
+LOFO_OCCUPANCY = "docs/occupancy_plots/lofo_occupancy.txt"
+"""What ``scripts/lofo_occupancy.py`` prints (its tables, one per left-out family)."""
+
+
+@figure("lofo_occupancy")
+def _lofo_occupancy(results: Results, row: str, *families: str) -> str:
+    """The span over ``families`` (none: every one in the file) of the APL ratio (mean of
+    per-instance ratios to ``astar_local``) of a row, named by its label with ``_`` for
+    spaces and ``F`` for the family (``occupancy,_model_without_F``)."""
+    heads = [ln for ln in results.lines(LOFO_OCCUPANCY) if ln.startswith("left out: ")]
+    names = [h.removeprefix("left out: ").split(" ")[0] for h in heads]
+    values = []
+    for head, name in zip(heads, names, strict=True):
+        if families and name not in families:
+            continue
+        label = row.replace("_", " ")
+        hits = [r for r in results.rows(LOFO_OCCUPANCY, head) if r["planner"] == label]
+        if not hits:
+            raise ImipathError(f"{LOFO_OCCUPANCY}: no row {label!r} for {name}")
+        values.append(float(hits[0]["APL ratio"]))
+    return span(values, 3)
 
 
 @figure("plus")

@@ -81,11 +81,14 @@ MODEL_KINDS: dict[str, ModelKind] = {
         outputs=9,
     ),
     "field": ModelKind(
-        "field prior", "the ImiPath+ planners (*_plus)", FIELD_MODEL, folder="field"
+        "field prior",
+        "imipath_astar_local_plus@prior=moves and imipath_pfaco_plus",
+        FIELD_MODEL,
+        folder="field",
     ),
     "occupancy": ModelKind(
         "occupancy prior",
-        "imipath_astar_local_plus@prior=occupancy",
+        "imipath_astar_local_plus (its default prior=occupancy)",
         OCCUPANCY_MODEL,
         folder="occupancy",
     ),

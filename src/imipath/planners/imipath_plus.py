@@ -1,21 +1,25 @@
-"""ImiPath+: the paper's planners with a field prior and rules of our choosing (beyond the paper).
+"""ImiPath+: the paper's planners with a learned prior and rules of our choosing (beyond the paper).
 
-``imipath_astar_local_plus`` is ImiPath_A*_Local with
+``imipath_astar_local_plus`` is ImiPath_A*_Local with one of two priors (``prior``, chosen on
+validation maps held out by content: docs/occupancy.md, "Which rule is the default?"):
 
-- a **field prior** (:mod:`imipath.prior.field`; the shipped ``plus`` FieldNet): one forward
-  pass scores every cell of the map from the agent's seen map (every cell inside a window it
-  observed), instead of one network call per search node on a belief window;
-- the rule the oracle bound picked (docs/notes/imipath_astar.md, "Does the prior pay?"): each
+- ``prior="occupancy"`` (the default): an **occupancy prior** (the shipped OccNet) predicts
+  which unknown cells are blocked, and one compiled search plans to the goal over the seen map
+  on expected costs (:mod:`imipath.planners.occupancy`);
+- ``prior="moves"``: a **field prior** (:mod:`imipath.prior.field`; the shipped ``plus``
+  FieldNet): one forward pass scores every move of every cell from the agent's seen map, read by
+  the rule the oracle bound picked (docs/notes/imipath_astar.md, "Does the prior pay?"): each
   move's :func:`relative_term` accumulated along the tree path, the true goal as the window
   target (``local_goal="exit"``) and the prior in the shared recovery's search
   (``recovery_prior``), with ``rho = 1``.
 
-The episode loop, the view, the cadence (one window search per executed move) and the ``seen``
-recovery's rule (when to enter, follow, re-search and leave) are A*_Local's, so ``astar_local``
-is its like-for-like baseline, and the same planner with ``model="uniform"`` is its prior-free
-twin (plain A* searches). The field is computed again as :data:`REFRESH` says.
+The episode loop, the view and the cadence (one decision per executed move) are A*_Local's, and
+the move field keeps its ``seen`` recovery's rule, so ``astar_local`` is the like-for-like
+baseline of both; the same planner with ``model="uniform"`` is each one's prior-free twin
+(``p = 0``: the freespace planner over the seen map; a uniform field: plain A* searches). The
+prior is computed again as ``refresh`` says.
 
-``imipath_pfaco_plus`` is ImiPath_PFACO with the same field as its window phi
+``imipath_pfaco_plus`` is ImiPath_PFACO with the move field as its window phi
 (:meth:`PlusColonyPlanner.window_phi`, no network call per cell) and the shared ``seen``
 recovery searching with the same rule; ``pfaco`` is its baseline.
 """
@@ -55,8 +59,8 @@ from imipath.search.expected_cost import RISKS
 from imipath.search.prior_astar import CellState, StateFn, prior_astar
 
 PRIOR_KINDS: tuple[str, ...] = ("moves", "occupancy")
-"""What the plus A*_Local plans with: the move field and its accumulated rule (``"moves"``, the
-default) or an occupancy prior and the expected-cost search (``"occupancy"``,
+"""What the plus A*_Local plans with: the move field and its accumulated rule (``"moves"``) or
+an occupancy prior and the expected-cost search (``"occupancy"``, the default,
 :mod:`imipath.planners.occupancy`)."""
 
 REFRESH: tuple[str, ...] = ("obstacle", "seen")
@@ -286,27 +290,29 @@ class ImiPathAStarLocalPlus(OnlinePlanner):
     Attributes:
         fov: window size (11).
         memory, max_steps, corner_cutting: as for A*_Local.
-        model: the field prior: ``None`` (the shipped ``plus``), ``"uniform"`` (the prior-free
-            twin), a FieldNet checkpoint path, or a :class:`~imipath.prior.field.FieldPrior`.
-        rho: weight on the octile heuristic (1).
-        mu: weight on the accumulated :func:`relative_term` of each move (0.5).
-        eps: inside the log (1e-3).
-        local_goal: the window search's target, as for ImiPath_A*_Local (``"exit"``).
-        recovery_prior: the shared recovery's search reads the prior too (True).
-        refresh: when the field is computed again, one of :data:`REFRESH` (``"obstacle"``).
-        prior: one of :data:`PRIOR_KINDS` (``"moves"``). With ``"occupancy"``, ``model`` names
-            an occupancy prior (``None``: the shipped ``occupancy``; ``"uniform"``: ``p = 0``,
-            the prior-free twin), ``rho``, ``mu``, ``eps``, ``local_goal`` and
-            ``recovery_prior`` do not apply, and ``refresh`` says when the prior is computed
-            again (:mod:`imipath.planners.occupancy`).
-        lam: ``prior="occupancy"``: weight of the risk of an unknown cell, at full trust (1,
-            chosen with ``check`` on the validation instances: docs/occupancy.md).
+        model: the prior ``prior`` names: ``None`` (the shipped ``occupancy`` OccNet, or the
+            shipped ``plus`` FieldNet with ``prior="moves"``), ``"uniform"`` (the prior-free
+            twin: ``p = 0``, or a uniform field), a checkpoint path, or a
+            :class:`~imipath.prior.occupancy.OccupancyPrior` /
+            :class:`~imipath.prior.field.FieldPrior`.
+        rho: ``prior="moves"``: weight on the octile heuristic (1).
+        mu: ``prior="moves"``: weight on the accumulated :func:`relative_term` of each move
+            (0.5).
+        eps: ``prior="moves"``: inside the log (1e-3).
+        local_goal: ``prior="moves"``: the window search's target, as for ImiPath_A*_Local
+            (``"exit"``).
+        recovery_prior: ``prior="moves"``: the shared recovery's search reads the prior too
+            (True).
+        refresh: when the prior is computed again, one of :data:`REFRESH` (``"obstacle"``).
+        prior: one of :data:`PRIOR_KINDS` (``"occupancy"``, chosen on validation maps held out
+            by content; ``"moves"``: the move field, the default before).
+        lam: ``prior="occupancy"``: weight of the risk of an unknown cell (1, chosen on
+            validation maps held out by content: docs/occupancy.md).
         risk: ``prior="occupancy"``: the risk function, one of
             :data:`~imipath.search.expected_cost.RISKS`.
-        check: ``prior="occupancy"``: the self-check's pseudo-cells (50; the risk's weight
-            follows the prior's Brier skill at the cells that came into view,
-            :mod:`imipath.planners.occupancy`); ``None``: no self-check, the weight is ``lam``
-            (the rule before the self-check was ``check=None, lam=0.5``).
+        check: ``prior="occupancy"``: the self-check (``None``, off: it did not pay on
+            validation); a number of pseudo-cells: the risk's weight follows the prior's Brier
+            skill at the cells that came into view (:mod:`imipath.planners.occupancy`).
     """
 
     model: str | FieldPrior | OccupancyPrior | None = None
@@ -316,10 +322,10 @@ class ImiPathAStarLocalPlus(OnlinePlanner):
     local_goal: str = option("exit", choices=LOCAL_GOALS)
     recovery_prior: bool = True
     refresh: str = option("obstacle", choices=REFRESH)
-    prior: str = option("moves", choices=PRIOR_KINDS)
+    prior: str = option("occupancy", choices=PRIOR_KINDS)
     lam: float = option(1.0, ge=0, le=WEIGHT_MAX)
     risk: str = option("odds", choices=RISKS)
-    check: float | None = option(50.0, ge=0, le=WEIGHT_MAX)
+    check: float | None = option(None, ge=0, le=WEIGHT_MAX)
 
     registry_name: ClassVar[str] = "imipath_astar_local_plus"
 
@@ -448,7 +454,9 @@ class ImiPathPFACOPlus(ACOOnline):
     (Hybrid v2, the full budget) with the field prior, and the shared ``seen`` recovery.
 
     Attributes:
-        model: the field prior, as for :class:`ImiPathAStarLocalPlus`.
+        model: the field prior: ``None`` (the shipped ``plus`` FieldNet), ``"uniform"`` (the
+            prior-free twin), a FieldNet checkpoint path, or a
+            :class:`~imipath.prior.field.FieldPrior`.
         plus_rho: weight on the octile heuristic of the recovery's search (1).
         plus_mu: weight on the recovery search's accumulated prior terms (0.5).
         plus_eps: inside their log (1e-3).

@@ -188,7 +188,7 @@ _add(
     LEARNED,
     "imipath_astar_local_plus",
     "imipath.planners.imipath_plus:ImiPathAStarLocalPlus",
-    "ImiPath+ (beyond the paper): a field prior over the seen map, the accumulated rule",
+    "ImiPath+ (beyond the paper): an occupancy prior over the seen map, expected-cost search",
 )
 _add(
     LEARNED,
