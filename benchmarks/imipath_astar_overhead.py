@@ -52,7 +52,7 @@ class _TimedPrior:
 
 def _default_model() -> str:
     try:
-        from imipath.model.shipped import pretrained_names
+        from imipath.model.registry import pretrained_names
     except ImportError:
         return "uniform"
     return "default" if "default" in pretrained_names() else "uniform"

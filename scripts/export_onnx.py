@@ -18,8 +18,8 @@ import sys
 from pathlib import Path
 
 from imipath.errors import CheckpointError
-from imipath.model.export import export_checkpoint
-from imipath.model.onnx import OnnxPrior
+from imipath.model.stapnet.export import export_checkpoint
+from imipath.model.stapnet.onnx import OnnxPrior
 
 FOLDER = Path(__file__).resolve().parents[1] / "src" / "imipath" / "model" / "pretrained"
 

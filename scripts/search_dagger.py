@@ -31,9 +31,9 @@ import torch
 
 from imipath.evaluation.suites import GENERATED_FAMILIES
 from imipath.grid.sampling import generate_instance
-from imipath.model.checkpoint import CheckpointMeta, load_model, save_model
-from imipath.model.prior import NetworkPrior
-from imipath.model.shipped import resolve_checkpoint
+from imipath.model.registry import find_model
+from imipath.model.stapnet.checkpoint import CheckpointMeta, load_model, save_model
+from imipath.model.stapnet.prior import NetworkPrior
 from imipath.planners import make_planner
 from imipath.planners.imipath_astar import ImiPathAStarLocal
 from imipath.search.dijkstra import distance_field, optimal_moves
@@ -109,7 +109,7 @@ def main() -> None:
     parser.add_argument("--lr", type=float, default=3e-4)
     args = parser.parse_args()
     torch.set_num_threads(1)
-    model, meta = load_model(resolve_checkpoint(args.model))
+    model, meta = load_model(find_model(args.model, suffixes=(".safetensors",)))
     planner = make_planner(args.planner)
     assert isinstance(planner, ImiPathAStarLocal)
     all_obs: list[np.ndarray] = []

@@ -25,8 +25,8 @@ from pathlib import Path
 import torch
 
 from imipath.data.dynamic import SceneConfig, collect
-from imipath.model.checkpoint import load_model
-from imipath.model.export import export_checkpoint
+from imipath.model.stapnet.checkpoint import load_model
+from imipath.model.stapnet.export import export_checkpoint
 from imipath.training.dynamic import DynamicTrainConfig, train_dynamic
 
 ROOT = Path(__file__).resolve().parents[1]

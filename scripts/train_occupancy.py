@@ -46,7 +46,7 @@ from imipath.data.occupancy import OccupancySamples, occupancy_episode
 from imipath.evaluation.suites import GENERATED_FAMILIES
 from imipath.files import file_sha256
 from imipath.grid.sampling import Instance, generate_instance
-from imipath.model.occupancy import export_occnet, save_occnet
+from imipath.model.dense.occnet import export_occnet, save_occnet
 from imipath.planners.registry import make_planner
 from imipath.training.occupancy import (
     OccTrainConfig,
@@ -159,7 +159,7 @@ def main() -> None:
     net = train_occnet(train, cal, work / "run", cfg, record=record)
     final, training = calibrate(net, cal, cfg, work, work / "run", record)
     if args.dagger:
-        from imipath.model.occupancy import OccNetPrior
+        from imipath.model.dense.occnet import OccNetPrior
         from imipath.planners.imipath_plus import ImiPathAStarLocalPlus
 
         learner = ImiPathAStarLocalPlus(prior="occupancy", model=OccNetPrior.load(final))

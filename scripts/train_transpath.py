@@ -18,7 +18,7 @@ from pathlib import Path
 
 from imipath.data.sources import default_data_dir
 from imipath.data.transpath import TransPathDataConfig, generate
-from imipath.model.transpath import TransPathConfig
+from imipath.model.transpath.network import TransPathConfig
 from imipath.training.transpath import TransPathTrainConfig, train
 
 

@@ -24,7 +24,7 @@ from imipath.model import (
     named_config,
     save_model,
 )
-from imipath.model.checkpoint import METADATA_KEY, weights_sha256
+from imipath.model.stapnet.checkpoint import META_KEY, weights_sha256
 from imipath.observe.encode import CHANNELS, OBS_VERSION, encoding_spec
 
 FOV = 11
@@ -51,9 +51,9 @@ def _edit_metadata(path: Path, edit: Any) -> None:
     """Rewrite the imipath metadata of a checkpoint through ``edit(dict)``, keeping the weights."""
     tensors = load_file(path)
     with safe_open(path, "pt") as fh:
-        meta = json.loads(fh.metadata()[METADATA_KEY])
+        meta = json.loads(fh.metadata()[META_KEY])
     edit(meta)
-    save_file(tensors, path, metadata={METADATA_KEY: json.dumps(meta)})
+    save_file(tensors, path, metadata={META_KEY: json.dumps(meta)})
 
 
 @pytest.fixture

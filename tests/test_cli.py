@@ -297,7 +297,7 @@ def test_train_help_gives_its_example_once(capsys: pytest.CaptureFixture[str]) -
 
 
 def test_model_help_names_the_shipped_models_and_onnx(capsys: pytest.CaptureFixture[str]) -> None:
-    from imipath.model.shipped import pretrained_names
+    from imipath.model.registry import pretrained_names
 
     for command in ("plan", "bench", "demo"):
         out = " ".join(help_text(capsys, command).split())

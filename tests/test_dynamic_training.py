@@ -12,8 +12,8 @@ pytest.importorskip("torch")
 
 from imipath.data.dynamic import SceneConfig, collect
 from imipath.errors import CheckpointError
-from imipath.model.dynamic import load_action_prior
-from imipath.model.export import export_checkpoint
+from imipath.model.registry import load_prior
+from imipath.model.stapnet.export import export_checkpoint
 from imipath.planners import make_planner
 from imipath.training.dynamic import DynamicTrainConfig, train_dynamic
 
@@ -32,8 +32,8 @@ def test_training_resumes_and_the_prior_has_nine_actions(demos: Path, tmp_path: 
     model = train_dynamic(demos, run, DynamicTrainConfig(epochs=2, batch_size=64))
     history = json.loads((run / "metrics.json").read_text())["history"]
     assert len(first) == 1 and len(history) == 2 and history[0] == first[0]
-    prior = load_action_prior(model)
-    onnx = load_action_prior(export_checkpoint(model))
+    prior = load_prior(model, "action")
+    onnx = load_prior(export_checkpoint(model), "action")
     obs = np.random.default_rng(0).random((5, 4, 11, 11), dtype=np.float32)
     phi = prior.action_probs(obs)
     assert phi.shape == (5, 9)
@@ -47,4 +47,4 @@ def test_training_resumes_and_the_prior_has_nine_actions(demos: Path, tmp_path: 
 
 def test_an_eight_output_network_is_refused() -> None:
     with pytest.raises(CheckpointError, match="9"):
-        load_action_prior("default")
+        load_prior("default", "action")

@@ -198,7 +198,7 @@ def test_more_components_register_a_family_a_suite_and_a_config(
 ) -> None:
     from imipath.evaluation.suites import SUITES
     from imipath.grid.generators import FAMILIES, generate_map
-    from imipath.model.config import MODEL_CONFIGS, named_config
+    from imipath.model.stapnet.config import MODEL_CONFIGS, named_config
 
     monkeypatch.syspath_prepend(str(EXAMPLES))
     for registry in (FAMILIES, SUITES, MODEL_CONFIGS):

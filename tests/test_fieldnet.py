@@ -17,7 +17,7 @@ torch = pytest.importorskip("torch")
 
 
 def test_fieldnet_file_round_trip_and_bad_files(tmp_path: Path) -> None:
-    from imipath.model.fieldnet import FieldNet, FieldNetConfig, load_fieldnet, save_fieldnet
+    from imipath.model.dense.fieldnet import FieldNet, FieldNetConfig, load_fieldnet, save_fieldnet
 
     net = FieldNet(FieldNetConfig(width=8, dilations=(1, 2)))
     path = tmp_path / "f.safetensors"
@@ -53,7 +53,7 @@ def _samples(episodes: int, seed: int) -> object:
 
 
 def _weights(path: Path) -> dict[str, object]:
-    from imipath.model.fieldnet import load_fieldnet
+    from imipath.model.dense.fieldnet import load_fieldnet
 
     return load_fieldnet(path)[0].state_dict()
 
@@ -62,7 +62,7 @@ def test_training_lowers_the_loss_and_resumes(tmp_path: Path) -> None:
     """A run stopped after epoch 1 resumes from its state: epoch 1 is not trained again, and
     epoch 2 starts from epoch 1's weights (with a zero learning rate it leaves them as they
     are; a run that started again from fresh weights would not)."""
-    from imipath.model.fieldnet import FieldNetConfig, load_fieldnet
+    from imipath.model.dense.fieldnet import FieldNetConfig, load_fieldnet
     from imipath.training.fieldnet import FieldTrainConfig, train_fieldnet
 
     train, val = _samples(12, 0), _samples(4, 1)
@@ -121,11 +121,12 @@ def test_agreement_and_loss_by_hand() -> None:
 def test_shipped_field_prior_export_matches_its_checkpoint() -> None:
     import hashlib
 
-    from imipath.model.field_onnx import FieldOnnxPrior, field_folder
-    from imipath.model.fieldnet import FieldNetPrior
+    from imipath.model.dense.fieldnet import FieldNetPrior
+    from imipath.model.dense.fieldnet_onnx import FieldOnnxPrior
+    from imipath.model.registry import find_model
     from imipath.prior import resolve
 
-    ckpt = field_folder() / "plus.safetensors"
+    ckpt = find_model("plus", "field", suffixes=(".safetensors",))
     exported = resolve("plus", kind="field")
     assert isinstance(exported, FieldOnnxPrior) and resolve("default", kind="field") is exported
     rng = np.random.default_rng(3)

@@ -368,7 +368,7 @@ HEADER_EDITS = {
 
 @pytest.mark.parametrize("case", sorted(HEADER_EDITS))
 def test_checkpoint_header_of_wrong_types_is_a_checkpoint_error(tmp_path: Path, case: str) -> None:
-    from imipath.model.checkpoint import load_model
+    from imipath.model.stapnet.checkpoint import load_model
 
     path = tmp_path / f"{case}.safetensors"
     path.write_bytes(with_header(shipped_checkpoint(), HEADER_EDITS[case]))

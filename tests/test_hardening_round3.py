@@ -485,7 +485,7 @@ def test_network_of_non_finite_logits_is_refused(
 
 
 def test_library_raises_a_checkpoint_error_for_non_finite_logits(tmp_path: Path) -> None:
-    from imipath.model.onnx import OnnxPrior
+    from imipath.model.stapnet.onnx import OnnxPrior
 
     prior = OnnxPrior.load(fake_onnx(tmp_path / "bad.onnx", [float("nan")] * 8))
     with pytest.raises(CheckpointError, match="non-finite"):

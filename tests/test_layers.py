@@ -201,7 +201,7 @@ def test_model_data_and_training_use_search_and_prior_not_planners() -> None:
 
 
 def test_string_loaders_are_edges() -> None:
-    assert "imipath.model.loading" in GRAPH["imipath.model"]
+    assert "imipath.model.stapnet.prior" in GRAPH["imipath.model"]
     assert "imipath.planners.astar" in GRAPH["imipath.planners.registry"]
 
 

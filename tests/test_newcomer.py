@@ -207,8 +207,8 @@ def test_changelog_and_citation() -> None:
     [
         ("stapnet", "plus", "default, paper_astar, paper_pfaco, uniform", "field prior of the"),
         ("imipath_astar_local_plus", "paper_astar", "take plus, uniform", "move prior of imipath_"),
-        ("dynamic_stapnet", "transpath_cf", "take dynamic, uniform", "TransPath model of fs_ppm"),
-        ("fs_ppm", "default", "transpath_cf, transpath_ppm, oracle", "move prior of"),
+        ("dynamic_stapnet", "transpath_cf", "take dynamic, uniform", "TransPath model of wastar_cf"),
+        ("fs_ppm", "default", "take transpath_ppm, oracle", "move prior of"),
         ("imipath_pfaco_light", "no_such_model", "take default, paper_astar", None),
     ],
 )  # fmt: skip
@@ -230,7 +230,8 @@ def test_a_model_of_another_kind_says_which_models_fit(
 
 def test_model_help_lists_every_shipped_model_per_planner_kind() -> None:
     from imipath.cli.options import model_help
-    from imipath.model.shipped import MODEL_KINDS, pretrained_folder, shipped_models
+    from imipath.model.registry import pretrained_folder, shipped_models
+    from imipath.prior.registry import KINDS as MODEL_KINDS
 
     text = model_help()
     shipped = {p.stem for p in pretrained_folder().rglob("*.onnx")}

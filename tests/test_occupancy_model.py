@@ -14,14 +14,14 @@ from imipath.data.occupancy import OccupancySamples, occupancy_episode  # noqa: 
 from imipath.errors import CheckpointError  # noqa: E402
 from imipath.files import file_sha256  # noqa: E402
 from imipath.grid.sampling import Instance  # noqa: E402
-from imipath.model.occupancy import (  # noqa: E402
+from imipath.model.dense.occnet import (  # noqa: E402
     OccNet,
     OccNetConfig,
     OccNetPrior,
     load_occnet,
     save_occnet,
 )
-from imipath.model.occupancy_onnx import load_occupancy_prior, occupancy_folder  # noqa: E402
+from imipath.model.registry import find_model, load_prior  # noqa: E402
 from imipath.prior import resolve  # noqa: E402
 from imipath.prior.field import field_features  # noqa: E402
 from imipath.training.occupancy import (  # noqa: E402
@@ -32,7 +32,7 @@ from imipath.training.occupancy import (  # noqa: E402
     train_occnet,
 )
 
-SHIPPED = occupancy_folder() / "occupancy.safetensors"
+SHIPPED = find_model("occupancy", "occupancy", suffixes=(".safetensors",))
 
 
 def _features(seed: int = 0, shape: tuple[int, int] = (20, 26)) -> np.ndarray:
@@ -63,7 +63,7 @@ def test_save_load_round_trip(tmp_path: Path) -> None:
 
 
 def test_shipped_model_record_and_onnx_match() -> None:
-    record = json.loads((occupancy_folder() / "occupancy.json").read_text())
+    record = json.loads(SHIPPED.with_suffix(".json").read_text())
     assert record["sha256"] == file_sha256(SHIPPED)
     assert record["calibration"]["temperature"] > 0
     onnx_prior = resolve(None, kind="occupancy")  # the ONNX export: no torch needed to plan
@@ -74,7 +74,7 @@ def test_shipped_model_record_and_onnx_match() -> None:
     assert np.all((a >= 0) & (a <= 1))
     np.testing.assert_allclose(a, b, atol=1e-4)
     with pytest.raises(CheckpointError, match="no shipped occupancy prior"):
-        load_occupancy_prior("nonesuch")
+        load_prior("nonesuch", "occupancy")
 
 
 def test_shipped_model_predicts_better_than_the_density() -> None:

@@ -14,10 +14,11 @@ import torch
 
 from imipath.errors import CheckpointError, QueryError
 from imipath.model import CheckpointMeta, build_model, load_model, named_config, save_model
-from imipath.model.export import export_checkpoint
-from imipath.model.onnx import SOURCE_KEY, SOURCE_SHA256_KEY, OnnxPrior
-from imipath.model.prior import NetworkPrior
-from imipath.model.shipped import pretrained_folder, pretrained_names
+from imipath.model.onnx import SOURCE_KEY, SOURCE_SHA256_KEY
+from imipath.model.registry import pretrained_folder, pretrained_names
+from imipath.model.stapnet.export import export_checkpoint
+from imipath.model.stapnet.onnx import OnnxPrior
+from imipath.model.stapnet.prior import NetworkPrior
 from imipath.observe.encode import encoding_spec
 from imipath.prior import resolve
 

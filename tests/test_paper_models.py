@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from imipath.model import load_model, named_config
-from imipath.model.shipped import pretrained_names, resolve_checkpoint
+from imipath.model.registry import find_model, pretrained_names
 from imipath.planners import make_planner
 from imipath.prior import DEFAULT_MODEL
 
@@ -18,7 +18,7 @@ PAPER_MODELS = {"paper_astar": "astar", "paper_pfaco": "pfaco"}
 
 @pytest.mark.parametrize("name", list(PAPER_MODELS))
 def test_paper_model_loads_by_name(name: str) -> None:
-    path = resolve_checkpoint(name)
+    path = find_model(name, suffixes=(".safetensors",))
     model, meta = load_model(path)
     assert meta.config == named_config("paper")
     assert sum(p.numel() for p in model.parameters()) == 317_024

@@ -17,7 +17,7 @@ torch = pytest.importorskip("torch")
 
 from safetensors.torch import load_file  # noqa: E402
 
-from imipath.model.checkpoint import weights_sha256  # noqa: E402
+from imipath.model.stapnet.checkpoint import weights_sha256  # noqa: E402
 
 
 def _twice(tmp_path: Path, train_once: Callable[[Path], Path]) -> tuple[str, str]:
@@ -49,7 +49,7 @@ def test_stapnet_training_rebuilds_bit_for_bit(tmp_path: Path) -> None:
 def test_fieldnet_training_rebuilds_bit_for_bit(tmp_path: Path) -> None:
     from test_fieldnet import _samples
 
-    from imipath.model.fieldnet import FieldNetConfig
+    from imipath.model.dense.fieldnet import FieldNetConfig
     from imipath.training.fieldnet import FieldTrainConfig, train_fieldnet
 
     train_set, val = _samples(6, 0), _samples(2, 1)
@@ -81,7 +81,7 @@ def test_occnet_training_rebuilds_bit_for_bit(tmp_path: Path) -> None:
 
 def test_transpath_training_rebuilds_bit_for_bit(tmp_path: Path) -> None:
     from imipath.data.transpath import TransPathDataConfig, generate
-    from imipath.model.transpath import TransPathConfig
+    from imipath.model.transpath.network import TransPathConfig
     from imipath.training.transpath import TransPathTrainConfig, train
 
     data = tmp_path / "data"
@@ -121,7 +121,7 @@ def test_the_training_page_lists_every_shipped_model_with_its_command_and_hash()
     import json
     import re
 
-    from imipath.model.shipped import pretrained_folder
+    from imipath.model.registry import pretrained_folder
 
     page = (Path(__file__).resolve().parents[1] / "docs" / "training.md").read_text()
     listed = {

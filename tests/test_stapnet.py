@@ -71,7 +71,7 @@ def test_output_shape_every_arch(name: str, arch: str, num_actions: int) -> None
 
 
 def test_arch_names_are_the_architectures() -> None:
-    from imipath.model.variants import ARCHITECTURES
+    from imipath.model.stapnet.variants import ARCHITECTURES
 
     assert tuple(ARCHITECTURES) == ARCH_NAMES
 

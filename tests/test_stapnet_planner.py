@@ -19,9 +19,9 @@ from imipath.grid.formats import write_ascii
 from imipath.grid.moves import NUM_MOVES
 from imipath.grid.paths import check_path
 from imipath.model import CheckpointMeta, build_model, named_config, save_model
-from imipath.model.onnx import OnnxPrior
-from imipath.model.prior import NetworkPrior
-from imipath.model.shipped import pretrained_names
+from imipath.model.registry import pretrained_names
+from imipath.model.stapnet.onnx import OnnxPrior
+from imipath.model.stapnet.prior import NetworkPrior
 from imipath.observe.encode import ObservationEncoder, encoding_spec
 from imipath.planners import make_planner
 from imipath.planners.online import run_episode

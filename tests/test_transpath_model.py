@@ -11,7 +11,8 @@ import torch
 from imipath.data.transpath import TransPathDataConfig, generate, load_split
 from imipath.errors import CheckpointError, ConfigError
 from imipath.grid.paths import check_path
-from imipath.model.transpath import (
+from imipath.model.registry import load_prior
+from imipath.model.transpath.network import (
     TorchGuidance,
     TransPathConfig,
     TransPathNet,
@@ -20,8 +21,7 @@ from imipath.model.transpath import (
     parameter_count,
     save_checkpoint,
 )
-from imipath.model.transpath_loading import load_guidance
-from imipath.model.transpath_onnx import OnnxGuidance, encode_query, padded_side
+from imipath.model.transpath.onnx import OnnxGuidance, encode_query, padded_side
 from imipath.planners import make_planner
 from imipath.prior.guidance import DEFAULT_MODELS, cf_target, ppm_target
 from imipath.training.transpath import TransPathTrainConfig, train
@@ -66,9 +66,9 @@ def test_a_changed_or_foreign_file_is_refused(checkpoint: Path, tmp_path: Path) 
     with pytest.raises(CheckpointError, match="checksum"):
         TorchGuidance.load(bad)
     with pytest.raises(CheckpointError, match="not found"):
-        load_guidance(str(tmp_path / "missing.onnx"))
+        load_prior(str(tmp_path / "missing.onnx"), "ppm")
     with pytest.raises(CheckpointError, match="no shipped TransPath model"):
-        load_guidance("no_such_model")
+        load_prior("no_such_model", "ppm")
 
 
 def test_size_is_reported() -> None:
@@ -115,7 +115,7 @@ def test_dataset_targets_and_a_resumed_training(tmp_path: Path) -> None:
 
 @pytest.mark.parametrize("kind", sorted(DEFAULT_MODELS))
 def test_shipped_models_load_without_torch_and_plan(kind: str) -> None:
-    guidance = load_guidance(DEFAULT_MODELS[kind])
+    guidance = load_prior(DEFAULT_MODELS[kind], kind)
     assert isinstance(guidance, OnnxGuidance) and guidance.kind == kind
     grid = np.zeros((64, 64), dtype=bool)
     grid[30, 5:] = True

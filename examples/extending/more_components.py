@@ -13,7 +13,7 @@ from imipath.evaluation.runner import run_bench
 from imipath.evaluation.suites import SUITES, Suite, SuiteInstance, SuiteSpec
 from imipath.grid.generators import FAMILIES, as_shape
 from imipath.grid.sampling import generate_instance
-from imipath.model.config import MODEL_CONFIGS, preset
+from imipath.model.stapnet.config import MODEL_CONFIGS, preset
 
 
 def corridors(

@@ -189,12 +189,13 @@ def add_online_options(parser: argparse.ArgumentParser) -> None:
 
 def model_help() -> str:
     """Help of every ``--model``: the shipped models per kind of planner, and the model files."""
-    from imipath.model.shipped import MODEL_KINDS, shipped_models
+    from imipath.model.registry import shipped_models
+    from imipath.prior.registry import KINDS
 
     kinds = "; ".join(
         f"{kind.planners}: {', '.join(shipped_models(key)) or 'none installed'}, {kind.builtin} "
         f"(default: {kind.default})"
-        for key, kind in MODEL_KINDS.items()
+        for key, kind in KINDS.items()
     )
     return (
         f"decision prior of learned planners, by planner: {kinds}; uniform is the prior-free "

@@ -1,7 +1,7 @@
 """Per-pixel datasets for the TransPath networks: queries with their exact CF and PPM maps.
 
 A sample is one query on a ``CANVAS x CANVAS`` map (TransPath's 64x64; smaller maps sit at the
-top left with blocked cells around them, as :func:`imipath.model.transpath_onnx.encode_query`
+top left with blocked cells around them, as :func:`imipath.model.transpath.onnx.encode_query`
 pads at plan time): the map, start and goal, and the targets :func:`~imipath.prior.guidance.
 cf_target` and :func:`~imipath.prior.guidance.ppm_target` computed on it (exact Dijkstra
 fields, 8-connected, no corner cutting).

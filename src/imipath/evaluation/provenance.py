@@ -45,11 +45,10 @@ PLUS_SIDE = 32
 
 
 def _record(model: str) -> dict[str, Any]:
-    from imipath.model.field_onnx import field_folder
-    from imipath.model.shipped import pretrained_folder
+    from imipath.model.registry import find_model, pretrained_folder
 
     if model == "plus":
-        return read_json(field_folder() / "plus.json")
+        return read_json(find_model(model, "field").with_suffix(".json"))
     if model == "transpath":
         return read_json(pretrained_folder() / "transpath" / "transpath_cf.json")
     return read_json(pretrained_folder() / f"{model}.json")

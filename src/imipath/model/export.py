@@ -1,93 +1,41 @@
-"""Export a trained network to ONNX (needs ``imipath[train]``: torch and onnx).
-
-:func:`onnx_bytes` serialises a network in memory (the ``"onnx"`` backend of
-:class:`imipath.model.inference.PolicyNet`); :func:`export_checkpoint` turns a ``.safetensors``
-checkpoint into the ``.onnx`` file that :class:`imipath.model.onnx.OnnxPrior` loads without torch
-(``scripts/export_onnx.py`` does it for every shipped model).
+"""Write an ONNX export with its metadata and its source's sha256 (needs ``imipath[train]``:
+onnx), the last step of every family's export.
 """
 
 from __future__ import annotations
 
-import io
 import os
-import warnings
 from pathlib import Path
 
 from imipath.extras import needs
 from imipath.files import atomic_write, file_sha256
-from imipath.model.checkpoint import load_model
-from imipath.model.meta import METADATA_KEY, read_header
-from imipath.model.onnx import META_KEY, SOURCE_KEY, SOURCE_SHA256_KEY
-from imipath.model.stapnet import config_of
+from imipath.model.onnx import SOURCE_KEY, SOURCE_SHA256_KEY
+from imipath.model.registry import KIND_KEY, META_KEY
 
 with needs("train"):
     import onnx
-    import torch
-    from torch import nn
 
 OPSET = 17
 """ONNX operator set of every export."""
 
 
-def onnx_bytes(model: nn.Module) -> bytes:
-    """The network as a serialised ONNX graph: input ``obs`` ``(B, C, W, W)`` float32, output
-    ``logits`` ``(B, A)``, the batch axis dynamic."""
-    config = config_of(model)
-    example = torch.zeros(2, config.in_channels, config.fov, config.fov)
-    buffer = io.BytesIO()
-    with warnings.catch_warnings(), torch.no_grad():
-        warnings.simplefilter("ignore")
-        torch.onnx.export(
-            model.eval(),
-            (example,),
-            buffer,  # type: ignore[arg-type]
-            input_names=["obs"],
-            output_names=["logits"],
-            dynamic_axes={"obs": {0: "batch"}, "logits": {0: "batch"}},
-            opset_version=OPSET,
-            dynamo=False,
-        )
-    return buffer.getvalue()
-
-
-def export_checkpoint(
-    checkpoint: str | os.PathLike[str], out: str | os.PathLike[str] | None = None
-) -> Path:
-    """Write the ONNX export of a checkpoint, with its metadata and source sha256, atomically.
-
-    Args:
-        checkpoint: a ``.safetensors`` file written by :func:`imipath.model.save_model`.
-        out: the ``.onnx`` path; next to the checkpoint, same stem, when omitted.
-
-    Returns:
-        The path written.
-
-    Raises:
-        CheckpointError: the checkpoint is missing, corrupt or does not match this code.
-    """
-    src = Path(checkpoint)
-    model, _ = load_model(src)
-    header, _ = read_header(src.read_bytes(), src)
-    graph = onnx.load_from_string(onnx_bytes(model))
-    graph.doc_string = f"imipath decision prior exported from {src.name}"
-    return write_export(graph, src, META_KEY, header["__metadata__"][METADATA_KEY], out)
-
-
 def write_export(
     graph: onnx.ModelProto,
     src: Path,
-    meta_key: str,
+    kind: str,
     meta: str,
     out: str | os.PathLike[str] | None = None,
 ) -> Path:
-    """Write ``graph`` with the metadata ``meta_key: meta``, the source checkpoint's name and
+    """Write ``graph`` with the metadata of every model file (:data:`KIND_KEY`: ``kind``,
+    :data:`META_KEY`: ``meta``, the network's JSON description), the source checkpoint's name and
     its sha256, atomically, to ``out`` (default: ``src`` with the ``.onnx`` suffix).
 
     Returns:
         The path written.
     """
     for key, value in (
-        (meta_key, meta),
+        (KIND_KEY, kind),
+        (META_KEY, meta),
         (SOURCE_KEY, src.name),
         (SOURCE_SHA256_KEY, file_sha256(src)),
     ):
@@ -96,3 +44,6 @@ def write_export(
     with atomic_write(dest, "wb") as fh:
         fh.write(graph.SerializeToString())
     return dest
+
+
+__all__ = ["OPSET", "write_export"]

@@ -15,7 +15,7 @@ map, the goal and (PPM only) the start:
   index). Closed nodes are reopened when reached more cheaply, so the path cost is at most ``w``
   times the optimum whatever the PPM.
 
-The maps come from :func:`imipath.prior.guidance.resolve_guidance`: the exact targets
+The maps come from :func:`imipath.prior.resolve` (kinds ``cf``, ``ppm``): the exact targets
 (``model="oracle"``), the shipped networks or a model file.
 
 The open list is an unsorted array scanned at every pop (``O(open)`` per expansion): on the maps
@@ -38,7 +38,8 @@ from imipath.grid.core import Cell, validate_grid, validate_query
 from imipath.grid.moves import DIAGONAL, MOVE_COST, MOVES
 from imipath.options import WEIGHT_MAX, as_generator
 from imipath.planners.result import PlanResult, Status
-from imipath.prior.guidance import octile_field, resolve_guidance
+from imipath.prior.guidance import octile_field
+from imipath.prior.registry import resolve
 from imipath.registry import registered_name
 from imipath.search.astar import pad_grid
 
@@ -267,7 +268,7 @@ class _TransPathPlanner:
         arr = validate_grid(grid)
         start, goal = validate_query(arr, start, goal)
         as_generator(rng)  # checked, unused
-        guidance = resolve_guidance(self.model, self.kind, corner_cutting=bool(self.corner_cutting))
+        guidance = resolve(self.model, kind=self.kind, corner_cutting=bool(self.corner_cutting))
         t1 = time.perf_counter()
         try:
             guide = np.asarray(guidance.predict(arr, start, goal), dtype=np.float64)

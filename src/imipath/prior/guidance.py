@@ -1,4 +1,4 @@
-"""TransPath's guidance maps (spec §9): the exact targets, the oracle guidance, and the resolver.
+"""TransPath's guidance maps (spec §9): the exact targets and the oracle guidance.
 
 - **CF**, the correction factor ``cf(n) = h_octile(n) / h*(n)`` (``h*`` the exact cost to the
   goal; 1 at the goal and on cells that cannot reach it).
@@ -8,9 +8,9 @@
 
 :func:`cf_target` and :func:`ppm_target` compute the exact maps from Dijkstra fields
 (:func:`~imipath.search.dijkstra.distance_field`): they are the training targets and, through
-``model="oracle"``, a guidance of their own that shows the ceiling of each search rule. Any other
-``model`` goes to the ``guidance`` loader of :data:`~imipath.prior.registry.LOADERS`. The
-searches that read the maps are in :mod:`imipath.planners.transpath`.
+``model="oracle"``, a guidance of their own that shows the ceiling of each search rule. A planner
+reads either map through :func:`imipath.prior.resolve` (kinds ``"cf"`` and ``"ppm"``), like every
+other prior. The searches that read the maps are in :mod:`imipath.planners.transpath`.
 """
 
 from __future__ import annotations
@@ -20,10 +20,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from imipath.errors import ConfigError, QueryError
+from imipath.errors import QueryError
 from imipath.grid.core import Cell
-from imipath.prior.base import Guidance
-from imipath.prior.registry import load_network
 from imipath.search.dijkstra import distance_field
 
 KINDS: tuple[str, ...] = ("cf", "ppm")
@@ -108,31 +106,3 @@ class OracleGuidance:
         if self.kind == "cf":
             return cf_target(grid, goal, corner_cutting=self.corner_cutting)
         return ppm_target(grid, start, goal, corner_cutting=self.corner_cutting)
-
-
-def resolve_guidance(
-    model: str | Guidance | None, kind: str, *, corner_cutting: bool = False
-) -> Guidance:
-    """The guidance a planner's ``model`` option names.
-
-    Args:
-        model: a :class:`Guidance` object; :data:`ORACLE`; ``None`` for the shipped network of
-            ``kind``; or another shipped name or model file.
-        kind: the map the planner needs, ``"cf"`` or ``"ppm"``.
-        corner_cutting: the corner rule of the oracle.
-
-    Raises:
-        ConfigError: a guidance of the other kind.
-        CheckpointError: the model file is missing, corrupt or does not match this code.
-    """
-    if model == ORACLE:
-        return OracleGuidance(kind, corner_cutting)
-    if isinstance(model, str | None):
-        found = load_network("guidance", DEFAULT_MODELS[kind] if model is None else model)
-    elif isinstance(model, Guidance):
-        found = model
-    else:
-        raise ConfigError(f"model must be a name, a path or a guidance object, got {model!r}")
-    if found.kind != kind:
-        raise ConfigError(f"the planner needs a {kind.upper()} model, got a {found.kind} model")
-    return found

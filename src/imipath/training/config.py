@@ -16,7 +16,7 @@ from pathlib import Path
 from typing import Any
 
 from imipath.errors import ConfigError
-from imipath.model.config import known_fields
+from imipath.model.stapnet.config import known_fields
 from imipath.observe.window import check_choice
 from imipath.options import Bounds, check_value, option, validate
 
@@ -109,7 +109,7 @@ class TrainConfig:
     dagger_demo_fraction: float = option(1.0, gt=0, le=1)
 
     def __post_init__(self) -> None:
-        from imipath.model.config import ARCH_NAMES, MODEL_CONFIGS, named_config
+        from imipath.model.stapnet.config import ARCH_NAMES, MODEL_CONFIGS, named_config
 
         check_choice("arch", self.arch, ARCH_NAMES)
         if not isinstance(self.model_config, str):
@@ -137,7 +137,7 @@ class TrainConfig:
 
     def network_config(self) -> Any:
         """The :class:`~imipath.model.STAPNetConfig` this config trains."""
-        from imipath.model.config import named_config
+        from imipath.model.stapnet.config import named_config
 
         return named_config(self.model_config, **self.model_overrides)
 

@@ -25,9 +25,9 @@ from imipath.data.dynamic import load_demonstrations
 from imipath.extras import needs
 from imipath.files import write_json
 from imipath.grid.moves import STOP
-from imipath.model.checkpoint import CheckpointMeta, save_model
-from imipath.model.config import named_config
-from imipath.model.variants import build_model
+from imipath.model.stapnet.checkpoint import CheckpointMeta, save_model
+from imipath.model.stapnet.config import named_config
+from imipath.model.stapnet.variants import build_model
 from imipath.training.state import STATE_FILE, load_state, save_state
 from imipath.training.validate import soft_cross_entropy
 

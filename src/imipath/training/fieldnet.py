@@ -1,4 +1,4 @@
-"""Train a FieldNet (:mod:`imipath.model.fieldnet`) on field samples
+"""Train a FieldNet (:mod:`imipath.model.dense.fieldnet`) on field samples
 (:mod:`imipath.data.fields`): soft cross-entropy against the oracle's optimal moves at every
 labelled cell, AdamW, cosine schedule; resumable epoch by epoch.
 
@@ -21,7 +21,7 @@ import torch
 
 from imipath.data.fields import FieldSamples, unpack_masks
 from imipath.files import atomic_write
-from imipath.model.fieldnet import FieldNet, FieldNetConfig, save_fieldnet
+from imipath.model.dense.fieldnet import FieldNet, FieldNetConfig, save_fieldnet
 
 STATE_FILE = "state.pt.safetensors"
 """The resumable training state of a run folder (the last epoch's weights)."""

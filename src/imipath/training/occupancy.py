@@ -1,4 +1,4 @@
-"""Train an OccNet (:mod:`imipath.model.occupancy`) on occupancy samples
+"""Train an OccNet (:mod:`imipath.model.dense.occnet`) on occupancy samples
 (:mod:`imipath.data.occupancy`) and calibrate it.
 
 The loss is a weighted per-cell binary cross-entropy against the true map at the unknown cells
@@ -25,7 +25,7 @@ import torch.nn.functional as F
 
 from imipath.data.occupancy import OccupancySamples
 from imipath.files import atomic_write
-from imipath.model.occupancy import OccNet, OccNetConfig, save_occnet
+from imipath.model.dense.occnet import OccNet, OccNetConfig, save_occnet
 
 STATE_FILE = "state.safetensors"
 """The last finished epoch's model in a run folder (training resumes from it)."""

@@ -54,9 +54,9 @@ from imipath.files import (
 )
 from imipath.grid.generators import FAMILIES
 from imipath.grid.moves import NUM_MOVES
-from imipath.model.checkpoint import CheckpointMeta, save_model
-from imipath.model.prior import NetworkPrior
-from imipath.model.variants import build_model
+from imipath.model.stapnet.checkpoint import CheckpointMeta, save_model
+from imipath.model.stapnet.prior import NetworkPrior
+from imipath.model.stapnet.variants import build_model
 from imipath.training.config import TrainConfig, resolve_target
 from imipath.training.dagger import (
     DAGGER_FOLDER,
@@ -408,7 +408,7 @@ def _stage_data(r: _Run) -> SampleArrays:
 
 def _prior(r: _Run) -> NetworkPrior:
     """The current network as the rollouts' prior (ONNX Runtime, one thread, when installed)."""
-    from imipath.model.inference import onnx_available
+    from imipath.model.stapnet.inference import onnx_available
 
     backend = "onnx" if onnx_available() else "jit"
     return NetworkPrior.from_model(r.model, r.data.encoding, backend=backend, num_threads=1)
@@ -501,7 +501,7 @@ def _finish_stage(r: _Run) -> None:
     if selected == r.stage:
         save_model(r.run / MODEL_FILE, r.model, meta)
     else:  # keep the earlier stage's model; record the later stages in its metrics
-        from imipath.model.checkpoint import load_model
+        from imipath.model.stapnet.checkpoint import load_model
 
         model, old = load_model(r.run / STAGE_FILE.format(stage=selected))
         old_metrics = {**dict(old.metrics), "stages": r.stages, "dagger": r.dagger}

@@ -26,7 +26,7 @@ import numpy as np
 from imipath.errors import ConfigError
 from imipath.extras import needs
 from imipath.files import file_sha256, write_json
-from imipath.model.transpath import (
+from imipath.model.transpath.network import (
     TransPathConfig,
     TransPathNet,
     count_flops,

@@ -120,8 +120,8 @@ def _save_epoch(
     """Copy the current weights of ``state.safetensors`` to ``epochs/epoch-EEE.safetensors``."""
     from safetensors import safe_open
 
-    from imipath.model.checkpoint import CheckpointMeta, save_model
-    from imipath.model.variants import build_model
+    from imipath.model.stapnet.checkpoint import CheckpointMeta, save_model
+    from imipath.model.stapnet.variants import build_model
     from imipath.training.state import STATE_FILE
 
     with safe_open(str(run / STATE_FILE), framework="pt") as fh:
@@ -172,7 +172,7 @@ def _train_run(
 
 def epoch_planner(name: str, checkpoint: Path, threads: int) -> Any:
     """``name`` (:data:`POLICY` or :data:`IMIPATH`) with the prior of ``checkpoint``."""
-    from imipath.model.prior import NetworkPrior
+    from imipath.model.stapnet.prior import NetworkPrior
 
     prior = NetworkPrior.load(checkpoint, num_threads=threads)
     return make_planner(name, model=prior)

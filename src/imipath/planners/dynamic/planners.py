@@ -58,7 +58,7 @@ from imipath.planners.dynamic.episode import (
 )
 from imipath.planners.online import LocalDecision, ViewOptions
 from imipath.planners.result import PlanResult
-from imipath.prior import DYNAMIC_MODEL, ActionPrior, resolve
+from imipath.prior import DYNAMIC_MODEL, ActionPrior, check_model, resolve
 from imipath.registry import SPEC_SEPARATOR
 from imipath.search.spacetime import (
     ACTIONS,
@@ -186,12 +186,6 @@ def reachable(win: np.ndarray, cell: Cell) -> list[Cell]:
         for m in range(NUM_MOVES)
         if move_allowed(win, cell, m)
     ]
-
-
-def _check_model(model: object) -> str:
-    if not isinstance(model, str) or not model:
-        raise ConfigError(f"model must be a model name or path, got {model!r}")
-    return model
 
 
 class ObservationTrack:
@@ -500,7 +494,7 @@ class DynamicImiPathAStarLocal(DynamicOnlinePlanner):
 
     def __post_init__(self) -> None:
         super().__post_init__()
-        _check_model(self.model)
+        check_model(self.model)
 
     def make_local(self) -> DynamicLocalPlanner:
         """A fresh space-time window planner."""
@@ -554,7 +548,7 @@ class DynamicSTAPNet(DynamicOnlinePlanner):
 
     def __post_init__(self) -> None:
         super().__post_init__()
-        _check_model(self.model)
+        check_model(self.model)
 
     def make_local(self) -> DynamicLocalPlanner:
         """A fresh per-step decision."""

@@ -1,7 +1,8 @@
 """Model checkpoints: one safetensors file, weights plus a JSON description.
 
 A checkpoint is a standard ``.safetensors`` file (no pickle: loading never executes code). Its
-``__metadata__`` holds one entry, ``"imipath"``, a JSON object with:
+``__metadata__`` holds two entries (the scheme of every model file, :mod:`imipath.model.registry`):
+``"imipath_kind"``, the network kind ``"stapnet"``, and ``"imipath"``, a JSON object with:
 
 - ``format_version``: :data:`FORMAT_VERSION`;
 - ``arch`` and ``model_config`` (:meth:`STAPNetConfig.to_dict`);
@@ -13,8 +14,8 @@ A checkpoint is a standard ``.safetensors`` file (no pickle: loading never execu
 - ``weights_sha256``: :func:`weights_sha256` of the tensors.
 
 :func:`load_model` checks every one of these against the running code
-(:func:`imipath.model.meta.parse_meta`, which needs no torch) and raises :class:`CheckpointError`
-saying what does not match. Files are written atomically.
+(:func:`imipath.model.stapnet.meta.parse_meta`, which needs no torch) and raises
+:class:`CheckpointError` saying what does not match. Files are written atomically.
 """
 
 from __future__ import annotations
@@ -30,17 +31,18 @@ import imipath
 from imipath.errors import CheckpointError
 from imipath.extras import needs
 from imipath.files import atomic_write
-from imipath.model.config import ARCH_NAMES, STAPNetConfig
-from imipath.model.meta import (
+from imipath.model.registry import KIND_KEY, META_KEY
+from imipath.model.stapnet.config import ARCH_NAMES, STAPNetConfig
+from imipath.model.stapnet.meta import (
     FORMAT_VERSION,
-    METADATA_KEY,
+    KIND,
     CheckpointMeta,
     action_names,
     check_encoding,
     parse_meta,
     read_header,
 )
-from imipath.model.variants import build_model
+from imipath.model.stapnet.variants import build_model
 
 with needs("train"):
     import torch
@@ -66,7 +68,7 @@ def save_model(
 
     Args:
         path: destination (``.safetensors`` by convention); its folder is created.
-        model: a network built by :func:`imipath.model.variants.build_model`.
+        model: a network built by :func:`imipath.model.stapnet.variants.build_model`.
         meta: at least ``encoding``; ``training`` and ``metrics`` are stored as given.
 
     Returns:
@@ -109,7 +111,7 @@ def save_model(
         text = json.dumps(header, sort_keys=True, allow_nan=True)
     except (TypeError, ValueError) as exc:
         raise CheckpointError(f"checkpoint metadata must be JSON-serialisable: {exc}") from None
-    data = st_save(tensors, metadata={METADATA_KEY: text})
+    data = st_save(tensors, metadata={KIND_KEY: KIND, META_KEY: text})
     with atomic_write(path, "wb") as fh:
         fh.write(data)
     return full
@@ -167,7 +169,7 @@ def _load_state(model: nn.Module, tensors: Mapping[str, torch.Tensor], path: Pat
 
 __all__ = [
     "FORMAT_VERSION",
-    "METADATA_KEY",
+    "META_KEY",
     "CheckpointMeta",
     "action_names",
     "check_encoding",

@@ -4,7 +4,7 @@ An exported field prior is one ``.onnx`` file (protobuf: loading it never execut
 input ``features`` ``(1, 5, H, W)`` float32 and output ``logits`` ``(1, 8, H, W)``, the spatial
 axes dynamic, and the metadata entries of :mod:`imipath.model.onnx` (``imipath``: the FieldNet
 header; the source checkpoint's name and sha256, checked when it lies next to the export).
-Written by :func:`imipath.model.fieldnet.export_fieldnet`.
+Written by :func:`imipath.model.dense.fieldnet.export_fieldnet`.
 """
 
 from __future__ import annotations
@@ -13,16 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-from imipath.model.dense_onnx import (
-    FIELDNET,
-    family_folder,
-    load_prior,
-    open_export,
-    receptive_radius,
-)
-
-FIELD_FOLDER = FIELDNET.folder
-"""Where shipped field priors live, under the shipped models' folder: ``field/NAME.*``."""
+from imipath.model.dense.onnx import FIELDNET, open_export, receptive_radius
 
 
 class FieldOnnxPrior:
@@ -56,27 +47,4 @@ class FieldOnnxPrior:
         return np.ascontiguousarray((e / e.sum(axis=0, keepdims=True)).transpose(1, 2, 0))
 
 
-def field_folder() -> Path:
-    """The folder of the shipped field priors (``imipath/model/pretrained/field``)."""
-    return family_folder(FIELDNET)
-
-
-def load_field_prior(model: str) -> object:
-    """The ``field_network`` loader of :data:`imipath.prior.LOADERS`: a shipped name (``plus``,
-    in :func:`field_folder`: its ONNX export, no torch needed) or a file (``.onnx`` here;
-    ``.safetensors`` through torch, :class:`~imipath.model.fieldnet.FieldNetPrior`).
-
-    Raises:
-        CheckpointError: no such shipped name or file, or not a field prior.
-        MissingExtraError: a ``.safetensors`` file without torch installed.
-    """
-
-    def from_checkpoint(path: Path) -> object:
-        from imipath.model.fieldnet import FieldNetPrior
-
-        return FieldNetPrior.load(path)
-
-    return load_prior(model, FIELDNET, FieldOnnxPrior, from_checkpoint)
-
-
-__all__ = ["FIELDNET", "FIELD_FOLDER", "FieldOnnxPrior", "field_folder", "load_field_prior"]
+__all__ = ["FIELDNET", "FieldOnnxPrior"]

@@ -1,24 +1,26 @@
-"""The dense seen-map networks without torch: their family records, their ONNX exports read
-through ONNX Runtime, and the loader of a shipped name or a file (what planning reads).
+"""The dense seen-map networks without torch: their family records and their ONNX exports read
+through ONNX Runtime (what planning reads).
 
 An export is one ``.onnx`` file (protobuf: loading it never executes code) with input
 ``features`` ``(1, 5, H, W)`` float32 and output ``logits`` ``(1, outputs, H, W)``, the spatial
-axes dynamic; its ``imipath`` metadata entry is the checkpoint's header, and the source
-checkpoint's name and sha256 are checked when it lies next to the export
-(:mod:`imipath.model.onnx`). Written by :func:`imipath.model.dense.export_dense`.
+axes dynamic; its metadata is that of every model file (:mod:`imipath.model.registry`: the
+network kind, and the checkpoint's ``meta`` header), and the source checkpoint's name and sha256
+are checked when it lies next to the export (:mod:`imipath.model.onnx`). Written by
+:func:`imipath.model.dense.network.export_dense`.
 """
 
 from __future__ import annotations
 
 import json
-from collections.abc import Callable, Mapping
+from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 from imipath.errors import CheckpointError
 from imipath.grid.moves import MOVES_VERSION
-from imipath.model.onnx import META_KEY, check_source, open_session
+from imipath.model.onnx import check_source, open_session
+from imipath.model.registry import expect_meta
 from imipath.prior.field import FIELD_VERSION
 
 
@@ -27,14 +29,12 @@ class DenseFamily:
     """One family of dense networks, as its files and messages name it.
 
     Attributes:
-        kind: the ``kind`` of its headers (``"fieldnet"``).
+        kind: its network kind (:data:`imipath.model.registry.KIND_KEY`, ``"fieldnet"``).
         name: the network's name in messages (``"FieldNet"``).
         article: ``name`` with its article (``"a FieldNet"``).
         label: what it is as a prior (``"field prior"``, the export's doc string).
         versions: header field -> (what it versions, the version this code reads).
         script: the script that trains and ships it again.
-        folder: its folder among the shipped models (``pretrained/FOLDER/NAME.onnx``).
-        model_kind: its key in :data:`imipath.model.shipped.MODEL_KINDS`.
     """
 
     kind: str
@@ -43,8 +43,21 @@ class DenseFamily:
     label: str
     versions: Mapping[str, tuple[str, int]]
     script: str
-    folder: str
-    model_kind: str
+
+    def meta(self, text: str | None, path: Path) -> dict[str, Any]:
+        """The header's ``meta`` dict from its JSON ``text`` (:func:`~imipath.model.registry.
+        expect_meta`).
+
+        Raises:
+            CheckpointError: no header, or one that is not a JSON object.
+        """
+        try:
+            meta = json.loads(text or "")
+        except ValueError:
+            meta = None
+        if not isinstance(meta, dict):
+            raise CheckpointError(f"{path}: not {self.article} model (no header)")
+        return meta
 
     def check_versions(self, path: Path, meta: Mapping[str, Any]) -> None:
         """Raise :class:`CheckpointError` unless every version in the header ``meta`` is this
@@ -69,10 +82,8 @@ FIELDNET = DenseFamily(
         "moves_version": ("moves", MOVES_VERSION),
     },
     script="scripts/train_plus.py",
-    folder="field",
-    model_kind="field",
 )
-"""FieldNet, the move field of ImiPath+ (:mod:`imipath.model.fieldnet`)."""
+"""FieldNet, the move field of ImiPath+ (:mod:`imipath.model.dense.fieldnet`)."""
 
 OCCNET = DenseFamily(
     kind="occnet",
@@ -81,15 +92,14 @@ OCCNET = DenseFamily(
     label="occupancy prior",
     versions={"field_version": ("features", FIELD_VERSION)},
     script="scripts/train_occupancy.py",
-    folder="occupancy",
-    model_kind="occupancy",
 )
-"""OccNet, the occupancy prior (:mod:`imipath.model.occupancy`)."""
+"""OccNet, the occupancy prior (:mod:`imipath.model.dense.occnet`)."""
 
 
 def receptive_radius(dilations: object) -> int | None:
-    """How far one input cell reaches the output of a :class:`~imipath.model.dense.DilatedResNet`
-    with these ``dilations``: 1 (the 3x3 stem) plus each block's dilation (the 1x1 head adds
+    """How far one input cell reaches the output of a
+    :class:`~imipath.model.dense.network.DilatedResNet` with these ``dilations``: 1 (the 3x3 stem)
+    plus each block's dilation (the 1x1 head adds
     none); ``None`` when ``dilations`` is not a list of positive integers."""
     if not isinstance(dilations, list | tuple) or not all(
         isinstance(d, int) and d > 0 for d in dilations
@@ -108,65 +118,16 @@ def open_export(path: str | Path, family: DenseFamily, num_threads: int = 1) -> 
     p = Path(path)
     session = open_session(p, num_threads)
     props = dict(session.get_modelmeta().custom_metadata_map)
-    try:
-        header = json.loads(props[META_KEY])
-        meta = json.loads(header["meta"])
-        if not isinstance(meta, dict):
-            raise TypeError(meta)
-    except (KeyError, ValueError, TypeError):
-        raise CheckpointError(f"{p}: an ONNX file, but not {family.article} export") from None
-    if header.get("kind") != family.kind:
-        raise CheckpointError(
-            f"{p}: not {family.article} export (kind {header.get('kind')!r}); export it again "
-            f"with {family.script} --ship"
-        )
+    meta = family.meta(expect_meta(props, family.kind, p, f"{family.article} export"), p)
     family.check_versions(p, meta)
     check_source(p, props)
     return session, meta
-
-
-def family_folder(family: DenseFamily) -> Path:
-    """The folder of the shipped models of ``family`` (``imipath/model/pretrained/FOLDER``)."""
-    from imipath.model.shipped import pretrained_folder
-
-    return pretrained_folder() / family.folder
-
-
-def load_prior(
-    model: str,
-    family: DenseFamily,
-    onnx_prior: Callable[[Path], object],
-    torch_prior: Callable[[Path], object],
-) -> object:
-    """The prior behind ``model``: a shipped name (its ONNX export in
-    :func:`family_folder`, no torch needed) or a file (``.onnx`` through ``onnx_prior``;
-    anything else, a ``.safetensors`` checkpoint, through torch and ``torch_prior``).
-
-    Raises:
-        CheckpointError: no such shipped name or file, or not a model of ``family``.
-        MissingExtraError: a checkpoint without torch installed.
-    """
-    path = Path(model)
-    if path.name == model and "." not in model:
-        path = family_folder(family) / f"{model}.onnx"
-        if not path.is_file():
-            from imipath.model.shipped import unknown_model
-
-            raise unknown_model(model, family.model_kind)
-    if path.suffix == ".onnx":
-        return onnx_prior(path)
-    from imipath.extras import require_extra
-
-    require_extra("train")
-    return torch_prior(path)
 
 
 __all__ = [
     "FIELDNET",
     "OCCNET",
     "DenseFamily",
-    "family_folder",
-    "load_prior",
     "open_export",
     "receptive_radius",
 ]

@@ -5,8 +5,8 @@
 any other argument is the path of a checkpoint written by :func:`imipath.model.save_model`. The
 prior's :attr:`~NetworkPrior.encoder` is built from the checkpoint's encoding spec, so planners
 encode observations exactly as the network was trained. Planners reach the shipped model through
-:func:`imipath.prior.resolve` (the loader :func:`imipath.model.loading.load_prior`), which runs
-its ONNX export without torch.
+:func:`imipath.prior.resolve` (the one loader, :func:`imipath.model.registry.load_prior`), which
+runs its ONNX export without torch.
 """
 
 from __future__ import annotations
@@ -20,11 +20,11 @@ from typing import Any
 import numpy as np
 
 from imipath.extras import needs
-from imipath.model.checkpoint import CheckpointMeta, load_model
-from imipath.model.inference import PolicyNet
-from imipath.model.meta import encoder_of
-from imipath.model.onnx import move_probs
-from imipath.model.shipped import resolve_checkpoint
+from imipath.model.registry import find_model
+from imipath.model.stapnet.checkpoint import CheckpointMeta, load_model
+from imipath.model.stapnet.inference import PolicyNet
+from imipath.model.stapnet.meta import encoder_of
+from imipath.model.stapnet.onnx import move_probs
 from imipath.observe.encode import ObservationEncoder
 
 with needs("train"):
@@ -70,7 +70,7 @@ class NetworkPrior:
         Raises:
             CheckpointError: a missing, corrupt or mismatched checkpoint.
         """
-        path = resolve_checkpoint(name_or_path)
+        path = find_model(name_or_path, suffixes=(".safetensors",))
         if num_threads is not None:
             torch.set_num_threads(int(num_threads))
         model, meta = load_model(path)

@@ -1,11 +1,12 @@
 """What a checkpoint says about its network, read and checked without torch.
 
-A checkpoint (:mod:`imipath.model.checkpoint`) is a ``.safetensors`` file whose
-``__metadata__`` entry ``"imipath"`` is a JSON object: ``format_version``, ``arch``,
-``model_config``, ``encoding``, ``actions``, ``training``, ``metrics``, ``package_version``,
-``torch_version`` and ``weights_sha256``. An exported ONNX file (:mod:`imipath.model.onnx`)
-carries the same object. :func:`parse_meta` checks it against the running code; the checks need
-no torch, so the light install validates an ONNX file exactly as training validates a checkpoint.
+A checkpoint (:mod:`imipath.model.stapnet.checkpoint`) is a ``.safetensors`` file whose
+``__metadata__`` entries are ``"imipath_kind": "stapnet"`` and ``"imipath"``, a JSON object:
+``format_version``, ``arch``, ``model_config``, ``encoding``, ``actions``, ``training``,
+``metrics``, ``package_version``, ``torch_version`` and ``weights_sha256``. An exported ONNX file
+(:mod:`imipath.model.stapnet.onnx`) carries the same entries. :func:`parse_meta` checks the object
+against the running code; the checks need no torch, so the light install validates an ONNX file
+exactly as training validates a checkpoint.
 """
 
 from __future__ import annotations
@@ -19,13 +20,15 @@ from typing import Any
 
 from imipath.errors import CheckpointError, ConfigError
 from imipath.grid.moves import MOVE_NAMES, MOVES_VERSION, NUM_MOVES
-from imipath.model.config import ARCH_NAMES, STAPNetConfig
+from imipath.model.registry import expect_meta
+from imipath.model.stapnet.config import ARCH_NAMES, STAPNetConfig
 from imipath.observe.encode import CHANNELS, OBS_VERSION, ObservationEncoder
+
+KIND = "stapnet"
+"""The network kind of a STAPNet file (:data:`imipath.model.registry.KIND_KEY`)."""
 
 FORMAT_VERSION = 1
 """Version of the checkpoint layout described in the module docstring."""
-
-METADATA_KEY = "imipath"
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -33,18 +36,19 @@ class CheckpointMeta:
     """What a checkpoint says about its network.
 
     Pass ``encoding`` (and optionally ``training``, ``metrics``) to
-    :func:`imipath.model.checkpoint.save_model`; the other
+    :func:`imipath.model.stapnet.checkpoint.save_model`; the other
     fields are filled from the model when saving and from the file when loading.
 
     Attributes:
         encoding: the observation spec the network was trained on (``encoding_spec()``).
         training: the resolved training configuration (free JSON object).
         metrics: training / validation results (free JSON object).
-        arch: architecture name (:data:`imipath.model.config.ARCH_NAMES`).
+        arch: architecture name (:data:`imipath.model.stapnet.config.ARCH_NAMES`).
         config: the architecture configuration.
         actions: output order, move names then ``"STOP"`` if present.
         package_version: imipath version that wrote the file.
-        weights_sha256: :func:`imipath.model.checkpoint.weights_sha256` of the saved tensors.
+        weights_sha256: :func:`imipath.model.stapnet.checkpoint.weights_sha256` of the saved
+        tensors.
     """
 
     encoding: Mapping[str, Any]
@@ -127,7 +131,7 @@ def read_header(data: bytes, path: Path | str) -> tuple[dict[str, Any], dict[str
     metadata = header.get("__metadata__") or {}
     if not isinstance(metadata, dict):
         raise CheckpointError(f"{path}: corrupt checkpoint header (__metadata__ is not an object)")
-    raw = metadata.get(METADATA_KEY)
+    raw = expect_meta(metadata, KIND, path, "a STAPNet checkpoint")
     if raw is None:
         raise CheckpointError(f"{path}: a safetensors file, but not an imipath checkpoint")
     return header, decode_meta(raw, str(path))

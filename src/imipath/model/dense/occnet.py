@@ -1,15 +1,16 @@
 """OccNet: an occupancy prior (:mod:`imipath.prior.occupancy`), ``P(blocked)`` at every cell of
 the map in one forward pass (ImiPath+, beyond the paper; docs/occupancy.md).
 
-Architecture: FieldNet's (:mod:`imipath.model.fieldnet`): a 3x3 stem from the 5 feature channels
-of :func:`~imipath.prior.field.field_features` to ``width`` channels, residual blocks of dilated
+Architecture: FieldNet's (:mod:`imipath.model.dense.fieldnet`): a 3x3 stem from the 5 feature
+channels of :func:`~imipath.prior.field.field_features` to ``width`` channels, residual blocks of
+dilated
 3x3 convolutions (receptive field 47 cells, radius 23, with the default dilations: every cell of
 a 32x32 map sees the whole map; any map size, no resampling) and a 1x1 head to one logit per
 cell. The calibrated probability is ``sigmoid(logit / temperature + bias)``, both fitted on
 validation episodes and stored in the header.
 
 A checkpoint is one safetensors file (weights and a JSON header; no pickle; the format of
-:mod:`imipath.model.dense`).
+:mod:`imipath.model.dense.network`).
 """
 
 from __future__ import annotations
@@ -21,8 +22,14 @@ from typing import Any
 import numpy as np
 import torch
 
-from imipath.model.dense import DilatedConfig, DilatedResNet, export_dense, load_dense, save_dense
-from imipath.model.dense_onnx import OCCNET
+from imipath.model.dense.network import (
+    DilatedConfig,
+    DilatedResNet,
+    export_dense,
+    load_dense,
+    save_dense,
+)
+from imipath.model.dense.onnx import OCCNET
 from imipath.prior.field import FIELD_VERSION
 
 KIND = OCCNET.kind
@@ -119,7 +126,8 @@ class OccNetPrior:
 
 def export_occnet(checkpoint: str | Path, out: str | Path | None = None) -> Path:
     """Write the ONNX export of an OccNet checkpoint next to it (or to ``out``); its output is
-    the raw logits, the calibration is in the header (:func:`imipath.model.dense.export_dense`)."""
+    the raw logits, the calibration is in the header
+    (:func:`imipath.model.dense.network.export_dense`)."""
     return export_dense(checkpoint, OCCNET, load_occnet(checkpoint)[0], out)
 
 

@@ -26,7 +26,7 @@ import math
 
 from imipath.errors import ConfigError
 from imipath.extras import needs
-from imipath.model.config import STAPNetConfig
+from imipath.model.stapnet.config import STAPNetConfig
 
 with needs("train"):
     import torch

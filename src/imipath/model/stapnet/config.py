@@ -23,8 +23,8 @@ from imipath.observe.window import check_fov
 from imipath.registry import Registry
 
 ARCH_NAMES: tuple[str, ...] = ("stapnet", "mlp", "policy_head", "cnn", "fcn")
-"""The network architectures of :mod:`imipath.model.variants`, STAPNet first (named here, where
-no torch is needed, so configs and checkpoint metadata can be checked without it)."""
+"""The network architectures of :mod:`imipath.model.stapnet.variants`, STAPNet first (named here,
+where no torch is needed, so configs and checkpoint metadata can be checked without it)."""
 
 HEAD_POOLS: tuple[str, ...] = ("flatten", "mean")
 """How the policy head turns tokens into one vector: keep the layout, or average the tokens."""

@@ -3,7 +3,7 @@
 An exported occupancy prior is one ``.onnx`` file (input ``features`` ``(1, 5, H, W)`` float32,
 output ``logits`` ``(1, 1, H, W)``, spatial axes dynamic) whose ``imipath`` metadata entry is the
 OccNet header (with the calibration's temperature and bias). Written by
-:func:`imipath.model.occupancy.export_occnet`.
+:func:`imipath.model.dense.occnet.export_occnet`.
 """
 
 from __future__ import annotations
@@ -13,10 +13,7 @@ from pathlib import Path
 import numpy as np
 
 from imipath.errors import CheckpointError
-from imipath.model.dense_onnx import OCCNET, family_folder, load_prior, open_export
-
-OCCUPANCY_FOLDER = OCCNET.folder
-"""Where shipped occupancy priors live, under the shipped models' folder."""
+from imipath.model.dense.onnx import OCCNET, open_export
 
 
 class OccupancyOnnxPrior:
@@ -47,32 +44,4 @@ class OccupancyOnnxPrior:
         return (1.0 / (1.0 + np.exp(-z))).astype(np.float32)
 
 
-def occupancy_folder() -> Path:
-    """The folder of the shipped occupancy priors (``imipath/model/pretrained/occupancy``)."""
-    return family_folder(OCCNET)
-
-
-def load_occupancy_prior(model: str) -> object:
-    """The ``occupancy_network`` loader of :data:`imipath.prior.LOADERS`: a shipped name
-    (``occupancy``: its ONNX export) or a file (``.onnx``; ``.safetensors`` through torch).
-
-    Raises:
-        CheckpointError: no such shipped name or file, or not an occupancy prior.
-        MissingExtraError: a ``.safetensors`` file without torch installed.
-    """
-
-    def from_checkpoint(path: Path) -> object:
-        from imipath.model.occupancy import OccNetPrior
-
-        return OccNetPrior.load(path)
-
-    return load_prior(model, OCCNET, OccupancyOnnxPrior, from_checkpoint)
-
-
-__all__ = [
-    "OCCNET",
-    "OCCUPANCY_FOLDER",
-    "OccupancyOnnxPrior",
-    "load_occupancy_prior",
-    "occupancy_folder",
-]
+__all__ = ["OCCNET", "OccupancyOnnxPrior"]

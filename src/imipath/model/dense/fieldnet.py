@@ -8,8 +8,8 @@ cells: every cell of a 32x32 map sees the whole map. Zero padding marks the off-
 (feature channel 0 is 1 on the map).
 
 A checkpoint is one safetensors file (weights and a JSON header; no pickle; the format of
-:mod:`imipath.model.dense`): :func:`save_fieldnet`, :func:`load_fieldnet`. :class:`FieldNetPrior`
-wraps a loaded network as a :class:`~imipath.prior.field.FieldPrior`.
+:mod:`imipath.model.dense.network`): :func:`save_fieldnet`, :func:`load_fieldnet`.
+:class:`FieldNetPrior` wraps a loaded network as a :class:`~imipath.prior.field.FieldPrior`.
 """
 
 from __future__ import annotations
@@ -22,8 +22,14 @@ import numpy as np
 import torch
 
 from imipath.grid.moves import MOVES_VERSION, NUM_MOVES
-from imipath.model.dense import DilatedConfig, DilatedResNet, export_dense, load_dense, save_dense
-from imipath.model.dense_onnx import FIELDNET, receptive_radius
+from imipath.model.dense.network import (
+    DilatedConfig,
+    DilatedResNet,
+    export_dense,
+    load_dense,
+    save_dense,
+)
+from imipath.model.dense.onnx import FIELDNET, receptive_radius
 from imipath.prior.field import FIELD_VERSION
 
 KIND = FIELDNET.kind
@@ -108,7 +114,7 @@ class FieldNetPrior:
 
 def export_fieldnet(checkpoint: str | Path, out: str | Path | None = None) -> Path:
     """Write the ONNX export of a FieldNet checkpoint next to it (or to ``out``)
-    (:func:`imipath.model.dense.export_dense`)."""
+    (:func:`imipath.model.dense.network.export_dense`)."""
     return export_dense(checkpoint, FIELDNET, load_fieldnet(checkpoint)[0], out)
 
 

@@ -3,9 +3,10 @@
 A network of this family reads the ``(B, 5, H, W)`` features of
 :func:`~imipath.prior.field.field_features` and gives ``(B, outputs, H, W)`` logits at every
 cell, at any map size (:class:`DilatedResNet`). Its checkpoint is one safetensors file, weights
-and the JSON header ``{"kind": KIND, "meta": META}`` (no pickle); its export one ``.onnx``
-file with that header in its ``imipath`` metadata entry, read without torch by
-:mod:`imipath.model.dense_onnx`. A family is described once by a :class:`DenseFamily`.
+and the metadata of every model file, ``{"imipath_kind": KIND, "imipath": META}`` (no pickle;
+:mod:`imipath.model.registry`); its export one ``.onnx`` file with the same entries, read without
+torch by
+:mod:`imipath.model.dense.onnx`. A family is described once by a :class:`DenseFamily`.
 """
 
 from __future__ import annotations
@@ -23,7 +24,8 @@ from torch import nn
 
 from imipath.errors import CheckpointError
 from imipath.files import atomic_write
-from imipath.model.dense_onnx import DenseFamily
+from imipath.model.dense.onnx import DenseFamily
+from imipath.model.registry import KIND_KEY, META_KEY, expect_meta, model_metadata
 from imipath.prior.field import FIELD_CHANNELS
 
 M = TypeVar("M")
@@ -76,7 +78,8 @@ def save_dense(path: str | Path, family: DenseFamily, net: nn.Module, meta: obje
     (safetensors, atomically)."""
     from safetensors.torch import save
 
-    header = {"kind": family.kind, "meta": json.dumps(asdict(meta))}  # type: ignore[call-overload]
+    text = json.dumps(asdict(meta))  # type: ignore[call-overload]
+    header = {KIND_KEY: family.kind, META_KEY: text}
     tensors = {k: v.detach().contiguous().cpu() for k, v in net.state_dict().items()}
     with atomic_write(Path(path), "wb") as fh:
         fh.write(save(tensors, metadata=header))
@@ -104,11 +107,7 @@ def load_dense(
         with safe_open(str(p), framework="pt") as fh:
             header = fh.metadata() or {}
             tensors = {k: fh.get_tensor(k) for k in fh.keys()}  # noqa: SIM118 (not a dict)
-        if header.get("kind") != family.kind:
-            raise CheckpointError(
-                f"{p}: not {family.article} checkpoint (kind {header.get('kind')!r})"
-            )
-        fields = json.loads(header["meta"])
+        fields = family.meta(expect_meta(header, family.kind, p, f"{family.article} checkpoint"), p)
         meta = meta_type(**fields)
     except CheckpointError:
         raise
@@ -133,10 +132,8 @@ def export_dense(
     ``logits``, spatial axes dynamic), with the checkpoint's header and sha256
     (:func:`imipath.model.export.write_export`)."""
     import onnx
-    from safetensors import safe_open
 
     from imipath.model.export import OPSET, write_export
-    from imipath.model.onnx import META_KEY
 
     src = Path(checkpoint)
     buffer = io.BytesIO()
@@ -152,11 +149,10 @@ def export_dense(
             opset_version=OPSET,
             dynamo=False,
         )
-    with safe_open(str(src), framework="pt") as fh:
-        header = json.dumps(fh.metadata())
+    meta = expect_meta(model_metadata(src), family.kind, src, f"{family.article} checkpoint")
     graph = onnx.load_from_string(buffer.getvalue())
     graph.doc_string = f"imipath {family.label} exported from {src.name}"
-    return write_export(graph, src, META_KEY, header, out)
+    return write_export(graph, src, family.kind, meta or "{}", out)
 
 
 __all__ = [

@@ -2,7 +2,7 @@
 
 TransPath's design: a convolutional encoder down to a coarse token grid, a transformer encoder over
 the tokens, a convolutional decoder back to the map, one output map. Here, for an input
-``(B, C, H, W)`` with ``H, W`` multiples of 8 (:mod:`imipath.model.transpath_onnx` pads them):
+``(B, C, H, W)`` with ``H, W`` multiples of 8 (:mod:`imipath.model.transpath.onnx` pads them):
 
 - encoder: a 3x3 stem at full resolution (``channels[0]``), then three stride-2 3x3 stages
   (``channels[1]``, ``channels[2]``, ``dim``), GroupNorm + GELU after each: tokens on an
@@ -14,9 +14,10 @@ the tokens, a convolutional decoder back to the map, one output map. Here, for a
   features concatenated with the encoder features of that resolution (U-Net skips), then a 1x1
   head and a sigmoid: the map ``(B, 1, H, W)`` in [0, 1].
 
-A checkpoint is ``NAME.safetensors`` (weights; metadata ``"imipath_transpath"``: ``kind``,
-``model_config``, ``weights_sha256``, ``training``) with ``NAME.json`` beside it (the training
-record); :func:`export_onnx` writes ``NAME.onnx`` (input ``maps``, output ``map``, batch and
+A checkpoint is ``NAME.safetensors`` (weights; metadata ``"imipath_kind": "transpath"`` and
+``"imipath"``: ``kind``, ``model_config``, ``weights_sha256``, ``training``) with ``NAME.json``
+beside it (the training record); :func:`export_onnx` writes ``NAME.onnx`` (input ``maps``, output
+``map``, batch and
 both sides dynamic).
 """
 
@@ -37,9 +38,10 @@ from imipath.errors import CheckpointError
 from imipath.extras import needs
 from imipath.files import atomic_write
 from imipath.grid.core import Cell
-from imipath.model.checkpoint import weights_sha256
 from imipath.model.export import OPSET, write_export
-from imipath.model.transpath_onnx import KIND_CHANNELS, META_KEY, encode_query, parse_transpath_meta
+from imipath.model.registry import KIND_KEY, META_KEY, expect_meta, model_metadata
+from imipath.model.stapnet.checkpoint import weights_sha256
+from imipath.model.transpath.onnx import KIND, KIND_CHANNELS, encode_query, parse_transpath_meta
 
 with needs("train"):
     import onnx
@@ -183,7 +185,7 @@ def count_flops(model: TransPathNet, side: int = 64) -> int:
 
 @dataclass
 class CheckpointInfo:
-    """What a TransPath checkpoint says about itself (the ``"imipath_transpath"`` metadata)."""
+    """What a TransPath checkpoint says about itself (its metadata object)."""
 
     config: TransPathConfig
     training: dict[str, Any] = field(default_factory=dict)
@@ -202,7 +204,8 @@ def save_checkpoint(
     }
     dest = Path(path)
     with atomic_write(dest, "wb") as fh:
-        fh.write(st_save(tensors, metadata={META_KEY: json.dumps(meta, sort_keys=True)}))
+        text = json.dumps(meta, sort_keys=True)
+        fh.write(st_save(tensors, metadata={KIND_KEY: KIND, META_KEY: text}))
     return dest
 
 
@@ -217,11 +220,11 @@ def load_checkpoint(path: str | os.PathLike[str]) -> tuple[TransPathNet, Checkpo
         raise CheckpointError(f"checkpoint not found: {p}")
     try:
         with safe_open(str(p), framework="pt") as fh:
-            raw = (fh.metadata() or {}).get(META_KEY)
+            props = fh.metadata() or {}
         tensors = st_load(p.read_bytes())
     except Exception as exc:  # safetensors raises its own error types on bad bytes
         raise CheckpointError(f"{p}: not a readable safetensors file ({exc})") from None
-    meta = parse_transpath_meta(raw, str(p))
+    meta = parse_transpath_meta(props, str(p))
     if weights_sha256(tensors) != meta.get("weights_sha256"):
         raise CheckpointError(f"{p}: weight checksum mismatch; the file is corrupt")
     model = TransPathNet(TransPathConfig.from_dict(meta["model_config"]))
@@ -255,9 +258,8 @@ def export_onnx(
         )
     graph = onnx.load_from_string(buffer.getvalue())
     graph.doc_string = f"imipath TransPath {info.config.kind} network exported from {src.name}"
-    with safe_open(str(src), framework="pt") as fh:
-        raw = (fh.metadata() or {})[META_KEY]
-    return write_export(graph, src, META_KEY, raw, out)
+    meta = expect_meta(model_metadata(src), KIND, src, "a TransPath model")
+    return write_export(graph, src, KIND, meta or "{}", out)
 
 
 @dataclass(frozen=True, eq=False)

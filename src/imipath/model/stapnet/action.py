@@ -1,22 +1,21 @@
 """The 9-action network of dynamic scenes behind :class:`~imipath.prior.ActionPrior`:
 probabilities over the eight moves and STOP.
 
-:func:`load_action_prior` is the ``action_network`` entry of :data:`imipath.prior.LOADERS`: a
-shipped name or an ``.onnx`` path runs through ONNX Runtime (no torch), a ``.safetensors`` path
-through torch. A network with 8 outputs is refused (it has no STOP).
+:func:`onnx_action_prior` and :func:`torch_action_prior` are STAPNet's loaders of the ``action``
+kind in :data:`imipath.model.registry.NETWORKS`: an ``.onnx`` file runs through ONNX Runtime (no
+torch), a ``.safetensors`` file through torch. A network with 8 outputs is refused (no STOP).
 """
 
 from __future__ import annotations
 
-import os
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
 from imipath.errors import CheckpointError
 from imipath.grid.moves import STOP
-from imipath.model.loading import load_prior
-from imipath.model.onnx import OnnxPrior, check_obs, softmax
+from imipath.model.stapnet.onnx import OnnxPrior, check_obs, softmax
 from imipath.observe.encode import CHANNELS, ObservationEncoder
 from imipath.prior import Prior
 
@@ -49,21 +48,31 @@ class NetworkActionPrior:
         return np.asarray(net.predict_proba(arr), dtype=np.float32)
 
 
-def load_action_prior(name_or_path: str | os.PathLike[str]) -> NetworkActionPrior:
-    """The 9-action prior of a shipped name (``"dynamic"``) or a model file.
+def action_prior(prior: Prior, path: Path) -> NetworkActionPrior:
+    """The 9-action prior of a loaded STAPNet ``prior`` (read from ``path``).
 
     Raises:
-        CheckpointError: a missing or corrupt file, or a network without a STOP output.
+        CheckpointError: a network without a STOP output.
     """
-    prior = load_prior(os.fspath(name_or_path), kind="action")
-    meta = getattr(prior, "meta", None)
-    actions = getattr(meta, "actions", ())
+    actions = getattr(getattr(prior, "meta", None), "actions", ())
     if len(actions) != STOP + 1:
         raise CheckpointError(
-            f"{name_or_path}: a network with {len(actions)} outputs; dynamic planners need "
+            f"{path}: a network with {len(actions)} outputs; dynamic planners need "
             f"{STOP + 1} (the eight moves and STOP)"
         )
     return NetworkActionPrior(prior)
 
 
-__all__ = ["NetworkActionPrior", "load_action_prior"]
+def onnx_action_prior(path: Path) -> NetworkActionPrior:
+    """STAPNet's ``action`` loader of an ``.onnx`` export (ONNX Runtime, no torch)."""
+    return action_prior(OnnxPrior.load(path), path)
+
+
+def torch_action_prior(path: Path) -> NetworkActionPrior:
+    """STAPNet's ``action`` loader of a ``.safetensors`` checkpoint (torch)."""
+    from imipath.model.stapnet.prior import NetworkPrior
+
+    return action_prior(NetworkPrior.load(path), path)
+
+
+__all__ = ["NetworkActionPrior", "action_prior", "onnx_action_prior", "torch_action_prior"]

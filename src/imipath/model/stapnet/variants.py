@@ -10,15 +10,15 @@ the fields it needs, so the ablation runs with the same data and training budget
   ReLU), downsampled by 2x2 max pooling when ``token_stride`` is 2, then the PolicyHead.
 - ``fcn``: a fully convolutional stack at full resolution (3x3 convolutions, then a 1x1 to
   ``d_model``), no pooling, then the PolicyHead over all ``W*W`` positions.
-- ``stapnet``: :class:`imipath.model.stapnet.STAPNet`.
+- ``stapnet``: :class:`imipath.model.stapnet.network.STAPNet`.
 """
 
 from __future__ import annotations
 
 from imipath.errors import ConfigError
 from imipath.extras import needs
-from imipath.model.config import ARCH_NAMES, STAPNetConfig
-from imipath.model.stapnet import PolicyHead, STAPNet
+from imipath.model.stapnet.config import ARCH_NAMES, STAPNetConfig
+from imipath.model.stapnet.network import PolicyHead, STAPNet
 
 with needs("train"):
     import torch
@@ -139,7 +139,7 @@ ARCHITECTURES: dict[str, type[nn.Module]] = {
     "fcn": FCNNet,
 }
 """arch name -> network class; every class takes one optional :class:`STAPNetConfig`; its keys
-are :data:`imipath.model.config.ARCH_NAMES`, in that order."""
+are :data:`imipath.model.stapnet.config.ARCH_NAMES`, in that order."""
 
 
 def build_model(arch: str, config: STAPNetConfig | None = None) -> nn.Module:

@@ -6,7 +6,8 @@ count: the caller decides (``torch.set_num_threads(1)`` for the latency numbers 
 
 - ``"torch"``: eager PyTorch under :func:`torch.inference_mode`.
 - ``"jit"``: the network traced and frozen with TorchScript (higher batched throughput).
-- ``"onnx"``: the network exported in memory (:func:`imipath.model.export.onnx_bytes`) and run
+- ``"onnx"``: the network exported in memory (:func:`imipath.model.stapnet.export.onnx_bytes`) and
+run
   by ONNX Runtime on one CPU execution provider (the lowest single-observation latency).
 - ``"auto"``: ``"onnx"`` when ONNX Runtime is installed, otherwise ``"jit"``.
 """
@@ -23,8 +24,9 @@ import numpy as np
 
 from imipath.errors import ConfigError
 from imipath.extras import needs
-from imipath.model.onnx import check_obs, onnx_session, softmax
-from imipath.model.stapnet import config_of
+from imipath.model.onnx import onnx_session
+from imipath.model.stapnet.network import config_of
+from imipath.model.stapnet.onnx import check_obs, softmax
 
 with needs("train"):
     import torch
@@ -88,8 +90,8 @@ class PolicyNet:
     def from_checkpoint(
         cls, path: str | os.PathLike[str], *, backend: str = "torch", num_threads: int | None = None
     ) -> PolicyNet:
-        """Load a checkpoint (:func:`imipath.model.checkpoint.load_model`) and wrap it."""
-        from imipath.model.checkpoint import load_model
+        """Load a checkpoint (:func:`imipath.model.stapnet.checkpoint.load_model`) and wrap it."""
+        from imipath.model.stapnet.checkpoint import load_model
 
         model, meta = load_model(path)
         return cls(model, backend=backend, encoding=meta.encoding, num_threads=num_threads)
@@ -105,7 +107,7 @@ class PolicyNet:
             return torch.jit.freeze(traced.eval())
 
     def _onnx_session(self, num_threads: int) -> Any:
-        from imipath.model.export import onnx_bytes
+        from imipath.model.stapnet.export import onnx_bytes
 
         return onnx_session(onnx_bytes(self.model), num_threads)
 

@@ -1,20 +1,23 @@
 """TransPath guidance maps without torch: the input encoding and ONNX Runtime inference.
 
-A TransPath network (:mod:`imipath.model.transpath`) reads one query as ``(1, C, Hp, Wp)``
+A TransPath network (:mod:`imipath.model.transpath.network`) reads one query as ``(1, C, Hp, Wp)``
 float32 channels ``[obstacles, goal, start]`` (CF: the first two), the map padded with blocked
 cells at the bottom and right to ``Hp = max(MIN_SIDE, ceil(H / FACTOR) * FACTOR)`` (likewise
 ``Wp``): outside the map counts as blocked (spec §2), so the padding changes no cost. It returns
 the guidance map ``(1, 1, Hp, Wp)`` in [0, 1], cropped back to ``(H, W)``.
 
-A shipped model is ``imipath/model/pretrained/transpath/NAME.{safetensors,json,onnx}``; the ONNX
-file carries the checkpoint's metadata (``"imipath_transpath"``, a JSON object with ``kind`` and
-``model_config``) and the sha256 of the checkpoint it was exported from.
+A shipped model is ``imipath/model/pretrained/transpath/NAME.{safetensors,json,onnx}``; both
+files carry the metadata of every model file (:mod:`imipath.model.registry`: network kind
+``"transpath"``, and a JSON object with the map ``kind`` and ``model_config``; files written
+before it keep that object in ``"imipath_transpath"``), the ONNX file also the sha256 of the
+checkpoint it was exported from.
 """
 
 from __future__ import annotations
 
 import json
 import os
+from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -24,7 +27,7 @@ import numpy as np
 from imipath.errors import CheckpointError
 from imipath.grid.core import Cell
 from imipath.model.onnx import check_source, open_session
-from imipath.model.shipped import pretrained_folder
+from imipath.model.registry import expect_meta
 
 FACTOR = 8
 """Downsampling factor of the encoder: map sides are padded to a multiple of it."""
@@ -32,11 +35,8 @@ FACTOR = 8
 MIN_SIDE = 64
 """Smallest padded side (TransPath's map size): smaller maps are padded up to it."""
 
-META_KEY = "imipath_transpath"
-"""Metadata key of a TransPath checkpoint and of its ONNX export."""
-
-SUBFOLDER = "transpath"
-"""Folder of the shipped TransPath models inside the shipped-models folder."""
+KIND = "transpath"
+"""The network kind of a TransPath file (:data:`imipath.model.registry.KIND_KEY`)."""
 
 KIND_CHANNELS: dict[str, int] = {"cf": 2, "ppm": 3}
 """Input channels per kind: obstacles and goal, and the start for the PPM."""
@@ -66,11 +66,6 @@ def encode_query(grid: np.ndarray, start: Cell, goal: Cell, channels: int) -> np
     return x
 
 
-def shipped_path(name: str, suffix: str) -> Path:
-    """``pretrained/transpath/NAME.suffix``."""
-    return pretrained_folder() / SUBFOLDER / f"{name}{suffix}"
-
-
 @dataclass(frozen=True, eq=False)
 class OnnxGuidance:
     """A CF or PPM network through ONNX Runtime (a :class:`imipath.prior.Guidance`).
@@ -97,7 +92,7 @@ class OnnxGuidance:
         p = Path(path)
         session = open_session(p, num_threads)
         props = dict(session.get_modelmeta().custom_metadata_map)
-        meta = parse_transpath_meta(props.get(META_KEY), str(p))
+        meta = parse_transpath_meta(props, str(p))
         check_source(p, props)
         return cls(session=session, kind=meta["kind"], meta=meta, source=str(p))
 
@@ -108,14 +103,15 @@ class OnnxGuidance:
         return np.ascontiguousarray(out[0, 0, : grid.shape[0], : grid.shape[1]])
 
 
-def parse_transpath_meta(raw: str | None, where: str) -> dict[str, Any]:
-    """The TransPath metadata object of a checkpoint or an export, checked.
+def parse_transpath_meta(props: Mapping[str, str], where: str) -> dict[str, Any]:
+    """The TransPath metadata object of a checkpoint's or an export's metadata entries, checked.
 
     Raises:
-        CheckpointError: absent, not JSON, or without a known ``kind``.
+        CheckpointError: absent, of another network, not JSON, or without a known ``kind``.
     """
+    raw = expect_meta(props, KIND, where, "a TransPath model")
     if raw is None:
-        raise CheckpointError(f"{where}: not a TransPath model (no {META_KEY!r} metadata)")
+        raise CheckpointError(f"{where}: not a TransPath model (no imipath metadata)")
     try:
         meta = json.loads(raw)
     except ValueError:
@@ -130,11 +126,10 @@ def parse_transpath_meta(raw: str | None, where: str) -> dict[str, Any]:
 __all__ = [
     "FACTOR",
     "KIND_CHANNELS",
-    "META_KEY",
+    "KIND",
     "MIN_SIDE",
     "OnnxGuidance",
     "encode_query",
     "padded_side",
     "parse_transpath_meta",
-    "shipped_path",
 ]
