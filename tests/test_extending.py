@@ -227,3 +227,35 @@ def test_a_map_format_registers_from_outside(
     assert "csv (.csv)" in formats.map_help()
     assert main(["plan", "--map", str(path), "--start", "0,0", "--goal", "2,8"]) == 0
     assert "solved" in capsys.readouterr().out
+
+
+def test_a_network_registers_exports_and_guides_a_planner(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    pytest.importorskip("torch")
+    pytest.importorskip("onnx")
+    from imipath.errors import CheckpointError
+    from imipath.model import registry as model_registry
+
+    monkeypatch.setattr(model_registry, "NETWORKS", dict(model_registry.NETWORKS))
+    monkeypatch.syspath_prepend(str(EXAMPLES))
+    monkeypatch.delitem(sys.modules, "linear_network", raising=False)
+    import linear_network
+
+    path = linear_network.export(linear_network.LinearNet(), tmp_path / "linear.onnx")
+    for cache in (prior_registry._named, prior_registry.load_network):
+        cache.cache_clear()
+    prior = resolve(str(path), 11)  # the one resolver, by the kind the file records
+    assert isinstance(prior, linear_network.LinearPrior)
+    phi = prior.probs(np.zeros((2, 4, 11, 11), dtype=np.float32))
+    assert phi.shape == (2, 8) and np.allclose(phi.sum(axis=1), 1.0)
+    result = make_planner("imipath_astar_local", model=str(path)).plan(GRID, (0, 0), (2, 8))
+    assert result.solved
+    check_path(GRID, result.path, (0, 0), (2, 8))
+    with pytest.raises(CheckpointError, match="a linear network, not a field prior"):
+        resolve(str(path), kind="field")
+    model_registry.NETWORKS.pop(linear_network.KIND)
+    for cache in (prior_registry._named, prior_registry.load_network):
+        cache.cache_clear()
+    with pytest.raises(CheckpointError, match="unknown kind 'linear'"):
+        resolve(str(path), 11)

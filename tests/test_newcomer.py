@@ -207,7 +207,7 @@ def test_changelog_and_citation() -> None:
     [
         ("stapnet", "plus", "default, paper_astar, paper_pfaco, uniform", "field prior of the"),
         ("imipath_astar_local_plus", "paper_astar", "take plus, uniform", "move prior of imipath_"),
-        ("dynamic_stapnet", "transpath_cf", "take dynamic, uniform", "TransPath model of wastar_cf"),
+        ("dynamic_stapnet", "transpath_cf", "take dynamic, uniform", "TransPath model of wastar"),
         ("fs_ppm", "default", "take transpath_ppm, oracle", "move prior of"),
         ("imipath_pfaco_light", "no_such_model", "take default, paper_astar", None),
     ],

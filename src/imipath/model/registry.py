@@ -55,14 +55,15 @@ class Network:
         kind: the :data:`KIND_KEY` of its files (``"fieldnet"``).
         priors: prior kind -> its two loaders, ``(of an .onnx export, of a .safetensors
             checkpoint)``, each ``loader(path) -> prior`` or the ``"module:attribute"`` that
-            names it (imported on first use; the checkpoint's needs ``imipath[train]``).
+            names it (imported on first use; the checkpoint's needs ``imipath[train]``, and
+            ``None`` means the network loads from its ONNX exports only).
         folder: its folder under :func:`pretrained_folder` (``""``: the folder itself).
         lists: the prior kinds a shipped file is listed under in the help, from its metadata
             object (``None``: every kind of ``priors``).
     """
 
     kind: str
-    priors: Mapping[str, tuple[str | Loader, str | Loader]]
+    priors: Mapping[str, tuple[str | Loader, str | Loader | None]]
     folder: str = ""
     lists: Callable[[Mapping[str, Any]], Iterable[str]] | None = None
 
@@ -196,11 +197,11 @@ def load_prior(name_or_path: str | os.PathLike[str], kind: str = "move") -> Any:
             f"{KINDS[kind].planners} take {', '.join(shipped_models(kind)) or 'none shipped'} "
             "or a model file of that kind"
         )
-    if path.suffix == ".onnx":
-        loader = loaders[0]
-    else:
+    loader = loaders[0] if path.suffix == ".onnx" else loaders[1]
+    if loader is None:
+        raise CheckpointError(f"{path}: a {network_kind} network loads from .onnx exports only")
+    if path.suffix != ".onnx":
         require_extra("train")
-        loader = loaders[1]
     return (entry(loader) if isinstance(loader, str) else loader)(path)
 
 
@@ -263,8 +264,8 @@ def read_meta(props: Mapping[str, str], where: str | Path) -> tuple[str, str] | 
         return None
     try:
         meta = json.loads(props[META_KEY])
-    except (ValueError, RecursionError):
-        raise CheckpointError(f"{where}: corrupt imipath metadata (not JSON)") from None
+    except (TypeError, ValueError, RecursionError):
+        raise CheckpointError(f"{where}: corrupt imipath metadata (not JSON text)") from None
     if isinstance(meta, dict) and {"kind", "meta"} <= set(meta):
         return str(meta["kind"]), str(meta["meta"])
     return "stapnet", props[META_KEY]

@@ -2,9 +2,10 @@
 
 - :mod:`~imipath.prior.base`: the protocols (:class:`Prior` ``(B, 8)``, :class:`ActionPrior`
   ``(B, 9)``, :class:`Guidance` ``(H, W)``) and the uniform priors;
-- :mod:`~imipath.prior.registry`: :data:`PRIORS` (named priors), :data:`LOADERS` (the model
-  layer's network loaders), :func:`resolve` (a ``model`` option -> a prior, loaded once per
-  process, checked against the planner's window) and :func:`model_label` (how results record a
+- :mod:`~imipath.prior.registry`: :data:`KINDS` (what each planner reads), :data:`PRIORS` (named
+  priors), :data:`LOADERS` (the model layer's one network loader), :func:`resolve` (a ``model``
+  option -> a prior of any kind, TransPath's maps included, loaded once per process, checked
+  against the planner) and :func:`model_label` (how results record a
   ``model`` option);
 - :mod:`~imipath.prior.cache`: the per-episode memo of the prior term;
 - :mod:`~imipath.prior.fusion`: the fusion terms of ImiPath_A*;
@@ -18,6 +19,7 @@ from imipath.prior.cache import CacheStats, PriorCache
 from imipath.prior.registry import (
     DEFAULT_MODEL,
     DYNAMIC_MODEL,
+    KINDS,
     LOADERS,
     PRIORS,
     check_model,
@@ -29,6 +31,7 @@ from imipath.prior.registry import (
 __all__ = [
     "DEFAULT_MODEL",
     "DYNAMIC_MODEL",
+    "KINDS",
     "LOADERS",
     "PRIORS",
     "ActionPrior",
