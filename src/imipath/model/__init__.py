@@ -46,6 +46,9 @@ if TYPE_CHECKING:
     from imipath.model.stapnet.variants import build_model
 
 _EXPORTS: dict[str, str] = {
+    "NETWORKS": "registry",
+    "Network": "registry",
+    "register_network": "registry",
     "ARCH_NAMES": "stapnet.config",
     "BACKENDS": "stapnet.inference",
     "MODEL_CONFIGS": "stapnet.config",
@@ -66,13 +69,12 @@ _EXPORTS: dict[str, str] = {
 """public name -> the submodule of :mod:`imipath.model` that defines it."""
 
 __all__ = [
-    "NETWORKS",
-    "Network",
-    "register_network",
     "ARCH_NAMES",
     "BACKENDS",
     "CheckpointMeta",
     "MODEL_CONFIGS",
+    "NETWORKS",
+    "Network",
     "PolicyNet",
     "STAPNet",
     "STAPNetConfig",
@@ -82,6 +84,7 @@ __all__ = [
     "load_model",
     "named_config",
     "onnx_available",
+    "register_network",
     "save_model",
     "softmax",
     "weights_sha256",

@@ -183,6 +183,8 @@ def load_prior(name_or_path: str | os.PathLike[str], kind: str = "move") -> Any:
         MissingExtraError: a ``.safetensors`` checkpoint without torch installed.
     """
     path = find_model(name_or_path, kind)
+    if path.suffix != ".onnx":
+        require_extra("train")  # a checkpoint loads through torch, whatever its kind
     network_kind = kind_of(path)
     network = NETWORKS.get(network_kind)
     if network is None:
@@ -200,8 +202,6 @@ def load_prior(name_or_path: str | os.PathLike[str], kind: str = "move") -> Any:
     loader = loaders[0] if path.suffix == ".onnx" else loaders[1]
     if loader is None:
         raise CheckpointError(f"{path}: a {network_kind} network loads from .onnx exports only")
-    if path.suffix != ".onnx":
-        require_extra("train")
     return (entry(loader) if isinstance(loader, str) else loader)(path)
 
 

@@ -33,7 +33,7 @@ from imipath.model.dense.onnx import FIELDNET, receptive_radius
 from imipath.prior.field import FIELD_VERSION
 
 KIND = FIELDNET.kind
-"""The ``kind`` of a FieldNet checkpoint's header."""
+"""The network kind of a FieldNet file (:data:`imipath.model.registry.KIND_KEY`)."""
 
 
 @dataclass(frozen=True, kw_only=True)

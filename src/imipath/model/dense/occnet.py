@@ -33,7 +33,7 @@ from imipath.model.dense.onnx import OCCNET
 from imipath.prior.field import FIELD_VERSION
 
 KIND = OCCNET.kind
-"""The ``kind`` of an OccNet checkpoint's header."""
+"""The network kind of an OccNet file (:data:`imipath.model.registry.KIND_KEY`)."""
 
 
 @dataclass(frozen=True, kw_only=True)
