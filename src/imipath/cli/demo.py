@@ -1,15 +1,15 @@
 """ImiPath_A*_Local and ImiPath+ against A*_Local on a generated map, with a picture
 
 Generate a map, run ImiPath_A*_Local (with the shipped STAPNet model), ImiPath+
-(imipath_astar_local_plus, the shipped occupancy prior; beyond the paper) and A*_Local under an 11x11
-view, and A*_Global with the whole map for reference; print their results side by side, the
-measured change of each learned planner against A*_Local (signed, with its direction in words),
-one line saying which planner gave the shortest path, the fewest explored nodes and the least
-time here, and write a figure (PNG by default; --out, default imipath_demo.png in the current
-folder) of the map, the executed paths, the windows along the ImiPath path and heat maps of the
-prior phi at a few steps. The default map (forest, seed 5) is a typical one: there, as over the
-benchmark suites, ImiPath_A*_Local finds A*_Local's path with more explored nodes, and ImiPath+ a
-shorter one at several times the time.
+(imipath_astar_local_plus, the shipped occupancy prior; beyond the paper) and A*_Local under an
+11x11 view, and A*_Global with the whole map for reference; print their results side by side, the
+measured change of each learned planner against A*_Local (signed, with its direction in words), one
+line saying which planner gave the shortest path, the fewest explored nodes and the least time
+here, and write a figure (PNG by default; --out, default imipath_demo.png in the current folder) of
+the map, the executed paths, the windows along the ImiPath path and heat maps of the prior phi at a
+few steps. The default map (forest, seed 5) is a typical one: there, as over the benchmark suites,
+ImiPath_A*_Local finds A*_Local's path with more explored nodes, and ImiPath+ a shorter one at
+several times the time.
 """
 
 from __future__ import annotations
