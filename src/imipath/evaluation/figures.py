@@ -15,7 +15,8 @@ The results files:
 - ``docs/imipath_astar_plots/plus_SUITE_pairs.txt``: what ``benchmarks/plus_pairs.py`` prints
   for an ``imipath bench`` folder of the ImiPath+ planners, and ``plus_SUITE_summary.csv``: that
   folder's ``summary.csv`` (the commands are in docs/imipath_astar.md);
-- ``docs/occupancy_plots/lofo_occupancy.txt``: what ``scripts/lofo_occupancy.py`` prints.
+- ``docs/occupancy_plots/*``: what the commands of docs/occupancy.md print (the tables of
+  ``scripts/lofo_occupancy.py``'s output in ``lofo_occupancy.md``).
 """
 
 from __future__ import annotations
@@ -358,20 +359,22 @@ def _plus_versus(results: Results, other: str, baseline: str, column: str, *suit
 
 @figure("plus_half")
 def _plus_half(
-    results: Results, other: str, baseline: str, column: str, suite: str, half: str
+    results: Results, other: str, baseline: str, column: str, suite: str, group: str
 ) -> str:
     """A column (:data:`PLUS_COLUMNS`, or ``p``, or ``counts``: shorter / longer) of the pair
-    ``other / baseline`` on one half (``first`` or ``last``) of a suite, from
-    ``plus_SUITE_halves.txt`` (``benchmarks/plus_pairs.py --split halves``)."""
-    path = _plus_file(suite, "halves.txt")
-    heading = next((ln for ln in results.lines(path) if ln.startswith(f"{half} ")), None)
+    ``other / baseline`` on a part of a suite: ``first`` or ``last`` (its halves, from
+    ``plus_SUITE_halves.txt``, ``benchmarks/plus_pairs.py --split halves``) or ``family:NAME``
+    (from ``plus_SUITE_families.txt``, ``--split family``)."""
+    family = group.removeprefix("family:")
+    path = _plus_file(suite, "families.txt" if family != group else "halves.txt")
+    start = f"family {family} " if family != group else f"{group} "
+    heading = next((ln for ln in results.lines(path) if ln.startswith(start)), None)
     if heading is None:
-        raise ImipathError(f"{path}: no {half!r} half")
-    row = next(
-        (r for r in results.rows(path, heading) if r["pair"] == f"{other} / {baseline}"), None
-    )
+        raise ImipathError(f"{path}: no part {group!r}")
+    pair = f"{other} / {baseline}"
+    row = next((r for r in results.rows(path, heading) if r["pair"] == pair), None)
     if row is None:
-        raise ImipathError(f"{path}: no pair {other} / {baseline} in the {half} half")
+        raise ImipathError(f"{path}: no pair {pair} in the part {group!r}")
     if column == "p":
         return row["Wilcoxon p"].split(" ")[0]
     if column == "counts":
@@ -382,13 +385,13 @@ def _plus_half(
 
 @figure("printed")
 def _printed(results: Results, path: str) -> str:
-    """A command's whole committed output ``path``: as it is when it is a Markdown table, else
-    as a code block."""
-    text = "\n".join(results.lines(path)).rstrip()
-    return text if text.startswith("|") else f"```text\n{text}\n```"
+    """A command's whole committed output ``path``: as it is when it is Markdown (``.md``: the
+    command prints tables), else as a code block."""
+    text = "\n".join(results.lines(path)).strip()
+    return text if path.endswith(".md") else f"```text\n{text}\n```"
 
 
-LOFO_OCCUPANCY = "docs/occupancy_plots/lofo_occupancy.txt"
+LOFO_OCCUPANCY = "docs/occupancy_plots/lofo_occupancy.md"
 """What ``scripts/lofo_occupancy.py`` prints (its tables, one per left-out family)."""
 
 
