@@ -52,6 +52,26 @@ def test_navigator_equals_plan(name: str, model: str | None) -> None:
         assert got.planner == expected.planner
 
 
+@pytest.mark.parametrize("name", ["astar_local@connectivity=4", "dstar_lite@connectivity=4"])
+def test_navigator_keeps_the_connectivity(name: str) -> None:
+    """At ``connectivity=4`` the navigator moves straight only, as ``plan()`` does."""
+    planner = make_planner(name, max_steps=MAX_STEPS)
+    assert isinstance(planner, OnlinePlanner)
+    for seed in range(3):
+        grid, start, goal = _instance(seed)
+        expected = planner.plan(grid, start, goal)
+        got = drive(Navigator(planner, grid.shape), SimulatedRobot(grid, start, fov=11), goal)
+        assert (got.status, got.path, got.explored) == (
+            expected.status,
+            expected.path,
+            expected.explored,
+        )
+        assert all(
+            abs(a[0] - b[0]) + abs(a[1] - b[1]) == 1
+            for a, b in zip(got.path, got.path[1:], strict=False)
+        )
+
+
 def test_every_online_planner_is_covered() -> None:
     names = {n for n, _ in _online_specs()}
     assert {"astar_local", "dstar_lite", "stapnet", "imipath_astar_local", "pfaco"} <= names

@@ -54,6 +54,11 @@ def octile(a: tuple[int, int], b: tuple[int, int]) -> float:
     return (SQRT2 - 1.0) * min(dr, dc) + max(dr, dc)
 
 
+def moved(cell: tuple[int, int], move: int) -> tuple[int, int]:
+    """The cell one move ``move`` (index into :data:`MOVES`) from ``cell``, ``(row, col)``."""
+    return cell[0] + int(MOVES[move, 0]), cell[1] + int(MOVES[move, 1])
+
+
 __all__ = [
     "DIAGONAL",
     "MOVES",
@@ -64,5 +69,6 @@ __all__ = [
     "SQRT2",
     "STOP",
     "move_index",
+    "moved",
     "octile",
 ]

@@ -38,11 +38,10 @@ from imipath.evaluation.suites import SUITE_SIZE, Suite, SuiteInstance, SuiteSpe
 from imipath.extras import needs
 from imipath.grid.core import Cell
 from imipath.grid.generators import mazes
-from imipath.grid.moves import MOVES
-from imipath.observe.window import Knowledge
+from imipath.grid.moves import MOVES, moved
 from imipath.planners import make_planner, planner_spec
-from imipath.planners.online import LocalPlanner, OnlinePlanner
-from imipath.planners.online.loop import observe_step
+from imipath.planners.online import Episode, LocalContext, LocalPlanner, OnlinePlanner, take_step
+from imipath.planners.result import Status
 
 with needs("pogema"):
     from pogema import GridConfig
@@ -73,7 +72,7 @@ def pogema_action(move: int | None) -> int:
 
 
 class _Agent:
-    """One agent's frame, knowledge and local planner."""
+    """One agent's frame, episode and local planner."""
 
     def __init__(self, planner: OnlinePlanner, size: tuple[int, int], fov: int, seed: int):
         r = (fov - 1) // 2
@@ -81,10 +80,8 @@ class _Agent:
         self.offset = (size[0] - 1 + r, size[1] - 1 + r)
         self.shape = (2 * self.offset[0] + 1, 2 * self.offset[1] + 1)
         self.planner = planner
-        self.knowledge = Knowledge(self.shape, fov, planner.memory)
         self.local: LocalPlanner = planner.make_local()
-        self.trajectory: list[Cell] = []
-        self.goal: Cell | None = None
+        self.episode: Episode | None = None
         self.still = 0
         self.rng = np.random.default_rng(seed)
 
@@ -93,43 +90,35 @@ class _Agent:
 
     def act(self, obs: Mapping[str, Any], others: bool) -> int:
         pos, goal = self.cell(obs["xy"]), self.cell(obs["target_xy"])
-        if goal != self.goal:  # a new episode (or a new target): start afresh
-            self.knowledge = Knowledge(self.shape, self.knowledge.fov, self.knowledge.memory)
-            self.local.reset(self.shape, pos, goal, rng=self.rng)
-            self.trajectory, self.goal, self.still = [], goal, 0
-        if self.trajectory and self.trajectory[-1] == pos:
+        ep = self.episode
+        if ep is None or goal != ep.goal:  # a new episode (or a new target): start afresh
+            p = self.planner
+            ep = self.episode = Episode(
+                shape=self.shape,
+                start=pos,
+                goal=goal,
+                local=self.local,
+                fov=p.fov,
+                memory=p.memory,
+                rng=self.rng,
+                corner_cutting=p.corner_cutting,
+                connectivity=4,
+            )
+            self.still = 0
+        if ep.trajectory and ep.trajectory[-1] == pos:
             self.still += 1
         else:
-            self.trajectory.append(pos)
+            ep.trajectory.append(pos)
             self.still = 0
-        if pos == goal:
-            return STAY
         window = np.asarray(obs["obstacles"]) > 0
-        ctx = observe_step(
-            self.knowledge,
-            window,
-            self.trajectory[0],
-            goal,
-            self.trajectory,
-            corner_cutting=self.planner.corner_cutting,
-            connectivity=4,
-        )
-        agents = np.zeros_like(window)
-        if others:
-            agents = np.asarray(obs["agents"]) > 0
-            c = ctx.center
-            agents[c] = False
-            gi, gj = ctx.to_window(goal)
-            if 0 <= gi < ctx.fov and 0 <= gj < ctx.fov:
-                agents[gi, gj] = False
-            ctx = dataclasses.replace(ctx, window=window | agents)
-        move = self.local.decide(ctx).move  # every step, so incremental planners see it
+        others_here = _Others(window, np.asarray(obs["agents"]) > 0 if others else None)
+        move = take_step(ep, window, others_here)  # every step, so incremental planners see it
+        if ep.status is Status.SOLVED:
+            return STAY
+        ep.status = None  # POGEMA ends the episode: an agent without a move stays, and goes on
         if self.still >= BLOCKED_PATIENCE:
-            return self._random_free(window | agents)
-        if (
-            move is not None
-            and agents[ctx.center[0] + MOVES[move, 0], ctx.center[1] + MOVES[move, 1]]
-        ):
+            return self._random_free(window | others_here.agents)
+        if move is not None and others_here.agents[moved(others_here.center, move)]:
             return STAY
         return pogema_action(move)
 
@@ -137,6 +126,30 @@ class _Agent:
         c = (blocked.shape[0] - 1) // 2
         free = [k for k in POGEMA_ACTIONS if not blocked[c + MOVES[k, 0], c + MOVES[k, 1]]]
         return POGEMA_ACTIONS[int(self.rng.choice(free))] if free else STAY
+
+
+class _Others:
+    """The other agents of one step, the world hook of :func:`~imipath.planners.online.take_step`:
+    blocked cells of this step's window (not of the memory: they move), the goal excepted."""
+
+    def __init__(self, walls: np.ndarray, agents: np.ndarray | None) -> None:
+        self.walls = walls
+        self.agents = np.zeros_like(walls) if agents is None else agents
+        self.center = ((walls.shape[0] - 1) // 2,) * 2
+
+    def context(self, ctx: LocalContext) -> LocalContext:
+        """The view with the other agents blocked (none but the agent itself and the goal)."""
+        if not self.agents.any():
+            return ctx
+        self.agents[self.center] = False
+        gi, gj = ctx.to_window(ctx.goal)
+        if 0 <= gi < ctx.fov and 0 <= gj < ctx.fov:
+            self.agents[gi, gj] = False
+        return dataclasses.replace(ctx, window=ctx.window | self.agents)
+
+    def action(self, move: int | None) -> int | None:
+        """The planner's move as it is."""
+        return move
 
 
 class ImipathPolicy:

@@ -7,9 +7,10 @@ answer is the index of the move to execute (into :data:`~imipath.grid.moves.MOVE
 when the episode is over (:attr:`Navigator.status` says why). The navigator never sees the map:
 it keeps its own :class:`~imipath.observe.window.Knowledge` and history, fed from the windows.
 
-Each step is the step of :func:`~imipath.planners.online.run_episode` (the same
-:func:`~imipath.planners.online.observe_step`, local planner and end rules), so a robot that
-executes every move exactly gets the trajectory ``plan()`` gives on the true map.
+Each step is :func:`~imipath.planners.online.take_step`, the step
+:func:`~imipath.planners.online.run_episode` runs (the same observation, local planner, budget
+and end rules), so a robot that executes every move exactly gets the trajectory ``plan()`` gives
+on the true map.
 
 A window may mark cells unknown (``-1``): they are read as free, the freespace assumption of the
 paper, or as blocked with ``unknown="blocked"``.
@@ -26,9 +27,9 @@ import numpy as np
 
 from imipath.errors import ConfigError, MapError, PathError, QueryError
 from imipath.grid.core import Cell, as_cell, free_cell, move_allowed, validate_grid
-from imipath.grid.moves import MOVE_NAMES, MOVES, NUM_MOVES, octile
-from imipath.observe.window import Knowledge, WindowView, check_choice
-from imipath.planners.online import LocalPlanner, OnlinePlanner, observe_step
+from imipath.grid.moves import MOVE_NAMES, NUM_MOVES, moved, octile
+from imipath.observe.window import WindowView, check_choice
+from imipath.planners.online import Decided, Episode, OnlinePlanner, take_step
 from imipath.planners.result import PlanResult, Status, gave_up
 
 UNKNOWN = -1
@@ -112,9 +113,8 @@ class Navigator:
         self.record = bool(record)
         self.shape = _check_shape(shape)
         self.history: list[NavStep] = []
-        self.status: Status | None = None
-        self._local: LocalPlanner | None = None
-        self._trajectory: list[Cell] = []
+        self.time_s = 0.0
+        self._episode: Episode | None = None
 
     @property
     def fov(self) -> int:
@@ -124,7 +124,12 @@ class Navigator:
     @property
     def trajectory(self) -> tuple[Cell, ...]:
         """The cells reported so far, ``p_0..p_t``."""
-        return tuple(self._trajectory)
+        return () if self._episode is None else tuple(self._episode.trajectory)
+
+    @property
+    def status(self) -> Status | None:
+        """How the episode ended; ``None`` while it runs (or before :meth:`reset`)."""
+        return None if self._episode is None else self._episode.status
 
     def reset(
         self,
@@ -139,7 +144,7 @@ class Navigator:
         Args:
             start: start cell ``(row, col)``.
             goal: goal cell ``(row, col)``.
-            rng: the local planner's generator (stochastic planners); ``default_rng(0)`` when
+            rng: the local planner's generator or seed (stochastic planners); seed 0 when
                 ``None``, as in ``plan()``.
             shape: a new map size ``(H, W)``, when the workspace changed.
 
@@ -148,25 +153,22 @@ class Navigator:
         """
         if shape is not None:
             self.shape = _check_shape(shape)
-        self.start = self._in_map(start, "start")
-        self.goal = self._in_map(goal, "goal")
         p = self.planner
-        self.budget = self.shape[0] * self.shape[1] if p.max_steps is None else p.max_steps
-        self.knowledge = Knowledge(self.shape, p.fov, p.memory)
-        self._local = p.make_local()
-        self._local.reset(
-            self.shape,
-            self.start,
-            self.goal,
-            rng=rng if rng is not None else np.random.default_rng(0),
+        self._episode = Episode(
+            shape=self.shape,
+            start=self._in_map(start, "start"),
+            goal=self._in_map(goal, "goal"),
+            local=p.make_local(),
+            fov=p.fov,
+            memory=p.memory,
+            max_steps=p.max_steps,
+            rng=rng,
+            corner_cutting=p.corner_cutting,
+            connectivity=p.connectivity,
+            observers=(self._keep,),
         )
-        self._trajectory = []
         self.history = []
-        self.status = None
-        self.explored = 0
-        self.decisions = 0
         self.time_s = 0.0
-        self.collision_move: int | None = None
 
     def step(self, position: Cell, window: np.ndarray) -> int | None:
         """The move to execute from ``position``, given the window seen there.
@@ -190,58 +192,35 @@ class Navigator:
             QueryError: ``position`` off the map.
             MapError: a window of the wrong shape or with values other than -1, 0, 1.
         """
-        if self._local is None:
+        ep = self._episode
+        if ep is None:
             raise ConfigError("call reset(start, goal) before step()")
-        if self.status is not None:
-            raise ConfigError(f"the episode is over ({self.status.value}); call reset()")
+        if ep.status is not None:
+            raise ConfigError(f"the episode is over ({ep.status.value}); call reset()")
         t0 = time.perf_counter()
         pos = self._in_map(position, "position")
         blocked = self._read_window(window)
-        if not self._trajectory or self._trajectory[-1] != pos:
-            self._trajectory.append(pos)  # a robot that did not move adds no cell
-        if pos == self.goal:
-            self._end(Status.SOLVED, t0)
-            return None
-        if self.decisions >= self.budget:
-            self._end(Status.MAX_STEPS, t0)
-            return None
-        p = self.planner
-        ctx = observe_step(
-            self.knowledge,
-            blocked,
-            self.start,
-            self.goal,
-            self._trajectory,
-            corner_cutting=p.corner_cutting,
-        )
-        decision = self._local.decide(ctx)
-        self.decisions += 1
-        self.explored += int(decision.explored)
-        move = None if decision.move is None else int(decision.move)
-        self.history.append(
-            NavStep(
-                position=pos,
-                window=blocked,
-                g_local=ctx.g_local,
-                move=move,
-                plan=tuple(decision.plan),
-                explored=int(decision.explored),
-                known=self.knowledge.known.copy() if self.record else None,
-                belief=self.knowledge.belief.copy() if self.record else None,
-            )
-        )
-        if move is None:
-            self._end(Status.STALLED, t0)
-            return None
-        legal = 0 <= move < NUM_MOVES and move_allowed(
-            blocked, ctx.center, move, corner_cutting=p.corner_cutting
-        )
-        if not legal:
-            self.collision_move = move
-            self._end(Status.COLLISION, t0)
-            return None
+        if not ep.trajectory or ep.trajectory[-1] != pos:
+            ep.trajectory.append(pos)  # a robot that did not move adds no cell
+        move = take_step(ep, blocked)
         self.time_s += time.perf_counter() - t0
         return move
+
+    def _keep(self, decided: Decided) -> None:
+        """Append the decision to :attr:`history`."""
+        ctx, decision = decided.context, decided.decision
+        self.history.append(
+            NavStep(
+                position=ctx.position,
+                window=ctx.window,
+                g_local=ctx.g_local,
+                move=decided.action,
+                plan=tuple(decision.plan),
+                explored=int(decision.explored),
+                known=ctx.knowledge.known.copy() if self.record else None,
+                belief=ctx.knowledge.belief.copy() if self.record else None,
+            )
+        )
 
     def result(self) -> PlanResult:
         """The episode as a :class:`PlanResult` (``path`` = the cells reported, ``length`` the
@@ -250,29 +229,26 @@ class Navigator:
         Raises:
             ConfigError: the episode is still running (``status`` is ``None``).
         """
-        if self.status is None:
+        ep = self._episode
+        if ep is None or ep.status is None:
             raise ConfigError("the episode is still running; step() until it returns None")
         p = self.planner
-        info: dict[str, Any] = {"fov": p.fov, "memory": p.memory, "max_steps": self.budget}
-        if self.collision_move is not None:
-            info["collision_move"] = self.collision_move
+        info: dict[str, Any] = {"fov": p.fov, "memory": p.memory, "max_steps": ep.budget}
+        if ep.collision_move is not None:
+            info["collision_move"] = ep.collision_move
         info["options"] = p.options()
-        path = tuple(self._trajectory)
+        path = tuple(ep.trajectory)
         return PlanResult(
-            status=self.status,
+            status=ep.status,
             path=path,
             length=float(sum(octile(a, b) for a, b in zip(path, path[1:], strict=False))),
-            explored=self.explored,
+            explored=ep.explored,
             steps=len(path) - 1,
             time_s=self.time_s,
             planner=p.name,
-            replans=self.decisions,
+            replans=ep.decisions,
             info=info,
         )
-
-    def _end(self, status: Status, t0: float) -> None:
-        self.status = status
-        self.time_s += time.perf_counter() - t0
 
     def _in_map(self, value: object, name: str) -> Cell:
         cell = as_cell(value, name)
@@ -366,7 +342,7 @@ class SimulatedRobot:
             raise PathError(f"move must be an index 0..{NUM_MOVES - 1}, got {move!r}")
         cc = self.corner_cutting
         if not move_allowed(self.grid, self.position, int(move), corner_cutting=cc):
-            target = _moved(self.position, int(move))
+            target = moved(self.position, int(move))
             raise PathError(
                 f"move {MOVE_NAMES[move]} from {self.position} enters {target}, "
                 "a blocked or off-map cell"
@@ -377,7 +353,7 @@ class SimulatedRobot:
             k = (k + (1 if self.rng.random() < 0.5 else -1)) % NUM_MOVES
             if not move_allowed(self.grid, self.position, k, corner_cutting=cc):
                 return self.position
-        self.position = _moved(self.position, k)
+        self.position = moved(self.position, k)
         return self.position
 
 
@@ -407,10 +383,6 @@ def drive(
     if result.status is Status.STALLED:
         return dataclasses.replace(result, status=gave_up(robot.grid, robot.position, goal))
     return result
-
-
-def _moved(cell: Cell, k: int) -> Cell:
-    return cell[0] + int(MOVES[k, 0]), cell[1] + int(MOVES[k, 1])
 
 
 __all__ = ["UNKNOWN", "NavStep", "Navigator", "SimulatedRobot", "drive"]

@@ -39,20 +39,19 @@ from typing import Any, ClassVar
 
 import numpy as np
 
-from imipath.errors import ConfigError
-from imipath.grid.core import Cell, move_allowed
-from imipath.grid.moves import MOVES, NUM_MOVES, STOP
+from imipath.grid.core import Cell
+from imipath.grid.moves import STOP, moved
 from imipath.grid.scene import Scene, collision
-from imipath.observe.window import (
-    Knowledge,
-    WindowView,
-    agent_window,
-    check_fov,
-    check_memory,
-    seen_obstacles,
-)
+from imipath.observe.window import WindowView, agent_window, check_fov, check_memory, seen_obstacles
 from imipath.options import WEIGHT_MAX, as_generator, option, validate
-from imipath.planners.online import LocalContext, LocalDecision, LocalPlanner, observe_step
+from imipath.planners.online import (
+    Decided,
+    Episode,
+    LocalContext,
+    LocalDecision,
+    LocalPlanner,
+    take_step,
+)
 from imipath.planners.result import PlanResult, Status, gave_up
 from imipath.registry import registered_name
 from imipath.search.spacetime import DEFAULT_WAIT_COST, scene_search, timed_length
@@ -152,88 +151,103 @@ def run_dynamic_episode(
     """
     fov = check_fov(fov)
     memory = check_memory(memory)
-    h, w = scene.shape
-    budget = h * w if max_steps is None else int(max_steps)
-    if budget < 0:
-        raise ConfigError(f"max_steps must be >= 0, got {max_steps!r}")
     t0 = time.perf_counter()
-    view = WindowView(scene.grid, fov)
-    knowledge = Knowledge(scene.shape, fov, memory)
-    local.reset(scene.shape, scene.start, scene.goal, rng=as_generator(rng))
-    path: list[Cell] = [scene.start]
-    extra: dict[str, Any] = {"fov": fov, "memory": memory, "max_steps": budget, "collisions": 0}
-    explored = waits = 0
-    plan_time = 0.0
-    pos = scene.start
-    status = Status.MAX_STEPS
-    for t in range(budget + 1):
-        if pos == scene.goal:
-            status = Status.SOLVED
-            break
-        if t == budget:
-            break
-        static = view.crop(pos)
-        now = scene.positions(t)
-        seen = seen_obstacles(now, pos, fov)
-        merged = agent_window(static, seen, pos, scene.goal)
-        tic = time.perf_counter()
-        ctx = observe_step(
-            knowledge, merged, scene.start, scene.goal, path, corner_cutting=scene.corner_cutting
-        )
-        decision = local.decide(
-            DynamicContext(local=ctx, static_window=static, obstacles=seen, time=t)
-        )
-        spent = time.perf_counter() - tic
-        plan_time += spent
-        explored += int(decision.explored)
-        if decision.move is None and not seen:
-            status = gave_up(scene.grid, pos, scene.goal)  # nothing in view could clear the way
-            break
-        k = STOP if decision.move is None else int(decision.move)
-        if record is not None:
-            record.append(
-                DynamicStep(
-                    time=t,
-                    position=pos,
-                    obstacles=tuple(now),
-                    seen=tuple(seen),
-                    action=k,
-                    plan=decision.plan,
-                    time_s=spent,
-                )
-            )
-        if k == STOP:
-            nxt = pos
-            waits += 1
-        elif 0 <= k < NUM_MOVES and move_allowed(
-            static, ctx.center, k, corner_cutting=scene.corner_cutting
-        ):
-            nxt = (pos[0] + int(MOVES[k, 0]), pos[1] + int(MOVES[k, 1]))
-        else:
-            status = Status.COLLISION
-            extra.update(collisions=1, kind="wall", obstacle=-1, time=t + 1)
-            break
+    frames = _Frames(scene, fov, record)
+    ep = Episode(
+        shape=scene.shape,
+        start=scene.start,
+        goal=scene.goal,
+        local=local,
+        fov=fov,
+        memory=memory,
+        max_steps=max_steps,
+        rng=rng,
+        corner_cutting=scene.corner_cutting,
+        observers=(frames.keep,),
+    )
+    ep.trajectory.append(scene.start)
+    extra: dict[str, Any] = {"fov": fov, "memory": memory, "max_steps": ep.budget, "collisions": 0}
+    waits = 0
+    while (
+        k := take_step(ep, frames.observe(ep.position, len(ep.trajectory) - 1), frames)
+    ) is not None:
+        t, pos = frames.time, ep.position
+        nxt = pos if k == STOP else moved(pos, k)
+        waits += int(k == STOP)
         hit = collision(scene, t, pos, nxt)
-        path.append(nxt)
-        pos = nxt
+        ep.trajectory.append(nxt)
         if hit is not None:
             status = Status.COLLISION
             extra.update(collisions=1, kind=hit[0], obstacle=hit[1], time=t + 1)
             break
-    extra.update(waits=waits, plan_time_s=plan_time, explored=explored)
+    else:
+        status = ep.ended
+        if status is Status.STALLED:  # nothing in view could clear the way
+            status = gave_up(scene.grid, ep.position, scene.goal)
+        elif status is Status.COLLISION:
+            extra.update(collisions=1, kind="wall", obstacle=-1, time=frames.time + 1)
+    path = ep.trajectory
+    extra.update(waits=waits, plan_time_s=frames.plan_time, explored=ep.explored)
     if info:
         extra.update(info)
     return PlanResult(
         status=status,
         path=tuple(path),
         length=timed_length(path),
-        explored=explored,
+        explored=ep.explored,
         steps=len(path) - 1,
         time_s=time.perf_counter() - t0,
         planner=name,
         replans=len(path) - 1,
         info=extra,
     )
+
+
+class _Frames:
+    """The scene as the agent sees it, one frame a step: the world hook of
+    :func:`~imipath.planners.online.take_step` (seen obstacles, STOP) and its recorder."""
+
+    def __init__(self, scene: Scene, fov: int, record: list[DynamicStep] | None) -> None:
+        self.scene = scene
+        self.view = WindowView(scene.grid, fov)
+        self.record = record
+        self.plan_time = 0.0
+        """Seconds spent in the decisions (observation and planner), summed."""
+
+    def observe(self, pos: Cell, t: int) -> np.ndarray:
+        """The frame at time ``t`` with the agent at ``pos``: the ``(fov, fov)`` bool window the
+        agent sees (static map, seen obstacles but on the goal)."""
+        self.time = t
+        self.walls = self.view.crop(pos)
+        self.now = self.scene.positions(t)
+        self.seen = seen_obstacles(self.now, pos, self.view.fov)
+        return agent_window(self.walls, self.seen, pos, self.scene.goal)
+
+    def context(self, ctx: LocalContext) -> DynamicContext:
+        """The planner's context of this frame."""
+        return DynamicContext(
+            local=ctx, static_window=self.walls, obstacles=self.seen, time=self.time
+        )
+
+    def action(self, move: int | None) -> int | None:
+        """No move waits while an obstacle is in view (it may clear the way)."""
+        return STOP if move is None and self.seen else move
+
+    def keep(self, decided: Decided) -> None:
+        """Sum the decision's time; record it (``record`` given, an action taken)."""
+        self.plan_time += decided.time_s
+        if self.record is not None and decided.action is not None:
+            self.record.append(
+                DynamicStep(
+                    time=self.time,
+                    position=decided.context.position,
+                    obstacles=tuple(self.now),
+                    seen=tuple(self.seen),
+                    action=decided.action,
+                    plan=decided.decision.plan,
+                    time_s=decided.time_s,
+                )
+            )
 
 
 @dataclass(frozen=True, kw_only=True)

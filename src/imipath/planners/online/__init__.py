@@ -17,8 +17,9 @@ row-major order. The same fallback applies to a visible goal that cannot be reac
 window (the agent then heads for the closest reachable cell instead of giving up).
 
 One job per module: :mod:`~.context` (what a local planner sees and answers), :mod:`~.local_goal`
-(``g_local`` and its fallbacks), :mod:`~.loop` (the episode) and :mod:`~.planner` (the options of
-the view, the base of the online planners).
+(``g_local`` and its fallbacks), :mod:`~.step` (the one step every episode runs, static maps,
+dynamic scenes and the navigator: budget, observation, decision, legality), :mod:`~.loop` (the
+static episode) and :mod:`~.planner` (the options of the view, the base of the online planners).
 """
 
 from imipath.planners.online.context import (
@@ -33,20 +34,27 @@ from imipath.planners.online.local_goal import (
     nearest_reachable,
     window_reachable,
 )
-from imipath.planners.online.loop import (
-    StepObserver,
-    observe_step,
-    observing_steps,
-    run_episode,
-)
+from imipath.planners.online.loop import StepObserver, observing_steps, run_episode
 from imipath.planners.online.planner import (
     OnlinePlanner,
     SeenMapPlanner,
     ViewOptions,
     require_seen,
 )
+from imipath.planners.online.step import (
+    Decided,
+    DecisionObserver,
+    Episode,
+    WorldHook,
+    check_max_steps,
+    observe_step,
+    take_step,
+)
 
 __all__ = [
+    "Decided",
+    "DecisionObserver",
+    "Episode",
     "LocalContext",
     "LocalDecision",
     "LocalPlanner",
@@ -54,6 +62,8 @@ __all__ = [
     "SeenMapPlanner",
     "StepObserver",
     "ViewOptions",
+    "WorldHook",
+    "check_max_steps",
     "first_move_decision",
     "local_goal",
     "nearest_reachable",
@@ -62,5 +72,6 @@ __all__ = [
     "observing_steps",
     "require_seen",
     "run_episode",
+    "take_step",
     "window_reachable",
 ]

@@ -4,26 +4,19 @@ from __future__ import annotations
 
 import contextlib
 import time
-from collections.abc import Callable, Iterator, Mapping, Sequence
+from collections.abc import Callable, Iterator, Mapping
 from contextvars import ContextVar
 from typing import Any
 
 import numpy as np
 
-from imipath.errors import ConfigError
-from imipath.grid.core import (
-    Cell,
-    check_connectivity,
-    move_allowed,
-    validate_grid,
-    validate_query,
-)
-from imipath.grid.moves import MOVES, NUM_MOVES
+from imipath.grid.core import Cell, check_connectivity, validate_grid, validate_query
+from imipath.grid.moves import moved
 from imipath.grid.paths import path_length
 from imipath.observe.encode import check_projection
-from imipath.observe.window import Knowledge, WindowView, check_fov, check_memory
-from imipath.options import as_generator
-from imipath.planners.online.context import LocalContext, LocalPlanner
+from imipath.observe.window import WindowView, check_fov, check_memory
+from imipath.planners.online.context import LocalPlanner
+from imipath.planners.online.step import Episode, take_step
 from imipath.planners.result import PlanResult, Status, gave_up
 
 StepObserver = Callable[[int, Cell], None]
@@ -42,50 +35,6 @@ def observing_steps(observer: StepObserver) -> Iterator[None]:
         yield
     finally:
         _STEP_OBSERVER.reset(token)
-
-
-def observe_step(
-    knowledge: Knowledge,
-    window: np.ndarray,
-    start: Cell,
-    goal: Cell,
-    trajectory: Sequence[Cell],
-    *,
-    corner_cutting: bool = False,
-    connectivity: int = 8,
-    projection: str = "polar",
-) -> LocalContext:
-    """Take in one step's window and build the :class:`LocalContext` the local planner decides on.
-
-    Args:
-        knowledge: the agent's knowledge; it observes ``window`` at ``trajectory[-1]``.
-        window: ``(fov, fov)`` bool, True = blocked, centred at the agent (out-of-map blocked).
-        start: episode start, map coords.
-        goal: episode goal, map coords.
-        trajectory: executed cells ``p_0..p_t``; the agent stands at ``p_t``.
-        corner_cutting: the diagonal-move rule.
-        connectivity: the world's moves, 8 or 4.
-        projection: how an outside goal becomes ``g_local`` (``"polar"``, the paper).
-
-    Raises:
-        ConfigError: a window of the wrong shape, or an agent cell off the map.
-    """
-    pos = trajectory[-1]
-    knowledge.observe(window, pos)
-    r = knowledge.radius
-    return LocalContext(
-        position=pos,
-        start=start,
-        goal=goal,
-        step=len(trajectory) - 1,
-        window=window,
-        origin=(pos[0] - r, pos[1] - r),
-        knowledge=knowledge,
-        trajectory=tuple(trajectory),
-        corner_cutting=corner_cutting,
-        connectivity=connectivity,
-        projection=projection,
-    )
 
 
 def run_episode(
@@ -140,75 +89,44 @@ def run_episode(
     memory = check_memory(memory)
     check_projection(projection)
     connectivity = check_connectivity(connectivity)
-    h, w = grid.shape
-    budget = h * w if max_steps is None else _check_max_steps(max_steps)
     t0 = time.perf_counter()
     view = WindowView(grid, fov)
-    knowledge = Knowledge(grid.shape, fov, memory)
-    local.reset(grid.shape, start, goal, rng=as_generator(rng))
-    path: list[Cell] = [start]
-    explored = replans = 0
-    extra: dict[str, Any] = {"fov": fov, "memory": memory, "max_steps": budget}
-    pos = start
+    ep = Episode(
+        shape=grid.shape,
+        start=start,
+        goal=goal,
+        local=local,
+        fov=fov,
+        memory=memory,
+        max_steps=max_steps,
+        rng=rng,
+        corner_cutting=corner_cutting,
+        connectivity=connectivity,
+        projection=projection,
+    )
+    ep.trajectory.append(start)
     observer = _STEP_OBSERVER.get()
-    while True:
-        if pos == goal:
-            status = Status.SOLVED
-            break
-        if len(path) - 1 >= budget:
-            status = Status.MAX_STEPS
-            break
-        ctx = observe_step(
-            knowledge,
-            view.crop(pos),
-            start,
-            goal,
-            path,
-            corner_cutting=corner_cutting,
-            connectivity=connectivity,
-            projection=projection,
-        )
-        decision = local.decide(ctx)
-        replans += 1
-        explored += int(decision.explored)
-        if decision.move is None:
-            status = gave_up(grid, pos, goal)
-            break
-        k = int(decision.move)
-        if not (
-            0 <= k < NUM_MOVES
-            and move_allowed(
-                ctx.window, ctx.center, k, corner_cutting=corner_cutting, connectivity=connectivity
-            )
-        ):
-            status = Status.COLLISION
-            extra["collision_move"] = k
-            break
-        pos = (pos[0] + int(MOVES[k, 0]), pos[1] + int(MOVES[k, 1]))
-        path.append(pos)
+    while (move := take_step(ep, view.crop(ep.position))) is not None:
+        ep.trajectory.append(moved(ep.position, move))
         if observer is not None:
-            observer(len(path) - 1, pos)
+            observer(len(ep.trajectory) - 1, ep.position)
+    status = ep.ended
+    if status is Status.STALLED:
+        status = gave_up(grid, ep.position, goal)
+    extra: dict[str, Any] = {"fov": fov, "memory": memory, "max_steps": ep.budget}
+    if ep.collision_move is not None:
+        extra["collision_move"] = ep.collision_move
     if info:
         extra.update(info)
+    path = tuple(ep.trajectory)
     return PlanResult(
         status=status,
-        path=tuple(path),
+        path=path,
         length=path_length(path),
-        explored=explored,
+        explored=ep.explored,
         steps=len(path) - 1,
         time_s=time.perf_counter() - t0,
         planner=name,
-        replans=replans,
+        replans=ep.decisions,
         info=extra,
     )
-
-
-def _check_max_steps(max_steps: object) -> int:
-    """``max_steps`` as an int, checked.
-
-    Raises:
-        ConfigError: not a non-negative integer.
-    """
-    if isinstance(max_steps, bool) or not isinstance(max_steps, int | np.integer) or max_steps < 0:
-        raise ConfigError(f"max_steps must be a non-negative integer or None, got {max_steps!r}")
-    return int(max_steps)
