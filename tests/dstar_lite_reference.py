@@ -54,7 +54,10 @@ class ReferenceDStarLite:
         *,
         corner_cutting: bool = False,
         connectivity: int = 8,
+        tie: str = "order",
     ) -> None:
+        if tie != "order":
+            raise NotImplementedError("the reference breaks ties in move order only")
         h, w = belief.shape
         self.shape = (int(h), int(w))
         self.corner_cutting = corner_cutting

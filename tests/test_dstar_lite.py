@@ -347,3 +347,50 @@ def test_cell_costs_give_exact_weighted_costs_to_goal(seed: int, size: int) -> N
 def test_bad_cell_costs_are_refused(bad: np.ndarray) -> None:
     with pytest.raises(ConfigError, match="cell_cost"):
         DStarLiteSearch(np.zeros((3, 3), dtype=bool), (0, 0), (2, 2), cell_cost=bad)
+
+
+def test_tie_goal_takes_the_equal_move_nearest_the_goal() -> None:
+    """From (0, 0) to (8, 4) on an empty map S and SE both start a shortest path: move order
+    takes SE (index 3, before S at 4); ``tie="goal"`` too, its cell (1, 1) being nearer the goal.
+    Toward (8, 0) only S is shortest, whatever the tie-break."""
+    empty = np.zeros((9, 9), dtype=bool)
+    for tie in ("order", "goal"):
+        search = DStarLiteSearch(empty, (0, 0), (8, 4), tie=tie)
+        search.compute_shortest_path()
+        assert search.next_move() == 3
+    search = DStarLiteSearch(empty, (0, 8), (8, 4), tie="order")
+    search.compute_shortest_path()
+    assert search.next_move() == 4  # S and SW tie; S comes first in move order
+    search = DStarLiteSearch(empty, (0, 8), (8, 4), tie="goal")
+    search.compute_shortest_path()
+    assert search.next_move() == 5  # SW's cell (1, 7) is nearer (8, 4) than S's (1, 8)
+    with pytest.raises(ConfigError, match="tie"):
+        DStarLiteSearch(empty, (0, 0), (8, 4), tie="euclid")
+    with pytest.raises(ConfigError, match="tie"):
+        make_planner("dstar_lite@tie=euclid")
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_tie_goal_moves_stay_shortest_and_nearest_the_goal(seed: int) -> None:
+    """Brute force against Dijkstra: along the whole ``tie="goal"`` path every move keeps a
+    shortest path, and no other shortest move's cell is nearer the goal."""
+    instance = _random_instance(seed, 20, 20, 0.2)
+    assert instance is not None
+    grid, start, goal = instance
+    dist = _weighted_distances(grid, np.ones(grid.shape), goal)
+    if not np.isfinite(dist[start]):
+        return
+    search = DStarLiteSearch(grid, start, goal, tie="goal")
+    search.compute_shortest_path()
+    path = search.path()
+    assert path[-1] == goal
+    assert path_length(path) == pytest.approx(dist[start], rel=1e-12)
+    for here, there in zip(path, path[1:], strict=False):
+        best = []
+        for k in range(NUM_MOVES):
+            nxt = (here[0] + int(MOVES[k, 0]), here[1] + int(MOVES[k, 1]))
+            if move_allowed(grid, here, k) and math.isclose(
+                MOVE_COST[k] + dist[nxt], dist[here], rel_tol=1e-9
+            ):
+                best.append(math.dist(nxt, goal))
+        assert math.dist(there, goal) == pytest.approx(min(best))

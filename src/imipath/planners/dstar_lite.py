@@ -16,6 +16,7 @@ from typing import ClassVar
 import numpy as np
 
 from imipath.grid.core import Cell
+from imipath.options import option
 from imipath.planners.online import (
     LocalContext,
     LocalDecision,
@@ -23,7 +24,7 @@ from imipath.planners.online import (
     SeenMapPlanner,
     require_seen,
 )
-from imipath.search.dstar_lite import DStarLiteSearch
+from imipath.search.dstar_lite import TIES, DStarLiteSearch
 
 __all__ = ["DStarLite", "DStarLitePlanner", "DStarLiteSearch"]
 
@@ -37,7 +38,8 @@ class DStarLitePlanner:
     of the current shortest path on the belief; ``None`` once the belief proves the goal cut off.
     """
 
-    def __init__(self) -> None:
+    def __init__(self, tie: str = "order") -> None:
+        self.tie = tie
         self._goal: Cell | None = None
         self.search: DStarLiteSearch | None = None
 
@@ -65,6 +67,7 @@ class DStarLitePlanner:
                 goal,
                 corner_cutting=ctx.corner_cutting,
                 connectivity=ctx.connectivity,
+                tie=self.tie,
             )
             expanded = self.search.compute_shortest_path()
         else:
@@ -86,14 +89,19 @@ class DStarLite(SeenMapPlanner):
             free); any other value is rejected.
         max_steps: move budget per episode; ``None`` = ``H * W``.
         corner_cutting: allow diagonal moves past one blocked corner (default off).
+        tie: which of equally short next moves to take: ``"order"`` (default, the first in move
+            order) or ``"goal"`` (the one whose cell is nearest the goal in a straight line;
+            beyond the original algorithm, docs/scale.md).
 
     Raises:
         ConfigError: for a bad ``fov`` or ``max_steps``, or ``memory`` other than ``"seen"``.
     """
+
+    tie: str = option("order", choices=TIES)
 
     registry_name: ClassVar[str] = "dstar_lite"
     connectivities: ClassVar[tuple[int, ...]] = (4, 8)
 
     def make_local(self) -> LocalPlanner:
         """A fresh :class:`DStarLitePlanner`."""
-        return DStarLitePlanner()
+        return DStarLitePlanner(self.tie)

@@ -87,16 +87,36 @@ def _best_rhs(u: int, cost: np.ndarray, g: np.ndarray, off: np.ndarray) -> float
     return best
 
 
+TIES = ("order", "goal")
+"""How the next move is chosen among moves of equal ``c(u, s') + g(s')``: ``"order"`` the first
+in :data:`~imipath.grid.moves.MOVES` order (the default), ``"goal"`` the one whose cell lies
+nearest the goal in straight-line distance (within :data:`TIE_TOLERANCE`)."""
+
+TIE_TOLERANCE = 1e-9
+"""Relative tolerance under which two values of ``c + g`` are equal (``tie="goal"`` only)."""
+
+
 @njit(cache=True)
-def _best_move(u: int, cost: np.ndarray, g: np.ndarray, off: np.ndarray) -> int:
-    """The move minimising ``c(u, s') + g(s')``, first in move order on ties; -1 if none."""
-    best, best_k = INF, -1
+def _best_move(u: int, cost: np.ndarray, g: np.ndarray, off: np.ndarray, goal: int, wp: int) -> int:
+    """The move minimising ``c(u, s') + g(s')``; -1 if none. Ties: the first in move order when
+    ``goal < 0``, else the successor nearest the vertex ``goal`` (Euclidean, flat layout of row
+    width ``wp``)."""
+    best, best_k, best_d = INF, -1, INF
     for k in range(off.shape[0]):
         c = cost[u, k]
-        if c != INF:
-            v = c + g[u + off[k]]
+        if c == INF:
+            continue
+        s = u + off[k]
+        v = c + g[s]
+        if goal < 0:
             if v < best:
                 best, best_k = v, k
+            continue
+        dr, dc = s // wp - goal // wp, s % wp - goal % wp
+        d = float(dr * dr + dc * dc)
+        tol = TIE_TOLERANCE * max(1.0, abs(best)) if best != INF else 0.0
+        if v < best - tol or (v <= best + tol and d < best_d):
+            best, best_k, best_d = min(best, v), k, d
     return best_k
 
 
@@ -337,6 +357,7 @@ class DStarLiteSearch:
         connectivity: 8 (default) or 4 (no diagonal edges).
         cell_cost: ``(H, W)`` float, the cost factor of entering each cell (finite, >= 1);
             ``None`` = all ones (the grid's own step costs).
+        tie: how :meth:`next_move` breaks ties, one of :data:`TIES`.
 
     Attributes:
         g: ``((H + 2) * (W + 2),)`` float64, the cost-to-goal estimates (padded flat layout).
@@ -346,7 +367,8 @@ class DStarLiteSearch:
         explored: vertices expanded so far, over all calls.
 
     Raises:
-        ConfigError: when ``cell_cost`` has the wrong shape or a value below 1 or not finite.
+        ConfigError: when ``cell_cost`` has the wrong shape or a value below 1 or not finite, or
+            ``tie`` is not one of :data:`TIES`.
     """
 
     def __init__(
@@ -358,7 +380,10 @@ class DStarLiteSearch:
         corner_cutting: bool = False,
         connectivity: int = 8,
         cell_cost: np.ndarray | None = None,
+        tie: str = "order",
     ) -> None:
+        if tie not in TIES:
+            raise ConfigError(f"tie must be one of {', '.join(TIES)}, got {tie!r}")
         h, w = belief.shape
         self.shape = (int(h), int(w))
         self.corner_cutting = bool(corner_cutting)
@@ -387,6 +412,7 @@ class DStarLiteSearch:
         self.s_start = self._index(start)
         self.s_last = self.s_start
         self.s_goal = self._index(goal)
+        self._tie_goal = self.s_goal if tie == "goal" else -1
         self.explored = 0
         self.rhs[self.s_goal] = 0.0
         self._pending = np.array([self.s_goal], dtype=np.int64)  # UpdateVertex still to run
@@ -476,12 +502,13 @@ class DStarLiteSearch:
     def next_move(self) -> int | None:
         """The first move of a shortest path from ``s_start`` on the belief; None if no path.
 
-        The move minimises ``c(s_start, s') + g(s')``; ties go to the first move in
-        :data:`~imipath.grid.moves.MOVES` order. ``None`` when ``rhs(s_start) = inf``.
+        The move minimises ``c(s_start, s') + g(s')``; ties are broken by ``tie`` (:data:`TIES`;
+        by default the first move in :data:`~imipath.grid.moves.MOVES` order). ``None`` when
+        ``rhs(s_start) = inf``.
         """
         if self.rhs[self.s_start] == INF:
             return None
-        k = int(_best_move(self.s_start, self._cost, self.g, self._off))
+        k = int(_best_move(self.s_start, self._cost, self.g, self._off, self._tie_goal, self._wp))
         return None if k < 0 else k
 
     def cost_to_goal(self, cell: Cell) -> float:
@@ -503,7 +530,11 @@ class DStarLiteSearch:
         if self.rhs[s] == INF:
             return tuple(out)
         for _ in range(limit):
-            k = -1 if s == self.s_goal else int(_best_move(s, self._cost, self.g, self._off))
+            k = (
+                -1
+                if s == self.s_goal
+                else int(_best_move(s, self._cost, self.g, self._off, self._tie_goal, self._wp))
+            )
             if k < 0:
                 break
             s += int(self._off[k])
