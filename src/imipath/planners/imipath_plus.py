@@ -85,8 +85,10 @@ def cell_state(origin: Cell) -> CellState:
 
 
 WHOLE_MAP_SIDE = 128
-"""Maps up to this side get phi in one pass over the whole map at every refresh, as the field
-prior was trained; larger ones tile by tile where the search reads it (:class:`TiledField`)."""
+"""Maps up to this side get the prior in one pass over the whole map at every refresh, as it was
+trained; on larger ones phi is computed tile by tile where the search reads it
+(:class:`TiledField`) and the occupancy only where its input changed
+(:class:`~imipath.prior.occupancy.ChangedTiles`)."""
 
 
 class SeenField:
@@ -359,6 +361,7 @@ class ImiPathAStarLocalPlus(OnlinePlanner):
                 risk=self.risk,
                 refresh=self.refresh,
                 check=self.check,
+                whole_map_side=WHOLE_MAP_SIDE,
             )
         return ImiPathPlusLocalPlanner(
             self.field_prior(),

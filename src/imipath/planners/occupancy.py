@@ -48,7 +48,7 @@ from imipath.grid.core import Cell
 from imipath.grid.moves import move_index
 from imipath.planners.online.context import LocalContext, LocalDecision
 from imipath.prior.field import field_features
-from imipath.prior.occupancy import OccupancyPrior
+from imipath.prior.occupancy import ChangedTiles, OccupancyPrior
 from imipath.search.expected_cost import cell_costs, expected_astar
 
 OCCUPANCY_REFRESH: tuple[str, ...] = ("obstacle", "seen")
@@ -66,13 +66,17 @@ class OccupancyLocalPlanner:
         refresh: one of :data:`OCCUPANCY_REFRESH`.
         check: the self-check's pseudo-cells (module docstring); ``None``: no self-check, the
             risk keeps ``lam``.
+        whole_map_side: maps up to this side get the prior in one pass over the whole map;
+            on larger ones it is recomputed only where its input changed
+            (:class:`~imipath.prior.occupancy.ChangedTiles`; a prior with a ``radius``);
+            ``None``: the whole map always.
 
     Attributes:
         p: ``(H, W)`` float32, the last prediction (raw at the unknown cells).
         checked: cells whose prediction was tested when they came into view.
         error_prior, error_base: summed squared errors at those cells of the prior and of the
             running density.
-        calls: forward passes of the prior this episode.
+        calls: predictions this episode (each one pass, or the changed tiles' passes).
         searches: expected-cost searches this episode.
     """
 
@@ -84,9 +88,11 @@ class OccupancyLocalPlanner:
         risk: str,
         refresh: str = "obstacle",
         check: float | None = None,
+        whole_map_side: int | None = None,
     ) -> None:
         self.prior = prior
         self.lam, self.risk, self.refresh, self.check = float(lam), risk, refresh, check
+        self.whole_map_side = whole_map_side
         self.reset((1, 1), (0, 0), (0, 0), rng=np.random.default_rng(0))
 
     def reset(
@@ -95,6 +101,11 @@ class OccupancyLocalPlanner:
         """New episode: nothing seen, no plan."""
         del start, rng
         self.goal = goal
+        radius = getattr(self.prior, "radius", None)
+        big = self.whole_map_side is not None and max(shape) > self.whole_map_side
+        self._net: OccupancyPrior = (
+            ChangedTiles(self.prior, radius) if big and isinstance(radius, int) else self.prior
+        )
         self.known = np.zeros(shape, dtype=np.bool_)
         self.blocked = np.zeros(shape, dtype=np.bool_)
         self.p = np.zeros(shape, dtype=np.float32)
@@ -145,7 +156,7 @@ class OccupancyLocalPlanner:
     def _predict(self) -> None:
         """One forward pass of the prior over the seen map."""
         feats = field_features(self.blocked, self.known, self.goal)
-        self.p = np.asarray(self.prior.occupancy(feats), dtype=np.float32).copy()
+        self.p = np.asarray(self._net.occupancy(feats), dtype=np.float32).copy()
         self.calls += 1
 
     def _costs(self) -> np.ndarray:

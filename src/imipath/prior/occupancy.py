@@ -8,7 +8,9 @@ expected-cost search (:mod:`imipath.search.expected_cost`) plans on what it says
 
 - :class:`FreespaceOccupancy`: ``p = 0`` (unknown = free), the prior-free twin's;
 - :class:`OracleOccupancy`: the true map (peeks by design; a bound for benchmarks and tests);
-- :class:`NoisyOracleOccupancy`: a calibrated noisy oracle, the bound at a given quality.
+- :class:`NoisyOracleOccupancy`: a calibrated noisy oracle, the bound at a given quality;
+- :class:`ChangedTiles`: any of them (a network) over an episode's seen maps, recomputed only
+  where its input changed (maps at MovingAI scale).
 """
 
 from __future__ import annotations
@@ -87,8 +89,97 @@ class NoisyOracleOccupancy:
         return self.p
 
 
+class ChangedTiles:
+    """An occupancy prior over the successive seen maps of one episode, recomputed only where its
+    input changed.
+
+    The prior's output at a cell reads its input within ``radius`` cells (Chebyshev; a network's
+    receptive radius), so a ``tile x tile`` block of the map whose input crop (the block grown by
+    ``radius``, clipped to the map) is the same as at the previous call keeps its output. The
+    blocks whose crop changed are computed again: on one crop around all of them when their
+    bounding box holds at most twice their number of blocks (they are near each other, as after
+    one step's view), else one crop each. Each crop is grown by ``radius``, so the output is the
+    whole-map pass's up to float rounding (tested).
+
+    Args:
+        prior: the occupancy prior (``(5, H, W)`` features in, ``(H, W)`` out).
+        radius: its receptive radius, cells.
+        tile: the block side, cells.
+
+    Attributes:
+        passes: forward passes so far.
+        cells: input cells put through the prior so far (what the whole-map passes would put is
+            ``calls * H * W``).
+        calls: calls of :meth:`occupancy`.
+    """
+
+    def __init__(self, prior: OccupancyPrior, radius: int, tile: int = 32) -> None:
+        if radius < 0 or tile < 1:
+            raise ConfigError(f"radius must be >= 0 and tile >= 1, got {radius} and {tile}")
+        self.prior, self.radius, self.tile = prior, int(radius), int(tile)
+        self.passes = self.cells = self.calls = 0
+        self._features: np.ndarray | None = None
+        self._p: np.ndarray = np.zeros((0, 0), dtype=np.float32)
+
+    def occupancy(self, features: np.ndarray) -> np.ndarray:
+        """``(H, W)`` float32 ``P(blocked)`` for ``(5, H, W)`` features (a new array)."""
+        feats = np.ascontiguousarray(features, dtype=np.float32)
+        self.calls += 1
+        if self._features is None or self._features.shape != feats.shape:
+            self._p = np.zeros(feats.shape[1:], dtype=np.float32)
+            dirty = np.ones(self._blocks(feats.shape[1:]), dtype=np.bool_)
+        else:
+            dirty = self._dirty((feats != self._features).any(axis=0))
+        self._features = feats.copy()
+        blocks = [(int(i), int(j)) for i, j in np.argwhere(dirty)]
+        if blocks:
+            rows, cols = [b[0] for b in blocks], [b[1] for b in blocks]
+            i0, i1, j0, j1 = min(rows), max(rows) + 1, min(cols), max(cols) + 1
+            if (i1 - i0) * (j1 - j0) <= 2 * len(blocks):
+                self._compute(feats, (i0, i1, j0, j1), blocks)
+            else:
+                for i, j in blocks:
+                    self._compute(feats, (i, i + 1, j, j + 1), [(i, j)])
+        return self._p.copy()
+
+    def _blocks(self, shape: tuple[int, ...]) -> tuple[int, int]:
+        return -(-shape[0] // self.tile), -(-shape[1] // self.tile)
+
+    def _dirty(self, changed: np.ndarray) -> np.ndarray:
+        """``(blocks high, blocks wide)`` bool: the blocks with a changed cell in their crop."""
+        h, w = changed.shape
+        t, r = self.tile, self.radius
+        table = np.zeros((h + 1, w + 1), dtype=np.int64)  # summed-area table of ``changed``
+        table[1:, 1:] = changed.cumsum(0).cumsum(1)
+        bi, bj = self._blocks((h, w))
+        a0 = np.clip(np.arange(bi) * t - r, 0, h)[:, None]
+        a1 = np.clip((np.arange(bi) + 1) * t + r, 0, h)[:, None]
+        b0 = np.clip(np.arange(bj) * t - r, 0, w)[None, :]
+        b1 = np.clip((np.arange(bj) + 1) * t + r, 0, w)[None, :]
+        return (table[a1, b1] - table[a0, b1] - table[a1, b0] + table[a0, b0]) > 0
+
+    def _compute(
+        self, feats: np.ndarray, box: tuple[int, int, int, int], blocks: list[tuple[int, int]]
+    ) -> None:
+        """One pass on the crop of the blocks ``box`` (half-open block rows and columns), grown by
+        the radius; write the output of ``blocks``."""
+        h, w = feats.shape[1:]
+        t, r = self.tile, self.radius
+        i0, i1, j0, j1 = box
+        a0, b0 = max(i0 * t - r, 0), max(j0 * t - r, 0)
+        a1, b1 = min(i1 * t + r, h), min(j1 * t + r, w)
+        out = np.asarray(self.prior.occupancy(np.ascontiguousarray(feats[:, a0:a1, b0:b1])))
+        self.passes += 1
+        self.cells += (a1 - a0) * (b1 - b0)
+        for i, j in blocks:
+            r0, c0 = i * t, j * t
+            r1, c1 = min(r0 + t, h), min(c0 + t, w)
+            self._p[r0:r1, c0:c1] = out[r0 - a0 : r1 - a0, c0 - b0 : c1 - b0]
+
+
 __all__ = [
     "OCCUPANCY_MODEL",
+    "ChangedTiles",
     "FreespaceOccupancy",
     "NoisyOracleOccupancy",
     "OccupancyPrior",

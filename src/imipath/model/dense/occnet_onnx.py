@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 
 from imipath.errors import CheckpointError
-from imipath.model.dense.onnx import OCCNET, open_export
+from imipath.model.dense.onnx import OCCNET, open_export, receptive_radius
 
 
 class OccupancyOnnxPrior:
@@ -23,6 +23,10 @@ class OccupancyOnnxPrior:
         path: the ``.onnx`` file.
         num_threads: ONNX Runtime intra-op threads.
 
+    Attributes:
+        radius: the network's receptive radius, from its header's config (``None`` when the
+            header gives none).
+
     Raises:
         CheckpointError: a missing, unreadable, foreign or stale file, or one without its
             calibration.
@@ -30,6 +34,7 @@ class OccupancyOnnxPrior:
 
     def __init__(self, path: str | Path, *, num_threads: int = 1) -> None:
         self.session, meta = open_export(path, OCCNET, num_threads)
+        self.radius = receptive_radius(meta.get("config", {}).get("dilations"))
         try:
             self.temperature = float(meta["temperature"])
             self.bias = float(meta.get("bias", 0.0))

@@ -1,0 +1,88 @@
+"""The occupancy prior recomputed only where its input changed (:class:`ChangedTiles`)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from imipath.errors import ConfigError
+from imipath.prior import resolve
+from imipath.prior.field import field_features
+from imipath.prior.occupancy import ChangedTiles
+
+
+def _walk(shape: tuple[int, int], steps: int, seed: int) -> list[np.ndarray]:
+    """The features an agent with an 11x11 view builds walking a diagonal of a random map."""
+    rng = np.random.default_rng(seed)
+    grid = rng.random(shape) < 0.25
+    goal = (shape[0] - 3, shape[1] - 5)
+    grid[goal] = False
+    known = np.zeros(shape, dtype=bool)
+    out = []
+    for t in range(steps):
+        r, c = 5 + 3 * t, 7 + 4 * t
+        known[max(r - 5, 0) : r + 6, max(c - 5, 0) : c + 6] = True
+        out.append(field_features(grid & known, known, goal))
+    return out
+
+
+@pytest.mark.parametrize("shape", [(150, 170), (70, 33)])
+def test_changed_tiles_give_the_whole_maps_p_at_every_step(shape: tuple[int, int]) -> None:
+    prior = resolve(None, kind="occupancy")
+    assert prior.radius == 23
+    tiles = ChangedTiles(prior, prior.radius, tile=32)
+    for features in _walk(shape, 8, 0):
+        np.testing.assert_allclose(
+            tiles.occupancy(features), prior.occupancy(features), rtol=0, atol=1e-5
+        )
+    h, w = shape
+    assert tiles.calls == 8
+    assert tiles.cells >= h * w  # the first call covers the map
+    if h * w > 2 * (32 + 2 * 23) ** 2:
+        assert tiles.cells < 0.6 * tiles.calls * h * w  # later calls only where the view grew
+
+
+def test_a_radius_below_the_networks_misses_changes() -> None:
+    """The check above can fail: grown by too little, the kept blocks go stale."""
+    prior = resolve(None, kind="occupancy")
+    tiles = ChangedTiles(prior, 0, tile=32)
+    errors = [
+        np.abs(tiles.occupancy(features) - prior.occupancy(features)).max()
+        for features in _walk((150, 170), 8, 0)
+    ]
+    assert max(errors) > 1e-3
+
+
+def test_unchanged_features_cost_no_pass_and_a_new_shape_starts_afresh() -> None:
+    prior = resolve(None, kind="occupancy")
+    tiles = ChangedTiles(prior, 23)
+    features = _walk((64, 64), 1, 1)[0]
+    first = tiles.occupancy(features)
+    passes = tiles.passes
+    np.testing.assert_array_equal(tiles.occupancy(features), first)
+    assert tiles.passes == passes
+    other = _walk((40, 50), 1, 1)[0]
+    np.testing.assert_allclose(tiles.occupancy(other), prior.occupancy(other), atol=1e-5)
+    with pytest.raises(ConfigError, match="radius"):
+        ChangedTiles(prior, -1)
+
+
+def test_the_occupancy_planner_walks_the_same_path_with_changed_tiles(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    """On a 160x160 map the changed tiles give the episode the whole-map passes give."""
+    import imipath.planners.imipath_plus as plus
+    from imipath.grid.generators import generate_map
+    from imipath.grid.paths import check_path
+    from imipath.grid.sampling import sample_query
+
+    rng = np.random.default_rng(7)
+    grid = generate_map("forest", (160, 160), rng=rng)
+    start, goal = sample_query(grid, rng=rng, min_distance=60)
+    results = {}
+    for side in (10**6, 128):
+        monkeypatch.setattr(plus, "WHOLE_MAP_SIDE", side)
+        results[side] = plus.ImiPathAStarLocalPlus().plan(grid, start, goal)
+    whole, tiled = results[10**6], results[128]
+    assert whole.solved and tiled.path == whole.path and tiled.explored == whole.explored
+    check_path(grid, tiled.path, start, goal)
