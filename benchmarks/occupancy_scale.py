@@ -1,9 +1,10 @@
-"""Cost per move of a planner by map side: 5 ``large`` instances (side 30) and the first
-``movingai_long`` row of each larger side, the first ``--moves`` moves of each episode.
+"""Cost per move of a plus planner by map side, with its prior over the whole map at every
+refresh and as it runs (above :data:`~imipath.planners.imipath_plus.WHOLE_MAP_SIDE`: the field
+tile by tile where read, the occupancy only where its input changed), side by side.
 
-``--whole-map`` runs the plus planners' priors over the whole map at every refresh, whatever the
-side (as before they were computed tile by tile on maps above
-:data:`~imipath.planners.imipath_plus.WHOLE_MAP_SIDE`), for a side-by-side comparison.
+Maps: 5 ``large`` instances (side 30) and the first ``movingai_long`` row of each larger side;
+the first ``--moves`` moves of each episode; the two settings alternate ``--repeats`` times per
+map and the table gives each one's median, so a changing machine load falls on both alike.
 
 Usage (from the repository root, one thread; maps read from ``../shared/data``)::
 
@@ -13,9 +14,21 @@ Usage (from the repository root, one thread; maps read from ``../shared/data``):
 from __future__ import annotations
 
 import argparse
+import statistics
 import sys
 import time
+from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
+
+
+def _ms_per_move(planner: Any, instances: Sequence[Any]) -> tuple[float, int]:
+    spent, moves = 0.0, 0
+    for inst in instances:
+        t0 = time.perf_counter()
+        moves += planner.plan(inst.grid, inst.start, inst.goal).steps
+        spent += time.perf_counter() - t0
+    return 1e3 * spent / max(moves, 1), moves
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -23,8 +36,8 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--planner", default="imipath_astar_local_plus")
     ap.add_argument("--moves", type=int, default=30)
+    ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--data-dir", type=Path, default=Path("../shared/data"))
-    ap.add_argument("--whole-map", action="store_true")
     args = ap.parse_args(argv)
     import imipath.planners.imipath_plus as plus
     from imipath.evaluation.builders import load_suite
@@ -36,23 +49,28 @@ def main(argv: list[str] | None = None) -> int:
         if inst.grid.shape[0] not in sides:  # the first row of each side
             sides.add(inst.grid.shape[0])
             groups[inst.family] = (inst,)
-    if args.whole_map:
-        plus.WHOLE_MAP_SIDE = 10**9
     planner = make_planner(args.planner, max_steps=args.moves)
-    how = "the whole map at every refresh" if args.whole_map else "tiles above side 128"
-    print(f"`{args.planner}`, first {args.moves} moves, prior over {how}\n")
-    print("| side | map | moves | ms / move |")
-    print("|---:|---|---:|---:|")
+    tiled_above = plus.WHOLE_MAP_SIDE
+    settings = {"whole": 10**9, "tiles": tiled_above}
+    print(f"`{args.planner}`, first {args.moves} moves, median of {args.repeats} runs\n")
+    print("| side | map | moves | whole map ms / move | as it runs ms / move | ratio |")
+    print("|---:|---|---:|---:|---:|---:|")
     for name, insts in groups.items():
-        first = insts[0]
-        planner.plan(first.grid, first.start, first.goal)  # warm-up: compilation, session
-        spent, moves = 0.0, 0
-        for inst in insts:
-            t0 = time.perf_counter()
-            moves += planner.plan(inst.grid, inst.start, inst.goal).steps
-            spent += time.perf_counter() - t0
-        side = first.grid.shape[0]
-        print(f"| {side} | `{name}` | {moves} | {1e3 * spent / max(moves, 1):.2f} |", flush=True)
+        times: dict[str, list[float]] = {k: [] for k in settings}
+        moves = 0
+        for repeat in range(args.repeats + 1):  # the first round warms up (compilation)
+            for key, side in settings.items():
+                plus.WHOLE_MAP_SIDE = side
+                ms, moves = _ms_per_move(planner, insts)
+                if repeat:
+                    times[key].append(ms)
+        whole, tiles = (statistics.median(times[k]) for k in settings)
+        side = insts[0].grid.shape[0]
+        print(
+            f"| {side} | `{name}` | {moves} | {whole:.2f} | {tiles:.2f} | {whole / tiles:.1f} |",
+            flush=True,
+        )
+    plus.WHOLE_MAP_SIDE = tiled_above
     return 0
 
 

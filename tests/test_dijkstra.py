@@ -12,7 +12,7 @@ from oracle import OFFSETS, oracle_distances, queries
 
 from imipath.errors import MapError, QueryError
 from imipath.grid.core import Cell
-from imipath.search.dijkstra import distance_field, optimal_moves
+from imipath.search.dijkstra import GrowingDistance, distance_field, optimal_moves
 
 _SETTINGS = settings(max_examples=120, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 
@@ -104,3 +104,50 @@ def test_errors() -> None:
         optimal_moves(grid, field[:2], (0, 1))
     with pytest.raises(QueryError, match="cell"):
         optimal_moves(grid, field, (1, 1))
+
+
+@pytest.mark.parametrize("corner_cutting", [False, True])
+@pytest.mark.parametrize("seed", range(6))
+def test_growing_distance_follows_a_map_that_gains_walls(seed: int, corner_cutting: bool) -> None:
+    """After every batch of new walls the repaired field is the fresh search's (to 1e-9)."""
+    rng = np.random.default_rng(seed)
+    h, w = (int(v) for v in rng.integers(5, 40, size=2))
+    grid = rng.random((h, w)) < 0.15
+    goal = (int(rng.integers(h)), int(rng.integers(w)))
+    grid[goal] = False
+    kept = GrowingDistance(grid, goal, corner_cutting=corner_cutting)
+    for _ in range(15):
+        grid = grid | (rng.random((h, w)) < 0.03)
+        grid[goal] = False
+        got = kept.update(grid)
+        want = distance_field(grid, goal, corner_cutting=corner_cutting)
+        np.testing.assert_array_equal(np.isfinite(got), np.isfinite(want))
+        finite = np.isfinite(want)
+        np.testing.assert_allclose(got[finite], want[finite], rtol=0, atol=1e-9)
+
+
+def test_growing_distance_repairs_only_behind_the_new_wall() -> None:
+    grid = np.zeros((200, 200), dtype=bool)
+    kept = GrowingDistance(grid, (190, 190))
+    before = kept.repaired
+    grid[100, 95:105] = True  # a short wall across the diagonal to the goal
+    got = kept.update(grid)
+    np.testing.assert_allclose(got, distance_field(grid, (190, 190)), atol=1e-9)
+    assert 0 < kept.repaired - before < 0.25 * grid.size
+    repaired = kept.repaired
+    kept.update(grid)  # nothing new: nothing searched
+    assert kept.repaired == repaired
+
+
+def test_growing_distance_searches_again_when_a_wall_goes_or_the_goal_moves() -> None:
+    grid = np.zeros((30, 30), dtype=bool)
+    grid[10, 5:25] = True
+    kept = GrowingDistance(grid, (29, 29))
+    freed = grid.copy()
+    freed[10, 15] = False
+    np.testing.assert_allclose(kept.update(freed), distance_field(freed, (29, 29)), atol=1e-9)
+    np.testing.assert_allclose(kept.update(freed, (0, 0)), distance_field(freed, (0, 0)), atol=1e-9)
+    walled = freed.copy()
+    walled[0, 0] = True
+    with pytest.raises(QueryError):
+        kept.update(walled)

@@ -49,6 +49,7 @@ from imipath.grid.moves import move_index
 from imipath.planners.online.context import LocalContext, LocalDecision
 from imipath.prior.field import field_features
 from imipath.prior.occupancy import ChangedTiles, OccupancyPrior
+from imipath.search.dijkstra import GrowingDistance
 from imipath.search.expected_cost import cell_costs, expected_astar
 
 OCCUPANCY_REFRESH: tuple[str, ...] = ("obstacle", "seen")
@@ -68,8 +69,9 @@ class OccupancyLocalPlanner:
             risk keeps ``lam``.
         whole_map_side: maps up to this side get the prior in one pass over the whole map;
             on larger ones it is recomputed only where its input changed
-            (:class:`~imipath.prior.occupancy.ChangedTiles`; a prior with a ``radius``);
-            ``None``: the whole map always.
+            (:class:`~imipath.prior.occupancy.ChangedTiles`; a prior with a ``radius``) and the
+            cost-to-go input is repaired where new walls cut it
+            (:class:`~imipath.search.dijkstra.GrowingDistance`); ``None``: the whole map always.
 
     Attributes:
         p: ``(H, W)`` float32, the last prediction (raw at the unknown cells).
@@ -106,6 +108,7 @@ class OccupancyLocalPlanner:
         self._net: OccupancyPrior = (
             ChangedTiles(self.prior, radius) if big and isinstance(radius, int) else self.prior
         )
+        self._distance = GrowingDistance(np.zeros(shape, np.bool_), goal) if big else None
         self.known = np.zeros(shape, dtype=np.bool_)
         self.blocked = np.zeros(shape, dtype=np.bool_)
         self.p = np.zeros(shape, dtype=np.float32)
@@ -155,7 +158,7 @@ class OccupancyLocalPlanner:
 
     def _predict(self) -> None:
         """One forward pass of the prior over the seen map."""
-        feats = field_features(self.blocked, self.known, self.goal)
+        feats = field_features(self.blocked, self.known, self.goal, self._distance)
         self.p = np.asarray(self._net.occupancy(feats), dtype=np.float32).copy()
         self.calls += 1
 

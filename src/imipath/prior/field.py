@@ -24,7 +24,7 @@ import numpy as np
 
 from imipath.grid.core import Cell
 from imipath.grid.moves import DIAGONAL, MOVE_COST, MOVES, NUM_MOVES
-from imipath.search.dijkstra import distance_field
+from imipath.search.dijkstra import GrowingDistance, distance_field
 
 FIELD_CHANNELS = 5
 """Input channels of a field prior (the module docstring)."""
@@ -43,13 +43,17 @@ class FieldPrior(Protocol):
         ...
 
 
-def field_features(blocked: np.ndarray, known: np.ndarray, goal: Cell) -> np.ndarray:
+def field_features(
+    blocked: np.ndarray, known: np.ndarray, goal: Cell, distance: GrowingDistance | None = None
+) -> np.ndarray:
     """The input of a field prior, ``(5, H, W)`` float32 (module docstring).
 
     Args:
         blocked: ``(H, W)`` bool, cells seen blocked.
         known: ``(H, W)`` bool, cells seen (blocked or free).
         goal: the goal cell (free in the belief: unknown or seen free).
+        distance: the cost-to-go kept over the episode's seen maps (repaired where the new
+            walls cut it, for large maps); ``None``: searched afresh.
     """
     h, w = blocked.shape
     out = np.zeros((FIELD_CHANNELS, h, w), dtype=np.float32)
@@ -57,7 +61,7 @@ def field_features(blocked: np.ndarray, known: np.ndarray, goal: Cell) -> np.nda
     out[0] = 1.0
     out[1] = belief
     out[2] = ~known
-    dist = distance_field(belief, goal)
+    dist = distance_field(belief, goal) if distance is None else distance.update(belief, goal)
     finite = np.isfinite(dist)
     out[3][finite] = dist[finite] / (h + w)
     out[4][goal] = 1.0
