@@ -126,10 +126,57 @@ def test_window_at_a_hypothetical_cell_uses_knowledge_only() -> None:
 
 def test_belief_is_read_only() -> None:
     kn = Knowledge((4, 4), 3)
-    with pytest.raises(ValueError):
-        kn.belief[0, 0] = True
-    with pytest.raises(ValueError):
-        kn.known[0, 0] = True
+    for layer in (kn.belief, kn.known, kn.seen, kn.seen_blocked):
+        with pytest.raises(ValueError):
+            layer[0, 0] = True
+
+
+@pytest.mark.parametrize("memory", MEMORY_MODES)
+def test_the_seen_layer_is_the_union_of_the_observed_windows(memory: str) -> None:
+    """Whatever the memory, ``seen`` is the union of the windows' in-map cells (brute force:
+    one window at a time, cell by cell), ``seen_blocked`` the map there, ``seen_before`` the
+    union before the last window."""
+    rng = np.random.default_rng(5)
+    grid = rng.random((13, 9)) < 0.3
+    fov, r = 5, 2
+    view, kn = WindowView(grid, fov), Knowledge(grid.shape, fov, memory=memory)
+    union = np.zeros(grid.shape, dtype=bool)
+    pos = (0, 0)
+    for _ in range(40):
+        before = union.copy()
+        kn.observe(view.crop(pos), pos)
+        for i in range(pos[0] - r, pos[0] + r + 1):
+            for j in range(pos[1] - r, pos[1] + r + 1):
+                if 0 <= i < grid.shape[0] and 0 <= j < grid.shape[1]:
+                    union[i, j] = True
+        np.testing.assert_array_equal(kn.seen, union)
+        np.testing.assert_array_equal(kn.seen_blocked, grid & union)
+        part = kn.seen_before
+        np.testing.assert_array_equal(part.seen, before[part.rows, part.cols])
+        np.testing.assert_array_equal(part.blocked, (grid & before)[part.rows, part.cols])
+        assert (
+            union[part.rows, part.cols].all() and part.seen.size == union[part.rows, part.cols].size
+        )
+        step = rng.integers(-2, 3, size=2)
+        pos = (int(np.clip(pos[0] + step[0], 0, 12)), int(np.clip(pos[1] + step[1], 0, 8)))
+    if memory == "seen":  # the memory is the seen layer
+        np.testing.assert_array_equal(kn.known, kn.seen)
+        np.testing.assert_array_equal(kn.belief, kn.seen_blocked)
+    else:  # the memoryless belief forgets what the seen layer keeps
+        assert (kn.seen & ~kn.known).any() and (kn.seen_blocked & ~kn.belief).any()
+
+
+def test_other_agents_are_seen_blocked_until_seen_free_and_never_in_the_belief() -> None:
+    kn = Knowledge((6, 6), 3, memory="seen")
+    others = np.zeros((3, 3), dtype=bool)
+    others[0, 2] = True  # map cell (0, 3)
+    free = np.zeros((3, 3), dtype=bool)
+    kn.observe(free, (1, 2), others=others)
+    assert kn.seen_blocked[0, 3] and not kn.belief[0, 3]
+    kn.observe(free, (2, 2))  # (0, 3) out of view: still blocked as last seen
+    assert kn.seen_blocked[0, 3]
+    kn.observe(free, (1, 3))  # seen free
+    assert not kn.seen_blocked.any() and not kn.belief.any()
 
 
 def test_option_checks_list_the_allowed_names() -> None:

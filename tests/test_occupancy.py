@@ -191,15 +191,14 @@ def test_self_check_scores_what_the_prior_said_before_the_cells_were_seen() -> N
     local = OccupancyLocalPlanner(FreespaceOccupancy(), lam=1.0, risk="odds", check=2.0)
     local.reset((4, 4), (0, 0), (3, 3), rng=np.random.default_rng(0))
     assert local.trust == 1.0  # no evidence yet: full trust
-    local.known[0, :2] = True
-    local.blocked[0, 1] = True  # seen before: 2 cells, 1 blocked -> base (1 + 1) / (2 + 2)
-    local._score(np.array([0.9, 0.2], dtype=np.float32), np.array([True, False]))
+    # seen before: 2 cells, 1 blocked -> base (1 + 1) / (2 + 2)
+    local._score(np.array([0.9, 0.2], dtype=np.float32), np.array([True, False]), 2, 1)
     assert local.checked == 2
     assert local.error_prior == pytest.approx(0.1**2 + 0.2**2)
     assert local.error_base == pytest.approx(2 * 0.5**2)
     skill = 1 - (0.01 + 0.04) / 0.5
     assert local.trust == pytest.approx((2 + 2 * skill) / (2 + 2))
-    local._score(np.array([1.0, 1.0]), np.array([False, False]))  # two confident misses
+    local._score(np.array([1.0, 1.0]), np.array([False, False]), 2, 1)  # two confident misses
     assert local.trust == pytest.approx(2 / (2 + 4))  # worse than the density: skill 0
     assert OccupancyLocalPlanner(FreespaceOccupancy(), lam=1.0, risk="odds").trust == 1.0
 

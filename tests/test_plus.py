@@ -153,6 +153,7 @@ def test_relative_term_is_zero_at_the_favourite_and_for_a_uniform_prior() -> Non
 
 
 def test_seen_field_refreshes_on_a_new_obstacle_only() -> None:
+    from imipath.observe.window import Knowledge
     from imipath.planners.imipath_plus import SeenField
     from imipath.prior.field import UniformFieldPrior
 
@@ -160,12 +161,14 @@ def test_seen_field_refreshes_on_a_new_obstacle_only() -> None:
     wall[0, 2] = True
     for refresh, calls in (("obstacle", [1, 1, 1, 2]), ("seen", [1, 1, 2, 3])):
         field = SeenField(UniformFieldPrior(), (8, 8), (7, 7), refresh)
+        knowledge = Knowledge((8, 8), 3)
         got = []
-        for window, origin in ((free, (0, 0)), (free, (0, 0)), (free, (0, 1)), (wall, (0, 2))):
-            field.observe(window, origin)  # the same window again: nothing new
+        for window, center in ((free, (1, 1)), (free, (1, 1)), (free, (1, 2)), (wall, (1, 3))):
+            knowledge.observe(window, center)
+            field.observe(knowledge)  # the same window again: nothing new
             got.append(field.calls)
         assert got == calls, refresh
-        assert field.known[:3, :5].all() and field.blocked[0, 4]
+        assert knowledge.seen[:3, :5].all() and knowledge.seen_blocked[0, 4]
 
 
 # --- phi tile by tile on large maps -----------------------------------------------------------
@@ -237,18 +240,22 @@ def test_the_plus_planner_walks_the_same_path_tile_by_tile(
 def test_field_terms_are_the_relative_term_of_the_field_at_each_cell() -> None:
     """The rows the plus searches read, a tile at a time, are bit for bit the relative term
     of phi at the cell, and follow the field when it is computed again."""
+    from imipath.observe.window import Knowledge
     from imipath.planners.imipath_plus import FieldTerms, SeenField, relative_term
     from imipath.prior import resolve
 
     field = SeenField(resolve(None, kind="field"), (150, 140), (140, 130))
+    knowledge = Knowledge((150, 140), 11)
     terms = FieldTerms(lambda: field, relative_term(0.5, 1e-3))
     wall = np.zeros((11, 11), dtype=bool)
     wall[2, :] = True
-    field.observe(wall, (60, 60))
+    knowledge.observe(wall, (65, 65))
+    field.observe(knowledge)
     cells = [(0, 0), (61, 65), (149, 139), (95, 31)]
     for r, c in cells:
         want = relative_term(0.5, 1e-3)(field.field.at(np.array([r]), np.array([c])))[0]
         assert terms.get(np.array([r, c])) == tuple(want.tolist())
     before = terms.get(np.array([61, 65]))
-    assert field.observe(wall, (60, 66))  # new cells, some blocked: the field is computed again
+    knowledge.observe(wall, (65, 71))
+    assert field.observe(knowledge)  # new cells, some blocked: the field is computed again
     assert terms.get(np.array([61, 65])) != before

@@ -75,15 +75,16 @@ def test_the_plan_is_searched_again_when_a_new_obstacle_blocks_a_diagonal() -> N
         """
     )
     rec = SeenRecovery()
-    rec.reset(grid.shape, (3, 9))
+    rec.reset((3, 9))
     rec._plan = [(0, 0), (1, 1), (2, 2)]
-    assert rec._valid((0, 0), corner_cutting=False)
-    rec.belief[0, 1] = True  # a side cell of the step (0, 0) -> (1, 1)
-    assert not rec._valid((0, 0), corner_cutting=False)
-    assert rec._valid((0, 0), corner_cutting=True)  # one free side suffices with cutting
-    rec.belief[1, 0] = True
-    assert not rec._valid((0, 0), corner_cutting=True)
-    assert not rec._valid((1, 1), corner_cutting=False)  # the agent is not at the plan's start
+    belief = np.zeros(grid.shape, dtype=bool)
+    assert rec._valid(belief, (0, 0), corner_cutting=False)
+    belief[0, 1] = True  # a side cell of the step (0, 0) -> (1, 1)
+    assert not rec._valid(belief, (0, 0), corner_cutting=False)
+    assert rec._valid(belief, (0, 0), corner_cutting=True)  # one free side suffices with cutting
+    belief[1, 0] = True
+    assert not rec._valid(belief, (0, 0), corner_cutting=True)
+    assert not rec._valid(belief, (1, 1), corner_cutting=False)  # not at the plan's start
 
 
 def _instances(n: int) -> list[tuple[np.ndarray, tuple[int, int], tuple[int, int], bool, int]]:
@@ -124,6 +125,14 @@ def test_imipath_astar_local_with_the_recovery_solves_every_solvable_map() -> No
         check_path(grid, res.path, start, goal, corner_cutting=cut)
 
 
+class _KeepsKnowledge(AStarLocalPlanner):
+    """A*_Local keeping the knowledge of its last decision."""
+
+    def decide(self, ctx: LocalContext) -> LocalDecision:
+        self.knowledge = ctx.knowledge
+        return super().decide(ctx)
+
+
 def test_the_recovery_reads_only_observed_cells() -> None:
     """Flipping cells no window covered changes nothing, on a map where the recovery runs."""
     rng = np.random.default_rng(3)
@@ -131,13 +140,14 @@ def test_the_recovery_reads_only_observed_cells() -> None:
         grid = WALL.copy()
         grid[rng.random(grid.shape) < 0.08] = True
         grid[START] = grid[GOAL] = False
-        local = AStarLocalPlanner("seen")
+        local = _KeepsKnowledge("seen")
         first = run_episode(grid, START, GOAL, local, name="a", fov=7)
         assert local.recovery is not None and local.recovery.entries >= 1
         seen = np.zeros(grid.shape, dtype=bool)
         for r, c in first.path[:-1]:  # the loop ends on the goal without observing there
             seen[max(r - 3, 0) : r + 4, max(c - 3, 0) : c + 4] = True
-        assert np.array_equal(local.recovery.belief, grid & seen)  # the belief: what was seen
+        # the recovery's belief, the seen layer: what was seen
+        assert np.array_equal(local.knowledge.seen_blocked, grid & seen)
         other = grid ^ (~seen & (rng.random(grid.shape) < 0.5))
         other[START] = other[GOAL] = False
         second = run_episode(other, START, GOAL, AStarLocalPlanner("seen"), name="a", fov=7)
@@ -208,3 +218,37 @@ def test_the_default_prior_never_chooses_a_recovery_move() -> None:
 
     res = run_episode(WALL, START, GOAL, Both(), name="x")
     assert res.status is Status.SOLVED and active_steps > 5 and prior.calls > 0
+
+
+@pytest.mark.parametrize(
+    ("name", "options"),
+    [
+        ("astar_local", {}),
+        ("imipath_astar_local", {"model": "uniform", "recovery_prior": True}),
+        ("imipath_astar_local_plus", {"model": "uniform"}),
+        ("imipath_astar_local_plus", {"model": "uniform", "prior": "moves"}),
+        ("pfaco", {}),
+        ("imipath_pfaco_plus", {"model": "uniform"}),
+    ],
+)
+def test_the_planners_keep_no_seen_map_of_their_own(name: str, options: dict[str, object]) -> None:
+    """The recovery and the plus planners read the knowledge's seen layer: after an episode past
+    a wall wider than the view, no part of the decision maker holds an ``(H, W)`` bool array."""
+    planner = make_planner(name, **options)
+    local = planner.make_local()  # type: ignore[attr-defined]
+    result = planner.run_local(local, WALL, START, GOAL)  # type: ignore[attr-defined]
+    assert result.status is Status.SOLVED
+    found, todo, walked = [], [local], set()
+    while todo:
+        obj = todo.pop()
+        if id(obj) in walked:
+            continue
+        walked.add(id(obj))
+        if isinstance(obj, np.ndarray):
+            found += [obj.shape] if obj.shape == WALL.shape and obj.dtype == bool else []
+        elif isinstance(obj, dict | list | tuple):
+            todo += list(obj.values()) if isinstance(obj, dict) else list(obj)
+        elif hasattr(obj, "__dict__") or hasattr(obj, "__slots__"):
+            slots = [getattr(obj, s) for s in getattr(obj, "__slots__", ()) if hasattr(obj, s)]
+            todo += list(getattr(obj, "__dict__", {}).values()) + slots
+    assert found == []

@@ -10,9 +10,10 @@ observations alone: each agent keeps its own knowledge in a frame centred on its
 enough for any map of the configured size, and decides one move per step.
 
 Several agents: each plans alone. The others it sees are blocked cells of this step's window (not
-of its memory: they move), the goal excepted; a move into a cell another agent occupies becomes
-``stay``, and after :data:`BLOCKED_PATIENCE` steps in a row without moving the agent takes a
-random free straight move (POGEMA's ``AStarAgent`` moves at random whenever it did not move).
+of its memory: they move) and of its seen layer as last seen, the goal excepted; a move into a
+cell another agent occupies becomes ``stay``, and after :data:`BLOCKED_PATIENCE` steps in a row
+without moving the agent takes a random free straight move (POGEMA's ``AStarAgent`` moves at
+random whenever it did not move).
 
 Example::
 
@@ -39,6 +40,7 @@ from imipath.extras import needs
 from imipath.grid.core import Cell
 from imipath.grid.generators import mazes
 from imipath.grid.moves import MOVES, moved
+from imipath.observe.window import to_window, window_origin
 from imipath.planners import make_planner, planner_spec
 from imipath.planners.online import Episode, LocalContext, LocalPlanner, OnlinePlanner, take_step
 from imipath.planners.result import Status
@@ -111,7 +113,8 @@ class _Agent:
             ep.trajectory.append(pos)
             self.still = 0
         window = np.asarray(obs["obstacles"]) > 0
-        others_here = _Others(window, np.asarray(obs["agents"]) > 0 if others else None)
+        agents = np.asarray(obs["agents"]) > 0 if others else None
+        others_here = _Others(window, agents, pos, goal)
         move = take_step(ep, window, others_here)  # every step, so incremental planners see it
         if ep.status is Status.SOLVED:
             return STAY
@@ -130,22 +133,28 @@ class _Agent:
 
 class _Others:
     """The other agents of one step, the world hook of :func:`~imipath.planners.online.take_step`:
-    blocked cells of this step's window (not of the memory: they move), the goal excepted."""
+    blocked cells of this step's window and of the seen layer (not of the memory: they move),
+    the agent's own cell and the goal excepted (``pos``, ``goal``: map coords)."""
 
-    def __init__(self, walls: np.ndarray, agents: np.ndarray | None) -> None:
+    def __init__(self, walls: np.ndarray, agents: np.ndarray | None, pos: Cell, goal: Cell):
         self.walls = walls
         self.agents = np.zeros_like(walls) if agents is None else agents
         self.center = ((walls.shape[0] - 1) // 2,) * 2
+        self.others: np.ndarray | None = None
+        if self.agents.any():
+            self.others = self.agents.copy()
+            self.others[self.center] = False
+            fov = walls.shape[0]
+            gi, gj = to_window(goal, window_origin(pos, fov))
+            if 0 <= gi < fov and 0 <= gj < fov:
+                self.others[gi, gj] = False
 
     def context(self, ctx: LocalContext) -> LocalContext:
         """The view with the other agents blocked (none but the agent itself and the goal)."""
-        if not self.agents.any():
+        if self.others is None:
             return ctx
-        self.agents[self.center] = False
-        gi, gj = ctx.to_window(ctx.goal)
-        if 0 <= gi < ctx.fov and 0 <= gj < ctx.fov:
-            self.agents[gi, gj] = False
-        return dataclasses.replace(ctx, window=ctx.window | self.agents)
+        self.agents = self.others
+        return dataclasses.replace(ctx, window=ctx.window | self.others)
 
     def action(self, move: int | None) -> int | None:
         """The planner's move as it is."""

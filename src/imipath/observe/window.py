@@ -12,12 +12,15 @@ Two pieces:
 - :class:`Knowledge` is what the agent knows. It is fed the cropped windows only, never the map,
   so a planner that reads the world through it cannot peek. Memory ``"none"`` (the paper) knows
   the current window and the agent's own trajectory; memory ``"seen"`` keeps every cell ever
-  seen. Unknown cells are free (the freespace assumption) wherever a value is needed.
+  seen. Whatever the memory, it also keeps the seen layer (every cell ever observed, and which
+  were blocked when last observed), the one map of what the agent has seen that the planners
+  read. Unknown cells are free (the freespace assumption) wherever a value is needed.
 """
 
 from __future__ import annotations
 
 from collections.abc import Mapping
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -97,6 +100,15 @@ def to_map(cell: Cell, origin: Cell) -> Cell:
     return cell[0] + origin[0], cell[1] + origin[1]
 
 
+def in_map(origin: Cell, fov: int, shape: tuple[int, int]) -> tuple[slice, slice, slice, slice]:
+    """The part of the ``fov x fov`` window at ``origin`` (its cell ``(0, 0)``, map coords) that
+    lies on a map of ``shape``: ``(map rows, map cols, window rows, window cols)``."""
+    (r0, c0), (h, w) = origin, shape
+    rs, cs = max(r0, 0), max(c0, 0)
+    re, ce = max(min(r0 + fov, h), rs), max(min(c0 + fov, w), cs)  # empty when off the map
+    return slice(rs, re), slice(cs, ce), slice(rs - r0, re - r0), slice(cs - c0, ce - c0)
+
+
 def crop_window(grid: np.ndarray, center: Cell, fov: int) -> np.ndarray:
     """The ``fov x fov`` window of ``grid`` centred at ``center``; outside the map is blocked.
 
@@ -110,13 +122,9 @@ def crop_window(grid: np.ndarray, center: Cell, fov: int) -> np.ndarray:
     Returns:
         A new array ``(fov, fov)`` bool, True = blocked.
     """
-    r0, c0 = window_origin(center, fov)
-    h, w = grid.shape
+    rows, cols, wr, wc = in_map(window_origin(center, fov), fov, grid.shape)
     out = np.ones((fov, fov), dtype=np.bool_)
-    rs, re = max(r0, 0), min(r0 + fov, h)
-    cs, ce = max(c0, 0), min(c0 + fov, w)
-    if rs < re and cs < ce:
-        out[rs - r0 : re - r0, cs - c0 : ce - c0] = grid[rs:re, cs:ce]
+    out[wr, wc] = grid[rows, cols]
     return out
 
 
@@ -146,6 +154,28 @@ class WindowView:
         return self._padded[r : r + self.fov, c : c + self.fov].copy()
 
 
+@dataclass(frozen=True, slots=True)
+class SeenPart:
+    """A part of the seen layer: map slices and, over them, ``(rows, cols)`` bool arrays.
+
+    Attributes:
+        rows, cols: the map rows and columns.
+        seen: True = observed at least once.
+        blocked: True = blocked when last observed.
+    """
+
+    rows: slice
+    cols: slice
+    seen: np.ndarray
+    blocked: np.ndarray
+
+
+def _read_only(a: np.ndarray) -> np.ndarray:
+    view = a.view()
+    view.flags.writeable = False
+    return view
+
+
 class Knowledge:
     """What the agent knows about the map.
 
@@ -160,6 +190,12 @@ class Knowledge:
             cells of the trajectory; ``"seen"``: every cell ever observed). A read-only view.
         changed: map cells whose ``belief`` changed at the last :meth:`observe`, row-major
             order (what an incremental planner such as D* Lite must update).
+        seen: ``(H, W)`` bool, True = observed at least once, whatever the memory. A read-only
+            view.
+        seen_blocked: ``(H, W)`` bool, True = blocked when last observed (the other agents of
+            :meth:`observe` included); never-seen cells free. A read-only view.
+        seen_before: the last window's in-map part as the seen layer held it before the last
+            :meth:`observe`.
 
     Args:
         shape: map shape ``(H, W)``.
@@ -178,10 +214,15 @@ class Knowledge:
         self._border[r : r + h, r : r + w] = False
         self._border.flags.writeable = False
         self._belief_p = self._border.copy()
-        self._known = np.zeros((h, w), dtype=np.bool_)
+        self._seen = np.zeros((h, w), dtype=np.bool_)
+        self._seen_blocked = np.zeros((h, w), dtype=np.bool_)
+        # Memory "seen" knows the seen cells: one array.
+        self._known = self._seen if self.memory == "seen" else np.zeros((h, w), dtype=np.bool_)
         self._visited = np.zeros((h, w), dtype=np.bool_)
         self._last: Cell | None = None
         self._before: tuple[np.ndarray, int, int] | None = None
+        nothing = np.zeros((0, 0), dtype=np.bool_)
+        self._seen_before = SeenPart(slice(0, 0), slice(0, 0), nothing, nothing)
 
     @property
     def belief(self) -> np.ndarray:
@@ -194,22 +235,41 @@ class Knowledge:
     @property
     def known(self) -> np.ndarray:
         """``(H, W)`` bool, True = known cell (read-only view)."""
-        view = self._known.view()
-        view.flags.writeable = False
-        return view
+        return _read_only(self._known)
+
+    @property
+    def seen(self) -> np.ndarray:
+        """``(H, W)`` bool, True = observed at least once, whatever the memory (read-only view)."""
+        return _read_only(self._seen)
+
+    @property
+    def seen_blocked(self) -> np.ndarray:
+        """``(H, W)`` bool, True = blocked when last observed, never-seen cells free (read-only
+        view)."""
+        return _read_only(self._seen_blocked)
+
+    @property
+    def seen_before(self) -> SeenPart:
+        """The in-map part of the last observed window as the seen layer held it before that
+        :meth:`observe` (empty before the first)."""
+        return self._seen_before
 
     @property
     def position(self) -> Cell | None:
         """Where the last window was observed (``None`` before the first observation)."""
         return self._last
 
-    def observe(self, window: np.ndarray, position: Cell) -> None:
+    def observe(
+        self, window: np.ndarray, position: Cell, *, others: np.ndarray | None = None
+    ) -> None:
         """Take in the window the agent sees at ``position``.
 
         Args:
             window: ``(fov, fov)`` bool, True = blocked, centred at ``position`` (as returned by
                 :meth:`WindowView.crop`; out-of-map cells blocked).
             position: the agent's map cell ``(row, col)``.
+            others: ``(fov, fov)`` bool, the cells other agents hold now: blocked in the seen
+                layer (until seen free), never in ``belief``; ``None``: none.
 
         Raises:
             ConfigError: when the window has the wrong shape or ``position`` is off the map.
@@ -221,7 +281,7 @@ class Knowledge:
         pr, pc = int(position[0]), int(position[1])
         if not (0 <= pr < self.shape[0] and 0 <= pc < self.shape[1]):
             raise ConfigError(f"position {position} is outside the {self.shape} map")
-        fov, r, (h, w) = self.fov, self.radius, self.shape
+        fov, r = self.fov, self.radius
         # Padded coordinates: the window centred at map cell (pr, pc) is [pr:pr+fov, pc:pc+fov].
         last = self._last if self._last is not None else (pr, pc)
         r0, r1 = min(last[0], pr), max(last[0], pr) + fov
@@ -237,7 +297,14 @@ class Knowledge:
             window | self._border[pr : pr + fov, pc : pc + fov]
         )
         self._visited[pr, pc] = True
-        self._known[max(pr - r, 0) : min(pr + r + 1, h), max(pc - r, 0) : min(pc + r + 1, w)] = True
+        rows, cols, wr, wc = in_map((pr - r, pc - r), fov, self.shape)
+        part = window[wr, wc] if others is None else (window | others)[wr, wc]
+        self._seen_before = SeenPart(
+            rows, cols, self._seen[rows, cols].copy(), self._seen_blocked[rows, cols].copy()
+        )
+        self._known[rows, cols] = True
+        self._seen[rows, cols] = True
+        self._seen_blocked[rows, cols] = part
         self._last = (pr, pc)
         self._before = (before, r0, c0)
 

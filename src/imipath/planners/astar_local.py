@@ -66,10 +66,10 @@ class AStarLocalPlanner:
     def reset(
         self, shape: tuple[int, int], start: Cell, goal: Cell, *, rng: np.random.Generator
     ) -> None:
-        """A*_Local keeps no state between steps; the recovery starts a new belief map."""
+        """A*_Local keeps no state between steps; the recovery starts afresh."""
         del start, rng
         if self.recovery is not None:
-            self.recovery.reset(shape, goal)
+            self.recovery.reset(goal)
 
     def decide(self, ctx: LocalContext) -> LocalDecision:
         """Search the window from the agent to ``g_local``; take the first move."""

@@ -167,13 +167,13 @@ class ImiPathAStarLocalPlanner:
     def reset(
         self, shape: tuple[int, int], start: Cell, goal: Cell, *, rng: np.random.Generator
     ) -> None:
-        """New episode: a fresh prior cache (and a fresh belief map for the recovery)."""
+        """New episode: a fresh prior cache (and a fresh recovery state)."""
         del rng
         self._start, self._goal = start, goal
         self._hit = None
         self.cache = self._new_cache()
         if self.recovery is not None:
-            self.recovery.reset(shape, goal)
+            self.recovery.reset(goal)
 
     def decide(self, ctx: LocalContext) -> LocalDecision:
         """Prior-guided search of the window from the agent to ``g_local``; the first move."""

@@ -36,6 +36,7 @@ import numpy as np
 from imipath.grid.core import Cell
 from imipath.grid.moves import NUM_MOVES
 from imipath.observe.encode import ObservationEncoder
+from imipath.observe.window import Knowledge, in_map
 from imipath.options import WEIGHT_MAX, option
 from imipath.planners.aco.planners import ACOLocalPlanner, ACOOnline
 from imipath.planners.imipath_astar import LOCAL_GOALS, ImiPathAStarLocalPlanner
@@ -70,14 +71,6 @@ the same lengths within 0.01 with half the forward passes), or after any newly s
 (``"seen"``)."""
 
 
-def in_map(origin: Cell, fov: int, shape: tuple[int, int]) -> tuple[slice, slice, slice, slice]:
-    """The part of the ``fov x fov`` window at ``origin`` (its cell ``(0, 0)``, map coords) that
-    lies on a map of ``shape``: ``(map rows, map cols, window rows, window cols)``."""
-    (r0, c0), (h, w) = origin, shape
-    rs, cs, re, ce = max(r0, 0), max(c0, 0), min(r0 + fov, h), min(c0 + fov, w)
-    return slice(rs, re), slice(cs, ce), slice(rs - r0, re - r0), slice(cs - c0, ce - c0)
-
-
 def cell_state(origin: Cell) -> CellState:
     """``state_m`` as the map cell ``m`` itself, ``(2,)`` int64, for a search whose grid cell
     ``(0, 0)`` is map cell ``origin`` (what a prior that reads phi by cell needs)."""
@@ -90,7 +83,8 @@ prior was trained; larger ones tile by tile where the search reads it (:class:`T
 
 
 class SeenField:
-    """The agent's seen map and the field prior's phi over it, kept up to date step by step.
+    """The field prior's phi over the agent's seen map (the seen layer of its
+    :class:`~imipath.observe.window.Knowledge`), kept up to date step by step.
 
     Args:
         prior: the field prior.
@@ -118,8 +112,7 @@ class SeenField:
         self.prior = prior
         self.goal = goal
         self.refresh = refresh
-        self.known = np.zeros(shape, dtype=np.bool_)
-        self.blocked = np.zeros(shape, dtype=np.bool_)
+        self.shape = shape
         self.radius = field_radius(prior)
         self.tile = tile if self.radius is not None and max(shape) > WHOLE_MAP_SIDE else 0
         self.field = TiledField(prior, np.zeros((FIELD_CHANNELS, *shape), np.float32), 0, 1)
@@ -131,23 +124,21 @@ class SeenField:
         """Forward passes so far: one per refresh on the whole map, one per tile read."""
         return self._passes + self.field.passes
 
-    def observe(self, window: np.ndarray, origin: Cell) -> bool:
-        """Fold the window ``(fov, fov)`` seen at ``origin`` (its cell ``(0, 0)``, map coords) in;
-        compute phi again as :attr:`refresh` says. Returns whether phi changed."""
-        rows, cols, wr, wc = in_map(origin, window.shape[0], self.known.shape)
-        part = window[wr, wc]
-        new = ~self.known[rows, cols]
+    def observe(self, knowledge: Knowledge) -> bool:
+        """Take in the last window of ``knowledge`` (its ``seen_before``, the seen layer there
+        before); compute phi again as :attr:`refresh` says. Returns whether phi changed."""
+        before = knowledge.seen_before
+        new = ~before.seen
         first = self.refreshes == 0
         if not (first or new.any()):
             return False
-        self.known[rows, cols] = True
-        self.blocked[rows, cols] = part
+        part = knowledge.seen_blocked[before.rows, before.cols]
         if not (first or self.refresh == "seen" or (part & new).any()):
             return False
-        features = field_features(self.blocked, self.known, self.goal)
+        features = field_features(knowledge.seen_blocked, knowledge.seen, self.goal)
         self._passes = self.calls
         self.refreshes += 1
-        h, w = self.known.shape
+        h, w = self.shape
         if self.tile:
             self.field = TiledField(self.prior, features, int(self.radius or 0), self.tile)
         else:  # one tile, the whole map, now
@@ -235,7 +226,7 @@ def relative_term(mu: float, eps: float) -> Callable[[np.ndarray], np.ndarray]:
 
 
 class _FollowsSeenField:
-    """The episode's :class:`SeenField`, fed the window before every decision: the part the two
+    """The episode's :class:`SeenField`, fed the knowledge before every decision: the part the two
     plus decision makers share (first in their bases, so ``super()`` is the planner's own)."""
 
     field_prior: FieldPrior
@@ -250,8 +241,8 @@ class _FollowsSeenField:
         self.seen = SeenField(self.field_prior, shape, goal, self.refresh)
 
     def decide(self, ctx: LocalContext) -> LocalDecision:
-        """Fold the window into the seen map (phi again if it changed), then decide."""
-        self.seen.observe(ctx.window, ctx.origin)
+        """Take in the seen map (phi again if it changed), then decide."""
+        self.seen.observe(ctx.knowledge)
         return super().decide(ctx)  # type: ignore[misc]
 
 
@@ -427,7 +418,7 @@ class PlusColonyPlanner(_FollowsSeenField, ACOLocalPlanner):
     def window_phi(self, ctx: LocalContext, dst: Cell, own: np.ndarray | None) -> np.ndarray:
         """The field inside the window, ``(fov, fov, 8)`` (1/8 off the map)."""
         del dst, own
-        rows, cols, wr, wc = in_map(ctx.origin, ctx.fov, self.seen.known.shape)
+        rows, cols, wr, wc = in_map(ctx.origin, ctx.fov, self.seen.shape)
         phi = np.full((ctx.fov, ctx.fov, 8), 1.0 / 8)
         phi[wr, wc] = self.seen.field.region(rows, cols)
         return phi
@@ -512,7 +503,6 @@ __all__ = [
     "PRIOR_KINDS",
     "REFRESH",
     "cell_state",
-    "in_map",
     "ImiPathAStarLocalPlus",
     "ImiPathPFACOPlus",
     "ImiPathPlusLocalPlanner",

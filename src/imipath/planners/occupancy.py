@@ -1,10 +1,11 @@
 """The occupancy rule of ImiPath+ (``imipath_astar_local_plus@prior=occupancy``; beyond the
 paper; docs/occupancy.md).
 
-Each step the agent folds its ``fov x fov`` window into its seen map (known free, known blocked,
-unknown) and plans to the TRUE goal over the whole map on expected costs
-(:mod:`imipath.search.expected_cost`): entering an unknown cell costs ``d * (1 + lam * r(p))``,
-``p`` the occupancy prior's ``P(blocked)`` there. It executes the plan's first move.
+Each step the agent reads its seen map (known free, known blocked, unknown: the seen layer of its
+knowledge, :attr:`~imipath.observe.window.Knowledge.seen_blocked`) and plans to the TRUE goal
+over the whole map on expected costs (:mod:`imipath.search.expected_cost`): entering an unknown
+cell costs ``d * (1 + lam * r(p))``, ``p`` the occupancy prior's ``P(blocked)`` there. It
+executes the plan's first move.
 
 - The prior (one forward pass over the seen map) is computed again as ``refresh`` says:
   ``"obstacle"`` (when a newly seen cell is blocked, and at the first step) or ``"seen"`` (when
@@ -46,6 +47,7 @@ import numpy as np
 
 from imipath.grid.core import Cell
 from imipath.grid.moves import move_index
+from imipath.observe.window import Knowledge
 from imipath.planners.online.context import LocalContext, LocalDecision
 from imipath.prior.field import field_features
 from imipath.prior.occupancy import OccupancyPrior
@@ -95,8 +97,6 @@ class OccupancyLocalPlanner:
         """New episode: nothing seen, no plan."""
         del start, rng
         self.goal = goal
-        self.known = np.zeros(shape, dtype=np.bool_)
-        self.blocked = np.zeros(shape, dtype=np.bool_)
         self.p = np.zeros(shape, dtype=np.float32)
         self.cost = np.ones(shape, dtype=np.float64)
         self.calls = 0
@@ -105,29 +105,27 @@ class OccupancyLocalPlanner:
         self.error_prior = self.error_base = 0.0
         self._plan: list[Cell] = []
 
-    def _fold(self, ctx: LocalContext) -> tuple[np.ndarray, bool]:
-        """Copy the window's in-map part into the seen map: (newly seen mask of the window's
-        in-map part, whether one of them is blocked) and its map slices."""
-        (h, w), fov = self.known.shape, ctx.fov
-        r0, c0 = ctx.origin
-        rs, cs, re, ce = max(r0, 0), max(c0, 0), min(r0 + fov, h), min(c0 + fov, w)
-        rows, cols = slice(rs, re), slice(cs, ce)
-        part = ctx.window[rs - r0 : re - r0, cs - c0 : ce - c0]
-        new = ~self.known[rows, cols]
-        if self.calls:
-            self._score(self.p[rows, cols][new], part[new])
-        self.known[rows, cols] = True
-        self.blocked[rows, cols] = part
-        self._rows, self._cols = rows, cols
+    def _newly_seen(self, knowledge: Knowledge) -> tuple[np.ndarray, bool]:
+        """The last window's in-map part: (its newly seen cells, a mask over it; whether one of
+        them is blocked). Scores the prior's predictions there."""
+        before = knowledge.seen_before
+        rows, cols = before.rows, before.cols
+        part = knowledge.seen_blocked[rows, cols]
+        new = ~before.seen
+        if self.calls and new.any():
+            seen = int(knowledge.seen.sum()) - int(new.sum())
+            blocked = int(knowledge.seen_blocked.sum()) - int(part.sum())
+            blocked += int(before.blocked.sum())
+            self._score(self.p[rows, cols][new], part[new], seen, blocked)
         return new, bool((part & new).any())
 
-    def _score(self, predicted: np.ndarray, truth: np.ndarray) -> None:
+    def _score(self, predicted: np.ndarray, truth: np.ndarray, seen: int, blocked: int) -> None:
         """Add the newly seen cells' squared errors: the prior's ``predicted`` and the running
-        density of the cells seen so far (Laplace), against ``truth`` (bool)."""
+        density of the ``seen`` cells seen before them, ``blocked`` of them blocked (Laplace),
+        against ``truth`` (bool)."""
         if not truth.size:
             return
-        seen = int(self.known.sum())
-        base = (int((self.blocked & self.known).sum()) + 1) / (seen + 2)
+        base = (blocked + 1) / (seen + 2)
         y = truth.astype(np.float64)
         self.error_prior += float(((predicted - y) ** 2).sum())
         self.error_base += float(((base - y) ** 2).sum())
@@ -142,17 +140,17 @@ class OccupancyLocalPlanner:
         skill = max(0.0, 1.0 - self.error_prior / self.error_base) if self.error_base else 1.0
         return (self.check + self.checked * skill) / (self.check + self.checked)
 
-    def _predict(self) -> None:
+    def _predict(self, knowledge: Knowledge) -> None:
         """One forward pass of the prior over the seen map."""
-        feats = field_features(self.blocked, self.known, self.goal)
+        feats = field_features(knowledge.seen_blocked, knowledge.seen, self.goal)
         self.p = np.asarray(self.prior.occupancy(feats), dtype=np.float32).copy()
         self.calls += 1
 
-    def _costs(self) -> np.ndarray:
+    def _costs(self, known: np.ndarray, blocked: np.ndarray) -> np.ndarray:
         p = self.p.copy()
-        p[self.known] = self.blocked[self.known]
+        p[known] = blocked[known]
         p[self.goal] = 0.0  # the goal is free
-        return cell_costs(self.known, self.blocked, p, lam=self.lam * self.trust, kind=self.risk)
+        return cell_costs(known, blocked, p, lam=self.lam * self.trust, kind=self.risk)
 
     def _search(self, cost: np.ndarray, ctx: LocalContext) -> tuple[tuple[Cell, ...], int]:
         """One expected-cost search from the agent to the goal: (path, explored)."""
@@ -167,13 +165,14 @@ class OccupancyLocalPlanner:
         return path, spent
 
     def decide(self, ctx: LocalContext) -> LocalDecision:
-        """Fold the window in; refresh the prior and search again as the rules say; the plan's
-        first move."""
-        new, new_blocked = self._fold(ctx)
+        """Score the newly seen cells; refresh the prior and search again as the rules say; the
+        plan's first move."""
+        k = ctx.knowledge
+        new, new_blocked = self._newly_seen(k)
         first = self.calls == 0
         if first or new_blocked or (self.refresh == "seen" and new.any()):
-            self._predict()
-        cost = self._costs()
+            self._predict(k)
+        cost = self._costs(k.seen, k.seen_blocked)
         spent = 0
         changed = first or not np.array_equal(cost, self.cost)
         self.cost = cost
@@ -181,7 +180,7 @@ class OccupancyLocalPlanner:
             path, spent = self._search(cost, ctx)
             if not path and self.lam * self.trust > 0.0:
                 # the prior's impassable cells (p = 1) cut the goal off: the seen map alone
-                twin = cell_costs(self.known, self.blocked, None)
+                twin = cell_costs(k.seen, k.seen_blocked, None)
                 path, more = self._search(twin, ctx)
                 spent += more
             self._plan = list(path)

@@ -5,9 +5,10 @@ wider than the view across the goal direction, a bug trap: the agent stalls or c
 reports 100% SR. This module is our reading of that gap, usable by any local planner: it uses no
 learned prior, so a baseline and its ImiPath variant can share it like for like.
 
-:class:`SeenRecovery` keeps its own belief map, ``(H, W)`` bool, from the windows the agent has
-observed (every cell ever seen, unknown = free; it reads :attr:`LocalContext.window` only, never
-the map). Each step it is handed the :class:`~imipath.planners.online.LocalContext` first:
+:class:`SeenRecovery` keeps no map: its belief is the seen layer of the agent's knowledge
+(:attr:`~imipath.observe.window.Knowledge.seen_blocked`, ``(H, W)`` bool: every cell ever seen,
+unknown = free; the knowledge is fed the windows only, never the map). Each step it is handed the
+:class:`~imipath.planners.online.LocalContext` first:
 
 - **enter** when the goal cue is stale (:func:`cue_stale`: ``g_local`` is the agent's cell or a
   cell of the trajectory, or the agent stands on a cell it had left before, i.e. it is cycling);
@@ -30,7 +31,7 @@ planner that prefers to search the window itself. In a local planner::
 
     def reset(self, shape, start, goal, *, rng):
         self.recovery = SeenRecovery()
-        self.recovery.reset(shape, goal)
+        self.recovery.reset(goal)
 
     def decide(self, ctx):
         if (rec := self.recovery.step(ctx)) is not None:
@@ -130,7 +131,8 @@ class RecoveryDecision:
 class SeenRecovery:
     """The ``"seen"`` recovery (see the module docstring); one object per episode.
 
-    Call :meth:`step` with every step's context (also while inactive: it records the window).
+    Call :meth:`step` with every step's context (also while inactive: it keeps the trajectory's
+    record distance to the goal).
 
     Args:
         leave: one of :data:`LEAVE_RULES`.
@@ -140,7 +142,6 @@ class SeenRecovery:
     def __init__(self, *, leave: str = "record", search: BeliefSearch = astar_belief) -> None:
         self.leave = check_choice("leave", leave, LEAVE_RULES)
         self.search = search
-        self.belief = np.zeros((0, 0), dtype=np.bool_)
         self.goal: Cell = (0, 0)
         self.active = False
         self.entries = 0
@@ -148,9 +149,8 @@ class SeenRecovery:
         self._seen_steps = 0  # trajectory cells already folded into _best
         self._plan: list[Cell] = []  # remaining plan, plan[0] = the agent's cell
 
-    def reset(self, shape: tuple[int, int], goal: Cell) -> None:
-        """New episode on a map of ``shape`` (nothing seen yet) toward ``goal``."""
-        self.belief = np.zeros(shape, dtype=np.bool_)
+    def reset(self, goal: Cell) -> None:
+        """New episode toward ``goal``."""
         self.goal = goal
         self.active = False
         self.entries = 0
@@ -158,17 +158,8 @@ class SeenRecovery:
         self._seen_steps = 0
         self._plan = []
 
-    def observe(self, ctx: LocalContext) -> None:
-        """Copy the in-map part of the current window into the belief map."""
-        (h, w), fov = self.belief.shape, ctx.fov
-        r0, c0 = ctx.origin
-        rs, cs = max(r0, 0), max(c0, 0)
-        re, ce = min(r0 + fov, h), min(c0 + fov, w)
-        self.belief[rs:re, cs:ce] = ctx.window[rs - r0 : re - r0, cs - c0 : ce - c0]
-
     def step(self, ctx: LocalContext) -> RecoveryDecision | None:
-        """Observe, update the mode; the recovery's decision when active, else ``None``."""
-        self.observe(ctx)
+        """Update the mode; the recovery's decision when active, else ``None``."""
         here = octile(ctx.position, self.goal)
         best = self._record(ctx)
         if self.active and self.leave == "record" and here < best and not cue_stale(ctx):
@@ -192,8 +183,9 @@ class SeenRecovery:
     def _follow(self, ctx: LocalContext) -> RecoveryDecision:
         """The next move of a valid belief plan to the goal, searching a new one when needed."""
         explored = 0
-        if not self._valid(ctx.position, ctx.corner_cutting):
-            path, explored = self.search(self.belief, ctx)
+        belief = ctx.knowledge.seen_blocked
+        if not self._valid(belief, ctx.position, ctx.corner_cutting):
+            path, explored = self.search(belief, ctx)
             self._plan = list(path)
         if len(self._plan) < 2:
             self._plan = []
@@ -208,12 +200,11 @@ class SeenRecovery:
             plan=plan,
         )
 
-    def _valid(self, position: Cell, corner_cutting: bool) -> bool:
-        """The kept plan starts at the agent and every step is legal on the current belief."""
+    def _valid(self, b: np.ndarray, position: Cell, corner_cutting: bool) -> bool:
+        """The kept plan starts at the agent and every step is legal on the belief ``b``."""
         if len(self._plan) < 2 or self._plan[0] != position:
             return False
         cells = np.asarray(self._plan)
-        b = self.belief
         if b[cells[:, 0], cells[:, 1]].any():
             return False
         a, z = cells[:-1], cells[1:]

@@ -161,7 +161,7 @@ class ACOLocalPlanner:
         del start
         self._rng = rng
         if self.recovery is not None:
-            self.recovery.reset(shape, goal)
+            self.recovery.reset(goal)
         self.episode_rules = draw_rho(self.rules, rng)
         self._target = None
         self._h = {}

@@ -207,6 +207,9 @@ class _Frames:
     """The scene as the agent sees it, one frame a step: the world hook of
     :func:`~imipath.planners.online.take_step` (seen obstacles, STOP) and its recorder."""
 
+    others: np.ndarray | None = None
+    """No other agents: the seen obstacles are in the observed window itself."""
+
     def __init__(self, scene: Scene, fov: int, record: list[DynamicStep] | None) -> None:
         self.scene = scene
         self.view = WindowView(scene.grid, fov)

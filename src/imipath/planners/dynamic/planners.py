@@ -46,6 +46,7 @@ from imipath.errors import ConfigError
 from imipath.grid.core import Cell, move_allowed
 from imipath.grid.moves import MOVES, NUM_MOVES, STOP
 from imipath.grid.scene import Scene, is_step
+from imipath.observe.window import Knowledge
 from imipath.options import WEIGHT_MAX, option
 from imipath.planners.astar_local import ESCAPES, AStarLocalPlanner, make_recovery
 from imipath.planners.dstar_lite import DStarLitePlanner
@@ -219,6 +220,10 @@ class SpaceTimeLocalPlanner:
         clearance: extra cost of a first action into a cell two steps or less from an obstacle
             without an observed period (keeps the agent from being cornered), >= 0.
         lookahead: steps of the worst-case survival rule (:meth:`_survival`), >= 0; 0 = off.
+
+    Attributes:
+        walls: the knowledge of the static windows seen this episode, whose seen layer the
+            recovery plans over (``None`` without a recovery or before the first decision).
     """
 
     def __init__(
@@ -246,6 +251,7 @@ class SpaceTimeLocalPlanner:
         self.recovery = make_recovery(escape)
         self._tracks: dict[int, list[Cell]] = {}
         self._seen_at: dict[int, int] = {}
+        self.walls: Knowledge | None = None
 
     def reset(
         self, shape: tuple[int, int], start: Cell, goal: Cell, *, rng: np.random.Generator
@@ -253,8 +259,9 @@ class SpaceTimeLocalPlanner:
         """Forget the previous episode's frames and recovery state."""
         del start, rng
         self._tracks, self._seen_at = {}, {}
+        self.walls = None
         if self.recovery is not None:
-            self.recovery.reset(shape, goal)
+            self.recovery.reset(goal)
 
     def _observe(self, ctx: DynamicContext) -> None:
         """Extend each seen obstacle's track (its map cells at consecutive steps; a track
@@ -371,9 +378,15 @@ class SpaceTimeLocalPlanner:
         """The window cell to search to (``g_local``, or the recovery's target) and the
         recovery's expansions."""
         loc = ctx.local
-        # The recovery's belief takes the static window: a moving obstacle is no wall to remember.
-        static = dataclasses.replace(loc, window=ctx.static_window)
-        rec = self.recovery.step(static) if self.recovery is not None else None
+        rec = None
+        if self.recovery is not None:
+            # The recovery plans over the static windows seen (:attr:`walls`, the knowledge of
+            # them): a moving obstacle is no wall to remember.
+            if self.walls is None:
+                self.walls = Knowledge(loc.knowledge.shape, loc.fov)
+            self.walls.observe(ctx.static_window, loc.position)
+            static = dataclasses.replace(loc, window=ctx.static_window, knowledge=self.walls)
+            rec = self.recovery.step(static)
         if rec is not None and rec.target is not None:
             return rec.target, rec.explored
         return loc.to_window(loc.g_local), 0

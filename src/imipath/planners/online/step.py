@@ -44,6 +44,7 @@ def observe_step(
     corner_cutting: bool = False,
     connectivity: int = 8,
     projection: str = "polar",
+    others: np.ndarray | None = None,
 ) -> LocalContext:
     """Take in one step's window and build the :class:`LocalContext` the local planner decides on.
 
@@ -56,12 +57,13 @@ def observe_step(
         corner_cutting: the diagonal-move rule.
         connectivity: the world's moves, 8 or 4.
         projection: how an outside goal becomes ``g_local`` (``"polar"``, the paper).
+        others: ``(fov, fov)`` bool, the cells other agents hold now (:meth:`Knowledge.observe`).
 
     Raises:
         ConfigError: a window of the wrong shape, or an agent cell off the map.
     """
     pos = trajectory[-1]
-    knowledge.observe(window, pos)
+    knowledge.observe(window, pos, others=others)
     r = knowledge.radius
     return LocalContext(
         position=pos,
@@ -119,6 +121,10 @@ class WorldHook(Protocol):
 
     walls: np.ndarray
     """``(fov, fov)`` bool, the static window a move's legality is read on."""
+
+    others: np.ndarray | None
+    """``(fov, fov)`` bool, the cells other agents hold now, or ``None`` (the knowledge takes
+    them into its seen layer only: :meth:`~imipath.observe.window.Knowledge.observe`)."""
 
     def context(self, ctx: LocalContext) -> object:
         """The context the local planner decides on, built from the step's static view."""
@@ -231,6 +237,7 @@ def take_step(ep: Episode, window: np.ndarray, world: WorldHook | None = None) -
         corner_cutting=ep.corner_cutting,
         connectivity=ep.connectivity,
         projection=ep.projection,
+        others=None if world is None else world.others,
     )
     decision = ep.local.decide(ctx if world is None else world.context(ctx))
     spent = time.perf_counter() - tic
