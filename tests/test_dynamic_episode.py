@@ -117,6 +117,19 @@ def test_only_current_cells_inside_the_window_are_seen(spec: str) -> None:
             assert ctx.local.window[i, j] != on_goal and not ctx.static_window[i, j]
 
 
+def test_the_space_time_recovery_remembers_walls_only() -> None:
+    """``dynamic_imipath_astar_local``'s recovery plans over the static windows seen: its seen
+    layer holds the walls, the moving obstacles seen on the way never; the episode's knowledge
+    holds them as last seen."""
+    scene = busy_scene(1)
+    _, rec = episode(scene, "dynamic_imipath_astar_local@model=uniform")
+    walls, merged = rec.inner.walls, rec.seen[-1].local.knowledge
+    assert walls is not None and walls is not merged
+    np.testing.assert_array_equal(walls.seen, merged.seen)
+    np.testing.assert_array_equal(walls.seen_blocked, scene.grid & walls.seen)
+    assert (merged.seen_blocked & ~scene.grid).any()  # an obstacle seen, kept as last seen
+
+
 @pytest.mark.parametrize("spec", [*PLANNERS, "linear"])
 def test_no_peeking_outside_the_window(spec: str) -> None:
     """An obstacle patrolling where the agent never looks changes nothing."""
