@@ -25,7 +25,7 @@ from collections.abc import Callable, Iterable, Iterator
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from dataclasses import dataclass
 from multiprocessing import get_context
-from typing import Any, TypeVar
+from typing import Any, Generic, TypeVar
 
 from imipath.errors import ConfigError, ExecutorError
 
@@ -107,22 +107,31 @@ def run_unordered(
     if not todo:
         return
     chosen = executor or Executor()
-    if chosen.kind == "ray":
-        yield from _ray(fn, todo, workers, initializer, initargs, chosen.address)
-    else:
-        yield from _local(fn, todo, workers, initializer, initargs)
+    work = _Work(fn, todo, workers, initializer, initargs)
+    yield from _ray(work, chosen.address) if chosen.kind == "ray" else _local(work)
 
 
-def _local(
-    fn: Callable[[T], R],
-    todo: list[T],
-    workers: int,
-    initializer: Callable[..., None] | None,
-    initargs: tuple[Any, ...],
-) -> Iterator[tuple[T, R]]:
+@dataclass(frozen=True)
+class _Work(Generic[T, R]):
+    """The arguments of :func:`run_unordered`: ``fn`` over the non-empty ``todo`` on at most
+    ``workers`` workers, each calling ``initializer(*initargs)`` first."""
+
+    fn: Callable[[T], R]
+    todo: list[T]
+    workers: int
+    initializer: Callable[..., None] | None
+    initargs: tuple[Any, ...]
+
+    @property
+    def size(self) -> int:
+        """The number of workers to start (no more than the items)."""
+        return min(self.workers, len(self.todo))
+
+
+def _local(work: _Work[T, R]) -> Iterator[tuple[T, R]]:
     with spawning():  # every worker starts at a submit, in here
-        pool = local_pool(min(workers, len(todo)), initializer, initargs)
-        futures: dict[Future[R], T] = {pool.submit(fn, item): item for item in todo}
+        pool = local_pool(work.size, work.initializer, work.initargs)
+        futures: dict[Future[R], T] = {pool.submit(work.fn, item): item for item in work.todo}
     pending = set(futures)
     try:
         while pending:
@@ -176,18 +185,26 @@ def _start_worker(
 
 
 @contextlib.contextmanager
-def workers_ignore_ctrl_c() -> Iterator[None]:
-    """Ignore SIGINT while worker processes start (they inherit it): Ctrl-C reaches the parent
-    alone, which stops the pool and exits with one line instead of a traceback per worker."""
+def signal_handled(
+    signum: int, handler: Callable[[int, Any], object] | signal.Handlers
+) -> Iterator[None]:
+    """Handle ``signum`` with ``handler`` (a function, ``SIG_IGN`` or ``SIG_DFL``) while the
+    block runs, then restore the previous handler; off the main thread, leave signals alone."""
     try:
-        previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+        previous = signal.signal(signum, handler)
     except ValueError:  # not the main thread: leave the signals alone
         yield
         return
     try:
         yield
     finally:
-        signal.signal(signal.SIGINT, previous)
+        signal.signal(signum, previous)
+
+
+def workers_ignore_ctrl_c() -> contextlib.AbstractContextManager[None]:
+    """Ignore SIGINT while worker processes start (they inherit it): Ctrl-C reaches the parent
+    alone, which stops the pool and exits with one line instead of a traceback per worker."""
+    return signal_handled(signal.SIGINT, signal.SIG_IGN)
 
 
 def stop_workers(pool: ProcessPoolExecutor) -> None:
@@ -264,36 +281,27 @@ class _RayWorker:
         return fn(item)
 
 
-def _ray(
-    fn: Callable[[T], R],
-    todo: list[T],
-    workers: int,
-    initializer: Callable[..., None] | None,
-    initargs: tuple[Any, ...],
-    address: str | None,
-) -> Iterator[tuple[T, R]]:
+def _ray(work: _Work[T, R], address: str | None) -> Iterator[tuple[T, R]]:
     ray = _import_ray()
     started = not ray.is_initialized()
     if started:
-        _ray_init(ray, workers, address)
+        _ray_init(ray, work.workers, address)
     actor: Any = ray.remote(num_cpus=1)(_RayWorker)
-    actors: list[Any] = [
-        actor.remote(initializer, initargs) for _ in range(min(workers, len(todo)))
-    ]
+    actors: list[Any] = [actor.remote(work.initializer, work.initargs) for _ in range(work.size)]
     idle = list(actors)
-    queue = deque(enumerate(todo))
+    queue = deque(enumerate(work.todo))
     running: dict[Any, tuple[int, Any]] = {}  # object ref -> (item index, its actor)
     try:
         while queue or running:
             while queue and idle:
                 k, item = queue.popleft()
                 worker = idle.pop()
-                running[worker.run.remote(fn, item)] = (k, worker)
+                running[worker.run.remote(work.fn, item)] = (k, worker)
             ready, _ = ray.wait(list(running), num_returns=1, timeout=POLL_S)
             for ref in ready:
                 k, worker = running.pop(ref)
                 idle.append(worker)
-                yield todo[k], ray.get(ref)
+                yield work.todo[k], ray.get(ref)
     finally:
         for ref in running:
             ray.cancel(ref, force=True)

@@ -28,7 +28,7 @@ import math
 from collections.abc import Callable, Iterable, Iterator, Mapping
 from dataclasses import dataclass, field
 from importlib import metadata
-from typing import Any, Generic, TypeVar
+from typing import Any, ClassVar, Generic, TypeVar
 
 from imipath.errors import ConfigError
 
@@ -414,3 +414,14 @@ def registered_name(obj: object, default: str) -> str:
     """The spec ``obj`` was made from by a :class:`Registry`, else ``default``."""
     spec = getattr(obj, SPEC_ATTRIBUTE, None)
     return spec if isinstance(spec, str) else default
+
+
+class Registered:
+    """Base of the registered classes named, by default, by their ``registry_name``."""
+
+    registry_name: ClassVar[str]
+
+    @property
+    def name(self) -> str:
+        """The spec this object was made from (default: its registry name)."""
+        return registered_name(self, self.registry_name)

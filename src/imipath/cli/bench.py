@@ -19,6 +19,7 @@ from imipath.cli.options import (
     add_online_options,
     add_progress_option,
     executor_arg,
+    planner_options,
     require_options,
     resume_note,
     show_progress,
@@ -115,14 +116,7 @@ def run(args: argparse.Namespace) -> int:
     suite = load_suite(args.suite, data_dir=args.data_dir)
     if args.limit is not None:
         suite = suite.head(args.limit)
-    options = shared_options(
-        planners,
-        fov=args.fov,
-        memory=args.memory,
-        max_steps=args.max_steps,
-        model=args.model,
-        connectivity=args.connectivity,
-    )
+    options = shared_options(planners, **planner_options(args))
     if args.connectivity is not None:
         _check_connectivity(planners, options)
     summary = run_bench(

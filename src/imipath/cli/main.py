@@ -20,7 +20,7 @@ import os
 import re
 import signal
 import sys
-from collections.abc import Iterator, Sequence
+from collections.abc import Sequence
 from typing import NoReturn
 
 from imipath import __version__
@@ -33,6 +33,7 @@ from imipath.cli.exit_codes import (
     describe_os_error,
 )
 from imipath.errors import ImipathError
+from imipath.parallel import signal_handled
 
 SUBCOMMANDS = (
     "plan", "navigate", "scen", "bench", "demo", "generate", "reproduce", "train", "ablate",
@@ -128,8 +129,7 @@ def _interrupted(exc: KeyboardInterrupt) -> int:
     return EXIT_INTERRUPTED
 
 
-@contextlib.contextmanager
-def _sigterm_as_interrupt() -> Iterator[None]:
+def _sigterm_as_interrupt() -> contextlib.AbstractContextManager[None]:
     """Raise :class:`Terminated` on the first SIGTERM while the block runs (a second one ends
     the process at once, as SIGTERM does by default)."""
 
@@ -137,15 +137,7 @@ def _sigterm_as_interrupt() -> Iterator[None]:
         signal.signal(signal.SIGTERM, signal.SIG_DFL)
         raise Terminated
 
-    try:
-        previous = signal.signal(signal.SIGTERM, terminate)
-    except ValueError:  # not the main thread: leave the signals alone
-        yield
-        return
-    try:
-        yield
-    finally:
-        signal.signal(signal.SIGTERM, previous)
+    return signal_handled(signal.SIGTERM, terminate)
 
 
 def _interrupt_cause(exc: BaseException) -> KeyboardInterrupt | None:

@@ -26,6 +26,9 @@ from imipath.cli.options import (
     planner_options,
 )
 
+_IMAGE_OPTIONS = ("width_mm", "cell_mm", "threshold", "invert", "free_fraction")
+"""The options passed on to :func:`~imipath.grid.image.image_to_grid` under their own names."""
+
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     """The options of ``imipath navigate``; its help and description are the module docstring."""
@@ -106,14 +109,7 @@ def run(args: argparse.Namespace) -> int:
     if args.windows < 1:
         raise ConfigError(f"--windows must be at least 1, got {args.windows}")
     grey = read_grey(args.image)
-    img = image_to_grid(
-        grey,
-        width_mm=args.width_mm,
-        cell_mm=args.cell_mm,
-        threshold=args.threshold,
-        invert=args.invert,
-        free_fraction=args.free_fraction,
-    )
+    img = image_to_grid(grey, **{name: getattr(args, name) for name in _IMAGE_OPTIONS})
     fov = fov_cells(args.fov_mm, args.cell_mm) if args.fov is None else check_fov(args.fov)
     start, goal = args.start, args.goal
     if args.pixels:

@@ -300,9 +300,9 @@ def planner_options(args: argparse.Namespace) -> dict[str, Any]:
         "fov": args.fov,
         "memory": args.memory,
         "max_steps": args.max_steps,
-        "corner_cutting": True if args.corner_cutting else None,
-        "connectivity": getattr(args, "connectivity", None),
         "model": getattr(args, "model", None),
+        "connectivity": getattr(args, "connectivity", None),
+        "corner_cutting": True if getattr(args, "corner_cutting", False) else None,
     }
 
 

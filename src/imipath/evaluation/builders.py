@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import logging
 from collections import defaultdict
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import replace
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -52,6 +52,20 @@ def _frozen(grid: np.ndarray) -> np.ndarray:
     return out
 
 
+def _queried(
+    i: int, grid: np.ndarray, start: Sequence[int], goal: Sequence[int], seed: int, family: str
+) -> SuiteInstance:
+    """Instance ``i``: ``grid`` frozen (:func:`_frozen`), ``start`` and ``goal`` as int cells."""
+    return SuiteInstance(
+        index=i,
+        grid=_frozen(grid),
+        start=(int(start[0]), int(start[1])),
+        goal=(int(goal[0]), int(goal[1])),
+        seed=seed,
+        family=family,
+    )
+
+
 def make_suite(spec: SuiteSpec, instances: list[SuiteInstance], params: dict[str, Any]) -> Suite:
     """A :class:`Suite` of ``spec`` from its instances (maps made read-only), with its checksum,
     ``params`` (how it was built) next to the suite's seed and the spec's extra table columns
@@ -88,14 +102,7 @@ def build_generated_instance(spec: SuiteSpec, i: int) -> SuiteInstance:
         inst = generate_instance(family, spec.size, rng=rng, min_distance=spec.min_distance)
     else:
         inst = generate_in_split(family, spec.size, "test", rng=rng, min_distance=spec.min_distance)
-    return SuiteInstance(
-        index=i,
-        grid=_frozen(inst.grid),
-        start=(int(inst.start[0]), int(inst.start[1])),
-        goal=(int(inst.goal[0]), int(inst.goal[1])),
-        seed=seed,
-        family=family,
-    )
+    return _queried(i, inst.grid, inst.start, inst.goal, seed, family)
 
 
 def build_generated_suite(spec: SuiteSpec, n: int = SUITE_SIZE) -> Suite:
@@ -263,14 +270,7 @@ def _sampled(spec: SuiteSpec, i: int, grid: np.ndarray, family: str) -> SuiteIns
         )
     except QueryError:
         return None
-    return SuiteInstance(
-        index=i,
-        grid=_frozen(grid),
-        start=(int(start[0]), int(start[1])),
-        goal=(int(goal[0]), int(goal[1])),
-        seed=seed,
-        family=family,
-    )
+    return _queried(i, grid, start, goal, seed, family)
 
 
 def _mp_test(spec: SuiteSpec, data_dir: Path) -> Suite:
@@ -401,16 +401,7 @@ def _paper(spec: SuiteSpec, data_dir: Path) -> Suite:
             raise MapFormatError(f"suite {spec.name!r}, instance {i}: {exc}") from None
         if inst.grid in seen_windows:
             seen.append(i)
-        instances.append(
-            SuiteInstance(
-                index=i,
-                grid=_frozen(inst.grid),
-                start=(int(inst.start[0]), int(inst.start[1])),
-                goal=(int(inst.goal[0]), int(inst.goal[1])),
-                seed=seed,
-                family=group,
-            )
-        )
+        instances.append(_queried(i, inst.grid, inst.start, inst.goal, seed, group))
         crops.append([crop.source, crop.row, crop.col])
     return make_suite(
         spec,

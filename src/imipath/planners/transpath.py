@@ -40,7 +40,7 @@ from imipath.options import WEIGHT_MAX, as_generator
 from imipath.planners.result import PlanResult, Status
 from imipath.prior.guidance import octile_field
 from imipath.prior.registry import resolve
-from imipath.registry import registered_name
+from imipath.registry import Registered
 from imipath.search.astar import pad_grid
 
 CF_FLOOR = 0.1
@@ -214,8 +214,9 @@ def guided_search(
 
 
 @dataclass(frozen=True, kw_only=True)
-class _TransPathPlanner:
-    """Shared options and the query loop of the two baselines.
+class _TransPathPlanner(Registered):
+    """Shared options and the query loop of the two baselines; ``kind`` picks the rule: the
+    ``"cf"`` map divides the A* heuristic, the ``"ppm"`` map orders a focal list.
 
     Attributes:
         w: the weight (WA*) or focal bound (FS), ``>= 1``.
@@ -229,7 +230,6 @@ class _TransPathPlanner:
     corner_cutting: bool = False
 
     kind: ClassVar[str]
-    registry_name: ClassVar[str]
     full_map: ClassVar[bool] = True
     """A global planner: it reads the whole map (not a no-peeking planner)."""
 
@@ -238,17 +238,6 @@ class _TransPathPlanner:
             raise ConfigError(f"w must be a number in [1, {WEIGHT_MAX:g}], got {self.w!r}")
         if not isinstance(self.corner_cutting, bool | np.bool_):
             raise ConfigError(f"corner_cutting must be True or False, got {self.corner_cutting!r}")
-
-    @property
-    def name(self) -> str:
-        """The spec this planner was made from."""
-        return registered_name(self, self.registry_name)
-
-    def _rule(
-        self, shape: tuple[int, int], goal: Cell, guide: np.ndarray
-    ) -> tuple[np.ndarray, np.ndarray | None, float]:
-        """The search rule on a map of ``shape``: ``(h, focal priority or None, focal bound)``."""
-        raise NotImplementedError
 
     def plan(
         self, grid: np.ndarray, start: Cell, goal: Cell, *, rng: np.random.Generator | None = None
@@ -275,7 +264,11 @@ class _TransPathPlanner:
         except QueryError:  # the oracle PPM of an unreachable goal
             guide = np.zeros(arr.shape)
         t2 = time.perf_counter()
-        h, priority, focal_w = self._rule(arr.shape, goal, guide)
+        h = octile_field(arr.shape, goal)
+        priority: np.ndarray | None = guide
+        focal_w = float(self.w)
+        if self.kind == "cf":  # the CF map weighs the heuristic of a plain A*
+            h, priority, focal_w = float(self.w) * h / np.maximum(guide, CF_FLOOR), None, 1.0
         path, length, explored = guided_search(
             arr,
             start,
@@ -305,11 +298,6 @@ class WAStarCF(_TransPathPlanner):
     kind: ClassVar[str] = "cf"
     registry_name: ClassVar[str] = "wastar_cf"
 
-    def _rule(
-        self, shape: tuple[int, int], goal: Cell, guide: np.ndarray
-    ) -> tuple[np.ndarray, np.ndarray | None, float]:
-        return float(self.w) * octile_field(shape, goal) / np.maximum(guide, CF_FLOOR), None, 1.0
-
 
 @dataclass(frozen=True, kw_only=True)
 class FocalPPM(_TransPathPlanner):
@@ -317,11 +305,6 @@ class FocalPPM(_TransPathPlanner):
 
     kind: ClassVar[str] = "ppm"
     registry_name: ClassVar[str] = "fs_ppm"
-
-    def _rule(
-        self, shape: tuple[int, int], goal: Cell, guide: np.ndarray
-    ) -> tuple[np.ndarray, np.ndarray | None, float]:
-        return octile_field(shape, goal), guide, float(self.w)
 
 
 __all__ = ["CF_FLOOR", "FocalPPM", "WAStarCF", "guided_search"]

@@ -16,7 +16,7 @@ term of the planner), as a tuple of Python floats, which is what the search loop
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass
 from typing import Any
 
 import numpy as np
@@ -49,13 +49,7 @@ class CacheStats:
 
     def as_dict(self) -> dict[str, Any]:
         """JSON-ready counters (and the hit rate)."""
-        return {
-            "lookups": self.lookups,
-            "hits": self.hits,
-            "network_calls": self.network_calls,
-            "evaluated": self.evaluated,
-            "hit_rate": self.hit_rate,
-        }
+        return {**asdict(self), "hit_rate": self.hit_rate}
 
 
 class PriorCache:

@@ -150,6 +150,16 @@ def _pop(heap: np.ndarray, size: int) -> int:
 
 
 @njit(cache=True, inline="always")
+def _with_room(heap: np.ndarray, size: int) -> np.ndarray:
+    """``heap``, or a copy of its ``size`` entries twice as long when they fill it."""
+    if size < heap.shape[0]:
+        return heap
+    grown = np.empty((2 * size, 4), dtype=np.float64)
+    grown[:size] = heap[:size]
+    return grown
+
+
+@njit(cache=True, inline="always")
 def _push(heap: np.ndarray, size: int, f: float, g: float, counter: float, node: int) -> None:
     """Add ``(f, g, counter, node)`` to the ``size``-entry heap (which has room for it)."""
     i = size
@@ -230,10 +240,7 @@ def best_first(
                 f_new = g_new + hv + term[k]
             g[nb] = g_new
             parent[nb] = k
-            if size == heap.shape[0]:
-                grown = np.empty((2 * size, 4), dtype=np.float64)
-                grown[:size] = heap[:size]
-                heap = grown
+            heap = _with_room(heap, size)
             _push(heap, size, f_new, g_new, counter, nb)
             size += 1
             counter += 1.0

@@ -74,6 +74,24 @@ def _h(a: int, b: int, wp: int) -> float:
     return _SQRT2_M1 * dr + dc if dr < dc else _SQRT2_M1 * dc + dr
 
 
+@njit(cache=True, inline="always")
+def _key_le(a0: float, a1: float, a2: float, b0: float, b1: float, b2: float) -> bool:
+    """Whether heap key ``(a0, a1, a2)`` comes at or before ``(b0, b1, b2)`` (lexicographic)."""
+    return a0 < b0 or (a0 == b0 and (a1 < b1 or (a1 == b1 and a2 <= b2)))
+
+
+@njit(cache=True, inline="always")
+def _rows_le(heap: np.ndarray, a: int, b: int) -> bool:
+    """Whether heap row ``a`` comes at or before row ``b``."""
+    return _key_le(heap[a, 0], heap[a, 1], heap[a, 2], heap[b, 0], heap[b, 1], heap[b, 2])
+
+
+@njit(cache=True, inline="always")
+def _copy_row(heap: np.ndarray, dst: int, src: int) -> None:
+    """Copy the key of heap row ``src`` into row ``dst``."""
+    heap[dst, 0], heap[dst, 1], heap[dst, 2] = heap[src, 0], heap[src, 1], heap[src, 2]
+
+
 @njit(cache=True)
 def _best_rhs(u: int, cost: np.ndarray, g: np.ndarray, off: np.ndarray) -> float:
     """``min over successors s' of c(u, s') + g(s')``."""
@@ -136,10 +154,9 @@ def _compute_shortest_path(
             j = n
             while j > 0:  # sift up
                 parent = (j - 1) // 2
-                p0, p1, p2 = heap[parent, 0], heap[parent, 1], heap[parent, 2]
-                if p0 < k1 or (p0 == k1 and (p1 < m or (p1 == m and p2 <= u))):
+                if _key_le(heap[parent, 0], heap[parent, 1], heap[parent, 2], k1, m, u):
                     break
-                heap[j, 0], heap[j, 1], heap[j, 2] = p0, p1, p2
+                _copy_row(heap, j, parent)
                 j = parent
             heap[j, 0], heap[j, 1], heap[j, 2] = k1, m, u
             size[0] = n + 1
@@ -161,15 +178,11 @@ def _compute_shortest_path(
                 c = 2 * j + 1
                 if c >= n:
                     break
-                if c + 1 < n:
-                    a0, a1, a2 = heap[c, 0], heap[c, 1], heap[c, 2]
-                    b0, b1, b2 = heap[c + 1, 0], heap[c + 1, 1], heap[c + 1, 2]
-                    if b0 < a0 or (b0 == a0 and (b1 < a1 or (b1 == a1 and b2 < a2))):
-                        c += 1
-                c0, c1, c2 = heap[c, 0], heap[c, 1], heap[c, 2]
-                if x0 < c0 or (x0 == c0 and (x1 < c1 or (x1 == c1 and x2 <= c2))):
+                if c + 1 < n and not _rows_le(heap, c, c + 1):
+                    c += 1
+                if _key_le(x0, x1, x2, heap[c, 0], heap[c, 1], heap[c, 2]):
                     break
-                heap[j, 0], heap[j, 1], heap[j, 2] = c0, c1, c2
+                _copy_row(heap, j, c)
                 j = c
             heap[j, 0], heap[j, 1], heap[j, 2] = x0, x1, x2
             if live:

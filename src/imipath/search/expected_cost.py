@@ -31,7 +31,7 @@ from numba import njit
 from imipath.errors import ConfigError
 from imipath.grid.core import Cell, diagonal_need
 from imipath.grid.moves import DIAGONAL, MOVE_COST, MOVES
-from imipath.search.astar import _pop, _push, trace
+from imipath.search.astar import _pop, _push, _with_room, trace
 
 RISKS: tuple[str, ...] = ("odds", "log")
 """Risk functions ``r(p)``: ``"odds"`` = ``p / (1 - p)``, ``"log"`` = ``-log(1 - p)``; both
@@ -175,10 +175,7 @@ def expected_astar_core(
                 continue
             g[nb] = g_new
             parent[nb] = k
-            if size == heap.shape[0]:
-                grown = np.empty((2 * size, 4), dtype=np.float64)
-                grown[:size] = heap[:size]
-                heap = grown
+            heap = _with_room(heap, size)
             nr = nb // wp
             _push(heap, size, g_new + _octile(nr, nb - nr * wp, tr, tc), g_new, counter, nb)
             size += 1

@@ -144,7 +144,19 @@ class PolicyHead(nn.Module):
         return self.mlp(z)
 
 
-class STAPNet(nn.Module):
+class ConfiguredNet(nn.Module):
+    """A network built from a :class:`STAPNetConfig`, kept as ``config``.
+
+    Args:
+        config: the architecture; ``named_config("default")`` when omitted.
+    """
+
+    def __init__(self, config: STAPNetConfig | None = None) -> None:
+        super().__init__()
+        self.config = config if config is not None else STAPNetConfig()
+
+
+class STAPNet(ConfiguredNet):
     """The SpatioTemporal-Attention Policy Network (see the module docstring).
 
     Args:
@@ -154,9 +166,8 @@ class STAPNet(nn.Module):
     arch = "stapnet"
 
     def __init__(self, config: STAPNetConfig | None = None) -> None:
-        super().__init__()
-        cfg = config if config is not None else STAPNetConfig()
-        self.config = cfg
+        super().__init__(config)
+        cfg = self.config
         d = cfg.d_model
         self.spatial = ConvStem(3, cfg.conv_channels, d, cfg.token_stride)
         self.temporal = ConvStem(1, cfg.conv_channels, d, cfg.token_stride)

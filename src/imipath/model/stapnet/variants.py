@@ -18,7 +18,7 @@ from __future__ import annotations
 from imipath.errors import ConfigError
 from imipath.extras import needs
 from imipath.model.stapnet.config import ARCH_NAMES, STAPNetConfig
-from imipath.model.stapnet.network import PolicyHead, STAPNet
+from imipath.model.stapnet.network import ConfiguredNet, PolicyHead, STAPNet
 
 with needs("train"):
     import torch
@@ -37,15 +37,14 @@ def _head(cfg: STAPNetConfig, tokens: int, d_in: int) -> PolicyHead:
     )
 
 
-class MLPNet(nn.Module):
+class MLPNet(ConfiguredNet):
     """Flattened observation -> ``Linear -> ReLU -> Linear -> ReLU -> Linear`` logits."""
 
     arch = "mlp"
 
     def __init__(self, config: STAPNetConfig | None = None) -> None:
-        super().__init__()
-        cfg = config if config is not None else STAPNetConfig()
-        self.config = cfg
+        super().__init__(config)
+        cfg = self.config
         h = cfg.head_hidden
         self.net = nn.Sequential(
             nn.Flatten(),
@@ -63,15 +62,14 @@ class MLPNet(nn.Module):
         return self.net(obs)
 
 
-class PolicyHeadNet(nn.Module):
+class PolicyHeadNet(ConfiguredNet):
     """STAPNet's policy head on the raw observation: each cell is a 4-feature token."""
 
     arch = "policy_head"
 
     def __init__(self, config: STAPNetConfig | None = None) -> None:
-        super().__init__()
-        cfg = config if config is not None else STAPNetConfig()
-        self.config = cfg
+        super().__init__(config)
+        cfg = self.config
         self.head = _head(cfg, cfg.fov * cfg.fov, cfg.in_channels)
 
     def forward(self, obs: torch.Tensor) -> torch.Tensor:
@@ -86,14 +84,22 @@ def _conv_stack(widths: list[int]) -> list[nn.Module]:
     return layers
 
 
-class _ConvTokensNet(nn.Module):
-    """Convolutional features whose cells are the tokens of a PolicyHead.
+class _ConvTokensNet(ConfiguredNet):
+    """A 3x3 convolution stack (``conv_channels`` then ``d_model``) whose cells are the tokens of
+    a PolicyHead; subclasses give :meth:`_tail`."""
 
-    Subclasses set ``features`` (``(B, 4, W, W)`` -> ``(B, d, h, w)``) and ``head``.
-    """
+    def __init__(self, config: STAPNetConfig | None = None) -> None:
+        super().__init__(config)
+        cfg = self.config
+        layers = _conv_stack([cfg.in_channels, *cfg.conv_channels, cfg.d_model])
+        tail, tokens = self._tail(cfg)
+        self.features = nn.Sequential(*layers, *tail)
+        self.head = _head(cfg, tokens, cfg.d_model)
 
-    features: nn.Sequential
-    head: nn.Module
+    @staticmethod
+    def _tail(cfg: STAPNetConfig) -> tuple[list[nn.Module], int]:
+        """The layers after the stack, and the number of tokens they leave."""
+        raise NotImplementedError
 
     def forward(self, obs: torch.Tensor) -> torch.Tensor:
         """``(B, 4, W, W)`` -> ``(B, A)`` logits."""
@@ -105,15 +111,10 @@ class CNNNet(_ConvTokensNet):
 
     arch = "cnn"
 
-    def __init__(self, config: STAPNetConfig | None = None) -> None:
-        super().__init__()
-        cfg = config if config is not None else STAPNetConfig()
-        self.config = cfg
-        layers = _conv_stack([cfg.in_channels, *cfg.conv_channels, cfg.d_model])
-        if cfg.token_stride == 2:
-            layers.append(nn.MaxPool2d(2, ceil_mode=True))
-        self.features = nn.Sequential(*layers)
-        self.head = _head(cfg, cfg.token_side**2, cfg.d_model)
+    @staticmethod
+    def _tail(cfg: STAPNetConfig) -> tuple[list[nn.Module], int]:
+        pool: list[nn.Module] = [nn.MaxPool2d(2, ceil_mode=True)] if cfg.token_stride == 2 else []
+        return pool, cfg.token_side**2
 
 
 class FCNNet(_ConvTokensNet):
@@ -121,14 +122,9 @@ class FCNNet(_ConvTokensNet):
 
     arch = "fcn"
 
-    def __init__(self, config: STAPNetConfig | None = None) -> None:
-        super().__init__()
-        cfg = config if config is not None else STAPNetConfig()
-        self.config = cfg
-        layers = _conv_stack([cfg.in_channels, *cfg.conv_channels, cfg.d_model])
-        layers.append(nn.Conv2d(cfg.d_model, cfg.d_model, 1))
-        self.features = nn.Sequential(*layers)
-        self.head = _head(cfg, cfg.fov * cfg.fov, cfg.d_model)
+    @staticmethod
+    def _tail(cfg: STAPNetConfig) -> tuple[list[nn.Module], int]:
+        return [nn.Conv2d(cfg.d_model, cfg.d_model, 1)], cfg.fov * cfg.fov
 
 
 ARCHITECTURES: dict[str, type[nn.Module]] = {

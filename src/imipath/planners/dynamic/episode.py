@@ -53,7 +53,7 @@ from imipath.planners.online import (
     take_step,
 )
 from imipath.planners.result import PlanResult, Status, gave_up
-from imipath.registry import registered_name
+from imipath.registry import Registered
 from imipath.search.spacetime import DEFAULT_WAIT_COST, scene_search, timed_length
 
 
@@ -251,7 +251,7 @@ class _Frames:
 
 
 @dataclass(frozen=True, kw_only=True)
-class SpaceTimeOracle:
+class SpaceTimeOracle(Registered):
     """Space-time A* with full knowledge of the obstacles' motion (the reference; not a
     partial-observability planner). Minimises length + ``wait_cost`` * waits among plans that
     arrive within ``max_steps`` (default ``H * W``).
@@ -268,11 +268,6 @@ class SpaceTimeOracle:
 
     def __post_init__(self) -> None:
         validate(self)
-
-    @property
-    def name(self) -> str:
-        """The spec this planner was made from."""
-        return registered_name(self, self.registry_name)
 
     def plan_scene(
         self, scene: Scene, *, rng: np.random.Generator | int | None = None

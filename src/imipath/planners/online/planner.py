@@ -15,7 +15,7 @@ from imipath.options import option, validate
 from imipath.planners.online.context import LocalPlanner
 from imipath.planners.online.loop import run_episode
 from imipath.planners.result import PlanResult
-from imipath.registry import registered_name
+from imipath.registry import Registered
 
 FOUR_CONNECTED: tuple[str, ...] = (
     "astar_global",
@@ -29,7 +29,7 @@ FOUR_CONNECTED: tuple[str, ...] = (
 
 
 @dataclass(frozen=True, kw_only=True)
-class ViewOptions:
+class ViewOptions(Registered):
     """The options of every planner under the ``fov x fov`` view, static or dynamic scenes.
 
     Attributes:
@@ -48,11 +48,6 @@ class ViewOptions:
     def __post_init__(self) -> None:
         validate(self)
         check_fov(self.fov)
-
-    @property
-    def name(self) -> str:
-        """The spec this planner was made from (default: its registry name)."""
-        return registered_name(self, self.registry_name)
 
     def options(self) -> dict[str, Any]:
         """This planner's options as a JSON-ready dict (recorded in ``PlanResult.info``)."""
