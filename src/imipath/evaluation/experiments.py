@@ -217,6 +217,25 @@ def paper_tables(benchmark: str = "paper") -> tuple[TableSpec, ...]:
         with_model("imipath_pfaco@prior_radius=0", _P),
     )
     fusion_p = (*ABLATION_METHODS["tab:hybrid_type1"], *agent_cell)
+
+    def fusion_table(
+        key: str,
+        n: int,
+        kind: str,
+        planners: tuple[str, ...],
+        reference: str,
+        ratios: tuple[tuple[str, str], ...] = (),
+    ) -> TableSpec:
+        """Table ``n``: the prior-fusion strategies of the ``kind`` ImiPath (FoV scale)."""
+        return TableSpec(
+            key=key,
+            caption=f"Table {n}: prior-fusion strategies of the {kind} ImiPath (FoV scale)"
+            + suffix,
+            blocks=(Block(suite=s["fov"], planners=planners, reference=reference),),
+            ratios=ratios,
+            benchmark=benchmark,
+        )
+
     return (
         TableSpec(
             key="tab:aco_small_medium",
@@ -258,18 +277,13 @@ def paper_tables(benchmark: str = "paper") -> tuple[TableSpec, ...]:
             ratios=((imi_local, "astar_local"), (imi_global, "astar_global")),
             benchmark=benchmark,
         ),
-        TableSpec(
-            key="tab:hybrid_type2",
-            caption="Table 5: prior-fusion strategies of the deterministic ImiPath (FoV scale)"
-            + suffix,
-            blocks=(Block(suite=s["fov"], planners=fusion_a, reference=imi_global),),
-            benchmark=benchmark,
-        ),
-        TableSpec(
-            key="tab:hybrid_type1",
-            caption="Table 6: prior-fusion strategies of the stochastic ImiPath (FoV scale)"
-            + suffix,
-            blocks=(Block(suite=s["fov"], planners=fusion_p, reference=imi_pfaco),),
+        fusion_table("tab:hybrid_type2", 5, "deterministic", fusion_a, imi_global),
+        fusion_table(
+            "tab:hybrid_type1",
+            6,
+            "stochastic",
+            fusion_p,
+            imi_pfaco,
             ratios=(
                 (imi_pfaco, with_model("imipath_pfaco_v1", _P)),
                 (
@@ -277,7 +291,6 @@ def paper_tables(benchmark: str = "paper") -> tuple[TableSpec, ...]:
                     with_model("imipath_pfaco_v1@prior_radius=0", _P),
                 ),
             ),  # fmt: skip
-            benchmark=benchmark,
         ),
     )
 

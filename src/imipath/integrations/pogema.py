@@ -79,7 +79,8 @@ class _Agent:
         # relative coordinates lie in [-(H - 1), H - 1] x [-(W - 1), W - 1]; the window adds r
         self.offset = (size[0] - 1 + r, size[1] - 1 + r)
         self.shape = (2 * self.offset[0] + 1, 2 * self.offset[1] + 1)
-        self.planner = planner
+        # POGEMA's world: straight moves only; POGEMA, not the planner's max_steps, ends episodes
+        self.options = {**planner.episode_options(), "max_steps": None, "connectivity": 4}
         self.local: LocalPlanner = planner.make_local()
         self.episode: Episode | None = None
         self.still = 0
@@ -92,17 +93,13 @@ class _Agent:
         pos, goal = self.cell(obs["xy"]), self.cell(obs["target_xy"])
         ep = self.episode
         if ep is None or goal != ep.goal:  # a new episode (or a new target): start afresh
-            p = self.planner
             ep = self.episode = Episode(
                 shape=self.shape,
                 start=pos,
                 goal=goal,
                 local=self.local,
-                fov=p.fov,
-                memory=p.memory,
                 rng=self.rng,
-                corner_cutting=p.corner_cutting,
-                connectivity=4,
+                **self.options,
             )
             self.still = 0
         if ep.trajectory and ep.trajectory[-1] == pos:

@@ -74,20 +74,9 @@ class AStarReplanPlanner:
 @dataclass(frozen=True, kw_only=True)
 class AStarReplan(SeenMapPlanner):
     """A* over the seen map, replanned when the view changes it (registry name
-    ``astar_replan``; beyond the paper).
-
-    Attributes:
-        fov: window size, odd, 3..2047 (the paper's view: 11).
-        memory: always ``"seen"`` (the belief of every cell ever seen, unknown = free).
-        max_steps: move budget per episode; ``None`` = ``H * W``.
-        corner_cutting: allow diagonal moves past one blocked corner (default off).
-
-    Raises:
-        ConfigError: for a bad ``fov`` or ``max_steps``, or ``memory`` other than ``"seen"``.
-    """
+    ``astar_replan``; beyond the paper; options as :class:`SeenMapPlanner`'s)."""
 
     registry_name: ClassVar[str] = "astar_replan"
-    connectivities: ClassVar[tuple[int, ...]] = (4, 8)
 
     def make_local(self) -> LocalPlanner:
         """A fresh :class:`AStarReplanPlanner`."""

@@ -78,21 +78,15 @@ class DStarLitePlanner:
 
 @dataclass(frozen=True, kw_only=True)
 class DStarLite(SeenMapPlanner):
-    """D* Lite under the ``fov x fov`` view (registry name ``dstar_lite``; beyond the paper).
+    """D* Lite under the ``fov x fov`` view (registry name ``dstar_lite``; beyond the paper;
+    the other options as :class:`SeenMapPlanner`'s).
 
     Attributes:
-        fov: window size, odd, 3..2047 (the paper's view: 11).
         memory: always ``"seen"``: D* Lite plans on the belief of every cell ever seen (unknown =
             free); any other value is rejected.
-        max_steps: move budget per episode; ``None`` = ``H * W``.
-        corner_cutting: allow diagonal moves past one blocked corner (default off).
-
-    Raises:
-        ConfigError: for a bad ``fov`` or ``max_steps``, or ``memory`` other than ``"seen"``.
     """
 
     registry_name: ClassVar[str] = "dstar_lite"
-    connectivities: ClassVar[tuple[int, ...]] = (4, 8)
 
     def make_local(self) -> LocalPlanner:
         """A fresh :class:`DStarLitePlanner`."""

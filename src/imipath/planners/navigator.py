@@ -159,13 +159,9 @@ class Navigator:
             start=self._in_map(start, "start"),
             goal=self._in_map(goal, "goal"),
             local=p.make_local(),
-            fov=p.fov,
-            memory=p.memory,
-            max_steps=p.max_steps,
             rng=rng,
-            corner_cutting=p.corner_cutting,
-            connectivity=p.connectivity,
             observers=(self._keep,),
+            **p.episode_options(),
         )
         self.history = []
         self.time_s = 0.0

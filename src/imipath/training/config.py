@@ -33,6 +33,23 @@ STOP_METRICS: tuple[str, ...] = ("val_loss", "val_accuracy")
 
 
 @dataclass(frozen=True, kw_only=True)
+class DenseTrainConfig:
+    """The optimisation shared by the dense-map trainers (FieldNet, OccNet).
+
+    Attributes:
+        epochs: passes over the training samples.
+        batch_size: samples per step.
+        lr: AdamW learning rate (cosine to 0 over the run).
+        weight_decay: AdamW weight decay.
+    """
+
+    epochs: int = 4
+    batch_size: int = 32
+    lr: float = 2e-3
+    weight_decay: float = 1e-4
+
+
+@dataclass(frozen=True, kw_only=True)
 class TrainConfig:
     """How to train a decision prior.
 

@@ -22,6 +22,7 @@ import torch
 from imipath.data.fields import FieldSamples, unpack_masks
 from imipath.files import atomic_write
 from imipath.model.dense.fieldnet import FieldNet, FieldNetConfig, save_fieldnet
+from imipath.training.config import DenseTrainConfig
 
 STATE_FILE = "state.pt.safetensors"
 """The resumable training state of a run folder (the last epoch's weights)."""
@@ -31,22 +32,15 @@ EPOCHS_FOLDER = "epochs"
 
 
 @dataclass(frozen=True, kw_only=True)
-class FieldTrainConfig:
-    """Hyperparameters of a FieldNet run.
+class FieldTrainConfig(DenseTrainConfig):
+    """Hyperparameters of a FieldNet run (8 epochs by default).
 
     Attributes:
-        epochs: passes over the training samples.
-        batch_size: samples per step.
-        lr: AdamW learning rate (cosine to 0 over the run).
-        weight_decay: AdamW weight decay.
         seed: torch seed (initial weights, batch order).
         num_threads: torch threads.
     """
 
     epochs: int = 8
-    batch_size: int = 32
-    lr: float = 2e-3
-    weight_decay: float = 1e-4
     seed: int = 0
     num_threads: int = 2
 

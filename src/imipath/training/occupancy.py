@@ -26,20 +26,17 @@ import torch.nn.functional as F
 from imipath.data.occupancy import OccupancySamples
 from imipath.files import atomic_write
 from imipath.model.dense.occnet import OccNet, OccNetConfig, save_occnet
+from imipath.training.config import DenseTrainConfig
 
 STATE_FILE = "state.safetensors"
 """The last finished epoch's model in a run folder (training resumes from it)."""
 
 
 @dataclass(frozen=True, kw_only=True)
-class OccTrainConfig:
+class OccTrainConfig(DenseTrainConfig):
     """Hyperparameters of an OccNet run.
 
     Attributes:
-        epochs: passes over the training samples.
-        batch_size: samples per step.
-        lr: AdamW learning rate (cosine to 0 over the run).
-        weight_decay: AdamW weight decay.
         band: cells within this Chebyshev distance of a seen cell weigh 1.
         far_weight: the weight of the unknown cells beyond the band.
         width: the network's width.
@@ -47,10 +44,6 @@ class OccTrainConfig:
         num_threads: torch threads.
     """
 
-    epochs: int = 4
-    batch_size: int = 32
-    lr: float = 2e-3
-    weight_decay: float = 1e-4
     band: int = 4
     far_weight: float = 0.2
     width: int = 32

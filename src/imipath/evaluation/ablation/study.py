@@ -361,53 +361,41 @@ def run_study(
     root = check_out_path(out)
     study_settings(study, protocol)  # an unknown study fails before anything is written
     with folder_lock(root):
-        return _run_study(study, root, protocol, workers, threads, executor, progress)
-
-
-def _run_study(
-    study: str,
-    root: Path,
-    protocol: Protocol,
-    workers: int,
-    threads: int,
-    executor: Executor | None,
-    progress: bool,
-) -> StudyResult:
-    t0 = time.perf_counter()
-    _check_protocol(root, protocol)
-    with session(executor, workers):
-        reference_outcomes(root, protocol)
-        in_process = workers == 1 and (executor is None or executor.kind == "local")
-        tasks = study_tasks(
-            study, root, protocol, threads=threads, progress=progress and in_process
-        )
-        ready: set[tuple[str, int]] = set()
-
-        def data_of(task: RunTask) -> RunTask:
-            key = (task.expert, task.demonstrations)
-            if key not in ready:
-                prepare_data(
-                    root, *key, protocol, workers=workers, executor=executor, progress=progress
-                )
-                ready.add(key)
-            return task
-
-        bar = _bar(progress, total=len(tasks), desc=study, unit="run")
-        results: Iterable[Any]
-        if in_process:  # each setting's data just before its runs: small settings finish first
-            results = ((t, run_task(data_of(t))) for t in tasks)
-        else:
-            results = run_unordered(
-                run_task, [data_of(t) for t in tasks], workers=workers, executor=executor
+        t0 = time.perf_counter()
+        _check_protocol(root, protocol)
+        with session(executor, workers):
+            reference_outcomes(root, protocol)
+            in_process = workers == 1 and (executor is None or executor.kind == "local")
+            tasks = study_tasks(
+                study, root, protocol, threads=threads, progress=progress and in_process
             )
-        for _task, _run in results:
-            collect(root, study, protocol)  # partial results stay readable while a study runs
+            ready: set[tuple[str, int]] = set()
+
+            def data_of(task: RunTask) -> RunTask:
+                key = (task.expert, task.demonstrations)
+                if key not in ready:
+                    prepare_data(
+                        root, *key, protocol, workers=workers, executor=executor, progress=progress
+                    )
+                    ready.add(key)
+                return task
+
+            bar = _bar(progress, total=len(tasks), desc=study, unit="run")
+            results: Iterable[Any]
+            if in_process:  # each setting's data just before its runs: small settings finish first
+                results = ((t, run_task(data_of(t))) for t in tasks)
+            else:
+                results = run_unordered(
+                    run_task, [data_of(t) for t in tasks], workers=workers, executor=executor
+                )
+            for _task, _run in results:
+                collect(root, study, protocol)  # partial results stay readable while a study runs
+                if bar is not None:
+                    bar.update(1)
             if bar is not None:
-                bar.update(1)
-        if bar is not None:
-            bar.close()
-    result = collect(root, study, protocol)
-    return replace(result, wall_s=time.perf_counter() - t0)
+                bar.close()
+        result = collect(root, study, protocol)
+        return replace(result, wall_s=time.perf_counter() - t0)
 
 
 __all__ = [

@@ -37,7 +37,7 @@ planner's spec (``imipath_astar_local@mu=1``) to its dynamic counterpart.
 from __future__ import annotations
 
 import dataclasses
-from dataclasses import dataclass
+from dataclasses import KW_ONLY, InitVar, dataclass, field
 from typing import Any, ClassVar
 
 import numpy as np
@@ -57,6 +57,7 @@ from imipath.planners.dynamic.episode import (
     run_dynamic_episode,
 )
 from imipath.planners.online import LocalDecision, ViewOptions
+from imipath.planners.recovery import SeenRecovery
 from imipath.planners.result import PlanResult
 from imipath.prior import DYNAMIC_MODEL, ActionPrior, check_model, resolve
 from imipath.registry import SPEC_SEPARATOR
@@ -100,12 +101,10 @@ class DynamicOnlinePlanner(ViewOptions):
             scene,
             self.make_local(),
             name=self.name,
-            fov=self.fov,
-            memory=self.memory,
-            max_steps=self.max_steps,
             rng=rng,
             info={"options": self.options()},
             record=record,
+            **self.episode_options(),
         )
 
     def plan(
@@ -205,6 +204,7 @@ class ObservationTrack:
         return self.prior.action_probs(self.obs)[0]
 
 
+@dataclass(eq=False)
 class SpaceTimeLocalPlanner:
     """The per-step decision of ``dynamic_imipath_astar_local`` (see the module docstring).
 
@@ -221,31 +221,24 @@ class SpaceTimeLocalPlanner:
         lookahead: steps of the worst-case survival rule (:meth:`_survival`), >= 0; 0 = off.
     """
 
-    def __init__(
-        self,
-        prior: ActionPrior | None,
-        *,
-        horizon: int,
-        mu: float,
-        eps: float,
-        wait_cost: float,
-        prediction: str,
-        escape: str,
-        clearance: float,
-        lookahead: int = 0,
-    ) -> None:
-        self.lookahead = lookahead
+    prior: InitVar[ActionPrior | None]
+    _: KW_ONLY
+    horizon: int
+    mu: float
+    eps: float
+    wait_cost: float
+    prediction: str
+    escape: str
+    clearance: float
+    lookahead: int = 0
+    track: ObservationTrack | None = field(init=False)
+    recovery: SeenRecovery | None = field(init=False)
+    _tracks: dict[int, list[Cell]] = field(init=False, default_factory=dict)
+    _seen_at: dict[int, int] = field(init=False, default_factory=dict)
+
+    def __post_init__(self, prior: ActionPrior | None) -> None:
         self.track = ObservationTrack(prior) if prior is not None else None
-        self.clearance = clearance
-        self.horizon = horizon
-        self.mu = mu
-        self.eps = eps
-        self.wait_cost = wait_cost
-        self.prediction = prediction
-        self.escape = escape
-        self.recovery = make_recovery(escape)
-        self._tracks: dict[int, list[Cell]] = {}
-        self._seen_at: dict[int, int] = {}
+        self.recovery = make_recovery(self.escape)
 
     def reset(
         self, shape: tuple[int, int], start: Cell, goal: Cell, *, rng: np.random.Generator
@@ -462,7 +455,18 @@ class SpaceTimeLocalPlanner:
 
 
 @dataclass(frozen=True, kw_only=True)
-class DynamicImiPathAStarLocal(DynamicOnlinePlanner):
+class _ActionPriorPlanner(DynamicOnlinePlanner):
+    """A dynamic planner with a 9-action prior, ``model`` (checked when made)."""
+
+    model: str = DYNAMIC_MODEL
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        check_model(self.model)
+
+
+@dataclass(frozen=True, kw_only=True)
+class DynamicImiPathAStarLocal(_ActionPriorPlanner):
     """ImiPath_A*_Local in space-time inside the window (see the module docstring).
 
     Attributes:
@@ -480,7 +484,6 @@ class DynamicImiPathAStarLocal(DynamicOnlinePlanner):
             one (2, chosen on validation scenes; 0 turns it off).
     """
 
-    model: str = DYNAMIC_MODEL
     horizon: int = option(11, ge=1, le=1024)
     mu: float = option(0.1, ge=0, le=WEIGHT_MAX)
     eps: float = option(1e-6, gt=0, lt=1)
@@ -491,10 +494,6 @@ class DynamicImiPathAStarLocal(DynamicOnlinePlanner):
     lookahead: int = option(2, ge=0, le=64)
 
     registry_name: ClassVar[str] = "dynamic_imipath_astar_local"
-
-    def __post_init__(self) -> None:
-        super().__post_init__()
-        check_model(self.model)
 
     def make_local(self) -> DynamicLocalPlanner:
         """A fresh space-time window planner."""
@@ -535,20 +534,14 @@ class STAPNetDynamicStep:
 
 
 @dataclass(frozen=True, kw_only=True)
-class DynamicSTAPNet(DynamicOnlinePlanner):
+class DynamicSTAPNet(_ActionPriorPlanner):
     """STAPNet alone over the nine actions.
 
     Attributes:
         model: the 9-action prior (``"dynamic"``, a path, or ``"uniform"``).
     """
 
-    model: str = DYNAMIC_MODEL
-
     registry_name: ClassVar[str] = "dynamic_stapnet"
-
-    def __post_init__(self) -> None:
-        super().__post_init__()
-        check_model(self.model)
 
     def make_local(self) -> DynamicLocalPlanner:
         """A fresh per-step decision."""

@@ -44,10 +44,17 @@ class ViewOptions(Registered):
     max_steps: int | None = option(None, ge=0)
 
     registry_name: ClassVar[str] = "online"
+    episode_keys: ClassVar[tuple[str, ...]] = ("fov", "memory", "max_steps")
+    """The options an episode of this planner runs under (:meth:`episode_options`)."""
 
     def __post_init__(self) -> None:
         validate(self)
         check_fov(self.fov)
+
+    def episode_options(self) -> dict[str, Any]:
+        """The keywords of :data:`episode_keys` with this planner's values: what its episodes
+        pass to :func:`run_episode` (or a dynamic episode) and to an ``Episode``."""
+        return {k: getattr(self, k) for k in self.episode_keys}
 
     def options(self) -> dict[str, Any]:
         """This planner's options as a JSON-ready dict (recorded in ``PlanResult.info``)."""
@@ -76,6 +83,11 @@ class OnlinePlanner(ViewOptions):
 
     connectivities: ClassVar[tuple[int, ...]] = (8,)
     """The connectivities this planner runs at."""
+    episode_keys: ClassVar[tuple[str, ...]] = (
+        *ViewOptions.episode_keys,
+        "corner_cutting",
+        "connectivity",
+    )
 
     def __post_init__(self) -> None:
         super().__post_init__()
@@ -118,13 +130,9 @@ class OnlinePlanner(ViewOptions):
             goal,
             local,
             name=self.name,
-            fov=self.fov,
-            memory=self.memory,
-            max_steps=self.max_steps,
-            corner_cutting=self.corner_cutting,
-            connectivity=self.connectivity,
             rng=rng,
             info={"options": self.options()},
+            **self.episode_options(),
         )
 
 
@@ -143,13 +151,22 @@ def require_seen(knowledge: Knowledge, name: str) -> None:
 @dataclass(frozen=True, kw_only=True)
 class SeenMapPlanner(OnlinePlanner):
     """Base of the online planners that plan on the belief of every cell ever seen (unknown =
-    free): their ``memory`` is always ``"seen"``.
+    free): their ``memory`` is always ``"seen"``; a search on the belief runs at 4 or 8
+    connectivity.
+
+    Attributes:
+        fov: window size, odd, 3..2047 (the paper's view: 11).
+        memory: always ``"seen"`` (the belief of every cell ever seen, unknown = free).
+        max_steps: move budget per episode; ``None`` = ``H * W``.
+        corner_cutting: allow diagonal moves past one blocked corner (default off).
 
     Raises:
-        ConfigError: for ``memory`` other than ``"seen"``.
+        ConfigError: for a bad ``fov`` or ``max_steps``, or ``memory`` other than ``"seen"``.
     """
 
     memory: str = "seen"
+
+    connectivities: ClassVar[tuple[int, ...]] = (4, 8)
 
     def __post_init__(self) -> None:
         super().__post_init__()
