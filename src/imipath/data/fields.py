@@ -72,21 +72,34 @@ def seen_maps(grid: np.ndarray, path: Sequence[tuple[int, int]], fov: int) -> li
     return out
 
 
+Behaviour = Callable[[Instance], Sequence[tuple[int, int]]]
+"""The cells ``p_0..p_T`` a behaviour planner visits on an instance."""
+
+
+def sampled_views(
+    inst: Instance, behaviour: Behaviour, fov: int, stride: int
+) -> tuple[np.ndarray, list[np.ndarray]]:
+    """The true map ``(H, W)`` bool of ``inst`` and its seen maps (:func:`seen_maps`) after
+    every ``stride``-th move of one ``behaviour`` episode, the cells at the goal left out."""
+    grid = np.asarray(inst.grid, dtype=np.bool_)
+    path = behaviour(inst)
+    seen = seen_maps(grid, path, fov)
+    goal = tuple(inst.goal)
+    return grid, [k for t, k in enumerate(seen) if not (t % stride or tuple(path[t]) == goal)]
+
+
 def episode_samples(
     inst: Instance,
-    behaviour: Callable[[Instance], Sequence[tuple[int, int]]],
+    behaviour: Behaviour,
     *,
     fov: int = 11,
     stride: int = 2,
 ) -> tuple[list[np.ndarray], list[np.ndarray]]:
     """Features and packed label masks along one behaviour episode (module docstring)."""
-    grid = np.asarray(inst.grid, dtype=np.bool_)
-    path = behaviour(inst)
+    grid, views = sampled_views(inst, behaviour, fov, stride)
     labels = optimal_move_masks(grid, inst.goal)
     feats, masks = [], []
-    for t, known in enumerate(seen_maps(grid, path, fov)):
-        if t % stride or tuple(path[t]) == tuple(inst.goal):
-            continue
+    for known in views:
         f = field_features(grid & known, known, inst.goal)
         m = labels & ~(grid & known)[..., None]
         feats.append(f.astype(np.float16))
@@ -123,8 +136,10 @@ def training_instance(
 
 __all__ = [
     "FIELD_SEED_TAG",
+    "Behaviour",
     "FieldSamples",
     "episode_samples",
+    "sampled_views",
     "pack_masks",
     "seen_maps",
     "training_instance",

@@ -9,12 +9,11 @@ every ``stride``-th move the agent's seen map gives one sample, the features of
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
-from imipath.data.fields import seen_maps
+from imipath.data.fields import Behaviour, sampled_views
 from imipath.grid.sampling import Instance
 from imipath.prior.field import field_features
 
@@ -37,21 +36,15 @@ class OccupancySamples:
 
 def occupancy_episode(
     inst: Instance,
-    behaviour: Callable[[Instance], Sequence[tuple[int, int]]],
+    behaviour: Behaviour,
     *,
     fov: int = 11,
     stride: int = 3,
 ) -> tuple[list[np.ndarray], list[np.ndarray]]:
     """Features and true maps along one behaviour episode (module docstring)."""
-    grid = np.asarray(inst.grid, dtype=np.bool_)
-    path = behaviour(inst)
-    feats, truth = [], []
-    for t, known in enumerate(seen_maps(grid, path, fov)):
-        if t % stride or tuple(path[t]) == tuple(inst.goal):
-            continue
-        feats.append(field_features(grid & known, known, inst.goal).astype(np.float16))
-        truth.append(grid)
-    return feats, truth
+    grid, views = sampled_views(inst, behaviour, fov, stride)
+    feats = [field_features(grid & known, known, inst.goal).astype(np.float16) for known in views]
+    return feats, [grid] * len(feats)
 
 
 __all__ = ["OccupancySamples", "occupancy_episode"]
