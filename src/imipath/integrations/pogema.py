@@ -80,7 +80,11 @@ class _Agent:
         self.offset = (size[0] - 1 + r, size[1] - 1 + r)
         self.shape = (2 * self.offset[0] + 1, 2 * self.offset[1] + 1)
         # POGEMA's world: straight moves only; POGEMA, not the planner's max_steps, ends episodes
-        self.options = {**planner.episode_options(), "max_steps": None, "connectivity": 4}
+        self.options: dict[str, Any] = {
+            **planner.episode_options(),
+            "max_steps": None,
+            "connectivity": 4,
+        }
         self.local: LocalPlanner = planner.make_local()
         self.episode: Episode | None = None
         self.still = 0
