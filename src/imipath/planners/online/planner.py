@@ -15,7 +15,7 @@ from imipath.options import option, validate
 from imipath.planners.online.context import LocalPlanner
 from imipath.planners.online.loop import run_episode
 from imipath.planners.result import PlanResult
-from imipath.registry import registered_name
+from imipath.registry import Registered
 
 FOUR_CONNECTED: tuple[str, ...] = (
     "astar_global",
@@ -29,7 +29,7 @@ FOUR_CONNECTED: tuple[str, ...] = (
 
 
 @dataclass(frozen=True, kw_only=True)
-class ViewOptions:
+class ViewOptions(Registered):
     """The options of every planner under the ``fov x fov`` view, static or dynamic scenes.
 
     Attributes:
@@ -44,15 +44,17 @@ class ViewOptions:
     max_steps: int | None = option(None, ge=0)
 
     registry_name: ClassVar[str] = "online"
+    episode_keys: ClassVar[tuple[str, ...]] = ("fov", "memory", "max_steps")
+    """The options an episode of this planner runs under (:meth:`episode_options`)."""
 
     def __post_init__(self) -> None:
         validate(self)
         check_fov(self.fov)
 
-    @property
-    def name(self) -> str:
-        """The spec this planner was made from (default: its registry name)."""
-        return registered_name(self, self.registry_name)
+    def episode_options(self) -> dict[str, Any]:
+        """The keywords of :data:`episode_keys` with this planner's values: what its episodes
+        pass to :func:`run_episode` (or a dynamic episode) and to an ``Episode``."""
+        return {k: getattr(self, k) for k in self.episode_keys}
 
     def options(self) -> dict[str, Any]:
         """This planner's options as a JSON-ready dict (recorded in ``PlanResult.info``)."""
@@ -81,6 +83,11 @@ class OnlinePlanner(ViewOptions):
 
     connectivities: ClassVar[tuple[int, ...]] = (8,)
     """The connectivities this planner runs at."""
+    episode_keys: ClassVar[tuple[str, ...]] = (
+        *ViewOptions.episode_keys,
+        "corner_cutting",
+        "connectivity",
+    )
 
     def __post_init__(self) -> None:
         super().__post_init__()
@@ -123,13 +130,9 @@ class OnlinePlanner(ViewOptions):
             goal,
             local,
             name=self.name,
-            fov=self.fov,
-            memory=self.memory,
-            max_steps=self.max_steps,
-            corner_cutting=self.corner_cutting,
-            connectivity=self.connectivity,
             rng=rng,
             info={"options": self.options()},
+            **self.episode_options(),
         )
 
 
@@ -148,13 +151,22 @@ def require_seen(knowledge: Knowledge, name: str) -> None:
 @dataclass(frozen=True, kw_only=True)
 class SeenMapPlanner(OnlinePlanner):
     """Base of the online planners that plan on the belief of every cell ever seen (unknown =
-    free): their ``memory`` is always ``"seen"``.
+    free): their ``memory`` is always ``"seen"``; a search on the belief runs at 4 or 8
+    connectivity.
+
+    Attributes:
+        fov: window size, odd, 3..2047 (the paper's view: 11).
+        memory: always ``"seen"`` (the belief of every cell ever seen, unknown = free).
+        max_steps: move budget per episode; ``None`` = ``H * W``.
+        corner_cutting: allow diagonal moves past one blocked corner (default off).
 
     Raises:
-        ConfigError: for ``memory`` other than ``"seen"``.
+        ConfigError: for a bad ``fov`` or ``max_steps``, or ``memory`` other than ``"seen"``.
     """
 
     memory: str = "seen"
+
+    connectivities: ClassVar[tuple[int, ...]] = (4, 8)
 
     def __post_init__(self) -> None:
         super().__post_init__()
