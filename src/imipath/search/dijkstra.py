@@ -135,6 +135,14 @@ class GrowingDistance:
         return self.field
 
 
+@njit(cache=True, inline="always")
+def _passes(blocked: np.ndarray, p: int, k: int, wp: int, need: int) -> bool:
+    """Whether move ``k`` from the padded cell ``p`` passes the corner rule ``need``."""
+    if not _DIAG[k]:
+        return True
+    return int(blocked[p + _DR[k] * wp]) + int(blocked[p + _DC[k]]) < need
+
+
 @njit(cache=True)
 def _repair(
     blocked: np.ndarray,
@@ -147,10 +155,9 @@ def _repair(
     off: np.ndarray,
 ) -> int:
     """Repair ``g``/``parent`` (padded flat layout) after ``cells`` became blocked (``blocked``
-    already says so): reset every cell whose tree path used a new wall, then Dijkstra from the
-    cells around them. Returns the cells reset."""
-    n = blocked.shape[0]
-    stack = np.empty(n, dtype=np.int64)
+    already says so): reset every cell whose tree path used a new wall, then Dijkstra into them
+    from the kept cells around them. Returns the cells reset."""
+    stack = np.empty(blocked.shape[0], dtype=np.int64)
     size = 0
     for x in cells:  # the roots: the new walls and the cells whose tree edge they break
         for dr in range(-1, 2):
@@ -160,10 +167,7 @@ def _repair(
                     continue
                 k = parent[u]
                 p = u - off[k]
-                ok = not blocked[u] and not blocked[p]
-                if ok and _DIAG[k]:
-                    ok = int(blocked[p + _DR[k] * wp]) + int(blocked[p + _DC[k]]) < need
-                if not ok:
+                if blocked[u] or blocked[p] or not _passes(blocked, p, k, wp, need):
                     mark[u] = True
                     stack[size] = u
                     size += 1
@@ -179,47 +183,33 @@ def _repair(
                 size += 1
     for j in range(size):
         g[stack[j]] = np.inf
-    heap = np.empty((9 * size + 1, 4), dtype=np.float64)  # a seed each, 8 pushes per final cell
+    heap = np.empty((16 * size + 1, 4), dtype=np.float64)  # 8 sources, 8 pushes a reset cell
     hs = 0
     counter = 0.0
-    for j in range(size):  # seeds: the best edge into each reset cell from a kept one
-        a = stack[j]
-        if blocked[a]:
-            continue
+    for j in range(size):  # the sources: the kept cells next to a reset one, at their cost
         for k in range(8):
-            p = a - off[k]
-            if mark[p] or blocked[p] or g[p] == np.inf:
-                continue
-            if _DIAG[k] and int(blocked[p + _DR[k] * wp]) + int(blocked[p + _DC[k]]) >= need:
-                continue
-            cand = g[p] + _COST[k]
-            if cand < g[a]:
-                g[a] = cand
-                parent[a] = k
-        if g[a] != np.inf:
-            _push(heap, hs, g[a], g[a], counter, a)
-            hs += 1
-            counter += 1.0
-    while hs > 0:  # Dijkstra over the reset cells; ``mark`` is cleared as each one is final
+            p = stack[j] - off[k]
+            if not mark[p] and not blocked[p] and g[p] != np.inf:
+                _push(heap, hs, g[p], g[p], counter, p)
+                hs += 1
+                counter += 1.0
+    while hs > 0:  # Dijkstra into the reset cells; ``mark`` is cleared as each one is final
         gv = heap[0, 1]
         a = _pop(heap, hs)
         hs -= 1
-        if not mark[a] or gv > g[a]:
+        if gv > g[a]:
             continue
         mark[a] = False
         for k in range(8):
             v = a + off[k]
-            if not mark[v] or blocked[v]:
-                continue
-            if _DIAG[k] and int(blocked[a + _DR[k] * wp]) + int(blocked[a + _DC[k]]) >= need:
-                continue
-            cand = g[a] + _COST[k]
-            if cand < g[v]:
-                g[v] = cand
-                parent[v] = k
-                _push(heap, hs, cand, cand, counter, v)
-                hs += 1
-                counter += 1.0
+            if mark[v] and not blocked[v] and _passes(blocked, a, k, wp, need):
+                cand = g[a] + _COST[k]
+                if cand < g[v]:
+                    g[v] = cand
+                    parent[v] = k
+                    _push(heap, hs, cand, cand, counter, v)
+                    hs += 1
+                    counter += 1.0
     for j in range(size):
         mark[stack[j]] = False
     return size
