@@ -72,9 +72,14 @@ def test_relative_links_resolve() -> None:
 
 
 def test_the_docs_index_lists_every_page() -> None:
+    """Every page but the results files the generated figures print (``docs/*_plots/``)."""
     index = (ROOT / "docs" / "README.md").read_text(encoding="utf-8")
     listed = {target.split("#")[0] for target in LINK.findall(index)}
-    pages = {str(p.relative_to(ROOT / "docs")) for p in (ROOT / "docs").rglob("*.md")}
+    pages = {
+        str(p.relative_to(ROOT / "docs"))
+        for p in (ROOT / "docs").rglob("*.md")
+        if not p.parent.name.endswith("_plots")
+    }
     assert pages - {"README.md"} <= listed
 
 

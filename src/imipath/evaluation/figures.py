@@ -16,7 +16,9 @@ The results files:
   for an ``imipath bench`` folder of the ImiPath+ planners, and ``plus_SUITE_summary.csv``: that
   folder's ``summary.csv`` (the commands are in docs/imipath_astar.md);
 - ``docs/occupancy_plots/*``: what the commands of docs/occupancy.md print (the tables of
-  ``scripts/lofo_occupancy.py``'s output in ``lofo_occupancy.md``).
+  ``scripts/lofo_occupancy.py``'s output in ``lofo_occupancy.md``);
+- ``docs/scale_plots/*`` and ``docs/benchmarks_plots/*``: what the benchmark commands of
+  docs/scale.md and docs/benchmarks.md print.
 """
 
 from __future__ import annotations
