@@ -17,6 +17,7 @@ from imipath.errors import ConfigError, EpisodeError, QueryError  # noqa: E402
 from imipath.grid.moves import MOVE_COST  # noqa: E402
 from imipath.observe.encode import ObservationEncoder  # noqa: E402
 from imipath.observe.window import crop_window  # noqa: E402
+from imipath.search.dijkstra import distance_field  # noqa: E402
 
 
 @pytest.mark.parametrize("allow_stop", [False, True])
@@ -80,6 +81,28 @@ def test_observation_rewards_and_end() -> None:
     env.reset(options={"grid": np.zeros((12, 12), dtype=bool), "start": (0, 0), "goal": (0, 1)})
     _, reward, term, trunc, _ = env.step(2)
     assert term and not trunc and reward == pytest.approx(2.0 - 0.1)
+
+
+def test_a_four_connected_world_forbids_the_diagonals() -> None:
+    """At ``connectivity=4`` the diagonal actions are masked and collide; a drawn instance is
+    solvable by straight moves (free components are 4-connected either way)."""
+    env = GridNavEnv(size=16, connectivity=4)
+    _, info = env.reset(
+        options={"grid": np.zeros((12, 12), dtype=bool), "start": (5, 5), "goal": (6, 6)}
+    )
+    assert info["action_mask"].tolist() == [1, 0, 1, 0, 1, 0, 1, 0]
+    _, reward, _, _, info = env.step(3)  # SE, a diagonal: illegal here
+    assert info["collision"] and info["position"] == (5, 5) and reward == -env.collision_penalty
+    _, _, _, _, info = env.step(4)  # S
+    _, _, term, _, _ = env.step(2)  # E: the goal in two straight moves
+    assert term
+    _, info = env.reset(seed=3)
+    grid, start, goal = env.grid, env.start, env.goal
+    assert np.isfinite(distance_field(grid, goal, connectivity=4)[start])
+    with pytest.raises(ConfigError, match="connectivity"):
+        GridNavEnv(connectivity=6)
+    made = gymnasium.make(imipath.envs.ENV_ID, size=16, connectivity=4)
+    assert made.unwrapped.connectivity == 4
 
 
 def test_suite_instance_and_render() -> None:

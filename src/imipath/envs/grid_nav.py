@@ -8,9 +8,11 @@ The environment is the closed loop of the online planners (spec §7) for learnin
   ``[0, 1 / (1 - gamma)]``. It is exactly what STAPNet takes (the shipped model: fov 11,
   gamma 0.9, polar projection, the defaults).
 - **Actions**: ``Discrete(8)``, the moves of :data:`~imipath.grid.moves.MOVES` (``0 N .. 7 NW``);
-  ``Discrete(9)`` with ``allow_stop=True``, where action 8 is STOP (stay). ``info["action_mask"]``
-  marks the actions legal now (int8, 1 = legal); :meth:`~GridNavEnv.action_masks` returns the
-  same as bools, the method sb3-contrib's ``MaskablePPO`` calls.
+  ``Discrete(9)`` with ``allow_stop=True``, where action 8 is STOP (stay). With
+  ``connectivity=4`` (a 4-connected world, as POGEMA's) the indices stay and the diagonal moves
+  are always illegal. ``info["action_mask"]`` marks the actions legal now (int8, 1 = legal);
+  :meth:`~GridNavEnv.action_masks` returns the same as bools, the method sb3-contrib's
+  ``MaskablePPO`` calls.
 - **Reward**: each legal move costs ``step_cost`` times its length (1 straight, sqrt 2
   diagonal); STOP costs ``step_cost``; an illegal move (into a blocked or off-map cell, or a
   forbidden corner cut) costs ``collision_penalty`` and leaves the agent where it is; reaching
@@ -35,7 +37,13 @@ import numpy as np
 
 from imipath.errors import ConfigError, EpisodeError
 from imipath.extras import needs
-from imipath.grid.core import Cell, legal_moves, validate_grid, validate_query
+from imipath.grid.core import (
+    Cell,
+    check_connectivity,
+    legal_moves,
+    validate_grid,
+    validate_query,
+)
 from imipath.grid.generators import DATASET_FAMILIES, FAMILIES
 from imipath.grid.moves import MOVE_COST, MOVES, NUM_MOVES, STOP
 from imipath.grid.sampling import generate_instance
@@ -85,6 +93,7 @@ class GridNavEnv(gymnasium.Env[np.ndarray, np.int64]):
         goal_reward: reward on reaching the goal.
         collision_penalty: reward lost for an illegal move.
         corner_cutting: the diagonal-move rule.
+        connectivity: 8 (default) or 4 (straight moves only; the diagonal actions are illegal).
         render_mode: ``None`` or ``"rgb_array"``.
         cell_px: pixels per cell side in :meth:`render`, in ``1..MAX_CELL_PX``.
 
@@ -108,6 +117,7 @@ class GridNavEnv(gymnasium.Env[np.ndarray, np.int64]):
         goal_reward: float = 1.0,
         collision_penalty: float = 0.1,
         corner_cutting: bool = False,
+        connectivity: int = 8,
         render_mode: str | None = None,
         cell_px: int = 8,
     ) -> None:
@@ -129,6 +139,7 @@ class GridNavEnv(gymnasium.Env[np.ndarray, np.int64]):
         check_value("cell_px", cell_px, int, Bounds(ge=1, le=MAX_CELL_PX))
         check_value("allow_stop", allow_stop, bool)
         check_value("corner_cutting", corner_cutting, bool)
+        self.connectivity = check_connectivity(connectivity)
         self.encoder = ObservationEncoder(fov=fov, gamma=gamma, projection=projection)
         self.size, self.family, self.fov = size, family, self.encoder.fov
         self.max_steps, self.allow_stop = max_steps, bool(allow_stop)
@@ -295,7 +306,12 @@ class GridNavEnv(gymnasium.Env[np.ndarray, np.int64]):
         return int(value)
 
     def _legal(self) -> np.ndarray:
-        return legal_moves(self.grid, self.position, corner_cutting=self.corner_cutting)
+        return legal_moves(
+            self.grid,
+            self.position,
+            corner_cutting=self.corner_cutting,
+            connectivity=self.connectivity,
+        )
 
     def _observe(self) -> np.ndarray:
         window = self.view.crop(self.position)
