@@ -370,16 +370,21 @@ def test_tie_goal_takes_the_equal_move_nearest_the_goal() -> None:
         make_planner("dstar_lite@tie=euclid")
 
 
-@pytest.mark.parametrize("seed", range(5))
-def test_tie_goal_moves_stay_shortest_and_nearest_the_goal(seed: int) -> None:
+@pytest.mark.parametrize(("seed", "size", "density"), [(s, 20, 0.2) for s in range(1, 6)] + [
+    (s, 60, 0.1) for s in range(5)
+])  # fmt: skip
+def test_tie_goal_moves_stay_shortest_and_nearest_the_goal(
+    seed: int, size: int, density: float
+) -> None:
     """Brute force against Dijkstra: along the whole ``tie="goal"`` path every move keeps a
-    shortest path, and no other shortest move's cell is nearer the goal."""
-    instance = _random_instance(seed, 20, 20, 0.2)
-    assert instance is not None
-    grid, start, goal = instance
+    shortest path, and no other shortest move's cell is nearer the goal. On the long paths of
+    the 60x60 maps equal costs summed in another order differ in the last bits, which the
+    tie-break's tolerance must absorb."""
+    grid = np.random.default_rng(seed).random((size, size)) < density
+    start, goal = (0, 0), (size - 1, 5 * size // 8)  # across the map: many equal paths
+    grid[start] = grid[goal] = False
     dist = _weighted_distances(grid, np.ones(grid.shape), goal)
-    if not np.isfinite(dist[start]):
-        return
+    assert np.isfinite(dist[start])  # the seeds are chosen so that the goal is reachable
     search = DStarLiteSearch(grid, start, goal, tie="goal")
     search.compute_shortest_path()
     path = search.path()
