@@ -65,24 +65,3 @@ def test_unchanged_features_cost_no_pass_and_a_new_shape_starts_afresh() -> None
     np.testing.assert_allclose(tiles.occupancy(other), prior.occupancy(other), atol=1e-5)
     with pytest.raises(ConfigError, match="radius"):
         ChangedTiles(prior, -1)
-
-
-def test_the_occupancy_planner_walks_the_same_path_with_changed_tiles(
-    monkeypatch: pytest.MonkeyPatch,
-) -> None:
-    """On a 160x160 map the changed tiles give the episode the whole-map passes give."""
-    import imipath.planners.imipath_plus as plus
-    from imipath.grid.generators import generate_map
-    from imipath.grid.paths import check_path
-    from imipath.grid.sampling import sample_query
-
-    rng = np.random.default_rng(7)
-    grid = generate_map("forest", (160, 160), rng=rng)
-    start, goal = sample_query(grid, rng=rng, min_distance=60)
-    results = {}
-    for side in (10**6, 128):
-        monkeypatch.setattr(plus, "WHOLE_MAP_SIDE", side)
-        results[side] = plus.ImiPathAStarLocalPlus().plan(grid, start, goal)
-    whole, tiled = results[10**6], results[128]
-    assert whole.solved and tiled.path == whole.path and tiled.explored == whole.explored
-    check_path(grid, tiled.path, start, goal)

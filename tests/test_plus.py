@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 from imipath.grid.paths import check_path
+from imipath.planners.result import PlanResult
 from imipath.prior.field import field_features, optimal_move_masks
 from imipath.search.dijkstra import distance_field, optimal_moves
 
@@ -214,11 +215,9 @@ def test_tiles_give_the_whole_maps_phi(shape: tuple[int, int]) -> None:
     assert tiles.passes == tiles.done.size and tiles.done.all()
 
 
-def test_the_plus_planner_walks_the_same_path_tile_by_tile(
-    monkeypatch: pytest.MonkeyPatch,
-) -> None:
-    """On a 160x160 map the tiles give the episode that the whole-map passes give, with
-    fewer cells put through the network."""
+def _whole_and_tiled(monkeypatch: pytest.MonkeyPatch, prior: str) -> tuple[PlanResult, ...]:
+    """One 160x160 episode of the plus planner with ``prior``, its prior over the whole map at
+    every refresh and as it runs above 128x128; checks the two walk the same path."""
     import imipath.planners.imipath_plus as plus
     from imipath.grid.generators import generate_map
     from imipath.grid.sampling import sample_query
@@ -226,13 +225,29 @@ def test_the_plus_planner_walks_the_same_path_tile_by_tile(
     rng = np.random.default_rng(7)
     grid = generate_map("forest", (160, 160), rng=rng)
     start, goal = sample_query(grid, rng=rng, min_distance=60)
-    results = {}
+    results = []
     for side in (10**6, 128):
         monkeypatch.setattr(plus, "WHOLE_MAP_SIDE", side)
-        results[side] = plus.ImiPathAStarLocalPlus(prior="moves").plan(grid, start, goal)
-    whole, tiled = results[10**6], results[128]
+        results.append(plus.ImiPathAStarLocalPlus(prior=prior).plan(grid, start, goal))
+    whole, tiled = results
     assert whole.solved and tiled.path == whole.path and tiled.explored == whole.explored
     check_path(grid, tiled.path, start, goal)
+    return whole, tiled
+
+
+def test_the_occupancy_planner_walks_the_same_path_with_changed_tiles(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    """The changed tiles and the repaired cost-to-go give the whole-map passes' episode."""
+    _whole_and_tiled(monkeypatch, "occupancy")
+
+
+def test_the_plus_planner_walks_the_same_path_tile_by_tile(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    """On a 160x160 map the tiles give the episode that the whole-map passes give, with
+    fewer cells put through the network."""
+    whole, tiled = _whole_and_tiled(monkeypatch, "moves")
     passes = whole.info["prior"]["network_calls"], tiled.info["prior"]["network_calls"]
     assert passes[1] * (32 + 2 * 23) ** 2 < passes[0] * 160 * 160
 
