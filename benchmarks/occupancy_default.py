@@ -21,10 +21,9 @@ the occupancy network; 150.. are a fresh part of the validation stream).
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
 
 import numpy as np
-from recovery_validation import generated, generated_val, mpd_validation
+from recovery_validation import add_set_arguments, validation_sets
 
 from imipath.planners.registry import make_planner
 
@@ -38,22 +37,10 @@ SPECS = (
 def main() -> None:
     """Parse the arguments; print one line per validation set."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--n", type=int, default=50)
-    parser.add_argument("--first", type=int, default=0, help="the first instance of each set")
-    parser.add_argument(
-        "--held-out", action="store_true",
-        help="validation maps held out by content (recovery_validation.generated_val, "
-        "mpd_validation(held_out=True)) instead of the first validation stream",
-    )  # fmt: skip
+    add_set_arguments(parser)
     parser.add_argument("--specs", default=",".join(SPECS), help="the ImiPath+ specs to compare")
-    parser.add_argument("--data-dir", type=Path, default=Path("../shared/data"))
     args = parser.parse_args()
-    k, n = args.first, args.first + args.n
-    gen = generated_val if args.held_out else generated
-    sets = {
-        "generated 30x30": list(gen(30, n))[k:],
-        "MP validation 32x32": list(mpd_validation(n, args.data_dir, held_out=args.held_out))[k:],
-    }
+    sets = validation_sets(args)
     specs = args.specs.split(",")
     ratios: dict[str, list[str]] = {spec: [] for spec in specs}
     for instances in sets.values():

@@ -42,7 +42,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from recovery_validation import Instance, generated, generated_val, mpd_validation
+from recovery_validation import Instance, add_set_arguments, validation_sets
 
 from imipath.planners.imipath_plus import ImiPathAStarLocalPlus
 from imipath.planners.occupancy import OccupancyLocalPlanner
@@ -109,19 +109,12 @@ def run(
 def main() -> None:
     """Parse the arguments, run every combination, print the table (JSON with ``--json``)."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--n", type=int, default=50)
+    add_set_arguments(parser)
     parser.add_argument("--lam", type=float, nargs="+", default=[0.5, 1.0, 2.0])
     parser.add_argument("--check", nargs="+", default=["none", "10", "50"])
-    parser.add_argument("--first", type=int, default=0, help="the first instance of each set")
-    parser.add_argument(
-        "--held-out", action="store_true",
-        help="validation maps held out by content (recovery_validation.generated_val, "
-        "mpd_validation(held_out=True)) instead of the first validation stream",
-    )  # fmt: skip
     parser.add_argument("--start", choices=("trust", "doubt"), default="trust")
     parser.add_argument("--priors", default="network,wrong,density")
     parser.add_argument("--model", default="occupancy", help="an occupancy prior (name or file)")
-    parser.add_argument("--data-dir", type=Path, default=Path("../shared/data"))
     parser.add_argument("--json", default=None, help="write the rows here")
     args = parser.parse_args()
     checks = [None if c == "none" else float(c) for c in args.check]
@@ -133,12 +126,7 @@ def main() -> None:
     }
     priors = {name: every[name] for name in args.priors.split(",")}
     rule = Doubting if args.start == "doubt" else OccupancyLocalPlanner
-    k, n = args.first, args.first + args.n
-    gen = generated_val if args.held_out else generated
-    sets = {
-        "generated 30x30": list(gen(30, n))[k:],
-        "MP validation 32x32": list(mpd_validation(n, args.data_dir, held_out=args.held_out))[k:],
-    }
+    sets = validation_sets(args)
     rows = []
     for set_name, instances in sets.items():
         for lam in args.lam:

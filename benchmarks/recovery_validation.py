@@ -130,6 +130,30 @@ def mpd_validation(n: int, data_dir: Path, *, held_out: bool = False) -> Iterato
         yield grid, start, goal
 
 
+def add_set_arguments(parser: argparse.ArgumentParser) -> None:
+    """The options of :func:`validation_sets`: ``--n``, ``--first``, ``--held-out``,
+    ``--data-dir``."""
+    parser.add_argument("--n", type=int, default=50)
+    parser.add_argument("--first", type=int, default=0, help="the first instance of each set")
+    parser.add_argument(
+        "--held-out", action="store_true",
+        help="validation maps held out by content (generated_val, mpd_validation(held_out=True)) "
+        "instead of the first validation stream",
+    )  # fmt: skip
+    parser.add_argument("--data-dir", type=Path, default=Path("../shared/data"))
+
+
+def validation_sets(args: argparse.Namespace) -> dict[str, list[Instance]]:
+    """Instances ``first .. first + n`` of the generated 30x30 and the MP 32x32 validation sets
+    (held out by content with ``--held-out``), by set name."""
+    k, n = args.first, args.first + args.n
+    gen = generated_val if args.held_out else generated
+    return {
+        "generated 30x30": list(gen(30, n))[k:],
+        "MP validation 32x32": list(mpd_validation(n, args.data_dir, held_out=args.held_out))[k:],
+    }
+
+
 def evaluate(name: str, instances: list[Instance], optimum: list[float]) -> str:
     """One row: SR, APL ratio to the optimum (mean, median), explored, ms per episode."""
     solved, ratios, explored, ms = 0, [], [], []
