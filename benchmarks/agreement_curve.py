@@ -16,14 +16,15 @@ difference, explored-nodes ratio (ratio of sums); the measured agreement (share 
 prior is asked for whose top move is optimal, over cells with an optimal move); ms per episode.
 
 Rule ``plus`` is ImiPath+ with the move field (``imipath_astar_local_plus@prior=moves``), which
-reads a *field* prior (phi at every map cell at once): its noisy oracle is
-:class:`NoisyOracleField`, the same rows for all cells, and its agreement is counted at the cells
-the planner looks phi up at (:class:`CountingCellPrior`); its twin is
+reads a *field* prior (phi at every map cell at once, read by its compiled searches from arrays):
+its noisy oracle is :class:`NoisyOracleField`, the same rows for all cells, and its agreement is
+counted at the cells where the agent decides, with the field in force there (:func:`plus_plan`;
+the committed plus curve was counted at the cells its searches looked phi up at, when they still
+did so one node at a time); its twin is
 ``imipath_astar_local_plus@prior=moves@model=uniform``. ``--network PATH[,PATH...]`` adds per
 FieldNet checkpoint a row of that planner with that model (level ``network``), paired with
-``astar_local`` on the same instances, its agreement at the looked-up cells counted against the true
-map, and draws it as a labelled marker on the plot, so it sits on the plus curve at its measured
-agreement.
+``astar_local`` on the same instances, its agreement counted against the true map, and draws it
+as a labelled marker on the plot, so it sits on the plus curve at its measured agreement.
 
 The oracle reads the TRUE map, which the agent cannot see: the curve is a bound on what a prior
 of a given agreement can give under each rule, never a planner.
@@ -64,7 +65,8 @@ from imipath.grid.moves import NUM_MOVES
 from imipath.observe.encode import ObservationEncoder
 from imipath.planners import make_planner
 from imipath.planners.imipath_astar import ImiPathAStarLocal, ImiPathAStarLocalPlanner
-from imipath.planners.imipath_plus import ImiPathAStarLocalPlus
+from imipath.planners.imipath_plus import ImiPathAStarLocalPlus, ImiPathPlusLocalPlanner
+from imipath.planners.online.context import LocalContext, LocalDecision
 from imipath.planners.result import PlanResult, Status
 from imipath.prior.field import optimal_move_masks
 from imipath.search.astar import astar
@@ -175,11 +177,10 @@ class NoisyOracleField:
 
 
 class CountingCellPrior:
-    """Wraps the plus planner's cell prior (``ImiPathPlusLocalPlanner.prior``: the current field
-    read at the ``(B, 2)`` map cells its searches ask for) and counts the agreement there.
+    """Wraps a prior read at ``(B, 2)`` map cells and counts the agreement there.
 
     Args:
-        inner: the planner's cell prior.
+        inner: the prior (``probs`` of ``(B, 2)`` cells, ``encoder``).
         best: ``(H, W, 8)`` bool, the optimal moves on the TRUE map.
 
     Attributes:
@@ -215,6 +216,18 @@ class _FieldRows:
     def probs(self, obs: np.ndarray) -> np.ndarray:
         cells = np.asarray(obs, dtype=np.int64).reshape(-1, 2)
         return self.phi[cells[:, 0], cells[:, 1]]
+
+
+class _CurrentField:
+    """The plus planner's current field read at ``(B, 2)`` map cells."""
+
+    def __init__(self, local: ImiPathPlusLocalPlanner) -> None:
+        self.local = local
+        self.encoder = ObservationEncoder(fov=11)  # unread: a prior's shape
+
+    def probs(self, obs: np.ndarray) -> np.ndarray:
+        cells = np.asarray(obs, dtype=np.int64).reshape(-1, 2)
+        return self.local.seen.field.at(cells[:, 0], cells[:, 1])
 
 
 class NoisyOracle(CountingCellPrior):
@@ -260,18 +273,27 @@ def plus_plan(
 ) -> PlanResult:
     """One episode of the plus ``planner`` (all its options), with ``field`` as its field prior
     (``None``: the planner's own model); ``info["agreement"]`` holds ``(asked, agreed)`` of the
-    cells its searches looked phi up at, against the true map's optimal moves.
+    cells the agent decided at (phi of the field in force at that decision), against the true
+    map's optimal moves.
 
     The field goes in through the local planner (``field_prior``, read when the episode resets
     the seen map), so one planner built from the spec serves every instance and level."""
     local = planner.make_local()
+    assert isinstance(local, ImiPathPlusLocalPlanner)
     if field is None:
         best = optimal_move_masks(grid, goal, corner_cutting=planner.corner_cutting)
     else:
         local.field_prior = field
         best = field.best
-    counter = CountingCellPrior(local.prior, best)
-    local.prior = counter  # the episode's reset builds the cache over it
+    counter = CountingCellPrior(_CurrentField(local), best)
+    decide = local.decide
+
+    def counted(ctx: LocalContext) -> LocalDecision:
+        decision = decide(ctx)  # takes in the seen map first: the field in force now
+        counter.probs(np.array([ctx.position]))
+        return decision
+
+    local.decide = counted  # type: ignore[method-assign]
     result = planner.run_local(local, grid, start, goal)
     info = {
         **result.info,

@@ -22,11 +22,10 @@ import numpy as np
 from imipath.grid.core import Cell
 from imipath.observe.encode import ObservationEncoder
 from imipath.planners.imipath_astar import ImiPathAStarLocal, ImiPathAStarLocalPlanner
-from imipath.planners.imipath_plus import cell_state
 from imipath.planners.online import LocalContext
 from imipath.planners.result import PlanResult
 from imipath.search.dijkstra import distance_field, optimal_moves
-from imipath.search.prior_astar import StateFn
+from imipath.search.prior_astar import CellState, StateFn
 
 
 class OraclePrior:
@@ -70,7 +69,7 @@ class OracleLocalPlanner(ImiPathAStarLocalPlanner):
         window_at: Callable[[Cell], np.ndarray] | None = None,
     ) -> StateFn:
         del cells, window_at
-        return cell_state(ctx.origin if origin is None else origin)
+        return CellState(ctx.origin if origin is None else origin)
 
 
 def oracle_plan(

@@ -107,7 +107,7 @@ def _ints(
     wp = w + 2
     target = -1 if goal is None else (goal[0] + 1) * wp + goal[1] + 1
     gr, gc = (0, 0) if goal is None else (goal[0] + 1, goal[1] + 1)
-    return np.array([wp, h, w, target, gr, gc, kind, 1, border_exit, hook], dtype=np.int64)
+    return np.array([wp, h, w, target, gr, gc, kind, 1, border_exit, hook, 0, 0, 0], np.int64)
 
 
 def _run_hook(
@@ -130,15 +130,16 @@ def _run_hook(
     state, heap, run = start_search(blocked, (start[0] + 1) * wp + start[1] + 1, ints, floats, g)
     assert run.shape == (RUN_FIELDS,) and list(run[:3]) == [1, 1, 0]
     kids = np.empty((8, 3), dtype=np.float64)
-    term = np.zeros(8, dtype=np.float64)
+    terms = np.zeros((1, 8), dtype=np.float64)
+    ready = np.zeros(1, dtype=np.bool_)
     stops = 0
     while True:
-        heap, status = best_first(state, g, parent, heap, run, kids, term, ints, floats)
+        heap, status = best_first(state, g, parent, heap, run, kids, terms, ready, ints, floats)
         if status != NEEDS_TERM:
             return status, g, run, stops
         stops += 1
         assert 0 < run[4] <= 8
-        term[:] = move_term
+        terms[0] = move_term
 
 
 def _shifted_dijkstra(grid: np.ndarray, start: tuple[int, int], add: np.ndarray) -> np.ndarray:
@@ -369,3 +370,69 @@ def test_astar_expands_exactly_what_a_written_out_astar_expands(heuristic: str) 
                         expected[3],
                     ), case
                     assert got.length == pytest.approx(expected[2], abs=1e-12), case
+
+
+class _BlockRows:
+    """A :class:`~imipath.search.prior_astar.CellTerms` over fixed ``(H, W, 8)`` rows, filled
+    ``block x block`` cells at a time; counts the fills."""
+
+    def __init__(self, rows: np.ndarray, block: int) -> None:
+        self.rows, self.block, self.fills = rows, block, 0
+        self.out = np.full_like(rows, np.nan)
+        self.ready = np.zeros(rows.shape[:2], dtype=np.bool_)
+
+    def arrays(self) -> tuple[np.ndarray, np.ndarray]:
+        return self.out, self.ready
+
+    def fill(self, cell: tuple[int, int]) -> None:
+        b = self.block
+        r, c = cell[0] // b * b, cell[1] // b * b
+        assert not self.ready[cell]  # asked only for what is missing
+        self.out[r : r + b, c : c + b] = self.rows[r : r + b, c : c + b]
+        self.ready[r : r + b, c : c + b] = True
+        self.fills += 1
+
+
+class _NodeRows:
+    """The same rows as a by-node :class:`~imipath.search.prior_astar.PriorTerms` keyed on the
+    cell state."""
+
+    def __init__(self, rows: np.ndarray) -> None:
+        self.rows = rows
+
+    def get(self, obs: np.ndarray) -> tuple[float, ...]:
+        return tuple(self.rows[int(obs[0]), int(obs[1])].tolist())
+
+    def peek(self, obs: np.ndarray) -> bool:
+        return True
+
+    def evaluate(self, batch: list[np.ndarray]) -> list[tuple[float, ...]]:
+        return [self.get(obs) for obs in batch]
+
+
+@pytest.mark.parametrize("seed", range(12))
+def test_the_by_cell_search_reads_the_rows_the_by_node_search_is_given(seed: int) -> None:
+    """``cell_astar`` (rows read in the compiled loop, filled a block at a time) makes the same
+    search as ``prior_astar`` handed the same rows one node at a time: same path, same count, on
+    windows at an offset and on the whole map, with the term in ``f`` or in the path cost."""
+    from imipath.search.prior_astar import CellState, cell_astar, prior_astar
+
+    rng = np.random.default_rng(seed)
+    grid = rng.random((27, 31)) < 0.25
+    rows = rng.random((27, 31, 8)) * rng.choice([0.2, 2.0])
+    window = seed % 2 == 0
+    origin = (int(rng.integers(0, 16)), int(rng.integers(0, 20))) if window else (0, 0)
+    sub = grid[origin[0] : origin[0] + 11, origin[1] : origin[1] + 11] if window else grid
+    free = np.argwhere(~sub)
+    start, goal = (tuple(int(v) for v in free[i]) for i in rng.choice(len(free), 2, replace=False))
+    opts = {
+        "heuristic": ("octile", "manhattan")[seed % 3 == 0],
+        "weight": 1.0,
+        "border_exit": window and seed % 4 == 0,
+        "accumulate": (None, 0.0)[seed % 3 != 1],
+    }
+    by_node = prior_astar(sub, start, goal, state=CellState(origin), cache=_NodeRows(rows), **opts)
+    terms = _BlockRows(rows, 5)
+    by_cell = cell_astar(sub, start, goal, terms=terms, origin=origin, **opts)
+    assert by_cell == by_node
+    assert terms.fills <= max(1, by_node.explored // 2)  # it stops per block, not per node

@@ -269,8 +269,11 @@ def test_field_terms_are_the_relative_term_of_the_field_at_each_cell() -> None:
     cells = [(0, 0), (61, 65), (149, 139), (95, 31)]
     for r, c in cells:
         want = relative_term(0.5, 1e-3)(field.field.at(np.array([r]), np.array([c])))[0]
-        assert terms.get(np.array([r, c])) == tuple(want.tolist())
-    before = terms.get(np.array([61, 65]))
+        assert terms.at((r, c)).tolist() == want.tolist()
+    ready = terms.arrays()[1]
+    assert ready.sum() == 3 * 32 * 32 + 22 * 12  # the four tiles read, the last one clipped
+    before = terms.at((61, 65)).copy()
     knowledge.observe(wall, (65, 71))
     assert field.observe(knowledge)  # new cells, some blocked: the field is computed again
-    assert terms.get(np.array([61, 65])) != before
+    assert not terms.arrays()[1].any()  # every row stale
+    assert terms.at((61, 65)).tolist() != before.tolist()

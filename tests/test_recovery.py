@@ -233,7 +233,10 @@ def test_the_default_prior_never_chooses_a_recovery_move() -> None:
 )
 def test_the_planners_keep_no_seen_map_of_their_own(name: str, options: dict[str, object]) -> None:
     """The recovery and the plus planners read the knowledge's seen layer: after an episode past
-    a wall wider than the view, no part of the decision maker holds an ``(H, W)`` bool array."""
+    a wall wider than the view, no part of the decision maker holds an ``(H, W)`` bool array
+    (but the mask of the field's rows filled so far, :class:`FieldTerms`)."""
+    from imipath.planners.imipath_plus import FieldTerms
+
     planner = make_planner(name, **options)
     local = planner.make_local()  # type: ignore[attr-defined]
     result = planner.run_local(local, WALL, START, GOAL)  # type: ignore[attr-defined]
@@ -244,7 +247,9 @@ def test_the_planners_keep_no_seen_map_of_their_own(name: str, options: dict[str
         if id(obj) in walked:
             continue
         walked.add(id(obj))
-        if isinstance(obj, np.ndarray):
+        if isinstance(obj, FieldTerms):
+            todo.append(obj.arrays()[0])  # its rows; its (H, W) mask says which are filled
+        elif isinstance(obj, np.ndarray):
             found += [obj.shape] if obj.shape == WALL.shape and obj.dtype == bool else []
         elif isinstance(obj, dict | list | tuple):
             todo += list(obj.values()) if isinstance(obj, dict) else list(obj)

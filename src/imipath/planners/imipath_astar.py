@@ -62,6 +62,7 @@ from __future__ import annotations
 
 import dataclasses
 import time
+from abc import ABC, abstractmethod
 from collections import Counter
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -103,8 +104,81 @@ _DR = [int(v) for v in MOVES[:, 0]]
 _DC = [int(v) for v in MOVES[:, 1]]
 
 
-class ImiPathAStarLocalPlanner:
-    """The per-step decision of ImiPath_A*_Local (a :class:`LocalPlanner`).
+class WindowRule(ABC):
+    """ImiPath_A*_Local's per-step rule, whatever ranks the searches' nodes (a
+    :class:`LocalPlanner`): the recovery while the goal cue is stale, else a search of the window
+    from the agent to the true goal (``local_goal="exit"``) or to ``g_local``, and the first move
+    of its path. Subclasses give the two searches.
+
+    Args:
+        escape: one of :data:`ESCAPE_OPTIONS` (docs/imipath_astar.md).
+        recovery_prior: ``escape="seen"``: the recovery's belief search is
+            :meth:`_belief_search` instead of the prior-free A*.
+        local_goal: one of :data:`LOCAL_GOALS`.
+    """
+
+    def __init__(self, *, escape: str, recovery_prior: bool, local_goal: str) -> None:
+        self.escape = escape
+        self.local_goal = local_goal
+        self.recovery = make_recovery(escape)
+        if self.recovery is not None and recovery_prior:
+            self.recovery.search = self._belief_search
+        self._start: Cell = (0, 0)
+        self._goal: Cell = (0, 0)
+
+    def reset(
+        self, shape: tuple[int, int], start: Cell, goal: Cell, *, rng: np.random.Generator
+    ) -> None:
+        """New episode (a fresh recovery state)."""
+        del shape, rng
+        self._start, self._goal = start, goal
+        if self.recovery is not None:
+            self.recovery.reset(goal)
+
+    def decide(self, ctx: LocalContext) -> LocalDecision:
+        """Prior-guided search of the window from the agent to ``g_local``; the first move."""
+        if self.recovery is not None and (rec := self.recovery.step(ctx)) is not None:
+            return rec.as_local()
+        if (stale := self._stale_move(ctx)) is not None:
+            return stale
+        src = ctx.center
+        dst = ctx.to_window(ctx.g_local)
+        spent = 0
+        if self.escape == "unvisited" and ctx.g_local in set(ctx.trajectory):
+            dst = nearest_unvisited(ctx) or dst
+        if self.local_goal == "exit":
+            goal_w = ctx.to_window(ctx.goal)
+            outside = not (0 <= goal_w[0] < ctx.fov and 0 <= goal_w[1] < ctx.fov)
+            found = self._search(ctx, goal_w, "octile", border_exit=outside)
+            if found.found:
+                return first_move_decision(ctx, True, found.path, found.explored)
+            spent = found.explored  # neither the goal nor a border cell reachable: g_local
+        if dst == src:
+            return LocalDecision(move=None, explored=spent)
+        found = self._search(ctx, dst, "manhattan")
+        return first_move_decision(ctx, found.found, found.path, spent + found.explored)
+
+    def _stale_move(self, ctx: LocalContext) -> LocalDecision | None:
+        """A move made without searching while the cue is stale (``escape="prior"``); ``None``:
+        search as usual."""
+        del ctx
+        return None
+
+    @abstractmethod
+    def _search(
+        self, ctx: LocalContext, dst: Cell, heuristic: str, *, border_exit: bool = False
+    ) -> PriorSearchResult:
+        """The prior-guided search of the window from the agent to ``dst`` (window coords)."""
+
+    @abstractmethod
+    def _belief_search(self, belief: np.ndarray, ctx: LocalContext) -> tuple[tuple[Cell, ...], int]:
+        """The recovery's plan with the prior: ``(path, explored)`` over the belief map ``(H, W)``
+        from the agent to the goal (octile ``h``, map coords)."""
+
+
+class ImiPathAStarLocalPlanner(WindowRule):
+    """The per-step decision of ImiPath_A*_Local (a :class:`LocalPlanner`): :class:`WindowRule`
+    with the paper's per-state prior term (:func:`prior_astar`).
 
     The options are those of :class:`ImiPathAStarLocal`, which checks them.
 
@@ -142,21 +216,15 @@ class ImiPathAStarLocalPlanner:
         local_goal: str = "paper",
         accumulate: bool = False,
     ) -> None:
-        self.local_goal = local_goal
+        super().__init__(escape=escape, recovery_prior=recovery_prior, local_goal=local_goal)
         self._accumulate = uniform_term(fusion, mu, eps) if accumulate else None
         self.visit_weight = float(visit_weight)
         self.prior = prior
         self.encoder = prior.encoder
         self.rho, self.mu, self.eps, self.fusion = float(rho), float(mu), float(eps), fusion
-        self.escape = escape
-        self.recovery = make_recovery(escape)
-        if self.recovery is not None and recovery_prior:
-            self.recovery.search = self._belief_search
         self.lookahead = lookahead
         self.use_cache = cache
         self.cache = self._new_cache()
-        self._start: Cell = (0, 0)
-        self._goal: Cell = (0, 0)
         self._hit: float | None = None  # escape="prior": octile distance where the cue went stale
 
     def _new_cache(self) -> PriorCache:
@@ -168,62 +236,38 @@ class ImiPathAStarLocalPlanner:
         self, shape: tuple[int, int], start: Cell, goal: Cell, *, rng: np.random.Generator
     ) -> None:
         """New episode: a fresh prior cache (and a fresh recovery state)."""
-        del rng
-        self._start, self._goal = start, goal
+        super().reset(shape, start, goal, rng=rng)
         self._hit = None
         self.cache = self._new_cache()
-        if self.recovery is not None:
-            self.recovery.reset(goal)
 
     def decide(self, ctx: LocalContext) -> LocalDecision:
-        """Prior-guided search of the window from the agent to ``g_local``; the first move."""
+        """Check the view against the prior's, then :meth:`WindowRule.decide`."""
         if ctx.fov != self.encoder.fov:
             raise ConfigError(
                 f"the prior expects fov {self.encoder.fov}, the episode runs with {ctx.fov}"
             )
-        if self.recovery is not None and (rec := self.recovery.step(ctx)) is not None:
-            return rec.as_local()
-        src = ctx.center
-        dst = ctx.to_window(ctx.g_local)
-        spent = 0
-        state = self._state_fn(ctx)
-        if self.escape == "prior":
-            here = octile(ctx.position, ctx.goal)
-            if self._hit is not None and here < self._hit:
-                self._hit = None  # closer to the goal than where the cue went stale: resume
-            if self._hit is None and cue_stale(ctx):
-                self._hit = here
-            if self._hit is not None:
-                return self._prior_move(ctx, state)
-        elif self.escape == "unvisited" and ctx.g_local in set(ctx.trajectory):
-            dst = nearest_unvisited(ctx) or dst
-        if self.local_goal == "exit":
-            goal_w = ctx.to_window(ctx.goal)
-            outside = not (0 <= goal_w[0] < ctx.fov and 0 <= goal_w[1] < ctx.fov)
-            found = self._search(ctx, state, goal_w, "octile", border_exit=outside)
-            if found.found:
-                return first_move_decision(ctx, True, found.path, found.explored)
-            spent = found.explored  # neither the goal nor a border cell reachable: g_local
-        if dst == src:
-            return LocalDecision(move=None, explored=spent)
-        found = self._search(ctx, state, dst, "manhattan")
-        return first_move_decision(ctx, found.found, found.path, spent + found.explored)
+        return super().decide(ctx)
+
+    def _stale_move(self, ctx: LocalContext) -> LocalDecision | None:
+        """``escape="prior"``: the prior's move while the cue is stale (see the class docs)."""
+        if self.escape != "prior":
+            return None
+        here = octile(ctx.position, ctx.goal)
+        if self._hit is not None and here < self._hit:
+            self._hit = None  # closer to the goal than where the cue went stale: resume
+        if self._hit is None and cue_stale(ctx):
+            self._hit = here
+        return None if self._hit is None else self._prior_move(ctx, self._state_fn(ctx))
 
     def _search(
-        self,
-        ctx: LocalContext,
-        state: StateFn,
-        dst: Cell,
-        heuristic: str,
-        *,
-        border_exit: bool = False,
+        self, ctx: LocalContext, dst: Cell, heuristic: str, *, border_exit: bool = False
     ) -> PriorSearchResult:
         """:func:`prior_astar` over the window from the agent to ``dst`` (window coords)."""
         return prior_astar(
             ctx.window,
             ctx.center,
             dst,
-            state=state,
+            state=self._state_fn(ctx),
             cache=self.cache,
             heuristic=heuristic,
             weight=heuristic_weight(self.fusion, self.rho),
@@ -515,4 +559,5 @@ __all__ = [
     "ImiPathAStarGlobal",
     "ImiPathAStarLocal",
     "ImiPathAStarLocalPlanner",
+    "WindowRule",
 ]

@@ -27,7 +27,7 @@ recovery searching with the same rule; ``pfaco`` is its baseline.
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Callable, Sequence
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any, ClassVar
 
@@ -35,11 +35,10 @@ import numpy as np
 
 from imipath.grid.core import Cell
 from imipath.grid.moves import NUM_MOVES
-from imipath.observe.encode import ObservationEncoder
 from imipath.observe.window import Knowledge, in_map
 from imipath.options import WEIGHT_MAX, option
 from imipath.planners.aco.planners import ACOLocalPlanner, ACOOnline
-from imipath.planners.imipath_astar import LOCAL_GOALS, ImiPathAStarLocalPlanner
+from imipath.planners.imipath_astar import LOCAL_GOALS, WindowRule
 from imipath.planners.occupancy import OccupancyLocalPlanner
 from imipath.planners.online.context import LocalContext, LocalDecision
 from imipath.planners.online.planner import OnlinePlanner
@@ -58,7 +57,7 @@ from imipath.registry import registered_name
 from imipath.search.colony_rules import budget_size, variant_rules, with_rho
 from imipath.search.dijkstra import GrowingDistance
 from imipath.search.expected_cost import RISKS
-from imipath.search.prior_astar import CellState, StateFn, prior_astar
+from imipath.search.prior_astar import PriorSearchResult, cell_astar
 
 PRIOR_KINDS: tuple[str, ...] = ("moves", "occupancy")
 """What the plus A*_Local plans with: the move field and its accumulated rule (``"moves"``) or
@@ -70,12 +69,6 @@ REFRESH: tuple[str, ...] = ("obstacle", "seen")
 planners' default: the field then lags behind the free cells seen since; on the validation maps
 the same lengths within 0.01 with half the forward passes), or after any newly seen cell
 (``"seen"``)."""
-
-
-def cell_state(origin: Cell) -> CellState:
-    """``state_m`` as the map cell ``m`` itself, ``(2,)`` int64, for a search whose grid cell
-    ``(0, 0)`` is map cell ``origin`` (what a prior that reads phi by cell needs)."""
-    return CellState(origin)
 
 
 WHOLE_MAP_SIDE = 128
@@ -153,24 +146,11 @@ class SeenField:
         return True
 
 
-class _CellPrior:
-    """The current field read at map cells: a move prior whose observations are ``(B, 2)``
-    map cells (what the plus planner's ``state_m`` is)."""
-
-    def __init__(self, seen: Callable[[], SeenField], fov: int) -> None:
-        self._seen = seen
-        self.encoder = ObservationEncoder(fov=fov)
-
-    def probs(self, obs: np.ndarray) -> np.ndarray:
-        cells = np.asarray(obs, dtype=np.int64).reshape(-1, 2)
-        return self._seen().field.at(cells[:, 0], cells[:, 1])
-
-
 class FieldTerms:
-    """The plus rule's per-move rows at map cells, a :class:`~imipath.search.prior_astar.PriorTerms`
-    whose lookups never miss: ``transform(phi)`` of the current field, computed one tile of
-    the field at a time (a whole-map field is one tile) and kept until the field is computed
-    again. Its observations are ``(2,)`` map cells (:func:`cell_state`).
+    """The plus rule's per-move rows at map cells, a
+    :class:`~imipath.search.prior_astar.CellTerms`: ``transform(phi)`` of the current field,
+    computed one tile of the field at a time (a whole-map field is one tile) and kept until the
+    field is computed again.
 
     Args:
         seen: the episode's :class:`SeenField` (a callable: the planner replaces it per episode).
@@ -183,38 +163,71 @@ class FieldTerms:
         self._seen = seen
         self.transform = transform
         self._field: TiledField | None = None
-        self._tiles: dict[tuple[int, int], tuple[int, list[tuple[float, ...]]]] = {}
+        self._rows = np.zeros((0, 0, NUM_MOVES))
+        self._ready = np.zeros((0, 0), dtype=np.bool_)
 
-    def get(self, obs: np.ndarray) -> tuple[float, ...]:
-        """The row at the map cell ``obs``."""
+    def arrays(self) -> tuple[np.ndarray, np.ndarray]:
+        """``(rows (H, W, 8) float64, ready (H, W) bool)`` of the current field."""
         field = self._seen().field
         if field is not self._field:
-            self._field, self._tiles = field, {}
-        r, c, t = int(obs[0]), int(obs[1]), field.tile
-        key = (r // t, c // t)
-        tile = self._tiles.get(key)
-        if tile is None:
-            tile = self._tiles[key] = self._rows(field, key)
-        width, rows = tile
-        return rows[(r - key[0] * t) * width + c - key[1] * t]
+            self._field = field
+            shape = field.phi.shape[:2]
+            if self._ready.shape != shape:
+                self._rows = np.empty((*shape, NUM_MOVES))
+                self._ready = np.zeros(shape, dtype=np.bool_)
+            else:
+                self._ready[:] = False
+        return self._rows, self._ready
 
-    def peek(self, obs: np.ndarray) -> bool:
-        """Always True: every row can be read without a batch."""
-        del obs
-        return True
-
-    def evaluate(self, batch: Sequence[np.ndarray]) -> list[tuple[float, ...]]:
-        """The rows of ``batch``."""
-        return [self.get(obs) for obs in batch]
-
-    def _rows(self, field: TiledField, key: tuple[int, int]) -> tuple[int, list[tuple[float, ...]]]:
-        """``(tile width, its rows in row-major order)``."""
+    def fill(self, cell: Cell) -> None:
+        """Compute the rows of the field's tile holding the map cell ``cell``."""
+        self.arrays()
+        field = self._field
+        assert field is not None
         (h, w), t = field.phi.shape[:2], field.tile
-        rows = slice(key[0] * t, min((key[0] + 1) * t, h))
-        cols = slice(key[1] * t, min((key[1] + 1) * t, w))
+        i, j = cell[0] // t, cell[1] // t
+        rows = slice(i * t, min((i + 1) * t, h))
+        cols = slice(j * t, min((j + 1) * t, w))
         phi = field.region(rows, cols)
         terms = np.asarray(self.transform(phi.reshape(-1, NUM_MOVES)), dtype=np.float64)
-        return phi.shape[1], [tuple(row) for row in terms.tolist()]
+        self._rows[rows, cols] = terms.reshape(phi.shape)
+        self._ready[rows, cols] = True
+
+    def at(self, cell: Cell) -> np.ndarray:
+        """The ``(8,)`` row of the map cell ``cell`` (filled first if needed)."""
+        rows, ready = self.arrays()
+        if not ready[cell]:
+            self.fill(cell)
+        return rows[cell]
+
+
+def field_search(
+    terms: FieldTerms,
+    grid: np.ndarray,
+    start: Cell,
+    goal: Cell,
+    *,
+    origin: Cell,
+    heuristic: str,
+    rho: float,
+    corner_cutting: bool,
+    border_exit: bool = False,
+) -> PriorSearchResult:
+    """The plus rule's search: :func:`~imipath.search.prior_astar.cell_astar` over ``grid`` (a
+    window at map cell ``origin``, or the seen map at ``(0, 0)``) with each move's row of
+    ``terms`` added to the path cost (the relative term is >= 0 already)."""
+    return cell_astar(
+        grid,
+        start,
+        goal,
+        terms=terms,
+        origin=origin,
+        heuristic=heuristic,
+        weight=rho,
+        corner_cutting=corner_cutting,
+        border_exit=border_exit,
+        accumulate=0.0,
+    )
 
 
 def relative_term(mu: float, eps: float) -> Callable[[np.ndarray], np.ndarray]:
@@ -252,32 +265,68 @@ class _FollowsSeenField:
         return super().decide(ctx)  # type: ignore[misc]
 
 
-class ImiPathPlusLocalPlanner(_FollowsSeenField, ImiPathAStarLocalPlanner):
-    """ImiPath_A*_Local's decision maker reading a field prior (module docstring), each move's
-    :func:`relative_term` added to the path cost."""
+class ImiPathPlusLocalPlanner(_FollowsSeenField, WindowRule):
+    """ImiPath_A*_Local's rule (:class:`~imipath.planners.imipath_astar.WindowRule`, the shared
+    ``seen`` recovery) reading a field prior (module docstring): each move's
+    :func:`relative_term` added to the path cost, read by the compiled search from the field's
+    rows (:func:`field_search`).
+
+    Args:
+        field_prior: the field prior.
+        refresh: one of :data:`REFRESH`.
+        rho: weight on the octile heuristic.
+        mu, eps: the :func:`relative_term`'s.
+        recovery_prior: the recovery's search reads the prior too.
+        local_goal: one of :data:`~imipath.planners.imipath_astar.LOCAL_GOALS`.
+    """
 
     def __init__(
-        self, field_prior: FieldPrior, fov: int, *, refresh: str = "obstacle", **opts: Any
+        self,
+        field_prior: FieldPrior,
+        *,
+        refresh: str = "obstacle",
+        rho: float,
+        mu: float,
+        eps: float,
+        recovery_prior: bool,
+        local_goal: str,
     ) -> None:
+        super().__init__(escape="seen", recovery_prior=recovery_prior, local_goal=local_goal)
         self.field_prior = field_prior
         self.refresh = refresh
+        self.rho = float(rho)
         self.seen = SeenField(field_prior, (1, 1), (0, 0))
-        super().__init__(_CellPrior(lambda: self.seen, fov), cache=False, **opts)
-        self._accumulate = 0.0  # the relative term is >= 0 already
+        self.terms = FieldTerms(lambda: self.seen, relative_term(mu, eps))
 
-    def _new_cache(self) -> FieldTerms:  # type: ignore[override]
-        return FieldTerms(lambda: self.seen, relative_term(self.mu, self.eps))
+    def _search(
+        self, ctx: LocalContext, dst: Cell, heuristic: str, *, border_exit: bool = False
+    ) -> PriorSearchResult:
+        """:func:`field_search` over the window from the agent to ``dst`` (window coords)."""
+        return field_search(
+            self.terms,
+            ctx.window,
+            ctx.center,
+            dst,
+            origin=ctx.origin,
+            heuristic=heuristic,
+            rho=self.rho,
+            corner_cutting=ctx.corner_cutting,
+            border_exit=border_exit,
+        )
 
-    def _state_fn(
-        self,
-        ctx: LocalContext,
-        origin: Cell | None = None,
-        cells: int | None = None,
-        window_at: Callable[[Cell], np.ndarray] | None = None,
-    ) -> StateFn:
-        """``state_m`` is the map cell ``m``: the field already holds phi there."""
-        del cells, window_at
-        return cell_state(ctx.origin if origin is None else origin)
+    def _belief_search(self, belief: np.ndarray, ctx: LocalContext) -> tuple[tuple[Cell, ...], int]:
+        """:func:`field_search` over the belief map from the agent to the goal."""
+        found = field_search(
+            self.terms,
+            belief,
+            ctx.position,
+            ctx.goal,
+            origin=(0, 0),
+            heuristic="octile",
+            rho=self.rho,
+            corner_cutting=ctx.corner_cutting,
+        )
+        return found.path, found.explored
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -360,15 +409,12 @@ class ImiPathAStarLocalPlus(OnlinePlanner):
             )
         return ImiPathPlusLocalPlanner(
             self.field_prior(),
-            self.fov,
             refresh=self.refresh,
             rho=self.rho,
             mu=self.mu,
             eps=self.eps,
-            escape="seen",
             recovery_prior=self.recovery_prior,
             local_goal=self.local_goal,
-            accumulate=True,
         )
 
     def options(self) -> dict[str, Any]:
@@ -418,7 +464,8 @@ class PlusColonyPlanner(_FollowsSeenField, ACOLocalPlanner):
         self.field_prior = field_prior
         self.refresh = refresh
         self.seen = SeenField(field_prior, (1, 1), (0, 0))
-        self._weights = (rho, mu, eps)
+        self.rho = float(rho)
+        self.terms = FieldTerms(lambda: self.seen, relative_term(mu, eps))
         assert self.recovery is not None
         self.recovery.search = self._belief_search
 
@@ -431,17 +478,16 @@ class PlusColonyPlanner(_FollowsSeenField, ACOLocalPlanner):
         return phi
 
     def _belief_search(self, belief: np.ndarray, ctx: LocalContext) -> tuple[tuple[Cell, ...], int]:
-        rho, mu, eps = self._weights
-        found = prior_astar(
+        """:func:`field_search` over the belief map from the agent to the goal."""
+        found = field_search(
+            self.terms,
             belief,
             ctx.position,
             ctx.goal,
-            state=cell_state((0, 0)),
-            cache=FieldTerms(lambda: self.seen, relative_term(mu, eps)),
+            origin=(0, 0),
             heuristic="octile",
-            weight=rho,
+            rho=self.rho,
             corner_cutting=ctx.corner_cutting,
-            accumulate=0.0,
         )
         return found.path, found.explored
 
@@ -509,10 +555,11 @@ class ImiPathPFACOPlus(ACOOnline):
 __all__ = [
     "PRIOR_KINDS",
     "REFRESH",
-    "cell_state",
+    "FieldTerms",
     "ImiPathAStarLocalPlus",
     "ImiPathPFACOPlus",
     "ImiPathPlusLocalPlanner",
     "PlusColonyPlanner",
     "SeenField",
+    "field_search",
 ]

@@ -20,9 +20,12 @@ default) this is optimal, with Manhattan or ``weight > 1`` the path may be longe
 The same core serves the Dijkstra cost-to-go field (:mod:`imipath.search.dijkstra`,
 with a zero heuristic and no goal) and small window searches, so per-call overhead is kept
 low: the wrapper :func:`astar` skips re-validation when it is handed a C-contiguous bool array.
-Its hook for a prior term (:func:`best_first` with ``hook`` set) stops after each expansion that
-generates children, so the caller can add a per-move term to their ``f``
-(:mod:`imipath.search.prior_astar`); without the hook the term is 0 and the loop never stops.
+It takes a prior term per move in one of two ways (:mod:`imipath.search.prior_astar`): by node
+(:data:`BY_NODE`: it stops after each expansion that generates children, so the caller can add
+the term of that node's state to their ``f``), or by cell (:data:`BY_CELL`: it reads the rows of
+a dense ``(H * W, 8)`` array of map cells itself, and stops only at a cell whose row is not
+filled yet, so the caller can fill a block of rows at once). Without a hook the term is 0 and the
+loop never stops.
 """
 
 from __future__ import annotations
@@ -98,8 +101,16 @@ def pad_grid(grid: np.ndarray) -> np.ndarray:
 
 
 FOUND, EXHAUSTED, NEEDS_TERM = 0, 1, 2
-"""What :func:`best_first` returns: the target popped, the open list empty, or (with the hook) an
+"""What :func:`best_first` returns: the target popped, the open list empty, or (with a hook) an
 expanded node whose children wait for their prior term."""
+
+NO_HOOK, BY_NODE, BY_CELL = 0, 1, 2
+"""How :func:`best_first` reads the prior term (``ints[9]``): not at all (0), row 0 of ``terms``
+filled by the caller at every expanded node, or the row of the node's map cell in ``terms`` (the
+caller fills the rows that ``ready`` says are missing)."""
+
+INT_FIELDS = 13
+"""Length of the ``ints`` array of :func:`best_first`."""
 
 RUN_FIELDS = 5
 """Length of the ``run`` array of :func:`best_first`: open-list size, insertion counter,
@@ -180,7 +191,8 @@ def best_first(
     heap: np.ndarray,
     run: np.ndarray,
     kids: np.ndarray,
-    term: np.ndarray,
+    terms: np.ndarray,
+    ready: np.ndarray,
     ints: np.ndarray,
     floats: np.ndarray,
 ) -> tuple[np.ndarray, int]:
@@ -188,11 +200,14 @@ def best_first(
 
     Cells are flat indices into the padded grid (``(row + 1) * wp + col + 1``), whose border is
     blocked, so no bounds checks are needed. A child ``n`` of ``m`` by move ``k`` enters the open
-    list with ``f = g(n) + weight * h(n) + term[k]`` (``term`` is 0 without the hook); with
-    ``accumulate`` (not NaN) the term joins the path cost instead: ``g'(n) = g(m) + cost +
-    term[k] + accumulate``, ``f = g'(n) + weight * h(n)``. With the hook, every expanded node that
-    generates a child returns :data:`NEEDS_TERM` with its children in ``kids``; the caller fills
-    ``term`` for that node's state and calls again to push them and go on.
+    list with ``f = g(n) + weight * h(n) + term[k]``, ``term`` the row of ``m`` in ``terms`` (0
+    without a hook); with ``accumulate`` (not NaN) the term joins the path cost instead:
+    ``g'(n) = g(m) + cost + term[k] + accumulate``, ``f = g'(n) + weight * h(n)``. With a hook,
+    an expanded node that generates a child and has no term yet returns :data:`NEEDS_TERM` with
+    its children in ``kids``; the caller fills its row and calls again to push them and go on.
+    By node (:data:`BY_NODE`) that is every such node, its row ``terms[0]``; by cell
+    (:data:`BY_CELL`) its row is ``terms[mr * mw + mc]`` at its map cell ``(mr, mc)``, missing
+    where ``ready`` is False.
 
     Args:
         state: ``(N,)`` uint8, 0 = free and not closed, 1 = blocked, 2 = closed (updated).
@@ -202,12 +217,16 @@ def best_first(
             so pass the returned heap to the next call.
         run: ``(RUN_FIELDS,)`` int64 counters (see :data:`RUN_FIELDS`), updated.
         kids: ``(8, 3)`` float64 rows ``(move, cell, g)`` of the children waiting for a term.
-        term: ``(8,)`` float64 prior term per move of the waiting node (read on resume).
+        terms: ``(M, 8)`` float64 prior term per move: one row (no hook, by node) or one per map
+            cell (by cell, ``M = mh * mw``).
+        ready: ``(M,)`` bool, by cell: the rows of ``terms`` filled (read only).
         ints: int64 ``(wp, H, W, target, goal row, goal col, heuristic code, need, border_exit,
-            hook)``: padded width, map shape, the target cell (``-1``: none), the goal in padded
-            coordinates (it may lie off the map), :data:`HEURISTICS` code, blocked sides that
-            refuse a diagonal (:func:`~imipath.grid.core.diagonal_need`: 0 at 4-connectivity, 1,
-            or 2 with corner cutting), end at a border cell, use the hook.
+            hook, origin row, origin col, mw)`` (:data:`INT_FIELDS`): padded width, grid shape,
+            the target cell (``-1``: none), the goal in padded coordinates (it may lie off the
+            grid), :data:`HEURISTICS` code, blocked sides that refuse a diagonal
+            (:func:`~imipath.grid.core.diagonal_need`: 0 at 4-connectivity, 1, or 2 with corner
+            cutting), end at a border cell, the hook (:data:`BY_NODE`...), and by cell the map
+            cell of the grid's ``(0, 0)`` and the map's width.
         floats: float64 ``(weight, accumulate)``; ``accumulate`` NaN for the paper's rule.
 
     Returns:
@@ -216,6 +235,7 @@ def best_first(
     wp, h, w, target, gr, gc, kind, need, border_exit, hook = (
         ints[0], ints[1], ints[2], ints[3], ints[4], ints[5], ints[6], ints[7], ints[8], ints[9]
     )  # fmt: skip
+    origin_r, origin_c, mw = ints[10] - 1, ints[11] - 1, ints[12]  # map cell of padded (0, 0)
     weight, accumulate = floats[0], floats[1]
     off = np.empty(8, dtype=np.int64)
     for k in range(8):
@@ -223,8 +243,13 @@ def best_first(
     size, counter, explored = run[0], float(run[1]), run[2]
     waiting = run[4]  # children of the node the hook stopped at, to enter with its term
     status = EXHAUSTED
-    node = -1
+    node = run[3]
+    row = 0  # the waiting node's row of terms
+    if hook == BY_CELL and waiting > 0:
+        r = node // wp
+        row = (r + origin_r) * mw + node - r * wp + origin_c
     while True:
+        term = terms[row]
         for i in range(waiting):
             k = int(kids[i, 0])
             nb = int(kids[i, 1])
@@ -275,7 +300,12 @@ def best_first(
             kids[waiting, 1] = nb
             kids[waiting, 2] = g_new
             waiting += 1
-        if hook and waiting > 0:
+        if waiting > 0 and hook == BY_CELL:
+            row = (r + origin_r) * mw + c + origin_c
+            if not ready[row]:
+                status = NEEDS_TERM
+                break
+        elif waiting > 0 and hook == BY_NODE:
             status = NEEDS_TERM
             break
     run[0], run[1], run[2], run[3], run[4] = size, int(counter), explored, node, waiting
@@ -337,12 +367,13 @@ def search_core(
     gr = goal // wp if goal >= 0 else 0
     gc = goal - gr * wp if goal >= 0 else 0
     h = blocked.shape[0] // wp - 2
-    ints = np.array([wp, h, wp - 2, goal, gr, gc, kind, need, 0, 0], dtype=np.int64)
+    ints = np.array([wp, h, wp - 2, goal, gr, gc, kind, need, 0, NO_HOOK, 0, 0, 0], np.int64)
     floats = np.array([weight, np.nan])
     state, heap, run = start_search(blocked, start, ints, floats, g)
     kids = np.empty((8, 3), dtype=np.float64)
-    term = np.zeros(8, dtype=np.float64)
-    heap, status = best_first(state, g, parent, heap, run, kids, term, ints, floats)
+    terms = np.zeros((1, 8), dtype=np.float64)
+    ready = np.zeros(1, dtype=np.bool_)
+    heap, status = best_first(state, g, parent, heap, run, kids, terms, ready, ints, floats)
     return status == FOUND, run[2]
 
 
@@ -482,10 +513,14 @@ def astar(
 
 
 __all__ = [
+    "BY_CELL",
+    "BY_NODE",
     "EXHAUSTED",
     "FOUND",
     "HEURISTICS",
+    "INT_FIELDS",
     "NEEDS_TERM",
+    "NO_HOOK",
     "SearchResult",
     "astar",
     "astar_core",

@@ -2,12 +2,19 @@
 
 ``f'(n) = g(n) + weight * h(n) + term(a_n | state_m)``: ``m`` is the parent of ``n`` in the search
 tree, ``a_n`` the move ``m -> n``, and ``term`` the fusion of the decision prior
-(:mod:`imipath.prior.fusion`), read through the :class:`PriorTerms` hook (in practice the
-:class:`~imipath.prior.cache.PriorCache` keyed on the observation at ``m``). The search is the
-compiled core of :mod:`imipath.search.astar` run with its hook: the same heap and order (lower
-``f``, then higher ``g``, then first in, first out); closed cells are never reopened and the goal
-pop is not counted as an expansion. The planners that run it are in
-:mod:`imipath.planners.imipath_astar`.
+(:mod:`imipath.prior.fusion`). The search is the compiled core of :mod:`imipath.search.astar`
+run with one of its two hooks: the same heap and order (lower ``f``, then higher ``g``, then
+first in, first out); closed cells are never reopened and the goal pop is not counted as an
+expansion.
+
+- :func:`prior_astar`: the term of the state at ``m``, read through the :class:`PriorTerms`
+  hook (in practice the :class:`~imipath.prior.cache.PriorCache` keyed on the observation at
+  ``m``), one stop of the compiled loop per expanded node: the paper's rule, whose state holds
+  the tree path (:mod:`imipath.planners.imipath_astar`).
+- :func:`cell_astar`: the term depends on the map cell ``m`` only (a dense prior such as the
+  plus planners' field), read by the compiled loop from the arrays of a :class:`CellTerms`; it
+  stops only to have a block of rows filled, never per node
+  (:mod:`imipath.planners.imipath_plus`).
 """
 
 from __future__ import annotations
@@ -22,6 +29,8 @@ import numpy as np
 from imipath.grid.core import Cell, diagonal_need
 from imipath.grid.moves import NUM_MOVES
 from imipath.search.astar import (
+    BY_CELL,
+    BY_NODE,
     FOUND,
     HEURISTICS,
     NEEDS_TERM,
@@ -69,6 +78,20 @@ class PriorTerms(Protocol):
         ...
 
 
+class CellTerms(Protocol):
+    """The hook of :func:`cell_astar`: per-move rows by map cell, as arrays the compiled search
+    reads, filled a block at a time on demand."""
+
+    def arrays(self) -> tuple[np.ndarray, np.ndarray]:
+        """``(rows, ready)`` of now, C-contiguous: ``(H, W, 8)`` float64, the terms per move of
+        every map cell; ``(H, W)`` bool, where they are filled."""
+        ...
+
+    def fill(self, cell: Cell) -> None:
+        """Fill the rows of the block holding the map cell ``cell`` (and ``ready`` there)."""
+        ...
+
+
 @dataclass(frozen=True, kw_only=True, slots=True)
 class PriorSearchResult:
     """One prior-guided search.
@@ -83,6 +106,71 @@ class PriorSearchResult:
     found: bool
     path: tuple[Cell, ...]
     explored: int
+
+
+class _Search:
+    """One search's arrays for :func:`best_first` (padded flat grid, see
+    :mod:`imipath.search.astar`), from ``start`` to ``goal`` in the grid's coordinates."""
+
+    def __init__(
+        self,
+        grid: np.ndarray,
+        start: Cell,
+        goal: Cell,
+        *,
+        heuristic: str,
+        weight: float,
+        corner_cutting: bool,
+        border_exit: bool,
+        accumulate: float | None,
+        hook: int,
+        origin: Cell = (0, 0),
+        map_width: int = 0,
+    ) -> None:
+        h, w = grid.shape
+        self.wp = wp = w + 2
+        blocked = pad_grid(np.ascontiguousarray(grid, dtype=np.bool_))
+        gr, gc = goal[0] + 1, goal[1] + 1
+        self.root = (start[0] + 1) * wp + start[1] + 1
+        target = gr * wp + gc if 0 <= goal[0] < h and 0 <= goal[1] < w else -1
+        code = HEURISTICS[heuristic]
+        need = diagonal_need(corner_cutting)
+        self.ints = np.array(
+            [wp, h, w, target, gr, gc, code, need, border_exit, hook, *origin, map_width],
+            dtype=np.int64,
+        )
+        self.floats = np.array([weight, math.nan if accumulate is None else accumulate])
+        self.g = np.full(blocked.shape[0], math.inf)
+        self.parent = np.empty(blocked.shape[0], dtype=np.int8)
+        self.state, self.heap, self.run = start_search(
+            blocked, self.root, self.ints, self.floats, self.g
+        )
+        self.kids = np.empty((NUM_MOVES, 3), dtype=np.float64)
+
+    def resume(self, terms: np.ndarray, ready: np.ndarray) -> int:
+        """Run the compiled loop to its next stop; the status (:data:`NEEDS_TERM`...)."""
+        self.heap, status = best_first(
+            self.state,
+            self.g,
+            self.parent,
+            self.heap,
+            self.run,
+            self.kids,
+            terms,
+            ready,
+            self.ints,
+            self.floats,
+        )
+        return int(status)
+
+    def tree(self, node: int) -> list[Cell]:
+        """The tree path from the root to ``node``, grid coordinates."""
+        return [(r, c) for r, c in trace(self.parent, self.wp, self.root, node).tolist()]
+
+    def result(self, status: int) -> PriorSearchResult:
+        found = status == FOUND
+        path = self.tree(int(self.run[3])) if found else []
+        return PriorSearchResult(found=found, path=tuple(path), explored=int(self.run[2]))
 
 
 def prior_astar(
@@ -122,48 +210,87 @@ def prior_astar(
     Returns:
         A :class:`PriorSearchResult`.
     """
-    h, w = grid.shape
-    wp = w + 2
-    blocked = pad_grid(np.ascontiguousarray(grid, dtype=np.bool_))
-    gr, gc = goal[0] + 1, goal[1] + 1
-    root = (start[0] + 1) * wp + start[1] + 1
-    target = gr * wp + gc if 0 <= goal[0] < h and 0 <= goal[1] < w else -1
-    need = diagonal_need(corner_cutting)
-    ints = np.array(
-        [wp, h, w, target, gr, gc, HEURISTICS[heuristic], need, border_exit, 1], dtype=np.int64
+    search = _Search(
+        grid,
+        start,
+        goal,
+        heuristic=heuristic,
+        weight=weight,
+        corner_cutting=corner_cutting,
+        border_exit=border_exit,
+        accumulate=accumulate,
+        hook=BY_NODE,
     )
-    floats = np.array([weight, math.nan if accumulate is None else accumulate])
-    g = np.full(blocked.shape[0], math.inf)
-    parent = np.empty(blocked.shape[0], dtype=np.int8)
-    st, heap, run = start_search(blocked, root, ints, floats, g)
-    kids = np.empty((NUM_MOVES, 3), dtype=np.float64)
-    term = np.zeros(NUM_MOVES, dtype=np.float64)
-
-    def tree(node: int) -> list[Cell]:
-        return [(r, c) for r, c in trace(parent, wp, root, node).tolist()]
+    wp = search.wp
+    terms = np.zeros((1, NUM_MOVES), dtype=np.float64)
+    ready = np.zeros(1, dtype=np.bool_)
 
     def observe(node: int) -> np.ndarray:
         if isinstance(state, CellState):  # no tree path to trace
             return state((node // wp - 1, node % wp - 1), [])
-        path = tree(node)
+        path = search.tree(node)
         return state(path[-1], path)
 
-    while True:
-        heap, status = best_first(st, g, parent, heap, run, kids, term, ints, floats)
-        if status != NEEDS_TERM:
-            break
-        obs = observe(int(run[3]))
+    while (status := search.resume(terms, ready)) == NEEDS_TERM:
+        obs = observe(int(search.run[3]))
         row = cache.get(obs)
         if row is None:
             batch = [obs]
             if lookahead > 1:
-                live = _best_open(heap[: run[0]], st, g, lookahead - 1)
+                open_list = search.heap[: search.run[0]]
+                live = _best_open(open_list, search.state, search.g, lookahead - 1)
                 batch += _new_states(live, lookahead - 1, cache, observe)
             row = cache.evaluate(batch)[0]
-        term[:] = row
-    found = status == FOUND
-    path = tree(int(run[3])) if found else []
-    return PriorSearchResult(found=found, path=tuple(path), explored=int(run[2]))
+        terms[0] = row
+    return search.result(status)
+
+
+def cell_astar(
+    grid: np.ndarray,
+    start: Cell,
+    goal: Cell,
+    *,
+    terms: CellTerms,
+    origin: Cell,
+    heuristic: str,
+    weight: float,
+    corner_cutting: bool = False,
+    border_exit: bool = False,
+    accumulate: float | None = None,
+) -> PriorSearchResult:
+    """A* whose ``f`` adds the row of the parent's map cell in ``terms`` (module docstring): the
+    compiled loop reads the rows itself and stops only where a block of them is missing.
+
+    Args:
+        grid: ``(H, W)`` bool, True = blocked (a window or the full map).
+        start, goal: as for :func:`prior_astar`, grid coordinates.
+        terms: the rows by map cell.
+        origin: the map cell of the grid's ``(0, 0)``.
+        heuristic, weight, corner_cutting, border_exit, accumulate: as for :func:`prior_astar`.
+
+    Returns:
+        A :class:`PriorSearchResult`.
+    """
+    rows, ready = terms.arrays()
+    search = _Search(
+        grid,
+        start,
+        goal,
+        heuristic=heuristic,
+        weight=weight,
+        corner_cutting=corner_cutting,
+        border_exit=border_exit,
+        accumulate=accumulate,
+        hook=BY_CELL,
+        origin=origin,
+        map_width=rows.shape[1],
+    )
+    flat_rows, flat_ready = rows.reshape(-1, NUM_MOVES), ready.reshape(-1)  # views
+    wp = search.wp
+    while (status := search.resume(flat_rows, flat_ready)) == NEEDS_TERM:
+        node = int(search.run[3])
+        terms.fill((node // wp - 1 + origin[0], node % wp - 1 + origin[1]))
+    return search.result(status)
 
 
 def _best_open(open_list: np.ndarray, st: np.ndarray, g: np.ndarray, count: int) -> list[int]:
