@@ -123,15 +123,12 @@ class WindowRule(ABC):
         self.recovery = make_recovery(escape)
         if self.recovery is not None and recovery_prior:
             self.recovery.search = self._belief_search
-        self._start: Cell = (0, 0)
-        self._goal: Cell = (0, 0)
 
     def reset(
         self, shape: tuple[int, int], start: Cell, goal: Cell, *, rng: np.random.Generator
     ) -> None:
         """New episode (a fresh recovery state)."""
-        del shape, rng
-        self._start, self._goal = start, goal
+        del shape, start, rng
         if self.recovery is not None:
             self.recovery.reset(goal)
 
@@ -226,6 +223,8 @@ class ImiPathAStarLocalPlanner(WindowRule):
         self.use_cache = cache
         self.cache = self._new_cache()
         self._hit: float | None = None  # escape="prior": octile distance where the cue went stale
+        self._start: Cell = (0, 0)
+        self._goal: Cell = (0, 0)
 
     def _new_cache(self) -> PriorCache:
         return PriorCache(
@@ -237,6 +236,7 @@ class ImiPathAStarLocalPlanner(WindowRule):
     ) -> None:
         """New episode: a fresh prior cache (and a fresh recovery state)."""
         super().reset(shape, start, goal, rng=rng)
+        self._start, self._goal = start, goal
         self._hit = None
         self.cache = self._new_cache()
 

@@ -245,12 +245,25 @@ def relative_term(mu: float, eps: float) -> Callable[[np.ndarray], np.ndarray]:
 
 
 class _FollowsSeenField:
-    """The episode's :class:`SeenField`, fed the knowledge before every decision: the part the two
-    plus decision makers share (first in their bases, so ``super()`` is the planner's own)."""
+    """The episode's :class:`SeenField`, fed the knowledge before every decision, and the
+    recovery's search over it: the part the two plus decision makers share (first in their
+    bases, so ``super()`` is the planner's own)."""
 
     field_prior: FieldPrior
     refresh: str
     seen: SeenField
+    terms: FieldTerms
+    rho: float
+
+    def _follow(
+        self, field_prior: FieldPrior, refresh: str, rho: float, mu: float, eps: float
+    ) -> None:
+        """Set the field prior, its refresh rule and the search's weights (see the planners)."""
+        self.field_prior = field_prior
+        self.refresh = refresh
+        self.rho = float(rho)
+        self.seen = SeenField(field_prior, (1, 1), (0, 0))
+        self.terms = FieldTerms(lambda: self.seen, relative_term(mu, eps))
 
     def reset(
         self, shape: tuple[int, int], start: Cell, goal: Cell, *, rng: np.random.Generator
@@ -263,6 +276,21 @@ class _FollowsSeenField:
         """Take in the seen map (phi again if it changed), then decide."""
         self.seen.observe(ctx.knowledge)
         return super().decide(ctx)  # type: ignore[misc]
+
+    def _belief_search(self, belief: np.ndarray, ctx: LocalContext) -> tuple[tuple[Cell, ...], int]:
+        """The recovery's plan: :func:`field_search` over the belief map from the agent to the
+        goal."""
+        found = field_search(
+            self.terms,
+            belief,
+            ctx.position,
+            ctx.goal,
+            origin=(0, 0),
+            heuristic="octile",
+            rho=self.rho,
+            corner_cutting=ctx.corner_cutting,
+        )
+        return found.path, found.explored
 
 
 class ImiPathPlusLocalPlanner(_FollowsSeenField, WindowRule):
@@ -292,11 +320,7 @@ class ImiPathPlusLocalPlanner(_FollowsSeenField, WindowRule):
         local_goal: str,
     ) -> None:
         super().__init__(escape="seen", recovery_prior=recovery_prior, local_goal=local_goal)
-        self.field_prior = field_prior
-        self.refresh = refresh
-        self.rho = float(rho)
-        self.seen = SeenField(field_prior, (1, 1), (0, 0))
-        self.terms = FieldTerms(lambda: self.seen, relative_term(mu, eps))
+        self._follow(field_prior, refresh, rho, mu, eps)
 
     def _search(
         self, ctx: LocalContext, dst: Cell, heuristic: str, *, border_exit: bool = False
@@ -313,20 +337,6 @@ class ImiPathPlusLocalPlanner(_FollowsSeenField, WindowRule):
             corner_cutting=ctx.corner_cutting,
             border_exit=border_exit,
         )
-
-    def _belief_search(self, belief: np.ndarray, ctx: LocalContext) -> tuple[tuple[Cell, ...], int]:
-        """:func:`field_search` over the belief map from the agent to the goal."""
-        found = field_search(
-            self.terms,
-            belief,
-            ctx.position,
-            ctx.goal,
-            origin=(0, 0),
-            heuristic="octile",
-            rho=self.rho,
-            corner_cutting=ctx.corner_cutting,
-        )
-        return found.path, found.explored
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -461,11 +471,7 @@ class PlusColonyPlanner(_FollowsSeenField, ACOLocalPlanner):
         **colony: Any,
     ) -> None:
         super().__init__(escape="seen", **colony)
-        self.field_prior = field_prior
-        self.refresh = refresh
-        self.seen = SeenField(field_prior, (1, 1), (0, 0))
-        self.rho = float(rho)
-        self.terms = FieldTerms(lambda: self.seen, relative_term(mu, eps))
+        self._follow(field_prior, refresh, rho, mu, eps)
         assert self.recovery is not None
         self.recovery.search = self._belief_search
 
@@ -476,20 +482,6 @@ class PlusColonyPlanner(_FollowsSeenField, ACOLocalPlanner):
         phi = np.full((ctx.fov, ctx.fov, 8), 1.0 / 8)
         phi[wr, wc] = self.seen.field.region(rows, cols)
         return phi
-
-    def _belief_search(self, belief: np.ndarray, ctx: LocalContext) -> tuple[tuple[Cell, ...], int]:
-        """:func:`field_search` over the belief map from the agent to the goal."""
-        found = field_search(
-            self.terms,
-            belief,
-            ctx.position,
-            ctx.goal,
-            origin=(0, 0),
-            heuristic="octile",
-            rho=self.rho,
-            corner_cutting=ctx.corner_cutting,
-        )
-        return found.path, found.explored
 
 
 @dataclass(frozen=True, kw_only=True)

@@ -22,7 +22,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from typing import Protocol
+from typing import NamedTuple, Protocol
 
 import numpy as np
 
@@ -108,25 +108,32 @@ class PriorSearchResult:
     explored: int
 
 
+class _Rule(NamedTuple):
+    """The options the two searches share (see :func:`prior_astar`)."""
+
+    heuristic: str
+    weight: float
+    corner_cutting: bool
+    border_exit: bool
+    accumulate: float | None
+
+
 class _Search:
     """One search's arrays for :func:`best_first` (padded flat grid, see
-    :mod:`imipath.search.astar`), from ``start`` to ``goal`` in the grid's coordinates."""
+    :mod:`imipath.search.astar`), from ``start`` to ``goal`` in the grid's coordinates; by cell
+    (``hook``), ``origin`` is the map cell of the grid's ``(0, 0)`` on a map ``map_width`` wide."""
 
     def __init__(
         self,
         grid: np.ndarray,
         start: Cell,
         goal: Cell,
-        *,
-        heuristic: str,
-        weight: float,
-        corner_cutting: bool,
-        border_exit: bool,
-        accumulate: float | None,
+        rule: _Rule,
         hook: int,
         origin: Cell = (0, 0),
         map_width: int = 0,
     ) -> None:
+        heuristic, weight, corner_cutting, border_exit, accumulate = rule
         h, w = grid.shape
         self.wp = wp = w + 2
         blocked = pad_grid(np.ascontiguousarray(grid, dtype=np.bool_))
@@ -210,17 +217,8 @@ def prior_astar(
     Returns:
         A :class:`PriorSearchResult`.
     """
-    search = _Search(
-        grid,
-        start,
-        goal,
-        heuristic=heuristic,
-        weight=weight,
-        corner_cutting=corner_cutting,
-        border_exit=border_exit,
-        accumulate=accumulate,
-        hook=BY_NODE,
-    )
+    rule = _Rule(heuristic, weight, corner_cutting, border_exit, accumulate)
+    search = _Search(grid, start, goal, rule, BY_NODE)
     wp = search.wp
     terms = np.zeros((1, NUM_MOVES), dtype=np.float64)
     ready = np.zeros(1, dtype=np.bool_)
@@ -272,19 +270,8 @@ def cell_astar(
         A :class:`PriorSearchResult`.
     """
     rows, ready = terms.arrays()
-    search = _Search(
-        grid,
-        start,
-        goal,
-        heuristic=heuristic,
-        weight=weight,
-        corner_cutting=corner_cutting,
-        border_exit=border_exit,
-        accumulate=accumulate,
-        hook=BY_CELL,
-        origin=origin,
-        map_width=rows.shape[1],
-    )
+    rule = _Rule(heuristic, weight, corner_cutting, border_exit, accumulate)
+    search = _Search(grid, start, goal, rule, BY_CELL, origin, rows.shape[1])
     flat_rows, flat_ready = rows.reshape(-1, NUM_MOVES), ready.reshape(-1)  # views
     wp = search.wp
     while (status := search.resume(flat_rows, flat_ready)) == NEEDS_TERM:
