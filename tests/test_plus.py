@@ -215,6 +215,30 @@ def test_tiles_give_the_whole_maps_phi(shape: tuple[int, int]) -> None:
     assert tiles.passes == tiles.done.size and tiles.done.all()
 
 
+def test_a_refreshed_field_keeps_exactly_the_tiles_its_changes_cannot_reach() -> None:
+    """A field made with the previous one keeps the tiles whose crop did not change and is then
+    the fresh field's phi bit for bit, also on a tile that the change reaches from the edge of
+    its crop (the network's radius away)."""
+    from imipath.prior import resolve
+    from imipath.prior.field import TiledField, field_radius
+
+    prior = resolve(None, kind="field")
+    radius = int(field_radius(prior) or 0)
+    features = _seen_features((150, 170), 1)
+    before = TiledField(prior, features, radius)
+    before.region(slice(0, 150), slice(0, 170))
+    changed = features.copy()
+    cell = (70, 95 + radius)  # tile (2, 2) spans columns 64-95: the last column its crop holds
+    changed[1:3, cell[0], cell[1]] = 1 - changed[1:3, cell[0], cell[1]]
+    after = TiledField(prior, changed, radius, previous=before)
+    assert 0 < after.kept < after.done.size - 2 and not after.done[2, 2]
+    got = after.region(slice(0, 150), slice(0, 170))
+    fresh = TiledField(prior, changed, radius).region(slice(0, 150), slice(0, 170))
+    assert after.passes == after.done.size - after.kept
+    assert np.array_equal(got, fresh)
+    assert not np.array_equal(got[64:96, 64:96], before.phi[64:96, 64:96])  # the change reached
+
+
 def _whole_and_tiled(monkeypatch: pytest.MonkeyPatch, prior: str) -> tuple[PlanResult, ...]:
     """One 160x160 episode of the plus planner with ``prior``, its prior over the whole map at
     every refresh and as it runs above 128x128; checks the two walk the same path."""

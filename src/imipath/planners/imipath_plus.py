@@ -138,8 +138,9 @@ class SeenField:
         self._passes = self.calls
         self.refreshes += 1
         h, w = self.shape
-        if self.tile:
-            self.field = TiledField(self.prior, features, int(self.radius or 0), self.tile)
+        if self.tile:  # the tiles whose input did not change keep their phi
+            radius = int(self.radius or 0)
+            self.field = TiledField(self.prior, features, radius, self.tile, self.field)
         else:  # one tile, the whole map, now
             self.field = TiledField(self.prior, features, 0, max(h, w))
             self.field.region(slice(0, h), slice(0, w))
@@ -163,8 +164,8 @@ class FieldTerms:
         self._seen = seen
         self.transform = transform
         self._field: TiledField | None = None
-        self._rows = np.zeros((0, 0, NUM_MOVES))
-        self._ready = np.zeros((0, 0), dtype=np.bool_)
+        self._rows: np.ndarray = np.zeros((0, 0, NUM_MOVES))
+        self._ready: np.ndarray = np.zeros((0, 0), dtype=np.bool_)
 
     def arrays(self) -> tuple[np.ndarray, np.ndarray]:
         """``(rows (H, W, 8) float64, ready (H, W) bool)`` of the current field."""

@@ -103,6 +103,22 @@ TILE = 32
 """Output side of one tile of a :class:`TiledField` (cells)."""
 
 
+def dirty_blocks(changed: np.ndarray, tile: int, radius: int) -> np.ndarray:
+    """``(ceil(H / tile), ceil(W / tile))`` bool: the ``tile x tile`` blocks of the map whose
+    input crop (the block grown by ``radius`` cells, clipped to the map) holds a True cell of
+    ``changed`` ``(H, W)`` bool: those whose output a prior of receptive ``radius`` may change."""
+    h, w = changed.shape
+    t, r = tile, radius
+    table = np.zeros((h + 1, w + 1), dtype=np.int64)  # summed-area table of ``changed``
+    table[1:, 1:] = changed.cumsum(0).cumsum(1)
+    bi, bj = -(-h // t), -(-w // t)
+    a0 = np.clip(np.arange(bi) * t - r, 0, h)[:, None]
+    a1 = np.clip((np.arange(bi) + 1) * t + r, 0, h)[:, None]
+    b0 = np.clip(np.arange(bj) * t - r, 0, w)[None, :]
+    b1 = np.clip((np.arange(bj) + 1) * t + r, 0, w)[None, :]
+    return (table[a1, b1] - table[a0, b1] - table[a1, b0] + table[a0, b0]) > 0
+
+
 class TiledField:
     """phi of one seen map, evaluated tile by tile where it is read (never the whole map).
 
@@ -110,29 +126,51 @@ class TiledField:
     prior's radius on every side (clipped to the map, where the network's zero padding is the
     full map's own): the same phi as one pass over the whole map, up to float rounding
     (tested). The cost of a read is one pass over ``(TILE + 2 radius)^2`` cells for each tile
-    not read before.
+    not read before. Given the field of the previous seen map, a tile it evaluated whose input
+    crop is unchanged keeps its phi (the same pass on the same input), so a refresh costs passes
+    only near the cells whose features changed.
 
     Args:
         prior: the field prior.
         features: ``(5, H, W)`` of :func:`field_features` (kept, not copied).
         radius: :func:`field_radius` of ``prior``.
         tile: the tile side.
+        previous: the field of the previous seen map: its tiles are kept where its prior,
+            radius, tile and shape are these and the crop is unchanged; ``None``: none.
 
     Attributes:
         passes: forward passes so far (tiles evaluated).
+        kept: tiles taken over from ``previous``.
     """
 
     def __init__(
-        self, prior: FieldPrior, features: np.ndarray, radius: int, tile: int = TILE
+        self,
+        prior: FieldPrior,
+        features: np.ndarray,
+        radius: int,
+        tile: int = TILE,
+        previous: TiledField | None = None,
     ) -> None:
         self.prior = prior
         self.features = features
         self.radius = radius
         self.tile = tile
         h, w = features.shape[1:]
-        self.phi = np.zeros((h, w, NUM_MOVES), dtype=np.float32)
-        self.done = np.zeros((-(-h // tile), -(-w // tile)), dtype=np.bool_)
-        self.passes = 0
+        self.passes = self.kept = 0
+        self.phi: np.ndarray
+        self.done: np.ndarray
+        same = previous is not None and (
+            (previous.prior, previous.radius, previous.tile) == (prior, radius, tile)
+            and previous.features.shape == features.shape
+        )
+        if previous is not None and same:
+            changed = (features != previous.features).any(axis=0)
+            self.phi = previous.phi.copy()
+            self.done = previous.done & ~dirty_blocks(changed, tile, radius)
+            self.kept = int(self.done.sum())
+        else:
+            self.phi = np.zeros((h, w, NUM_MOVES), dtype=np.float32)
+            self.done = np.zeros((-(-h // tile), -(-w // tile)), dtype=np.bool_)
 
     def at(self, rows: np.ndarray, cols: np.ndarray) -> np.ndarray:
         """``(N, 8)`` phi at the map cells ``(rows[i], cols[i])``."""

@@ -20,6 +20,7 @@ from typing import Protocol, runtime_checkable
 import numpy as np
 
 from imipath.errors import ConfigError
+from imipath.prior.field import dirty_blocks
 
 OCCUPANCY_MODEL = "occupancy"
 """Name of the shipped occupancy prior."""
@@ -129,7 +130,7 @@ class ChangedTiles:
             self._p = np.zeros(feats.shape[1:], dtype=np.float32)
             dirty = np.ones(self._blocks(feats.shape[1:]), dtype=np.bool_)
         else:
-            dirty = self._dirty((feats != self._features).any(axis=0))
+            dirty = dirty_blocks((feats != self._features).any(axis=0), self.tile, self.radius)
         self._features = feats.copy()
         blocks = [(int(i), int(j)) for i, j in np.argwhere(dirty)]
         if blocks:
@@ -144,19 +145,6 @@ class ChangedTiles:
 
     def _blocks(self, shape: tuple[int, ...]) -> tuple[int, int]:
         return -(-shape[0] // self.tile), -(-shape[1] // self.tile)
-
-    def _dirty(self, changed: np.ndarray) -> np.ndarray:
-        """``(blocks high, blocks wide)`` bool: the blocks with a changed cell in their crop."""
-        h, w = changed.shape
-        t, r = self.tile, self.radius
-        table = np.zeros((h + 1, w + 1), dtype=np.int64)  # summed-area table of ``changed``
-        table[1:, 1:] = changed.cumsum(0).cumsum(1)
-        bi, bj = self._blocks((h, w))
-        a0 = np.clip(np.arange(bi) * t - r, 0, h)[:, None]
-        a1 = np.clip((np.arange(bi) + 1) * t + r, 0, h)[:, None]
-        b0 = np.clip(np.arange(bj) * t - r, 0, w)[None, :]
-        b1 = np.clip((np.arange(bj) + 1) * t + r, 0, w)[None, :]
-        return (table[a1, b1] - table[a0, b1] - table[a1, b0] + table[a0, b0]) > 0
 
     def _compute(
         self, feats: np.ndarray, box: tuple[int, int, int, int], blocks: list[tuple[int, int]]
