@@ -301,3 +301,27 @@ def test_field_terms_are_the_relative_term_of_the_field_at_each_cell() -> None:
     assert field.observe(knowledge)  # new cells, some blocked: the field is computed again
     assert not terms.arrays()[1].any()  # every row stale
     assert terms.at((61, 65)).tolist() != before.tolist()
+
+
+@pytest.mark.parametrize("seed", range(20))
+def test_dirty_blocks_are_the_blocks_whose_grown_crop_holds_a_change(seed: int) -> None:
+    """:func:`dirty_blocks` against a brute force over every block's crop."""
+    from imipath.prior.field import dirty_blocks
+
+    rng = np.random.default_rng(seed)
+    h, w = (int(v) for v in rng.integers(1, 90, 2))
+    changed = rng.random((h, w)) < rng.choice([0.0, 0.0005, 0.01])
+    tile, radius = int(rng.integers(1, 40)), int(rng.integers(0, 30))
+    want = np.array(
+        [
+            [
+                changed[
+                    max(i * tile - radius, 0) : (i + 1) * tile + radius,
+                    max(j * tile - radius, 0) : (j + 1) * tile + radius,
+                ].any()
+                for j in range(-(-w // tile))
+            ]
+            for i in range(-(-h // tile))
+        ]
+    )
+    assert np.array_equal(dirty_blocks(changed, tile, radius), want)

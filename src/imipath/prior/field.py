@@ -109,13 +109,18 @@ def dirty_blocks(changed: np.ndarray, tile: int, radius: int) -> np.ndarray:
     ``changed`` ``(H, W)`` bool: those whose output a prior of receptive ``radius`` may change."""
     h, w = changed.shape
     t, r = tile, radius
-    table = np.zeros((h + 1, w + 1), dtype=np.int64)  # summed-area table of ``changed``
-    table[1:, 1:] = changed.cumsum(0).cumsum(1)
     bi, bj = -(-h // t), -(-w // t)
-    a0 = np.clip(np.arange(bi) * t - r, 0, h)[:, None]
-    a1 = np.clip((np.arange(bi) + 1) * t + r, 0, h)[:, None]
-    b0 = np.clip(np.arange(bj) * t - r, 0, w)[None, :]
-    b1 = np.clip((np.arange(bj) + 1) * t + r, 0, w)[None, :]
+    rows = np.flatnonzero(changed.any(axis=1))
+    if rows.size == 0:
+        return np.zeros((bi, bj), dtype=np.bool_)
+    cols = np.flatnonzero(changed.any(axis=0))
+    r0, r1, c0, c1 = int(rows[0]), int(rows[-1]) + 1, int(cols[0]), int(cols[-1]) + 1
+    table = np.zeros((r1 - r0 + 1, c1 - c0 + 1), dtype=np.int64)  # summed-area table of the
+    table[1:, 1:] = changed[r0:r1, c0:c1].cumsum(0).cumsum(1)  # changed cells' bounding box
+    a0 = np.clip(np.arange(bi) * t - r - r0, 0, r1 - r0)[:, None]
+    a1 = np.clip((np.arange(bi) + 1) * t + r - r0, 0, r1 - r0)[:, None]
+    b0 = np.clip(np.arange(bj) * t - r - c0, 0, c1 - c0)[None, :]
+    b1 = np.clip((np.arange(bj) + 1) * t + r - c0, 0, c1 - c0)[None, :]
     return (table[a1, b1] - table[a0, b1] - table[a1, b0] + table[a0, b0]) > 0
 
 
