@@ -296,10 +296,16 @@ def test_field_terms_are_the_relative_term_of_the_field_at_each_cell() -> None:
         assert terms.at((r, c)).tolist() == want.tolist()
     ready = terms.arrays()[1]
     assert ready.sum() == 3 * 32 * 32 + 22 * 12  # the four tiles read, the last one clipped
+    terms_ready_tiles = ready[::32, ::32].copy()
     before = terms.at((61, 65)).copy()
     knowledge.observe(wall, (65, 71))
     assert field.observe(knowledge)  # new cells, some blocked: the field is computed again
-    assert not terms.arrays()[1].any()  # every row stale
+    rows, ready = terms.arrays()  # the rows of the tiles the new field kept stay
+    kept = field.field.kept_tiles
+    assert 0 < ready.sum() and np.array_equal(ready[::32, ::32], kept & terms_ready_tiles)
+    cells = np.argwhere(ready)
+    phi = field.field.at(cells[:, 0], cells[:, 1])
+    assert np.array_equal(rows[ready], relative_term(0.5, 1e-3)(phi))
     assert terms.at((61, 65)).tolist() != before.tolist()
 
 

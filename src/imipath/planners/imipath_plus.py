@@ -168,14 +168,18 @@ class FieldTerms:
         self._ready: np.ndarray = np.zeros((0, 0), dtype=np.bool_)
 
     def arrays(self) -> tuple[np.ndarray, np.ndarray]:
-        """``(rows (H, W, 8) float64, ready (H, W) bool)`` of the current field."""
+        """``(rows (H, W, 8) float64, ready (H, W) bool)`` of the current field; when it is
+        computed again, the rows of the tiles it kept from the field before stay."""
         field = self._seen().field
         if field is not self._field:
-            self._field = field
-            shape = field.phi.shape[:2]
-            if self._ready.shape != shape:
-                self._rows = np.empty((*shape, NUM_MOVES))
-                self._ready = np.zeros(shape, dtype=np.bool_)
+            before, self._field = self._field, field
+            (h, w), t = field.phi.shape[:2], field.tile
+            if self._ready.shape != (h, w):
+                self._rows = np.empty((h, w, NUM_MOVES))
+                self._ready = np.zeros((h, w), dtype=np.bool_)
+            elif before is not None and field.previous is not None and field.previous() is before:
+                kept = np.repeat(np.repeat(field.kept_tiles, t, axis=0), t, axis=1)[:h, :w]
+                self._ready &= kept
             else:
                 self._ready[:] = False
         return self._rows, self._ready

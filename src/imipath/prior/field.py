@@ -18,6 +18,7 @@ the goal on the TRUE map, so a perfect field prior is the oracle of ``benchmarks
 
 from __future__ import annotations
 
+import weakref
 from typing import Protocol, runtime_checkable
 
 import numpy as np
@@ -146,6 +147,8 @@ class TiledField:
     Attributes:
         passes: forward passes so far (tiles evaluated).
         kept: tiles taken over from ``previous``.
+        kept_tiles: ``(tiles high, tiles wide)`` bool, which (phi the same as ``previous``'s).
+        previous: a weak reference to ``previous`` where tiles were taken over, else ``None``.
     """
 
     def __init__(
@@ -168,14 +171,17 @@ class TiledField:
             (previous.prior, previous.radius, previous.tile) == (prior, radius, tile)
             and previous.features.shape == features.shape
         )
+        self.previous: weakref.ref[TiledField] | None = None
         if previous is not None and same:
             changed = (features != previous.features).any(axis=0)
             self.phi = previous.phi.copy()
             self.done = previous.done & ~dirty_blocks(changed, tile, radius)
             self.kept = int(self.done.sum())
+            self.previous = weakref.ref(previous)
         else:
             self.phi = np.zeros((h, w, NUM_MOVES), dtype=np.float32)
             self.done = np.zeros((-(-h // tile), -(-w // tile)), dtype=np.bool_)
+        self.kept_tiles = self.done.copy()
 
     def at(self, rows: np.ndarray, cols: np.ndarray) -> np.ndarray:
         """``(N, 8)`` phi at the map cells ``(rows[i], cols[i])``."""
