@@ -7,7 +7,8 @@ Run from the repository root (maps are read from ``../shared/data``)::
         --out bench-out/cost_by_side.md
 
 ``suite`` runs every planner of ``--planners`` on the first ``--rows`` rows per map of the
-``movingai_long`` suite (the 20 longest scenario rows of every MovingAI map of side >= 256) and
+``movingai_long`` suite (the 20 longest scenario rows of every MovingAI map of side >= 256;
+``--maps`` keeps some of its maps) and
 reports, against each row's optimum: success rate, path length over the optimum (mean over
 rows), steps, explored nodes, ms per executed move (the mean over rows of each episode's mean,
 the median of their p50 and the largest p99 of the planner's decisions) and the peak resident
@@ -203,8 +204,9 @@ def suite(args: argparse.Namespace) -> list[str]:
     instances = load_suite("movingai_long", data_dir=DATA).instances
     per_map: dict[str, int] = {}
     rows = []
+    maps = set(args.maps.split(",")) if args.maps else {i.family for i in instances}
     for inst in instances:
-        if per_map.get(inst.family, 0) < args.rows:
+        if inst.family in maps and per_map.get(inst.family, 0) < args.rows:
             per_map[inst.family] = per_map.get(inst.family, 0) + 1
             rows.append(inst)
     lines = [
@@ -322,6 +324,7 @@ def main() -> int:
     p_suite = sub.add_parser("suite", help="the long-query table on movingai_long")
     p_suite.add_argument("--rows", type=int, default=20, help="rows per map (1-20)")
     p_suite.add_argument("--planners", default=",".join(OURS))
+    p_suite.add_argument("--maps", help="comma-separated map names (default: every map)")
     p_sides = sub.add_parser("sides", help="ms per move against the map side")
     p_sides.add_argument("--anchor-moves", type=int, default=30)
     p_sides.add_argument("--pathfinding-max-side", type=int, default=256)
