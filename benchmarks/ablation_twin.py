@@ -12,7 +12,7 @@ from __future__ import annotations
 from imipath.evaluation.ablation import TWIN, Protocol, paired, validation_queries, win_ratio
 from imipath.evaluation.ablation.protocol import IMIPATH, REFERENCE
 from imipath.evaluation.ablation.validation import rollouts
-from imipath.planners.registry import make_planner
+from imipath.planners.engine.registry import make_planner
 
 
 def main() -> None:

@@ -27,7 +27,7 @@ import numpy as np  # noqa: E402
 
 from imipath.evaluation.builders import load_suite  # noqa: E402
 from imipath.observe.window import crop_window  # noqa: E402
-from imipath.planners.online import local_goal, window_reachable  # noqa: E402
+from imipath.planners.engine.online import local_goal, window_reachable  # noqa: E402
 from imipath.search.astar import pad_grid  # noqa: E402
 from imipath.search.colony import (  # noqa: E402
     colony_core,

@@ -63,9 +63,9 @@ from imipath.grid.core import Cell, legal_moves
 from imipath.grid.moves import NUM_MOVES
 from imipath.observe.encode import ObservationEncoder
 from imipath.planners import make_planner
+from imipath.planners.engine.result import PlanResult, Status
 from imipath.planners.imipath_astar import ImiPathAStarLocal, ImiPathAStarLocalPlanner
 from imipath.planners.imipath_plus import ImiPathAStarLocalPlus
-from imipath.planners.result import PlanResult, Status
 from imipath.prior.field import optimal_move_masks
 from imipath.search.astar import astar
 

@@ -34,8 +34,8 @@ from scipy import stats
 
 from imipath.evaluation.builders import load_suite
 from imipath.planners import make_planner
-from imipath.planners.base import Planner
-from imipath.planners.result import Status
+from imipath.planners.engine.base import Planner
+from imipath.planners.engine.result import Status
 
 
 def run(planner: Planner, instances: list[Any]) -> list[tuple[bool, float, int, float]]:

@@ -34,7 +34,7 @@ from imipath.grid.formats import load_map  # noqa: E402
 from imipath.planners import dstar_lite as module  # noqa: E402
 from imipath.planners.astar import AStarGlobal  # noqa: E402
 from imipath.planners.dstar_lite import DStarLite  # noqa: E402
-from imipath.planners.result import PlanResult  # noqa: E402
+from imipath.planners.engine.result import PlanResult  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 DATA = ROOT.parent / "shared" / "data" / "movingai"

@@ -81,7 +81,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--data-dir", type=Path, default=Path("../shared/data"))
     args = ap.parse_args(argv)
     from imipath.planners import make_planner
-    from imipath.planners.result import Status
+    from imipath.planners.engine.result import Status
 
     if args.rows == "validation":
         rows = validation_rows(args.data_dir)

@@ -20,9 +20,9 @@ import numpy as np
 
 from imipath.evaluation.dynamic import load_dynamic_suite
 from imipath.planners import make_planner
-from imipath.planners.base import warm_up
 from imipath.planners.dynamic.episode import DynamicStep
 from imipath.planners.dynamic.planners import DynamicOnlinePlanner
+from imipath.planners.engine.base import warm_up
 
 
 def main() -> None:

@@ -71,7 +71,7 @@ def main(argv: list[str] | None = None) -> int:
     args = ap.parse_args(argv)
     from imipath.evaluation.builders import load_suite
     from imipath.planners import make_planner
-    from imipath.planners.result import Status
+    from imipath.planners.engine.result import Status
 
     clock = OnnxClock()
     specs = args.planners.split(",")

@@ -24,8 +24,8 @@ from typing import Any
 import numpy as np
 
 from imipath.evaluation.builders import load_suite
+from imipath.planners.engine.online import run_episode
 from imipath.planners.imipath_astar import ImiPathAStarLocalPlanner
-from imipath.planners.online import run_episode
 from imipath.prior import Prior, resolve
 
 CONFIGS: tuple[tuple[str, dict[str, Any]], ...] = (

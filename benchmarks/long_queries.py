@@ -50,8 +50,8 @@ from imipath.grid.generators import generate_map  # noqa: E402
 from imipath.grid.moves import move_index  # noqa: E402
 from imipath.planners import make_planner  # noqa: E402
 from imipath.planners.astar import AStarGlobal  # noqa: E402
-from imipath.planners.online import LocalContext, LocalDecision, LocalPlanner  # noqa: E402
-from imipath.planners.online.planner import OnlinePlanner  # noqa: E402
+from imipath.planners.engine.online import LocalContext, LocalDecision, LocalPlanner  # noqa: E402
+from imipath.planners.engine.online.planner import OnlinePlanner  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 DATA = ROOT.parent / "shared" / "data"

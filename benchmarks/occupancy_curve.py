@@ -33,11 +33,11 @@ from typing import Any
 import numpy as np
 from recovery_validation import Instance, generated, mpd_validation
 
+from imipath.planners.engine.online import LocalContext, LocalDecision
+from imipath.planners.engine.registry import make_planner
+from imipath.planners.engine.result import Status
 from imipath.planners.imipath_plus import ImiPathAStarLocalPlus
 from imipath.planners.occupancy import OccupancyLocalPlanner
-from imipath.planners.online import LocalContext, LocalDecision
-from imipath.planners.registry import make_planner
-from imipath.planners.result import Status
 from imipath.prior import resolve
 from imipath.prior.occupancy import FreespaceOccupancy, NoisyOracleOccupancy, OccupancyPrior
 

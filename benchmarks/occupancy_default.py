@@ -25,7 +25,7 @@ import argparse
 import numpy as np
 from recovery_validation import add_set_arguments, validation_sets
 
-from imipath.planners.registry import make_planner
+from imipath.planners.engine.registry import make_planner
 
 SPECS = (
     "imipath_astar_local_plus@prior=moves",

@@ -44,9 +44,9 @@ from typing import Any
 import numpy as np
 from recovery_validation import Instance, add_set_arguments, validation_sets
 
+from imipath.planners.engine.result import Status
 from imipath.planners.imipath_plus import ImiPathAStarLocalPlus
 from imipath.planners.occupancy import OccupancyLocalPlanner
-from imipath.planners.result import Status
 from imipath.prior import resolve
 from imipath.prior.occupancy import FreespaceOccupancy, NoisyOracleOccupancy, OccupancyPrior
 

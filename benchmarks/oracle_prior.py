@@ -21,10 +21,10 @@ import numpy as np
 
 from imipath.grid.core import Cell
 from imipath.observe.encode import ObservationEncoder
+from imipath.planners.engine.online import LocalContext
+from imipath.planners.engine.result import PlanResult
 from imipath.planners.imipath_astar import ImiPathAStarLocal, ImiPathAStarLocalPlanner
 from imipath.planners.imipath_plus import cell_state
-from imipath.planners.online import LocalContext
-from imipath.planners.result import PlanResult
 from imipath.search.dijkstra import distance_field, optimal_moves
 from imipath.search.prior_astar import StateFn
 

@@ -24,8 +24,8 @@ from recovery_validation import generated
 from imipath.grid.core import Cell
 from imipath.observe.window import WindowView
 from imipath.planners import make_planner
+from imipath.planners.engine.online import LocalContext
 from imipath.planners.imipath_astar import ImiPathAStarLocal, ImiPathAStarLocalPlanner
-from imipath.planners.online import LocalContext
 from imipath.prior import Prior
 from imipath.search.dijkstra import distance_field, optimal_moves
 from imipath.search.prior_astar import StateFn

@@ -36,8 +36,8 @@ from scipy import stats
 
 from imipath.evaluation.builders import load_suite
 from imipath.planners import make_planner
+from imipath.planners.engine.result import PlanResult, Status
 from imipath.planners.imipath_astar import ImiPathAStarLocal
-from imipath.planners.result import PlanResult, Status
 from imipath.search.astar import astar
 
 ORACLE = "oracle:"

@@ -32,9 +32,9 @@ from imipath.evaluation.suites import GENERATED_FAMILIES
 from imipath.grid.core import Cell
 from imipath.grid.sampling import generate_instance, sample_query
 from imipath.planners.astar_local import AStarLocalPlanner
-from imipath.planners.online import LocalPlanner, run_episode
-from imipath.planners.recovery import SeenRecovery
-from imipath.planners.result import Status
+from imipath.planners.engine.online import LocalPlanner, run_episode
+from imipath.planners.engine.recovery import SeenRecovery
+from imipath.planners.engine.result import Status
 from imipath.search.astar import astar
 
 VALIDATION_TAG = 7_000_000

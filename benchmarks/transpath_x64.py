@@ -36,7 +36,7 @@ import numpy as np
 
 from imipath.grid.core import Cell
 from imipath.planners import make_planner
-from imipath.planners.base import warm_up
+from imipath.planners.engine.base import warm_up
 
 Query = tuple[np.ndarray, Cell, Cell]
 

@@ -8,7 +8,7 @@ import numpy as np
 
 from imipath import Navigator
 from imipath.grid.moves import MOVE_NAMES
-from imipath.planners.navigator import SimulatedRobot
+from imipath.planners.engine.navigator import SimulatedRobot
 
 MAP = """
 ..........#.........

@@ -47,7 +47,7 @@ from imipath.evaluation.suites import GENERATED_FAMILIES
 from imipath.files import file_sha256
 from imipath.grid.sampling import Instance, generate_instance
 from imipath.model.dense.occnet import export_occnet, save_occnet
-from imipath.planners.registry import make_planner
+from imipath.planners.engine.registry import make_planner
 from imipath.training.occupancy import (
     OccTrainConfig,
     calibration,

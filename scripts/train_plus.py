@@ -32,7 +32,7 @@ import numpy as np
 from imipath.data.fields import FieldSamples, episode_samples, training_instance
 from imipath.files import file_sha256
 from imipath.model.dense.fieldnet import export_fieldnet, load_fieldnet
-from imipath.planners.registry import make_planner
+from imipath.planners.engine.registry import make_planner
 from imipath.training.fieldnet import FieldTrainConfig, train_fieldnet
 
 ROOT = Path(__file__).resolve().parents[1]

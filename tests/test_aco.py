@@ -26,7 +26,7 @@ from imipath.planners.aco import (
     window_phi,
 )
 from imipath.planners.aco.fusion import LazyWindowPhi
-from imipath.planners.online import LocalContext, run_episode
+from imipath.planners.engine.online import LocalContext, run_episode
 from imipath.prior import UniformPrior
 from imipath.search.colony import initial_pheromone
 
@@ -250,7 +250,7 @@ def test_lazy_window_phi_fills_what_the_colony_reads() -> None:
 
 def test_window_phi_observation_of_a_cell() -> None:
     from imipath.observe.window import Knowledge, WindowView
-    from imipath.planners.online import window_reachable
+    from imipath.planners.engine.online import window_reachable
 
     class Recorder(TowardGoalPrior):
         def probs(self, obs: np.ndarray) -> np.ndarray:
@@ -285,7 +285,7 @@ def test_window_phi_observation_of_a_cell() -> None:
 
 def _context(pos=(2, 2), traj=((0, 0), (1, 0), (2, 1), (2, 2)), fov=7) -> LocalContext:
     from imipath.observe.window import Knowledge, WindowView
-    from imipath.planners.online import local_goal, window_reachable
+    from imipath.planners.engine.online import local_goal, window_reachable
 
     window = WindowView(MAZE, fov).crop(pos)
     knowledge = Knowledge(MAZE.shape, fov)
@@ -570,7 +570,7 @@ def test_window_observations_equal_the_encoder() -> None:
 
 def test_like_for_like_default_escape() -> None:
     from imipath.planners.aco.planners import SHARED_ESCAPE
-    from imipath.planners.recovery import SeenRecovery
+    from imipath.planners.engine.recovery import SeenRecovery
 
     assert SHARED_ESCAPE == "seen"
     for variant in VARIANTS:

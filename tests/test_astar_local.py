@@ -10,7 +10,7 @@ from imipath.errors import ConfigError
 from imipath.grid.paths import check_path
 from imipath.planners import make_planner
 from imipath.planners.astar_local import AStarLocal
-from imipath.planners.result import Status
+from imipath.planners.engine.result import Status
 
 
 def test_registered_and_configurable() -> None:

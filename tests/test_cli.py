@@ -12,7 +12,7 @@ import pytest
 
 from imipath.cli.main import main
 from imipath.grid.formats import parse_ascii, write_ascii
-from imipath.planners.result import PlanResult, Status
+from imipath.planners.engine.result import PlanResult, Status
 
 OPEN_MAP = """
 .......

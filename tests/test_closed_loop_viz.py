@@ -13,7 +13,7 @@ from oracle import LinearPrior
 
 from imipath.errors import ConfigError
 from imipath.planners import make_planner
-from imipath.planners.navigator import Navigator, SimulatedRobot, drive
+from imipath.planners.engine.navigator import Navigator, SimulatedRobot, drive
 from imipath.viz.animate import animate_episode, animate_plan, check_animation
 from imipath.viz.closed_loop import (
     UNSEEN,

@@ -19,7 +19,7 @@ from imipath.planners.dynamic.planners import (
     SpaceTimeLocalPlanner,
     scene_planner_spec,
 )
-from imipath.planners.online import LocalDecision
+from imipath.planners.engine.online import LocalDecision
 from imipath.search.spacetime import MoveTable
 
 FOV = 7

@@ -31,7 +31,7 @@ from imipath.grid.formats import parse_ascii
 from imipath.grid.moves import MOVES
 from imipath.grid.paths import check_path
 from imipath.planners import make_planner, register
-from imipath.planners.registry import PLANNERS
+from imipath.planners.engine.registry import PLANNERS
 from imipath.prior import PRIORS, resolve
 from imipath.prior import registry as prior_registry
 

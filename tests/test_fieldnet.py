@@ -37,7 +37,7 @@ def test_fieldnet_file_round_trip_and_bad_files(tmp_path: Path) -> None:
 
 def _samples(episodes: int, seed: int) -> object:
     from imipath.data.fields import FieldSamples, episode_samples, training_instance
-    from imipath.planners.registry import make_planner
+    from imipath.planners.engine.registry import make_planner
 
     planner = make_planner("astar_local")
     feats: list[np.ndarray] = []

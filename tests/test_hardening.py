@@ -655,7 +655,7 @@ def test_every_extreme_number_is_refused_or_planned_cleanly() -> None:
     import warnings
 
     from imipath.grid.paths import check_path
-    from imipath.planners.result import PlanResult
+    from imipath.planners.engine.result import PlanResult
 
     grid = np.zeros((5, 5), dtype=bool)
     planned = 0

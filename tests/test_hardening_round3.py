@@ -705,7 +705,7 @@ def test_nul_byte_in_an_ascii_map_is_named_where_it_is(text: str) -> None:
 
 
 def test_navigator_of_a_global_planner_says_it_needs_an_online_one() -> None:
-    from imipath.planners.navigator import Navigator
+    from imipath.planners.engine.navigator import Navigator
 
     with pytest.raises(ConfigError, match="needs an online planner"):
         Navigator("astar_global", (11, 11), fov=11)

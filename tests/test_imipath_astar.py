@@ -16,13 +16,13 @@ from imipath.grid.paths import check_path
 from imipath.observe.encode import ObservationEncoder
 from imipath.observe.window import Knowledge
 from imipath.planners import make_planner
+from imipath.planners.engine.online import LocalContext, LocalDecision, run_episode
+from imipath.planners.engine.result import Status
 from imipath.planners.imipath_astar import (
     ImiPathAStarGlobal,
     ImiPathAStarLocal,
     ImiPathAStarLocalPlanner,
 )
-from imipath.planners.online import LocalContext, LocalDecision, run_episode
-from imipath.planners.result import Status
 from imipath.prior import PriorCache
 from imipath.prior.fusion import FUSIONS, fusion_term
 from imipath.search.dijkstra import distance_field, optimal_moves

@@ -9,7 +9,8 @@ one, and the top-level modules (``errors``, ``files``, ``extras``, ``options``, 
 import only each other. No string entry point names a higher layer. The one upward edge is
 :data:`LOADER_HOOK`: the prior registry imports the model package (no module of it, no function)
 on the first network loader it lacks, and the model package registers its loaders on import, so
-nothing below the model imports torch.
+nothing below the model imports torch. Inside ``planners`` the families import the engine
+(:data:`ENGINE`), never the other way: the engine's registry alone names the families.
 """
 
 from __future__ import annotations
@@ -34,6 +35,13 @@ that package (the package itself, by ``importlib.import_module``; never a string
 NO_PLANNERS = ("model", "data", "training")
 """Layers above ``planners`` that use ``search`` and ``prior`` only, never a planner: the experts
 run the search-layer engines, and training takes the learner's planner from its caller."""
+ENGINE = "imipath.planners.engine"
+"""The engine every planner family runs on (the episode step, the online loop, the recovery
+rules, results, the registry, the navigator); the other modules of ``planners`` are the families."""
+ENGINE_REGISTRY = ("imipath.planners.engine.registry", "imipath.planners.presets")
+"""The one engine module that names families, and the one family module it imports: the colony
+presets (names and options, no colony code). It names every other family by a string entry point,
+imported on first use."""
 _ENTRY_POINT = re.compile(rf"^({PACKAGE}(?:\.\w+)+):[\w.]+$")
 ENTRY_POINTS = (f"{PACKAGE}.__main__",)
 """Top-level modules that are entry points, allowed to import any layer."""
@@ -202,7 +210,35 @@ def test_model_data_and_training_use_search_and_prior_not_planners() -> None:
 
 def test_string_loaders_are_edges() -> None:
     assert "imipath.model.stapnet.prior" in GRAPH["imipath.model"]
-    assert "imipath.planners.astar" in GRAPH["imipath.planners.registry"]
+    assert "imipath.planners.astar" in GRAPH["imipath.planners.engine.registry"]
+
+
+def _in_engine(module: str) -> bool:
+    return module == ENGINE or module.startswith(f"{ENGINE}.")
+
+
+def test_the_engine_imports_no_family() -> None:
+    registry, presets = ENGINE_REGISTRY
+    modules = module_files(SRC, PACKAGE)
+    bad = []
+    for a in sorted(m for m in GRAPH if _in_engine(m)):
+        path = modules[a]
+        tree = ast.parse(path.read_text(), filename=str(path))
+        imported = {
+            target
+            for node in ast.walk(tree)
+            if isinstance(node, ast.Import | ast.ImportFrom)
+            for target, _ in _imported(node, a, path.name == "__init__.py")
+        }
+        for b in sorted(GRAPH[a]):
+            if layer_of(b, PACKAGE) != "planners" or _in_engine(b):
+                continue
+            if a == registry and (b == presets or b not in imported):
+                continue  # the colony presets, or a family named by its string entry point
+            bad.append(f"{a} -> {b}")
+    assert bad == []
+    assert "imipath.planners.astar" in GRAPH[registry]
+    assert [b for b in GRAPH[presets] if b.startswith(f"{PACKAGE}.")] == []
 
 
 def test_the_prior_layer_names_no_model_loader() -> None:

@@ -9,9 +9,9 @@ from oracle import solvable_instance
 from imipath.errors import ConfigError, MapError, PathError, QueryError
 from imipath.grid.moves import MOVES
 from imipath.planners import available_planners, make_planner, planner_class, planner_options
-from imipath.planners.navigator import Navigator, SimulatedRobot, drive
-from imipath.planners.online import OnlinePlanner
-from imipath.planners.result import Status
+from imipath.planners.engine.navigator import Navigator, SimulatedRobot, drive
+from imipath.planners.engine.online import OnlinePlanner
+from imipath.planners.engine.result import Status
 
 MAX_STEPS = 40
 """Move budget per episode here (keeps the full ant-colony budgets short)."""

@@ -135,7 +135,7 @@ def test_maskable_ppo_learns_and_respects_the_masks() -> None:
 def test_a_mistyped_planner_lists_the_close_matches_only() -> None:
     from imipath.errors import ConfigError
     from imipath.planners import make_planner
-    from imipath.planners.registry import PLANNERS
+    from imipath.planners.engine.registry import PLANNERS
 
     with pytest.raises(ConfigError) as close:
         make_planner("dstar_lit")
@@ -277,7 +277,7 @@ def test_the_old_name_expansions_still_works_and_warns(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     from imipath.cli.main import main
-    from imipath.planners.result import PlanResult, Status
+    from imipath.planners.engine.result import PlanResult, Status
 
     with pytest.warns(DeprecationWarning, match="now called `explored`"):
         old = PlanResult(
@@ -507,7 +507,7 @@ PUBLIC_MODULES = (
     "imipath.grid.core",
     "imipath.grid.moves",
     "imipath.planners",
-    "imipath.planners.result",
+    "imipath.planners.engine.result",
     "imipath.prior",
     "imipath.envs",
     "imipath.evaluation",

@@ -13,8 +13,8 @@ import pytest
 from oracle import LinearPrior, solvable_instance
 
 from imipath.planners import Planner, Status, available_planners, make_planner
-from imipath.planners.online import OnlinePlanner, SeenMapPlanner
-from imipath.planners.registry import PLANNERS, planner_class
+from imipath.planners.engine.online import OnlinePlanner, SeenMapPlanner
+from imipath.planners.engine.registry import PLANNERS, planner_class
 
 FOV = 7
 

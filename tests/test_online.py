@@ -10,14 +10,14 @@ from imipath.errors import ConfigError, QueryError
 from imipath.grid.moves import move_index
 from imipath.grid.paths import check_path
 from imipath.observe.window import crop_window
-from imipath.planners.online import (
+from imipath.planners.engine.online import (
     LocalContext,
     LocalDecision,
     local_goal,
     run_episode,
     window_reachable,
 )
-from imipath.planners.result import Status
+from imipath.planners.engine.result import Status
 
 
 class Greedy:

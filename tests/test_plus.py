@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from imipath.grid.paths import check_path
-from imipath.planners.result import PlanResult
+from imipath.planners.engine.result import PlanResult
 from imipath.prior.field import field_features, optimal_move_masks
 from imipath.search.dijkstra import distance_field, optimal_moves
 
@@ -94,7 +94,7 @@ def instances() -> list[tuple[np.ndarray, tuple[int, int], tuple[int, int]]]:
 def test_uniform_plus_is_its_prior_free_twin(instances: list) -> None:
     """With a uniform field every relative term is 0: the plus rule's searches are plain A*,
     and with the paper's local goal the planner is A*_Local itself."""
-    from imipath.planners.registry import make_planner
+    from imipath.planners.engine.registry import make_planner
 
     pairs = [
         (
@@ -111,7 +111,7 @@ def test_uniform_plus_is_its_prior_free_twin(instances: list) -> None:
 
 
 def test_shipped_plus_planner_walks_legal_paths(instances: list) -> None:
-    from imipath.planners.registry import make_planner
+    from imipath.planners.engine.registry import make_planner
 
     plus = make_planner("imipath_astar_local_plus@prior=moves")
     for grid, start, goal in instances:
@@ -124,7 +124,7 @@ def test_shipped_plus_planner_walks_legal_paths(instances: list) -> None:
 def test_uniform_pfaco_plus_is_pfaco(instances: list) -> None:
     """A uniform field leaves PFACO's colony as it is (Hybrid v2 with phi = 1/8), and the
     recovery's search with a zero term is an optimal A* on the seen map."""
-    from imipath.planners.registry import make_planner
+    from imipath.planners.engine.registry import make_planner
 
     plus, pfaco = make_planner("imipath_pfaco_plus@model=uniform"), make_planner("pfaco")
     for grid, start, goal in instances:
@@ -134,7 +134,7 @@ def test_uniform_pfaco_plus_is_pfaco(instances: list) -> None:
 
 
 def test_shipped_pfaco_plus_walks_legal_paths(instances: list) -> None:
-    from imipath.planners.registry import make_planner
+    from imipath.planners.engine.registry import make_planner
 
     plus = make_planner("imipath_pfaco_plus")
     for grid, start, goal in instances:

@@ -12,9 +12,9 @@ from oracle import solvable_instance
 
 from imipath.grid.paths import check_path
 from imipath.planners import make_planner
+from imipath.planners.engine.recovery import SeenRecovery, astar_belief
+from imipath.planners.engine.result import Status
 from imipath.planners.imipath_astar import ImiPathAStarLocal, ImiPathAStarLocalPlanner
-from imipath.planners.recovery import SeenRecovery, astar_belief
-from imipath.planners.result import Status
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
 from oracle_prior import oracle_plan  # noqa: E402

@@ -1,4 +1,5 @@
-"""The prior-free ``"seen"`` recovery (planners/recovery.py) and the like-for-like defaults."""
+"""The prior-free ``"seen"`` recovery (planners/engine/recovery.py) and the like-for-like
+defaults."""
 
 from __future__ import annotations
 
@@ -14,10 +15,10 @@ from imipath.grid.sampling import generate_instance
 from imipath.observe.encode import ObservationEncoder
 from imipath.planners import make_planner
 from imipath.planners.astar_local import AStarLocal, AStarLocalPlanner
+from imipath.planners.engine.online import LocalContext, LocalDecision, run_episode
+from imipath.planners.engine.recovery import SeenRecovery
+from imipath.planners.engine.result import Status
 from imipath.planners.imipath_astar import ImiPathAStarLocal, ImiPathAStarLocalPlanner
-from imipath.planners.online import LocalContext, LocalDecision, run_episode
-from imipath.planners.recovery import SeenRecovery
-from imipath.planners.result import Status
 
 WALL = np.zeros((25, 25), dtype=bool)
 WALL[3:22, 12] = True  # wider than the 11x11 view, across the goal direction

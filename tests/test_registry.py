@@ -13,9 +13,9 @@ from imipath.cli.main import main
 from imipath.errors import ConfigError
 from imipath.grid.formats import parse_ascii
 from imipath.planners import available_planners, make_planner, planner_options, register
-from imipath.planners import registry as planner_registry
 from imipath.planners.astar import AStarGlobal
 from imipath.planners.astar_local import AStarLocal
+from imipath.planners.engine import registry as planner_registry
 from imipath.registry import Registry, format_spec, parse_spec, parse_value
 
 GRID = parse_ascii(
@@ -180,8 +180,8 @@ def test_cli_bench_carries_specs(tmp_path) -> None:  # noqa: ANN001
 
 
 def test_colony_names_are_the_named_presets() -> None:
+    from imipath.planners.engine.registry import PLANNERS
     from imipath.planners.presets import COLONY_PRESETS
-    from imipath.planners.registry import PLANNERS
 
     colonies = {n for n in available_planners() if PLANNERS.entry(n).entry_point in {
         p.entry_point for p in COLONY_PRESETS.values()}}  # fmt: skip

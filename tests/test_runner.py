@@ -17,7 +17,7 @@ from imipath.evaluation.metrics import INSTANCE_COLUMNS, POGEMA_COLUMNS
 from imipath.evaluation.report import SUMMARY_COLUMNS
 from imipath.evaluation.runner import read_instances, run_bench, shared_options
 from imipath.planners import PlanResult, make_planner
-from imipath.planners import registry as planner_registry
+from imipath.planners.engine import registry as planner_registry
 from imipath.registry import Entry
 
 

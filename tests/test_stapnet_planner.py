@@ -24,8 +24,8 @@ from imipath.model.stapnet.onnx import OnnxPrior
 from imipath.model.stapnet.prior import NetworkPrior
 from imipath.observe.encode import ObservationEncoder, encoding_spec
 from imipath.planners import make_planner
-from imipath.planners.online import run_episode
-from imipath.planners.result import Status
+from imipath.planners.engine.online import run_episode
+from imipath.planners.engine.result import Status
 from imipath.planners.stapnet import STAPNetLocalPlanner, STAPNetPlanner
 from imipath.prior import Prior, UniformPrior, resolve
 

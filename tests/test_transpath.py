@@ -11,8 +11,8 @@ from oracle import oracle_distances, solvable_instance
 from imipath.errors import ConfigError
 from imipath.grid.paths import check_path
 from imipath.planners import make_planner
-from imipath.planners.online import OnlinePlanner
-from imipath.planners.registry import planner_class
+from imipath.planners.engine.online import OnlinePlanner
+from imipath.planners.engine.registry import planner_class
 from imipath.planners.transpath import guided_search
 from imipath.prior.guidance import PPM_CUTOFF, OracleGuidance, cf_target, octile_field, ppm_target
 from imipath.search.astar import astar

@@ -10,7 +10,12 @@ import numpy as np
 
 from imipath.errors import ConfigError
 from imipath.grid.core import Cell
-from imipath.planners.online import LocalContext, LocalDecision, OnlinePlanner, first_move_decision
+from imipath.planners.engine.online import (
+    LocalContext,
+    LocalDecision,
+    OnlinePlanner,
+    first_move_decision,
+)
 from imipath.search.astar import astar
 
 

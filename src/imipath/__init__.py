@@ -24,7 +24,7 @@ __version__ = "0.1.0"
 def __getattr__(name: str) -> object:
     """``imipath.Navigator``, imported on first use (so ``import imipath`` stays light)."""
     if name == "Navigator":
-        from imipath.planners.navigator import Navigator
+        from imipath.planners.engine.navigator import Navigator
 
         return Navigator
     raise AttributeError(f"module 'imipath' has no attribute {name!r}")

@@ -20,7 +20,7 @@ import numpy as np
 
 from imipath.cli.options import PATH, SEED, int_in, model_help
 from imipath.planners import PlanResult, make_planner
-from imipath.planners.base import warm_up
+from imipath.planners.engine.base import warm_up
 
 OMNISCIENT = "astar_global"
 """The demo's reference planner: it sees the whole map, so it is left out of the advice line."""

@@ -104,7 +104,7 @@ def run(args: argparse.Namespace) -> int:
     from imipath.grid.core import validate_query
     from imipath.grid.image import fov_cells, image_to_grid, read_grey
     from imipath.observe.window import check_fov
-    from imipath.planners.navigator import Navigator, SimulatedRobot, drive
+    from imipath.planners.engine.navigator import Navigator, SimulatedRobot, drive
 
     if args.windows < 1:
         raise ConfigError(f"--windows must be at least 1, got {args.windows}")

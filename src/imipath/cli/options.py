@@ -258,7 +258,7 @@ def step_progress(
     from tqdm import tqdm
 
     from imipath.grid.moves import octile
-    from imipath.planners.online import observing_steps
+    from imipath.planners.engine.online import observing_steps
 
     @contextlib.contextmanager
     def bar() -> Iterator[None]:

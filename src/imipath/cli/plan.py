@@ -24,8 +24,8 @@ from imipath.cli.options import (
 )
 from imipath.grid.core import validate_query
 from imipath.planners import make_planner, options_help
-from imipath.planners.base import warm_up
-from imipath.planners.registry import planner_listing
+from imipath.planners.engine.base import warm_up
+from imipath.planners.engine.registry import planner_listing
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
@@ -154,8 +154,8 @@ def _run_scene(args: argparse.Namespace) -> int:
     from imipath.cli.exit_codes import EXIT_NOT_SOLVED, EXIT_OK
     from imipath.grid.scene import read_scene
     from imipath.planners import make_planner
-    from imipath.planners.base import warm_up
     from imipath.planners.dynamic.planners import scene_planner_spec
+    from imipath.planners.engine.base import warm_up
 
     scene = read_scene(args.scene)
     planner = make_planner(scene_planner_spec(args.planner), **_dynamic_options(args))

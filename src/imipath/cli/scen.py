@@ -26,7 +26,7 @@ from imipath.cli.options import (
 from imipath.errors import MapFormatError
 from imipath.files import atomic_write
 from imipath.planners import Status, make_planner
-from imipath.planners.base import warm_up
+from imipath.planners.engine.base import warm_up
 
 COLUMNS = (
     "index",

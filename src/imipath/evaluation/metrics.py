@@ -26,7 +26,7 @@ from imipath.errors import ConfigError
 from imipath.grid.core import Cell
 from imipath.grid.moves import SQRT2, move_index
 from imipath.options import INT_MAX, short_repr
-from imipath.planners.result import ExploredAlias, PlanResult, Status
+from imipath.planners.engine.result import ExploredAlias, PlanResult, Status
 
 INSTANCE_COLUMNS: tuple[str, ...] = (
     "suite",
@@ -82,7 +82,7 @@ class InstanceRecord(ExploredAlias):
         suite: suite name.
         instance: instance index in the suite.
         planner: planner name.
-        status: a :class:`~imipath.planners.result.Status` value (``"solved"``, ...).
+        status: a :class:`~imipath.planners.engine.result.Status` value (``"solved"``, ...).
         length: length of the returned path or executed trajectory (cells; waits add 0).
         time_s: wall time of the query (s); for an episode in a scene, the planning time
             (the planner's decisions, the simulation aside).

@@ -59,8 +59,8 @@ from imipath.grid.sampling import connected_components
 from imipath.options import short_repr
 from imipath.parallel import Executor, run_unordered
 from imipath.planners import Planner, make_planner, planner_spec
-from imipath.planners.base import warm_up
-from imipath.planners.result import Status
+from imipath.planners.engine.base import warm_up
+from imipath.planners.engine.result import Status
 from imipath.registry import Spec
 
 logger = logging.getLogger(__name__)

@@ -42,8 +42,14 @@ from imipath.grid.generators import mazes
 from imipath.grid.moves import MOVES, moved
 from imipath.observe.window import to_window, window_origin
 from imipath.planners import make_planner, planner_spec
-from imipath.planners.online import Episode, LocalContext, LocalPlanner, OnlinePlanner, take_step
-from imipath.planners.result import Status
+from imipath.planners.engine.online import (
+    Episode,
+    LocalContext,
+    LocalPlanner,
+    OnlinePlanner,
+    take_step,
+)
+from imipath.planners.engine.result import Status
 
 with needs("pogema"):
     from pogema import GridConfig
@@ -133,9 +139,10 @@ class _Agent:
 
 
 class _Others:
-    """The other agents of one step, the world hook of :func:`~imipath.planners.online.take_step`:
-    blocked cells of this step's window and of the seen layer (not of the memory: they move),
-    the agent's own cell and the goal excepted (``pos``, ``goal``: map coords)."""
+    """The other agents of one step, the world hook of
+    :func:`~imipath.planners.engine.online.take_step`: blocked cells of this step's window and of
+    the seen layer (not of the memory: they move), the agent's own cell and the goal excepted
+    (``pos``, ``goal``: map coords)."""
 
     def __init__(self, walls: np.ndarray, agents: np.ndarray | None, pos: Cell, goal: Cell):
         self.walls = walls

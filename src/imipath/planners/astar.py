@@ -20,7 +20,7 @@ from imipath.grid.core import (
     validate_query,
 )
 from imipath.options import as_generator, option, validate
-from imipath.planners.result import PlanResult, Status
+from imipath.planners.engine.result import PlanResult, Status
 from imipath.registry import registered_name
 from imipath.search.astar import HEURISTICS, astar_core
 

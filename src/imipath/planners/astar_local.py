@@ -11,9 +11,10 @@ cell and no move exists; it can also cycle between a few cells. ``escape`` says 
 does then (beyond the paper, which is silent here yet reports 100% SR):
 
 - ``"seen"`` (default, our reading of the paper's 100% SR): the prior-free recovery of
-  :mod:`imipath.planners.recovery`. When the goal cue is stale the agent follows an A* plan to
-  the true goal over every cell it has seen (unknown = free) until it is closer to the goal than
-  ever before and the cue is fresh; complete on every solvable map. ImiPath_A*_Local shares it.
+  :mod:`imipath.planners.engine.recovery`. When the goal cue is stale the agent follows an A* plan
+  to the true goal over every cell it has seen (unknown = free) until it is closer to the goal
+  than ever before and the cue is fresh; complete on every solvable map. ImiPath_A*_Local shares
+  it.
 - ``"none"``: the paper's literal rule (stalls and cycles stay failures).
 - ``"unvisited"``: whenever ``g_local`` is a cell of the executed trajectory, retarget to the
   reachable unvisited window cell closest (octile) to P'_g (ties: closer to the goal, then
@@ -31,7 +32,7 @@ import numpy as np
 
 from imipath.grid.core import Cell
 from imipath.options import option
-from imipath.planners.online import (
+from imipath.planners.engine.online import (
     LocalContext,
     LocalDecision,
     LocalPlanner,
@@ -39,7 +40,7 @@ from imipath.planners.online import (
     first_move_decision,
     nearest_unvisited,
 )
-from imipath.planners.recovery import SeenRecovery
+from imipath.planners.engine.recovery import SeenRecovery
 from imipath.search.astar import astar
 
 ESCAPES: tuple[str, ...] = ("seen", "none", "unvisited")
@@ -53,7 +54,7 @@ def make_recovery(escape: str) -> SeenRecovery | None:
 
 
 class AStarLocalPlanner:
-    """The per-step decision of A*_Local (a :class:`~imipath.planners.online.LocalPlanner`).
+    """The per-step decision of A*_Local (a :class:`~imipath.planners.engine.online.LocalPlanner`).
 
     Args:
         escape: one of :data:`ESCAPES` (docs/closed_loop.md).
@@ -105,8 +106,8 @@ class AStarLocal(OnlinePlanner):
         connectivity: 8 (default) or 4 (straight moves only; Manhattan is then exact on an empty
             window, so the window path is a shortest one).
         escape: ``"seen"`` (default: plan over every seen cell while the goal cue is stale,
-            :mod:`imipath.planners.recovery`), ``"none"`` (the paper) or ``"unvisited"`` (head
-            for the reachable unvisited window cell closest to P'_g).
+            :mod:`imipath.planners.engine.recovery`), ``"none"`` (the paper) or ``"unvisited"``
+            (head for the reachable unvisited window cell closest to P'_g).
     """
 
     escape: str = option("seen", choices=ESCAPES)

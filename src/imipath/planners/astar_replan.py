@@ -19,7 +19,7 @@ import numpy as np
 
 from imipath.grid.core import Cell, grid_heuristic
 from imipath.grid.moves import move_index
-from imipath.planners.online import (
+from imipath.planners.engine.online import (
     LocalContext,
     LocalDecision,
     LocalPlanner,

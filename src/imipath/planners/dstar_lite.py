@@ -17,7 +17,7 @@ import numpy as np
 
 from imipath.grid.core import Cell
 from imipath.options import option
-from imipath.planners.online import (
+from imipath.planners.engine.online import (
     LocalContext,
     LocalDecision,
     LocalPlanner,
@@ -30,7 +30,7 @@ __all__ = ["DStarLite", "DStarLitePlanner", "DStarLiteSearch"]
 
 
 class DStarLitePlanner:
-    """The per-step side of D* Lite (a :class:`~imipath.planners.online.LocalPlanner`).
+    """The per-step side of D* Lite (a :class:`~imipath.planners.engine.online.LocalPlanner`).
 
     The first decision of an episode builds a :class:`DStarLiteSearch` on the belief and runs
     the initial search; every later one moves ``s_start`` to the agent, takes in the cells the

@@ -1,8 +1,9 @@
 """ImiPath_A*: A* with the decision prior fused into node evaluation (spec §7, the paper).
 
 ImiPath_A*_Local (registry ``imipath_astar_local``) runs the receding-horizon loop of A*_Local
-(:func:`~imipath.planners.online.run_episode`): at every step it searches the current window from
-the agent to ``g_local`` and executes the first move of the path found. Nodes are ranked by
+(:func:`~imipath.planners.engine.online.run_episode`): at every step it searches the current
+window from the agent to ``g_local`` and executes the first move of the path found. Nodes are
+ranked by
 
     f'(n) = g(n) + rho * h_local(n) - mu * log(phi(a_n | state_m) + eps)        (fusion "f3")
 
@@ -34,16 +35,16 @@ expansions of A*_Local (tested on random maps).
 
 When the goal cue is stale (``escape``, beyond the paper, which is silent here):
 ``escape="seen"`` (the default) is A*_Local's default, the prior-free recovery of
-:mod:`imipath.planners.recovery` (follow an A* plan to the goal over every seen cell until the
-agent is closer to the goal than ever before and the cue is fresh), so the default names
+:mod:`imipath.planners.engine.recovery` (follow an A* plan to the goal over every seen cell until
+the agent is closer to the goal than ever before and the cue is fresh), so the default names
 ``astar_local`` and ``imipath_astar_local`` differ only in the search's evaluation ``f'``: the
 prior never chooses a move directly. ``escape="none"`` is the paper's literal rule (registered
 as ``imipath_astar_local_paper``); ``escape="unvisited"`` is A*_Local's other option (when
 ``g_local`` lies on the executed trajectory, head for the reachable unvisited window cell closest
 to P'_g). ``escape="prior"`` (a labelled option beyond the paper: STAPNet steers): when the cue
-is stale (:func:`~imipath.planners.recovery.cue_stale`) the agent takes the legal move the prior
-ranks best, one expansion and one lookup per step, until it is closer (octile) to the goal than
-where the cue went stale (the Bug2 leaving rule), then searches again; in that mode each move's
+is stale (:func:`~imipath.planners.engine.recovery.cue_stale`) the agent takes the legal move the
+prior ranks best, one expansion and one lookup per step, until it is closer (octile) to the goal
+than where the cue went stale (the Bug2 leaving rule), then searches again; in that mode each move's
 prior term is raised by ``visit_weight`` (0.5) per earlier visit of the cell it enters, so the
 agent does not circle. ``lookahead`` > 1 evaluates, on a cache miss, the best open entries along
 with the node in one batched prior call.
@@ -76,16 +77,16 @@ from imipath.grid.paths import path_length
 from imipath.observe.window import WindowView, check_fov
 from imipath.options import WEIGHT_MAX, as_generator, option, validate
 from imipath.planners.astar_local import ESCAPES, make_recovery
-from imipath.planners.online.context import (
+from imipath.planners.engine.online.context import (
     LocalContext,
     LocalDecision,
     LocalPlanner,
     first_move_decision,
     nearest_unvisited,
 )
-from imipath.planners.online.planner import OnlinePlanner
-from imipath.planners.recovery import cue_stale
-from imipath.planners.result import PlanResult, Status
+from imipath.planners.engine.online.planner import OnlinePlanner
+from imipath.planners.engine.recovery import cue_stale
+from imipath.planners.engine.result import PlanResult, Status
 from imipath.prior import CacheStats, Prior, PriorCache, check_model, model_label, resolve
 from imipath.prior.fusion import FUSIONS, heuristic_weight, shifted_term, uniform_term
 from imipath.registry import registered_name
@@ -401,7 +402,7 @@ class ImiPathAStarLocal(OnlinePlanner):
     def plan(
         self, grid: np.ndarray, start: Cell, goal: Cell, *, rng: np.random.Generator | None = None
     ) -> PlanResult:
-        """One episode (see :func:`~imipath.planners.online.run_episode`).
+        """One episode (see :func:`~imipath.planners.engine.online.run_episode`).
 
         ``info["prior"]`` holds the cache counters of :class:`~imipath.prior.
         CacheStats` (lookups, hits, network calls, states evaluated, hit rate).

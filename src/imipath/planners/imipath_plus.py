@@ -39,11 +39,11 @@ from imipath.observe.encode import ObservationEncoder
 from imipath.observe.window import Knowledge, in_map
 from imipath.options import WEIGHT_MAX, option
 from imipath.planners.aco.planners import ACOLocalPlanner, ACOOnline
+from imipath.planners.engine.online.context import LocalContext, LocalDecision
+from imipath.planners.engine.online.planner import OnlinePlanner
+from imipath.planners.engine.result import PlanResult
 from imipath.planners.imipath_astar import LOCAL_GOALS, ImiPathAStarLocalPlanner
 from imipath.planners.occupancy import OccupancyLocalPlanner
-from imipath.planners.online.context import LocalContext, LocalDecision
-from imipath.planners.online.planner import OnlinePlanner
-from imipath.planners.result import PlanResult
 from imipath.prior import check_model, model_label, resolve
 from imipath.prior.field import (
     FIELD_CHANNELS,

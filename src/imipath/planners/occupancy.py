@@ -48,7 +48,7 @@ import numpy as np
 from imipath.grid.core import Cell
 from imipath.grid.moves import move_index
 from imipath.observe.window import Knowledge
-from imipath.planners.online.context import LocalContext, LocalDecision
+from imipath.planners.engine.online.context import LocalContext, LocalDecision
 from imipath.prior.field import field_features
 from imipath.prior.occupancy import ChangedTiles, OccupancyPrior
 from imipath.search.dijkstra import GrowingDistance
@@ -60,7 +60,7 @@ OCCUPANCY_REFRESH: tuple[str, ...] = ("obstacle", "seen")
 
 class OccupancyLocalPlanner:
     """The per-step decision of the occupancy rule (a
-    :class:`~imipath.planners.online.LocalPlanner`; module docstring).
+    :class:`~imipath.planners.engine.online.LocalPlanner`; module docstring).
 
     Args:
         prior: the occupancy prior.

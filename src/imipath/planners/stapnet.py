@@ -22,14 +22,14 @@ from imipath.errors import ConfigError
 from imipath.grid.core import Cell, move_allowed
 from imipath.grid.moves import MOVES, NUM_MOVES
 from imipath.observe.window import crop_window
-from imipath.planners.online import (
+from imipath.planners.engine.online import (
     LocalContext,
     LocalDecision,
     LocalPlanner,
     OnlinePlanner,
     run_episode,
 )
-from imipath.planners.result import PlanResult
+from imipath.planners.engine.result import PlanResult
 from imipath.prior import Prior, model_label, resolve
 
 
@@ -180,7 +180,7 @@ def learner_episode(
         grid: ``(H, W)`` bool, True = blocked.
         start: the start cell.
         goal: the goal cell.
-        memory: the knowledge mode of :func:`~imipath.planners.online.run_episode`.
+        memory: the knowledge mode of :func:`~imipath.planners.engine.online.run_episode`.
         max_steps: move budget (``None``: the loop's default).
         corner_cutting: the diagonal-move rule.
         record: when given, every encoded observation ``(4, W, W)`` is appended to it.

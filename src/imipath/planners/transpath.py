@@ -37,7 +37,7 @@ from imipath.errors import ConfigError, QueryError
 from imipath.grid.core import Cell, validate_grid, validate_query
 from imipath.grid.moves import DIAGONAL, MOVE_COST, MOVES
 from imipath.options import WEIGHT_MAX, as_generator
-from imipath.planners.result import PlanResult, Status
+from imipath.planners.engine.result import PlanResult, Status
 from imipath.prior.guidance import octile_field
 from imipath.prior.registry import resolve
 from imipath.registry import Registered

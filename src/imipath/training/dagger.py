@@ -1,8 +1,8 @@
 """DAgger for the closed-loop STAPNet policy (beyond the paper).
 
 One round: roll the current learner out exactly as it is evaluated (the ``stapnet`` planner's
-decision rule through :func:`~imipath.planners.online.run_episode`, the network's encoder, memory
-``"none"``, the 11x11 view; the caller passes that episode as a
+decision rule through :func:`~imipath.planners.engine.online.run_episode`, the network's encoder,
+memory ``"none"``, the 11x11 view; the caller passes that episode as a
 :data:`~imipath.training.episodes.LearnerEpisode`) on fresh training maps, and label every state
 it visited with the optimal moves of the exact cost-to-go field of the goal (Dijkstra on the full
 map). The states show the learner its own mistakes (loops, dead ends) with the move an oracle

@@ -6,7 +6,7 @@ Both run the learner's planner, which lives in a lower layer this package does n
 caller (the command line, the ablation runs) passes a :data:`LearnerEpisode`, a function that
 runs one episode of a prior under the benchmark's view, and the training code reads the result
 through :class:`EpisodeResult`. :func:`imipath.planners.stapnet.learner_episode` (the ``stapnet``
-planner's decision rule through :func:`imipath.planners.online.run_episode`) is the one the
+planner's decision rule through :func:`imipath.planners.engine.online.run_episode`) is the one the
 command line uses.
 """
 
@@ -21,7 +21,7 @@ from imipath.grid.core import Cell
 
 class EpisodeResult(Protocol):
     """What the training code reads of an episode (a
-    :class:`~imipath.planners.result.PlanResult` is one)."""
+    :class:`~imipath.planners.engine.result.PlanResult` is one)."""
 
     @property
     def solved(self) -> bool:

@@ -1,7 +1,7 @@
 """Episode animations: per decision the map as known, the window, the local plan and phi.
 
-Frames come from a :class:`~imipath.planners.navigator.Navigator` run with ``record=True`` (its
-history keeps the known map of every step). Each frame shows
+Frames come from a :class:`~imipath.planners.engine.navigator.Navigator` run with
+``record=True`` (its history keeps the known map of every step). Each frame shows
 
 - left: the map as the agent knows it then (unknown cells grey, known free white, known blocked
   black), the trajectory so far, the window outline, the local plan and ``g_local``;
@@ -27,9 +27,9 @@ from imipath.errors import ConfigError
 from imipath.files import atomic_write
 from imipath.grid.core import Cell
 from imipath.grid.moves import MOVE_NAMES
-from imipath.planners.navigator import NavStep
-from imipath.planners.online import OnlinePlanner
-from imipath.planners.result import PlanResult
+from imipath.planners.engine.navigator import NavStep
+from imipath.planners.engine.online import OnlinePlanner
+from imipath.planners.engine.result import PlanResult
 from imipath.prior import Prior
 from imipath.viz.closed_loop import step_trajectories
 from imipath.viz.plot import draw_prior, pyplot
@@ -247,7 +247,7 @@ def animate_plan(
     Raises:
         ConfigError: see :func:`check_animation` and :func:`animate_episode`.
     """
-    from imipath.planners.navigator import Navigator, SimulatedRobot, drive
+    from imipath.planners.engine.navigator import Navigator, SimulatedRobot, drive
     from imipath.viz.closed_loop import phi_along
 
     planner = check_animation(planner, out)

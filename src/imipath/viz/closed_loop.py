@@ -1,6 +1,6 @@
 """Pictures of a closed-loop run: the composite of the local windows (the paper's Fig. 7a).
 
-The input is a :class:`~imipath.planners.navigator.Navigator`'s ``history``: the cell and the
+The input is a :class:`~imipath.planners.engine.navigator.Navigator`'s ``history``: the cell and the
 ``fov x fov`` window the robot saw at each decision. The composite rebuilds the workspace from
 those windows only (cells no chosen window covered stay grey) and outlines each window in its own
 colour, labelled with its step; beside it, the executed trajectory over the camera image (or the
@@ -16,7 +16,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from imipath.grid.core import Cell
-from imipath.planners.navigator import NavStep
+from imipath.planners.engine.navigator import NavStep
 from imipath.prior import Prior
 from imipath.viz.plot import pyplot, save_figure
 

@@ -23,7 +23,7 @@ from imipath.grid.moves import MOVE_NAMES, STOP
 from imipath.grid.scene import Scene
 from imipath.planners.dynamic.episode import DynamicStep
 from imipath.planners.dynamic.planners import DynamicOnlinePlanner
-from imipath.planners.result import PlanResult
+from imipath.planners.engine.result import PlanResult
 from imipath.viz.animate import Progress
 from imipath.viz.plot import pyplot
 

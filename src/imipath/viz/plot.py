@@ -22,7 +22,7 @@ from imipath.extras import needs
 from imipath.files import atomic_write
 from imipath.grid.core import Cell
 from imipath.grid.moves import MOVES
-from imipath.planners.result import PlanResult
+from imipath.planners.engine.result import PlanResult
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes

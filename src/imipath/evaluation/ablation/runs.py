@@ -26,7 +26,7 @@ from imipath.evaluation.ablation.validation import (
 )
 from imipath.files import write_json
 from imipath.options import short_repr
-from imipath.planners.registry import make_planner
+from imipath.planners.engine.registry import make_planner
 
 EPOCHS_FOLDER = "epochs"
 OUTCOMES_FILE = "outcomes.json"
@@ -276,7 +276,7 @@ def fov_records(run: Path, protocol: Protocol, threads: int) -> list[Any]:
     first ``fov_instances`` of the FoV suite; kept in ``fov.json``."""
     from imipath.evaluation.builders import load_suite
     from imipath.evaluation.metrics import InstanceRecord
-    from imipath.planners.base import warm_up
+    from imipath.planners.engine.base import warm_up
 
     path = run / FOV_FILE
     if path.is_file():

@@ -15,8 +15,8 @@ from imipath.evaluation.ablation.protocol import REFERENCE, TWIN, Protocol, read
 from imipath.evaluation.ablation.win_ratio import Outcome
 from imipath.files import write_json
 from imipath.grid.core import Cell
-from imipath.planners.registry import make_planner
-from imipath.planners.result import Status
+from imipath.planners.engine.registry import make_planner
+from imipath.planners.engine.result import Status
 
 Query = tuple[np.ndarray, Cell, Cell]
 

@@ -29,7 +29,7 @@ from imipath.observe.encode import (
     _history_core,
     project_offset,
 )
-from imipath.planners.online import LocalContext
+from imipath.planners.engine.online import LocalContext
 from imipath.prior import Prior, UniformPrior
 from imipath.search.colony import COLONY_FUSIONS
 

@@ -2,7 +2,7 @@
 
 Online (:class:`ACOOnline`, registry names ``as``, ``pfaco_light``, ``imipath_pfaco``, ...): at
 every step a colony runs inside the current window from the agent to ``g_local``
-(:func:`imipath.planners.online.local_goal`) and the agent executes the first move of the
+(:func:`imipath.planners.engine.online.local_goal`) and the agent executes the first move of the
 colony's best path. The replan's colony is seeded by one ``uint32`` drawn from the episode's
 generator, so an episode is a function of its ``rng``. The ``imipath_*`` names fuse the decision
 prior (:mod:`imipath.planners.aco.fusion`).
@@ -13,7 +13,7 @@ the agent back on a cell it had left). The default ``"auto"`` is :data:`SHARED_E
 prior-free rule for a classical colony and its ``imipath_*`` variant alike (like for like):
 
 - ``"seen"`` (:data:`SHARED_ESCAPE`, our reading of the paper's 100% SR): A*_Local's complete
-  recovery (:mod:`imipath.planners.recovery`): while the cue is stale the agent follows an A*
+  recovery (:mod:`imipath.planners.engine.recovery`): while the cue is stale the agent follows an A*
   plan to the goal over every cell seen so far (unknown = free), no colony runs; it hands back to
   the colony when the agent is closer to the goal than ever before;
 - ``"unvisited"``: the colony heads for the reachable unvisited window cell closest (octile) to
@@ -61,15 +61,15 @@ from imipath.grid.moves import MOVES, octile
 from imipath.observe.window import FOV_MAX
 from imipath.options import as_generator, option, validate
 from imipath.planners.aco.fusion import FUSIONS, LazyWindowPhi, agent_phi
-from imipath.planners.online import (
+from imipath.planners.engine.online import (
     LocalContext,
     LocalDecision,
     OnlinePlanner,
     first_move_decision,
     nearest_unvisited,
 )
-from imipath.planners.recovery import SeenRecovery
-from imipath.planners.result import PlanResult, Status, gave_up
+from imipath.planners.engine.recovery import SeenRecovery
+from imipath.planners.engine.result import PlanResult, Status, gave_up
 from imipath.prior import Prior, model_label, resolve
 from imipath.registry import registered_name
 from imipath.search.colony import map_colony, run_colony
@@ -105,7 +105,8 @@ def planner_name(variant: str, budget: str, fusion: str) -> str:
 
 
 class ACOLocalPlanner:
-    """One colony per replan inside the window (a :class:`~imipath.planners.online.LocalPlanner`).
+    """One colony per replan inside the window (a
+    :class:`~imipath.planners.engine.online.LocalPlanner`).
 
     Args:
         rules: the variant; a ``rho`` of ``None`` is drawn at every :meth:`reset`.
@@ -279,7 +280,7 @@ class ACOLocalPlanner:
         A committed target is kept until the agent reaches it (or it leaves the window's reachable
         set); otherwise ``g_local`` unless it was visited, committed to when the agent stands on a
         cell it visited before; otherwise a new escape cell, committed to: the unvisited one
-        closest to P'_g (:func:`~imipath.planners.online.nearest_unvisited`), or when every
+        closest to P'_g (:func:`~imipath.planners.engine.online.nearest_unvisited`), or when every
         reachable window cell was visited, the one visited longest ago
         (:func:`_stalest_target`). Committing keeps the agent from swinging between targets as
         P'_g moves with it.
@@ -416,7 +417,7 @@ class ACOOnline(OnlinePlanner):
     def plan(
         self, grid: np.ndarray, start: Cell, goal: Cell, *, rng: np.random.Generator | None = None
     ) -> PlanResult:
-        """Run one episode (see :func:`~imipath.planners.online.run_episode`).
+        """Run one episode (see :func:`~imipath.planners.engine.online.run_episode`).
 
         ``info["heuristic"]`` records the ``eta`` mode, ``info["rho"]`` the episode's
         evaporation rate (IHMACO: at the first iteration).

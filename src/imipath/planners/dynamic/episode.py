@@ -9,10 +9,10 @@ ends the episode with ``Status.COLLISION``; a move into a blocked map cell too. 
 solved when the agent stands on the goal.
 
 The planner gets a :class:`DynamicContext`: the static-assumption view ``local`` (a
-:class:`~imipath.planners.online.LocalContext` whose window is the static window with the seen
-obstacles' cells blocked, which is what A*_Local and D* Lite plan on), the static window alone,
-and the seen obstacles by id (ids model tracking between frames; a planner may remember earlier
-frames itself). It never sees the scene. The goal cell is never drawn blocked in the
+:class:`~imipath.planners.engine.online.LocalContext` whose window is the static window with the
+seen obstacles' cells blocked, which is what A*_Local and D* Lite plan on), the static window
+alone, and the seen obstacles by id (ids model tracking between frames; a planner may remember
+earlier frames itself). It never sees the scene. The goal cell is never drawn blocked in the
 static-assumption view (the static planners need a free goal); an obstacle standing on it is
 still in ``obstacles``.
 
@@ -44,7 +44,7 @@ from imipath.grid.moves import STOP, moved
 from imipath.grid.scene import Scene, collision
 from imipath.observe.window import WindowView, agent_window, check_fov, check_memory, seen_obstacles
 from imipath.options import WEIGHT_MAX, as_generator, option, validate
-from imipath.planners.online import (
+from imipath.planners.engine.online import (
     Decided,
     Episode,
     LocalContext,
@@ -52,7 +52,7 @@ from imipath.planners.online import (
     LocalPlanner,
     take_step,
 )
-from imipath.planners.result import PlanResult, Status, gave_up
+from imipath.planners.engine.result import PlanResult, Status, gave_up
 from imipath.registry import Registered
 from imipath.search.spacetime import DEFAULT_WAIT_COST, scene_search, timed_length
 
@@ -205,7 +205,7 @@ def run_dynamic_episode(
 
 class _Frames:
     """The scene as the agent sees it, one frame a step: the world hook of
-    :func:`~imipath.planners.online.take_step` (seen obstacles, STOP) and its recorder."""
+    :func:`~imipath.planners.engine.online.take_step` (seen obstacles, STOP) and its recorder."""
 
     others: np.ndarray | None = None
     """No other agents: the seen obstacles are in the observed window itself."""

@@ -57,9 +57,9 @@ from imipath.planners.dynamic.episode import (
     StaticAssumption,
     run_dynamic_episode,
 )
-from imipath.planners.online import LocalDecision, ViewOptions
-from imipath.planners.recovery import SeenRecovery
-from imipath.planners.result import PlanResult
+from imipath.planners.engine.online import LocalDecision, ViewOptions
+from imipath.planners.engine.recovery import SeenRecovery
+from imipath.planners.engine.result import PlanResult
 from imipath.prior import DYNAMIC_MODEL, ActionPrior, check_model, resolve
 from imipath.registry import SPEC_SEPARATOR
 from imipath.search.spacetime import (

@@ -16,7 +16,7 @@ from collections.abc import Callable
 from typing import Any
 
 from imipath.options import describe
-from imipath.planners.base import Planner
+from imipath.planners.engine.base import Planner
 from imipath.planners.presets import COLONY_PRESETS
 from imipath.registry import Registry, Spec, format_value
 

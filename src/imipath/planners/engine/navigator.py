@@ -7,10 +7,10 @@ answer is the index of the move to execute (into :data:`~imipath.grid.moves.MOVE
 when the episode is over (:attr:`Navigator.status` says why). The navigator never sees the map:
 it keeps its own :class:`~imipath.observe.window.Knowledge` and history, fed from the windows.
 
-Each step is :func:`~imipath.planners.online.take_step`, the step
-:func:`~imipath.planners.online.run_episode` runs (the same observation, local planner, budget
-and end rules), so a robot that executes every move exactly gets the trajectory ``plan()`` gives
-on the true map.
+Each step is :func:`~imipath.planners.engine.online.take_step`, the step
+:func:`~imipath.planners.engine.online.run_episode` runs (the same observation, local planner,
+budget and end rules), so a robot that executes every move exactly gets the trajectory ``plan()``
+gives on the true map.
 
 A window may mark cells unknown (``-1``): they are read as free, the freespace assumption of the
 paper, or as blocked with ``unknown="blocked"``.
@@ -29,8 +29,8 @@ from imipath.errors import ConfigError, MapError, PathError, QueryError
 from imipath.grid.core import Cell, as_cell, free_cell, move_allowed, validate_grid
 from imipath.grid.moves import MOVE_NAMES, NUM_MOVES, moved, octile
 from imipath.observe.window import WindowView, check_choice
-from imipath.planners.online import Decided, Episode, OnlinePlanner, take_step
-from imipath.planners.result import PlanResult, Status, gave_up
+from imipath.planners.engine.online import Decided, Episode, OnlinePlanner, take_step
+from imipath.planners.engine.result import PlanResult, Status, gave_up
 
 UNKNOWN = -1
 """Window code of a cell the sensor could not see (``0`` free, ``1`` blocked)."""
@@ -98,7 +98,7 @@ class Navigator:
         **options: Any,
     ) -> None:
         if isinstance(planner, str):
-            from imipath.planners.registry import make_planner, planner_spec
+            from imipath.planners.engine.registry import make_planner, planner_spec
 
             known = planner_spec(planner).values()
             if known is not None and "fov" not in known:  # a planner that sees the whole map

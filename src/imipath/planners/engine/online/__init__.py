@@ -22,26 +22,26 @@ dynamic scenes and the navigator: budget, observation, decision, legality), :mod
 static episode) and :mod:`~.planner` (the options of the view, the base of the online planners).
 """
 
-from imipath.planners.online.context import (
+from imipath.planners.engine.online.context import (
     LocalContext,
     LocalDecision,
     LocalPlanner,
     first_move_decision,
     nearest_unvisited,
 )
-from imipath.planners.online.local_goal import (
+from imipath.planners.engine.online.local_goal import (
     local_goal,
     nearest_reachable,
     window_reachable,
 )
-from imipath.planners.online.loop import StepObserver, observing_steps, run_episode
-from imipath.planners.online.planner import (
+from imipath.planners.engine.online.loop import StepObserver, observing_steps, run_episode
+from imipath.planners.engine.online.planner import (
     OnlinePlanner,
     SeenMapPlanner,
     ViewOptions,
     require_seen,
 )
-from imipath.planners.online.step import (
+from imipath.planners.engine.online.step import (
     Decided,
     DecisionObserver,
     Episode,

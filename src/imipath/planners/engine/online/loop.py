@@ -15,9 +15,9 @@ from imipath.grid.moves import moved
 from imipath.grid.paths import path_length
 from imipath.observe.encode import check_projection
 from imipath.observe.window import WindowView, check_fov, check_memory
-from imipath.planners.online.context import LocalPlanner
-from imipath.planners.online.step import Episode, take_step
-from imipath.planners.result import PlanResult, Status, gave_up
+from imipath.planners.engine.online.context import LocalPlanner
+from imipath.planners.engine.online.step import Episode, take_step
+from imipath.planners.engine.result import PlanResult, Status, gave_up
 
 StepObserver = Callable[[int, Cell], None]
 """``observer(steps, cell)``: called after each executed move with the moves so far and the

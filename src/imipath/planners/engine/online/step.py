@@ -1,17 +1,17 @@
 """One step of every episode under the view: budget -> observe -> decide -> legality.
 
-:func:`take_step` is the step the static episode (:func:`~imipath.planners.online.run_episode`),
-the dynamic scenes (:func:`~imipath.planners.dynamic.episode.run_dynamic_episode`, through a
-:class:`WorldHook`) and :meth:`~imipath.planners.navigator.Navigator.step` run. It decides; the
-caller moves the agent (appends its new cell to :attr:`Episode.trajectory`). The rules, stated
-here once:
+:func:`take_step` is the step the static episode
+(:func:`~imipath.planners.engine.online.run_episode`), the dynamic scenes
+(:func:`~imipath.planners.dynamic.episode.run_dynamic_episode`, through a :class:`WorldHook`) and
+:meth:`~imipath.planners.engine.navigator.Navigator.step` run. It decides; the caller moves the
+agent (appends its new cell to :attr:`Episode.trajectory`). The rules, stated here once:
 
 - **Budget**: ``max_steps`` is a non-negative integer or ``None`` (``H * W``); it counts
   decisions (a wait is one), and the step ends the episode ``MAX_STEPS`` once they are spent.
 - **Generator**: ``rng`` goes through :func:`~imipath.options.as_generator` (``None`` = seed 0).
 - **Give up**: a planner with no move (and, in a scene, nothing in view to wait for) ends the
   episode ``STALLED``; whoever holds the true map turns that into ``NO_PATH`` where no path
-  exists (:func:`~imipath.planners.result.gave_up`), the navigator never does.
+  exists (:func:`~imipath.planners.engine.result.gave_up`), the navigator never does.
 - **Legality**: a move index outside :data:`~imipath.grid.moves.MOVES` or one the window forbids
   ends the episode ``COLLISION`` (:attr:`Episode.collision_move`); in a scene STOP is legal.
 """
@@ -30,8 +30,8 @@ from imipath.grid.core import Cell, move_allowed
 from imipath.grid.moves import NUM_MOVES, STOP
 from imipath.observe.window import Knowledge
 from imipath.options import as_generator
-from imipath.planners.online.context import LocalContext, LocalDecision, LocalPlanner
-from imipath.planners.result import Status
+from imipath.planners.engine.online.context import LocalContext, LocalDecision, LocalPlanner
+from imipath.planners.engine.result import Status
 
 
 def observe_step(

@@ -12,7 +12,11 @@ from imipath.grid.core import Cell
 from imipath.grid.moves import move_index
 from imipath.observe.encode import cue_cell
 from imipath.observe.window import Knowledge
-from imipath.planners.online.local_goal import local_goal, nearest_reachable, window_reachable
+from imipath.planners.engine.online.local_goal import (
+    local_goal,
+    nearest_reachable,
+    window_reachable,
+)
 
 
 @dataclass(frozen=True, kw_only=True)

@@ -9,7 +9,7 @@ import numpy as np
 
 from imipath.errors import ImipathError
 from imipath.grid.core import Cell
-from imipath.planners.result import PlanResult
+from imipath.planners.engine.result import PlanResult
 
 logger = logging.getLogger(__name__)
 

@@ -12,9 +12,9 @@ from imipath.errors import ConfigError
 from imipath.grid.core import CONNECTIVITIES, Cell
 from imipath.observe.window import MEMORY_MODES, Knowledge, check_fov
 from imipath.options import option, validate
-from imipath.planners.online.context import LocalPlanner
-from imipath.planners.online.loop import run_episode
-from imipath.planners.result import PlanResult
+from imipath.planners.engine.online.context import LocalPlanner
+from imipath.planners.engine.online.loop import run_episode
+from imipath.planners.engine.result import PlanResult
 from imipath.registry import Registered
 
 FOUR_CONNECTED: tuple[str, ...] = (

@@ -8,7 +8,7 @@ learned prior, so a baseline and its ImiPath variant can share it like for like.
 :class:`SeenRecovery` keeps no map: its belief is the seen layer of the agent's knowledge
 (:attr:`~imipath.observe.window.Knowledge.seen_blocked`, ``(H, W)`` bool: every cell ever seen,
 unknown = free; the knowledge is fed the windows only, never the map). Each step it is handed the
-:class:`~imipath.planners.online.LocalContext` first:
+:class:`~imipath.planners.engine.online.LocalContext` first:
 
 - **enter** when the goal cue is stale (:func:`cue_stale`: ``g_local`` is the agent's cell or a
   cell of the trajectory, or the agent stands on a cell it had left before, i.e. it is cycling);
@@ -69,7 +69,7 @@ import numpy as np
 from imipath.grid.core import Cell, grid_heuristic
 from imipath.grid.moves import move_index, octile
 from imipath.observe.window import check_choice
-from imipath.planners.online import LocalContext, LocalDecision
+from imipath.planners.engine.online import LocalContext, LocalDecision
 from imipath.search.astar import astar
 
 LEAVE_RULES: tuple[str, ...] = ("record", "never")
