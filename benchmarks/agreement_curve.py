@@ -64,10 +64,10 @@ from imipath.grid.core import Cell, legal_moves
 from imipath.grid.moves import NUM_MOVES
 from imipath.observe.encode import ObservationEncoder
 from imipath.planners import make_planner
+from imipath.planners.engine.online.context import LocalContext, LocalDecision
+from imipath.planners.engine.result import PlanResult, Status
 from imipath.planners.imipath_astar import ImiPathAStarLocal, ImiPathAStarLocalPlanner
 from imipath.planners.imipath_plus import ImiPathAStarLocalPlus, ImiPathPlusLocalPlanner
-from imipath.planners.online.context import LocalContext, LocalDecision
-from imipath.planners.result import PlanResult, Status
 from imipath.prior.field import optimal_move_masks
 from imipath.search.astar import astar
 
