@@ -34,6 +34,7 @@ DEFAULT_PLANNERS = (
     "imipath_astar_local@model=paper_astar",
     "imipath_astar_local",
     "imipath_astar_local_plus",
+    "imipath_astar_local_plus@prior=moves",
 )
 
 
