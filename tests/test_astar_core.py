@@ -291,9 +291,13 @@ def _reference_astar(
     heuristic: str,
     weight: float,
     corner_cutting: bool,
+    rows: np.ndarray | None = None,
+    accumulate: float | None = None,
 ) -> tuple[bool, tuple[tuple[int, int], ...], float, int]:
     """A* written out with heapq: entries ordered by (f, -g, insertion), the corner rule of
-    tests/oracle.py, ``explored`` = cells expanded before the goal is popped."""
+    tests/oracle.py, ``explored`` = cells expanded before the goal is popped. With ``rows``
+    ``(H, W, 8)``, move ``k`` out of cell ``m`` adds ``rows[m][k]`` to the child's ``f`` (the
+    paper's rule), or with ``accumulate`` ``rows[m][k] + accumulate`` to its path cost."""
     import heapq
 
     h, w = grid.shape
@@ -325,7 +329,7 @@ def _reference_astar(
                 path.append(parent[path[-1]])
             return True, tuple(reversed(path)), g[goal], explored
         explored += 1
-        for dr, dc in OFFSETS:
+        for k, (dr, dc) in enumerate(OFFSETS):
             nb = (node[0] + dr, node[1] + dc)
             if blocked(*nb) or nb in closed:
                 continue
@@ -336,8 +340,16 @@ def _reference_astar(
             g_new = g[node] + (SQRT2 if dr and dc else 1.0)
             if g_new >= g.get(nb, math.inf):
                 continue
+            term = 0.0 if rows is None else float(rows[node][k])
+            if accumulate is not None:
+                g_new += term + accumulate
+                if g_new >= g.get(nb, math.inf):
+                    continue
+                f_new = g_new + heur(nb)
+            else:
+                f_new = g_new + heur(nb) + term
             g[nb], parent[nb] = g_new, node
-            heapq.heappush(heap, (g_new + heur(nb), -g_new, counter, nb))
+            heapq.heappush(heap, (f_new, -g_new, counter, nb))
             counter += 1
     return False, (), math.inf, explored
 
@@ -410,7 +422,7 @@ class _NodeRows:
         return [self.get(obs) for obs in batch]
 
 
-@pytest.mark.parametrize("seed", range(12))
+@pytest.mark.parametrize("seed", range(24))
 def test_the_by_cell_search_reads_the_rows_the_by_node_search_is_given(seed: int) -> None:
     """``cell_astar`` (rows read in the compiled loop, filled a block at a time) makes the same
     search as ``prior_astar`` handed the same rows one node at a time: same path, same count, on
@@ -418,15 +430,18 @@ def test_the_by_cell_search_reads_the_rows_the_by_node_search_is_given(seed: int
     from imipath.search.prior_astar import CellState, cell_astar, prior_astar
 
     rng = np.random.default_rng(seed)
-    grid = rng.random((27, 31)) < 0.25
-    rows = rng.random((27, 31, 8)) * rng.choice([0.2, 2.0])
+    grid = rng.random((27, 31)) < (0.25, 0.05)[seed % 4 == 3]
+    if seed % 2:  # a few values (zero on open maps): equal costs and equal f, where ties decide
+        rows = rng.integers(0, 3 if seed % 4 == 1 else 1, (27, 31, 8)) * 0.5
+    else:
+        rows = rng.random((27, 31, 8)) * rng.choice([0.2, 2.0])
     window = seed % 2 == 0
     origin = (int(rng.integers(0, 16)), int(rng.integers(0, 20))) if window else (0, 0)
     sub = grid[origin[0] : origin[0] + 11, origin[1] : origin[1] + 11] if window else grid
     free = np.argwhere(~sub)
     start, goal = (tuple(int(v) for v in free[i]) for i in rng.choice(len(free), 2, replace=False))
     opts = {
-        "heuristic": ("octile", "manhattan")[seed % 3 == 0],
+        "heuristic": ("octile", "manhattan", "zero")[seed % 3],
         "weight": 1.0,
         "border_exit": window and seed % 4 == 0,
         "accumulate": (None, 0.0)[seed % 3 != 1],
@@ -435,4 +450,10 @@ def test_the_by_cell_search_reads_the_rows_the_by_node_search_is_given(seed: int
     terms = _BlockRows(rows, 5)
     by_cell = cell_astar(sub, start, goal, terms=terms, origin=origin, **opts)
     assert by_cell == by_node
-    assert terms.fills <= max(1, by_node.explored // 2)  # it stops per block, not per node
+    if not opts["border_exit"]:  # the written-out A* has no border exit
+        own = rows[origin[0] : origin[0] + sub.shape[0], origin[1] : origin[1] + sub.shape[1]]
+        found, path, _, explored = _reference_astar(
+            sub, start, goal, str(opts["heuristic"]), 1.0, False, own, opts["accumulate"]
+        )
+        assert (by_cell.found, by_cell.path, by_cell.explored) == (found, path, explored)
+    assert terms.fills <= min(by_node.explored, 6 * 7)  # it stops per 5x5 block, not per node
