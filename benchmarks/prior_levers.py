@@ -86,9 +86,11 @@ def run(specs: list[str], instances: list[Instance]) -> dict[str, list[Row]]:
     return rows
 
 
-def table(specs: list[str], instances: list[Instance], labels: list[str] | None = None) -> None:
+def table(
+    specs: list[str], instances: list[Instance], labels: list[str] | None = None
+) -> dict[str, list[Row]]:
     """Print the like-for-like table of ``specs`` (the first is the baseline), rows named by
-    ``labels`` (default the specs)."""
+    ``labels`` (default the specs); returns the episodes per spec."""
     optimum = [astar(g, s, t).length for g, s, t in instances]
     results = run(specs, instances)
     base = results[specs[0]]
@@ -117,6 +119,7 @@ def table(specs: list[str], instances: list[Instance], labels: list[str] | None 
             f"{1000 * statistics.fmean(r.seconds for r in rows):.1f} | {per_step:.2f} |",
             flush=True,
         )
+    return results
 
 
 def main() -> None:

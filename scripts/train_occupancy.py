@@ -44,7 +44,7 @@ import torch
 from imipath.data.fields import training_instance
 from imipath.data.occupancy import OccupancySamples, occupancy_episode
 from imipath.evaluation.suites import GENERATED_FAMILIES
-from imipath.files import file_sha256
+from imipath.files import atomic_write, file_sha256
 from imipath.grid.sampling import Instance, generate_instance
 from imipath.model.dense.occnet import export_occnet, save_occnet
 from imipath.planners.registry import make_planner
@@ -90,8 +90,8 @@ def samples(
     out = OccupancySamples(features=np.stack(feats), truth=np.stack(truth))
     print(f"{path.name}: {len(instances)} episodes, {len(out)} samples, "
           f"{time.perf_counter() - t0:.0f} s", flush=True)  # fmt: skip
-    path.parent.mkdir(parents=True, exist_ok=True)
-    np.savez(path, features=out.features, truth=out.truth)
+    with atomic_write(path, "wb") as fh:  # a stopped run leaves no half-written cache
+        np.savez(fh, features=out.features, truth=out.truth)
     return out
 
 

@@ -16,7 +16,8 @@ The results files:
   for an ``imipath bench`` folder of the ImiPath+ planners, and ``plus_SUITE_summary.csv``: that
   folder's ``summary.csv`` (the commands are in docs/imipath_astar.md);
 - ``docs/occupancy_plots/*``: what the commands of docs/occupancy.md print (the tables of
-  ``scripts/lofo_occupancy.py``'s output in ``lofo_occupancy.md``);
+  ``scripts/lofo_occupancy.py``'s output in ``lofo_occupancy.md``, of its other training seeds in
+  ``lofo_occupancy_seedN.md``, the table over the seeds in ``lofo_occupancy_seeds.md``);
 - ``docs/scale_plots/*`` and ``docs/benchmarks_plots/*``: what the benchmark commands of
   docs/scale.md and docs/benchmarks.md print.
 """
@@ -413,6 +414,32 @@ def _lofo_occupancy(results: Results, row: str, *families: str) -> str:
         if not hits:
             raise ImipathError(f"{LOFO_OCCUPANCY}: no row {label!r} for {name}")
         values.append(float(hits[0]["APL ratio"]))
+    return span(values, 3)
+
+
+LOFO_SEEDS = "docs/occupancy_plots/lofo_occupancy_seeds.md"
+"""What ``scripts/lofo_occupancy.py --summary`` prints (one table per family over the seeds)."""
+
+
+@figure("lofo_seeds")
+def _lofo_seeds(results: Results, row: str, column: str, *families: str) -> str:
+    """The span over ``families`` (none: every one in the file) of a row's APL ratio over the
+    training seeds (the row named as for ``lofo_occupancy``): ``mean``, ``worst`` (the largest
+    seed's) or ``best`` (the smallest seed's)."""
+    if column not in ("mean", "worst", "best"):
+        raise ImipathError(f"lofo_seeds: no column {column!r} (mean, worst or best)")
+    heads = [ln for ln in results.lines(LOFO_SEEDS) if ln.startswith("left out: ")]
+    label = row.replace("_", " ")
+    values = []
+    for head in heads:
+        if families and head.removeprefix("left out: ").split(" ")[0] not in families:
+            continue
+        hits = [r for r in results.rows(LOFO_SEEDS, head) if r["planner"] == label]
+        if not hits:
+            raise ImipathError(f"{LOFO_SEEDS}: no row {label!r} after {head!r}")
+        seeds = [float(v) for k, v in hits[0].items() if k.startswith("seed ")]
+        pick = {"mean": float(hits[0]["mean"]), "worst": max(seeds), "best": min(seeds)}
+        values.append(pick[column])
     return span(values, 3)
 
 
