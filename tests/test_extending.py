@@ -259,3 +259,29 @@ def test_a_network_registers_exports_and_guides_a_planner(
         cache.cache_clear()
     with pytest.raises(CheckpointError, match="unknown kind 'linear'"):
         resolve(str(path), 11)
+
+
+def test_the_dense_rows_reach_the_compiled_search_a_tile_at_a_time(
+    monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """The guide's dense prior: the search fills a tile only where it expands, the rows it
+    reads are the example's formula, and the path is legal."""
+    monkeypatch.syspath_prepend(str(EXAMPLES))
+    import dense_rows
+
+    from imipath.search.prior_astar import cell_astar
+
+    dense_rows.main()
+    assert "found True" in capsys.readouterr().out
+    rng = np.random.default_rng(3)
+    grid = rng.random((40, 48)) < 0.2
+    grid[0, 0] = grid[39, 47] = False
+    rows = dense_rows.TowardGoalRows(grid.shape, (39, 47), tile=8)
+    found = cell_astar(grid, (0, 0), (39, 47), terms=rows, origin=(0, 0), heuristic="octile",
+                       weight=1.0, accumulate=0.0)  # fmt: skip
+    assert found.found
+    check_path(grid, list(found.path), (0, 0), (39, 47))
+    assert 0 < rows.fills < rows.ready.size // 64 and rows.fills == int(rows.ready.sum()) // 64
+    r, c = (int(v) for v in np.argwhere(rows.ready)[0])
+    cue = np.array([39 - r, 47 - c], dtype=float) / max(np.hypot(39 - r, 47 - c), 1.0)
+    np.testing.assert_allclose(rows.rows[r, c], 0.5 * (1.0 - dense_rows.UNIT_MOVES @ cue))
