@@ -5,6 +5,7 @@ exit and explored counts worked by hand."""
 
 from __future__ import annotations
 
+import itertools
 import math
 
 import numpy as np
@@ -422,29 +423,41 @@ class _NodeRows:
         return [self.get(obs) for obs in batch]
 
 
-@pytest.mark.parametrize("seed", range(24))
-def test_the_by_cell_search_reads_the_rows_the_by_node_search_is_given(seed: int) -> None:
+ROW_CASES = list(
+    itertools.product(("random", "few", "zero"), ("octile", "manhattan", "zero"), (None, 0.0))
+)
+"""The rows (random; a few values, so equal costs and equal ``f`` let the ties decide; zero on an
+open map, where the insertion order decides), the heuristic, and the term in ``f`` (``None``) or
+in the path cost."""
+
+
+@pytest.mark.parametrize(("seed", "case"), list(enumerate(ROW_CASES * 2)))
+def test_the_by_cell_search_reads_the_rows_the_by_node_search_is_given(
+    seed: int, case: tuple[str, str, float | None]
+) -> None:
     """``cell_astar`` (rows read in the compiled loop, filled a block at a time) makes the same
-    search as ``prior_astar`` handed the same rows one node at a time: same path, same count, on
-    windows at an offset and on the whole map, with the term in ``f`` or in the path cost."""
+    search as ``prior_astar`` handed the same rows one node at a time, and both that of an A*
+    written out with heapq: same path, same count, on windows at an offset (the second half of
+    the cases) and on the whole map."""
     from imipath.search.prior_astar import CellState, cell_astar, prior_astar
 
+    kind, heuristic, accumulate = case
     rng = np.random.default_rng(seed)
-    grid = rng.random((27, 31)) < (0.25, 0.05)[seed % 4 == 3]
-    if seed % 2:  # a few values (zero on open maps): equal costs and equal f, where ties decide
-        rows = rng.integers(0, 3 if seed % 4 == 1 else 1, (27, 31, 8)) * 0.5
-    else:
+    grid = rng.random((27, 31)) < (0.05 if kind == "zero" else 0.25)
+    if kind == "random":
         rows = rng.random((27, 31, 8)) * rng.choice([0.2, 2.0])
-    window = seed % 2 == 0
+    else:
+        rows = rng.integers(0, 3 if kind == "few" else 1, (27, 31, 8)) * 0.5
+    window = seed >= len(ROW_CASES)
     origin = (int(rng.integers(0, 16)), int(rng.integers(0, 20))) if window else (0, 0)
     sub = grid[origin[0] : origin[0] + 11, origin[1] : origin[1] + 11] if window else grid
     free = np.argwhere(~sub)
     start, goal = (tuple(int(v) for v in free[i]) for i in rng.choice(len(free), 2, replace=False))
     opts = {
-        "heuristic": ("octile", "manhattan", "zero")[seed % 3],
+        "heuristic": heuristic,
         "weight": 1.0,
-        "border_exit": window and seed % 4 == 0,
-        "accumulate": (None, 0.0)[seed % 3 != 1],
+        "border_exit": window and seed % 3 == 0,
+        "accumulate": accumulate,
     }
     by_node = prior_astar(sub, start, goal, state=CellState(origin), cache=_NodeRows(rows), **opts)
     terms = _BlockRows(rows, 5)
