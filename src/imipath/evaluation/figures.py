@@ -443,6 +443,22 @@ def _lofo_seeds(results: Results, row: str, column: str, *families: str) -> str:
     return span(values, 3)
 
 
+LONG_PLUS = "docs/scale_plots/long_plus.md"
+"""What ``benchmarks/long_queries.py suite`` printed for the plus planners on the long queries."""
+
+
+@figure("long")
+def _long(results: Results, planner: str, family: str, column: str = "x optimum") -> str:
+    """A cell of the long-query table (:data:`LONG_PLUS`): ``planner``'s ``column`` (``_`` for
+    spaces) on the map ``family``, as printed."""
+    hits = [
+        r for r in results.rows(LONG_PLUS) if r["planner"] == f"`{planner}`" and r["map"] == family
+    ]
+    if not hits:
+        raise ImipathError(f"{LONG_PLUS}: no row for {planner!r} on {family!r}")
+    return hits[0][column.replace("_", " ")]
+
+
 @figure("plus")
 def _plus_span(results: Results, planner: str, column: str, *suites: str) -> str:
     """The span over ``suites`` (none: all three) of a column (:data:`PLUS_COLUMNS`) of
