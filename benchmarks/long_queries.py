@@ -12,7 +12,10 @@ Run from the repository root (maps are read from ``../shared/data``)::
 reports, against each row's optimum: success rate, path length over the optimum (mean over
 rows), steps, explored nodes, ms per executed move (the mean over rows of each episode's mean,
 the median of their p50 and the largest p99 of the planner's decisions) and the peak resident
-memory of the process that ran the episode.
+memory of the process that ran the episode. ``--episodes FILE`` keeps every episode in a CSV,
+one line each as it ends, and runs only those it lacks (a stopped run resumes; two runs may
+share the file); ``--pairs BASELINE:OTHER,...`` adds, per map, the paired table of
+``plus_pairs.py`` over the rows both solve (ratio of APLs, Wilcoxon p, shorter / longer).
 
 ``sides`` runs one long query per map side (32 to 1024, one ``random_obstacles`` map each, from
 near one corner to near the other) and reports ms per executed move for our planners over the
@@ -32,6 +35,8 @@ os.environ.setdefault("NUMBA_NUM_THREADS", "1")
 os.environ.setdefault("OMP_NUM_THREADS", "1")
 
 import argparse  # noqa: E402
+import csv  # noqa: E402
+import dataclasses  # noqa: E402
 import importlib.util  # noqa: E402
 import math  # noqa: E402
 import resource  # noqa: E402
@@ -43,8 +48,10 @@ from dataclasses import dataclass  # noqa: E402
 from pathlib import Path  # noqa: E402
 
 import numpy as np  # noqa: E402
+from plus_pairs import PAIR_HEADER, pair_row  # noqa: E402
 from requires import require  # noqa: E402
 
+from imipath.evaluation.metrics import InstanceRecord  # noqa: E402
 from imipath.files import atomic_write  # noqa: E402
 from imipath.grid.core import Cell  # noqa: E402
 from imipath.grid.generators import generate_map  # noqa: E402
@@ -76,6 +83,54 @@ class Episode:
     ms_mean: float
     peak_mb: float
     wall_s: float
+    row: int = 0
+    """The row's index among its map's rows of the suite (0 for the ``sides`` queries)."""
+
+    def record(self) -> InstanceRecord:
+        """The episode as a bench row (instance = its row), for the paired statistics."""
+        return InstanceRecord(
+            suite="movingai_long", instance=self.row, planner=self.planner,
+            status="solved" if self.solved else "max_steps", length=self.length,
+            time_s=self.wall_s, explored=self.explored, steps=self.steps, turns=0, replans=0,
+        )  # fmt: skip
+
+
+FIELDS = [f.name for f in dataclasses.fields(Episode)]
+
+
+def read_episodes(path: Path) -> dict[tuple[str, str, int], Episode]:
+    """The episodes of a ``--episodes`` file by (planner, map, row); a torn last line (a run
+    stopped while writing it) is left out, so that episode runs again."""
+    if not path.exists():
+        return {}
+    kinds = {f.name: f.type for f in dataclasses.fields(Episode)}  # annotations, as text
+    out = {}
+    with path.open(newline="") as f:
+        for cells in csv.DictReader(f):
+            if None in cells.values() or None in cells:
+                continue
+            values = {
+                k: (v == "True") if kinds[k] == "bool" else v if kinds[k] == "str" else
+                int(v) if kinds[k] == "int" else float(v)
+                for k, v in cells.items()
+            }  # fmt: skip
+            ep = Episode(**values)  # type: ignore[arg-type]
+            out[(ep.planner, ep.label, ep.row)] = ep
+    return out
+
+
+def append_episode(path: Path, ep: Episode) -> None:
+    """Add one line to a ``--episodes`` file (the header first when it is new), synced."""
+    new = not path.exists() or path.stat().st_size == 0
+    line = ",".join(FIELDS) + "\n" if new else ""
+    line += ",".join(str(getattr(ep, name)) for name in FIELDS) + "\n"
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd = os.open(path, os.O_WRONLY | os.O_APPEND | os.O_CREAT, 0o644)
+    try:
+        os.write(fd, line.encode())  # one write of one line: whole under O_APPEND
+        os.fsync(fd)
+    finally:
+        os.close(fd)
 
 
 class TimedLocal:
@@ -148,7 +203,7 @@ ANCHORS = {"pyastar2d": _pyastar2d, "pathfinding": _pathfinding}
 
 def run_episode(
     name: str, grid: np.ndarray, start: Cell, goal: Cell, optimum: float, label: str,
-    max_steps: int | None,
+    max_steps: int | None, row: int = 0,
 ) -> Episode:  # fmt: skip
     """One episode of planner ``name`` (a spec, or an anchor name), in this process."""
     _warm_up()
@@ -168,7 +223,7 @@ def run_episode(
         planner=name, label=label, solved=result.solved, length=result.length, optimum=optimum,
         steps=result.steps, explored=result.explored, ms_p50=float(np.median(ms)),
         ms_p99=float(np.percentile(ms, 99)), ms_mean=float(ms.mean()),
-        peak_mb=resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0, wall_s=wall,
+        peak_mb=resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0, wall_s=wall, row=row,
     )  # fmt: skip
 
 
@@ -202,30 +257,40 @@ def suite(args: argparse.Namespace) -> list[str]:
     from imipath.evaluation.builders import load_suite
 
     instances = load_suite("movingai_long", data_dir=DATA).instances
-    per_map: dict[str, int] = {}
-    rows = []
+    rows: dict[str, list] = {}  # map -> its first --rows instances, in suite order
     maps = set(args.maps.split(",")) if args.maps else {i.family for i in instances}
     for inst in instances:
-        if inst.family in maps and per_map.get(inst.family, 0) < args.rows:
-            per_map[inst.family] = per_map.get(inst.family, 0) + 1
-            rows.append(inst)
+        if inst.family in maps and len(rows.setdefault(inst.family, [])) < args.rows:
+            rows[inst.family].append(inst)
+    done = read_episodes(args.episodes) if args.episodes else {}
     lines = [
-        f"{len(rows)} rows of movingai_long ({args.rows} per map); idle process "
-        f"{_baseline_mb():.0f} MB",
+        f"{sum(map(len, rows.values()))} rows of movingai_long ({args.rows} per map); idle "
+        f"process {_baseline_mb():.0f} MB",
         "",
         "| planner | map | SR | x optimum | steps | explored | ms/move mean | p50 | p99 | peak MB "
         "| s/episode |",
         "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
     ]
     for name in args.planners.split(","):
-        for family in per_map:
-            eps = [
-                _in_child(name, i.grid, i.start, i.goal, i.optimal, i.family, None)
-                for i in rows
-                if i.family == family
-            ]
+        for family, insts in rows.items():
+            eps = []
+            for k, i in enumerate(insts):
+                ep = done.get((name, family, k))
+                if ep is None:
+                    ep = _in_child(name, i.grid, i.start, i.goal, i.optimal, family, None, k)
+                    if args.episodes:
+                        append_episode(args.episodes, ep)
+                eps.append(ep)
+                done[(name, family, k)] = ep
             lines.append(_row(name, family, eps))
             print(lines[-1], file=sys.stderr, flush=True)
+    for family in rows if args.pairs else ():
+        records = [ep.record() for (_, label, _), ep in done.items() if label == family]
+        keep = set(range(len(rows[family])))
+        lines += ["", f"paired on {family} (rows both solve)", "", *PAIR_HEADER]
+        for pair in args.pairs.split(","):
+            baseline, other = pair.split(":", 1)
+            lines.append(pair_row(records, baseline, other, keep))
     return lines
 
 
@@ -325,6 +390,8 @@ def main() -> int:
     p_suite.add_argument("--rows", type=int, default=20, help="rows per map (1-20)")
     p_suite.add_argument("--planners", default=",".join(OURS))
     p_suite.add_argument("--maps", help="comma-separated map names (default: every map)")
+    p_suite.add_argument("--episodes", type=Path, help="CSV of every episode; resumes from it")
+    p_suite.add_argument("--pairs", help="BASELINE:OTHER,... paired tables per map")
     p_sides = sub.add_parser("sides", help="ms per move against the map side")
     p_sides.add_argument("--anchor-moves", type=int, default=30)
     p_sides.add_argument("--pathfinding-max-side", type=int, default=256)

@@ -32,6 +32,13 @@ from imipath.evaluation.metrics import InstanceRecord
 from imipath.evaluation.runner import read_instances
 from imipath.evaluation.stats import paired_differences
 
+PAIR_HEADER = (
+    "| pair | recovery | paired | SR base / other | APL ratio (mean of ratios) | median "
+    "| ratio of APLs | Wilcoxon p | shorter / longer | explored ratio | time ratio |",
+    "|---|---|---:|---|---:|---:|---:|---:|---:|---:|---:|",
+)
+"""The header of a pair table (:func:`pair_row` writes its rows)."""
+
 
 def rank_direction(d: np.ndarray) -> str:
     """The direction of the signed ranks of ``d = baseline - other``: ``-`` where the ranks of
@@ -105,11 +112,7 @@ def main() -> None:
     for name, keep in groups(records, args.split, args.data_dir).items():
         if args.split != "none":
             print(f"\n{name} ({len(keep)} instances)\n")
-        print(
-            "| pair | recovery | paired | SR base / other | APL ratio (mean of ratios) | median "
-            "| ratio of APLs | Wilcoxon p | shorter / longer | explored ratio | time ratio |"
-        )
-        print("|---|---|---:|---|---:|---:|---:|---:|---:|---:|---:|")
+        print("\n".join(PAIR_HEADER))
         for pair in args.pairs.split(","):
             baseline, other = pair.split(":", 1)
             print(pair_row(records, baseline, other, keep))
