@@ -57,6 +57,7 @@ from imipath.training.occupancy import (
     reliability_png,
     train_occnet,
 )
+from imipath.training.record import inputs_record
 
 ROOT = Path(__file__).resolve().parents[1]
 SHIPPED = ROOT / "src" / "imipath" / "model" / "pretrained" / "occupancy"
@@ -155,6 +156,12 @@ def main() -> None:
         "command": "python scripts/train_occupancy.py " + shlex.join(sys.argv[1:]),
         "behaviour": "astar_local",
         "samples": {"train": len(train), "calibration": len(cal)},
+        **inputs_record(
+            {
+                "train": {"features": train.features, "truth": train.truth},
+                "calibration": {"features": cal.features, "truth": cal.truth},
+            }
+        ),
     }
     net = train_occnet(train, cal, work / "run", cfg, record=record)
     final, training = calibrate(net, cal, cfg, work, work / "run", record)

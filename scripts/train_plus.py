@@ -34,6 +34,7 @@ from imipath.files import file_sha256
 from imipath.model.dense.fieldnet import export_fieldnet, load_fieldnet
 from imipath.planners.engine.registry import make_planner
 from imipath.training.fieldnet import FieldTrainConfig, train_fieldnet
+from imipath.training.record import inputs_record
 
 ROOT = Path(__file__).resolve().parents[1]
 SHIPPED = ROOT / "src" / "imipath" / "model" / "pretrained" / "field" / "plus.safetensors"
@@ -114,6 +115,12 @@ def main() -> None:
         "command": "python scripts/train_plus.py " + shlex.join(sys.argv[1:]),
         "behaviour": "astar_local",
         "samples": {"train": len(train.features), "val": len(val.features)},
+        **inputs_record(
+            {
+                "train": {"features": train.features, "masks": train.masks},
+                "val": {"features": val.features, "masks": val.masks},
+            }
+        ),
     }
     config = FieldTrainConfig(epochs=args.epochs, num_threads=args.threads)
     model = train_fieldnet(train, val, work / "run", config, record=record)

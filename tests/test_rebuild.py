@@ -137,3 +137,28 @@ def test_the_training_page_lists_every_shipped_model_with_its_command_and_hash()
         command, digest = listed[str(path.relative_to(folder).with_suffix(""))]
         assert command == json.loads(path.with_suffix(".json").read_text())["command"]
         assert weights_sha256(load_file(str(path))).startswith(digest) and len(digest) == 16
+
+
+def test_the_inputs_hash_tells_apart_every_change_a_rebuild_could_meet() -> None:
+    import numpy as np
+
+    from imipath.training.record import arrays_sha256, inputs_record
+
+    a = np.arange(12, dtype=np.float16).reshape(3, 4)
+    m = np.zeros((3, 4), dtype=np.uint8)
+    base = arrays_sha256({"features": a, "masks": m})
+    assert base == arrays_sha256({"masks": m.copy(), "features": a.copy()})  # order, copies
+    assert base == arrays_sha256({"features": np.asfortranarray(a), "masks": m})  # layout
+    changed = a.copy()
+    changed[2, 3] += 1
+    others = [
+        {"features": changed, "masks": m},  # one value
+        {"features": a.astype(np.float32), "masks": m},  # dtype
+        {"features": a.reshape(4, 3), "masks": m},  # shape, same bytes
+        {"feature": a, "masks": m},  # name
+        {"features": a},  # an array left out
+    ]
+    assert base not in {arrays_sha256(o) for o in others}
+    record = inputs_record({"train": {"features": a, "masks": m}})
+    assert record["data_sha256"] == {"train": base}
+    assert record["versions"]["torch"] == torch.__version__
