@@ -3,11 +3,14 @@
 For every model of :data:`imipath.evaluation.provenance.MODELS`, its training maps are rebuilt
 from its record and indexed (:class:`imipath.data.holdout.ContentIndex`): a map is *inside* when
 it, or one of its 8 rotations and reflections, equals a training map or a window of one. Rows:
-every benchmark suite (static and scene suites), each model's own validation maps, and the 50
+every benchmark suite (static and scene suites), each model's own validation maps, the 50
 validation maps ``scripts/train_plus.py``'s shipped epoch was chosen on (``benchmarks/
-prior_levers.py``: ``recovery_validation.generated(30, 50)``). Cells: instances inside / instances
-checked (maps of side above 64 that equal no training map are not checkable). The ``dynamic``
-and ``transpath`` data are slow to draw: ``--limit`` takes their first scenes or samples.
+prior_levers.py``: ``recovery_validation.generated(30, 50)``), the 100 after them (the
+occupancy prior's calibration maps, ``scripts/train_occupancy.py``) and the 300 the occupancy
+rule's default was chosen on (``benchmarks/occupancy_default.py --held-out --n 150``). Cells:
+instances inside / instances checked (maps of side above 64 that equal no training map are not
+checkable). The ``dynamic`` and ``transpath`` data are slow to draw: ``--limit`` takes their
+first scenes or samples.
 
 Usage (from the repository root, one thread)::
 
@@ -26,7 +29,7 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from recovery_validation import generated  # noqa: E402
+from recovery_validation import generated, generated_val, mpd_validation  # noqa: E402
 
 from imipath.data.holdout import ContentIndex  # noqa: E402
 from imipath.data.sources import default_data_dir  # noqa: E402
@@ -39,6 +42,12 @@ SLOW = ("dynamic", "transpath")
 
 EPOCH_PICK = "plus: epoch choice (50 maps 30x30)"
 """Row label of the maps the shipped field prior's epoch was chosen on."""
+
+TUNING = "occupancy: default choice (150 + 150 maps held out by content)"
+"""Row label of the maps the occupancy rule's default was chosen on."""
+
+CALIBRATION = "occupancy: calibration (100 maps 30x30)"
+"""Row label of the maps the occupancy prior was calibrated on (validation instances 50..149)."""
 
 
 def count_inside(index: ContentIndex, grids: Sequence[np.ndarray]) -> tuple[int, int]:
@@ -72,8 +81,14 @@ def main(argv: list[str] | None = None) -> int:
     own: dict[str, list[np.ndarray]] = {
         f"{m}: validation": model_maps(m, "val", args.data_dir, limit=None) for m in args.models
     }
+    first = [g for g, _, _ in generated(30, 150)]
     if "plus" in args.models:
-        own[EPOCH_PICK] = [g for g, _, _ in generated(30, 50)]
+        own[EPOCH_PICK] = first[:50]
+    if "occupancy" in args.models:
+        own[CALIBRATION] = first[50:]
+        own[TUNING] = [g for g, _, _ in generated_val(30, 150)] + [
+            g for g, _, _ in mpd_validation(150, Path(args.data_dir), held_out=True)
+        ]
     for label, grids in own.items():
         if not grids:
             continue

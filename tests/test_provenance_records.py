@@ -33,6 +33,8 @@ def test_each_model_reads_its_own_record() -> None:
     assert provenance._record("paper_astar") == _shipped("pretrained/paper_astar.json")
     assert provenance._record("dynamic") == _shipped("pretrained/dynamic.json")
     assert provenance._record("plus") == _shipped("plus.json")
+    assert provenance._record("occupancy") == _shipped("occupancy/occupancy.json")
+    assert "train_occupancy.py" in provenance._record("occupancy")["command"]
     assert provenance._record("transpath") == _shipped("transpath/transpath_cf.json")
     assert "train_plus.py" in provenance._record("plus")["command"]
 
@@ -69,14 +71,16 @@ def test_plus_maps_follow_the_recorded_command(monkeypatch: pytest.MonkeyPatch) 
         return None if i == 2 else SimpleNamespace(grid=i)
 
     monkeypatch.setattr(fields, "training_instance", training_instance)
-    monkeypatch.setattr(
-        provenance, "_record", _record_of({"plus": {"command": "x --episodes 4 --side 9"}})
-    )
-    assert list(provenance._plus_maps("/d", 5, "--episodes", 99)) == [0, 1, 3]
+    records = {"plus": {"command": "x --episodes 4 --side 9"}, "occupancy": {"command": "y"}}
+    monkeypatch.setattr(provenance, "_record", _record_of(records))
+    assert list(provenance._plus_maps("plus", "/d", 5, "--episodes", 99)) == [0, 1, 3]
     assert calls == [(i, 9, 5, "/d") for i in range(4)]
     calls.clear()
+    assert list(provenance._plus_maps("occupancy", "/d", 0, "--episodes", 2)) == [0, 1]
+    assert calls == [(0, 32, 0, "/d"), (1, 32, 0, "/d")]  # its own record; --side: PLUS_SIDE
+    calls.clear()
     monkeypatch.setattr(provenance, "_record", _record_of({"plus": {"command": "x"}}))
-    assert list(provenance._plus_maps("/d", 1, "--val-episodes", 2)) == [0, 1]
+    assert list(provenance._plus_maps("plus", "/d", 1, "--val-episodes", 2)) == [0, 1]
     assert calls == [(0, 32, 1, "/d"), (1, 32, 1, "/d")]  # --side absent: PLUS_SIDE
 
 
@@ -208,8 +212,10 @@ def test_each_model_and_role_asks_its_own_drawer(monkeypatch: pytest.MonkeyPatch
         ("paper_astar", "val"): [("crops", "paper_astar", "/d", "val")],
         ("paper_pfaco", "train"): [("sources", "paper_pfaco", "/d")],
         ("paper_pfaco", "val"): [("crops", "paper_pfaco", "/d", "val")],
-        ("plus", "train"): [("plus", "/d", 0, "--episodes", 1500)],
-        ("plus", "val"): [("plus", "/d", 1, "--val-episodes", 150)],
+        ("plus", "train"): [("plus", "plus", "/d", 0, "--episodes", 1500)],
+        ("plus", "val"): [("plus", "plus", "/d", 1, "--val-episodes", 150)],
+        ("occupancy", "train"): [("plus", "occupancy", "/d", 0, "--episodes", 600)],
+        ("occupancy", "val"): [],
         ("dynamic", "train"): [("scenes", 4)],
         ("dynamic", "val"): [],
         ("transpath", "train"): [("transpath", "/d", "train")],
@@ -228,7 +234,9 @@ def test_limits_and_refusals(monkeypatch: pytest.MonkeyPatch) -> None:
     with pytest.raises(ConfigError) as err:
         model_maps("nope", "train", "/d")
     assert str(err.value) == f"unknown model 'nope'; choose from {', '.join(MODELS)}"
-    assert ", ".join(MODELS) == "default, paper_astar, paper_pfaco, plus, dynamic, transpath"
+    assert ", ".join(MODELS) == (
+        "default, paper_astar, paper_pfaco, plus, occupancy, dynamic, transpath"
+    )
     with pytest.raises(ConfigError) as err:
         model_maps("plus", "test", "/d")
     assert str(err.value) == "role must be 'train' or 'val', got 'test'"

@@ -14,6 +14,9 @@ the maps are drawn again from them, never read from a run folder:
 - ``plus`` (the field prior): the recorded episodes of ``scripts/train_plus.py``
   (:func:`~imipath.data.fields.training_instance`, seed 0: generated maps and dataset crops);
   validation: its validation episodes (seed 1).
+- ``occupancy`` (the occupancy prior): the recorded episodes of ``scripts/train_occupancy.py``,
+  the first ones of the same stream; it has no validation maps of its own here (its calibration
+  maps are generated validation instances, which ``benchmarks/model_leakage.py`` checks).
 - ``dynamic``: the scenes of ``scripts/train_dynamic.py`` (their validation scenes are a share
   of the same scenes); ``transpath`` (``transpath_cf`` and ``transpath_ppm`` share one
   dataset): the samples of its manifest, val split for validation. Both are slow to draw (a
@@ -37,11 +40,14 @@ import numpy as np
 from imipath.errors import ConfigError, QueryError
 from imipath.files import read_json
 
-MODELS: tuple[str, ...] = ("default", "paper_astar", "paper_pfaco", "plus", "dynamic", "transpath")
+MODELS: tuple[str, ...] = (
+    "default", "paper_astar", "paper_pfaco", "plus", "occupancy", "dynamic", "transpath"
+)  # fmt: skip
 """The shipped models by their data (``transpath``: both TransPath networks)."""
 
 PLUS_SIDE = 32
-"""``scripts/train_plus.py``'s ``--side`` default (its record keeps the command only)."""
+"""The ``--side`` default of ``scripts/train_plus.py`` and ``scripts/train_occupancy.py`` (their
+records keep the command only)."""
 
 
 def _record(model: str) -> dict[str, Any]:
@@ -49,6 +55,8 @@ def _record(model: str) -> dict[str, Any]:
 
     if model == "plus":
         return read_json(find_model(model, "field").with_suffix(".json"))
+    if model == "occupancy":
+        return read_json(find_model(model, "occupancy").with_suffix(".json"))
     if model == "transpath":
         return read_json(pretrained_folder() / "transpath" / "transpath_cf.json")
     return read_json(pretrained_folder() / f"{model}.json")
@@ -67,11 +75,15 @@ def _command_flag(command: str, flag: str, default: int) -> int:
     return int(words[words.index(flag) + 1]) if flag in words else default
 
 
-def _plus_maps(data_dir: str | Path, seed: int, flag: str, default: int) -> Iterator[np.ndarray]:
+def _plus_maps(
+    model: str, data_dir: str | Path, seed: int, flag: str, default: int
+) -> Iterator[np.ndarray]:
+    """The maps of the episodes ``model``'s recorded command drew from the field-prior stream."""
     from imipath.data.fields import training_instance
 
-    episodes = _command_flag(_record("plus")["command"], flag, default)
-    side = _command_flag(_record("plus")["command"], "--side", PLUS_SIDE)
+    command = _record(model)["command"]
+    episodes = _command_flag(command, flag, default)
+    side = _command_flag(command, "--side", PLUS_SIDE)
     for i in range(episodes):
         inst = training_instance(i, side, seed=seed, data_dir=data_dir)
         if inst is not None:
@@ -143,8 +155,10 @@ def _maps(model: str, role: str, data_dir: str | Path, limit: int | None) -> Ite
         return _first_crops(model, data_dir, "val")
     if model == "plus":
         if role == "train":
-            return _plus_maps(data_dir, 0, "--episodes", 1500)
-        return _plus_maps(data_dir, 1, "--val-episodes", 150)
+            return _plus_maps(model, data_dir, 0, "--episodes", 1500)
+        return _plus_maps(model, data_dir, 1, "--val-episodes", 150)
+    if model == "occupancy":
+        return _plus_maps(model, data_dir, 0, "--episodes", 600) if role == "train" else iter(())
     if model == "dynamic":
         return _scenes(limit) if role == "train" else iter(())
     return _transpath(data_dir, role)
@@ -154,8 +168,8 @@ def model_maps(
     model: str, role: str, data_dir: str | Path, *, limit: int | None = None
 ) -> list[np.ndarray]:
     """The maps ``model`` (one of :data:`MODELS`) trained on (``role="train"``) or was
-    validated on (``"val"``; none for ``dynamic``), rebuilt from its record (module
-    docstring); the first ``limit`` only when given.
+    validated on (``"val"``; none for ``dynamic`` and ``occupancy``), rebuilt from its record
+    (module docstring); the first ``limit`` only when given.
 
     Raises:
         ConfigError: an unknown model or role.
