@@ -37,6 +37,15 @@ def test_changed_tiles_give_the_whole_maps_p_at_every_step(shape: tuple[int, int
         )
     h, w = shape
     assert tiles.calls == 8
+    written = np.zeros(shape, dtype=bool)
+    for rows, cols in tiles.written:
+        written[rows, cols] = True
+    before = tiles.occupancy(_walk(shape, 8, 0)[-2])  # a step back: only its changes are redone
+    assert not np.array_equal(before, prior.occupancy(_walk(shape, 8, 0)[-1]))
+    redone = np.zeros(shape, dtype=bool)
+    for rows, cols in tiles.written:
+        redone[rows, cols] = True
+    assert redone.any() and (not redone.all() or h * w <= 2 * (32 + 2 * 23) ** 2)
     assert tiles.cells >= h * w  # the first call covers the map
     if h * w > 2 * (32 + 2 * 23) ** 2:
         assert tiles.cells < 0.6 * tiles.calls * h * w  # later calls only where the view grew
@@ -65,3 +74,42 @@ def test_unchanged_features_cost_no_pass_and_a_new_shape_starts_afresh() -> None
     np.testing.assert_allclose(tiles.occupancy(other), prior.occupancy(other), atol=1e-5)
     with pytest.raises(ConfigError, match="radius"):
         ChangedTiles(prior, -1)
+
+
+@pytest.mark.parametrize("check", [None, 10.0])
+def test_the_kept_cost_array_is_the_whole_maps_at_every_step(
+    monkeypatch: pytest.MonkeyPatch, check: float | None
+) -> None:
+    """The occupancy rule brings its cost array up to date only where it can have changed (the
+    last window, the blocks the prior redid; everything when the self-check moved the weight):
+    at every step it equals the whole-map ``cell_costs`` bit for bit."""
+    import imipath.planners.imipath_plus as plus
+    from imipath.grid.generators import generate_map
+    from imipath.grid.sampling import sample_query
+    from imipath.planners.occupancy import OccupancyLocalPlanner
+    from imipath.search.expected_cost import cell_costs
+
+    rng = np.random.default_rng(3)
+    grid = generate_map("forest", (150, 140), rng=rng)
+    start, goal = sample_query(grid, rng=rng, min_distance=60)
+    monkeypatch.setattr(plus, "WHOLE_MAP_SIDE", 128)
+    planner = plus.ImiPathAStarLocalPlus(prior="occupancy", check=check, max_steps=120)
+    local = planner.make_local()
+    assert isinstance(local, OccupancyLocalPlanner)
+    decide, steps = local.decide, []
+
+    def checked(ctx):  # type: ignore[no-untyped-def]
+        out = decide(ctx)
+        k = ctx.knowledge
+        p = local.p.copy()
+        p[k.seen] = k.seen_blocked[k.seen]
+        p[goal] = 0.0
+        whole = cell_costs(k.seen, k.seen_blocked, p, lam=local.lam * local.trust, kind=local.risk)
+        assert np.array_equal(local.cost, whole), len(steps)
+        steps.append(local.trust)
+        return out
+
+    local.decide = checked  # type: ignore[method-assign]
+    planner.run_local(local, grid, start, goal)
+    assert len(steps) > 50 and isinstance(local._net, ChangedTiles)
+    assert (len(set(steps)) > 1) == (check is not None)  # the weight moved with the check

@@ -24,6 +24,10 @@ executes the plan's first move.
 - **Completeness.** Where the prior calls cells certainly blocked (``p = 1``, impassable) and
   they cut the goal off, the step searches again on the seen map alone (the twin's costs), so
   no prior can stall the rule on a solvable map.
+- The cost array is kept over the episode and brought up to date where it can have changed:
+  the last window's cells (what was seen) and the blocks the prior computed again (all of the
+  map for a whole-map pass, or when the self-check changed the risk's weight); every value is
+  the one a whole-map :func:`~imipath.search.expected_cost.cell_costs` gives (it is elementwise).
 - The plan is searched again whenever the costs changed, i.e. whenever a new cell is seen (for
   ``p = 0`` too: the tie-break of :data:`~imipath.search.expected_cost.UNKNOWN_TIE` then prefers
   the newly seen cells; keeping the plan until a new blocked cell is seen measured 1.009x
@@ -50,7 +54,7 @@ from imipath.grid.moves import move_index
 from imipath.observe.window import Knowledge
 from imipath.planners.engine.online.context import LocalContext, LocalDecision
 from imipath.prior.field import field_features
-from imipath.prior.occupancy import ChangedTiles, OccupancyPrior
+from imipath.prior.occupancy import ChangedTiles, FreespaceOccupancy, OccupancyPrior
 from imipath.search.dijkstra import GrowingDistance
 from imipath.search.expected_cost import cell_costs, expected_astar
 
@@ -113,6 +117,7 @@ class OccupancyLocalPlanner:
         self._distance = GrowingDistance(np.zeros(shape, np.bool_), goal) if big else None
         self.p = np.zeros(shape, dtype=np.float32)
         self.cost = np.ones(shape, dtype=np.float64)
+        self._lam_used = -1.0  # the risk weight self.cost was computed with (-1: none yet)
         self.calls = 0
         self.searches = 0
         self.checked = 0
@@ -154,17 +159,36 @@ class OccupancyLocalPlanner:
         skill = max(0.0, 1.0 - self.error_prior / self.error_base) if self.error_base else 1.0
         return (self.check + self.checked * skill) / (self.check + self.checked)
 
-    def _predict(self, knowledge: Knowledge) -> None:
-        """One forward pass of the prior over the seen map."""
+    def _predict(self, knowledge: Knowledge) -> list[tuple[slice, slice]]:
+        """One forward pass of the prior over the seen map; the parts of the map whose
+        prediction it may have changed."""
+        self.calls += 1
+        if type(self.prior) is FreespaceOccupancy:  # p = 0 whatever the seen map (not a subclass,
+            return []  # which may read it)
         feats = field_features(knowledge.seen_blocked, knowledge.seen, self.goal, self._distance)
         self.p = np.asarray(self._net.occupancy(feats), dtype=np.float32).copy()
-        self.calls += 1
+        if isinstance(self._net, ChangedTiles):
+            return self._net.written
+        return [(slice(None), slice(None))]
 
-    def _costs(self, known: np.ndarray, blocked: np.ndarray) -> np.ndarray:
-        p = self.p.copy()
-        p[known] = blocked[known]
-        p[self.goal] = 0.0  # the goal is free
-        return cell_costs(known, blocked, p, lam=self.lam * self.trust, kind=self.risk)
+    def _update_costs(self, knowledge: Knowledge, parts: list[tuple[slice, slice]]) -> bool:
+        """Compute :attr:`cost` again on ``parts`` (all of it when the risk's weight changed);
+        whether a value changed."""
+        lam = self.lam * self.trust
+        if lam != self._lam_used:
+            parts, self._lam_used = [(slice(None), slice(None))], lam
+        (h, w), (gr, gc) = self.p.shape, self.goal
+        changed = False
+        for rows, cols in parts:
+            known, blocked = knowledge.seen[rows, cols], knowledge.seen_blocked[rows, cols]
+            (r0, r1, _), (c0, c1, _) = rows.indices(h), cols.indices(w)
+            p = self.p[rows, cols].copy()
+            if r0 <= gr < r1 and c0 <= gc < c1:
+                p[gr - r0, gc - c0] = 0.0  # the goal is free
+            cost = cell_costs(known, blocked, p, lam=lam, kind=self.risk)
+            changed = changed or not np.array_equal(cost, self.cost[rows, cols])
+            self.cost[rows, cols] = cost
+        return changed
 
     def _search(self, cost: np.ndarray, ctx: LocalContext) -> tuple[tuple[Cell, ...], int]:
         """One expected-cost search from the agent to the goal: (path, explored)."""
@@ -184,14 +208,13 @@ class OccupancyLocalPlanner:
         k = ctx.knowledge
         new, new_blocked = self._newly_seen(k)
         first = self.calls == 0
+        parts = [(k.seen_before.rows, k.seen_before.cols)]  # where the seen layer changed
         if first or new_blocked or (self.refresh == "seen" and new.any()):
-            self._predict(k)
-        cost = self._costs(k.seen, k.seen_blocked)
+            parts += self._predict(k)
+        changed = self._update_costs(k, parts) or first
         spent = 0
-        changed = first or not np.array_equal(cost, self.cost)
-        self.cost = cost
         if changed or not self._plan or self._plan[0] != ctx.position:
-            path, spent = self._search(cost, ctx)
+            path, spent = self._search(self.cost, ctx)
             if not path and self.lam * self.trust > 0.0:
                 # the prior's impassable cells (p = 1) cut the goal off: the seen map alone
                 twin = cell_costs(k.seen, k.seen_blocked, None)

@@ -112,6 +112,8 @@ class ChangedTiles:
         cells: input cells put through the prior so far (what the whole-map passes would put is
             ``calls * H * W``).
         calls: calls of :meth:`occupancy`.
+        written: the ``(rows, cols)`` slices of the blocks the last call computed again (the
+            output is as before everywhere else).
     """
 
     def __init__(self, prior: OccupancyPrior, radius: int, tile: int = 32) -> None:
@@ -121,6 +123,7 @@ class ChangedTiles:
         self.passes = self.cells = self.calls = 0
         self._features: np.ndarray | None = None
         self._p: np.ndarray = np.zeros((0, 0), dtype=np.float32)
+        self.written: list[tuple[slice, slice]] = []
 
     def occupancy(self, features: np.ndarray) -> np.ndarray:
         """``(H, W)`` float32 ``P(blocked)`` for ``(5, H, W)`` features (a new array)."""
@@ -133,6 +136,7 @@ class ChangedTiles:
             dirty = dirty_blocks((feats != self._features).any(axis=0), self.tile, self.radius)
         self._features = feats.copy()
         blocks = [(int(i), int(j)) for i, j in np.argwhere(dirty)]
+        self.written = []
         if blocks:
             rows, cols = [b[0] for b in blocks], [b[1] for b in blocks]
             i0, i1, j0, j1 = min(rows), max(rows) + 1, min(cols), max(cols) + 1
@@ -163,6 +167,7 @@ class ChangedTiles:
             r0, c0 = i * t, j * t
             r1, c1 = min(r0 + t, h), min(c0 + t, w)
             self._p[r0:r1, c0:c1] = out[r0 - a0 : r1 - a0, c0 - b0 : c1 - b0]
+            self.written.append((slice(r0, r1), slice(c0, c1)))
 
 
 __all__ = [
