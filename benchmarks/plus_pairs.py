@@ -7,7 +7,9 @@ APLs, what the paper's tables compare), the two-sided Wilcoxon signed-rank p of 
 with the side its ranks lean to (``-``: OTHER shorter), the instances where OTHER is shorter /
 longer, and the explored and time ratios (ratios of sums), with both SRs and both recovery rules (a
 like-for-like pair shares its rule; ``astar_local:astar_global`` is the optimum's row, a reference).
-``--split`` repeats the table for each half of the instances and for each map family.
+``--split`` repeats the table for each half of the instances and for each map family;
+``--outside MODEL`` adds the instances whose map lies inside none of that shipped model's training
+maps, turned or not (:mod:`imipath.evaluation.provenance`; docs/data.md).
 
 Usage (from the repository root)::
 
@@ -16,7 +18,7 @@ Usage (from the repository root)::
 pfaco,imipath_pfaco_plus,imipath_pfaco_plus@model=uniform
     python benchmarks/plus_pairs.py runs/plus_large --pairs astar_local:imipath_astar_local_plus,\\
 astar_local:imipath_astar_local_plus@model=uniform,pfaco:imipath_pfaco_plus,\\
-pfaco:imipath_pfaco_plus@model=uniform [--split halves|family|both]
+pfaco:imipath_pfaco_plus@model=uniform [--split halves|family|both] [--outside occupancy]
 """
 
 from __future__ import annotations
@@ -77,11 +79,25 @@ def pair_row(records: list[InstanceRecord], baseline: str, other: str, keep: set
     )
 
 
-def groups(records: list[InstanceRecord], split: str, data_dir: Path | None) -> dict[str, set[int]]:
+def groups(
+    records: list[InstanceRecord], split: str, data_dir: Path | None, outside: str | None = None
+) -> dict[str, set[int]]:
     """The instance sets to report: ``all``; ``halves`` adds the first and the last half;
-    ``family`` adds one set per map family (read from the suite)."""
+    ``family`` adds one set per map family (read from the suite); ``outside`` a set of the
+    instances inside none of that model's training maps."""
     ids = sorted({r.instance for r in records})
     out = {"all": set(ids)}
+    if outside:
+        from imipath.data.holdout import ContentIndex
+        from imipath.data.sources import default_data_dir
+        from imipath.evaluation.builders import load_suite
+        from imipath.evaluation.provenance import model_maps
+
+        folder = data_dir or default_data_dir()
+        index = ContentIndex(model_maps(outside, "train", folder))
+        suite = load_suite(records[0].suite, folder)
+        inside = {i for i in ids if index.holds(suite.instances[i].grid) is True}
+        out[f"outside {outside}'s training maps (inside: {sorted(inside)})"] = set(ids) - inside
     if split in ("halves", "both"):
         half = len(ids) // 2
         out[f"first {half}"] = set(ids[:half])
@@ -104,13 +120,14 @@ def main() -> None:
         "--split", choices=("none", "halves", "family", "both"), default="none",
         help="also report the first and last half of the instances, or each map family",
     )  # fmt: skip
+    parser.add_argument("--outside", help="also the instances outside this model's training maps")
     parser.add_argument("--data-dir", type=Path, default=None, help="for --split family")
     args = parser.parse_args()
     records = read_instances(args.out / "instances.csv")
     suite = records[0].suite if records else "?"
     print(f"suite {suite}, {args.out}\n")
-    for name, keep in groups(records, args.split, args.data_dir).items():
-        if args.split != "none":
+    for name, keep in groups(records, args.split, args.data_dir, args.outside).items():
+        if args.split != "none" or args.outside:
             print(f"\n{name} ({len(keep)} instances)\n")
         print("\n".join(PAIR_HEADER))
         for pair in args.pairs.split(","):
