@@ -366,11 +366,16 @@ def _plus_half(
 ) -> str:
     """A column (:data:`PLUS_COLUMNS`, or ``p``, or ``counts``: shorter / longer) of the pair
     ``other / baseline`` on a part of a suite: ``first`` or ``last`` (its halves, from
-    ``plus_SUITE_halves.txt``, ``benchmarks/plus_pairs.py --split halves``) or ``family:NAME``
-    (from ``plus_SUITE_families.txt``, ``--split family``)."""
-    family = group.removeprefix("family:")
-    path = _plus_file(suite, "families.txt" if family != group else "halves.txt")
-    start = f"family {family} " if family != group else f"{group} "
+    ``plus_SUITE_halves.txt``, ``benchmarks/plus_pairs.py --split halves``), ``family:NAME``
+    (from ``plus_SUITE_families.txt``, ``--split family``) or ``outside:MODEL`` (the instances
+    outside a model's training maps, from ``plus_SUITE_outside.txt``, ``--outside MODEL``)."""
+    kind, _, name = group.partition(":")
+    if kind == "family":
+        path, start = _plus_file(suite, "families.txt"), f"family {name} "
+    elif kind == "outside":
+        path, start = _plus_file(suite, "outside.txt"), f"outside {name}'s "
+    else:
+        path, start = _plus_file(suite, "halves.txt"), f"{group} "
     heading = next((ln for ln in results.lines(path) if ln.startswith(start)), None)
     if heading is None:
         raise ImipathError(f"{path}: no part {group!r}")
