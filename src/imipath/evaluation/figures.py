@@ -464,6 +464,20 @@ def _long(results: Results, planner: str, family: str, column: str = "x optimum"
     return hits[0][column.replace("_", " ")]
 
 
+@figure("long_pair")
+def _long_pair(results: Results, other: str, baseline: str, family: str, column: str) -> str:
+    """A cell of the paired table of the map ``family`` in :data:`LONG_PLUS` (``long_queries.py
+    suite --pairs``): the pair ``other / baseline``'s ``column`` (``_`` for spaces; ``p``: the
+    Wilcoxon p without its side)."""
+    rows = results.rows(LONG_PLUS, f"paired on {family} ")
+    hits = [r for r in rows if r["pair"] == f"{other} / {baseline}"]
+    if not hits:
+        raise ImipathError(f"{LONG_PLUS}: no pair {other} / {baseline} on {family!r}")
+    if column == "p":
+        return hits[0]["Wilcoxon p"].split(" ")[0]
+    return hits[0][column.replace("_", " ")]
+
+
 @figure("plus")
 def _plus_span(results: Results, planner: str, column: str, *suites: str) -> str:
     """The span over ``suites`` (none: all three) of a column (:data:`PLUS_COLUMNS`) of
