@@ -162,3 +162,4 @@ def test_the_inputs_hash_tells_apart_every_change_a_rebuild_could_meet() -> None
     record = inputs_record({"train": {"features": a, "masks": m}})
     assert record["data_sha256"] == {"train": base}
     assert record["versions"]["torch"] == torch.__version__
+    assert record["versions"]["torch_cpu"] == torch.backends.cpu.get_cpu_capability()

@@ -4,7 +4,8 @@ A trainer is deterministic on CPU at a fixed thread count (docs/training.md), so
 the recorded command gives the recorded weights unless its inputs differ. The record tells the
 two causes apart: :func:`inputs_record` holds the SHA-256 of every sample array the run trained
 and validated on (the episodes that made them run our planners, so a planner change shows
-there) and the versions of the libraries that computed on them.
+there), the versions of the libraries that computed on them and the CPU kernels torch picked
+(its vector width: kernels of another width may round differently).
 """
 
 from __future__ import annotations
@@ -27,11 +28,15 @@ def arrays_sha256(arrays: Mapping[str, np.ndarray]) -> str:
 
 
 def inputs_record(samples: Mapping[str, Mapping[str, np.ndarray]]) -> dict[str, Any]:
-    """``{"data_sha256": {set: hash}, "versions": {library: version}}`` for a run's sample
-    sets (``{"train": {"features": ..., ...}, "val": ...}``)."""
+    """``{"data_sha256": {set: hash}, "versions": {library: version, "torch_cpu": kernels}}``
+    for a run's sample sets (``{"train": {"features": ..., ...}, "val": ...}``)."""
     import torch
 
     return {
         "data_sha256": {name: arrays_sha256(arrays) for name, arrays in samples.items()},
-        "versions": {"torch": torch.__version__, "numpy": np.__version__},
+        "versions": {
+            "torch": torch.__version__,
+            "numpy": np.__version__,
+            "torch_cpu": torch.backends.cpu.get_cpu_capability(),
+        },
     }
