@@ -96,6 +96,12 @@ class Episode:
 
 
 FIELDS = [f.name for f in dataclasses.fields(Episode)]
+"""The columns of an episodes file, in order."""
+
+PARSE: dict[str, Callable[[str], object]] = {
+    "bool": lambda v: v == "True", "str": str, "int": int, "float": float,
+}  # fmt: skip
+"""A column's text back to its field's type (by the field's annotation)."""
 
 
 def read_episodes(path: Path) -> dict[tuple[str, str, int], Episode]:
@@ -109,12 +115,7 @@ def read_episodes(path: Path) -> dict[tuple[str, str, int], Episode]:
         for cells in csv.DictReader(f):
             if None in cells.values() or None in cells:
                 continue
-            values = {
-                k: (v == "True") if kinds[k] == "bool" else v if kinds[k] == "str" else
-                int(v) if kinds[k] == "int" else float(v)
-                for k, v in cells.items()
-            }  # fmt: skip
-            ep = Episode(**values)  # type: ignore[arg-type]
+            ep = Episode(**{k: PARSE[str(kinds[k])](v) for k, v in cells.items()})
             out[(ep.planner, ep.label, ep.row)] = ep
     return out
 
