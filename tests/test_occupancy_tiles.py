@@ -51,6 +51,29 @@ def test_changed_tiles_give_the_whole_maps_p_at_every_step(shape: tuple[int, int
         assert tiles.cells < 0.6 * tiles.calls * h * w  # later calls only where the view grew
 
 
+def test_chunks_bound_each_pass_and_keep_the_output() -> None:
+    """The first call covers the whole map: cut into passes of at most ``chunk`` blocks a side,
+    it gives the one-pass output bit for bit, with no pass over more than its bound."""
+    prior = resolve(None, kind="occupancy")
+    sizes: list[int] = []
+
+    class Sized:
+        radius = prior.radius
+
+        def occupancy(self, features: np.ndarray) -> np.ndarray:
+            sizes.append(features.shape[1] * features.shape[2])
+            return prior.occupancy(features)
+
+    walk = _walk((150, 170), 3, 2)
+    one = ChangedTiles(prior, prior.radius, chunk=100)
+    cut = ChangedTiles(Sized(), prior.radius, chunk=2)
+    for features in walk:
+        np.testing.assert_array_equal(cut.occupancy(features), one.occupancy(features))
+    assert cut.passes > one.passes and max(sizes) <= (2 * 32 + 2 * 23) ** 2
+    with pytest.raises(ConfigError, match="chunk"):
+        ChangedTiles(prior, 23, chunk=0)
+
+
 def test_a_radius_below_the_networks_misses_changes() -> None:
     """The check above can fail: grown by too little, the kept blocks go stale."""
     prior = resolve(None, kind="occupancy")

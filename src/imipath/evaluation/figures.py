@@ -451,17 +451,28 @@ def _lofo_seeds(results: Results, row: str, column: str, *families: str) -> str:
 LONG_PLUS = "docs/scale_plots/long_plus.md"
 """What ``benchmarks/long_queries.py suite`` printed for the plus planners on the long queries."""
 
+LONG_FIRST5 = "docs/scale_plots/long_plus_first5.md"
+"""The same on the first 5 rows of each map, the move field among the planners."""
+
+
+def _long_cell(results: Results, path: str, planner: str, family: str, column: str) -> str:
+    hits = [r for r in results.rows(path) if r["planner"] == f"`{planner}`" and r["map"] == family]
+    if not hits:
+        raise ImipathError(f"{path}: no row for {planner!r} on {family!r}")
+    return hits[0][column.replace("_", " ")]
+
 
 @figure("long")
 def _long(results: Results, planner: str, family: str, column: str = "x optimum") -> str:
     """A cell of the long-query table (:data:`LONG_PLUS`): ``planner``'s ``column`` (``_`` for
     spaces) on the map ``family``, as printed."""
-    hits = [
-        r for r in results.rows(LONG_PLUS) if r["planner"] == f"`{planner}`" and r["map"] == family
-    ]
-    if not hits:
-        raise ImipathError(f"{LONG_PLUS}: no row for {planner!r} on {family!r}")
-    return hits[0][column.replace("_", " ")]
+    return _long_cell(results, LONG_PLUS, planner, family, column)
+
+
+@figure("long_first5")
+def _long_first5(results: Results, planner: str, family: str, column: str = "x optimum") -> str:
+    """A cell of the 5-row long-query table (:data:`LONG_FIRST5`), as ``long`` reads its own."""
+    return _long_cell(results, LONG_FIRST5, planner, family, column)
 
 
 @figure("long_pair")

@@ -99,13 +99,17 @@ class ChangedTiles:
     ``radius``, clipped to the map) is the same as at the previous call keeps its output. The
     blocks whose crop changed are computed again: on one crop around all of them when their
     bounding box holds at most twice their number of blocks (they are near each other, as after
-    one step's view), else one crop each. Each crop is grown by ``radius``, so the output is the
+    one step's view), else one crop each; a box wider than ``chunk`` blocks is cut into boxes of
+    at most ``chunk x chunk``, so one pass never holds the network's activations over more than
+    ``(chunk * tile + 2 * radius) ** 2`` cells (the first call covers the whole map: about 330
+    MB at 1024x1024 in one pass). Each crop is grown by ``radius``, so the output is the
     whole-map pass's up to float rounding (tested).
 
     Args:
         prior: the occupancy prior (``(5, H, W)`` features in, ``(H, W)`` out).
         radius: its receptive radius, cells.
         tile: the block side, cells.
+        chunk: the most blocks a side of one pass covers.
 
     Attributes:
         passes: forward passes so far.
@@ -116,10 +120,12 @@ class ChangedTiles:
             output is as before everywhere else).
     """
 
-    def __init__(self, prior: OccupancyPrior, radius: int, tile: int = 32) -> None:
-        if radius < 0 or tile < 1:
-            raise ConfigError(f"radius must be >= 0 and tile >= 1, got {radius} and {tile}")
-        self.prior, self.radius, self.tile = prior, int(radius), int(tile)
+    def __init__(self, prior: OccupancyPrior, radius: int, tile: int = 32, chunk: int = 8) -> None:
+        if radius < 0 or tile < 1 or chunk < 1:
+            raise ConfigError(
+                f"radius must be >= 0, tile and chunk >= 1; got {radius}, {tile} and {chunk}"
+            )
+        self.prior, self.radius, self.tile, self.chunk = prior, int(radius), int(tile), int(chunk)
         self.passes = self.cells = self.calls = 0
         self._features: np.ndarray | None = None
         self._p: np.ndarray = np.zeros((0, 0), dtype=np.float32)
@@ -141,7 +147,13 @@ class ChangedTiles:
             rows, cols = [b[0] for b in blocks], [b[1] for b in blocks]
             i0, i1, j0, j1 = min(rows), max(rows) + 1, min(cols), max(cols) + 1
             if (i1 - i0) * (j1 - j0) <= 2 * len(blocks):
-                self._compute(feats, (i0, i1, j0, j1), blocks)
+                k = self.chunk
+                for a in range(i0, i1, k):
+                    for b in range(j0, j1, k):
+                        part = [(i, j) for i, j in blocks if a <= i < a + k and b <= j < b + k]
+                        if part:
+                            box = (a, min(a + k, i1), b, min(b + k, j1))
+                            self._compute(feats, box, part)
             else:
                 for i, j in blocks:
                     self._compute(feats, (i, i + 1, j, j + 1), [(i, j)])
