@@ -18,8 +18,9 @@ share the file); ``--pairs BASELINE:OTHER,...`` adds, per map, the paired table 
 ``plus_pairs.py`` over the rows both solve (ratio of APLs, Wilcoxon p, shorter / longer).
 
 ``sides`` runs one long query per map side (32 to 1024, one ``random_obstacles`` map each, from
-near one corner to near the other) and reports ms per executed move for our planners over the
-whole episode and, side by side on the first ``--anchor-moves`` moves of the same episodes, for
+near one corner to near the other) and reports ms per executed move for our planners
+(``--planners``) over the whole episode (or its first ``--max-moves``) and, side by side on the
+first ``--anchor-moves`` moves of the same episodes (0: none), for
 two anchors that replan from scratch every move on the same seen map: ``pyastar2d`` (C++ A* on
 a weight grid; its diagonal moves squeeze between blocked cells, so it runs 4-connected, with
 half the neighbours per node: a cheaper search than ours) and ``pathfinding`` (pure Python A*,
@@ -332,13 +333,19 @@ def sides(args: argparse.Namespace) -> list[str]:
     for side in SIDES:
         grid, start, goal = side_query(side)
         optimum = AStarGlobal().plan(grid, start, goal).length
-        runs = [(name, None) for name in OURS]
-        runs += [(f"{name}@first", args.anchor_moves) for name in OURS]
-        runs += [
-            (name, args.anchor_moves)
-            for name in ANCHORS
-            if name != "pathfinding" or side <= args.pathfinding_max_side
-        ]
+        planners = args.planners.split(",")
+        if args.max_moves is None:
+            runs: list[tuple[str, int | None]] = [(name, None) for name in planners]
+        else:
+            runs = [(f"{name}@first", args.max_moves) for name in planners]
+        if args.anchor_moves:
+            if args.max_moves is None:
+                runs += [(f"{name}@first", args.anchor_moves) for name in planners]
+            runs += [
+                (name, args.anchor_moves)
+                for name in ANCHORS
+                if name != "pathfinding" or side <= args.pathfinding_max_side
+            ]
         for label, cap in runs:
             name = label.removesuffix("@first")
             ep = _in_child(name, grid, start, goal, optimum, str(side), cap)
@@ -350,7 +357,7 @@ def sides(args: argparse.Namespace) -> list[str]:
             points.setdefault(label, []).append((side, ep.ms_mean))
             print(lines[-1], file=sys.stderr, flush=True)
     if args.plot:
-        _plot(points, args.plot, args.anchor_moves)
+        _plot(points, args.plot, args.max_moves or args.anchor_moves)
     return lines
 
 
@@ -394,13 +401,18 @@ def main() -> int:
     p_suite.add_argument("--episodes", type=Path, help="CSV of every episode; resumes from it")
     p_suite.add_argument("--pairs", help="BASELINE:OTHER,... paired tables per map")
     p_sides = sub.add_parser("sides", help="ms per move against the map side")
-    p_sides.add_argument("--anchor-moves", type=int, default=30)
+    p_sides.add_argument("--planners", default=",".join(OURS))
+    p_sides.add_argument(
+        "--max-moves", type=int, help="time only the first N moves of our planners too"
+    )
+    p_sides.add_argument("--anchor-moves", type=int, default=30, help="0: no anchors")
     p_sides.add_argument("--pathfinding-max-side", type=int, default=256)
     p_sides.add_argument("--plot", type=Path)
     for p in (p_suite, p_sides):
         p.add_argument("--out", type=Path, help="write the markdown table here")
     args = parser.parse_args()
-    if args.what == "sides" and importlib.util.find_spec("pyastar2d") is None:
+    anchors = args.what == "sides" and args.anchor_moves
+    if anchors and importlib.util.find_spec("pyastar2d") is None:
         print("long_queries.py: the pyastar2d anchor is not installed: pip install pyastar2d",
               file=sys.stderr)  # fmt: skip
         return 2
