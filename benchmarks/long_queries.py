@@ -12,10 +12,12 @@ Run from the repository root (maps are read from ``../shared/data``)::
 reports, against each row's optimum: success rate, path length over the optimum (mean over
 rows), steps, explored nodes, ms per executed move (the mean over rows of each episode's mean,
 the median of their p50 and the largest p99 of the planner's decisions) and the peak resident
-memory of the process that ran the episode. ``--episodes FILE`` keeps every episode in a CSV,
-one line each as it ends, and runs only those it lacks (a stopped run resumes; two runs may
-share the file); ``--pairs BASELINE:OTHER,...`` adds, per map, the paired table of
-``plus_pairs.py`` over the rows both solve (ratio of APLs, Wilcoxon p, shorter / longer).
+memory of the process that ran the episode (each planner first plans two small maps in it,
+untimed, so that no move pays for loading its model or compiled code). ``--episodes FILE``
+keeps every episode in a CSV, one line each as it ends, and runs only those it lacks (a
+stopped run resumes; two runs may share the file); ``--pairs BASELINE:OTHER,...`` adds, per
+map, the paired table of ``plus_pairs.py`` over the rows both solve (ratio of APLs, Wilcoxon p,
+shorter / longer).
 
 ``sides`` runs one long query per map side (32 to 1024, one ``random_obstacles`` map each, from
 near one corner to near the other) and reports ms per executed move for our planners
@@ -214,6 +216,7 @@ def run_episode(
         local: LocalPlanner = FromScratch(ANCHORS[name])
     else:
         base = make_planner(name) if max_steps is None else make_planner(name, max_steps=max_steps)
+        _warm_up(base)
         local = base.make_local()  # type: ignore[attr-defined]
     assert isinstance(base, OnlinePlanner)
     timed = TimedLocal(local)
@@ -240,13 +243,18 @@ def _baseline_mb() -> float:
         return pool.submit(_idle_peak).result()
 
 
-def _warm_up() -> None:
+def _warm_up(planner: object | None = None) -> None:
     """Load every compiled function the timed episodes call (a wall the view reveals late makes
-    the incremental planners repair), so no timing includes numba's cache loading."""
+    the incremental planners repair), so no timing includes numba's cache loading; with
+    ``planner``, also its model and the paths it takes above 128 cells a side (a 12x140 map)."""
     grid = np.zeros((12, 24), dtype=bool)
     grid[2:10, 16] = True
     for name in OURS:
         make_planner(name).plan(grid, (6, 0), (6, 23))
+    if planner is not None:
+        wide = np.zeros((12, 140), dtype=bool)
+        wide[2:10, 120] = True
+        planner.plan(wide, (6, 0), (6, 139))  # type: ignore[attr-defined]
 
 
 def _idle_peak() -> float:
