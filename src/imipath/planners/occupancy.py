@@ -163,8 +163,8 @@ class OccupancyLocalPlanner:
         """One forward pass of the prior over the seen map; the parts of the map whose
         prediction it may have changed."""
         self.calls += 1
-        if type(self.prior) is FreespaceOccupancy:  # p = 0 whatever the seen map (not a subclass,
-            return []  # which may read it)
+        if type(self.prior) is FreespaceOccupancy:  # itself, not a subclass that may read
+            return []  # p = 0 whatever the seen map: nothing to compute
         feats = field_features(knowledge.seen_blocked, knowledge.seen, self.goal, self._distance)
         self.p = np.asarray(self._net.occupancy(feats), dtype=np.float32).copy()
         if isinstance(self._net, ChangedTiles):
