@@ -101,9 +101,9 @@ class ChangedTiles:
     bounding box holds at most twice their number of blocks (they are near each other, as after
     one step's view), else one crop each; a box wider than ``chunk`` blocks is cut into boxes of
     at most ``chunk x chunk``, so one pass never holds the network's activations over more than
-    ``(chunk * tile + 2 * radius) ** 2`` cells (the first call covers the whole map: about 330
-    MB at 1024x1024 in one pass). Each crop is grown by ``radius``, so the output is the
-    whole-map pass's up to float rounding (tested).
+    ``(chunk * tile + 2 * radius) ** 2`` cells (the first call covers the whole map; in one pass
+    at 1024x1024 it set the episode's peak memory, docs/scale.md). Each crop is grown by
+    ``radius``, so the output is the whole-map pass's up to float rounding (tested).
 
     Args:
         prior: the occupancy prior (``(5, H, W)`` features in, ``(H, W)`` out).
