@@ -31,21 +31,18 @@ def test_changed_tiles_give_the_whole_maps_p_at_every_step(shape: tuple[int, int
     prior = resolve(None, kind="occupancy")
     assert prior.radius == 23
     tiles = ChangedTiles(prior, prior.radius, tile=32)
-    for features in _walk(shape, 8, 0):
-        np.testing.assert_allclose(
-            tiles.occupancy(features), prior.occupancy(features), rtol=0, atol=1e-5
-        )
+    walk = _walk(shape, 8, 0)
+    for features in walk:
+        last = tiles.occupancy(features)
+        np.testing.assert_allclose(last, prior.occupancy(features), rtol=0, atol=1e-5)
     h, w = shape
     assert tiles.calls == 8
-    written = np.zeros(shape, dtype=bool)
-    for rows, cols in tiles.written:
-        written[rows, cols] = True
-    before = tiles.occupancy(_walk(shape, 8, 0)[-2])  # a step back: only its changes are redone
-    assert not np.array_equal(before, prior.occupancy(_walk(shape, 8, 0)[-1]))
+    back = tiles.occupancy(walk[-2])  # a step back: only the blocks its changes reach are redone
     redone = np.zeros(shape, dtype=bool)
     for rows, cols in tiles.written:
         redone[rows, cols] = True
-    assert redone.any() and (not redone.all() or h * w <= 2 * (32 + 2 * 23) ** 2)
+    assert (back != last).any() and not ((back != last) & ~redone).any()  # written covers them
+    assert not redone.all() or h * w <= 2 * (32 + 2 * 23) ** 2
     assert tiles.cells >= h * w  # the first call covers the map
     if h * w > 2 * (32 + 2 * 23) ** 2:
         assert tiles.cells < 0.6 * tiles.calls * h * w  # later calls only where the view grew
